@@ -1,0 +1,15 @@
+//! rig-core: what the rigd daemon and the emulated bench (sim-rig) share.
+//!
+//! - [`config`]: the rig config and campaign plans, TOML to typed structs, validated with file:line:column errors.
+//! - [`can`]: the CAN bus, one async interface over SocketCAN and an in-process virtual bus.
+//! - [`protocol`]: the wire protocol, loaded from the DBC file; encode and decode of every message.
+//! - [`excitation`]: the actuator's displacement signals, pure functions of time.
+//! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
+//!
+//! Nothing here knows about the daemon or the suspension model.
+
+pub mod can;
+pub mod config;
+pub mod excitation;
+pub mod metrics;
+pub mod protocol;

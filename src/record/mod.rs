@@ -1,0 +1,1 @@
+//! Run recordings in MCAP: one file per run, written crash-safe, read back for metrics and export.
