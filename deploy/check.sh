@@ -88,7 +88,7 @@ install_into_root() {
     local bus=$1
     rm -rf "$ROOT"
     mkdir -p "$ROOT"/usr/bin "$ROOT"/usr/lib/systemd "$ROOT"/etc/systemd/system/rigd.service.d \
-        "$ROOT"/etc/systemd/network "$ROOT"/usr/lib/sysusers.d "$ROOT"/usr/lib/tmpfiles.d
+        "$ROOT"/etc/systemd/network "$ROOT"/etc/sysusers.d "$ROOT"/etc/tmpfiles.d
     ln -s usr/lib "$ROOT"/lib
     cp -a "$HOST_UNITS" "$ROOT"/usr/lib/systemd/system
     if [[ -n ${RIGD_BIN:-} ]]; then
@@ -101,8 +101,8 @@ install_into_root() {
     fi
     install -m 0644 "$UNIT" "$ROOT"/etc/systemd/system/rigd.service
     install -m 0644 "deploy/rigd.service.d/bus-$bus.conf" "$ROOT"/etc/systemd/system/rigd.service.d/bus.conf
-    install -m 0644 deploy/sysusers.d/rigd.conf "$ROOT"/usr/lib/sysusers.d/rigd.conf
-    install -m 0644 deploy/tmpfiles.d/rigd.conf "$ROOT"/usr/lib/tmpfiles.d/rigd.conf
+    install -m 0644 deploy/sysusers.d/rigd.conf "$ROOT"/etc/sysusers.d/rigd.conf
+    install -m 0644 deploy/tmpfiles.d/rigd.conf "$ROOT"/etc/tmpfiles.d/rigd.conf
 }
 
 # Fails unless every unit named in Wants=/Requires=/After=/Before=/WantedBy= of the given files exists in
