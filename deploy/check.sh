@@ -22,6 +22,7 @@
 #      touches no real interface and no real bus); any diagnostic naming one of the files fails. This kernel
 #      may lack vcan: networkd then cannot *create* vcan0, which is expected and not checked here.
 #      Needs unshare (CAP_SYS_ADMIN); RIGD_DEPLOY_SKIP_NETWORKD=1 skips it, saying so.
+#   6. Only with RIGD_DEPLOY_VM=1: deploy/vm/vm-check.sh, the end-to-end check in a VM (about 2 minutes).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -206,6 +207,11 @@ else
     }
     rm -f "$networkd_log"
     echo "  80-can0.network, 80-vcan0.netdev, 80-vcan0.network: parsed without a diagnostic"
+fi
+
+if [[ ${RIGD_DEPLOY_VM:-} == 1 ]]; then
+    step "End to end in a VM (deploy/vm/vm-check.sh)"
+    deploy/vm/vm-check.sh || fail "deploy/vm/vm-check.sh failed (exit $?)"
 fi
 
 step "deploy/check.sh: all checks passed; rigd.service exposure $file_score (threshold $THRESHOLD/10)"
