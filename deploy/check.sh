@@ -182,6 +182,7 @@ else
     networkd_log=$(mktemp)
     # A tmpfs over /run hides the host's D-Bus and networkd state, so this networkd cannot talk to or replace
     # a running one; a tmpfs over /etc/systemd/network hides the admin's own files.
+    # shellcheck disable=SC2016 # the inner script expands its own variables
     unshare --mount --net --propagation private env NETWORKD="$NETWORKD" bash -c '
         set -e
         mount -t tmpfs tmpfs /run

@@ -22,13 +22,14 @@ vm_failure() {
 }
 
 # Parameters from the host, on the kernel command line: rigd_cache=DIR rigd_kver=VERSION.
+# shellcheck disable=SC2013 # the command line is words, not lines
 for word in $(cat /proc/cmdline); do
     case $word in
     rigd_cache=*) CACHE=${word#rigd_cache=} ;;
     rigd_kver=*) KVER=${word#rigd_kver=} ;;
     esac
 done
-[ -n "$CACHE" ] && [ -n "$KVER" ] || vm_failure "rigd_cache= or rigd_kver= missing on the kernel command line"
+{ [ -n "$CACHE" ] && [ -n "$KVER" ]; } || vm_failure "rigd_cache= or rigd_kver= missing on the kernel command line"
 
 # Load order matters (dependencies first): vm-check.sh wrote it to /modules/order.
 while read -r mod; do
@@ -70,7 +71,7 @@ mount --bind /stage "$R/stage"
 # --- install deploy/ as deploy/README.md's vcan variant does ---
 D=/stage/deploy
 install_file() { # mode src dst
-    mkdir -p "$(dirname "$3")" && cp "$2" "$3" && chmod "$1" "$3" || vm_failure "install $2 -> $3"
+    { mkdir -p "$(dirname "$3")" && cp "$2" "$3" && chmod "$1" "$3"; } || vm_failure "install $2 -> $3"
 }
 if [ -f /stage/rigd-bin ]; then
     install_file 0755 /stage/rigd-bin "$R/usr/bin/rigd"
