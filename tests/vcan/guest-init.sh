@@ -45,7 +45,7 @@ while [ "$i" -lt "$RIGD_VM_VCAN_COUNT" ]; do
 	ip link set up "vcan$i" || fail "ip link set up vcan$i"
 	i=$((i + 1))
 done
-log "vcan0..vcan$((RIGD_VM_VCAN_COUNT - 1)) up; running the command (limit ${RIGD_VM_TIMEOUT_S} s)"
+log "$RIGD_VM_VCAN_COUNT vcan interface(s) up; running the command (limit ${RIGD_VM_TIMEOUT_S} s)"
 
 # The command in its own session, so that a time-out kills everything it started.
 setsid sh /etc/rigd-vm/cmd.sh </dev/null >/dev/ttyS1 2>&1 &

@@ -301,38 +301,75 @@ PY
 }
 
 # The CAN modules and everything they need, dependencies first, as paths relative to the modules dir.
+# Uses modules.dep where the tree has one; Debian's linux-image packages leave it to depmod at install
+# time, so otherwise the same graph is read from each module's .modinfo "depends=" (which modpost writes
+# from the same symbol resolution that depmod does).
 module_load_order() { # module_load_order MODULES_DIR NAME...
 	python3 - "$@" <<'PY'
-import os, sys
+import lzma, os, struct, sys
 
 moddir, wanted = sys.argv[1], sys.argv[2:]
-deps = {}
-with open(os.path.join(moddir, "modules.dep")) as f:
-    for line in f:
-        target, _, rest = line.partition(":")
-        deps[target.strip()] = rest.split()
+
+def norm(name):
+    return name.replace("-", "_")
 
 def name_of(path):
-    base = os.path.basename(path).split(".ko")[0]
-    return base.replace("_", "-")
+    return norm(os.path.basename(path).split(".ko")[0])
 
-by_name = {name_of(p): p for p in deps}
+def modinfo_depends(path):
+    data = open(os.path.join(moddir, path), "rb").read()
+    if path.endswith(".xz"):
+        data = lzma.decompress(data)
+    elif not path.endswith(".ko"):
+        sys.exit(f"{path}: cannot read a module compressed this way")
+    # ELF64: find the .modinfo section, a run of NUL-terminated "key=value" strings.
+    shoff, = struct.unpack_from("<Q", data, 0x28)
+    shentsize, shnum, shstrndx = struct.unpack_from("<HHH", data, 0x3A)
+    def section(i):
+        name, _, _, _, off, size = struct.unpack_from("<IIQQQQ", data, shoff + i * shentsize)
+        return name, off, size
+    _, stroff, _ = section(shstrndx)
+    for i in range(shnum):
+        name, off, size = section(i)
+        if data[stroff + name:].split(b"\0", 1)[0] == b".modinfo":
+            for entry in data[off:off + size].split(b"\0"):
+                if entry.startswith(b"depends="):
+                    return [d for d in entry[8:].decode().split(",") if d]
+            return []
+    sys.exit(f"{path}: no .modinfo section")
+
+paths = {}
+for top, _, files in os.walk(moddir):
+    for f in files:
+        if ".ko" in f:
+            rel = os.path.relpath(os.path.join(top, f), moddir)
+            paths[name_of(rel)] = rel
+
+depfile = os.path.join(moddir, "modules.dep")
+deps = None
+if os.path.exists(depfile):
+    deps = {}
+    with open(depfile) as f:
+        for line in f:
+            target, _, rest = line.partition(":")
+            deps[target.strip()] = rest.split()
+
 order, seen = [], set()
 
-def visit(path):
+def visit(name, wanted_by):
+    path = paths.get(norm(name))
+    if path is None:
+        sys.exit(f"module {name} (needed by {wanted_by}) is not in {moddir}: this kernel has no CAN support")
     if path in seen:
         return
     seen.add(path)
-    # modules.dep lists the deepest dependency last; any order works since visit() recurses first.
-    for dep in deps.get(path, []):
-        visit(dep)
+    needs = deps.get(path, []) if deps is not None else modinfo_depends(path)
+    for dep in needs:
+        visit(name_of(dep), name)
     order.append(path)
 
 for name in wanted:
-    path = by_name.get(name.replace("_", "-"))
-    if path is None:
-        sys.exit(f"module {name} is not in {moddir}/modules.dep: this kernel has no CAN support")
-    visit(path)
+    visit(name, "the rigd VM")
 print("\n".join(order))
 PY
 }
@@ -376,7 +413,7 @@ prepare_cache() {
 	local release=${KERNEL_PKG#linux-image-}
 	local vmlinuz=$build/pkg/boot/vmlinuz-$release moddir=$build/pkg/lib/modules/$release
 	[[ -f $vmlinuz ]] || vm_failure "$KERNEL_PKG has no boot/vmlinuz-$release"
-	[[ -f $moddir/modules.dep ]] || vm_failure "$KERNEL_PKG has no lib/modules/$release/modules.dep"
+	[[ -d $moddir/kernel ]] || vm_failure "$KERNEL_PKG has no lib/modules/$release/kernel/"
 
 	mkdir -p "$build/out"
 	local kind
