@@ -8,8 +8,8 @@
 #   ttyS2  one line "RIGD_VM_STATUS <code> <exited|timeout>" (a file on the host)
 # Any failure before the command runs powers off without writing a status: the host reports a VM failure.
 #
-# Files from run-in-vm.sh: /etc/rigd-vm/run.conf (RIGD_VM_VCAN_COUNT, RIGD_VM_TIMEOUT_S),
-# /etc/rigd-vm/modules (the .ko files in load order), /etc/rigd-vm/cmd.sh (cd, exports, exec).
+# Files from run-in-vm.sh: /etc/rigd-vm/run.conf (RIGD_VM_VCAN_COUNT, RIGD_VM_TIMEOUT_S, RIGD_VM_WORKDIR),
+# /etc/rigd-vm/modules (the .ko files in load order), /etc/rigd-vm/cmd.sh (exports, exec).
 
 /bin/busybox mount -t devtmpfs devtmpfs /dev
 # PID 1 starts with no console when the initramfs has no /dev/console: use ttyS0 from here on.
@@ -24,8 +24,8 @@ fail() {
 
 mount -t proc proc /proc || fail "mount /proc"
 mount -t sysfs sysfs /sys || fail "mount /sys"
-mount -t tmpfs -o mode=1777 tmpfs /tmp || fail "mount /tmp"
-mount -t tmpfs -o mode=755 tmpfs /run || fail "mount /run"
+# /tmp and /run stay on the initramfs root (itself in RAM), so that files shipped there stay visible.
+chmod 1777 /tmp
 mkdir -p /dev/pts /dev/shm
 mount -t devpts devpts /dev/pts || fail "mount /dev/pts"
 mount -t tmpfs -o mode=1777 tmpfs /dev/shm || fail "mount /dev/shm"
@@ -47,6 +47,7 @@ while [ "$i" -lt "$RIGD_VM_VCAN_COUNT" ]; do
 done
 log "$RIGD_VM_VCAN_COUNT vcan interface(s) up; running the command (limit ${RIGD_VM_TIMEOUT_S} s)"
 
+cd "$RIGD_VM_WORKDIR" || fail "cd $RIGD_VM_WORKDIR"
 # The command in its own session, so that a time-out kills everything it started.
 setsid sh /etc/rigd-vm/cmd.sh </dev/null >/dev/ttyS1 2>&1 &
 pid=$!
@@ -54,7 +55,7 @@ pid=$!
 	sleep "$RIGD_VM_TIMEOUT_S"
 	: >/run/timed-out
 	kill -TERM "-$pid" 2>/dev/null
-	sleep 5
+	sleep 3
 	kill -KILL "-$pid" 2>/dev/null
 ) &
 watchdog=$!
