@@ -1,4 +1,5 @@
 #!/bin/busybox sh
+# shellcheck shell=dash
 # guest-init.sh: the /init of the throw-away VM that run-in-vm.sh boots (busybox sh, PID 1).
 #
 # Mounts the kernel filesystems, loads the CAN modules, brings up vcan0 (..vcanN-1), runs the command that
