@@ -398,13 +398,14 @@ prepare_cache() {
 	# shellcheck disable=SC2064 # expand now: the path is fixed
 	trap "rm -rf '$build'" EXIT
 
-	# Download as the user: apt-get download needs no root, and as root it only warns that it cannot
-	# drop privileges into a folder _apt cannot write.
-	local deb
-	if ! (cd "$build" && apt-get -q download "$KERNEL_PKG=$KERNEL_VERSION" >&2); then
+	# apt-get download needs no root; as root, tell it not to hand the download to the _apt user, who
+	# cannot write here.
+	local deb sandbox=()
+	if ((EUID == 0)); then sandbox=(-o APT::Sandbox::User=root); fi
+	if ! (cd "$build" && apt-get -q "${sandbox[@]}" download "$KERNEL_PKG=$KERNEL_VERSION" >&2); then
 		apt_update_once || true
 		resolve_kernel
-		(cd "$build" && apt-get -q download "$KERNEL_PKG=$KERNEL_VERSION" >&2) ||
+		(cd "$build" && apt-get -q "${sandbox[@]}" download "$KERNEL_PKG=$KERNEL_VERSION" >&2) ||
 			vm_failure "apt-get download $KERNEL_PKG=$KERNEL_VERSION failed"
 		KERNEL_DIR=$CACHE_DIR/${KERNEL_PKG}_${KERNEL_VERSION}_L${LAYOUT_VERSION}
 	fi
@@ -458,6 +459,13 @@ prepare_cache() {
 	mv "$build/out" "$KERNEL_DIR"
 	rm -rf "$build"
 	trap - EXIT
+	# Keep this kernel and the one before it (a run may still be using it); older ones go.
+	local old
+	find "$CACHE_DIR" -mindepth 1 -maxdepth 1 -type d -name 'linux-image-*_L*' -printf '%T@ %p\n' |
+		sort -rn | tail -n +3 | cut -d' ' -f2- | while read -r old; do
+		say "removing the old cached kernel $old"
+		rm -rf "$old"
+	done
 	exec 9>&-
 	say "prepared $KERNEL_DIR in $(elapsed_s "$t0") s ($(du -sh "$KERNEL_DIR" | cut -f1))"
 }

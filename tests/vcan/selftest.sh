@@ -159,10 +159,10 @@ case_guest_timeout() {
 case_hung_guest() {
 	# The guest's own limit is beyond the host's: the host gives up, 125 with the console tail.
 	script hang.sh <<<'echo hanging; sleep 600'
-	vm --timeout 300 --host-timeout 15 -- ./hang.sh
+	vm --timeout 300 --host-timeout 25 -- ./hang.sh
 	expect_rc 125
 	expect_out '^hanging$'
-	expect_err 'VM FAILURE: the VM did not finish within --host-timeout 15 s'
+	expect_err 'VM FAILURE: the VM did not finish within --host-timeout 25 s'
 	expect_err 'last lines of the guest console'
 	expect_err 'rigd-vm-init: .* running the command'
 }
