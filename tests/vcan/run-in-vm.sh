@@ -60,7 +60,6 @@ readonly VM_FAILURE=125
 readonly LAYOUT_VERSION=1
 # Modules loaded in the guest (with their modules.dep dependencies), by module name.
 readonly CAN_MODULES=(can can-raw can-dev vcan can-bcm can-gw)
-readonly PACKAGES=(qemu-system-x86 busybox-static cpio can-utils)
 
 SCRIPT_DIR=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 readonly SCRIPT_DIR
@@ -189,13 +188,20 @@ apt_update_once() {
 	say "apt-get update"
 	apt_get update >&2 || vm_failure "apt-get update failed"
 }
-package_installed() { [[ $(dpkg-query -W -f='${db:Status-Status}' "$1" 2>/dev/null) == installed ]]; }
 # True when apt knows no candidate for the package: the package lists are missing or too old.
 apt_has_no_candidate() { ! apt-cache policy "$1" 2>/dev/null | grep -q 'Candidate: [^(]'; }
+is_static_busybox() {
+	local b
+	b=$(command -v busybox) && ! ldd "$b" >/dev/null 2>&1
+}
 
+# Checks the tools, not the package database, so that a host with them from elsewhere needs no apt.
 ensure_packages() {
-	local missing=() p
-	for p in "${PACKAGES[@]}"; do package_installed "$p" || missing+=("$p"); done
+	local missing=()
+	command -v qemu-system-x86_64 >/dev/null || missing+=(qemu-system-x86)
+	is_static_busybox || missing+=(busybox-static)
+	command -v cpio >/dev/null || missing+=(cpio)
+	command -v candump >/dev/null || missing+=(can-utils)
 	command -v python3 >/dev/null || missing+=(python3-minimal)
 	((${#missing[@]})) || return 0
 	command -v apt-get >/dev/null || vm_failure "missing packages ${missing[*]}, and no apt-get to install them"

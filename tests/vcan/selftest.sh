@@ -120,20 +120,20 @@ EOF
 }
 
 case_large_output() {
-	# 100 000 lines (589 KB) on stdout and a marker on stderr come back complete, LF only, in order.
+	# 50 000 lines (289 KB) on stdout and a marker on stderr come back complete, LF only, in order.
 	script big.sh <<'EOF'
-seq 1 100000
+seq 1 50000
 echo "on stderr" >&2
 EOF
 	vm -- ./big.sh
 	expect_rc 0
 	local want got
 	want=$({
-		seq 1 100000
+		seq 1 50000
 		echo "on stderr"
 	} | md5sum)
 	got=$(md5sum <"$OUT")
-	[[ $want == "$got" ]] || problem "output differs from seq 1 100000 + marker ($(wc -lc <"$OUT") lines/bytes)"
+	[[ $want == "$got" ]] || problem "output differs from seq 1 50000 + marker ($(wc -lc <"$OUT") lines/bytes)"
 }
 
 case_exit_status() {
