@@ -13,9 +13,9 @@
 //!   f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91
 //!
 //! Each section goes through the bilinear transform with its corner frequencies pre-warped, at the
-//! series' own sample rate. At 1 kHz the digital gain is within 1 % of the analogue |H| from 0.5 Hz
-//! to 40 Hz (the residual comes from the low-pass, whose digital version must reach zero at Nyquist);
-//! see `tests/metrics_iso2631.rs`. The tabulated Wk values of ISO 2631-1 Table 3 agree with the
+//! series' own sample rate. At 1 kHz the digital gain of a sine is within 0.02 % of the analogue
+//! |H| from 0.5 Hz to 16 Hz, 0.25 % at 31.5 Hz and 0.75 % at 63 Hz (the low-pass's digital version
+//! must reach zero at Nyquist); see `tests/metrics_iso2631.rs`. The tabulated Wk values of ISO 2631-1 Table 3 agree with the
 //! analogue formula to 0.3 %.
 
 use super::error::{MetricsError, Result, require_finite, require_sample_rate};
