@@ -118,10 +118,10 @@ pub fn step_metrics(
         });
     }
     let tail_len = (spec.final_value_s * sample_rate_hz).round().max(1.0) as usize;
-    if response_m.len() < tail_len + 1 {
+    if response_m.len() <= tail_len {
         return Err(MetricsError::TooShort {
             what: "step response (final-value tail plus one sample)",
-            needed: tail_len + 1,
+            needed: tail_len.saturating_add(1),
             got: response_m.len(),
         });
     }
