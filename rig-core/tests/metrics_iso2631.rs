@@ -104,7 +104,10 @@ fn sines_through_the_digital_wk_have_the_analogue_gain_at_1_khz() {
         let measured = measured_gain(f);
         let analogue = wk_analogue(f);
         let error = (measured - analogue) / analogue;
-        eprintln!("{f:>5} Hz: digital {measured:.5} analogue {analogue:.5} ({:+.3} %)", 100.0 * error);
+        eprintln!(
+            "{f:>5} Hz: digital {measured:.5} analogue {analogue:.5} ({:+.3} %)",
+            100.0 * error
+        );
         assert!(
             error.abs() < tolerance,
             "{f} Hz: digital {measured:.5} analogue {analogue:.5} ({:+.3} %)",
@@ -116,7 +119,13 @@ fn sines_through_the_digital_wk_have_the_analogue_gain_at_1_khz() {
 #[test]
 fn sines_through_the_digital_wk_have_the_tabulated_gain() {
     // Table 3 values, to the 3 significant figures printed plus the analogue formula's 0.3 %.
-    for (f, expected) in [(1.0, 0.482), (2.0, 0.531), (4.0, 0.967), (8.0, 1.036), (16.0, 0.768)] {
+    for (f, expected) in [
+        (1.0, 0.482),
+        (2.0, 0.531),
+        (4.0, 0.967),
+        (8.0, 1.036),
+        (16.0, 0.768),
+    ] {
         let measured = measured_gain(f);
         assert!(
             (measured - expected).abs() / expected < 0.01,

@@ -81,7 +81,9 @@ fn step_run(system: &SecondOrder, step_s: f64) -> RunSeries {
     RunSeries {
         sample_rate_hz: FS_HZ,
         t0_s: 0.0,
-        sprung_displacement_m: (0..n).map(|i| 0.12 + 0.05 * system.y(t(i) - step_s)).collect(),
+        sprung_displacement_m: (0..n)
+            .map(|i| 0.12 + 0.05 * system.y(t(i) - step_s))
+            .collect(),
         body_acceleration_mps2: (0..n)
             .map(|i| 0.05 * system.y_ddot(t(i) - step_s))
             .collect(),
@@ -160,7 +162,9 @@ fn step_metrics_on_a_bare_series_match_the_closed_form() {
         zeta: 0.4,
         wn: 2.0 * PI,
     };
-    let x: Vec<f64> = (0..8000).map(|i| -0.05 * system.y(i as f64 / FS_HZ)).collect();
+    let x: Vec<f64> = (0..8000)
+        .map(|i| -0.05 * system.y(i as f64 / FS_HZ))
+        .collect();
     // A downward step: overshoot is still measured in the step direction.
     let m = step_metrics(&x, FS_HZ, 0.0, 0.0, &StepSpec::at(0.0)).unwrap();
     assert!((m.step_m + 0.05).abs() < 1e-9);
@@ -246,9 +250,15 @@ fn a_window_mean_reference_agrees_for_zero_mean_signals() {
     let mean = run_metrics(&series, &road_params(StaticReference::WindowMean)).unwrap();
     // Whole periods of every sine lie in the window, so its mean is the static level.
     for (a, b) in [
-        (pre.body_acceleration_rms_mps2, mean.body_acceleration_rms_mps2),
+        (
+            pre.body_acceleration_rms_mps2,
+            mean.body_acceleration_rms_mps2,
+        ),
         (pre.tire_dynamic_load_rms_n, mean.tire_dynamic_load_rms_n),
-        (pre.suspension_deflection_rms_m, mean.suspension_deflection_rms_m),
+        (
+            pre.suspension_deflection_rms_m,
+            mean.suspension_deflection_rms_m,
+        ),
     ] {
         assert!((a - b).abs() < 1e-9 * a, "{a} vs {b}");
     }

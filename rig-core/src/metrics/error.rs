@@ -15,7 +15,9 @@ pub enum MetricsError {
         value: f64,
     },
 
-    #[error("{what} has {len} samples but {reference} has {expected}; all channels of a run must have the same length")]
+    #[error(
+        "{what} has {len} samples but {reference} has {expected}; all channels of a run must have the same length"
+    )]
     LengthMismatch {
         what: &'static str,
         len: usize,

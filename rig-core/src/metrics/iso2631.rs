@@ -97,11 +97,7 @@ pub fn weighting_filter(params: &WeightingParams, sample_rate_hz: f64) -> Result
             den: [1.0, 1.0 / (p.q4 * w4), 1.0 / (w4 * w4)],
         },
         AnalogSection {
-            num: [
-                step_gain,
-                step_gain / (p.q5 * w5),
-                step_gain / (w5 * w5),
-            ],
+            num: [step_gain, step_gain / (p.q5 * w5), step_gain / (w5 * w5)],
             den: [1.0, 1.0 / (p.q6 * w6), 1.0 / (w6 * w6)],
         },
     ];

@@ -92,8 +92,12 @@ pub fn welch_psd(samples: &[f64], sample_rate_hz: f64, segment_len: usize) -> Re
     for (k, p) in density.iter_mut().enumerate() {
         // One-sided: fold the negative frequencies onto the positive ones; DC and (for even n)
         // Nyquist have no mirror image.
-        let nyquist = n % 2 == 0 && k == bins - 1;
-        *p *= if k == 0 || nyquist { scale } else { 2.0 * scale };
+        let nyquist = n.is_multiple_of(2) && k == bins - 1;
+        *p *= if k == 0 || nyquist {
+            scale
+        } else {
+            2.0 * scale
+        };
     }
     let resolution_hz = sample_rate_hz / n as f64;
     Ok(Psd {

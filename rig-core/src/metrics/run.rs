@@ -234,7 +234,9 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
         suspension_deflection_m: level(&series.suspension_deflection_m),
         tire_deflection_m: level(&series.tire_deflection_m),
     };
-    let dynamic = |x: &[f64], level: f64| -> Vec<f64> { x[window.clone()].iter().map(|v| v - level).collect() };
+    let dynamic = |x: &[f64], level: f64| -> Vec<f64> {
+        x[window.clone()].iter().map(|v| v - level).collect()
+    };
 
     let acceleration = dynamic(
         &series.body_acceleration_mps2,
@@ -411,10 +413,19 @@ mod tests {
     fn the_window_picks_the_samples_whose_times_lie_in_it() {
         let w = |start_s, end_s| TimeWindow { start_s, end_s };
         // 1 kHz from t0 = 2 s, 10 000 samples: 2 s .. 12 s.
-        assert_eq!(sample_range("w", w(2.0, 12.0), 2.0, 1000.0, 10_000).unwrap(), 0..10_000);
-        assert_eq!(sample_range("w", w(3.0, 4.0), 2.0, 1000.0, 10_000).unwrap(), 1000..2000);
+        assert_eq!(
+            sample_range("w", w(2.0, 12.0), 2.0, 1000.0, 10_000).unwrap(),
+            0..10_000
+        );
+        assert_eq!(
+            sample_range("w", w(3.0, 4.0), 2.0, 1000.0, 10_000).unwrap(),
+            1000..2000
+        );
         // Between samples: the first sample at or after the start.
-        assert_eq!(sample_range("w", w(3.0004, 4.0), 2.0, 1000.0, 10_000).unwrap(), 1001..2000);
+        assert_eq!(
+            sample_range("w", w(3.0004, 4.0), 2.0, 1000.0, 10_000).unwrap(),
+            1001..2000
+        );
         assert!(sample_range("w", w(1.0, 4.0), 2.0, 1000.0, 10_000).is_err());
         assert!(sample_range("w", w(3.0, 12.5), 2.0, 1000.0, 10_000).is_err());
         assert!(sample_range("w", w(4.0, 3.0), 2.0, 1000.0, 10_000).is_err());

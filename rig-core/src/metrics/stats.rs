@@ -116,10 +116,7 @@ mod tests {
 
     #[test]
     fn empty_or_non_finite_repeats_are_errors_that_say_which() {
-        assert!(matches!(
-            repeat_stats(&[]),
-            Err(MetricsError::Empty { .. })
-        ));
+        assert!(matches!(repeat_stats(&[]), Err(MetricsError::Empty { .. })));
         assert_eq!(
             repeat_stats(&[1.0, f64::NAN]).unwrap_err().to_string(),
             "repeat values: sample 1 is NaN, expected a finite number"

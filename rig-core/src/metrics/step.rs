@@ -153,7 +153,10 @@ pub fn step_metrics(
 
     let band_m = spec.settling_band * step_m.abs();
     let deviation = |i: usize| response_m[i] - final_m;
-    let settling_time_s = match (0..response_m.len()).rev().find(|&i| deviation(i).abs() > band_m) {
+    let settling_time_s = match (0..response_m.len())
+        .rev()
+        .find(|&i| deviation(i).abs() > band_m)
+    {
         None => Some(0.0),
         Some(last) if last + 1 == response_m.len() => None,
         Some(last) => {
