@@ -171,7 +171,7 @@ fn weighted_figures_of_a_settled_sine() {
     let amplitude = wk_analogue(f);
     assert!((w.rms_mps2 - amplitude / 2f64.sqrt()).abs() / amplitude < 0.01);
     assert!((w.peak_mps2 - amplitude).abs() / amplitude < 0.01);
-    assert!((w.crest_factor - 2f64.sqrt()).abs() < 1e-3);
+    assert!((w.crest_factor.unwrap() - 2f64.sqrt()).abs() < 1e-3);
     let vdv_expected = (amplitude.powi(4) * 10.0 * 3.0 / 8.0).powf(0.25);
     assert!((w.vdv_mps1_75 - vdv_expected).abs() / vdv_expected < 0.01);
     // A steady sine's 1 s running RMS is its RMS (1 s holds 4 whole periods).

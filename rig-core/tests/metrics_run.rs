@@ -237,6 +237,25 @@ fn sines_on_static_offsets_give_their_rms_peak_tire_load_and_dlc() {
     // the filter's start-up transient (-0.4 % of the 10 s RMS here) is inside the window.
     close(m.weighted.rms_mps2, 0.967 * 1.2 / root2, 0.01);
     assert!(m.step.is_none());
+
+    // The record survives the journal's JSON (to the last bit only with serde_json's
+    // `float_roundtrip` feature, which the workspace does not enable: 1 ulp here).
+    let json = serde_json::to_string(&m).unwrap();
+    let back: rig_core::metrics::RunMetrics = serde_json::from_str(&json).unwrap();
+    close(back.weighted.rms_mps2, m.weighted.rms_mps2, 1e-15);
+    close(
+        back.suspension_deflection_peak_m,
+        m.suspension_deflection_peak_m,
+        1e-15,
+    );
+    assert_eq!(
+        back.weighted.crest_factor.is_some(),
+        m.weighted.crest_factor.is_some()
+    );
+    assert_eq!(
+        (back.samples, back.window, back.step),
+        (m.samples, m.window, m.step)
+    );
 }
 
 #[test]

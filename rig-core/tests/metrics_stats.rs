@@ -179,7 +179,7 @@ fn run(a: f64, d: f64, settling_time_s: Option<f64>) -> RunMetrics {
         weighted: WeightedVibration {
             rms_mps2: 0.8 * a,
             peak_mps2: 2.5 * a,
-            crest_factor: 3.1,
+            crest_factor: Some(3.1),
             vdv_mps1_75: 1.5 * a,
             mtvv_mps2: Some(a),
         },
@@ -239,7 +239,7 @@ fn best_run_names_a_run_with_a_non_finite_value() {
         best_run(&runs, BestRunCriterion::DEFAULT)
             .unwrap_err()
             .to_string(),
-        "run 1: body_acceleration_rms_mps2 is NaN, so the runs cannot be ranked by it"
+        "run 1: body_acceleration_rms_mps2 is NaN, expected a finite number"
     );
     assert!(matches!(
         best_run(&runs, BestRunCriterion::Lowest(Metric::SettlingTime)),

@@ -56,8 +56,8 @@ pub enum MetricsError {
         reason: &'static str,
     },
 
-    #[error("run {run_index}: {metric} is {value}, so the runs cannot be ranked by it")]
-    UnrankableRun {
+    #[error("run {run_index}: {metric} is {value}, expected a finite number")]
+    NonFiniteRunMetric {
         run_index: usize,
         metric: &'static str,
         value: f64,

@@ -173,8 +173,9 @@ pub struct WeightedVibration {
     pub rms_mps2: f64,
     /// Peak |a_w|, m/s^2.
     pub peak_mps2: f64,
-    /// Peak over RMS; ISO 2631-1 considers the RMS method alone sufficient up to 9.
-    pub crest_factor: f64,
+    /// Peak over RMS; ISO 2631-1 considers the RMS method alone sufficient up to 9. `None` for
+    /// an all-zero signal, where it is undefined (and NaN would not survive JSON).
+    pub crest_factor: Option<f64>,
     /// Vibration dose value, m/s^1.75.
     pub vdv_mps1_75: f64,
     /// Maximum 1 s running RMS, m/s^2; `None` for a window shorter than 1 s.
@@ -193,7 +194,7 @@ pub fn weighted_vibration(weighted_mps2: &[f64], sample_rate_hz: f64) -> Result<
     Ok(WeightedVibration {
         rms_mps2: rms(weighted_mps2),
         peak_mps2: peak_abs(weighted_mps2),
-        crest_factor: crest_factor(weighted_mps2),
+        crest_factor: Some(crest_factor(weighted_mps2)).filter(|c| c.is_finite()),
         vdv_mps1_75: vdv(weighted_mps2, sample_rate_hz),
         mtvv_mps2: mtvv(weighted_mps2, sample_rate_hz, MTVV_INTEGRATION_S)?,
     })

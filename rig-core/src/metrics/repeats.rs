@@ -43,7 +43,7 @@ pub fn best_run(runs: &[RunMetrics], criterion: BestRunCriterion) -> Result<usiz
     for (run_index, run) in runs.iter().enumerate() {
         if let Some(value) = metric.value(run) {
             if !value.is_finite() {
-                return Err(MetricsError::UnrankableRun {
+                return Err(MetricsError::NonFiniteRunMetric {
                     run_index,
                     metric: metric.name(),
                     value,
@@ -135,7 +135,7 @@ pub fn summarize_variant(
         }
         let stats = repeat_stats(&values).map_err(|e| match e {
             // Name the run, not the position among the runs that have the metric.
-            MetricsError::NonFinite { value, .. } => MetricsError::UnrankableRun {
+            MetricsError::NonFinite { value, .. } => MetricsError::NonFiniteRunMetric {
                 run_index: runs
                     .iter()
                     .position(|r| metric.value(r).is_some_and(|v| !v.is_finite()))

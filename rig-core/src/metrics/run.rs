@@ -91,7 +91,8 @@ pub struct RunMetrics {
     /// k_t times the dynamic tire deflection, N.
     pub tire_dynamic_load_rms_n: f64,
     pub tire_dynamic_load_peak_n: f64,
-    /// Standard deviation of the dynamic tire load over the static tire load.
+    /// Dynamic load coefficient: the standard deviation of the dynamic tire load (about its mean
+    /// over the window) over the static tire load.
     pub dynamic_load_coefficient: f64,
     /// ISO 2631-1 Wk-weighted body acceleration figures.
     pub weighted: WeightedVibration,
@@ -250,8 +251,8 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
     let k_t = params.tire_stiffness_n_per_m;
     let tire_load_n: Vec<f64> = tire.iter().map(|x| k_t * x).collect();
 
-    let offset_free: Vec<f64> = series
-        .body_acceleration_mps2
+    // Nothing after the window enters the figures, so the filter stops at its end.
+    let offset_free: Vec<f64> = series.body_acceleration_mps2[..window.end]
         .iter()
         .map(|a| a - static_levels.body_acceleration_mps2)
         .collect();
@@ -309,25 +310,40 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
 }
 
 /// One scalar figure of a [`RunMetrics`], to summarise over repeats and compare between variants.
-/// For every one of them lower is better.
+/// For every one of them lower is better. Serialized as its [`Metric::name`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
 pub enum Metric {
+    #[serde(rename = "body_acceleration_rms_mps2")]
     BodyAccelerationRms,
+    #[serde(rename = "body_acceleration_peak_mps2")]
     BodyAccelerationPeak,
+    #[serde(rename = "suspension_deflection_rms_m")]
     SuspensionDeflectionRms,
+    #[serde(rename = "suspension_deflection_peak_m")]
     SuspensionDeflectionPeak,
+    #[serde(rename = "tire_deflection_rms_m")]
     TireDeflectionRms,
+    #[serde(rename = "tire_deflection_peak_m")]
     TireDeflectionPeak,
+    #[serde(rename = "tire_dynamic_load_rms_n")]
     TireDynamicLoadRms,
+    #[serde(rename = "tire_dynamic_load_peak_n")]
     TireDynamicLoadPeak,
+    #[serde(rename = "dynamic_load_coefficient")]
     DynamicLoadCoefficient,
+    #[serde(rename = "wk_weighted_acceleration_rms_mps2")]
     WeightedAccelerationRms,
+    #[serde(rename = "wk_crest_factor")]
     CrestFactor,
+    #[serde(rename = "wk_vdv_mps1_75")]
     VibrationDoseValue,
+    #[serde(rename = "wk_mtvv_mps2")]
     MaximumTransientVibrationValue,
+    #[serde(rename = "step_sprung_displacement_peak_m")]
     SprungDisplacementPeak,
+    #[serde(rename = "step_overshoot_pct")]
     Overshoot,
+    #[serde(rename = "step_settling_time_s")]
     SettlingTime,
 }
 
@@ -375,7 +391,8 @@ impl Metric {
     }
 
     /// The metric's value for a run; `None` where it does not apply (step figures of a road run,
-    /// a settling time the run never reached, an MTVV of a window shorter than 1 s).
+    /// a settling time the run never reached, an MTVV of a window shorter than 1 s, the crest
+    /// factor of a motionless run).
     pub fn value(self, run: &RunMetrics) -> Option<f64> {
         let step = run.step.as_ref();
         match self {
@@ -389,7 +406,7 @@ impl Metric {
             Metric::TireDynamicLoadPeak => Some(run.tire_dynamic_load_peak_n),
             Metric::DynamicLoadCoefficient => Some(run.dynamic_load_coefficient),
             Metric::WeightedAccelerationRms => Some(run.weighted.rms_mps2),
-            Metric::CrestFactor => Some(run.weighted.crest_factor),
+            Metric::CrestFactor => run.weighted.crest_factor,
             Metric::VibrationDoseValue => Some(run.weighted.vdv_mps1_75),
             Metric::MaximumTransientVibrationValue => run.weighted.mtvv_mps2,
             Metric::SprungDisplacementPeak => step.map(|s| s.peak_m),
@@ -430,6 +447,16 @@ mod tests {
         assert!(sample_range("w", w(3.0, 12.5), 2.0, 1000.0, 10_000).is_err());
         assert!(sample_range("w", w(4.0, 3.0), 2.0, 1000.0, 10_000).is_err());
         assert!(sample_range("w", w(f64::NAN, 3.0), 2.0, 1000.0, 10_000).is_err());
+    }
+
+    #[test]
+    fn metrics_serialize_as_their_names() {
+        for m in Metric::ALL {
+            assert_eq!(
+                serde_json::to_string(&m).unwrap(),
+                format!("\"{}\"", m.name())
+            );
+        }
     }
 
     #[test]
