@@ -1,0 +1,465 @@
+//! What a recording says about its run: the rig, the suspension variant with its parameters, the
+//! excitation with its seed and window, the run (campaign, repeat index, time origin) and the
+//! software. Stored as MCAP metadata records (string maps), one per struct here, so that a report
+//! can recompute every metric from the recording alone.
+//!
+//! Numbers are written with Rust's shortest round-trip formatting, so they read back exactly.
+
+use std::collections::BTreeMap;
+
+/// One MCAP metadata record: a name and a string map.
+pub type MetadataRecord = BTreeMap<String, String>;
+
+/// Metadata record names.
+pub const RIG: &str = "rig";
+pub const VARIANT: &str = "variant";
+pub const EXCITATION: &str = "excitation";
+pub const RUN: &str = "run";
+pub const SOFTWARE: &str = "software";
+/// Written when the file is created: format version.
+pub const RECORDING: &str = "recording";
+/// Written by `finish`: message counts and drops. Absent in a file that was never finished.
+pub const RECORDING_END: &str = "recording_end";
+
+/// Version of the recording layout (channels, schemas, metadata keys) written by this code.
+pub const FORMAT_VERSION: u32 = 1;
+
+/// Everything about a run that is not a message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunMetadata {
+    pub rig: RigInfo,
+    pub variant: VariantInfo,
+    pub excitation: ExcitationInfo,
+    pub run: RunInfo,
+    pub software: SoftwareInfo,
+}
+
+/// The bench as configured for the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RigInfo {
+    pub name: String,
+    /// Tire spring stiffness k_t: tire dynamic load = k_t * tire deflection.
+    pub tire_stiffness_n_per_m: f64,
+    /// DAQ sample rate f_s: sample time = t0 + counter / f_s.
+    pub sample_rate_hz: f64,
+    pub control_rate_hz: f64,
+    pub can_interface: String,
+    pub bitrate_bps: u32,
+}
+
+/// The suspension variant under test, with every parameter as the config gave it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantInfo {
+    pub name: String,
+    /// Parameter name (with its unit, e.g. `sprung_mass_kg`) to value, as text.
+    pub parameters: BTreeMap<String, String>,
+}
+
+/// The excitation signal and the window the metrics are taken over.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExcitationInfo {
+    /// `step`, `iso8608`, `sine`, ...
+    pub kind: String,
+    /// Seed of a random excitation (road profile), if it has one.
+    pub seed: Option<u64>,
+    /// Start of the excitation on the run time base, s.
+    pub start_s: f64,
+    pub duration_s: f64,
+    /// The signal's own parameters (e.g. `class = D`, `amplitude_m = 0.05`), as text.
+    pub parameters: BTreeMap<String, String>,
+}
+
+impl ExcitationInfo {
+    /// The metrics window `[start_s, start_s + duration_s)` on the run time base.
+    pub fn window_s(&self) -> (f64, f64) {
+        (self.start_s, self.start_s + self.duration_s)
+    }
+}
+
+/// Which run of the campaign this is.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunInfo {
+    pub campaign: String,
+    /// e.g. `original/step/run-01`.
+    pub run_id: String,
+    /// 1-based repeat index within its variant and excitation.
+    pub repeat_index: u32,
+    /// Origin of the run time base (`t_s = 0`), ns since the Unix epoch.
+    pub t0_unix_ns: u64,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoftwareInfo {
+    pub rigd_version: String,
+    pub git_revision: Option<String>,
+}
+
+impl SoftwareInfo {
+    /// This build: the package version and, if the build set `RIGD_GIT_REVISION`, the revision.
+    pub fn current() -> Self {
+        Self {
+            rigd_version: env!("CARGO_PKG_VERSION").to_string(),
+            git_revision: option_env!("RIGD_GIT_REVISION").map(str::to_string),
+        }
+    }
+}
+
+/// What `finish` writes: totals as the writer counted them.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RecordingEnd {
+    /// Messages written, per topic name.
+    pub messages: BTreeMap<String, u64>,
+    /// Messages the writer task's queue dropped (0 when the recorder was used directly).
+    pub dropped_messages: u64,
+}
+
+/// A metadata record that is missing or malformed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MetadataError {
+    #[error("metadata record `{record}` is missing")]
+    MissingRecord { record: &'static str },
+    #[error("metadata record `{record}` has no key `{key}`")]
+    MissingKey { record: &'static str, key: String },
+    #[error("metadata record `{record}`, key `{key}`: `{value}` is not {expected}")]
+    BadValue {
+        record: &'static str,
+        key: String,
+        value: String,
+        expected: &'static str,
+    },
+    #[error(
+        "metadata record `{record}`: parameter `{key}` clashes with a key the record uses itself"
+    )]
+    ReservedKey { record: &'static str, key: String },
+}
+
+const VARIANT_KEYS: [&str; 1] = ["name"];
+const EXCITATION_KEYS: [&str; 4] = ["kind", "seed", "start_s", "duration_s"];
+
+impl RunMetadata {
+    /// The metadata records, by name, in the order they are written.
+    pub fn to_records(&self) -> Result<Vec<(&'static str, MetadataRecord)>, MetadataError> {
+        let rig = &self.rig;
+        let rig_record = record([
+            ("name", rig.name.clone()),
+            (
+                "tire_stiffness_n_per_m",
+                rig.tire_stiffness_n_per_m.to_string(),
+            ),
+            ("sample_rate_hz", rig.sample_rate_hz.to_string()),
+            ("control_rate_hz", rig.control_rate_hz.to_string()),
+            ("can_interface", rig.can_interface.clone()),
+            ("bitrate_bps", rig.bitrate_bps.to_string()),
+        ]);
+
+        let mut variant = record([("name", self.variant.name.clone())]);
+        merge_parameters(VARIANT, &mut variant, &VARIANT_KEYS, &self.variant.parameters)?;
+
+        let ex = &self.excitation;
+        let mut excitation = record([
+            ("kind", ex.kind.clone()),
+            ("start_s", ex.start_s.to_string()),
+            ("duration_s", ex.duration_s.to_string()),
+        ]);
+        if let Some(seed) = ex.seed {
+            excitation.insert("seed".into(), seed.to_string());
+        }
+        merge_parameters(EXCITATION, &mut excitation, &EXCITATION_KEYS, &ex.parameters)?;
+
+        let run = record([
+            ("campaign", self.run.campaign.clone()),
+            ("run_id", self.run.run_id.clone()),
+            ("repeat_index", self.run.repeat_index.to_string()),
+            ("t0_unix_ns", self.run.t0_unix_ns.to_string()),
+        ]);
+
+        let mut software = record([("rigd_version", self.software.rigd_version.clone())]);
+        if let Some(rev) = &self.software.git_revision {
+            software.insert("git_revision".into(), rev.clone());
+        }
+
+        Ok(vec![
+            (RIG, rig_record),
+            (VARIANT, variant),
+            (EXCITATION, excitation),
+            (RUN, run),
+            (SOFTWARE, software),
+        ])
+    }
+
+    /// Parses the records written by [`RunMetadata::to_records`].
+    pub fn from_records(records: &BTreeMap<String, MetadataRecord>) -> Result<Self, MetadataError> {
+        let rig = Fields::of(records, RIG)?;
+        let variant = Fields::of(records, VARIANT)?;
+        let excitation = Fields::of(records, EXCITATION)?;
+        let run = Fields::of(records, RUN)?;
+        let software = Fields::of(records, SOFTWARE)?;
+        Ok(Self {
+            rig: RigInfo {
+                name: rig.text("name")?,
+                tire_stiffness_n_per_m: rig.number("tire_stiffness_n_per_m")?,
+                sample_rate_hz: rig.number("sample_rate_hz")?,
+                control_rate_hz: rig.number("control_rate_hz")?,
+                can_interface: rig.text("can_interface")?,
+                bitrate_bps: rig.parse("bitrate_bps", "an unsigned 32-bit integer")?,
+            },
+            variant: VariantInfo {
+                name: variant.text("name")?,
+                parameters: variant.rest(&VARIANT_KEYS),
+            },
+            excitation: ExcitationInfo {
+                kind: excitation.text("kind")?,
+                seed: excitation.optional("seed", "an unsigned 64-bit integer")?,
+                start_s: excitation.number("start_s")?,
+                duration_s: excitation.number("duration_s")?,
+                parameters: excitation.rest(&EXCITATION_KEYS),
+            },
+            run: RunInfo {
+                campaign: run.text("campaign")?,
+                run_id: run.text("run_id")?,
+                repeat_index: run.parse("repeat_index", "an unsigned 32-bit integer")?,
+                t0_unix_ns: run.parse("t0_unix_ns", "an unsigned 64-bit integer")?,
+            },
+            software: SoftwareInfo {
+                rigd_version: software.text("rigd_version")?,
+                git_revision: software.optional("git_revision", "text")?,
+            },
+        })
+    }
+}
+
+impl RecordingEnd {
+    pub fn to_record(&self) -> MetadataRecord {
+        let mut r = record([("dropped_messages", self.dropped_messages.to_string())]);
+        for (topic, n) in &self.messages {
+            r.insert(format!("messages {topic}"), n.to_string());
+        }
+        r
+    }
+
+    pub fn from_record(r: &MetadataRecord) -> Result<Self, MetadataError> {
+        let fields = Fields {
+            name: RECORDING_END,
+            map: r,
+        };
+        let mut messages = BTreeMap::new();
+        for (key, value) in r {
+            if let Some(topic) = key.strip_prefix("messages ") {
+                let n = value.parse().map_err(|_| MetadataError::BadValue {
+                    record: RECORDING_END,
+                    key: key.clone(),
+                    value: value.clone(),
+                    expected: "an unsigned 64-bit integer",
+                })?;
+                messages.insert(topic.to_string(), n);
+            }
+        }
+        Ok(Self {
+            messages,
+            dropped_messages: fields.parse("dropped_messages", "an unsigned 64-bit integer")?,
+        })
+    }
+}
+
+fn record<const N: usize>(pairs: [(&str, String); N]) -> MetadataRecord {
+    pairs.into_iter().map(|(k, v)| (k.to_string(), v)).collect()
+}
+
+fn merge_parameters(
+    name: &'static str,
+    into: &mut MetadataRecord,
+    reserved: &[&str],
+    parameters: &BTreeMap<String, String>,
+) -> Result<(), MetadataError> {
+    for (key, value) in parameters {
+        if reserved.contains(&key.as_str()) {
+            return Err(MetadataError::ReservedKey {
+                record: name,
+                key: key.clone(),
+            });
+        }
+        into.insert(key.clone(), value.clone());
+    }
+    Ok(())
+}
+
+/// Typed access to one record, with errors that name the record and key.
+struct Fields<'a> {
+    name: &'static str,
+    map: &'a MetadataRecord,
+}
+
+impl<'a> Fields<'a> {
+    fn of(
+        records: &'a BTreeMap<String, MetadataRecord>,
+        name: &'static str,
+    ) -> Result<Self, MetadataError> {
+        records
+            .get(name)
+            .map(|map| Fields { name, map })
+            .ok_or(MetadataError::MissingRecord { record: name })
+    }
+
+    fn text(&self, key: &str) -> Result<String, MetadataError> {
+        self.map
+            .get(key)
+            .cloned()
+            .ok_or_else(|| MetadataError::MissingKey {
+                record: self.name,
+                key: key.to_string(),
+            })
+    }
+
+    fn parse<T: std::str::FromStr>(
+        &self,
+        key: &str,
+        expected: &'static str,
+    ) -> Result<T, MetadataError> {
+        let value = self.text(key)?;
+        value.parse().map_err(|_| MetadataError::BadValue {
+            record: self.name,
+            key: key.to_string(),
+            value: value.clone(),
+            expected,
+        })
+    }
+
+    fn number(&self, key: &str) -> Result<f64, MetadataError> {
+        self.parse(key, "a number")
+    }
+
+    fn optional<T: std::str::FromStr>(
+        &self,
+        key: &str,
+        expected: &'static str,
+    ) -> Result<Option<T>, MetadataError> {
+        if self.map.contains_key(key) {
+            self.parse(key, expected).map(Some)
+        } else {
+            Ok(None)
+        }
+    }
+
+    fn rest(&self, reserved: &[&str]) -> BTreeMap<String, String> {
+        self.map
+            .iter()
+            .filter(|(k, _)| !reserved.contains(&k.as_str()))
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    pub(crate) fn sample() -> RunMetadata {
+        RunMetadata {
+            rig: RigInfo {
+                name: "3WPG-3000".into(),
+                tire_stiffness_n_per_m: 650_000.0,
+                sample_rate_hz: 1000.0,
+                control_rate_hz: 1000.0,
+                can_interface: "vcan0".into(),
+                bitrate_bps: 1_000_000,
+            },
+            variant: VariantInfo {
+                name: "original".into(),
+                parameters: [("sprung_mass_kg", "1100"), ("orifice_diameter_m", "0.0021")]
+                    .into_iter()
+                    .map(|(k, v)| (k.to_string(), v.to_string()))
+                    .collect(),
+            },
+            excitation: ExcitationInfo {
+                kind: "iso8608".into(),
+                seed: Some(u64::MAX),
+                start_s: 1.5,
+                duration_s: 10.0,
+                parameters: [("class".to_string(), "D".to_string())].into(),
+            },
+            run: RunInfo {
+                campaign: "paper".into(),
+                run_id: "original/road/run-03".into(),
+                repeat_index: 3,
+                t0_unix_ns: 1_700_000_000_123_456_789,
+            },
+            software: SoftwareInfo::current(),
+        }
+    }
+
+    #[test]
+    fn records_round_trip_exactly() {
+        let mut meta = sample();
+        meta.rig.tire_stiffness_n_per_m = 0.1 + 0.2; // not a short decimal
+        let records: BTreeMap<String, MetadataRecord> = meta
+            .to_records()
+            .unwrap()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        assert_eq!(RunMetadata::from_records(&records).unwrap(), meta);
+        assert_eq!(records[EXCITATION]["class"], "D");
+        assert_eq!(records[EXCITATION]["seed"], u64::MAX.to_string());
+
+        meta.excitation.seed = None;
+        meta.software.git_revision = None;
+        let records = meta
+            .to_records()
+            .unwrap()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        assert_eq!(RunMetadata::from_records(&records).unwrap(), meta);
+    }
+
+    #[test]
+    fn bad_records_name_the_record_and_key() {
+        let meta = sample();
+        let mut records: BTreeMap<String, MetadataRecord> = meta
+            .to_records()
+            .unwrap()
+            .into_iter()
+            .map(|(k, v)| (k.to_string(), v))
+            .collect();
+        records
+            .get_mut(RIG)
+            .unwrap()
+            .insert("sample_rate_hz".into(), "fast".into());
+        let err = RunMetadata::from_records(&records).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "metadata record `rig`, key `sample_rate_hz`: `fast` is not a number"
+        );
+        records.get_mut(RIG).unwrap().remove("sample_rate_hz");
+        let err = RunMetadata::from_records(&records).unwrap_err();
+        assert_eq!(err.to_string(), "metadata record `rig` has no key `sample_rate_hz`");
+        records.remove(RUN);
+        let err = RunMetadata::from_records(&records).unwrap_err();
+        assert_eq!(err.to_string(), "metadata record `run` is missing");
+    }
+
+    #[test]
+    fn a_parameter_may_not_shadow_a_record_key() {
+        let mut meta = sample();
+        meta.excitation
+            .parameters
+            .insert("seed".into(), "1".into());
+        assert_eq!(
+            meta.to_records().unwrap_err(),
+            MetadataError::ReservedKey {
+                record: EXCITATION,
+                key: "seed".into()
+            }
+        );
+    }
+
+    #[test]
+    fn recording_end_round_trips() {
+        let end = RecordingEnd {
+            messages: [("/sensors".to_string(), 10_000), ("/can/frames".to_string(), 40_000)]
+                .into(),
+            dropped_messages: 3,
+        };
+        assert_eq!(RecordingEnd::from_record(&end.to_record()).unwrap(), end);
+    }
+}

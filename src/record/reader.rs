@@ -1,0 +1,380 @@
+//! Reading a run recording back: metadata, attachments and every message typed back into its
+//! struct. A complete file is checked against its summary; a `.partial` or cut-off file gives
+//! every message of its complete chunks and says where and why it stopped, instead of failing.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use mcap::read::{ChunkFlattener, Options};
+use mcap::records::Record;
+
+use super::messages::{
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
+    SensorSample, Topic,
+};
+use super::metadata::{
+    MetadataError, MetadataRecord, RECORDING_END, RecordingEnd, RunMetadata,
+};
+use super::writer::AttachmentFile;
+
+/// A message with its MCAP `log_time` (ns since the Unix epoch).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stamped<M> {
+    pub log_time_ns: u64,
+    pub msg: M,
+}
+
+/// How far a file could be read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReadEnd {
+    /// The whole file, summary included, and the message counts match the summary's.
+    Complete,
+    /// The file stops early (a crash, a cut copy, a `.partial` still being written) or is damaged
+    /// from some point on: everything before that point was read.
+    Truncated {
+        /// Messages read before the stop.
+        messages_read: u64,
+        /// `log_time` of the last message read.
+        last_log_time_ns: Option<u64>,
+        /// What the MCAP reader found, e.g. "MCAP file ended in the middle of a record".
+        reason: String,
+    },
+}
+
+/// A run recording, read into memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    pub path: PathBuf,
+    pub metadata: RunMetadata,
+    /// Every metadata record as written, by name.
+    pub raw_metadata: BTreeMap<String, MetadataRecord>,
+    /// Totals written by `finish`; `None` when the writer never finished.
+    pub recording_end: Option<RecordingEnd>,
+    pub attachments: Vec<AttachmentFile>,
+    pub frames: Vec<Stamped<CanFrameMsg>>,
+    pub sensors: Vec<Stamped<SensorSample>>,
+    pub commands: Vec<Stamped<ActuatorCommandMsg>>,
+    pub statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    pub events: Vec<Stamped<EventMsg>>,
+    pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    /// Message counts on topics this version does not know.
+    pub other_topics: BTreeMap<String, u64>,
+    pub end: ReadEnd,
+}
+
+/// Why a recording could not be read at all. Each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{path}: cannot read the file: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: not an MCAP file ({len} bytes, no MCAP magic at the start)")]
+    NotMcap { path: PathBuf, len: usize },
+    #[error("{path}: the file stops before its run metadata, nothing to recover ({reason})")]
+    NoMetadata { path: PathBuf, reason: String },
+    #[error("{path}: {source}")]
+    Metadata {
+        path: PathBuf,
+        source: MetadataError,
+    },
+    #[error(
+        "{path}: channel `{topic}` has schema encoding `{schema_encoding}` and message encoding \
+         `{message_encoding}`, expected `jsonschema` and `json`"
+    )]
+    BadChannel {
+        path: PathBuf,
+        topic: String,
+        schema_encoding: String,
+        message_encoding: String,
+    },
+    #[error("{path}: message {sequence} refers to channel {channel_id}, which the file never defined")]
+    UnknownChannel {
+        path: PathBuf,
+        channel_id: u16,
+        sequence: u32,
+    },
+    #[error("{path}: {topic} message {index} (log time {log_time_ns} ns) is not valid: {reason}")]
+    BadMessage {
+        path: PathBuf,
+        topic: &'static str,
+        index: u64,
+        log_time_ns: u64,
+        reason: String,
+    },
+    #[error("{path}: topic `{topic}` has {read} messages but the summary says {summary}")]
+    CountMismatch {
+        path: PathBuf,
+        topic: String,
+        read: u64,
+        summary: u64,
+    },
+}
+
+struct ChannelInfo {
+    topic: String,
+    known: Option<Topic>,
+}
+
+impl Recording {
+    /// Reads the file at `path`: a finished `.mcap`, or a `.partial` a crash left.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Reads a recording held in memory; `path` is only used in messages.
+    pub fn from_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        let path = path.as_ref().to_path_buf();
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(ReadError::NotMcap {
+                path,
+                len: bytes.len(),
+            });
+        }
+        let mut schema_encodings: HashMap<u16, String> = HashMap::new();
+        let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
+        let mut raw_metadata = BTreeMap::new();
+        let mut attachments = Vec::new();
+        let mut statistics = None;
+        let mut footer_seen = false;
+        let mut messages_read = 0u64;
+        let mut last_log_time_ns = None;
+        let mut stop_reason = None;
+        let mut rec = Messages::default();
+
+        let reader = ChunkFlattener::new_with_options(bytes, Options::ValidateChunkCrcs.into())
+            .map_err(|e| ReadError::NoMetadata {
+                path: path.clone(),
+                reason: e.to_string(),
+            })?;
+        for record in reader {
+            let record = match record {
+                Ok(r) => r,
+                Err(e) => {
+                    stop_reason = Some(e.to_string());
+                    break;
+                }
+            };
+            match record {
+                Record::Schema { header, .. } => {
+                    schema_encodings.insert(header.id, header.encoding);
+                }
+                Record::Channel(ch) => {
+                    let known = Topic::from_name(&ch.topic);
+                    if known.is_some() {
+                        let schema_encoding = schema_encodings
+                            .get(&ch.schema_id)
+                            .cloned()
+                            .unwrap_or_default();
+                        if schema_encoding != "jsonschema" || ch.message_encoding != "json" {
+                            return Err(ReadError::BadChannel {
+                                path,
+                                topic: ch.topic,
+                                schema_encoding,
+                                message_encoding: ch.message_encoding,
+                            });
+                        }
+                    }
+                    channels.insert(
+                        ch.id,
+                        ChannelInfo {
+                            topic: ch.topic,
+                            known,
+                        },
+                    );
+                }
+                Record::Message { header, data } => {
+                    let Some(channel) = channels.get(&header.channel_id) else {
+                        return Err(ReadError::UnknownChannel {
+                            path,
+                            channel_id: header.channel_id,
+                            sequence: header.sequence,
+                        });
+                    };
+                    match channel.known {
+                        Some(topic) => rec
+                            .push(topic, header.log_time, &data)
+                            .map_err(|(index, reason)| ReadError::BadMessage {
+                                path: path.clone(),
+                                topic: topic.name(),
+                                index,
+                                log_time_ns: header.log_time,
+                                reason,
+                            })?,
+                        None => *rec.other.entry(channel.topic.clone()).or_default() += 1,
+                    }
+                    messages_read += 1;
+                    last_log_time_ns = Some(header.log_time);
+                }
+                Record::Metadata(m) => {
+                    raw_metadata.insert(m.name, m.metadata);
+                }
+                Record::Attachment { header, data, .. } => attachments.push(AttachmentFile {
+                    name: header.name,
+                    media_type: header.media_type,
+                    data: data.into_owned(),
+                }),
+                Record::Statistics(s) => statistics = Some(s),
+                Record::Footer(_) => footer_seen = true,
+                _ => {}
+            }
+        }
+        if stop_reason.is_none() && !footer_seen {
+            stop_reason = Some("the file ends without its footer".to_string());
+        }
+
+        let metadata = match RunMetadata::from_records(&raw_metadata) {
+            Ok(m) => m,
+            Err(MetadataError::MissingRecord { .. }) if stop_reason.is_some() => {
+                return Err(ReadError::NoMetadata {
+                    path,
+                    reason: stop_reason.unwrap_or_default(),
+                });
+            }
+            Err(source) => return Err(ReadError::Metadata { path, source }),
+        };
+        let recording_end = raw_metadata
+            .get(RECORDING_END)
+            .map(RecordingEnd::from_record)
+            .transpose()
+            .map_err(|source| ReadError::Metadata {
+                path: path.clone(),
+                source,
+            })?;
+
+        let end = match stop_reason {
+            Some(reason) => ReadEnd::Truncated {
+                messages_read,
+                last_log_time_ns,
+                reason,
+            },
+            None => {
+                if let Some(stats) = &statistics {
+                    for (id, &summary) in &stats.channel_message_counts {
+                        let Some(channel) = channels.get(id) else {
+                            continue;
+                        };
+                        let read = rec.count(channel);
+                        if read != summary {
+                            return Err(ReadError::CountMismatch {
+                                path,
+                                topic: channel.topic.clone(),
+                                read,
+                                summary,
+                            });
+                        }
+                    }
+                }
+                ReadEnd::Complete
+            }
+        };
+
+        Ok(Self {
+            path,
+            metadata,
+            raw_metadata,
+            recording_end,
+            attachments,
+            frames: rec.frames,
+            sensors: rec.sensors,
+            commands: rec.commands,
+            statuses: rec.statuses,
+            events: rec.events,
+            diagnostics: rec.diagnostics,
+            other_topics: rec.other,
+            end,
+        })
+    }
+
+    /// True when the whole file was read and matches its summary.
+    pub fn is_complete(&self) -> bool {
+        self.end == ReadEnd::Complete
+    }
+
+    /// The attachment with this name.
+    pub fn attachment(&self, name: &str) -> Option<&AttachmentFile> {
+        self.attachments.iter().find(|a| a.name == name)
+    }
+
+    /// Messages read on a topic.
+    pub fn count(&self, topic: Topic) -> usize {
+        match topic {
+            Topic::CanFrames => self.frames.len(),
+            Topic::Sensors => self.sensors.len(),
+            Topic::ActuatorCommand => self.commands.len(),
+            Topic::ActuatorStatus => self.statuses.len(),
+            Topic::Events => self.events.len(),
+            Topic::Diagnostics => self.diagnostics.len(),
+        }
+    }
+}
+
+/// The typed messages as they are read.
+#[derive(Default)]
+struct Messages {
+    frames: Vec<Stamped<CanFrameMsg>>,
+    sensors: Vec<Stamped<SensorSample>>,
+    commands: Vec<Stamped<ActuatorCommandMsg>>,
+    statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    events: Vec<Stamped<EventMsg>>,
+    diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    other: BTreeMap<String, u64>,
+}
+
+impl Messages {
+    /// Decodes one message; on failure, its index on the topic and why.
+    fn push(&mut self, topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<(), (u64, String)> {
+        match topic {
+            Topic::CanFrames => {
+                let index = self.frames.len() as u64;
+                let msg: CanFrameMsg = decode(data).map_err(|e| (index, e))?;
+                if msg.dlc as usize != msg.data.len() {
+                    return Err((
+                        index,
+                        format!("dlc {} but {} data bytes", msg.dlc, msg.data.len()),
+                    ));
+                }
+                self.frames.push(Stamped { log_time_ns, msg });
+            }
+            Topic::Sensors => push_decoded(&mut self.sensors, log_time_ns, data)?,
+            Topic::ActuatorCommand => push_decoded(&mut self.commands, log_time_ns, data)?,
+            Topic::ActuatorStatus => push_decoded(&mut self.statuses, log_time_ns, data)?,
+            Topic::Events => push_decoded(&mut self.events, log_time_ns, data)?,
+            Topic::Diagnostics => push_decoded(&mut self.diagnostics, log_time_ns, data)?,
+        }
+        Ok(())
+    }
+
+    fn count(&self, channel: &ChannelInfo) -> u64 {
+        let n = match channel.known {
+            Some(Topic::CanFrames) => self.frames.len(),
+            Some(Topic::Sensors) => self.sensors.len(),
+            Some(Topic::ActuatorCommand) => self.commands.len(),
+            Some(Topic::ActuatorStatus) => self.statuses.len(),
+            Some(Topic::Events) => self.events.len(),
+            Some(Topic::Diagnostics) => self.diagnostics.len(),
+            None => return self.other.get(&channel.topic).copied().unwrap_or(0),
+        };
+        n as u64
+    }
+}
+
+fn decode<M: RecordMessage>(data: &[u8]) -> Result<M, String> {
+    serde_json::from_slice(data).map_err(|e| e.to_string())
+}
+
+fn push_decoded<M: RecordMessage>(
+    into: &mut Vec<Stamped<M>>,
+    log_time_ns: u64,
+    data: &[u8],
+) -> Result<(), (u64, String)> {
+    let msg = decode(data).map_err(|e| (into.len() as u64, e))?;
+    into.push(Stamped { log_time_ns, msg });
+    Ok(())
+}
