@@ -1,12 +1,39 @@
 //! The `rigd` command line.
 
-use clap::Parser;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
 
 /// Runs the hydro-pneumatic suspension test bench over SocketCAN.
 #[derive(Parser)]
 #[command(version, about)]
-struct Cli {}
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
 
-fn main() {
-    let _cli = Cli::parse();
+#[derive(Subcommand)]
+enum Command {
+    /// Export a run recording to another format (the raw bus as a candump log).
+    Export(rigd::cli::export::ExportArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Some(Command::Export(args)) => match rigd::cli::export::run(&args) {
+            Ok(summary) => {
+                eprintln!("rigd export: {} frames written", summary.frames);
+                if let Some(reason) = summary.truncated {
+                    eprintln!("rigd export: the recording is cut short, frames end there: {reason}");
+                }
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("rigd export: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        None => ExitCode::SUCCESS,
+    }
 }

@@ -1,12 +1,15 @@
 //! Reading a run recording back: metadata, attachments and every message typed back into its
 //! struct. A complete file is checked against its summary; a `.partial` or cut-off file gives
 //! every message of its complete chunks and says where and why it stopped, instead of failing.
+//!
+//! Each chunk's CRC is checked before any of its messages is taken, so a chunk cut short or
+//! damaged contributes nothing: what is read is exactly what was written.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 
-use mcap::read::{ChunkFlattener, Options};
 use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
@@ -145,22 +148,9 @@ impl Recording {
         let mut footer_seen = false;
         let mut messages_read = 0u64;
         let mut last_log_time_ns = None;
-        let mut stop_reason = None;
         let mut rec = Messages::default();
 
-        let reader = ChunkFlattener::new_with_options(bytes, Options::ValidateChunkCrcs.into())
-            .map_err(|e| ReadError::NoMetadata {
-                path: path.clone(),
-                reason: e.to_string(),
-            })?;
-        for record in reader {
-            let record = match record {
-                Ok(r) => r,
-                Err(e) => {
-                    stop_reason = Some(e.to_string());
-                    break;
-                }
-            };
+        let stop_reason = scan_records(bytes, |record| {
             match record {
                 Record::Schema { header, .. } => {
                     schema_encodings.insert(header.id, header.encoding);
@@ -174,7 +164,7 @@ impl Recording {
                             .unwrap_or_default();
                         if schema_encoding != "jsonschema" || ch.message_encoding != "json" {
                             return Err(ReadError::BadChannel {
-                                path,
+                                path: path.clone(),
                                 topic: ch.topic,
                                 schema_encoding,
                                 message_encoding: ch.message_encoding,
@@ -192,7 +182,7 @@ impl Recording {
                 Record::Message { header, data } => {
                     let Some(channel) = channels.get(&header.channel_id) else {
                         return Err(ReadError::UnknownChannel {
-                            path,
+                            path: path.clone(),
                             channel_id: header.channel_id,
                             sequence: header.sequence,
                         });
@@ -224,7 +214,9 @@ impl Recording {
                 Record::Footer(_) => footer_seen = true,
                 _ => {}
             }
-        }
+            Ok(())
+        })?;
+        let mut stop_reason = stop_reason;
         if stop_reason.is_none() && !footer_seen {
             stop_reason = Some("the file ends without its footer".to_string());
         }
@@ -313,6 +305,38 @@ impl Recording {
             Topic::Diagnostics => self.diagnostics.len(),
         }
     }
+}
+
+/// Feeds every record of `bytes` to `visit`, in file order, the records of each chunk only once
+/// its CRC has been checked. Returns why the file stopped being readable, if it did; an error of
+/// `visit` ends the scan and is returned as it is.
+fn scan_records(
+    bytes: &[u8],
+    mut visit: impl FnMut(Record<'_>) -> Result<(), ReadError>,
+) -> Result<Option<String>, ReadError> {
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_prevalidate_chunk_crcs(true)
+            .with_validate_data_section_crc(true),
+    );
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(want)) => {
+                let n = want.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => match mcap::parse_record(opcode, data)
+            {
+                Ok(record) => visit(record)?,
+                Err(e) => return Ok(Some(e.to_string())),
+            },
+            Err(e) => return Ok(Some(e.to_string())),
+        }
+    }
+    Ok(None)
 }
 
 /// The typed messages as they are read.

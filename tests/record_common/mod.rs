@@ -1,0 +1,229 @@
+//! Shared by the `record_*` integration tests: run metadata and a deterministic synthetic run
+//! (1 kHz sensors, command and status, four raw frames per millisecond, diagnostics at 10 Hz).
+#![allow(dead_code)]
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rigd::record::*;
+
+pub const T0_NS: u64 = 1_700_000_000_000_000_000;
+
+pub fn meta() -> RunMetadata {
+    RunMetadata {
+        rig: RigInfo {
+            name: "3WPG-3000".into(),
+            tire_stiffness_n_per_m: 650_000.0,
+            sample_rate_hz: 1000.0,
+            control_rate_hz: 1000.0,
+            can_interface: "vcan0".into(),
+            bitrate_bps: 1_000_000,
+        },
+        variant: VariantInfo {
+            name: "original".into(),
+            parameters: BTreeMap::from([
+                ("sprung_mass_kg".into(), "1100".into()),
+                ("accumulator_volume_m3".into(), "0.0005".into()),
+            ]),
+        },
+        excitation: ExcitationInfo {
+            kind: "iso8608".into(),
+            seed: Some(42),
+            start_s: 1.0,
+            duration_s: 10.0,
+            parameters: BTreeMap::from([("class".into(), "D".into())]),
+        },
+        run: RunInfo {
+            campaign: "paper".into(),
+            run_id: "original/road/run-01".into(),
+            repeat_index: 1,
+            t0_unix_ns: T0_NS,
+        },
+        software: SoftwareInfo {
+            rigd_version: "0.1.0".into(),
+            git_revision: Some("abc1234".into()),
+        },
+    }
+}
+
+pub fn attachments() -> Vec<AttachmentFile> {
+    vec![
+        AttachmentFile {
+            name: "rig.toml".into(),
+            media_type: "application/toml".into(),
+            data: b"[rig]\nname = \"3WPG-3000\"\n".to_vec(),
+        },
+        AttachmentFile {
+            name: "rig.dbc".into(),
+            media_type: "text/plain".into(),
+            data: b"VERSION \"\"\nBO_ 256 ActuatorCmd: 8 rigd\n".to_vec(),
+        },
+    ]
+}
+
+/// A fresh directory for one test.
+pub fn temp_dir(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Everything of the synthetic run at millisecond `ms`, in write order.
+pub fn items_at(ms: u64) -> Vec<RecordItem> {
+    let t_s = ms as f64 * 1e-3;
+    let log = T0_NS + ms * 1_000_000;
+    let phase = 2.0 * std::f64::consts::PI * 1.5 * t_s;
+    let mut items = Vec::with_capacity(8);
+    for k in 0..4u32 {
+        let id = [0x100, 0x180, 0x200, 0x201][k as usize];
+        let data = [(ms & 0xFF) as u8, (ms >> 8) as u8, k as u8, 0xA5, 0, 0, 0, ms as u8 ^ 0x5A];
+        items.push(RecordItem::Frame(
+            log + u64::from(k) * 1000,
+            CanFrameMsg {
+                t_s: t_s + f64::from(k) * 1e-6,
+                id,
+                extended: false,
+                error: false,
+                dlc: 8,
+                data: CanData::from_slice(&data).unwrap(),
+                direction: if k == 0 { Direction::Tx } else { Direction::Rx },
+            },
+        ));
+    }
+    items.push(RecordItem::Sensor(
+        log,
+        SensorSample {
+            counter: ms,
+            t_s,
+            sprung_displacement_m: Some(0.02 * phase.sin()),
+            sprung_displacement_valid: true,
+            body_accel_m_s2: Some(-0.02 * (2.0 * std::f64::consts::PI * 1.5).powi(2) * phase.sin()),
+            body_accel_valid: true,
+            suspension_deflection_m: if ms % 500 == 7 { None } else { Some(0.005 * phase.cos()) },
+            suspension_deflection_valid: ms % 500 != 7,
+            tire_deflection_m: Some(0.001 * phase.sin()),
+            tire_deflection_valid: true,
+        },
+    ));
+    items.push(RecordItem::Command(
+        log,
+        ActuatorCommandMsg {
+            t_s,
+            setpoint_m: 0.05 * phase.sin(),
+            enable: true,
+            mode: 1,
+            alive: (ms % 16) as u8,
+        },
+    ));
+    items.push(RecordItem::Status(
+        log + 300_000,
+        ActuatorStatusMsg {
+            t_s: t_s + 3e-4,
+            measured_m: 0.05 * phase.sin() - 1e-5,
+            state: 2,
+            fault_code: 0,
+            alive: (ms % 16) as u8,
+        },
+    ));
+    if ms % 100 == 0 {
+        items.push(RecordItem::Diagnostics(
+            log,
+            DiagnosticsMsg {
+                t_s,
+                window_s: 0.1,
+                tick_jitter_mean_us: 10.0,
+                tick_jitter_p99_us: 50.0,
+                tick_jitter_max_us: 90.0,
+                late_ticks: 0,
+                bus_load_pct: 43.0,
+                frames_rx: 3 * ms,
+                frames_tx: ms,
+                rx_dropped: 0,
+                sample_gaps: 0,
+                error_frames: 0,
+                unknown_ids: 0,
+                recorder_dropped: 0,
+            },
+        ));
+    }
+    if ms % 1000 == 0 {
+        let mut ev = EventMsg::new(t_s, EventKind::StateChange, Severity::Info, "phase");
+        ev.state = Some(format!("second-{}", ms / 1000));
+        items.push(RecordItem::Event(log, ev));
+    }
+    items
+}
+
+/// Writes one item directly.
+pub fn write_item(rec: &mut RunRecorder, item: &RecordItem) {
+    match item {
+        RecordItem::Frame(t, m) => rec.write_frame(*t, m),
+        RecordItem::Sensor(t, m) => rec.write_sensor(*t, m),
+        RecordItem::Command(t, m) => rec.write_command(*t, m),
+        RecordItem::Status(t, m) => rec.write_status(*t, m),
+        RecordItem::Event(t, m) => rec.write_event(*t, m),
+        RecordItem::Diagnostics(t, m) => rec.write_diagnostics(*t, m),
+    }
+    .unwrap();
+}
+
+/// Writes milliseconds `0..ms` of the synthetic run.
+pub fn write_run(rec: &mut RunRecorder, ms: u64) {
+    for i in 0..ms {
+        for item in items_at(i) {
+            write_item(rec, &item);
+        }
+    }
+}
+
+/// The messages of the synthetic run's milliseconds `0..ms` that the reader gives back, sorted
+/// into the recording's per-topic vectors.
+#[derive(Default, Debug, PartialEq)]
+pub struct Expected {
+    pub frames: Vec<Stamped<CanFrameMsg>>,
+    pub sensors: Vec<Stamped<SensorSample>>,
+    pub commands: Vec<Stamped<ActuatorCommandMsg>>,
+    pub statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    pub events: Vec<Stamped<EventMsg>>,
+    pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+}
+
+pub fn expected(ms: u64) -> Expected {
+    let mut e = Expected::default();
+    for i in 0..ms {
+        for item in items_at(i) {
+            match item {
+                RecordItem::Frame(t, msg) => e.frames.push(Stamped { log_time_ns: t, msg }),
+                RecordItem::Sensor(t, msg) => e.sensors.push(Stamped { log_time_ns: t, msg }),
+                RecordItem::Command(t, msg) => e.commands.push(Stamped { log_time_ns: t, msg }),
+                RecordItem::Status(t, msg) => e.statuses.push(Stamped { log_time_ns: t, msg }),
+                RecordItem::Event(t, msg) => e.events.push(Stamped { log_time_ns: t, msg }),
+                RecordItem::Diagnostics(t, msg) => {
+                    e.diagnostics.push(Stamped { log_time_ns: t, msg })
+                }
+            }
+        }
+    }
+    e
+}
+
+pub fn actual(rec: &Recording) -> Expected {
+    Expected {
+        frames: rec.frames.clone(),
+        sensors: rec.sensors.clone(),
+        commands: rec.commands.clone(),
+        statuses: rec.statuses.clone(),
+        events: rec.events.clone(),
+        diagnostics: rec.diagnostics.clone(),
+    }
+}
+
+/// `assert_eq!` for long message vectors: reports the lengths and the first difference only.
+#[track_caller]
+pub fn assert_same<T: PartialEq + std::fmt::Debug>(got: &[T], want: &[T], what: &str) {
+    if let Some(i) = got.iter().zip(want).position(|(g, w)| g != w) {
+        panic!("{what}: first difference at {i}:\n got {:?}\nwant {:?}", got[i], want[i]);
+    }
+    assert_eq!(got.len(), want.len(), "{what}: lengths differ");
+}
