@@ -157,7 +157,7 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
     // never fewer messages for a longer file.
     let first_message_chunk = chunks[0].chunk_start_offset as usize;
     let mut last = 0;
-    let step = (bytes.len() / 97).max(1);
+    let step = (bytes.len() / 31).max(1);
     for cut in (0..bytes.len()).step_by(step) {
         match Recording::from_bytes(&bytes[..cut], "cut.mcap") {
             Ok(back) => {

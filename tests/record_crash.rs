@@ -1,0 +1,96 @@
+//! A run killed mid-way: a child process records and is killed with SIGKILL while it writes;
+//! the `.partial` it leaves reads back with every message of its complete chunks.
+
+mod record_common;
+
+use std::io::{BufRead, BufReader};
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use record_common::*;
+use rigd::record::*;
+
+const PATH_ENV: &str = "RIGD_RECORD_CRASH_PATH";
+const READY: &str = "RECORDER READY";
+/// Milliseconds of the synthetic run written before the child says it is ready.
+const BEFORE_READY_MS: u64 = 3000;
+
+/// The child's side: records until it is killed. Run only by the test below (through an
+/// environment variable), so it is ignored in normal runs.
+#[test]
+#[ignore = "helper process for a_run_killed_mid_way_reads_back_to_its_last_chunk"]
+fn crash_child() {
+    let Some(path) = std::env::var_os(PATH_ENV) else {
+        return;
+    };
+    let mut rec = RunRecorder::create(&path, &meta()).unwrap();
+    for a in attachments() {
+        rec.attach(&a).unwrap();
+    }
+    write_run(&mut rec, BEFORE_READY_MS);
+    println!("{READY}");
+    // Keep writing, ten times faster than real time, until the parent kills this process.
+    for ms in BEFORE_READY_MS.. {
+        for item in items_at(ms) {
+            write_item(&mut rec, &item);
+        }
+        std::thread::sleep(Duration::from_micros(100));
+    }
+}
+
+#[test]
+fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
+    let dir = temp_dir("crash");
+    let final_path = dir.join("run-01.mcap");
+    let mut child = Command::new(std::env::current_exe().unwrap())
+        .args(["--ignored", "--exact", "crash_child", "--nocapture", "--test-threads=1"])
+        .env(PATH_ENV, &final_path)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::inherit())
+        .spawn()
+        .unwrap();
+    let stdout = child.stdout.take().unwrap();
+    let mut lines = BufReader::new(stdout).lines();
+    loop {
+        match lines.next() {
+            Some(Ok(line)) if line.contains(READY) => break,
+            Some(Ok(_)) => continue,
+            other => {
+                let _ = child.kill();
+                panic!("the child stopped before it was ready: {other:?}");
+            }
+        }
+    }
+    // Let it write for a while (about three more seconds of log time), then kill it mid-write.
+    std::thread::sleep(Duration::from_millis(400));
+    child.kill().unwrap();
+    let status = child.wait().unwrap();
+    assert!(!status.success(), "the child must have been killed, not finished");
+
+    assert!(!final_path.exists(), "a killed run must not look finished");
+    let partial = dir.join("run-01.mcap.partial");
+    let back = Recording::open(&partial).unwrap();
+    let ReadEnd::Truncated { reason, messages_read, .. } = &back.end else {
+        panic!("a killed run's file must read as truncated");
+    };
+    eprintln!(
+        "killed run: {} sensor samples, {messages_read} messages recovered; stopped: {reason}",
+        back.sensors.len()
+    );
+    assert_eq!(back.metadata, meta());
+    assert_eq!(back.attachments, attachments());
+    assert!(back.recording_end.is_none());
+
+    // Chunks close on whole seconds of log time, so the file holds whole seconds: at least the
+    // ones written before READY, and every message of them, exactly as written.
+    let n = back.sensors.len() as u64;
+    assert!(n >= BEFORE_READY_MS, "only {n} samples of the {BEFORE_READY_MS} written before READY");
+    assert_eq!(n % 1000, 0, "{n} samples: not a whole number of one-second chunks");
+    let want = expected(n);
+    assert_same(&back.sensors, &want.sensors, "sensors");
+    assert_same(&back.frames, &want.frames, "frames");
+    assert_same(&back.commands, &want.commands, "commands");
+    assert_same(&back.statuses, &want.statuses, "statuses");
+    assert_same(&back.events, &want.events, "events");
+    assert_same(&back.diagnostics, &want.diagnostics, "diagnostics");
+}

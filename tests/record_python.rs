@@ -1,0 +1,85 @@
+//! The recording read by the reference Python MCAP reader: `tests/python/check_mcap.py` checks
+//! channel names, encodings, message counts and metadata, and validates every message against its
+//! JSON Schema. Fails (does not skip) when python3 or its `mcap`/`jsonschema` packages are
+//! missing, unless `RIGD_SKIP_PYTHON=1`.
+
+mod record_common;
+
+use std::path::Path;
+use std::process::Command;
+
+use record_common::*;
+use rigd::record::*;
+
+fn check_mcap(file: &Path, args: &[String]) -> Option<std::process::Output> {
+    if std::env::var("RIGD_SKIP_PYTHON").as_deref() == Ok("1") {
+        eprintln!("RIGD_SKIP_PYTHON=1: not running check_mcap.py");
+        return None;
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_mcap.py");
+    let output = Command::new("python3")
+        .arg(script)
+        .arg(file)
+        .args(args)
+        .output()
+        .unwrap_or_else(|e| {
+            panic!("cannot run python3 ({e}); install it, or set RIGD_SKIP_PYTHON=1 to skip")
+        });
+    if output.status.code() == Some(2) {
+        panic!(
+            "check_mcap.py is missing a Python package (pip install mcap jsonschema), or set \
+             RIGD_SKIP_PYTHON=1 to skip:\n{}",
+            String::from_utf8_lossy(&output.stderr)
+        );
+    }
+    Some(output)
+}
+
+#[test]
+fn python_mcap_reads_the_recording_with_the_expected_channels_and_counts() {
+    let dir = temp_dir("python");
+    let final_path = dir.join("run-01.mcap");
+    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
+    for a in attachments() {
+        rec.attach(&a).unwrap();
+    }
+    write_run(&mut rec, 2500);
+    // Non-finite values must still give schema-valid JSON (null).
+    let mut status = match &items_at(0)[6] {
+        RecordItem::Status(_, s) => *s,
+        other => panic!("item 6 is {other:?}"),
+    };
+    status.measured_m = f64::NAN;
+    rec.write_status(T0_NS + 2_600_000_000, &status).unwrap();
+    let path = rec.finish().unwrap();
+
+    let want = expected(2500);
+    let expect: Vec<String> = [
+        ("/can/frames", want.frames.len()),
+        ("/sensors", want.sensors.len()),
+        ("/actuator/command", want.commands.len()),
+        ("/actuator/status", want.statuses.len() + 1),
+        ("/events", want.events.len()),
+        ("/diagnostics", want.diagnostics.len()),
+    ]
+    .iter()
+    .flat_map(|(t, n)| ["--expect".to_string(), format!("{t}={n}")])
+    .chain(["--validate".to_string()])
+    .collect();
+    let Some(out) = check_mcap(&path, &expect) else {
+        return;
+    };
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "check_mcap.py failed:\n{stdout}\n{stderr}");
+    assert!(stdout.contains("/sensors: 2500 messages"), "{stdout}");
+
+    // And the checker does fail on a wrong expectation, so the pass above means something.
+    let wrong = vec!["--expect".into(), "/sensors=2499".into(), "--expect".into(), "/nope=1".into()];
+    let out = check_mcap(&path, &wrong).unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("/sensors: 2500 messages, expected 2499"), "{stderr}");
+    assert!(stderr.contains("channels missing: /nope"), "{stderr}");
+    assert!(stderr.contains("unexpected channels: /actuator/command"), "{stderr}");
+}
