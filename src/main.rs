@@ -25,7 +25,9 @@ fn main() -> ExitCode {
             Ok(summary) => {
                 eprintln!("rigd export: {} frames written", summary.frames);
                 if let Some(reason) = summary.truncated {
-                    eprintln!("rigd export: the recording is cut short, frames end there: {reason}");
+                    eprintln!(
+                        "rigd export: the recording is cut short, frames end there: {reason}"
+                    );
                 }
                 ExitCode::SUCCESS
             }

@@ -43,7 +43,13 @@ fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
     let dir = temp_dir("crash");
     let final_path = dir.join("run-01.mcap");
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["--ignored", "--exact", "crash_child", "--nocapture", "--test-threads=1"])
+        .args([
+            "--ignored",
+            "--exact",
+            "crash_child",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env(PATH_ENV, &final_path)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -65,12 +71,20 @@ fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
     std::thread::sleep(Duration::from_millis(400));
     child.kill().unwrap();
     let status = child.wait().unwrap();
-    assert!(!status.success(), "the child must have been killed, not finished");
+    assert!(
+        !status.success(),
+        "the child must have been killed, not finished"
+    );
 
     assert!(!final_path.exists(), "a killed run must not look finished");
     let partial = dir.join("run-01.mcap.partial");
     let back = Recording::open(&partial).unwrap();
-    let ReadEnd::Truncated { reason, messages_read, .. } = &back.end else {
+    let ReadEnd::Truncated {
+        reason,
+        messages_read,
+        ..
+    } = &back.end
+    else {
         panic!("a killed run's file must read as truncated");
     };
     eprintln!(
@@ -84,8 +98,15 @@ fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
     // Chunks close on whole seconds of log time, so the file holds whole seconds: at least the
     // ones written before READY, and every message of them, exactly as written.
     let n = back.sensors.len() as u64;
-    assert!(n >= BEFORE_READY_MS, "only {n} samples of the {BEFORE_READY_MS} written before READY");
-    assert_eq!(n % 1000, 0, "{n} samples: not a whole number of one-second chunks");
+    assert!(
+        n >= BEFORE_READY_MS,
+        "only {n} samples of the {BEFORE_READY_MS} written before READY"
+    );
+    assert_eq!(
+        n % 1000,
+        0,
+        "{n} samples: not a whole number of one-second chunks"
+    );
     let want = expected(n);
     assert_same(&back.sensors, &want.sensors, "sensors");
     assert_same(&back.frames, &want.frames, "frames");

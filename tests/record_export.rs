@@ -25,14 +25,39 @@ fn frame(id: u32, extended: bool, error: bool, data: &[u8], direction: Direction
 fn write_recording(dir: &Path) -> std::path::PathBuf {
     let mut rec = RunRecorder::create(dir.join("run.mcap"), &meta()).unwrap();
     let t = 1_700_000_000_123_456_789;
-    rec.write_frame(t, &frame(0x123, false, false, &[0xDE, 0xAD, 0xBE, 0xEF], Direction::Rx))
-        .unwrap();
-    rec.write_frame(t + 1_000_000, &frame(0x1234_5678, true, false, &[1, 2], Direction::Tx))
-        .unwrap();
+    rec.write_frame(
+        t,
+        &frame(
+            0x123,
+            false,
+            false,
+            &[0xDE, 0xAD, 0xBE, 0xEF],
+            Direction::Rx,
+        ),
+    )
+    .unwrap();
+    rec.write_frame(
+        t + 1_000_000,
+        &frame(0x1234_5678, true, false, &[1, 2], Direction::Tx),
+    )
+    .unwrap();
     // Controller problem (0x04) and bus-off (0x40), 8 data bytes as SocketCAN delivers them.
-    rec.write_frame(t + 2_000_000, &frame(0x44, false, true, &[0, 0x10, 0, 0, 0, 0, 0, 0], Direction::Rx))
-        .unwrap();
-    rec.write_frame(t + 3_000_999, &frame(0x7FF, false, false, &[], Direction::Rx)).unwrap();
+    rec.write_frame(
+        t + 2_000_000,
+        &frame(
+            0x44,
+            false,
+            true,
+            &[0, 0x10, 0, 0, 0, 0, 0, 0],
+            Direction::Rx,
+        ),
+    )
+    .unwrap();
+    rec.write_frame(
+        t + 3_000_999,
+        &frame(0x7FF, false, false, &[], Direction::Rx),
+    )
+    .unwrap();
     // Other channels do not appear in the log.
     write_run(&mut rec, 3);
     rec.finish().unwrap()
@@ -55,13 +80,20 @@ fn export_writes_candump_lines_that_log2asc_reads() {
         .args(["--iface", "vcan0"])
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = std::fs::read_to_string(&log).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 4 + 3 * 4, "{text}");
     assert_eq!(lines[0], "(1700000000.123456) vcan0 123#DEADBEEF");
     assert_eq!(lines[1], "(1700000000.124456) vcan0 12345678#0102");
-    assert_eq!(lines[2], "(1700000000.125456) vcan0 20000044#0010000000000000");
+    assert_eq!(
+        lines[2],
+        "(1700000000.125456) vcan0 20000044#0010000000000000"
+    );
     assert_eq!(lines[3], "(1700000000.126457) vcan0 7FF#");
 
     if std::env::var("RIGD_SKIP_CAN_UTILS").as_deref() == Ok("1") {
@@ -79,22 +111,51 @@ fn export_writes_candump_lines_that_log2asc_reads() {
         .unwrap_or_else(|e| {
             panic!("cannot run log2asc ({e}): apt-get install can-utils, or RIGD_SKIP_CAN_UTILS=1")
         });
-    assert!(out.status.success(), "log2asc refused the log: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "log2asc refused the log: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let asc = std::fs::read_to_string(&asc).unwrap();
-    let body: Vec<&str> = asc.lines().skip_while(|l| !l.contains("no internal events")).skip(1).collect();
+    let body: Vec<&str> = asc
+        .lines()
+        .skip_while(|l| !l.contains("no internal events"))
+        .skip(1)
+        .collect();
     assert_eq!(body.len(), lines.len(), "{asc}");
-    assert!(body[0].ends_with("1  123             Rx   d 4 DE AD BE EF"), "{}", body[0]);
-    assert!(body[1].contains("12345678x") && body[1].ends_with("d 2 01 02"), "{}", body[1]);
+    assert!(
+        body[0].ends_with("1  123             Rx   d 4 DE AD BE EF"),
+        "{}",
+        body[0]
+    );
+    assert!(
+        body[1].contains("12345678x") && body[1].ends_with("d 2 01 02"),
+        "{}",
+        body[1]
+    );
     assert!(body[2].ends_with("ErrorFrame"), "{}", body[2]);
-    assert!(body[3].contains("7FF") && body[3].ends_with("d 0"), "{}", body[3]);
+    assert!(
+        body[3].contains("7FF") && body[3].ends_with("d 0"),
+        "{}",
+        body[3]
+    );
     // log2asc's times are relative to the first frame: 1 ms apart, as recorded.
     assert!(body[1].trim_start().starts_with("0.001000 "), "{}", body[1]);
 
     // With --direction, log2asc sees which frames rigd sent.
-    let out = rigd().args(["export", "--direction", "--candump"]).arg(&mcap).output().unwrap();
+    let out = rigd()
+        .args(["export", "--direction", "--candump"])
+        .arg(&mcap)
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let stdout = String::from_utf8(out.stdout).unwrap();
-    assert!(stdout.starts_with("(1700000000.123456) can0 123#DEADBEEF R\n(1700000000.124456) can0 12345678#0102 T\n"), "{stdout}");
+    assert!(
+        stdout.starts_with(
+            "(1700000000.123456) can0 123#DEADBEEF R\n(1700000000.124456) can0 12345678#0102 T\n"
+        ),
+        "{stdout}"
+    );
     let mut child = Command::new("log2asc")
         .arg("can0")
         .stdin(std::process::Stdio::piped())
@@ -102,7 +163,12 @@ fn export_writes_candump_lines_that_log2asc_reads() {
         .spawn()
         .unwrap();
     use std::io::Write;
-    child.stdin.take().unwrap().write_all(stdout.as_bytes()).unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(stdout.as_bytes())
+        .unwrap();
     let out = child.wait_with_output().unwrap();
     let asc = String::from_utf8_lossy(&out.stdout);
     assert!(asc.contains("12345678x       Tx"), "{asc}");
@@ -119,22 +185,48 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
     let partial = dir.join("run.mcap.partial");
     let bytes = std::fs::read(&partial).unwrap();
     std::fs::write(&partial, &bytes[..bytes.len() * 3 / 4]).unwrap();
-    let out = rigd().args(["export", "--candump"]).arg(&partial).output().unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = rigd()
+        .args(["export", "--candump"])
+        .arg(&partial)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(stderr.contains("cut short"), "{stderr}");
-    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 4000, "{stderr}");
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).lines().count(),
+        4000,
+        "{stderr}"
+    );
 }
 
 #[test]
 fn export_errors_name_the_problem() {
     let dir = temp_dir("export-bad");
-    let out = rigd().args(["export", "--candump"]).arg(dir.join("none.mcap")).output().unwrap();
+    let out = rigd()
+        .args(["export", "--candump"])
+        .arg(dir.join("none.mcap"))
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(1));
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("none.mcap: cannot read the file"), "{stderr}");
+    assert!(
+        stderr.contains("none.mcap: cannot read the file"),
+        "{stderr}"
+    );
     let mcap = write_recording(&dir);
-    let out = rigd().args(["export", "--iface", "can 0", "--candump"]).arg(&mcap).output().unwrap();
+    let out = rigd()
+        .args(["export", "--iface", "can 0", "--candump"])
+        .arg(&mcap)
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("interface name `can 0` is not usable"), "{stderr}");
+    assert!(
+        stderr.contains("interface name `can 0` is not usable"),
+        "{stderr}"
+    );
 }

@@ -71,15 +71,29 @@ fn python_mcap_reads_the_recording_with_the_expected_channels_and_counts() {
     };
     let stdout = String::from_utf8_lossy(&out.stdout);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "check_mcap.py failed:\n{stdout}\n{stderr}");
+    assert!(
+        out.status.success(),
+        "check_mcap.py failed:\n{stdout}\n{stderr}"
+    );
     assert!(stdout.contains("/sensors: 2500 messages"), "{stdout}");
 
     // And the checker does fail on a wrong expectation, so the pass above means something.
-    let wrong = vec!["--expect".into(), "/sensors=2499".into(), "--expect".into(), "/nope=1".into()];
+    let wrong = vec![
+        "--expect".into(),
+        "/sensors=2499".into(),
+        "--expect".into(),
+        "/nope=1".into(),
+    ];
     let out = check_mcap(&path, &wrong).unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
-    assert!(stderr.contains("/sensors: 2500 messages, expected 2499"), "{stderr}");
+    assert!(
+        stderr.contains("/sensors: 2500 messages, expected 2499"),
+        "{stderr}"
+    );
     assert!(stderr.contains("channels missing: /nope"), "{stderr}");
-    assert!(stderr.contains("unexpected channels: /actuator/command"), "{stderr}");
+    assert!(
+        stderr.contains("unexpected channels: /actuator/command"),
+        "{stderr}"
+    );
 }

@@ -35,7 +35,8 @@ fn every_channel_metadata_and_attachment_round_trips() {
         data: CanData::from_slice(&[1, 2, 3]).unwrap(),
         ..error_frame
     };
-    rec.write_frame(T0_NS + 2_500_000_000, &error_frame).unwrap();
+    rec.write_frame(T0_NS + 2_500_000_000, &error_frame)
+        .unwrap();
     rec.write_frame(T0_NS + 2_500_000_001, &ext).unwrap();
     let mut trip = EventMsg::new(2.5, EventKind::Trip, Severity::Critical, "stroke");
     trip.channel = Some("sprung_displacement_m".into());
@@ -57,9 +58,18 @@ fn every_channel_metadata_and_attachment_round_trips() {
     assert_eq!(back.attachment("rig.dbc").unwrap().media_type, "text/plain");
 
     let mut want = expected(2500);
-    want.frames.push(Stamped { log_time_ns: T0_NS + 2_500_000_000, msg: error_frame });
-    want.frames.push(Stamped { log_time_ns: T0_NS + 2_500_000_001, msg: ext });
-    want.events.push(Stamped { log_time_ns: T0_NS + 2_500_000_002, msg: trip });
+    want.frames.push(Stamped {
+        log_time_ns: T0_NS + 2_500_000_000,
+        msg: error_frame,
+    });
+    want.frames.push(Stamped {
+        log_time_ns: T0_NS + 2_500_000_001,
+        msg: ext,
+    });
+    want.events.push(Stamped {
+        log_time_ns: T0_NS + 2_500_000_002,
+        msg: trip,
+    });
     let got = actual(&back);
     assert_same(&got.sensors, &want.sensors, "got.sensors");
     assert_same(&got.frames, &want.frames, "got.frames");
@@ -99,7 +109,10 @@ fn chunks_close_every_second_of_log_time() {
         assert_eq!(c.message_start_time, start);
         assert!(c.message_end_time < start + 1_000_000_000);
         assert_eq!(c.compression, "zstd");
-        assert!(c.compressed_size < c.uncompressed_size / 3, "zstd should compress JSON well");
+        assert!(
+            c.compressed_size < c.uncompressed_size / 3,
+            "zstd should compress JSON well"
+        );
     }
 }
 
@@ -131,7 +144,12 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
         let mid = (chunk.chunk_start_offset + chunk.chunk_length / 2) as usize;
         for cut in [mid, chunk_end - 1] {
             let back = Recording::from_bytes(&bytes[..cut], "cut.mcap").unwrap();
-            let ReadEnd::Truncated { messages_read, last_log_time_ns, reason } = &back.end else {
+            let ReadEnd::Truncated {
+                messages_read,
+                last_log_time_ns,
+                reason,
+            } = &back.end
+            else {
                 panic!("a cut file must not read as complete");
             };
             let ms = 1000 * k as u64;
@@ -143,11 +161,18 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
             assert_eq!(back.metadata, meta());
             assert_eq!(back.attachments, attachments());
             assert!(back.recording_end.is_none());
-            let n = back.frames.len() + back.sensors.len() + back.commands.len()
-                + back.statuses.len() + back.events.len() + back.diagnostics.len();
+            let n = back.frames.len()
+                + back.sensors.len()
+                + back.commands.len()
+                + back.statuses.len()
+                + back.events.len()
+                + back.diagnostics.len();
             assert_eq!(*messages_read, n as u64);
             if k > 0 {
-                assert_eq!(*last_log_time_ns, Some(want.statuses.last().unwrap().log_time_ns));
+                assert_eq!(
+                    *last_log_time_ns,
+                    Some(want.statuses.last().unwrap().log_time_ns)
+                );
             }
             assert!(!reason.is_empty());
         }
@@ -202,28 +227,50 @@ fn create_refuses_a_finished_run_and_replaces_a_crashed_attempt() {
     rec.finish().unwrap();
     let err = RunRecorder::create(&final_path, &meta()).err().unwrap();
     assert!(matches!(err, WriteError::FinalExists { .. }));
-    assert!(err.to_string().contains("run.mcap: a finished recording is already there"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("run.mcap: a finished recording is already there"),
+        "{err}"
+    );
 
     let mut bad = meta();
     bad.variant.parameters.insert("name".into(), "x".into());
-    let err = RunRecorder::create(dir.join("other.mcap"), &bad).err().unwrap();
-    assert!(err.to_string().contains("parameter `name` clashes"), "{err}");
+    let err = RunRecorder::create(dir.join("other.mcap"), &bad)
+        .err()
+        .unwrap();
+    assert!(
+        err.to_string().contains("parameter `name` clashes"),
+        "{err}"
+    );
 
-    let err = RunRecorder::create(dir.join("no/such/dir/run.mcap"), &meta()).err().unwrap();
-    assert!(err.to_string().contains("no/such/dir/run.mcap.partial: cannot create the file"), "{err}");
+    let err = RunRecorder::create(dir.join("no/such/dir/run.mcap"), &meta())
+        .err()
+        .unwrap();
+    assert!(
+        err.to_string()
+            .contains("no/such/dir/run.mcap.partial: cannot create the file"),
+        "{err}"
+    );
 }
 
 #[test]
 fn bad_files_give_errors_that_name_them() {
     let dir = temp_dir("bad");
     let err = Recording::open(dir.join("missing.mcap")).unwrap_err();
-    assert!(err.to_string().contains("missing.mcap: cannot read the file"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("missing.mcap: cannot read the file"),
+        "{err}"
+    );
     let path = dir.join("text.mcap");
     std::fs::write(&path, b"not an mcap file").unwrap();
     let err = Recording::open(&path).unwrap_err();
     assert_eq!(
         err.to_string(),
-        format!("{}: not an MCAP file (16 bytes, no MCAP magic at the start)", path.display())
+        format!(
+            "{}: not an MCAP file (16 bytes, no MCAP magic at the start)",
+            path.display()
+        )
     );
     let err = Recording::from_bytes(mcap::MAGIC, "magic-only.mcap").unwrap_err();
     assert!(matches!(err, ReadError::NoMetadata { .. }), "{err}");
@@ -235,7 +282,10 @@ fn bad_files_give_errors_that_name_them() {
         w.finish().unwrap();
     }
     let err = Recording::from_bytes(buf.get_ref(), "foreign.mcap").unwrap_err();
-    assert_eq!(err.to_string(), "foreign.mcap: metadata record `rig` is missing");
+    assert_eq!(
+        err.to_string(),
+        "foreign.mcap: metadata record `rig` is missing"
+    );
 }
 
 #[test]
@@ -316,7 +366,10 @@ async fn drops_of_a_full_queue_are_counted_and_recorded() {
     }
     let dropped = handle.dropped();
     assert_eq!(accepted + dropped, sent);
-    assert!(dropped > 0, "a queue of 8 cannot take {sent} messages sent at once");
+    assert!(
+        dropped > 0,
+        "a queue of 8 cannot take {sent} messages sent at once"
+    );
     let path = handle.finish().await.unwrap();
     let back = Recording::open(&path).unwrap();
     let read: usize = Topic::ALL.iter().map(|&t| back.count(t)).sum();
@@ -324,7 +377,11 @@ async fn drops_of_a_full_queue_are_counted_and_recorded() {
     assert_eq!(back.recording_end.unwrap().dropped_messages, dropped);
     // Each diagnostics message carries the drops counted when it was written.
     assert_eq!(back.diagnostics.len(), diagnostics_accepted);
-    let stamped: Vec<u64> = back.diagnostics.iter().map(|d| d.msg.recorder_dropped).collect();
+    let stamped: Vec<u64> = back
+        .diagnostics
+        .iter()
+        .map(|d| d.msg.recorder_dropped)
+        .collect();
     assert!(stamped.windows(2).all(|w| w[0] <= w[1]), "{stamped:?}");
     assert!(stamped.iter().all(|&d| d <= dropped));
 }

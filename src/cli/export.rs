@@ -181,7 +181,13 @@ mod tests {
     use super::*;
     use crate::record::CanData;
 
-    fn stamped(log_time_ns: u64, id: u32, extended: bool, error: bool, data: &[u8]) -> Stamped<CanFrameMsg> {
+    fn stamped(
+        log_time_ns: u64,
+        id: u32,
+        extended: bool,
+        error: bool,
+        data: &[u8],
+    ) -> Stamped<CanFrameMsg> {
         Stamped {
             log_time_ns,
             msg: CanFrameMsg {
@@ -204,7 +210,13 @@ mod tests {
 
     #[test]
     fn lines_are_in_candump_form() {
-        let f = stamped(1_700_000_000_123_456_789, 0x123, false, false, &[0xDE, 0xAD, 0xBE, 0xEF]);
+        let f = stamped(
+            1_700_000_000_123_456_789,
+            0x123,
+            false,
+            false,
+            &[0xDE, 0xAD, 0xBE, 0xEF],
+        );
         assert_eq!(line(&f, false), "(1700000000.123456) can0 123#DEADBEEF\n");
         assert_eq!(line(&f, true), "(1700000000.123456) can0 123#DEADBEEF R\n");
         let f = stamped(5_000_001_000, 0x0012_3456, true, false, &[1, 2]);
@@ -222,8 +234,8 @@ mod tests {
     #[test]
     fn ids_out_of_range_are_refused() {
         let mut s = String::new();
-        let err = candump_line(&stamped(0, 0x800, false, false, &[]), "can0", false, &mut s)
-            .unwrap_err();
+        let err =
+            candump_line(&stamped(0, 0x800, false, false, &[]), "can0", false, &mut s).unwrap_err();
         assert_eq!(err, "standard id 0x800 is over 11 bits");
         assert!(check_iface("can 0").is_err());
         assert!(check_iface("").is_err());

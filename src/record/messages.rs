@@ -291,9 +291,10 @@ impl SensorSample {
                 (self.sprung_displacement_m, self.sprung_displacement_valid)
             }
             SensorChannel::BodyAccel => (self.body_accel_m_s2, self.body_accel_valid),
-            SensorChannel::SuspensionDeflection => {
-                (self.suspension_deflection_m, self.suspension_deflection_valid)
-            }
+            SensorChannel::SuspensionDeflection => (
+                self.suspension_deflection_m,
+                self.suspension_deflection_valid,
+            ),
             SensorChannel::TireDeflection => (self.tire_deflection_m, self.tire_deflection_valid),
         };
         value.filter(|v| valid && v.is_finite())
@@ -598,9 +599,15 @@ mod tests {
                 _ => "other",
             };
             let ok = types.contains(&actual) || (actual == "integer" && types.contains(&"number"));
-            assert!(ok, "{topic:?}.{key}: {value} is {actual}, schema says {types:?}");
+            assert!(
+                ok,
+                "{topic:?}.{key}: {value} is {actual}, schema says {types:?}"
+            );
             if let Some(allowed) = props[key]["enum"].as_array() {
-                assert!(allowed.contains(value), "{topic:?}.{key}: {value} not in enum");
+                assert!(
+                    allowed.contains(value),
+                    "{topic:?}.{key}: {value} not in enum"
+                );
             }
         }
     }
@@ -730,8 +737,16 @@ mod tests {
             CanData::from_hex("00ff10").unwrap().as_slice(),
             &[0x00, 0xFF, 0x10]
         );
-        assert!(CanData::from_hex("ABC").unwrap_err().contains("even length"));
-        assert!(CanData::from_hex("zz").unwrap_err().contains("non-hex digit `z`"));
+        assert!(
+            CanData::from_hex("ABC")
+                .unwrap_err()
+                .contains("even length")
+        );
+        assert!(
+            CanData::from_hex("zz")
+                .unwrap_err()
+                .contains("non-hex digit `z`")
+        );
         assert!(CanData::from_hex(&"00".repeat(9)).is_err());
         assert!(CanData::from_slice(&[0; 9]).is_none());
         let err = serde_json::from_str::<CanFrameMsg>(

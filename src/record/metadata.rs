@@ -153,7 +153,12 @@ impl RunMetadata {
         ]);
 
         let mut variant = record([("name", self.variant.name.clone())]);
-        merge_parameters(VARIANT, &mut variant, &VARIANT_KEYS, &self.variant.parameters)?;
+        merge_parameters(
+            VARIANT,
+            &mut variant,
+            &VARIANT_KEYS,
+            &self.variant.parameters,
+        )?;
 
         let ex = &self.excitation;
         let mut excitation = record([
@@ -164,7 +169,12 @@ impl RunMetadata {
         if let Some(seed) = ex.seed {
             excitation.insert("seed".into(), seed.to_string());
         }
-        merge_parameters(EXCITATION, &mut excitation, &EXCITATION_KEYS, &ex.parameters)?;
+        merge_parameters(
+            EXCITATION,
+            &mut excitation,
+            &EXCITATION_KEYS,
+            &ex.parameters,
+        )?;
 
         let run = record([
             ("campaign", self.run.campaign.clone()),
@@ -432,7 +442,10 @@ mod tests {
         );
         records.get_mut(RIG).unwrap().remove("sample_rate_hz");
         let err = RunMetadata::from_records(&records).unwrap_err();
-        assert_eq!(err.to_string(), "metadata record `rig` has no key `sample_rate_hz`");
+        assert_eq!(
+            err.to_string(),
+            "metadata record `rig` has no key `sample_rate_hz`"
+        );
         records.remove(RUN);
         let err = RunMetadata::from_records(&records).unwrap_err();
         assert_eq!(err.to_string(), "metadata record `run` is missing");
@@ -441,9 +454,7 @@ mod tests {
     #[test]
     fn a_parameter_may_not_shadow_a_record_key() {
         let mut meta = sample();
-        meta.excitation
-            .parameters
-            .insert("seed".into(), "1".into());
+        meta.excitation.parameters.insert("seed".into(), "1".into());
         assert_eq!(
             meta.to_records().unwrap_err(),
             MetadataError::ReservedKey {
@@ -456,8 +467,11 @@ mod tests {
     #[test]
     fn recording_end_round_trips() {
         let end = RecordingEnd {
-            messages: [("/sensors".to_string(), 10_000), ("/can/frames".to_string(), 40_000)]
-                .into(),
+            messages: [
+                ("/sensors".to_string(), 10_000),
+                ("/can/frames".to_string(), 40_000),
+            ]
+            .into(),
             dropped_messages: 3,
         };
         assert_eq!(RecordingEnd::from_record(&end.to_record()).unwrap(), end);

@@ -15,9 +15,7 @@ use super::messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
     SensorSample, Topic,
 };
-use super::metadata::{
-    MetadataError, MetadataRecord, RECORDING_END, RecordingEnd, RunMetadata,
-};
+use super::metadata::{MetadataError, MetadataRecord, RECORDING_END, RecordingEnd, RunMetadata};
 use super::writer::AttachmentFile;
 
 /// A message with its MCAP `log_time` (ns since the Unix epoch).
@@ -92,7 +90,9 @@ pub enum ReadError {
         schema_encoding: String,
         message_encoding: String,
     },
-    #[error("{path}: message {sequence} refers to channel {channel_id}, which the file never defined")]
+    #[error(
+        "{path}: message {sequence} refers to channel {channel_id}, which the file never defined"
+    )]
     UnknownChannel {
         path: PathBuf,
         channel_id: u16,
@@ -140,148 +140,9 @@ impl Recording {
                 len: bytes.len(),
             });
         }
-        let mut schema_encodings: HashMap<u16, String> = HashMap::new();
-        let mut channels: HashMap<u16, ChannelInfo> = HashMap::new();
-        let mut raw_metadata = BTreeMap::new();
-        let mut attachments = Vec::new();
-        let mut statistics = None;
-        let mut footer_seen = false;
-        let mut messages_read = 0u64;
-        let mut last_log_time_ns = None;
-        let mut rec = Messages::default();
-
-        let stop_reason = scan_records(bytes, |record| {
-            match record {
-                Record::Schema { header, .. } => {
-                    schema_encodings.insert(header.id, header.encoding);
-                }
-                Record::Channel(ch) => {
-                    let known = Topic::from_name(&ch.topic);
-                    if known.is_some() {
-                        let schema_encoding = schema_encodings
-                            .get(&ch.schema_id)
-                            .cloned()
-                            .unwrap_or_default();
-                        if schema_encoding != "jsonschema" || ch.message_encoding != "json" {
-                            return Err(ReadError::BadChannel {
-                                path: path.clone(),
-                                topic: ch.topic,
-                                schema_encoding,
-                                message_encoding: ch.message_encoding,
-                            });
-                        }
-                    }
-                    channels.insert(
-                        ch.id,
-                        ChannelInfo {
-                            topic: ch.topic,
-                            known,
-                        },
-                    );
-                }
-                Record::Message { header, data } => {
-                    let Some(channel) = channels.get(&header.channel_id) else {
-                        return Err(ReadError::UnknownChannel {
-                            path: path.clone(),
-                            channel_id: header.channel_id,
-                            sequence: header.sequence,
-                        });
-                    };
-                    match channel.known {
-                        Some(topic) => rec
-                            .push(topic, header.log_time, &data)
-                            .map_err(|(index, reason)| ReadError::BadMessage {
-                                path: path.clone(),
-                                topic: topic.name(),
-                                index,
-                                log_time_ns: header.log_time,
-                                reason,
-                            })?,
-                        None => *rec.other.entry(channel.topic.clone()).or_default() += 1,
-                    }
-                    messages_read += 1;
-                    last_log_time_ns = Some(header.log_time);
-                }
-                Record::Metadata(m) => {
-                    raw_metadata.insert(m.name, m.metadata);
-                }
-                Record::Attachment { header, data, .. } => attachments.push(AttachmentFile {
-                    name: header.name,
-                    media_type: header.media_type,
-                    data: data.into_owned(),
-                }),
-                Record::Statistics(s) => statistics = Some(s),
-                Record::Footer(_) => footer_seen = true,
-                _ => {}
-            }
-            Ok(())
-        })?;
-        let mut stop_reason = stop_reason;
-        if stop_reason.is_none() && !footer_seen {
-            stop_reason = Some("the file ends without its footer".to_string());
-        }
-
-        let metadata = match RunMetadata::from_records(&raw_metadata) {
-            Ok(m) => m,
-            Err(MetadataError::MissingRecord { .. }) if stop_reason.is_some() => {
-                return Err(ReadError::NoMetadata {
-                    path,
-                    reason: stop_reason.unwrap_or_default(),
-                });
-            }
-            Err(source) => return Err(ReadError::Metadata { path, source }),
-        };
-        let recording_end = raw_metadata
-            .get(RECORDING_END)
-            .map(RecordingEnd::from_record)
-            .transpose()
-            .map_err(|source| ReadError::Metadata {
-                path: path.clone(),
-                source,
-            })?;
-
-        let end = match stop_reason {
-            Some(reason) => ReadEnd::Truncated {
-                messages_read,
-                last_log_time_ns,
-                reason,
-            },
-            None => {
-                if let Some(stats) = &statistics {
-                    for (id, &summary) in &stats.channel_message_counts {
-                        let Some(channel) = channels.get(id) else {
-                            continue;
-                        };
-                        let read = rec.count(channel);
-                        if read != summary {
-                            return Err(ReadError::CountMismatch {
-                                path,
-                                topic: channel.topic.clone(),
-                                read,
-                                summary,
-                            });
-                        }
-                    }
-                }
-                ReadEnd::Complete
-            }
-        };
-
-        Ok(Self {
-            path,
-            metadata,
-            raw_metadata,
-            recording_end,
-            attachments,
-            frames: rec.frames,
-            sensors: rec.sensors,
-            commands: rec.commands,
-            statuses: rec.statuses,
-            events: rec.events,
-            diagnostics: rec.diagnostics,
-            other_topics: rec.other,
-            end,
-        })
+        let mut scan = Scan::new(path);
+        let stop_reason = scan_records(bytes, |record| scan.visit(record))?;
+        scan.finish(stop_reason)
     }
 
     /// True when the whole file was read and matches its summary.
@@ -307,6 +168,177 @@ impl Recording {
     }
 }
 
+/// What has been read so far, record by record.
+struct Scan {
+    path: PathBuf,
+    schema_encodings: HashMap<u16, String>,
+    channels: HashMap<u16, ChannelInfo>,
+    raw_metadata: BTreeMap<String, MetadataRecord>,
+    attachments: Vec<AttachmentFile>,
+    statistics: Option<mcap::records::Statistics>,
+    footer_seen: bool,
+    messages_read: u64,
+    last_log_time_ns: Option<u64>,
+    messages: Messages,
+}
+
+impl Scan {
+    fn new(path: PathBuf) -> Self {
+        Self {
+            path,
+            schema_encodings: HashMap::new(),
+            channels: HashMap::new(),
+            raw_metadata: BTreeMap::new(),
+            attachments: Vec::new(),
+            statistics: None,
+            footer_seen: false,
+            messages_read: 0,
+            last_log_time_ns: None,
+            messages: Messages::default(),
+        }
+    }
+
+    fn visit(&mut self, record: Record<'_>) -> Result<(), ReadError> {
+        match record {
+            Record::Schema { header, .. } => {
+                self.schema_encodings.insert(header.id, header.encoding);
+            }
+            Record::Channel(ch) => {
+                let known = Topic::from_name(&ch.topic);
+                if known.is_some() {
+                    let schema_encoding = self
+                        .schema_encodings
+                        .get(&ch.schema_id)
+                        .cloned()
+                        .unwrap_or_default();
+                    if schema_encoding != "jsonschema" || ch.message_encoding != "json" {
+                        return Err(ReadError::BadChannel {
+                            path: self.path.clone(),
+                            topic: ch.topic,
+                            schema_encoding,
+                            message_encoding: ch.message_encoding,
+                        });
+                    }
+                }
+                let info = ChannelInfo {
+                    topic: ch.topic,
+                    known,
+                };
+                self.channels.insert(ch.id, info);
+            }
+            Record::Message { header, data } => {
+                let Some(channel) = self.channels.get(&header.channel_id) else {
+                    return Err(ReadError::UnknownChannel {
+                        path: self.path.clone(),
+                        channel_id: header.channel_id,
+                        sequence: header.sequence,
+                    });
+                };
+                match channel.known {
+                    Some(topic) => self.messages.push(topic, header.log_time, &data).map_err(
+                        |(index, reason)| ReadError::BadMessage {
+                            path: self.path.clone(),
+                            topic: topic.name(),
+                            index,
+                            log_time_ns: header.log_time,
+                            reason,
+                        },
+                    )?,
+                    None => {
+                        *self
+                            .messages
+                            .other
+                            .entry(channel.topic.clone())
+                            .or_default() += 1
+                    }
+                }
+                self.messages_read += 1;
+                self.last_log_time_ns = Some(header.log_time);
+            }
+            Record::Metadata(m) => {
+                self.raw_metadata.insert(m.name, m.metadata);
+            }
+            Record::Attachment { header, data, .. } => self.attachments.push(AttachmentFile {
+                name: header.name,
+                media_type: header.media_type,
+                data: data.into_owned(),
+            }),
+            Record::Statistics(s) => self.statistics = Some(s),
+            Record::Footer(_) => self.footer_seen = true,
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The recording, given why the scan stopped early (if it did).
+    fn finish(self, mut stop_reason: Option<String>) -> Result<Recording, ReadError> {
+        let path = self.path;
+        if stop_reason.is_none() && !self.footer_seen {
+            stop_reason = Some("the file ends without its footer".to_string());
+        }
+        let metadata = match RunMetadata::from_records(&self.raw_metadata) {
+            Ok(m) => m,
+            Err(MetadataError::MissingRecord { .. }) if stop_reason.is_some() => {
+                return Err(ReadError::NoMetadata {
+                    path,
+                    reason: stop_reason.unwrap_or_default(),
+                });
+            }
+            Err(source) => return Err(ReadError::Metadata { path, source }),
+        };
+        let recording_end = self
+            .raw_metadata
+            .get(RECORDING_END)
+            .map(RecordingEnd::from_record)
+            .transpose()
+            .map_err(|source| ReadError::Metadata {
+                path: path.clone(),
+                source,
+            })?;
+        let end = match stop_reason {
+            Some(reason) => ReadEnd::Truncated {
+                messages_read: self.messages_read,
+                last_log_time_ns: self.last_log_time_ns,
+                reason,
+            },
+            None => {
+                let counts = self.statistics.map(|s| s.channel_message_counts);
+                for (id, &summary) in counts.iter().flatten() {
+                    let Some(channel) = self.channels.get(id) else {
+                        continue;
+                    };
+                    let read = self.messages.count(channel);
+                    if read != summary {
+                        return Err(ReadError::CountMismatch {
+                            path,
+                            topic: channel.topic.clone(),
+                            read,
+                            summary,
+                        });
+                    }
+                }
+                ReadEnd::Complete
+            }
+        };
+        let m = self.messages;
+        Ok(Recording {
+            path,
+            metadata,
+            raw_metadata: self.raw_metadata,
+            recording_end,
+            attachments: self.attachments,
+            frames: m.frames,
+            sensors: m.sensors,
+            commands: m.commands,
+            statuses: m.statuses,
+            events: m.events,
+            diagnostics: m.diagnostics,
+            other_topics: m.other,
+            end,
+        })
+    }
+}
+
 /// Feeds every record of `bytes` to `visit`, in file order, the records of each chunk only once
 /// its CRC has been checked. Returns why the file stopped being readable, if it did; an error of
 /// `visit` ends the scan and is returned as it is.
@@ -328,11 +360,12 @@ fn scan_records(
                 reader.notify_read(n);
                 rest = &rest[n..];
             }
-            Ok(LinearReadEvent::Record { data, opcode }) => match mcap::parse_record(opcode, data)
-            {
-                Ok(record) => visit(record)?,
-                Err(e) => return Ok(Some(e.to_string())),
-            },
+            Ok(LinearReadEvent::Record { data, opcode }) => {
+                match mcap::parse_record(opcode, data) {
+                    Ok(record) => visit(record)?,
+                    Err(e) => return Ok(Some(e.to_string())),
+                }
+            }
             Err(e) => return Ok(Some(e.to_string())),
         }
     }

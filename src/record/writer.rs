@@ -343,7 +343,10 @@ impl RunRecorder {
     }
 
     /// `finish`, recording how many messages were dropped before they reached the recorder.
-    pub(crate) fn finish_with_drops(mut self, dropped_messages: u64) -> Result<PathBuf, WriteError> {
+    pub(crate) fn finish_with_drops(
+        mut self,
+        dropped_messages: u64,
+    ) -> Result<PathBuf, WriteError> {
         let end = RecordingEnd {
             messages: Topic::ALL
                 .into_iter()

@@ -77,7 +77,16 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
     let mut items = Vec::with_capacity(8);
     for k in 0..4u32 {
         let id = [0x100, 0x180, 0x200, 0x201][k as usize];
-        let data = [(ms & 0xFF) as u8, (ms >> 8) as u8, k as u8, 0xA5, 0, 0, 0, ms as u8 ^ 0x5A];
+        let data = [
+            (ms & 0xFF) as u8,
+            (ms >> 8) as u8,
+            k as u8,
+            0xA5,
+            0,
+            0,
+            0,
+            ms as u8 ^ 0x5A,
+        ];
         items.push(RecordItem::Frame(
             log + u64::from(k) * 1000,
             CanFrameMsg {
@@ -100,7 +109,11 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
             sprung_displacement_valid: true,
             body_accel_m_s2: Some(-0.02 * (2.0 * std::f64::consts::PI * 1.5).powi(2) * phase.sin()),
             body_accel_valid: true,
-            suspension_deflection_m: if ms % 500 == 7 { None } else { Some(0.005 * phase.cos()) },
+            suspension_deflection_m: if ms % 500 == 7 {
+                None
+            } else {
+                Some(0.005 * phase.cos())
+            },
             suspension_deflection_valid: ms % 500 != 7,
             tire_deflection_m: Some(0.001 * phase.sin()),
             tire_deflection_valid: true,
@@ -194,14 +207,30 @@ pub fn expected(ms: u64) -> Expected {
     for i in 0..ms {
         for item in items_at(i) {
             match item {
-                RecordItem::Frame(t, msg) => e.frames.push(Stamped { log_time_ns: t, msg }),
-                RecordItem::Sensor(t, msg) => e.sensors.push(Stamped { log_time_ns: t, msg }),
-                RecordItem::Command(t, msg) => e.commands.push(Stamped { log_time_ns: t, msg }),
-                RecordItem::Status(t, msg) => e.statuses.push(Stamped { log_time_ns: t, msg }),
-                RecordItem::Event(t, msg) => e.events.push(Stamped { log_time_ns: t, msg }),
-                RecordItem::Diagnostics(t, msg) => {
-                    e.diagnostics.push(Stamped { log_time_ns: t, msg })
-                }
+                RecordItem::Frame(t, msg) => e.frames.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
+                RecordItem::Sensor(t, msg) => e.sensors.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
+                RecordItem::Command(t, msg) => e.commands.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
+                RecordItem::Status(t, msg) => e.statuses.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
+                RecordItem::Event(t, msg) => e.events.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
+                RecordItem::Diagnostics(t, msg) => e.diagnostics.push(Stamped {
+                    log_time_ns: t,
+                    msg,
+                }),
             }
         }
     }
@@ -223,7 +252,10 @@ pub fn actual(rec: &Recording) -> Expected {
 #[track_caller]
 pub fn assert_same<T: PartialEq + std::fmt::Debug>(got: &[T], want: &[T], what: &str) {
     if let Some(i) = got.iter().zip(want).position(|(g, w)| g != w) {
-        panic!("{what}: first difference at {i}:\n got {:?}\nwant {:?}", got[i], want[i]);
+        panic!(
+            "{what}: first difference at {i}:\n got {:?}\nwant {:?}",
+            got[i], want[i]
+        );
     }
     assert_eq!(got.len(), want.len(), "{what}: lengths differ");
 }
