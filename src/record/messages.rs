@@ -138,7 +138,7 @@ impl CanData {
     /// Parses a hex string of 0 to 16 digits (either case).
     pub fn from_hex(s: &str) -> Result<Self, String> {
         let digits = s.as_bytes();
-        if digits.len() % 2 != 0 || digits.len() > 16 {
+        if !digits.len().is_multiple_of(2) || digits.len() > 16 {
             return Err(format!(
                 "CAN data `{s}` is not 0 to 8 bytes of hex (even length, at most 16 digits)"
             ));

@@ -139,7 +139,7 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
             alive: (ms % 16) as u8,
         },
     ));
-    if ms % 100 == 0 {
+    if ms.is_multiple_of(100) {
         items.push(RecordItem::Diagnostics(
             log,
             DiagnosticsMsg {
@@ -160,7 +160,7 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
             },
         ));
     }
-    if ms % 1000 == 0 {
+    if ms.is_multiple_of(1000) {
         let mut ev = EventMsg::new(t_s, EventKind::StateChange, Severity::Info, "phase");
         ev.state = Some(format!("second-{}", ms / 1000));
         items.push(RecordItem::Event(log, ev));
