@@ -24,10 +24,8 @@ fn main() -> ExitCode {
         Some(Command::Export(args)) => match rigd::cli::export::run(&args) {
             Ok(summary) => {
                 eprintln!("rigd export: {} frames written", summary.frames);
-                if let Some(reason) = summary.truncated {
-                    eprintln!(
-                        "rigd export: the recording is cut short, frames end there: {reason}"
-                    );
+                if let Some(end) = summary.truncated {
+                    eprintln!("rigd export: the recording is {end}; the log ends there");
                 }
                 ExitCode::SUCCESS
             }

@@ -196,7 +196,10 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
         String::from_utf8_lossy(&out.stderr)
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("cut short"), "{stderr}");
+    assert!(
+        stderr.contains("the recording is cut short after 7011 messages"),
+        "{stderr}"
+    );
     assert_eq!(
         String::from_utf8_lossy(&out.stdout).lines().count(),
         4000,

@@ -36,7 +36,8 @@ pub struct ExportArgs {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportSummary {
     pub frames: u64,
-    /// `Some` when the recording was cut short: the log holds the frames up to there.
+    /// `Some` when the recording was cut short (where and why): the log holds the frames up to
+    /// there.
     pub truncated: Option<String>,
 }
 
@@ -95,9 +96,9 @@ pub fn run(args: &ExportArgs) -> Result<ExportSummary, ExportError> {
             n
         }
     };
-    let truncated = match recording.end {
+    let truncated = match &recording.end {
         ReadEnd::Complete => None,
-        ReadEnd::Truncated { reason, .. } => Some(reason),
+        end @ ReadEnd::Truncated { .. } => Some(end.to_string()),
     };
     Ok(ExportSummary { frames, truncated })
 }

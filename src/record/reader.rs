@@ -42,6 +42,26 @@ pub enum ReadEnd {
     },
 }
 
+/// `complete`, or `cut short after 28044 messages (last log time 1700000003999300000 ns): why`.
+impl std::fmt::Display for ReadEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadEnd::Complete => f.write_str("complete"),
+            ReadEnd::Truncated {
+                messages_read,
+                last_log_time_ns,
+                reason,
+            } => {
+                write!(f, "cut short after {messages_read} messages")?;
+                if let Some(t) = last_log_time_ns {
+                    write!(f, " (last log time {t} ns)")?;
+                }
+                write!(f, ": {reason}")
+            }
+        }
+    }
+}
+
 /// A run recording, read into memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
