@@ -28,9 +28,14 @@ fn crash_child() {
         rec.attach(&a).unwrap();
     }
     write_run(&mut rec, BEFORE_READY_MS);
+    // The first message of the next second closes the last chunk before READY: the parent may
+    // kill this process at any moment after it.
+    for item in items_at(BEFORE_READY_MS) {
+        write_item(&mut rec, &item);
+    }
     println!("{READY}");
     // Keep writing, ten times faster than real time, until the parent kills this process.
-    for ms in BEFORE_READY_MS.. {
+    for ms in BEFORE_READY_MS + 1.. {
         for item in items_at(ms) {
             write_item(&mut rec, &item);
         }

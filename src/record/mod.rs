@@ -6,6 +6,19 @@
 //! - [`task`]: [`RecorderHandle`], a recorder on its own thread behind a bounded queue, for async
 //!   callers.
 //! - [`reader`]: [`Recording`], a finished or crashed file read back into typed messages.
+//!
+//! The contract with the run engine and the report:
+//! - Times in messages (`t_s`) are seconds on the run time base, zero at `RunInfo::t0_unix_ns`;
+//!   sensor samples carry the DAQ's time `t0 + counter / f_s` on that base. The MCAP `log_time`
+//!   is ns since the Unix epoch: the receive (or send) time for raw frames, the sample time for
+//!   sensors, the time of the event otherwise.
+//! - The metrics window is `ExcitationInfo::window_s()` on the run time base; the tire load is
+//!   `RigInfo::tire_stiffness_n_per_m * tire_deflection_m`.
+//! - From async code, record through a [`RecorderHandle`] (its own OS thread, bounded queue,
+//!   counted drops), never call [`RunRecorder`] on a tokio worker: a chunk close compresses and
+//!   fsyncs.
+//! - A file is `<run>.mcap.partial` until `finish` renames it: a `.partial` is a run that did not
+//!   end cleanly, and [`Recording::open`] reads it up to its last whole chunk.
 
 pub mod messages;
 pub mod metadata;
