@@ -1,0 +1,457 @@
+//! Reading a run recording back: metadata, attachments and every message typed back into its
+//! struct. A complete file is checked against its summary; a `.partial` or cut-off file gives
+//! every message of its complete chunks and says where and why it stopped, instead of failing.
+//!
+//! Each chunk's CRC is checked before any of its messages is taken, so a chunk cut short or
+//! damaged contributes nothing: what is read is exactly what was written.
+
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+use mcap::records::Record;
+use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+
+use super::messages::{
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
+    SensorSample, Topic,
+};
+use super::metadata::{MetadataError, MetadataRecord, RECORDING_END, RecordingEnd, RunMetadata};
+use super::writer::AttachmentFile;
+
+/// A message with its MCAP `log_time` (ns since the Unix epoch).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stamped<M> {
+    pub log_time_ns: u64,
+    pub msg: M,
+}
+
+/// How far a file could be read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ReadEnd {
+    /// The whole file, summary included, and the message counts match the summary's.
+    Complete,
+    /// The file stops early (a crash, a cut copy, a `.partial` still being written) or is damaged
+    /// from some point on: everything before that point was read.
+    Truncated {
+        /// Messages read before the stop.
+        messages_read: u64,
+        /// `log_time` of the last message read.
+        last_log_time_ns: Option<u64>,
+        /// What the MCAP reader found, e.g. "MCAP file ended in the middle of a record".
+        reason: String,
+    },
+}
+
+/// `complete`, or `cut short after 28044 messages (last log time 1700000003999300000 ns): why`.
+impl std::fmt::Display for ReadEnd {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ReadEnd::Complete => f.write_str("complete"),
+            ReadEnd::Truncated {
+                messages_read,
+                last_log_time_ns,
+                reason,
+            } => {
+                write!(f, "cut short after {messages_read} messages")?;
+                if let Some(t) = last_log_time_ns {
+                    write!(f, " (last log time {t} ns)")?;
+                }
+                write!(f, ": {reason}")
+            }
+        }
+    }
+}
+
+/// A run recording, read into memory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    pub path: PathBuf,
+    pub metadata: RunMetadata,
+    /// Every metadata record as written, by name.
+    pub raw_metadata: BTreeMap<String, MetadataRecord>,
+    /// Totals written by `finish`; `None` when the writer never finished.
+    pub recording_end: Option<RecordingEnd>,
+    pub attachments: Vec<AttachmentFile>,
+    pub frames: Vec<Stamped<CanFrameMsg>>,
+    pub sensors: Vec<Stamped<SensorSample>>,
+    pub commands: Vec<Stamped<ActuatorCommandMsg>>,
+    pub statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    pub events: Vec<Stamped<EventMsg>>,
+    pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    /// Message counts on topics this version does not know.
+    pub other_topics: BTreeMap<String, u64>,
+    pub end: ReadEnd,
+}
+
+/// Why a recording could not be read at all. Each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadError {
+    #[error("{path}: cannot read the file: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{path}: not an MCAP file ({len} bytes, no MCAP magic at the start)")]
+    NotMcap { path: PathBuf, len: usize },
+    #[error("{path}: the file stops before its run metadata, nothing to recover ({reason})")]
+    NoMetadata { path: PathBuf, reason: String },
+    #[error("{path}: {source}")]
+    Metadata {
+        path: PathBuf,
+        source: MetadataError,
+    },
+    #[error(
+        "{path}: channel `{topic}` has schema encoding `{schema_encoding}` and message encoding \
+         `{message_encoding}`, expected `jsonschema` and `json`"
+    )]
+    BadChannel {
+        path: PathBuf,
+        topic: String,
+        schema_encoding: String,
+        message_encoding: String,
+    },
+    #[error(
+        "{path}: message {sequence} refers to channel {channel_id}, which the file never defined"
+    )]
+    UnknownChannel {
+        path: PathBuf,
+        channel_id: u16,
+        sequence: u32,
+    },
+    #[error("{path}: {topic} message {index} (log time {log_time_ns} ns) is not valid: {reason}")]
+    BadMessage {
+        path: PathBuf,
+        topic: &'static str,
+        index: u64,
+        log_time_ns: u64,
+        reason: String,
+    },
+    #[error("{path}: topic `{topic}` has {read} messages but the summary says {summary}")]
+    CountMismatch {
+        path: PathBuf,
+        topic: String,
+        read: u64,
+        summary: u64,
+    },
+}
+
+struct ChannelInfo {
+    topic: String,
+    known: Option<Topic>,
+}
+
+impl Recording {
+    /// Reads the file at `path`: a finished `.mcap`, or a `.partial` a crash left.
+    pub fn open(path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        let path = path.as_ref();
+        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_bytes(&bytes, path)
+    }
+
+    /// Reads a recording held in memory; `path` is only used in messages.
+    pub fn from_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        let path = path.as_ref().to_path_buf();
+        if !bytes.starts_with(mcap::MAGIC) {
+            return Err(ReadError::NotMcap {
+                path,
+                len: bytes.len(),
+            });
+        }
+        let mut scan = Scan::new(path);
+        let stop_reason = scan_records(bytes, |record| scan.visit(record))?;
+        scan.finish(stop_reason)
+    }
+
+    /// True when the whole file was read and matches its summary.
+    pub fn is_complete(&self) -> bool {
+        self.end == ReadEnd::Complete
+    }
+
+    /// The attachment with this name.
+    pub fn attachment(&self, name: &str) -> Option<&AttachmentFile> {
+        self.attachments.iter().find(|a| a.name == name)
+    }
+
+    /// Messages read on a topic.
+    pub fn count(&self, topic: Topic) -> usize {
+        match topic {
+            Topic::CanFrames => self.frames.len(),
+            Topic::Sensors => self.sensors.len(),
+            Topic::ActuatorCommand => self.commands.len(),
+            Topic::ActuatorStatus => self.statuses.len(),
+            Topic::Events => self.events.len(),
+            Topic::Diagnostics => self.diagnostics.len(),
+        }
+    }
+}
+
+/// What has been read so far, record by record.
+struct Scan {
+    path: PathBuf,
+    schema_encodings: HashMap<u16, String>,
+    channels: HashMap<u16, ChannelInfo>,
+    raw_metadata: BTreeMap<String, MetadataRecord>,
+    attachments: Vec<AttachmentFile>,
+    statistics: Option<mcap::records::Statistics>,
+    footer_seen: bool,
+    messages_read: u64,
+    last_log_time_ns: Option<u64>,
+    messages: Messages,
+}
+
+impl Scan {
+    fn new(path: PathBuf) -> Self {
+        Self {
+            path,
+            schema_encodings: HashMap::new(),
+            channels: HashMap::new(),
+            raw_metadata: BTreeMap::new(),
+            attachments: Vec::new(),
+            statistics: None,
+            footer_seen: false,
+            messages_read: 0,
+            last_log_time_ns: None,
+            messages: Messages::default(),
+        }
+    }
+
+    fn visit(&mut self, record: Record<'_>) -> Result<(), ReadError> {
+        match record {
+            Record::Schema { header, .. } => {
+                self.schema_encodings.insert(header.id, header.encoding);
+            }
+            Record::Channel(ch) => {
+                let known = Topic::from_name(&ch.topic);
+                if known.is_some() {
+                    let schema_encoding = self
+                        .schema_encodings
+                        .get(&ch.schema_id)
+                        .cloned()
+                        .unwrap_or_default();
+                    if schema_encoding != "jsonschema" || ch.message_encoding != "json" {
+                        return Err(ReadError::BadChannel {
+                            path: self.path.clone(),
+                            topic: ch.topic,
+                            schema_encoding,
+                            message_encoding: ch.message_encoding,
+                        });
+                    }
+                }
+                let info = ChannelInfo {
+                    topic: ch.topic,
+                    known,
+                };
+                self.channels.insert(ch.id, info);
+            }
+            Record::Message { header, data } => {
+                let Some(channel) = self.channels.get(&header.channel_id) else {
+                    return Err(ReadError::UnknownChannel {
+                        path: self.path.clone(),
+                        channel_id: header.channel_id,
+                        sequence: header.sequence,
+                    });
+                };
+                match channel.known {
+                    Some(topic) => self.messages.push(topic, header.log_time, &data).map_err(
+                        |(index, reason)| ReadError::BadMessage {
+                            path: self.path.clone(),
+                            topic: topic.name(),
+                            index,
+                            log_time_ns: header.log_time,
+                            reason,
+                        },
+                    )?,
+                    None => {
+                        *self
+                            .messages
+                            .other
+                            .entry(channel.topic.clone())
+                            .or_default() += 1
+                    }
+                }
+                self.messages_read += 1;
+                self.last_log_time_ns = Some(header.log_time);
+            }
+            Record::Metadata(m) => {
+                self.raw_metadata.insert(m.name, m.metadata);
+            }
+            Record::Attachment { header, data, .. } => self.attachments.push(AttachmentFile {
+                name: header.name,
+                media_type: header.media_type,
+                data: data.into_owned(),
+            }),
+            Record::Statistics(s) => self.statistics = Some(s),
+            Record::Footer(_) => self.footer_seen = true,
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// The recording, given why the scan stopped early (if it did).
+    fn finish(self, mut stop_reason: Option<String>) -> Result<Recording, ReadError> {
+        let path = self.path;
+        if stop_reason.is_none() && !self.footer_seen {
+            stop_reason = Some("the file ends without its footer".to_string());
+        }
+        let metadata = match RunMetadata::from_records(&self.raw_metadata) {
+            Ok(m) => m,
+            Err(MetadataError::MissingRecord { .. }) if stop_reason.is_some() => {
+                return Err(ReadError::NoMetadata {
+                    path,
+                    reason: stop_reason.unwrap_or_default(),
+                });
+            }
+            Err(source) => return Err(ReadError::Metadata { path, source }),
+        };
+        let recording_end = self
+            .raw_metadata
+            .get(RECORDING_END)
+            .map(RecordingEnd::from_record)
+            .transpose()
+            .map_err(|source| ReadError::Metadata {
+                path: path.clone(),
+                source,
+            })?;
+        let end = match stop_reason {
+            Some(reason) => ReadEnd::Truncated {
+                messages_read: self.messages_read,
+                last_log_time_ns: self.last_log_time_ns,
+                reason,
+            },
+            None => {
+                let counts = self.statistics.map(|s| s.channel_message_counts);
+                for (id, &summary) in counts.iter().flatten() {
+                    let Some(channel) = self.channels.get(id) else {
+                        continue;
+                    };
+                    let read = self.messages.count(channel);
+                    if read != summary {
+                        return Err(ReadError::CountMismatch {
+                            path,
+                            topic: channel.topic.clone(),
+                            read,
+                            summary,
+                        });
+                    }
+                }
+                ReadEnd::Complete
+            }
+        };
+        let m = self.messages;
+        Ok(Recording {
+            path,
+            metadata,
+            raw_metadata: self.raw_metadata,
+            recording_end,
+            attachments: self.attachments,
+            frames: m.frames,
+            sensors: m.sensors,
+            commands: m.commands,
+            statuses: m.statuses,
+            events: m.events,
+            diagnostics: m.diagnostics,
+            other_topics: m.other,
+            end,
+        })
+    }
+}
+
+/// Feeds every record of `bytes` to `visit`, in file order, the records of each chunk only once
+/// its CRC has been checked. Returns why the file stopped being readable, if it did; an error of
+/// `visit` ends the scan and is returned as it is.
+fn scan_records(
+    bytes: &[u8],
+    mut visit: impl FnMut(Record<'_>) -> Result<(), ReadError>,
+) -> Result<Option<String>, ReadError> {
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_prevalidate_chunk_crcs(true)
+            .with_validate_data_section_crc(true),
+    );
+    let mut rest = bytes;
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(want)) => {
+                let n = want.min(rest.len());
+                reader.insert(n).copy_from_slice(&rest[..n]);
+                reader.notify_read(n);
+                rest = &rest[n..];
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => {
+                match mcap::parse_record(opcode, data) {
+                    Ok(record) => visit(record)?,
+                    Err(e) => return Ok(Some(e.to_string())),
+                }
+            }
+            Err(e) => return Ok(Some(e.to_string())),
+        }
+    }
+    Ok(None)
+}
+
+/// The typed messages as they are read.
+#[derive(Default)]
+struct Messages {
+    frames: Vec<Stamped<CanFrameMsg>>,
+    sensors: Vec<Stamped<SensorSample>>,
+    commands: Vec<Stamped<ActuatorCommandMsg>>,
+    statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    events: Vec<Stamped<EventMsg>>,
+    diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    other: BTreeMap<String, u64>,
+}
+
+impl Messages {
+    /// Decodes one message; on failure, its index on the topic and why.
+    fn push(&mut self, topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<(), (u64, String)> {
+        match topic {
+            Topic::CanFrames => {
+                let index = self.frames.len() as u64;
+                let msg: CanFrameMsg = decode(data).map_err(|e| (index, e))?;
+                if msg.dlc as usize != msg.data.len() {
+                    return Err((
+                        index,
+                        format!("dlc {} but {} data bytes", msg.dlc, msg.data.len()),
+                    ));
+                }
+                self.frames.push(Stamped { log_time_ns, msg });
+            }
+            Topic::Sensors => push_decoded(&mut self.sensors, log_time_ns, data)?,
+            Topic::ActuatorCommand => push_decoded(&mut self.commands, log_time_ns, data)?,
+            Topic::ActuatorStatus => push_decoded(&mut self.statuses, log_time_ns, data)?,
+            Topic::Events => push_decoded(&mut self.events, log_time_ns, data)?,
+            Topic::Diagnostics => push_decoded(&mut self.diagnostics, log_time_ns, data)?,
+        }
+        Ok(())
+    }
+
+    fn count(&self, channel: &ChannelInfo) -> u64 {
+        let n = match channel.known {
+            Some(Topic::CanFrames) => self.frames.len(),
+            Some(Topic::Sensors) => self.sensors.len(),
+            Some(Topic::ActuatorCommand) => self.commands.len(),
+            Some(Topic::ActuatorStatus) => self.statuses.len(),
+            Some(Topic::Events) => self.events.len(),
+            Some(Topic::Diagnostics) => self.diagnostics.len(),
+            None => return self.other.get(&channel.topic).copied().unwrap_or(0),
+        };
+        n as u64
+    }
+}
+
+fn decode<M: RecordMessage>(data: &[u8]) -> Result<M, String> {
+    serde_json::from_slice(data).map_err(|e| e.to_string())
+}
+
+fn push_decoded<M: RecordMessage>(
+    into: &mut Vec<Stamped<M>>,
+    log_time_ns: u64,
+    data: &[u8],
+) -> Result<(), (u64, String)> {
+    let msg = decode(data).map_err(|e| (into.len() as u64, e))?;
+    into.push(Stamped { log_time_ns, msg });
+    Ok(())
+}
