@@ -4,6 +4,26 @@
 //! Every config type (rig config, campaign plan, suspension file, excitation spec) implements
 //! [`Validate`]: it pushes one [`Issue`] per problem, naming the field by its path from the file's
 //! root (`sensors[2].range_mm`). The loader maps that path back to a line and column.
+//!
+//! - [`load_toml`] / [`from_toml_str`]: any `Deserialize + Validate` type from TOML, every problem
+//!   reported as `file:line:column: field: message` in a [`ConfigError`] (see `load` for how to
+//!   add a config type).
+//! - [`RigConfig`]: the bench description; [`Rig::load`] loads it with its DBC and checks both.
+//! - [`bus_load`]: the worst-case CAN load a rig config implies.
+
+mod bus_load;
+mod load;
+mod rig;
+mod rig_load;
+mod spans;
+
+pub use bus_load::{BusLoad, MAX_BUS_LOAD, MessageLoad, bus_load, message_rate_hz};
+pub use load::{ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config};
+pub use rig::{
+    Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor, SensorRole,
+    TestProtocol, Timing, Tire,
+};
+pub use rig_load::{Rig, check_against_protocol};
 
 /// One problem found while validating a config value.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,180 @@
+//! Loading any config type from TOML: parse with serde, validate with [`Validate`], and report
+//! every problem as `file:line:column: field: message`.
+//!
+//! How to use it for a new config type (a suspension file, an excitation spec, a campaign plan):
+//! derive `Deserialize` with `#[serde(deny_unknown_fields)]` on every struct, implement
+//! [`Validate`] pushing one [`Issue`] per problem with the field's path from the file's root
+//! (`variants[1].damping_hole_mm`, built with [`join_path`](super::join_path)), then call
+//! [`load_toml`] (or [`from_toml_str`] in tests). The loader finds where each path is written
+//! and reports all of them at once; for a field that is absent from the file it points at the
+//! parent table. When validation needs more than the value itself (another file, say), parse
+//! with [`parse_toml`], collect issues, and turn them into a [`ConfigError`] with
+//! [`locate_issues`], as the rig config does for its DBC.
+
+use std::fmt;
+use std::path::Path;
+
+use serde::de::DeserializeOwned;
+use toml::de::DeTable;
+
+use super::spans::{line_column, offset_of, path_at};
+use super::{Issue, Validate};
+
+/// One problem, placed in its file.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Problem {
+    pub file: String,
+    /// 1-based line and column (in characters).
+    pub line: usize,
+    pub column: usize,
+    /// Path of the field from the file's root; empty when the problem is in no field.
+    pub field: String,
+    pub message: String,
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}: ", self.file, self.line, self.column)?;
+        if !self.field.is_empty() {
+            write!(f, "{}: ", self.field)?;
+        }
+        f.write_str(&self.message)
+    }
+}
+
+/// A config file could not be read, or it has problems. Displays one problem per line.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{file}: cannot read: {source}")]
+    Read {
+        file: String,
+        source: std::io::Error,
+    },
+    #[error("{}", Lines(.0))]
+    Invalid(Vec<Problem>),
+}
+
+impl ConfigError {
+    /// The located problems (none for a file that could not be read).
+    pub fn problems(&self) -> &[Problem] {
+        match self {
+            ConfigError::Read { .. } => &[],
+            ConfigError::Invalid(p) => p,
+        }
+    }
+}
+
+struct Lines<'a>(&'a [Problem]);
+
+impl fmt::Display for Lines<'_> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, p) in self.0.iter().enumerate() {
+            if i > 0 {
+                f.write_str("\n")?;
+            }
+            write!(f, "{p}")?;
+        }
+        Ok(())
+    }
+}
+
+/// Reads a config file as text; the error names the file.
+pub fn read_config(path: &Path) -> Result<String, ConfigError> {
+    std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        file: path.display().to_string(),
+        source,
+    })
+}
+
+/// Loads a config file: parse, then validate; every problem is reported, placed in the file.
+pub fn load_toml<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, ConfigError> {
+    let text = read_config(path)?;
+    from_toml_str(&path.display().to_string(), &text)
+}
+
+/// [`load_toml`] on text; `file` names it in the problems (`rig-configs/x.toml`).
+pub fn from_toml_str<T: DeserializeOwned + Validate>(file: &str, text: &str) -> Result<T, ConfigError> {
+    let value: T = parse_toml(file, text)?;
+    let mut issues = Vec::new();
+    value.validate("", &mut issues);
+    if issues.is_empty() {
+        Ok(value)
+    } else {
+        Err(locate_issues(file, text, &issues))
+    }
+}
+
+/// Parses TOML into `T` without validating it. Syntax errors are all reported (the parser
+/// recovers); a type error (unknown field, wrong type, missing field) stops serde at the first.
+pub fn parse_toml<T: DeserializeOwned>(file: &str, text: &str) -> Result<T, ConfigError> {
+    let (doc, syntax_errors) = DeTable::parse_recoverable(text);
+    if !syntax_errors.is_empty() {
+        let problems = syntax_errors
+            .iter()
+            .map(|e| place(file, text, doc.get_ref(), e.span(), e.message()))
+            .collect();
+        return Err(ConfigError::Invalid(problems));
+    }
+    toml::from_str(text).map_err(|e| {
+        let mut problem = place(file, text, doc.get_ref(), e.span(), e.message());
+        // serde names a missing field only in the message; put it in the path, as validation does.
+        if let Some(name) = e
+            .message()
+            .strip_prefix("missing field `")
+            .and_then(|m| m.split('`').next())
+        {
+            problem.field = super::join_path(&problem.field, name);
+        }
+        ConfigError::Invalid(vec![problem])
+    })
+}
+
+/// Places validation issues in the text they came from, in the order given.
+pub fn locate_issues(file: &str, text: &str, issues: &[Issue]) -> ConfigError {
+    let problems = match DeTable::parse(text) {
+        Ok(doc) => issues
+            .iter()
+            .map(|issue| {
+                let (line, column) = line_column(text, offset_of(doc.get_ref(), &issue.field));
+                Problem {
+                    file: file.to_string(),
+                    line,
+                    column,
+                    field: issue.field.clone(),
+                    message: issue.message.clone(),
+                }
+            })
+            .collect(),
+        // Only reachable if the issues came from some other text: report them unplaced.
+        Err(_) => issues
+            .iter()
+            .map(|issue| Problem {
+                file: file.to_string(),
+                line: 1,
+                column: 1,
+                field: issue.field.clone(),
+                message: issue.message.clone(),
+            })
+            .collect(),
+    };
+    ConfigError::Invalid(problems)
+}
+
+/// A parser error as a problem: line and column of its span, the field it falls in.
+fn place(
+    file: &str,
+    text: &str,
+    doc: &DeTable<'_>,
+    span: Option<std::ops::Range<usize>>,
+    message: &str,
+) -> Problem {
+    let offset = span.map_or(0, |s| s.start);
+    let (line, column) = line_column(text, offset);
+    Problem {
+        file: file.to_string(),
+        line,
+        column,
+        field: path_at(doc, offset),
+        message: message.to_string(),
+    }
+}

@@ -1,0 +1,474 @@
+//! The rig config: what the bench is (CAN bus, nodes, rates, actuator limits, sensors with their
+//! limit detectors, tire stiffness, protocol defaults), as typed structs with units in the key
+//! names, and the checks that need nothing but the config itself. The checks against the DBC
+//! are in `rig_load`.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use super::{Issue, Validate, join_path};
+
+/// A rig config file (`rig-configs/*.toml`).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct RigConfig {
+    /// Short name of the bench, used in recordings and reports.
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// The DBC file, relative to the config file.
+    pub dbc: PathBuf,
+    pub can: CanConfig,
+    pub nodes: NodeIds,
+    pub timing: Timing,
+    pub actuator: ActuatorLimits,
+    pub tire: Tire,
+    pub preflight: Preflight,
+    pub test_protocol: TestProtocol,
+    pub sensors: Vec<Sensor>,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CanConfig {
+    /// SocketCAN interface name.
+    pub interface: String,
+    pub bitrate_bps: u32,
+}
+
+/// CAN node ids (1 to 127); node `n` sends its heartbeat on `0x700 + n`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct NodeIds {
+    pub rigd: u8,
+    pub actuator: u8,
+    pub daq: u8,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Timing {
+    /// Rate of `ActuatorCmd` (and of the actuator's `ActuatorStatus`).
+    pub control_rate_hz: f64,
+    /// Rate of the DAQ's sample frames.
+    pub sample_rate_hz: f64,
+    /// Every node's heartbeat period.
+    pub heartbeat_period_ms: u32,
+    /// A node whose heartbeat is older than this is missing.
+    pub heartbeat_timeout_ms: u32,
+    /// Period of the DAQ's status frame.
+    pub daq_status_period_ms: u32,
+    /// A sensor with no sample for this long is stale.
+    pub sensor_timeout_ms: u32,
+}
+
+/// A closed interval `{ min = .., max = .. }` in the unit its key or its owner names.
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+}
+
+impl Range {
+    pub fn contains(&self, v: f64) -> bool {
+        self.min <= v && v <= self.max
+    }
+}
+
+impl Validate for Range {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        if !self.min.is_finite() {
+            issues.push(Issue::new(join_path(path, "min"), "must be a finite number"));
+        } else if !self.max.is_finite() {
+            issues.push(Issue::new(join_path(path, "max"), "must be a finite number"));
+        } else if self.min > self.max {
+            issues.push(Issue::new(path, format!("min {} > max {}", self.min, self.max)));
+        } else if self.min == self.max {
+            issues.push(Issue::new(path, format!("min = max = {}: the range is empty", self.min)));
+        }
+    }
+}
+
+/// The servo actuator's limits, which every excitation is checked against before any motion.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorLimits {
+    pub stroke_mm: f64,
+    /// Positions the actuator may be commanded to, 0 at mid-stroke.
+    pub travel_mm: Range,
+    pub home_position_mm: f64,
+    pub max_velocity_mps: f64,
+    pub max_acceleration_mps2: f64,
+    /// Speed of the ramps to the start position and back home.
+    pub ramp_velocity_mps: f64,
+    /// Largest allowed |setpoint - measured position| while moving.
+    pub following_error_limit_mm: f64,
+    /// The actuator faults when no valid command arrives for this long.
+    pub command_watchdog_ms: u32,
+}
+
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tire {
+    /// Stiffness k_t of the coil spring simulating the tire: tire load = k_t * tire deflection.
+    pub stiffness_n_per_m: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Preflight {
+    /// Free disk space needed for a recording to start.
+    pub min_free_disk_mb: u64,
+}
+
+/// Defaults of the test protocol (a campaign plan may override them).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct TestProtocol {
+    pub excitation_s: f64,
+    pub repeats: u32,
+    pub rest_s: f64,
+}
+
+/// What a sensor measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SensorRole {
+    /// Sensor 1: bench frame to mass block, x_s.
+    SprungDisplacement,
+    /// Sensor 2: accelerometer on the mass block.
+    BodyAcceleration,
+    /// Sensor 3: across the hydraulic cylinder, x_s - x_u.
+    SuspensionDeflection,
+    /// Sensor 4: across the simulated tire spring, x_u - w.
+    TireDeflection,
+}
+
+impl SensorRole {
+    pub const ALL: [SensorRole; 4] = [
+        SensorRole::SprungDisplacement,
+        SensorRole::BodyAcceleration,
+        SensorRole::SuspensionDeflection,
+        SensorRole::TireDeflection,
+    ];
+
+    /// The name used in config files.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            SensorRole::SprungDisplacement => "sprung-displacement",
+            SensorRole::BodyAcceleration => "body-acceleration",
+            SensorRole::SuspensionDeflection => "suspension-deflection",
+            SensorRole::TireDeflection => "tire-deflection",
+        }
+    }
+}
+
+/// What a tripped limit detector does.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Deserialize, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Action {
+    /// Record and show the trip; the run goes on.
+    Indicate,
+    /// End the run with a controlled ramp home.
+    StopRun,
+    /// Emergency stop of the actuator.
+    EStop,
+}
+
+/// A bench sensor and where the DAQ puts it on the bus.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sensor {
+    /// Unique name, used in recordings (`sprung_displacement`).
+    pub name: String,
+    pub role: SensorRole,
+    #[serde(default)]
+    pub description: String,
+    /// DBC message and signal carrying the value.
+    pub message: String,
+    pub signal: String,
+    /// Unit of the value, of `plausible_range` and of the detector thresholds; must be the DBC
+    /// signal's unit.
+    pub unit: String,
+    /// Values outside this range mean a broken or misplaced sensor: preflight refuses to start.
+    pub plausible_range: Range,
+    #[serde(default)]
+    pub detectors: Vec<Detector>,
+}
+
+/// A limit detector on a sensor: trips when the value goes above `above` or below `below`
+/// (in the sensor's unit), and then takes `action`.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct Detector {
+    pub name: String,
+    pub above: Option<f64>,
+    pub below: Option<f64>,
+    pub action: Action,
+}
+
+fn positive(issues: &mut Vec<Issue>, path: &str, key: &str, v: f64) {
+    if !(v.is_finite() && v > 0.0) {
+        issues.push(Issue::new(join_path(path, key), format!("must be positive, is {v}")));
+    }
+}
+
+impl Validate for RigConfig {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        if self.name.trim().is_empty() {
+            issues.push(Issue::new(join_path(path, "name"), "must not be empty"));
+        }
+        if self.dbc.as_os_str().is_empty() {
+            issues.push(Issue::new(join_path(path, "dbc"), "must name the DBC file"));
+        }
+        self.can.validate(&join_path(path, "can"), issues);
+        self.nodes.validate(&join_path(path, "nodes"), issues);
+        self.timing.validate(&join_path(path, "timing"), issues);
+        self.actuator.validate(&join_path(path, "actuator"), issues);
+        self.check_watchdog(path, issues);
+        positive(issues, &join_path(path, "tire"), "stiffness_n_per_m", self.tire.stiffness_n_per_m);
+        if self.preflight.min_free_disk_mb == 0 {
+            issues.push(Issue::new(join_path(path, "preflight.min_free_disk_mb"), "must be positive"));
+        }
+        self.test_protocol.validate(&join_path(path, "test_protocol"), issues);
+        self.validate_sensors(path, issues);
+    }
+}
+
+impl RigConfig {
+    /// The actuator's watchdog must outlast a control period, or it trips between two commands.
+    fn check_watchdog(&self, path: &str, issues: &mut Vec<Issue>) {
+        let rate = self.timing.control_rate_hz;
+        if rate.is_finite() && rate > 0.0 {
+            let period_ms = 1000.0 / rate;
+            if f64::from(self.actuator.command_watchdog_ms) <= 2.0 * period_ms {
+                issues.push(Issue::new(
+                    join_path(path, "actuator.command_watchdog_ms"),
+                    format!(
+                        "{} ms must exceed two control periods ({} ms at {rate} Hz)",
+                        self.actuator.command_watchdog_ms,
+                        2.0 * period_ms
+                    ),
+                ));
+            }
+        }
+    }
+
+    fn validate_sensors(&self, path: &str, issues: &mut Vec<Issue>) {
+        let list = join_path(path, "sensors");
+        for (i, s) in self.sensors.iter().enumerate() {
+            let p = format!("{list}[{i}]");
+            s.validate(&p, issues);
+            if self.sensors[..i].iter().any(|o| o.name == s.name) {
+                issues.push(Issue::new(join_path(&p, "name"), format!("sensor name {} is used twice", s.name)));
+            }
+            if self.sensors[..i].iter().any(|o| o.role == s.role) {
+                issues.push(Issue::new(
+                    join_path(&p, "role"),
+                    format!("role {} is already given to another sensor", s.role.as_str()),
+                ));
+            }
+            if self.sensors[..i]
+                .iter()
+                .any(|o| o.message == s.message && o.signal == s.signal)
+            {
+                issues.push(Issue::new(
+                    join_path(&p, "signal"),
+                    format!("{}.{} is already read by another sensor", s.message, s.signal),
+                ));
+            }
+        }
+        for role in SensorRole::ALL {
+            if !self.sensors.iter().any(|s| s.role == role) {
+                issues.push(Issue::new(&list, format!("no sensor has role {}", role.as_str())));
+            }
+        }
+    }
+}
+
+impl Validate for CanConfig {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        // Linux interface names are at most 15 bytes (IFNAMSIZ - 1).
+        if self.interface.is_empty() || self.interface.len() > 15 {
+            issues.push(Issue::new(
+                join_path(path, "interface"),
+                format!("\"{}\" is not a network interface name (1 to 15 characters)", self.interface),
+            ));
+        }
+        if self.bitrate_bps == 0 || self.bitrate_bps > 1_000_000 {
+            issues.push(Issue::new(
+                join_path(path, "bitrate_bps"),
+                format!("{} is outside classic CAN's 1 to 1000000 bit/s", self.bitrate_bps),
+            ));
+        }
+    }
+}
+
+impl Validate for NodeIds {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        let ids = [("rigd", self.rigd), ("actuator", self.actuator), ("daq", self.daq)];
+        for (i, (key, id)) in ids.iter().enumerate() {
+            if !(1..=127).contains(id) {
+                issues.push(Issue::new(join_path(path, key), format!("node id {id} is outside 1 to 127")));
+            }
+            if let Some((other, _)) = ids[..i].iter().find(|(_, o)| o == id) {
+                issues.push(Issue::new(
+                    join_path(path, key),
+                    format!("node id {id} is also used by nodes.{other}"),
+                ));
+            }
+        }
+    }
+}
+
+impl Validate for Timing {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        positive(issues, path, "control_rate_hz", self.control_rate_hz);
+        positive(issues, path, "sample_rate_hz", self.sample_rate_hz);
+        for (key, ms) in [
+            ("heartbeat_period_ms", self.heartbeat_period_ms),
+            ("daq_status_period_ms", self.daq_status_period_ms),
+        ] {
+            if ms == 0 {
+                issues.push(Issue::new(join_path(path, key), "must be positive"));
+            }
+        }
+        if self.heartbeat_timeout_ms <= self.heartbeat_period_ms {
+            issues.push(Issue::new(
+                join_path(path, "heartbeat_timeout_ms"),
+                format!(
+                    "{} ms must exceed heartbeat_period_ms ({} ms)",
+                    self.heartbeat_timeout_ms, self.heartbeat_period_ms
+                ),
+            ));
+        }
+        if self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0 {
+            let period_ms = 1000.0 / self.sample_rate_hz;
+            if f64::from(self.sensor_timeout_ms) <= period_ms {
+                issues.push(Issue::new(
+                    join_path(path, "sensor_timeout_ms"),
+                    format!(
+                        "{} ms must exceed the sample period ({period_ms} ms)",
+                        self.sensor_timeout_ms
+                    ),
+                ));
+            }
+        }
+    }
+}
+
+impl Validate for ActuatorLimits {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        positive(issues, path, "stroke_mm", self.stroke_mm);
+        let travel = join_path(path, "travel_mm");
+        let before = issues.len();
+        self.travel_mm.validate(&travel, issues);
+        if issues.len() == before {
+            let span = self.travel_mm.max - self.travel_mm.min;
+            if span > self.stroke_mm {
+                issues.push(Issue::new(
+                    &travel,
+                    format!("spans {span} mm, more than the {} mm stroke", self.stroke_mm),
+                ));
+            }
+            if !self.travel_mm.contains(self.home_position_mm) {
+                issues.push(Issue::new(
+                    join_path(path, "home_position_mm"),
+                    format!(
+                        "{} is outside travel_mm {} to {}",
+                        self.home_position_mm, self.travel_mm.min, self.travel_mm.max
+                    ),
+                ));
+            }
+        }
+        positive(issues, path, "max_velocity_mps", self.max_velocity_mps);
+        positive(issues, path, "max_acceleration_mps2", self.max_acceleration_mps2);
+        positive(issues, path, "ramp_velocity_mps", self.ramp_velocity_mps);
+        if self.ramp_velocity_mps > self.max_velocity_mps {
+            issues.push(Issue::new(
+                join_path(path, "ramp_velocity_mps"),
+                format!(
+                    "{} m/s is above max_velocity_mps ({} m/s)",
+                    self.ramp_velocity_mps, self.max_velocity_mps
+                ),
+            ));
+        }
+        positive(issues, path, "following_error_limit_mm", self.following_error_limit_mm);
+        if self.command_watchdog_ms == 0 {
+            issues.push(Issue::new(join_path(path, "command_watchdog_ms"), "must be positive"));
+        }
+    }
+}
+
+impl Validate for TestProtocol {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        positive(issues, path, "excitation_s", self.excitation_s);
+        if self.repeats == 0 {
+            issues.push(Issue::new(join_path(path, "repeats"), "must be at least 1"));
+        }
+        if !(self.rest_s.is_finite() && self.rest_s >= 0.0) {
+            issues.push(Issue::new(join_path(path, "rest_s"), format!("must be 0 or more, is {}", self.rest_s)));
+        }
+    }
+}
+
+impl Validate for Sensor {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        for (key, v) in [("name", &self.name), ("message", &self.message), ("signal", &self.signal)] {
+            if v.trim().is_empty() {
+                issues.push(Issue::new(join_path(path, key), "must not be empty"));
+            }
+        }
+        let range_path = join_path(path, "plausible_range");
+        let before = issues.len();
+        self.plausible_range.validate(&range_path, issues);
+        let range_ok = issues.len() == before;
+        for (i, d) in self.detectors.iter().enumerate() {
+            let p = format!("{}[{i}]", join_path(path, "detectors"));
+            if self.detectors[..i].iter().any(|o| o.name == d.name) {
+                issues.push(Issue::new(join_path(&p, "name"), format!("detector name {} is used twice", d.name)));
+            }
+            d.validate(&p, issues);
+            if !range_ok {
+                continue;
+            }
+            let r = self.plausible_range;
+            for (key, t) in [("above", d.above), ("below", d.below)] {
+                if let Some(t) = t.filter(|t| t.is_finite() && !r.contains(*t)) {
+                    issues.push(Issue::new(
+                        join_path(&p, key),
+                        format!(
+                            "threshold {t} {} is outside the plausible range {} to {}",
+                            self.unit, r.min, r.max
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+}
+
+impl Validate for Detector {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        if self.name.trim().is_empty() {
+            issues.push(Issue::new(join_path(path, "name"), "must not be empty"));
+        }
+        match (self.above, self.below) {
+            (None, None) => issues.push(Issue::new(path, "needs a threshold: above, below or both")),
+            (above, below) => {
+                for (key, t) in [("above", above), ("below", below)] {
+                    if t.is_some_and(|t| !t.is_finite()) {
+                        issues.push(Issue::new(join_path(path, key), "must be a finite number"));
+                    }
+                }
+                if let (Some(a), Some(b)) = (above, below)
+                    && b >= a
+                {
+                    issues.push(Issue::new(path, format!("below {b} >= above {a}: it would always trip")));
+                }
+            }
+        }
+    }
+}
