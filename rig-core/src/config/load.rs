@@ -129,9 +129,10 @@ pub fn parse_toml<T: DeserializeOwned>(file: &str, text: &str) -> Result<T, Conf
     })
 }
 
-/// Places validation issues in the text they came from, in the order given.
+/// Places validation issues in the text they came from, sorted by line and column (issues at the
+/// same place keep their order).
 pub fn locate_issues(file: &str, text: &str, issues: &[Issue]) -> ConfigError {
-    let problems = match DeTable::parse(text) {
+    let mut problems: Vec<Problem> = match DeTable::parse(text) {
         Ok(doc) => issues
             .iter()
             .map(|issue| {
@@ -157,6 +158,7 @@ pub fn locate_issues(file: &str, text: &str, issues: &[Issue]) -> ConfigError {
             })
             .collect(),
     };
+    problems.sort_by_key(|p| (p.line, p.column));
     ConfigError::Invalid(problems)
 }
 
@@ -168,13 +170,24 @@ fn place(
     span: Option<std::ops::Range<usize>>,
     message: &str,
 ) -> Problem {
-    let offset = span.map_or(0, |s| s.start);
+    let mut offset = span.map_or(0, |s| s.start).min(text.len());
+    while !text.is_char_boundary(offset) {
+        offset -= 1;
+    }
     let (line, column) = line_column(text, offset);
+    let mut field = path_at(doc, offset);
+    if field.is_empty() {
+        // A syntax error between the parts of an entry (`key = = 1`): name the key the line
+        // starts with, if the parser recovered it.
+        let line_start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
+        let indent = text[line_start..].len() - text[line_start..].trim_start().len();
+        field = path_at(doc, line_start + indent);
+    }
     Problem {
         file: file.to_string(),
         line,
         column,
-        field: path_at(doc, offset),
+        field,
         message: message.to_string(),
     }
 }
