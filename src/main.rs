@@ -1,12 +1,25 @@
 //! The `rigd` command line.
 
-use clap::Parser;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
 
 /// Runs the hydro-pneumatic suspension test bench over SocketCAN.
 #[derive(Parser)]
 #[command(version, about)]
-struct Cli {}
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
 
-fn main() {
-    let _cli = Cli::parse();
+#[derive(Subcommand)]
+enum Command {
+    /// Validate a rig config and its DBC, print the message map and the worst-case bus load.
+    Check(rigd::cli::check::CheckArgs),
+}
+
+fn main() -> ExitCode {
+    match Cli::parse().command {
+        Command::Check(args) => rigd::cli::check::run(&args),
+    }
 }

@@ -1,0 +1,201 @@
+//! `rigd check <config>`: validates a rig config and its DBC, prints the message map and the
+//! worst-case bus load the config implies, and refuses a config above the 70 % load limit.
+//! Exit codes: 0 ok, 2 bad input (config, DBC or bus load), 1 runtime failure (output failed).
+
+use std::fmt::Write as _;
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use rig_core::config::{BusLoad, MAX_BUS_LOAD, Rig, bus_load};
+use rig_core::protocol::{ByteOrder, SignalDef};
+
+pub const EXIT_OK: u8 = 0;
+pub const EXIT_RUNTIME: u8 = 1;
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// Arguments of `rigd check`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct CheckArgs {
+    /// The rig config file (TOML); the DBC path inside it is relative to this file.
+    pub config: PathBuf,
+}
+
+/// Runs the check on the process's stdout and stderr.
+pub fn run(args: &CheckArgs) -> ExitCode {
+    ExitCode::from(check(args, &mut std::io::stdout().lock(), &mut std::io::stderr().lock()))
+}
+
+/// The check itself, writing the report to `out` and problems to `err`; returns the exit code.
+pub fn check(args: &CheckArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
+    let rig = match Rig::load(&args.config) {
+        Ok(rig) => rig,
+        Err(e) => {
+            return match writeln!(err, "{e}") {
+                Ok(()) => EXIT_BAD_INPUT,
+                Err(_) => EXIT_RUNTIME,
+            };
+        }
+    };
+    let load = bus_load(&rig.config, &rig.protocol);
+    if write!(out, "{}", render_report(&rig, &load)).is_err() {
+        return EXIT_RUNTIME;
+    }
+    if load.is_acceptable() {
+        EXIT_OK
+    } else {
+        let written = writeln!(
+            err,
+            "{}: refused: worst-case bus load {:.1} % is above the {:.0} % limit",
+            args.config.display(),
+            100.0 * load.fraction(),
+            100.0 * MAX_BUS_LOAD
+        );
+        if written.is_ok() { EXIT_BAD_INPUT } else { EXIT_RUNTIME }
+    }
+}
+
+fn describe_signal(s: &SignalDef) -> String {
+    let order = match s.byte_order {
+        ByteOrder::Intel => "Intel",
+        ByteOrder::Motorola => "Motorola",
+    };
+    let sign = if s.signed { "signed" } else { "unsigned" };
+    let (lo, hi) = s.physical_range();
+    let unit = if s.unit.is_empty() { "-" } else { s.unit.as_str() };
+    let mut text = format!(
+        "      {:<26} {:<6} {:>2}|{:<2} {:<8} {:<8} x{} {:+}  {} to {}",
+        s.name, unit, s.start_bit, s.size_bits, order, sign, s.factor, s.offset, lo, hi
+    );
+    if !s.value_names.is_empty() {
+        let names: Vec<String> = s.value_names.iter().map(|(v, n)| format!("{v}={n}")).collect();
+        let _ = write!(text, "  [{}]", names.join(" "));
+    }
+    text
+}
+
+/// The report `rigd check` prints: rig, bus, message map with signals, and the bus load.
+pub fn render_report(rig: &Rig, load: &BusLoad) -> String {
+    let c = &rig.config;
+    let mut s = String::new();
+    let _ = writeln!(s, "rig {}: {}", c.name, rig.config_path.display());
+    let _ = writeln!(s, "DBC {}", rig.dbc_path.display());
+    let _ = writeln!(
+        s,
+        "CAN {} at {} bit/s; nodes rigd {}, actuator {}, daq {}; control {} Hz, samples {} Hz",
+        c.can.interface,
+        c.can.bitrate_bps,
+        c.nodes.rigd,
+        c.nodes.actuator,
+        c.nodes.daq,
+        c.timing.control_rate_hz,
+        c.timing.sample_rate_hz
+    );
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "{:>10}  {:<18} {:>3}  {:<9} {:>8} {:>9} {:>8}",
+        "id", "message", "dlc", "sender", "rate Hz", "bits/frm", "kbit/s"
+    );
+    for ml in &load.messages {
+        let m = &rig.protocol.messages()[ml.message];
+        let id = if m.extended {
+            format!("{:#010x}", m.id)
+        } else {
+            format!("{:#05x}", m.id)
+        };
+        let rate = ml.rate_hz.map_or("event".to_string(), |r| format!("{r}"));
+        let _ = writeln!(
+            s,
+            "{:>10}  {:<18} {:>3}  {:<9} {:>8} {:>9} {:>8.2}",
+            id,
+            m.name,
+            m.dlc,
+            m.sender.as_deref().unwrap_or("-"),
+            rate,
+            ml.frame_bits,
+            ml.bits_per_s / 1000.0
+        );
+        for sig in &m.signals {
+            let _ = writeln!(s, "{}", describe_signal(sig));
+        }
+    }
+    let _ = writeln!(s);
+    let _ = writeln!(
+        s,
+        "worst-case bus load: {:.2} kbit/s = {:.1} % of {} kbit/s (limit {:.0} %): {}",
+        load.total_bits_per_s / 1000.0,
+        100.0 * load.fraction(),
+        f64::from(load.bitrate_bps) / 1000.0,
+        100.0 * MAX_BUS_LOAD,
+        if load.is_acceptable() { "ok" } else { "too high" }
+    );
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const BENCH: &str = "rig-configs/3wpg-3000.toml";
+
+    fn run_check(path: PathBuf) -> (u8, String, String) {
+        let (mut out, mut err) = (Vec::new(), Vec::new());
+        let code = check(&CheckArgs { config: path }, &mut out, &mut err);
+        (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+    }
+
+    /// A copy of the bench config, changed by `edit`, next to the bench DBC.
+    fn bench_variant(name: &str, edit: impl Fn(&str) -> String) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("rigd-check-{}-{name}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let dbc = std::fs::canonicalize("rig-configs/3wpg-3000.dbc").unwrap();
+        let text = std::fs::read_to_string(BENCH)
+            .unwrap()
+            .replace("dbc = \"3wpg-3000.dbc\"", &format!("dbc = {:?}", dbc.display().to_string()));
+        let path = dir.join("rig.toml");
+        std::fs::write(&path, edit(&text)).unwrap();
+        path
+    }
+
+    #[test]
+    fn the_bench_config_passes_and_prints_its_message_map() {
+        let (code, out, err) = run_check(PathBuf::from(BENCH));
+        assert_eq!(code, EXIT_OK, "{err}");
+        assert!(out.contains("rig 3wpg-3000: rig-configs/3wpg-3000.toml"), "{out}");
+        assert!(out.contains("0x100  ActuatorCmd          5  Rigd          1000       105   105.00"), "{out}");
+        assert!(out.contains("0x001  EStop                2  Rigd         event        75     0.00"), "{out}");
+        assert!(out.contains("PositionSetpoint           mm      7|24 Motorola signed   x0.001 +0  -300 to 300"), "{out}");
+        assert!(out.contains("[0=Position 1=Hold 2=Home]"), "{out}");
+        assert!(out.contains("worst-case bus load: 492.80 kbit/s = 49.3 % of 1000 kbit/s (limit 70 %): ok"), "{out}");
+        assert!(err.is_empty());
+    }
+
+    #[test]
+    fn an_overloaded_bus_is_refused_as_bad_input() {
+        let path = bench_variant("overload", |t| t.replace("control_rate_hz = 1000.0", "control_rate_hz = 2000.0"));
+        let (code, out, err) = run_check(path.clone());
+        assert_eq!(code, EXIT_BAD_INPUT);
+        // 2 kHz command and status: 1000 * (2 * 105 + 2 * 115 + 2 * 135) + 850 + 1950 = 712.8 kbit/s.
+        assert!(out.contains("712.80 kbit/s = 71.3 %"), "{out}");
+        assert_eq!(
+            err.trim(),
+            format!("{}: refused: worst-case bus load 71.3 % is above the 70 % limit", path.display())
+        );
+    }
+
+    #[test]
+    fn an_invalid_config_is_bad_input_with_located_problems() {
+        let path = bench_variant("invalid", |t| t.replace("daq = 3", "daq = 2"));
+        let (code, out, err) = run_check(path.clone());
+        assert_eq!(code, EXIT_BAD_INPUT);
+        assert!(out.is_empty());
+        assert_eq!(
+            err.trim(),
+            format!("{}:17:1: nodes.daq: node id 2 is also used by nodes.actuator", path.display())
+        );
+        let (code, _, err) = run_check(PathBuf::from("no/such/rig.toml"));
+        assert_eq!(code, EXIT_BAD_INPUT);
+        assert!(err.starts_with("no/such/rig.toml: cannot read: "), "{err}");
+    }
+}

@@ -1,0 +1,3 @@
+//! Command-line subcommands of `rigd`, one module each.
+
+pub mod check;
