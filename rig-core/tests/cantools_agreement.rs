@@ -94,7 +94,9 @@ fn value_sets(p: &Protocol) -> Vec<(String, Vec<(String, f64)>)> {
                                 s.physical(lo) + 0.98 * frac.abs() * s.factor
                             }
                         }
-                        _ if s.factor == 1.0 && hi - lo >= 2 => rng.between(lo, hi - 1) as f64 + 0.5,
+                        _ if s.factor == 1.0 && hi - lo >= 2 => {
+                            rng.between(lo, hi - 1) as f64 + 0.5
+                        }
                         _ => s.physical(rng.between(lo, hi)),
                     };
                     (s.name.clone(), v)
@@ -109,7 +111,10 @@ fn value_sets(p: &Protocol) -> Vec<(String, Vec<(String, f64)>)> {
 fn typed_frames(p: &Protocol) -> Vec<CanFrame> {
     let mut frames = Vec::new();
     let mut alive = ActuatorCmd::alive_counter(p);
-    for (i, mm) in [-300.0, -123.456, 0.0, 0.001, 299.999, 300.0].into_iter().enumerate() {
+    for (i, mm) in [-300.0, -123.456, 0.0, 0.001, 299.999, 300.0]
+        .into_iter()
+        .enumerate()
+    {
         let cmd = ActuatorCmd {
             position_setpoint_mm: mm,
             enable: i % 2 == 0,
@@ -156,7 +161,11 @@ fn cantools_and_rigd_agree_both_ways() {
         })
         .collect();
     let typed = typed_frames(&p);
-    let decode_frames: Vec<&CanFrame> = rigd_frames.iter().chain(&random_frames).chain(&typed).collect();
+    let decode_frames: Vec<&CanFrame> = rigd_frames
+        .iter()
+        .chain(&random_frames)
+        .chain(&typed)
+        .collect();
 
     let request = json!({
         "dbc": DBC,
@@ -186,7 +195,13 @@ fn cantools_and_rigd_agree_both_ways() {
         let ours = p.decode_signals(frame).unwrap();
         for (s, v) in ours.iter() {
             let t = f64::from_bits(theirs[&s.name].as_u64().unwrap());
-            assert_eq!(t.to_bits(), v.to_bits(), "{}.{} of {frame}: cantools {t}, rigd {v}", ours.message.name, s.name);
+            assert_eq!(
+                t.to_bits(),
+                v.to_bits(),
+                "{}.{} of {frame}: cantools {t}, rigd {v}",
+                ours.message.name,
+                s.name
+            );
         }
         assert_eq!(theirs.as_object().unwrap().len(), ours.values.len());
     }
@@ -197,7 +212,11 @@ fn cantools_and_rigd_agree_both_ways() {
     for (frame, crc) in typed.iter().zip(checksums) {
         let m = &p.messages()[p.message_index(frame.id(), false).unwrap()];
         let byte = m.signal("Checksum").unwrap().whole_byte_index().unwrap();
-        assert_eq!(u64::from(frame.data()[byte]), crc.as_u64().unwrap(), "{frame}");
+        assert_eq!(
+            u64::from(frame.data()[byte]),
+            crc.as_u64().unwrap(),
+            "{frame}"
+        );
         assert!(p.decode(frame).is_ok(), "{frame}");
     }
 }
@@ -211,9 +230,24 @@ fn cantools_dumps_the_dbc() {
         .args(["-m", "cantools", "dump", DBC])
         .output()
         .expect("python3 is needed (or set RIGD_SKIP_CANTOOLS=1)");
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let text = String::from_utf8_lossy(&out.stdout);
-    for m in ["EStop", "ActuatorCmd", "ActuatorStatus", "DaqSampleA", "DaqSampleB", "DaqStatus", "DaqHeartbeat"] {
-        assert!(text.contains(&format!("Name:           {m}")), "{m} missing from the dump");
+    for m in [
+        "EStop",
+        "ActuatorCmd",
+        "ActuatorStatus",
+        "DaqSampleA",
+        "DaqSampleB",
+        "DaqStatus",
+        "DaqHeartbeat",
+    ] {
+        assert!(
+            text.contains(&format!("Name:           {m}")),
+            "{m} missing from the dump"
+        );
     }
 }

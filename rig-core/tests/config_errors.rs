@@ -36,9 +36,11 @@ fn every_validation_issue_is_reported_at_its_key() {
 fn an_unknown_field_is_reported_where_it_is_written() {
     assert_eq!(
         problems("unknown_field.toml"),
-        ["tests/fixtures/unknown_field.toml:31:1: actuator.stroke_m: unknown field `stroke_m`, expected one of \
+        [
+            "tests/fixtures/unknown_field.toml:31:1: actuator.stroke_m: unknown field `stroke_m`, expected one of \
           `stroke_mm`, `travel_mm`, `home_position_mm`, `max_velocity_mps`, `max_acceleration_mps2`, \
-          `ramp_velocity_mps`, `following_error_limit_mm`, `command_watchdog_ms`"]
+          `ramp_velocity_mps`, `following_error_limit_mm`, `command_watchdog_ms`"
+        ]
     );
 }
 
@@ -46,7 +48,9 @@ fn an_unknown_field_is_reported_where_it_is_written() {
 fn a_wrong_type_is_reported_at_the_value() {
     assert_eq!(
         problems("wrong_type.toml"),
-        ["tests/fixtures/wrong_type.toml:12:15: can.bitrate_bps: invalid type: string \"fast\", expected u32"]
+        [
+            "tests/fixtures/wrong_type.toml:12:15: can.bitrate_bps: invalid type: string \"fast\", expected u32"
+        ]
     );
 }
 
@@ -54,7 +58,9 @@ fn a_wrong_type_is_reported_at_the_value() {
 fn a_missing_field_is_reported_at_its_parent_table() {
     assert_eq!(
         problems("missing_field.toml"),
-        ["tests/fixtures/missing_field.toml:30:1: actuator.home_position_mm: missing field `home_position_mm`"]
+        [
+            "tests/fixtures/missing_field.toml:30:1: actuator.home_position_mm: missing field `home_position_mm`"
+        ]
     );
 }
 
@@ -74,7 +80,9 @@ fn every_syntax_error_is_reported() {
 fn a_missing_or_broken_dbc_is_an_issue_at_dbc() {
     assert_eq!(
         problems("missing_dbc.toml"),
-        ["tests/fixtures/missing_dbc.toml:8:1: dbc: tests/fixtures/no-such.dbc: cannot read the DBC: No such file or directory (os error 2)"]
+        [
+            "tests/fixtures/missing_dbc.toml:8:1: dbc: tests/fixtures/no-such.dbc: cannot read the DBC: No such file or directory (os error 2)"
+        ]
     );
     let broken = problems("broken_dbc.toml");
     assert_eq!(broken.len(), 1);
@@ -104,7 +112,11 @@ fn references_into_the_dbc_are_checked() {
 fn an_unreadable_file_names_itself() {
     let err = Rig::load(Path::new("tests/fixtures/none.toml")).unwrap_err();
     assert!(matches!(err, ConfigError::Read { .. }));
-    assert!(err.to_string().starts_with("tests/fixtures/none.toml: cannot read: "), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("tests/fixtures/none.toml: cannot read: "),
+        "{err}"
+    );
 }
 
 #[test]

@@ -18,7 +18,11 @@ fn check_error_shape(err: &ConfigError) -> Result<(), TestCaseError> {
         for p in problems {
             prop_assert!(p.line >= 1 && p.column >= 1);
             let text = p.to_string();
-            prop_assert!(text.starts_with(&format!("x.toml:{}:{}: ", p.line, p.column)), "{}", text);
+            prop_assert!(
+                text.starts_with(&format!("x.toml:{}:{}: ", p.line, p.column)),
+                "{}",
+                text
+            );
         }
     }
     Ok(())

@@ -6,7 +6,8 @@ use rig_core::config::*;
 
 #[test]
 fn the_bench_config_loads_with_its_dbc() {
-    let rig = Rig::load(Path::new("../rig-configs/3wpg-3000.toml")).unwrap_or_else(|e| panic!("{e}"));
+    let rig =
+        Rig::load(Path::new("../rig-configs/3wpg-3000.toml")).unwrap_or_else(|e| panic!("{e}"));
     let c = &rig.config;
     assert_eq!(c.name, "3wpg-3000");
     assert_eq!(c.can.bitrate_bps, 1_000_000);
@@ -14,7 +15,11 @@ fn the_bench_config_loads_with_its_dbc() {
     assert_eq!(c.sensors.len(), 4);
     assert_eq!(rig.dbc_path, Path::new("../rig-configs/3wpg-3000.dbc"));
     for s in &c.sensors {
-        assert!(rig.protocol.daq_channel(&s.message, &s.signal).is_some(), "{}", s.name);
+        assert!(
+            rig.protocol.daq_channel(&s.message, &s.signal).is_some(),
+            "{}",
+            s.name
+        );
     }
 }
 

@@ -36,7 +36,11 @@ fn raw_strategy(s: &SignalDef) -> BoxedStrategy<i64> {
 fn message_values() -> impl Strategy<Value = (usize, Vec<i64>)> {
     let p = protocol();
     (0..p.messages().len()).prop_flat_map(|i| {
-        let raws: Vec<BoxedStrategy<i64>> = protocol().messages()[i].signals.iter().map(raw_strategy).collect();
+        let raws: Vec<BoxedStrategy<i64>> = protocol().messages()[i]
+            .signals
+            .iter()
+            .map(raw_strategy)
+            .collect();
         (Just(i), raws)
     })
 }

@@ -38,7 +38,10 @@ fn actuator_cmd_bytes_are_big_endian_with_the_crc_last() {
     assert_eq!(f.id(), 0x100);
     // -12345 um as 24-bit two's complement, MSB first: FF CF C7.
     assert_eq!(&f.data()[..4], &[0xFF, 0xCF, 0xC7, 0x87]);
-    assert_eq!(f.data()[4], crc8_sae_j1850(&[0x00, 0x01, 0xFF, 0xCF, 0xC7, 0x87]));
+    assert_eq!(
+        f.data()[4],
+        crc8_sae_j1850(&[0x00, 0x01, 0xFF, 0xCF, 0xC7, 0x87])
+    );
     assert_eq!(p.decode(&f).unwrap(), Decoded::ActuatorCmd(cmd));
 }
 
@@ -74,10 +77,20 @@ fn setpoints_beyond_the_stroke_are_refused_not_clamped() {
         err.to_string(),
         "message ActuatorCmd: signal PositionSetpoint = 300.5 is outside its range -300 to 300"
     );
-    let nan = ActuatorCmd { position_setpoint_mm: f64::NAN, ..cmd };
+    let nan = ActuatorCmd {
+        position_setpoint_mm: f64::NAN,
+        ..cmd
+    };
     assert!(matches!(nan.encode(&p), Err(EncodeError::NotFinite { .. })));
-    let counter = ActuatorCmd { position_setpoint_mm: 0.0, alive_counter: 16, ..cmd };
-    assert!(matches!(counter.encode(&p), Err(EncodeError::OutOfRange { .. })));
+    let counter = ActuatorCmd {
+        position_setpoint_mm: 0.0,
+        alive_counter: 16,
+        ..cmd
+    };
+    assert!(matches!(
+        counter.encode(&p),
+        Err(EncodeError::OutOfRange { .. })
+    ));
 }
 
 #[test]
@@ -104,8 +117,14 @@ fn daq_samples_carry_validity_and_the_shared_counter() {
         frame: 0,
         sample_counter: 0xABCDEF,
         readings: vec![
-            Reading { channel: b, value: None },
-            Reading { channel: a, value: Some(-10.0) },
+            Reading {
+                channel: b,
+                value: None,
+            },
+            Reading {
+                channel: a,
+                value: Some(-10.0),
+            },
         ],
     };
     let f = sample.encode(&p).unwrap();
@@ -118,36 +137,79 @@ fn daq_samples_carry_validity_and_the_shared_counter() {
     assert_eq!(d.sample_counter, 0xABCDEF);
     assert_eq!(
         d.readings,
-        vec![Reading { channel: a, value: Some(-10.0) }, Reading { channel: b, value: None }]
+        vec![
+            Reading {
+                channel: a,
+                value: Some(-10.0)
+            },
+            Reading {
+                channel: b,
+                value: None
+            }
+        ]
     );
-    let missing = DaqSample { readings: vec![Reading { channel: a, value: Some(1.0) }], ..sample.clone() };
-    assert!(matches!(missing.encode(&p), Err(EncodeError::Readings { .. })));
+    let missing = DaqSample {
+        readings: vec![Reading {
+            channel: a,
+            value: Some(1.0),
+        }],
+        ..sample.clone()
+    };
+    assert!(matches!(
+        missing.encode(&p),
+        Err(EncodeError::Readings { .. })
+    ));
     let foreign = DaqSample {
-        readings: vec![Reading { channel: a, value: Some(1.0) }, Reading { channel: 3, value: Some(1.0) }],
+        readings: vec![
+            Reading {
+                channel: a,
+                value: Some(1.0),
+            },
+            Reading {
+                channel: 3,
+                value: Some(1.0),
+            },
+        ],
         ..sample
     };
-    assert!(matches!(foreign.encode(&p), Err(EncodeError::Readings { .. })));
+    assert!(matches!(
+        foreign.encode(&p),
+        Err(EncodeError::Readings { .. })
+    ));
 }
 
 #[test]
 fn heartbeats_estop_and_daq_status_round_trip() {
     let p = protocol();
     for node in [1, 2, 3] {
-        let h = Heartbeat { node, state: NodeState::Operational };
+        let h = Heartbeat {
+            node,
+            state: NodeState::Operational,
+        };
         let f = h.encode(&p).unwrap();
         assert_eq!(f.id(), 0x700 + u32::from(node));
         assert_eq!(f.data(), &[5]);
         assert_eq!(p.decode(&f).unwrap(), Decoded::Heartbeat(h));
     }
     assert_eq!(
-        Heartbeat { node: 9, state: NodeState::BootUp }.encode(&p),
+        Heartbeat {
+            node: 9,
+            state: NodeState::BootUp
+        }
+        .encode(&p),
         Err(EncodeError::UnknownNode { node: 9 })
     );
-    let e = EStop { reason: EStopReason::LimitDetector, source_node: 1 };
+    let e = EStop {
+        reason: EStopReason::LimitDetector,
+        source_node: 1,
+    };
     let f = e.encode(&p).unwrap();
     assert_eq!((f.id(), f.data()), (0x001, &[2u8, 1][..]));
     assert_eq!(p.decode(&f).unwrap(), Decoded::EStop(e));
-    let s = DaqStatus { state: DaqState::Sampling, dropped_samples: 513 };
+    let s = DaqStatus {
+        state: DaqState::Sampling,
+        dropped_samples: 513,
+    };
     let f = s.encode(&p).unwrap();
     assert_eq!(f.data(), &[1, 0x01, 0x02]);
     assert_eq!(p.decode(&f).unwrap(), Decoded::DaqStatus(s));
@@ -157,16 +219,28 @@ fn heartbeats_estop_and_daq_status_round_trip() {
 fn bus_errors_are_typed() {
     let p = protocol();
     let unknown = CanFrame::new_standard(0x555, &[1, 2]).unwrap();
-    assert_eq!(p.decode(&unknown), Err(DecodeError::UnknownId { id: 0x555, extended: false }));
+    assert_eq!(
+        p.decode(&unknown),
+        Err(DecodeError::UnknownId {
+            id: 0x555,
+            extended: false
+        })
+    );
     let ext = CanFrame::new_extended(0x100, &[0; 5]).unwrap();
-    assert!(matches!(p.decode(&ext), Err(DecodeError::UnknownId { extended: true, .. })));
+    assert!(matches!(
+        p.decode(&ext),
+        Err(DecodeError::UnknownId { extended: true, .. })
+    ));
     let short = CanFrame::new_standard(0x110, &[0; 5]).unwrap();
     assert_eq!(
         p.decode(&short).unwrap_err().to_string(),
         "message ActuatorStatus: 5 data bytes, the DBC says 6"
     );
     let bad_mode = CanFrame::new_standard(0x280, &[3, 0, 0]).unwrap();
-    assert!(matches!(p.decode(&bad_mode), Err(DecodeError::UnknownValue { raw: 3, .. })));
+    assert!(matches!(
+        p.decode(&bad_mode),
+        Err(DecodeError::UnknownValue { raw: 3, .. })
+    ));
 }
 
 #[test]
@@ -184,8 +258,14 @@ fn a_dbc_lacking_what_the_code_needs_is_refused_by_name() {
     let text = std::fs::read_to_string("../rig-configs/3wpg-3000.dbc").unwrap();
     let no_checksum = text.replace(" SG_ Checksum : 39|8@0+ (1,0) [0|255] \"\" Actuator\n", "");
     let err = Protocol::from_dbc_str("x.dbc", &no_checksum).unwrap_err();
-    assert_eq!(err.to_string(), "x.dbc: signal ActuatorCmd.Checksum is needed by rigd but the DBC has none");
-    let no_mode = text.replace("VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" 2 \"Home\" ;", "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" ;");
+    assert_eq!(
+        err.to_string(),
+        "x.dbc: signal ActuatorCmd.Checksum is needed by rigd but the DBC has none"
+    );
+    let no_mode = text.replace(
+        "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" 2 \"Home\" ;",
+        "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" ;",
+    );
     let err = Protocol::from_dbc_str("x.dbc", &no_mode).unwrap_err();
     assert_eq!(
         err.to_string(),
@@ -193,10 +273,22 @@ fn a_dbc_lacking_what_the_code_needs_is_refused_by_name() {
     );
     let overlap = text.replace("SG_ FaultReset : 30|1@0+", "SG_ FaultReset : 29|1@0+");
     let err = Protocol::from_dbc_str("x.dbc", &overlap).unwrap_err();
-    assert_eq!(err.to_string(), "x.dbc: message ActuatorCmd, signal Mode: overlaps signal FaultReset");
+    assert_eq!(
+        err.to_string(),
+        "x.dbc: message ActuatorCmd, signal Mode: overlaps signal FaultReset"
+    );
     let broken = text.replace("BO_ 256 ActuatorCmd: 5 Rigd", "BO_ 256 ActuatorCmd 5 Rigd");
     let err = Protocol::from_dbc_str("x.dbc", &broken).unwrap_err();
-    assert!(err.to_string().starts_with("x.dbc: DBC syntax error at line 21, column"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("x.dbc: DBC syntax error at line 21, column"),
+        "{err}"
+    );
     let missing = Protocol::load(Path::new("nope.dbc")).unwrap_err();
-    assert!(missing.to_string().starts_with("nope.dbc: cannot read the DBC: "), "{missing}");
+    assert!(
+        missing
+            .to_string()
+            .starts_with("nope.dbc: cannot read the DBC: "),
+        "{missing}"
+    );
 }

@@ -23,7 +23,11 @@ pub struct CheckArgs {
 
 /// Runs the check on the process's stdout and stderr.
 pub fn run(args: &CheckArgs) -> ExitCode {
-    ExitCode::from(check(args, &mut std::io::stdout().lock(), &mut std::io::stderr().lock()))
+    ExitCode::from(check(
+        args,
+        &mut std::io::stdout().lock(),
+        &mut std::io::stderr().lock(),
+    ))
 }
 
 /// The check itself, writing the report to `out` and problems to `err`; returns the exit code.
@@ -51,7 +55,11 @@ pub fn check(args: &CheckArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
             100.0 * load.fraction(),
             100.0 * MAX_BUS_LOAD
         );
-        if written.is_ok() { EXIT_BAD_INPUT } else { EXIT_RUNTIME }
+        if written.is_ok() {
+            EXIT_BAD_INPUT
+        } else {
+            EXIT_RUNTIME
+        }
     }
 }
 
@@ -62,13 +70,21 @@ fn describe_signal(s: &SignalDef) -> String {
     };
     let sign = if s.signed { "signed" } else { "unsigned" };
     let (lo, hi) = s.physical_range();
-    let unit = if s.unit.is_empty() { "-" } else { s.unit.as_str() };
+    let unit = if s.unit.is_empty() {
+        "-"
+    } else {
+        s.unit.as_str()
+    };
     let mut text = format!(
         "      {:<26} {:<6} {:>2}|{:<2} {:<8} {:<8} x{} {:+}  {} to {}",
         s.name, unit, s.start_bit, s.size_bits, order, sign, s.factor, s.offset, lo, hi
     );
     if !s.value_names.is_empty() {
-        let names: Vec<String> = s.value_names.iter().map(|(v, n)| format!("{v}={n}")).collect();
+        let names: Vec<String> = s
+            .value_names
+            .iter()
+            .map(|(v, n)| format!("{v}={n}"))
+            .collect();
         let _ = write!(text, "  [{}]", names.join(" "));
     }
     text
@@ -128,7 +144,11 @@ pub fn render_report(rig: &Rig, load: &BusLoad) -> String {
         100.0 * load.fraction(),
         f64::from(load.bitrate_bps) / 1000.0,
         100.0 * MAX_BUS_LOAD,
-        if load.is_acceptable() { "ok" } else { "too high" }
+        if load.is_acceptable() {
+            "ok"
+        } else {
+            "too high"
+        }
     );
     s
 }
@@ -142,7 +162,11 @@ mod tests {
     fn run_check(path: PathBuf) -> (u8, String, String) {
         let (mut out, mut err) = (Vec::new(), Vec::new());
         let code = check(&CheckArgs { config: path }, &mut out, &mut err);
-        (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+        (
+            code,
+            String::from_utf8(out).unwrap(),
+            String::from_utf8(err).unwrap(),
+        )
     }
 
     /// A copy of the bench config, changed by `edit`, next to the bench DBC.
@@ -150,9 +174,10 @@ mod tests {
         let dir = std::env::temp_dir().join(format!("rigd-check-{}-{name}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let dbc = std::fs::canonicalize("rig-configs/3wpg-3000.dbc").unwrap();
-        let text = std::fs::read_to_string(BENCH)
-            .unwrap()
-            .replace("dbc = \"3wpg-3000.dbc\"", &format!("dbc = {:?}", dbc.display().to_string()));
+        let text = std::fs::read_to_string(BENCH).unwrap().replace(
+            "dbc = \"3wpg-3000.dbc\"",
+            &format!("dbc = {:?}", dbc.display().to_string()),
+        );
         let path = dir.join("rig.toml");
         std::fs::write(&path, edit(&text)).unwrap();
         path
@@ -162,25 +187,49 @@ mod tests {
     fn the_bench_config_passes_and_prints_its_message_map() {
         let (code, out, err) = run_check(PathBuf::from(BENCH));
         assert_eq!(code, EXIT_OK, "{err}");
-        assert!(out.contains("rig 3wpg-3000: rig-configs/3wpg-3000.toml"), "{out}");
-        assert!(out.contains("0x100  ActuatorCmd          5  Rigd          1000       105   105.00"), "{out}");
-        assert!(out.contains("0x001  EStop                2  Rigd         event        75     0.00"), "{out}");
-        assert!(out.contains("PositionSetpoint           mm      7|24 Motorola signed   x0.001 +0  -300 to 300"), "{out}");
+        assert!(
+            out.contains("rig 3wpg-3000: rig-configs/3wpg-3000.toml"),
+            "{out}"
+        );
+        assert!(
+            out.contains("0x100  ActuatorCmd          5  Rigd          1000       105   105.00"),
+            "{out}"
+        );
+        assert!(
+            out.contains("0x001  EStop                2  Rigd         event        75     0.00"),
+            "{out}"
+        );
+        assert!(
+            out.contains(
+                "PositionSetpoint           mm      7|24 Motorola signed   x0.001 +0  -300 to 300"
+            ),
+            "{out}"
+        );
         assert!(out.contains("[0=Position 1=Hold 2=Home]"), "{out}");
-        assert!(out.contains("worst-case bus load: 492.80 kbit/s = 49.3 % of 1000 kbit/s (limit 70 %): ok"), "{out}");
+        assert!(
+            out.contains(
+                "worst-case bus load: 492.80 kbit/s = 49.3 % of 1000 kbit/s (limit 70 %): ok"
+            ),
+            "{out}"
+        );
         assert!(err.is_empty());
     }
 
     #[test]
     fn an_overloaded_bus_is_refused_as_bad_input() {
-        let path = bench_variant("overload", |t| t.replace("control_rate_hz = 1000.0", "control_rate_hz = 2000.0"));
+        let path = bench_variant("overload", |t| {
+            t.replace("control_rate_hz = 1000.0", "control_rate_hz = 2000.0")
+        });
         let (code, out, err) = run_check(path.clone());
         assert_eq!(code, EXIT_BAD_INPUT);
         // 2 kHz command and status: 1000 * (2 * 105 + 2 * 115 + 2 * 135) + 850 + 1950 = 712.8 kbit/s.
         assert!(out.contains("712.80 kbit/s = 71.3 %"), "{out}");
         assert_eq!(
             err.trim(),
-            format!("{}: refused: worst-case bus load 71.3 % is above the 70 % limit", path.display())
+            format!(
+                "{}: refused: worst-case bus load 71.3 % is above the 70 % limit",
+                path.display()
+            )
         );
     }
 
@@ -192,7 +241,10 @@ mod tests {
         assert!(out.is_empty());
         assert_eq!(
             err.trim(),
-            format!("{}:17:1: nodes.daq: node id 2 is also used by nodes.actuator", path.display())
+            format!(
+                "{}:17:1: nodes.daq: node id 2 is also used by nodes.actuator",
+                path.display()
+            )
         );
         let (code, _, err) = run_check(PathBuf::from("no/such/rig.toml"));
         assert_eq!(code, EXIT_BAD_INPUT);

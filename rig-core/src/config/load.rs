@@ -93,7 +93,10 @@ pub fn load_toml<T: DeserializeOwned + Validate>(path: &Path) -> Result<T, Confi
 }
 
 /// [`load_toml`] on text; `file` names it in the problems (`rig-configs/x.toml`).
-pub fn from_toml_str<T: DeserializeOwned + Validate>(file: &str, text: &str) -> Result<T, ConfigError> {
+pub fn from_toml_str<T: DeserializeOwned + Validate>(
+    file: &str,
+    text: &str,
+) -> Result<T, ConfigError> {
     let value: T = parse_toml(file, text)?;
     let mut issues = Vec::new();
     value.validate("", &mut issues);

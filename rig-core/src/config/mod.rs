@@ -18,10 +18,12 @@ mod rig_load;
 mod spans;
 
 pub use bus_load::{BusLoad, MAX_BUS_LOAD, MessageLoad, bus_load, message_rate_hz};
-pub use load::{ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config};
+pub use load::{
+    ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config,
+};
 pub use rig::{
-    Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor, SensorRole,
-    TestProtocol, Timing, Tire,
+    Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor,
+    SensorRole, TestProtocol, Timing, Tire,
 };
 pub use rig_load::{Rig, check_against_protocol};
 

@@ -80,13 +80,25 @@ impl Range {
 impl Validate for Range {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         if !self.min.is_finite() {
-            issues.push(Issue::new(join_path(path, "min"), "must be a finite number"));
+            issues.push(Issue::new(
+                join_path(path, "min"),
+                "must be a finite number",
+            ));
         } else if !self.max.is_finite() {
-            issues.push(Issue::new(join_path(path, "max"), "must be a finite number"));
+            issues.push(Issue::new(
+                join_path(path, "max"),
+                "must be a finite number",
+            ));
         } else if self.min > self.max {
-            issues.push(Issue::new(path, format!("min {} > max {}", self.min, self.max)));
+            issues.push(Issue::new(
+                path,
+                format!("min {} > max {}", self.min, self.max),
+            ));
         } else if self.min == self.max {
-            issues.push(Issue::new(path, format!("min = max = {}: the range is empty", self.min)));
+            issues.push(Issue::new(
+                path,
+                format!("min = max = {}: the range is empty", self.min),
+            ));
         }
     }
 }
@@ -211,7 +223,10 @@ pub struct Detector {
 
 fn positive(issues: &mut Vec<Issue>, path: &str, key: &str, v: f64) {
     if !(v.is_finite() && v > 0.0) {
-        issues.push(Issue::new(join_path(path, key), format!("must be positive, is {v}")));
+        issues.push(Issue::new(
+            join_path(path, key),
+            format!("must be positive, is {v}"),
+        ));
     }
 }
 
@@ -228,11 +243,20 @@ impl Validate for RigConfig {
         self.timing.validate(&join_path(path, "timing"), issues);
         self.actuator.validate(&join_path(path, "actuator"), issues);
         self.check_watchdog(path, issues);
-        positive(issues, &join_path(path, "tire"), "stiffness_n_per_m", self.tire.stiffness_n_per_m);
+        positive(
+            issues,
+            &join_path(path, "tire"),
+            "stiffness_n_per_m",
+            self.tire.stiffness_n_per_m,
+        );
         if self.preflight.min_free_disk_mb == 0 {
-            issues.push(Issue::new(join_path(path, "preflight.min_free_disk_mb"), "must be positive"));
+            issues.push(Issue::new(
+                join_path(path, "preflight.min_free_disk_mb"),
+                "must be positive",
+            ));
         }
-        self.test_protocol.validate(&join_path(path, "test_protocol"), issues);
+        self.test_protocol
+            .validate(&join_path(path, "test_protocol"), issues);
         self.validate_sensors(path, issues);
     }
 }
@@ -262,12 +286,18 @@ impl RigConfig {
             let p = format!("{list}[{i}]");
             s.validate(&p, issues);
             if self.sensors[..i].iter().any(|o| o.name == s.name) {
-                issues.push(Issue::new(join_path(&p, "name"), format!("sensor name {} is used twice", s.name)));
+                issues.push(Issue::new(
+                    join_path(&p, "name"),
+                    format!("sensor name {} is used twice", s.name),
+                ));
             }
             if self.sensors[..i].iter().any(|o| o.role == s.role) {
                 issues.push(Issue::new(
                     join_path(&p, "role"),
-                    format!("role {} is already given to another sensor", s.role.as_str()),
+                    format!(
+                        "role {} is already given to another sensor",
+                        s.role.as_str()
+                    ),
                 ));
             }
             if self.sensors[..i]
@@ -276,13 +306,19 @@ impl RigConfig {
             {
                 issues.push(Issue::new(
                     join_path(&p, "signal"),
-                    format!("{}.{} is already read by another sensor", s.message, s.signal),
+                    format!(
+                        "{}.{} is already read by another sensor",
+                        s.message, s.signal
+                    ),
                 ));
             }
         }
         for role in SensorRole::ALL {
             if !self.sensors.iter().any(|s| s.role == role) {
-                issues.push(Issue::new(&list, format!("no sensor has role {}", role.as_str())));
+                issues.push(Issue::new(
+                    &list,
+                    format!("no sensor has role {}", role.as_str()),
+                ));
             }
         }
     }
@@ -294,13 +330,19 @@ impl Validate for CanConfig {
         if self.interface.is_empty() || self.interface.len() > 15 {
             issues.push(Issue::new(
                 join_path(path, "interface"),
-                format!("\"{}\" is not a network interface name (1 to 15 characters)", self.interface),
+                format!(
+                    "\"{}\" is not a network interface name (1 to 15 characters)",
+                    self.interface
+                ),
             ));
         }
         if self.bitrate_bps == 0 || self.bitrate_bps > 1_000_000 {
             issues.push(Issue::new(
                 join_path(path, "bitrate_bps"),
-                format!("{} is outside classic CAN's 1 to 1000000 bit/s", self.bitrate_bps),
+                format!(
+                    "{} is outside classic CAN's 1 to 1000000 bit/s",
+                    self.bitrate_bps
+                ),
             ));
         }
     }
@@ -308,10 +350,17 @@ impl Validate for CanConfig {
 
 impl Validate for NodeIds {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
-        let ids = [("rigd", self.rigd), ("actuator", self.actuator), ("daq", self.daq)];
+        let ids = [
+            ("rigd", self.rigd),
+            ("actuator", self.actuator),
+            ("daq", self.daq),
+        ];
         for (i, (key, id)) in ids.iter().enumerate() {
             if !(1..=127).contains(id) {
-                issues.push(Issue::new(join_path(path, key), format!("node id {id} is outside 1 to 127")));
+                issues.push(Issue::new(
+                    join_path(path, key),
+                    format!("node id {id} is outside 1 to 127"),
+                ));
             }
             if let Some((other, _)) = ids[..i].iter().find(|(_, o)| o == id) {
                 issues.push(Issue::new(
@@ -370,7 +419,10 @@ impl Validate for ActuatorLimits {
             if span > self.stroke_mm {
                 issues.push(Issue::new(
                     &travel,
-                    format!("spans {span} mm, more than the {} mm stroke", self.stroke_mm),
+                    format!(
+                        "spans {span} mm, more than the {} mm stroke",
+                        self.stroke_mm
+                    ),
                 ));
             }
             if !self.travel_mm.contains(self.home_position_mm) {
@@ -384,7 +436,12 @@ impl Validate for ActuatorLimits {
             }
         }
         positive(issues, path, "max_velocity_mps", self.max_velocity_mps);
-        positive(issues, path, "max_acceleration_mps2", self.max_acceleration_mps2);
+        positive(
+            issues,
+            path,
+            "max_acceleration_mps2",
+            self.max_acceleration_mps2,
+        );
         positive(issues, path, "ramp_velocity_mps", self.ramp_velocity_mps);
         if self.ramp_velocity_mps > self.max_velocity_mps {
             issues.push(Issue::new(
@@ -395,9 +452,17 @@ impl Validate for ActuatorLimits {
                 ),
             ));
         }
-        positive(issues, path, "following_error_limit_mm", self.following_error_limit_mm);
+        positive(
+            issues,
+            path,
+            "following_error_limit_mm",
+            self.following_error_limit_mm,
+        );
         if self.command_watchdog_ms == 0 {
-            issues.push(Issue::new(join_path(path, "command_watchdog_ms"), "must be positive"));
+            issues.push(Issue::new(
+                join_path(path, "command_watchdog_ms"),
+                "must be positive",
+            ));
         }
     }
 }
@@ -409,14 +474,21 @@ impl Validate for TestProtocol {
             issues.push(Issue::new(join_path(path, "repeats"), "must be at least 1"));
         }
         if !(self.rest_s.is_finite() && self.rest_s >= 0.0) {
-            issues.push(Issue::new(join_path(path, "rest_s"), format!("must be 0 or more, is {}", self.rest_s)));
+            issues.push(Issue::new(
+                join_path(path, "rest_s"),
+                format!("must be 0 or more, is {}", self.rest_s),
+            ));
         }
     }
 }
 
 impl Validate for Sensor {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
-        for (key, v) in [("name", &self.name), ("message", &self.message), ("signal", &self.signal)] {
+        for (key, v) in [
+            ("name", &self.name),
+            ("message", &self.message),
+            ("signal", &self.signal),
+        ] {
             if v.trim().is_empty() {
                 issues.push(Issue::new(join_path(path, key), "must not be empty"));
             }
@@ -428,7 +500,10 @@ impl Validate for Sensor {
         for (i, d) in self.detectors.iter().enumerate() {
             let p = format!("{}[{i}]", join_path(path, "detectors"));
             if self.detectors[..i].iter().any(|o| o.name == d.name) {
-                issues.push(Issue::new(join_path(&p, "name"), format!("detector name {} is used twice", d.name)));
+                issues.push(Issue::new(
+                    join_path(&p, "name"),
+                    format!("detector name {} is used twice", d.name),
+                ));
             }
             d.validate(&p, issues);
             if !range_ok {
@@ -456,7 +531,9 @@ impl Validate for Detector {
             issues.push(Issue::new(join_path(path, "name"), "must not be empty"));
         }
         match (self.above, self.below) {
-            (None, None) => issues.push(Issue::new(path, "needs a threshold: above, below or both")),
+            (None, None) => {
+                issues.push(Issue::new(path, "needs a threshold: above, below or both"))
+            }
             (above, below) => {
                 for (key, t) in [("above", above), ("below", below)] {
                     if t.is_some_and(|t| !t.is_finite()) {
@@ -466,7 +543,10 @@ impl Validate for Detector {
                 if let (Some(a), Some(b)) = (above, below)
                     && b >= a
                 {
-                    issues.push(Issue::new(path, format!("below {b} >= above {a}: it would always trip")));
+                    issues.push(Issue::new(
+                        path,
+                        format!("below {b} >= above {a}: it would always trip"),
+                    ));
                 }
             }
         }

@@ -94,10 +94,18 @@ pub fn check_against_protocol(config: &RigConfig, protocol: &Protocol, issues: &
     for (i, s) in config.sensors.iter().enumerate() {
         let path = format!("sensors[{i}]");
         if !protocol.daq_frames().iter().any(|f| f.message == s.message) {
-            let frames: Vec<&str> = protocol.daq_frames().iter().map(|f| f.message.as_str()).collect();
+            let frames: Vec<&str> = protocol
+                .daq_frames()
+                .iter()
+                .map(|f| f.message.as_str())
+                .collect();
             issues.push(Issue::new(
                 join_path(&path, "message"),
-                format!("{} is not a DAQ sample message of the DBC ({})", s.message, frames.join(", ")),
+                format!(
+                    "{} is not a DAQ sample message of the DBC ({})",
+                    s.message,
+                    frames.join(", ")
+                ),
             ));
             continue;
         }
@@ -110,7 +118,12 @@ pub fn check_against_protocol(config: &RigConfig, protocol: &Protocol, issues: &
                 .collect();
             issues.push(Issue::new(
                 join_path(&path, "signal"),
-                format!("{} carries no sensor signal {} ({})", s.message, s.signal, signals.join(", ")),
+                format!(
+                    "{} carries no sensor signal {} ({})",
+                    s.message,
+                    s.signal,
+                    signals.join(", ")
+                ),
             ));
             continue;
         };
@@ -118,7 +131,10 @@ pub fn check_against_protocol(config: &RigConfig, protocol: &Protocol, issues: &
         if c.unit != s.unit {
             issues.push(Issue::new(
                 join_path(&path, "unit"),
-                format!("\"{}\" differs from the DBC's \"{}\" for {}.{}", s.unit, c.unit, c.message, c.signal),
+                format!(
+                    "\"{}\" differs from the DBC's \"{}\" for {}.{}",
+                    s.unit, c.unit, c.message, c.signal
+                ),
             ));
         }
         let r = s.plausible_range;

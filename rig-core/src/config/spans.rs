@@ -23,7 +23,10 @@ pub(crate) fn parse_path(path: &str) -> Vec<Step> {
         let mut indices = Vec::new();
         let mut whole = true;
         while let Some(r) = rest.strip_prefix('[') {
-            match r.split_once(']').and_then(|(n, tail)| n.parse().ok().map(|n| (n, tail))) {
+            match r
+                .split_once(']')
+                .and_then(|(n, tail)| n.parse().ok().map(|n| (n, tail)))
+            {
                 Some((n, tail)) => {
                     indices.push(n);
                     rest = tail;
@@ -66,7 +69,10 @@ pub(crate) fn render_path(steps: &[Step]) -> String {
 fn table_entry<'a, 'i>(
     table: &'a DeTable<'i>,
     key: &str,
-) -> Option<(&'a Spanned<std::borrow::Cow<'i, str>>, &'a Spanned<DeValue<'i>>)> {
+) -> Option<(
+    &'a Spanned<std::borrow::Cow<'i, str>>,
+    &'a Spanned<DeValue<'i>>,
+)> {
     table.iter().find(|(k, _)| k.get_ref().as_ref() == key)
 }
 

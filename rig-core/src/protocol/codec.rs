@@ -54,7 +54,10 @@ impl Protocol {
         let file = path.display().to_string();
         let text = String::from_utf8(bytes).map_err(|e| ProtocolError::Syntax {
             file: file.clone(),
-            message: format!("byte {}: the file is not UTF-8", e.utf8_error().valid_up_to()),
+            message: format!(
+                "byte {}: the file is not UTF-8",
+                e.utf8_error().valid_up_to()
+            ),
         })?;
         Self::from_dbc_str(&file, &text)
     }
@@ -138,17 +141,25 @@ impl Protocol {
     /// `encode_message(..., strict=True)`: every signal given once, each inside its range, rounded
     /// to the nearest raw step (ties to even). Checksums are not computed here: a `Checksum`
     /// signal is encoded as given (the typed messages compute it).
-    pub fn encode_signals(&self, message: &str, values: &[(&str, f64)]) -> Result<CanFrame, EncodeError> {
-        let msg = self.message(message).ok_or_else(|| EncodeError::UnknownMessage {
-            message: message.to_string(),
-        })?;
+    pub fn encode_signals(
+        &self,
+        message: &str,
+        values: &[(&str, f64)],
+    ) -> Result<CanFrame, EncodeError> {
+        let msg = self
+            .message(message)
+            .ok_or_else(|| EncodeError::UnknownMessage {
+                message: message.to_string(),
+            })?;
         let mut given = vec![false; msg.signals.len()];
         let mut payload = PayloadBuilder::default();
         for &(name, value) in values {
-            let i = msg.signal_index(name).ok_or_else(|| EncodeError::UnknownSignal {
-                message: msg.name.clone(),
-                signal: name.to_string(),
-            })?;
+            let i = msg
+                .signal_index(name)
+                .ok_or_else(|| EncodeError::UnknownSignal {
+                    message: msg.name.clone(),
+                    signal: name.to_string(),
+                })?;
             if std::mem::replace(&mut given[i], true) {
                 return Err(EncodeError::DuplicateSignal {
                     message: msg.name.clone(),
@@ -171,7 +182,11 @@ impl Protocol {
     pub fn decode_signals(&self, frame: &CanFrame) -> Result<DecodedSignals<'_>, DecodeError> {
         let (_, msg) = self.frame_message(frame)?;
         let view = PayloadView::new(frame.data());
-        let values = msg.signals.iter().map(|s| s.physical(s.extract(&view))).collect();
+        let values = msg
+            .signals
+            .iter()
+            .map(|s| s.physical(s.extract(&view)))
+            .collect();
         Ok(DecodedSignals {
             message: msg,
             values,
@@ -179,13 +194,16 @@ impl Protocol {
     }
 
     /// The message a frame belongs to, refusing an unknown identifier or a wrong length.
-    pub(crate) fn frame_message(&self, frame: &CanFrame) -> Result<(usize, &MessageDef), DecodeError> {
-        let index = self
-            .message_index(frame.id(), frame.is_extended())
-            .ok_or(DecodeError::UnknownId {
-                id: frame.id(),
-                extended: frame.is_extended(),
-            })?;
+    pub(crate) fn frame_message(
+        &self,
+        frame: &CanFrame,
+    ) -> Result<(usize, &MessageDef), DecodeError> {
+        let index =
+            self.message_index(frame.id(), frame.is_extended())
+                .ok_or(DecodeError::UnknownId {
+                    id: frame.id(),
+                    extended: frame.is_extended(),
+                })?;
         let msg = &self.messages[index];
         if frame.len() != msg.dlc {
             return Err(DecodeError::Length {
@@ -231,5 +249,6 @@ pub(crate) fn put_physical(
 /// The frame for a message with these payload bytes (the first `dlc` of them).
 pub(crate) fn frame_of(msg: &MessageDef, bytes: &[u8; 8]) -> CanFrame {
     // The loader guarantees a valid identifier and dlc <= 8, so this cannot fail.
-    CanFrame::new(msg.id, msg.extended, &bytes[..msg.dlc]).expect("DBC message ids and lengths are checked at load")
+    CanFrame::new(msg.id, msg.extended, &bytes[..msg.dlc])
+        .expect("DBC message ids and lengths are checked at load")
 }

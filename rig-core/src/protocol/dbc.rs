@@ -49,8 +49,15 @@ pub(crate) struct DbcContent {
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) enum DbcProblem {
     Syntax(String),
-    Message { message: String, reason: String },
-    Signal { message: String, signal: String, reason: String },
+    Message {
+        message: String,
+        reason: String,
+    },
+    Signal {
+        message: String,
+        signal: String,
+        reason: String,
+    },
 }
 
 fn numeric(v: &NumericValue) -> f64 {
@@ -76,7 +83,9 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
             MessageId::Extended(id) => (id, true),
         };
         if !extended && id > 0x7FF {
-            return Err(msg_problem(format!("standard identifier {id:#x} is over 0x7FF")));
+            return Err(msg_problem(format!(
+                "standard identifier {id:#x} is over 0x7FF"
+            )));
         }
         if m.size > 8 {
             return Err(msg_problem(format!(
@@ -85,7 +94,9 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
             )));
         }
         if let Some(other) = seen_ids.insert((id, extended), m.name.clone()) {
-            return Err(msg_problem(format!("identifier {id:#x} is also used by {other}")));
+            return Err(msg_problem(format!(
+                "identifier {id:#x} is also used by {other}"
+            )));
         }
         if messages.iter().any(|x: &MessageDef| x.name == m.name) {
             return Err(msg_problem("message name defined twice".into()));
@@ -102,10 +113,14 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
                 return Err(sig_problem("multiplexed signals are not supported".into()));
             }
             if dbc.extended_value_type_for_signal(m.id, &s.name).is_some() {
-                return Err(sig_problem("floating-point signals (SIG_VALTYPE_) are not supported".into()));
+                return Err(sig_problem(
+                    "floating-point signals (SIG_VALTYPE_) are not supported".into(),
+                ));
             }
             if signals.iter().any(|x: &SignalDef| x.name == s.name) {
-                return Err(sig_problem("signal name defined twice in the message".into()));
+                return Err(sig_problem(
+                    "signal name defined twice in the message".into(),
+                ));
             }
             let byte_order = match s.byte_order {
                 can_dbc::ByteOrder::LittleEndian => ByteOrder::Intel,
@@ -128,7 +143,7 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
             .map_err(sig_problem)?;
             let (min, max) = (numeric(&s.min), numeric(&s.max));
             if !(min == 0.0 && max == 0.0) {
-                if !(min <= max) {
+                if min > max || min.is_nan() || max.is_nan() {
                     return Err(sig_problem(format!("range [{min}|{max}] is not ordered")));
                 }
                 def.min = Some(min);

@@ -83,7 +83,9 @@ pub enum DecodeError {
         expected: u8,
         found: u8,
     },
-    #[error("message {message}: signal {signal} raw value {raw} has no meaning in the DBC's value table")]
+    #[error(
+        "message {message}: signal {signal} raw value {raw} has no meaning in the DBC's value table"
+    )]
     UnknownValue {
         message: String,
         signal: String,

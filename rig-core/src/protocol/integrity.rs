@@ -12,16 +12,30 @@ pub fn crc8_sae_j1850(bytes: &[u8]) -> u8 {
     crc8_update(0xFF, bytes) ^ 0xFF
 }
 
-fn crc8_update(mut crc: u8, bytes: &[u8]) -> u8 {
-    for &b in bytes {
-        crc ^= b;
-        for _ in 0..8 {
+/// CRC of every byte value, so the hot path does one lookup per byte instead of eight shifts.
+const CRC8_TABLE: [u8; 256] = {
+    let mut table = [0u8; 256];
+    let mut i = 0;
+    while i < 256 {
+        let mut crc = i as u8;
+        let mut bit = 0;
+        while bit < 8 {
             crc = if crc & 0x80 != 0 {
                 (crc << 1) ^ 0x1D
             } else {
                 crc << 1
             };
+            bit += 1;
         }
+        table[i] = crc;
+        i += 1;
+    }
+    table
+};
+
+fn crc8_update(mut crc: u8, bytes: &[u8]) -> u8 {
+    for &b in bytes {
+        crc = CRC8_TABLE[usize::from(crc ^ b)];
     }
     crc
 }
@@ -105,7 +119,8 @@ impl AliveMonitor {
         let result = match self.last {
             None => AliveCheck::First,
             Some(last) => {
-                let delta = (u16::from(counter_mod) + self.modulus - u16::from(last)) % self.modulus;
+                let delta =
+                    (u16::from(counter_mod) + self.modulus - u16::from(last)) % self.modulus;
                 if delta == 0 {
                     AliveCheck::Stale
                 } else {

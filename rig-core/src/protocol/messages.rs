@@ -197,9 +197,13 @@ pub enum MessageKind {
     ActuatorCmd,
     ActuatorStatus,
     /// A DAQ sample frame: index in [`Protocol::daq_frames`].
-    DaqSample { frame: usize },
+    DaqSample {
+        frame: usize,
+    },
     DaqStatus,
-    Heartbeat { node: u8 },
+    Heartbeat {
+        node: u8,
+    },
     /// A message rigd has no typed form for (decode it with [`Protocol::decode_signals`]).
     Other,
 }
@@ -234,7 +238,10 @@ struct ValueMap<T> {
 
 impl<T: DbcEnum> ValueMap<T> {
     fn raw(&self, v: T) -> i64 {
-        self.raws.iter().find(|(x, _)| *x == v).map_or(0, |(_, r)| *r)
+        self.raws
+            .iter()
+            .find(|(x, _)| *x == v)
+            .map_or(0, |(_, r)| *r)
     }
 
     fn value(&self, raw: i64) -> Option<T> {
@@ -356,13 +363,16 @@ impl Resolver<'_> {
         let s = &m.signals[i];
         let integer = !s.signed && s.factor == 1.0 && s.offset == 0.0;
         let problem = match want {
-            Want::Flag if !(integer && s.size_bits == 1) => Some("it must be a 1-bit unsigned flag".to_string()),
+            Want::Flag if !(integer && s.size_bits == 1) => {
+                Some("it must be a 1-bit unsigned flag".to_string())
+            }
             Want::Unsigned(bits) if !(integer && s.size_bits <= bits) => Some(format!(
                 "it must be an unsigned integer (factor 1, offset 0) of at most {bits} bits"
             )),
-            Want::Number(unit) if s.unit != unit => {
-                Some(format!("its unit is \"{}\", the code expects \"{unit}\"", s.unit))
-            }
+            Want::Number(unit) if s.unit != unit => Some(format!(
+                "its unit is \"{}\", the code expects \"{unit}\"",
+                s.unit
+            )),
             Want::ChecksumByte if !(integer && s.whole_byte_index().is_some()) => {
                 Some("it must be one unsigned, byte-aligned byte".to_string())
             }
@@ -385,7 +395,10 @@ impl Resolver<'_> {
                 .value_of_name(name)
                 .ok_or_else(|| self.needed(what(), "the signal's VAL_ table has no such name"))?;
             if raw < lo || raw > hi {
-                return Err(self.needed(what(), format!("its raw value {raw} does not fit the signal's bits")));
+                return Err(self.needed(
+                    what(),
+                    format!("its raw value {raw} does not fit the signal's bits"),
+                ));
             }
             raws.push((v, raw));
         }
@@ -484,7 +497,10 @@ impl RigLayout {
 
 type DaqLayouts = (Vec<DaqFrameLayout>, Vec<DaqFrame>, Vec<DaqChannel>);
 
-fn resolve_daq_frames(r: &Resolver<'_>, kinds: &mut [MessageKind]) -> Result<DaqLayouts, ProtocolError> {
+fn resolve_daq_frames(
+    r: &Resolver<'_>,
+    kinds: &mut [MessageKind],
+) -> Result<DaqLayouts, ProtocolError> {
     let mut layouts = Vec::new();
     let mut frames = Vec::new();
     let mut channels = Vec::new();
@@ -505,7 +521,10 @@ fn resolve_daq_frames(r: &Resolver<'_>, kinds: &mut [MessageKind]) -> Result<Daq
                 if m.signal_index(value_name).is_none() {
                     return Err(r.needed(
                         format!("signal {}.{value_name}", m.name),
-                        format!("{} marks its validity, and the DBC has no such signal", s.name),
+                        format!(
+                            "{} marks its validity, and the DBC has no such signal",
+                            s.name
+                        ),
                     ));
                 }
                 continue;
@@ -521,7 +540,11 @@ fn resolve_daq_frames(r: &Resolver<'_>, kinds: &mut [MessageKind]) -> Result<Daq
                 range: s.physical_range(),
             });
         }
-        layouts.push(DaqFrameLayout { msg, counter, slots });
+        layouts.push(DaqFrameLayout {
+            msg,
+            counter,
+            slots,
+        });
         frames.push(DaqFrame {
             message: m.name.clone(),
             channels: frame_channels,
@@ -605,7 +628,8 @@ impl ActuatorStatus {
 impl DaqSample {
     /// Encodes the frame; the readings must be exactly the frame's channels, each once.
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
-        let (Some(l), Some(frame)) = (p.rig.daq.get(self.frame), p.rig.daq_frames.get(self.frame)) else {
+        let (Some(l), Some(frame)) = (p.rig.daq.get(self.frame), p.rig.daq_frames.get(self.frame))
+        else {
             return Err(EncodeError::Readings {
                 message: "DaqSample*".to_string(),
                 reason: format!("there is no DAQ frame {}", self.frame),
@@ -670,7 +694,12 @@ impl Heartbeat {
     }
 }
 
-fn lookup<T: DbcEnum>(map: &ValueMap<T>, m: &MessageDef, signal: usize, raw: i64) -> Result<T, DecodeError> {
+fn lookup<T: DbcEnum>(
+    map: &ValueMap<T>,
+    m: &MessageDef,
+    signal: usize,
+    raw: i64,
+) -> Result<T, DecodeError> {
     map.value(raw).ok_or_else(|| DecodeError::UnknownValue {
         message: m.name.clone(),
         signal: m.signals[signal].name.clone(),

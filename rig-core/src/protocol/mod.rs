@@ -23,7 +23,8 @@ pub use dbc::MessageDef;
 pub use error::{DecodeError, EncodeError, ProtocolError};
 pub use integrity::{AliveCheck, AliveCounter, AliveMonitor, crc8_sae_j1850, frame_checksum};
 pub use messages::{
-    ActuatorCmd, ActuatorMode, ActuatorState, ActuatorStatus, DaqChannel, DaqFrame, DaqSample, DaqState,
-    DaqStatus, DbcEnum, Decoded, EStop, EStopReason, FaultCode, Heartbeat, MessageKind, NodeState, Reading,
+    ActuatorCmd, ActuatorMode, ActuatorState, ActuatorStatus, DaqChannel, DaqFrame, DaqSample,
+    DaqState, DaqStatus, DbcEnum, Decoded, EStop, EStopReason, FaultCode, Heartbeat, MessageKind,
+    NodeState, Reading,
 };
 pub use signal::{ByteOrder, SignalDef};

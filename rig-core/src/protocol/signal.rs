@@ -70,7 +70,9 @@ impl SignalDef {
             return Err("unsigned 64-bit signals are not supported (raw values are i64)".into());
         }
         if !factor.is_finite() || factor == 0.0 || !offset.is_finite() {
-            return Err(format!("factor {factor} and offset {offset} must be finite, factor non-zero"));
+            return Err(format!(
+                "factor {factor} and offset {offset} must be finite, factor non-zero"
+            ));
         }
         let payload_bits = dlc as u32 * 8;
         let shift = match byte_order {
@@ -85,7 +87,9 @@ impl SignalDef {
             }
             ByteOrder::Motorola => {
                 if start_bit >= payload_bits {
-                    return Err(format!("start bit {start_bit} is past the {dlc}-byte payload"));
+                    return Err(format!(
+                        "start bit {start_bit} is past the {dlc}-byte payload"
+                    ));
                 }
                 // The start bit's position in the payload read as a big-endian u64.
                 let msb = (7 - start_bit / 8) * 8 + start_bit % 8;
@@ -206,7 +210,7 @@ impl SignalDef {
     /// (what a checksum signal must be).
     pub fn whole_byte_index(&self) -> Option<usize> {
         let aligned = match self.byte_order {
-            ByteOrder::Intel => self.start_bit % 8 == 0,
+            ByteOrder::Intel => self.start_bit.is_multiple_of(8),
             ByteOrder::Motorola => self.start_bit % 8 == 7,
         };
         (self.size_bits == 8 && aligned).then_some(self.start_bit as usize / 8)
@@ -315,27 +319,41 @@ mod tests {
         let s = sig(4, 12, ByteOrder::Intel, false, 2);
         assert_eq!(encode_one(&s, 0xABC)[..2], [0xC0, 0xAB]);
         let v = sig(24, 16, ByteOrder::Intel, true, 8);
-        assert_eq!(v.extract(&PayloadView::new(&[0, 0, 0, 0x18, 0xFC, 0, 0, 0])), -1000);
+        assert_eq!(
+            v.extract(&PayloadView::new(&[0, 0, 0, 0x18, 0xFC, 0, 0, 0])),
+            -1000
+        );
     }
 
     #[test]
     fn layouts_past_the_payload_are_refused() {
         assert!(SignalDef::new("s".into(), 60, 8, ByteOrder::Intel, false, 1.0, 0.0, 8).is_err());
-        assert!(SignalDef::new("s".into(), 39, 16, ByteOrder::Motorola, false, 1.0, 0.0, 5).is_err());
+        assert!(
+            SignalDef::new("s".into(), 39, 16, ByteOrder::Motorola, false, 1.0, 0.0, 5).is_err()
+        );
         assert!(SignalDef::new("s".into(), 1, 8, ByteOrder::Motorola, false, 1.0, 0.0, 8).is_ok());
-        assert!(SignalDef::new("s".into(), 57, 8, ByteOrder::Motorola, false, 1.0, 0.0, 8).is_err());
+        assert!(
+            SignalDef::new("s".into(), 57, 8, ByteOrder::Motorola, false, 1.0, 0.0, 8).is_err()
+        );
     }
 
     #[test]
     fn raw_conversion_rounds_ties_to_even_and_refuses_out_of_range() {
-        let mut s = SignalDef::new("s".into(), 0, 8, ByteOrder::Intel, false, 0.5, 10.0, 1).unwrap();
+        let mut s =
+            SignalDef::new("s".into(), 0, 8, ByteOrder::Intel, false, 0.5, 10.0, 1).unwrap();
         assert_eq!(s.raw(11.25), Ok(2)); // 2.5 -> 2
         assert_eq!(s.raw(11.75), Ok(4)); // 3.5 -> 4
         assert_eq!(s.physical_range(), (10.0, 137.5));
         assert!(matches!(s.raw(9.0), Err(RawError::OutOfRange { .. })));
         assert!(matches!(s.raw(f64::NAN), Err(RawError::NotFinite)));
         s.max = Some(20.0);
-        assert!(matches!(s.raw(20.5), Err(RawError::OutOfRange { min: 10.0, max: 20.0 })));
+        assert!(matches!(
+            s.raw(20.5),
+            Err(RawError::OutOfRange {
+                min: 10.0,
+                max: 20.0
+            })
+        ));
     }
 
     #[test]
