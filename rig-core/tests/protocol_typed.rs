@@ -284,6 +284,12 @@ fn a_dbc_lacking_what_the_code_needs_is_refused_by_name() {
             .starts_with("x.dbc: DBC syntax error at line 21, column"),
         "{err}"
     );
+    let slow_estop = text.replace("BO_ 1 EStop: 2 Rigd", "BO_ 1800 EStop: 2 Rigd");
+    let err = Protocol::from_dbc_str("x.dbc", &slow_estop).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "x.dbc: message EStop is needed by rigd but it must have the bus's highest priority, and ActuatorCmd (id 0x100) outranks or ties it"
+    );
     let missing = Protocol::load(Path::new("nope.dbc")).unwrap_err();
     assert!(
         missing

@@ -413,6 +413,20 @@ impl RigLayout {
 
         let msg = r.message("EStop")?;
         kinds[msg] = MessageKind::EStop;
+        let e = &messages[msg];
+        // Lowest identifier wins arbitration: nothing may delay an emergency stop.
+        if let Some(other) = messages
+            .iter()
+            .find(|m| m.name != e.name && (e.extended || m.id <= e.id))
+        {
+            return Err(r.needed(
+                "message EStop".to_string(),
+                format!(
+                    "it must have the bus's highest priority, and {} (id {:#x}) outranks or ties it",
+                    other.name, other.id
+                ),
+            ));
+        }
         let reason = r.signal(msg, "Reason", Want::Unsigned(8))?;
         let estop = EStopLayout {
             msg,
