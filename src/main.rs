@@ -1,4 +1,4 @@
-//! The `rigd` command line.
+//! The `rigd` command line: one subcommand per module of `rigd::cli`.
 
 use std::process::ExitCode;
 
@@ -9,31 +9,36 @@ use clap::{Parser, Subcommand};
 #[command(version, about)]
 struct Cli {
     #[command(subcommand)]
-    command: Option<Command>,
+    command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Validate a rig config and its DBC, print the message map and the worst-case bus load.
+    Check(rigd::cli::check::CheckArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
-        Some(Command::Export(args)) => match rigd::cli::export::run(&args) {
-            Ok(summary) => {
-                eprintln!("rigd export: {} frames written", summary.frames);
-                if let Some(end) = summary.truncated {
-                    eprintln!("rigd export: the recording is {end}; the log ends there");
-                }
-                ExitCode::SUCCESS
+    match Cli::parse().command {
+        Command::Check(args) => rigd::cli::check::run(&args),
+        Command::Export(args) => export(&args),
+    }
+}
+
+fn export(args: &rigd::cli::export::ExportArgs) -> ExitCode {
+    match rigd::cli::export::run(args) {
+        Ok(summary) => {
+            eprintln!("rigd export: {} frames written", summary.frames);
+            if let Some(end) = summary.truncated {
+                eprintln!("rigd export: the recording is {end}; the log ends there");
             }
-            Err(e) => {
-                eprintln!("rigd export: {e}");
-                ExitCode::FAILURE
-            }
-        },
-        None => ExitCode::SUCCESS,
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd export: {e}");
+            ExitCode::FAILURE
+        }
     }
 }
