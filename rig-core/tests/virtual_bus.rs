@@ -16,7 +16,10 @@ fn frame(id: u32, payload: u32) -> CanFrame {
 
 fn payload(r: &Received) -> (u32, u32) {
     let f = r.event.frame().expect("a data frame");
-    (f.id(), u32::from_le_bytes(f.data()[..4].try_into().unwrap()))
+    (
+        f.id(),
+        u32::from_le_bytes(f.data()[..4].try_into().unwrap()),
+    )
 }
 
 /// Everything queued for `bus` right now.
@@ -25,7 +28,9 @@ fn drain(bus: &mut Bus) -> Vec<Received> {
 }
 
 async fn nothing_arrives(bus: &mut Bus) -> bool {
-    timeout(Duration::from_millis(50), bus.recv()).await.is_err()
+    timeout(Duration::from_millis(50), bus.recv())
+        .await
+        .is_err()
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -36,11 +41,14 @@ async fn all_receivers_see_one_order_and_never_their_own_frames() {
         ..Default::default()
     });
     let names = ["a", "b", "c"];
+    // Every node is on the bus before anyone sends, so all of them can see every frame.
+    let mut listener = vbus.connect("listener").unwrap();
+    let (txs, receivers): (Vec<_>, Vec<_>) = names
+        .iter()
+        .map(|name| vbus.connect(name).unwrap().split())
+        .unzip();
     let mut senders = Vec::new();
-    let mut receivers = Vec::new();
-    for (i, name) in names.iter().enumerate() {
-        let (tx, rx) = vbus.connect(name).unwrap().split();
-        receivers.push(rx);
+    for (i, tx) in txs.into_iter().enumerate() {
         let id = 0x100 + i as u32;
         senders.push(tokio::spawn(async move {
             for n in 0..PER_SENDER {
@@ -51,7 +59,6 @@ async fn all_receivers_see_one_order_and_never_their_own_frames() {
             }
         }));
     }
-    let mut listener = vbus.connect("listener").unwrap();
     for s in senders {
         s.await.unwrap();
     }
@@ -76,9 +83,12 @@ async fn all_receivers_see_one_order_and_never_their_own_frames() {
         let got: Vec<(u32, u32)> = std::iter::from_fn(|| rx.try_recv().unwrap())
             .map(|r| payload(&r))
             .collect();
-        let expected: Vec<(u32, u32)> =
-            all.iter().copied().filter(|(id, _)| *id != own).collect();
-        assert_eq!(got, expected, "node {} sees the listener's order minus its own", names[i]);
+        let expected: Vec<(u32, u32)> = all.iter().copied().filter(|(id, _)| *id != own).collect();
+        assert_eq!(
+            got, expected,
+            "node {} sees the listener's order minus its own",
+            names[i]
+        );
     }
 }
 
@@ -110,7 +120,11 @@ async fn a_slow_node_loses_frames_counted_and_never_blocks_the_bus() {
     let stats = slow.stats();
     assert_eq!(stats.drops_rx, 92);
     let kept: Vec<u32> = drain(&mut slow).iter().map(|r| payload(r).1).collect();
-    assert_eq!(kept, (0..8).collect::<Vec<_>>(), "the oldest frames are kept");
+    assert_eq!(
+        kept,
+        (0..8).collect::<Vec<_>>(),
+        "the oldest frames are kept"
+    );
     assert_eq!(fast.stats().drops_rx, 0);
     assert_eq!(fast.stats().frames_rx, 100);
     assert_eq!(sender.stats().frames_tx, 100);
@@ -168,7 +182,10 @@ async fn wire_time_is_modelled_at_the_bitrate() {
     }
     // The sender was held back once 10 worst-case frames (10 x 135 us) were queued for the wire.
     let sent_by = Instant::now() - t0;
-    assert!(sent_by >= Duration::from_micros(99 * 95 - 1350), "{sent_by:?}");
+    assert!(
+        sent_by >= Duration::from_micros(99 * 95 - 1350),
+        "{sent_by:?}"
+    );
     assert!(sent_by <= Duration::from_micros(99 * 95), "{sent_by:?}");
     // 4-byte standard frames: 34 + 32 = 66 stuffed-region bits, 16 stuff bits, 13 tail = 95 bits,
     // 95 us each at 1 Mbit/s, back to back.
@@ -177,7 +194,11 @@ async fn wire_time_is_modelled_at_the_bitrate() {
         rx.push(b.recv().await.unwrap().rx);
     }
     for (k, t) in rx.iter().enumerate() {
-        assert_eq!(*t - t0, Duration::from_micros(95 * (k as u64 + 1)), "frame {k}");
+        assert_eq!(
+            *t - t0,
+            Duration::from_micros(95 * (k as u64 + 1)),
+            "frame {k}"
+        );
     }
 }
 
@@ -224,7 +245,11 @@ async fn dropped_frames_are_reproducible_with_the_seed() {
     assert_eq!(got.len() as u64 + dropped, 2000);
     // Binomial(2000, 0.3): mean 600, sd 20.5.
     assert!((dropped as i64 - 600).abs() < 82, "dropped {dropped}");
-    assert_eq!(run(11).await, (got.clone(), dropped), "same seed, same drops");
+    assert_eq!(
+        run(11).await,
+        (got.clone(), dropped),
+        "same seed, same drops"
+    );
     assert_ne!(run(12).await.0, got);
 }
 
@@ -249,7 +274,10 @@ async fn latency_delays_only_the_faulty_sender() {
     let first = rx.recv().await.unwrap();
     assert_eq!((payload(&first), first.rx), ((0x2, 2), t0));
     let second = rx.recv().await.unwrap();
-    assert_eq!((payload(&second), second.rx), ((0x1, 1), t0 + Duration::from_millis(5)));
+    assert_eq!(
+        (payload(&second), second.rx),
+        ((0x1, 1), t0 + Duration::from_millis(5))
+    );
     assert!(Instant::now() >= t0 + Duration::from_millis(5));
 
     // Lowering the latency while frames are in flight does not reorder the sender's frames.
@@ -286,12 +314,20 @@ async fn corruption_flips_one_bit_for_every_receiver() {
     let at_b = drain(&mut b);
     let at_c = drain(&mut c);
     assert_eq!(at_b.len(), 50);
-    assert_eq!(at_b, at_c, "one bus: every receiver gets the same corrupted frame");
+    assert_eq!(
+        at_b, at_c,
+        "one bus: every receiver gets the same corrupted frame"
+    );
     let mut bits_seen = HashSet::new();
     for r in &at_b {
         let got = r.event.frame().unwrap();
         assert_eq!(got.id(), 0x321);
-        let diff: Vec<u8> = got.data().iter().zip(sent.data()).map(|(x, y)| x ^ y).collect();
+        let diff: Vec<u8> = got
+            .data()
+            .iter()
+            .zip(sent.data())
+            .map(|(x, y)| x ^ y)
+            .collect();
         assert_eq!(diff.iter().map(|d| d.count_ones()).sum::<u32>(), 1);
         bits_seen.insert(diff);
     }
@@ -371,7 +407,9 @@ async fn injected_error_frames_reach_their_targets() {
     assert_eq!(b.stats().error_frames_rx, 2);
     assert_eq!(vbus.stats().error_frames_injected, 2);
 
-    let err = vbus.inject_error(Some("nobody"), ErrorFrame::bus_off()).unwrap_err();
+    let err = vbus
+        .inject_error(Some("nobody"), ErrorFrame::bus_off())
+        .unwrap_err();
     assert_eq!(
         err.to_string(),
         "no node named \"nobody\" is connected to this virtual bus (connected: a, b, deaf)"

@@ -46,6 +46,32 @@ enum ReceiverInner {
     Virtual(VirtualReceiver),
 }
 
+impl std::fmt::Debug for Bus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.tx.fmt(f)
+    }
+}
+
+impl std::fmt::Debug for BusSender {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let backend = match &self.inner {
+            SenderInner::SocketCan(_) => "socketcan",
+            SenderInner::Virtual(_) => "virtual",
+        };
+        write!(f, "Bus({backend}: {})", self.name())
+    }
+}
+
+impl std::fmt::Debug for BusReceiver {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let backend = match &self.inner {
+            ReceiverInner::SocketCan(_) => "socketcan",
+            ReceiverInner::Virtual(_) => "virtual",
+        };
+        write!(f, "BusReceiver({backend}: {})", self.name())
+    }
+}
+
 impl Bus {
     /// Open SocketCAN interface `name` (`"can0"`, `"vcan0"`). `"virtual"` is refused with
     /// [`BusError::VirtualByName`]: the caller connects to its `VirtualBus` instead. Must run inside
@@ -179,6 +205,22 @@ impl BusReceiver {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn halves_can_move_to_other_tasks() {
+        fn send_sync<T: Send + Sync>() {}
+        fn send<T: Send>() {}
+        send_sync::<BusSender>();
+        send::<BusReceiver>();
+        send::<Bus>();
+    }
+
+    #[test]
+    fn debug_names_backend_and_node() {
+        let vbus = crate::can::VirtualBus::new(Default::default());
+        let bus = vbus.connect("rigd").unwrap();
+        assert_eq!(format!("{bus:?}"), "Bus(virtual: rigd)");
+    }
 
     #[tokio::test]
     async fn virtual_by_name_is_refused_with_directions() {

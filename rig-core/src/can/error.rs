@@ -39,7 +39,9 @@ pub enum BusError {
         source: io::Error,
     },
 
-    #[error("CAN interface {iface} was removed ({op}: {source}); recreate it and open the bus again")]
+    #[error(
+        "CAN interface {iface} was removed ({op}: {source}); recreate it and open the bus again"
+    )]
     InterfaceGone {
         iface: String,
         op: &'static str,

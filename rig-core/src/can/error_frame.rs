@@ -377,7 +377,11 @@ impl ErrorFrame {
 
 impl fmt::Debug for ErrorFrame {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "ErrorFrame({self}; class {:#x}, data ", self.class.bits())?;
+        write!(
+            f,
+            "ErrorFrame({self}; class {:#x}, data ",
+            self.class.bits()
+        )?;
         for b in self.data {
             write!(f, "{b:02X}")?;
         }
@@ -516,7 +520,10 @@ mod tests {
     #[test]
     fn unknown_bits_are_shown_not_hidden() {
         let e = ErrorFrame::new(ErrorClass::from_bits(0x1000 | 0x40), [0; 8]);
-        assert_eq!(e.to_string(), "CAN error: bus-off, unknown class bits 0x1000");
+        assert_eq!(
+            e.to_string(),
+            "CAN error: bus-off, unknown class bits 0x1000"
+        );
         let e = ErrorFrame::controller(0x80);
         assert_eq!(
             e.to_string(),

@@ -105,7 +105,10 @@ mod tests {
         );
         assert_eq!(
             IdFilter::extended(0x1234_5678).unwrap().to_kernel(),
-            (0x1234_5678 | CAN_EFF_FLAG, 0x1FFF_FFFF | CAN_EFF_FLAG | CAN_RTR_FLAG)
+            (
+                0x1234_5678 | CAN_EFF_FLAG,
+                0x1FFF_FFFF | CAN_EFF_FLAG | CAN_RTR_FLAG
+            )
         );
     }
 

@@ -28,9 +28,13 @@ pub const CAN_ERR_MASK: u32 = 0x1FFF_FFFF;
 /// Why received bytes are not a frame this bus can hand on.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RawFrameError {
-    #[error("received {len} bytes where a classic CAN frame is {CAN_MTU} (CAN FD frame on a classic socket?)")]
+    #[error(
+        "received {len} bytes where a classic CAN frame is {CAN_MTU} (CAN FD frame on a classic socket?)"
+    )]
     WrongSize { len: usize },
-    #[error("received a remote (RTR) frame for id {id:#x}; the rig protocol uses none, so it is skipped")]
+    #[error(
+        "received a remote (RTR) frame for id {id:#x}; the rig protocol uses none, so it is skipped"
+    )]
     Remote { id: u32, extended: bool },
     #[error("received a frame with length {len} over the classic CAN maximum of 8")]
     BadLength { len: u8 },

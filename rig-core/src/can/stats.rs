@@ -80,8 +80,9 @@ impl LoadMeter {
     }
 
     fn slot_index(&self, t: Instant) -> u64 {
-        let since = t.saturating_duration_since(self.origin);
-        (since.as_nanos() / self.slot_width.as_nanos()) as u64
+        // u64 nanoseconds last 584 years; u128 division would cost more than the rest of a send.
+        let since_ns = t.saturating_duration_since(self.origin).as_nanos() as u64;
+        since_ns / self.slot_width.as_nanos() as u64
     }
 
     /// Count `bits` on the wire at time `t`.

@@ -14,9 +14,7 @@ use std::sync::Arc;
 use std::time::{Duration, SystemTime};
 
 use ::socketcan::{CanFilter, Socket, SocketOptions};
-use nix::sys::socket::{
-    ControlMessageOwned, MsgFlags, recvmsg, send, setsockopt, sockopt,
-};
+use nix::sys::socket::{ControlMessageOwned, MsgFlags, recvmsg, send, setsockopt, sockopt};
 use nix::sys::time::TimeSpec;
 use tokio::io::Interest;
 use tokio::io::unix::AsyncFd;
@@ -107,7 +105,10 @@ pub(crate) fn open(
                 CanFilter::new(id, mask)
             })
             .collect();
-        setup("set id filters (CAN_RAW_FILTER)", sock.set_filters(&filters))?;
+        setup(
+            "set id filters (CAN_RAW_FILTER)",
+            sock.set_filters(&filters),
+        )?;
     }
     if options.error_frames {
         setup(
@@ -350,7 +351,10 @@ mod tests {
         let msg = err.to_string();
         match err {
             BusError::SocketCanUnavailable { .. } => {
-                assert!(msg.contains("--bus virtual") && msg.contains("run-in-vm.sh"), "{msg}")
+                assert!(
+                    msg.contains("--bus virtual") && msg.contains("run-in-vm.sh"),
+                    "{msg}"
+                )
             }
             BusError::InterfaceNotFound { .. } => {
                 assert!(msg.contains("type vcan"), "{msg}")
@@ -367,7 +371,9 @@ mod tests {
 
     #[tokio::test]
     async fn bad_names_are_refused_before_any_syscall() {
-        let err = open("no/slash", &SocketCanOptions::default()).err().unwrap();
+        let err = open("no/slash", &SocketCanOptions::default())
+            .err()
+            .unwrap();
         assert!(matches!(err, BusError::BadInterfaceName { .. }), "{err:?}");
     }
 }

@@ -147,7 +147,10 @@ mod tests {
             ..Faults::NONE
         };
         for _ in 0..100 {
-            let Fate::Delivered { frame: got, corrupted } = decide(&faults, frame(), &mut rng)
+            let Fate::Delivered {
+                frame: got,
+                corrupted,
+            } = decide(&faults, frame(), &mut rng)
             else {
                 panic!("corruption must not drop");
             };

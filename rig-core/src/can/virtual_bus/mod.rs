@@ -14,7 +14,6 @@
 mod faults;
 mod queue;
 
-use std::collections::HashMap;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::Duration;
 
@@ -89,10 +88,7 @@ pub enum VirtualBusError {
     #[error("a virtual bus node needs a non-empty name")]
     EmptyName,
     #[error("invalid faults for {target}: {source}")]
-    BadFaults {
-        target: String,
-        source: FaultError,
-    },
+    BadFaults { target: String, source: FaultError },
 }
 
 /// Bus-wide counters and every connected node's own figures.
@@ -140,8 +136,8 @@ struct Shared {
 }
 
 struct BusState {
-    nodes: Vec<Arc<Node>>,
-    senders: HashMap<u64, SenderState>,
+    /// Connected nodes, in connection order (a handful: a linear scan beats hashing).
+    nodes: Vec<NodeEntry>,
     next_node_id: u64,
     seq: u64,
     rng: ChaCha8Rng,
@@ -159,6 +155,11 @@ struct Totals {
     dropped_by_fault: u64,
     silenced: u64,
     corrupted: u64,
+}
+
+struct NodeEntry {
+    node: Arc<Node>,
+    tx: SenderState,
 }
 
 #[derive(Default)]
@@ -216,7 +217,6 @@ impl VirtualBus {
         let now = Instant::now();
         let state = BusState {
             nodes: Vec::new(),
-            senders: HashMap::new(),
             next_node_id: 0,
             seq: 0,
             rng: ChaCha8Rng::seed_from_u64(config.seed),
@@ -253,7 +253,7 @@ impl VirtualBus {
             return Err(VirtualBusError::EmptyName);
         }
         let mut state = self.state();
-        if state.nodes.iter().any(|n| n.name == name) {
+        if state.nodes.iter().any(|e| e.node.name == name) {
             return Err(VirtualBusError::DuplicateNode(name.to_string()));
         }
         let id = state.next_node_id;
@@ -269,8 +269,10 @@ impl VirtualBus {
             queue: Mutex::new(NodeQueue::new(capacity)),
             notify: Notify::new(),
         });
-        state.nodes.push(Arc::clone(&node));
-        state.senders.insert(id, SenderState::default());
+        state.nodes.push(NodeEntry {
+            node: Arc::clone(&node),
+            tx: SenderState::default(),
+        });
         drop(state);
 
         let handle = Arc::new(NodeHandle {
@@ -287,28 +289,36 @@ impl VirtualBus {
 
     /// Names of the connected nodes, in connection order.
     pub fn nodes(&self) -> Vec<String> {
-        self.state().nodes.iter().map(|n| n.name.clone()).collect()
+        self.state()
+            .nodes
+            .iter()
+            .map(|e| e.node.name.clone())
+            .collect()
     }
 
     /// Faults on every frame sent on the bus (on top of each node's own).
     pub fn set_faults(&self, faults: Faults) -> Result<(), VirtualBusError> {
-        faults.validate().map_err(|source| VirtualBusError::BadFaults {
-            target: "the whole bus".into(),
-            source,
-        })?;
+        faults
+            .validate()
+            .map_err(|source| VirtualBusError::BadFaults {
+                target: "the whole bus".into(),
+                source,
+            })?;
         self.state().faults = faults;
         Ok(())
     }
 
     /// Faults on the frames node `name` sends.
     pub fn set_node_faults(&self, name: &str, faults: Faults) -> Result<(), VirtualBusError> {
-        faults.validate().map_err(|source| VirtualBusError::BadFaults {
-            target: format!("node {name:?}"),
-            source,
-        })?;
+        faults
+            .validate()
+            .map_err(|source| VirtualBusError::BadFaults {
+                target: format!("node {name:?}"),
+                source,
+            })?;
         let mut state = self.state();
-        let id = find_node(&state, name)?.id;
-        state.senders.entry(id).or_default().faults = faults;
+        let i = find_node(&state, name)?;
+        state.nodes[i].tx.faults = faults;
         Ok(())
     }
 
@@ -316,8 +326,8 @@ impl VirtualBus {
     pub fn clear_faults(&self) {
         let mut state = self.state();
         state.faults = Faults::NONE;
-        for s in state.senders.values_mut() {
-            s.faults = Faults::NONE;
+        for e in &mut state.nodes {
+            e.tx.faults = Faults::NONE;
         }
     }
 
@@ -326,8 +336,8 @@ impl VirtualBus {
     pub fn inject_error(&self, to: Option<&str>, error: ErrorFrame) -> Result<(), VirtualBusError> {
         let mut state = self.state();
         let targets: Vec<Arc<Node>> = match to {
-            Some(name) => vec![Arc::clone(find_node(&state, name)?)],
-            None => state.nodes.clone(),
+            Some(name) => vec![Arc::clone(&state.nodes[find_node(&state, name)?].node)],
+            None => state.nodes.iter().map(|e| Arc::clone(&e.node)).collect(),
         };
         let now = Instant::now();
         state.seq += 1;
@@ -351,9 +361,9 @@ impl VirtualBus {
         let nodes: Vec<NodeStats> = state
             .nodes
             .iter()
-            .map(|n| NodeStats {
-                name: n.name.clone(),
-                stats: node_stats(&self.shared.config, &state, n, load),
+            .map(|e| NodeStats {
+                name: e.node.name.clone(),
+                stats: node_stats(&self.shared.config, &state, e, load),
             })
             .collect();
         let t = &state.totals;
@@ -373,28 +383,33 @@ impl VirtualBus {
     }
 }
 
-fn find_node<'a>(state: &'a BusState, name: &str) -> Result<&'a Arc<Node>, VirtualBusError> {
+/// The index of node `name` in `state.nodes`.
+fn find_node(state: &BusState, name: &str) -> Result<usize, VirtualBusError> {
     state
         .nodes
         .iter()
-        .find(|n| n.name == name)
+        .position(|e| e.node.name == name)
         .ok_or_else(|| VirtualBusError::UnknownNode {
             name: name.to_string(),
             connected: state
                 .nodes
                 .iter()
-                .map(|n| n.name.as_str())
+                .map(|e| e.node.name.as_str())
                 .collect::<Vec<_>>()
                 .join(", "),
         })
 }
 
-fn node_stats(config: &VirtualBusConfig, state: &BusState, node: &Node, load: f64) -> BusStats {
-    let rx = node.queue().counters();
-    let tx = state.senders.get(&node.id);
+fn node_stats(
+    config: &VirtualBusConfig,
+    state: &BusState,
+    entry: &NodeEntry,
+    load: f64,
+) -> BusStats {
+    let rx = entry.node.queue().counters();
     BusStats {
-        frames_tx: tx.map_or(0, |s| s.frames_tx),
-        bytes_tx: tx.map_or(0, |s| s.bytes_tx),
+        frames_tx: entry.tx.frames_tx,
+        bytes_tx: entry.tx.bytes_tx,
         tx_errors: 0,
         frames_rx: rx.frames,
         bytes_rx: rx.bytes,
@@ -416,8 +431,7 @@ struct NodeHandle {
 impl Drop for NodeHandle {
     fn drop(&mut self) {
         let mut state = lock(&self.shared.state);
-        state.nodes.retain(|n| n.id != self.node.id);
-        state.senders.remove(&self.node.id);
+        state.nodes.retain(|e| e.node.id != self.node.id);
     }
 }
 
@@ -425,7 +439,12 @@ impl NodeHandle {
     fn stats(&self) -> BusStats {
         let state = lock(&self.shared.state);
         let load = state.load.load(Instant::now());
-        node_stats(&self.shared.config, &state, &self.node, load)
+        let entry = state
+            .nodes
+            .iter()
+            .find(|e| e.node.id == self.node.id)
+            .expect("a node stays on the bus while a handle on it exists");
+        node_stats(&self.shared.config, &state, entry, load)
     }
 }
 
@@ -453,7 +472,12 @@ impl VirtualSender {
             let mut state = lock(&self.handle.shared.state);
             let state = &mut *state;
             let me = self.handle.node.id;
-            let sender = state.senders.entry(me).or_default();
+            let my_index = state
+                .nodes
+                .iter()
+                .position(|e| e.node.id == me)
+                .expect("a node stays on the bus while a handle on it exists");
+            let sender = &mut state.nodes[my_index].tx;
             sender.frames_tx += 1;
             sender.bytes_tx += frame.len() as u64;
             let faults = state.faults.combine(&sender.faults);
@@ -478,7 +502,7 @@ impl VirtualSender {
             } else {
                 (now, now)
             };
-            let sender = state.senders.get_mut(&me).expect("inserted above");
+            let sender = &mut state.nodes[my_index].tx;
             let mut deliver_at = end + faults.latency;
             if let Some(last) = sender.last_deliver_at {
                 deliver_at = deliver_at.max(last);
@@ -495,8 +519,8 @@ impl VirtualSender {
                 seq: state.seq,
                 event: BusEvent::Frame(frame),
             };
-            for node in state.nodes.iter().filter(|n| n.id != me) {
-                node.deliver(now, p);
+            for e in state.nodes.iter().filter(|e| e.node.id != me) {
+                e.node.deliver(now, p);
             }
             // Queue depth counted in worst-case 8-byte frames, the rig's usual frame.
             let backlog = wire_time(
@@ -532,7 +556,7 @@ impl VirtualReceiver {
         loop {
             let next_due = {
                 let mut queue = node.queue();
-                if let Some(r) = queue.pop(Instant::now()) {
+                if let Some(r) = queue.pop(Instant::now) {
                     return Ok(r);
                 }
                 queue.next_due()
@@ -552,6 +576,6 @@ impl VirtualReceiver {
 
     /// The next frame if one has arrived, without waiting.
     pub(crate) fn try_recv(&mut self) -> Result<Option<Received>, BusError> {
-        Ok(self.handle.node.queue().pop(Instant::now()))
+        Ok(self.handle.node.queue().pop(Instant::now))
     }
 }

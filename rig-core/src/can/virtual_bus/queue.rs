@@ -103,9 +103,12 @@ impl NodeQueue {
         }
     }
 
-    /// The next delivered frame, if any is due by `now`.
-    pub fn pop(&mut self, now: Instant) -> Option<Received> {
-        self.settle(now);
+    /// The next delivered frame, if any is due by `now()`. The clock is read only when frames are
+    /// in flight: reading it costs more than the rest of a pop.
+    pub fn pop(&mut self, now: impl FnOnce() -> Instant) -> Option<Received> {
+        if !self.in_flight.is_empty() {
+            self.settle(now());
+        }
         let (rx, event) = self.ready.pop_front()?;
         match &event {
             BusEvent::Frame(f) => {
@@ -158,7 +161,9 @@ mod tests {
             q.push(t, pending(t, s));
         }
         assert_eq!(q.counters().drops, 2);
-        let got: Vec<u32> = std::iter::from_fn(|| q.pop(t)).map(|r| seq_of(&r)).collect();
+        let got: Vec<u32> = std::iter::from_fn(|| q.pop(|| t))
+            .map(|r| seq_of(&r))
+            .collect();
         assert_eq!(got, vec![0, 1, 2]);
         assert_eq!(q.counters().frames, 3);
     }
@@ -171,9 +176,9 @@ mod tests {
         q.push(t, pending(t + ms(5), 1));
         q.push(t, pending(t + ms(1), 2));
         q.push(t, pending(t + ms(5), 3));
-        assert!(q.pop(t).is_none(), "nothing due yet");
+        assert!(q.pop(|| t).is_none(), "nothing due yet");
         assert_eq!(q.next_due(), Some(t + ms(1)));
-        let got: Vec<u32> = std::iter::from_fn(|| q.pop(t + ms(5)))
+        let got: Vec<u32> = std::iter::from_fn(|| q.pop(|| t + ms(5)))
             .map(|r| seq_of(&r))
             .collect();
         assert_eq!(got, vec![2, 1, 3]);
@@ -187,7 +192,7 @@ mod tests {
         q.push(t, pending(t + ms(2), 1));
         // At t + 3 ms the first is due; a new frame due now must come after it.
         q.push(t + ms(3), pending(t + ms(3), 2));
-        let got: Vec<u32> = std::iter::from_fn(|| q.pop(t + ms(3)))
+        let got: Vec<u32> = std::iter::from_fn(|| q.pop(|| t + ms(3)))
             .map(|r| seq_of(&r))
             .collect();
         assert_eq!(got, vec![1, 2]);
@@ -198,7 +203,7 @@ mod tests {
         let t = Instant::now();
         let mut q = NodeQueue::new(4);
         q.push(t, pending(t + Duration::from_millis(7), 0));
-        let r = q.pop(t + Duration::from_secs(1)).unwrap();
+        let r = q.pop(|| t + Duration::from_secs(1)).unwrap();
         assert_eq!(r.rx, t + Duration::from_millis(7));
         assert_eq!(r.kernel_time, None);
     }
