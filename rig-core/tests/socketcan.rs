@@ -315,8 +315,7 @@ fn a_missing_interface_says_how_to_create_one() {
         "a_missing_interface_says_how_to_create_one",
         |_iface| async move {
             let err = Bus::open("rigdnosuch0", &SocketCanOptions::default())
-                .err()
-                .expect("no interface of that name");
+                .expect_err("no interface of that name");
             assert!(matches!(err, BusError::InterfaceNotFound { .. }), "{err:?}");
             assert!(err.to_string().contains("type vcan"), "{err}");
         },
