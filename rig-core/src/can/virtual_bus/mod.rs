@@ -467,9 +467,10 @@ impl VirtualSender {
     /// up by more than `tx_queue_frames`; faults never show to the sender, as on a real bus.
     pub(crate) async fn send(&self, frame: &CanFrame) -> Result<(), BusError> {
         let config = &self.handle.shared.config;
-        let now = Instant::now();
         let wait_until = {
             let mut state = lock(&self.handle.shared.state);
+            // Read under the lock, so bus time never goes back as the sequence number goes up.
+            let now = Instant::now();
             let state = &mut *state;
             let me = self.handle.node.id;
             let my_index = state
