@@ -3,3 +3,6 @@
 
 pub mod cli;
 pub mod record;
+pub mod actuator;
+pub mod acquire;
+pub mod safety;

@@ -1,0 +1,210 @@
+//! Joins the DAQ's sample frames (one per group of channels, all with the same sample counter)
+//! into one [`Sample`] per counter, in SI units, timed on the DAQ's time base.
+//!
+//! Time base: the first sample's counter `n0` is anchored at the receive time of its first frame
+//! `t_a`; sample `n` is at `t_a + (n - n0) / f_s`. Bus jitter therefore never enters sample
+//! times; the receive time is kept beside it for diagnostics.
+//!
+//! Counter: it wraps at 2^bits (24 bits on the rig's DBC); it is unwrapped by taking each new
+//! value as the nearest one ahead of the last. A counter that jumps by more than one is a gap:
+//! the missing samples are counted, never filled in. A sample whose frames did not all arrive is
+//! emitted as it is (the missing channels absent and invalid) and counted as partial. Frames of
+//! a counter older than the one being assembled are late and dropped (counted).
+
+use rig_core::protocol::DaqSample;
+
+use super::channels::ChannelMap;
+
+/// One sample of the four bench sensors, in [`rig_core::config::SensorRole::ALL`] order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    /// The DAQ's sample counter, unwrapped.
+    pub counter: u64,
+    /// Sample time on the run time base, s: `t_a + (counter - n0) / f_s`.
+    pub t_s: f64,
+    /// Receive time of the sample's first frame on the run time base, s.
+    pub rx_t_s: f64,
+    /// Values in SI units; `None` when the frame is missing or the DAQ flagged the reading invalid.
+    pub values: [Option<f64>; 4],
+    /// The DAQ's validity flag (false when the frame never came).
+    pub valid: [bool; 4],
+    /// The frame carrying the channel arrived.
+    pub received: [bool; 4],
+    /// Every frame of the sample arrived.
+    pub complete: bool,
+}
+
+/// Counters since the assembler started.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+pub struct AcquireStats {
+    /// Samples emitted (complete or partial).
+    pub samples: u64,
+    /// Samples emitted with at least one frame missing.
+    pub partial_samples: u64,
+    /// Samples missing from the counter sequence.
+    pub gap_samples: u64,
+    /// Times the counter jumped.
+    pub gaps: u64,
+    /// Frames of an older counter than the one being assembled, or repeated ones.
+    pub late_frames: u64,
+}
+
+#[derive(Debug, Clone, Copy)]
+struct Pending {
+    counter: u64,
+    frames_seen: u32,
+    rx_t_s: f64,
+    values: [Option<f64>; 4],
+    valid: [bool; 4],
+    received: [bool; 4],
+}
+
+/// Builds samples out of DAQ frames.
+#[derive(Debug, Clone)]
+pub struct Assembler {
+    map: ChannelMap,
+    sample_rate_hz: f64,
+    /// Last raw counter seen and its unwrapped value.
+    last: Option<(u32, u64)>,
+    /// First counter and the receive time it is anchored at.
+    anchor: Option<(u64, f64)>,
+    pending: Option<Pending>,
+    /// The last counter emitted.
+    emitted: Option<u64>,
+    stats: AcquireStats,
+}
+
+impl Assembler {
+    pub fn new(map: ChannelMap, sample_rate_hz: f64) -> Self {
+        Self {
+            map,
+            sample_rate_hz,
+            last: None,
+            anchor: None,
+            pending: None,
+            emitted: None,
+            stats: AcquireStats::default(),
+        }
+    }
+
+    pub fn map(&self) -> &ChannelMap {
+        &self.map
+    }
+
+    pub fn stats(&self) -> AcquireStats {
+        self.stats
+    }
+
+    /// The first sample's counter and its time on the run time base, once a sample has arrived.
+    pub fn anchor(&self) -> Option<(u64, f64)> {
+        self.anchor
+    }
+
+    /// Takes one decoded DAQ frame received at `rx_t_s`; pushes onto `out` the samples it
+    /// completes (the previous counter's, if this frame starts a new one, and this one's, if it
+    /// is now complete).
+    pub fn push(&mut self, frame: &DaqSample, rx_t_s: f64, out: &mut Vec<Sample>) {
+        let Some(counter) = self.unwrap(frame.sample_counter) else {
+            self.stats.late_frames += 1;
+            return;
+        };
+        if self.emitted.is_some_and(|e| counter <= e) {
+            self.stats.late_frames += 1;
+            return;
+        }
+        match self.pending {
+            Some(p) if p.counter == counter => {}
+            Some(p) if p.counter > counter => {
+                self.stats.late_frames += 1;
+                return;
+            }
+            Some(_) => {
+                if let Some(sample) = self.take_pending() {
+                    out.push(sample);
+                }
+            }
+            None => {}
+        }
+        let p = self.pending.get_or_insert(Pending {
+            counter,
+            frames_seen: 0,
+            rx_t_s,
+            values: [None; 4],
+            valid: [false; 4],
+            received: [false; 4],
+        });
+        let bit = 1u32 << frame.frame.min(31);
+        if p.frames_seen & bit != 0 {
+            self.stats.late_frames += 1;
+            return;
+        }
+        p.frames_seen |= bit;
+        for (i, slot) in self.map.slots().iter().enumerate() {
+            if slot.frame != frame.frame {
+                continue;
+            }
+            if let Some(r) = frame.readings.iter().find(|r| r.channel == slot.daq_channel) {
+                p.received[i] = true;
+                p.valid[i] = r.value.is_some();
+                p.values[i] = r.value.map(|v| v * slot.to_si);
+            }
+        }
+        if p.frames_seen & self.map.needed_frames() == self.map.needed_frames()
+            && let Some(sample) = self.take_pending()
+        {
+            out.push(sample);
+        }
+    }
+
+    /// Emits a sample still waiting for frames (at the end of the run, or when its frames are
+    /// overdue).
+    pub fn flush(&mut self) -> Option<Sample> {
+        self.take_pending()
+    }
+
+    /// The unwrapped counter, or `None` for one behind the last seen (a late frame).
+    fn unwrap(&mut self, raw: u32) -> Option<u64> {
+        let modulus = self.map.counter_modulus();
+        let raw64 = u64::from(raw) % modulus;
+        let unwrapped = match self.last {
+            None => raw64,
+            Some((last_raw, last)) => {
+                let delta = (raw64 + modulus - u64::from(last_raw) % modulus) % modulus;
+                if delta > modulus / 2 {
+                    // Behind the last counter: nearer backwards than forwards.
+                    return Some(last - (modulus - delta)).filter(|_| last >= modulus - delta);
+                }
+                last + delta
+            }
+        };
+        self.last = Some((raw, unwrapped));
+        Some(unwrapped)
+    }
+
+    fn take_pending(&mut self) -> Option<Sample> {
+        let p = self.pending.take()?;
+        let (n0, t_a) = *self.anchor.get_or_insert((p.counter, p.rx_t_s));
+        if let Some(e) = self.emitted {
+            let missing = p.counter - e - 1;
+            if missing > 0 {
+                self.stats.gaps += 1;
+                self.stats.gap_samples += missing;
+            }
+        }
+        self.emitted = Some(p.counter);
+        let complete = p.frames_seen & self.map.needed_frames() == self.map.needed_frames();
+        self.stats.samples += 1;
+        if !complete {
+            self.stats.partial_samples += 1;
+        }
+        Some(Sample {
+            counter: p.counter,
+            t_s: t_a + (p.counter - n0) as f64 / self.sample_rate_hz,
+            rx_t_s: p.rx_t_s,
+            values: p.values,
+            valid: p.valid,
+            received: p.received,
+            complete,
+        })
+    }
+}

@@ -1,0 +1,167 @@
+//! The sensor channel map: for each of the bench's four sensor roles, the DAQ channel (DBC
+//! message and signal) the rig config names, the DAQ frame that carries it, and the factor that
+//! takes its DBC unit to SI.
+
+use rig_core::config::{RigConfig, SensorRole};
+use rig_core::protocol::Protocol;
+
+/// Why the sensors of a rig config cannot be acquired with this DBC.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AcquireError {
+    #[error(
+        "sensor {sensor}: {message}.{signal} is not a DAQ sample channel of {dbc} \
+         (check the sensor's message and signal against the DBC)"
+    )]
+    UnknownChannel {
+        sensor: String,
+        message: String,
+        signal: String,
+        dbc: String,
+    },
+    #[error(
+        "sensor {sensor}: unit \"{unit}\" has no known conversion to SI \
+         (known: m, mm, um, m/s^2, mm/s^2, g)"
+    )]
+    UnknownUnit { sensor: String, unit: String },
+    #[error("no sensor has role {role}: the run needs all four bench sensors")]
+    MissingRole { role: &'static str },
+    #[error("DBC {dbc}: DAQ message {message} has no SampleCounter signal")]
+    NoCounter { dbc: String, message: String },
+}
+
+/// Standard gravity, for accelerometers that report in g.
+const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
+
+/// The factor that takes a value in `unit` to SI (m, m/s^2), or `None` for a unit not known.
+pub fn si_factor(unit: &str) -> Option<f64> {
+    match unit {
+        "m" | "m/s^2" => Some(1.0),
+        "mm" | "mm/s^2" => Some(1e-3),
+        "um" => Some(1e-6),
+        "g" => Some(STANDARD_GRAVITY_MPS2),
+        _ => None,
+    }
+}
+
+/// One sensor as acquired.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelSlot {
+    /// The sensor's name in the rig config (`sprung_displacement`).
+    pub name: String,
+    pub role: SensorRole,
+    /// Index in the rig config's `sensors`.
+    pub sensor: usize,
+    /// Index in [`Protocol::daq_channels`].
+    pub daq_channel: usize,
+    /// Index in [`Protocol::daq_frames`].
+    pub frame: usize,
+    /// DBC unit to SI.
+    pub to_si: f64,
+    /// The DBC unit (that of the config's ranges and thresholds).
+    pub unit: String,
+}
+
+/// The four bench sensors, indexed by [`role_index`], and the DAQ frames that carry them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChannelMap {
+    slots: [ChannelSlot; 4],
+    /// Bit `f` set when DAQ frame `f` carries at least one configured sensor.
+    needed_frames: u32,
+    /// Modulus of the DAQ's sample counter (2^bits of `SampleCounter`).
+    counter_modulus: u64,
+}
+
+/// Position of a role in [`SensorRole::ALL`], the order of every per-channel array here.
+pub fn role_index(role: SensorRole) -> usize {
+    SensorRole::ALL
+        .iter()
+        .position(|r| *r == role)
+        .unwrap_or_default()
+}
+
+impl ChannelMap {
+    /// Resolves every sensor of `rig` in `protocol`.
+    pub fn new(rig: &RigConfig, protocol: &Protocol) -> Result<Self, AcquireError> {
+        let mut slots: [Option<ChannelSlot>; 4] = Default::default();
+        for (i, s) in rig.sensors.iter().enumerate() {
+            let daq_channel = protocol.daq_channel(&s.message, &s.signal).ok_or_else(|| {
+                AcquireError::UnknownChannel {
+                    sensor: s.name.clone(),
+                    message: s.message.clone(),
+                    signal: s.signal.clone(),
+                    dbc: protocol.file().to_string(),
+                }
+            })?;
+            let c = &protocol.daq_channels()[daq_channel];
+            let to_si = si_factor(&c.unit).ok_or_else(|| AcquireError::UnknownUnit {
+                sensor: s.name.clone(),
+                unit: c.unit.clone(),
+            })?;
+            slots[role_index(s.role)] = Some(ChannelSlot {
+                name: s.name.clone(),
+                role: s.role,
+                sensor: i,
+                daq_channel,
+                frame: c.frame,
+                to_si,
+                unit: c.unit.clone(),
+            });
+        }
+        let mut resolved = Vec::with_capacity(4);
+        for (slot, role) in slots.into_iter().zip(SensorRole::ALL) {
+            resolved.push(slot.ok_or(AcquireError::MissingRole {
+                role: role.as_str(),
+            })?);
+        }
+        let needed_frames = resolved.iter().fold(0u32, |m, s| m | (1 << s.frame));
+        let first_frame = &protocol.daq_frames()[resolved[0].frame].message;
+        let bits = protocol
+            .message(first_frame)
+            .and_then(|m| m.signal("SampleCounter"))
+            .map(|s| s.size_bits)
+            .ok_or_else(|| AcquireError::NoCounter {
+                dbc: protocol.file().to_string(),
+                message: first_frame.clone(),
+            })?;
+        let slots: [ChannelSlot; 4] = resolved
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("four roles resolved"));
+        Ok(Self {
+            slots,
+            needed_frames,
+            counter_modulus: 1u64 << bits.min(63),
+        })
+    }
+
+    /// The sensors in [`SensorRole::ALL`] order.
+    pub fn slots(&self) -> &[ChannelSlot; 4] {
+        &self.slots
+    }
+
+    /// The sensor with this role.
+    pub fn slot(&self, role: SensorRole) -> &ChannelSlot {
+        &self.slots[role_index(role)]
+    }
+
+    /// Bit mask of the DAQ frames a complete sample needs.
+    pub fn needed_frames(&self) -> u32 {
+        self.needed_frames
+    }
+
+    pub fn counter_modulus(&self) -> u64 {
+        self.counter_modulus
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn units_convert_to_si() {
+        assert_eq!(si_factor("mm"), Some(1e-3));
+        assert_eq!(si_factor("m/s^2"), Some(1.0));
+        assert_eq!(si_factor("g"), Some(9.80665));
+        assert_eq!(si_factor("furlong"), None);
+    }
+}

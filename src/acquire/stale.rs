@@ -1,0 +1,47 @@
+//! Stale channels: when each sensor last delivered a valid value (by receive time, the host's
+//! clock, since staleness is about the DAQ falling silent), and which have not for longer than
+//! the sensor timeout.
+
+use rig_core::config::SensorRole;
+
+use super::assembler::Sample;
+
+/// Last valid value of each channel, in [`SensorRole::ALL`] order.
+#[derive(Debug, Clone, Default)]
+pub struct StaleTracker {
+    last_valid_rx_s: [Option<f64>; 4],
+}
+
+impl StaleTracker {
+    /// Counts the valid values of `sample`.
+    pub fn update(&mut self, sample: &Sample) {
+        for (last, (value, valid)) in self
+            .last_valid_rx_s
+            .iter_mut()
+            .zip(sample.values.iter().zip(sample.valid))
+        {
+            if valid && value.is_some_and(f64::is_finite) {
+                *last = Some(sample.rx_t_s);
+            }
+        }
+    }
+
+    /// When the channel last had a valid value, on the run time base.
+    pub fn last_valid_s(&self, role: SensorRole) -> Option<f64> {
+        self.last_valid_rx_s[super::channels::role_index(role)]
+    }
+
+    /// The channels with no valid value in the `timeout_s` up to `now_s`, with the time since
+    /// their last one (`None`: never had one). A channel that never had a value is stale once
+    /// `now_s` is past `since_s + timeout_s` (the time acquisition started).
+    pub fn stale(&self, now_s: f64, since_s: f64, timeout_s: f64) -> Vec<(SensorRole, Option<f64>)> {
+        SensorRole::ALL
+            .iter()
+            .zip(self.last_valid_rx_s)
+            .filter_map(|(role, last)| {
+                let reference = last.unwrap_or(since_s);
+                (now_s - reference > timeout_s).then(|| (*role, last.map(|t| now_s - t)))
+            })
+            .collect()
+    }
+}

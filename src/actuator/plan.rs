@@ -1,0 +1,306 @@
+//! The motion schedule of one run, fixed before it starts, and the setpoint it gives at any
+//! elapsed time: a pure function of time, so a late control tick sends the setpoint for the time
+//! it actually runs at.
+//!
+//! ```text
+//! preflight | enable | ramp to start | pre-roll | excitation | post-roll | ramp home | disable
+//! ```
+//!
+//! The ramps are raised cosines, `x = a + (b - a) (1 - cos(pi s)) / 2`, `s = (t - t0) / T`, that
+//! start and end at rest; their peak velocity `pi |b - a| / (2 T)` is the rig's ramp velocity,
+//! so `T = pi |b - a| / (2 v_ramp)`. The excitation's displacement is relative to home.
+//! Fixing every phase's time up front puts the excitation window in the recording's metadata
+//! before the first sample, and makes every run of a campaign share one time base.
+
+use std::sync::Arc;
+
+use rig_core::excitation::Signal;
+
+/// The phases of a run, in order, then the stop-run ramp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum RunPhase {
+    Preflight,
+    Enable,
+    RampToStart,
+    PreRoll,
+    Excitation,
+    PostRoll,
+    RampHome,
+    Disable,
+    Done,
+    /// A stop-run: a ramp home from wherever the setpoint was.
+    StopRamp,
+}
+
+impl RunPhase {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunPhase::Preflight => "preflight",
+            RunPhase::Enable => "enable",
+            RunPhase::RampToStart => "ramp-to-start",
+            RunPhase::PreRoll => "pre-roll",
+            RunPhase::Excitation => "excitation",
+            RunPhase::PostRoll => "post-roll",
+            RunPhase::RampHome => "ramp-home",
+            RunPhase::Disable => "disable",
+            RunPhase::Done => "done",
+            RunPhase::StopRamp => "stop-ramp",
+        }
+    }
+}
+
+/// When each phase starts, on the run time base (s since the run started).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct PlanTimes {
+    pub enable_s: f64,
+    pub ramp_to_start_s: f64,
+    pub pre_roll_s: f64,
+    pub excitation_s: f64,
+    pub post_roll_s: f64,
+    pub ramp_home_s: f64,
+    pub disable_s: f64,
+}
+
+/// The schedule and the setpoints of one run.
+#[derive(Clone)]
+pub struct MotionPlan {
+    signal: Arc<dyn Signal>,
+    home_mm: f64,
+    start_mm: f64,
+    end_mm: f64,
+    ramp_velocity_mps: f64,
+    times: PlanTimes,
+}
+
+impl std::fmt::Debug for MotionPlan {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("MotionPlan")
+            .field("home_mm", &self.home_mm)
+            .field("start_mm", &self.start_mm)
+            .field("end_mm", &self.end_mm)
+            .field("times", &self.times)
+            .finish()
+    }
+}
+
+/// How long each fixed phase lasts, s.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhaseDurations {
+    /// Listening to the bus before the preflight checks (at least a heartbeat timeout).
+    pub preflight_s: f64,
+    /// Time the actuator has to report Enabled.
+    pub enable_s: f64,
+    /// Rest at the start position before the excitation: the static level for the metrics.
+    pub pre_roll_s: f64,
+    /// Rest after the excitation, for the response to settle.
+    pub post_roll_s: f64,
+}
+
+/// Duration of a raised-cosine ramp over `distance_m` peaking at `velocity_mps`.
+pub fn ramp_duration_s(distance_m: f64, velocity_mps: f64) -> f64 {
+    if distance_m.abs() < 1e-9 || !(velocity_mps > 0.0) {
+        0.0
+    } else {
+        std::f64::consts::PI * distance_m.abs() / (2.0 * velocity_mps)
+    }
+}
+
+/// The raised-cosine ramp from `from` to `to` over `[t0_s, t0_s + duration_s]`, at `t_s`.
+pub fn raised_cosine_ramp(from: f64, to: f64, t0_s: f64, duration_s: f64, t_s: f64) -> f64 {
+    if duration_s <= 0.0 || t_s >= t0_s + duration_s {
+        return to;
+    }
+    if t_s <= t0_s {
+        return from;
+    }
+    let s = (t_s - t0_s) / duration_s;
+    from + (to - from) * 0.5 * (1.0 - (std::f64::consts::PI * s).cos())
+}
+
+impl MotionPlan {
+    /// The schedule for `signal` (displacement from home, m) on an actuator whose home is at
+    /// `home_mm`, ramping at `ramp_velocity_mps`.
+    pub fn new(
+        signal: Arc<dyn Signal>,
+        home_mm: f64,
+        ramp_velocity_mps: f64,
+        durations: PhaseDurations,
+    ) -> Self {
+        let start_mm = home_mm + 1000.0 * signal.displacement_m(0.0);
+        let end_mm = home_mm + 1000.0 * signal.displacement_m(signal.duration_s());
+        let ramp1 = ramp_duration_s((start_mm - home_mm) / 1000.0, ramp_velocity_mps);
+        let ramp2 = ramp_duration_s((end_mm - home_mm) / 1000.0, ramp_velocity_mps);
+        let enable_s = durations.preflight_s;
+        let ramp_to_start_s = enable_s + durations.enable_s;
+        let pre_roll_s = ramp_to_start_s + ramp1;
+        let excitation_s = pre_roll_s + durations.pre_roll_s;
+        let post_roll_s = excitation_s + signal.duration_s();
+        let ramp_home_s = post_roll_s + durations.post_roll_s;
+        let disable_s = ramp_home_s + ramp2;
+        Self {
+            signal,
+            home_mm,
+            start_mm,
+            end_mm,
+            ramp_velocity_mps,
+            times: PlanTimes {
+                enable_s,
+                ramp_to_start_s,
+                pre_roll_s,
+                excitation_s,
+                post_roll_s,
+                ramp_home_s,
+                disable_s,
+            },
+        }
+    }
+
+    pub fn times(&self) -> &PlanTimes {
+        &self.times
+    }
+
+    pub fn home_mm(&self) -> f64 {
+        self.home_mm
+    }
+
+    pub fn ramp_velocity_mps(&self) -> f64 {
+        self.ramp_velocity_mps
+    }
+
+    /// The excitation's length, s.
+    pub fn excitation_duration_s(&self) -> f64 {
+        self.signal.duration_s()
+    }
+
+    /// The phase the schedule is in at `t_s` (from preflight to done).
+    pub fn phase_at(&self, t_s: f64) -> RunPhase {
+        let t = &self.times;
+        if t_s < t.enable_s {
+            RunPhase::Preflight
+        } else if t_s < t.ramp_to_start_s {
+            RunPhase::Enable
+        } else if t_s < t.pre_roll_s {
+            RunPhase::RampToStart
+        } else if t_s < t.excitation_s {
+            RunPhase::PreRoll
+        } else if t_s < t.post_roll_s {
+            RunPhase::Excitation
+        } else if t_s < t.ramp_home_s {
+            RunPhase::PostRoll
+        } else if t_s < t.disable_s {
+            RunPhase::RampHome
+        } else {
+            RunPhase::Disable
+        }
+    }
+
+    /// The scheduled setpoint at `t_s`, mm.
+    pub fn setpoint_mm(&self, t_s: f64) -> f64 {
+        let t = &self.times;
+        match self.phase_at(t_s) {
+            RunPhase::RampToStart => raised_cosine_ramp(
+                self.home_mm,
+                self.start_mm,
+                t.ramp_to_start_s,
+                t.pre_roll_s - t.ramp_to_start_s,
+                t_s,
+            ),
+            RunPhase::PreRoll => self.start_mm,
+            RunPhase::Excitation => {
+                self.home_mm + 1000.0 * self.signal.displacement_m(t_s - t.excitation_s)
+            }
+            RunPhase::PostRoll => self.end_mm,
+            RunPhase::RampHome => raised_cosine_ramp(
+                self.end_mm,
+                self.home_mm,
+                t.ramp_home_s,
+                t.disable_s - t.ramp_home_s,
+                t_s,
+            ),
+            _ => self.home_mm,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Displacement `0.01 + 0.02 t` over 2 s: starts and ends off home.
+    struct Line;
+    impl Signal for Line {
+        fn displacement_m(&self, t_s: f64) -> f64 {
+            0.01 + 0.02 * t_s.clamp(0.0, 2.0)
+        }
+        fn velocity_mps(&self, _: f64) -> f64 {
+            0.02
+        }
+        fn acceleration_mps2(&self, _: f64) -> f64 {
+            0.0
+        }
+        fn duration_s(&self) -> f64 {
+            2.0
+        }
+    }
+
+    fn plan() -> MotionPlan {
+        MotionPlan::new(
+            Arc::new(Line),
+            5.0,
+            0.02,
+            PhaseDurations {
+                preflight_s: 0.4,
+                enable_s: 0.2,
+                pre_roll_s: 1.0,
+                post_roll_s: 2.0,
+            },
+        )
+    }
+
+    #[test]
+    fn schedule_follows_the_ramp_velocity_and_the_durations() {
+        let p = plan();
+        let t = p.times();
+        // 10 mm at a 0.02 m/s raised-cosine peak: pi * 0.01 / 0.04 = 0.785 s.
+        let ramp1 = std::f64::consts::PI * 0.01 / (2.0 * 0.02);
+        assert!((t.pre_roll_s - t.ramp_to_start_s - ramp1).abs() < 1e-12);
+        assert_eq!(t.ramp_to_start_s, 0.6);
+        assert!((t.excitation_s - t.pre_roll_s - 1.0).abs() < 1e-12);
+        assert!((t.post_roll_s - t.excitation_s - 2.0).abs() < 1e-12);
+        // 50 mm home: 3.93 s.
+        let ramp2 = std::f64::consts::PI * 0.05 / (2.0 * 0.02);
+        assert!((t.disable_s - t.ramp_home_s - ramp2).abs() < 1e-12);
+    }
+
+    #[test]
+    fn setpoint_is_continuous_and_follows_the_signal() {
+        let p = plan();
+        let t = *p.times();
+        assert_eq!(p.setpoint_mm(0.0), 5.0);
+        assert_eq!(p.setpoint_mm(t.pre_roll_s), 15.0);
+        assert!((p.setpoint_mm(t.excitation_s + 1.0) - (5.0 + 30.0)).abs() < 1e-9);
+        assert!((p.setpoint_mm(t.post_roll_s + 0.5) - 55.0).abs() < 1e-9);
+        assert_eq!(p.setpoint_mm(t.disable_s + 1.0), 5.0);
+        // Half way through a ramp: half way between its ends.
+        let mid = 0.5 * (t.ramp_to_start_s + t.pre_roll_s);
+        assert!((p.setpoint_mm(mid) - 10.0).abs() < 1e-9);
+        // No jumps at 1 kHz anywhere: the ramp peaks at 0.02 mm per ms, the signal at 0.02 too.
+        let mut last = p.setpoint_mm(0.0);
+        for i in 1..(t.disable_s * 1000.0) as usize + 100 {
+            let x = p.setpoint_mm(i as f64 / 1000.0);
+            assert!((x - last).abs() < 0.0201, "jump at {i} ms: {last} -> {x}");
+            last = x;
+        }
+    }
+
+    #[test]
+    fn ramp_peak_velocity_is_the_ramp_velocity() {
+        let d = ramp_duration_s(0.05, 0.02);
+        let dt = 1e-6;
+        let v = (raised_cosine_ramp(0.0, 0.05, 0.0, d, d / 2.0 + dt)
+            - raised_cosine_ramp(0.0, 0.05, 0.0, d, d / 2.0 - dt))
+            / (2.0 * dt);
+        assert!((v - 0.02).abs() < 1e-6, "{v}");
+    }
+}

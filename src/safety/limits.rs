@@ -1,0 +1,97 @@
+//! The rig config's limit detectors, per channel: a detector trips when its channel goes above
+//! `above` or below `below` (thresholds in the sensor's unit, compared here in SI), and then
+//! stays latched for the rest of the run with the time, value and threshold of its first trip.
+
+use rig_core::config::{Action, Detector, RigConfig};
+
+use super::trip::{Trip, TripKind, action_name};
+use crate::acquire::{ChannelMap, Sample};
+
+#[derive(Debug, Clone)]
+struct Armed {
+    /// Index in the per-channel arrays ([`rig_core::config::SensorRole::ALL`] order).
+    channel: usize,
+    sensor: String,
+    unit: String,
+    to_si: f64,
+    name: String,
+    above_si: Option<f64>,
+    below_si: Option<f64>,
+    action: Action,
+    latched: bool,
+}
+
+/// Every detector of every sensor.
+#[derive(Debug, Clone)]
+pub struct LimitDetectors {
+    armed: Vec<Armed>,
+}
+
+impl LimitDetectors {
+    pub fn new(rig: &RigConfig, map: &ChannelMap) -> Self {
+        let mut armed = Vec::new();
+        for (channel, slot) in map.slots().iter().enumerate() {
+            let sensor = &rig.sensors[slot.sensor];
+            for d in &sensor.detectors {
+                armed.push(arm(channel, &sensor.name, &slot.unit, slot.to_si, d));
+            }
+        }
+        Self { armed }
+    }
+
+    /// The trips `sample` causes among detectors not yet latched. Absent values trip nothing
+    /// (validity is the monitor's concern).
+    pub fn check(&mut self, sample: &Sample, out: &mut Vec<Trip>) {
+        for d in self.armed.iter_mut().filter(|d| !d.latched) {
+            let Some(v) = sample.values[d.channel].filter(|v| v.is_finite()) else {
+                continue;
+            };
+            let crossed = match (d.above_si, d.below_si) {
+                (Some(a), _) if v > a => Some(("above", a)),
+                (_, Some(b)) if v < b => Some(("below", b)),
+                _ => None,
+            };
+            let Some((side, threshold)) = crossed else {
+                continue;
+            };
+            d.latched = true;
+            let text = format!(
+                "{} {:.3} {} is {side} {:.3} {} (detector {}): {}",
+                d.sensor,
+                v / d.to_si,
+                d.unit,
+                threshold / d.to_si,
+                d.unit,
+                d.name,
+                action_name(d.action)
+            );
+            let mut trip = Trip::new(sample.t_s, TripKind::Limit, d.action, text)
+                .on_channel(d.sensor.clone())
+                .with_value(v, Some(threshold));
+            trip.detector = Some(d.name.clone());
+            out.push(trip);
+        }
+    }
+
+    /// Detectors that have tripped, by name.
+    pub fn latched(&self) -> impl Iterator<Item = &str> {
+        self.armed
+            .iter()
+            .filter(|d| d.latched)
+            .map(|d| d.name.as_str())
+    }
+}
+
+fn arm(channel: usize, sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Armed {
+    Armed {
+        channel,
+        sensor: sensor.to_string(),
+        unit: unit.to_string(),
+        to_si,
+        name: d.name.clone(),
+        above_si: d.above.map(|a| a * to_si),
+        below_si: d.below.map(|b| b * to_si),
+        action: d.action,
+        latched: false,
+    }
+}

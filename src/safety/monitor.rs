@@ -1,0 +1,424 @@
+//! The run-time safety monitor: every check that runs while the actuator may move, fed by the
+//! run loop with samples, actuator status, heartbeats, error frames and the control tick's time,
+//! returning latched [`Trip`]s. Each check trips once per run (per channel or node).
+//!
+//! Actions, and why:
+//! - Limit detectors: the action the rig config gives them.
+//! - A sensor that is invalid, implausible, frozen or silent: stop-run. The actuator is healthy,
+//!   so a controlled ramp home is the safe way out; the run's data is no longer trustworthy.
+//! - Too many samples lost in a second: stop-run (the run cannot be evaluated).
+//! - Actuator fault, missing status, following error: e-stop. The actuator is not doing what it
+//!   is told, so no ramp can be trusted to it.
+//! - A missing heartbeat: stop-run. Bus-off or a failed send: e-stop. Error-passive and other
+//!   degraded-bus error frames: indicate (the run goes on; frame loss, if any, trips elsewhere).
+
+use std::collections::{HashMap, HashSet, VecDeque};
+
+use rig_core::can::{BusError, ErrorFrame, ErrorSeverity};
+use rig_core::config::{Action, RigConfig};
+use rig_core::protocol::{
+    ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode,
+};
+
+use super::limits::LimitDetectors;
+use super::trip::{Trip, TripKind};
+use crate::acquire::{AcquireStats, ChannelMap, Sample, StaleTracker};
+
+/// The monitor's thresholds, from the rig config.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MonitorSettings {
+    pub sensor_timeout_s: f64,
+    /// The actuator's status is missing after this long without a valid one.
+    pub status_timeout_s: f64,
+    pub heartbeat_timeout_s: f64,
+    pub following_error_limit_m: f64,
+    /// Samples lost (gaps and partial samples) in any one second beyond which the run stops.
+    pub max_lost_samples_per_s: u64,
+    /// A reading that does not change while the setpoint travels this far is frozen, m.
+    pub frozen_travel_m: f64,
+    pub actuator_node: u8,
+    pub daq_node: u8,
+}
+
+/// One percent of the samples of a second: beyond it the run's RMS figures are not trustworthy.
+const MAX_LOST_FRACTION: f64 = 0.01;
+/// Every bench sensor responds to 5 mm of actuator travel (the tire spring alone deflects by a
+/// share of it): a bit-identical value over that much travel is a frozen sensor, not a quiet one.
+const FROZEN_TRAVEL_M: f64 = 0.005;
+
+impl MonitorSettings {
+    pub fn from_rig(rig: &RigConfig) -> Self {
+        let t = &rig.timing;
+        Self {
+            sensor_timeout_s: f64::from(t.sensor_timeout_ms) / 1000.0,
+            // A status missing for the actuator's own watchdog time means the link is down.
+            status_timeout_s: f64::from(rig.actuator.command_watchdog_ms) / 1000.0,
+            heartbeat_timeout_s: f64::from(t.heartbeat_timeout_ms) / 1000.0,
+            following_error_limit_m: rig.actuator.following_error_limit_mm / 1000.0,
+            max_lost_samples_per_s: (t.sample_rate_hz * MAX_LOST_FRACTION).ceil().max(1.0) as u64,
+            frozen_travel_m: FROZEN_TRAVEL_M,
+            actuator_node: rig.nodes.actuator,
+            daq_node: rig.nodes.daq,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, Default)]
+struct Frozen {
+    last_bits: Option<u64>,
+    travel_m: f64,
+}
+
+/// The run-time checks. Call [`SafetyMonitor::arm`] when preflight has passed; before that,
+/// nothing trips.
+#[derive(Debug, Clone)]
+pub struct SafetyMonitor {
+    settings: MonitorSettings,
+    detectors: LimitDetectors,
+    names: [String; 4],
+    units: [(String, f64); 4],
+    plausible_si: [(f64, f64); 4],
+    armed_at_s: Option<f64>,
+    latched: HashSet<(TripKind, Option<String>)>,
+    frozen: [Frozen; 4],
+    last_setpoint_m: Option<f64>,
+    loss: VecDeque<(f64, u64)>,
+    last_lost: u64,
+    last_status_s: Option<f64>,
+    heartbeats: HashMap<u8, f64>,
+    following_checked: bool,
+}
+
+impl SafetyMonitor {
+    pub fn new(rig: &RigConfig, map: &ChannelMap) -> Self {
+        let slots = map.slots();
+        let sensor = |i: usize| &rig.sensors[slots[i].sensor];
+        Self {
+            settings: MonitorSettings::from_rig(rig),
+            detectors: LimitDetectors::new(rig, map),
+            names: std::array::from_fn(|i| slots[i].name.clone()),
+            units: std::array::from_fn(|i| (slots[i].unit.clone(), slots[i].to_si)),
+            plausible_si: std::array::from_fn(|i| {
+                let r = sensor(i).plausible_range;
+                (r.min * slots[i].to_si, r.max * slots[i].to_si)
+            }),
+            armed_at_s: None,
+            latched: HashSet::new(),
+            frozen: [Frozen::default(); 4],
+            last_setpoint_m: None,
+            loss: VecDeque::new(),
+            last_lost: 0,
+            last_status_s: None,
+            heartbeats: HashMap::new(),
+            following_checked: false,
+        }
+    }
+
+    pub fn settings(&self) -> &MonitorSettings {
+        &self.settings
+    }
+
+    /// Starts the checks at `now_s`; timeouts count from here at the earliest.
+    pub fn arm(&mut self, now_s: f64) {
+        self.armed_at_s.get_or_insert(now_s);
+    }
+
+    pub fn is_armed(&self) -> bool {
+        self.armed_at_s.is_some()
+    }
+
+    /// Whether the following error is checked (only while the actuator is meant to follow).
+    pub fn check_following(&mut self, on: bool) {
+        self.following_checked = on;
+    }
+
+    /// Detector names that have tripped.
+    pub fn latched_detectors(&self) -> Vec<String> {
+        self.detectors.latched().map(str::to_string).collect()
+    }
+
+    fn latch(&mut self, kind: TripKind, channel: Option<&str>) -> bool {
+        self.armed_at_s.is_some() && self.latched.insert((kind, channel.map(str::to_string)))
+    }
+
+    fn in_unit(&self, i: usize, v: f64) -> String {
+        let (unit, to_si) = &self.units[i];
+        format!("{:.3} {unit}", v / to_si)
+    }
+
+    /// The commanded setpoint of this control tick, m (for the frozen-sensor check).
+    pub fn on_setpoint(&mut self, setpoint_m: f64) {
+        if let Some(last) = self.last_setpoint_m {
+            let step = (setpoint_m - last).abs();
+            for f in &mut self.frozen {
+                f.travel_m += step;
+            }
+        }
+        self.last_setpoint_m = Some(setpoint_m);
+    }
+
+    /// Checks one sample; `stats` are the assembler's counters after it.
+    pub fn on_sample(&mut self, sample: &Sample, stats: AcquireStats, out: &mut Vec<Trip>) {
+        if self.armed_at_s.is_none() {
+            return;
+        }
+        self.check_loss(sample.t_s, stats, out);
+        for i in 0..4 {
+            let name = self.names[i].clone();
+            match sample.values[i] {
+                Some(v) if sample.valid[i] && v.is_finite() => {
+                    let (lo, hi) = self.plausible_si[i];
+                    if !(lo..=hi).contains(&v) {
+                        if self.latch(TripKind::SensorOutOfRange, Some(&name)) {
+                            let text = format!(
+                                "sensor {name} reads {}, outside its plausible range {} to {}: \
+                                 broken or misplaced sensor",
+                                self.in_unit(i, v),
+                                self.in_unit(i, lo),
+                                self.in_unit(i, hi)
+                            );
+                            let threshold = if v > hi { hi } else { lo };
+                            out.push(
+                                Trip::new(
+                                    sample.t_s,
+                                    TripKind::SensorOutOfRange,
+                                    Action::StopRun,
+                                    text,
+                                )
+                                .on_channel(name)
+                                .with_value(v, Some(threshold)),
+                            );
+                        }
+                        continue;
+                    }
+                    self.check_frozen(i, v, sample.t_s, out);
+                }
+                // A missing frame is the loss check's business; a present, invalid reading is
+                // the DAQ saying the sensor is broken.
+                _ if !sample.received[i] => {}
+                value => {
+                    if self.latch(TripKind::SensorInvalid, Some(&name)) {
+                        let what = match value {
+                            Some(v) => format!("a non-finite value ({v})"),
+                            None => "invalid (open wire, over-range or NaN at the DAQ)".into(),
+                        };
+                        out.push(
+                            Trip::new(
+                                sample.t_s,
+                                TripKind::SensorInvalid,
+                                Action::StopRun,
+                                format!("sensor {name} reads {what}"),
+                            )
+                            .on_channel(name),
+                        );
+                    }
+                }
+            }
+        }
+        // Limits only on plausible values: an implausible one is a sensor fault, not motion.
+        let mut plausible = *sample;
+        for (i, v) in plausible.values.iter_mut().enumerate() {
+            let (lo, hi) = self.plausible_si[i];
+            if v.is_some_and(|x| !(lo..=hi).contains(&x)) || !sample.valid[i] {
+                *v = None;
+            }
+        }
+        self.detectors.check(&plausible, out);
+    }
+
+    fn check_frozen(&mut self, i: usize, v: f64, t_s: f64, out: &mut Vec<Trip>) {
+        let f = &mut self.frozen[i];
+        if f.last_bits != Some(v.to_bits()) {
+            *f = Frozen {
+                last_bits: Some(v.to_bits()),
+                travel_m: 0.0,
+            };
+            return;
+        }
+        let travel_m = f.travel_m;
+        if travel_m > self.settings.frozen_travel_m {
+            let name = self.names[i].clone();
+            if self.latch(TripKind::SensorFrozen, Some(&name)) {
+                let text = format!(
+                    "sensor {name} has read exactly {} while the actuator travelled {:.1} mm: \
+                     frozen sensor",
+                    self.in_unit(i, v),
+                    travel_m * 1000.0
+                );
+                out.push(
+                    Trip::new(t_s, TripKind::SensorFrozen, Action::StopRun, text)
+                        .on_channel(name)
+                        .with_value(v, None),
+                );
+            }
+        }
+    }
+
+    fn check_loss(&mut self, t_s: f64, stats: AcquireStats, out: &mut Vec<Trip>) {
+        let lost = stats.gap_samples + stats.partial_samples;
+        let new = lost.saturating_sub(self.last_lost);
+        self.last_lost = lost;
+        if new > 0 {
+            self.loss.push_back((t_s, new));
+        }
+        while self.loss.front().is_some_and(|(t, _)| t_s - t >= 1.0) {
+            self.loss.pop_front();
+        }
+        let in_window: u64 = self.loss.iter().map(|(_, n)| n).sum();
+        let limit = self.settings.max_lost_samples_per_s;
+        if in_window > limit && self.latch(TripKind::SampleLoss, None) {
+            let text = format!(
+                "{in_window} samples lost in the last second (counter gaps or missing frames), \
+                 more than the {limit} allowed: the run cannot be evaluated"
+            );
+            out.push(
+                Trip::new(t_s, TripKind::SampleLoss, Action::StopRun, text)
+                    .with_value(in_window as f64, Some(limit as f64)),
+            );
+        }
+    }
+
+    /// Checks a valid actuator status. `setpoint_m` is the setpoint last commanded.
+    pub fn on_status(&mut self, t_s: f64, status: &ActuatorStatus, setpoint_m: f64, out: &mut Vec<Trip>) {
+        self.last_status_s = Some(t_s);
+        if status.state == ActuatorState::Fault || status.fault != FaultCode::None {
+            if self.latch(TripKind::ActuatorFault, Some("actuator")) {
+                let text = format!(
+                    "actuator reports {} with fault {}",
+                    status.state.dbc_name(),
+                    status.fault.dbc_name()
+                );
+                out.push(
+                    Trip::new(t_s, TripKind::ActuatorFault, Action::EStop, text)
+                        .on_channel("actuator"),
+                );
+            }
+            return;
+        }
+        if self.following_checked && status.state == ActuatorState::Enabled {
+            let measured_m = status.measured_position_mm / 1000.0;
+            let error = (setpoint_m - measured_m).abs();
+            let limit = self.settings.following_error_limit_m;
+            if error > limit && self.latch(TripKind::FollowingError, Some("actuator")) {
+                let text = format!(
+                    "following error {:.2} mm (setpoint {:.2} mm, measured {:.2} mm) is over \
+                     the {:.2} mm limit",
+                    error * 1000.0,
+                    setpoint_m * 1000.0,
+                    measured_m * 1000.0,
+                    limit * 1000.0
+                );
+                out.push(
+                    Trip::new(t_s, TripKind::FollowingError, Action::EStop, text)
+                        .on_channel("actuator")
+                        .with_value(error, Some(limit)),
+                );
+            }
+        }
+    }
+
+    pub fn on_heartbeat(&mut self, t_s: f64, node: u8) {
+        self.heartbeats.insert(node, t_s);
+    }
+
+    pub fn on_daq_status(&mut self, t_s: f64, status: &DaqStatus, out: &mut Vec<Trip>) {
+        if status.state == DaqState::Fault && self.latch(TripKind::DaqFault, Some("daq")) {
+            out.push(
+                Trip::new(
+                    t_s,
+                    TripKind::DaqFault,
+                    Action::StopRun,
+                    format!(
+                        "the DAQ reports its own fault ({} samples dropped so far)",
+                        status.dropped_samples
+                    ),
+                )
+                .on_channel("daq"),
+            );
+        }
+    }
+
+    pub fn on_error_frame(&mut self, t_s: f64, error: &ErrorFrame, out: &mut Vec<Trip>) {
+        let (kind, action) = match error.severity() {
+            ErrorSeverity::BusOff => (TripKind::BusOff, Action::EStop),
+            ErrorSeverity::Degraded => (TripKind::BusDegraded, Action::Indicate),
+            ErrorSeverity::Info => return,
+        };
+        if self.latch(kind, None) {
+            out.push(Trip::new(t_s, kind, action, error.to_string()));
+        }
+    }
+
+    pub fn on_send_failure(&mut self, t_s: f64, what: &str, error: &BusError, out: &mut Vec<Trip>) {
+        if self.latch(TripKind::SendFailed, None) {
+            out.push(Trip::new(
+                t_s,
+                TripKind::SendFailed,
+                Action::EStop,
+                format!("sending {what} failed: {error}"),
+            ));
+        }
+    }
+
+    /// The checks that depend on time passing: sensor timeout, missing status, heartbeats.
+    pub fn on_tick(&mut self, now_s: f64, stale: &StaleTracker, out: &mut Vec<Trip>) {
+        let Some(armed_at) = self.armed_at_s else {
+            return;
+        };
+        let timeout = self.settings.sensor_timeout_s;
+        for (role, since) in stale.stale(now_s, armed_at, timeout) {
+            let name = self.names[crate::acquire::channels::role_index(role)].clone();
+            if self.latch(TripKind::SensorTimeout, Some(&name)) {
+                let text = match since {
+                    Some(s) => format!(
+                        "sensor {name}: no valid reading for {:.0} ms (timeout {:.0} ms)",
+                        s * 1000.0,
+                        timeout * 1000.0
+                    ),
+                    None => format!("sensor {name}: no valid reading since the run was armed"),
+                };
+                out.push(
+                    Trip::new(now_s, TripKind::SensorTimeout, Action::StopRun, text)
+                        .on_channel(name)
+                        .with_value(since.unwrap_or(now_s - armed_at), Some(timeout)),
+                );
+            }
+        }
+        let status_age = now_s - self.last_status_s.unwrap_or(armed_at).max(armed_at);
+        let limit = self.settings.status_timeout_s;
+        if status_age > limit && self.latch(TripKind::ActuatorStatusMissing, Some("actuator")) {
+            let text = format!(
+                "no valid actuator status for {:.0} ms (timeout {:.0} ms): the actuator is \
+                 silent or its frames are corrupt",
+                status_age * 1000.0,
+                limit * 1000.0
+            );
+            out.push(
+                Trip::new(now_s, TripKind::ActuatorStatusMissing, Action::EStop, text)
+                    .on_channel("actuator")
+                    .with_value(status_age, Some(limit)),
+            );
+        }
+        for (node, label) in [
+            (self.settings.actuator_node, "actuator"),
+            (self.settings.daq_node, "daq"),
+        ] {
+            let last = self.heartbeats.get(&node).copied().unwrap_or(armed_at);
+            let age = now_s - last.max(armed_at);
+            let limit = self.settings.heartbeat_timeout_s;
+            let channel = format!("{label} heartbeat");
+            if age > limit && self.latch(TripKind::HeartbeatMissing, Some(&channel)) {
+                let text = format!(
+                    "no heartbeat from the {label} (node {node}) for {:.0} ms (timeout {:.0} ms)",
+                    age * 1000.0,
+                    limit * 1000.0
+                );
+                out.push(
+                    Trip::new(now_s, TripKind::HeartbeatMissing, Action::StopRun, text)
+                        .on_channel(channel)
+                        .with_value(age, Some(limit)),
+                );
+            }
+        }
+    }
+}
