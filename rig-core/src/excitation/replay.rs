@@ -1,0 +1,267 @@
+//! Replay of a drive file: its spec (TOML `kind = "replay"`), the CSV reader, and the resampling
+//! to the control rate.
+//!
+//! The file is CSV, `t_s,displacement_m`: an optional header naming the columns (other columns
+//! are ignored, so a file written by `rigd signal` replays as is; without a header the first two
+//! columns are time and displacement), `#` comments and blank lines skipped, times strictly
+//! increasing from 0. Displacement is scaled the RPC way, `scale * value + offset_m` (a drive
+//! file is replayed at a fraction of full level while its response is checked, then at full
+//! level). It is read through a natural cubic spline (C2, so the actuator's acceleration is
+//! continuous) and resampled onto the control-rate grid, where [`UniformHermite`] evaluates it
+//! without search; at the control-rate ticks the values are the spline's exactly.
+//! The replay lasts up to the last control tick inside the file. Content above the control
+//! rate's Nyquist frequency is not filtered out: the feasibility check sees it as velocity and
+//! acceleration.
+
+use super::hermite::UniformHermite;
+use super::spec::{ExcitationError, check_fade, check_finite};
+use super::spline;
+use super::{At, Signal, at};
+use crate::config::{Issue, Validate, join_path};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// `kind = "replay"`: a drive file, relative to the config file's directory.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ReplaySpec {
+    pub file: PathBuf,
+    #[serde(default = "default_scale")]
+    pub scale: f64,
+    #[serde(default)]
+    pub offset_m: f64,
+    #[serde(default)]
+    pub fade_in_s: f64,
+    #[serde(default)]
+    pub fade_out_s: f64,
+}
+
+fn default_scale() -> f64 {
+    1.0
+}
+
+impl ReplaySpec {
+    pub fn new(file: impl Into<PathBuf>) -> Self {
+        Self {
+            file: file.into(),
+            scale: 1.0,
+            offset_m: 0.0,
+            fade_in_s: 0.0,
+            fade_out_s: 0.0,
+        }
+    }
+
+    /// Reads the file (relative paths against `base_dir`) and resamples it to `rate_hz`.
+    pub fn build(&self, base_dir: &Path, rate_hz: f64) -> Result<Replay, ExcitationError> {
+        ExcitationError::from_issues(self)?;
+        let path = base_dir.join(&self.file);
+        let text = std::fs::read_to_string(&path).map_err(|source| DriveFileError::Read {
+            path: path.clone(),
+            source,
+        })?;
+        let mut drive = parse_drive_csv(&text, &path)?;
+        for x in &mut drive.displacement_m {
+            *x = self.scale * *x + self.offset_m;
+        }
+        let replay = Replay::resample(&drive, rate_hz, path)?;
+        // The fades depend on the file's length, known only now.
+        let mut issues = Vec::new();
+        check_fade("", self.fade_in_s, self.fade_out_s, replay.duration_s, &mut issues);
+        if !issues.is_empty() {
+            return Err(ExcitationError::Invalid(issues));
+        }
+        Ok(replay)
+    }
+}
+
+impl Validate for ReplaySpec {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        if self.file.as_os_str().is_empty() {
+            issues.push(Issue::new(join_path(path, "file"), "is empty: name a drive file"));
+        }
+        check_finite(path, "scale", self.scale, issues);
+        check_finite(path, "offset_m", self.offset_m, issues);
+        check_fade(path, self.fade_in_s, self.fade_out_s, f64::INFINITY, issues);
+    }
+}
+
+/// What was wrong with a drive file.
+#[derive(Debug, thiserror::Error)]
+pub enum DriveFileError {
+    #[error("drive file {}: {source}", .path.display())]
+    Read {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}: {message}", .path.display())]
+    Line {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+    #[error("drive file {}: {message}", .path.display())]
+    Content { path: PathBuf, message: String },
+}
+
+/// The samples of a drive file, as read.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct DriveSamples {
+    pub t_s: Vec<f64>,
+    pub displacement_m: Vec<f64>,
+}
+
+/// Parses drive-file CSV text; `path` only names the file in errors.
+pub fn parse_drive_csv(text: &str, path: &Path) -> Result<DriveSamples, DriveFileError> {
+    let line_error = |line: usize, message: String| DriveFileError::Line {
+        path: path.to_path_buf(),
+        line,
+        message,
+    };
+    let mut columns: Option<(usize, usize)> = None;
+    let mut out = DriveSamples::default();
+    for (index, raw) in text.lines().enumerate() {
+        let line = index + 1;
+        let content = raw.trim();
+        if content.is_empty() || content.starts_with('#') {
+            continue;
+        }
+        let fields: Vec<&str> = content.split(',').map(str::trim).collect();
+        let (t_col, x_col) = match columns {
+            Some(c) => c,
+            None if fields[0].parse::<f64>().is_err() => {
+                columns = Some(header_columns(&fields).map_err(|m| line_error(line, m))?);
+                continue;
+            }
+            None => *columns.insert((0, 1)),
+        };
+        let field = |col: usize, name: &str| -> Result<f64, DriveFileError> {
+            let text = fields.get(col).ok_or_else(|| {
+                line_error(
+                    line,
+                    format!("{} fields, no `{name}` (column {})", fields.len(), col + 1),
+                )
+            })?;
+            match text.parse::<f64>() {
+                Ok(v) if v.is_finite() => Ok(v),
+                _ => Err(line_error(
+                    line,
+                    format!("`{name}` (column {}): `{text}` is not a finite number", col + 1),
+                )),
+            }
+        };
+        let t = field(t_col, "t_s")?;
+        let x = field(x_col, "displacement_m")?;
+        match out.t_s.last() {
+            None if t.abs() > 1e-9 => {
+                return Err(line_error(
+                    line,
+                    format!("first sample at t_s = {t}: a drive file starts at t_s = 0"),
+                ));
+            }
+            Some(&prev) if t <= prev => {
+                return Err(line_error(
+                    line,
+                    format!("t_s = {t} does not come after the previous sample's {prev}"),
+                ));
+            }
+            _ => {}
+        }
+        out.t_s.push(if out.t_s.is_empty() { 0.0 } else { t });
+        out.displacement_m.push(x);
+    }
+    if out.t_s.len() < 2 {
+        return Err(DriveFileError::Content {
+            path: path.to_path_buf(),
+            message: format!("{} samples, at least 2 needed", out.t_s.len()),
+        });
+    }
+    Ok(out)
+}
+
+/// Columns of `t_s` and `displacement_m` in a header line.
+fn header_columns(fields: &[&str]) -> Result<(usize, usize), String> {
+    let find = |name: &str| {
+        fields.iter().position(|f| *f == name).ok_or_else(|| {
+            format!(
+                "header has no `{name}` column (found: {}); expected `t_s,displacement_m`",
+                fields.join(", ")
+            )
+        })
+    };
+    Ok((find("t_s")?, find("displacement_m")?))
+}
+
+/// A drive file resampled to the control rate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Replay {
+    source: PathBuf,
+    file_samples: usize,
+    duration_s: f64,
+    profile: UniformHermite,
+}
+
+impl Replay {
+    /// Resamples `drive` (already scaled) onto `k / rate_hz`; `source` names it in messages.
+    pub fn resample(
+        drive: &DriveSamples,
+        rate_hz: f64,
+        source: PathBuf,
+    ) -> Result<Replay, DriveFileError> {
+        let end_s = *drive.t_s.last().unwrap_or(&0.0);
+        // Ticks inside the file; the tolerance keeps a last sample at 9.999999999 s of a 10 s file.
+        let ticks = (end_s * rate_hz + 1e-6).floor();
+        if ticks < 1.0 {
+            return Err(DriveFileError::Content {
+                path: source,
+                message: format!(
+                    "lasts {end_s} s, shorter than one period of the {rate_hz} Hz control rate"
+                ),
+            });
+        }
+        let at: Vec<f64> = (0..=ticks as usize)
+            .map(|k| (k as f64 / rate_hz).min(end_s))
+            .collect();
+        let (x, v, a) = spline::resample(&drive.t_s, &drive.displacement_m, &at);
+        Ok(Replay {
+            source,
+            file_samples: drive.t_s.len(),
+            duration_s: ticks / rate_hz,
+            profile: UniformHermite::new(1.0 / rate_hz, x, v, a),
+        })
+    }
+
+    /// The drive file it was read from.
+    pub fn source(&self) -> &Path {
+        &self.source
+    }
+
+    /// Samples in the file.
+    pub fn file_samples(&self) -> usize {
+        self.file_samples
+    }
+}
+
+impl Signal for Replay {
+    fn displacement_m(&self, t_s: f64) -> f64 {
+        let (At::Inside(t) | At::Held(t)) = at(t_s, self.duration_s);
+        self.profile.displacement_m(t)
+    }
+
+    fn velocity_mps(&self, t_s: f64) -> f64 {
+        match at(t_s, self.duration_s) {
+            At::Inside(t) => self.profile.eval(t).1,
+            At::Held(_) => 0.0,
+        }
+    }
+
+    fn acceleration_mps2(&self, t_s: f64) -> f64 {
+        match at(t_s, self.duration_s) {
+            At::Inside(t) => self.profile.eval(t).2,
+            At::Held(_) => 0.0,
+        }
+    }
+
+    fn duration_s(&self) -> f64 {
+        self.duration_s
+    }
+}
