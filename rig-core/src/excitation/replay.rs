@@ -6,7 +6,7 @@
 //! columns are time and displacement), `#` comments and blank lines skipped, times strictly
 //! increasing from 0. Displacement is scaled the RPC way, `scale * value + offset_m` (a drive
 //! file is replayed at a fraction of full level while its response is checked, then at full
-//! level). It is read through a natural cubic spline (C2, so the actuator's acceleration is
+//! level). It is read through a not-a-knot cubic spline (C2, so the actuator's acceleration is
 //! continuous) and resampled onto the control-rate grid, where [`UniformHermite`] evaluates it
 //! without search; at the control-rate ticks the values are the spline's exactly.
 //! The replay lasts up to the last control tick inside the file. Content above the control

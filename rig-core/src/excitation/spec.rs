@@ -2,7 +2,7 @@
 //! build step that turns it into an evaluable [`Excitation`].
 //!
 //! ```toml
-//! [excitations.step-0.05m]
+//! [excitations."step-0.05m"]   # quoted: a bare key's dot would nest tables
 //! kind = "step"
 //! height_m = 0.05
 //!
@@ -233,7 +233,7 @@ pub(crate) fn check_fade(
 ) {
     check_non_negative(path, "fade_in_s", fade_in_s, issues);
     check_non_negative(path, "fade_out_s", fade_out_s, issues);
-    if duration_s.is_finite() && fade_in_s + fade_out_s > duration_s {
+    if duration_s.is_finite() && duration_s > 0.0 && fade_in_s + fade_out_s > duration_s {
         issues.push(Issue::new(
             join_path(path, "fade_out_s"),
             format!(
