@@ -93,7 +93,8 @@ fn a_file_at_the_control_rate_replays_its_samples_exactly_with_rpc_scaling() {
 fn a_coarse_file_is_resampled_smoothly_to_the_control_rate() {
     // A 2 Hz raised sine (at rest, but accelerating, at both ends) at 100 Hz, replayed at
     // 1 kHz: the not-a-knot spline's error is O(h^4) up to the ends, 5/384 h^4 max|x''''|
-    // = 3e-8 m here (a natural spline's would be 8e-6 m near the ends).
+    // = 3e-8 m in the interior, about twice that in the end intervals (a natural spline's
+    // would be 8e-6 m there).
     let dir = scratch("coarse");
     let x = |t: f64| 0.01 * (1.0 - (2.0 * PI * 2.0 * t).cos());
     let text: String = (0..=300)
@@ -111,7 +112,7 @@ fn a_coarse_file_is_resampled_smoothly_to_the_control_rate() {
         let t = k as f64 / 1000.0 + 0.0003;
         worst = worst.max((replay.displacement_m(t) - x(t)).abs());
     }
-    assert!(worst < 5e-8, "worst error {worst:e} m");
+    assert!(worst < 1e-7, "worst error {worst:e} m");
     // Velocity and acceleration are those of the interpolant, continuous and consistent.
     let h = 1e-5;
     for k in 1..290 {
