@@ -221,6 +221,14 @@ fn every_kind_can_be_faded_to_start_and_end_at_rest_at_home() {
             assert!(close(s.displacement_m(t), 0.0, 1e-15), "{}: x({t})", spec.kind());
             assert!(close(s.velocity_mps(t), 0.0, 1e-12), "{}: v({t})", spec.kind());
         }
+        // kinematics() is the three calls at once, inside and outside the excitation.
+        for i in -10..=110 {
+            let t = d * i as f64 / 100.0 + 0.000_37;
+            let k = s.kinematics(t);
+            assert_eq!(k.displacement_m, s.displacement_m(t), "{}: x({t})", spec.kind());
+            assert_eq!(k.velocity_mps, s.velocity_mps(t), "{}: v({t})", spec.kind());
+            assert_eq!(k.acceleration_mps2, s.acceleration_mps2(t), "{}: a({t})", spec.kind());
+        }
         // It does move in between.
         let moved = (0..100).any(|i| s.displacement_m(d * i as f64 / 100.0).abs() > 1e-3);
         assert!(moved, "{}", spec.kind());

@@ -8,7 +8,7 @@
 //! joints; it is included in what [`Signal::acceleration_mps2`] returns, so the feasibility check
 //! sees it.
 
-use super::{At, Signal, at};
+use super::{At, Kinematics, Signal, at};
 use std::f64::consts::PI;
 
 /// Fade-in and fade-out lengths in seconds; zero means no fade at that end.
@@ -101,5 +101,26 @@ impl<S: Signal> Signal for Faded<S> {
 
     fn duration_s(&self) -> f64 {
         self.signal.duration_s()
+    }
+
+    fn kinematics(&self, t_s: f64) -> Kinematics {
+        let d = self.signal.duration_s();
+        let (At::Inside(t) | At::Held(t)) = at(t_s, d);
+        let k = self.signal.kinematics(t);
+        let (w, dw, ddw) = self.fade.envelope(t, d);
+        let x = w * k.displacement_m;
+        if let At::Held(_) = at(t_s, d) {
+            return Kinematics {
+                displacement_m: x,
+                ..Kinematics::default()
+            };
+        }
+        Kinematics {
+            displacement_m: x,
+            velocity_mps: dw * k.displacement_m + w * k.velocity_mps,
+            acceleration_mps2: ddw * k.displacement_m
+                + 2.0 * dw * k.velocity_mps
+                + w * k.acceleration_mps2,
+        }
     }
 }

@@ -219,18 +219,19 @@ pub fn motion_envelope<S: Signal + ?Sized>(signal: &S, rate_hz: f64) -> MotionEn
         .map(|i| i as f64 / check_rate_hz)
         .chain(std::iter::once(duration_s));
     for t in times {
-        let x = signal.displacement_m(t);
+        let state = signal.kinematics(t);
+        let x = state.displacement_m;
         if beyond(x, env.max_displacement_m.value, false) {
             env.max_displacement_m = Extreme { value: x, at_t_s: t };
         }
         if beyond(x, env.min_displacement_m.value, true) {
             env.min_displacement_m = Extreme { value: x, at_t_s: t };
         }
-        let v = signal.velocity_mps(t);
+        let v = state.velocity_mps;
         if beyond(v.abs(), env.peak_velocity_mps.value.abs(), false) {
             env.peak_velocity_mps = Extreme { value: v, at_t_s: t };
         }
-        let a = signal.acceleration_mps2(t);
+        let a = state.acceleration_mps2;
         if beyond(a.abs(), env.peak_acceleration_mps2.value.abs(), false) {
             env.peak_acceleration_mps2 = Extreme { value: a, at_t_s: t };
         }

@@ -9,6 +9,8 @@
 //! `(w h / 2)^6 / 720` of its amplitude (the Hermite remainder bound): 8e-8 at 16 nodes per period.
 //! Evaluation is an index computation and a dozen multiply-adds, no search.
 
+use super::Kinematics;
+
 /// A quintic Hermite interpolant on nodes `t_k = k * step_s`, `k = 0..len`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UniformHermite {
@@ -66,14 +68,18 @@ impl UniformHermite {
 
     /// Displacement, velocity and acceleration at `t_s`; outside the grid, the end polynomial
     /// extended (callers clamp time first).
-    pub fn eval(&self, t_s: f64) -> (f64, f64, f64) {
+    pub fn kinematics(&self, t_s: f64) -> Kinematics {
         let c = self.coefficients(t_s);
         let (u, h) = (c.u, self.step_s);
         let [c0, c1, c2, c3, c4, c5] = c.c;
         let x = c0 + u * (c1 + u * (c2 + u * (c3 + u * (c4 + u * c5))));
         let dx = c1 + u * (2.0 * c2 + u * (3.0 * c3 + u * (4.0 * c4 + u * 5.0 * c5)));
         let ddx = 2.0 * c2 + u * (6.0 * c3 + u * (12.0 * c4 + u * 20.0 * c5));
-        (x, dx / h, ddx / (h * h))
+        Kinematics {
+            displacement_m: x,
+            velocity_mps: dx / h,
+            acceleration_mps2: ddx / (h * h),
+        }
     }
 
     /// Displacement only (the hot path of the run engine).
@@ -150,7 +156,8 @@ mod tests {
         let h = from_fn(0.25, 9, p);
         for i in 0..=200 {
             let t = 2.0 * i as f64 / 200.0;
-            let (x, v, a) = h.eval(t);
+            let k = h.kinematics(t);
+            let (x, v, a) = (k.displacement_m, k.velocity_mps, k.acceleration_mps2);
             let (xe, ve, ae) = p(t);
             assert!((x - xe).abs() < 1e-12, "x at {t}");
             assert!((v - ve).abs() < 1e-11, "v at {t}");

@@ -61,6 +61,24 @@ pub trait Signal: Send + Sync {
     fn acceleration_mps2(&self, t_s: f64) -> f64;
     /// Length of the excitation in seconds.
     fn duration_s(&self) -> f64;
+
+    /// Displacement, velocity and acceleration at once: what sampling and the feasibility check
+    /// need. Precomputed signals override it to locate and evaluate their interpolant once.
+    fn kinematics(&self, t_s: f64) -> Kinematics {
+        Kinematics {
+            displacement_m: self.displacement_m(t_s),
+            velocity_mps: self.velocity_mps(t_s),
+            acceleration_mps2: self.acceleration_mps2(t_s),
+        }
+    }
+}
+
+/// A signal's state at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Kinematics {
+    pub displacement_m: f64,
+    pub velocity_mps: f64,
+    pub acceleration_mps2: f64,
 }
 
 /// Where a signal that is defined on `0..=duration_s` is evaluated at `t_s`: inside, the time

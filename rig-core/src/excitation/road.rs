@@ -27,7 +27,7 @@
 use super::hermite::UniformHermite;
 use super::iso8608::{Band, RoadClass, band_power_m2};
 use super::spec::{ExcitationError, check_fade, check_positive, check_ranged};
-use super::{At, Signal, at};
+use super::{At, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -206,20 +206,30 @@ impl Signal for Road {
 
     fn velocity_mps(&self, t_s: f64) -> f64 {
         match at(t_s, self.spec.duration_s) {
-            At::Inside(t) => self.profile.eval(t).1,
+            At::Inside(t) => self.profile.kinematics(t).velocity_mps,
             At::Held(_) => 0.0,
         }
     }
 
     fn acceleration_mps2(&self, t_s: f64) -> f64 {
         match at(t_s, self.spec.duration_s) {
-            At::Inside(t) => self.profile.eval(t).2,
+            At::Inside(t) => self.profile.kinematics(t).acceleration_mps2,
             At::Held(_) => 0.0,
         }
     }
 
     fn duration_s(&self) -> f64 {
         self.spec.duration_s
+    }
+
+    fn kinematics(&self, t_s: f64) -> Kinematics {
+        match at(t_s, self.spec.duration_s) {
+            At::Inside(t) => self.profile.kinematics(t),
+            At::Held(t) => Kinematics {
+                displacement_m: self.profile.displacement_m(t),
+                ..Kinematics::default()
+            },
+        }
     }
 }
 

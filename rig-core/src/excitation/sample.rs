@@ -43,10 +43,11 @@ pub fn sample<S: Signal + ?Sized>(signal: &S, rate_hz: f64) -> Samples {
     };
     for k in 0..count {
         let t = k as f64 / rate_hz;
+        let state = signal.kinematics(t);
         out.t_s.push(t);
-        out.displacement_m.push(signal.displacement_m(t));
-        out.velocity_mps.push(signal.velocity_mps(t));
-        out.acceleration_mps2.push(signal.acceleration_mps2(t));
+        out.displacement_m.push(state.displacement_m);
+        out.velocity_mps.push(state.velocity_mps);
+        out.acceleration_mps2.push(state.acceleration_mps2);
     }
     out
 }

@@ -1,7 +1,7 @@
 //! The built excitation: one of the signal kinds behind one enum (static dispatch, no box, no
 //! allocation per evaluation), with its fades applied.
 
-use super::{Faded, Replay, Road, Signal, Sine, Step, Sweep};
+use super::{Faded, Kinematics, Replay, Road, Signal, Sine, Step, Sweep};
 
 /// One of the signal kinds.
 #[derive(Debug, Clone, PartialEq)]
@@ -61,5 +61,9 @@ impl Signal for Waveform {
 
     fn duration_s(&self) -> f64 {
         dispatch!(self, s => s.duration_s())
+    }
+
+    fn kinematics(&self, t_s: f64) -> Kinematics {
+        dispatch!(self, s => s.kinematics(t_s))
     }
 }

@@ -1,0 +1,3 @@
+//! The `rigd` subcommands, one module each: argument structs (clap) and a `run` function.
+
+pub mod signal;

@@ -1,0 +1,486 @@
+//! `rigd signal <kind> [options]`: builds one excitation from the command line exactly as a
+//! campaign plan would (the options are the TOML keys in kebab case, and go through the same
+//! spec, defaults and validation), writes it as CSV at a rate, prints its figures, and checks it
+//! against actuator limits if they are given.
+//!
+//! `rigd signal road --class D --speed-mps 3 --duration-s 10 --seed 1 --rate-hz 1000 --out d.csv --stats`
+
+use clap::{Args, Subcommand};
+use rig_core::excitation::{
+    ActuatorLimits, BuildContext, Excitation, ExcitationError, ExcitationSpec, FeasibilityError,
+    FitError, Samples, Signal, SignalStats, check_feasibility, fit_road, sample,
+};
+use serde::Serialize;
+use std::io::{self, BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// Write an excitation signal as CSV, print its figures, check it against actuator limits.
+#[derive(Args, Debug)]
+pub struct SignalArgs {
+    #[command(subcommand)]
+    pub kind: KindArgs,
+    /// Write the signal to this CSV file: t_s,displacement_m,velocity_mps,acceleration_mps2
+    #[arg(long, global = true)]
+    pub out: Option<PathBuf>,
+    /// Sample rate of the CSV and of the figures, Hz
+    #[arg(long, global = true, default_value_t = 1000.0)]
+    pub rate_hz: f64,
+    /// Print RMS, peaks, peak velocity and acceleration; for roads the fitted class and Gd(n0)
+    #[arg(long, global = true)]
+    pub stats: bool,
+    /// Raised-cosine fade-in, s
+    #[arg(long, global = true)]
+    pub fade_in_s: Option<f64>,
+    /// Raised-cosine fade-out, s
+    #[arg(long, global = true)]
+    pub fade_out_s: Option<f64>,
+    /// Actuator stroke, mm (with the three other limits: check the signal before writing it)
+    #[arg(long, global = true)]
+    pub stroke_mm: Option<f64>,
+    /// Home position within the stroke, mm from the retracted end
+    #[arg(long, global = true)]
+    pub home_mm: Option<f64>,
+    /// Actuator velocity limit, m/s
+    #[arg(long, global = true)]
+    pub max_velocity_mps: Option<f64>,
+    /// Actuator acceleration limit, m/s^2
+    #[arg(long, global = true)]
+    pub max_acceleration_mps2: Option<f64>,
+}
+
+/// The signal kinds; each option is the TOML key of the same name (see rig_core::excitation).
+#[derive(Subcommand, Debug, Serialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum KindArgs {
+    /// Raised-cosine step from a hold level
+    Step(StepArgs),
+    /// Sine of constant amplitude and frequency
+    Sine(SineArgs),
+    /// ISO 8608 road profile at a vehicle speed
+    Road(RoadArgs),
+    /// Linear or logarithmic sine sweep
+    Sweep(SweepArgs),
+    /// Drive file (CSV t_s,displacement_m) resampled to the rate
+    Replay(ReplayArgs),
+}
+
+#[derive(Args, Debug, Serialize)]
+#[command(allow_negative_numbers = true)]
+pub struct StepArgs {
+    #[arg(long)]
+    height_m: f64,
+    /// Level before the step [default: 0]
+    #[arg(long)]
+    hold_m: Option<f64>,
+    /// [default: 1.0]
+    #[arg(long)]
+    start_s: Option<f64>,
+    /// [default: 0.05]
+    #[arg(long)]
+    rise_time_s: Option<f64>,
+    /// [default: 10]
+    #[arg(long)]
+    duration_s: Option<f64>,
+}
+
+#[derive(Args, Debug, Serialize)]
+#[command(allow_negative_numbers = true)]
+pub struct SineArgs {
+    #[arg(long)]
+    amplitude_m: f64,
+    #[arg(long)]
+    frequency_hz: f64,
+    /// [default: 0]
+    #[arg(long)]
+    phase_deg: Option<f64>,
+    /// [default: 10]
+    #[arg(long)]
+    duration_s: Option<f64>,
+}
+
+#[derive(Args, Debug, Serialize)]
+#[command(allow_negative_numbers = true)]
+pub struct RoadArgs {
+    /// ISO 8608 class, A to H
+    #[arg(long)]
+    class: String,
+    #[arg(long)]
+    speed_mps: f64,
+    /// [default: 10]
+    #[arg(long)]
+    duration_s: Option<f64>,
+    /// [default: 0]
+    #[arg(long)]
+    seed: Option<u64>,
+    /// [default: 0.011]
+    #[arg(long)]
+    band_min_cycles_per_m: Option<f64>,
+    /// [default: 2.83]
+    #[arg(long)]
+    band_max_cycles_per_m: Option<f64>,
+    /// harmonic or filtered-noise [default: harmonic]
+    #[arg(long)]
+    method: Option<String>,
+}
+
+#[derive(Args, Debug, Serialize)]
+#[command(allow_negative_numbers = true)]
+pub struct SweepArgs {
+    #[arg(long)]
+    amplitude_m: f64,
+    #[arg(long)]
+    start_frequency_hz: f64,
+    #[arg(long)]
+    end_frequency_hz: f64,
+    #[arg(long)]
+    duration_s: f64,
+    /// linear or logarithmic (log) [default: logarithmic]
+    #[arg(long)]
+    law: Option<String>,
+}
+
+#[derive(Args, Debug, Serialize)]
+#[command(allow_negative_numbers = true)]
+pub struct ReplayArgs {
+    /// Drive file, CSV t_s,displacement_m
+    #[arg(long)]
+    file: PathBuf,
+    /// Gain on the file's displacement [default: 1]
+    #[arg(long)]
+    scale: Option<f64>,
+    /// Offset added after scaling, m [default: 0]
+    #[arg(long)]
+    offset_m: Option<f64>,
+}
+
+/// Why `rigd signal` failed.
+#[derive(Debug, thiserror::Error)]
+pub enum SignalCliError {
+    #[error("nothing to do: give --out FILE, --stats, or actuator limits to check against")]
+    NothingToDo,
+    #[error("{0}")]
+    Options(String),
+    #[error(transparent)]
+    Build(#[from] ExcitationError),
+    #[error(
+        "actuator limits: give all of --stroke-mm, --home-mm, --max-velocity-mps and \
+         --max-acceleration-mps2 (missing: {0})"
+    )]
+    PartialLimits(String),
+    #[error("actuator limits: {0}")]
+    Limits(String),
+    #[error("the actuator cannot follow this signal: {0}")]
+    Infeasible(FeasibilityError),
+    #[error(transparent)]
+    Fit(#[from] FitError),
+    #[error("writing {}: {source}", .path.display())]
+    Write { path: PathBuf, source: io::Error },
+}
+
+impl SignalArgs {
+    /// The excitation spec these options declare, as the TOML of a plan would.
+    pub fn spec(&self) -> Result<ExcitationSpec, SignalCliError> {
+        let options = |e: serde_json::Error| SignalCliError::Options(e.to_string());
+        let mut value = serde_json::to_value(&self.kind).map_err(options)?;
+        let table = value
+            .as_object_mut()
+            .expect("an internally tagged enum serialises to an object");
+        // Unset options take the spec's defaults, defined once, there.
+        table.retain(|_, v| !v.is_null());
+        if let Some(class) = table.get_mut("class") {
+            *class = class.as_str().map(str::to_uppercase).into();
+        }
+        for (key, fade) in [("fade_in_s", self.fade_in_s), ("fade_out_s", self.fade_out_s)] {
+            if let Some(s) = fade {
+                table.insert(key.into(), s.into());
+            }
+        }
+        serde_json::from_value(value).map_err(options)
+    }
+
+    /// The actuator limits, if given (all four or none).
+    fn limits(&self) -> Result<Option<ActuatorLimits>, SignalCliError> {
+        let given = [
+            ("--stroke-mm", self.stroke_mm),
+            ("--home-mm", self.home_mm),
+            ("--max-velocity-mps", self.max_velocity_mps),
+            ("--max-acceleration-mps2", self.max_acceleration_mps2),
+        ];
+        let missing: Vec<&str> = given
+            .iter()
+            .filter(|(_, v)| v.is_none())
+            .map(|(k, _)| *k)
+            .collect();
+        match missing.len() {
+            4 => return Ok(None),
+            0 => {}
+            _ => return Err(SignalCliError::PartialLimits(missing.join(", "))),
+        }
+        let limits = ActuatorLimits {
+            stroke_mm: given[0].1.unwrap_or_default(),
+            home_mm: given[1].1.unwrap_or_default(),
+            max_velocity_mps: given[2].1.unwrap_or_default(),
+            max_acceleration_mps2: given[3].1.unwrap_or_default(),
+        };
+        let mut issues = Vec::new();
+        rig_core::config::Validate::validate(&limits, "", &mut issues);
+        if let Some(issue) = issues.first() {
+            return Err(SignalCliError::Limits(format!("{}: {}", issue.field, issue.message)));
+        }
+        Ok(Some(limits))
+    }
+}
+
+/// Runs `rigd signal`; the figures and the check's verdict go to `report`.
+pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliError> {
+    let limits = args.limits()?;
+    if args.out.is_none() && !args.stats && limits.is_none() {
+        return Err(SignalCliError::NothingToDo);
+    }
+    let spec = args.spec()?;
+    let ctx = BuildContext {
+        seed: 0,
+        rate_hz: args.rate_hz,
+        base_dir: PathBuf::from("."),
+    };
+    let signal = spec.build(&ctx)?;
+    let stdout_error = |source| SignalCliError::Write {
+        path: PathBuf::from("<stdout>"),
+        source,
+    };
+    if let Some(limits) = limits {
+        let envelope = check_feasibility(&signal, &limits, args.rate_hz)
+            .map_err(SignalCliError::Infeasible)?;
+        writeln!(
+            report,
+            "feasible: displacement {:+.4}..{:+.4} m within {:+.4}..{:+.4} m, peak velocity \
+             {:.3} of {:.3} m/s, peak acceleration {:.2} of {:.2} m/s^2",
+            envelope.min_displacement_m.value,
+            envelope.max_displacement_m.value,
+            limits.retract_m(),
+            limits.extend_m(),
+            envelope.peak_velocity_mps.value.abs(),
+            limits.max_velocity_mps,
+            envelope.peak_acceleration_mps2.value.abs(),
+            limits.max_acceleration_mps2
+        )
+        .map_err(stdout_error)?;
+    }
+    let samples = sample(&signal, args.rate_hz);
+    if let Some(path) = &args.out {
+        write_csv(path, &samples).map_err(|source| SignalCliError::Write {
+            path: path.clone(),
+            source,
+        })?;
+    }
+    if args.stats {
+        print_stats(&spec, &signal, &samples, report).map_err(|e| match e {
+            StatsError::Io(source) => stdout_error(source),
+            StatsError::Fit(e) => SignalCliError::Fit(e),
+        })?;
+    }
+    Ok(())
+}
+
+fn write_csv(path: &Path, s: &Samples) -> io::Result<()> {
+    let mut w = BufWriter::new(std::fs::File::create(path)?);
+    writeln!(w, "t_s,displacement_m,velocity_mps,acceleration_mps2")?;
+    for k in 0..s.len() {
+        // `{}` prints the shortest text that reads back to the same f64.
+        writeln!(
+            w,
+            "{},{},{},{}",
+            s.t_s[k], s.displacement_m[k], s.velocity_mps[k], s.acceleration_mps2[k]
+        )?;
+    }
+    w.flush()
+}
+
+enum StatsError {
+    Io(io::Error),
+    Fit(FitError),
+}
+
+impl From<io::Error> for StatsError {
+    fn from(e: io::Error) -> Self {
+        StatsError::Io(e)
+    }
+}
+
+fn print_stats(
+    spec: &ExcitationSpec,
+    signal: &Excitation,
+    samples: &Samples,
+    out: &mut dyn Write,
+) -> Result<(), StatsError> {
+    let st = SignalStats::of(samples);
+    let mm = |m: f64| 1000.0 * m;
+    writeln!(out, "kind          {}", spec.kind())?;
+    writeln!(
+        out,
+        "samples       {} at {} Hz ({:.3} s)",
+        st.samples,
+        samples.rate_hz,
+        signal.duration_s()
+    )?;
+    writeln!(
+        out,
+        "displacement  rms {:.3} mm, peak {:.3} mm (min {:.3}, max {:.3} mm)",
+        mm(st.rms_displacement_m),
+        mm(st.peak_displacement_m),
+        mm(st.min_displacement_m),
+        mm(st.max_displacement_m)
+    )?;
+    writeln!(out, "velocity      peak {:.4} m/s", st.peak_velocity_mps)?;
+    writeln!(out, "acceleration  peak {:.3} m/s^2", st.peak_acceleration_mps2)?;
+    if let Some(road) = signal.road() {
+        // Fit the profile as synthesised: fades would lower its PSD.
+        let profile = sample(road, samples.rate_hz).displacement_m;
+        let spacing_m = road.speed_mps() / samples.rate_hz;
+        let fit = fit_road(&profile, spacing_m, road.band()).map_err(StatsError::Fit)?;
+        let class = match fit.class {
+            Some(c) => {
+                let (lo, hi) = c.bounds_m3();
+                format!("class {c} ({:.0}e-6..{:.0}e-6 m^3)", lo * 1e6, hi * 1e6)
+            }
+            None => "outside classes A to H".to_string(),
+        };
+        writeln!(out, "road          class {}, seed {}", road.class(), road.seed())?;
+        writeln!(
+            out,
+            "road fit      Gd(n0) = {:.1}e-6 m^3 -> {class}; class {} mean is {:.0}e-6 \
+             ({} PSD bins, {:.3}..{:.3} cycles/m)",
+            fit.gd_n0_m3 * 1e6,
+            road.class(),
+            road.class().gd_n0_m3() * 1e6,
+            fit.bins,
+            fit.fitted_from_cycles_per_m,
+            fit.fitted_to_cycles_per_m
+        )?;
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Cli {
+        #[command(subcommand)]
+        command: Command,
+    }
+
+    #[derive(Subcommand)]
+    enum Command {
+        Signal(SignalArgs),
+    }
+
+    fn parse(line: &str) -> SignalArgs {
+        let Command::Signal(args) = Cli::try_parse_from(line.split_whitespace())
+            .unwrap_or_else(|e| panic!("{line}: {e}"))
+            .command;
+        args
+    }
+
+    fn run_to_string(args: &SignalArgs) -> Result<String, SignalCliError> {
+        let mut out = Vec::new();
+        run(args, &mut out)?;
+        Ok(String::from_utf8(out).unwrap())
+    }
+
+    #[test]
+    fn options_map_to_the_same_spec_as_toml() {
+        let args = parse(
+            "rigd signal road --class d --speed-mps 3 --duration-s 10 --seed 1 --fade-in-s 0.5",
+        );
+        let toml_spec: ExcitationSpec = toml::from_str(
+            "kind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\nduration_s = 10.0\nseed = 1\nfade_in_s = 0.5",
+        )
+        .unwrap();
+        assert_eq!(args.spec().unwrap(), toml_spec);
+        let step = parse("rigd signal step --height-m -0.05 --stats").spec().unwrap();
+        let toml_step: ExcitationSpec = toml::from_str("kind = \"step\"\nheight_m = -0.05").unwrap();
+        assert_eq!(step, toml_step);
+    }
+
+    #[test]
+    fn the_issue_s_example_writes_a_class_d_road_and_fits_it() {
+        let dir = std::env::temp_dir().join(format!("rigd-signal-cli-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let out = dir.join("road.csv");
+        let line = format!(
+            "rigd signal road --class D --speed-mps 3 --duration-s 10 --seed 1 --rate-hz 1000 \
+             --out {} --stats",
+            out.display()
+        );
+        let report = run_to_string(&parse(&line)).unwrap();
+        assert!(report.contains("samples       10001 at 1000 Hz (10.000 s)"), "{report}");
+        assert!(report.contains("-> class D (512e-6..2048e-6 m^3)"), "{report}");
+        let csv = std::fs::read_to_string(&out).unwrap();
+        let mut lines = csv.lines();
+        assert_eq!(lines.next(), Some("t_s,displacement_m,velocity_mps,acceleration_mps2"));
+        assert_eq!(lines.clone().count(), 10_001);
+        // The file replays to the same signal: the CSV round-trips exactly.
+        let replayed = ExcitationSpec::Replay(rig_core::excitation::ReplaySpec::new(&out))
+            .build(&BuildContext {
+                seed: 0,
+                rate_hz: 1000.0,
+                base_dir: PathBuf::from("."),
+            })
+            .unwrap();
+        let road = parse(&line).spec().unwrap().build(&BuildContext {
+            seed: 0,
+            rate_hz: 1000.0,
+            base_dir: PathBuf::from("."),
+        });
+        let road = road.unwrap();
+        for k in (0..=10_000).step_by(37) {
+            let t = k as f64 / 1000.0;
+            let (a, b) = (replayed.displacement_m(t), road.displacement_m(t));
+            assert!((a - b).abs() < 1e-15, "t = {t}: {a} vs {b}");
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+
+    #[test]
+    fn limits_check_the_signal_and_refuse_with_the_reason() {
+        let ok = run_to_string(&parse(
+            "rigd signal sine --amplitude-m 0.05 --frequency-hz 3 --fade-in-s 1 --fade-out-s 1 \
+             --stroke-mm 600 --home-mm 300 --max-velocity-mps 1 --max-acceleration-mps2 50",
+        ))
+        .unwrap();
+        assert!(ok.starts_with("feasible: displacement"), "{ok}");
+        let err = run_to_string(&parse(
+            "rigd signal step --height-m 0.5 --rise-time-s 1 --stroke-mm 600 --home-mm 300 \
+             --max-velocity-mps 1 --max-acceleration-mps2 50",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.starts_with("the actuator cannot follow this signal: displacement +0.500 m"),
+            "{err}"
+        );
+        let err = run_to_string(&parse("rigd signal sine --amplitude-m 0.05 --frequency-hz 3 --stroke-mm 600"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("missing: --home-mm, --max-velocity-mps, --max-acceleration-mps2"), "{err}");
+    }
+
+    #[test]
+    fn bad_options_are_refused_with_what_was_wrong() {
+        let err = |line: &str| run_to_string(&parse(line)).unwrap_err().to_string();
+        assert!(err("rigd signal road --class Z --speed-mps 3 --stats").contains("unknown variant `Z`"));
+        assert_eq!(
+            err("rigd signal step --height-m 0.05 --rise-time-s 0 --stats"),
+            "invalid excitation: rise_time_s: must be positive, got 0"
+        );
+        assert_eq!(
+            err("rigd signal step --height-m 0.05"),
+            "nothing to do: give --out FILE, --stats, or actuator limits to check against"
+        );
+        assert!(err("rigd signal sweep --amplitude-m 0.01 --start-frequency-hz 1 --end-frequency-hz 20 --duration-s 5 --law cubic --stats")
+            .contains("unknown variant `cubic`"));
+    }
+}
