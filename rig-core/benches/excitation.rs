@@ -72,7 +72,9 @@ fn evaluate(c: &mut Criterion) {
     road.fade_in_s = 0.5;
     road.fade_out_s = 0.5;
     let road = ExcitationSpec::Road(road).build(&ctx).unwrap();
-    let step = ExcitationSpec::Step(StepSpec::new(0.05)).build(&ctx).unwrap();
+    let step = ExcitationSpec::Step(StepSpec::new(0.05))
+        .build(&ctx)
+        .unwrap();
     let mut g = c.benchmark_group("evaluate one excitation call");
     g.throughput(Throughput::Elements(1));
     // Times stepping through the signal without a division or fmod in the loop.
@@ -101,9 +103,10 @@ fn evaluate(c: &mut Criterion) {
         max_velocity_mps: 1.0,
         max_acceleration_mps2: 100.0,
     };
-    c.bench_function("feasibility check, 10 s road at 1 kHz (x4 oversampled)", |b| {
-        b.iter(|| black_box(check_feasibility(&road, &limits, RATE_HZ).unwrap()))
-    });
+    c.bench_function(
+        "feasibility check, 10 s road at 1 kHz (x4 oversampled)",
+        |b| b.iter(|| black_box(check_feasibility(&road, &limits, RATE_HZ).unwrap())),
+    );
 }
 
 criterion_group!(benches, road, evaluate);

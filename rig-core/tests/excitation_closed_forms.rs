@@ -17,8 +17,14 @@ fn assert_derivatives_consistent(s: &dyn Signal, times: impl Iterator<Item = f64
         let dx = (s.displacement_m(t + h) - s.displacement_m(t - h)) / (2.0 * h);
         let dv = (s.velocity_mps(t + h) - s.velocity_mps(t - h)) / (2.0 * h);
         let (v, a) = (s.velocity_mps(t), s.acceleration_mps2(t));
-        assert!(close(dx, v, 1e-6 * (1.0 + v.abs())), "{what}: v {v} vs dx/dt {dx} at {t}");
-        assert!(close(dv, a, 1e-4 * (1.0 + a.abs())), "{what}: a {a} vs dv/dt {dv} at {t}");
+        assert!(
+            close(dx, v, 1e-6 * (1.0 + v.abs())),
+            "{what}: v {v} vs dx/dt {dx} at {t}"
+        );
+        assert!(
+            close(dv, a, 1e-4 * (1.0 + a.abs())),
+            "{what}: a {a} vs dv/dt {dv} at {t}"
+        );
     }
 }
 
@@ -32,14 +38,26 @@ fn step_matches_the_raised_cosine_closed_form() {
     assert_eq!(s.displacement_m(0.999), 0.0);
     assert!(close(s.displacement_m(1.025), h / 2.0, 1e-15));
     assert!(close(s.displacement_m(1.05), h, 1e-15));
-    assert!(close(s.displacement_m(1.0125), h * (1.0 - (PI / 4.0).cos()) / 2.0, 1e-15));
+    assert!(close(
+        s.displacement_m(1.0125),
+        h * (1.0 - (PI / 4.0).cos()) / 2.0,
+        1e-15
+    ));
     assert_eq!(s.displacement_m(9.0), h);
     assert_eq!(s.displacement_m(25.0), h);
     // Peak velocity pi h / (2 T) = pi/2 m/s at mid-rise; peak acceleration pi^2 h / (2 T^2)
     // = 10 pi^2 m/s^2 at both ends of the rise.
     assert!(close(s.velocity_mps(1.025), PI * h / (2.0 * t_r), 1e-12));
-    assert!(close(s.acceleration_mps2(1.0), PI * PI * h / (2.0 * t_r * t_r), 1e-9));
-    assert!(close(s.acceleration_mps2(1.05 - 1e-12), -10.0 * PI * PI, 1e-9));
+    assert!(close(
+        s.acceleration_mps2(1.0),
+        PI * PI * h / (2.0 * t_r * t_r),
+        1e-9
+    ));
+    assert!(close(
+        s.acceleration_mps2(1.05 - 1e-12),
+        -10.0 * PI * PI,
+        1e-9
+    ));
     assert!(close(s.acceleration_mps2(1.025), 0.0, 1e-12));
     // At rest before and after, velocity continuous through both ends of the rise.
     for t in [0.5, 1.0, 1.05, 2.0, 12.0] {
@@ -71,12 +89,20 @@ fn sine_matches_its_closed_form() {
         let t = i as f64 * 0.01;
         assert!(close(s.displacement_m(t), 0.05 * (w * t).sin(), 1e-15));
         assert!(close(s.velocity_mps(t), 0.05 * w * (w * t).cos(), 1e-13));
-        assert!(close(s.acceleration_mps2(t), -0.05 * w * w * (w * t).sin(), 1e-11));
+        assert!(close(
+            s.acceleration_mps2(t),
+            -0.05 * w * w * (w * t).sin(),
+            1e-11
+        ));
     }
     // Quarter period: at the crest, at rest, peak deceleration A w^2 = 17.77 m/s^2.
     assert!(close(s.displacement_m(1.0 / 12.0), 0.05, 1e-15));
     assert!(close(s.velocity_mps(1.0 / 12.0), 0.0, 1e-13));
-    assert!(close(s.acceleration_mps2(1.0 / 12.0), -17.765_287_921_960_84, 1e-9));
+    assert!(close(
+        s.acceleration_mps2(1.0 / 12.0),
+        -17.765_287_921_960_84,
+        1e-9
+    ));
     assert!(close(s.velocity_mps(0.0), 0.942_477_796_076_938, 1e-13));
     // Phase in degrees; outside the duration the end value is held at rest.
     let mut spec = SineSpec::new(0.05, 3.0);
@@ -96,8 +122,14 @@ fn linear_sweep_matches_its_closed_form() {
         let t = i as f64 * 0.01;
         let phi = 2.0 * PI * (t + t * t / 2.0);
         let dphi = 2.0 * PI * (1.0 + t);
-        assert!(close(s.displacement_m(t), 0.01 * phi.sin(), 1e-13), "x at {t}");
-        assert!(close(s.velocity_mps(t), 0.01 * dphi * phi.cos(), 1e-11), "v at {t}");
+        assert!(
+            close(s.displacement_m(t), 0.01 * phi.sin(), 1e-13),
+            "x at {t}"
+        );
+        assert!(
+            close(s.velocity_mps(t), 0.01 * dphi * phi.cos(), 1e-11),
+            "v at {t}"
+        );
         let a = 0.01 * (2.0 * PI * phi.cos() - dphi * dphi * phi.sin());
         assert!(close(s.acceleration_mps2(t), a, 1e-9), "a at {t}");
     }
@@ -114,8 +146,14 @@ fn logarithmic_sweep_matches_its_closed_form() {
         let t = i as f64 * 0.01;
         let phi = 2.0 * PI * 8.0 * (2f64.powf(t / 2.0) - 1.0) / 16f64.ln();
         let f = 2f64.powf(t / 2.0);
-        assert!(close(s.displacement_m(t), 0.01 * phi.sin(), 1e-12), "x at {t}");
-        assert!(close(s.velocity_mps(t), 0.01 * 2.0 * PI * f * phi.cos(), 1e-10), "v at {t}");
+        assert!(
+            close(s.displacement_m(t), 0.01 * phi.sin(), 1e-12),
+            "x at {t}"
+        );
+        assert!(
+            close(s.velocity_mps(t), 0.01 * 2.0 * PI * f * phi.cos(), 1e-10),
+            "v at {t}"
+        );
     }
     for (t, f) in [(0.0, 1.0), (2.0, 2.0), (4.0, 4.0), (8.0, 16.0)] {
         assert!(close(s.frequency_hz(t), f, 1e-12), "f at {t}");
@@ -144,7 +182,11 @@ fn fades_match_the_raised_cosine_and_are_continuous() {
     let x = |t: f64| 0.05 * (6.0 * PI * t).sin();
     // Closed form: w = (1 - cos(pi t / T)) / 2, half way through the fade-in w = 1/2.
     assert!(close(s.displacement_m(0.25), 0.5 * x(0.25), 1e-15));
-    assert!(close(s.displacement_m(0.1), 0.5 * (1.0 - (PI * 0.2).cos()) * x(0.1), 1e-15));
+    assert!(close(
+        s.displacement_m(0.1),
+        0.5 * (1.0 - (PI * 0.2).cos()) * x(0.1),
+        1e-15
+    ));
     assert!(close(s.displacement_m(9.5), 0.5 * x(9.5), 1e-15));
     assert!(close(s.displacement_m(5.0), x(5.0), 1e-15));
     // Starts and ends at rest at home.
@@ -218,16 +260,34 @@ fn every_kind_can_be_faded_to_start_and_end_at_rest_at_home() {
         let s = spec.build(&ctx).unwrap();
         let d = s.duration_s();
         for t in [0.0, d] {
-            assert!(close(s.displacement_m(t), 0.0, 1e-15), "{}: x({t})", spec.kind());
-            assert!(close(s.velocity_mps(t), 0.0, 1e-12), "{}: v({t})", spec.kind());
+            assert!(
+                close(s.displacement_m(t), 0.0, 1e-15),
+                "{}: x({t})",
+                spec.kind()
+            );
+            assert!(
+                close(s.velocity_mps(t), 0.0, 1e-12),
+                "{}: v({t})",
+                spec.kind()
+            );
         }
         // kinematics() is the three calls at once, inside and outside the excitation.
         for i in -10..=110 {
             let t = d * i as f64 / 100.0 + 0.000_37;
             let k = s.kinematics(t);
-            assert_eq!(k.displacement_m, s.displacement_m(t), "{}: x({t})", spec.kind());
+            assert_eq!(
+                k.displacement_m,
+                s.displacement_m(t),
+                "{}: x({t})",
+                spec.kind()
+            );
             assert_eq!(k.velocity_mps, s.velocity_mps(t), "{}: v({t})", spec.kind());
-            assert_eq!(k.acceleration_mps2, s.acceleration_mps2(t), "{}: a({t})", spec.kind());
+            assert_eq!(
+                k.acceleration_mps2,
+                s.acceleration_mps2(t),
+                "{}: a({t})",
+                spec.kind()
+            );
         }
         // It does move in between.
         let moved = (0..100).any(|i| s.displacement_m(d * i as f64 / 100.0).abs() > 1e-3);

@@ -50,7 +50,11 @@ fn a_half_metre_step_overtravels_a_600_mm_stroke_homed_at_mid_stroke() {
     spec.height_m = -0.5;
     let err = check_feasibility(&spec.signal(), &mid_stroke(), RATE_HZ).unwrap_err();
     assert_eq!(err.limit, Limit::StrokeRetract);
-    assert!(err.to_string().contains("-200.0 mm, past the retracted end"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("-200.0 mm, past the retracted end"),
+        "{err}"
+    );
     assert!(err.to_string().contains("by 200.0 mm"), "{err}");
 }
 
@@ -77,7 +81,11 @@ fn the_default_step_rise_is_refused_by_a_slow_actuator_with_why() {
     let err = check_feasibility(&StepSpec::new(0.05).signal(), &weak, RATE_HZ).unwrap_err();
     assert_eq!(err.limit, Limit::Acceleration);
     assert!((err.required - 98.696).abs() < 0.01, "{}", err.required);
-    assert!(err.to_string().contains("exceeds the actuator limit 50.0 m/s^2 by 97 %"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("exceeds the actuator limit 50.0 m/s^2 by 97 %"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -89,8 +97,16 @@ fn a_sine_beyond_the_velocity_limit_is_refused() {
     };
     let err = check_feasibility(&faded_sine(0.05, 3.0), &limits, RATE_HZ).unwrap_err();
     assert_eq!(err.limit, Limit::Velocity);
-    assert!((err.required - 0.942_477_8).abs() < 1e-6, "{}", err.required);
-    assert!((1.0..=9.0).contains(&err.at_t_s), "peak is in the unfaded part: {}", err.at_t_s);
+    assert!(
+        (err.required - 0.942_477_8).abs() < 1e-6,
+        "{}",
+        err.required
+    );
+    assert!(
+        (1.0..=9.0).contains(&err.at_t_s),
+        "peak is in the unfaded part: {}",
+        err.at_t_s
+    );
     let text = err.to_string();
     assert!(
         text.starts_with("velocity 0.94 m/s at t = ")
@@ -140,7 +156,10 @@ fn a_signal_that_starts_or_ends_moving_is_refused_with_the_fix() {
     let err = check_feasibility(&faded_in, &mid_stroke(), RATE_HZ).unwrap_err();
     assert_eq!(err.limit, Limit::EndAtRest);
     assert_eq!(err.at_t_s, 10.0);
-    assert!(err.to_string().contains("fade it out (fade_out_s)"), "{err}");
+    assert!(
+        err.to_string().contains("fade it out (fade_out_s)"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -162,7 +181,10 @@ fn peaks_between_control_ticks_are_seen() {
         .map(|k| sine.displacement_m(k as f64 / RATE_HZ))
         .fold(f64::MIN, f64::max);
     let limit_m = a * (1.0 - 1e-6);
-    assert!(crest_at_ticks < limit_m, "the control ticks alone would miss it");
+    assert!(
+        crest_at_ticks < limit_m,
+        "the control ticks alone would miss it"
+    );
     let limits = ActuatorLimits {
         stroke_mm: 300.0 + 1000.0 * limit_m,
         ..mid_stroke()
@@ -170,7 +192,11 @@ fn peaks_between_control_ticks_are_seen() {
     let err = check_feasibility(&sine, &limits, RATE_HZ).unwrap_err();
     assert_eq!(err.limit, Limit::StrokeExtend);
     let crests = (err.at_t_s - 0.1255) * f;
-    assert!((crests - crests.round()).abs() < 1e-9, "found at {} s", err.at_t_s);
+    assert!(
+        (crests - crests.round()).abs() < 1e-9,
+        "found at {} s",
+        err.at_t_s
+    );
 }
 
 #[test]
@@ -234,7 +260,11 @@ fn limits_validate_with_field_names() {
             "rig.actuator.home_mm"
         ]
     );
-    assert!(issues[2].message.contains("700 is not within the stroke"), "{:?}", issues[2]);
+    assert!(
+        issues[2].message.contains("700 is not within the stroke"),
+        "{:?}",
+        issues[2]
+    );
     let mut none = Vec::new();
     mid_stroke().validate("", &mut none);
     assert!(none.is_empty());

@@ -60,21 +60,39 @@ fn bad_drive_files_are_refused_with_file_line_and_field() {
         err("t_s,displacement_m\n0,0\n0.1\n"),
         "drive.csv:3: 1 fields, no `displacement_m` (column 2)"
     );
-    assert_eq!(err("t_s,displacement_m\n0,inf\n"), "drive.csv:2: `displacement_m` (column 2): `inf` is not a finite number");
-    assert_eq!(err("t_s,displacement_m\n0,0\n"), "drive file drive.csv: 1 samples, at least 2 needed");
+    assert_eq!(
+        err("t_s,displacement_m\n0,inf\n"),
+        "drive.csv:2: `displacement_m` (column 2): `inf` is not a finite number"
+    );
+    assert_eq!(
+        err("t_s,displacement_m\n0,0\n"),
+        "drive file drive.csv: 1 samples, at least 2 needed"
+    );
 
     let dir = scratch("missing");
-    let e = build(&dir, ReplaySpec::new("nope.csv"), 1000.0).unwrap_err().to_string();
-    assert!(e.starts_with("drive file ") && e.contains("nope.csv"), "{e}");
+    let e = build(&dir, ReplaySpec::new("nope.csv"), 1000.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("drive file ") && e.contains("nope.csv"),
+        "{e}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
 #[test]
 fn a_file_at_the_control_rate_replays_its_samples_exactly_with_rpc_scaling() {
     let dir = scratch("exact");
-    let values: Vec<f64> = (0..=2000).map(|k| 0.01 * ((k as f64) * 0.013).sin() + 1e-4 * (k % 7) as f64).collect();
+    let values: Vec<f64> = (0..=2000)
+        .map(|k| 0.01 * ((k as f64) * 0.013).sin() + 1e-4 * (k % 7) as f64)
+        .collect();
     let text: String = std::iter::once("t_s,displacement_m\n".to_string())
-        .chain(values.iter().enumerate().map(|(k, x)| format!("{},{x}\n", k as f64 / 1000.0)))
+        .chain(
+            values
+                .iter()
+                .enumerate()
+                .map(|(k, x)| format!("{},{x}\n", k as f64 / 1000.0)),
+        )
         .collect();
     std::fs::write(dir.join("drive.csv"), text).unwrap();
     let mut spec = ReplaySpec::new("drive.csv");
@@ -84,7 +102,11 @@ fn a_file_at_the_control_rate_replays_its_samples_exactly_with_rpc_scaling() {
     assert_eq!(replay.duration_s(), 2.0);
     for (k, x) in values.iter().enumerate() {
         let got = replay.displacement_m(k as f64 / 1000.0);
-        assert!((got - (0.5 * x + 0.002)).abs() < 1e-15, "tick {k}: {got} vs {}", 0.5 * x + 0.002);
+        assert!(
+            (got - (0.5 * x + 0.002)).abs() < 1e-15,
+            "tick {k}: {got} vs {}",
+            0.5 * x + 0.002
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }
@@ -120,7 +142,10 @@ fn a_coarse_file_is_resampled_smoothly_to_the_control_rate() {
         let dx = (replay.displacement_m(t + h) - replay.displacement_m(t - h)) / (2.0 * h);
         assert!((dx - replay.velocity_mps(t)).abs() < 1e-6, "v at {t}");
         let v_true = 0.01 * 4.0 * PI * (4.0 * PI * t).sin();
-        assert!((replay.velocity_mps(t) - v_true).abs() < 2e-3, "v vs the sine at {t}");
+        assert!(
+            (replay.velocity_mps(t) - v_true).abs() < 2e-3,
+            "v vs the sine at {t}"
+        );
     }
     std::fs::remove_dir_all(&dir).ok();
 }

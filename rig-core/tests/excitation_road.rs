@@ -92,8 +92,15 @@ fn harmonic_class_d_matches_the_standard() {
     let expected = class_d_band_integral_m2();
     // Deterministic amplitudes: every record's mean square is the integral (the record is one
     // synthesis period, Parseval), which pins the FFT scaling and the bins' powers.
-    for (seed, ms) in check_class_d_against_the_standard(RoadMethod::Harmonic).iter().enumerate() {
-        assert!((ms / expected - 1.0).abs() < 0.01, "seed {}: {ms:e} vs {expected:e}", seed + 1);
+    for (seed, ms) in check_class_d_against_the_standard(RoadMethod::Harmonic)
+        .iter()
+        .enumerate()
+    {
+        assert!(
+            (ms / expected - 1.0).abs() < 0.01,
+            "seed {}: {ms:e} vs {expected:e}",
+            seed + 1
+        );
     }
 }
 
@@ -104,8 +111,14 @@ fn filtered_noise_class_d_matches_the_standard() {
     // most of it), so the mean of 32 is within 1.8 % (one sigma) of the integral: allow 3 sigma.
     let ms = check_class_d_against_the_standard(RoadMethod::FilteredNoise);
     let mean = ms.iter().sum::<f64>() / ms.len() as f64;
-    eprintln!("FilteredNoise: mean square / band integral = {:.4}", mean / expected);
-    assert!((mean / expected - 1.0).abs() < 0.055, "{mean:e} vs {expected:e}");
+    eprintln!(
+        "FilteredNoise: mean square / band integral = {:.4}",
+        mean / expected
+    );
+    assert!(
+        (mean / expected - 1.0).abs() < 0.055,
+        "{mean:e} vs {expected:e}"
+    );
 }
 
 #[test]
@@ -117,7 +130,10 @@ fn every_class_fits_its_own_mean_not_its_boundary() {
         let profile = sample(&spec.build(3).unwrap(), LONG_RATE_HZ).displacement_m;
         let fit = fit_road(&profile, LONG_SPACING_M, Band::ISO_8608).unwrap();
         let ratio = fit.gd_n0_m3 / class.gd_n0_m3();
-        assert!((ratio - 1.0).abs() < 0.10, "class {class}: fitted / mean = {ratio:.3}");
+        assert!(
+            (ratio - 1.0).abs() < 0.10,
+            "class {class}: fitted / mean = {ratio:.3}"
+        );
         assert_eq!(fit.class, Some(class));
     }
 }
@@ -135,7 +151,10 @@ fn a_ten_second_class_d_road_at_3_mps_fits_class_d() {
         ratios.push(fit.gd_n0_m3 / RoadClass::D.gd_n0_m3());
     }
     let mean = ratios.iter().sum::<f64>() / ratios.len() as f64;
-    assert!((mean - 1.0).abs() < 0.10, "mean fitted / class mean = {mean:.3}");
+    assert!(
+        (mean - 1.0).abs() < 0.10,
+        "mean fitted / class mean = {mean:.3}"
+    );
 }
 
 #[test]
@@ -146,7 +165,12 @@ fn the_same_seed_gives_the_same_profile_bit_for_bit_and_different_seeds_differ()
         let a = sample(&spec.build(42).unwrap(), 1000.0);
         let b = sample(&spec.build(42).unwrap(), 1000.0);
         let c = sample(&spec.build(43).unwrap(), 1000.0);
-        let bits = |s: &Samples| s.displacement_m.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        let bits = |s: &Samples| {
+            s.displacement_m
+                .iter()
+                .map(|x| x.to_bits())
+                .collect::<Vec<_>>()
+        };
         assert_eq!(bits(&a), bits(&b), "{method:?}");
         let differing = a
             .displacement_m
@@ -154,7 +178,11 @@ fn the_same_seed_gives_the_same_profile_bit_for_bit_and_different_seeds_differ()
             .zip(&c.displacement_m)
             .filter(|(x, y)| x != y)
             .count();
-        assert!(differing > a.len() * 99 / 100, "{method:?}: {differing} of {}", a.len());
+        assert!(
+            differing > a.len() * 99 / 100,
+            "{method:?}: {differing} of {}",
+            a.len()
+        );
         let correlation: f64 = a
             .displacement_m
             .iter()
@@ -163,7 +191,10 @@ fn the_same_seed_gives_the_same_profile_bit_for_bit_and_different_seeds_differ()
             .sum::<f64>()
             / (mean_square(&a.displacement_m) * mean_square(&c.displacement_m)).sqrt()
             / a.len() as f64;
-        assert!(correlation.abs() < 0.9, "{method:?}: seeds 42 and 43 correlate {correlation:.2}");
+        assert!(
+            correlation.abs() < 0.9,
+            "{method:?}: seeds 42 and 43 correlate {correlation:.2}"
+        );
     }
     // The spec's own seed wins over the build context's.
     let mut spec = RoadSpec::new(RoadClass::D, 3.0, 10.0);
@@ -179,7 +210,10 @@ fn classes_scale_by_two_in_amplitude_for_the_same_seed() {
     for i in 0..1000 {
         let t = i as f64 * 0.01;
         let (xd, xe) = (d.displacement_m(t), e.displacement_m(t));
-        assert!((xe - 2.0 * xd).abs() <= 1e-12 * xd.abs().max(1e-3), "t = {t}");
+        assert!(
+            (xe - 2.0 * xd).abs() <= 1e-12 * xd.abs().max(1e-3),
+            "t = {t}"
+        );
     }
 }
 
@@ -192,7 +226,10 @@ fn velocity_and_acceleration_are_the_derivatives_of_displacement() {
         let dx = (road.displacement_m(t + h) - road.displacement_m(t - h)) / (2.0 * h);
         let dv = (road.velocity_mps(t + h) - road.velocity_mps(t - h)) / (2.0 * h);
         assert!((dx - road.velocity_mps(t)).abs() < 1e-6, "velocity at {t}");
-        assert!((dv - road.acceleration_mps2(t)).abs() < 1e-3, "acceleration at {t}");
+        assert!(
+            (dv - road.acceleration_mps2(t)).abs() < 1e-3,
+            "acceleration at {t}"
+        );
     }
     // Outside the excitation the profile holds its end values, at rest.
     assert_eq!(road.displacement_m(12.0), road.displacement_m(10.0));

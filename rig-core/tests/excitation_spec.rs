@@ -66,7 +66,10 @@ fn a_plan_s_excitations_parse_with_their_defaults_and_build() {
     };
     assert_eq!(road.class, RoadClass::D);
     assert_eq!(road.duration_s, 10.0);
-    assert_eq!((road.band_min_cycles_per_m, road.band_max_cycles_per_m), (0.011, 2.83));
+    assert_eq!(
+        (road.band_min_cycles_per_m, road.band_max_cycles_per_m),
+        (0.011, 2.83)
+    );
     assert_eq!(road.method, RoadMethod::Harmonic);
     let ExcitationSpec::Sweep(sweep) = &plan.excitations["sweep"] else {
         panic!("not a sweep");
@@ -80,7 +83,10 @@ fn a_plan_s_excitations_parse_with_their_defaults_and_build() {
     let road = plan.excitations["road-class-d"].build(&ctx()).unwrap();
     assert_eq!(road.seed(), Some(11));
     assert_eq!(road.fade().fade_in_s, 0.5);
-    assert_eq!(plan.excitations["step-0.05m"].build(&ctx()).unwrap().seed(), None);
+    assert_eq!(
+        plan.excitations["step-0.05m"].build(&ctx()).unwrap().seed(),
+        None
+    );
 }
 
 #[test]
@@ -90,13 +96,20 @@ fn specs_round_trip_through_toml() {
         let text = toml::to_string(spec).unwrap();
         let back: ExcitationSpec = toml::from_str(&text).unwrap();
         assert_eq!(&back, spec, "{text}");
-        assert!(text.contains(&format!("kind = \"{}\"", spec.kind())), "{text}");
+        assert!(
+            text.contains(&format!("kind = \"{}\"", spec.kind())),
+            "{text}"
+        );
     }
 }
 
 #[test]
 fn unknown_keys_wrong_kinds_and_missing_keys_are_refused_by_name() {
-    let err = |text: &str| toml::from_str::<ExcitationSpec>(text).unwrap_err().to_string();
+    let err = |text: &str| {
+        toml::from_str::<ExcitationSpec>(text)
+            .unwrap_err()
+            .to_string()
+    };
     let e = err("kind = \"step\"\nheigth_m = 0.05");
     assert!(e.contains("unknown field `heigth_m`"), "{e}");
     let e = err("kind = \"road\"\nclass = \"D\"\nspeed = 3.0");
@@ -107,7 +120,9 @@ fn unknown_keys_wrong_kinds_and_missing_keys_are_refused_by_name() {
     assert!(e.contains("unknown variant `Z`"), "{e}");
     let e = err("kind = \"ramp\"\nheight_m = 0.05");
     assert!(e.contains("unknown variant `ramp`"), "{e}");
-    let e = err("kind = \"sweep\"\namplitude_m = 0.01\nstart_frequency_hz = 1\nend_frequency_hz = 2\nduration_s = 5\nlaw = \"cubic\"");
+    let e = err(
+        "kind = \"sweep\"\namplitude_m = 0.01\nstart_frequency_hz = 1\nend_frequency_hz = 2\nduration_s = 5\nlaw = \"cubic\"",
+    );
     assert!(e.contains("unknown variant `cubic`"), "{e}");
 }
 
@@ -141,15 +156,26 @@ fn validation_reports_every_problem_with_its_field_path() {
     let issues = issues_of(&ExcitationSpec::Road(road), "r");
     assert_eq!(issues.len(), 2, "{issues:?}");
     assert_eq!(issues[0].field, "r.band_max_cycles_per_m");
-    assert_eq!(issues[0].message, "2.83 must be above band_min_cycles_per_m (3)");
+    assert_eq!(
+        issues[0].message,
+        "2.83 must be above band_min_cycles_per_m (3)"
+    );
     assert_eq!(issues[1].field, "r.fade_out_s");
-    assert!(issues[1].message.contains("the fades would overlap"), "{:?}", issues[1]);
+    assert!(
+        issues[1].message.contains("the fades would overlap"),
+        "{:?}",
+        issues[1]
+    );
 
     let mut step = StepSpec::new(0.05);
     step.start_s = 9.99;
     let issues = issues_of(&ExcitationSpec::Step(step), "");
     assert_eq!(issues[0].field, "duration_s");
-    assert!(issues[0].message.contains("ends before the rise does"), "{:?}", issues[0]);
+    assert!(
+        issues[0].message.contains("ends before the rise does"),
+        "{:?}",
+        issues[0]
+    );
 
     // An absurdly long road is refused before anything is allocated.
     let road = RoadSpec::new(RoadClass::D, 30.0, 1e6);
@@ -171,19 +197,32 @@ fn build_refuses_invalid_specs_and_content_above_the_control_nyquist() {
         .build(&ctx())
         .unwrap_err();
     assert!(matches!(err, ExcitationError::AboveNyquist { .. }));
-    assert!(err.to_string().starts_with("the sine reaches 600.0 Hz, at or above 500.0 Hz"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("the sine reaches 600.0 Hz, at or above 500.0 Hz"),
+        "{err}"
+    );
 
     // 2.83 cycles/m at 200 m/s is 566 Hz.
     let road = RoadSpec::new(RoadClass::A, 200.0, 1.0);
     let err = ExcitationSpec::Road(road).build(&ctx()).unwrap_err();
-    assert!(err.to_string().contains("the road (2.83 cycles/m at 200 m/s) reaches 566.0 Hz"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("the road (2.83 cycles/m at 200 m/s) reaches 566.0 Hz"),
+        "{err}"
+    );
 
     let bad_rate = BuildContext {
         rate_hz: 0.0,
         ..ctx()
     };
-    let err = ExcitationSpec::Step(StepSpec::new(0.05)).build(&bad_rate).unwrap_err();
-    assert_eq!(err.to_string(), "control rate 0 Hz: must be a positive number");
+    let err = ExcitationSpec::Step(StepSpec::new(0.05))
+        .build(&bad_rate)
+        .unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "control rate 0 Hz: must be a positive number"
+    );
 }
 
 #[test]

@@ -67,6 +67,7 @@ pub enum KindArgs {
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct StepArgs {
+    /// Height of the step, m (negative: downwards)
     #[arg(long)]
     height_m: f64,
     /// Level before the step [default: 0]
@@ -86,8 +87,10 @@ pub struct StepArgs {
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct SineArgs {
+    /// Amplitude, m
     #[arg(long)]
     amplitude_m: f64,
+    /// Frequency, Hz
     #[arg(long)]
     frequency_hz: f64,
     /// [default: 0]
@@ -104,12 +107,13 @@ pub struct RoadArgs {
     /// ISO 8608 class, A to H
     #[arg(long)]
     class: String,
+    /// Vehicle speed, m/s
     #[arg(long)]
     speed_mps: f64,
     /// [default: 10]
     #[arg(long)]
     duration_s: Option<f64>,
-    /// [default: 0]
+    /// Seed of the random phases (same seed, same profile) [default: 0]
     #[arg(long)]
     seed: Option<u64>,
     /// [default: 0.011]
@@ -126,12 +130,16 @@ pub struct RoadArgs {
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
+    /// Amplitude, m
     #[arg(long)]
     amplitude_m: f64,
+    /// Instantaneous frequency at the start, Hz
     #[arg(long)]
     start_frequency_hz: f64,
+    /// Instantaneous frequency at the end, Hz
     #[arg(long)]
     end_frequency_hz: f64,
+    /// Length of the sweep, s
     #[arg(long)]
     duration_s: f64,
     /// linear or logarithmic (log) [default: logarithmic]
@@ -190,7 +198,10 @@ impl SignalArgs {
         if let Some(class) = table.get_mut("class") {
             *class = class.as_str().map(str::to_uppercase).into();
         }
-        for (key, fade) in [("fade_in_s", self.fade_in_s), ("fade_out_s", self.fade_out_s)] {
+        for (key, fade) in [
+            ("fade_in_s", self.fade_in_s),
+            ("fade_out_s", self.fade_out_s),
+        ] {
             if let Some(s) = fade {
                 table.insert(key.into(), s.into());
             }
@@ -225,7 +236,10 @@ impl SignalArgs {
         let mut issues = Vec::new();
         rig_core::config::Validate::validate(&limits, "", &mut issues);
         if let Some(issue) = issues.first() {
-            return Err(SignalCliError::Limits(format!("{}: {}", issue.field, issue.message)));
+            return Err(SignalCliError::Limits(format!(
+                "{}: {}",
+                issue.field, issue.message
+            )));
         }
         Ok(Some(limits))
     }
@@ -332,7 +346,11 @@ fn print_stats(
         mm(st.max_displacement_m)
     )?;
     writeln!(out, "velocity      peak {:.4} m/s", st.peak_velocity_mps)?;
-    writeln!(out, "acceleration  peak {:.3} m/s^2", st.peak_acceleration_mps2)?;
+    writeln!(
+        out,
+        "acceleration  peak {:.3} m/s^2",
+        st.peak_acceleration_mps2
+    )?;
     if let Some(road) = signal.road() {
         // Fit the profile as synthesised: fades would lower its PSD.
         let profile = sample(road, samples.rate_hz).displacement_m;
@@ -345,7 +363,12 @@ fn print_stats(
             }
             None => "outside classes A to H".to_string(),
         };
-        writeln!(out, "road          class {}, seed {}", road.class(), road.seed())?;
+        writeln!(
+            out,
+            "road          class {}, seed {}",
+            road.class(),
+            road.seed()
+        )?;
         writeln!(
             out,
             "road fit      Gd(n0) = {:.1}e-6 m^3 -> {class}; class {} mean is {:.0}e-6 \
@@ -400,8 +423,11 @@ mod tests {
         )
         .unwrap();
         assert_eq!(args.spec().unwrap(), toml_spec);
-        let step = parse("rigd signal step --height-m -0.05 --stats").spec().unwrap();
-        let toml_step: ExcitationSpec = toml::from_str("kind = \"step\"\nheight_m = -0.05").unwrap();
+        let step = parse("rigd signal step --height-m -0.05 --stats")
+            .spec()
+            .unwrap();
+        let toml_step: ExcitationSpec =
+            toml::from_str("kind = \"step\"\nheight_m = -0.05").unwrap();
         assert_eq!(step, toml_step);
     }
 
@@ -416,11 +442,20 @@ mod tests {
             out.display()
         );
         let report = run_to_string(&parse(&line)).unwrap();
-        assert!(report.contains("samples       10001 at 1000 Hz (10.000 s)"), "{report}");
-        assert!(report.contains("-> class D (512e-6..2048e-6 m^3)"), "{report}");
+        assert!(
+            report.contains("samples       10001 at 1000 Hz (10.000 s)"),
+            "{report}"
+        );
+        assert!(
+            report.contains("-> class D (512e-6..2048e-6 m^3)"),
+            "{report}"
+        );
         let csv = std::fs::read_to_string(&out).unwrap();
         let mut lines = csv.lines();
-        assert_eq!(lines.next(), Some("t_s,displacement_m,velocity_mps,acceleration_mps2"));
+        assert_eq!(
+            lines.next(),
+            Some("t_s,displacement_m,velocity_mps,acceleration_mps2")
+        );
         assert_eq!(lines.clone().count(), 10_001);
         // The file replays to the same signal: the CSV round-trips exactly.
         let replayed = ExcitationSpec::Replay(rig_core::excitation::ReplaySpec::new(&out))
@@ -462,16 +497,23 @@ mod tests {
             err.starts_with("the actuator cannot follow this signal: displacement +0.500 m"),
             "{err}"
         );
-        let err = run_to_string(&parse("rigd signal sine --amplitude-m 0.05 --frequency-hz 3 --stroke-mm 600"))
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("missing: --home-mm, --max-velocity-mps, --max-acceleration-mps2"), "{err}");
+        let err = run_to_string(&parse(
+            "rigd signal sine --amplitude-m 0.05 --frequency-hz 3 --stroke-mm 600",
+        ))
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("missing: --home-mm, --max-velocity-mps, --max-acceleration-mps2"),
+            "{err}"
+        );
     }
 
     #[test]
     fn bad_options_are_refused_with_what_was_wrong() {
         let err = |line: &str| run_to_string(&parse(line)).unwrap_err().to_string();
-        assert!(err("rigd signal road --class Z --speed-mps 3 --stats").contains("unknown variant `Z`"));
+        assert!(
+            err("rigd signal road --class Z --speed-mps 3 --stats").contains("unknown variant `Z`")
+        );
         assert_eq!(
             err("rigd signal step --height-m 0.05 --rise-time-s 0 --stats"),
             "invalid excitation: rise_time_s: must be positive, got 0"

@@ -222,18 +222,30 @@ pub fn motion_envelope<S: Signal + ?Sized>(signal: &S, rate_hz: f64) -> MotionEn
         let state = signal.kinematics(t);
         let x = state.displacement_m;
         if beyond(x, env.max_displacement_m.value, false) {
-            env.max_displacement_m = Extreme { value: x, at_t_s: t };
+            env.max_displacement_m = Extreme {
+                value: x,
+                at_t_s: t,
+            };
         }
         if beyond(x, env.min_displacement_m.value, true) {
-            env.min_displacement_m = Extreme { value: x, at_t_s: t };
+            env.min_displacement_m = Extreme {
+                value: x,
+                at_t_s: t,
+            };
         }
         let v = state.velocity_mps;
         if beyond(v.abs(), env.peak_velocity_mps.value.abs(), false) {
-            env.peak_velocity_mps = Extreme { value: v, at_t_s: t };
+            env.peak_velocity_mps = Extreme {
+                value: v,
+                at_t_s: t,
+            };
         }
         let a = state.acceleration_mps2;
         if beyond(a.abs(), env.peak_acceleration_mps2.value.abs(), false) {
-            env.peak_acceleration_mps2 = Extreme { value: a, at_t_s: t };
+            env.peak_acceleration_mps2 = Extreme {
+                value: a,
+                at_t_s: t,
+            };
         }
     }
     env
@@ -257,7 +269,7 @@ fn beyond(candidate: f64, current: f64, below: bool) -> bool {
 
 /// Whether `required` (magnitude) passes `allowed`; NaN never does.
 fn exceeds(required: f64, allowed: f64) -> bool {
-    !(required.abs() <= allowed.abs() * (1.0 + TOLERANCE))
+    required.is_nan() || required.abs() > allowed.abs() * (1.0 + TOLERANCE)
 }
 
 impl MotionEnvelope {
@@ -274,14 +286,29 @@ impl MotionEnvelope {
         let mut out = Vec::new();
         let (hi, lo) = (self.max_displacement_m, self.min_displacement_m);
         if hi.value.is_nan() || hi.value > limits.extend_m() * (1.0 + TOLERANCE) + 1e-12 {
-            out.push(error(Limit::StrokeExtend, hi.value, limits.extend_m(), hi.at_t_s));
+            out.push(error(
+                Limit::StrokeExtend,
+                hi.value,
+                limits.extend_m(),
+                hi.at_t_s,
+            ));
         }
         if lo.value.is_nan() || lo.value < limits.retract_m() * (1.0 + TOLERANCE) - 1e-12 {
-            out.push(error(Limit::StrokeRetract, lo.value, limits.retract_m(), lo.at_t_s));
+            out.push(error(
+                Limit::StrokeRetract,
+                lo.value,
+                limits.retract_m(),
+                lo.at_t_s,
+            ));
         }
         let v = self.peak_velocity_mps;
         if exceeds(v.value, limits.max_velocity_mps) {
-            out.push(error(Limit::Velocity, v.value.abs(), limits.max_velocity_mps, v.at_t_s));
+            out.push(error(
+                Limit::Velocity,
+                v.value.abs(),
+                limits.max_velocity_mps,
+                v.at_t_s,
+            ));
         }
         let a = self.peak_acceleration_mps2;
         if exceeds(a.value, limits.max_acceleration_mps2) {

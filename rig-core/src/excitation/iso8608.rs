@@ -104,11 +104,10 @@ mod tests {
 
     #[test]
     fn class_means_are_the_standard_values() {
-        let means_e6: Vec<f64> = RoadClass::ALL
-            .iter()
-            .map(|c| c.gd_n0_m3() * 1e6)
-            .collect();
-        let iso = [16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0];
+        let means_e6: Vec<f64> = RoadClass::ALL.iter().map(|c| c.gd_n0_m3() * 1e6).collect();
+        let iso = [
+            16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0,
+        ];
         for (m, e) in means_e6.iter().zip(iso) {
             assert!((m - e).abs() < 1e-9 * e, "{m} vs {e}");
         }

@@ -66,7 +66,13 @@ impl ReplaySpec {
         let replay = Replay::resample(&drive, rate_hz, path)?;
         // The fades depend on the file's length, known only now.
         let mut issues = Vec::new();
-        check_fade("", self.fade_in_s, self.fade_out_s, replay.duration_s, &mut issues);
+        check_fade(
+            "",
+            self.fade_in_s,
+            self.fade_out_s,
+            replay.duration_s,
+            &mut issues,
+        );
         if !issues.is_empty() {
             return Err(ExcitationError::Invalid(issues));
         }
@@ -77,7 +83,10 @@ impl ReplaySpec {
 impl Validate for ReplaySpec {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         if self.file.as_os_str().is_empty() {
-            issues.push(Issue::new(join_path(path, "file"), "is empty: name a drive file"));
+            issues.push(Issue::new(
+                join_path(path, "file"),
+                "is empty: name a drive file",
+            ));
         }
         check_finite(path, "scale", self.scale, issues);
         check_finite(path, "offset_m", self.offset_m, issues);
@@ -145,7 +154,10 @@ pub fn parse_drive_csv(text: &str, path: &Path) -> Result<DriveSamples, DriveFil
                 Ok(v) if v.is_finite() => Ok(v),
                 _ => Err(line_error(
                     line,
-                    format!("`{name}` (column {}): `{text}` is not a finite number", col + 1),
+                    format!(
+                        "`{name}` (column {}): `{text}` is not a finite number",
+                        col + 1
+                    ),
                 )),
             }
         };

@@ -134,8 +134,18 @@ impl Validate for RoadSpec {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         check_positive(path, "speed_mps", self.speed_mps, issues);
         check_positive(path, "duration_s", self.duration_s, issues);
-        check_positive(path, "band_min_cycles_per_m", self.band_min_cycles_per_m, issues);
-        check_positive(path, "band_max_cycles_per_m", self.band_max_cycles_per_m, issues);
+        check_positive(
+            path,
+            "band_min_cycles_per_m",
+            self.band_min_cycles_per_m,
+            issues,
+        );
+        check_positive(
+            path,
+            "band_max_cycles_per_m",
+            self.band_max_cycles_per_m,
+            issues,
+        );
         check_ranged(
             path,
             "band_max_cycles_per_m",
@@ -144,7 +154,13 @@ impl Validate for RoadSpec {
             "band_min_cycles_per_m",
             issues,
         );
-        check_fade(path, self.fade_in_s, self.fade_out_s, self.duration_s, issues);
+        check_fade(
+            path,
+            self.fade_in_s,
+            self.fade_out_s,
+            self.duration_s,
+            issues,
+        );
         if issues.is_empty() {
             let grid = Grid::for_spec(self);
             if grid.points > MAX_GRID_POINTS {

@@ -47,7 +47,9 @@ pub enum FitError {
 /// Fits `Gd(n0)` to a profile sampled every `spacing_m` metres, over `band`.
 pub fn fit_road(profile_m: &[f64], spacing_m: f64, band: Band) -> Result<RoadFit, FitError> {
     let longest_wave_samples = (4.0 / (band.min_cycles_per_m * spacing_m)).ceil();
-    let segment_len = (longest_wave_samples as usize).min(profile_m.len() / 2).max(8);
+    let segment_len = (longest_wave_samples as usize)
+        .min(profile_m.len() / 2)
+        .max(8);
     let psd = welch_psd(profile_m, spacing_m, segment_len)?;
     let dn = psd.resolution;
     let nyquist = 0.5 / spacing_m;

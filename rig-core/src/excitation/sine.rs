@@ -109,6 +109,12 @@ impl Validate for SineSpec {
         check_positive(path, "frequency_hz", self.frequency_hz, issues);
         check_finite(path, "phase_deg", self.phase_deg, issues);
         check_positive(path, "duration_s", self.duration_s, issues);
-        check_fade(path, self.fade_in_s, self.fade_out_s, self.duration_s, issues);
+        check_fade(
+            path,
+            self.fade_in_s,
+            self.fade_out_s,
+            self.duration_s,
+            issues,
+        );
     }
 }

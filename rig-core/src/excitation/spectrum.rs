@@ -81,7 +81,7 @@ pub fn welch_psd(samples: &[f64], spacing: f64, segment_len: usize) -> Result<Ps
     }
     let last = density.len() - 1;
     for (k, d) in density.iter_mut().enumerate() {
-        let one_sided = if k == 0 || (k == last && n % 2 == 0) {
+        let one_sided = if k == 0 || (k == last && n.is_multiple_of(2)) {
             1.0
         } else {
             2.0

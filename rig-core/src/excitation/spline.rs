@@ -19,8 +19,12 @@ fn second_derivatives(t: &[f64], y: &[f64]) -> Vec<f64> {
     // = 6 (slope[i] - slope[i-1]), with m[0] and m[n-1] eliminated through the not-a-knot
     // conditions (equal third derivatives across knots 1 and n-2).
     let rows = n - 2;
-    let (mut sub, mut diag, mut sup, mut rhs) =
-        (vec![0.0; rows], vec![0.0; rows], vec![0.0; rows], vec![0.0; rows]);
+    let (mut sub, mut diag, mut sup, mut rhs) = (
+        vec![0.0; rows],
+        vec![0.0; rows],
+        vec![0.0; rows],
+        vec![0.0; rows],
+    );
     for r in 0..rows {
         let i = r + 1;
         sub[r] = h[i - 1];
@@ -67,8 +71,15 @@ pub(crate) fn resample(t: &[f64], y: &[f64], at: &[f64]) -> (Vec<f64>, Vec<f64>,
         }
         let h = t[i + 1] - t[i];
         let (p, q) = ((t[i + 1] - s) / h, (s - t[i]) / h);
-        x.push(p * y[i] + q * y[i + 1] + ((p * p * p - p) * m[i] + (q * q * q - q) * m[i + 1]) * h * h / 6.0);
-        v.push((y[i + 1] - y[i]) / h - (3.0 * p * p - 1.0) / 6.0 * h * m[i] + (3.0 * q * q - 1.0) / 6.0 * h * m[i + 1]);
+        x.push(
+            p * y[i]
+                + q * y[i + 1]
+                + ((p * p * p - p) * m[i] + (q * q * q - q) * m[i + 1]) * h * h / 6.0,
+        );
+        v.push(
+            (y[i + 1] - y[i]) / h - (3.0 * p * p - 1.0) / 6.0 * h * m[i]
+                + (3.0 * q * q - 1.0) / 6.0 * h * m[i + 1],
+        );
         a.push(p * m[i] + q * m[i + 1]);
     }
     (x, v, a)
@@ -93,14 +104,23 @@ mod tests {
 
     #[test]
     fn is_exact_for_a_cubic_on_uneven_knots() {
-        let p = |t: f64| (0.3 - t + 2.0 * t * t - 0.7 * t * t * t, -1.0 + 4.0 * t - 2.1 * t * t, 4.0 - 4.2 * t);
+        let p = |t: f64| {
+            (
+                0.3 - t + 2.0 * t * t - 0.7 * t * t * t,
+                -1.0 + 4.0 * t - 2.1 * t * t,
+                4.0 - 4.2 * t,
+            )
+        };
         let t = [0.0, 0.1, 0.35, 0.4, 0.8, 1.3, 1.31, 2.0];
         let y: Vec<f64> = t.iter().map(|&s| p(s).0).collect();
         let at: Vec<f64> = (0..=100).map(|i| 0.02 * i as f64).collect();
         let (x, v, a) = resample(&t, &y, &at);
         for (k, &s) in at.iter().enumerate() {
             let (xe, ve, ae) = p(s);
-            assert!((x[k] - xe).abs() < 1e-12 && (v[k] - ve).abs() < 1e-10 && (a[k] - ae).abs() < 1e-9, "at {s}");
+            assert!(
+                (x[k] - xe).abs() < 1e-12 && (v[k] - ve).abs() < 1e-10 && (a[k] - ae).abs() < 1e-9,
+                "at {s}"
+            );
         }
         // Three points: the parabola through them.
         let (x, _, a) = resample(&[0.0, 1.0, 3.0], &[0.0, 1.0, 9.0], &[2.0]);
@@ -110,9 +130,13 @@ mod tests {
     #[test]
     fn follows_a_smooth_curve_to_fourth_order() {
         let n = 41;
-        let t: Vec<f64> = (0..n).map(|i| std::f64::consts::PI * i as f64 / (n - 1) as f64).collect();
+        let t: Vec<f64> = (0..n)
+            .map(|i| std::f64::consts::PI * i as f64 / (n - 1) as f64)
+            .collect();
         let y: Vec<f64> = t.iter().map(|t| t.sin()).collect();
-        let at: Vec<f64> = (0..1000).map(|i| std::f64::consts::PI * i as f64 / 999.0).collect();
+        let at: Vec<f64> = (0..1000)
+            .map(|i| std::f64::consts::PI * i as f64 / 999.0)
+            .collect();
         let (x, v, a) = resample(&t, &y, &at);
         for (k, s) in at.iter().enumerate() {
             assert!((x[k] - s.sin()).abs() < 1e-6, "x at {s}");

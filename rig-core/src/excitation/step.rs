@@ -31,7 +31,13 @@ impl Step {
     /// The default rise time, see the module documentation for why 0.05 s.
     pub const DEFAULT_RISE_TIME_S: f64 = 0.05;
 
-    pub fn new(hold_m: f64, height_m: f64, start_s: f64, rise_time_s: f64, duration_s: f64) -> Self {
+    pub fn new(
+        hold_m: f64,
+        height_m: f64,
+        start_s: f64,
+        rise_time_s: f64,
+        duration_s: f64,
+    ) -> Self {
         Self {
             hold_m,
             height_m,
@@ -156,6 +162,12 @@ impl Validate for StepSpec {
                 ),
             ));
         }
-        check_fade(path, self.fade_in_s, self.fade_out_s, self.duration_s, issues);
+        check_fade(
+            path,
+            self.fade_in_s,
+            self.fade_out_s,
+            self.duration_s,
+            issues,
+        );
     }
 }

@@ -52,7 +52,11 @@ impl Sweep {
 
     /// Instantaneous frequency in Hz at `t_s` (inside the sweep).
     pub fn frequency_hz(&self, t_s: f64) -> f64 {
-        let (f0, f1, d) = (self.start_frequency_hz, self.end_frequency_hz, self.duration_s);
+        let (f0, f1, d) = (
+            self.start_frequency_hz,
+            self.end_frequency_hz,
+            self.duration_s,
+        );
         match self.law {
             SweepLaw::Linear => f0 + (f1 - f0) * t_s / d,
             SweepLaw::Logarithmic => f0 * (f1 / f0).powf(t_s / d),
@@ -61,7 +65,11 @@ impl Sweep {
 
     /// `(phi, phi', phi'')` at `t_s`.
     fn phase(&self, t_s: f64) -> (f64, f64, f64) {
-        let (f0, f1, d) = (self.start_frequency_hz, self.end_frequency_hz, self.duration_s);
+        let (f0, f1, d) = (
+            self.start_frequency_hz,
+            self.end_frequency_hz,
+            self.duration_s,
+        );
         let f = self.frequency_hz(t_s);
         match self.law {
             SweepLaw::Linear => {
@@ -155,6 +163,12 @@ impl Validate for SweepSpec {
         check_positive(path, "start_frequency_hz", self.start_frequency_hz, issues);
         check_positive(path, "end_frequency_hz", self.end_frequency_hz, issues);
         check_positive(path, "duration_s", self.duration_s, issues);
-        check_fade(path, self.fade_in_s, self.fade_out_s, self.duration_s, issues);
+        check_fade(
+            path,
+            self.fade_in_s,
+            self.fade_out_s,
+            self.duration_s,
+            issues,
+        );
     }
 }
