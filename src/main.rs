@@ -16,6 +16,8 @@ struct Cli {
 enum Command {
     /// Validate a rig config and its DBC, print the message map and the worst-case bus load.
     Check(rigd::cli::check::CheckArgs),
+    /// Write an excitation signal as CSV, print its figures, check it against actuator limits.
+    Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
 }
@@ -23,7 +25,22 @@ enum Command {
 fn main() -> ExitCode {
     match Cli::parse().command {
         Command::Check(args) => rigd::cli::check::run(&args),
+        Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
+    }
+}
+
+fn signal(args: &rigd::cli::signal::SignalArgs) -> ExitCode {
+    use rigd::cli::signal::SignalCliError;
+    match rigd::cli::signal::run(args, &mut std::io::stdout()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rigd signal: {e}");
+            match e {
+                SignalCliError::Write { .. } => ExitCode::FAILURE,
+                _ => ExitCode::from(2),
+            }
+        }
     }
 }
 
