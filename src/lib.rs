@@ -6,3 +6,4 @@ pub mod record;
 pub mod actuator;
 pub mod acquire;
 pub mod safety;
+pub mod run;

@@ -35,7 +35,7 @@ pub struct Sample {
 }
 
 /// Counters since the assembler started.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AcquireStats {
     /// Samples emitted (complete or partial).
     pub samples: u64,

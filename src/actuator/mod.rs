@@ -11,6 +11,6 @@ pub mod plan;
 pub mod session;
 pub mod timing;
 
-pub use plan::{MotionPlan, PlanTimes, RunPhase, raised_cosine_ramp};
+pub use plan::{MotionPlan, PhaseDurations, PlanTimes, RunPhase, raised_cosine_ramp};
 pub use session::{ActuatorSession, Command, SessionOutcome, StopKind};
 pub use timing::{TickFigures, TickStats};

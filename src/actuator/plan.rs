@@ -17,7 +17,9 @@ use std::sync::Arc;
 use rig_core::excitation::Signal;
 
 /// The phases of a run, in order, then the stop-run ramp.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum RunPhase {
     Preflight,
@@ -51,7 +53,7 @@ impl RunPhase {
 }
 
 /// When each phase starts, on the run time base (s since the run started).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanTimes {
     pub enable_s: f64,
     pub ramp_to_start_s: f64,

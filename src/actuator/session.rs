@@ -34,7 +34,7 @@ pub struct Command {
 }
 
 /// How a run was cut short.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopKind {
     /// Controlled ramp home, then disable.
@@ -44,7 +44,7 @@ pub enum StopKind {
 }
 
 /// How the session ended.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case", tag = "outcome")]
 pub enum SessionOutcome {
     /// The whole schedule ran.

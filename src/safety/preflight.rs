@@ -31,10 +31,10 @@ pub struct PreflightView<'a> {
 }
 
 /// One failed preflight check.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PreflightProblem {
     /// `heartbeat`, `actuator`, `daq`, `sensor`, `disk`.
-    pub check: &'static str,
+    pub check: String,
     pub detail: String,
 }
 
@@ -45,7 +45,10 @@ impl std::fmt::Display for PreflightProblem {
 }
 
 fn problem(check: &'static str, detail: String) -> PreflightProblem {
-    PreflightProblem { check, detail }
+    PreflightProblem {
+        check: check.to_string(),
+        detail,
+    }
 }
 
 /// Every failed check; empty when the run may start.

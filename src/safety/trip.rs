@@ -3,10 +3,10 @@
 //! the text gives them in the sensor's own unit as well.
 
 use rig_core::config::Action;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// Which check fired.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum TripKind {
     /// A limit detector of the rig config.
@@ -64,7 +64,7 @@ impl TripKind {
 }
 
 /// One latched trip.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Trip {
     /// When, on the run time base, s.
     pub t_s: f64,

@@ -1,0 +1,210 @@
+//! Everything a run needs that can be worked out before the bus is touched: the excitation built
+//! and checked against the actuator's limits, the suspension file read, the sensor channel map,
+//! the motion schedule, and the recording's metadata and attachments. Any problem here is bad
+//! input: nothing has moved.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Arc;
+
+use rig_core::config::RigConfig;
+use rig_core::excitation::{
+    ActuatorLimits, BuildContext, Excitation, ExcitationSpec, check_feasibility,
+};
+use sim_rig::model::SuspensionParams;
+
+use super::request::{RunFailure, RunRequest};
+use crate::actuator::{MotionPlan, PhaseDurations};
+use crate::acquire::ChannelMap;
+use crate::record::{
+    AttachmentFile, ExcitationInfo, RigInfo, RunInfo, RunMetadata, SoftwareInfo, VariantInfo,
+};
+
+/// Attachment names in every recording.
+pub const ATTACHMENT_RIG_CONFIG: &str = "rig.toml";
+pub const ATTACHMENT_DBC: &str = "rig.dbc";
+pub const ATTACHMENT_SUSPENSION: &str = "suspension.toml";
+
+/// Rest at the start position before the excitation: each channel's mean over it is the static
+/// level the metrics take dynamic values about. One second holds 1000 samples at 1 kHz, and the
+/// body mode (about 1.5 Hz) has settled after the ramp to start, which starts and ends at rest.
+pub const PRE_ROLL_S: f64 = 1.0;
+/// Rest after the excitation, for the step response to settle before the ramp home.
+pub const POST_ROLL_S: f64 = 2.0;
+/// Time the actuator has to report Enabled.
+pub const ENABLE_S: f64 = 0.2;
+
+/// A request, worked out.
+pub struct Prepared {
+    pub excitation: Arc<Excitation>,
+    pub plan: MotionPlan,
+    pub map: ChannelMap,
+    /// `run.t0_unix_ns` is the request's wall-clock origin.
+    pub metadata: RunMetadata,
+    pub attachments: Vec<AttachmentFile>,
+    /// (m_s + m_u) g of the fitted variant, N.
+    pub static_tire_load_n: f64,
+    pub durations: PhaseDurations,
+}
+
+/// The actuator's limits as the feasibility check takes them: the commandable travel (not the
+/// full stroke, whose ends are cushions) with home inside it.
+pub fn feasibility_limits(rig: &RigConfig) -> ActuatorLimits {
+    let a = &rig.actuator;
+    ActuatorLimits {
+        stroke_mm: a.travel_mm.max - a.travel_mm.min,
+        home_mm: a.home_position_mm - a.travel_mm.min,
+        max_velocity_mps: a.max_velocity_mps,
+        max_acceleration_mps2: a.max_acceleration_mps2,
+    }
+}
+
+/// The phases' fixed durations for a rig: preflight listens for one heartbeat timeout, so a
+/// node that is up has been heard.
+pub fn phase_durations(rig: &RigConfig) -> PhaseDurations {
+    PhaseDurations {
+        preflight_s: f64::from(rig.timing.heartbeat_timeout_ms) / 1000.0,
+        enable_s: ENABLE_S,
+        pre_roll_s: PRE_ROLL_S,
+        post_roll_s: POST_ROLL_S,
+    }
+}
+
+fn read_attachment(path: &Path, name: &str, media_type: &str) -> Result<AttachmentFile, RunFailure> {
+    let data = std::fs::read(path).map_err(|e| {
+        RunFailure::bad_input(format!("{}: cannot read it to attach it: {e}", path.display()))
+    })?;
+    Ok(AttachmentFile {
+        name: name.to_string(),
+        media_type: media_type.to_string(),
+        data,
+    })
+}
+
+/// Flattens a serde value to `a.b.c = text` pairs.
+fn flatten(prefix: &str, value: &serde_json::Value, out: &mut BTreeMap<String, String>) {
+    let key = |k: &str| {
+        if prefix.is_empty() {
+            k.to_string()
+        } else {
+            format!("{prefix}.{k}")
+        }
+    };
+    match value {
+        serde_json::Value::Object(map) => {
+            for (k, v) in map {
+                flatten(&key(k), v, out);
+            }
+        }
+        serde_json::Value::String(s) => {
+            out.insert(prefix.to_string(), s.clone());
+        }
+        serde_json::Value::Null => {}
+        other => {
+            out.insert(prefix.to_string(), other.to_string());
+        }
+    }
+}
+
+/// The spec's own parameters (every key but `kind`), as text.
+fn excitation_parameters(spec: &ExcitationSpec) -> Result<BTreeMap<String, String>, RunFailure> {
+    let value = serde_json::to_value(spec)
+        .map_err(|e| RunFailure::bad_input(format!("excitation: cannot record its spec: {e}")))?;
+    let mut out = BTreeMap::new();
+    flatten("", &value, &mut out);
+    out.remove("kind");
+    // The seed has its own key in the excitation record.
+    out.remove("seed");
+    Ok(out)
+}
+
+pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
+    let rig = &request.rig;
+    let rate_hz = rig.timing.control_rate_hz;
+    let excitation = request
+        .excitation
+        .build(&BuildContext {
+            seed: request.seed,
+            rate_hz,
+            base_dir: request.excitation_dir.clone(),
+        })
+        .map_err(|e| RunFailure::bad_input(format!("excitation {}: {e}", request.excitation_name)))?;
+    let limits = feasibility_limits(rig);
+    check_feasibility(&excitation, &limits, rate_hz).map_err(|e| {
+        RunFailure::bad_input(format!(
+            "excitation {} is not feasible on {}: {e}",
+            request.excitation_name, rig.name
+        ))
+    })?;
+    let suspension = SuspensionParams::load(&request.suspension_path)
+        .map_err(|e| RunFailure::bad_input(e.to_string()))?;
+    let map = ChannelMap::new(rig, &request.protocol)
+        .map_err(|e| RunFailure::bad_input(e.to_string()))?;
+
+    let excitation = Arc::new(excitation);
+    let durations = phase_durations(rig);
+    let plan = MotionPlan::new(
+        excitation.clone(),
+        rig.actuator.home_position_mm,
+        rig.actuator.ramp_velocity_mps,
+        durations,
+    );
+
+    let masses = &suspension.masses;
+    let static_tire_load_n =
+        (masses.sprung_mass_kg + masses.unsprung_mass_kg) * suspension.model.gravity_mps2;
+    let mut parameters = BTreeMap::new();
+    let value = serde_json::to_value(&suspension)
+        .map_err(|e| RunFailure::bad_input(format!("suspension: cannot record it: {e}")))?;
+    flatten("", &value, &mut parameters);
+
+    let metadata = RunMetadata {
+        rig: RigInfo {
+            name: rig.name.clone(),
+            tire_stiffness_n_per_m: rig.tire.stiffness_n_per_m,
+            sample_rate_hz: rig.timing.sample_rate_hz,
+            control_rate_hz: rate_hz,
+            can_interface: rig.can.interface.clone(),
+            bitrate_bps: rig.can.bitrate_bps,
+        },
+        variant: VariantInfo {
+            name: request.variant.clone(),
+            parameters,
+        },
+        excitation: ExcitationInfo {
+            kind: request.excitation.kind().to_string(),
+            seed: excitation.seed(),
+            start_s: plan.times().excitation_s,
+            duration_s: plan.excitation_duration_s(),
+            parameters: excitation_parameters(&request.excitation)?,
+        },
+        run: RunInfo {
+            campaign: request.campaign.clone(),
+            run_id: request.run_id(),
+            repeat_index: request.repeat_index,
+            t0_unix_ns: unix_ns(request.wall_clock_origin),
+        },
+        software: SoftwareInfo::current(),
+    };
+    let attachments = vec![
+        read_attachment(&request.rig_config_path, ATTACHMENT_RIG_CONFIG, "application/toml")?,
+        read_attachment(&request.dbc_path, ATTACHMENT_DBC, "text/plain")?,
+        read_attachment(&request.suspension_path, ATTACHMENT_SUSPENSION, "application/toml")?,
+    ];
+    Ok(Prepared {
+        excitation,
+        plan,
+        map,
+        metadata,
+        attachments,
+        static_tire_load_n,
+        durations,
+    })
+}
+
+/// Nanoseconds since the Unix epoch (0 before it).
+pub fn unix_ns(t: std::time::SystemTime) -> u64 {
+    t.duration_since(std::time::UNIX_EPOCH)
+        .map(|d| u64::try_from(d.as_nanos()).unwrap_or(u64::MAX))
+        .unwrap_or(0)
+}
