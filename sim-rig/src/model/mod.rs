@@ -1,0 +1,26 @@
+//! The paper's nonlinear hydro-pneumatic quarter car (section 2.1.2, Eqs. 6-13), with no
+//! dependency on the bus: parameters from a suspension file, the strut's force laws, the physical
+//! form's static equilibrium, the two-mass model in the paper's and the physical form, the RK4
+//! integrator, and offline runs. `docs/model.md` gives the equations and every decision.
+//!
+//! - [`params`]: the suspension file (`rig-configs/suspensions/*.toml`) and its validation.
+//! - [`strut`]: Eqs. 7, 10, 11, 12 in SI units.
+//! - [`equilibrium`]: where the physical form rests, and whether it can.
+//! - [`quarter_car`]: Eq. 13, the state, the step-by-step API and the sensor truth.
+//! - [`integrator`]: fixed-step RK4.
+//! - [`simulate`]: one offline run and its RMS/peak figures.
+
+pub mod equilibrium;
+pub mod integrator;
+pub mod params;
+pub mod quarter_car;
+pub mod simulate;
+pub mod strut;
+
+pub use equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium};
+pub use params::{ParamsError, SuspensionParams};
+pub use quarter_car::{
+    ActuatorInput, Form, ModelError, QuarterCar, QuarterCarState, SensorTruth, StrutState,
+};
+pub use simulate::{Figure, Run, RunMetrics, RunSettings, Trace, simulate};
+pub use strut::Strut;

@@ -1,0 +1,402 @@
+//! The suspension file: one variant's parameters as written in `rig-configs/suspensions/*.toml`
+//! (units in every key, `deny_unknown_fields`), its validation, and loading from disk.
+//!
+//! Every constant the model uses is a field here, including the ones the paper leaves out (gas
+//! polytropic index, oil density and viscosity, slender-orifice length, tire damping) and the
+//! interpretation choices its equations force on an implementer ([`ModelChoices`]). Nothing has a
+//! serde default: a file states every value, so a result can always be traced to its inputs.
+
+use std::f64::consts::PI;
+use std::path::{Path, PathBuf};
+
+use rig_core::config::{Issue, Validate, join_path};
+use serde::{Deserialize, Serialize};
+
+/// One suspension variant, as read from its TOML file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SuspensionParams {
+    pub variant: Variant,
+    pub masses: Masses,
+    pub strut: StrutGeometry,
+    pub gas: Gas,
+    pub orifices: Orifices,
+    pub oil: Oil,
+    pub tire: Tire,
+    pub model: ModelChoices,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Short identifier used in reports and recordings (`original`, `optimized`).
+    pub name: String,
+    /// Where the numbers come from.
+    pub description: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Masses {
+    /// m_s, the bench's mass block (Table 1: sprung mass of a single wheel).
+    pub sprung_mass_kg: f64,
+    /// m_u, the unsprung plate between tire spring and cylinder (Table 1).
+    pub unsprung_mass_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StrutGeometry {
+    /// d2, hydraulic cylinder inner diameter.
+    pub piston_diameter_mm: f64,
+    /// d1, piston rod diameter.
+    pub rod_diameter_mm: f64,
+    /// S, cylinder stroke (Table 1); the model refuses to travel past either end.
+    pub stroke_mm: f64,
+    /// Piston position within the stroke at static equilibrium, measured from full extension.
+    pub static_position_mm: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gas {
+    /// P0, accumulator precharge (Table 2). The paper form uses it as the pressure at rest.
+    pub precharge_pressure_mpa: f64,
+    /// V0, accumulator charging volume: the gas volume at P0, and the most gas the accumulator holds.
+    pub charge_volume_l: f64,
+    /// r, polytropic index of the nitrogen charge (1 isothermal, 1.4 adiabatic).
+    pub polytropic_index: f64,
+    /// How the physical form gets its precharge: from `precharge_pressure_mpa`, or derived from the
+    /// static load and `static_compression_mm`.
+    pub precharge_mode: PrechargeMode,
+    /// Strut compression at rest, measured from the point where the accumulator holds no oil (gas
+    /// volume = V0). Used by `precharge_mode = "derived"`.
+    pub static_compression_mm: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PrechargeMode {
+    /// Use `precharge_pressure_mpa` as given; an equilibrium that needs more gas than V0 is an error.
+    AsGiven,
+    /// P0 = p_static (1 - A x_static / V0)^r, so the strut sits `static_compression_mm` compressed.
+    Derived,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Orifices {
+    /// d_z, damping hole 4 (thick-walled orifice, turbulent).
+    pub thick_diameter_mm: f64,
+    /// d_j, damping holes 5 and 7 (slender orifices, laminar).
+    pub slender_diameter_mm: f64,
+    /// L, the slender orifices' length (the paper's "overflow length").
+    pub slender_length_mm: f64,
+    /// C_q, flow coefficient of the thick orifice (the paper gives 0.82).
+    pub discharge_coefficient: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Oil {
+    /// rho.
+    pub density_kg_per_m3: f64,
+    /// mu.
+    pub dynamic_viscosity_pa_s: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tire {
+    /// k_t; on the bench a coil spring (section 3.2).
+    pub stiffness_n_per_m: f64,
+    /// c_t.
+    pub damping_n_s_per_m: f64,
+}
+
+/// The decisions the printed equations leave to the implementer; see `docs/model.md`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelChoices {
+    /// Which areas A1 and A2 denote.
+    pub area_reading: AreaReading,
+    /// Which relative displacement the paper form's k_s(x) and c_s(x') are evaluated at.
+    pub paper_compression_sign: CompressionSign,
+    /// How Eq. 10's denominator `C_q A_z + pi d_j^4 / (128 mu L)` is evaluated.
+    pub orifice_sum: OrificeSum,
+    /// Multiplies the whole damping force (Eq. 10) and coefficient (Eq. 12); 1 is the paper.
+    pub damping_scale: f64,
+    /// g, for the physical form.
+    pub gravity_mps2: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AreaReading {
+    /// A2 = pi d2^2 / 4 (piston), A1 = pi d1^2 / 4 (rod): the gas acts on the annulus A2 - A1.
+    Annulus,
+    /// A2 = pi d2^2 / 4 (piston), A1 = pi (d2^2 - d1^2) / 4 (annulus): the gas acts on the rod area.
+    Rod,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CompressionSign {
+    /// x = x_u - x_s: the gas stiffens as the strut is compressed.
+    Physical,
+    /// x = x_s - x_u, literally the argument Eq. 13 multiplies: the gas stiffens in rebound.
+    AsPrinted,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OrificeSum {
+    /// Add the laminar conductance (m^3/(Pa s)) to the orifice area (m^2) numerically in SI units,
+    /// as printed. Dimensionally wrong; numerically it changes the sum by well under 1 %.
+    AsPrinted,
+    /// Drop the conductance: the denominator is `C_q A_z` alone (dimensionally consistent).
+    OrificeOnly,
+}
+
+/// Cross-section areas of the strut in m^2, under an [`AreaReading`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StrutAreas {
+    /// A1.
+    pub a1_m2: f64,
+    /// A2.
+    pub a2_m2: f64,
+}
+
+impl StrutAreas {
+    /// A2 - A1, the area the gas pressure acts on (Eq. 7).
+    pub fn gas_m2(&self) -> f64 {
+        self.a2_m2 - self.a1_m2
+    }
+}
+
+/// Area of a circle of diameter `d_mm`, in m^2.
+pub fn circle_area_m2(d_mm: f64) -> f64 {
+    let d_m = d_mm * 1e-3;
+    PI * d_m * d_m / 4.0
+}
+
+impl SuspensionParams {
+    /// A1 and A2 under the file's area reading.
+    pub fn areas(&self) -> StrutAreas {
+        let piston = circle_area_m2(self.strut.piston_diameter_mm);
+        let rod = circle_area_m2(self.strut.rod_diameter_mm);
+        match self.model.area_reading {
+            AreaReading::Annulus => StrutAreas {
+                a1_m2: rod,
+                a2_m2: piston,
+            },
+            AreaReading::Rod => StrutAreas {
+                a1_m2: piston - rod,
+                a2_m2: piston,
+            },
+        }
+    }
+
+    /// m_s g, the static load on the strut in the physical form.
+    pub fn sprung_weight_n(&self) -> f64 {
+        self.masses.sprung_mass_kg * self.model.gravity_mps2
+    }
+
+    /// Parses a suspension file's text; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ParamsError> {
+        let params: SuspensionParams = toml::from_str(text).map_err(|e| {
+            let (line, column) = e
+                .span()
+                .map(|s| line_column(text, s.start))
+                .unwrap_or((0, 0));
+            ParamsError::Parse {
+                path: origin.to_path_buf(),
+                line,
+                column,
+                message: e.message().to_string(),
+            }
+        })?;
+        let mut issues = Vec::new();
+        params.validate("", &mut issues);
+        if issues.is_empty() {
+            Ok(params)
+        } else {
+            Err(ParamsError::Invalid {
+                path: origin.to_path_buf(),
+                issues,
+            })
+        }
+    }
+
+    /// Reads, parses and validates a suspension file.
+    pub fn load(path: &Path) -> Result<Self, ParamsError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::from_toml_str(&text, path)
+    }
+}
+
+/// 1-based line and column of byte offset `at` in `text`.
+fn line_column(text: &str, at: usize) -> (usize, usize) {
+    let before = &text[..at.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}
+
+/// Why a suspension file could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ParamsError {
+    #[error("{}: cannot read the suspension file: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}:{line}:{column}: {message}", path.display())]
+    Parse {
+        path: PathBuf,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    #[error("{}: invalid suspension parameters: {}", path.display(), format_issues(issues))]
+    Invalid { path: PathBuf, issues: Vec<Issue> },
+}
+
+fn format_issues(issues: &[Issue]) -> String {
+    issues
+        .iter()
+        .map(|i| format!("{}: {}", i.field, i.message))
+        .collect::<Vec<_>>()
+        .join("; ")
+}
+
+/// Pushes an issue unless `value` is finite and strictly positive.
+fn require_positive(issues: &mut Vec<Issue>, field: String, value: f64) {
+    if !(value.is_finite() && value > 0.0) {
+        issues.push(Issue::new(field, format!("must be > 0, got {value}")));
+    }
+}
+
+/// Pushes an issue unless `value` is finite and not negative.
+fn require_non_negative(issues: &mut Vec<Issue>, field: String, value: f64) {
+    if !(value.is_finite() && value >= 0.0) {
+        issues.push(Issue::new(field, format!("must be >= 0, got {value}")));
+    }
+}
+
+impl Validate for SuspensionParams {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        let at = |section: &str, key: &str| join_path(&join_path(path, section), key);
+
+        if self.variant.name.trim().is_empty() {
+            issues.push(Issue::new(at("variant", "name"), "must not be empty"));
+        }
+
+        require_positive(
+            issues,
+            at("masses", "sprung_mass_kg"),
+            self.masses.sprung_mass_kg,
+        );
+        require_positive(
+            issues,
+            at("masses", "unsprung_mass_kg"),
+            self.masses.unsprung_mass_kg,
+        );
+
+        let s = &self.strut;
+        require_positive(issues, at("strut", "piston_diameter_mm"), s.piston_diameter_mm);
+        require_positive(issues, at("strut", "rod_diameter_mm"), s.rod_diameter_mm);
+        if s.rod_diameter_mm >= s.piston_diameter_mm {
+            issues.push(Issue::new(
+                at("strut", "rod_diameter_mm"),
+                format!(
+                    "rod diameter {} mm must be smaller than the piston diameter {} mm",
+                    s.rod_diameter_mm, s.piston_diameter_mm
+                ),
+            ));
+        }
+        require_positive(issues, at("strut", "stroke_mm"), s.stroke_mm);
+        if !(s.static_position_mm.is_finite()
+            && s.static_position_mm > 0.0
+            && s.static_position_mm < s.stroke_mm)
+        {
+            issues.push(Issue::new(
+                at("strut", "static_position_mm"),
+                format!(
+                    "must lie strictly inside the stroke (0, {}) mm, got {}",
+                    s.stroke_mm, s.static_position_mm
+                ),
+            ));
+        }
+
+        let g = &self.gas;
+        require_positive(issues, at("gas", "precharge_pressure_mpa"), g.precharge_pressure_mpa);
+        require_positive(issues, at("gas", "charge_volume_l"), g.charge_volume_l);
+        // Between isothermal (1) and a monatomic gas's adiabatic index (5/3).
+        if !(g.polytropic_index.is_finite() && (1.0..=5.0 / 3.0).contains(&g.polytropic_index)) {
+            issues.push(Issue::new(
+                at("gas", "polytropic_index"),
+                format!(
+                    "must be between 1 (isothermal) and 1.67, got {}",
+                    g.polytropic_index
+                ),
+            ));
+        }
+        require_non_negative(issues, at("gas", "static_compression_mm"), g.static_compression_mm);
+        let gas_area_m2 = self.areas().gas_m2();
+        let stroke_gas_m3 = gas_area_m2 * g.static_compression_mm * 1e-3;
+        if g.precharge_mode == PrechargeMode::Derived
+            && gas_area_m2 > 0.0
+            && stroke_gas_m3 >= g.charge_volume_l * 1e-3
+        {
+            issues.push(Issue::new(
+                at("gas", "static_compression_mm"),
+                format!(
+                    "{} mm of compression displaces {:.3} L, all of the {} L charge volume: no gas would be left at rest",
+                    g.static_compression_mm,
+                    stroke_gas_m3 * 1e3,
+                    g.charge_volume_l
+                ),
+            ));
+        }
+
+        let o = &self.orifices;
+        require_positive(issues, at("orifices", "thick_diameter_mm"), o.thick_diameter_mm);
+        require_positive(issues, at("orifices", "slender_diameter_mm"), o.slender_diameter_mm);
+        require_positive(issues, at("orifices", "slender_length_mm"), o.slender_length_mm);
+        if !(o.discharge_coefficient.is_finite()
+            && o.discharge_coefficient > 0.0
+            && o.discharge_coefficient <= 1.0)
+        {
+            issues.push(Issue::new(
+                at("orifices", "discharge_coefficient"),
+                format!("must be in (0, 1], got {}", o.discharge_coefficient),
+            ));
+        }
+        if o.thick_diameter_mm >= s.piston_diameter_mm {
+            issues.push(Issue::new(
+                at("orifices", "thick_diameter_mm"),
+                format!(
+                    "orifice {} mm must be smaller than the piston {} mm",
+                    o.thick_diameter_mm, s.piston_diameter_mm
+                ),
+            ));
+        }
+
+        require_positive(issues, at("oil", "density_kg_per_m3"), self.oil.density_kg_per_m3);
+        require_positive(
+            issues,
+            at("oil", "dynamic_viscosity_pa_s"),
+            self.oil.dynamic_viscosity_pa_s,
+        );
+
+        require_positive(issues, at("tire", "stiffness_n_per_m"), self.tire.stiffness_n_per_m);
+        require_non_negative(issues, at("tire", "damping_n_s_per_m"), self.tire.damping_n_s_per_m);
+
+        require_non_negative(issues, at("model", "damping_scale"), self.model.damping_scale);
+        require_positive(issues, at("model", "gravity_mps2"), self.model.gravity_mps2);
+    }
+}

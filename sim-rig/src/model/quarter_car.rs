@@ -1,0 +1,518 @@
+//! The two-mass quarter car of Eq. 13 on the bench: the mass block m_s on the strut, the unsprung
+//! plate m_u on the tire spring k_t, driven by the actuator displacement w(t). It owns the state,
+//! the equations of motion in the two forms, the step-by-step API the emulated bench nodes drive
+//! from their bus clock, and what the bench's sensors would read without noise.
+//!
+//! State: `[x_s, x_s', x_u, x_u']`, displacements in metres, positive up, measured from static
+//! equilibrium with the actuator at home (w = 0). The strut compression is `x = x_u - x_s`.
+//!
+//! - [`Form::Paper`]: Eq. 13 as printed, no gravity. The strut pushes the body with
+//!   `k_s(x) x + c_s(x') x'`, the state-dependent coefficients of Eqs. 11 and 12 evaluated at the
+//!   compression (or at its negative, `paper_compression_sign = "as_printed"`). At rest the gas is
+//!   at P0 and V0.
+//! - [`Form::Physical`]: the full forces of Eqs. 7 and 10, with gravity, about the computed static
+//!   equilibrium ([`super::equilibrium`]): the body gets `F_k(x_rest + x) + F_c(x') - m_s g`.
+//!
+//! Sensor zero: every displacement reads 0 at static equilibrium with the actuator at home, as the
+//! bench's sensors are zeroed before a run; the accelerometer reads x_s'' (its gravity offset
+//! removed by the same zeroing).
+
+use nalgebra::SVector;
+use serde::Serialize;
+
+use super::equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium};
+use super::integrator::rk4_step;
+use super::params::{CompressionSign, SuspensionParams};
+use super::strut::Strut;
+
+/// Which equations the quarter car integrates (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Form {
+    Paper,
+    Physical,
+}
+
+/// The actuator's displacement and velocity at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct ActuatorInput {
+    pub w_m: f64,
+    pub w_dot_mps: f64,
+}
+
+/// Positions and velocities of the two masses, from static equilibrium, positive up.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
+pub struct QuarterCarState {
+    pub sprung_displacement_m: f64,
+    pub sprung_velocity_mps: f64,
+    pub unsprung_displacement_m: f64,
+    pub unsprung_velocity_mps: f64,
+}
+
+/// What the bench's four sensors would read, without noise, plus the unsprung displacement
+/// (not a bench sensor; the paper's Fig. 16 shows it).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct SensorTruth {
+    /// Sensor 1, frame to mass block: x_s.
+    pub sprung_displacement_m: f64,
+    /// Sensor 2, accelerometer on the mass block: x_s''.
+    pub body_acceleration_mps2: f64,
+    /// Sensor 3, across the cylinder: x_s - x_u (positive in rebound).
+    pub suspension_deflection_m: f64,
+    /// Sensor 4, across the tire spring: x_u - w (positive when the spring is longer than at rest).
+    pub tire_deflection_m: f64,
+    /// k_t (x_u - w): the tire dynamic load as the report computes it from sensor 4.
+    pub tire_load_n: f64,
+    /// x_u.
+    pub unsprung_displacement_m: f64,
+}
+
+/// The strut's internal state: what the paper's Figs. 7 and 15 plot.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct StrutState {
+    /// x = x_u - x_s, from rest, m.
+    pub compression_m: f64,
+    /// x', m/s.
+    pub compression_rate_mps: f64,
+    /// The spring force the form applies to the body: `k_s(x) x` (paper) or Eq. 7 (physical), N.
+    pub spring_force_n: f64,
+    /// The damping force the form applies: `c_s(x') x'` (paper) or Eq. 10 (physical), N.
+    pub damping_force_n: f64,
+    /// Eq. 11 where the form evaluates it, N/m.
+    pub stiffness_n_per_m: f64,
+    /// Eq. 12 where the form evaluates it, N s/m.
+    pub damping_coefficient_n_s_per_m: f64,
+    /// Gas pressure, Pa.
+    pub gas_pressure_pa: f64,
+    /// Gas volume, m^3.
+    pub gas_volume_m3: f64,
+}
+
+/// Why the quarter car could not be built or advanced. A failed step leaves the state untouched.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ModelError {
+    #[error("time step {dt_s} s must be positive and finite")]
+    InvalidStep { dt_s: f64 },
+    #[error("maximum integration step {max_step_s} s must be positive and finite")]
+    InvalidMaxStep { max_step_s: f64 },
+    #[error("actuator input at t = {t_s:.4} s is not finite: w = {w_m} m, w' = {w_dot_mps} m/s")]
+    InvalidInput {
+        t_s: f64,
+        w_m: f64,
+        w_dot_mps: f64,
+    },
+    #[error(
+        "at t = {t_s:.4} s the strut travel {travel_mm:.1} mm from rest leaves its stroke \
+         ({min_mm:.0} to {max_mm:.0} mm from rest, compression positive)"
+    )]
+    StrokeExceeded {
+        t_s: f64,
+        travel_mm: f64,
+        min_mm: f64,
+        max_mm: f64,
+    },
+    #[error(
+        "at t = {t_s:.4} s the accumulator emptied of oil: gas volume {gas_volume_l:.3} L above the \
+         {charge_volume_l:.3} L charge volume, the strut tops out on the accumulator, outside the model"
+    )]
+    AccumulatorEmptied {
+        t_s: f64,
+        gas_volume_l: f64,
+        charge_volume_l: f64,
+    },
+    #[error("at t = {t_s:.4} s the gas volume fell to {gas_volume_l:.4} L: the gas spring collapsed")]
+    GasCollapsed { t_s: f64, gas_volume_l: f64 },
+    #[error("at t = {t_s:.4} s the state became non-finite: {state:?}")]
+    NonFinite { t_s: f64, state: [f64; 4] },
+    #[error("run settings: {0}")]
+    InvalidSettings(String),
+    #[error(transparent)]
+    Equilibrium(#[from] EquilibriumError),
+}
+
+type State = SVector<f64, 4>;
+
+/// The constant part of the equations of motion.
+#[derive(Debug, Clone)]
+struct Dynamics {
+    form: Form,
+    strut: Strut,
+    sprung_mass_kg: f64,
+    unsprung_mass_kg: f64,
+    tire_stiffness_n_per_m: f64,
+    tire_damping_n_s_per_m: f64,
+    /// g in the physical form, 0 in the paper form.
+    gravity_mps2: f64,
+    /// Paper form: +1 evaluates Eqs. 11/12 at the compression, -1 at its negative.
+    coefficient_sign: f64,
+    /// Strut compression at rest in the force laws' coordinate (0 in the paper form), m.
+    rest_compression_m: f64,
+    /// Tire spring compression at rest (0 in the paper form), m.
+    tire_preload_m: f64,
+    /// Allowed compression from rest: (full extension, full compression), m.
+    travel_limits_m: (f64, f64),
+}
+
+impl Dynamics {
+    /// Force of the strut on the body (up positive) at compression `x_m` and rate `x_dot_mps`.
+    fn strut_force_n(&self, x_m: f64, x_dot_mps: f64) -> f64 {
+        match self.form {
+            Form::Paper => {
+                let s = self.coefficient_sign;
+                self.strut.stiffness_n_per_m(s * x_m) * x_m
+                    + self.strut.damping_coefficient_n_s_per_m(s * x_dot_mps) * x_dot_mps
+            }
+            Form::Physical => {
+                self.strut.elastic_force_n(self.rest_compression_m + x_m)
+                    + self.strut.damping_force_n(x_dot_mps)
+            }
+        }
+    }
+
+    /// The coordinate the gas law is evaluated at for compression `x_m` from rest.
+    fn gas_coordinate_m(&self, x_m: f64) -> f64 {
+        match self.form {
+            Form::Paper => self.coefficient_sign * x_m,
+            Form::Physical => self.rest_compression_m + x_m,
+        }
+    }
+
+    fn tire_force_n(&self, y: &State, u: &ActuatorInput) -> f64 {
+        self.tire_stiffness_n_per_m * (self.tire_preload_m + u.w_m - y[2])
+            + self.tire_damping_n_s_per_m * (u.w_dot_mps - y[3])
+    }
+
+    fn derivative(&self, y: &State, u: &ActuatorInput) -> State {
+        let strut = self.strut_force_n(y[2] - y[0], y[3] - y[1]);
+        let tire = self.tire_force_n(y, u);
+        State::new(
+            y[1],
+            strut / self.sprung_mass_kg - self.gravity_mps2,
+            y[3],
+            (tire - strut) / self.unsprung_mass_kg - self.gravity_mps2,
+        )
+    }
+
+    /// Checks that a state is inside the model's validity; `t_s` dates the error.
+    fn check(&self, y: &State, t_s: f64) -> Result<(), ModelError> {
+        if !y.iter().all(|v| v.is_finite()) {
+            return Err(ModelError::NonFinite {
+                t_s,
+                state: [y[0], y[1], y[2], y[3]],
+            });
+        }
+        let x_m = y[2] - y[0];
+        let (min_m, max_m) = self.travel_limits_m;
+        if !(min_m..=max_m).contains(&x_m) {
+            return Err(ModelError::StrokeExceeded {
+                t_s,
+                travel_mm: x_m * 1e3,
+                min_mm: min_m * 1e3,
+                max_mm: max_m * 1e3,
+            });
+        }
+        let volume_m3 = self.strut.gas_volume_m3(self.gas_coordinate_m(x_m));
+        if volume_m3 <= 0.0 {
+            return Err(ModelError::GasCollapsed {
+                t_s,
+                gas_volume_l: volume_m3 * 1e3,
+            });
+        }
+        // The paper form has no accumulator shell: its rest state is V0 and rebound expands past it.
+        if self.form == Form::Physical && volume_m3 > self.strut.charge_volume_m3 {
+            return Err(ModelError::AccumulatorEmptied {
+                t_s,
+                gas_volume_l: volume_m3 * 1e3,
+                charge_volume_l: self.strut.charge_volume_m3 * 1e3,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The quarter car on the bench, advanced step by step.
+#[derive(Debug, Clone)]
+pub struct QuarterCar {
+    dynamics: Dynamics,
+    equilibrium: Option<StaticEquilibrium>,
+    max_step_s: f64,
+    t_s: f64,
+    state: State,
+    input: ActuatorInput,
+}
+
+impl QuarterCar {
+    /// The substep the tests show converged on every RMS metric (see `docs/model.md`).
+    pub const DEFAULT_MAX_STEP_S: f64 = 1e-3;
+
+    /// A quarter car at rest at t = 0 with the actuator at home. `max_step_s` bounds the RK4
+    /// substep; every call to [`Self::step`] or [`Self::advance_to`] is split into equal substeps
+    /// no longer than it. `params` must be validated (as [`SuspensionParams::load`] does).
+    pub fn new(params: &SuspensionParams, form: Form, max_step_s: f64) -> Result<Self, ModelError> {
+        if !(max_step_s.is_finite() && max_step_s > 0.0) {
+            return Err(ModelError::InvalidMaxStep { max_step_s });
+        }
+        let file_strut = Strut::from_params(params);
+        let (strut, equilibrium, gravity_mps2) = match form {
+            Form::Paper => (file_strut, None, 0.0),
+            Form::Physical => {
+                let eq = static_equilibrium(params)?;
+                (
+                    file_strut.with_precharge(eq.precharge_pa),
+                    Some(eq),
+                    params.model.gravity_mps2,
+                )
+            }
+        };
+        let static_position_m = params.strut.static_position_mm * 1e-3;
+        let dynamics = Dynamics {
+            form,
+            strut,
+            sprung_mass_kg: params.masses.sprung_mass_kg,
+            unsprung_mass_kg: params.masses.unsprung_mass_kg,
+            tire_stiffness_n_per_m: params.tire.stiffness_n_per_m,
+            tire_damping_n_s_per_m: params.tire.damping_n_s_per_m,
+            gravity_mps2,
+            coefficient_sign: match params.model.paper_compression_sign {
+                CompressionSign::Physical => 1.0,
+                CompressionSign::AsPrinted => -1.0,
+            },
+            rest_compression_m: equilibrium.map_or(0.0, |e| e.compression_m),
+            tire_preload_m: equilibrium.map_or(0.0, |e| e.tire_compression_m),
+            travel_limits_m: (
+                -static_position_m,
+                params.strut.stroke_mm * 1e-3 - static_position_m,
+            ),
+        };
+        Ok(Self {
+            dynamics,
+            equilibrium,
+            max_step_s,
+            t_s: 0.0,
+            state: State::zeros(),
+            input: ActuatorInput::default(),
+        })
+    }
+
+    /// Puts the car at rest at `t_s` on an actuator held still at `w_m`: both masses sit `w_m`
+    /// above their home-position equilibrium.
+    pub fn reset_at_rest(&mut self, t_s: f64, w_m: f64) {
+        self.t_s = t_s;
+        self.state = State::new(w_m, 0.0, w_m, 0.0);
+        self.input = ActuatorInput {
+            w_m,
+            w_dot_mps: 0.0,
+        };
+    }
+
+    /// Sets the masses' positions and velocities (from rest) without moving the clock or the
+    /// actuator: initial conditions for free-vibration studies.
+    pub fn set_state(&mut self, s: QuarterCarState) -> Result<(), ModelError> {
+        let y = State::new(
+            s.sprung_displacement_m,
+            s.sprung_velocity_mps,
+            s.unsprung_displacement_m,
+            s.unsprung_velocity_mps,
+        );
+        self.dynamics.check(&y, self.t_s)?;
+        self.state = y;
+        Ok(())
+    }
+
+    pub fn form(&self) -> Form {
+        self.dynamics.form
+    }
+
+    /// Model time, s.
+    pub fn t_s(&self) -> f64 {
+        self.t_s
+    }
+
+    /// The actuator input at the current time.
+    pub fn input(&self) -> ActuatorInput {
+        self.input
+    }
+
+    pub fn max_step_s(&self) -> f64 {
+        self.max_step_s
+    }
+
+    /// The physical form's static equilibrium; `None` in the paper form.
+    pub fn equilibrium(&self) -> Option<&StaticEquilibrium> {
+        self.equilibrium.as_ref()
+    }
+
+    pub fn state(&self) -> QuarterCarState {
+        let y = &self.state;
+        QuarterCarState {
+            sprung_displacement_m: y[0],
+            sprung_velocity_mps: y[1],
+            unsprung_displacement_m: y[2],
+            unsprung_velocity_mps: y[3],
+        }
+    }
+
+    /// Advances by `dt_s` to a new actuator sample: the actuator moves from its previous sample
+    /// (position and velocity at the current time) to `(w_m, w_dot_mps)` at `t + dt_s` along the
+    /// cubic Hermite curve through both, so a servo known only sample by sample drives the model
+    /// with a motion continuous in position and velocity that passes exactly through every sample.
+    pub fn step(&mut self, dt_s: f64, w_m: f64, w_dot_mps: f64) -> Result<(), ModelError> {
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(ModelError::InvalidStep { dt_s });
+        }
+        let (t0, a) = (self.t_s, self.input);
+        let b = ActuatorInput { w_m, w_dot_mps };
+        self.advance_to(t0 + dt_s, |t| hermite(a, b, dt_s, t - t0))
+    }
+
+    /// Advances to `t_end_s` with the actuator following `input(t_s)` exactly (an analytic signal):
+    /// it is sampled at the start, middle and end of every substep.
+    pub fn advance_to(
+        &mut self,
+        t_end_s: f64,
+        mut input: impl FnMut(f64) -> ActuatorInput,
+    ) -> Result<(), ModelError> {
+        let span_s = t_end_s - self.t_s;
+        if !(span_s.is_finite() && span_s > 0.0) {
+            return Err(ModelError::InvalidStep { dt_s: span_s });
+        }
+        let substeps = (span_s / self.max_step_s - 1e-9).ceil().max(1.0) as usize;
+        let h = span_s / substeps as f64;
+        let mut sample = |t_s: f64| {
+            let u = input(t_s);
+            if u.w_m.is_finite() && u.w_dot_mps.is_finite() {
+                Ok(u)
+            } else {
+                Err(ModelError::InvalidInput {
+                    t_s,
+                    w_m: u.w_m,
+                    w_dot_mps: u.w_dot_mps,
+                })
+            }
+        };
+        let dynamics = &self.dynamics;
+        let mut y = self.state;
+        let mut u0 = sample(self.t_s)?;
+        for i in 0..substeps {
+            let t0 = self.t_s + i as f64 * h;
+            let t1 = if i + 1 == substeps { t_end_s } else { t0 + h };
+            let u_mid = sample(t0 + h / 2.0)?;
+            let u1 = sample(t1)?;
+            y = rk4_step(&y, h, &u0, &u_mid, &u1, |y, u| dynamics.derivative(y, u));
+            dynamics.check(&y, t1)?;
+            u0 = u1;
+        }
+        self.state = y;
+        self.input = u0;
+        self.t_s = t_end_s;
+        Ok(())
+    }
+
+    /// What the sensors read now.
+    pub fn sensors(&self) -> SensorTruth {
+        let y = &self.state;
+        let tire_deflection_m = y[2] - self.input.w_m;
+        SensorTruth {
+            sprung_displacement_m: y[0],
+            body_acceleration_mps2: self.dynamics.derivative(y, &self.input)[1],
+            suspension_deflection_m: y[0] - y[2],
+            tire_deflection_m,
+            tire_load_n: self.dynamics.tire_stiffness_n_per_m * tire_deflection_m,
+            unsprung_displacement_m: y[2],
+        }
+    }
+
+    /// The strut's forces, coefficients and gas state now.
+    pub fn strut(&self) -> StrutState {
+        let d = &self.dynamics;
+        let (x_m, x_dot_mps) = (self.state[2] - self.state[0], self.state[3] - self.state[1]);
+        let gas_x_m = d.gas_coordinate_m(x_m);
+        let (spring_force_n, damping_force_n, rate_for_coefficient) = match d.form {
+            Form::Paper => {
+                let s = d.coefficient_sign;
+                (
+                    d.strut.stiffness_n_per_m(gas_x_m) * x_m,
+                    d.strut.damping_coefficient_n_s_per_m(s * x_dot_mps) * x_dot_mps,
+                    s * x_dot_mps,
+                )
+            }
+            Form::Physical => (
+                d.strut.elastic_force_n(gas_x_m),
+                d.strut.damping_force_n(x_dot_mps),
+                x_dot_mps,
+            ),
+        };
+        StrutState {
+            compression_m: x_m,
+            compression_rate_mps: x_dot_mps,
+            spring_force_n,
+            damping_force_n,
+            stiffness_n_per_m: d.strut.stiffness_n_per_m(gas_x_m),
+            damping_coefficient_n_s_per_m: d.strut.damping_coefficient_n_s_per_m(rate_for_coefficient),
+            gas_pressure_pa: d.strut.gas_pressure_pa(gas_x_m),
+            gas_volume_m3: d.strut.gas_volume_m3(gas_x_m),
+        }
+    }
+
+    /// Mechanical energy with the actuator held at its current position, J, zero at rest with the
+    /// actuator at home: kinetic + strut spring potential + tire spring + (physical) gravity.
+    /// With the actuator still it can only fall; the damping and the tire damper dissipate it.
+    pub fn energy_j(&self) -> f64 {
+        let d = &self.dynamics;
+        let y = &self.state;
+        let kinetic = 0.5 * d.sprung_mass_kg * y[1] * y[1] + 0.5 * d.unsprung_mass_kg * y[3] * y[3];
+        let x_m = y[2] - y[0];
+        let tire_m = d.tire_preload_m + self.input.w_m - y[2];
+        let tire = 0.5 * d.tire_stiffness_n_per_m * (tire_m * tire_m - d.tire_preload_m * d.tire_preload_m);
+        let potential = match d.form {
+            Form::Paper => d.strut.paper_spring_energy_j(d.coefficient_sign * x_m),
+            Form::Physical => {
+                d.strut.elastic_energy_j(d.rest_compression_m + x_m)
+                    - d.strut.elastic_energy_j(d.rest_compression_m)
+                    + d.gravity_mps2 * (d.sprung_mass_kg * y[0] + d.unsprung_mass_kg * y[2])
+            }
+        };
+        kinetic + potential + tire
+    }
+}
+
+/// The cubic Hermite curve from `a` (at 0) to `b` (at `dt_s`), evaluated at `tau_s`.
+fn hermite(a: ActuatorInput, b: ActuatorInput, dt_s: f64, tau_s: f64) -> ActuatorInput {
+    let s = tau_s / dt_s;
+    let (s2, s3) = (s * s, s * s * s);
+    let w_m = (2.0 * s3 - 3.0 * s2 + 1.0) * a.w_m
+        + (s3 - 2.0 * s2 + s) * dt_s * a.w_dot_mps
+        + (-2.0 * s3 + 3.0 * s2) * b.w_m
+        + (s3 - s2) * dt_s * b.w_dot_mps;
+    let w_dot_mps = ((6.0 * s2 - 6.0 * s) * a.w_m + (-6.0 * s2 + 6.0 * s) * b.w_m) / dt_s
+        + (3.0 * s2 - 4.0 * s + 1.0) * a.w_dot_mps
+        + (3.0 * s2 - 2.0 * s) * b.w_dot_mps;
+    ActuatorInput { w_m, w_dot_mps }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn hermite_passes_through_both_samples_with_their_slopes() {
+        let a = ActuatorInput {
+            w_m: 0.01,
+            w_dot_mps: -0.2,
+        };
+        let b = ActuatorInput {
+            w_m: 0.03,
+            w_dot_mps: 0.5,
+        };
+        let dt = 1e-3;
+        let start = hermite(a, b, dt, 0.0);
+        let end = hermite(a, b, dt, dt);
+        assert!((start.w_m - a.w_m).abs() < 1e-15 && (start.w_dot_mps - a.w_dot_mps).abs() < 1e-12);
+        assert!((end.w_m - b.w_m).abs() < 1e-15 && (end.w_dot_mps - b.w_dot_mps).abs() < 1e-12);
+        // The velocity is the derivative of the position.
+        let tau = 0.37e-3;
+        let h = 1e-9;
+        let numeric = (hermite(a, b, dt, tau + h).w_m - hermite(a, b, dt, tau - h).w_m) / (2.0 * h);
+        assert!((numeric - hermite(a, b, dt, tau).w_dot_mps).abs() < 1e-5);
+    }
+}

@@ -1,0 +1,192 @@
+//! Offline simulation: one run of the quarter car under an excitation signal, sampled at an output
+//! rate like the bench's DAQ, and the run's RMS and peak figures computed with rig-core's metric
+//! functions (the same ones the campaign report uses).
+//!
+//! Samples are taken at `t_k = k / rate_hz` for `k = 0 .. round(duration_s * rate_hz)` (the end
+//! excluded), starting at rest with the actuator at the signal's initial position. Between samples
+//! the model follows the signal exactly (it is evaluated at every RK4 stage).
+
+use rig_core::excitation::Signal;
+use rig_core::metrics::{peak_abs, rms};
+use serde::Serialize;
+
+use super::params::SuspensionParams;
+use super::quarter_car::{ActuatorInput, Form, ModelError, QuarterCar, SensorTruth, StrutState};
+
+/// How a run is sampled and integrated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunSettings {
+    pub form: Form,
+    /// Length of the recorded window, s.
+    pub duration_s: f64,
+    /// Output (DAQ) sample rate, Hz.
+    pub rate_hz: f64,
+    /// Longest RK4 substep, s.
+    pub max_step_s: f64,
+}
+
+/// The sampled run, one column per quantity.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trace {
+    pub t_s: Vec<f64>,
+    pub actuator_m: Vec<f64>,
+    pub sprung_displacement_m: Vec<f64>,
+    pub unsprung_displacement_m: Vec<f64>,
+    pub body_acceleration_mps2: Vec<f64>,
+    pub suspension_deflection_m: Vec<f64>,
+    pub tire_deflection_m: Vec<f64>,
+    pub tire_load_n: Vec<f64>,
+    pub spring_force_n: Vec<f64>,
+    pub damping_force_n: Vec<f64>,
+    pub stiffness_n_per_m: Vec<f64>,
+    pub damping_coefficient_n_s_per_m: Vec<f64>,
+}
+
+impl Trace {
+    fn with_capacity(n: usize) -> Self {
+        let v = || Vec::with_capacity(n);
+        Self {
+            t_s: v(),
+            actuator_m: v(),
+            sprung_displacement_m: v(),
+            unsprung_displacement_m: v(),
+            body_acceleration_mps2: v(),
+            suspension_deflection_m: v(),
+            tire_deflection_m: v(),
+            tire_load_n: v(),
+            spring_force_n: v(),
+            damping_force_n: v(),
+            stiffness_n_per_m: v(),
+            damping_coefficient_n_s_per_m: v(),
+        }
+    }
+
+    fn push(&mut self, t_s: f64, w_m: f64, s: &SensorTruth, strut: &StrutState) {
+        self.t_s.push(t_s);
+        self.actuator_m.push(w_m);
+        self.sprung_displacement_m.push(s.sprung_displacement_m);
+        self.unsprung_displacement_m.push(s.unsprung_displacement_m);
+        self.body_acceleration_mps2.push(s.body_acceleration_mps2);
+        self.suspension_deflection_m.push(s.suspension_deflection_m);
+        self.tire_deflection_m.push(s.tire_deflection_m);
+        self.tire_load_n.push(s.tire_load_n);
+        self.spring_force_n.push(strut.spring_force_n);
+        self.damping_force_n.push(strut.damping_force_n);
+        self.stiffness_n_per_m.push(strut.stiffness_n_per_m);
+        self.damping_coefficient_n_s_per_m
+            .push(strut.damping_coefficient_n_s_per_m);
+    }
+
+    /// The columns in CSV order, with their header names.
+    pub fn columns(&self) -> [(&'static str, &[f64]); 12] {
+        [
+            ("t_s", &self.t_s),
+            ("actuator_m", &self.actuator_m),
+            ("sprung_displacement_m", &self.sprung_displacement_m),
+            ("unsprung_displacement_m", &self.unsprung_displacement_m),
+            ("body_acceleration_mps2", &self.body_acceleration_mps2),
+            ("suspension_deflection_m", &self.suspension_deflection_m),
+            ("tire_deflection_m", &self.tire_deflection_m),
+            ("tire_load_n", &self.tire_load_n),
+            ("spring_force_n", &self.spring_force_n),
+            ("damping_force_n", &self.damping_force_n),
+            ("stiffness_n_per_m", &self.stiffness_n_per_m),
+            ("damping_coefficient_n_s_per_m", &self.damping_coefficient_n_s_per_m),
+        ]
+    }
+
+    /// Writes the trace as CSV with a header line.
+    pub fn write_csv(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
+        let columns = self.columns();
+        let header: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
+        writeln!(out, "{}", header.join(","))?;
+        for i in 0..self.t_s.len() {
+            let row: Vec<String> = columns.iter().map(|(_, c)| format!("{:.9e}", c[i])).collect();
+            writeln!(out, "{}", row.join(","))?;
+        }
+        Ok(())
+    }
+}
+
+/// RMS and peak (largest absolute value) of one quantity over the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Figure {
+    pub rms: f64,
+    pub peak: f64,
+}
+
+impl Figure {
+    fn of(samples: &[f64]) -> Self {
+        Self {
+            rms: rms(samples),
+            peak: peak_abs(samples),
+        }
+    }
+}
+
+/// The paper's evaluation indicators (Tables 6 and 7) for one run, plus the sprung displacement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunMetrics {
+    pub body_acceleration_mps2: Figure,
+    pub suspension_deflection_m: Figure,
+    pub tire_deflection_m: Figure,
+    pub tire_dynamic_load_n: Figure,
+    pub sprung_displacement_m: Figure,
+}
+
+impl RunMetrics {
+    pub fn of(trace: &Trace) -> Self {
+        Self {
+            body_acceleration_mps2: Figure::of(&trace.body_acceleration_mps2),
+            suspension_deflection_m: Figure::of(&trace.suspension_deflection_m),
+            tire_deflection_m: Figure::of(&trace.tire_deflection_m),
+            tire_dynamic_load_n: Figure::of(&trace.tire_load_n),
+            sprung_displacement_m: Figure::of(&trace.sprung_displacement_m),
+        }
+    }
+}
+
+/// A finished run.
+#[derive(Debug, Clone)]
+pub struct Run {
+    pub trace: Trace,
+    pub metrics: RunMetrics,
+}
+
+/// Simulates one run of `params` under `signal`.
+pub fn simulate(
+    params: &SuspensionParams,
+    signal: &dyn Signal,
+    settings: &RunSettings,
+) -> Result<Run, ModelError> {
+    if !(settings.rate_hz.is_finite() && settings.rate_hz > 0.0) {
+        return Err(ModelError::InvalidSettings(format!(
+            "output rate {} Hz must be positive and finite",
+            settings.rate_hz
+        )));
+    }
+    let samples = (settings.duration_s * settings.rate_hz).round();
+    if !(samples.is_finite() && samples >= 1.0) {
+        return Err(ModelError::InvalidSettings(format!(
+            "duration {} s at {} Hz gives no sample",
+            settings.duration_s, settings.rate_hz
+        )));
+    }
+    let samples = samples as usize;
+    let mut car = QuarterCar::new(params, settings.form, settings.max_step_s)?;
+    car.reset_at_rest(0.0, signal.displacement_m(0.0));
+    let input = |t_s: f64| ActuatorInput {
+        w_m: signal.displacement_m(t_s),
+        w_dot_mps: signal.velocity_mps(t_s),
+    };
+    let mut trace = Trace::with_capacity(samples);
+    for k in 0..samples {
+        let t_s = k as f64 / settings.rate_hz;
+        if k > 0 {
+            car.advance_to(t_s, input)?;
+        }
+        trace.push(t_s, car.input().w_m, &car.sensors(), &car.strut());
+    }
+    let metrics = RunMetrics::of(&trace);
+    Ok(Run { trace, metrics })
+}

@@ -1,0 +1,273 @@
+//! The hydro-pneumatic strut's force laws, as printed in section 2.1.2 of the paper, in SI units:
+//! the elastic force (Eq. 7), the damping force (Eq. 10), and their derivatives, the stiffness and
+//! damping coefficients (Eqs. 11 and 12). Pure functions of the strut compression `x_m` (positive
+//! when the strut shortens, measured from the point where the gas is at P0 and V0) and its rate
+//! `x_dot_mps`; also the potential energies the energy checks need.
+//!
+//! The interpretation choices (which areas A1 and A2 are, how Eq. 10's mixed-unit denominator is
+//! summed, the damping scale) are fixed when a [`Strut`] is built from the parameters.
+
+use std::f64::consts::PI;
+
+use super::params::{OrificeSum, SuspensionParams};
+
+/// The strut's constants in SI units, derived once from a [`SuspensionParams`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Strut {
+    /// A1, m^2.
+    pub a1_m2: f64,
+    /// A2, m^2.
+    pub a2_m2: f64,
+    /// A2 - A1, the area the gas pressure acts on, m^2.
+    pub gas_area_m2: f64,
+    /// P0, Pa.
+    pub precharge_pa: f64,
+    /// V0, m^3.
+    pub charge_volume_m3: f64,
+    /// r.
+    pub polytropic_index: f64,
+    /// rho, kg/m^3.
+    pub density_kg_per_m3: f64,
+    /// C_q A_z, m^2: the thick orifice's effective area.
+    pub orifice_effective_area_m2: f64,
+    /// pi d_j^4 / (128 mu L), m^3/(Pa s): the slender orifices' laminar conductance.
+    pub laminar_conductance_m3_per_pa_s: f64,
+    pub orifice_sum: OrificeSum,
+    /// Multiplies Eq. 10 and Eq. 12.
+    pub damping_scale: f64,
+}
+
+impl Strut {
+    /// The strut of a suspension file, with the file's precharge.
+    pub fn from_params(p: &SuspensionParams) -> Self {
+        let areas = p.areas();
+        let d_z_m = p.orifices.thick_diameter_mm * 1e-3;
+        let d_j_m = p.orifices.slender_diameter_mm * 1e-3;
+        let length_m = p.orifices.slender_length_mm * 1e-3;
+        Self {
+            a1_m2: areas.a1_m2,
+            a2_m2: areas.a2_m2,
+            gas_area_m2: areas.gas_m2(),
+            precharge_pa: p.gas.precharge_pressure_mpa * 1e6,
+            charge_volume_m3: p.gas.charge_volume_l * 1e-3,
+            polytropic_index: p.gas.polytropic_index,
+            density_kg_per_m3: p.oil.density_kg_per_m3,
+            orifice_effective_area_m2: p.orifices.discharge_coefficient * PI * d_z_m * d_z_m / 4.0,
+            laminar_conductance_m3_per_pa_s: PI * d_j_m.powi(4)
+                / (128.0 * p.oil.dynamic_viscosity_pa_s * length_m),
+            orifice_sum: p.model.orifice_sum,
+            damping_scale: p.model.damping_scale,
+        }
+    }
+
+    /// The same strut with another precharge (the physical form may derive its own).
+    pub fn with_precharge(mut self, precharge_pa: f64) -> Self {
+        self.precharge_pa = precharge_pa;
+        self
+    }
+
+    /// Gas volume V = V0 - (A2 - A1) x, m^3.
+    pub fn gas_volume_m3(&self, x_m: f64) -> f64 {
+        self.charge_volume_m3 - self.gas_area_m2 * x_m
+    }
+
+    /// Gas pressure p = P0 (V0 / V)^r, Pa.
+    pub fn gas_pressure_pa(&self, x_m: f64) -> f64 {
+        self.precharge_pa * (self.charge_volume_m3 / self.gas_volume_m3(x_m)).powf(self.polytropic_index)
+    }
+
+    /// Eq. 7: F_k = P0 V0^r (A2 - A1) / [V0 - (A2 - A1) x]^r, N.
+    pub fn elastic_force_n(&self, x_m: f64) -> f64 {
+        self.gas_pressure_pa(x_m) * self.gas_area_m2
+    }
+
+    /// Eq. 11: k_s = r P0 V0^r (A2 - A1)^2 / [V0 - (A2 - A1) x]^(r+1) = dF_k/dx, N/m.
+    pub fn stiffness_n_per_m(&self, x_m: f64) -> f64 {
+        self.polytropic_index * self.gas_pressure_pa(x_m) * self.gas_area_m2 * self.gas_area_m2
+            / self.gas_volume_m3(x_m)
+    }
+
+    /// Eq. 10's bracket `C_q A_z + pi d_j^4 / (128 mu L) (1/2 + 1/2 sign x')`: the check valve adds
+    /// the slender path in compression (x' > 0). Under `OrificeSum::OrificeOnly`, `C_q A_z`.
+    fn orifice_term(&self, x_dot_mps: f64) -> f64 {
+        match self.orifice_sum {
+            OrificeSum::AsPrinted => {
+                let open = 0.5 + 0.5 * sign(x_dot_mps);
+                self.orifice_effective_area_m2 + self.laminar_conductance_m3_per_pa_s * open
+            }
+            OrificeSum::OrificeOnly => self.orifice_effective_area_m2,
+        }
+    }
+
+    /// Coefficient of Eq. 10's quadratic term: F = q x'|x'| with q = rho A2^3 / (2 [..]^2), N s^2/m^2.
+    fn quadratic_coefficient(&self, x_dot_mps: f64) -> f64 {
+        let d = self.orifice_term(x_dot_mps);
+        self.density_kg_per_m3 * self.a2_m2.powi(3) / (2.0 * d * d)
+    }
+
+    /// Coefficient of Eq. 10's linear term, 128 mu L A1 (A2 + A1) / (pi d_j^4), N s/m.
+    pub fn laminar_coefficient_n_s_per_m(&self) -> f64 {
+        self.a1_m2 * (self.a2_m2 + self.a1_m2) / self.laminar_conductance_m3_per_pa_s
+    }
+
+    /// Eq. 10 (times the damping scale), N; positive when it resists compression (x' > 0).
+    pub fn damping_force_n(&self, x_dot_mps: f64) -> f64 {
+        let quadratic = self.quadratic_coefficient(x_dot_mps) * x_dot_mps * x_dot_mps.abs();
+        let laminar = self.laminar_coefficient_n_s_per_m() * x_dot_mps;
+        self.damping_scale * (quadratic + laminar)
+    }
+
+    /// Eq. 12 (times the damping scale) = dF_c/dx', N s/m.
+    pub fn damping_coefficient_n_s_per_m(&self, x_dot_mps: f64) -> f64 {
+        let quadratic = 2.0 * self.quadratic_coefficient(x_dot_mps) * x_dot_mps.abs();
+        self.damping_scale * (quadratic + self.laminar_coefficient_n_s_per_m())
+    }
+
+    /// Integral of Eq. 7 from 0 to x: the gas energy stored by compressing the strut by x, J.
+    pub fn elastic_energy_j(&self, x_m: f64) -> f64 {
+        let (p0, v0, r) = (
+            self.precharge_pa,
+            self.charge_volume_m3,
+            self.polytropic_index,
+        );
+        let v = self.gas_volume_m3(x_m);
+        if is_isothermal(r) {
+            p0 * v0 * (v0 / v).ln()
+        } else {
+            p0 * v0.powf(r) * (v.powf(1.0 - r) - v0.powf(1.0 - r)) / (r - 1.0)
+        }
+    }
+
+    /// Integral of k_s(xi) xi from 0 to x: the potential of the paper form's spring force
+    /// k_s(x) x, J. (The paper form multiplies Eq. 11 by the deflection, which is not Eq. 7.)
+    pub fn paper_spring_energy_j(&self, x_m: f64) -> f64 {
+        let (p0, v0, r) = (
+            self.precharge_pa,
+            self.charge_volume_m3,
+            self.polytropic_index,
+        );
+        let v = self.gas_volume_m3(x_m);
+        // With u = V0 - A xi: k_s xi dxi = -r P0 V0^r (V0 u^(-r-1) - u^(-r)) du.
+        let antiderivative = |u: f64| {
+            if is_isothermal(r) {
+                p0 * v0 * (v0 / u + u.ln())
+            } else {
+                r * p0 * v0.powf(r) * (v0 * u.powf(-r) / r - u.powf(1.0 - r) / (r - 1.0))
+            }
+        };
+        antiderivative(v) - antiderivative(v0)
+    }
+}
+
+/// The printed sign(): -1, 0 or 1.
+fn sign(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// r = 1 needs the logarithmic antiderivatives; below 1e-9 the power forms lose all precision.
+fn is_isothermal(r: f64) -> bool {
+    (r - 1.0).abs() < 1e-9
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn strut(r: f64) -> Strut {
+        Strut {
+            a1_m2: circle(0.035),
+            a2_m2: circle(0.063),
+            gas_area_m2: circle(0.063) - circle(0.035),
+            precharge_pa: 12e6,
+            charge_volume_m3: 2.5e-3,
+            polytropic_index: r,
+            density_kg_per_m3: 870.0,
+            orifice_effective_area_m2: 0.82 * circle(0.004),
+            laminar_conductance_m3_per_pa_s: PI * 0.004f64.powi(4) / (128.0 * 0.04 * 0.02),
+            orifice_sum: OrificeSum::AsPrinted,
+            damping_scale: 1.0,
+        }
+    }
+
+    fn circle(d_m: f64) -> f64 {
+        PI * d_m * d_m / 4.0
+    }
+
+    /// Composite Simpson over [0, x] with n (even) panels.
+    fn simpson(f: impl Fn(f64) -> f64, x: f64, n: usize) -> f64 {
+        let h = x / n as f64;
+        let inner: f64 = (1..n)
+            .map(|i| f(i as f64 * h) * if i % 2 == 1 { 4.0 } else { 2.0 })
+            .sum();
+        (f(0.0) + inner + f(x)) * h / 3.0
+    }
+
+    #[test]
+    fn eq7_at_rest_is_precharge_times_area() {
+        let s = strut(1.4);
+        assert!((s.elastic_force_n(0.0) - 12e6 * s.gas_area_m2).abs() < 1e-9);
+    }
+
+    #[test]
+    fn eq11_is_the_derivative_of_eq7() {
+        for r in [1.0, 1.4] {
+            let s = strut(r);
+            for x in [-0.1, 0.0, 0.05, 0.2] {
+                let h = 1e-6;
+                let numeric = (s.elastic_force_n(x + h) - s.elastic_force_n(x - h)) / (2.0 * h);
+                let k = s.stiffness_n_per_m(x);
+                assert!((numeric - k).abs() / k < 1e-7, "r {r} x {x}: {numeric} vs {k}");
+            }
+        }
+    }
+
+    #[test]
+    fn eq12_is_the_derivative_of_eq10_away_from_zero() {
+        let s = strut(1.4);
+        for v in [-1.0, -0.1, 0.05, 0.7] {
+            let h = 1e-7;
+            let numeric = (s.damping_force_n(v + h) - s.damping_force_n(v - h)) / (2.0 * h);
+            let c = s.damping_coefficient_n_s_per_m(v);
+            assert!((numeric - c).abs() / c < 1e-6, "v {v}: {numeric} vs {c}");
+        }
+    }
+
+    #[test]
+    fn eq10_matches_a_hand_evaluation_at_one_metre_per_second() {
+        // rho A2^3 / (2 (C_q A_z + G)^2) + 128 mu L A1 (A2 + A1) / (pi d_j^4), evaluated term by term.
+        let s = strut(1.4);
+        let a2 = circle(0.063);
+        let a1 = circle(0.035);
+        let g = PI * 0.004f64.powi(4) / (128.0 * 0.04 * 0.02);
+        let d = 0.82 * circle(0.004) + g;
+        let expected = 870.0 * a2.powi(3) / (2.0 * d * d) + a1 * (a2 + a1) / g;
+        assert!((s.damping_force_n(1.0) - expected).abs() < 1e-6);
+        // About 124 kN, the figure an independent implementation of the printed equation gives.
+        assert!((s.damping_force_n(1.0) - 124.4e3).abs() < 1.0e3, "{}", s.damping_force_n(1.0));
+        // Rebound: the check valve closes, so the bracket loses G and the force is (slightly) larger.
+        assert!(-s.damping_force_n(-1.0) > s.damping_force_n(1.0));
+    }
+
+    #[test]
+    fn energies_integrate_their_forces() {
+        for r in [1.0, 1.4] {
+            let s = strut(r);
+            for x in [-0.15, 0.08, 0.3] {
+                let gas = simpson(|xi| s.elastic_force_n(xi), x, 2000);
+                assert!((s.elastic_energy_j(x) - gas).abs() < 1e-9 * gas.abs().max(1.0));
+                let paper = simpson(|xi| s.stiffness_n_per_m(xi) * xi, x, 2000);
+                assert!(
+                    (s.paper_spring_energy_j(x) - paper).abs() < 1e-8 * paper.abs().max(1.0),
+                    "r {r} x {x}: {} vs {paper}",
+                    s.paper_spring_energy_j(x)
+                );
+            }
+        }
+    }
+}
