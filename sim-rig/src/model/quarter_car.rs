@@ -454,9 +454,9 @@ impl QuarterCar {
         }
     }
 
-    /// Mechanical energy with the actuator held at its current position, J, zero at rest with the
-    /// actuator at home: kinetic + strut spring potential + tire spring + (physical) gravity.
-    /// With the actuator still it can only fall; the damping and the tire damper dissipate it.
+    /// Mechanical energy with the actuator held at its current position w, J, zero at rest on it:
+    /// kinetic + strut spring potential + tire spring + (physical form) gravity, heights taken
+    /// from w. With the actuator still it can only fall; the strut and tire dampers dissipate it.
     pub fn energy_j(&self) -> f64 {
         let d = &self.dynamics;
         let y = &self.state;
@@ -469,7 +469,9 @@ impl QuarterCar {
             Form::Physical => {
                 d.strut.elastic_energy_j(d.rest_compression_m + x_m)
                     - d.strut.elastic_energy_j(d.rest_compression_m)
-                    + d.gravity_mps2 * (d.sprung_mass_kg * y[0] + d.unsprung_mass_kg * y[2])
+                    + d.gravity_mps2
+                        * (d.sprung_mass_kg * (y[0] - self.input.w_m)
+                            + d.unsprung_mass_kg * (y[2] - self.input.w_m))
             }
         };
         kinetic + potential + tire
