@@ -1,0 +1,20 @@
+//! The `sim-rig` command line: the subcommands and their dispatch. Each subcommand owns its
+//! module (arguments, run function, output).
+
+pub mod simulate;
+
+use clap::{Parser, Subcommand};
+
+/// The emulated suspension bench.
+#[derive(Debug, Parser)]
+#[command(name = "sim-rig", version, about)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Simulate one run offline and print its RMS and peak figures.
+    Simulate(simulate::SimulateArgs),
+}
