@@ -42,7 +42,9 @@ fn stepping_on_actuator_samples_follows_the_exact_signal() {
             let tire_m = a.unsprung_displacement_m - sine.displacement_m(t);
             assert!((a.tire_deflection_m - tire_m).abs() < 1e-15);
         }
-        println!("{form:?}: worst body acceleration difference {worst:.2e} of a {scale:.2} m/s^2 peak");
+        println!(
+            "{form:?}: worst body acceleration difference {worst:.2e} of a {scale:.2} m/s^2 peak"
+        );
         assert!(worst < 1e-4 * scale, "{form:?}: {worst} m/s^2");
     }
 }
@@ -53,8 +55,14 @@ fn bad_steps_and_inputs_are_refused_and_leave_the_state_alone() {
     let mut car = QuarterCar::new(&p, Form::Paper, 1e-3).unwrap();
     car.step(1e-3, 0.001, 0.0).unwrap();
     let before = (car.t_s(), car.state(), car.input());
-    assert!(matches!(car.step(0.0, 0.0, 0.0), Err(ModelError::InvalidStep { .. })));
-    assert!(matches!(car.step(f64::NAN, 0.0, 0.0), Err(ModelError::InvalidStep { .. })));
+    assert!(matches!(
+        car.step(0.0, 0.0, 0.0),
+        Err(ModelError::InvalidStep { .. })
+    ));
+    assert!(matches!(
+        car.step(f64::NAN, 0.0, 0.0),
+        Err(ModelError::InvalidStep { .. })
+    ));
     let err = car.step(1e-3, f64::NAN, 0.0).unwrap_err();
     assert!(matches!(err, ModelError::InvalidInput { .. }), "{err}");
     assert!(err.to_string().contains("not finite"), "{err}");
@@ -86,8 +94,14 @@ fn running_past_the_end_of_the_stroke_is_an_error_naming_the_travel() {
     let before = car.state();
     let err = car.step(1e-3, 0.0, 0.0).unwrap_err();
     let message = err.to_string();
-    assert!(matches!(err, ModelError::StrokeExceeded { .. }), "{message}");
-    assert!(message.contains("stroke") && message.contains("300 mm"), "{message}");
+    assert!(
+        matches!(err, ModelError::StrokeExceeded { .. }),
+        "{message}"
+    );
+    assert!(
+        message.contains("stroke") && message.contains("300 mm"),
+        "{message}"
+    );
     assert_eq!(before, car.state());
 }
 
@@ -110,7 +124,10 @@ fn the_physical_form_refuses_to_rebound_past_an_empty_accumulator() {
         }
     }
     let err = result.unwrap_err();
-    assert!(matches!(err, ModelError::AccumulatorEmptied { .. }), "{err}");
+    assert!(
+        matches!(err, ModelError::AccumulatorEmptied { .. }),
+        "{err}"
+    );
     assert!(err.to_string().contains("emptied"), "{err}");
 }
 
@@ -121,11 +138,18 @@ fn original_text() -> String {
 #[test]
 fn an_unknown_key_is_reported_with_file_line_and_column() {
     let text = original_text().replace("stroke_mm = 600.0", "stroke_mm = 600.0\nstroke_in = 23.6");
-    let line = text.lines().position(|l| l.starts_with("stroke_in")).unwrap() + 1;
+    let line = text
+        .lines()
+        .position(|l| l.starts_with("stroke_in"))
+        .unwrap()
+        + 1;
     let err = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref()).unwrap_err();
     let message = err.to_string();
     assert!(matches!(err, ParamsError::Parse { .. }), "{message}");
-    assert!(message.starts_with(&format!("bad.toml:{line}:1:")), "{message}");
+    assert!(
+        message.starts_with(&format!("bad.toml:{line}:1:")),
+        "{message}"
+    );
     assert!(message.contains("stroke_in"), "{message}");
 }
 
@@ -144,8 +168,14 @@ fn every_invalid_value_is_named_by_its_field() {
         .replace("unsprung_mass_kg = 470.0", "unsprung_mass_kg = 0.0")
         .replace("polytropic_index = 1.4", "polytropic_index = 2.5")
         .replace("sprung_mass_kg = 2400.0", "sprung_mass_kg = -1.0")
-        .replace("discharge_coefficient = 0.82", "discharge_coefficient = 1.3")
-        .replace("static_compression_mm = 300.0", "static_compression_mm = 2000.0");
+        .replace(
+            "discharge_coefficient = 0.82",
+            "discharge_coefficient = 1.3",
+        )
+        .replace(
+            "static_compression_mm = 300.0",
+            "static_compression_mm = 2000.0",
+        );
     let err = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref()).unwrap_err();
     let ParamsError::Invalid { issues, .. } = &err else {
         panic!("expected validation issues, got {err}");
@@ -158,9 +188,16 @@ fn every_invalid_value_is_named_by_its_field() {
         "orifices.discharge_coefficient",
         "gas.static_compression_mm",
     ] {
-        assert!(fields.contains(&expected), "{expected} missing from {fields:?}");
+        assert!(
+            fields.contains(&expected),
+            "{expected} missing from {fields:?}"
+        );
     }
-    assert!(err.to_string().starts_with("bad.toml: invalid suspension parameters"), "{err}");
+    assert!(
+        err.to_string()
+            .starts_with("bad.toml: invalid suspension parameters"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -169,7 +206,10 @@ fn a_rod_wider_than_the_piston_is_refused() {
     let message = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref())
         .unwrap_err()
         .to_string();
-    assert!(message.contains("strut.rod_diameter_mm: rod diameter 70 mm must be smaller"), "{message}");
+    assert!(
+        message.contains("strut.rod_diameter_mm: rod diameter 70 mm must be smaller"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -184,23 +224,42 @@ fn the_shipped_files_are_tables_2_and_5() {
     let o = load("original");
     let n = load("optimized");
     assert_eq!(
-        (o.strut.piston_diameter_mm, o.strut.rod_diameter_mm, o.orifices.thick_diameter_mm),
+        (
+            o.strut.piston_diameter_mm,
+            o.strut.rod_diameter_mm,
+            o.orifices.thick_diameter_mm
+        ),
         (63.0, 35.0, 4.0)
     );
-    assert_eq!((o.orifices.slender_diameter_mm, o.gas.charge_volume_l), (4.0, 2.5));
     assert_eq!(
-        (n.strut.piston_diameter_mm, n.strut.rod_diameter_mm, n.orifices.thick_diameter_mm),
+        (o.orifices.slender_diameter_mm, o.gas.charge_volume_l),
+        (4.0, 2.5)
+    );
+    assert_eq!(
+        (
+            n.strut.piston_diameter_mm,
+            n.strut.rod_diameter_mm,
+            n.orifices.thick_diameter_mm
+        ),
         (80.0, 40.0, 6.0)
     );
-    assert_eq!((n.orifices.slender_diameter_mm, n.gas.charge_volume_l), (4.5, 3.0));
+    assert_eq!(
+        (n.orifices.slender_diameter_mm, n.gas.charge_volume_l),
+        (4.5, 3.0)
+    );
     for p in [&o, &n] {
         assert_eq!(p.gas.precharge_pressure_mpa, 12.0);
-        assert_eq!((p.masses.sprung_mass_kg, p.masses.unsprung_mass_kg), (2400.0, 470.0));
+        assert_eq!(
+            (p.masses.sprung_mass_kg, p.masses.unsprung_mass_kg),
+            (2400.0, 470.0)
+        );
         assert_eq!(p.tire.stiffness_n_per_m, 650e3);
     }
     // The annulus reading puts the paper's static force P0 (A2 - A1) at 1.10 and 1.92 times the
     // sprung weight.
-    let ratio = |p: &SuspensionParams| p.gas.precharge_pressure_mpa * 1e6 * p.areas().gas_m2() / p.sprung_weight_n();
+    let ratio = |p: &SuspensionParams| {
+        p.gas.precharge_pressure_mpa * 1e6 * p.areas().gas_m2() / p.sprung_weight_n()
+    };
     assert!((ratio(&o) - 1.10).abs() < 0.005, "{}", ratio(&o));
     assert!((ratio(&n) - 1.92).abs() < 0.005, "{}", ratio(&n));
 }

@@ -42,10 +42,16 @@ fn halving_the_step_changes_every_rms_by_less_than_a_tenth_of_a_percent() {
                 };
                 let h = QuarterCar::DEFAULT_MAX_STEP_S;
                 let (coarse, fine) = (run(h), run(h / 2.0));
-                for ((what, a), (_, b)) in rms_figures(&coarse).into_iter().zip(rms_figures(&fine)) {
+                for ((what, a), (_, b)) in rms_figures(&coarse).into_iter().zip(rms_figures(&fine))
+                {
                     let rel = (a - b).abs() / b;
-                    println!("{name} {excitation} {form:?} {what}: {a:.6e} vs {b:.6e}, rel {rel:.1e}");
-                    assert!(rel < 1e-3, "{name} {excitation} {form:?} {what}: {a} vs {b} ({rel:e})");
+                    println!(
+                        "{name} {excitation} {form:?} {what}: {a:.6e} vs {b:.6e}, rel {rel:.1e}"
+                    );
+                    assert!(
+                        rel < 1e-3,
+                        "{name} {excitation} {form:?} {what}: {a} vs {b} ({rel:e})"
+                    );
                 }
             }
         }

@@ -82,7 +82,10 @@ fn damped_energy_only_falls_and_by_the_dampers_work() {
                 );
                 previous = e;
                 let p_now = power(&car);
-                assert!(p_now >= 0.0, "{name} {form:?}: the dampers deliver power {p_now} W");
+                assert!(
+                    p_now >= 0.0,
+                    "{name} {form:?}: the dampers deliver power {p_now} W"
+                );
                 powers.push(p_now);
             }
             let dissipated: f64 = powers
@@ -95,8 +98,14 @@ fn damped_energy_only_falls_and_by_the_dampers_work() {
             println!(
                 "{name} {form:?}: E {e0:.2} -> {e_end:.4} J in 3 s, damper work {dissipated:.2} J, balance error {balance:.1e}"
             );
-            assert!(e_end < 0.2 * e0, "{name} {form:?}: only fell to {e_end} of {e0} J");
-            assert!(balance < 1e-4, "{name} {form:?}: energy balance off by {balance:e}");
+            assert!(
+                e_end < 0.2 * e0,
+                "{name} {form:?}: only fell to {e_end} of {e0} J"
+            );
+            assert!(
+                balance < 1e-4,
+                "{name} {form:?}: energy balance off by {balance:e}"
+            );
         }
     }
 }

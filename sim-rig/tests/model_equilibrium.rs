@@ -52,10 +52,16 @@ fn as_given_precharge_below_the_static_pressure_rests_where_bisection_says() {
     let strut = Strut::from_params(&p);
     let weight_n = p.masses.sprung_mass_kg * p.model.gravity_mps2;
     let x_m = bisect(|x| strut.elastic_force_n(x) - weight_n, 0.0, 1.0);
-    assert!((eq.compression_m - x_m).abs() < 1e-9, "{} vs {x_m}", eq.compression_m);
+    assert!(
+        (eq.compression_m - x_m).abs() < 1e-9,
+        "{} vs {x_m}",
+        eq.compression_m
+    );
     assert!((eq.precharge_pa - 9e6).abs() < 1e-6);
     // Eq. 11 at rest, from the gas state there.
-    assert!((eq.stiffness_n_per_m - strut.stiffness_n_per_m(x_m)).abs() < 1e-6 * eq.stiffness_n_per_m);
+    assert!(
+        (eq.stiffness_n_per_m - strut.stiffness_n_per_m(x_m)).abs() < 1e-6 * eq.stiffness_n_per_m
+    );
 }
 
 #[test]
@@ -70,14 +76,17 @@ fn the_papers_precharge_is_refused_with_the_extension_it_implies() {
             gas_volume_l,
             charge_volume_l,
             ..
-        } = err.clone()
-        else {
-            panic!("{name}: unexpected error {err}");
-        };
-        assert!((extension_mm - expected_mm).abs() < 1.0, "{name}: {extension_mm} mm");
+        } = err.clone();
+        assert!(
+            (extension_mm - expected_mm).abs() < 1.0,
+            "{name}: {extension_mm} mm"
+        );
         assert!(gas_volume_l > charge_volume_l);
         let message = err.to_string();
-        assert!(message.contains(name) && message.contains("precharge_mode"), "{message}");
+        assert!(
+            message.contains(name) && message.contains("precharge_mode"),
+            "{message}"
+        );
         // The quarter car refuses to build on it, with the same reason.
         let built = QuarterCar::new(&p, Form::Physical, 1e-3);
         assert!(matches!(built, Err(ModelError::Equilibrium(_))));
@@ -97,8 +106,14 @@ fn the_physical_form_stays_at_rest_and_returns_to_rest() {
             car.step(1e-3, 0.0, 0.0).unwrap();
             if k % 1000 == 0 {
                 let st = car.state();
-                assert!(st.sprung_displacement_m.abs() < 1e-12, "{name}: drifted {st:?}");
-                assert!(st.unsprung_displacement_m.abs() < 1e-12, "{name}: drifted {st:?}");
+                assert!(
+                    st.sprung_displacement_m.abs() < 1e-12,
+                    "{name}: drifted {st:?}"
+                );
+                assert!(
+                    st.unsprung_displacement_m.abs() < 1e-12,
+                    "{name}: drifted {st:?}"
+                );
             }
         }
         // Disturbed by 20 mm, it comes back to the same equilibrium.

@@ -87,7 +87,10 @@ fn strut_trends_have_the_directions_and_sizes_of_the_printed_equations() {
     // few percent more at full bump, where the larger area has compressed the gas further).
     let a_ratio = area(63.0 * up, 35.0) / area(63.0, 35.0);
     let r = ratios(annulus, |p| p.strut.piston_diameter_mm *= up);
-    println!("d2 x1.2: {r:?} (annulus ratio {a_ratio:.4}, d2^6 {:.4})", up.powi(6));
+    println!(
+        "d2 x1.2: {r:?} (annulus ratio {a_ratio:.4}, d2^6 {:.4})",
+        up.powi(6)
+    );
     assert!(close(r[0], a_ratio, 0.05));
     assert!(close(r[2], up.powi(6), 0.03) && close(r[3], up.powi(6), 0.03));
 
@@ -128,19 +131,30 @@ fn quarter_car_peaks(p: &SuspensionParams) -> (f64, f64) {
     let run = simulate(p, &sine, &settings).unwrap();
     let settled = 3000; // the last 3 s
     let peak = |x: &[f64]| x[settled..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-    (peak(&run.trace.spring_force_n), peak(&run.trace.damping_force_n))
+    (
+        peak(&run.trace.spring_force_n),
+        peak(&run.trace.damping_force_n),
+    )
 }
+
+/// A single-factor change to a parameter set.
+type Change = fn(&mut SuspensionParams);
 
 #[test]
 fn quarter_car_trends_have_the_same_directions() {
     let base = load("original");
     let (spring0, damping0) = quarter_car_peaks(&base);
     println!("original: spring {spring0:.0} N, damping {damping0:.0} N");
-    let cases: [(&str, fn(&mut SuspensionParams), f64, f64); 4] = [
+    let cases: [(&str, Change, f64, f64); 4] = [
         // (factor, change, sign of the spring-force change, sign of the damping-force change)
         ("V0 x1.2", |p| p.gas.charge_volume_l *= 1.2, -1.0, 0.0),
         ("d2 x1.2", |p| p.strut.piston_diameter_mm *= 1.2, 0.0, 1.0),
-        ("d_z x1.2", |p| p.orifices.thick_diameter_mm *= 1.2, 0.0, -1.0),
+        (
+            "d_z x1.2",
+            |p| p.orifices.thick_diameter_mm *= 1.2,
+            0.0,
+            -1.0,
+        ),
         ("P0 x1.2", |p| p.gas.precharge_pressure_mpa *= 1.2, 1.0, 0.0),
     ];
     for (what, change, spring_sign, damping_sign) in cases {
@@ -150,10 +164,16 @@ fn quarter_car_trends_have_the_same_directions() {
         let (ds, dd) = (spring / spring0 - 1.0, damping / damping0 - 1.0);
         println!("{what}: spring {ds:+.3}, damping {dd:+.3}");
         if spring_sign != 0.0 {
-            assert!(ds * spring_sign > 0.02, "{what}: spring force changed by {ds:+.3}");
+            assert!(
+                ds * spring_sign > 0.02,
+                "{what}: spring force changed by {ds:+.3}"
+            );
         }
         if damping_sign != 0.0 {
-            assert!(dd * damping_sign > 0.02, "{what}: damping force changed by {dd:+.3}");
+            assert!(
+                dd * damping_sign > 0.02,
+                "{what}: damping force changed by {dd:+.3}"
+            );
         }
     }
 }

@@ -15,18 +15,27 @@ fn linear_strut(p: &SuspensionParams, form: Form) -> (f64, f64) {
     let a = p.areas().gas_m2();
     let r = p.gas.polytropic_index;
     let k = match form {
-        Form::Paper => r * p.gas.precharge_pressure_mpa * 1e6 * a * a / (p.gas.charge_volume_l * 1e-3),
+        Form::Paper => {
+            r * p.gas.precharge_pressure_mpa * 1e6 * a * a / (p.gas.charge_volume_l * 1e-3)
+        }
         Form::Physical => {
             let eq = sim_rig::model::static_equilibrium(p).unwrap();
             r * eq.static_pressure_pa * a * a / eq.gas_volume_m3
         }
     };
-    (k, p.model.damping_scale * strut.laminar_coefficient_n_s_per_m())
+    (
+        k,
+        p.model.damping_scale * strut.laminar_coefficient_n_s_per_m(),
+    )
 }
 
 /// Undamped natural angular frequencies (body, wheel) of the two-mass system, rad/s.
 fn natural_frequencies(k: f64, p: &SuspensionParams) -> (f64, f64) {
-    let (ms, mu, kt) = (p.masses.sprung_mass_kg, p.masses.unsprung_mass_kg, p.tire.stiffness_n_per_m);
+    let (ms, mu, kt) = (
+        p.masses.sprung_mass_kg,
+        p.masses.unsprung_mass_kg,
+        p.tire.stiffness_n_per_m,
+    );
     let b = k / ms + (k + kt) / mu;
     let root = (b * b - 4.0 * k * kt / (ms * mu)).sqrt();
     (((b - root) / 2.0).sqrt(), ((b + root) / 2.0).sqrt())
@@ -56,7 +65,8 @@ fn free_response(
     let mut t = vec![0.0];
     let mut states = vec![car.state()];
     for k in 1..=n {
-        car.advance_to(k as f64 * dt_s, |_| Default::default()).unwrap();
+        car.advance_to(k as f64 * dt_s, |_| Default::default())
+            .unwrap();
         t.push(car.t_s());
         states.push(car.state());
     }
@@ -75,7 +85,11 @@ fn undamped_natural_frequencies_match_the_closed_form() {
             for (omega, measure_wheel) in [(w_body, false), (w_wheel, true)] {
                 // Start in the mode shape: (k - w^2 m_s) x_s = k x_u; 0.1 mm on the larger coordinate.
                 let ratio = (k - omega * omega * p.masses.sprung_mass_kg) / k;
-                let (xs, xu) = if ratio.abs() > 1.0 { (1e-4 / ratio, 1e-4) } else { (1e-4, 1e-4 * ratio) };
+                let (xs, xu) = if ratio.abs() > 1.0 {
+                    (1e-4 / ratio, 1e-4)
+                } else {
+                    (1e-4, 1e-4 * ratio)
+                };
                 let start = QuarterCarState {
                     sprung_displacement_m: xs,
                     unsprung_displacement_m: xu,
@@ -85,14 +99,25 @@ fn undamped_natural_frequencies_match_the_closed_form() {
                 let (t, states) = free_response(&p, form, start, period_s / 200.0, 20.0 * period_s);
                 let x: Vec<f64> = states
                     .iter()
-                    .map(|s| if measure_wheel { s.unsprung_displacement_m } else { s.sprung_displacement_m })
+                    .map(|s| {
+                        if measure_wheel {
+                            s.unsprung_displacement_m
+                        } else {
+                            s.sprung_displacement_m
+                        }
+                    })
                     .collect();
                 let measured_hz = 1.0 / mean_period(&t, &x);
                 let expected_hz = omega / (2.0 * std::f64::consts::PI);
                 let rel = (measured_hz - expected_hz).abs() / expected_hz;
-                println!("{name} {form:?} {}: {measured_hz:.5} Hz, closed form {expected_hz:.5} Hz, rel {rel:.1e}",
-                    if measure_wheel { "wheel" } else { "body" });
-                assert!(rel < 1e-5, "{name} {form:?}: {measured_hz} Hz vs {expected_hz} Hz");
+                println!(
+                    "{name} {form:?} {}: {measured_hz:.5} Hz, closed form {expected_hz:.5} Hz, rel {rel:.1e}",
+                    if measure_wheel { "wheel" } else { "body" }
+                );
+                assert!(
+                    rel < 1e-5,
+                    "{name} {form:?}: {measured_hz} Hz vs {expected_hz} Hz"
+                );
             }
         }
     }
@@ -133,7 +158,10 @@ fn small_damped_free_response_matches_the_linearised_solution() {
             }
             let rel = worst / amplitude_m;
             println!("{name} {form:?}: worst deviation {rel:.1e} of the initial amplitude");
-            assert!(rel < 2e-4, "{name} {form:?}: deviates {worst:e} m from the linear solution");
+            assert!(
+                rel < 2e-4,
+                "{name} {form:?}: deviates {worst:e} m from the linear solution"
+            );
         }
     }
 }

@@ -52,6 +52,9 @@ mod tests {
         let coarse = end_error(500);
         let fine = end_error(1000);
         let ratio = coarse / fine;
-        assert!((14.0..18.0).contains(&ratio), "error ratio {ratio} (coarse {coarse:e}, fine {fine:e})");
+        assert!(
+            (14.0..18.0).contains(&ratio),
+            "error ratio {ratio} (coarse {coarse:e}, fine {fine:e})"
+        );
     }
 }

@@ -307,7 +307,11 @@ impl Validate for SuspensionParams {
         );
 
         let s = &self.strut;
-        require_positive(issues, at("strut", "piston_diameter_mm"), s.piston_diameter_mm);
+        require_positive(
+            issues,
+            at("strut", "piston_diameter_mm"),
+            s.piston_diameter_mm,
+        );
         require_positive(issues, at("strut", "rod_diameter_mm"), s.rod_diameter_mm);
         if s.rod_diameter_mm >= s.piston_diameter_mm {
             issues.push(Issue::new(
@@ -333,7 +337,11 @@ impl Validate for SuspensionParams {
         }
 
         let g = &self.gas;
-        require_positive(issues, at("gas", "precharge_pressure_mpa"), g.precharge_pressure_mpa);
+        require_positive(
+            issues,
+            at("gas", "precharge_pressure_mpa"),
+            g.precharge_pressure_mpa,
+        );
         require_positive(issues, at("gas", "charge_volume_l"), g.charge_volume_l);
         // Between isothermal (1) and a monatomic gas's adiabatic index (5/3).
         if !(g.polytropic_index.is_finite() && (1.0..=5.0 / 3.0).contains(&g.polytropic_index)) {
@@ -345,7 +353,11 @@ impl Validate for SuspensionParams {
                 ),
             ));
         }
-        require_non_negative(issues, at("gas", "static_compression_mm"), g.static_compression_mm);
+        require_non_negative(
+            issues,
+            at("gas", "static_compression_mm"),
+            g.static_compression_mm,
+        );
         let gas_area_m2 = self.areas().gas_m2();
         let stroke_gas_m3 = gas_area_m2 * g.static_compression_mm * 1e-3;
         if g.precharge_mode == PrechargeMode::Derived
@@ -364,9 +376,21 @@ impl Validate for SuspensionParams {
         }
 
         let o = &self.orifices;
-        require_positive(issues, at("orifices", "thick_diameter_mm"), o.thick_diameter_mm);
-        require_positive(issues, at("orifices", "slender_diameter_mm"), o.slender_diameter_mm);
-        require_positive(issues, at("orifices", "slender_length_mm"), o.slender_length_mm);
+        require_positive(
+            issues,
+            at("orifices", "thick_diameter_mm"),
+            o.thick_diameter_mm,
+        );
+        require_positive(
+            issues,
+            at("orifices", "slender_diameter_mm"),
+            o.slender_diameter_mm,
+        );
+        require_positive(
+            issues,
+            at("orifices", "slender_length_mm"),
+            o.slender_length_mm,
+        );
         if !(o.discharge_coefficient.is_finite()
             && o.discharge_coefficient > 0.0
             && o.discharge_coefficient <= 1.0)
@@ -386,17 +410,33 @@ impl Validate for SuspensionParams {
             ));
         }
 
-        require_positive(issues, at("oil", "density_kg_per_m3"), self.oil.density_kg_per_m3);
+        require_positive(
+            issues,
+            at("oil", "density_kg_per_m3"),
+            self.oil.density_kg_per_m3,
+        );
         require_positive(
             issues,
             at("oil", "dynamic_viscosity_pa_s"),
             self.oil.dynamic_viscosity_pa_s,
         );
 
-        require_positive(issues, at("tire", "stiffness_n_per_m"), self.tire.stiffness_n_per_m);
-        require_non_negative(issues, at("tire", "damping_n_s_per_m"), self.tire.damping_n_s_per_m);
+        require_positive(
+            issues,
+            at("tire", "stiffness_n_per_m"),
+            self.tire.stiffness_n_per_m,
+        );
+        require_non_negative(
+            issues,
+            at("tire", "damping_n_s_per_m"),
+            self.tire.damping_n_s_per_m,
+        );
 
-        require_non_negative(issues, at("model", "damping_scale"), self.model.damping_scale);
+        require_non_negative(
+            issues,
+            at("model", "damping_scale"),
+            self.model.damping_scale,
+        );
         require_positive(issues, at("model", "gravity_mps2"), self.model.gravity_mps2);
     }
 }

@@ -96,11 +96,7 @@ pub enum ModelError {
     #[error("maximum integration step {max_step_s} s must be positive and finite")]
     InvalidMaxStep { max_step_s: f64 },
     #[error("actuator input at t = {t_s:.4} s is not finite: w = {w_m} m, w' = {w_dot_mps} m/s")]
-    InvalidInput {
-        t_s: f64,
-        w_m: f64,
-        w_dot_mps: f64,
-    },
+    InvalidInput { t_s: f64, w_m: f64, w_dot_mps: f64 },
     #[error(
         "at t = {t_s:.4} s the strut travel {travel_mm:.1} mm from rest leaves its stroke \
          ({min_mm:.0} to {max_mm:.0} mm from rest, compression positive)"
@@ -120,7 +116,9 @@ pub enum ModelError {
         gas_volume_l: f64,
         charge_volume_l: f64,
     },
-    #[error("at t = {t_s:.4} s the gas volume fell to {gas_volume_l:.4} L: the gas spring collapsed")]
+    #[error(
+        "at t = {t_s:.4} s the gas volume fell to {gas_volume_l:.4} L: the gas spring collapsed"
+    )]
     GasCollapsed { t_s: f64, gas_volume_l: f64 },
     #[error("at t = {t_s:.4} s the state became non-finite: {state:?}")]
     NonFinite { t_s: f64, state: [f64; 4] },
@@ -448,7 +446,9 @@ impl QuarterCar {
             spring_force_n,
             damping_force_n,
             stiffness_n_per_m: d.strut.stiffness_n_per_m(gas_x_m),
-            damping_coefficient_n_s_per_m: d.strut.damping_coefficient_n_s_per_m(rate_for_coefficient),
+            damping_coefficient_n_s_per_m: d
+                .strut
+                .damping_coefficient_n_s_per_m(rate_for_coefficient),
             gas_pressure_pa: d.strut.gas_pressure_pa(gas_x_m),
             gas_volume_m3: d.strut.gas_volume_m3(gas_x_m),
         }
@@ -463,7 +463,9 @@ impl QuarterCar {
         let kinetic = 0.5 * d.sprung_mass_kg * y[1] * y[1] + 0.5 * d.unsprung_mass_kg * y[3] * y[3];
         let x_m = y[2] - y[0];
         let tire_m = d.tire_preload_m + self.input.w_m - y[2];
-        let tire = 0.5 * d.tire_stiffness_n_per_m * (tire_m * tire_m - d.tire_preload_m * d.tire_preload_m);
+        let tire = 0.5
+            * d.tire_stiffness_n_per_m
+            * (tire_m * tire_m - d.tire_preload_m * d.tire_preload_m);
         let potential = match d.form {
             Form::Paper => d.strut.paper_spring_energy_j(d.coefficient_sign * x_m),
             Form::Physical => {

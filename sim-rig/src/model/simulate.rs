@@ -91,7 +91,10 @@ impl Trace {
             ("spring_force_n", &self.spring_force_n),
             ("damping_force_n", &self.damping_force_n),
             ("stiffness_n_per_m", &self.stiffness_n_per_m),
-            ("damping_coefficient_n_s_per_m", &self.damping_coefficient_n_s_per_m),
+            (
+                "damping_coefficient_n_s_per_m",
+                &self.damping_coefficient_n_s_per_m,
+            ),
         ]
     }
 
@@ -101,7 +104,10 @@ impl Trace {
         let header: Vec<&str> = columns.iter().map(|(name, _)| *name).collect();
         writeln!(out, "{}", header.join(","))?;
         for i in 0..self.t_s.len() {
-            let row: Vec<String> = columns.iter().map(|(_, c)| format!("{:.9e}", c[i])).collect();
+            let row: Vec<String> = columns
+                .iter()
+                .map(|(_, c)| format!("{:.9e}", c[i]))
+                .collect();
             writeln!(out, "{}", row.join(","))?;
         }
         Ok(())

@@ -73,7 +73,8 @@ impl Strut {
 
     /// Gas pressure p = P0 (V0 / V)^r, Pa.
     pub fn gas_pressure_pa(&self, x_m: f64) -> f64 {
-        self.precharge_pa * (self.charge_volume_m3 / self.gas_volume_m3(x_m)).powf(self.polytropic_index)
+        self.precharge_pa
+            * (self.charge_volume_m3 / self.gas_volume_m3(x_m)).powf(self.polytropic_index)
     }
 
     /// Eq. 7: F_k = P0 V0^r (A2 - A1) / [V0 - (A2 - A1) x]^r, N.
@@ -222,7 +223,10 @@ mod tests {
                 let h = 1e-6;
                 let numeric = (s.elastic_force_n(x + h) - s.elastic_force_n(x - h)) / (2.0 * h);
                 let k = s.stiffness_n_per_m(x);
-                assert!((numeric - k).abs() / k < 1e-7, "r {r} x {x}: {numeric} vs {k}");
+                assert!(
+                    (numeric - k).abs() / k < 1e-7,
+                    "r {r} x {x}: {numeric} vs {k}"
+                );
             }
         }
     }
@@ -249,7 +253,11 @@ mod tests {
         let expected = 870.0 * a2.powi(3) / (2.0 * d * d) + a1 * (a2 + a1) / g;
         assert!((s.damping_force_n(1.0) - expected).abs() < 1e-6);
         // About 124 kN, the figure an independent implementation of the printed equation gives.
-        assert!((s.damping_force_n(1.0) - 124.4e3).abs() < 1.0e3, "{}", s.damping_force_n(1.0));
+        assert!(
+            (s.damping_force_n(1.0) - 124.4e3).abs() < 1.0e3,
+            "{}",
+            s.damping_force_n(1.0)
+        );
         // Rebound: the check valve closes, so the bracket loses G and the force is (slightly) larger.
         assert!(-s.damping_force_n(-1.0) > s.damping_force_n(1.0));
     }
