@@ -67,6 +67,15 @@ fn bad_steps_and_inputs_are_refused_and_leave_the_state_alone() {
     assert!(matches!(err, ModelError::InvalidInput { .. }), "{err}");
     assert!(err.to_string().contains("not finite"), "{err}");
     assert_eq!(before, (car.t_s(), car.state(), car.input()));
+    let nan = ActuatorInput {
+        w_m: f64::NAN,
+        w_dot_mps: 0.0,
+    };
+    assert!(matches!(
+        car.reset_at_rest(0.0, nan),
+        Err(ModelError::InvalidInput { .. })
+    ));
+    assert_eq!(before, (car.t_s(), car.state(), car.input()));
     assert!(matches!(
         QuarterCar::new(&p, Form::Paper, 0.0),
         Err(ModelError::InvalidMaxStep { .. })

@@ -33,7 +33,7 @@ fn car(name: &str, form: Form, damped: bool) -> QuarterCar {
         p.tire.damping_n_s_per_m = 0.0;
     }
     let mut car = QuarterCar::new(&p, form, 1e-3).unwrap();
-    car.reset_at_rest(0.0, HOLD_M);
+    car.reset_at_rest(0.0, held(0.0)).unwrap();
     car.set_state(START).unwrap();
     car
 }

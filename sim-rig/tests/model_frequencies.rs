@@ -9,7 +9,8 @@ use nalgebra::{Matrix4, Vector4};
 use sim_rig::model::{Form, QuarterCar, QuarterCarState, Strut, SuspensionParams};
 
 /// Linearised strut stiffness and damping at rest, from the closed forms: k = r p A^2 / V at the
-/// rest state, c = Eq. 10's laminar coefficient (the quadratic term has zero slope at rest).
+/// rest state, c = Eq. 10's laminar coefficient, damping scale included (the quadratic term has
+/// zero slope at rest).
 fn linear_strut(p: &SuspensionParams, form: Form) -> (f64, f64) {
     let strut = Strut::from_params(p);
     let a = p.areas().gas_m2();

@@ -217,11 +217,11 @@ impl Dynamics {
             });
         }
         // The paper form has no accumulator shell: its rest state is V0 and rebound expands past it.
-        if self.form == Form::Physical && volume_m3 > self.strut.charge_volume_m3 {
+        if self.form == Form::Physical && volume_m3 > self.strut.charge_volume_m3() {
             return Err(ModelError::AccumulatorEmptied {
                 t_s,
                 gas_volume_l: volume_m3 * 1e3,
-                charge_volume_l: self.strut.charge_volume_m3 * 1e3,
+                charge_volume_l: self.strut.charge_volume_m3() * 1e3,
             });
         }
         Ok(())
@@ -292,15 +292,21 @@ impl QuarterCar {
         })
     }
 
-    /// Puts the car at rest at `t_s` on an actuator held still at `w_m`: both masses sit `w_m`
-    /// above their home-position equilibrium.
-    pub fn reset_at_rest(&mut self, t_s: f64, w_m: f64) {
+    /// Puts the car at rest at `t_s` on the actuator at `input.w_m`: both masses sit `w_m` above
+    /// their home-position equilibrium, still, while the actuator moves on from there at
+    /// `input.w_dot_mps` (0 for an actuator held still).
+    pub fn reset_at_rest(&mut self, t_s: f64, input: ActuatorInput) -> Result<(), ModelError> {
+        if !(t_s.is_finite() && input.w_m.is_finite() && input.w_dot_mps.is_finite()) {
+            return Err(ModelError::InvalidInput {
+                t_s,
+                w_m: input.w_m,
+                w_dot_mps: input.w_dot_mps,
+            });
+        }
         self.t_s = t_s;
-        self.state = State::new(w_m, 0.0, w_m, 0.0);
-        self.input = ActuatorInput {
-            w_m,
-            w_dot_mps: 0.0,
-        };
+        self.state = State::new(input.w_m, 0.0, input.w_m, 0.0);
+        self.input = input;
+        Ok(())
     }
 
     /// Sets the masses' positions and velocities (from rest) without moving the clock or the
@@ -364,7 +370,9 @@ impl QuarterCar {
     }
 
     /// Advances to `t_end_s` with the actuator following `input(t_s)` exactly (an analytic signal):
-    /// it is sampled at the start, middle and end of every substep.
+    /// it is sampled at the middle and end of every substep. The motion starts from the input at
+    /// the current time (where the previous call ended, or as [`Self::reset_at_rest`] set it):
+    /// an actuator does not jump.
     pub fn advance_to(
         &mut self,
         t_end_s: f64,
@@ -390,7 +398,7 @@ impl QuarterCar {
         };
         let dynamics = &self.dynamics;
         let mut y = self.state;
-        let mut u0 = sample(self.t_s)?;
+        let mut u0 = self.input;
         for i in 0..substeps {
             let t0 = self.t_s + i as f64 * h;
             let t1 = if i + 1 == substeps { t_end_s } else { t0 + h };
@@ -424,33 +432,27 @@ impl QuarterCar {
     pub fn strut(&self) -> StrutState {
         let d = &self.dynamics;
         let (x_m, x_dot_mps) = (self.state[2] - self.state[0], self.state[3] - self.state[1]);
-        let gas_x_m = d.gas_coordinate_m(x_m);
-        let (spring_force_n, damping_force_n, rate_for_coefficient) = match d.form {
-            Form::Paper => {
-                let s = d.coefficient_sign;
-                (
-                    d.strut.stiffness_n_per_m(gas_x_m) * x_m,
-                    d.strut.damping_coefficient_n_s_per_m(s * x_dot_mps) * x_dot_mps,
-                    s * x_dot_mps,
-                )
-            }
-            Form::Physical => (
-                d.strut.elastic_force_n(gas_x_m),
-                d.strut.damping_force_n(x_dot_mps),
-                x_dot_mps,
-            ),
+        let (volume_m3, pressure_pa) = d.strut.gas_state(d.gas_coordinate_m(x_m));
+        let stiffness_n_per_m = d.strut.stiffness_from_gas_n_per_m(volume_m3, pressure_pa);
+        let (spring_force_n, rate_for_coefficient) = match d.form {
+            Form::Paper => (stiffness_n_per_m * x_m, d.coefficient_sign * x_dot_mps),
+            Form::Physical => (pressure_pa * d.strut.gas_area_m2(), x_dot_mps),
+        };
+        let damping_coefficient_n_s_per_m =
+            d.strut.damping_coefficient_n_s_per_m(rate_for_coefficient);
+        let damping_force_n = match d.form {
+            Form::Paper => damping_coefficient_n_s_per_m * x_dot_mps,
+            Form::Physical => d.strut.damping_force_n(x_dot_mps),
         };
         StrutState {
             compression_m: x_m,
             compression_rate_mps: x_dot_mps,
             spring_force_n,
             damping_force_n,
-            stiffness_n_per_m: d.strut.stiffness_n_per_m(gas_x_m),
-            damping_coefficient_n_s_per_m: d
-                .strut
-                .damping_coefficient_n_s_per_m(rate_for_coefficient),
-            gas_pressure_pa: d.strut.gas_pressure_pa(gas_x_m),
-            gas_volume_m3: d.strut.gas_volume_m3(gas_x_m),
+            stiffness_n_per_m,
+            damping_coefficient_n_s_per_m,
+            gas_pressure_pa: pressure_pa,
+            gas_volume_m3: volume_m3,
         }
     }
 

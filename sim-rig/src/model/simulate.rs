@@ -180,11 +180,11 @@ pub fn simulate(
     }
     let samples = samples as usize;
     let mut car = QuarterCar::new(params, settings.form, settings.max_step_s)?;
-    car.reset_at_rest(0.0, signal.displacement_m(0.0));
     let input = |t_s: f64| ActuatorInput {
         w_m: signal.displacement_m(t_s),
         w_dot_mps: signal.velocity_mps(t_s),
     };
+    car.reset_at_rest(0.0, input(0.0))?;
     let mut trace = Trace::with_capacity(samples);
     for k in 0..samples {
         let t_s = k as f64 / settings.rate_hz;

@@ -15,48 +15,55 @@ use super::params::{OrificeSum, SuspensionParams};
 #[derive(Debug, Clone, PartialEq)]
 pub struct Strut {
     /// A1, m^2.
-    pub a1_m2: f64,
+    a1_m2: f64,
     /// A2, m^2.
-    pub a2_m2: f64,
+    a2_m2: f64,
     /// A2 - A1, the area the gas pressure acts on, m^2.
-    pub gas_area_m2: f64,
+    gas_area_m2: f64,
     /// P0, Pa.
-    pub precharge_pa: f64,
+    precharge_pa: f64,
     /// V0, m^3.
-    pub charge_volume_m3: f64,
+    charge_volume_m3: f64,
     /// r.
-    pub polytropic_index: f64,
-    /// rho, kg/m^3.
-    pub density_kg_per_m3: f64,
-    /// C_q A_z, m^2: the thick orifice's effective area.
-    pub orifice_effective_area_m2: f64,
-    /// pi d_j^4 / (128 mu L), m^3/(Pa s): the slender orifices' laminar conductance.
-    pub laminar_conductance_m3_per_pa_s: f64,
-    pub orifice_sum: OrificeSum,
-    /// Multiplies Eq. 10 and Eq. 12.
-    pub damping_scale: f64,
+    polytropic_index: f64,
+    /// Eq. 10's quadratic coefficient `s rho A2^3 / (2 [..]^2)` in rebound, at rest and in
+    /// compression (sign x' = -1, 0, 1), N s^2/m^2: the bracket depends on x' only through its sign,
+    /// so it is evaluated once here, not at every call.
+    quadratic_n_s2_per_m2: [f64; 3],
+    /// Eq. 10's linear coefficient `s 128 mu L A1 (A2 + A1) / (pi d_j^4)`, N s/m.
+    laminar_n_s_per_m: f64,
 }
 
 impl Strut {
     /// The strut of a suspension file, with the file's precharge.
     pub fn from_params(p: &SuspensionParams) -> Self {
         let areas = p.areas();
+        let (a1_m2, a2_m2) = (areas.a1_m2, areas.a2_m2);
         let d_z_m = p.orifices.thick_diameter_mm * 1e-3;
         let d_j_m = p.orifices.slender_diameter_mm * 1e-3;
         let length_m = p.orifices.slender_length_mm * 1e-3;
+        // C_q A_z (m^2) and pi d_j^4 / (128 mu L) (m^3/(Pa s)).
+        let orifice_m2 = p.orifices.discharge_coefficient * PI * d_z_m * d_z_m / 4.0;
+        let conductance = PI * d_j_m.powi(4) / (128.0 * p.oil.dynamic_viscosity_pa_s * length_m);
+        let scale = p.model.damping_scale;
+        // Eq. 10's bracket `C_q A_z + G (1/2 + 1/2 sign x')`: the check valve adds the slender
+        // path in compression (x' > 0). Under `OrificeSum::OrificeOnly`, `C_q A_z` alone.
+        let quadratic = |sign: f64| {
+            let bracket = match p.model.orifice_sum {
+                OrificeSum::AsPrinted => orifice_m2 + conductance * (0.5 + 0.5 * sign),
+                OrificeSum::OrificeOnly => orifice_m2,
+            };
+            scale * p.oil.density_kg_per_m3 * a2_m2.powi(3) / (2.0 * bracket * bracket)
+        };
         Self {
-            a1_m2: areas.a1_m2,
-            a2_m2: areas.a2_m2,
+            a1_m2,
+            a2_m2,
             gas_area_m2: areas.gas_m2(),
             precharge_pa: p.gas.precharge_pressure_mpa * 1e6,
             charge_volume_m3: p.gas.charge_volume_l * 1e-3,
             polytropic_index: p.gas.polytropic_index,
-            density_kg_per_m3: p.oil.density_kg_per_m3,
-            orifice_effective_area_m2: p.orifices.discharge_coefficient * PI * d_z_m * d_z_m / 4.0,
-            laminar_conductance_m3_per_pa_s: PI * d_j_m.powi(4)
-                / (128.0 * p.oil.dynamic_viscosity_pa_s * length_m),
-            orifice_sum: p.model.orifice_sum,
-            damping_scale: p.model.damping_scale,
+            quadratic_n_s2_per_m2: [quadratic(-1.0), quadratic(0.0), quadratic(1.0)],
+            laminar_n_s_per_m: scale * a1_m2 * (a2_m2 + a1_m2) / conductance,
         }
     }
 
@@ -66,15 +73,48 @@ impl Strut {
         self
     }
 
+    /// A1, m^2.
+    pub fn a1_m2(&self) -> f64 {
+        self.a1_m2
+    }
+
+    /// A2, m^2.
+    pub fn a2_m2(&self) -> f64 {
+        self.a2_m2
+    }
+
+    /// A2 - A1, m^2.
+    pub fn gas_area_m2(&self) -> f64 {
+        self.gas_area_m2
+    }
+
+    /// P0, Pa.
+    pub fn precharge_pa(&self) -> f64 {
+        self.precharge_pa
+    }
+
+    /// V0, m^3.
+    pub fn charge_volume_m3(&self) -> f64 {
+        self.charge_volume_m3
+    }
+
     /// Gas volume V = V0 - (A2 - A1) x, m^3.
     pub fn gas_volume_m3(&self, x_m: f64) -> f64 {
         self.charge_volume_m3 - self.gas_area_m2 * x_m
     }
 
-    /// Gas pressure p = P0 (V0 / V)^r, Pa.
+    /// Gas volume (m^3) and pressure p = P0 (V0 / V)^r (Pa) at compression `x_m`.
+    pub fn gas_state(&self, x_m: f64) -> (f64, f64) {
+        let v = self.gas_volume_m3(x_m);
+        (
+            v,
+            self.precharge_pa * (self.charge_volume_m3 / v).powf(self.polytropic_index),
+        )
+    }
+
+    /// Gas pressure, Pa.
     pub fn gas_pressure_pa(&self, x_m: f64) -> f64 {
-        self.precharge_pa
-            * (self.charge_volume_m3 / self.gas_volume_m3(x_m)).powf(self.polytropic_index)
+        self.gas_state(x_m).1
     }
 
     /// Eq. 7: F_k = P0 V0^r (A2 - A1) / [V0 - (A2 - A1) x]^r, N.
@@ -84,44 +124,40 @@ impl Strut {
 
     /// Eq. 11: k_s = r P0 V0^r (A2 - A1)^2 / [V0 - (A2 - A1) x]^(r+1) = dF_k/dx, N/m.
     pub fn stiffness_n_per_m(&self, x_m: f64) -> f64 {
-        self.polytropic_index * self.gas_pressure_pa(x_m) * self.gas_area_m2 * self.gas_area_m2
-            / self.gas_volume_m3(x_m)
+        let (v, p) = self.gas_state(x_m);
+        self.stiffness_from_gas_n_per_m(v, p)
     }
 
-    /// Eq. 10's bracket `C_q A_z + pi d_j^4 / (128 mu L) (1/2 + 1/2 sign x')`: the check valve adds
-    /// the slender path in compression (x' > 0). Under `OrificeSum::OrificeOnly`, `C_q A_z`.
-    fn orifice_term(&self, x_dot_mps: f64) -> f64 {
-        match self.orifice_sum {
-            OrificeSum::AsPrinted => {
-                let open = 0.5 + 0.5 * sign(x_dot_mps);
-                self.orifice_effective_area_m2 + self.laminar_conductance_m3_per_pa_s * open
-            }
-            OrificeSum::OrificeOnly => self.orifice_effective_area_m2,
-        }
+    /// Eq. 11 from a gas state already computed: r p (A2 - A1)^2 / V.
+    pub fn stiffness_from_gas_n_per_m(&self, volume_m3: f64, pressure_pa: f64) -> f64 {
+        self.polytropic_index * pressure_pa * self.gas_area_m2 * self.gas_area_m2 / volume_m3
     }
 
-    /// Coefficient of Eq. 10's quadratic term: F = q x'|x'| with q = rho A2^3 / (2 [..]^2), N s^2/m^2.
-    fn quadratic_coefficient(&self, x_dot_mps: f64) -> f64 {
-        let d = self.orifice_term(x_dot_mps);
-        self.density_kg_per_m3 * self.a2_m2.powi(3) / (2.0 * d * d)
+    /// Eq. 10's quadratic coefficient for the sign of `x_dot_mps`.
+    fn quadratic(&self, x_dot_mps: f64) -> f64 {
+        let i = if x_dot_mps > 0.0 {
+            2
+        } else if x_dot_mps < 0.0 {
+            0
+        } else {
+            1
+        };
+        self.quadratic_n_s2_per_m2[i]
     }
 
-    /// Coefficient of Eq. 10's linear term, 128 mu L A1 (A2 + A1) / (pi d_j^4), N s/m.
+    /// Eq. 10's linear (laminar) coefficient, times the damping scale, N s/m.
     pub fn laminar_coefficient_n_s_per_m(&self) -> f64 {
-        self.a1_m2 * (self.a2_m2 + self.a1_m2) / self.laminar_conductance_m3_per_pa_s
+        self.laminar_n_s_per_m
     }
 
     /// Eq. 10 (times the damping scale), N; positive when it resists compression (x' > 0).
     pub fn damping_force_n(&self, x_dot_mps: f64) -> f64 {
-        let quadratic = self.quadratic_coefficient(x_dot_mps) * x_dot_mps * x_dot_mps.abs();
-        let laminar = self.laminar_coefficient_n_s_per_m() * x_dot_mps;
-        self.damping_scale * (quadratic + laminar)
+        (self.quadratic(x_dot_mps) * x_dot_mps.abs() + self.laminar_n_s_per_m) * x_dot_mps
     }
 
     /// Eq. 12 (times the damping scale) = dF_c/dx', N s/m.
     pub fn damping_coefficient_n_s_per_m(&self, x_dot_mps: f64) -> f64 {
-        let quadratic = 2.0 * self.quadratic_coefficient(x_dot_mps) * x_dot_mps.abs();
-        self.damping_scale * (quadratic + self.laminar_coefficient_n_s_per_m())
+        2.0 * self.quadratic(x_dot_mps) * x_dot_mps.abs() + self.laminar_n_s_per_m
     }
 
     /// Integral of Eq. 7 from 0 to x: the gas energy stored by compressing the strut by x, J.
@@ -160,17 +196,6 @@ impl Strut {
     }
 }
 
-/// The printed sign(): -1, 0 or 1.
-fn sign(x: f64) -> f64 {
-    if x > 0.0 {
-        1.0
-    } else if x < 0.0 {
-        -1.0
-    } else {
-        0.0
-    }
-}
-
 /// r = 1 needs the logarithmic antiderivatives; below 1e-9 the power forms lose all precision.
 fn is_isothermal(r: f64) -> bool {
     (r - 1.0).abs() < 1e-9
@@ -181,19 +206,10 @@ mod tests {
     use super::*;
 
     fn strut(r: f64) -> Strut {
-        Strut {
-            a1_m2: circle(0.035),
-            a2_m2: circle(0.063),
-            gas_area_m2: circle(0.063) - circle(0.035),
-            precharge_pa: 12e6,
-            charge_volume_m3: 2.5e-3,
-            polytropic_index: r,
-            density_kg_per_m3: 870.0,
-            orifice_effective_area_m2: 0.82 * circle(0.004),
-            laminar_conductance_m3_per_pa_s: PI * 0.004f64.powi(4) / (128.0 * 0.04 * 0.02),
-            orifice_sum: OrificeSum::AsPrinted,
-            damping_scale: 1.0,
-        }
+        let text = include_str!("../../../rig-configs/suspensions/original.toml");
+        let mut p = SuspensionParams::from_toml_str(text, "original.toml".as_ref()).unwrap();
+        p.gas.polytropic_index = r;
+        Strut::from_params(&p)
     }
 
     fn circle(d_m: f64) -> f64 {
@@ -212,7 +228,9 @@ mod tests {
     #[test]
     fn eq7_at_rest_is_precharge_times_area() {
         let s = strut(1.4);
-        assert!((s.elastic_force_n(0.0) - 12e6 * s.gas_area_m2).abs() < 1e-9);
+        let annulus = circle(0.063) - circle(0.035);
+        assert!((s.gas_area_m2() - annulus).abs() < 1e-15);
+        assert!((s.elastic_force_n(0.0) - 12e6 * annulus).abs() < 1e-9);
     }
 
     #[test]
