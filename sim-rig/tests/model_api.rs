@@ -7,7 +7,7 @@ mod model_support;
 use model_support::{Sine, load, suspension_path};
 use rig_core::excitation::Signal;
 use sim_rig::model::{
-    ActuatorInput, Form, ModelError, ParamsError, QuarterCar, QuarterCarState, SuspensionParams,
+    ActuatorInput, ConfigError, Form, ModelError, QuarterCar, QuarterCarState, SuspensionParams,
 };
 
 #[test]
@@ -144,20 +144,21 @@ fn original_text() -> String {
     std::fs::read_to_string(suspension_path("original")).unwrap()
 }
 
+/// 1-based number of the first line of `text` that starts with `prefix`.
+fn line_of(text: &str, prefix: &str) -> usize {
+    text.lines().position(|l| l.starts_with(prefix)).unwrap() + 1
+}
+
 #[test]
 fn an_unknown_key_is_reported_with_file_line_and_column() {
     let text = original_text().replace("stroke_mm = 600.0", "stroke_mm = 600.0\nstroke_in = 23.6");
-    let line = text
-        .lines()
-        .position(|l| l.starts_with("stroke_in"))
-        .unwrap()
-        + 1;
-    let err = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref()).unwrap_err();
+    let err = SuspensionParams::from_toml_str("bad.toml", &text).unwrap_err();
     let message = err.to_string();
-    assert!(matches!(err, ParamsError::Parse { .. }), "{message}");
-    assert!(
-        message.starts_with(&format!("bad.toml:{line}:1:")),
-        "{message}"
+    assert_eq!(err.problems().len(), 1, "{message}");
+    let problem = &err.problems()[0];
+    assert_eq!(
+        (problem.file.as_str(), problem.line),
+        ("bad.toml", line_of(&text, "stroke_in"))
     );
     assert!(message.contains("stroke_in"), "{message}");
 }
@@ -165,14 +166,12 @@ fn an_unknown_key_is_reported_with_file_line_and_column() {
 #[test]
 fn a_missing_constant_is_an_error_not_a_default() {
     let text = original_text().replace("polytropic_index = 1.4\n", "");
-    let message = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref())
-        .unwrap_err()
-        .to_string();
-    assert!(message.contains("polytropic_index"), "{message}");
+    let err = SuspensionParams::from_toml_str("bad.toml", &text).unwrap_err();
+    assert_eq!(err.problems()[0].field, "gas.polytropic_index", "{err}");
 }
 
 #[test]
-fn every_invalid_value_is_named_by_its_field() {
+fn every_invalid_value_is_named_by_its_field_and_line() {
     let text = original_text()
         .replace("unsprung_mass_kg = 470.0", "unsprung_mass_kg = 0.0")
         .replace("polytropic_index = 1.4", "polytropic_index = 2.5")
@@ -185,34 +184,33 @@ fn every_invalid_value_is_named_by_its_field() {
             "static_compression_mm = 300.0",
             "static_compression_mm = 2000.0",
         );
-    let err = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref()).unwrap_err();
-    let ParamsError::Invalid { issues, .. } = &err else {
-        panic!("expected validation issues, got {err}");
-    };
-    let fields: Vec<&str> = issues.iter().map(|i| i.field.as_str()).collect();
-    for expected in [
-        "masses.unsprung_mass_kg",
-        "gas.polytropic_index",
-        "masses.sprung_mass_kg",
-        "orifices.discharge_coefficient",
-        "gas.static_compression_mm",
+    let err = SuspensionParams::from_toml_str("bad.toml", &text).unwrap_err();
+    let problems = err.problems();
+    for (field, key) in [
+        ("masses.unsprung_mass_kg", "unsprung_mass_kg"),
+        ("gas.polytropic_index", "polytropic_index"),
+        ("masses.sprung_mass_kg", "sprung_mass_kg"),
+        ("orifices.discharge_coefficient", "discharge_coefficient"),
+        ("gas.static_compression_mm", "static_compression_mm"),
     ] {
-        assert!(
-            fields.contains(&expected),
-            "{expected} missing from {fields:?}"
-        );
+        let problem = problems
+            .iter()
+            .find(|p| p.field == field)
+            .unwrap_or_else(|| panic!("{field} missing from {err}"));
+        assert_eq!(problem.line, line_of(&text, key), "{problem}");
     }
+    let message = err.to_string();
     assert!(
-        err.to_string()
-            .starts_with("bad.toml: invalid suspension parameters"),
-        "{err}"
+        message.contains("bad.toml:")
+            && message.contains("must be between 1 (isothermal) and 1.67, got 2.5"),
+        "{message}"
     );
 }
 
 #[test]
 fn a_rod_wider_than_the_piston_is_refused() {
     let text = original_text().replace("rod_diameter_mm = 35.0", "rod_diameter_mm = 70.0");
-    let message = SuspensionParams::from_toml_str(&text, "bad.toml".as_ref())
+    let message = SuspensionParams::from_toml_str("bad.toml", &text)
         .unwrap_err()
         .to_string();
     assert!(
@@ -224,7 +222,7 @@ fn a_rod_wider_than_the_piston_is_refused() {
 #[test]
 fn an_unreadable_file_names_its_path() {
     let err = SuspensionParams::load("no/such/suspension.toml".as_ref()).unwrap_err();
-    assert!(matches!(err, ParamsError::Io { .. }));
+    assert!(matches!(err, ConfigError::Read { .. }));
     assert!(err.to_string().contains("no/such/suspension.toml"), "{err}");
 }
 

@@ -14,7 +14,7 @@ use rig_core::excitation::{BuildContext, ExcitationError, ExcitationSpec, Signal
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    Form, ModelError, ParamsError, QuarterCar, RunMetrics, RunSettings, StaticEquilibrium,
+    ConfigError, Form, ModelError, QuarterCar, RunMetrics, RunSettings, StaticEquilibrium,
     SuspensionParams, simulate,
 };
 
@@ -110,7 +110,7 @@ pub struct SimulateArgs {
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
     #[error(transparent)]
-    Params(#[from] ParamsError),
+    Suspension(#[from] ConfigError),
     #[error("{0}")]
     Option(String),
     #[error("excitation: {0}")]

@@ -18,9 +18,10 @@ pub mod simulate;
 pub mod strut;
 
 pub use equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium};
-pub use params::{ParamsError, SuspensionParams};
+pub use params::SuspensionParams;
 pub use quarter_car::{
     ActuatorInput, Form, ModelError, QuarterCar, QuarterCarState, SensorTruth, StrutState,
 };
+pub use rig_core::config::ConfigError;
 pub use simulate::{Figure, Run, RunMetrics, RunSettings, Trace, simulate};
 pub use strut::Strut;

@@ -7,9 +7,9 @@
 //! serde default: a file states every value, so a result can always be traced to its inputs.
 
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
-use rig_core::config::{Issue, Validate, join_path};
+use rig_core::config::{ConfigError, Issue, Validate, join_path};
 use serde::{Deserialize, Serialize};
 
 /// One suspension variant, as read from its TOML file.
@@ -202,75 +202,16 @@ impl SuspensionParams {
         self.masses.sprung_mass_kg * self.model.gravity_mps2
     }
 
-    /// Parses a suspension file's text; `origin` names it in errors.
-    pub fn from_toml_str(text: &str, origin: &Path) -> Result<Self, ParamsError> {
-        let params: SuspensionParams = toml::from_str(text).map_err(|e| {
-            let (line, column) = e
-                .span()
-                .map(|s| line_column(text, s.start))
-                .unwrap_or((0, 0));
-            ParamsError::Parse {
-                path: origin.to_path_buf(),
-                line,
-                column,
-                message: e.message().to_string(),
-            }
-        })?;
-        let mut issues = Vec::new();
-        params.validate("", &mut issues);
-        if issues.is_empty() {
-            Ok(params)
-        } else {
-            Err(ParamsError::Invalid {
-                path: origin.to_path_buf(),
-                issues,
-            })
-        }
+    /// Parses and validates a suspension file's text; `file` names it in the problems.
+    pub fn from_toml_str(file: &str, text: &str) -> Result<Self, ConfigError> {
+        rig_core::config::from_toml_str(file, text)
     }
 
-    /// Reads, parses and validates a suspension file.
-    pub fn load(path: &Path) -> Result<Self, ParamsError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ParamsError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        Self::from_toml_str(&text, path)
+    /// Reads, parses and validates a suspension file; every problem is reported as
+    /// `file:line:column: field: message`.
+    pub fn load(path: &Path) -> Result<Self, ConfigError> {
+        rig_core::config::load_toml(path)
     }
-}
-
-/// 1-based line and column of byte offset `at` in `text`.
-fn line_column(text: &str, at: usize) -> (usize, usize) {
-    let before = &text[..at.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-/// Why a suspension file could not be used.
-#[derive(Debug, thiserror::Error)]
-pub enum ParamsError {
-    #[error("{}: cannot read the suspension file: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{}:{line}:{column}: {message}", path.display())]
-    Parse {
-        path: PathBuf,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    #[error("{}: invalid suspension parameters: {}", path.display(), format_issues(issues))]
-    Invalid { path: PathBuf, issues: Vec<Issue> },
-}
-
-fn format_issues(issues: &[Issue]) -> String {
-    issues
-        .iter()
-        .map(|i| format!("{}: {}", i.field, i.message))
-        .collect::<Vec<_>>()
-        .join("; ")
 }
 
 /// Pushes an issue unless `value` is finite and strictly positive.

@@ -207,7 +207,7 @@ mod tests {
 
     fn strut(r: f64) -> Strut {
         let text = include_str!("../../../rig-configs/suspensions/original.toml");
-        let mut p = SuspensionParams::from_toml_str(text, "original.toml".as_ref()).unwrap();
+        let mut p = SuspensionParams::from_toml_str("original.toml", text).unwrap();
         p.gas.polytropic_index = r;
         Strut::from_params(&p)
     }
