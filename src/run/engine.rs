@@ -165,6 +165,7 @@ pub struct Engine<'a> {
     last_phase: Option<RunPhase>,
     actuator_unhealthy: bool,
     estop_sent: bool,
+    drops_at_start: u64,
     sink: Sink,
     tx: BusSender,
     progress: watch::Sender<RunProgress>,
@@ -220,6 +221,7 @@ impl<'a> Engine<'a> {
             last_phase: None,
             actuator_unhealthy: false,
             estop_sent: false,
+            drops_at_start: 0,
             sink: parts.sink,
             tx: parts.tx,
             progress: parts.progress,
@@ -237,6 +239,12 @@ impl<'a> Engine<'a> {
 
     /// Runs until the session is done, then returns everything for the summary.
     pub async fn run(mut self, mut rx: BusReceiver, mut cancel: RunCancel) -> LoopResult {
+        // What arrived before the run started is not the run's: the bus may have been connected
+        // long before (a campaign's rest), with its receive queue overflowing meanwhile.
+        while let Ok(Some(_)) = rx.try_recv() {
+            self.counters.before_start += 1;
+        }
+        self.drops_at_start = self.tx.stats().drops_rx;
         let mut interval = tokio::time::interval_at(self.t0, self.period);
         interval.set_missed_tick_behavior(MissedTickBehavior::Skip);
         let mut rx_open = true;
@@ -310,7 +318,7 @@ impl<'a> Engine<'a> {
         self.counters.late_ticks = self.ticks.late_ticks;
         self.counters.max_tick_jitter_us = self.ticks.max_jitter_us;
         let stats = self.tx.stats();
-        self.counters.rx_dropped = stats.drops_rx;
+        self.counters.rx_dropped = stats.drops_rx - self.drops_at_start;
         LoopResult {
             acquisition: self.assembler.stats(),
             session: self.session,
@@ -362,7 +370,7 @@ impl<'a> Engine<'a> {
         let status = self.latest_status.as_ref().map(|(ts, s)| (*ts, s));
         if let Some(cmd) = self.session.tick(t, status) {
             self.send_command(t, cmd).await;
-            self.monitor.on_setpoint(cmd.setpoint_mm / 1000.0);
+            self.monitor.on_setpoint(t, cmd.setpoint_mm / 1000.0);
         }
         self.monitor.check_following(self.session.following());
         let phase = self.session.phase();
@@ -676,7 +684,7 @@ impl<'a> Engine<'a> {
             bus_load_pct: 100.0 * stats.load,
             frames_rx: self.counters.frames_rx,
             frames_tx: self.counters.frames_tx,
-            rx_dropped: stats.drops_rx,
+            rx_dropped: stats.drops_rx - self.drops_at_start,
             sample_gaps: acq.gap_samples,
             error_frames: self.counters.error_frames,
             unknown_ids: self.counters.unknown_ids,

@@ -106,15 +106,17 @@ fn flatten(prefix: &str, value: &serde_json::Value, out: &mut BTreeMap<String, S
     }
 }
 
-/// The spec's own parameters (every key but `kind`), as text.
+/// The spec's own parameters (every key but `kind` and `seed`, which the record has), as text,
+/// under `spec.` (the spec's `start_s` and `duration_s` are the signal's, not the run's window).
 fn excitation_parameters(spec: &ExcitationSpec) -> Result<BTreeMap<String, String>, RunFailure> {
-    let value = serde_json::to_value(spec)
+    let mut value = serde_json::to_value(spec)
         .map_err(|e| RunFailure::bad_input(format!("excitation: cannot record its spec: {e}")))?;
+    if let Some(map) = value.as_object_mut() {
+        map.remove("kind");
+        map.remove("seed");
+    }
     let mut out = BTreeMap::new();
-    flatten("", &value, &mut out);
-    out.remove("kind");
-    // The seed has its own key in the excitation record.
-    out.remove("seed");
+    flatten("spec", &value, &mut out);
     Ok(out)
 }
 

@@ -144,9 +144,11 @@ pub struct RunProgress {
 /// Bus and loop figures of a run.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RunCounters {
+    /// Frames already queued when the run started, discarded.
+    pub before_start: u64,
     pub frames_rx: u64,
     pub frames_tx: u64,
-    /// Frames lost before rigd read them (socket or receive queue overflow).
+    /// Frames lost before rigd read them (socket or receive queue overflow) during the run.
     pub rx_dropped: u64,
     pub error_frames: u64,
     /// Frames with an identifier the DBC does not have.

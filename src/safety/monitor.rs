@@ -34,8 +34,10 @@ pub struct MonitorSettings {
     pub following_error_limit_m: f64,
     /// Samples lost (gaps and partial samples) in any one second beyond which the run stops.
     pub max_lost_samples_per_s: u64,
-    /// A reading that does not change while the setpoint travels this far is frozen, m.
+    /// A reading that does not change for this long while the setpoint travels
+    /// `frozen_travel_m` is frozen.
     pub frozen_travel_m: f64,
+    pub frozen_min_s: f64,
     pub actuator_node: u8,
     pub daq_node: u8,
 }
@@ -45,6 +47,9 @@ const MAX_LOST_FRACTION: f64 = 0.01;
 /// Every bench sensor responds to 5 mm of actuator travel (the tire spring alone deflects by a
 /// share of it): a bit-identical value over that much travel is a frozen sensor, not a quiet one.
 const FROZEN_TRAVEL_M: f64 = 0.005;
+/// ... once the response has had time to show: the sprung mass lags a fast input by its body
+/// mode (about 1.5 Hz), so it has moved by many quantisation steps half a second after a step.
+const FROZEN_MIN_S: f64 = 0.5;
 
 impl MonitorSettings {
     pub fn from_rig(rig: &RigConfig) -> Self {
@@ -57,6 +62,7 @@ impl MonitorSettings {
             following_error_limit_m: rig.actuator.following_error_limit_mm / 1000.0,
             max_lost_samples_per_s: (t.sample_rate_hz * MAX_LOST_FRACTION).ceil().max(1.0) as u64,
             frozen_travel_m: FROZEN_TRAVEL_M,
+            frozen_min_s: FROZEN_MIN_S,
             actuator_node: rig.nodes.actuator,
             daq_node: rig.nodes.daq,
         }
@@ -66,6 +72,8 @@ impl MonitorSettings {
 #[derive(Debug, Clone, Copy, Default)]
 struct Frozen {
     last_bits: Option<u64>,
+    /// First setpoint motion since the value last changed.
+    moving_since_s: Option<f64>,
     travel_m: f64,
 }
 
@@ -146,12 +154,15 @@ impl SafetyMonitor {
         format!("{:.3} {unit}", v / to_si)
     }
 
-    /// The commanded setpoint of this control tick, m (for the frozen-sensor check).
-    pub fn on_setpoint(&mut self, setpoint_m: f64) {
+    /// The setpoint commanded at `t_s`, m (for the frozen-sensor check).
+    pub fn on_setpoint(&mut self, t_s: f64, setpoint_m: f64) {
         if let Some(last) = self.last_setpoint_m {
             let step = (setpoint_m - last).abs();
-            for f in &mut self.frozen {
-                f.travel_m += step;
+            if step > 0.0 {
+                for f in &mut self.frozen {
+                    f.moving_since_s.get_or_insert(t_s);
+                    f.travel_m += step;
+                }
             }
         }
         self.last_setpoint_m = Some(setpoint_m);
@@ -159,10 +170,11 @@ impl SafetyMonitor {
 
     /// Checks one sample; `stats` are the assembler's counters after it.
     pub fn on_sample(&mut self, sample: &Sample, stats: AcquireStats, out: &mut Vec<Trip>) {
+        // Losses before arming are counted by the assembler but are not the run's.
+        self.check_loss(sample.t_s, stats, out);
         if self.armed_at_s.is_none() {
             return;
         }
-        self.check_loss(sample.t_s, stats, out);
         for i in 0..4 {
             let name = self.names[i].clone();
             match sample.values[i] {
@@ -231,17 +243,21 @@ impl SafetyMonitor {
         if f.last_bits != Some(v.to_bits()) {
             *f = Frozen {
                 last_bits: Some(v.to_bits()),
+                moving_since_s: None,
                 travel_m: 0.0,
             };
             return;
         }
-        let travel_m = f.travel_m;
-        if travel_m > self.settings.frozen_travel_m {
+        let Some(moving_since_s) = f.moving_since_s else {
+            return;
+        };
+        let (travel_m, held_s) = (f.travel_m, t_s - moving_since_s);
+        if travel_m > self.settings.frozen_travel_m && held_s >= self.settings.frozen_min_s {
             let name = self.names[i].clone();
             if self.latch(TripKind::SensorFrozen, Some(&name)) {
                 let text = format!(
-                    "sensor {name} has read exactly {} while the actuator travelled {:.1} mm: \
-                     frozen sensor",
+                    "sensor {name} has read exactly {} over {held_s:.2} s in which the actuator \
+                     travelled {:.1} mm: frozen sensor",
                     self.in_unit(i, v),
                     travel_m * 1000.0
                 );
@@ -258,7 +274,7 @@ impl SafetyMonitor {
         let lost = stats.gap_samples + stats.partial_samples;
         let new = lost.saturating_sub(self.last_lost);
         self.last_lost = lost;
-        if new > 0 {
+        if new > 0 && self.armed_at_s.is_some() {
             self.loss.push_back((t_s, new));
         }
         while self.loss.front().is_some_and(|(t, _)| t_s - t >= 1.0) {

@@ -1,0 +1,105 @@
+//! Whole runs against the emulated bench under paused time: a 10 s step and a class D road run
+//! complete, and their recordings hold every sample of the run without a counter gap, with the
+//! metadata and attachments a report needs.
+
+mod run_support;
+
+use rigd::record::{EventKind, Recording};
+use rigd::run::prepare::{ATTACHMENT_DBC, ATTACHMENT_RIG_CONFIG, ATTACHMENT_SUSPENSION};
+use run_support::*;
+
+fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
+    let path = summary.out_path.as_ref().unwrap();
+    assert!(path.extension().is_some_and(|e| e == "mcap"), "{path:?}");
+    let rec = Recording::open(path).unwrap();
+    assert!(rec.is_complete(), "{}", rec.end);
+    // Every sample, from the first received to the last, one per counter value.
+    let first = rec.sensors.first().unwrap().msg.counter;
+    let last = rec.sensors.last().unwrap().msg.counter;
+    assert_eq!(rec.sensors.len() as u64, last - first + 1);
+    for w in rec.sensors.windows(2) {
+        assert_eq!(w[1].msg.counter, w[0].msg.counter + 1);
+        assert!((w[1].msg.t_s - w[0].msg.t_s - 0.001).abs() < 1e-9);
+    }
+    // Exactly 10 s of 1 kHz samples inside the excitation window.
+    let (start, end) = rec.metadata.excitation.window_s();
+    let in_window = rec
+        .sensors
+        .iter()
+        .filter(|s| s.msg.t_s >= start && s.msg.t_s < end)
+        .count();
+    assert_eq!(in_window, 10_000);
+    assert!(rec.sensors.iter().all(|s| {
+        rigd::record::SensorChannel::ALL
+            .iter()
+            .all(|c| s.msg.value(*c).is_some())
+    }));
+    assert_eq!(summary.acquisition.gap_samples, 0);
+    assert_eq!(summary.acquisition.partial_samples, 0);
+    assert_eq!(summary.counters.recorder_dropped, 0);
+    // Metadata and attachments.
+    let m = &rec.metadata;
+    assert_eq!(m.rig.name, "3wpg-3000");
+    assert_eq!(m.rig.tire_stiffness_n_per_m, 650_000.0);
+    assert_eq!(m.variant.name, "original");
+    assert_eq!(m.variant.parameters["masses.sprung_mass_kg"], "2400.0");
+    assert_eq!(m.run.repeat_index, 1);
+    assert_eq!(m.run.campaign, "test");
+    assert!(!m.software.rigd_version.is_empty());
+    assert_eq!(
+        rec.attachment(ATTACHMENT_RIG_CONFIG).unwrap().data,
+        std::fs::read(RIG).unwrap()
+    );
+    assert!(rec.attachment(ATTACHMENT_DBC).is_some());
+    assert_eq!(
+        rec.attachment(ATTACHMENT_SUSPENSION).unwrap().data,
+        std::fs::read(ORIGINAL).unwrap()
+    );
+    // Commands and status at the control rate; the last command disables.
+    assert!(rec.commands.len() > 10_000);
+    assert!(!rec.commands.last().unwrap().msg.enable);
+    assert!(rec.statuses.len() > 10_000);
+    assert!(rec.diagnostics.len() >= 10);
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| e.msg.kind == EventKind::StateChange
+                && e.msg.state.as_deref() == Some("excitation"))
+    );
+    assert!(rec.events.iter().all(|e| e.msg.kind != EventKind::Trip || e.msg.action.as_deref() == Some("indicate")));
+    rec
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_ten_second_step_run_completes_with_every_sample() {
+    let dir = temp_dir("e2e-step");
+    let s = setup(&dir, "step-0.05m", step_spec(), BenchFaults::default());
+    let summary = run(s).await.unwrap();
+    let rec = check_recording(&summary);
+    assert_eq!(rec.metadata.excitation.kind, "step");
+    assert_eq!(rec.metadata.excitation.duration_s, 10.0);
+    assert_eq!(rec.metadata.excitation.parameters["spec.height_m"], "0.05");
+    let preview = summary.preview.unwrap();
+    assert_eq!(preview.samples, 10_000);
+    // The sprung mass ends 50 mm up: the step was applied.
+    let last = rec
+        .sensors
+        .iter()
+        .rfind(|s| s.msg.t_s < rec.metadata.excitation.window_s().1)
+        .unwrap();
+    let x = last.msg.sprung_displacement_m.unwrap();
+    assert!((x - 0.05).abs() < 0.002, "{x}");
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_class_d_road_run_completes_with_every_sample() {
+    let dir = temp_dir("e2e-road");
+    let s = setup(&dir, "road-class-d", road_spec(), BenchFaults::default());
+    let summary = run(s).await.unwrap();
+    let rec = check_recording(&summary);
+    assert_eq!(rec.metadata.excitation.kind, "road");
+    assert_eq!(rec.metadata.excitation.seed, Some(1));
+    assert_eq!(rec.metadata.excitation.parameters["spec.class"], "D");
+    let preview = summary.preview.unwrap();
+    assert!(preview.body_acceleration_rms_mps2 > 0.1, "{preview:?}");
+}
