@@ -42,6 +42,10 @@ pub struct BenchFaults {
     pub sensor: Option<(SensorRole, f64, SensorFault)>,
     /// The actuator faults (HydraulicPressure) at this time.
     pub actuator_fault_at_s: Option<f64>,
+    /// The DAQ (samples, status, heartbeat) goes silent at this time.
+    pub daq_silent_at_s: Option<f64>,
+    /// The actuator controller (status, heartbeat) goes silent at this time; it still obeys.
+    pub actuator_silent_at_s: Option<f64>,
 }
 
 /// Runs the stand-in bench on `bus` until the returned handle is dropped or aborted.
@@ -148,7 +152,9 @@ pub fn spawn_bench(
                 let s = &config.sensors[sensor];
                 protocol.daq_channel(&s.message, &s.signal).unwrap()
             };
-            for frame in 0..protocol.daq_frames().len() {
+            let daq_up = faults.daq_silent_at_s.is_none_or(|at| t < at);
+            let actuator_up = faults.actuator_silent_at_s.is_none_or(|at| t < at);
+            for frame in (0..protocol.daq_frames().len()).filter(|_| daq_up) {
                 let readings: Vec<Reading> = protocol.daq_frames()[frame]
                     .channels
                     .iter()
@@ -172,14 +178,19 @@ pub fn spawn_bench(
                 fault,
                 alive_counter: status_alive.next(),
             };
-            let _ = tx.send(&status.encode(&protocol).unwrap()).await;
+            if actuator_up {
+                let _ = tx.send(&status.encode(&protocol).unwrap()).await;
+            }
             if n % 100 == 0 {
-                for node in [config.nodes.actuator, config.nodes.daq] {
+                let up = [(config.nodes.actuator, actuator_up), (config.nodes.daq, daq_up)];
+                for node in up.iter().filter(|(_, up)| *up).map(|(n, _)| *n) {
                     let hb = Heartbeat { node, state: NodeState::Operational };
                     let _ = tx.send(&hb.encode(&protocol).unwrap()).await;
                 }
                 let ds = DaqStatus { state: DaqState::Sampling, dropped_samples: 0 };
-                let _ = tx.send(&ds.encode(&protocol).unwrap()).await;
+                if daq_up {
+                    let _ = tx.send(&ds.encode(&protocol).unwrap()).await;
+                }
             }
             n += 1;
         }

@@ -1,0 +1,218 @@
+//! One test per fault the emulated bench can show: each run ends with the actuator disabled at
+//! a safe position, the right trip in `/events`, a closed and readable recording, and a failure
+//! (exit code 1) whose reason says what happened.
+
+mod run_support;
+
+use std::time::Duration;
+
+use rig_core::can::Faults;
+use rig_core::config::SensorRole;
+use rigd::record::{EventKind, Recording};
+use rigd::run::{FailureKind, RunFailure};
+use run_support::*;
+
+/// Bench time at which faults start: 0.5 s of warm-up, then 0.35 s preflight, 0.2 s enable,
+/// 1 s pre-roll: 2.05 s is the excitation's start; 3 s is 0.95 s into it.
+const FAULT_AT_S: f64 = 3.0;
+
+/// What every fault test checks, given the trip kind expected; returns the recording.
+fn check_failure(err: &RunFailure, trip_kind: &str, e_stop: bool) -> Recording {
+    eprintln!("{err}");
+    assert_eq!(err.kind, FailureKind::Trip, "{err}");
+    assert_eq!(err.exit_code(), 1);
+    assert!(err.reason.contains(trip_kind), "{}", err.reason);
+    let path = err.recording.as_ref().expect("a recording");
+    let rec = Recording::open(path).unwrap();
+    assert!(rec.is_complete(), "{}", rec.end);
+    let trip = rec
+        .events
+        .iter()
+        .find(|e| e.msg.kind == EventKind::Trip && e.msg.action.as_deref() != Some("indicate"))
+        .unwrap_or_else(|| panic!("no stopping trip in /events: {:?}", rec.events));
+    let expected_action = if e_stop { "e-stop" } else { "stop-run" };
+    assert_eq!(trip.msg.action.as_deref(), Some(expected_action), "{:?}", trip.msg);
+    let summary = err.summary.as_ref().unwrap();
+    assert_eq!(summary.trips.iter().find(|t| t.action >= rig_core::config::Action::StopRun).unwrap().kind.as_str(), trip_kind);
+    // The last command disables.
+    let last = rec.commands.last().unwrap();
+    assert!(!last.msg.enable);
+    if e_stop {
+        // The EStop frame went out (id 1 is EStop in the DBC), unless rigd's own frames were
+        // what failed.
+        assert!(rec.events.iter().any(|e| e.msg.state.as_deref() == Some("e-stop")));
+    } else {
+        // A controlled stop: ramped home before disabling.
+        assert!(last.msg.setpoint_m.abs() < 1e-9, "{:?}", last.msg);
+    }
+    rec
+}
+
+/// The actuator's last reported state and position, m.
+fn last_status(rec: &Recording) -> (u8, f64) {
+    let s = &rec.statuses.last().unwrap().msg;
+    (s.state, s.measured_m)
+}
+
+const DISABLED: u8 = 0;
+const FAULT: u8 = 2;
+
+fn sensor_fault(role: SensorRole, kind: SensorFault) -> BenchFaults {
+    BenchFaults {
+        sensor: Some((role, FAULT_AT_S, kind)),
+        ..Default::default()
+    }
+}
+
+#[tokio::test(start_paused = true)]
+async fn frame_loss_stops_the_run() {
+    let dir = temp_dir("fault-loss");
+    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
+    let vbus = s.vbus.clone();
+    tokio::spawn(async move {
+        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
+        vbus.set_node_faults(
+            "bench",
+            Faults {
+                drop_probability: 0.05,
+                ..Faults::NONE
+            },
+        )
+        .unwrap();
+    });
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "sample_loss", false);
+    let (state, x) = last_status(&rec);
+    assert_eq!(state, DISABLED);
+    assert!(x.abs() < 0.001, "{x}");
+    assert!(err.summary.unwrap().acquisition.gap_samples > 0);
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_frozen_sensor_stops_the_run() {
+    let dir = temp_dir("fault-frozen");
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        sensor_fault(SensorRole::SuspensionDeflection, SensorFault::Frozen),
+    );
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "sensor_frozen", false);
+    assert!(err.reason.contains("suspension_deflection"), "{}", err.reason);
+    let (state, x) = last_status(&rec);
+    assert_eq!(state, DISABLED);
+    assert!(x.abs() < 0.001, "{x}");
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_nan_sensor_stops_the_run() {
+    let dir = temp_dir("fault-nan");
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        sensor_fault(SensorRole::BodyAcceleration, SensorFault::Nan),
+    );
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "sensor_invalid", false);
+    assert!(err.reason.contains("body_acceleration"), "{}", err.reason);
+    assert_eq!(last_status(&rec).0, DISABLED);
+}
+
+#[tokio::test(start_paused = true)]
+async fn an_out_of_range_sensor_stops_the_run() {
+    let dir = temp_dir("fault-range");
+    // 150 mm on the tire spring: past its plausible +-100 mm, and past its e-stop detector
+    // (80 mm), which must not fire on an implausible value.
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        sensor_fault(SensorRole::TireDeflection, SensorFault::Value(150.0)),
+    );
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "sensor_out_of_range", false);
+    assert!(err.reason.contains("tire_deflection"), "{}", err.reason);
+    assert!(!rec.events.iter().any(|e| e.msg.action.as_deref() == Some("e-stop")));
+    assert_eq!(last_status(&rec).0, DISABLED);
+}
+
+#[tokio::test(start_paused = true)]
+async fn an_actuator_fault_e_stops_the_run() {
+    let dir = temp_dir("fault-actuator");
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        BenchFaults {
+            actuator_fault_at_s: Some(FAULT_AT_S),
+            ..Default::default()
+        },
+    );
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "actuator_fault", true);
+    assert!(err.reason.contains("HydraulicPressure"), "{}", err.reason);
+    // Faulted and holding: the hydraulic lock keeps it where it stopped.
+    assert_eq!(last_status(&rec).0, FAULT);
+    assert!(rec.frames.iter().any(|f| f.msg.id == 1 && f.msg.direction == rigd::record::Direction::Tx));
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_silent_daq_stops_the_run() {
+    let dir = temp_dir("fault-silent-daq");
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        BenchFaults {
+            daq_silent_at_s: Some(FAULT_AT_S),
+            ..Default::default()
+        },
+    );
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "sensor_timeout", false);
+    let (state, x) = last_status(&rec);
+    assert_eq!(state, DISABLED);
+    assert!(x.abs() < 0.001, "{x}");
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_silent_actuator_e_stops_the_run() {
+    let dir = temp_dir("fault-silent-actuator");
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        BenchFaults {
+            actuator_silent_at_s: Some(FAULT_AT_S),
+            ..Default::default()
+        },
+    );
+    let err = run(s).await.unwrap_err();
+    check_failure(&err, "actuator_status_missing", true);
+    assert!(err.reason.contains("never confirmed it is disabled"), "{}", err.reason);
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_command_watchdog_trip_e_stops_the_run() {
+    let dir = temp_dir("fault-watchdog");
+    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
+    let vbus = s.vbus.clone();
+    tokio::spawn(async move {
+        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
+        // rigd's commands stop reaching the actuator.
+        vbus.set_node_faults(
+            "rigd",
+            Faults {
+                silent: true,
+                ..Faults::NONE
+            },
+        )
+        .unwrap();
+    });
+    let err = run(s).await.unwrap_err();
+    let rec = check_failure(&err, "actuator_fault", true);
+    assert!(err.reason.contains("CommandWatchdog"), "{}", err.reason);
+    assert_eq!(last_status(&rec).0, FAULT);
+}
