@@ -20,6 +20,10 @@ enum Command {
     Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
+    /// Do one run of an excitation on the bench (or the emulated bench) and record it.
+    Run(rigd::cli::run::RunArgs),
+    /// Print the frames on a bus decoded with the DBC's signal names.
+    Monitor(rigd::cli::monitor::MonitorArgs),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +31,8 @@ fn main() -> ExitCode {
         Command::Check(args) => rigd::cli::check::run(&args),
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
+        Command::Run(args) => rigd::cli::run::run(&args),
+        Command::Monitor(args) => rigd::cli::monitor::run(&args),
     }
 }
 

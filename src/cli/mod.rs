@@ -3,4 +3,6 @@
 
 pub mod check;
 pub mod export;
+pub mod monitor;
+pub mod run;
 pub mod signal;

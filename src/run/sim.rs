@@ -1,1 +1,58 @@
-//! placeholder
+//! Runs against an emulated bench in the same process: a fresh [`VirtualBus`], the bench on one
+//! port, the run on another. Under `tokio::time::pause()` the whole run goes in virtual time.
+
+use rig_core::can::{Bus, VirtualBus, VirtualBusConfig, VirtualBusError};
+use tokio::sync::watch;
+
+use super::request::{FailureKind, RunCancel, RunFailure, RunProgress, RunRequest, RunSummary};
+
+/// Node names on the virtual bus.
+pub const BENCH_NODE: &str = "bench";
+pub const RIGD_NODE: &str = "rigd";
+
+fn bus_failure(e: VirtualBusError) -> RunFailure {
+    RunFailure {
+        kind: FailureKind::BadInput,
+        reason: format!("virtual bus: {e}"),
+        recording: None,
+        summary: None,
+    }
+}
+
+/// Connects `bench` (which spawns the emulated bench's tasks on the port it is given and
+/// returns a handle on them) and rigd to a new virtual bus with the rig's bitrate, runs
+/// `request`, and hands back the result with the bench's handle (to shut it down).
+pub async fn run_on_virtual_bus<H, E: std::fmt::Display>(
+    request: RunRequest,
+    cancel: RunCancel,
+    progress: watch::Sender<RunProgress>,
+    bench: impl FnOnce(Bus, &VirtualBus) -> Result<H, E>,
+) -> (Result<RunSummary, RunFailure>, Option<H>) {
+    let vbus = VirtualBus::new(VirtualBusConfig {
+        bitrate_bps: request.rig.can.bitrate_bps,
+        ..VirtualBusConfig::default()
+    });
+    let ports = vbus
+        .connect(BENCH_NODE)
+        .and_then(|b| Ok((b, vbus.connect(RIGD_NODE)?)));
+    let (bench_port, rigd_port) = match ports {
+        Ok(p) => p,
+        Err(e) => return (Err(bus_failure(e)), None),
+    };
+    let handle = match bench(bench_port, &vbus) {
+        Ok(h) => h,
+        Err(e) => {
+            return (
+                Err(RunFailure {
+                    kind: FailureKind::BadInput,
+                    reason: format!("the emulated bench did not start: {e}"),
+                    recording: None,
+                    summary: None,
+                }),
+                None,
+            );
+        }
+    };
+    let result = super::execute_observed(request, rigd_port, cancel, progress).await;
+    (result, Some(handle))
+}

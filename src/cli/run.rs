@@ -1,0 +1,304 @@
+//! `rigd run`: one run of an excitation on the bench, recorded to MCAP.
+//!
+//! ```text
+//! rigd run --config rig-configs/3wpg-3000.toml --excitation step \
+//!     --suspension rig-configs/suspensions/original.toml --out run.mcap [--bus can0 | --sim [--realtime]]
+//! ```
+//!
+//! `--excitation` is a built-in (`step`: a 0.05 m raised-cosine step with a 0.1 s rise, the
+//! fastest the 3WPG-3000 actuator's 1 m/s and 30 m/s^2 allow; `road`: an ISO 8608 class D road at
+//! 3 m/s with 0.5 s fades) or a TOML file holding one excitation spec (`kind = "sine"`, ...).
+//! Without `--bus` or `--sim` the config's CAN interface is used. With `--sim` the emulated
+//! bench runs in-process on a virtual bus, in virtual time unless `--realtime`.
+//! Progress is shown while it runs (on a terminal); a summary at the end. Ctrl-C stops the run
+//! safely (the stop-run path). Exit codes: 0 ok, 2 bad input, 1 runtime failure (trip, fault,
+//! bus), each with a one-line reason.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressStyle};
+use rig_core::can::{Bus, SocketCanOptions};
+use rig_core::config::{Rig, load_toml};
+use rig_core::excitation::ExcitationSpec;
+use sim_rig::model::SuspensionParams;
+use tokio::sync::watch;
+
+use crate::run::{
+    CancelRequest, RunCancel, RunFailure, RunProgress, RunRequest, RunSummary, execute_observed,
+};
+
+pub const EXIT_OK: u8 = 0;
+pub const EXIT_RUNTIME: u8 = 1;
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// Arguments of `rigd run`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// The rig config (TOML); its DBC is found relative to it.
+    #[arg(long)]
+    pub config: PathBuf,
+    /// A built-in excitation (`step`, `road`) or a TOML file with one excitation spec.
+    #[arg(long)]
+    pub excitation: String,
+    /// The suspension variant's file (rig-configs/suspensions/*.toml).
+    #[arg(long)]
+    pub suspension: PathBuf,
+    /// The recording to write (`<out>.partial` while the run goes).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// SocketCAN interface (default: the config's `can.interface`).
+    #[arg(long, conflicts_with = "sim")]
+    pub bus: Option<String>,
+    /// Run against the emulated bench, in-process on a virtual bus.
+    #[arg(long)]
+    pub sim: bool,
+    /// With --sim: run in real time instead of virtual time.
+    #[arg(long, requires = "sim")]
+    pub realtime: bool,
+    /// Seed of a random excitation (road) whose spec fixes none.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Repeat index recorded in the metadata.
+    #[arg(long, default_value_t = 1)]
+    pub repeat: u32,
+    /// Campaign name recorded in the metadata.
+    #[arg(long, default_value = "")]
+    pub campaign: String,
+    /// Variant name (default: the suspension file's).
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// Print the run summary as JSON on stdout.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Why `rigd run` could not even start.
+#[derive(Debug, thiserror::Error)]
+pub enum RunCliError {
+    #[error("{0}")]
+    Config(#[from] rig_core::config::ConfigError),
+    #[error(
+        "--excitation {0}: neither a built-in (step, road) nor an excitation file (*.toml)"
+    )]
+    UnknownExcitation(String),
+    #[error("{0}")]
+    Bus(#[from] rig_core::can::BusError),
+    #[error("cannot start the async runtime: {0}")]
+    Runtime(std::io::Error),
+    #[error(
+        "--sim: sim-rig's emulated bench nodes (sim_rig::bench) are not in this build yet; \
+         run against a bus with --bus"
+    )]
+    NoSimBench,
+}
+
+/// The built-in excitations, by name.
+pub fn builtin_excitation(name: &str) -> Option<ExcitationSpec> {
+    let toml = match name {
+        "step" | "step-0.05m" => "kind = \"step\"\nheight_m = 0.05\nrise_time_s = 0.1\n",
+        "road" | "road-class-d" => {
+            "kind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\nfade_in_s = 0.5\nfade_out_s = 0.5\n"
+        }
+        _ => return None,
+    };
+    toml::from_str(toml).ok()
+}
+
+/// The excitation named by `--excitation`, and the directory its relative paths start from.
+fn excitation(arg: &str) -> Result<(String, ExcitationSpec, PathBuf), RunCliError> {
+    if let Some(spec) = builtin_excitation(arg) {
+        return Ok((arg.to_string(), spec, PathBuf::from(".")));
+    }
+    let path = Path::new(arg);
+    if path.extension().is_some_and(|e| e == "toml") {
+        let spec: ExcitationSpec = load_toml(path)?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| arg.to_string());
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        return Ok((name, spec, dir));
+    }
+    Err(RunCliError::UnknownExcitation(arg.to_string()))
+}
+
+/// The request the arguments describe.
+pub fn request(args: &RunArgs) -> Result<RunRequest, RunCliError> {
+    let rig = Rig::load(&args.config)?;
+    let suspension = SuspensionParams::load(&args.suspension)?;
+    let (name, spec, dir) = excitation(&args.excitation)?;
+    let variant = args
+        .variant
+        .clone()
+        .unwrap_or_else(|| suspension.variant.name.clone());
+    let mut request = RunRequest::new(&rig, &args.suspension, variant, name, spec, &args.out);
+    request.excitation_dir = dir;
+    request.seed = args.seed;
+    request.repeat_index = args.repeat;
+    request.campaign = args.campaign.clone();
+    // Virtual time: write on the run task, so nothing is dropped and the clock waits.
+    request.record_inline = args.sim && !args.realtime;
+    Ok(request)
+}
+
+/// Runs `rigd run` and prints its outcome.
+pub fn run(args: &RunArgs) -> ExitCode {
+    let result = run_inner(args);
+    let code = match &result {
+        Ok(summary) => {
+            print_summary(summary);
+            EXIT_OK
+        }
+        Err(Outcome::Failed(f)) => {
+            eprintln!("rigd run: {}", f.reason);
+            if let Some(p) = &f.recording {
+                eprintln!("rigd run: the recording is closed: {}", p.display());
+            }
+            if let Some(s) = &f.summary {
+                print_summary(s);
+            }
+            f.exit_code()
+        }
+        Err(Outcome::NotStarted(e)) => {
+            eprintln!("rigd run: {e}");
+            match e {
+                RunCliError::Bus(_) | RunCliError::Runtime(_) => EXIT_RUNTIME,
+                _ => EXIT_BAD_INPUT,
+            }
+        }
+    };
+    if args.json {
+        let summary = match &result {
+            Ok(s) => Some(s),
+            Err(Outcome::Failed(f)) => f.summary.as_deref(),
+            Err(Outcome::NotStarted(_)) => None,
+        };
+        if let Some(s) = summary
+            && let Ok(text) = serde_json::to_string_pretty(s)
+        {
+            println!("{text}");
+        }
+    }
+    ExitCode::from(code)
+}
+
+enum Outcome {
+    NotStarted(RunCliError),
+    Failed(Box<RunFailure>),
+}
+
+fn run_inner(args: &RunArgs) -> Result<RunSummary, Outcome> {
+    let request = request(args).map_err(Outcome::NotStarted)?;
+    // Bad input (an infeasible excitation, say) is refused before the bus is touched.
+    crate::run::prepare::prepare(&request).map_err(|f| Outcome::Failed(Box::new(f)))?;
+    if args.sim {
+        return Err(Outcome::NotStarted(RunCliError::NoSimBench));
+    }
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+        .map_err(|e| Outcome::NotStarted(RunCliError::Runtime(e)))?;
+    runtime.block_on(async {
+        let iface = args
+            .bus
+            .clone()
+            .unwrap_or_else(|| request.rig.can.interface.clone());
+        let bus = Bus::open(&iface, &SocketCanOptions::default())
+            .map_err(|e| Outcome::NotStarted(e.into()))?;
+        run_with_progress(request, bus).await.map_err(|f| Outcome::Failed(Box::new(f)))
+    })
+}
+
+/// Runs with a progress bar and Ctrl-C handling.
+async fn run_with_progress(request: RunRequest, bus: Bus) -> Result<RunSummary, RunFailure> {
+    let (cancel_tx, cancel) = RunCancel::channel();
+    let (progress_tx, progress_rx) = watch::channel(RunProgress::default());
+    let bar = progress_bar();
+    let show = tokio::spawn(show_progress(progress_rx, bar.clone()));
+    let ctrl_c = tokio::spawn(async move {
+        if tokio::signal::ctrl_c().await.is_ok() {
+            eprintln!("rigd run: stopping safely (Ctrl-C)");
+            let _ = cancel_tx.send(CancelRequest::StopNow);
+        }
+    });
+    let result = execute_observed(request, bus, cancel, progress_tx).await;
+    ctrl_c.abort();
+    let _ = show.await;
+    bar.finish_and_clear();
+    result
+}
+
+fn progress_bar() -> ProgressBar {
+    let bar = ProgressBar::new(1);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} [{bar:40}] {pos}/{len} ms {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(Duration::from_millis(200));
+    bar
+}
+
+async fn show_progress(mut rx: watch::Receiver<RunProgress>, bar: ProgressBar) {
+    let mut shown_ms = 0u64;
+    while rx.changed().await.is_ok() {
+        let p = rx.borrow_and_update().clone();
+        let ms = (p.t_s * 1000.0) as u64;
+        if ms < shown_ms + 50 {
+            continue;
+        }
+        shown_ms = ms;
+        bar.set_length((p.total_s * 1000.0) as u64);
+        bar.set_position(ms);
+        let phase = p.phase.map_or("", |ph| ph.as_str());
+        bar.set_message(format!("{phase}, {} samples, {} trips", p.samples, p.trips));
+    }
+}
+
+/// The end-of-run summary on stderr.
+pub fn print_summary(s: &RunSummary) {
+    let out = s
+        .out_path
+        .as_ref()
+        .map_or("(no recording)".into(), |p| p.display().to_string());
+    eprintln!("rigd run: {} -> {out}", s.run_id);
+    let c = &s.counters;
+    let a = &s.acquisition;
+    eprintln!(
+        "  duration {:.3} s; frames rx {} tx {}; drops {} (bus) {} (recorder); samples {} \
+         ({} missing in {} gaps, {} partial); late ticks {} (max jitter {:.0} us)",
+        s.duration_s,
+        c.frames_rx,
+        c.frames_tx,
+        c.rx_dropped,
+        c.recorder_dropped,
+        a.samples,
+        a.gap_samples,
+        a.gaps,
+        a.partial_samples,
+        c.late_ticks,
+        c.max_tick_jitter_us
+    );
+    if s.trips.is_empty() {
+        eprintln!("  no trips");
+    }
+    for t in &s.trips {
+        eprintln!("  trip at {:.3} s [{}]: {}", t.t_s, t.action_name(), t.text);
+    }
+    match (&s.preview, &s.preview_unavailable) {
+        (Some(m), _) => eprintln!(
+            "  RMS over {:.2}-{:.2} s: body acceleration {:.4} m/s^2, suspension deflection \
+             {:.2} mm, tire deflection {:.3} mm, tire dynamic load {:.1} N",
+            m.window.start_s,
+            m.window.end_s,
+            m.body_acceleration_rms_mps2,
+            1000.0 * m.suspension_deflection_rms_m,
+            1000.0 * m.tire_deflection_rms_m,
+            m.tire_dynamic_load_rms_n
+        ),
+        (None, Some(why)) => eprintln!("  no RMS preview: {why}"),
+        (None, None) => {}
+    }
+}
