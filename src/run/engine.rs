@@ -1,5 +1,5 @@
-//! The run loop: one task, one `tokio::select!` over the control tick, the bus and the cancel
-//! channel, in that order of priority (`biased`, so a run is deterministic under paused time).
+//! The run loop: one task, one `tokio::select!` over the cancel channel, the bus and the control
+//! tick, in that order of priority (`biased`, so a run is deterministic under paused time).
 //! Each branch hands what it got to the plain state machines (session, assembler, monitor) and
 //! does what they return: send a command, record a message, act on a trip. No state is shared
 //! with any other task.
@@ -264,7 +264,8 @@ impl<'a> Engine<'a> {
                         self.operator_stop(t);
                     }
                 }
-                scheduled = interval.tick() => self.on_tick(scheduled).await,
+                // Frames before the tick: after a stall, the tick judges timeouts on what has
+                // arrived, not on what was waiting in the queue.
                 received = rx.recv(), if rx_open => match received {
                     Ok(r) => self.on_received(r).await,
                     Err(e) => {
@@ -278,6 +279,7 @@ impl<'a> Engine<'a> {
                         ));
                     }
                 },
+                scheduled = interval.tick() => self.on_tick(scheduled).await,
             }
             let t = self.secs(Instant::now());
             self.process_trips(t).await;
