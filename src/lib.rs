@@ -1,9 +1,9 @@
 //! rigd: the daemon that runs the suspension test bench. The binary in `main.rs` is a thin CLI over
 //! the modules here.
 
+pub mod acquire;
+pub mod actuator;
 pub mod cli;
 pub mod record;
-pub mod actuator;
-pub mod acquire;
-pub mod safety;
 pub mod run;
+pub mod safety;

@@ -66,7 +66,11 @@ fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
             .any(|e| e.msg.kind == EventKind::StateChange
                 && e.msg.state.as_deref() == Some("excitation"))
     );
-    assert!(rec.events.iter().all(|e| e.msg.kind != EventKind::Trip || e.msg.action.as_deref() == Some("indicate")));
+    assert!(
+        rec.events
+            .iter()
+            .all(|e| e.msg.kind != EventKind::Trip || e.msg.action.as_deref() == Some("indicate"))
+    );
     rec
 }
 

@@ -31,16 +31,34 @@ fn check_failure(err: &RunFailure, trip_kind: &str, e_stop: bool) -> Recording {
         .find(|e| e.msg.kind == EventKind::Trip && e.msg.action.as_deref() != Some("indicate"))
         .unwrap_or_else(|| panic!("no stopping trip in /events: {:?}", rec.events));
     let expected_action = if e_stop { "e-stop" } else { "stop-run" };
-    assert_eq!(trip.msg.action.as_deref(), Some(expected_action), "{:?}", trip.msg);
+    assert_eq!(
+        trip.msg.action.as_deref(),
+        Some(expected_action),
+        "{:?}",
+        trip.msg
+    );
     let summary = err.summary.as_ref().unwrap();
-    assert_eq!(summary.trips.iter().find(|t| t.action >= rig_core::config::Action::StopRun).unwrap().kind.as_str(), trip_kind);
+    assert_eq!(
+        summary
+            .trips
+            .iter()
+            .find(|t| t.action >= rig_core::config::Action::StopRun)
+            .unwrap()
+            .kind
+            .as_str(),
+        trip_kind
+    );
     // The last command disables.
     let last = rec.commands.last().unwrap();
     assert!(!last.msg.enable);
     if e_stop {
         // The EStop frame went out (id 1 is EStop in the DBC), unless rigd's own frames were
         // what failed.
-        assert!(rec.events.iter().any(|e| e.msg.state.as_deref() == Some("e-stop")));
+        assert!(
+            rec.events
+                .iter()
+                .any(|e| e.msg.state.as_deref() == Some("e-stop"))
+        );
     } else {
         // A controlled stop: ramped home before disabling.
         assert!(last.msg.setpoint_m.abs() < 1e-9, "{:?}", last.msg);
@@ -99,7 +117,11 @@ async fn a_frozen_sensor_stops_the_run() {
     );
     let err = run(s).await.unwrap_err();
     let rec = check_failure(&err, "sensor_frozen", false);
-    assert!(err.reason.contains("suspension_deflection"), "{}", err.reason);
+    assert!(
+        err.reason.contains("suspension_deflection"),
+        "{}",
+        err.reason
+    );
     let (state, x) = last_status(&rec);
     assert_eq!(state, DISABLED);
     assert!(x.abs() < 0.001, "{x}");
@@ -134,7 +156,11 @@ async fn an_out_of_range_sensor_stops_the_run() {
     let err = run(s).await.unwrap_err();
     let rec = check_failure(&err, "sensor_out_of_range", false);
     assert!(err.reason.contains("tire_deflection"), "{}", err.reason);
-    assert!(!rec.events.iter().any(|e| e.msg.action.as_deref() == Some("e-stop")));
+    assert!(
+        !rec.events
+            .iter()
+            .any(|e| e.msg.action.as_deref() == Some("e-stop"))
+    );
     assert_eq!(last_status(&rec).0, DISABLED);
 }
 
@@ -155,7 +181,11 @@ async fn an_actuator_fault_e_stops_the_run() {
     assert!(err.reason.contains("HydraulicPressure"), "{}", err.reason);
     // Faulted and holding: the hydraulic lock keeps it where it stopped.
     assert_eq!(last_status(&rec).0, FAULT);
-    assert!(rec.frames.iter().any(|f| f.msg.id == 1 && f.msg.direction == rigd::record::Direction::Tx));
+    assert!(
+        rec.frames
+            .iter()
+            .any(|f| f.msg.id == 1 && f.msg.direction == rigd::record::Direction::Tx)
+    );
 }
 
 #[tokio::test(start_paused = true)]
@@ -191,7 +221,11 @@ async fn a_silent_actuator_e_stops_the_run() {
     );
     let err = run(s).await.unwrap_err();
     check_failure(&err, "actuator_status_missing", true);
-    assert!(err.reason.contains("never confirmed it is disabled"), "{}", err.reason);
+    assert!(
+        err.reason.contains("never confirmed it is disabled"),
+        "{}",
+        err.reason
+    );
 }
 
 #[tokio::test(start_paused = true)]

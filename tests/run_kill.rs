@@ -27,7 +27,12 @@ fn kill_child() {
         .build()
         .unwrap();
     runtime.block_on(async move {
-        let mut s = setup(std::path::Path::new(&dir), "road", road_spec(), BenchFaults::default());
+        let mut s = setup(
+            std::path::Path::new(&dir),
+            "road",
+            road_spec(),
+            BenchFaults::default(),
+        );
         s.request.record_inline = false;
         // Real time on a shared test machine: scheduling stalls of a few ms must not trip the
         // 10 ms sensor timeout before the parent kills the run.
@@ -51,7 +56,13 @@ fn kill_child() {
 fn a_killed_run_leaves_a_readable_partial_recording() {
     let dir = temp_dir("run-kill");
     let mut child = Command::new(std::env::current_exe().unwrap())
-        .args(["--ignored", "--exact", "kill_child", "--nocapture", "--test-threads=1"])
+        .args([
+            "--ignored",
+            "--exact",
+            "kill_child",
+            "--nocapture",
+            "--test-threads=1",
+        ])
         .env(DIR_ENV, &dir)
         .stdout(Stdio::piped())
         .stderr(Stdio::inherit())
@@ -72,12 +83,18 @@ fn a_killed_run_leaves_a_readable_partial_recording() {
     child.kill().unwrap();
     assert!(!child.wait().unwrap().success());
 
-    assert!(!dir.join("road.mcap").exists(), "a killed run must not look finished");
+    assert!(
+        !dir.join("road.mcap").exists(),
+        "a killed run must not look finished"
+    );
     let rec = Recording::open(dir.join("road.mcap.partial")).unwrap();
     let ReadEnd::Truncated { reason, .. } = &rec.end else {
         panic!("a killed run's file must read as truncated");
     };
-    eprintln!("killed run: {} samples recovered; {reason}", rec.sensors.len());
+    eprintln!(
+        "killed run: {} samples recovered; {reason}",
+        rec.sensors.len()
+    );
     assert!(rec.recording_end.is_none());
     assert_eq!(rec.metadata.excitation.kind, "road");
     assert!(rec.attachment("rig.toml").is_some());

@@ -143,7 +143,11 @@ impl Assembler {
             if slot.frame != frame.frame {
                 continue;
             }
-            if let Some(r) = frame.readings.iter().find(|r| r.channel == slot.daq_channel) {
+            if let Some(r) = frame
+                .readings
+                .iter()
+                .find(|r| r.channel == slot.daq_channel)
+            {
                 p.received[i] = true;
                 p.valid[i] = r.value.is_some();
                 p.values[i] = r.value.map(|v| v * slot.to_si);
@@ -206,5 +210,116 @@ impl Assembler {
             received: p.received,
             complete,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use rig_core::config::Rig;
+    use rig_core::protocol::Reading;
+
+    use super::*;
+
+    fn assembler() -> (Assembler, Rig) {
+        let rig = Rig::load(Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let map = ChannelMap::new(&rig.config, &rig.protocol).unwrap();
+        (Assembler::new(map, 1000.0), rig)
+    }
+
+    /// DAQ frame `frame` of sample `counter`, every channel reading `value` (DBC unit).
+    fn frame(rig: &Rig, frame: usize, counter: u32, value: Option<f64>) -> DaqSample {
+        DaqSample {
+            frame,
+            sample_counter: counter,
+            readings: rig.protocol.daq_frames()[frame]
+                .channels
+                .iter()
+                .map(|&channel| Reading { channel, value })
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn frames_of_one_counter_make_one_sample_in_si_units_on_the_daq_time_base() {
+        let (mut a, rig) = assembler();
+        let mut out = Vec::new();
+        // Received late and jittery: the sample times do not care.
+        a.push(&frame(&rig, 0, 100, Some(12.5)), 0.2503, &mut out);
+        assert!(out.is_empty());
+        a.push(&frame(&rig, 1, 100, Some(12.5)), 0.2504, &mut out);
+        a.push(&frame(&rig, 0, 101, Some(1.0)), 0.2519, &mut out);
+        a.push(&frame(&rig, 1, 101, Some(1.0)), 0.2519, &mut out);
+        assert_eq!(out.len(), 2);
+        let s = out[0];
+        assert!(s.complete);
+        assert_eq!(s.counter, 100);
+        assert_eq!(s.t_s, 0.2503);
+        assert_eq!(out[1].t_s, 0.2503 + 0.001);
+        // Displacements in mm become m; the acceleration is already m/s^2.
+        assert_eq!(s.values[0], Some(0.0125));
+        assert_eq!(s.values[1], Some(12.5));
+        assert_eq!(a.stats().gap_samples, 0);
+    }
+
+    #[test]
+    fn gaps_partial_samples_and_late_frames_are_counted() {
+        let (mut a, rig) = assembler();
+        let mut out = Vec::new();
+        for (f, c) in [
+            (0, 10),
+            (1, 10),
+            (0, 11),
+            (0, 15),
+            (1, 15),
+            (1, 11),
+            (0, 16),
+            (1, 16),
+        ] {
+            a.push(&frame(&rig, f, c, Some(1.0)), 0.0, &mut out);
+        }
+        // 10 complete; 11 partial (its second frame came after 15 had started: late, dropped);
+        // 12..14 missing; 15, 16 complete.
+        let counters: Vec<u64> = out.iter().map(|s| s.counter).collect();
+        assert_eq!(counters, [10, 11, 15, 16]);
+        assert!(!out[1].complete);
+        assert_eq!(out[1].values[2], None);
+        assert!(!out[1].received[2] && out[1].received[0]);
+        let st = a.stats();
+        assert_eq!(
+            (st.gaps, st.gap_samples, st.partial_samples, st.late_frames),
+            (1, 3, 1, 1)
+        );
+    }
+
+    #[test]
+    fn the_counter_unwraps_past_its_24_bits() {
+        let (mut a, rig) = assembler();
+        let mut out = Vec::new();
+        let top = (1u32 << 24) - 2;
+        for c in [top, top + 1, 0, 1] {
+            a.push(&frame(&rig, 0, c, Some(1.0)), 0.0, &mut out);
+            a.push(&frame(&rig, 1, c, Some(1.0)), 0.0, &mut out);
+        }
+        let counters: Vec<u64> = out.iter().map(|s| s.counter).collect();
+        let top = u64::from(top);
+        assert_eq!(counters, [top, top + 1, top + 2, top + 3]);
+        assert_eq!(a.stats().gap_samples, 0);
+    }
+
+    #[test]
+    fn an_invalid_reading_is_absent_and_flagged() {
+        let (mut a, rig) = assembler();
+        let mut out = Vec::new();
+        a.push(&frame(&rig, 0, 1, None), 0.0, &mut out);
+        a.push(&frame(&rig, 1, 1, Some(2.0)), 0.0, &mut out);
+        let s = out[0];
+        assert!(s.complete);
+        assert_eq!(
+            (s.values[0], s.valid[0], s.received[0]),
+            (None, false, true)
+        );
+        assert_eq!(s.values[2], Some(0.002));
     }
 }

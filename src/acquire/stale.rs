@@ -34,7 +34,12 @@ impl StaleTracker {
     /// The channels with no valid value in the `timeout_s` up to `now_s`, with the time since
     /// their last one (`None`: never had one). A channel that never had a value is stale once
     /// `now_s` is past `since_s + timeout_s` (the time acquisition started).
-    pub fn stale(&self, now_s: f64, since_s: f64, timeout_s: f64) -> Vec<(SensorRole, Option<f64>)> {
+    pub fn stale(
+        &self,
+        now_s: f64,
+        since_s: f64,
+        timeout_s: f64,
+    ) -> Vec<(SensorRole, Option<f64>)> {
         SensorRole::ALL
             .iter()
             .zip(self.last_valid_rx_s)

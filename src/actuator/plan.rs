@@ -101,7 +101,7 @@ pub struct PhaseDurations {
 
 /// Duration of a raised-cosine ramp over `distance_m` peaking at `velocity_mps`.
 pub fn ramp_duration_s(distance_m: f64, velocity_mps: f64) -> f64 {
-    if distance_m.abs() < 1e-9 || !(velocity_mps > 0.0) {
+    if distance_m.abs() < 1e-9 || velocity_mps.is_nan() || velocity_mps <= 0.0 {
         0.0
     } else {
         std::f64::consts::PI * distance_m.abs() / (2.0 * velocity_mps)
@@ -267,7 +267,7 @@ mod tests {
         // 10 mm at a 0.02 m/s raised-cosine peak: pi * 0.01 / 0.04 = 0.785 s.
         let ramp1 = std::f64::consts::PI * 0.01 / (2.0 * 0.02);
         assert!((t.pre_roll_s - t.ramp_to_start_s - ramp1).abs() < 1e-12);
-        assert_eq!(t.ramp_to_start_s, 0.6);
+        assert!((t.ramp_to_start_s - 0.6).abs() < 1e-12);
         assert!((t.excitation_s - t.pre_roll_s - 1.0).abs() < 1e-12);
         assert!((t.post_roll_s - t.excitation_s - 2.0).abs() < 1e-12);
         // 50 mm home: 3.93 s.

@@ -264,8 +264,8 @@ impl ActuatorSession {
             RunPhase::Disable => {
                 let since = self.disable_since_s.get_or_insert(now_s);
                 let elapsed = now_s - *since;
-                let confirmed = status
-                    .is_some_and(|(t, s)| t >= *since && s.state != ActuatorState::Enabled);
+                let confirmed =
+                    status.is_some_and(|(t, s)| t >= *since && s.state != ActuatorState::Enabled);
                 if confirmed && elapsed >= DISABLE_MIN_S {
                     self.disable_confirmed = true;
                     self.phase = RunPhase::Done;
@@ -346,7 +346,11 @@ mod tests {
     }
 
     /// Runs the session at 1 kHz with an actuator that does what it is told.
-    fn run(s: &mut ActuatorSession, until_s: f64, stop_at: Option<(f64, StopKind)>) -> Vec<(f64, Command)> {
+    fn run(
+        s: &mut ActuatorSession,
+        until_s: f64,
+        stop_at: Option<(f64, StopKind)>,
+    ) -> Vec<(f64, Command)> {
         let mut out = Vec::new();
         let mut state = ActuatorState::Disabled;
         for i in 0..(until_s * 1000.0) as u64 {
@@ -384,7 +388,10 @@ mod tests {
         assert!(s.disable_confirmed());
         assert!(!cmds.first().unwrap().1.enable);
         assert!(!cmds.last().unwrap().1.enable);
-        let max = cmds.iter().map(|(_, c)| c.setpoint_mm).fold(f64::MIN, f64::max);
+        let max = cmds
+            .iter()
+            .map(|(_, c)| c.setpoint_mm)
+            .fold(f64::MIN, f64::max);
         assert!((max - 10.0).abs() < 1e-9, "{max}");
         assert_eq!(cmds.last().unwrap().1.setpoint_mm, 0.0);
     }
@@ -397,7 +404,10 @@ mod tests {
         let cmds = run(&mut s, 10.0, Some((t_stop, StopKind::StopRun)));
         assert!(matches!(
             s.outcome(),
-            Some(SessionOutcome::Stopped { kind: StopKind::StopRun, .. })
+            Some(SessionOutcome::Stopped {
+                kind: StopKind::StopRun,
+                ..
+            })
         ));
         let after: Vec<_> = cmds.iter().filter(|(t, _)| *t >= t_stop).collect();
         // Monotonic ramp down to home, enabled until home, then disabled.
@@ -423,7 +433,10 @@ mod tests {
         s.stop(StopKind::StopRun, 1.0, None);
         assert!(matches!(
             s.outcome(),
-            Some(SessionOutcome::Stopped { kind: StopKind::EStop, .. })
+            Some(SessionOutcome::Stopped {
+                kind: StopKind::EStop,
+                ..
+            })
         ));
     }
 

@@ -36,7 +36,11 @@ pub struct MonitorArgs {
 /// One line for a received frame or error frame; `t_s` is its time since the monitor started.
 pub fn describe(protocol: &Protocol, t_s: f64, r: &Received) -> String {
     match &r.event {
-        BusEvent::Frame(f) => format!("{t_s:>12.6}  {:<22} {}", f.to_string(), decode_line(protocol, f)),
+        BusEvent::Frame(f) => format!(
+            "{t_s:>12.6}  {:<22} {}",
+            f.to_string(),
+            decode_line(protocol, f)
+        ),
         BusEvent::Error(e) => format!("{t_s:>12.6}  {:<22} {e}", "ERROR"),
     }
 }
@@ -82,7 +86,10 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
         );
         return ExitCode::from(2);
     }
-    let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+    let runtime = match tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+    {
         Ok(r) => r,
         Err(e) => {
             eprintln!("rigd monitor: cannot start the async runtime: {e}");

@@ -79,9 +79,7 @@ pub struct RunArgs {
 pub enum RunCliError {
     #[error("{0}")]
     Config(#[from] rig_core::config::ConfigError),
-    #[error(
-        "--excitation {0}: neither a built-in (step, road) nor an excitation file (*.toml)"
-    )]
+    #[error("--excitation {0}: neither a built-in (step, road) nor an excitation file (*.toml)")]
     UnknownExcitation(String),
     #[error("{0}")]
     Bus(#[from] rig_core::can::BusError),
@@ -207,7 +205,9 @@ fn run_inner(args: &RunArgs) -> Result<RunSummary, Outcome> {
             .unwrap_or_else(|| request.rig.can.interface.clone());
         let bus = Bus::open(&iface, &SocketCanOptions::default())
             .map_err(|e| Outcome::NotStarted(e.into()))?;
-        run_with_progress(request, bus).await.map_err(|f| Outcome::Failed(Box::new(f)))
+        run_with_progress(request, bus)
+            .await
+            .map_err(|f| Outcome::Failed(Box::new(f)))
     })
 }
 

@@ -23,8 +23,8 @@ use tokio::time::{Instant, MissedTickBehavior};
 
 use super::request::{CancelRequest, RunCancel, RunCounters, RunProgress};
 use super::sink::Sink;
-use crate::actuator::{ActuatorSession, Command, RunPhase, StopKind, TickStats};
 use crate::acquire::{Assembler, ChannelMap, Sample, StaleTracker};
+use crate::actuator::{ActuatorSession, Command, RunPhase, StopKind, TickStats};
 use crate::record::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
     EventKind, EventMsg, RecordItem, SensorSample, Severity,
@@ -76,15 +76,24 @@ impl RawValues {
     }
 
     fn mode(&self, m: ActuatorMode) -> u8 {
-        self.modes.iter().find(|(x, _)| *x == m).map_or(0, |(_, r)| *r)
+        self.modes
+            .iter()
+            .find(|(x, _)| *x == m)
+            .map_or(0, |(_, r)| *r)
     }
 
     fn state(&self, s: rig_core::protocol::ActuatorState) -> u8 {
-        self.states.iter().find(|(x, _)| *x == s).map_or(0, |(_, r)| *r)
+        self.states
+            .iter()
+            .find(|(x, _)| *x == s)
+            .map_or(0, |(_, r)| *r)
     }
 
     fn fault(&self, f: rig_core::protocol::FaultCode) -> u16 {
-        self.faults.iter().find(|(x, _)| *x == f).map_or(0, |(_, r)| *r)
+        self.faults
+            .iter()
+            .find(|(x, _)| *x == f)
+            .map_or(0, |(_, r)| *r)
     }
 }
 
@@ -202,7 +211,9 @@ impl<'a> Engine<'a> {
             session: parts.session,
             stale: StaleTracker::default(),
             alive: ActuatorCmd::alive_counter(parts.protocol),
-            status_alive: AliveMonitor::new(ActuatorStatus::alive_counter(parts.protocol).modulus()),
+            status_alive: AliveMonitor::new(
+                ActuatorStatus::alive_counter(parts.protocol).modulus(),
+            ),
             raw: RawValues::new(parts.protocol),
             latest_status: None,
             latest_sample: None,
@@ -249,8 +260,14 @@ impl<'a> Engine<'a> {
         interval.set_missed_tick_behavior(MissedTickBehavior::Skip);
         let mut rx_open = true;
         let mut cancel_open = true;
-        self.event(0.0, EventKind::StateChange, Severity::Info, "run started", Some("preflight"))
-            .await;
+        self.event(
+            0.0,
+            EventKind::StateChange,
+            Severity::Info,
+            "run started",
+            Some("preflight"),
+        )
+        .await;
         if cancel.current() == CancelRequest::StopNow {
             self.operator_stop(0.0);
         }
@@ -421,12 +438,24 @@ impl<'a> Engine<'a> {
         if problems.is_empty() {
             self.session.preflight_passed();
             self.monitor.arm(t);
-            self.event(t, EventKind::StateChange, Severity::Info, "preflight passed", None)
-                .await;
+            self.event(
+                t,
+                EventKind::StateChange,
+                Severity::Info,
+                "preflight passed",
+                None,
+            )
+            .await;
         } else {
             for p in &problems {
-                self.event(t, EventKind::Error, Severity::Error, format!("preflight: {p}"), None)
-                    .await;
+                self.event(
+                    t,
+                    EventKind::Error,
+                    Severity::Error,
+                    format!("preflight: {p}"),
+                    None,
+                )
+                .await;
             }
             self.session.preflight_refused(t);
             self.preflight = problems;
@@ -525,7 +554,8 @@ impl<'a> Engine<'a> {
             }
             BusEvent::Error(e) => {
                 self.counters.error_frames += 1;
-                self.sink.record(RecordItem::Frame(at, error_frame_msg(t, &e)));
+                self.sink
+                    .record(RecordItem::Frame(at, error_frame_msg(t, &e)));
                 let mut trips = std::mem::take(&mut self.trip_buf);
                 self.monitor.on_error_frame(t, &e, &mut trips);
                 self.pending.extend(trips.drain(..));
@@ -604,7 +634,8 @@ impl<'a> Engine<'a> {
             tire_deflection_m: s.values[3],
             tire_deflection_valid: s.valid[3],
         };
-        self.sink.record(RecordItem::Sensor(self.log_ns(s.t_s), record));
+        self.sink
+            .record(RecordItem::Sensor(self.log_ns(s.t_s), record));
         self.latest_sample = Some(s);
         self.samples.push(s);
     }
@@ -692,7 +723,8 @@ impl<'a> Engine<'a> {
             unknown_ids: self.counters.unknown_ids,
             recorder_dropped: self.sink.dropped(),
         };
-        self.sink.record(RecordItem::Diagnostics(self.log_ns(t), msg));
+        self.sink
+            .record(RecordItem::Diagnostics(self.log_ns(t), msg));
     }
 }
 

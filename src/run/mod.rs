@@ -41,7 +41,13 @@ pub async fn execute(
     bus: Bus,
     cancel: RunCancel,
 ) -> Result<RunSummary, RunFailure> {
-    execute_observed(request, bus, cancel, watch::channel(RunProgress::default()).0).await
+    execute_observed(
+        request,
+        bus,
+        cancel,
+        watch::channel(RunProgress::default()).0,
+    )
+    .await
 }
 
 /// [`execute`], publishing its progress on `progress`.
@@ -156,12 +162,8 @@ async fn conclude(
         recording: summary.out_path.clone(),
         summary: Some(Box::new(summary)),
     };
-    let stopping_trip = |trips: &[Trip]| {
-        trips
-            .iter()
-            .find(|t| t.action >= Action::StopRun)
-            .cloned()
-    };
+    let stopping_trip =
+        |trips: &[Trip]| trips.iter().find(|t| t.action >= Action::StopRun).cloned();
     let result = match &outcome {
         SessionOutcome::Completed => Ok(()),
         SessionOutcome::Refused => Err((

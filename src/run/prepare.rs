@@ -14,8 +14,8 @@ use rig_core::excitation::{
 use sim_rig::model::SuspensionParams;
 
 use super::request::{RunFailure, RunRequest};
-use crate::actuator::{MotionPlan, PhaseDurations};
 use crate::acquire::ChannelMap;
+use crate::actuator::{MotionPlan, PhaseDurations};
 use crate::record::{
     AttachmentFile, ExcitationInfo, RigInfo, RunInfo, RunMetadata, SoftwareInfo, VariantInfo,
 };
@@ -70,9 +70,16 @@ pub fn phase_durations(rig: &RigConfig) -> PhaseDurations {
     }
 }
 
-fn read_attachment(path: &Path, name: &str, media_type: &str) -> Result<AttachmentFile, RunFailure> {
+fn read_attachment(
+    path: &Path,
+    name: &str,
+    media_type: &str,
+) -> Result<AttachmentFile, RunFailure> {
     let data = std::fs::read(path).map_err(|e| {
-        RunFailure::bad_input(format!("{}: cannot read it to attach it: {e}", path.display()))
+        RunFailure::bad_input(format!(
+            "{}: cannot read it to attach it: {e}",
+            path.display()
+        ))
     })?;
     Ok(AttachmentFile {
         name: name.to_string(),
@@ -130,7 +137,9 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
             rate_hz,
             base_dir: request.excitation_dir.clone(),
         })
-        .map_err(|e| RunFailure::bad_input(format!("excitation {}: {e}", request.excitation_name)))?;
+        .map_err(|e| {
+            RunFailure::bad_input(format!("excitation {}: {e}", request.excitation_name))
+        })?;
     let limits = feasibility_limits(rig);
     check_feasibility(&excitation, &limits, rate_hz).map_err(|e| {
         RunFailure::bad_input(format!(
@@ -189,9 +198,17 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         software: SoftwareInfo::current(),
     };
     let attachments = vec![
-        read_attachment(&request.rig_config_path, ATTACHMENT_RIG_CONFIG, "application/toml")?,
+        read_attachment(
+            &request.rig_config_path,
+            ATTACHMENT_RIG_CONFIG,
+            "application/toml",
+        )?,
         read_attachment(&request.dbc_path, ATTACHMENT_DBC, "text/plain")?,
-        read_attachment(&request.suspension_path, ATTACHMENT_SUSPENSION, "application/toml")?,
+        read_attachment(
+            &request.suspension_path,
+            ATTACHMENT_SUSPENSION,
+            "application/toml",
+        )?,
     ];
     Ok(Prepared {
         excitation,

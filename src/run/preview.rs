@@ -2,7 +2,9 @@
 //! and parameters the report uses on the recording: a preview the operator sees at once, and the
 //! campaign can cross-check against the report.
 
-use rig_core::metrics::{RunMetrics, RunParams, RunSeries, StaticReference, TimeWindow, run_metrics};
+use rig_core::metrics::{
+    RunMetrics, RunParams, RunSeries, StaticReference, TimeWindow, run_metrics,
+};
 
 use crate::acquire::Sample;
 
@@ -54,7 +56,12 @@ pub fn preview(samples: &[Sample], p: &PreviewParams) -> Result<RunMetrics, Stri
         let v = |i: usize| {
             s.values[i]
                 .filter(|v| s.valid[i] && v.is_finite())
-                .ok_or_else(|| format!("sample {} (at {:.3} s) is incomplete or invalid", s.counter, s.t_s))
+                .ok_or_else(|| {
+                    format!(
+                        "sample {} (at {:.3} s) is incomplete or invalid",
+                        s.counter, s.t_s
+                    )
+                })
         };
         series.sprung_displacement_m.push(v(0)?);
         series.body_acceleration_mps2.push(v(1)?);

@@ -13,8 +13,8 @@ use rig_core::protocol::Protocol;
 use serde::{Deserialize, Serialize};
 use tokio::sync::watch;
 
-use crate::actuator::{PlanTimes, RunPhase, SessionOutcome};
 use crate::acquire::AcquireStats;
+use crate::actuator::{PlanTimes, RunPhase, SessionOutcome};
 use crate::safety::{PreflightProblem, Trip};
 
 /// One run to do.

@@ -14,7 +14,7 @@ const QUEUE_CAPACITY: usize = 16384;
 
 enum Inner {
     Inline {
-        recorder: RunRecorder,
+        recorder: Box<RunRecorder>,
         /// The first write error; after it nothing more is written.
         failed: Option<WriteError>,
         dropped: u64,
@@ -43,7 +43,7 @@ impl Sink {
         let partial_path = recorder.partial_path().to_path_buf();
         let inner = if inline {
             Inner::Inline {
-                recorder,
+                recorder: Box::new(recorder),
                 failed: None,
                 dropped: 0,
             }

@@ -95,3 +95,52 @@ fn arm(channel: usize, sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Ar
         latched: false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use rig_core::config::Rig;
+
+    use super::*;
+
+    fn sample(values: [f64; 4]) -> Sample {
+        Sample {
+            counter: 0,
+            t_s: 1.5,
+            rx_t_s: 1.5,
+            values: values.map(Some),
+            valid: [true; 4],
+            received: [true; 4],
+            complete: true,
+        }
+    }
+
+    #[test]
+    fn detectors_trip_once_in_si_with_the_configs_actions() {
+        let rig = Rig::load(Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let map = ChannelMap::new(&rig.config, &rig.protocol).unwrap();
+        let mut d = LimitDetectors::new(&rig.config, &map);
+        let mut out = Vec::new();
+        d.check(&sample([0.149, 9.9, 0.0, 0.0]), &mut out);
+        assert!(out.is_empty());
+        // Sprung displacement 0.26 m = 260 mm: above 150 (indicate) and 250 (stop-run), not 290.
+        d.check(&sample([0.26, 0.0, 0.0, 0.0]), &mut out);
+        let names: Vec<_> = out.iter().map(|t| t.detector.clone().unwrap()).collect();
+        assert_eq!(names, ["sprung-travel-high", "sprung-travel-limit"]);
+        assert_eq!(out[1].action, Action::StopRun);
+        assert_eq!(out[1].threshold, Some(0.25));
+        assert!(
+            out[1].text.contains("260.000 mm is above 250.000 mm"),
+            "{}",
+            out[1].text
+        );
+        // Latched: the same excursion again trips nothing new; the tire lift-off (below -40 mm)
+        // does.
+        out.clear();
+        d.check(&sample([0.26, 0.0, 0.0, -0.041]), &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].detector.as_deref(), Some("tire-lift-off"));
+        assert_eq!(out[0].action, Action::Indicate);
+    }
+}

@@ -16,9 +16,7 @@ use std::collections::{HashMap, HashSet, VecDeque};
 
 use rig_core::can::{BusError, ErrorFrame, ErrorSeverity};
 use rig_core::config::{Action, RigConfig};
-use rig_core::protocol::{
-    ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode,
-};
+use rig_core::protocol::{ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode};
 
 use super::limits::LimitDetectors;
 use super::trip::{Trip, TripKind};
@@ -295,7 +293,13 @@ impl SafetyMonitor {
     }
 
     /// Checks a valid actuator status. `setpoint_m` is the setpoint last commanded.
-    pub fn on_status(&mut self, t_s: f64, status: &ActuatorStatus, setpoint_m: f64, out: &mut Vec<Trip>) {
+    pub fn on_status(
+        &mut self,
+        t_s: f64,
+        status: &ActuatorStatus,
+        setpoint_m: f64,
+        out: &mut Vec<Trip>,
+    ) {
         self.last_status_s = Some(t_s);
         if status.state == ActuatorState::Fault || status.fault != FaultCode::None {
             if self.latch(TripKind::ActuatorFault, Some("actuator")) {

@@ -52,7 +52,11 @@ fn problem(check: &'static str, detail: String) -> PreflightProblem {
 }
 
 /// Every failed check; empty when the run may start.
-pub fn preflight(rig: &RigConfig, map: &ChannelMap, view: &PreflightView<'_>) -> Vec<PreflightProblem> {
+pub fn preflight(
+    rig: &RigConfig,
+    map: &ChannelMap,
+    view: &PreflightView<'_>,
+) -> Vec<PreflightProblem> {
     let mut out = Vec::new();
     let t = &rig.timing;
     let heartbeat_timeout_s = f64::from(t.heartbeat_timeout_ms) / 1000.0;
@@ -60,7 +64,10 @@ pub fn preflight(rig: &RigConfig, map: &ChannelMap, view: &PreflightView<'_>) ->
         match view.heartbeats.get(&node) {
             None => out.push(problem(
                 "heartbeat",
-                format!("no heartbeat from the {label} (node {node}, id {:#x})", 0x700 + u32::from(node)),
+                format!(
+                    "no heartbeat from the {label} (node {node}, id {:#x})",
+                    0x700 + u32::from(node)
+                ),
             )),
             Some((at, _)) if view.now_s - at > heartbeat_timeout_s => out.push(problem(
                 "heartbeat",
@@ -80,7 +87,10 @@ pub fn preflight(rig: &RigConfig, map: &ChannelMap, view: &PreflightView<'_>) ->
 
     let status_timeout_s = f64::from(rig.actuator.command_watchdog_ms) / 1000.0;
     match view.status {
-        None => out.push(problem("actuator", "no valid ActuatorStatus received".into())),
+        None => out.push(problem(
+            "actuator",
+            "no valid ActuatorStatus received".into(),
+        )),
         Some((at, _)) if view.now_s - at > status_timeout_s => out.push(problem(
             "actuator",
             format!(
@@ -102,7 +112,10 @@ pub fn preflight(rig: &RigConfig, map: &ChannelMap, view: &PreflightView<'_>) ->
             } else if s.state != ActuatorState::Disabled {
                 out.push(problem(
                     "actuator",
-                    format!("it is {} already: another controller may be driving it", s.state.dbc_name()),
+                    format!(
+                        "it is {} already: another controller may be driving it",
+                        s.state.dbc_name()
+                    ),
                 ));
             }
             let home = rig.actuator.home_position_mm;
@@ -140,7 +153,10 @@ pub fn preflight(rig: &RigConfig, map: &ChannelMap, view: &PreflightView<'_>) ->
                 match s.values[i].filter(|v| s.valid[i] && v.is_finite()) {
                     None => out.push(problem(
                         "sensor",
-                        format!("{} is invalid (the DAQ flags it, or its frame is missing)", sensor.name),
+                        format!(
+                            "{} is invalid (the DAQ flags it, or its frame is missing)",
+                            sensor.name
+                        ),
                     )),
                     Some(v) if !r.contains(v / slot.to_si) => out.push(problem(
                         "sensor",

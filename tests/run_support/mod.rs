@@ -24,7 +24,10 @@ use sim_rig::model::{ActuatorInput, Form, QuarterCar, SuspensionParams};
 use tokio::time::{Instant, MissedTickBehavior};
 
 pub const RIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/rig-configs/3wpg-3000.toml");
-pub const ORIGINAL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/rig-configs/suspensions/original.toml");
+pub const ORIGINAL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/rig-configs/suspensions/original.toml"
+);
 
 /// A sensor fault from a time on (s since the bench started).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -56,7 +59,8 @@ pub fn spawn_bench(
     params: &SuspensionParams,
     faults: BenchFaults,
 ) -> tokio::task::JoinHandle<()> {
-    let mut model = QuarterCar::new(params, Form::Physical, QuarterCar::DEFAULT_MAX_STEP_S).unwrap();
+    let mut model =
+        QuarterCar::new(params, Form::Physical, QuarterCar::DEFAULT_MAX_STEP_S).unwrap();
     model.reset_at_rest(0.0, ActuatorInput::default()).unwrap();
     let config = rig.config.clone();
     tokio::spawn(async move {
@@ -80,7 +84,9 @@ pub fn spawn_bench(
             tick.tick().await;
             let t = start.elapsed().as_secs_f64();
             while let Ok(Some(r)) = rx.try_recv() {
-                let BusEvent::Frame(f) = r.event else { continue };
+                let BusEvent::Frame(f) = r.event else {
+                    continue;
+                };
                 match protocol.decode(&f) {
                     Ok(Decoded::ActuatorCmd(c)) => {
                         if alive.check(c.alive_counter) == AliveCheck::Stale {
@@ -88,11 +94,12 @@ pub fn spawn_bench(
                         }
                         last_valid_cmd = Some(t);
                         match state {
-                            ActuatorState::Disabled if c.enable => {
-                                if (c.position_setpoint_mm - position_mm).abs() < 2.0 {
-                                    state = ActuatorState::Enabled;
-                                    setpoint_mm = c.position_setpoint_mm;
-                                }
+                            ActuatorState::Disabled
+                                if c.enable
+                                    && (c.position_setpoint_mm - position_mm).abs() < 2.0 =>
+                            {
+                                state = ActuatorState::Enabled;
+                                setpoint_mm = c.position_setpoint_mm;
                             }
                             ActuatorState::Enabled if !c.enable => state = ActuatorState::Disabled,
                             ActuatorState::Enabled => setpoint_mm = c.position_setpoint_mm,
@@ -107,7 +114,8 @@ pub fn spawn_bench(
                 }
             }
             if state == ActuatorState::Enabled
-                && last_valid_cmd.is_none_or(|c| t - c > f64::from(config.actuator.command_watchdog_ms) / 1000.0)
+                && last_valid_cmd
+                    .is_none_or(|c| t - c > f64::from(config.actuator.command_watchdog_ms) / 1000.0)
             {
                 state = ActuatorState::Fault;
                 fault = FaultCode::CommandWatchdog;
@@ -162,13 +170,24 @@ pub fn spawn_bench(
                         let sensor = (0..4).find(|&i| channel(i) == ch).unwrap();
                         let role = config.sensors[sensor].role;
                         let i = SensorRole::ALL.iter().position(|r| *r == role).unwrap();
-                        let step = if role == SensorRole::BodyAcceleration { 0.001 } else { 0.01 };
-                        Reading { channel: ch, value: q(values[i], step) }
+                        let step = if role == SensorRole::BodyAcceleration {
+                            0.001
+                        } else {
+                            0.01
+                        };
+                        Reading {
+                            channel: ch,
+                            value: q(values[i], step),
+                        }
                     })
                     .collect();
-                let f = DaqSample { frame, sample_counter: counter, readings }
-                    .encode(&protocol)
-                    .unwrap();
+                let f = DaqSample {
+                    frame,
+                    sample_counter: counter,
+                    readings,
+                }
+                .encode(&protocol)
+                .unwrap();
                 let _ = tx.send(&f).await;
             }
             counter = (counter + 1) % (1 << 24);
@@ -181,13 +200,22 @@ pub fn spawn_bench(
             if actuator_up {
                 let _ = tx.send(&status.encode(&protocol).unwrap()).await;
             }
-            if n % 100 == 0 {
-                let up = [(config.nodes.actuator, actuator_up), (config.nodes.daq, daq_up)];
+            if n.is_multiple_of(100) {
+                let up = [
+                    (config.nodes.actuator, actuator_up),
+                    (config.nodes.daq, daq_up),
+                ];
                 for node in up.iter().filter(|(_, up)| *up).map(|(n, _)| *n) {
-                    let hb = Heartbeat { node, state: NodeState::Operational };
+                    let hb = Heartbeat {
+                        node,
+                        state: NodeState::Operational,
+                    };
                     let _ = tx.send(&hb.encode(&protocol).unwrap()).await;
                 }
-                let ds = DaqStatus { state: DaqState::Sampling, dropped_samples: 0 };
+                let ds = DaqStatus {
+                    state: DaqState::Sampling,
+                    dropped_samples: 0,
+                };
                 if daq_up {
                     let _ = tx.send(&ds.encode(&protocol).unwrap()).await;
                 }
@@ -210,8 +238,10 @@ pub fn step_spec() -> ExcitationSpec {
 }
 
 pub fn road_spec() -> ExcitationSpec {
-    toml::from_str("kind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\nfade_in_s = 0.5\nfade_out_s = 0.5\n")
-        .unwrap()
+    toml::from_str(
+        "kind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\nfade_in_s = 0.5\nfade_out_s = 0.5\n",
+    )
+    .unwrap()
 }
 
 /// A run of `spec` against the stand-in bench on a fresh virtual bus, under paused time.
@@ -241,7 +271,12 @@ pub fn setup(dir: &Path, name: &str, spec: ExcitationSpec, faults: BenchFaults) 
     request.record_inline = true;
     request.wall_clock_origin = SystemTime::UNIX_EPOCH + Duration::from_secs(1_700_000_000);
     request.campaign = "test".into();
-    Setup { vbus, request, bench, rigd }
+    Setup {
+        vbus,
+        request,
+        bench,
+        rigd,
+    }
 }
 
 pub async fn run(s: Setup) -> Result<RunSummary, RunFailure> {

@@ -1,0 +1,49 @@
+//! Wall time of one 10 s step run in virtual time (paused tokio clock) against the emulated
+//! bench on a virtual bus, recorded inline to MCAP: the cost a campaign pays per run, besides
+//! its rests (which cost nothing in virtual time). The run is 17.5 s of virtual time in all
+//! (preflight, enable, pre-roll, the 10 s excitation, post-roll, the ramp home, disable).
+
+#[path = "../tests/run_support/mod.rs"]
+mod run_support;
+
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use run_support::*;
+
+fn one_run(dir: &std::path::Path, i: u64) {
+    let runtime = tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .start_paused(true)
+        .build()
+        .unwrap();
+    runtime.block_on(async {
+        let s = setup(
+            dir,
+            &format!("step-{i}"),
+            step_spec(),
+            BenchFaults::default(),
+        );
+        let summary = run(s).await.expect("the run completes");
+        assert_eq!(summary.acquisition.gap_samples, 0);
+    });
+}
+
+fn bench_run(c: &mut Criterion) {
+    let dir = temp_dir("bench-run");
+    let mut i = 0;
+    let mut group = c.benchmark_group("run");
+    group
+        .sample_size(10)
+        .measurement_time(Duration::from_secs(20));
+    group.bench_function("step 10 s, virtual time, inline recording", |b| {
+        b.iter(|| {
+            i += 1;
+            one_run(&dir, i);
+        })
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench_run);
+criterion_main!(benches);
