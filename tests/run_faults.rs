@@ -250,3 +250,61 @@ async fn a_command_watchdog_trip_e_stops_the_run() {
     assert!(err.reason.contains("CommandWatchdog"), "{}", err.reason);
     assert_eq!(last_status(&rec).0, FAULT);
 }
+
+#[tokio::test(start_paused = true)]
+async fn an_invalid_sensor_blocks_the_start() {
+    let dir = temp_dir("fault-preflight");
+    // NaN from the bench's start: preflight sees it and the actuator is never enabled.
+    let s = setup(
+        &dir,
+        "road",
+        road_spec(),
+        BenchFaults {
+            sensor: Some((SensorRole::SprungDisplacement, 0.0, SensorFault::Nan)),
+            ..Default::default()
+        },
+    );
+    let err = run(s).await.unwrap_err();
+    assert_eq!(err.kind, FailureKind::PreflightRefused, "{err}");
+    assert_eq!(err.exit_code(), 1);
+    assert!(
+        err.reason.contains("sprung_displacement is invalid"),
+        "{}",
+        err.reason
+    );
+    let rec = Recording::open(err.recording.as_ref().unwrap()).unwrap();
+    assert!(rec.is_complete());
+    assert!(rec.commands.iter().all(|c| !c.msg.enable));
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| e.msg.kind == EventKind::Error && e.msg.text.starts_with("preflight: sensor"))
+    );
+}
+
+#[tokio::test(start_paused = true)]
+async fn an_operator_stop_ramps_home() {
+    let dir = temp_dir("fault-operator");
+    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
+    let (cancel_tx, cancel) = rigd::run::RunCancel::channel();
+    tokio::spawn(async move {
+        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
+        cancel_tx.send(rigd::run::CancelRequest::StopNow).unwrap();
+        // Keep the sender: a dropped sender is not a request.
+        tokio::time::sleep(Duration::from_secs(60)).await;
+    });
+    tokio::time::sleep(Duration::from_millis(500)).await;
+    let err = rigd::run::execute(s.request, s.rigd, cancel)
+        .await
+        .unwrap_err();
+    s.bench.abort();
+    assert_eq!(err.kind, FailureKind::Cancelled, "{err}");
+    assert!(err.reason.contains("operator"), "{}", err.reason);
+    let rec = Recording::open(err.recording.as_ref().unwrap()).unwrap();
+    assert!(rec.events.iter().any(|e| e.msg.kind == EventKind::Operator));
+    let last = rec.commands.last().unwrap();
+    assert!(!last.msg.enable && last.msg.setpoint_m == 0.0);
+    let (state, x) = last_status(&rec);
+    assert_eq!(state, DISABLED);
+    assert!(x.abs() < 0.001, "{x}");
+}

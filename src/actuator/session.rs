@@ -57,6 +57,23 @@ pub enum SessionOutcome {
     Stopped { kind: StopKind, at_s: f64 },
 }
 
+impl std::fmt::Display for SessionOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SessionOutcome::Completed => f.write_str("completed"),
+            SessionOutcome::Refused => f.write_str("refused by preflight"),
+            SessionOutcome::EnableFailed { detail } => write!(f, "enable failed: {detail}"),
+            SessionOutcome::Stopped { kind, at_s } => {
+                let how = match kind {
+                    StopKind::StopRun => "stop-run",
+                    StopKind::EStop => "e-stop",
+                };
+                write!(f, "{how} at {at_s:.3} s")
+            }
+        }
+    }
+}
+
 #[derive(Debug, Clone, Copy)]
 struct StopRamp {
     from_mm: f64,

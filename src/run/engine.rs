@@ -317,7 +317,7 @@ impl<'a> Engine<'a> {
         let outcome = self
             .session
             .outcome()
-            .map(|o| format!("{o:?}"))
+            .map(ToString::to_string)
             .unwrap_or_else(|| "no outcome".into());
         let confirmed = if self.session.disable_confirmed() {
             "the actuator confirmed it is disabled"

@@ -165,7 +165,20 @@ async fn conclude(
     let stopping_trip =
         |trips: &[Trip]| trips.iter().find(|t| t.action >= Action::StopRun).cloned();
     let result = match &outcome {
-        SessionOutcome::Completed => Ok(()),
+        // A trip once the motion was over (while disabling) still fails the run.
+        SessionOutcome::Completed => match stopping_trip(&summary.trips) {
+            Some(t) => Err((
+                FailureKind::Trip,
+                format!(
+                    "{} at {:.3} s, after the motion: {} ({})",
+                    t.action_name(),
+                    t.t_s,
+                    t.text,
+                    t.kind.as_str()
+                ),
+            )),
+            None => Ok(()),
+        },
         SessionOutcome::Refused => Err((
             FailureKind::PreflightRefused,
             format!(

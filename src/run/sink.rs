@@ -6,7 +6,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::record::{
-    AttachmentFile, RecordItem, RecorderHandle, RunMetadata, RunRecorder, WriteError,
+    AttachmentFile, RecordItem, RecorderHandle, RecorderOptions, RunMetadata, RunRecorder,
+    WriteError,
 };
 
 /// Queue length of the recorder thread: about 2 s of a stalled disk at the rig's message rate.
@@ -36,7 +37,15 @@ impl Sink {
         attachments: &[AttachmentFile],
         inline: bool,
     ) -> Result<Self, WriteError> {
-        let mut recorder = RunRecorder::create(out, meta)?;
+        // Inline (virtual time): chunks still close every second of log time, so a killed
+        // process leaves a readable file, but they are not fsync'd one by one: a simulated run
+        // has no power to lose, and 17 fsyncs would cost more than the run. `finish` still
+        // fsyncs the file and its directory.
+        let options = RecorderOptions {
+            fsync_chunks: !inline,
+            ..RecorderOptions::default()
+        };
+        let mut recorder = RunRecorder::create_with(out, meta, &options)?;
         for a in attachments {
             recorder.attach(a)?;
         }
