@@ -1,0 +1,148 @@
+//! The emulated bench on a CAN bus: the servo actuator controller and the DAQ, driving the
+//! paper's quarter-car model from the bus clock, framed per the DBC, with fault injection.
+//!
+//! ```ignore
+//! let bench = sim_rig::bench::spawn(bus, &rig.config, protocol, suspension, BenchOptions::default())?;
+//! // ... rigd commands the actuator and acquires the sensors over `bus`'s peers ...
+//! let report = bench.shutdown().await;
+//! ```
+//!
+//! One tokio task ticks at the DAQ's sample rate, `t_n = n / sample_rate_hz` after the bench
+//! started, on `tokio::time` (so it runs in virtual time under `tokio::time::pause()`, and in real
+//! time on SocketCAN). A late tick catches up at once (deadlines are absolute), so the model time
+//! and the sample counter always match the bus clock: sample `n` is the state at `t0 + n / f_s`.
+//! Per tick: the received frames are handled (commands, EStop), the actuator's loop and the model
+//! advance over the tick, the sensors are sampled and the DAQ frames sent, then the actuator
+//! status (at the control rate, every `round(f_s / f_control)` ticks) and, on their periods
+//! (rounded to whole ticks), the heartbeats (the first one `BootUp`, then `Operational`) and the
+//! DAQ status.
+//!
+//! - [`actuator`]: the controller's state machine (enable, watchdog, checksum and alive checks,
+//!   stroke and following-error limits, faults, reset).
+//! - [`servo`]: its position loop (second order, rate limited) and hydraulic lock.
+//! - [`daq`]: sensor zero, noise, quantisation, validity, sensor faults.
+//! - [`faults`]: the fault plan.
+//! - [`report`]: what the bench returns at shutdown.
+//! - `task`: the tick loop and the bus.
+
+pub mod actuator;
+pub mod daq;
+pub mod faults;
+pub mod report;
+pub mod servo;
+mod task;
+
+use std::sync::Arc;
+
+use rig_core::can::Bus;
+use rig_core::config::RigConfig;
+use rig_core::protocol::Protocol;
+use tokio::sync::oneshot;
+use tokio::task::JoinHandle;
+
+use crate::model::{Form, ModelError, SuspensionParams};
+pub use daq::{DaqSetupError, SensorNoise};
+pub use faults::{Fault, FaultKind, FaultPlan, FaultPlanError, Node};
+pub use report::{BenchReport, CommandCounts, FaultRecord, FrameCounts};
+pub use servo::ServoParams;
+
+/// How the emulated bench behaves beyond what the rig config says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BenchOptions {
+    /// Which equations the model integrates. Default: [`Form::Physical`] (gravity, the full
+    /// force laws), what a bench physically is.
+    pub form: Form,
+    /// Seed of the sensor noise (and of the frame-loss draws): the same seed gives the same frames.
+    pub noise_seed: u64,
+    pub noise: SensorNoise,
+    pub faults: FaultPlan,
+    pub servo: ServoParams,
+}
+
+impl Default for BenchOptions {
+    fn default() -> Self {
+        Self {
+            form: Form::Physical,
+            noise_seed: 0,
+            noise: SensorNoise::default(),
+            faults: FaultPlan::none(),
+            servo: ServoParams::default(),
+        }
+    }
+}
+
+/// Why the bench could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum BenchError {
+    #[error("rig config: {field} = {value}: {reason}")]
+    Rig {
+        field: &'static str,
+        value: String,
+        reason: String,
+    },
+    #[error(
+        "the suspension file's tire stiffness {suspension_n_per_m} N/m differs from the rig's \
+         tire.stiffness_n_per_m {rig_n_per_m} N/m: the bench's tire spring is the rig's; make \
+         them agree"
+    )]
+    TireMismatch {
+        suspension_n_per_m: f64,
+        rig_n_per_m: f64,
+    },
+    #[error("the DBC has no heartbeat message for the {node} node (id {id}, heartbeat 0x{:x})", 0x700 + u32::from(*id))]
+    NoHeartbeat { node: &'static str, id: u8 },
+    #[error("servo parameter {field}: {reason}")]
+    Servo { field: &'static str, reason: String },
+    #[error("DAQ: {0}")]
+    Daq(#[from] DaqSetupError),
+    #[error("fault plan: {0}")]
+    Faults(#[from] FaultPlanError),
+    #[error("model: {0}")]
+    Model(#[from] ModelError),
+}
+
+/// A running bench. Dropping it stops the task too; [`BenchHandle::shutdown`] stops it and
+/// returns its report.
+#[derive(Debug)]
+pub struct BenchHandle {
+    stop: Option<oneshot::Sender<()>>,
+    task: JoinHandle<BenchReport>,
+}
+
+impl BenchHandle {
+    /// Stops the bench after its current tick and returns what it did.
+    pub async fn shutdown(mut self) -> BenchReport {
+        if let Some(stop) = self.stop.take() {
+            let _ = stop.send(());
+        }
+        match (&mut self.task).await {
+            Ok(report) => report,
+            Err(e) if e.is_panic() => std::panic::resume_unwind(e.into_panic()),
+            Err(e) => panic!("the bench task was cancelled from outside its handle: {e}"),
+        }
+    }
+
+    /// True once the task has ended (a fatal bus error ends it; see the report's `bus_error`).
+    pub fn is_finished(&self) -> bool {
+        self.task.is_finished()
+    }
+}
+
+/// Starts the emulated actuator and DAQ on `bus` (a connected port: a virtual-bus node or an open
+/// SocketCAN interface). Must be called inside a tokio runtime. The model starts at rest with the
+/// actuator at home, disabled.
+pub fn spawn(
+    bus: Bus,
+    rig: &RigConfig,
+    protocol: Arc<Protocol>,
+    suspension: SuspensionParams,
+    options: BenchOptions,
+) -> Result<BenchHandle, BenchError> {
+    let bench = task::Bench::new(rig, protocol, &suspension, options)?;
+    let (stop_tx, stop_rx) = oneshot::channel();
+    let task = tokio::spawn(bench.run(bus, stop_rx));
+    Ok(BenchHandle {
+        stop: Some(stop_tx),
+        task,
+    })
+}
