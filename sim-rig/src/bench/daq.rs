@@ -62,14 +62,13 @@ pub enum DaqSetupError {
         signal: String,
     },
     #[error(
-        "sensor {sensor}: unit \"{unit}\" of {message}.{signal} is not one the emulated DAQ can \
-         produce for a {role} sensor (it knows {known})"
+        "sensor {sensor}: unit \"{unit}\" of {channel} is not one the emulated DAQ can produce \
+         for this sensor (it knows {known})"
     )]
     Unit {
         sensor: String,
-        role: &'static str,
-        message: String,
-        signal: String,
+        /// `Message.Signal`.
+        channel: String,
         unit: String,
         known: &'static str,
     },
@@ -165,9 +164,7 @@ impl Daq {
             let unit = &protocol.daq_channels()[channel].unit;
             let scale = unit_scale(s.role, unit).map_err(|known| DaqSetupError::Unit {
                 sensor: s.name.clone(),
-                role: s.role.as_str(),
-                message: s.message.clone(),
-                signal: s.signal.clone(),
+                channel: format!("{}.{}", s.message, s.signal),
                 unit: unit.clone(),
                 known,
             })?;

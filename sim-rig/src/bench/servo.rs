@@ -106,7 +106,7 @@ impl ServoLoop {
     /// Closed loop for `dt_s`, following `reference_mm` (held over the interval, as the
     /// controller holds the last setpoint it received).
     pub fn follow(&mut self, dt_s: f64, reference_mm: f64) {
-        if !(dt_s > 0.0) {
+        if dt_s.is_nan() || dt_s <= 0.0 {
             return;
         }
         let substeps = (dt_s / MAX_SUBSTEP_S).ceil().max(1.0);

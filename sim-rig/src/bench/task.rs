@@ -41,6 +41,16 @@ impl Outgoing {
     }
 }
 
+/// What became of a frame the bench meant to send.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Fate {
+    Sent,
+    /// An injected fault kept it off the bus: the node does not know.
+    Withheld,
+    /// The bus refused it: the node knows (counted in `DaqStatus.DroppedSamples`).
+    Failed,
+}
+
 /// Everything the bench task owns.
 pub(super) struct Bench {
     protocol: Arc<Protocol>,
@@ -307,17 +317,19 @@ impl Bench {
             .then(|| self.car.sensors());
         let samples = self.daq.sample(counter, t_s, truth.as_ref(), &self.faults);
         self.report.samples += 1;
-        let mut sample_lost = false;
+        let mut not_sent = false;
         for s in &samples {
             match s.encode(&self.protocol) {
-                Ok(f) => sample_lost |= !self.send(tx, t_s, Outgoing::DaqSample, &f).await?,
+                Ok(f) => {
+                    not_sent |= self.send(tx, t_s, Outgoing::DaqSample, &f).await? == Fate::Failed
+                }
                 Err(e) => {
                     tracing::error!(error = %e, "emulated DAQ: cannot encode a sample");
-                    sample_lost = true;
+                    not_sent = true;
                 }
             }
         }
-        if sample_lost {
+        if not_sent {
             self.dropped_samples = self.dropped_samples.wrapping_add(1);
         }
 
@@ -377,12 +389,11 @@ impl Bench {
         t_s: f64,
         kind: Outgoing,
         frame: &CanFrame,
-    ) -> Result<bool, BusError> {
+    ) -> Result<Fate, BusError> {
         self.send_from(tx, t_s, kind.node(), kind, frame).await
     }
 
-    /// Sends one frame of `node` unless a fault withholds it. `Ok(false)` when it did not reach
-    /// the bus (withheld, or the send failed and was counted); `Err` only when the bus is gone.
+    /// Sends one frame of `node` unless a fault withholds it; `Err` only when the bus is gone.
     async fn send_from(
         &mut self,
         tx: &BusSender,
@@ -390,7 +401,7 @@ impl Bench {
         node: Node,
         kind: Outgoing,
         frame: &CanFrame,
-    ) -> Result<bool, BusError> {
+    ) -> Result<Fate, BusError> {
         let mut silent = false;
         let mut loss = 0.0f64;
         for k in self.faults.active(t_s) {
@@ -406,11 +417,11 @@ impl Bench {
         let counts = &mut self.report.frames;
         if silent {
             counts.silenced += 1;
-            return Ok(false);
+            return Ok(Fate::Withheld);
         }
         if loss > 0.0 && self.loss_rng.random_bool(loss) {
             counts.lost_by_fault += 1;
-            return Ok(false);
+            return Ok(Fate::Withheld);
         }
         match tx.send(frame).await {
             Ok(()) => {
@@ -421,13 +432,13 @@ impl Bench {
                     Outgoing::ActuatorStatus => counts.actuator_status += 1,
                     Outgoing::Heartbeat => counts.heartbeats += 1,
                 }
-                Ok(true)
+                Ok(Fate::Sent)
             }
             Err(e) if e.needs_reopen() => Err(e),
             Err(e) => {
                 counts.send_errors += 1;
                 tracing::debug!(error = %e, "emulated bench: send failed");
-                Ok(false)
+                Ok(Fate::Failed)
             }
         }
     }
