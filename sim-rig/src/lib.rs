@@ -3,4 +3,5 @@
 //! The model of the paper's hydro-pneumatic quarter car lives in `model` and depends on nothing but
 //! numerics; the emulated actuator controller and DAQ nodes put it on a CAN bus.
 
+pub mod cli;
 pub mod model;

@@ -10,7 +10,7 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
-use rig_core::excitation::{BuildContext, ExcitationError, ExcitationSpec, Signal};
+use rig_core::excitation::{BuildContext, ExcitationError, ExcitationSpec};
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
@@ -43,6 +43,7 @@ impl From<FormArg> for Form {
 }
 
 /// Arguments of `sim-rig simulate`. Excitation options left out take rig-core's defaults.
+/// Numbers may be negative (a downward step), so that rig-core's validation, not the parser, judges them.
 #[derive(Debug, Clone, Args)]
 pub struct SimulateArgs {
     /// Suspension file, e.g. rig-configs/suspensions/original.toml.
@@ -55,47 +56,47 @@ pub struct SimulateArgs {
     #[arg(long, value_enum, default_value = "paper")]
     pub form: FormArg,
     /// Run length, s (the RMS window).
-    #[arg(long, default_value_t = 10.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 10.0)]
     pub duration_s: f64,
     /// Output sample rate, Hz.
-    #[arg(long, default_value_t = 1000.0)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = 1000.0)]
     pub rate_hz: f64,
     /// Longest RK4 substep, ms.
-    #[arg(long, default_value_t = QuarterCar::DEFAULT_MAX_STEP_S * 1e3)]
+    #[arg(long, allow_negative_numbers = true, default_value_t = QuarterCar::DEFAULT_MAX_STEP_S * 1e3)]
     pub max_step_ms: f64,
 
     /// Step: height, m.
-    #[arg(long, help_heading = "Step")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Step")]
     pub height_m: Option<f64>,
     /// Step: time the rise starts, s.
-    #[arg(long, help_heading = "Step")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Step")]
     pub start_s: Option<f64>,
     /// Step: rise time, s.
-    #[arg(long, help_heading = "Step")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Step")]
     pub rise_time_s: Option<f64>,
 
     /// Sine: amplitude, m.
-    #[arg(long, help_heading = "Sine")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Sine")]
     pub amplitude_m: Option<f64>,
     /// Sine: frequency, Hz.
-    #[arg(long, help_heading = "Sine")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Sine")]
     pub frequency_hz: Option<f64>,
 
     /// Road: ISO 8608 class, A to H.
     #[arg(long, help_heading = "Road")]
     pub class: Option<String>,
     /// Road: vehicle speed, m/s.
-    #[arg(long, help_heading = "Road")]
+    #[arg(long, allow_negative_numbers = true, help_heading = "Road")]
     pub speed_mps: Option<f64>,
     /// Road: seed of the random phases.
     #[arg(long, help_heading = "Road", default_value_t = 1)]
     pub seed: u64,
 
     /// Any excitation: cosine fade-in, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fade_in_s: Option<f64>,
     /// Any excitation: cosine fade-out, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub fade_out_s: Option<f64>,
 
     /// Write the sampled trace to this CSV file.
@@ -241,7 +242,8 @@ pub fn excitation_spec(args: &SimulateArgs) -> Result<ExcitationSpec, SimulateEr
         }
         (None, _) => {}
     }
-    ExcitationSpec::deserialize(table).map_err(|e| SimulateError::ExcitationOptions(e.to_string()))
+    ExcitationSpec::deserialize(table)
+        .map_err(|e| SimulateError::ExcitationOptions(e.to_string().trim_end().to_string()))
 }
 
 fn write_trace(path: &Path, trace: &crate::model::Trace) -> Result<(), SimulateError> {

@@ -1,0 +1,237 @@
+//! `sim-rig simulate` end to end: options reach the excitation, the printed figures are rig-core's
+//! RMS and peak of the written trace, and bad options are refused with a message.
+
+mod model_support;
+
+use clap::Parser;
+use model_support::suspension_path;
+use rig_core::metrics::{peak_abs, rms};
+use sim_rig::cli::{Cli, Command, simulate};
+
+/// Runs `sim-rig simulate <args>` in-process; returns its stdout or its error message.
+fn run(args: &[&str]) -> Result<String, String> {
+    let argv = ["sim-rig", "simulate"].iter().chain(args);
+    let cli = Cli::try_parse_from(argv).map_err(|e| e.to_string())?;
+    let Command::Simulate(args) = cli.command;
+    let mut out = Vec::new();
+    simulate::run(&args, &mut out).map_err(|e| e.to_string())?;
+    Ok(String::from_utf8(out).unwrap())
+}
+
+fn original() -> String {
+    suspension_path("original").display().to_string()
+}
+
+/// Reads one column of a trace CSV.
+fn column(csv: &str, name: &str) -> Vec<f64> {
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let i = header.iter().position(|h| *h == name).unwrap();
+    lines
+        .map(|l| l.split(',').nth(i).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn step_options_reach_the_signal_and_the_figures_are_the_traces_rms() {
+    let csv_path = std::env::temp_dir().join(format!("sim-rig-cli-{}.csv", std::process::id()));
+    let csv_arg = csv_path.display().to_string();
+    let original = original();
+    let out = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "step",
+        "--height-m",
+        "0.04",
+        "--start-s",
+        "0.5",
+        "--rise-time-s",
+        "0.1",
+        "--duration-s",
+        "4",
+        "--out",
+        &csv_arg,
+        "--json",
+    ])
+    .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["excitation"]["kind"], "step");
+    assert_eq!(report["excitation"]["height_m"], 0.04);
+    assert_eq!(report["excitation"]["start_s"], 0.5);
+    assert_eq!(report["excitation"]["rise_time_s"], 0.1);
+    assert_eq!(report["form"], "paper");
+    assert!(report.get("equilibrium").is_none());
+
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    std::fs::remove_file(&csv_path).unwrap();
+    let w = column(&csv, "actuator_m");
+    assert_eq!(w.len(), 4000);
+    assert!(
+        w[499].abs() < 1e-12 && (w[3999] - 0.04).abs() < 1e-12,
+        "the step starts at 0.5 s and rises to 0.04 m"
+    );
+    for (json, csv_name) in [
+        ("body_acceleration_mps2", "body_acceleration_mps2"),
+        ("suspension_deflection_m", "suspension_deflection_m"),
+        ("tire_deflection_m", "tire_deflection_m"),
+        ("tire_dynamic_load_n", "tire_load_n"),
+    ] {
+        let x = column(&csv, csv_name);
+        let (r, p) = (
+            report["metrics"][json]["rms"].as_f64().unwrap(),
+            report["metrics"][json]["peak"].as_f64().unwrap(),
+        );
+        // The CSV carries 10 significant digits.
+        assert!(
+            (r - rms(&x)).abs() <= 1e-8 * r,
+            "{json}: {r} vs {}",
+            rms(&x)
+        );
+        assert!(
+            (p - peak_abs(&x)).abs() <= 1e-8 * p,
+            "{json}: {p} vs {}",
+            peak_abs(&x)
+        );
+    }
+}
+
+#[test]
+fn sine_and_road_options_and_the_physical_forms_equilibrium() {
+    let original = original();
+    let out = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "sine",
+        "--amplitude-m",
+        "0.01",
+        "--frequency-hz",
+        "1.5",
+        "--duration-s",
+        "2",
+        "--form",
+        "physical",
+        "--json",
+    ])
+    .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["excitation"]["amplitude_m"], 0.01);
+    assert_eq!(report["excitation"]["frequency_hz"], 1.5);
+    let eq = &report["equilibrium"];
+    assert!(
+        (eq["compression_m"].as_f64().unwrap() - 0.3).abs() < 1e-12,
+        "{eq}"
+    );
+
+    let out = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "road",
+        "--class",
+        "E",
+        "--speed-mps",
+        "2",
+        "--seed",
+        "5",
+        "--duration-s",
+        "2",
+        "--json",
+    ])
+    .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["excitation"]["class"], "E");
+    assert_eq!(report["excitation"]["speed_mps"], 2.0);
+    assert!(
+        report["metrics"]["body_acceleration_mps2"]["rms"]
+            .as_f64()
+            .unwrap()
+            > 0.0
+    );
+
+    // Without --json: a table with the four indicators.
+    let text = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "step",
+        "--duration-s",
+        "3",
+    ])
+    .unwrap();
+    for row in [
+        "body acceleration",
+        "suspension deflection",
+        "tire deflection",
+        "tire dynamic load",
+    ] {
+        assert!(text.contains(row), "{text}");
+    }
+}
+
+#[test]
+fn bad_options_are_refused_with_a_message() {
+    let original = original();
+    let err = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "step",
+        "--frequency-hz",
+        "3",
+    ])
+    .unwrap_err();
+    assert!(
+        err.contains("--frequency-hz does not apply to --excitation step"),
+        "{err}"
+    );
+    let err = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "sine",
+        "--class",
+        "D",
+    ])
+    .unwrap_err();
+    assert!(err.contains("--class does not apply"), "{err}");
+    let err = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "road",
+        "--class",
+        "Q",
+    ])
+    .unwrap_err();
+    assert!(
+        err.contains("excitation options") && err.contains("`Q`"),
+        "{err}"
+    );
+    let err = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "sine",
+        "--frequency-hz",
+        "-2",
+    ])
+    .unwrap_err();
+    assert!(err.contains("frequency_hz"), "{err}");
+    let err = run(&["--suspension", "no/such.toml", "--excitation", "step"]).unwrap_err();
+    assert!(
+        err.contains("no/such.toml") && err.contains("cannot read"),
+        "{err}"
+    );
+    let err = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "step",
+        "--max-step-ms",
+        "0",
+    ])
+    .unwrap_err();
+    assert!(err.contains("maximum integration step"), "{err}");
+}
