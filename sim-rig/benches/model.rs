@@ -1,10 +1,12 @@
 //! Benchmarks of the model: one 10 s ISO 8608 class D run at 1 kHz output with the road synthesis
 //! included (what `sim-rig simulate --excitation road` costs, and the figure the real-time factor
 //! is computed from), its two parts on their own, and one 1 ms step as the emulated bench nodes
-//! call it.
+//! call it. The class D run is also timed in on-CPU time of the benchmark thread: on the team's two
+//! shared cores the wall clock also counts the time other processes held the core.
 
 use std::hint::black_box;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rig_core::excitation::{BuildContext, ExcitationSpec, Signal};
@@ -38,10 +40,41 @@ fn settings(form: Form) -> RunSettings {
     }
 }
 
+/// On-CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, first field, ns).
+fn thread_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(Duration::from_nanos(ns))
+}
+
+/// Runs `f` `iters` times and returns the thread's CPU time for them (wall time where the kernel
+/// does not report it).
+fn cpu_time_of(iters: u64, mut f: impl FnMut()) -> Duration {
+    let (cpu0, wall0) = (thread_cpu_time(), Instant::now());
+    for _ in 0..iters {
+        f();
+    }
+    match (cpu0, thread_cpu_time()) {
+        (Some(a), Some(b)) => b - a,
+        _ => wall0.elapsed(),
+    }
+}
+
 fn bench(c: &mut Criterion) {
     let p = params();
     let spec = road_spec();
     let ctx = context();
+    c.bench_function(
+        "class D 10 s run at 1 kHz, paper form, road synthesis included, CPU time",
+        |b| {
+            b.iter_custom(|iters| {
+                cpu_time_of(iters, || {
+                    let road = spec.build(&ctx).unwrap();
+                    black_box(simulate(&p, &road, &settings(Form::Paper)).unwrap().metrics);
+                })
+            })
+        },
+    );
     for (name, form) in [("paper", Form::Paper), ("physical", Form::Physical)] {
         c.bench_function(
             &format!("class D 10 s run at 1 kHz, {name} form, road synthesis included"),
