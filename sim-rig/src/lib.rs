@@ -4,4 +4,5 @@
 //! numerics; the emulated actuator controller and DAQ nodes put it on a CAN bus.
 
 pub mod bench;
+pub mod cli;
 pub mod model;
