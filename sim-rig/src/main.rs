@@ -6,10 +6,25 @@ use sim_rig::cli::{Cli, Command};
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Simulate(args) => sim_rig::cli::simulate::run(args, &mut std::io::stdout().lock()),
+        Command::Simulate(args) => sim_rig::cli::simulate::run(args, &mut std::io::stdout().lock())
+            .map_err(|e| e.to_string()),
+        Command::Run(args) => {
+            init_logging();
+            sim_rig::cli::run::run(args, &mut std::io::stdout().lock()).map_err(|e| e.to_string())
+        }
     };
     if let Err(e) = result {
         eprintln!("sim-rig: error: {e}");
         std::process::exit(1);
     }
+}
+
+/// Log to stderr, `RUST_LOG` filtering (default: info).
+fn init_logging() {
+    let filter = tracing_subscriber::EnvFilter::try_from_default_env()
+        .unwrap_or_else(|_| tracing_subscriber::EnvFilter::new("info"));
+    tracing_subscriber::fmt()
+        .with_env_filter(filter)
+        .with_writer(std::io::stderr)
+        .init();
 }

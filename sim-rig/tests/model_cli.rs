@@ -12,7 +12,9 @@ use sim_rig::cli::{Cli, Command, simulate};
 fn run(args: &[&str]) -> Result<String, String> {
     let argv = ["sim-rig", "simulate"].iter().chain(args);
     let cli = Cli::try_parse_from(argv).map_err(|e| e.to_string())?;
-    let Command::Simulate(args) = cli.command;
+    let Command::Simulate(args) = cli.command else {
+        unreachable!("parsed as simulate")
+    };
     let mut out = Vec::new();
     simulate::run(&args, &mut out).map_err(|e| e.to_string())?;
     Ok(String::from_utf8(out).unwrap())

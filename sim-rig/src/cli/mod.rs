@@ -1,6 +1,7 @@
 //! The `sim-rig` command line: the subcommands and their dispatch. Each subcommand owns its
 //! module (arguments, run function, output).
 
+pub mod run;
 pub mod simulate;
 
 use clap::{Parser, Subcommand};
@@ -17,4 +18,6 @@ pub struct Cli {
 pub enum Command {
     /// Simulate one run offline and print its RMS and peak figures.
     Simulate(simulate::SimulateArgs),
+    /// Run the emulated bench (actuator controller and DAQ) on a SocketCAN interface.
+    Run(run::RunArgs),
 }

@@ -1,0 +1,196 @@
+//! The self-test observer of `sim-rig run --bus virtual`: a passive node on the in-process bus
+//! that decodes every frame the emulated bench sends and sums up what a receiver sees: frames
+//! per message, sample-counter and alive-counter gaps, each channel's validity and range, the
+//! actuator's state changes and the heartbeats. It sends nothing.
+
+use std::collections::BTreeMap;
+
+use rig_core::can::{BusEvent, BusReceiver};
+use rig_core::protocol::{
+    ActuatorState, AliveCheck, AliveMonitor, DbcEnum, Decoded, FaultCode, NodeState, Protocol,
+};
+use serde::Serialize;
+use tokio::sync::oneshot;
+use tokio::time::Instant;
+
+/// One channel's readings.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct ChannelSeen {
+    pub unit: String,
+    pub valid: u64,
+    pub invalid: u64,
+    pub min: Option<f64>,
+    pub max: Option<f64>,
+}
+
+/// One DAQ sample message's counters.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct SamplesSeen {
+    pub frames: u64,
+    pub first_counter: Option<u32>,
+    pub last_counter: Option<u32>,
+    /// Places where the counter skipped, and the samples skipped in all.
+    pub gaps: u64,
+    pub missing: u64,
+}
+
+/// A change of the actuator's reported state.
+#[derive(Debug, Clone, Serialize)]
+pub struct StateChange {
+    pub t_s: f64,
+    pub state: String,
+    pub fault: String,
+}
+
+/// What the observer saw.
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct Observed {
+    pub samples: BTreeMap<String, SamplesSeen>,
+    pub channels: BTreeMap<String, ChannelSeen>,
+    pub status_frames: u64,
+    /// Status frames whose alive counter skipped values, and how many it skipped.
+    pub status_gaps: u64,
+    pub status_missing: u64,
+    pub actuator_states: Vec<StateChange>,
+    /// Heartbeats per node id, and the last state each reported.
+    pub heartbeats: BTreeMap<u8, (u64, String)>,
+    pub daq_status_frames: u64,
+    pub last_dropped_samples: Option<u16>,
+    pub undecodable: u64,
+}
+
+/// Receives until `stop` fires, then returns what it saw.
+pub async fn observe(
+    mut rx: BusReceiver,
+    protocol: &Protocol,
+    mut stop: oneshot::Receiver<()>,
+) -> Observed {
+    let start = Instant::now();
+    let mut seen = Observed::default();
+    let mut status_alive: Option<AliveMonitor> = None;
+    let mut last_state: Option<(ActuatorState, FaultCode)> = None;
+    loop {
+        let r = tokio::select! {
+            biased;
+            _ = &mut stop => break,
+            r = rx.recv() => r,
+        };
+        let Ok(r) = r else { break };
+        let BusEvent::Frame(frame) = r.event else {
+            continue;
+        };
+        let t_s = r.rx.saturating_duration_since(start).as_secs_f64();
+        match protocol.decode(&frame) {
+            Ok(Decoded::DaqSample(s)) => {
+                let name = &protocol.daq_frames()[s.frame].message;
+                let e = seen.samples.entry(name.clone()).or_default();
+                e.frames += 1;
+                if let Some(last) = e.last_counter
+                    && s.sample_counter > last + 1
+                {
+                    e.gaps += 1;
+                    e.missing += u64::from(s.sample_counter - last - 1);
+                }
+                e.first_counter.get_or_insert(s.sample_counter);
+                e.last_counter = Some(s.sample_counter);
+                for reading in &s.readings {
+                    let def = &protocol.daq_channels()[reading.channel];
+                    let c = seen.channels.entry(def.signal.clone()).or_default();
+                    c.unit.clone_from(&def.unit);
+                    match reading.value {
+                        Some(v) => {
+                            c.valid += 1;
+                            c.min = Some(c.min.map_or(v, |m| m.min(v)));
+                            c.max = Some(c.max.map_or(v, |m| m.max(v)));
+                        }
+                        None => c.invalid += 1,
+                    }
+                }
+            }
+            Ok(Decoded::ActuatorStatus(s)) => {
+                seen.status_frames += 1;
+                let monitor = status_alive.get_or_insert_with(|| AliveMonitor::new(16));
+                if let AliveCheck::Fresh { lost } = monitor.check(s.alive_counter)
+                    && lost > 0
+                {
+                    seen.status_gaps += 1;
+                    seen.status_missing += u64::from(lost);
+                }
+                if last_state != Some((s.state, s.fault)) {
+                    last_state = Some((s.state, s.fault));
+                    seen.actuator_states.push(StateChange {
+                        t_s,
+                        state: s.state.dbc_name().to_string(),
+                        fault: s.fault.dbc_name().to_string(),
+                    });
+                }
+            }
+            Ok(Decoded::Heartbeat(h)) => {
+                let e = seen
+                    .heartbeats
+                    .entry(h.node)
+                    .or_insert((0, NodeState::BootUp.dbc_name().to_string()));
+                e.0 += 1;
+                e.1 = h.state.dbc_name().to_string();
+            }
+            Ok(Decoded::DaqStatus(s)) => {
+                seen.daq_status_frames += 1;
+                seen.last_dropped_samples = Some(s.dropped_samples);
+            }
+            Ok(_) | Err(_) => seen.undecodable += 1,
+        }
+    }
+    seen
+}
+
+/// The observer's summary, as text.
+pub fn write_observed(out: &mut impl std::io::Write, o: &Observed) -> std::io::Result<()> {
+    writeln!(out, "self-test observer on the virtual bus saw:")?;
+    for (name, s) in &o.samples {
+        writeln!(
+            out,
+            "  {name}: {} frames, counter {} to {}, {} gaps ({} samples missing)",
+            s.frames,
+            s.first_counter.map_or("-".into(), |c| c.to_string()),
+            s.last_counter.map_or("-".into(), |c| c.to_string()),
+            s.gaps,
+            s.missing
+        )?;
+    }
+    for (name, c) in &o.channels {
+        let range = match (c.min, c.max) {
+            (Some(lo), Some(hi)) => format!("{lo} to {hi} {}", c.unit),
+            _ => "no valid reading".to_string(),
+        };
+        writeln!(
+            out,
+            "  {name}: {} valid, {} invalid, {range}",
+            c.valid, c.invalid
+        )?;
+    }
+    writeln!(
+        out,
+        "  ActuatorStatus: {} frames, {} alive-counter gaps ({} missing)",
+        o.status_frames, o.status_gaps, o.status_missing
+    )?;
+    for s in &o.actuator_states {
+        writeln!(
+            out,
+            "    from {:.3} s: {} (fault {})",
+            s.t_s, s.state, s.fault
+        )?;
+    }
+    for (node, (n, state)) in &o.heartbeats {
+        writeln!(out, "  heartbeat of node {node}: {n}, last {state}")?;
+    }
+    writeln!(
+        out,
+        "  DaqStatus: {} frames, last DroppedSamples {}",
+        o.daq_status_frames,
+        o.last_dropped_samples.map_or("-".into(), |d| d.to_string())
+    )?;
+    if o.undecodable > 0 {
+        writeln!(out, "  undecodable frames: {}", o.undecodable)?;
+    }
+    Ok(())
+}
