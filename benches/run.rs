@@ -1,4 +1,4 @@
-//! Wall time of one 10 s step run in virtual time (paused tokio clock) against the emulated
+//! Wall time of one 10 s step run in virtual time (paused tokio clock) against sim-rig's emulated
 //! bench on a virtual bus, recorded inline to MCAP: the cost a campaign pays per run, besides
 //! its rests (which cost nothing in virtual time). The run is 17.5 s of virtual time in all
 //! (preflight, enable, pre-roll, the 10 s excitation, post-roll, the ramp home, disable).

@@ -98,3 +98,47 @@ fn a_missing_bus_is_a_runtime_failure_with_exit_code_1() {
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("vcan9"), "{err}");
 }
+
+/// The rig config with a small disk-space requirement (the test machine's disk is nearly full),
+/// next to a copy of its DBC.
+fn small_disk_config(dir: &std::path::Path) -> std::path::PathBuf {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rig-configs");
+    let text = std::fs::read_to_string(root.join("3wpg-3000.toml"))
+        .unwrap()
+        .replace("min_free_disk_mb = 2048", "min_free_disk_mb = 1");
+    std::fs::write(dir.join("rig.toml"), text).unwrap();
+    std::fs::copy(root.join("3wpg-3000.dbc"), dir.join("3wpg-3000.dbc")).unwrap();
+    dir.join("rig.toml")
+}
+
+#[test]
+fn a_sim_run_in_virtual_time_completes_with_a_summary() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-sim");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let config = small_disk_config(&dir);
+    let out = dir.join("step.mcap");
+    let started = std::time::Instant::now();
+    let (code, err) = rigd(&[
+        "run",
+        "--config",
+        config.to_str().unwrap(),
+        "--suspension",
+        "rig-configs/suspensions/original.toml",
+        "--excitation",
+        "step",
+        "--sim",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    // 17.5 s of virtual time in far less wall time.
+    assert!(started.elapsed().as_secs_f64() < 15.0);
+    assert!(err.contains("no trips"), "{err}");
+    assert!(
+        err.contains("RMS over 1.55-11.55 s: body acceleration"),
+        "{err}"
+    );
+    let rec = rigd::record::Recording::open(&out).unwrap();
+    assert!(rec.is_complete());
+}

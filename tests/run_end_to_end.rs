@@ -77,8 +77,10 @@ fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
 #[tokio::test(start_paused = true)]
 async fn a_ten_second_step_run_completes_with_every_sample() {
     let dir = temp_dir("e2e-step");
-    let s = setup(&dir, "step-0.05m", step_spec(), BenchFaults::default());
-    let summary = run(s).await.unwrap();
+    let run = run_sim(request(&dir, "step-0.05m", step_spec()), Default::default()).await;
+    let summary = run.result.unwrap();
+    let bench = run.bench.unwrap();
+    eprintln!("{bench:?}");
     let rec = check_recording(&summary);
     assert_eq!(rec.metadata.excitation.kind, "step");
     assert_eq!(rec.metadata.excitation.duration_s, 10.0);
@@ -98,8 +100,12 @@ async fn a_ten_second_step_run_completes_with_every_sample() {
 #[tokio::test(start_paused = true)]
 async fn a_class_d_road_run_completes_with_every_sample() {
     let dir = temp_dir("e2e-road");
-    let s = setup(&dir, "road-class-d", road_spec(), BenchFaults::default());
-    let summary = run(s).await.unwrap();
+    let run = run_sim(
+        request(&dir, "road-class-d", road_spec()),
+        Default::default(),
+    )
+    .await;
+    let summary = run.result.unwrap();
     let rec = check_recording(&summary);
     assert_eq!(rec.metadata.excitation.kind, "road");
     assert_eq!(rec.metadata.excitation.seed, Some(1));

@@ -6,15 +6,16 @@ mod run_support;
 
 use std::time::Duration;
 
-use rig_core::can::Faults;
 use rig_core::config::SensorRole;
+use rig_core::protocol::FaultCode;
 use rigd::record::{EventKind, Recording};
 use rigd::run::{FailureKind, RunFailure};
 use run_support::*;
+use sim_rig::bench::{FaultKind, FaultPlan, Node};
 
-/// Bench time at which faults start: 0.5 s of warm-up, then 0.35 s preflight, 0.2 s enable,
-/// 1 s pre-roll: 2.05 s is the excitation's start; 3 s is 0.95 s into it.
-const FAULT_AT_S: f64 = 3.0;
+/// When faults start, s (bench time is run time): 0.35 s preflight, 0.2 s enable, 1 s pre-roll
+/// put the excitation's start at 1.55 s; 2.5 s is 0.95 s into it.
+const FAULT_AT_S: f64 = 2.5;
 
 /// What every fault test checks, given the trip kind expected; returns the recording.
 fn check_failure(err: &RunFailure, trip_kind: &str, e_stop: bool) -> Recording {
@@ -75,30 +76,26 @@ fn last_status(rec: &Recording) -> (u8, f64) {
 const DISABLED: u8 = 0;
 const FAULT: u8 = 2;
 
-fn sensor_fault(role: SensorRole, kind: SensorFault) -> BenchFaults {
-    BenchFaults {
-        sensor: Some((role, FAULT_AT_S, kind)),
-        ..Default::default()
-    }
+/// A road run with `faults`; its failure.
+async fn failing_run(name: &str, faults: FaultPlan) -> RunFailure {
+    let dir = temp_dir(name);
+    let run = run_sim(request(&dir, "road", road_spec()), faults).await;
+    run.result.unwrap_err()
 }
 
 #[tokio::test(start_paused = true)]
 async fn frame_loss_stops_the_run() {
-    let dir = temp_dir("fault-loss");
-    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
-    let vbus = s.vbus.clone();
-    tokio::spawn(async move {
-        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
-        vbus.set_node_faults(
-            "bench",
-            Faults {
-                drop_probability: 0.05,
-                ..Faults::NONE
+    let err = failing_run(
+        "fault-loss",
+        fault(
+            FAULT_AT_S,
+            FaultKind::FrameLoss {
+                node: Node::Daq,
+                probability: 0.05,
             },
-        )
-        .unwrap();
-    });
-    let err = run(s).await.unwrap_err();
+        ),
+    )
+    .await;
     let rec = check_failure(&err, "sample_loss", false);
     let (state, x) = last_status(&rec);
     assert_eq!(state, DISABLED);
@@ -108,14 +105,16 @@ async fn frame_loss_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn a_frozen_sensor_stops_the_run() {
-    let dir = temp_dir("fault-frozen");
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        sensor_fault(SensorRole::SuspensionDeflection, SensorFault::Frozen),
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-frozen",
+        fault(
+            FAULT_AT_S,
+            FaultKind::FrozenSensor {
+                sensor: SensorRole::SuspensionDeflection,
+            },
+        ),
+    )
+    .await;
     let rec = check_failure(&err, "sensor_frozen", false);
     assert!(
         err.reason.contains("suspension_deflection"),
@@ -129,14 +128,16 @@ async fn a_frozen_sensor_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn a_nan_sensor_stops_the_run() {
-    let dir = temp_dir("fault-nan");
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        sensor_fault(SensorRole::BodyAcceleration, SensorFault::Nan),
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-nan",
+        fault(
+            FAULT_AT_S,
+            FaultKind::NanSensor {
+                sensor: SensorRole::BodyAcceleration,
+            },
+        ),
+    )
+    .await;
     let rec = check_failure(&err, "sensor_invalid", false);
     assert!(err.reason.contains("body_acceleration"), "{}", err.reason);
     assert_eq!(last_status(&rec).0, DISABLED);
@@ -144,16 +145,19 @@ async fn a_nan_sensor_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn an_out_of_range_sensor_stops_the_run() {
-    let dir = temp_dir("fault-range");
     // 150 mm on the tire spring: past its plausible +-100 mm, and past its e-stop detector
     // (80 mm), which must not fire on an implausible value.
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        sensor_fault(SensorRole::TireDeflection, SensorFault::Value(150.0)),
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-range",
+        fault(
+            FAULT_AT_S,
+            FaultKind::OutOfRange {
+                sensor: SensorRole::TireDeflection,
+                value: 150.0,
+            },
+        ),
+    )
+    .await;
     let rec = check_failure(&err, "sensor_out_of_range", false);
     assert!(err.reason.contains("tire_deflection"), "{}", err.reason);
     assert!(
@@ -166,17 +170,16 @@ async fn an_out_of_range_sensor_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn an_actuator_fault_e_stops_the_run() {
-    let dir = temp_dir("fault-actuator");
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        BenchFaults {
-            actuator_fault_at_s: Some(FAULT_AT_S),
-            ..Default::default()
-        },
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-actuator",
+        fault(
+            FAULT_AT_S,
+            FaultKind::ActuatorFault {
+                code: FaultCode::HydraulicPressure,
+            },
+        ),
+    )
+    .await;
     let rec = check_failure(&err, "actuator_fault", true);
     assert!(err.reason.contains("HydraulicPressure"), "{}", err.reason);
     // Faulted and holding: the hydraulic lock keeps it where it stopped.
@@ -190,17 +193,11 @@ async fn an_actuator_fault_e_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_daq_stops_the_run() {
-    let dir = temp_dir("fault-silent-daq");
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        BenchFaults {
-            daq_silent_at_s: Some(FAULT_AT_S),
-            ..Default::default()
-        },
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-silent-daq",
+        fault(FAULT_AT_S, FaultKind::SilentNode { node: Node::Daq }),
+    )
+    .await;
     let rec = check_failure(&err, "sensor_timeout", false);
     let (state, x) = last_status(&rec);
     assert_eq!(state, DISABLED);
@@ -209,17 +206,16 @@ async fn a_silent_daq_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_actuator_e_stops_the_run() {
-    let dir = temp_dir("fault-silent-actuator");
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        BenchFaults {
-            actuator_silent_at_s: Some(FAULT_AT_S),
-            ..Default::default()
-        },
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-silent-actuator",
+        fault(
+            FAULT_AT_S,
+            FaultKind::SilentNode {
+                node: Node::Actuator,
+            },
+        ),
+    )
+    .await;
     check_failure(&err, "actuator_status_missing", true);
     assert!(
         err.reason.contains("never confirmed it is disabled"),
@@ -230,22 +226,7 @@ async fn a_silent_actuator_e_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn a_command_watchdog_trip_e_stops_the_run() {
-    let dir = temp_dir("fault-watchdog");
-    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
-    let vbus = s.vbus.clone();
-    tokio::spawn(async move {
-        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
-        // rigd's commands stop reaching the actuator.
-        vbus.set_node_faults(
-            "rigd",
-            Faults {
-                silent: true,
-                ..Faults::NONE
-            },
-        )
-        .unwrap();
-    });
-    let err = run(s).await.unwrap_err();
+    let err = failing_run("fault-watchdog", fault(FAULT_AT_S, FaultKind::WatchdogTrip)).await;
     let rec = check_failure(&err, "actuator_fault", true);
     assert!(err.reason.contains("CommandWatchdog"), "{}", err.reason);
     assert_eq!(last_status(&rec).0, FAULT);
@@ -253,18 +234,17 @@ async fn a_command_watchdog_trip_e_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn an_invalid_sensor_blocks_the_start() {
-    let dir = temp_dir("fault-preflight");
     // NaN from the bench's start: preflight sees it and the actuator is never enabled.
-    let s = setup(
-        &dir,
-        "road",
-        road_spec(),
-        BenchFaults {
-            sensor: Some((SensorRole::SprungDisplacement, 0.0, SensorFault::Nan)),
-            ..Default::default()
-        },
-    );
-    let err = run(s).await.unwrap_err();
+    let err = failing_run(
+        "fault-preflight",
+        fault(
+            0.0,
+            FaultKind::NanSensor {
+                sensor: SensorRole::SprungDisplacement,
+            },
+        ),
+    )
+    .await;
     assert_eq!(err.kind, FailureKind::PreflightRefused, "{err}");
     assert_eq!(err.exit_code(), 1);
     assert!(
@@ -285,7 +265,6 @@ async fn an_invalid_sensor_blocks_the_start() {
 #[tokio::test(start_paused = true)]
 async fn an_operator_stop_ramps_home() {
     let dir = temp_dir("fault-operator");
-    let s = setup(&dir, "road", road_spec(), BenchFaults::default());
     let (cancel_tx, cancel) = rigd::run::RunCancel::channel();
     tokio::spawn(async move {
         tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
@@ -293,11 +272,13 @@ async fn an_operator_stop_ramps_home() {
         // Keep the sender: a dropped sender is not a request.
         tokio::time::sleep(Duration::from_secs(60)).await;
     });
-    tokio::time::sleep(Duration::from_millis(500)).await;
-    let err = rigd::run::execute(s.request, s.rigd, cancel)
-        .await
-        .unwrap_err();
-    s.bench.abort();
+    let run = run_sim_cancellable(
+        request(&dir, "road", road_spec()),
+        FaultPlan::none(),
+        cancel,
+    )
+    .await;
+    let err = run.result.unwrap_err();
     assert_eq!(err.kind, FailureKind::Cancelled, "{err}");
     assert!(err.reason.contains("operator"), "{}", err.reason);
     let rec = Recording::open(err.recording.as_ref().unwrap()).unwrap();
@@ -307,4 +288,20 @@ async fn an_operator_stop_ramps_home() {
     let (state, x) = last_status(&rec);
     assert_eq!(state, DISABLED);
     assert!(x.abs() < 0.001, "{x}");
+}
+
+#[tokio::test(start_paused = true)]
+async fn too_little_disk_space_blocks_the_start() {
+    let dir = temp_dir("fault-disk");
+    let mut req = request(&dir, "road", road_spec());
+    let mut rig = (*req.rig).clone();
+    rig.preflight.min_free_disk_mb = u64::MAX / 2;
+    req.rig = std::sync::Arc::new(rig);
+    let err = run_sim(req, FaultPlan::none()).await.result.unwrap_err();
+    assert_eq!(err.kind, FailureKind::PreflightRefused, "{err}");
+    assert!(
+        err.reason.contains("disk:") && err.reason.contains("MB needed"),
+        "{}",
+        err.reason
+    );
 }

@@ -9,7 +9,6 @@ use std::process::{Command, Stdio};
 use std::time::Duration;
 
 use rigd::record::{ReadEnd, Recording};
-use rigd::run::{RunCancel, execute};
 use run_support::*;
 
 const DIR_ENV: &str = "RIGD_RUN_KILL_DIR";
@@ -27,28 +26,21 @@ fn kill_child() {
         .build()
         .unwrap();
     runtime.block_on(async move {
-        let mut s = setup(
-            std::path::Path::new(&dir),
-            "road",
-            road_spec(),
-            BenchFaults::default(),
-        );
-        s.request.record_inline = false;
+        let mut request = request(std::path::Path::new(&dir), "road", road_spec());
+        request.record_inline = false;
+        request.wall_clock_origin = std::time::SystemTime::now();
         // Real time on a shared test machine: scheduling stalls of a few ms must not trip the
         // 10 ms sensor timeout before the parent kills the run.
-        let mut rig = (*s.request.rig).clone();
+        let mut rig = (*request.rig).clone();
         rig.timing.sensor_timeout_ms = 200;
-        rig.actuator.command_watchdog_ms = 200;
-        s.request.rig = std::sync::Arc::new(rig);
-        s.request.wall_clock_origin = std::time::SystemTime::now();
+        request.rig = std::sync::Arc::new(rig);
         tokio::spawn(async {
-            // Past preflight, enable and into the pre-roll, with two chunks closed.
+            // Past preflight, enable and into the excitation, with two chunks closed.
             tokio::time::sleep(Duration::from_millis(2500)).await;
             println!("{READY}");
         });
-        let result = execute(s.request, s.rigd, RunCancel::never()).await;
-        eprintln!("child run ended: {:?}", result.err().map(|e| e.reason));
-        s.bench.abort();
+        let run = run_sim(request, Default::default()).await;
+        eprintln!("child run ended: {:?}", run.result.err().map(|e| e.reason));
     });
 }
 

@@ -25,9 +25,11 @@ use rig_core::excitation::ExcitationSpec;
 use sim_rig::model::SuspensionParams;
 use tokio::sync::watch;
 
+use crate::run::sim::run_with_sim;
 use crate::run::{
     CancelRequest, RunCancel, RunFailure, RunProgress, RunRequest, RunSummary, execute_observed,
 };
+use sim_rig::bench::BenchOptions;
 
 pub const EXIT_OK: u8 = 0;
 pub const EXIT_RUNTIME: u8 = 1;
@@ -85,11 +87,6 @@ pub enum RunCliError {
     Bus(#[from] rig_core::can::BusError),
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
-    #[error(
-        "--sim: sim-rig's emulated bench nodes (sim_rig::bench) are not in this build yet; \
-         run against a bus with --bus"
-    )]
-    NoSimBench,
 }
 
 /// The built-in excitations, by name.
@@ -191,28 +188,52 @@ fn run_inner(args: &RunArgs) -> Result<RunSummary, Outcome> {
     let request = request(args).map_err(Outcome::NotStarted)?;
     // Bad input (an infeasible excitation, say) is refused before the bus is touched.
     crate::run::prepare::prepare(&request).map_err(|f| Outcome::Failed(Box::new(f)))?;
-    if args.sim {
-        return Err(Outcome::NotStarted(RunCliError::NoSimBench));
-    }
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
+        // Virtual time: the emulated bench and the run share the paused clock.
+        .start_paused(args.sim && !args.realtime)
         .build()
         .map_err(|e| Outcome::NotStarted(RunCliError::Runtime(e)))?;
-    runtime.block_on(async {
+    let result = runtime.block_on(async {
+        if args.sim {
+            return Ok(with_progress(|cancel, progress| async move {
+                let run = run_with_sim(request, BenchOptions::default(), cancel, progress).await;
+                if let Some(b) = &run.bench {
+                    eprintln!(
+                        "rigd run: emulated bench: {} commands accepted, {} refused, {} faults",
+                        b.commands.accepted,
+                        b.commands.refused_checksum
+                            + b.commands.refused_malformed
+                            + b.commands.refused_stale_alive,
+                        b.faults.len()
+                    );
+                }
+                run.result
+            })
+            .await);
+        }
         let iface = args
             .bus
             .clone()
             .unwrap_or_else(|| request.rig.can.interface.clone());
-        let bus = Bus::open(&iface, &SocketCanOptions::default())
-            .map_err(|e| Outcome::NotStarted(e.into()))?;
-        run_with_progress(request, bus)
-            .await
-            .map_err(|f| Outcome::Failed(Box::new(f)))
-    })
+        let bus = Bus::open(&iface, &SocketCanOptions::default()).map_err(RunCliError::from)?;
+        Ok(
+            with_progress(|cancel, progress| execute_observed(request, bus, cancel, progress))
+                .await,
+        )
+    });
+    match result {
+        Err(e) => Err(Outcome::NotStarted(e)),
+        Ok(r) => r.map_err(|f| Outcome::Failed(Box::new(f))),
+    }
 }
 
-/// Runs with a progress bar and Ctrl-C handling.
-async fn run_with_progress(request: RunRequest, bus: Bus) -> Result<RunSummary, RunFailure> {
+/// Runs `run` with a progress bar and Ctrl-C handling (Ctrl-C: a safe stop).
+async fn with_progress<F, Fut>(run: F) -> Result<RunSummary, RunFailure>
+where
+    F: FnOnce(RunCancel, watch::Sender<RunProgress>) -> Fut,
+    Fut: std::future::Future<Output = Result<RunSummary, RunFailure>>,
+{
     let (cancel_tx, cancel) = RunCancel::channel();
     let (progress_tx, progress_rx) = watch::channel(RunProgress::default());
     let bar = progress_bar();
@@ -221,9 +242,11 @@ async fn run_with_progress(request: RunRequest, bus: Bus) -> Result<RunSummary, 
         if tokio::signal::ctrl_c().await.is_ok() {
             eprintln!("rigd run: stopping safely (Ctrl-C)");
             let _ = cancel_tx.send(CancelRequest::StopNow);
+            // Keep the sender: a dropped one would read as "nothing more will come".
+            std::future::pending::<()>().await;
         }
     });
-    let result = execute_observed(request, bus, cancel, progress_tx).await;
+    let result = run(cancel, progress_tx).await;
     ctrl_c.abort();
     let _ = show.await;
     bar.finish_and_clear();

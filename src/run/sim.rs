@@ -56,3 +56,42 @@ pub async fn run_on_virtual_bus<H, E: std::fmt::Display>(
     let result = super::execute_observed(request, rigd_port, cancel, progress).await;
     (result, Some(handle))
 }
+
+/// A run against sim-rig's emulated bench, and what the bench says it did.
+#[derive(Debug)]
+pub struct SimRun {
+    pub result: Result<RunSummary, RunFailure>,
+    /// The bench's own account (commands accepted and refused, faults raised, frames sent);
+    /// `None` when it did not start.
+    pub bench: Option<sim_rig::bench::BenchReport>,
+}
+
+/// Runs `request` against sim-rig's emulated bench, fitted with the request's suspension file,
+/// in-process on a fresh virtual bus. In virtual time when the caller's runtime is paused.
+pub async fn run_with_sim(
+    request: RunRequest,
+    options: sim_rig::bench::BenchOptions,
+    cancel: RunCancel,
+    progress: watch::Sender<RunProgress>,
+) -> SimRun {
+    let suspension = match sim_rig::model::SuspensionParams::load(&request.suspension_path) {
+        Ok(s) => s,
+        Err(e) => {
+            return SimRun {
+                result: Err(RunFailure::bad_input(e.to_string())),
+                bench: None,
+            };
+        }
+    };
+    let rig = request.rig.clone();
+    let protocol = request.protocol.clone();
+    let (result, handle) = run_on_virtual_bus(request, cancel, progress, |port, _| {
+        sim_rig::bench::spawn(port, &rig, protocol, suspension, options)
+    })
+    .await;
+    let bench = match handle {
+        Some(h) => Some(h.shutdown().await),
+        None => None,
+    };
+    SimRun { result, bench }
+}
