@@ -18,14 +18,14 @@ fn one_run(dir: &std::path::Path, i: u64) {
         .build()
         .unwrap();
     runtime.block_on(async {
-        let s = setup(
-            dir,
-            &format!("step-{i}"),
-            step_spec(),
-            BenchFaults::default(),
-        );
-        let summary = run(s).await.expect("the run completes");
+        let request = request(dir, &format!("step-{i}"), step_spec());
+        let run = run_sim(request, Default::default()).await;
+        let summary = run.result.expect("the run completes");
         assert_eq!(summary.acquisition.gap_samples, 0);
+        // About 8 MB a run: do not fill the disk with a benchmark's iterations.
+        if let Some(p) = summary.out_path {
+            let _ = std::fs::remove_file(p);
+        }
     });
 }
 
