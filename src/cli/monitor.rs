@@ -3,8 +3,11 @@
 //! line per frame: receive time, the raw frame in candump form, the message and its signals
 //! (value-table names where the DBC has them, units otherwise). Error frames are described.
 //!
-//! `--bus virtual` would need something on the virtual bus to watch: the emulated bench running a
-//! demo motion. That needs sim-rig's bench nodes; until they are in the build it says so.
+//! `--bus virtual` watches an in-process virtual bus with something on it: sim-rig's emulated
+//! bench (original suspension unless `--suspension`) and, unless `--no-demo`, rigd running a demo
+//! run of the built-in `step` excitation on it in real time (recorded to a scratch file that is
+//! deleted at the end). A demo refused by preflight (too little disk, say) leaves the idle
+//! bench's traffic to watch; the refusal is printed.
 //! Exit codes: 0 ok (Ctrl-C, `--count` or `--duration-s` reached), 2 bad input, 1 bus failure.
 
 use std::fmt::Write as _;
@@ -12,9 +15,16 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Duration;
 
-use rig_core::can::{Bus, BusEvent, CanFrame, Received, SocketCanOptions, VIRTUAL_BUS_NAME};
+use std::sync::Arc;
+
+use rig_core::can::{
+    Bus, BusEvent, CanFrame, Received, SocketCanOptions, VIRTUAL_BUS_NAME, VirtualBus,
+    VirtualBusConfig,
+};
 use rig_core::config::Rig;
 use rig_core::protocol::{DecodeError, Protocol};
+
+use crate::run::{RunCancel, RunRequest};
 
 /// Arguments of `rigd monitor`.
 #[derive(Debug, Clone, clap::Args)]
@@ -31,6 +41,12 @@ pub struct MonitorArgs {
     /// Stop after this many seconds.
     #[arg(long)]
     pub duration_s: Option<f64>,
+    /// With `--bus virtual`: the emulated bench's suspension file.
+    #[arg(long, default_value = "rig-configs/suspensions/original.toml")]
+    pub suspension: PathBuf,
+    /// With `--bus virtual`: only the idle bench, no demo run.
+    #[arg(long)]
+    pub no_demo: bool,
 }
 
 /// One line for a received frame or error frame; `t_s` is its time since the monitor started.
@@ -55,10 +71,12 @@ pub fn decode_line(protocol: &Protocol, frame: &CanFrame) -> String {
     let mut line = decoded.message.name.clone();
     for (s, v) in decoded.iter() {
         let raw = ((v - s.offset) / s.factor).round() as i64;
+        // As many decimals as the signal's resolution has: 0.001 prints 3.
+        let decimals = (-s.factor.abs().log10().floor()).clamp(0.0, 9.0) as usize;
         let _ = match s.value_name(raw) {
             Some(name) => write!(line, " {}={name}", s.name),
-            None if s.unit.is_empty() => write!(line, " {}={v}", s.name),
-            None => write!(line, " {}={v} {}", s.name, s.unit),
+            None if s.unit.is_empty() => write!(line, " {}={v:.decimals$}", s.name),
+            None => write!(line, " {}={v:.decimals$} {}", s.name, s.unit),
         };
     }
     // A typed message that fails its own checks (checksum, value table) says so.
@@ -78,14 +96,6 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
             return ExitCode::from(2);
         }
     };
-    if args.bus == VIRTUAL_BUS_NAME {
-        eprintln!(
-            "rigd monitor: --bus virtual needs sim-rig's emulated bench nodes (sim_rig::bench) to \
-             have something to show, and they are not in this build yet; watch a SocketCAN bus \
-             (vcan0 with `sim-rig run` on it, or can0)"
-        );
-        return ExitCode::from(2);
-    }
     let runtime = match tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -97,45 +107,118 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
         }
     };
     runtime.block_on(async {
-        let mut bus = match Bus::open(&args.bus, &SocketCanOptions::default()) {
-            Ok(b) => b,
+        if args.bus == VIRTUAL_BUS_NAME {
+            return watch_virtual(args, &rig).await;
+        }
+        match Bus::open(&args.bus, &SocketCanOptions::default()) {
+            Ok(bus) => watch(bus, &rig.protocol, args).await,
             Err(e) => {
                 eprintln!("rigd monitor: {e}");
-                return ExitCode::from(1);
-            }
-        };
-        let start = tokio::time::Instant::now();
-        let deadline = args
-            .duration_s
-            .map(|s| start + Duration::from_secs_f64(s.max(0.0)));
-        let mut seen = 0u64;
-        loop {
-            if args.count.is_some_and(|n| seen >= n) {
-                return ExitCode::SUCCESS;
-            }
-            let until = async {
-                match deadline {
-                    Some(d) => tokio::time::sleep_until(d).await,
-                    None => std::future::pending().await,
-                }
-            };
-            tokio::select! {
-                _ = tokio::signal::ctrl_c() => return ExitCode::SUCCESS,
-                _ = until => return ExitCode::SUCCESS,
-                r = bus.recv() => match r {
-                    Ok(r) => {
-                        seen += 1;
-                        let t = r.rx.saturating_duration_since(start).as_secs_f64();
-                        println!("{}", describe(&rig.protocol, t, &r));
-                    }
-                    Err(e) => {
-                        eprintln!("rigd monitor: {e}");
-                        return ExitCode::from(1);
-                    }
-                },
+                ExitCode::from(1)
             }
         }
     })
+}
+
+/// Prints what `bus` receives until Ctrl-C, `--count` or `--duration-s`.
+async fn watch(mut bus: Bus, protocol: &Protocol, args: &MonitorArgs) -> ExitCode {
+    let start = tokio::time::Instant::now();
+    let deadline = args
+        .duration_s
+        .map(|s| start + Duration::from_secs_f64(s.max(0.0)));
+    let mut seen = 0u64;
+    loop {
+        if args.count.is_some_and(|n| seen >= n) {
+            return ExitCode::SUCCESS;
+        }
+        let until = async {
+            match deadline {
+                Some(d) => tokio::time::sleep_until(d).await,
+                None => std::future::pending().await,
+            }
+        };
+        tokio::select! {
+            _ = tokio::signal::ctrl_c() => return ExitCode::SUCCESS,
+            _ = until => return ExitCode::SUCCESS,
+            r = bus.recv() => match r {
+                Ok(r) => {
+                    seen += 1;
+                    let t = r.rx.saturating_duration_since(start).as_secs_f64();
+                    println!("{}", describe(protocol, t, &r));
+                }
+                Err(e) => {
+                    eprintln!("rigd monitor: {e}");
+                    return ExitCode::from(1);
+                }
+            },
+        }
+    }
+}
+
+/// The virtual bus with the emulated bench and a demo run on it.
+async fn watch_virtual(args: &MonitorArgs, rig: &Rig) -> ExitCode {
+    let suspension = match sim_rig::model::SuspensionParams::load(&args.suspension) {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("rigd monitor: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let vbus = VirtualBus::new(VirtualBusConfig {
+        bitrate_bps: rig.config.can.bitrate_bps,
+        ..VirtualBusConfig::default()
+    });
+    let ports = (|| {
+        Ok::<_, rig_core::can::VirtualBusError>((
+            vbus.connect("monitor")?,
+            vbus.connect("bench")?,
+            vbus.connect("rigd")?,
+        ))
+    })();
+    let (monitor, bench_port, rigd_port) = match ports {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("rigd monitor: virtual bus: {e}");
+            return ExitCode::from(1);
+        }
+    };
+    let protocol = Arc::new(rig.protocol.clone());
+    let bench = match sim_rig::bench::spawn(
+        bench_port,
+        &rig.config,
+        protocol,
+        suspension,
+        sim_rig::bench::BenchOptions::default(),
+    ) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("rigd monitor: the emulated bench did not start: {e}");
+            return ExitCode::from(2);
+        }
+    };
+    let scratch =
+        std::env::temp_dir().join(format!("rigd-monitor-demo-{}.mcap", std::process::id()));
+    let demo = (!args.no_demo).then(|| {
+        let spec = crate::cli::run::builtin_excitation("step");
+        let request =
+            spec.map(|spec| RunRequest::new(rig, &args.suspension, "demo", "step", spec, &scratch));
+        tokio::spawn(async move {
+            let Some(request) = request else { return };
+            match crate::run::execute(request, rigd_port, RunCancel::never()).await {
+                Ok(_) => eprintln!("rigd monitor: the demo run completed"),
+                Err(e) => eprintln!("rigd monitor: the demo run ended: {}", e.reason),
+            }
+        })
+    });
+    let code = watch(monitor, &rig.protocol, args).await;
+    if let Some(d) = demo {
+        d.abort();
+    }
+    let _ = bench.shutdown().await;
+    for p in [scratch.clone(), crate::record::partial_path(&scratch)] {
+        let _ = std::fs::remove_file(p);
+    }
+    code
 }
 
 #[cfg(test)]
@@ -158,7 +241,7 @@ mod tests {
         .unwrap();
         let line = decode_line(p, &cmd);
         assert!(line.starts_with("ActuatorCmd "), "{line}");
-        assert!(line.contains("PositionSetpoint=12.5 mm"), "{line}");
+        assert!(line.contains("PositionSetpoint=12.500 mm"), "{line}");
         assert!(line.contains("Mode=Hold"), "{line}");
         assert!(!line.contains("!!"), "{line}");
         let mut bad = cmd.data().to_vec();
