@@ -45,7 +45,9 @@ impl StaleTracker {
             .zip(self.last_valid_rx_s)
             .filter_map(|(role, last)| {
                 let reference = last.unwrap_or(since_s);
-                (now_s - reference > timeout_s).then(|| (*role, last.map(|t| now_s - t)))
+                // A microsecond of slack: times are sums of f64 seconds, and a reading exactly
+                // one timeout old is not stale yet.
+                (now_s - reference > timeout_s + 1e-6).then(|| (*role, last.map(|t| now_s - t)))
             })
             .collect()
     }

@@ -48,6 +48,8 @@ const FROZEN_TRAVEL_M: f64 = 0.005;
 /// ... once the response has had time to show: the sprung mass lags a fast input by its body
 /// mode (about 1.5 Hz), so it has moved by many quantisation steps half a second after a step.
 const FROZEN_MIN_S: f64 = 0.5;
+/// Times are sums of f64 seconds: a message exactly one timeout old is not missing yet.
+const TIME_SLACK_S: f64 = 1e-6;
 
 impl MonitorSettings {
     pub fn from_rig(rig: &RigConfig) -> Self {
@@ -406,7 +408,9 @@ impl SafetyMonitor {
         }
         let status_age = now_s - self.last_status_s.unwrap_or(armed_at).max(armed_at);
         let limit = self.settings.status_timeout_s;
-        if status_age > limit && self.latch(TripKind::ActuatorStatusMissing, Some("actuator")) {
+        if status_age > limit + TIME_SLACK_S
+            && self.latch(TripKind::ActuatorStatusMissing, Some("actuator"))
+        {
             let text = format!(
                 "no valid actuator status for {:.0} ms (timeout {:.0} ms): the actuator is \
                  silent or its frames are corrupt",
@@ -427,7 +431,8 @@ impl SafetyMonitor {
             let age = now_s - last.max(armed_at);
             let limit = self.settings.heartbeat_timeout_s;
             let channel = format!("{label} heartbeat");
-            if age > limit && self.latch(TripKind::HeartbeatMissing, Some(&channel)) {
+            if age > limit + TIME_SLACK_S && self.latch(TripKind::HeartbeatMissing, Some(&channel))
+            {
                 let text = format!(
                     "no heartbeat from the {label} (node {node}) for {:.0} ms (timeout {:.0} ms)",
                     age * 1000.0,
@@ -440,5 +445,95 @@ impl SafetyMonitor {
                 );
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use rig_core::config::Rig;
+
+    use super::*;
+
+    fn monitor() -> SafetyMonitor {
+        let rig = Rig::load(Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let map = ChannelMap::new(&rig.config, &rig.protocol).unwrap();
+        SafetyMonitor::new(&rig.config, &map)
+    }
+
+    fn status(state: ActuatorState, at_mm: f64) -> ActuatorStatus {
+        ActuatorStatus {
+            measured_position_mm: at_mm,
+            state,
+            fault: FaultCode::None,
+            alive_counter: 0,
+        }
+    }
+
+    #[test]
+    fn nothing_trips_before_arming() {
+        let mut m = monitor();
+        let mut out = Vec::new();
+        m.on_tick(5.0, &StaleTracker::default(), &mut out);
+        m.on_status(5.0, &status(ActuatorState::Fault, 0.0), 0.0, &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn following_error_is_checked_only_while_following() {
+        let mut m = monitor();
+        m.arm(0.0);
+        let mut out = Vec::new();
+        m.on_status(0.1, &status(ActuatorState::Enabled, 0.0), 0.02, &mut out);
+        assert!(out.is_empty());
+        m.check_following(true);
+        m.on_status(0.2, &status(ActuatorState::Enabled, 9.0), 0.0, &mut out);
+        assert!(out.is_empty());
+        m.on_status(0.3, &status(ActuatorState::Enabled, 0.0), 0.0105, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].kind, TripKind::FollowingError);
+        assert_eq!(out[0].action, Action::EStop);
+        assert!(
+            out[0].text.contains("following error 10.50 mm"),
+            "{}",
+            out[0].text
+        );
+        // Latched.
+        m.on_status(0.4, &status(ActuatorState::Enabled, 0.0), 0.02, &mut out);
+        assert_eq!(out.len(), 1);
+    }
+
+    #[test]
+    fn timeouts_count_from_arming_and_from_the_last_message() {
+        let mut m = monitor();
+        m.arm(1.0);
+        let mut out = Vec::new();
+        m.on_heartbeat(1.0, 2);
+        m.on_heartbeat(1.0, 3);
+        m.on_status(1.0, &status(ActuatorState::Disabled, 0.0), 0.0, &mut out);
+        let mut stale = StaleTracker::default();
+        stale.update(&Sample {
+            counter: 0,
+            t_s: 1.0,
+            rx_t_s: 1.0,
+            values: [Some(0.0); 4],
+            valid: [true; 4],
+            received: [true; 4],
+            complete: true,
+        });
+        m.on_tick(1.010, &stale, &mut out);
+        assert!(out.is_empty(), "{out:?}");
+        m.on_tick(1.0105, &stale, &mut out);
+        let kinds: Vec<_> = out.iter().map(|t| t.kind).collect();
+        assert_eq!(kinds, [TripKind::SensorTimeout; 4]);
+        out.clear();
+        m.on_tick(1.0205, &stale, &mut out);
+        assert_eq!(out.len(), 1);
+        assert_eq!(out[0].kind, TripKind::ActuatorStatusMissing);
+        out.clear();
+        m.on_tick(1.351, &stale, &mut out);
+        let kinds: Vec<_> = out.iter().map(|t| t.kind).collect();
+        assert_eq!(kinds, [TripKind::HeartbeatMissing; 2]);
     }
 }

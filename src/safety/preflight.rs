@@ -189,3 +189,91 @@ pub fn preflight(
     }
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+
+    use rig_core::config::Rig;
+
+    use super::*;
+
+    fn healthy_sample() -> Sample {
+        Sample {
+            counter: 10,
+            t_s: 0.35,
+            rx_t_s: 0.35,
+            values: [Some(0.0); 4],
+            valid: [true; 4],
+            received: [true; 4],
+            complete: true,
+        }
+    }
+
+    fn status(state: ActuatorState, fault: FaultCode, at_mm: f64) -> ActuatorStatus {
+        ActuatorStatus {
+            measured_position_mm: at_mm,
+            state,
+            fault,
+            alive_counter: 0,
+        }
+    }
+
+    fn checks(view: &PreflightView<'_>) -> Vec<String> {
+        let rig = Rig::load(Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let map = ChannelMap::new(&rig.config, &rig.protocol).unwrap();
+        preflight(&rig.config, &map, view)
+            .iter()
+            .map(ToString::to_string)
+            .collect()
+    }
+
+    #[test]
+    fn a_healthy_bench_passes_and_every_problem_is_reported() {
+        let op = NodeState::Operational;
+        let heartbeats = HashMap::from([(2, (0.3, op)), (3, (0.3, op))]);
+        let sample = healthy_sample();
+        let ok = PreflightView {
+            now_s: 0.35,
+            heartbeats: &heartbeats,
+            status: Some((0.35, status(ActuatorState::Disabled, FaultCode::None, 0.2))),
+            daq_state: Some(DaqState::Sampling),
+            sample: Some(&sample),
+            free_disk_mb: Ok(10_000),
+        };
+        assert!(checks(&ok).is_empty(), "{:?}", checks(&ok));
+
+        let stale = HashMap::from([(2, (0.3, op)), (3, (-0.1, op))]);
+        let mut bad_sample = sample;
+        bad_sample.values[3] = Some(0.2); // 200 mm on the tire spring: implausible
+        bad_sample.valid[1] = false;
+        let bad = PreflightView {
+            heartbeats: &stale,
+            status: Some((0.35, status(ActuatorState::Fault, FaultCode::EStop, 5.0))),
+            sample: Some(&bad_sample),
+            free_disk_mb: Ok(100),
+            ..ok.clone()
+        };
+        let found = checks(&bad);
+        let expect = [
+            "heartbeat: the DAQ's last heartbeat is 450 ms old (timeout 350 ms)",
+            "actuator: it is faulted (Fault, fault EStop): acknowledge the fault at the controller",
+            "actuator: it is at 5.00 mm, not at home (0 mm +- 1 mm)",
+            "sensor: body_acceleration is invalid (the DAQ flags it, or its frame is missing)",
+            "sensor: tire_deflection reads 200.000 mm, outside its plausible range -100 to 100 mm",
+            "disk: 100 MB free where the recording goes, 2048 MB needed",
+        ];
+        assert_eq!(found, expect);
+
+        let silent = HashMap::new();
+        let none = PreflightView {
+            heartbeats: &silent,
+            status: None,
+            sample: None,
+            ..ok
+        };
+        let found = checks(&none);
+        assert_eq!(found.len(), 4, "{found:?}");
+        assert!(found[0].contains("no heartbeat from the actuator (node 2, id 0x702)"));
+    }
+}
