@@ -16,6 +16,7 @@ fn meta() -> RunMetadata {
         rig: RigInfo {
             name: "bench".into(),
             tire_stiffness_n_per_m: 650_000.0,
+            static_tire_load_n: 28_153.5,
             sample_rate_hz: 1000.0,
             control_rate_hz: 1000.0,
             can_interface: "vcan0".into(),
@@ -30,6 +31,8 @@ fn meta() -> RunMetadata {
             seed: None,
             start_s: 1.0,
             duration_s: 10.0,
+            pre_roll_s: 1.0,
+            step_start_s: None,
             parameters: Default::default(),
         },
         run: RunInfo {

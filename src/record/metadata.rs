@@ -40,6 +40,9 @@ pub struct RigInfo {
     pub name: String,
     /// Tire spring stiffness k_t: tire dynamic load = k_t * tire deflection.
     pub tire_stiffness_n_per_m: f64,
+    /// Static load on the tire spring, (m_s + m_u) g of the fitted variant, N: the reference of
+    /// the dynamic load coefficient (DLC = std of the dynamic load / static load).
+    pub static_tire_load_n: f64,
     /// DAQ sample rate f_s: sample time = t0 + counter / f_s.
     pub sample_rate_hz: f64,
     pub control_rate_hz: f64,
@@ -65,6 +68,11 @@ pub struct ExcitationInfo {
     /// Start of the excitation on the run time base, s.
     pub start_s: f64,
     pub duration_s: f64,
+    /// The rest at the start position just before `start_s`, s: each channel's mean over
+    /// `[start_s - pre_roll_s, start_s)` is its static level. 0 when the run had no pre-roll.
+    pub pre_roll_s: f64,
+    /// For a step excitation, when the step is applied on the run time base, s.
+    pub step_start_s: Option<f64>,
     /// The signal's own parameters (e.g. `class = D`, `amplitude_m = 0.05`), as text.
     pub parameters: BTreeMap<String, String>,
 }
@@ -134,7 +142,14 @@ pub enum MetadataError {
 }
 
 const VARIANT_KEYS: [&str; 1] = ["name"];
-const EXCITATION_KEYS: [&str; 4] = ["kind", "seed", "start_s", "duration_s"];
+const EXCITATION_KEYS: [&str; 6] = [
+    "kind",
+    "seed",
+    "start_s",
+    "duration_s",
+    "pre_roll_s",
+    "step_start_s",
+];
 
 impl RunMetadata {
     /// The metadata records, by name, in the order they are written.
@@ -146,6 +161,7 @@ impl RunMetadata {
                 "tire_stiffness_n_per_m",
                 rig.tire_stiffness_n_per_m.to_string(),
             ),
+            ("static_tire_load_n", rig.static_tire_load_n.to_string()),
             ("sample_rate_hz", rig.sample_rate_hz.to_string()),
             ("control_rate_hz", rig.control_rate_hz.to_string()),
             ("can_interface", rig.can_interface.clone()),
@@ -165,9 +181,13 @@ impl RunMetadata {
             ("kind", ex.kind.clone()),
             ("start_s", ex.start_s.to_string()),
             ("duration_s", ex.duration_s.to_string()),
+            ("pre_roll_s", ex.pre_roll_s.to_string()),
         ]);
         if let Some(seed) = ex.seed {
             excitation.insert("seed".into(), seed.to_string());
+        }
+        if let Some(step_start_s) = ex.step_start_s {
+            excitation.insert("step_start_s".into(), step_start_s.to_string());
         }
         merge_parameters(
             EXCITATION,
@@ -208,6 +228,7 @@ impl RunMetadata {
             rig: RigInfo {
                 name: rig.text("name")?,
                 tire_stiffness_n_per_m: rig.number("tire_stiffness_n_per_m")?,
+                static_tire_load_n: rig.number("static_tire_load_n")?,
                 sample_rate_hz: rig.number("sample_rate_hz")?,
                 control_rate_hz: rig.number("control_rate_hz")?,
                 can_interface: rig.text("can_interface")?,
@@ -222,6 +243,8 @@ impl RunMetadata {
                 seed: excitation.optional("seed", "an unsigned 64-bit integer")?,
                 start_s: excitation.number("start_s")?,
                 duration_s: excitation.number("duration_s")?,
+                pre_roll_s: excitation.number("pre_roll_s")?,
+                step_start_s: excitation.optional("step_start_s", "a number")?,
                 parameters: excitation.rest(&EXCITATION_KEYS),
             },
             run: RunInfo {
@@ -368,6 +391,7 @@ mod tests {
             rig: RigInfo {
                 name: "3WPG-3000".into(),
                 tire_stiffness_n_per_m: 650_000.0,
+                static_tire_load_n: 28_153.5,
                 sample_rate_hz: 1000.0,
                 control_rate_hz: 1000.0,
                 can_interface: "vcan0".into(),
@@ -385,6 +409,8 @@ mod tests {
                 seed: Some(u64::MAX),
                 start_s: 1.5,
                 duration_s: 10.0,
+                pre_roll_s: 1.0,
+                step_start_s: None,
                 parameters: [("class".to_string(), "D".to_string())].into(),
             },
             run: RunInfo {
@@ -401,6 +427,7 @@ mod tests {
     fn records_round_trip_exactly() {
         let mut meta = sample();
         meta.rig.tire_stiffness_n_per_m = 0.1 + 0.2; // not a short decimal
+        meta.excitation.step_start_s = Some(2.5);
         let records: BTreeMap<String, MetadataRecord> = meta
             .to_records()
             .unwrap()

@@ -14,6 +14,7 @@ pub fn meta() -> RunMetadata {
         rig: RigInfo {
             name: "3WPG-3000".into(),
             tire_stiffness_n_per_m: 650_000.0,
+            static_tire_load_n: 28_153.5,
             sample_rate_hz: 1000.0,
             control_rate_hz: 1000.0,
             can_interface: "vcan0".into(),
@@ -31,6 +32,8 @@ pub fn meta() -> RunMetadata {
             seed: Some(42),
             start_s: 1.0,
             duration_s: 10.0,
+            pre_roll_s: 1.0,
+            step_start_s: None,
             parameters: BTreeMap::from([("class".into(), "D".into())]),
         },
         run: RunInfo {
