@@ -16,6 +16,8 @@ struct Cli {
 enum Command {
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
+    /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
+    Report(rigd::cli::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,6 +33,16 @@ fn main() -> ExitCode {
             }
             Err(e) => {
                 eprintln!("rigd export: {e}");
+                ExitCode::FAILURE
+            }
+        },
+        Some(Command::Report(args)) => match rigd::cli::report::run(&args) {
+            Ok(summary) => {
+                print!("{}", rigd::cli::report::describe(&summary));
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("rigd report: {e}");
                 ExitCode::FAILURE
             }
         },

@@ -2,3 +2,4 @@
 //! out.
 
 pub mod export;
+pub mod report;

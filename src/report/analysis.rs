@@ -1,0 +1,336 @@
+//! From the loaded recordings, the plan and the journal to the [`Report`]: report order, the
+//! per-variant summaries and best runs, the comparisons against the baseline, the runs that are
+//! missing or failed, and the cross-check of the journal's figures. Pure: no I/O.
+//!
+//! The baseline is the variant named `original` if there is one, otherwise the plan's first
+//! variant: the paper's improvement rate is (original - optimized) / original.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use rig_core::metrics::{BestRunCriterion, RunMetrics, compare_variants, summarize_variant};
+
+use super::journal::Journal;
+use super::load::{Loaded, LoadedFile};
+use super::model::{
+    Comparison, Disagreement, FailedRun, Group, JournalCheck, Report, RunId, UsedRun,
+};
+use super::plan::Plan;
+
+/// How the best run of a group is chosen.
+pub const BEST_RUN: BestRunCriterion = BestRunCriterion::DEFAULT;
+
+/// The baseline's name when a campaign has it.
+pub const BASELINE_NAME: &str = "original";
+
+/// A journal figure and a recomputed one agree when they differ by at most this, relatively.
+/// Both are the same computation on the same samples, so they should agree to the last bit.
+pub const JOURNAL_TOLERANCE: f64 = 1e-9;
+
+/// Everything the analysis works from.
+#[derive(Debug, Clone, Default)]
+pub struct Inputs {
+    /// The campaign folder's name, used when the plan has none.
+    pub folder_name: String,
+    /// The plan's outline, or why it could not be read; `None` when there is no plan file.
+    pub plan: Option<Result<Plan, String>>,
+    pub journal: Option<Journal>,
+    pub loaded: Vec<LoadedFile>,
+    /// Notes from reading the folder.
+    pub notes: Vec<String>,
+}
+
+pub fn analyse(inputs: Inputs) -> Report {
+    let mut warnings = inputs.notes;
+    let plan = match inputs.plan {
+        Some(Ok(plan)) => Some(plan),
+        Some(Err(why)) => {
+            warnings.push(format!("plan.toml: {why}; planned runs are not checked"));
+            None
+        }
+        None => {
+            warnings.push("no plan.toml: planned runs are not checked".to_string());
+            None
+        }
+    };
+
+    let mut used = Vec::new();
+    let mut excluded = Vec::new();
+    for file in inputs.loaded {
+        warnings.extend(file.warnings);
+        match file.outcome {
+            Loaded::Used(run) => used.push(*run),
+            Loaded::Excluded(e) => excluded.push(e),
+            Loaded::Ignored(note) => warnings.push(note),
+        }
+    }
+
+    // Report order: the plan's names first, then any others by name.
+    let mut seen_variants = BTreeSet::new();
+    let mut seen_excitations = BTreeSet::new();
+    let ids = used
+        .iter()
+        .map(|r| &r.id)
+        .chain(excluded.iter().filter_map(|e| e.run.as_ref()))
+        .chain(
+            inputs
+                .journal
+                .iter()
+                .flat_map(|j| j.failed.iter().filter_map(|f| f.run.as_ref())),
+        );
+    for id in ids {
+        seen_variants.insert(id.variant.clone());
+        seen_excitations.insert(id.excitation.clone());
+    }
+    let order = |planned: &[String], seen: BTreeSet<String>| -> Vec<String> {
+        let mut names: Vec<String> = planned.to_vec();
+        names.extend(seen.into_iter().filter(|n| !planned.contains(n)));
+        names
+    };
+    let variants = order(
+        plan.as_ref().map_or(&[][..], |p| &p.variants),
+        seen_variants,
+    );
+    let excitations = order(
+        plan.as_ref().map_or(&[][..], |p| &p.excitations),
+        seen_excitations,
+    );
+    let position = |names: &[String], name: &str| names.iter().position(|n| n == name);
+    used.sort_by(|a, b| {
+        let key = |r: &UsedRun| {
+            (
+                position(&excitations, &r.id.excitation),
+                position(&variants, &r.id.variant),
+                r.id.repeat,
+            )
+        };
+        key(a).cmp(&key(b)).then_with(|| a.file.cmp(&b.file))
+    });
+    for pair in used.windows(2) {
+        if pair[0].id == pair[1].id {
+            warnings.push(format!(
+                "{} and {} are both {}; both are in the figures",
+                pair[0].file, pair[1].file, pair[0].id
+            ));
+        }
+    }
+
+    let mut groups = Vec::new();
+    for excitation in &excitations {
+        for variant in &variants {
+            let runs: Vec<usize> = (0..used.len())
+                .filter(|&i| &used[i].id.excitation == excitation && &used[i].id.variant == variant)
+                .collect();
+            if runs.is_empty() {
+                continue;
+            }
+            let metrics: Vec<RunMetrics> = runs.iter().map(|&i| used[i].metrics).collect();
+            match summarize_variant(&metrics, BEST_RUN) {
+                Ok(summary) => groups.push(Group {
+                    variant: variant.clone(),
+                    excitation: excitation.clone(),
+                    best_run: runs[summary.best_run_index],
+                    runs,
+                    summary,
+                }),
+                Err(e) => warnings.push(format!(
+                    "{variant} under {excitation}: no summary over its {} run(s): {e}",
+                    runs.len()
+                )),
+            }
+        }
+    }
+
+    let baseline = variants
+        .iter()
+        .find(|v| v.as_str() == BASELINE_NAME && groups.iter().any(|g| &g.variant == *v))
+        .or_else(|| {
+            variants
+                .iter()
+                .find(|v| groups.iter().any(|g| &g.variant == *v))
+        })
+        .cloned();
+    let mut comparisons = Vec::new();
+    if let Some(base) = &baseline {
+        for excitation in &excitations {
+            let find = |v: &str| {
+                groups
+                    .iter()
+                    .find(|g| &g.excitation == excitation && g.variant == v)
+            };
+            let Some(base_group) = find(base) else {
+                continue;
+            };
+            for variant in variants.iter().filter(|v| *v != base) {
+                if let Some(group) = find(variant) {
+                    comparisons.push(Comparison {
+                        excitation: excitation.clone(),
+                        baseline: base.clone(),
+                        variant: variant.clone(),
+                        metrics: compare_variants(&base_group.summary, &group.summary),
+                    });
+                }
+            }
+        }
+    }
+
+    let used_ids: BTreeSet<&RunId> = used.iter().map(|r| &r.id).collect();
+    let failed: Vec<FailedRun> = inputs
+        .journal
+        .iter()
+        .flat_map(|j| &j.failed)
+        .map(|f| FailedRun {
+            run: f.run.clone(),
+            file: f.file.clone(),
+            reason: f.reason.clone(),
+            journal_line: f.line,
+            redone: f.run.as_ref().is_some_and(|id| used_ids.contains(id)),
+        })
+        .collect();
+
+    let mut planned_runs = None;
+    let mut missing = Vec::new();
+    if let Some(plan) = &plan {
+        match plan.repeats {
+            Some(repeats) if !plan.variants.is_empty() && !plan.excitations.is_empty() => {
+                planned_runs =
+                    Some(plan.variants.len() * plan.excitations.len() * repeats as usize);
+                for variant in &plan.variants {
+                    for excitation in &plan.excitations {
+                        for repeat in 1..=repeats {
+                            let id = RunId {
+                                variant: variant.clone(),
+                                excitation: excitation.clone(),
+                                repeat,
+                            };
+                            if !used_ids.contains(&id) {
+                                missing.push(id);
+                            }
+                        }
+                    }
+                }
+            }
+            _ => warnings.push(
+                "plan.toml: no repeats, variants or excitations found; planned runs are not checked"
+                    .to_string(),
+            ),
+        }
+    }
+
+    let journal = match &inputs.journal {
+        None => {
+            warnings.push(
+                "no journal.jsonl: failed runs are not listed and no figures are cross-checked"
+                    .to_string(),
+            );
+            JournalCheck::default()
+        }
+        Some(j) => {
+            warnings.extend(j.notes.iter().cloned());
+            cross_check(j, &used, &mut warnings)
+        }
+    };
+
+    Report {
+        campaign: plan.and_then(|p| p.name).unwrap_or(inputs.folder_name),
+        variants,
+        excitations,
+        baseline,
+        planned_runs,
+        runs: used,
+        groups,
+        comparisons,
+        excluded,
+        failed,
+        missing,
+        journal,
+        warnings,
+    }
+}
+
+/// Compares each used run with the journal's last `run_done` for its file.
+fn cross_check(journal: &Journal, used: &[UsedRun], warnings: &mut Vec<String>) -> JournalCheck {
+    let mut last_done = BTreeMap::new();
+    for entry in &journal.done {
+        last_done.insert(entry.file.as_str(), entry);
+    }
+    let mut check = JournalCheck {
+        present: true,
+        ..JournalCheck::default()
+    };
+    for run in used {
+        let Some(entry) = last_done.get(run.file.as_str()) else {
+            warnings.push(format!(
+                "{}: in the figures, but the journal has no run_done for it",
+                run.file
+            ));
+            continue;
+        };
+        if let Some(sha) = &entry.sha256
+            && *sha != run.sha256
+        {
+            warnings.push(format!(
+                "{}: sha256 {} differs from the journal's {sha} (line {}): the file changed after \
+                 the run",
+                run.file, run.sha256, entry.line
+            ));
+        }
+        if entry.metrics.is_empty() {
+            continue;
+        }
+        check.runs_compared += 1;
+        for &(metric, journal_value) in &entry.metrics {
+            let recomputed = metric.value(&run.metrics);
+            if !agree(journal_value, recomputed) {
+                check.disagreements.push(Disagreement {
+                    file: run.file.clone(),
+                    metric: metric.name().to_string(),
+                    journal: journal_value,
+                    recomputed,
+                });
+            }
+        }
+    }
+    let used_files: BTreeSet<&str> = used.iter().map(|r| r.file.as_str()).collect();
+    for file in last_done.keys().filter(|f| !used_files.contains(*f)) {
+        warnings.push(format!(
+            "{file}: the journal says done, but it is not in the figures (see the runs not used)"
+        ));
+    }
+    if !check.disagreements.is_empty() {
+        let runs: BTreeSet<&str> = check
+            .disagreements
+            .iter()
+            .map(|d| d.file.as_str())
+            .collect();
+        warnings.push(format!(
+            "{} figure(s) of {} run(s) differ from the journal's; the report gives the recordings' \
+             (see the journal cross-check)",
+            check.disagreements.len(),
+            runs.len()
+        ));
+    }
+    check
+}
+
+fn agree(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (None, None) => true,
+        (Some(x), Some(y)) => x == y || (x - y).abs() <= JOURNAL_TOLERANCE * x.abs().max(y.abs()),
+        _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn journal_figures_agree_to_a_relative_tolerance() {
+        assert!(agree(Some(0.81), Some(0.81)));
+        assert!(agree(Some(1.0), Some(1.0 + 1e-12)));
+        assert!(!agree(Some(1.0), Some(1.0 + 1e-6)));
+        assert!(agree(None, None));
+        assert!(!agree(None, Some(0.0)));
+        assert!(agree(Some(0.0), Some(0.0)));
+    }
+}

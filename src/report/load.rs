@@ -1,0 +1,185 @@
+//! Reading the recordings: each file's bytes, its sha256, the recording, the series and the run's
+//! metrics, or the reason it cannot enter the report. Files are read on a few threads (the work is
+//! decompression and JSON decoding, independent per file); the results keep the listing's order,
+//! so the report does not depend on which thread finished first.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use rig_core::metrics::run_metrics;
+use sha2::{Digest, Sha256};
+
+use super::extract::{run_params, run_series};
+use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
+use super::model::{Excluded, RunId, UsedRun};
+use crate::record::Recording;
+
+/// What became of one file under `runs/`.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Loaded {
+    Used(Box<UsedRun>),
+    Excluded(Excluded),
+    /// Not a recording of the layout; the text says what it is.
+    Ignored(String),
+}
+
+/// One file's outcome and anything odd noticed on the way.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoadedFile {
+    pub outcome: Loaded,
+    pub warnings: Vec<String>,
+}
+
+/// Loads every file, on up to `threads` threads (at least one), in the order given.
+pub fn load_all(files: &[FoundFile], threads: usize) -> Vec<LoadedFile> {
+    let threads = threads.clamp(1, files.len().max(1));
+    let next = AtomicUsize::new(0);
+    let mut results: Vec<(usize, LoadedFile)> = std::thread::scope(|scope| {
+        let workers: Vec<_> = (0..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let mut done = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, Ordering::Relaxed);
+                        let Some(file) = files.get(i) else { break };
+                        done.push((i, load_one(file)));
+                    }
+                    done
+                })
+            })
+            .collect();
+        workers
+            .into_iter()
+            .flat_map(|w| match w.join() {
+                Ok(done) => done,
+                // load_one does not panic on bad data; if it ever does, say so, don't hide it.
+                Err(panic) => std::panic::resume_unwind(panic),
+            })
+            .collect()
+    });
+    results.sort_by_key(|(i, _)| *i);
+    results.into_iter().map(|(_, r)| r).collect()
+}
+
+/// The sha256 of some bytes, lowercase hex.
+pub fn sha256_hex(bytes: &[u8]) -> String {
+    Sha256::digest(bytes)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+/// One file: read it, check it, compute its metrics.
+pub fn load_one(file: &FoundFile) -> LoadedFile {
+    let mut warnings = Vec::new();
+    let path_run = run_id_from_path(&file.rel_path);
+    let excluded = |run: Option<RunId>, reason: String| {
+        Loaded::Excluded(Excluded {
+            file: file.rel_path.clone(),
+            run,
+            reason,
+        })
+    };
+    let (Some(variant), Some(excitation)) = (&file.variant, &file.excitation) else {
+        let outcome = Loaded::Ignored(format!(
+            "{}: not in runs/<variant>/<excitation>/, ignored",
+            file.rel_path
+        ));
+        return LoadedFile { outcome, warnings };
+    };
+    match file.kind {
+        FileKind::Other => {
+            let outcome = Loaded::Ignored(format!("{}: not a recording, ignored", file.rel_path));
+            return LoadedFile { outcome, warnings };
+        }
+        FileKind::Interrupted => {
+            let outcome = excluded(
+                path_run,
+                "an interrupted attempt the campaign moved aside before redoing the run (not read)"
+                    .to_string(),
+            );
+            return LoadedFile { outcome, warnings };
+        }
+        FileKind::Finished | FileKind::Partial => {}
+    }
+
+    let bytes = match std::fs::read(&file.path) {
+        Ok(b) => b,
+        Err(e) => {
+            let outcome = excluded(path_run, format!("cannot be read: {e}"));
+            return LoadedFile { outcome, warnings };
+        }
+    };
+    let sha256 = sha256_hex(&bytes);
+    let recording = match Recording::from_bytes(&bytes, &file.rel_path) {
+        Ok(r) => r,
+        Err(e) => {
+            let outcome = excluded(path_run, format!("unreadable recording: {e}"));
+            return LoadedFile { outcome, warnings };
+        }
+    };
+    drop(bytes);
+
+    let meta = &recording.metadata;
+    let run = RunId {
+        variant: variant.clone(),
+        excitation: excitation.clone(),
+        repeat: meta.run.repeat_index,
+    };
+    if &meta.variant.name != variant {
+        warnings.push(format!(
+            "{}: the recording says variant `{}`, its folder `{variant}`; the folder's name is used",
+            file.rel_path, meta.variant.name
+        ));
+    }
+    let file_name = file.rel_path.rsplit('/').next().unwrap_or_default();
+    if let Some(n) = repeat_from_file_name(file_name)
+        && n != run.repeat
+    {
+        warnings.push(format!(
+            "{}: the recording says repeat {}, its file name {n}; the recording's is used",
+            file.rel_path, run.repeat
+        ));
+    }
+
+    if file.kind == FileKind::Partial {
+        let outcome = excluded(
+            Some(run),
+            format!(
+                "incomplete recording (.partial: the run did not end cleanly), {}",
+                recording.end
+            ),
+        );
+        return LoadedFile { outcome, warnings };
+    }
+    if !recording.is_complete() {
+        let outcome = excluded(Some(run), format!("the recording is {}", recording.end));
+        return LoadedFile { outcome, warnings };
+    }
+
+    let computed = run_params(&recording)
+        .and_then(|params| run_series(&recording, &params).map(|series| (series, params)));
+    let (series, params) = match computed {
+        Ok(x) => x,
+        Err(e) => {
+            let outcome = excluded(Some(run), format!("sensor data: {e}"));
+            return LoadedFile { outcome, warnings };
+        }
+    };
+    let metrics = match run_metrics(&series, &params) {
+        Ok(m) => m,
+        Err(e) => {
+            let outcome = excluded(Some(run), format!("metrics: {e}"));
+            return LoadedFile { outcome, warnings };
+        }
+    };
+    let outcome = Loaded::Used(Box::new(UsedRun {
+        id: run,
+        file: file.rel_path.clone(),
+        sha256,
+        excitation_kind: meta.excitation.kind.clone(),
+        params,
+        metrics,
+        series,
+    }));
+    LoadedFile { outcome, warnings }
+}

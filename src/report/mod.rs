@@ -1,0 +1,225 @@
+//! The campaign report: from a campaign folder's recordings to `report/report.md`, a
+//! self-contained `report/report.html`, `report/metrics.csv`, `report/metrics.json` and
+//! `report/plots/*.svg`.
+//!
+//! Every figure is recomputed from the MCAP recordings (`rig_core::metrics` over the `/sensors`
+//! channel, with the window, static reference, k_t, static load and step time from the run
+//! metadata). The journal only supplies the failed runs and is cross-checked; the plan only
+//! supplies the order and the planned runs. A recording that is missing, cut short or unusable is
+//! listed with the reason; it never stops the report. Generating twice from the same folder gives
+//! byte-identical files.
+//!
+//! - [`folder`]: the folder layout; the one place that lists the disk.
+//! - [`load`]: each recording to its metrics (reads files, on a few threads).
+//! - [`extract`]: a recording's samples and metadata to `RunSeries` and `RunParams`.
+//! - [`journal`], [`plan`]: what the report reads from `journal.jsonl` and `plan.toml`.
+//! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`].
+//! - [`content`]: the document (tables, notes, plots); [`markdown`], [`html`], [`text`] render it.
+//! - [`plots`]: SVG charts; [`export`]: CSV and JSON; [`present`]: labels, units, number formats;
+//!   [`paper`]: the paper's Tables 6 and 7.
+
+pub mod analysis;
+pub mod content;
+pub mod doc;
+pub mod export;
+pub mod extract;
+pub mod folder;
+pub mod html;
+pub mod journal;
+pub mod load;
+pub mod markdown;
+pub mod model;
+pub mod paper;
+pub mod plan;
+pub mod plots;
+pub mod present;
+pub mod text;
+
+use std::path::{Path, PathBuf};
+
+pub use model::Report;
+pub use plots::PlotError;
+
+/// How to generate.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ReportOptions {
+    /// Threads reading recordings; the default is the machine's available parallelism.
+    pub threads: usize,
+}
+
+impl Default for ReportOptions {
+    fn default() -> Self {
+        Self {
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+}
+
+/// What was written, and what a caller should tell the operator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ReportSummary {
+    pub report_dir: PathBuf,
+    pub html: PathBuf,
+    pub markdown: PathBuf,
+    pub csv: PathBuf,
+    pub json: PathBuf,
+    pub plots: Vec<PathBuf>,
+    /// Runs in the figures.
+    pub runs_used: usize,
+    pub runs_planned: Option<usize>,
+    /// Recordings found but not used, failed attempts in the journal, planned runs missing.
+    pub recordings_excluded: usize,
+    pub failed_attempts: usize,
+    pub runs_missing: usize,
+    pub warnings: Vec<String>,
+    /// Per excitation, the comparison of the key metrics as a plain-text table.
+    pub comparison_text: String,
+}
+
+/// Why no report could be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    #[error("{path}: not a campaign folder: {reason}")]
+    NotACampaign { path: PathBuf, reason: String },
+    #[error("{path}: cannot {action}: {source}")]
+    Io {
+        path: PathBuf,
+        action: &'static str,
+        source: std::io::Error,
+    },
+    #[error("{0}")]
+    Plot(#[from] PlotError),
+    #[error("cannot serialise metrics.json: {0}")]
+    Json(#[from] serde_json::Error),
+}
+
+/// Generates the report of the campaign in `campaign_dir` into `campaign_dir/report/`.
+pub fn generate(campaign_dir: &Path) -> Result<ReportSummary, ReportError> {
+    generate_with(campaign_dir, &ReportOptions::default())
+}
+
+pub fn generate_with(
+    campaign_dir: &Path,
+    options: &ReportOptions,
+) -> Result<ReportSummary, ReportError> {
+    let not_campaign = |reason: &str| ReportError::NotACampaign {
+        path: campaign_dir.to_path_buf(),
+        reason: reason.to_string(),
+    };
+    if !campaign_dir.is_dir() {
+        return Err(not_campaign("no such directory"));
+    }
+    let absolute = std::fs::canonicalize(campaign_dir).map_err(|source| ReportError::Io {
+        path: campaign_dir.to_path_buf(),
+        action: "resolve the path",
+        source,
+    })?;
+    let listing = folder::scan(campaign_dir).map_err(|(path, source)| ReportError::Io {
+        path,
+        action: "list the folder",
+        source,
+    })?;
+    if listing.plan.is_none()
+        && listing.journal.is_none()
+        && !campaign_dir.join(folder::RUNS_DIR).is_dir()
+    {
+        return Err(not_campaign(
+            "it has no plan.toml, no journal.jsonl and no runs/ folder",
+        ));
+    }
+
+    let loaded = load::load_all(&listing.files, options.threads);
+    let report = analysis::analyse(analysis::Inputs {
+        folder_name: absolute.file_name().map_or_else(
+            || "campaign".to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        ),
+        plan: listing.plan.as_deref().map(plan::parse),
+        journal: listing
+            .journal
+            .as_deref()
+            .map(|text| journal::parse(text, &absolute)),
+        loaded,
+        notes: listing.notes,
+    });
+    let document = content::build(&report)?;
+
+    let report_dir = campaign_dir.join(folder::REPORT_DIR);
+    let plots_dir = report_dir.join(folder::PLOTS_DIR);
+    create_dir(&plots_dir)?;
+    let mut plots = Vec::new();
+    for figure in document.figures() {
+        let path = plots_dir.join(&figure.file);
+        write_file(&path, figure.svg.as_bytes())?;
+        plots.push(path);
+    }
+    remove_stale_plots(&plots_dir, &plots)?;
+
+    let title = format!("Suspension test report: {}", report.campaign);
+    let summary = ReportSummary {
+        html: report_dir.join("report.html"),
+        markdown: report_dir.join("report.md"),
+        csv: report_dir.join("metrics.csv"),
+        json: report_dir.join("metrics.json"),
+        report_dir,
+        plots,
+        runs_used: report.runs.len(),
+        runs_planned: report.planned_runs,
+        recordings_excluded: report.excluded.len(),
+        failed_attempts: report.failed.len(),
+        runs_missing: report.missing.len(),
+        warnings: report.warnings.clone(),
+        comparison_text: text::comparison_tables(&report),
+    };
+    write_file(&summary.csv, export::metrics_csv(&report).as_bytes())?;
+    write_file(&summary.json, export::metrics_json(&report)?.as_bytes())?;
+    write_file(&summary.markdown, markdown::render(&document).as_bytes())?;
+    write_file(&summary.html, html::render(&title, &document).as_bytes())?;
+    Ok(summary)
+}
+
+fn create_dir(path: &Path) -> Result<(), ReportError> {
+    std::fs::create_dir_all(path).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        action: "create the folder",
+        source,
+    })
+}
+
+/// Writes through a temporary file and a rename, so a reader never sees half a file.
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    let mut tmp = path.as_os_str().to_owned();
+    tmp.push(".tmp");
+    let tmp = PathBuf::from(tmp);
+    std::fs::write(&tmp, bytes).map_err(|source| ReportError::Io {
+        path: tmp.clone(),
+        action: "write the file",
+        source,
+    })?;
+    std::fs::rename(&tmp, path).map_err(|source| ReportError::Io {
+        path: path.to_path_buf(),
+        action: "rename the written file into place",
+        source,
+    })
+}
+
+/// Removes `.svg` files in `plots/` that this generation did not write (a plot of a variant or
+/// excitation the folder no longer has), so the folder matches the report.
+fn remove_stale_plots(plots_dir: &Path, written: &[PathBuf]) -> Result<(), ReportError> {
+    let io = |source| ReportError::Io {
+        path: plots_dir.to_path_buf(),
+        action: "list the plots folder",
+        source,
+    };
+    for entry in std::fs::read_dir(plots_dir).map_err(io)? {
+        let path = entry.map_err(io)?.path();
+        if path.extension().is_some_and(|e| e == "svg") && !written.contains(&path) {
+            std::fs::remove_file(&path).map_err(|source| ReportError::Io {
+                path: path.clone(),
+                action: "remove a stale plot",
+                source,
+            })?;
+        }
+    }
+    Ok(())
+}
