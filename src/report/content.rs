@@ -74,7 +74,7 @@ fn summary_line(report: &Report) -> String {
         None => String::new(),
     };
     let baseline = match &report.baseline {
-        Some(b) => format!(" Improvement rates are against `{b}`."),
+        Some(b) => format!(" Improvement rates are against {b}."),
         None => String::new(),
     };
     format!(
@@ -116,7 +116,7 @@ fn how_computed(report: &Report, doc: &mut Document) {
             "Samples are placed by the DAQ's sample counter at the recorded sample rate ({} Hz). \
              A counter gap or an invalid sample inside the pre-roll or the excitation window makes \
              the run unusable (listed under the runs not in the figures): nothing is interpolated.",
-            distinct(runs.iter().map(|r| number(r.series.sample_rate_hz)))
+            distinct(runs.iter().map(|r| r.series.sample_rate_hz.to_string()))
         ),
     ];
     for excitation in &report.excitations {
@@ -125,18 +125,17 @@ fn how_computed(report: &Report, doc: &mut Document) {
             items.push(format!(
                 "Window, {excitation}: the excitation window in each recording's metadata, {} s to \
                  {} s on the run time base ({} s, {} samples).",
-                number(w.start_s),
-                number(w.end_s),
-                number(w.end_s - w.start_s),
+                w.start_s,
+                w.end_s,
+                w.end_s - w.start_s,
                 run.metrics.samples
             ));
         }
     }
     let references = distinct(runs.iter().map(|r| match r.params.reference {
         StaticReference::PreRoll { duration_s } => format!(
-            "each channel's mean over the {} s pre-roll just before the window (the bench at \
-             rest at its start position)",
-            number(duration_s)
+            "each channel's mean over the {duration_s} s pre-roll just before the window (the \
+             bench at rest at its start position)"
         ),
         StaticReference::WindowMean => {
             "each channel's mean over the window (the recording has no pre-roll)".to_string()
@@ -150,8 +149,11 @@ fn how_computed(report: &Report, doc: &mut Document) {
         "Tire dynamic load = k_t x dynamic tire deflection, k_t = {} N/m (from the metadata). DLC \
          = standard deviation of the dynamic tire load over the window / static tire load ({} N, \
          from the metadata).",
-        distinct(runs.iter().map(|r| number(r.params.tire_stiffness_n_per_m))),
-        distinct(runs.iter().map(|r| number(r.params.static_tire_load_n))),
+        distinct(
+            runs.iter()
+                .map(|r| r.params.tire_stiffness_n_per_m.to_string())
+        ),
+        distinct(runs.iter().map(|r| r.params.static_tire_load_n.to_string())),
     ));
     items.push(
         "Wk: the ISO 2631-1 Wk weighting (vertical whole-body vibration, band-limited 0.4-100 Hz) \
@@ -181,10 +183,9 @@ fn how_computed(report: &Report, doc: &mut Document) {
          chosen). A best of n flatters every variant: compare variants on the means and their \
          intervals.",
         match BEST_RUN {
-            rig_core::metrics::BestRunCriterion::Lowest(m) =>
-                format!("lowest {}", label(m).to_lowercase()),
+            rig_core::metrics::BestRunCriterion::Lowest(m) => format!("lowest {}", label(m)),
             rig_core::metrics::BestRunCriterion::ClosestToMedian(m) =>
-                format!("{} closest to the median", label(m).to_lowercase()),
+                format!("{} closest to the median", label(m)),
         }
     ));
     items.push(

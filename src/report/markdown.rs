@@ -67,7 +67,8 @@ fn render_table(table: &Table, out: &mut String) {
 fn inline(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
-        if matches!(c, '*' | '_' | '`' | '<' | '>' | '[' | ']' | '\\') {
+        // Brackets stay: without a following `(` they are not a link.
+        if matches!(c, '*' | '_' | '`' | '<' | '>' | '\\') {
             out.push('\\');
         }
         out.push(c);

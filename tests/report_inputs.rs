@@ -1,0 +1,141 @@
+//! Bad and partial campaign folders: a report is still written and says what is wrong with each
+//! file; only a folder that is not a campaign at all is an error. And `rigd report` itself.
+
+mod report_common;
+
+use std::process::Command;
+
+use report_common::*;
+use rigd::report::{self, ReportError};
+
+/// One good run, one with a DAQ gap inside its window, one that is not MCAP at all, a stray file;
+/// no plan and no journal.
+fn messy_folder(name: &str) -> std::path::PathBuf {
+    let dir = temp_dir(name);
+    let runs = synthetic_runs(2);
+    let good = &runs[0];
+    write_recording(
+        &dir.join(good.rel_path()),
+        good,
+        WriteOptions {
+            bus_traffic: false,
+            gap: None,
+        },
+    );
+    let gappy = &runs[1];
+    write_recording(
+        &dir.join(gappy.rel_path()),
+        gappy,
+        WriteOptions {
+            bus_traffic: false,
+            gap: Some((5000, 5003)),
+        },
+    );
+    let garbage = dir.join("runs/original/step-0.05m/run-03.mcap");
+    std::fs::write(&garbage, b"not a recording at all").unwrap();
+    std::fs::write(
+        dir.join("runs/original/step-0.05m/notes.txt"),
+        "fitted by J.",
+    )
+    .unwrap();
+    dir
+}
+
+#[test]
+fn unusable_files_are_listed_with_the_reason_and_do_not_stop_the_report() {
+    let dir = messy_folder("report_inputs_messy");
+    let summary = report::generate(&dir).unwrap();
+    assert_eq!(summary.runs_used, 1);
+    assert_eq!(summary.recordings_excluded, 2);
+    assert_eq!(summary.runs_planned, None);
+
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary.json).unwrap()).unwrap();
+    let excluded = json["excluded"].as_array().unwrap();
+    let reason = |file: &str| {
+        excluded
+            .iter()
+            .find(|e| e["file"] == file)
+            .unwrap_or_else(|| panic!("{file} not excluded: {excluded:?}"))["reason"]
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    assert_eq!(
+        reason("runs/original/step-0.05m/run-02.mcap"),
+        "sensor data: 3 sample(s) missing (counter gaps) in the pre-roll and excitation window, \
+         the first at 5 s"
+    );
+    assert!(
+        reason("runs/original/step-0.05m/run-03.mcap").contains("not an MCAP file"),
+        "{excluded:?}"
+    );
+    let warnings = summary.warnings.join("\n");
+    for text in [
+        "no plan.toml",
+        "no journal.jsonl",
+        "runs/original/step-0.05m/notes.txt: not a recording, ignored",
+    ] {
+        assert!(warnings.contains(text), "`{text}` not in {warnings}");
+    }
+    // With one variant there is nothing to compare, but its table is there.
+    assert_eq!(json["comparisons"], serde_json::json!([]));
+    assert!(summary.comparison_text.contains("RMS body acceleration"));
+}
+
+#[test]
+fn a_folder_that_is_not_a_campaign_is_an_error_naming_it() {
+    let missing = temp_dir("report_inputs_missing").join("nope");
+    let err = report::generate(&missing).unwrap_err();
+    assert!(matches!(err, ReportError::NotACampaign { .. }), "{err}");
+    assert!(err.to_string().contains("nope"), "{err}");
+
+    let empty = temp_dir("report_inputs_empty");
+    let err = report::generate(&empty).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        format!(
+            "{}: not a campaign folder: it has no plan.toml, no journal.jsonl and no runs/ folder",
+            empty.display()
+        )
+    );
+}
+
+#[test]
+fn rigd_report_prints_where_the_report_is_and_the_table() {
+    let dir = messy_folder("report_inputs_cli");
+    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .arg("report")
+        .arg(&dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.starts_with(&format!(
+            "report: {}",
+            dir.join("report/report.html").display()
+        )),
+        "{stdout}"
+    );
+    assert!(stdout.contains("runs in the figures: 1;"), "{stdout}");
+    assert!(stdout.contains("warning: no plan.toml"), "{stdout}");
+    assert!(stdout.contains("step-0.05m (step)"), "{stdout}");
+    assert!(stdout.contains("RMS body acceleration (m/s²)"), "{stdout}");
+
+    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .arg("report")
+        .arg(dir.join("absent"))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.starts_with("rigd report: ") && stderr.contains("not a campaign folder"),
+        "{stderr}"
+    );
+}
