@@ -101,18 +101,18 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
     runs
 }
 
-/// metrics.csv as one map of column to cell per run, keyed by (variant, excitation, repeat).
-fn read_csv(
-    text: &str,
-) -> (
-    Vec<String>,
-    BTreeMap<(String, String, u32), BTreeMap<String, String>>,
-) {
+/// One run's cells of metrics.csv, by column.
+type Row = BTreeMap<String, String>;
+/// (variant, excitation, repeat).
+type Key = (String, String, u32);
+
+/// metrics.csv: its header, and each run's row keyed by (variant, excitation, repeat).
+fn read_csv(text: &str) -> (Vec<String>, BTreeMap<Key, Row>) {
     let mut lines = text.lines();
     let header: Vec<String> = lines.next().unwrap().split(',').map(String::from).collect();
     let mut rows = BTreeMap::new();
     for line in lines {
-        let cells: BTreeMap<String, String> = header
+        let cells: Row = header
             .iter()
             .cloned()
             .zip(line.split(',').map(String::from))

@@ -190,7 +190,9 @@ fn series_from_samples(
         previous = Some(s.counter);
         let offset = s.counter - c_first;
         let expected_s = time_of(offset);
-        if !((s.t_s - expected_s).abs() <= TIME_BASE_SLACK_S) {
+        // Written so that a NaN t_s is off the time base too.
+        let on_time_base = (s.t_s - expected_s).abs() <= TIME_BASE_SLACK_S;
+        if !on_time_base {
             return Err(ExtractError::OffTimeBase {
                 counter: s.counter,
                 t_s: s.t_s,

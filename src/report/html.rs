@@ -12,6 +12,8 @@ h3 { font-size: 1.12em; margin-top: 1.5em; }
 table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .88em; }
 th, td { border: 1px solid #c8c8c8; padding: .25em .55em; vertical-align: top; }
 th { background: #eef2f7; text-align: center; }
+td:first-child { min-width: 13em; }
+div.t { overflow-x: auto; }
 td.r { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr:nth-child(even) td { background: #fafafa; }
 figure { margin: 1em 0 1.6em; }
@@ -56,7 +58,7 @@ pub fn render(title: &str, doc: &Document) -> String {
 }
 
 fn render_table(table: &Table, out: &mut String) {
-    out.push_str("<table>\n<thead><tr>");
+    out.push_str("<div class=\"t\"><table>\n<thead><tr>");
     for cell in &table.header {
         out.push_str(&format!("<th>{}</th>", escape(cell)));
     }
@@ -73,7 +75,7 @@ fn render_table(table: &Table, out: &mut String) {
         }
         out.push_str("</tr>\n");
     }
-    out.push_str("</tbody>\n</table>\n");
+    out.push_str("</tbody>\n</table></div>\n");
 }
 
 /// The `<svg>` element of an SVG file, without the XML declaration that may precede it.

@@ -62,7 +62,7 @@ enum Style {
 /// Lines on linear axes.
 pub fn line_chart(axes: &Axes, series: &[Series]) -> Result<String, PlotError> {
     let (x, y) = bounds(series, false).ok_or_else(|| no_data(axes))?;
-    draw(axes, x, y, series, Style::Lines)
+    draw(axes, x, y, series, Style::Lines, false)
 }
 
 /// Lines on log-log axes; points with a non-positive coordinate are left out.
@@ -80,7 +80,14 @@ pub fn log_log_chart(axes: &Axes, series: &[Series]) -> Result<String, PlotError
         })
         .collect();
     let (x, y) = bounds(&positive, true).ok_or_else(|| no_data(axes))?;
-    draw(axes, x.log_scale(), y.log_scale(), &positive, Style::Lines)
+    draw(
+        axes,
+        x.log_scale(),
+        y.log_scale(),
+        &positive,
+        Style::Lines,
+        true,
+    )
 }
 
 /// Marks (one per point) on linear axes, each set with its mean line.
@@ -88,7 +95,7 @@ pub fn scatter_chart(axes: &Axes, series: &[Series]) -> Result<String, PlotError
     let (x, y) = bounds(series, false).ok_or_else(|| no_data(axes))?;
     // Room for the marks at the ends.
     let x = (x.start - 0.5)..(x.end + 0.5);
-    draw(axes, x, y, series, Style::Marks)
+    draw(axes, x, y, series, Style::Marks, false)
 }
 
 fn no_data(axes: &Axes) -> PlotError {
@@ -149,9 +156,10 @@ fn bounds(series: &[Series], log: bool) -> Option<(Range<f64>, Range<f64>)> {
     Some((x, pad(y0, y1)))
 }
 
-/// Tick labels: up to 4 significant digits, no trailing zeros.
-fn tick(v: &f64) -> String {
-    if *v == 0.0 {
+/// Tick labels: up to 4 significant digits, no trailing zeros. On a linear axis spanning `span`,
+/// a tick within round-off of zero (1e-9 of the span) is `0`.
+fn tick(v: &f64, linear_span: Option<f64>) -> String {
+    if *v == 0.0 || linear_span.is_some_and(|span| v.abs() < 1e-9 * span) {
         return "0".to_string();
     }
     let magnitude = v.abs().log10().floor() as i32;
@@ -167,7 +175,14 @@ fn tick(v: &f64) -> String {
     }
 }
 
-fn draw<X, Y>(axes: &Axes, x: X, y: Y, series: &[Series], style: Style) -> Result<String, PlotError>
+fn draw<X, Y>(
+    axes: &Axes,
+    x: X,
+    y: Y,
+    series: &[Series],
+    style: Style,
+    log: bool,
+) -> Result<String, PlotError>
 where
     X: AsRangedCoord<Value = f64>,
     Y: AsRangedCoord<Value = f64>,
@@ -189,13 +204,21 @@ where
             .y_label_area_size(74)
             .build_cartesian_2d(x, y)
             .map_err(|e| fail(&e))?;
-        let x_range = chart.x_range();
+        let (x_range, y_range) = (chart.x_range(), chart.y_range());
+        let span = |r: &Range<f64>| (!log).then_some(r.end - r.start);
+        let (x_span, y_span) = (span(&x_range), span(&y_range));
+        // A scatter's x is the repeat: whole numbers only.
+        let x_tick = |v: &f64| match style {
+            Style::Marks if v.fract() != 0.0 => String::new(),
+            _ => tick(v, x_span),
+        };
+        let y_tick = |v: &f64| tick(v, y_span);
         chart
             .configure_mesh()
             .x_desc(axes.x_label.as_str())
             .y_desc(axes.y_label.as_str())
-            .x_label_formatter(&tick)
-            .y_label_formatter(&tick)
+            .x_label_formatter(&x_tick)
+            .y_label_formatter(&y_tick)
             .label_style(("sans-serif", 12))
             .axis_desc_style(("sans-serif", 13))
             .light_line_style(RGBColor(238, 238, 238))
@@ -340,9 +363,12 @@ mod tests {
 
     #[test]
     fn ticks_are_short() {
-        assert_eq!(tick(&0.5), "0.5");
-        assert_eq!(tick(&0.0125), "0.0125");
-        assert_eq!(tick(&4200.0), "4200");
-        assert_eq!(tick(&1e-6), "1.0e-6");
+        assert_eq!(tick(&0.5, None), "0.5");
+        assert_eq!(tick(&0.0125, None), "0.0125");
+        assert_eq!(tick(&4200.0, None), "4200");
+        assert_eq!(tick(&1e-6, None), "1.0e-6");
+        // Round-off next to zero on a linear axis, but not on a log axis.
+        assert_eq!(tick(&3.5e-18, Some(0.05)), "0");
+        assert_eq!(tick(&1e-15, None), "1.0e-15");
     }
 }
