@@ -67,6 +67,19 @@ fn bench_report(c: &mut Criterion) {
     group.bench_function("read and decode one recording (all topics)", |b| {
         b.iter(|| Recording::open(black_box(&one)).unwrap())
     });
+    // The same run without the raw bus, commands and status: what a reader that decoded only
+    // /sensors would cost.
+    let sensors_only = dir.join("sensors-only.mcap");
+    if !sensors_only.exists() {
+        let options = WriteOptions {
+            bus_traffic: false,
+            gap: None,
+        };
+        write_recording(&sensors_only, &synthetic_runs(1)[0], options);
+    }
+    group.bench_function("read and decode one recording (sensors only)", |b| {
+        b.iter(|| Recording::open(black_box(&sensors_only)).unwrap())
+    });
     let bytes = std::fs::read(&one).unwrap();
     group.bench_function("sha256 of one recording", |b| {
         b.iter(|| rigd::report::load::sha256_hex(black_box(&bytes)))

@@ -139,3 +139,48 @@ fn rigd_report_prints_where_the_report_is_and_the_table() {
         "{stderr}"
     );
 }
+
+#[test]
+fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
+    let dir = temp_dir("report_inputs_journal");
+    let run = &synthetic_runs(1)[0];
+    let path = dir.join(run.rel_path());
+    write_recording(
+        &path,
+        run,
+        WriteOptions {
+            bus_traffic: false,
+            gap: None,
+        },
+    );
+    let first = report::generate(&dir).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&first.json).unwrap()).unwrap();
+    // What the campaign runner would journal: the run's whole `RunMetrics`.
+    let mut detail = json["runs"][0]["detail"].clone();
+    let line = |detail: &serde_json::Value| {
+        serde_json::json!({
+            "event": "run_done",
+            "file": run.rel_path(),
+            "sha256": rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
+            "summary": {"metrics": detail},
+        })
+        .to_string()
+            + "\n"
+    };
+    std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
+    let json = |s: &rigd::report::ReportSummary| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(&s.json).unwrap()).unwrap()
+    };
+    let agreed = json(&report::generate(&dir).unwrap());
+    assert_eq!(agreed["journal"]["runs_compared"], 1);
+    assert_eq!(agreed["journal"]["disagreements"], serde_json::json!([]));
+
+    let rms = detail["weighted"]["rms_mps2"].as_f64().unwrap();
+    detail["weighted"]["rms_mps2"] = serde_json::json!(rms * (1.0 + 1e-6));
+    std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
+    let disagreed = json(&report::generate(&dir).unwrap());
+    let d = &disagreed["journal"]["disagreements"];
+    assert_eq!(d.as_array().unwrap().len(), 1, "{d}");
+    assert_eq!(d[0]["metric"], "wk_weighted_acceleration_rms_mps2");
+}

@@ -257,12 +257,10 @@ fn cross_check(journal: &Journal, used: &[UsedRun], warnings: &mut Vec<String>) 
         present: true,
         ..JournalCheck::default()
     };
+    let mut not_in_journal = Vec::new();
     for run in used {
         let Some(entry) = last_done.get(run.file.as_str()) else {
-            warnings.push(format!(
-                "{}: in the figures, but the journal has no run_done for it",
-                run.file
-            ));
+            not_in_journal.push(run.file.as_str());
             continue;
         };
         if let Some(sha) = &entry.sha256
@@ -290,12 +288,24 @@ fn cross_check(journal: &Journal, used: &[UsedRun], warnings: &mut Vec<String>) 
             }
         }
     }
+    warn_each_or_count(
+        warnings,
+        &not_in_journal,
+        "in the figures, but the journal has no run_done for it",
+        "runs in the figures have no run_done in the journal",
+    );
     let used_files: BTreeSet<&str> = used.iter().map(|r| r.file.as_str()).collect();
-    for file in last_done.keys().filter(|f| !used_files.contains(*f)) {
-        warnings.push(format!(
-            "{file}: the journal says done, but it is not in the figures (see the runs not used)"
-        ));
-    }
+    let done_not_used: Vec<&str> = last_done
+        .keys()
+        .copied()
+        .filter(|f| !used_files.contains(f))
+        .collect();
+    warn_each_or_count(
+        warnings,
+        &done_not_used,
+        "the journal says done, but it is not in the figures (see the runs not used)",
+        "runs the journal says done are not in the figures (see the runs not used)",
+    );
     if !check.disagreements.is_empty() {
         let runs: BTreeSet<&str> = check
             .disagreements
@@ -310,6 +320,21 @@ fn cross_check(journal: &Journal, used: &[UsedRun], warnings: &mut Vec<String>) 
         ));
     }
     check
+}
+
+/// One warning per file when there are a few; one with the count and the first few otherwise
+/// (a journal of another shape would give one line per run).
+fn warn_each_or_count(warnings: &mut Vec<String>, files: &[&str], each: &str, many: &str) {
+    const LISTED: usize = 5;
+    if files.len() <= LISTED {
+        warnings.extend(files.iter().map(|f| format!("{f}: {each}")));
+    } else {
+        warnings.push(format!(
+            "{} {many} (the first: {})",
+            files.len(),
+            files[..LISTED].join(", ")
+        ));
+    }
 }
 
 fn agree(a: Option<f64>, b: Option<f64>) -> bool {
