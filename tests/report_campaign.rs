@@ -418,7 +418,7 @@ fn a_synthetic_campaign_gives_its_closed_form_figures() {
     for text in [
         "How these numbers were computed",
         "The paper's figures",
-        "paper Table 7 (bench): original",
+        "the paper's Table 7 (bench)",
         "runs/optimized/step-0.05m/run-03.mcap.partial",
         "stopped: tire-overload trip at 5.2 s",
         "RMS body acceleration (m/s²)",

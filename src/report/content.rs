@@ -279,16 +279,17 @@ pub fn comparison_table(report: &Report, excitation: &str, metrics: &[Metric]) -
         .filter(|c| c.excitation == excitation)
         .collect();
     let mut header = vec!["Metric".to_string()];
+    let mut spans = vec![(String::new(), 1)];
     for g in &groups {
-        header.push(format!("{}: mean ± std", g.variant));
-        header.push(format!("{}: 95 % CI", g.variant));
-        header.push(format!("{}: best run", g.variant));
+        header.extend(["mean ± std", "95 % CI", "best run"].map(String::from));
+        spans.push((g.variant.clone(), 3));
     }
     for c in &comparisons {
-        header.push(format!("{} vs {}: means", c.variant, c.baseline));
-        header.push(format!("{} vs {}: best runs", c.variant, c.baseline));
+        header.extend(["means", "best runs"].map(String::from));
+        spans.push((format!("improvement, {} vs {}", c.variant, c.baseline), 2));
     }
     let mut table = Table::numeric(header);
+    table.groups = spans;
     for &metric in metrics {
         if !groups.iter().any(|g| g.summary.metric(metric).is_some()) {
             continue;
@@ -319,19 +320,29 @@ pub fn comparison_table(report: &Report, excitation: &str, metrics: &[Metric]) -
 }
 
 fn paper_comparison_table(c: &Comparison) -> Table {
-    let mut table = Table::numeric(vec![
-        "Metric".to_string(),
-        format!("ours: {} best", c.baseline),
-        format!("ours: {} best", c.variant),
-        "ours: improvement, best runs".to_string(),
-        "ours: improvement, means".to_string(),
-        "paper Table 7 (bench): original".to_string(),
-        "paper Table 7: optimized".to_string(),
-        "paper Table 7: improvement".to_string(),
-        "paper Table 6 (simulation): original".to_string(),
-        "paper Table 6: optimized".to_string(),
-        "paper Table 6: improvement".to_string(),
-    ]);
+    let mut table = Table::numeric(
+        [
+            "Metric",
+            &format!("{} best run", c.baseline),
+            &format!("{} best run", c.variant),
+            "improvement, best runs",
+            "improvement, means",
+            "original",
+            "optimized",
+            "improvement",
+            "original",
+            "optimized",
+            "improvement",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    table.groups = vec![
+        (String::new(), 1),
+        ("ours (this campaign)".to_string(), 4),
+        ("the paper's Table 7 (bench)".to_string(), 3),
+        ("the paper's Table 6 (simulation)".to_string(), 3),
+    ];
     let paper = |t: &PaperTable, metric| -> [String; 3] {
         match t.row(metric) {
             // As printed in the paper, not to our number of digits.

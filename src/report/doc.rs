@@ -12,6 +12,10 @@ pub enum Align {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
     pub header: Vec<String>,
+    /// Optional labels over runs of columns, `(label, columns spanned)`, covering every column
+    /// (an empty label over columns without a group). HTML draws them as a row above the header;
+    /// formats without spans prefix each column's header with its group's label.
+    pub groups: Vec<(String, usize)>,
     pub align: Vec<Align>,
     pub rows: Vec<Vec<String>>,
 }
@@ -24,6 +28,7 @@ impl Table {
             .collect();
         Self {
             header,
+            groups: Vec::new(),
             align,
             rows: Vec::new(),
         }
@@ -34,9 +39,27 @@ impl Table {
         let align = vec![Align::Left; header.len()];
         Self {
             header,
+            groups: Vec::new(),
             align,
             rows: Vec::new(),
         }
+    }
+
+    /// Each column's header with its group's label in front (`original: best run`), for formats
+    /// that cannot span a label over columns.
+    pub fn flat_header(&self) -> Vec<String> {
+        let mut labels = Vec::with_capacity(self.header.len());
+        for (label, span) in &self.groups {
+            labels.extend(std::iter::repeat_n(label.as_str(), *span));
+        }
+        self.header
+            .iter()
+            .enumerate()
+            .map(|(i, h)| match labels.get(i) {
+                Some(g) if !g.is_empty() => format!("{g}: {h}"),
+                _ => h.clone(),
+            })
+            .collect()
     }
 }
 

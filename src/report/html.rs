@@ -5,13 +5,14 @@ use super::doc::{Align, Block, Document, Table};
 
 const STYLE: &str = "
 body { font-family: 'DejaVu Sans', 'Segoe UI', Helvetica, Arial, sans-serif; color: #1a1a1a;
-       max-width: 1150px; margin: 2em auto; padding: 0 1em; line-height: 1.45; font-size: 15px; }
+       max-width: 1250px; margin: 2em auto; padding: 0 1em; line-height: 1.45; font-size: 15px; }
 h1 { font-size: 1.7em; border-bottom: 2px solid #1f4e79; padding-bottom: .2em; }
 h2 { font-size: 1.35em; margin-top: 2em; border-bottom: 1px solid #ccc; padding-bottom: .15em; }
 h3 { font-size: 1.12em; margin-top: 1.5em; }
 table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .88em; }
 th, td { border: 1px solid #c8c8c8; padding: .25em .55em; vertical-align: top; }
 th { background: #eef2f7; text-align: center; }
+th.g { background: #dde5ef; }
 td:first-child { min-width: 13em; }
 div.t { overflow-x: auto; }
 td.r { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
@@ -58,7 +59,18 @@ pub fn render(title: &str, doc: &Document) -> String {
 }
 
 fn render_table(table: &Table, out: &mut String) {
-    out.push_str("<div class=\"t\"><table>\n<thead><tr>");
+    out.push_str("<div class=\"t\"><table>\n<thead>");
+    if !table.groups.is_empty() {
+        out.push_str("<tr>");
+        for (label, span) in &table.groups {
+            out.push_str(&format!(
+                "<th colspan=\"{span}\" class=\"g\">{}</th>",
+                escape(label)
+            ));
+        }
+        out.push_str("</tr>\n");
+    }
+    out.push_str("<tr>");
     for cell in &table.header {
         out.push_str(&format!("<th>{}</th>", escape(cell)));
     }

@@ -49,7 +49,7 @@ fn render_table(table: &Table, out: &mut String) {
         }
         out.push('\n');
     };
-    row(&table.header, out);
+    row(&table.flat_header(), out);
     out.push('|');
     for align in &table.align {
         out.push_str(match align {
@@ -89,11 +89,12 @@ mod tests {
     fn tables_escape_pipes_and_align_numbers_right() {
         let mut doc = Document::default();
         let mut t = Table::numeric(vec!["metric".into(), "value".into()]);
+        t.groups = vec![(String::new(), 1), ("run 1".into(), 1)];
         t.rows.push(vec!["a | b_c".into(), "1.0".into()]);
         doc.table(t);
         assert_eq!(
             render(&doc),
-            "| metric | value |\n| --- | ---: |\n| a \\| b\\_c | 1.0 |\n\n"
+            "| metric | run 1: value |\n| --- | ---: |\n| a \\| b\\_c | 1.0 |\n\n"
         );
     }
 }

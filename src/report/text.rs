@@ -22,7 +22,8 @@ pub fn comparison_tables(report: &Report) -> String {
 /// A table with aligned columns, a rule under the header.
 pub fn render(table: &Table) -> String {
     let width = |s: &str| s.chars().count();
-    let mut widths: Vec<usize> = table.header.iter().map(|h| width(h)).collect();
+    let header = table.flat_header();
+    let mut widths: Vec<usize> = header.iter().map(|h| width(h)).collect();
     for row in &table.rows {
         for (i, cell) in row.iter().enumerate() {
             if i < widths.len() {
@@ -44,7 +45,7 @@ pub fn render(table: &Table) -> String {
             .collect();
         parts.join("  ").trim_end().to_string() + "\n"
     };
-    let mut out = line(&table.header);
+    let mut out = line(&header);
     let rule: Vec<String> = widths.iter().map(|&w| "-".repeat(w)).collect();
     out.push_str(&line(&rule));
     for row in &table.rows {
