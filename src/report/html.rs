@@ -13,7 +13,6 @@ table { border-collapse: collapse; margin: .6em 0 1.2em; font-size: .88em; }
 th, td { border: 1px solid #c8c8c8; padding: .25em .55em; vertical-align: top; }
 th { background: #eef2f7; text-align: center; }
 th.g { background: #dde5ef; }
-td:first-child { min-width: 13em; }
 div.t { overflow-x: auto; }
 td.r { text-align: right; font-variant-numeric: tabular-nums; white-space: nowrap; }
 tr:nth-child(even) td { background: #fafafa; }
