@@ -1,4 +1,4 @@
-//! The `rigd` command line.
+//! The `rigd` command line: one subcommand per module of `rigd::cli`.
 
 use std::process::ExitCode;
 
@@ -9,11 +9,15 @@ use clap::{Parser, Subcommand};
 #[command(version, about)]
 struct Cli {
     #[command(subcommand)]
-    command: Option<Command>,
+    command: Command,
 }
 
 #[derive(Subcommand)]
 enum Command {
+    /// Validate a rig config and its DBC, print the message map and the worst-case bus load.
+    Check(rigd::cli::check::CheckArgs),
+    /// Write an excitation signal as CSV, print its figures, check it against actuator limits.
+    Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
     /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
@@ -21,31 +25,56 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match cli.command {
-        Some(Command::Export(args)) => match rigd::cli::export::run(&args) {
-            Ok(summary) => {
-                eprintln!("rigd export: {} frames written", summary.frames);
-                if let Some(end) = summary.truncated {
-                    eprintln!("rigd export: the recording is {end}; the log ends there");
-                }
-                ExitCode::SUCCESS
+    match Cli::parse().command {
+        Command::Check(args) => rigd::cli::check::run(&args),
+        Command::Signal(args) => signal(&args),
+        Command::Export(args) => export(&args),
+        Command::Report(args) => report(&args),
+    }
+}
+
+fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
+    match rigd::cli::report::run(args) {
+        Ok(summary) => {
+            print!("{}", rigd::cli::report::describe(&summary));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd report: {e}");
+            match e {
+                rigd::report::ReportError::NotACampaign { .. } => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
             }
-            Err(e) => {
-                eprintln!("rigd export: {e}");
-                ExitCode::FAILURE
+        }
+    }
+}
+
+fn signal(args: &rigd::cli::signal::SignalArgs) -> ExitCode {
+    use rigd::cli::signal::SignalCliError;
+    match rigd::cli::signal::run(args, &mut std::io::stdout()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rigd signal: {e}");
+            match e {
+                SignalCliError::Write { .. } => ExitCode::FAILURE,
+                _ => ExitCode::from(2),
             }
-        },
-        Some(Command::Report(args)) => match rigd::cli::report::run(&args) {
-            Ok(summary) => {
-                print!("{}", rigd::cli::report::describe(&summary));
-                ExitCode::SUCCESS
+        }
+    }
+}
+
+fn export(args: &rigd::cli::export::ExportArgs) -> ExitCode {
+    match rigd::cli::export::run(args) {
+        Ok(summary) => {
+            eprintln!("rigd export: {} frames written", summary.frames);
+            if let Some(end) = summary.truncated {
+                eprintln!("rigd export: the recording is {end}; the log ends there");
             }
-            Err(e) => {
-                eprintln!("rigd report: {e}");
-                ExitCode::FAILURE
-            }
-        },
-        None => ExitCode::SUCCESS,
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd export: {e}");
+            ExitCode::FAILURE
+        }
     }
 }

@@ -132,7 +132,8 @@ fn rigd_report_prints_where_the_report_is_and_the_table() {
         .arg(dir.join("absent"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    // Bad input: exit code 2.
+    assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.starts_with("rigd report: ") && stderr.contains("not a campaign folder"),

@@ -1,5 +1,7 @@
-//! The subcommands of the `rigd` binary, each a thin layer over the library: arguments in, files
-//! out.
+//! The subcommands of the `rigd` binary, one module each, each a thin layer over the library:
+//! arguments in, files and a process exit code out (0 ok, 1 runtime failure, 2 bad input).
 
+pub mod check;
 pub mod export;
 pub mod report;
+pub mod signal;
