@@ -14,7 +14,8 @@
 //! - [`extract`]: a recording's samples and metadata to `RunSeries` and `RunParams`.
 //! - [`journal`], [`plan`]: what the report reads from `journal.jsonl` and `plan.toml`.
 //! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`].
-//! - [`content`]: the document (tables, notes, plots); [`markdown`], [`html`], [`text`] render it.
+//! - [`content`]: the document (tables, notes); [`figures`]: its plots; [`markdown`], [`html`],
+//!   [`text`] render it.
 //! - [`plots`]: SVG charts; [`export`]: CSV and JSON; [`present`]: labels, units, number formats;
 //!   [`paper`]: the paper's Tables 6 and 7.
 
@@ -23,6 +24,7 @@ pub mod content;
 pub mod doc;
 pub mod export;
 pub mod extract;
+pub mod figures;
 pub mod folder;
 pub mod html;
 pub mod journal;
