@@ -86,10 +86,17 @@ pub fn analyse(inputs: Inputs) -> Report {
         names.extend(seen.into_iter().filter(|n| !planned.contains(n)));
         names
     };
-    let variants = order(
+    let mut variants = order(
         plan.as_ref().map_or(&[][..], |p| &p.variants),
         seen_variants,
     );
+    // Without a plan's order, the baseline leads (first column, first colour).
+    if plan.as_ref().is_none_or(|p| p.variants.is_empty())
+        && let Some(i) = variants.iter().position(|v| v == BASELINE_NAME)
+    {
+        let base = variants.remove(i);
+        variants.insert(0, base);
+    }
     let excitations = order(
         plan.as_ref().map_or(&[][..], |p| &p.excitations),
         seen_excitations,

@@ -14,7 +14,8 @@ use super::model::{Comparison, Group, Report, RunId};
 use super::paper::{PaperTable, TABLE_6, TABLE_7, is_road};
 use super::plots::PlotError;
 use super::present::{
-    REPEAT_COLUMNS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, percent,
+    REPEAT_COLUMNS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number,
+    percent,
 };
 
 /// The metrics of the CLI's summary table.
@@ -144,11 +145,8 @@ fn how_computed(report: &Report, doc: &mut Document) {
         "Tire dynamic load = k_t x dynamic tire deflection, k_t = {} N/m (from the metadata). DLC \
          = standard deviation of the dynamic tire load over the window / static tire load ({} N, \
          from the metadata).",
-        distinct(
-            runs.iter()
-                .map(|r| r.params.tire_stiffness_n_per_m.to_string())
-        ),
-        distinct(runs.iter().map(|r| r.params.static_tire_load_n.to_string())),
+        distinct(runs.iter().map(|r| number(r.params.tire_stiffness_n_per_m))),
+        distinct(runs.iter().map(|r| number(r.params.static_tire_load_n))),
     ));
     items.push(
         "Wk: the ISO 2631-1 Wk weighting (vertical whole-body vibration, band-limited 0.4-100 Hz) \
@@ -229,6 +227,7 @@ fn excitation_section(
 
     doc.heading(3, "Comparison");
     doc.table(comparison_table(report, excitation, &REPORT_ORDER));
+    doc.list(unsettled_notes(report, &groups));
 
     let comparisons: Vec<&Comparison> = report
         .comparisons
@@ -261,6 +260,31 @@ fn excitation_section(
     doc.heading(3, "Plots");
     figures::plots_for(report, excitation, &groups, doc)?;
     Ok(())
+}
+
+/// For step runs that did not settle into the band before the window's end (their settling time
+/// has no value, and a row of the table may be missing altogether): how many, per variant.
+fn unsettled_notes(report: &Report, groups: &[&Group]) -> Vec<String> {
+    groups
+        .iter()
+        .filter_map(|g| {
+            let steps: Vec<_> = g
+                .runs
+                .iter()
+                .filter_map(|&i| report.runs[i].metrics.step.as_ref())
+                .collect();
+            let unsettled = steps.iter().filter(|s| s.settling_time_s.is_none()).count();
+            (unsettled > 0).then(|| {
+                format!(
+                    "{}: {unsettled} of {} step run(s) did not settle into the +/- {} % band \
+                     before the window's end, so they have no settling time.",
+                    g.variant,
+                    steps.len(),
+                    number(100.0 * steps[0].settling_band)
+                )
+            })
+        })
+        .collect()
 }
 
 /// The Table 7-style comparison of an excitation: per variant mean +/- std, 95 % CI and best run,
