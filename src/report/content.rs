@@ -280,7 +280,7 @@ fn unsettled_notes(report: &Report, groups: &[&Group]) -> Vec<String> {
                      before the window's end, so they have no settling time.",
                     g.variant,
                     steps.len(),
-                    number(100.0 * steps[0].settling_band)
+                    100.0 * steps[0].settling_band
                 )
             })
         })
