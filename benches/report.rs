@@ -105,7 +105,7 @@ fn bench_report(c: &mut Criterion) {
     group.bench_function("analysis, documents and plots of 80 runs", |b| {
         b.iter(|| {
             let report = analysis::analyse(inputs.clone());
-            let doc = content::build(&report).unwrap();
+            let doc = content::build(&report);
             (markdown::render(&doc), html::render("bench", &doc))
         })
     });

@@ -12,7 +12,6 @@ use super::doc::{Document, Table};
 use super::figures;
 use super::model::{Comparison, Group, Report, RunId};
 use super::paper::{PaperTable, TABLE_6, TABLE_7, is_road};
-use super::plots::PlotError;
 use super::present::{
     REPEAT_COLUMNS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number,
     percent,
@@ -31,7 +30,7 @@ pub const KEY_METRICS: [Metric; 9] = [
     Metric::SettlingTime,
 ];
 
-pub fn build(report: &Report) -> Result<Document, PlotError> {
+pub fn build(report: &Report) -> Document {
     let mut doc = Document::default();
     doc.heading(1, format!("Suspension test report: {}", report.campaign));
     doc.paragraph(summary_line(report));
@@ -41,7 +40,7 @@ pub fn build(report: &Report) -> Result<Document, PlotError> {
     }
     how_computed(report, &mut doc);
     for excitation in &report.excitations {
-        excitation_section(report, excitation, &mut doc)?;
+        excitation_section(report, excitation, &mut doc);
     }
     not_in_figures(report, &mut doc);
     journal_section(report, &mut doc);
@@ -61,7 +60,7 @@ pub fn build(report: &Report) -> Result<Document, PlotError> {
             env!("CARGO_PKG_VERSION")
         ),
     ]);
-    Ok(doc)
+    doc
 }
 
 fn summary_line(report: &Report) -> String {
@@ -196,17 +195,13 @@ fn how_computed(report: &Report, doc: &mut Document) {
     doc.list(items);
 }
 
-fn excitation_section(
-    report: &Report,
-    excitation: &str,
-    doc: &mut Document,
-) -> Result<(), PlotError> {
+fn excitation_section(report: &Report, excitation: &str, doc: &mut Document) {
     let kind = report.excitation_kind(excitation).unwrap_or("unknown");
     doc.heading(2, format!("Excitation {excitation} ({kind})"));
     let groups: Vec<&Group> = report.groups_of(excitation).collect();
     if groups.is_empty() {
         doc.paragraph("No run of this excitation is in the figures.");
-        return Ok(());
+        return;
     }
     doc.paragraph(
         groups
@@ -258,8 +253,7 @@ fn excitation_section(
     }
 
     doc.heading(3, "Plots");
-    figures::plots_for(report, excitation, &groups, doc)?;
-    Ok(())
+    figures::plots_for(report, excitation, &groups, doc);
 }
 
 /// For step runs that did not settle into the band before the window's end (their settling time

@@ -104,12 +104,7 @@ fn color_of(report: &Report, variant: &str) -> usize {
         .unwrap_or(0)
 }
 
-pub fn plots_for(
-    report: &Report,
-    excitation: &str,
-    groups: &[&Group],
-    doc: &mut Document,
-) -> Result<(), PlotError> {
+pub fn plots_for(report: &Report, excitation: &str, groups: &[&Group], doc: &mut Document) {
     let stem = file_safe(excitation);
     let step = groups
         .iter()
@@ -147,15 +142,16 @@ pub fn plots_for(
             x_label: "time from the window start (s)".to_string(),
             y_label: q.axis().to_string(),
         };
-        doc.figure(Figure {
-            file: format!("{stem}-time-{}.svg", q.file()),
-            caption: format!(
+        add(
+            doc,
+            format!("{stem}-time-{}.svg", q.file()),
+            format!(
                 "{}, {excitation}: the best run of each variant overlaid, about its static level, \
                  over the excitation window.",
                 q.title()
             ),
-            svg: plots::line_chart(&axes, &series)?,
-        });
+            plots::line_chart(&axes, &series),
+        );
     }
 
     for metric in [
@@ -184,14 +180,15 @@ pub fn plots_for(
             x_label: "repeat".to_string(),
             y_label: label_with_unit(metric),
         };
-        doc.figure(Figure {
-            file: format!("{stem}-repeats-{}.svg", metric.name()),
-            caption: format!(
+        add(
+            doc,
+            format!("{stem}-repeats-{}.svg", metric.name()),
+            format!(
                 "{}, {excitation}: every repeat of each variant; the lines are the means.",
                 label(metric)
             ),
-            svg: plots::scatter_chart(&axes, &series)?,
-        });
+            plots::scatter_chart(&axes, &series),
+        );
     }
 
     let mut psd_series = Vec::new();
@@ -227,17 +224,25 @@ pub fn plots_for(
             x_label: "frequency (Hz)".to_string(),
             y_label: "PSD ((m/s²)²/Hz)".to_string(),
         };
-        doc.figure(Figure {
-            file: format!("{stem}-psd-body-acceleration.svg"),
-            caption: format!(
+        add(
+            doc,
+            format!("{stem}-psd-body-acceleration.svg"),
+            format!(
                 "Power spectral density of the body acceleration, {excitation}, best run of each \
                  variant (Welch, resolution {} Hz).",
                 number(df)
             ),
-            svg: plots::log_log_chart(&axes, &psd_series)?,
-        });
+            plots::log_log_chart(&axes, &psd_series),
+        );
     }
-    Ok(())
+}
+
+/// Adds the figure or, when it cannot be drawn, a line saying why: a plot never stops the report.
+fn add(doc: &mut Document, file: String, caption: String, drawn: Result<String, PlotError>) {
+    match drawn {
+        Ok(svg) => doc.figure(Figure { file, caption, svg }),
+        Err(e) => doc.paragraph(format!("Not drawn: {e}.")),
+    }
 }
 
 /// Welch segment length for `n` samples: a quarter of them, rounded down to a power of two, at

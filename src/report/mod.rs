@@ -89,8 +89,6 @@ pub enum ReportError {
         action: &'static str,
         source: std::io::Error,
     },
-    #[error("{0}")]
-    Plot(#[from] PlotError),
     #[error("cannot serialise metrics.json: {0}")]
     Json(#[from] serde_json::Error),
 }
@@ -144,7 +142,7 @@ pub fn generate_with(
         loaded,
         notes: listing.notes,
     });
-    let document = content::build(&report)?;
+    let document = content::build(&report);
 
     let report_dir = campaign_dir.join(folder::REPORT_DIR);
     let plots_dir = report_dir.join(folder::PLOTS_DIR);
