@@ -20,6 +20,8 @@ enum Command {
     Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
+    /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
+    Report(rigd::cli::report::ReportArgs),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +29,23 @@ fn main() -> ExitCode {
         Command::Check(args) => rigd::cli::check::run(&args),
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
+        Command::Report(args) => report(&args),
+    }
+}
+
+fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
+    match rigd::cli::report::run(args) {
+        Ok(summary) => {
+            print!("{}", rigd::cli::report::describe(&summary));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd report: {e}");
+            match e {
+                rigd::report::ReportError::NotACampaign { .. } => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
+            }
+        }
     }
 }
 

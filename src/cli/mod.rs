@@ -3,4 +3,5 @@
 
 pub mod check;
 pub mod export;
+pub mod report;
 pub mod signal;
