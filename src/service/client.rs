@@ -1,0 +1,251 @@
+//! The control API's client: HTTP/1.1 over the daemon's Unix socket (hyper), one connection per
+//! request, answers parsed into the API's types or into [`ClientError`] with the daemon's own
+//! message; and the event stream read line by line as server-sent events.
+
+use std::path::{Path, PathBuf};
+
+use http_body_util::{BodyExt, Full};
+use hyper::body::{Bytes, Incoming};
+use hyper::{Method, Request, Response, StatusCode};
+use hyper_util::rt::TokioIo;
+
+use super::api::ErrorBody;
+
+/// The socket the client talks to when none is given: `$RIGD_SOCKET`, else this.
+pub const DEFAULT_SOCKET: &str = "/run/rigd/rigd.sock";
+pub const SOCKET_ENV: &str = "RIGD_SOCKET";
+
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    #[error("{}: permission denied: connecting needs membership of the socket's group (rig)", socket.display())]
+    PermissionDenied { socket: PathBuf },
+    #[error("{}: no daemon is listening ({source}); is rigd serve running?", socket.display())]
+    NotRunning {
+        socket: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("{}: {source}", socket.display())]
+    Connect {
+        socket: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("HTTP: {0}")]
+    Http(String),
+    /// The daemon answered with an error.
+    #[error("the daemon refused ({status}): {message}")]
+    Refused { status: StatusCode, message: String },
+    #[error("unexpected answer from the daemon: {0}")]
+    BadAnswer(String),
+}
+
+impl ClientError {
+    /// Exit code for the CLI: 2 for a request the daemon refused as bad input (4xx other than a
+    /// conflict), 1 otherwise.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            ClientError::Refused { status, .. }
+                if status.is_client_error() && *status != StatusCode::CONFLICT =>
+            {
+                2
+            }
+            _ => 1,
+        }
+    }
+}
+
+/// The socket from the flag, else the environment, else [`DEFAULT_SOCKET`].
+pub fn socket_path(flag: Option<PathBuf>) -> PathBuf {
+    flag.or_else(|| std::env::var_os(SOCKET_ENV).map(PathBuf::from))
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_SOCKET))
+}
+
+/// A client of the daemon at one socket.
+#[derive(Debug, Clone)]
+pub struct Client {
+    socket: PathBuf,
+}
+
+impl Client {
+    pub fn new(socket: impl Into<PathBuf>) -> Self {
+        Self {
+            socket: socket.into(),
+        }
+    }
+
+    pub fn socket(&self) -> &Path {
+        &self.socket
+    }
+
+    async fn connect(&self) -> Result<hyper::client::conn::http1::SendRequest<Full<Bytes>>, ClientError> {
+        let stream = tokio::net::UnixStream::connect(&self.socket)
+            .await
+            .map_err(|source| match source.kind() {
+                std::io::ErrorKind::PermissionDenied => ClientError::PermissionDenied {
+                    socket: self.socket.clone(),
+                },
+                std::io::ErrorKind::NotFound | std::io::ErrorKind::ConnectionRefused => {
+                    ClientError::NotRunning {
+                        socket: self.socket.clone(),
+                        source,
+                    }
+                }
+                _ => ClientError::Connect {
+                    socket: self.socket.clone(),
+                    source,
+                },
+            })?;
+        let (sender, conn) = hyper::client::conn::http1::handshake(TokioIo::new(stream))
+            .await
+            .map_err(|e| ClientError::Http(e.to_string()))?;
+        tokio::spawn(async move {
+            let _ = conn.await;
+        });
+        Ok(sender)
+    }
+
+    /// Sends one request; the raw response (its body not read yet).
+    pub async fn send(
+        &self,
+        method: Method,
+        path: &str,
+        content_type: Option<&str>,
+        body: Vec<u8>,
+    ) -> Result<Response<Incoming>, ClientError> {
+        let mut sender = self.connect().await?;
+        let mut req = Request::builder()
+            .method(method)
+            .uri(path)
+            .header(hyper::header::HOST, "rigd");
+        if let Some(ct) = content_type {
+            req = req.header(hyper::header::CONTENT_TYPE, ct);
+        }
+        let req = req
+            .body(Full::new(Bytes::from(body)))
+            .map_err(|e| ClientError::Http(e.to_string()))?;
+        sender
+            .send_request(req)
+            .await
+            .map_err(|e| ClientError::Http(e.to_string()))
+    }
+
+    /// Sends one request and reads the whole answer: `(status, body)`.
+    pub async fn request_raw(
+        &self,
+        method: Method,
+        path: &str,
+        content_type: Option<&str>,
+        body: Vec<u8>,
+    ) -> Result<(StatusCode, Bytes), ClientError> {
+        let response = self.send(method, path, content_type, body).await?;
+        let status = response.status();
+        let bytes = response
+            .into_body()
+            .collect()
+            .await
+            .map_err(|e| ClientError::Http(e.to_string()))?
+            .to_bytes();
+        Ok((status, bytes))
+    }
+
+    /// Sends one request; a 2xx answer parsed as `T`, anything else as [`ClientError::Refused`]
+    /// with the daemon's message.
+    pub async fn request<T: serde::de::DeserializeOwned>(
+        &self,
+        method: Method,
+        path: &str,
+        content_type: Option<&str>,
+        body: Vec<u8>,
+    ) -> Result<T, ClientError> {
+        let (status, bytes) = self.request_raw(method, path, content_type, body).await?;
+        if !status.is_success() {
+            let message = serde_json::from_slice::<ErrorBody>(&bytes)
+                .map(|b| b.error)
+                .unwrap_or_else(|_| String::from_utf8_lossy(&bytes).into_owned());
+            return Err(ClientError::Refused { status, message });
+        }
+        serde_json::from_slice(&bytes).map_err(|e| {
+            ClientError::BadAnswer(format!("{e}: {}", String::from_utf8_lossy(&bytes)))
+        })
+    }
+
+    /// `GET /events`, calling `on_event(kind, data)` for each event until the stream ends or
+    /// `on_event` returns `false`.
+    pub async fn events(
+        &self,
+        mut on_event: impl FnMut(&str, &str) -> bool,
+    ) -> Result<(), ClientError> {
+        let response = self.send(Method::GET, "/events", None, Vec::new()).await?;
+        if !response.status().is_success() {
+            return Err(ClientError::Refused {
+                status: response.status(),
+                message: "GET /events".into(),
+            });
+        }
+        let mut body = response.into_body();
+        let mut parser = SseParser::default();
+        while let Some(frame) = body.frame().await {
+            let frame = frame.map_err(|e| ClientError::Http(e.to_string()))?;
+            let Ok(data) = frame.into_data() else { continue };
+            for (kind, data) in parser.push(&data) {
+                if !on_event(&kind, &data) {
+                    return Ok(());
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Splits a server-sent event stream into `(event, data)` pairs; keeps partial lines between
+/// chunks. Comments (keep-alives) and events without data are skipped.
+#[derive(Debug, Default)]
+pub struct SseParser {
+    buf: Vec<u8>,
+    event: String,
+    data: Vec<String>,
+}
+
+impl SseParser {
+    pub fn push(&mut self, chunk: &[u8]) -> Vec<(String, String)> {
+        self.buf.extend_from_slice(chunk);
+        let mut out = Vec::new();
+        while let Some(nl) = self.buf.iter().position(|&b| b == b'\n') {
+            let line: Vec<u8> = self.buf.drain(..=nl).collect();
+            let line = String::from_utf8_lossy(&line);
+            let line = line.trim_end_matches(['\n', '\r']);
+            if line.is_empty() {
+                if !self.data.is_empty() {
+                    let kind = std::mem::take(&mut self.event);
+                    let kind = if kind.is_empty() { "message".to_string() } else { kind };
+                    out.push((kind, self.data.join("\n")));
+                    self.data.clear();
+                }
+                self.event.clear();
+            } else if let Some(v) = line.strip_prefix("event:") {
+                self.event = v.trim_start().to_string();
+            } else if let Some(v) = line.strip_prefix("data:") {
+                self.data.push(v.strip_prefix(' ').unwrap_or(v).to_string());
+            }
+        }
+        out
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sse_events_split_across_chunks() {
+        let mut p = SseParser::default();
+        assert!(p.push(b"event: status\nda").is_empty());
+        let got = p.push(b"ta: {\"a\":1}\n\n: keep-alive\n\nevent: journal\ndata: x\ndata: y\n\n");
+        assert_eq!(
+            got,
+            vec![
+                ("status".to_string(), "{\"a\":1}".to_string()),
+                ("journal".to_string(), "x\ny".to_string())
+            ]
+        );
+    }
+}

@@ -1,0 +1,319 @@
+//! The daemon's state and what each control request does to it: one campaign at a time, the
+//! unfinished campaign found at start (offered for resume, never started over), the event
+//! broadcast. Transport-free: the routes in [`super::routes`] call these methods and render
+//! their `Result`s.
+
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex, MutexGuard};
+use std::time::Instant;
+
+use tokio::sync::{broadcast, watch};
+
+use super::api::{
+    Accepted, ApiError, ApiEvent, CampaignInfo, DaemonInfo, Interrupted, Started, Status, event_kind,
+};
+use super::backend::{Backend, CampaignHandle, StartError};
+
+/// Events kept for a slow SSE subscriber before it starts losing the oldest.
+const EVENT_CAPACITY: usize = 4096;
+
+/// Shared by every connection; cheap to clone.
+#[derive(Clone)]
+pub struct Daemon {
+    inner: Arc<Inner>,
+}
+
+struct Inner {
+    backend: Box<dyn Backend>,
+    state_dir: PathBuf,
+    started_at: Instant,
+    events: broadcast::Sender<ApiEvent>,
+    current: Mutex<Option<Arc<dyn CampaignHandle>>>,
+    /// Set when the daemon stops, so long-lived responses (event streams) end.
+    closing: watch::Sender<bool>,
+}
+
+impl From<StartError> for ApiError {
+    fn from(e: StartError) -> Self {
+        match e {
+            StartError::Invalid(m) => ApiError::Unprocessable(m),
+            StartError::Refused(m) => ApiError::Conflict(m),
+            StartError::Failed(m) => ApiError::Internal(m),
+        }
+    }
+}
+
+impl Daemon {
+    pub fn new(backend: Box<dyn Backend>, state_dir: PathBuf) -> Self {
+        let (events, _) = broadcast::channel(EVENT_CAPACITY);
+        Self {
+            inner: Arc::new(Inner {
+                backend,
+                state_dir,
+                started_at: Instant::now(),
+                events,
+                current: Mutex::new(None),
+                closing: watch::channel(false).0,
+            }),
+        }
+    }
+
+    /// Events from now on.
+    pub fn subscribe(&self) -> broadcast::Receiver<ApiEvent> {
+        self.inner.events.subscribe()
+    }
+
+    /// Becomes `true` when the daemon stops.
+    pub fn closing(&self) -> watch::Receiver<bool> {
+        self.inner.closing.subscribe()
+    }
+
+    /// Ends the event streams (the HTTP server then drains).
+    pub fn close(&self) {
+        self.inner.closing.send_replace(true);
+    }
+
+    fn current(&self) -> MutexGuard<'_, Option<Arc<dyn CampaignHandle>>> {
+        // A handler that panicked while holding the lock left nothing half-done (the lock only
+        // guards an Option swap), so a poisoned lock is taken over.
+        self.inner.current.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// The current campaign, if its runner is still going.
+    pub fn active(&self) -> Option<Arc<dyn CampaignHandle>> {
+        self.current()
+            .as_ref()
+            .filter(|h| h.outcome().borrow().is_none())
+            .cloned()
+    }
+
+    fn active_or_conflict(&self) -> Result<Arc<dyn CampaignHandle>, ApiError> {
+        self.active().ok_or_else(|| ApiError::Conflict("no campaign is running".into()))
+    }
+
+    pub fn status(&self) -> Status {
+        let campaign = self.current().as_ref().map(|h| {
+            let outcome = h.outcome().borrow().clone();
+            CampaignInfo {
+                id: h.id(),
+                dir: h.dir(),
+                active: outcome.is_none(),
+                status: h.status(),
+                outcome,
+            }
+        });
+        let interrupted = if campaign.as_ref().is_some_and(|c| c.active) {
+            None
+        } else {
+            self.find_interrupted()
+        };
+        Status {
+            daemon: DaemonInfo {
+                version: env!("CARGO_PKG_VERSION").to_string(),
+                pid: std::process::id(),
+                bench: self.inner.backend.bench(),
+                state_dir: self.inner.state_dir.clone(),
+                uptime_s: self.inner.started_at.elapsed().as_secs_f64(),
+            },
+            campaign,
+            interrupted,
+        }
+    }
+
+    fn find_interrupted(&self) -> Option<Interrupted> {
+        match self.inner.backend.find_interrupted() {
+            Ok(found) => found,
+            Err(e) => {
+                tracing::warn!("looking for an unfinished campaign: {e}");
+                None
+            }
+        }
+    }
+
+    /// `POST /campaigns`.
+    pub fn start(&self, plan_toml: &str, source: &str) -> Result<Started, ApiError> {
+        let mut current = self.current();
+        if let Some(h) = current.as_ref().filter(|h| h.outcome().borrow().is_none()) {
+            return Err(ApiError::Conflict(format!(
+                "campaign {} is running; abort it or wait for it to end",
+                h.id()
+            )));
+        }
+        if let Some(i) = self.find_interrupted().filter(|i| i.resumable) {
+            return Err(ApiError::Conflict(format!(
+                "campaign {} in {} is unfinished ({} of {} runs done): resume it with \
+                 POST /campaigns/current/resume (`rigd resume`) before starting another",
+                i.id,
+                i.dir.display(),
+                i.completed_runs,
+                i.total_runs
+            )));
+        }
+        let handle: Arc<dyn CampaignHandle> = self
+            .inner
+            .backend
+            .start(plan_toml, source, self.inner.events.clone())?
+            .into();
+        let started = Started {
+            id: handle.id(),
+            dir: handle.dir(),
+            resumed: false,
+        };
+        tracing::info!(campaign = %started.id, dir = %started.dir.display(), "campaign started");
+        self.announce_start(&handle, &started);
+        *current = Some(handle);
+        Ok(started)
+    }
+
+    /// `POST /campaigns/current/resume`: undoes a pause of the running campaign, or takes the
+    /// unfinished campaign on disk up again.
+    pub fn resume(&self) -> Result<ResumeAnswer, ApiError> {
+        let mut current = self.current();
+        if let Some(h) = current.as_ref().filter(|h| h.outcome().borrow().is_none()) {
+            h.resume();
+            return Ok(ResumeAnswer::Unpaused(Accepted {
+                ok: true,
+                message: format!("campaign {}: resumed (no pause is pending any more)", h.id()),
+            }));
+        }
+        let Some(found) = self.find_interrupted() else {
+            return Err(ApiError::Conflict("no campaign is paused or unfinished".into()));
+        };
+        if !found.resumable {
+            return Err(ApiError::Conflict(format!(
+                "campaign {} cannot be resumed: {}",
+                found.id, found.detail
+            )));
+        }
+        let handle: Arc<dyn CampaignHandle> = self
+            .inner
+            .backend
+            .resume(&found.dir, self.inner.events.clone())?
+            .into();
+        let started = Started {
+            id: handle.id(),
+            dir: handle.dir(),
+            resumed: true,
+        };
+        tracing::info!(campaign = %started.id, "campaign resumed from its journal");
+        self.announce_start(&handle, &started);
+        *current = Some(handle);
+        Ok(ResumeAnswer::Resumed(started))
+    }
+
+    fn announce_start(&self, handle: &Arc<dyn CampaignHandle>, started: &Started) {
+        let _ = self.inner.events.send(ApiEvent {
+            kind: event_kind::CAMPAIGN_STARTED,
+            data: serde_json::to_value(started).unwrap_or_default(),
+        });
+        // Tell subscribers when it ends, whoever asked it to.
+        let mut outcome = handle.outcome();
+        let events = self.inner.events.clone();
+        let id = started.id.clone();
+        tokio::spawn(async move {
+            let ended = outcome.wait_for(Option::is_some).await.map(|o| o.clone());
+            let outcome = ended.ok().flatten().unwrap_or(serde_json::Value::Null);
+            tracing::info!(campaign = %id, %outcome, "campaign ended");
+            let _ = events.send(ApiEvent {
+                kind: event_kind::CAMPAIGN_ENDED,
+                data: serde_json::json!({ "id": id, "outcome": outcome }),
+            });
+        });
+    }
+
+    /// `POST /campaigns/current/confirm`.
+    pub fn confirm(&self, variant: Option<&str>) -> Result<Accepted, ApiError> {
+        let h = self.active_or_conflict()?;
+        let confirmed = h.confirm(variant).map_err(ApiError::Conflict)?;
+        tracing::info!(campaign = %h.id(), variant = %confirmed, "variant confirmed over the API");
+        Ok(Accepted {
+            ok: true,
+            message: format!("variant {confirmed} confirmed"),
+        })
+    }
+
+    /// `POST /campaigns/current/pause`.
+    pub fn pause(&self) -> Result<Accepted, ApiError> {
+        let h = self.active_or_conflict()?;
+        h.pause();
+        tracing::info!(campaign = %h.id(), "pause requested over the API");
+        Ok(Accepted {
+            ok: true,
+            message: format!("campaign {}: pauses at the end of the current run", h.id()),
+        })
+    }
+
+    /// `POST /campaigns/current/abort`.
+    pub fn abort(&self) -> Result<Accepted, ApiError> {
+        let h = self.active_or_conflict()?;
+        h.abort();
+        tracing::info!(campaign = %h.id(), "abort requested over the API");
+        Ok(Accepted {
+            ok: true,
+            message: format!(
+                "campaign {}: stopping the current run safely now; the campaign stays resumable",
+                h.id()
+            ),
+        })
+    }
+
+    /// The daemon is stopping (SIGTERM): abort the current campaign and wait until its runner
+    /// has stopped the run safely and finished its journal.
+    pub async fn shut_down(&self) {
+        let Some(h) = self.active() else { return };
+        tracing::info!(campaign = %h.id(), "stopping: safe stop of the current run");
+        h.abort();
+        let mut outcome = h.outcome();
+        let _ = outcome.wait_for(Option::is_some).await;
+        tracing::info!(campaign = %h.id(), "stopped; journal finished");
+    }
+
+    /// One line for systemd's `STATUS=`.
+    pub fn status_line(&self) -> String {
+        match self.active() {
+            Some(h) => status_line_of(&h.id(), &h.status()),
+            None => match self.find_interrupted() {
+                Some(i) if i.resumable => format!(
+                    "idle; campaign {} unfinished ({}/{} runs), resumable",
+                    i.id, i.completed_runs, i.total_runs
+                ),
+                _ => "idle".to_string(),
+            },
+        }
+    }
+}
+
+/// What `POST /campaigns/current/resume` did.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ResumeAnswer {
+    Unpaused(Accepted),
+    Resumed(Started),
+}
+
+/// `running campaign X run n/N (phase)` from the runner's status JSON; tolerant of missing
+/// fields, since it only informs.
+pub fn status_line_of(id: &str, status: &serde_json::Value) -> String {
+    let done = status.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
+    let total = status.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+    let phase = status
+        .get("phase")
+        .and_then(|p| p.get("phase"))
+        .and_then(|p| p.as_str())
+        .unwrap_or("starting");
+    format!("running campaign {id}: {done}/{total} runs done, {phase}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn status_line_reads_the_runner_status() {
+        let s = serde_json::json!({"completed": 3, "total_runs": 8, "phase": {"phase": "resting"}});
+        assert_eq!(status_line_of("c1", &s), "running campaign c1: 3/8 runs done, resting");
+        assert_eq!(
+            status_line_of("c1", &serde_json::Value::Null),
+            "running campaign c1: 0/0 runs done, starting"
+        );
+    }
+}

@@ -1,0 +1,28 @@
+//! Daemon mode (`rigd serve`): a long-running process that owns the bench and runs one campaign at
+//! a time, steered over an HTTP/JSON control API on a Unix socket (docs/api.md).
+//!
+//! - [`api`]: the wire types and [`api::ApiError`] (status codes, `{"error": ...}` bodies).
+//! - [`backend`]: what the daemon needs of the campaign runner, as traits.
+//! - [`campaigns`]: those traits over `rigd::campaign` and the simulated bench.
+//! - [`daemon`]: the daemon's state and what each request does to it.
+//! - [`routes`]: the HTTP routes, strict request parsing, size limits, SSE, bearer tokens.
+//! - [`socket`]: the control socket on disk (stale file, 0660, the `rig` group).
+//! - [`server`]: the process lifecycle (listen, READY, watchdog, SIGTERM -> safe stop).
+//! - [`systemd`]: `sd_notify`; [`logging`]: tracing to text, JSON or the journal.
+//! - [`client`]: the client side, used by `rigd start|status|watch|...`.
+
+pub mod api;
+pub mod backend;
+pub mod client;
+pub mod daemon;
+pub mod logging;
+pub mod routes;
+pub mod server;
+pub mod socket;
+pub mod systemd;
+
+pub use api::ApiError;
+pub use backend::{Backend, CampaignHandle, EventSink, StartError};
+pub use client::Client;
+pub use daemon::Daemon;
+pub use server::{Listen, serve};
