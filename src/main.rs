@@ -20,6 +20,11 @@ enum Command {
     Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
+    /// Run as a daemon: own the bench, run one campaign at a time, serve the control API on a
+    /// Unix socket.
+    Serve(rigd::cli::serve::ServeArgs),
+    #[command(flatten)]
+    Client(rigd::cli::client::ClientCommand),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +32,8 @@ fn main() -> ExitCode {
         Command::Check(args) => rigd::cli::check::run(&args),
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
+        Command::Serve(args) => rigd::cli::serve::run(&args),
+        Command::Client(cmd) => rigd::cli::client::run(cmd),
     }
 }
 

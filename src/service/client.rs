@@ -29,6 +29,11 @@ pub enum ClientError {
         socket: PathBuf,
         source: std::io::Error,
     },
+    #[error("{}: cannot read the plan: {source}", path.display())]
+    ReadPlan {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("HTTP: {0}")]
     Http(String),
     /// The daemon answered with an error.
@@ -48,6 +53,7 @@ impl ClientError {
             {
                 2
             }
+            ClientError::ReadPlan { .. } => 2,
             _ => 1,
         }
     }

@@ -3,7 +3,7 @@
 //!
 //! - [`api`]: the wire types and [`api::ApiError`] (status codes, `{"error": ...}` bodies).
 //! - [`backend`]: what the daemon needs of the campaign runner, as traits.
-//! - [`campaigns`]: those traits over `rigd::campaign` and the simulated bench.
+//! - [`unwired`]: the backend used until `rigd::campaign` is wired in (refuses campaigns).
 //! - [`daemon`]: the daemon's state and what each request does to it.
 //! - [`routes`]: the HTTP routes, strict request parsing, size limits, SSE, bearer tokens.
 //! - [`socket`]: the control socket on disk (stale file, 0660, the `rig` group).
@@ -20,6 +20,7 @@ pub mod routes;
 pub mod server;
 pub mod socket;
 pub mod systemd;
+pub mod unwired;
 
 pub use api::ApiError;
 pub use backend::{Backend, CampaignHandle, EventSink, StartError};

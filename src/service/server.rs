@@ -52,7 +52,22 @@ pub async fn serve(daemon: Daemon, listen: Listen) -> Result<(), ServeError> {
         signal: "SIGINT",
         source,
     })?;
+    let signals = async move {
+        tokio::select! {
+            _ = sigterm.recv() => "SIGTERM",
+            _ = sigint.recv() => "SIGINT",
+        }
+    };
+    serve_until(daemon, listen, signals).await
+}
 
+/// [`serve`], stopping when `stop` resolves (to the name of what stopped it, for the log)
+/// instead of on a signal: for tests and embedding.
+pub async fn serve_until(
+    daemon: Daemon,
+    listen: Listen,
+    stop: impl std::future::Future<Output = &'static str>,
+) -> Result<(), ServeError> {
     let (unix, group) = socket::bind(&listen.socket, listen.socket_group.as_deref())?;
     match (group, &listen.socket_group) {
         (Some(GroupOutcome::Set { gid }), Some(name)) => {
@@ -103,10 +118,10 @@ pub async fn serve(daemon: Daemon, listen: Listen) -> Result<(), ServeError> {
     let mut watchdog = tokio::time::interval(watchdog_every.unwrap_or(Duration::from_secs(3600)));
     let mut status_tick = tokio::time::interval(STATUS_EVERY);
     let mut last_status = initial;
+    tokio::pin!(stop);
     let signal_name = loop {
         tokio::select! {
-            _ = sigterm.recv() => break "SIGTERM",
-            _ = sigint.recv() => break "SIGINT",
+            name = &mut stop => break name,
             _ = watchdog.tick(), if watchdog_every.is_some() => systemd::watchdog(),
             _ = status_tick.tick() => {
                 let line = daemon.status_line();

@@ -1,0 +1,331 @@
+//! `rigd start|status|watch|confirm|pause|resume|abort`: the CLI client of the daemon's control
+//! API (`rigd serve`), over its Unix socket (`--socket`, else `$RIGD_SOCKET`, else
+//! `/run/rigd/rigd.sock`). Exit codes: 0 done, 1 the daemon could not be reached or failed, 2 the
+//! daemon refused the request as bad input (a plan with errors, a malformed request).
+
+use std::io::Write;
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use hyper::Method;
+
+use crate::service::api::{Accepted, Started, Status, event_kind};
+use crate::service::client::{Client, ClientError, socket_path};
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct SocketArg {
+    /// The daemon's control socket [default: $RIGD_SOCKET, else /run/rigd/rigd.sock].
+    #[arg(long, global = true)]
+    pub socket: Option<PathBuf>,
+}
+
+/// The client verbs, flattened into `rigd`'s subcommands.
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum ClientCommand {
+    /// Start a campaign on the daemon from a plan file (its contents are sent).
+    Start {
+        plan: PathBuf,
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Show the daemon's status: the campaign, its phase, an unfinished campaign to resume.
+    Status {
+        /// Print the raw JSON status.
+        #[arg(long)]
+        json: bool,
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Follow the current campaign live (progress and events) until it ends.
+    Watch {
+        /// Keep following after the campaign ends (through later campaigns).
+        #[arg(long)]
+        follow: bool,
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Confirm that the variant the campaign waits for is fitted.
+    Confirm {
+        /// The variant fitted; refused unless it is the one awaited (default: the one awaited).
+        variant: Option<String>,
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Pause the campaign at the end of the current run.
+    Pause {
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Resume a paused campaign, or continue the unfinished one the daemon found.
+    Resume {
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+    /// Stop the current run safely now and stop the campaign (it stays resumable).
+    Abort {
+        #[command(flatten)]
+        socket: SocketArg,
+    },
+}
+
+/// Runs a client verb on a small runtime of its own.
+pub fn run(cmd: ClientCommand) -> ExitCode {
+    let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("rigd: cannot start the async runtime: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
+    match runtime.block_on(execute(cmd, &mut std::io::stdout())) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rigd: {e}");
+            ExitCode::from(e.exit_code())
+        }
+    }
+}
+
+fn socket_of(cmd: &ClientCommand) -> PathBuf {
+    let s = match cmd {
+        ClientCommand::Start { socket, .. }
+        | ClientCommand::Status { socket, .. }
+        | ClientCommand::Watch { socket, .. }
+        | ClientCommand::Confirm { socket, .. }
+        | ClientCommand::Pause { socket }
+        | ClientCommand::Resume { socket }
+        | ClientCommand::Abort { socket } => socket.socket.clone(),
+    };
+    socket_path(s)
+}
+
+/// Executes `cmd`, writing what the user reads to `out`.
+pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), ClientError> {
+    let client = Client::new(socket_of(&cmd));
+    let w = |out: &mut dyn Write, line: String| {
+        let _ = writeln!(out, "{line}");
+    };
+    match cmd {
+        ClientCommand::Start { plan, .. } => {
+            let text = std::fs::read_to_string(&plan).map_err(|source| ClientError::ReadPlan {
+                path: plan.clone(),
+                source,
+            })?;
+            let body = serde_json::json!({ "plan": text, "source": plan.display().to_string() });
+            let started: Started = client
+                .request(
+                    Method::POST,
+                    "/campaigns",
+                    Some("application/json"),
+                    body.to_string().into_bytes(),
+                )
+                .await?;
+            w(out, format!("campaign {} started in {}", started.id, started.dir.display()));
+        }
+        ClientCommand::Status { json, .. } => {
+            let (status, bytes) = client
+                .request_raw(Method::GET, "/status", None, Vec::new())
+                .await?;
+            if !status.is_success() {
+                return Err(ClientError::Refused {
+                    status,
+                    message: String::from_utf8_lossy(&bytes).into_owned(),
+                });
+            }
+            if json {
+                w(out, String::from_utf8_lossy(&bytes).into_owned());
+            } else {
+                let s: Status = serde_json::from_slice(&bytes)
+                    .map_err(|e| ClientError::BadAnswer(e.to_string()))?;
+                w(out, render_status(&s));
+            }
+        }
+        ClientCommand::Watch { follow, .. } => watch(&client, follow, out).await?,
+        ClientCommand::Confirm { variant, .. } => {
+            let body = serde_json::json!({ "variant": variant });
+            let a: Accepted = client
+                .request(
+                    Method::POST,
+                    "/campaigns/current/confirm",
+                    Some("application/json"),
+                    body.to_string().into_bytes(),
+                )
+                .await?;
+            w(out, a.message);
+        }
+        ClientCommand::Pause { .. } => {
+            let a: Accepted = client
+                .request(Method::POST, "/campaigns/current/pause", None, Vec::new())
+                .await?;
+            w(out, a.message);
+        }
+        ClientCommand::Abort { .. } => {
+            let a: Accepted = client
+                .request(Method::POST, "/campaigns/current/abort", None, Vec::new())
+                .await?;
+            w(out, a.message);
+        }
+        ClientCommand::Resume { .. } => {
+            let v: serde_json::Value = client
+                .request(Method::POST, "/campaigns/current/resume", None, Vec::new())
+                .await?;
+            match serde_json::from_value::<Started>(v.clone()) {
+                Ok(s) => w(out, format!("campaign {} resumed from its journal in {}", s.id, s.dir.display())),
+                Err(_) => w(
+                    out,
+                    v.get("message").and_then(|m| m.as_str()).unwrap_or("resumed").to_string(),
+                ),
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The status as a few lines for people.
+pub fn render_status(s: &Status) -> String {
+    let mut lines = vec![format!(
+        "rigd {} (pid {}), bench {}, state {}",
+        s.daemon.version,
+        s.daemon.pid,
+        s.daemon.bench,
+        s.daemon.state_dir.display()
+    )];
+    match &s.campaign {
+        Some(c) => {
+            let st = &c.status;
+            let done = st.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
+            let total = st.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+            let state = if c.active { "active" } else { "ended" };
+            lines.push(format!("campaign {} ({state}): {done}/{total} runs done", c.id));
+            if let Some(phase) = st.get("phase") {
+                lines.push(format!("  phase: {}", describe_phase(phase)));
+            }
+            if let Some(eta) = st.get("eta_s").and_then(|v| v.as_f64()).filter(|_| c.active) {
+                lines.push(format!("  time left: {}", hms(eta)));
+            }
+            if let Some(o) = &c.outcome {
+                lines.push(format!("  outcome: {o}"));
+            }
+        }
+        None => lines.push("no campaign started by this daemon".to_string()),
+    }
+    if let Some(i) = &s.interrupted {
+        lines.push(format!(
+            "unfinished campaign {} ({}/{} runs done){}: {}",
+            i.id,
+            i.completed_runs,
+            i.total_runs,
+            if i.resumable { ", resumable with `rigd resume`" } else { ", NOT resumable" },
+            i.detail
+        ));
+    }
+    lines.join("\n")
+}
+
+fn describe_phase(phase: &serde_json::Value) -> String {
+    let name = phase.get("phase").and_then(|p| p.as_str()).unwrap_or("?");
+    let field = |k: &str| phase.get(k).map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string));
+    match name {
+        "awaiting_confirmation" => format!(
+            "waiting for variant {} to be fitted and confirmed (`rigd confirm`)",
+            field("variant").unwrap_or_default()
+        ),
+        "resting" => format!(
+            "resting, {} s left",
+            phase.get("remaining_s").and_then(|v| v.as_f64()).map_or("?".into(), |r| format!("{r:.0}"))
+        ),
+        "running" => format!(
+            "running {} (attempt {})",
+            field("run").unwrap_or_default(),
+            field("attempt").unwrap_or_default()
+        ),
+        other => other.replace('_', " "),
+    }
+}
+
+fn hms(s: f64) -> String {
+    let s = s.max(0.0).round() as u64;
+    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
+}
+
+/// `rigd watch`: a progress bar from status events, one line per journal event.
+async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(), ClientError> {
+    let bar = indicatif::ProgressBar::new(0);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs  {msg}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let mut ended = false;
+    // Lines go above the bar on a TTY; without one the bar hides itself and lines go to `out`
+    // as they come (a log, a test).
+    let mut emit = |line: String| {
+        if bar.is_hidden() {
+            let _ = writeln!(out, "{line}");
+            let _ = out.flush();
+        } else {
+            bar.println(line);
+        }
+    };
+    client
+        .events(|kind, data| {
+            let value: serde_json::Value = serde_json::from_str(data).unwrap_or_default();
+            match kind {
+                "daemon_status" => {
+                    let active = value
+                        .get("campaign")
+                        .and_then(|c| c.get("active"))
+                        .and_then(|a| a.as_bool())
+                        .unwrap_or(false);
+                    if !active && !follow {
+                        emit("no campaign is running".to_string());
+                        ended = true;
+                        return false;
+                    }
+                }
+                event_kind::STATUS => {
+                    let total = value.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+                    let done = value.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
+                    bar.set_length(total);
+                    bar.set_position(done);
+                    if let Some(p) = value.get("phase") {
+                        bar.set_message(describe_phase(p));
+                    }
+                }
+                event_kind::JOURNAL => {
+                    emit(describe_journal(&value));
+                }
+                event_kind::CAMPAIGN_STARTED => {
+                    emit(format!("campaign started: {data}"));
+                }
+                event_kind::CAMPAIGN_ENDED => {
+                    emit(format!(
+                        "campaign ended: {}",
+                        value.get("outcome").map(|o| o.to_string()).unwrap_or_default()
+                    ));
+                    if !follow {
+                        ended = true;
+                        return false;
+                    }
+                }
+                _ => {}
+            }
+            true
+        })
+        .await?;
+    bar.finish_and_clear();
+    if !ended {
+        let _ = writeln!(out, "the daemon closed the event stream");
+    }
+    Ok(())
+}
+
+/// One journal line (`{"t": ..., "event": "run_done", ...}`) as `t event: {fields}`.
+fn describe_journal(entry: &serde_json::Value) -> String {
+    let name = entry.get("event").and_then(|e| e.as_str()).unwrap_or("event");
+    let t = entry.get("t").and_then(|t| t.as_str()).unwrap_or("");
+    let mut fields = entry.as_object().cloned().unwrap_or_default();
+    fields.remove("event");
+    fields.remove("t");
+    fields.remove("type");
+    format!("{t} {name}: {}", serde_json::Value::Object(fields))
+}
