@@ -95,8 +95,8 @@ impl Backend for ScriptedBackend {
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         // Stands in for the plan loader: a syntax error or a missing name is a 422 with its place.
-        let value: toml::Table =
-            toml::from_str(plan_toml).map_err(|e| StartError::Invalid(format!("posted plan: {e}")))?;
+        let value: toml::Table = toml::from_str(plan_toml)
+            .map_err(|e| StartError::Invalid(format!("posted plan: {e}")))?;
         let id = value
             .get("campaign")
             .and_then(|c| c.get("name"))
@@ -104,13 +104,17 @@ impl Backend for ScriptedBackend {
             .ok_or_else(|| StartError::Invalid("posted plan: campaign.name: missing".into()))?
             .to_string();
         let requests = Arc::new(Mutex::new(Requests::default()));
-        let (status_tx, status_rx) = watch::channel(status(&id, 0, serde_json::json!({"phase": "starting"})));
+        let (status_tx, status_rx) =
+            watch::channel(status(&id, 0, serde_json::json!({"phase": "starting"})));
         let (outcome_tx, outcome_rx) = watch::channel(None);
         let (req, run_ms, cid) = (requests.clone(), self.run_ms, id.clone());
         tokio::spawn(async move {
             let publish = |s: serde_json::Value| {
                 status_tx.send_replace(s.clone());
-                let _ = events.send(ApiEvent { kind: event_kind::STATUS, data: s });
+                let _ = events.send(ApiEvent {
+                    kind: event_kind::STATUS,
+                    data: s,
+                });
             };
             let journal = |event: &str| {
                 let _ = events.send(ApiEvent {
@@ -118,7 +122,11 @@ impl Backend for ScriptedBackend {
                     data: serde_json::json!({"t": "now", "event": event}),
                 });
             };
-            publish(status(&cid, 0, serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1"})));
+            publish(status(
+                &cid,
+                0,
+                serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1"}),
+            ));
             let finish = |outcome: &str| {
                 outcome_tx.send_replace(Some(serde_json::json!(outcome)));
             };
@@ -140,7 +148,11 @@ impl Backend for ScriptedBackend {
                     }
                     tokio::time::sleep(Duration::from_millis(10)).await;
                 }
-                publish(status(&cid, n, serde_json::json!({"phase": "running", "run": format!("run-{n}"), "attempt": 1})));
+                publish(status(
+                    &cid,
+                    n,
+                    serde_json::json!({"phase": "running", "run": format!("run-{n}"), "attempt": 1}),
+                ));
                 journal("run_started");
                 for _ in 0..run_ms / 10 {
                     if req.lock().unwrap().abort {
@@ -151,7 +163,11 @@ impl Backend for ScriptedBackend {
                 }
                 journal("run_done");
             }
-            publish(status(&cid, 3, serde_json::json!({"phase": "finished", "outcome": "completed"})));
+            publish(status(
+                &cid,
+                3,
+                serde_json::json!({"phase": "finished", "outcome": "completed"}),
+            ));
             finish("completed");
         });
         Ok(Box::new(Scripted {
@@ -163,8 +179,14 @@ impl Backend for ScriptedBackend {
         }))
     }
 
-    fn resume(&self, _dir: &Path, _events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
-        Err(StartError::Refused("scripted backend: nothing to resume".into()))
+    fn resume(
+        &self,
+        _dir: &Path,
+        _events: EventSink,
+    ) -> Result<Box<dyn CampaignHandle>, StartError> {
+        Err(StartError::Refused(
+            "scripted backend: nothing to resume".into(),
+        ))
     }
 
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String> {
@@ -187,7 +209,10 @@ async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemo
     // Other uids must be able to reach the socket file for the access test to mean anything.
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
     let socket = dir.join("rigd.sock");
-    let backend = ScriptedBackend { root: dir.join("campaigns"), run_ms };
+    let backend = ScriptedBackend {
+        root: dir.join("campaigns"),
+        run_ms,
+    };
     let daemon = Daemon::new(Box::new(backend), dir.clone());
     let listen = Listen {
         socket: socket.clone(),
@@ -209,13 +234,21 @@ async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemo
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    TestDaemon { dir, socket, stop: Some(stop), served }
+    TestDaemon {
+        dir,
+        socket,
+        stop: Some(stop),
+        served,
+    }
 }
 
 impl TestDaemon {
     async fn shut_down(mut self) {
         let _ = self.stop.take().unwrap().send(());
-        tokio::time::timeout(Duration::from_secs(10), self.served).await.unwrap().unwrap();
+        tokio::time::timeout(Duration::from_secs(10), self.served)
+            .await
+            .unwrap()
+            .unwrap();
         assert!(!self.socket.exists(), "the socket file is removed at exit");
         let _ = std::fs::remove_dir_all(&self.dir);
     }
@@ -227,22 +260,36 @@ impl TestDaemon {
 
 /// Runs the client binary (off the runtime's threads).
 async fn rigd(socket: &Path, args: &[&str]) -> Output {
-    let (socket, args): (PathBuf, Vec<String>) =
-        (socket.to_path_buf(), args.iter().map(|s| s.to_string()).collect());
+    let (socket, args): (PathBuf, Vec<String>) = (
+        socket.to_path_buf(),
+        args.iter().map(|s| s.to_string()).collect(),
+    );
     tokio::task::spawn_blocking(move || {
-        Command::new(RIGD).args(&args).arg("--socket").arg(&socket).output().unwrap()
+        Command::new(RIGD)
+            .args(&args)
+            .arg("--socket")
+            .arg(&socket)
+            .output()
+            .unwrap()
     })
     .await
     .unwrap()
 }
 
 fn text(o: &Output) -> String {
-    format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr))
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
 }
 
 async fn wait_phase(client: &Client, phase: &str) {
     for _ in 0..500 {
-        let s: serde_json::Value = client.request(Method::GET, "/status", None, vec![]).await.unwrap();
+        let s: serde_json::Value = client
+            .request(Method::GET, "/status", None, vec![])
+            .await
+            .unwrap();
         if s["campaign"]["status"]["phase"]["phase"] == phase {
             return;
         }
@@ -251,27 +298,135 @@ async fn wait_phase(client: &Client, phase: &str) {
     panic!("phase {phase} never reached");
 }
 
+/// method, path, content type, body, expected status, expected part of the message.
+type Case = (
+    Method,
+    &'static str,
+    Option<&'static str>,
+    Vec<u8>,
+    StatusCode,
+    &'static str,
+);
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
     let d = start_daemon("malformed", 50, None).await;
     let c = d.client();
     let json = Some("application/json");
     let toml = Some("application/toml");
-    let cases: Vec<(Method, &str, Option<&str>, Vec<u8>, StatusCode, &str)> = vec![
-        (Method::POST, "/campaigns", json, b"{\"plan\": ".to_vec(), StatusCode::BAD_REQUEST, "EOF while parsing"),
-        (Method::POST, "/campaigns", json, b"{\"plan\": \"x\", \"force\": true}".to_vec(), StatusCode::BAD_REQUEST, "unknown field `force`"),
-        (Method::POST, "/campaigns", json, b"{\"plan\": 3}".to_vec(), StatusCode::BAD_REQUEST, "invalid type"),
-        (Method::POST, "/campaigns", toml, vec![b'#'; MAX_BODY_BYTES + 1], StatusCode::PAYLOAD_TOO_LARGE, "262144 byte limit"),
-        (Method::POST, "/campaigns", Some("image/png"), b"x".to_vec(), StatusCode::UNSUPPORTED_MEDIA_TYPE, "image/png"),
-        (Method::POST, "/campaigns", None, b"x".to_vec(), StatusCode::UNSUPPORTED_MEDIA_TYPE, "no Content-Type"),
-        (Method::POST, "/campaigns", toml, vec![0xff, 0xfe], StatusCode::BAD_REQUEST, "not UTF-8"),
-        (Method::POST, "/campaigns", toml, b"[campaign]\nname = \n".to_vec(), StatusCode::UNPROCESSABLE_ENTITY, "line 2, column 8"),
-        (Method::POST, "/campaigns", toml, b"[campaign]\nrepeats = 2\n".to_vec(), StatusCode::UNPROCESSABLE_ENTITY, "campaign.name: missing"),
-        (Method::POST, "/campaigns/current/confirm", json, b"{\"variant\": \"v1\", \"x\": 1}".to_vec(), StatusCode::BAD_REQUEST, "unknown field `x`"),
-        (Method::POST, "/campaigns/current/pause", json, b"{\"now\": true}".to_vec(), StatusCode::BAD_REQUEST, "unknown field(s) `now`"),
-        (Method::POST, "/campaigns/current/pause", None, vec![], StatusCode::CONFLICT, "no campaign is running"),
-        (Method::GET, "/campaigns/current/abort", None, vec![], StatusCode::METHOD_NOT_ALLOWED, "GET is not allowed"),
-        (Method::GET, "/nothing/here", None, vec![], StatusCode::NOT_FOUND, "/nothing/here"),
+    let cases: Vec<Case> = vec![
+        (
+            Method::POST,
+            "/campaigns",
+            json,
+            b"{\"plan\": ".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "EOF while parsing",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            json,
+            b"{\"plan\": \"x\", \"force\": true}".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "unknown field `force`",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            json,
+            b"{\"plan\": 3}".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "invalid type",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            toml,
+            vec![b'#'; MAX_BODY_BYTES + 1],
+            StatusCode::PAYLOAD_TOO_LARGE,
+            "262144 byte limit",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            Some("image/png"),
+            b"x".to_vec(),
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "image/png",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            None,
+            b"x".to_vec(),
+            StatusCode::UNSUPPORTED_MEDIA_TYPE,
+            "no Content-Type",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            toml,
+            vec![0xff, 0xfe],
+            StatusCode::BAD_REQUEST,
+            "not UTF-8",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            toml,
+            b"[campaign]\nname = \n".to_vec(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "line 2, column 8",
+        ),
+        (
+            Method::POST,
+            "/campaigns",
+            toml,
+            b"[campaign]\nrepeats = 2\n".to_vec(),
+            StatusCode::UNPROCESSABLE_ENTITY,
+            "campaign.name: missing",
+        ),
+        (
+            Method::POST,
+            "/campaigns/current/confirm",
+            json,
+            b"{\"variant\": \"v1\", \"x\": 1}".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "unknown field `x`",
+        ),
+        (
+            Method::POST,
+            "/campaigns/current/pause",
+            json,
+            b"{\"now\": true}".to_vec(),
+            StatusCode::BAD_REQUEST,
+            "unknown field(s) `now`",
+        ),
+        (
+            Method::POST,
+            "/campaigns/current/pause",
+            None,
+            vec![],
+            StatusCode::CONFLICT,
+            "no campaign is running",
+        ),
+        (
+            Method::GET,
+            "/campaigns/current/abort",
+            None,
+            vec![],
+            StatusCode::METHOD_NOT_ALLOWED,
+            "GET is not allowed",
+        ),
+        (
+            Method::GET,
+            "/nothing/here",
+            None,
+            vec![],
+            StatusCode::NOT_FOUND,
+            "/nothing/here",
+        ),
     ];
     for (method, path, ct, body, want, message) in cases {
         let (status, bytes) = c.request_raw(method.clone(), path, ct, body).await.unwrap();
@@ -279,9 +434,15 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
             .unwrap_or_else(|e| panic!("{method} {path}: not JSON ({e}): {bytes:?}"));
         let error = answer["error"].as_str().unwrap_or_default();
         assert_eq!(status, want, "{method} {path}: {error}");
-        assert!(error.contains(message), "{method} {path}: `{error}` lacks `{message}`");
+        assert!(
+            error.contains(message),
+            "{method} {path}: `{error}` lacks `{message}`"
+        );
         // Still alive and answering after each.
-        let (ok, _) = c.request_raw(Method::GET, "/status", None, vec![]).await.unwrap();
+        let (ok, _) = c
+            .request_raw(Method::GET, "/status", None, vec![])
+            .await
+            .unwrap();
         assert_eq!(ok, StatusCode::OK);
     }
     // A chunked body with no Content-Length is cut off at the limit too (curl-like raw request).
@@ -291,9 +452,18 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
         s.write_all(b"POST /campaigns HTTP/1.1\r\nHost: rigd\r\nContent-Type: application/toml\r\nTransfer-Encoding: chunked\r\n\r\n").await.unwrap();
         let chunk = vec![b'#'; 64 * 1024];
         for _ in 0..5 {
-            if s.write_all(format!("{:x}\r\n", chunk.len()).as_bytes()).await.is_err() { break; }
-            if s.write_all(&chunk).await.is_err() { break; }
-            if s.write_all(b"\r\n").await.is_err() { break; }
+            if s.write_all(format!("{:x}\r\n", chunk.len()).as_bytes())
+                .await
+                .is_err()
+            {
+                break;
+            }
+            if s.write_all(&chunk).await.is_err() {
+                break;
+            }
+            if s.write_all(b"\r\n").await.is_err() {
+                break;
+            }
         }
         let mut answer = vec![0u8; 4096];
         let n = s.read(&mut answer).await.unwrap();
@@ -306,7 +476,10 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
         let mut s = tokio::net::UnixStream::connect(&d.socket).await.unwrap();
         s.write_all(b"\x00\x01\x02 not http\r\n\r\n").await.unwrap();
     }
-    let (ok, _) = c.request_raw(Method::GET, "/status", None, vec![]).await.unwrap();
+    let (ok, _) = c
+        .request_raw(Method::GET, "/status", None, vec![])
+        .await
+        .unwrap();
     assert_eq!(ok, StatusCode::OK);
     d.shut_down().await;
 }
@@ -334,30 +507,59 @@ async fn the_cli_client_drives_a_campaign() {
     assert!(out.status.success(), "{}", text(&out));
     assert!(text(&out).contains("campaign c1 started"), "{}", text(&out));
     let out = rigd(&d.socket, &["start", plan.to_str().unwrap()]).await;
-    assert_eq!(out.status.code(), Some(1), "a second campaign is a conflict: {}", text(&out));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "a second campaign is a conflict: {}",
+        text(&out)
+    );
     assert!(text(&out).contains("is running"), "{}", text(&out));
 
     wait_phase(&d.client(), "awaiting_confirmation").await;
     let out = rigd(&d.socket, &["status"]).await;
-    assert!(text(&out).contains("waiting for variant v1"), "{}", text(&out));
+    assert!(
+        text(&out).contains("waiting for variant v1"),
+        "{}",
+        text(&out)
+    );
     let out = rigd(&d.socket, &["confirm", "v2"]).await;
-    assert!(!out.status.success() && text(&out).contains("waiting for `v1`"), "{}", text(&out));
+    assert!(
+        !out.status.success() && text(&out).contains("waiting for `v1`"),
+        "{}",
+        text(&out)
+    );
     let out = rigd(&d.socket, &["confirm"]).await;
-    assert!(out.status.success() && text(&out).contains("variant v1 confirmed"), "{}", text(&out));
+    assert!(
+        out.status.success() && text(&out).contains("variant v1 confirmed"),
+        "{}",
+        text(&out)
+    );
 
     wait_phase(&d.client(), "running").await;
     let out = rigd(&d.socket, &["pause"]).await;
     assert!(out.status.success(), "{}", text(&out));
     wait_phase(&d.client(), "paused").await;
     let out = rigd(&d.socket, &["resume"]).await;
-    assert!(out.status.success() && text(&out).contains("resumed"), "{}", text(&out));
+    assert!(
+        out.status.success() && text(&out).contains("resumed"),
+        "{}",
+        text(&out)
+    );
     wait_phase(&d.client(), "running").await;
     let out = rigd(&d.socket, &["abort"]).await;
-    assert!(out.status.success() && text(&out).contains("stopping the current run"), "{}", text(&out));
+    assert!(
+        out.status.success() && text(&out).contains("stopping the current run"),
+        "{}",
+        text(&out)
+    );
 
     let mut ended = false;
     for _ in 0..300 {
-        let s: serde_json::Value = d.client().request(Method::GET, "/status", None, vec![]).await.unwrap();
+        let s: serde_json::Value = d
+            .client()
+            .request(Method::GET, "/status", None, vec![])
+            .await
+            .unwrap();
         if s["campaign"]["active"] == false {
             assert_eq!(s["campaign"]["outcome"], "stopped_by_operator");
             ended = true;
@@ -374,7 +576,13 @@ async fn the_cli_client_drives_a_campaign() {
     d.shut_down().await;
     let watched = watch.await.unwrap();
     let w = text(&watched);
-    for expected in ["campaign started", "variant_confirmed", "run_started", "run_failed", "campaign ended: \"stopped_by_operator\""] {
+    for expected in [
+        "campaign started",
+        "variant_confirmed",
+        "run_started",
+        "run_failed",
+        "campaign ended: \"stopped_by_operator\"",
+    ] {
         assert!(w.contains(expected), "watch output lacks {expected}:\n{w}");
     }
 }

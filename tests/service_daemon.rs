@@ -4,7 +4,7 @@
 
 use std::os::unix::fs::MetadataExt;
 use std::os::unix::net::UnixDatagram;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
@@ -18,7 +18,7 @@ fn tmp(name: &str) -> PathBuf {
     dir
 }
 
-fn serve(dir: &PathBuf, notify: Option<&PathBuf>) -> Child {
+fn serve(dir: &Path, notify: Option<&PathBuf>) -> Child {
     let mut cmd = Command::new(RIGD);
     cmd.args(["serve", "--sim", "--config", CONFIG, "--state-dir"])
         .arg(dir.join("state"))
@@ -59,7 +59,12 @@ fn a_bad_config_exits_78() {
         .arg(dir.join("rigd.sock"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(78), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(78),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(String::from_utf8_lossy(&out.stderr).contains("rig.toml"));
     assert!(!dir.join("rigd.sock").exists());
 }
@@ -69,29 +74,53 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
     let dir = tmp("notify");
     let notify_path = dir.join("notify.sock");
     let notify = UnixDatagram::bind(&notify_path).unwrap();
-    notify.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+    notify
+        .set_read_timeout(Some(Duration::from_secs(20)))
+        .unwrap();
     let mut child = serve(&dir, Some(&notify_path));
     let mut messages = Vec::new();
     let mut buf = [0u8; 4096];
     // READY first, then at least two watchdog pings (every 100 ms for a 300 ms watchdog).
-    while messages.iter().filter(|m: &&String| m.contains("WATCHDOG=1")).count() < 2 {
-        let n = notify.recv(&mut buf).expect("no sd_notify message from rigd");
+    while messages
+        .iter()
+        .filter(|m: &&String| m.contains("WATCHDOG=1"))
+        .count()
+        < 2
+    {
+        let n = notify
+            .recv(&mut buf)
+            .expect("no sd_notify message from rigd");
         messages.push(String::from_utf8_lossy(&buf[..n]).into_owned());
     }
-    assert!(messages[0].contains("READY=1") && messages[0].contains("STATUS=idle"), "{messages:?}");
+    assert!(
+        messages[0].contains("READY=1") && messages[0].contains("STATUS=idle"),
+        "{messages:?}"
+    );
     let socket = dir.join("rigd.sock");
-    assert_eq!(std::fs::symlink_metadata(&socket).unwrap().mode() & 0o777, 0o660);
-    let status = Command::new(RIGD).args(["status", "--socket"]).arg(&socket).output().unwrap();
+    assert_eq!(
+        std::fs::symlink_metadata(&socket).unwrap().mode() & 0o777,
+        0o660
+    );
+    let status = Command::new(RIGD)
+        .args(["status", "--socket"])
+        .arg(&socket)
+        .output()
+        .unwrap();
     assert!(status.status.success());
     assert!(String::from_utf8_lossy(&status.stdout).contains("bench simulated"));
 
-    let killed = Command::new("kill").args(["-TERM", &child.id().to_string()]).status().unwrap();
+    let killed = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
     assert!(killed.success());
     let exit = wait_exit(&mut child, Duration::from_secs(20));
     assert_eq!(exit.code(), Some(0));
     assert!(!socket.exists(), "the socket is removed at exit");
     let mut rest = Vec::new();
-    notify.set_read_timeout(Some(Duration::from_millis(200))).unwrap();
+    notify
+        .set_read_timeout(Some(Duration::from_millis(200)))
+        .unwrap();
     while let Ok(n) = notify.recv(&mut buf) {
         rest.push(String::from_utf8_lossy(&buf[..n]).into_owned());
     }
@@ -110,7 +139,10 @@ fn a_killed_daemons_socket_is_taken_over() {
     }
     // A second daemon on the same socket is refused while the first lives...
     let mut second = serve(&dir, None);
-    assert_eq!(wait_exit(&mut second, Duration::from_secs(20)).code(), Some(1));
+    assert_eq!(
+        wait_exit(&mut second, Duration::from_secs(20)).code(),
+        Some(1)
+    );
     // ...and after SIGKILL (socket file left behind) a new one takes over.
     first.kill().unwrap();
     first.wait().unwrap();

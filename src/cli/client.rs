@@ -70,7 +70,10 @@ pub enum ClientCommand {
 
 /// Runs a client verb on a small runtime of its own.
 pub fn run(cmd: ClientCommand) -> ExitCode {
-    let runtime = match tokio::runtime::Builder::new_current_thread().enable_all().build() {
+    let runtime = match tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .build()
+    {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("rigd: cannot start the async runtime: {e}");
@@ -120,7 +123,14 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                     body.to_string().into_bytes(),
                 )
                 .await?;
-            w(out, format!("campaign {} started in {}", started.id, started.dir.display()));
+            w(
+                out,
+                format!(
+                    "campaign {} started in {}",
+                    started.id,
+                    started.dir.display()
+                ),
+            );
         }
         ClientCommand::Status { json, .. } => {
             let (status, bytes) = client
@@ -170,10 +180,20 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                 .request(Method::POST, "/campaigns/current/resume", None, Vec::new())
                 .await?;
             match serde_json::from_value::<Started>(v.clone()) {
-                Ok(s) => w(out, format!("campaign {} resumed from its journal in {}", s.id, s.dir.display())),
+                Ok(s) => w(
+                    out,
+                    format!(
+                        "campaign {} resumed from its journal in {}",
+                        s.id,
+                        s.dir.display()
+                    ),
+                ),
                 Err(_) => w(
                     out,
-                    v.get("message").and_then(|m| m.as_str()).unwrap_or("resumed").to_string(),
+                    v.get("message")
+                        .and_then(|m| m.as_str())
+                        .unwrap_or("resumed")
+                        .to_string(),
                 ),
             }
         }
@@ -196,11 +216,18 @@ pub fn render_status(s: &Status) -> String {
             let done = st.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
             let total = st.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
             let state = if c.active { "active" } else { "ended" };
-            lines.push(format!("campaign {} ({state}): {done}/{total} runs done", c.id));
+            lines.push(format!(
+                "campaign {} ({state}): {done}/{total} runs done",
+                c.id
+            ));
             if let Some(phase) = st.get("phase") {
                 lines.push(format!("  phase: {}", describe_phase(phase)));
             }
-            if let Some(eta) = st.get("eta_s").and_then(|v| v.as_f64()).filter(|_| c.active) {
+            if let Some(eta) = st
+                .get("eta_s")
+                .and_then(|v| v.as_f64())
+                .filter(|_| c.active)
+            {
                 lines.push(format!("  time left: {}", hms(eta)));
             }
             if let Some(o) = &c.outcome {
@@ -215,7 +242,11 @@ pub fn render_status(s: &Status) -> String {
             i.id,
             i.completed_runs,
             i.total_runs,
-            if i.resumable { ", resumable with `rigd resume`" } else { ", NOT resumable" },
+            if i.resumable {
+                ", resumable with `rigd resume`"
+            } else {
+                ", NOT resumable"
+            },
             i.detail
         ));
     }
@@ -224,7 +255,11 @@ pub fn render_status(s: &Status) -> String {
 
 fn describe_phase(phase: &serde_json::Value) -> String {
     let name = phase.get("phase").and_then(|p| p.as_str()).unwrap_or("?");
-    let field = |k: &str| phase.get(k).map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string));
+    let field = |k: &str| {
+        phase
+            .get(k)
+            .map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string))
+    };
     match name {
         "awaiting_confirmation" => format!(
             "waiting for variant {} to be fitted and confirmed (`rigd confirm`)",
@@ -232,7 +267,10 @@ fn describe_phase(phase: &serde_json::Value) -> String {
         ),
         "resting" => format!(
             "resting, {} s left",
-            phase.get("remaining_s").and_then(|v| v.as_f64()).map_or("?".into(), |r| format!("{r:.0}"))
+            phase
+                .get("remaining_s")
+                .and_then(|v| v.as_f64())
+                .map_or("?".into(), |r| format!("{r:.0}"))
         ),
         "running" => format!(
             "running {} (attempt {})",
@@ -283,7 +321,10 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
                     }
                 }
                 event_kind::STATUS => {
-                    let total = value.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+                    let total = value
+                        .get("total_runs")
+                        .and_then(|v| v.as_u64())
+                        .unwrap_or(0);
                     let done = value.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
                     bar.set_length(total);
                     bar.set_position(done);
@@ -300,7 +341,10 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
                 event_kind::CAMPAIGN_ENDED => {
                     emit(format!(
                         "campaign ended: {}",
-                        value.get("outcome").map(|o| o.to_string()).unwrap_or_default()
+                        value
+                            .get("outcome")
+                            .map(|o| o.to_string())
+                            .unwrap_or_default()
                     ));
                     if !follow {
                         ended = true;
@@ -321,7 +365,10 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
 
 /// One journal line (`{"t": ..., "event": "run_done", ...}`) as `t event: {fields}`.
 fn describe_journal(entry: &serde_json::Value) -> String {
-    let name = entry.get("event").and_then(|e| e.as_str()).unwrap_or("event");
+    let name = entry
+        .get("event")
+        .and_then(|e| e.as_str())
+        .unwrap_or("event");
     let t = entry.get("t").and_then(|t| t.as_str()).unwrap_or("");
     let mut fields = entry.as_object().cloned().unwrap_or_default();
     fields.remove("event");

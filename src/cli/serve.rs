@@ -64,7 +64,9 @@ pub enum ServeSetupError {
 
 /// The TCP listener's address and token, checked.
 pub fn tcp_listen(args: &ServeArgs) -> Result<Option<(SocketAddr, String)>, ServeSetupError> {
-    let Some(addr) = args.listen else { return Ok(None) };
+    let Some(addr) = args.listen else {
+        return Ok(None);
+    };
     if !addr.ip().is_loopback() && !args.allow_remote {
         return Err(ServeSetupError::NotLoopback(addr));
     }
@@ -77,7 +79,10 @@ pub fn tcp_listen(args: &ServeArgs) -> Result<Option<(SocketAddr, String)>, Serv
     if token.len() < 16 {
         return Err(ServeSetupError::Token {
             path,
-            why: format!("the token is {} characters; at least 16 are required", token.len()),
+            why: format!(
+                "the token is {} characters; at least 16 are required",
+                token.len()
+            ),
         });
     }
     Ok(Some((addr, token)))

@@ -82,7 +82,9 @@ impl Client {
         &self.socket
     }
 
-    async fn connect(&self) -> Result<hyper::client::conn::http1::SendRequest<Full<Bytes>>, ClientError> {
+    async fn connect(
+        &self,
+    ) -> Result<hyper::client::conn::http1::SendRequest<Full<Bytes>>, ClientError> {
         let stream = tokio::net::UnixStream::connect(&self.socket)
             .await
             .map_err(|source| match source.kind() {
@@ -191,7 +193,9 @@ impl Client {
         let mut parser = SseParser::default();
         while let Some(frame) = body.frame().await {
             let frame = frame.map_err(|e| ClientError::Http(e.to_string()))?;
-            let Ok(data) = frame.into_data() else { continue };
+            let Ok(data) = frame.into_data() else {
+                continue;
+            };
             for (kind, data) in parser.push(&data) {
                 if !on_event(&kind, &data) {
                     return Ok(());
@@ -222,7 +226,11 @@ impl SseParser {
             if line.is_empty() {
                 if !self.data.is_empty() {
                     let kind = std::mem::take(&mut self.event);
-                    let kind = if kind.is_empty() { "message".to_string() } else { kind };
+                    let kind = if kind.is_empty() {
+                        "message".to_string()
+                    } else {
+                        kind
+                    };
                     out.push((kind, self.data.join("\n")));
                     self.data.clear();
                 }

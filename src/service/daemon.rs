@@ -10,7 +10,8 @@ use std::time::Instant;
 use tokio::sync::{broadcast, watch};
 
 use super::api::{
-    Accepted, ApiError, ApiEvent, CampaignInfo, DaemonInfo, Interrupted, Started, Status, event_kind,
+    Accepted, ApiError, ApiEvent, CampaignInfo, DaemonInfo, Interrupted, Started, Status,
+    event_kind,
 };
 use super::backend::{Backend, CampaignHandle, StartError};
 
@@ -88,7 +89,8 @@ impl Daemon {
     }
 
     fn active_or_conflict(&self) -> Result<Arc<dyn CampaignHandle>, ApiError> {
-        self.active().ok_or_else(|| ApiError::Conflict("no campaign is running".into()))
+        self.active()
+            .ok_or_else(|| ApiError::Conflict("no campaign is running".into()))
     }
 
     pub fn status(&self) -> Status {
@@ -173,11 +175,16 @@ impl Daemon {
             h.resume();
             return Ok(ResumeAnswer::Unpaused(Accepted {
                 ok: true,
-                message: format!("campaign {}: resumed (no pause is pending any more)", h.id()),
+                message: format!(
+                    "campaign {}: resumed (no pause is pending any more)",
+                    h.id()
+                ),
             }));
         }
         let Some(found) = self.find_interrupted() else {
-            return Err(ApiError::Conflict("no campaign is paused or unfinished".into()));
+            return Err(ApiError::Conflict(
+                "no campaign is paused or unfinished".into(),
+            ));
         };
         if !found.resumable {
             return Err(ApiError::Conflict(format!(
@@ -293,8 +300,14 @@ pub enum ResumeAnswer {
 /// `running campaign X run n/N (phase)` from the runner's status JSON; tolerant of missing
 /// fields, since it only informs.
 pub fn status_line_of(id: &str, status: &serde_json::Value) -> String {
-    let done = status.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
-    let total = status.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+    let done = status
+        .get("completed")
+        .and_then(|v| v.as_u64())
+        .unwrap_or(0);
+    let total = status
+        .get("total_runs")
+        .and_then(|v| v.as_u64())
+        .unwrap_or(0);
     let phase = status
         .get("phase")
         .and_then(|p| p.get("phase"))
@@ -310,7 +323,10 @@ mod tests {
     #[test]
     fn status_line_reads_the_runner_status() {
         let s = serde_json::json!({"completed": 3, "total_runs": 8, "phase": {"phase": "resting"}});
-        assert_eq!(status_line_of("c1", &s), "running campaign c1: 3/8 runs done, resting");
+        assert_eq!(
+            status_line_of("c1", &s),
+            "running campaign c1: 3/8 runs done, resting"
+        );
         assert_eq!(
             status_line_of("c1", &serde_json::Value::Null),
             "running campaign c1: 0/0 runs done, starting"

@@ -37,7 +37,11 @@ pub fn init(format: LogFormat) -> Option<String> {
             .try_init(),
         LogFormat::Json => tracing_subscriber::registry()
             .with(filter())
-            .with(tracing_subscriber::fmt::layer().json().with_writer(std::io::stderr))
+            .with(
+                tracing_subscriber::fmt::layer()
+                    .json()
+                    .with_writer(std::io::stderr),
+            )
             .try_init(),
         LogFormat::Journald => match tracing_journald::layer() {
             Ok(layer) => tracing_subscriber::registry()

@@ -91,13 +91,15 @@ async fn read_body(headers: &HeaderMap, body: Body) -> Result<Bytes, ApiError> {
     if declared.is_some_and(|n| n > MAX_BODY_BYTES as u64) {
         return Err(too_large);
     }
-    axum::body::to_bytes(body, MAX_BODY_BYTES).await.map_err(|e| {
-        if is_length_limit(&e) {
-            too_large
-        } else {
-            ApiError::BadRequest(format!("cannot read the request body: {e}"))
-        }
-    })
+    axum::body::to_bytes(body, MAX_BODY_BYTES)
+        .await
+        .map_err(|e| {
+            if is_length_limit(&e) {
+                too_large
+            } else {
+                ApiError::BadRequest(format!("cannot read the request body: {e}"))
+            }
+        })
 }
 
 fn is_length_limit(e: &axum::Error) -> bool {
@@ -116,7 +118,13 @@ fn media_type(headers: &HeaderMap) -> Option<String> {
     headers
         .get(header::CONTENT_TYPE)
         .and_then(|v| v.to_str().ok())
-        .map(|v| v.split(';').next().unwrap_or("").trim().to_ascii_lowercase())
+        .map(|v| {
+            v.split(';')
+                .next()
+                .unwrap_or("")
+                .trim()
+                .to_ascii_lowercase()
+        })
 }
 
 /// Parses a JSON body strictly; an empty body is `T::default()` when `empty_ok`.
@@ -210,7 +218,10 @@ async fn no_body(headers: &HeaderMap, body: Body) -> Result<(), ApiError> {
         serde_json::Value::Object(m) if m.is_empty() => Ok(()),
         serde_json::Value::Object(m) => Err(ApiError::BadRequest(format!(
             "request body: unknown field(s) {}: this request takes no body",
-            m.keys().map(|k| format!("`{k}`")).collect::<Vec<_>>().join(", ")
+            m.keys()
+                .map(|k| format!("`{k}`"))
+                .collect::<Vec<_>>()
+                .join(", ")
         ))),
         _ => Err(ApiError::BadRequest("this request takes no body".into())),
     }

@@ -29,7 +29,10 @@ pub enum ServeError {
     #[error(transparent)]
     Socket(#[from] SocketError),
     #[error("--listen {addr}: {source}")]
-    Tcp { addr: SocketAddr, source: std::io::Error },
+    Tcp {
+        addr: SocketAddr,
+        source: std::io::Error,
+    },
     #[error("cannot install the {signal} handler: {source}")]
     Signal {
         signal: &'static str,
@@ -87,7 +90,10 @@ pub async fn serve_until(
         Some((addr, token)) => {
             let l = tokio::net::TcpListener::bind(addr)
                 .await
-                .map_err(|source| ServeError::Tcp { addr: *addr, source })?;
+                .map_err(|source| ServeError::Tcp {
+                    addr: *addr,
+                    source,
+                })?;
             tracing::warn!(%addr, "TCP listener (bearer token required)");
             Some((l, token.clone()))
         }
@@ -101,8 +107,8 @@ pub async fn serve_until(
             let _ = c.wait_for(|c| *c).await;
         }
     };
-    let unix_server = axum::serve(unix, routes::router(daemon.clone()))
-        .with_graceful_shutdown(shutdown());
+    let unix_server =
+        axum::serve(unix, routes::router(daemon.clone())).with_graceful_shutdown(shutdown());
     let unix_task = tokio::spawn(async move { unix_server.await });
     let tcp_task = tcp.map(|(l, token)| {
         let server = axum::serve(l, routes::router_with_token(daemon.clone(), token))

@@ -89,7 +89,8 @@ pub fn bind(
     // bind(2) does not follow a symlink, but the chmod below would: check that what is at the
     // path is still a socket (the runtime directory is 0750 and ours, so this is belt and
     // braces).
-    let meta = std::fs::symlink_metadata(path).map_err(|e| io_err("look at the bound socket", e))?;
+    let meta =
+        std::fs::symlink_metadata(path).map_err(|e| io_err("look at the bound socket", e))?;
     if !meta.file_type().is_socket() {
         return Err(SocketError::NotASocket {
             path: path.to_path_buf(),

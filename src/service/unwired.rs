@@ -22,11 +22,20 @@ impl Backend for Unwired {
         self.bench.clone()
     }
 
-    fn start(&self, _plan: &str, _source: &str, _events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
+    fn start(
+        &self,
+        _plan: &str,
+        _source: &str,
+        _events: EventSink,
+    ) -> Result<Box<dyn CampaignHandle>, StartError> {
         Err(StartError::Refused(WHY.into()))
     }
 
-    fn resume(&self, _dir: &Path, _events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
+    fn resume(
+        &self,
+        _dir: &Path,
+        _events: EventSink,
+    ) -> Result<Box<dyn CampaignHandle>, StartError> {
         Err(StartError::Refused(WHY.into()))
     }
 
