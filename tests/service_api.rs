@@ -342,14 +342,6 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
         (
             Method::POST,
             "/campaigns",
-            toml,
-            vec![b'#'; MAX_BODY_BYTES + 1],
-            StatusCode::PAYLOAD_TOO_LARGE,
-            "262144 byte limit",
-        ),
-        (
-            Method::POST,
-            "/campaigns",
             Some("image/png"),
             b"x".to_vec(),
             StatusCode::UNSUPPORTED_MEDIA_TYPE,
@@ -445,25 +437,36 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
             .unwrap();
         assert_eq!(ok, StatusCode::OK);
     }
-    // A chunked body with no Content-Length is cut off at the limit too (curl-like raw request).
+    // A body declared larger than the limit is refused before it is read (raw request: the
+    // answer comes while the client is still sending, which an ordinary client may not read).
+    let raw = {
+        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        let mut s = tokio::net::UnixStream::connect(&d.socket).await.unwrap();
+        let head = format!(
+            "POST /campaigns HTTP/1.1\r\nHost: rigd\r\nContent-Type: application/toml\r\nContent-Length: {}\r\n\r\n#",
+            MAX_BODY_BYTES + 1
+        );
+        s.write_all(head.as_bytes()).await.unwrap();
+        let mut answer = vec![0u8; 4096];
+        let n = s.read(&mut answer).await.unwrap();
+        String::from_utf8_lossy(&answer[..n]).into_owned()
+    };
+    assert!(raw.starts_with("HTTP/1.1 413"), "{raw}");
+    assert!(raw.contains("262144 byte limit"), "{raw}");
+    // A chunked body with no Content-Length is cut off at the limit too.
     let raw = {
         use tokio::io::{AsyncReadExt, AsyncWriteExt};
         let mut s = tokio::net::UnixStream::connect(&d.socket).await.unwrap();
         s.write_all(b"POST /campaigns HTTP/1.1\r\nHost: rigd\r\nContent-Type: application/toml\r\nTransfer-Encoding: chunked\r\n\r\n").await.unwrap();
-        let chunk = vec![b'#'; 64 * 1024];
-        for _ in 0..5 {
-            if s.write_all(format!("{:x}\r\n", chunk.len()).as_bytes())
+        // Exactly one byte over the limit and no terminating chunk: the daemon has read all that
+        // was sent when it answers, so the answer is not lost to a reset.
+        let chunk = vec![b'#'; MAX_BODY_BYTES / 4];
+        for part in [&chunk[..], &chunk[..], &chunk[..], &chunk[..], b"#"] {
+            s.write_all(format!("{:x}\r\n", part.len()).as_bytes())
                 .await
-                .is_err()
-            {
-                break;
-            }
-            if s.write_all(&chunk).await.is_err() {
-                break;
-            }
-            if s.write_all(b"\r\n").await.is_err() {
-                break;
-            }
+                .unwrap();
+            s.write_all(part).await.unwrap();
+            s.write_all(b"\r\n").await.unwrap();
         }
         let mut answer = vec![0u8; 4096];
         let n = s.read(&mut answer).await.unwrap();
