@@ -4,3 +4,4 @@
 pub mod cli;
 pub mod record;
 pub mod report;
+pub mod service;

@@ -22,6 +22,11 @@ enum Command {
     Export(rigd::cli::export::ExportArgs),
     /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
     Report(rigd::cli::report::ReportArgs),
+    /// Run as a daemon: own the bench, run one campaign at a time, serve the control API on a
+    /// Unix socket.
+    Serve(rigd::cli::serve::ServeArgs),
+    #[command(flatten)]
+    Client(rigd::cli::client::ClientCommand),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +35,8 @@ fn main() -> ExitCode {
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
         Command::Report(args) => report(&args),
+        Command::Serve(args) => rigd::cli::serve::run(&args),
+        Command::Client(cmd) => rigd::cli::client::run(cmd),
     }
 }
 
