@@ -309,3 +309,124 @@ impl ActuatorController {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rig_core::config::Range;
+
+    fn limits() -> ActuatorLimits {
+        ActuatorLimits {
+            stroke_mm: 600.0,
+            travel_mm: Range {
+                min: -290.0,
+                max: 290.0,
+            },
+            home_position_mm: 0.0,
+            max_velocity_mps: 1.0,
+            max_acceleration_mps2: 30.0,
+            ramp_velocity_mps: 0.02,
+            following_error_limit_mm: 10.0,
+            command_watchdog_ms: 20,
+        }
+    }
+
+    fn cmd(setpoint_mm: f64, enable: bool, alive_counter: u8) -> ActuatorCmd {
+        ActuatorCmd {
+            position_setpoint_mm: setpoint_mm,
+            enable,
+            fault_reset: false,
+            mode: ActuatorMode::Position,
+            alive_counter,
+        }
+    }
+
+    fn enabled() -> ActuatorController {
+        let mut a = ActuatorController::new(&limits(), ServoParams::default(), 16);
+        a.receive(0.0, Ok(cmd(0.0, true, 0)));
+        assert_eq!(a.view().state, ActuatorState::Enabled);
+        a
+    }
+
+    #[test]
+    fn a_sender_that_restarts_its_counter_after_a_silence_is_heard() {
+        let mut a = ActuatorController::new(&limits(), ServoParams::default(), 16);
+        for k in 0..5u8 {
+            a.receive(f64::from(k) * 1e-3, Ok(cmd(0.0, false, k)));
+        }
+        // Counter 4 again, but after a second of silence: a restarted sender, accepted.
+        a.receive(1.0, Ok(cmd(0.0, false, 4)));
+        assert_eq!(a.counts().refused_stale_alive, 0);
+        assert_eq!(a.counts().accepted, 6);
+        // Within the watchdog time it would be stale.
+        a.receive(1.001, Ok(cmd(0.0, false, 4)));
+        assert_eq!(a.counts().refused_stale_alive, 1);
+    }
+
+    #[test]
+    fn refusals_while_disabled_are_counted_but_do_not_fault() {
+        let mut a = ActuatorController::new(&limits(), ServoParams::default(), 16);
+        for k in 0..10 {
+            a.receive(
+                f64::from(k) * 1e-3,
+                Err(DecodeError::Checksum {
+                    message: "ActuatorCmd".into(),
+                    expected: 1,
+                    found: 2,
+                }),
+            );
+        }
+        assert_eq!(a.view().state, ActuatorState::Disabled);
+        assert_eq!(a.counts().refused_checksum, 10);
+    }
+
+    #[test]
+    fn a_setpoint_jump_beyond_the_following_limit_faults() {
+        let mut a = enabled();
+        a.receive(1e-3, Ok(cmd(12.0, true, 1)));
+        a.advance(1e-3, 1e-3);
+        let v = a.view();
+        assert_eq!(
+            (v.state, v.fault),
+            (ActuatorState::Fault, FaultCode::FollowingError)
+        );
+        assert!(
+            a.faults()[0].detail.contains("following error"),
+            "{:?}",
+            a.faults()
+        );
+        // A jump within the limit is followed.
+        let mut a = enabled();
+        a.receive(1e-3, Ok(cmd(8.0, true, 1)));
+        for k in 1..100u8 {
+            a.receive(f64::from(k) * 1e-3, Ok(cmd(8.0, true, k % 16)));
+            a.advance(f64::from(k) * 1e-3, 1e-3);
+        }
+        assert_eq!(a.view().state, ActuatorState::Enabled);
+        assert!((a.view().position_mm - 8.0).abs() < 0.05);
+    }
+
+    #[test]
+    fn the_first_fault_stays_shown() {
+        let mut a = enabled();
+        a.raise(0.1, FaultCode::HydraulicPressure, "first".into());
+        a.estop(0.2);
+        assert_eq!(a.view().fault, FaultCode::HydraulicPressure);
+        assert_eq!(a.faults().len(), 1);
+        assert_eq!(a.counts().estops, 1);
+    }
+
+    #[test]
+    fn disabling_locks_the_rod_and_stops_the_watchdog() {
+        let mut a = enabled();
+        a.receive(1e-3, Ok(cmd(5.0, true, 1)));
+        a.advance(2e-3, 1e-3);
+        a.receive(2e-3, Ok(cmd(5.0, false, 2)));
+        let at = a.view().position_mm;
+        assert_eq!(a.view().state, ActuatorState::Disabled);
+        a.advance(1.0, 1e-3);
+        assert_eq!(a.view().state, ActuatorState::Disabled);
+        assert_eq!(a.view().position_mm, at);
+        assert_eq!(a.view().velocity_mps, 0.0);
+    }
+}
