@@ -9,8 +9,8 @@ use rand_chacha::ChaCha8Rng;
 use rig_core::can::{Bus, BusError, BusEvent, BusSender, CanFrame, Received};
 use rig_core::config::RigConfig;
 use rig_core::protocol::{
-    ActuatorCmd, ActuatorStatus, AliveCounter, DaqState, DaqStatus, Decoded, FaultCode, Heartbeat,
-    MessageKind, NodeState, Protocol,
+    ActuatorCmd, ActuatorStatus, AliveCounter, DaqState, DaqStatus, DecodeError, Decoded,
+    FaultCode, Heartbeat, MessageKind, NodeState, Protocol,
 };
 use tokio::sync::oneshot;
 use tokio::time::Instant;
@@ -28,7 +28,7 @@ enum Outgoing {
     DaqSample,
     DaqStatus,
     ActuatorStatus,
-    Heartbeat,
+    Heartbeat(Node),
 }
 
 impl Outgoing {
@@ -36,7 +36,7 @@ impl Outgoing {
         match self {
             Outgoing::DaqSample | Outgoing::DaqStatus => Node::Daq,
             Outgoing::ActuatorStatus => Node::Actuator,
-            Outgoing::Heartbeat => unreachable!("heartbeats name their node"),
+            Outgoing::Heartbeat(node) => node,
         }
     }
 }
@@ -260,7 +260,11 @@ impl Bench {
                 }
                 let decoded = match self.protocol.decode(&frame) {
                     Ok(Decoded::ActuatorCmd(c)) => Ok(c),
-                    Ok(_) => unreachable!("the command identifier decodes as a command"),
+                    // rig-core decodes the command identifier as a command; anything else is
+                    // refused as malformed rather than trusted.
+                    Ok(_) => Err(DecodeError::Untyped {
+                        message: "ActuatorCmd".to_string(),
+                    }),
                     Err(e) => Err(e),
                 };
                 self.actuator.receive(t_s, decoded);
@@ -361,8 +365,7 @@ impl Bench {
                 let f = Heartbeat { node: id, state }
                     .encode(&self.protocol)
                     .expect("heartbeat messages are checked at start");
-                self.send_from(tx, t_s, node, Outgoing::Heartbeat, &f)
-                    .await?;
+                self.send(tx, t_s, Outgoing::Heartbeat(node), &f).await?;
             }
         }
 
@@ -383,6 +386,7 @@ impl Bench {
         Ok(())
     }
 
+    /// Sends one frame unless a fault withholds it; `Err` only when the bus is gone.
     async fn send(
         &mut self,
         tx: &BusSender,
@@ -390,18 +394,7 @@ impl Bench {
         kind: Outgoing,
         frame: &CanFrame,
     ) -> Result<Fate, BusError> {
-        self.send_from(tx, t_s, kind.node(), kind, frame).await
-    }
-
-    /// Sends one frame of `node` unless a fault withholds it; `Err` only when the bus is gone.
-    async fn send_from(
-        &mut self,
-        tx: &BusSender,
-        t_s: f64,
-        node: Node,
-        kind: Outgoing,
-        frame: &CanFrame,
-    ) -> Result<Fate, BusError> {
+        let node = kind.node();
         let mut silent = false;
         let mut loss = 0.0f64;
         for k in self.faults.active(t_s) {
@@ -430,7 +423,7 @@ impl Bench {
                     Outgoing::DaqSample => counts.daq_samples += 1,
                     Outgoing::DaqStatus => counts.daq_status += 1,
                     Outgoing::ActuatorStatus => counts.actuator_status += 1,
-                    Outgoing::Heartbeat => counts.heartbeats += 1,
+                    Outgoing::Heartbeat(_) => counts.heartbeats += 1,
                 }
                 Ok(Fate::Sent)
             }
