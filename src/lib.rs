@@ -5,5 +5,7 @@ pub mod acquire;
 pub mod actuator;
 pub mod cli;
 pub mod record;
+pub mod report;
 pub mod run;
 pub mod safety;
+pub mod service;

@@ -24,6 +24,13 @@ enum Command {
     Run(rigd::cli::run::RunArgs),
     /// Print the frames on a bus decoded with the DBC's signal names.
     Monitor(rigd::cli::monitor::MonitorArgs),
+    /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
+    Report(rigd::cli::report::ReportArgs),
+    /// Run as a daemon: own the bench, run one campaign at a time, serve the control API on a
+    /// Unix socket.
+    Serve(rigd::cli::serve::ServeArgs),
+    #[command(flatten)]
+    Client(rigd::cli::client::ClientCommand),
 }
 
 fn main() -> ExitCode {
@@ -33,6 +40,25 @@ fn main() -> ExitCode {
         Command::Export(args) => export(&args),
         Command::Run(args) => rigd::cli::run::run(&args),
         Command::Monitor(args) => rigd::cli::monitor::run(&args),
+        Command::Report(args) => report(&args),
+        Command::Serve(args) => rigd::cli::serve::run(&args),
+        Command::Client(cmd) => rigd::cli::client::run(cmd),
+    }
+}
+
+fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
+    match rigd::cli::report::run(args) {
+        Ok(summary) => {
+            print!("{}", rigd::cli::report::describe(&summary));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd report: {e}");
+            match e {
+                rigd::report::ReportError::NotACampaign { .. } => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
+            }
+        }
     }
 }
 

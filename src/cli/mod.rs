@@ -2,7 +2,10 @@
 //! arguments in, files and a process exit code out (0 ok, 1 runtime failure, 2 bad input).
 
 pub mod check;
+pub mod client;
 pub mod export;
 pub mod monitor;
+pub mod report;
 pub mod run;
+pub mod serve;
 pub mod signal;

@@ -173,6 +173,7 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         rig: RigInfo {
             name: rig.name.clone(),
             tire_stiffness_n_per_m: rig.tire.stiffness_n_per_m,
+            static_tire_load_n,
             sample_rate_hz: rig.timing.sample_rate_hz,
             control_rate_hz: rate_hz,
             can_interface: rig.can.interface.clone(),
@@ -187,6 +188,11 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
             seed: excitation.seed(),
             start_s: plan.times().excitation_s,
             duration_s: plan.excitation_duration_s(),
+            pre_roll_s: durations.pre_roll_s,
+            step_start_s: match &request.excitation {
+                ExcitationSpec::Step(step) => Some(plan.times().excitation_s + step.start_s),
+                _ => None,
+            },
             parameters: excitation_parameters(&request.excitation)?,
         },
         run: RunInfo {
