@@ -1,5 +1,7 @@
 //! Control-tick timing: how late each tick ran against its schedule (jitter), how many were
-//! late by more than half a period, and the figures over a window for `/diagnostics`.
+//! late by a whole period or more (the next tick was already due: a command period was lost),
+//! and the figures over a window for `/diagnostics`. tokio's timer has a 1 ms resolution, so in
+//! real time at 1 kHz a jitter below one period is the normal case, not a late tick.
 
 /// Jitter of the ticks since the window started.
 #[derive(Debug, Clone, Default)]
@@ -40,7 +42,7 @@ pub struct TickStats {
     period_s: f64,
     window: TickWindow,
     pub ticks: u64,
-    /// Ticks that ran more than half a period late.
+    /// Ticks that ran a whole period late or more.
     pub late_ticks: u64,
     pub max_jitter_us: f64,
 }
@@ -60,7 +62,7 @@ impl TickStats {
     pub fn record(&mut self, scheduled_s: f64, actual_s: f64) {
         let jitter_us = ((actual_s - scheduled_s) * 1e6).max(0.0);
         self.ticks += 1;
-        if actual_s - scheduled_s > self.period_s / 2.0 {
+        if actual_s - scheduled_s >= self.period_s {
             self.late_ticks += 1;
         }
         self.max_jitter_us = self.max_jitter_us.max(jitter_us);
@@ -84,17 +86,21 @@ mod tests {
         let mut s = TickStats::new(1000.0);
         for i in 0..100 {
             let t = i as f64 * 1e-3;
-            // One tick in a hundred 0.8 ms late, the rest 10 us late.
-            let late = if i == 50 { 800e-6 } else { 10e-6 };
+            // One tick in a hundred 1.2 ms late, one 0.8 ms, the rest 10 us late.
+            let late = match i {
+                50 => 1200e-6,
+                60 => 800e-6,
+                _ => 10e-6,
+            };
             s.record(t, t + late);
         }
         assert_eq!(s.late_ticks, 1);
         let f = s.take_window();
         assert_eq!(f.ticks, 100);
-        assert!((f.max_us - 800.0).abs() < 1e-6);
-        // Nearest rank 99 of 100 sorted: still a 10 us tick.
-        assert!((f.p99_us - 10.0).abs() < 1e-6, "{}", f.p99_us);
-        assert!((f.mean_us - (99.0 * 10.0 + 800.0) / 100.0).abs() < 1e-6);
+        assert!((f.max_us - 1200.0).abs() < 1e-6);
+        // Nearest rank 99 of 100 sorted: the 0.8 ms tick.
+        assert!((f.p99_us - 800.0).abs() < 1e-6, "{}", f.p99_us);
+        assert!((f.mean_us - (98.0 * 10.0 + 800.0 + 1200.0) / 100.0).abs() < 1e-6);
         assert_eq!(s.take_window().ticks, 0);
     }
 }
