@@ -145,15 +145,15 @@ async fn a_nan_sensor_stops_the_run() {
 
 #[tokio::test(start_paused = true)]
 async fn an_out_of_range_sensor_stops_the_run() {
-    // 150 mm on the tire spring: past its plausible +-100 mm, and past its e-stop detector
-    // (80 mm), which must not fire on an implausible value.
+    // A 150 mm compression of the tire spring: past its plausible +-100 mm, and past its e-stop
+    // detector (below -80 mm), which must not fire on an implausible value.
     let err = failing_run(
         "fault-range",
         fault(
             FAULT_AT_S,
             FaultKind::OutOfRange {
                 sensor: SensorRole::TireDeflection,
-                value: 150.0,
+                value: -150.0,
             },
         ),
     )

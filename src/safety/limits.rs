@@ -135,10 +135,10 @@ mod tests {
             "{}",
             out[1].text
         );
-        // Latched: the same excursion again trips nothing new; the tire lift-off (below -40 mm)
-        // does.
+        // Latched: the same excursion again trips nothing new; the tire lift-off (an extension
+        // above 40 mm) does.
         out.clear();
-        d.check(&sample([0.26, 0.0, 0.0, -0.041]), &mut out);
+        d.check(&sample([0.26, 0.0, 0.0, 0.041]), &mut out);
         assert_eq!(out.len(), 1);
         assert_eq!(out[0].detector.as_deref(), Some("tire-lift-off"));
         assert_eq!(out[0].action, Action::Indicate);
