@@ -1,0 +1,147 @@
+#!/usr/bin/env python3
+"""e2e_check.py: host-side checks of what e2e-guest.sh brought back from the VM.
+
+Reads the VM's stdout (the marker sections written by e2e-guest.sh), then checks the candump -L log
+against the DBC with cantools: every frame with a DBC identifier decodes at its DBC length, every
+ActuatorStatus checksum is the CRC-8 SAE J1850 the DBC describes, alive counters step by one (mod 16),
+DAQ sample counters step by one and DaqSampleA/B pairs agree, the noise identifier 0x5A5 was on the bus,
+and the sim-rig summary parses. Prints what it found; exits 1 with the reasons on any failure.
+
+Usage: e2e_check.py VM_STDOUT DBC
+"""
+import base64
+import collections
+import gzip
+import json
+import sys
+
+import cantools
+
+NOISE_ID = 0x5A5
+
+
+def crc8_j1850(data: bytes) -> int:
+    """CRC-8 SAE J1850: polynomial 0x1D, initial value 0xFF, final XOR 0xFF (check value 0x4B)."""
+    crc = 0xFF
+    for b in data:
+        crc ^= b
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1D) & 0xFF if crc & 0x80 else (crc << 1) & 0xFF
+    return crc ^ 0xFF
+
+
+assert crc8_j1850(b"123456789") == 0x4B
+
+
+def sections(text: str) -> dict:
+    out, name, buf = {}, None, []
+    for line in text.splitlines():
+        if line.startswith("==== BEGIN "):
+            name, buf = line[len("==== BEGIN ") :], []
+        elif line.startswith("==== END ") and name:
+            out[name] = "\n".join(buf)
+            name = None
+        elif name:
+            buf.append(line)
+    return out
+
+
+def parse_candump_l(log: str):
+    """Yields (line_no, t_s, iface, can_id, data) from candump -L lines '(t) vcan0 123#DEAD'."""
+    for n, line in enumerate(log.splitlines(), 1):
+        if not line.strip():
+            continue
+        t, iface, frame = line.split()
+        ident, _, payload = frame.partition("#")
+        yield n, float(t.strip("()")), iface, int(ident, 16), bytes.fromhex(payload)
+
+
+def main() -> int:
+    vm_out, dbc_path = sys.argv[1], sys.argv[2]
+    problems = []
+    sec = sections(open(vm_out, encoding="utf-8", errors="replace").read())
+    for need in ("summary.json", "bus.log.gz.b64"):
+        if need not in sec:
+            print(f"e2e_check: FAIL: no '{need}' section in the VM output {vm_out}")
+            return 1
+    try:
+        summary = json.loads(sec["summary.json"])
+    except json.JSONDecodeError as e:
+        problems.append(f"sim-rig summary is not JSON: {e}")
+        summary = None
+    log = gzip.decompress(base64.b64decode(sec["bus.log.gz.b64"])).decode()
+    db = cantools.database.load_file(dbc_path)
+    by_id = {m.frame_id: m for m in db.messages}
+
+    counts = collections.Counter()
+    last_alive, last_sample = {}, {}
+    sample_a = {}
+    bad_crc = bad_alive = bad_sample = undecodable = 0
+    t_first = t_last = None
+    for n, t_s, _iface, can_id, data in parse_candump_l(log):
+        t_first = t_s if t_first is None else t_first
+        t_last = t_s
+        counts[can_id] += 1
+        if can_id == NOISE_ID:
+            continue
+        msg = by_id.get(can_id)
+        if msg is None:
+            problems.append(f"bus.log line {n}: id 0x{can_id:X} is neither in the DBC nor the noise id")
+            continue
+        try:
+            sig = msg.decode(data, decode_choices=False)
+        except Exception as e:  # cantools raises several types; any of them means "does not decode"
+            undecodable += 1
+            if undecodable <= 5:
+                problems.append(f"bus.log line {n}: {msg.name} {data.hex()} does not decode: {e}")
+            continue
+        if "Checksum" in sig:
+            covered = 4 if msg.name == "ActuatorCmd" else 5
+            want = crc8_j1850(bytes([can_id & 0xFF, can_id >> 8]) + data[:covered])
+            if sig["Checksum"] != want:
+                bad_crc += 1
+                if bad_crc <= 5:
+                    problems.append(f"bus.log line {n}: {msg.name} checksum {sig['Checksum']:#04x}, expected {want:#04x}")
+        if "AliveCounter" in sig:
+            prev = last_alive.get(can_id)
+            if prev is not None and sig["AliveCounter"] != (prev + 1) % 16:
+                bad_alive += 1
+                if bad_alive <= 5:
+                    problems.append(f"bus.log line {n}: {msg.name} alive counter {prev} -> {sig['AliveCounter']}")
+            last_alive[can_id] = sig["AliveCounter"]
+        if "SampleCounter" in sig:
+            prev = last_sample.get(can_id)
+            if prev is not None and sig["SampleCounter"] != (prev + 1) % (1 << 24):
+                bad_sample += 1
+                if bad_sample <= 5:
+                    problems.append(f"bus.log line {n}: {msg.name} sample counter {prev} -> {sig['SampleCounter']}")
+            last_sample[can_id] = sig["SampleCounter"]
+            if msg.name == "DaqSampleA":
+                sample_a[sig["SampleCounter"]] = True
+            elif sig["SampleCounter"] not in sample_a:
+                problems.append(f"bus.log line {n}: DaqSampleB counter {sig['SampleCounter']} has no DaqSampleA before it")
+
+    names = {i: (by_id[i].name if i in by_id else f"0x{i:X}") for i in counts}
+    span_s = (t_last - t_first) if t_first is not None else 0.0
+    print(f"e2e_check: {sum(counts.values())} frames over {span_s:.2f} s: "
+          + ", ".join(f"{names[i]}={c}" for i, c in sorted(counts.items())))
+    for need in ("DaqSampleA", "DaqSampleB", "ActuatorHeartbeat", "DaqHeartbeat"):
+        if not any(names[i] == need for i in counts):
+            problems.append(f"no {need} frame on the bus")
+    if counts[NOISE_ID] == 0:
+        problems.append("no cangen noise frame (0x5A5) on the bus: the noise part did not run")
+    if summary is not None:
+        print("e2e_check: sim-rig summary: " + json.dumps(summary)[:600])
+    print(f"e2e_check: checksum errors {bad_crc}, alive-counter steps wrong {bad_alive}, "
+          f"sample-counter steps wrong {bad_sample}, undecodable {undecodable}")
+    if problems:
+        print("e2e_check: FAIL")
+        for p in problems[:40]:
+            print("    - " + p)
+        return 1
+    print("e2e_check: PASS")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
