@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# ci.sh: the SocketCAN part of CI, for .ci/run to call: the VM selftest, then rig-core's SocketCAN
-# integration tests (rig-core/tests/socketcan.rs) inside the VM through the cargo runner.
+# ci.sh: the SocketCAN part of CI, for .ci/run to call: a quick VM selftest, then rig-core's SocketCAN
+# integration tests (rig-core/tests/socketcan.rs) inside the VM through the cargo runner, then the
+# end-to-end bus test (e2e.sh: sim-rig on vcan0, candump, cangen noise, decoded on the host).
 #
 # Fails (non-zero, with a banner) when this machine cannot run the VM: a SocketCAN test that cannot run
 # is a failure here, never a silent skip. Extra arguments go to `cargo test` (e.g. --locked).
@@ -14,8 +15,13 @@ die() {
 	exit 1
 }
 
-banner "VM selftest (can-utils on vcan0/vcan1, exit codes, VM-failure detection)"
-tests/vcan/selftest.sh || die "the SocketCAN VM selftest failed: SocketCAN tests cannot be trusted on this machine"
+# The full selftest (8 cases, 10 boots, 1.5-2 min) is for changes to the runner; CI runs the two quick cases
+# that prove vcan0 carries frames and exit codes come back (RIGD_VM_FULL_SELFTEST=1 for all of them).
+SELFTEST_CASES=(can_utils exit_status)
+if [[ ${RIGD_VM_FULL_SELFTEST:-0} == 1 ]]; then SELFTEST_CASES=(); fi
+banner "VM selftest ${SELFTEST_CASES[*]:-(all cases)}"
+tests/vcan/selftest.sh "${SELFTEST_CASES[@]}" ||
+	die "the SocketCAN VM selftest failed: SocketCAN tests cannot be trusted on this machine"
 
 if [[ -f rig-core/tests/socketcan.rs ]]; then
 	banner "cargo test -p rig-core --test socketcan, inside the VM"
@@ -25,3 +31,8 @@ if [[ -f rig-core/tests/socketcan.rs ]]; then
 else
 	banner "rig-core/tests/socketcan.rs does not exist yet: the SocketCAN backend tests were NOT run"
 fi
+
+banner "end-to-end: sim-rig on vcan0 with candump and cangen noise, decoded against the DBC on the host"
+cargo build -p sim-rig "$@" || die "cannot build sim-rig for the end-to-end test"
+tests/vcan/e2e.sh || die "the SocketCAN end-to-end test failed (see above; it did not pass, it was not skipped)"
+banner "SocketCAN tests done in $SECONDS s"

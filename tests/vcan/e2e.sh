@@ -8,7 +8,8 @@
 # when the VM cannot run: exit 125 from run-in-vm.sh is a VM failure and fails this script too.
 #
 # Usage: tests/vcan/e2e.sh    (env: CARGO_TARGET_DIR, where debug/sim-rig is built; E2E_DURATION_S;
-#                              RIGD_VM_E2E_ARGS, extra run-in-vm.sh options)
+#                              RIGD_VM_E2E_ARGS, extra run-in-vm.sh options; E2E_KEEP_VM_OUT=FILE keeps
+#                              the VM's raw output, e.g. to rerun e2e_check.py on it)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -34,6 +35,7 @@ tests/vcan/run-in-vm.sh "${EXTRA[@]}" --timeout 90 --workdir "$ROOT" \
 	-- "$ROOT/tests/vcan/e2e-guest.sh" >"$WORK/vm.out"
 RC=$?
 set -e
+if [[ -n ${E2E_KEEP_VM_OUT:-} ]]; then cp "$WORK/vm.out" "$E2E_KEEP_VM_OUT"; fi
 echo "vcan e2e: VM run took $((SECONDS - t0)) s (boot + ${E2E_DURATION_S:-3} s sim-rig run + output), exit $RC"
 grep -v '^[A-Za-z0-9+/=]*$' "$WORK/vm.out" | grep -v '^==== ' | head -n 60 || true
 ((RC != 125)) || die "run-in-vm.sh exit 125: the VM could not run, the SocketCAN end-to-end test did NOT run"

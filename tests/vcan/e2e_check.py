@@ -56,6 +56,44 @@ def parse_candump_l(log: str):
         yield n, float(t.strip("()")), iface, int(ident, 16), bytes.fromhex(payload)
 
 
+def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> list:
+    """What sim-rig says it sent must be exactly what candump saw (vcan loses nothing), and the noise it
+    received must be counted as ignored, not fatal."""
+    problems = []
+    try:
+        bench, frames = summary["bench"], summary["bench"]["frames"]
+    except (KeyError, TypeError) as e:
+        return [f"sim-rig summary has no bench.frames ({e})"]
+    seen = {by_id[i].name: c for i, c in counts.items() if i in by_id}
+    expect = {
+        "actuator_status": seen.get("ActuatorStatus", 0),
+        "daq_samples": seen.get("DaqSampleA", 0) + seen.get("DaqSampleB", 0),
+        "daq_status": seen.get("DaqStatus", 0),
+        "heartbeats": seen.get("ActuatorHeartbeat", 0) + seen.get("DaqHeartbeat", 0),
+    }
+    for field, on_bus in expect.items():
+        if frames.get(field) != on_bus:
+            problems.append(f"sim-rig summary frames.{field} = {frames.get(field)}, candump saw {on_bus}")
+    if frames.get("sent") != sum(expect.values()):
+        problems.append(f"sim-rig summary frames.sent = {frames.get('sent')}, candump saw {sum(expect.values())}")
+    if bench.get("samples") != seen.get("DaqSampleA", 0):
+        problems.append(f"sim-rig summary samples = {bench.get('samples')}, DaqSampleA frames {seen.get('DaqSampleA', 0)}")
+    # cangen runs from before sim-rig starts to after it stops, so sim-rig hears at most what candump saw.
+    ignored = frames.get("ignored_rx", 0)
+    if not 0 < ignored <= counts[NOISE_ID]:
+        problems.append(f"sim-rig ignored_rx = {ignored}, expected 1..{counts[NOISE_ID]} (the 0x5A5 noise frames)")
+    for field in ("send_errors", "lost_by_fault"):
+        if frames.get(field):
+            problems.append(f"sim-rig summary frames.{field} = {frames.get(field)}")
+    if bench.get("faults") or bench.get("bus_error") or bench.get("model_error"):
+        problems.append("sim-rig reported faults/bus_error/model_error: " + json.dumps(
+            {k: bench.get(k) for k in ("faults", "bus_error", "model_error")}))
+    if problems == []:
+        print(f"e2e_check: sim-rig's frame counts match the bus log; {ignored} of the "
+              f"{counts[NOISE_ID]} noise frames heard and ignored, none fatal")
+    return problems
+
+
 def main() -> int:
     vm_out, dbc_path = sys.argv[1], sys.argv[2]
     problems = []
@@ -132,6 +170,7 @@ def main() -> int:
         problems.append("no cangen noise frame (0x5A5) on the bus: the noise part did not run")
     if summary is not None:
         print("e2e_check: sim-rig summary: " + json.dumps(summary)[:600])
+        problems += summary_vs_bus(summary, counts, by_id)
     print(f"e2e_check: checksum errors {bad_crc}, alive-counter steps wrong {bad_alive}, "
           f"sample-counter steps wrong {bad_sample}, undecodable {undecodable}")
     if problems:
