@@ -5,7 +5,8 @@ Reads the VM's stdout (the marker sections written by e2e-guest.sh), then checks
 against the DBC with cantools: every frame with a DBC identifier decodes at its DBC length, every
 ActuatorStatus checksum is the CRC-8 SAE J1850 the DBC describes, alive counters step by one (mod 16),
 DAQ sample counters step by one and DaqSampleA/B pairs agree, the noise identifier 0x5A5 was on the bus,
-and the sim-rig summary parses. Prints what it found; exits 1 with the reasons on any failure.
+and the sim-rig summary parses. Prints sim-rig's send-period jitter as candump timestamps it (informational).
+Prints what it found; exits 1 with the reasons on any failure.
 
 Usage: e2e_check.py VM_STDOUT DBC
 """
@@ -94,6 +95,19 @@ def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> l
     return problems
 
 
+def print_period_jitter(log: str, by_id: dict) -> None:
+    """sim-rig's 1 kHz send period as candump timestamps it (guest clock, under TCG emulation): the
+    inter-arrival of ActuatorStatus frames, p50/p99/max. Informational: the VM is not a timing reference."""
+    status_id = next((i for i, m in by_id.items() if m.name == "ActuatorStatus"), None)
+    t_s = [t for _n, t, _i, can_id, _d in parse_candump_l(log) if can_id == status_id]
+    gaps_ms = sorted((b - a) * 1e3 for a, b in zip(t_s, t_s[1:]))
+    if not gaps_ms:
+        return
+    pct = lambda q: gaps_ms[min(len(gaps_ms) - 1, int(q * len(gaps_ms)))]
+    print(f"e2e_check: sim-rig ActuatorStatus period over vcan0 (candump clock, {len(gaps_ms)} gaps): "
+          f"p50 {pct(0.5):.3f} ms, p99 {pct(0.99):.3f} ms, max {gaps_ms[-1]:.3f} ms")
+
+
 def main() -> int:
     vm_out, dbc_path = sys.argv[1], sys.argv[2]
     problems = []
@@ -159,6 +173,7 @@ def main() -> int:
             elif sig["SampleCounter"] not in sample_a:
                 problems.append(f"bus.log line {n}: DaqSampleB counter {sig['SampleCounter']} has no DaqSampleA before it")
 
+    print_period_jitter(log, by_id)
     names = {i: (by_id[i].name if i in by_id else f"0x{i:X}") for i in counts}
     span_s = (t_last - t_first) if t_first is not None else 0.0
     print(f"e2e_check: {sum(counts.values())} frames over {span_s:.2f} s: "
