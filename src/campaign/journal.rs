@@ -1,0 +1,323 @@
+//! The campaign journal, `journal.jsonl`: what happened, in order, one JSON object per line.
+//!
+//! Each line is `{"t": "<RFC 3339 UTC>", "event": "<kind>", ...fields}`, written with one `write`
+//! of the whole line (newline included) followed by `fsync`, so after a crash the file holds every
+//! event that was reported as written, and at most one torn line at its end (power loss or a kill
+//! inside the write). A last line without its newline is never trusted: [`parse`] sets it aside
+//! as a [`TornTail`] and resume cuts it off (keeping its text in a note) before appending.
+//! A bad line anywhere else is corruption the campaign did not cause, and an error naming it.
+//!
+//! `t` is the campaign clock (`super::clock`): wall-clock time on the real bench, virtual time
+//! in virtual-time campaigns. Paths are relative to the campaign folder, so the folder can be
+//! moved or archived.
+
+use std::fs::{File, OpenOptions};
+use std::io::{self, Write};
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use super::hooks::CrashHooks;
+
+/// One line of the journal.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Entry {
+    /// Campaign-clock time of the event, ns since the Unix epoch (RFC 3339 text in the file).
+    #[serde(rename = "t", with = "rfc3339")]
+    pub t_unix_ns: u64,
+    #[serde(flatten)]
+    pub event: Event,
+}
+
+/// What happened. Runs are named by their id, `<variant>/<excitation>/run-NN`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "event", rename_all = "snake_case")]
+pub enum Event {
+    /// The first line: the folder was created and the plan frozen into it.
+    CampaignStarted {
+        campaign: String,
+        /// sha256 of the frozen `plan.toml`: resume refuses a plan that changed since.
+        plan_sha256: String,
+        /// sha256 of each copied input (`inputs/...`), checked again on resume.
+        inputs: std::collections::BTreeMap<String, String>,
+        /// The plan file the campaign was started from, as given.
+        source: String,
+        runs: u32,
+        clock: ClockKind,
+        /// `simulated` or the CAN interface of the real bench.
+        bench: String,
+    },
+    /// A later process took the campaign over (`rigd campaign resume`).
+    CampaignResumed { clock: ClockKind, bench: String },
+    /// Something the technician should know, e.g. what resume found and did.
+    Note { message: String },
+    /// A file that is not a completed run's recording was moved out of the way (never deleted).
+    FileMovedAside { from: String, to: String, why: String },
+    VariantConfirmed { variant: String, by: ConfirmedBy },
+    /// A rest between two runs; `until` is on the campaign clock.
+    RestStarted {
+        #[serde(with = "rfc3339")]
+        until: u64,
+        rest_s: f64,
+    },
+    RunStarted {
+        run: String,
+        /// 1 for the first attempt of this run in this process, counting retries.
+        attempt: u32,
+        file: String,
+        /// Seed of the simulated bench's sensor noise (derived from the plan's seed and the
+        /// run's index, so a redone run sees the same noise).
+        noise_seed: u64,
+    },
+    RunDone {
+        run: String,
+        file: String,
+        sha256: String,
+        /// The run engine's summary (duration, frames, drops, trips, RMS previews), kept as JSON
+        /// so that the journal stays readable whatever later versions add to it.
+        summary: serde_json::Value,
+    },
+    RunFailed {
+        run: String,
+        attempt: u32,
+        reason: String,
+        /// Where the failed run's recording was moved, if it left one.
+        file: Option<String>,
+        /// What the campaign does about it.
+        then: FailureAction,
+    },
+    Operator { action: OperatorAction },
+    /// The campaign stopped because the operator asked; `immediate` if the current run was cut
+    /// short (Ctrl-C twice, abort) rather than finished.
+    StoppedByOperator { immediate: bool },
+    /// The campaign stopped because a run failed and the plan says stop (or retries ran out).
+    CampaignStopped { reason: String },
+    CampaignDone { completed: u32, skipped: u32 },
+}
+
+/// Which clock `t` is on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClockKind {
+    /// Wall-clock time (the real bench, or `--sim --realtime`).
+    Wall,
+    /// Virtual time of a simulated campaign: starts at the wall clock when the campaign starts
+    /// and advances with tokio's paused clock; a resumed virtual campaign continues from the
+    /// journal's last `t`.
+    Virtual,
+}
+
+/// Who confirmed that a variant is fitted.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ConfirmedBy {
+    /// The technician, at the prompt or through the control API.
+    Operator,
+    /// `--yes` on the simulated bench.
+    YesFlag,
+    /// The plan's `confirm = false` on the simulated bench.
+    Plan,
+}
+
+/// The campaign's decision after a failed run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailureAction {
+    Retry,
+    Skip,
+    Stop,
+}
+
+/// An operator request, as journaled when the runner acts on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OperatorAction {
+    /// Pause at the end of the current run.
+    Pause,
+    Resume,
+    /// Finish the current run, then stop (Ctrl-C once).
+    Stop,
+    /// Stop the current run safely now (Ctrl-C twice).
+    Abort,
+}
+
+/// `t` and `until` as RFC 3339 text.
+mod rfc3339 {
+    use super::super::utc;
+    use serde::{Deserialize, Deserializer, Serializer, de::Error};
+
+    pub fn serialize<S: Serializer>(t: &u64, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str(&utc::rfc3339_ns(*t))
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<u64, D::Error> {
+        let text = String::deserialize(d)?;
+        utc::parse_rfc3339_ns(&text).ok_or_else(|| {
+            D::Error::custom(format!(
+                "`{text}` is not a UTC time of the form 2026-01-31T12:00:00.000000000Z"
+            ))
+        })
+    }
+}
+
+/// Reading or writing the journal failed. Each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum JournalError {
+    #[error("{path}: cannot {action}: {source}")]
+    Io {
+        path: PathBuf,
+        action: &'static str,
+        source: io::Error,
+    },
+    #[error("{path}:{line}: not a journal entry: {message}")]
+    Corrupt {
+        path: PathBuf,
+        line: usize,
+        message: String,
+    },
+}
+
+/// The journal as read back.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Parsed {
+    pub entries: Vec<Entry>,
+    /// A last line without its newline: a write that did not complete.
+    pub torn: Option<TornTail>,
+}
+
+/// The incomplete end of a journal.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TornTail {
+    /// Length of the journal's complete lines: where the torn line starts.
+    pub offset: u64,
+    pub bytes: Vec<u8>,
+}
+
+/// Parses journal text; `path` names it in errors. Empty lines are refused like any other
+/// bad line (the writer never writes one).
+pub fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, JournalError> {
+    let complete_len = bytes.iter().rposition(|&b| b == b'\n').map_or(0, |i| i + 1);
+    let torn = (complete_len < bytes.len()).then(|| TornTail {
+        offset: complete_len as u64,
+        bytes: bytes[complete_len..].to_vec(),
+    });
+    let mut entries = Vec::new();
+    if complete_len > 0 {
+        // Without the final newline, so that every piece of the split is a line.
+        let body = &bytes[..complete_len - 1];
+        for (i, line) in body.split(|&b| b == b'\n').enumerate() {
+            let line_no = i + 1;
+            if line.is_empty() {
+                return Err(corrupt(path, line_no, "empty line".to_string()));
+            }
+            let entry: Entry = serde_json::from_slice(line)
+                .map_err(|e| corrupt(path, line_no, e.to_string()))?;
+            entries.push(entry);
+        }
+    }
+    Ok(Parsed { entries, torn })
+}
+
+fn corrupt(path: &Path, line: usize, message: String) -> JournalError {
+    JournalError::Corrupt {
+        path: path.to_path_buf(),
+        line,
+        message,
+    }
+}
+
+/// Reads and parses the journal file.
+pub fn read(path: &Path) -> Result<Parsed, JournalError> {
+    let bytes = std::fs::read(path).map_err(|source| io_error(path, "read the journal", source))?;
+    parse(&bytes, path)
+}
+
+fn io_error(path: &Path, action: &'static str, source: io::Error) -> JournalError {
+    JournalError::Io {
+        path: path.to_path_buf(),
+        action,
+        source,
+    }
+}
+
+/// Appends entries, each durable when [`JournalWriter::append`] returns.
+#[derive(Debug)]
+pub struct JournalWriter {
+    file: File,
+    path: PathBuf,
+    hooks: CrashHooks,
+    appended: u32,
+}
+
+impl JournalWriter {
+    /// Creates a new journal (refusing to replace one) and makes its directory entry durable.
+    pub fn create(path: &Path, hooks: CrashHooks) -> Result<Self, JournalError> {
+        let file = OpenOptions::new()
+            .append(true)
+            .create_new(true)
+            .open(path)
+            .map_err(|e| io_error(path, "create the journal", e))?;
+        sync_parent(path).map_err(|e| io_error(path, "sync the journal's directory", e))?;
+        Ok(Self::new(file, path, hooks))
+    }
+
+    /// Opens an existing journal for appending, first cutting it to `complete_len` bytes (the
+    /// end of its last complete line, see [`TornTail`]).
+    pub fn reopen(path: &Path, complete_len: u64, hooks: CrashHooks) -> Result<Self, JournalError> {
+        let file = OpenOptions::new()
+            .append(true)
+            .open(path)
+            .map_err(|e| io_error(path, "open the journal", e))?;
+        let len = file
+            .metadata()
+            .map_err(|e| io_error(path, "read the journal's length", e))?
+            .len();
+        if len != complete_len {
+            file.set_len(complete_len)
+                .and_then(|()| file.sync_all())
+                .map_err(|e| io_error(path, "cut the torn line off the journal", e))?;
+        }
+        Ok(Self::new(file, path, hooks))
+    }
+
+    fn new(file: File, path: &Path, hooks: CrashHooks) -> Self {
+        Self {
+            file,
+            path: path.to_path_buf(),
+            hooks,
+            appended: 0,
+        }
+    }
+
+    /// Appends one entry: one write of the whole line, then fsync.
+    pub fn append(&mut self, entry: &Entry) -> Result<(), JournalError> {
+        let mut line = serde_json::to_vec(entry).map_err(|e| {
+            io_error(&self.path, "serialise a journal entry", io::Error::other(e))
+        })?;
+        line.push(b'\n');
+        self.appended += 1;
+        if self.hooks.tears(self.appended) {
+            // Test hook: a write cut short by a kill.
+            let half = &line[..line.len() / 2];
+            let _ = self.file.write_all(half).and_then(|()| self.file.sync_data());
+            self.hooks.freeze("torn journal write");
+        }
+        self.file
+            .write_all(&line)
+            .and_then(|()| self.file.sync_data())
+            .map_err(|e| io_error(&self.path, "append to the journal", e))?;
+        self.hooks.after_append(self.appended);
+        Ok(())
+    }
+
+    /// Lines appended by this writer.
+    pub fn appended(&self) -> u32 {
+        self.appended
+    }
+}
+
+/// fsync of a file's directory, so that a newly created or renamed entry survives a power loss.
+pub fn sync_parent(path: &Path) -> io::Result<()> {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    File::open(dir)?.sync_all()
+}

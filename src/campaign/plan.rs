@@ -1,0 +1,408 @@
+//! The campaign plan as written (`rig-configs/campaigns/*.toml`): its TOML types, their
+//! validation, and the pure parts of resolving it: defaults, document order, seeds, and the list
+//! of runs in the order they are made. Loading from disk (the rig config, the suspension files)
+//! is in `plan_load`.
+//!
+//! ```toml
+//! [campaign]
+//! name = "paper-protocol"
+//! rig = "../3wpg-3000.toml"     # relative to this file
+//! repeats = 20                  # default: the rig's test_protocol.repeats
+//! rest_s = 60.0                 # default: the rig's test_protocol.rest_s
+//! excitation_s = 10.0           # duration of excitations that set none; default: the rig's
+//! confirm = true                # wait for the technician before each variant
+//! on_failure = "retry"          # "retry" | "skip" | "stop"
+//! max_retries = 2
+//! seed = 2024                   # base seed of the simulated bench's sensor noise
+//!
+//! [[variants]]                  # run in this order
+//! name = "original"
+//! suspension = "../suspensions/original.toml"
+//!
+//! [excitations."step-0.05m"]    # run in the order written
+//! kind = "step"
+//! height_m = 0.05
+//! ```
+//!
+//! Runs are ordered variant by variant (a variant change is a hardware swap), then excitation by
+//! excitation, then repeat by repeat. Excitations run in the order the file writes them; TOML
+//! tables are unordered maps to serde, so the order is recovered from the keys' positions in the
+//! text ([`excitation_order`]).
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use rig_core::config::{Issue, Validate, join_path};
+use rig_core::excitation::ExcitationSpec;
+use serde::{Deserialize, Serialize};
+
+/// A campaign plan file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PlanFile {
+    pub campaign: CampaignSection,
+    pub variants: Vec<VariantEntry>,
+    /// By name; the order of the file is kept separately (serde sees an unordered map).
+    pub excitations: BTreeMap<String, ExcitationSpec>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CampaignSection {
+    /// Names the campaign folder (`campaigns/<name>-<UTC time>/`) and the recordings.
+    pub name: String,
+    #[serde(default, skip_serializing_if = "String::is_empty")]
+    pub description: String,
+    /// The rig config, relative to the plan file.
+    pub rig: PathBuf,
+    /// Repeats of each variant and excitation; default: the rig's `test_protocol.repeats`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub repeats: Option<u32>,
+    /// Rest between two runs of the same variant, s; default: the rig's `test_protocol.rest_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_s: Option<f64>,
+    /// Length of every excitation that does not set its own `duration_s`; default: the rig's
+    /// `test_protocol.excitation_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub excitation_s: Option<f64>,
+    /// Wait for the technician to confirm each variant is fitted. On the simulated bench
+    /// `false` skips the prompt; on the real bench it is always asked.
+    #[serde(default = "default_confirm")]
+    pub confirm: bool,
+    #[serde(default)]
+    pub on_failure: FailurePolicy,
+    /// With `on_failure = "retry"`: attempts after the first before the campaign stops.
+    #[serde(default)]
+    pub max_retries: u32,
+    /// Base seed of the simulated bench's sensor noise; each run's seed is derived from it and
+    /// the run's index ([`noise_seed`]).
+    pub seed: u64,
+}
+
+fn default_confirm() -> bool {
+    true
+}
+
+/// What the campaign does when a run fails.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FailurePolicy {
+    /// Run it again after the rest, up to `max_retries` times; then stop.
+    Retry,
+    /// Record it as failed and go on with the next run.
+    Skip,
+    /// Stop the campaign (resume redoes the run).
+    #[default]
+    Stop,
+}
+
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VariantEntry {
+    /// Must be the suspension file's `[variant] name`; names the run folders.
+    pub name: String,
+    /// The suspension file, relative to the plan file.
+    pub suspension: PathBuf,
+}
+
+/// Upper bounds that catch typos (a rest of 6000 s, 2000 repeats) before a campaign starts.
+pub const MAX_REPEATS: u32 = 999;
+pub const MAX_REST_S: f64 = 3600.0;
+pub const MAX_RETRIES: u32 = 10;
+const MAX_NAME_LEN: usize = 64;
+
+/// A name that becomes a folder or file name: letters, digits, `.`, `_`, `-`, not starting with
+/// a dot. `None` if fine, else why not.
+pub fn name_problem(name: &str) -> Option<String> {
+    if name.is_empty() {
+        return Some("must not be empty".into());
+    }
+    if name.len() > MAX_NAME_LEN {
+        return Some(format!("is {} characters long, at most {MAX_NAME_LEN}", name.len()));
+    }
+    if name.starts_with('.') {
+        return Some(format!("`{name}` must not start with a dot (it names a folder)"));
+    }
+    if let Some(c) = name
+        .chars()
+        .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '.' | '_' | '-')))
+    {
+        return Some(format!(
+            "`{name}` has `{c}`: use letters, digits, `.`, `_` and `-` only (it names a folder)"
+        ));
+    }
+    None
+}
+
+fn check_name(issues: &mut Vec<Issue>, field: String, name: &str) {
+    if let Some(problem) = name_problem(name) {
+        issues.push(Issue::new(field, problem));
+    }
+}
+
+impl Validate for PlanFile {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        self.campaign.validate(&join_path(path, "campaign"), issues);
+        if self.variants.is_empty() {
+            issues.push(Issue::new(join_path(path, "variants"), "at least one [[variants]] is needed"));
+        }
+        for (i, v) in self.variants.iter().enumerate() {
+            let vpath = join_path(path, &format!("variants[{i}]"));
+            check_name(issues, join_path(&vpath, "name"), &v.name);
+            if self.variants[..i].iter().any(|w| w.name == v.name) {
+                issues.push(Issue::new(
+                    join_path(&vpath, "name"),
+                    format!("variant `{}` is listed twice", v.name),
+                ));
+            }
+            if v.suspension.as_os_str().is_empty() {
+                issues.push(Issue::new(join_path(&vpath, "suspension"), "must name a suspension file"));
+            }
+        }
+        if self.excitations.is_empty() {
+            issues.push(Issue::new(
+                join_path(path, "excitations"),
+                "at least one [excitations.<name>] is needed",
+            ));
+        }
+        for (name, spec) in &self.excitations {
+            let epath = join_path(path, &format!("excitations.{name}"));
+            check_name(issues, epath.clone(), name);
+            spec.validate(&epath, issues);
+            if let ExcitationSpec::Road(road) = spec
+                && road.seed.is_none()
+            {
+                issues.push(Issue::new(
+                    epath,
+                    "a campaign's road needs its own `seed`, so that every repeat and every \
+                     variant is driven over the same profile (e.g. seed = 8608)",
+                ));
+            }
+        }
+    }
+}
+
+impl Validate for CampaignSection {
+    fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
+        check_name(issues, join_path(path, "name"), &self.name);
+        if self.rig.as_os_str().is_empty() {
+            issues.push(Issue::new(join_path(path, "rig"), "must name the rig config file"));
+        }
+        if let Some(r) = self.repeats {
+            check_repeats(issues, join_path(path, "repeats"), r);
+        }
+        if let Some(r) = self.rest_s {
+            check_rest(issues, join_path(path, "rest_s"), r);
+        }
+        if let Some(d) = self.excitation_s
+            && !(d.is_finite() && d > 0.0)
+        {
+            issues.push(Issue::new(
+                join_path(path, "excitation_s"),
+                format!("must be a positive number of seconds, is {d}"),
+            ));
+        }
+        if self.max_retries > MAX_RETRIES {
+            issues.push(Issue::new(
+                join_path(path, "max_retries"),
+                format!("{} is more than {MAX_RETRIES}", self.max_retries),
+            ));
+        }
+        if self.on_failure == FailurePolicy::Retry && self.max_retries == 0 {
+            issues.push(Issue::new(
+                join_path(path, "max_retries"),
+                "on_failure = \"retry\" needs max_retries of 1 or more",
+            ));
+        }
+    }
+}
+
+/// Also applied to the rig's default, which the plan inherits.
+pub(crate) fn check_repeats(issues: &mut Vec<Issue>, field: String, repeats: u32) {
+    if !(1..=MAX_REPEATS).contains(&repeats) {
+        issues.push(Issue::new(field, format!("{repeats} repeats: must be 1 to {MAX_REPEATS}")));
+    }
+}
+
+pub(crate) fn check_rest(issues: &mut Vec<Issue>, field: String, rest_s: f64) {
+    if !(rest_s.is_finite() && (0.0..=MAX_REST_S).contains(&rest_s)) {
+        issues.push(Issue::new(field, format!("{rest_s} s: must be 0 to {MAX_REST_S} s")));
+    }
+}
+
+/// The excitation names in the order the text writes them (`text` must parse as TOML; names
+/// not found in it, which cannot happen for text that deserialised, go last).
+pub fn excitation_order(text: &str, names: impl IntoIterator<Item = String>) -> Vec<String> {
+    let doc = toml::de::DeTable::parse(text).ok();
+    let positions: BTreeMap<String, usize> = doc
+        .as_ref()
+        .and_then(|doc| sub_table(doc.get_ref(), "excitations"))
+        .map(|t| t.iter().map(|(k, _)| (k.get_ref().to_string(), k.span().start)).collect())
+        .unwrap_or_default();
+    let mut names: Vec<String> = names.into_iter().collect();
+    names.sort_by_key(|n| positions.get(n).copied().unwrap_or(usize::MAX));
+    names
+}
+
+/// Whether the excitation table `name` in `text` writes `duration_s` itself (else the campaign
+/// default applies).
+pub fn sets_duration(text: &str, name: &str) -> bool {
+    let Ok(doc) = toml::de::DeTable::parse(text) else {
+        return false;
+    };
+    sub_table(doc.get_ref(), "excitations")
+        .and_then(|e| sub_table(e, name))
+        .is_some_and(|t| t.iter().any(|(k, _)| k.get_ref().as_ref() == "duration_s"))
+}
+
+fn sub_table<'a, 'i>(table: &'a toml::de::DeTable<'i>, key: &str) -> Option<&'a toml::de::DeTable<'i>> {
+    table
+        .iter()
+        .find(|(k, _)| k.get_ref().as_ref() == key)
+        .and_then(|(_, v)| match v.get_ref() {
+            toml::de::DeValue::Table(t) => Some(t),
+            _ => None,
+        })
+}
+
+/// The duration an excitation spec declares, if its kind has one (a drive file's length is the
+/// file's).
+pub fn spec_duration_s(spec: &ExcitationSpec) -> Option<f64> {
+    match spec {
+        ExcitationSpec::Step(s) => Some(s.duration_s),
+        ExcitationSpec::Sine(s) => Some(s.duration_s),
+        ExcitationSpec::Road(s) => Some(s.duration_s),
+        ExcitationSpec::Sweep(s) => Some(s.duration_s),
+        ExcitationSpec::Replay(_) => None,
+    }
+}
+
+/// Sets the duration of a spec whose kind has one.
+pub fn set_spec_duration_s(spec: &mut ExcitationSpec, duration_s: f64) {
+    match spec {
+        ExcitationSpec::Step(s) => s.duration_s = duration_s,
+        ExcitationSpec::Sine(s) => s.duration_s = duration_s,
+        ExcitationSpec::Road(s) => s.duration_s = duration_s,
+        ExcitationSpec::Sweep(s) => s.duration_s = duration_s,
+        ExcitationSpec::Replay(_) => {}
+    }
+}
+
+/// The sensor-noise seed of the run at `index` (0-based, in campaign order): the `index + 1`-th
+/// output of SplitMix64 started at `base`. Depends on nothing but the two, so a redone or resumed
+/// run gets the seed it would have had in an uninterrupted campaign.
+pub fn noise_seed(base: u64, index: u32) -> u64 {
+    let mut z = base.wrapping_add(u64::from(index).wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    z ^ (z >> 31)
+}
+
+/// One run of the campaign, as the runner and resume see it.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PlannedRun {
+    /// 0-based position in the campaign's order.
+    pub index: u32,
+    /// `<variant>/<excitation>/run-NN`, as in the journal.
+    pub id: String,
+    pub variant: usize,
+    pub excitation: usize,
+    /// 1-based repeat within its variant and excitation.
+    pub repeat: u32,
+    /// The recording, relative to the campaign folder: `runs/<variant>/<excitation>/run-NN.mcap`.
+    pub file: PathBuf,
+    pub noise_seed: u64,
+}
+
+/// Every run, in campaign order: variant by variant, excitation by excitation, repeat by repeat.
+pub fn planned_runs(
+    variants: &[String],
+    excitations: &[String],
+    repeats: u32,
+    seed: u64,
+) -> Vec<PlannedRun> {
+    let width = repeats.to_string().len().max(2);
+    let mut runs = Vec::new();
+    for (v, variant) in variants.iter().enumerate() {
+        for (e, excitation) in excitations.iter().enumerate() {
+            for repeat in 1..=repeats {
+                let index = runs.len() as u32;
+                let stem = format!("run-{repeat:0width$}");
+                runs.push(PlannedRun {
+                    index,
+                    id: format!("{variant}/{excitation}/{stem}"),
+                    variant: v,
+                    excitation: e,
+                    repeat,
+                    file: PathBuf::from("runs")
+                        .join(variant)
+                        .join(excitation)
+                        .join(format!("{stem}.mcap")),
+                    noise_seed: noise_seed(seed, index),
+                });
+            }
+        }
+    }
+    runs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn names_that_become_folders() {
+        assert_eq!(name_problem("step-0.05m"), None);
+        assert_eq!(name_problem("road_class-D.2"), None);
+        assert!(name_problem("").is_some());
+        assert!(name_problem(".hidden").unwrap().contains("dot"));
+        assert!(name_problem("a/b").unwrap().contains('/'));
+        assert!(name_problem("a b").is_some());
+        assert!(name_problem(&"x".repeat(65)).is_some());
+    }
+
+    #[test]
+    fn order_is_the_text_order() {
+        let text = "[excitations.\"step-0.05m\"]\nkind='step'\n[excitations.road-class-d]\nkind='road'\n\
+                    [excitations.a-sine]\nkind='sine'\n";
+        let names = ["a-sine", "road-class-d", "step-0.05m"].map(String::from);
+        assert_eq!(excitation_order(text, names), ["step-0.05m", "road-class-d", "a-sine"]);
+    }
+
+    #[test]
+    fn explicit_durations_are_seen() {
+        let text = "[excitations.a]\nkind='step'\nduration_s = 3.0\n[excitations.b]\nkind='step'\n";
+        assert!(sets_duration(text, "a"));
+        assert!(!sets_duration(text, "b"));
+        assert!(!sets_duration(text, "c"));
+    }
+
+    #[test]
+    fn runs_in_campaign_order_with_stable_seeds() {
+        let v = ["original", "optimized"].map(String::from);
+        let e = ["step", "road"].map(String::from);
+        let runs = planned_runs(&v, &e, 3, 7);
+        assert_eq!(runs.len(), 12);
+        let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
+        assert_eq!(ids[..4], ["original/step/run-01", "original/step/run-02", "original/step/run-03", "original/road/run-01"]);
+        assert_eq!(ids[11], "optimized/road/run-03");
+        assert_eq!(runs[4].file, PathBuf::from("runs/original/road/run-02.mcap"));
+        assert!(runs.iter().enumerate().all(|(i, r)| r.index as usize == i));
+        // Seeds depend on base and index only, and differ between runs.
+        assert_eq!(runs[5].noise_seed, noise_seed(7, 5));
+        let mut seeds: Vec<u64> = runs.iter().map(|r| r.noise_seed).collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        assert_eq!(seeds.len(), 12);
+        // Three-digit repeats widen the number.
+        assert_eq!(planned_runs(&v, &e, 120, 7)[0].id, "original/step/run-001");
+    }
+
+    #[test]
+    fn splitmix_reference_values() {
+        // SplitMix64 seeded with 0: first outputs as published with the algorithm
+        // (e.g. the reference sequence in Vigna's splitmix64.c test vectors).
+        assert_eq!(noise_seed(0, 0), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(noise_seed(0, 1), 0x6E78_9E6A_A1B9_65F4);
+    }
+}

@@ -1,0 +1,200 @@
+//! Loading a plan from disk into a [`Plan`]: the plan file (parsed and validated, every problem
+//! placed at file:line:column), the rig config with its DBC, each variant's suspension file, each
+//! excitation built once (so a drive file that cannot be read, or a signal above the control
+//! rate's Nyquist frequency, is refused before the campaign starts), and the defaults taken from
+//! the rig's `test_protocol`.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rig_core::config::{ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, read_config};
+use rig_core::config::Validate;
+use rig_core::excitation::{BuildContext, ExcitationSpec};
+use rig_core::protocol::Protocol;
+use sim_rig::model::SuspensionParams;
+
+use super::plan::{
+    FailurePolicy, PlanFile, PlannedRun, check_repeats, check_rest, excitation_order,
+    planned_runs, set_spec_duration_s, sets_duration,
+};
+
+/// A plan with everything it refers to loaded and every default applied.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// The file it was loaded from.
+    pub path: PathBuf,
+    /// The plan file as written (paths as written, defaults not applied).
+    pub file: PlanFile,
+    pub name: String,
+    pub description: String,
+    pub rig: Arc<RigConfig>,
+    pub protocol: Arc<Protocol>,
+    pub rig_path: PathBuf,
+    pub dbc_path: PathBuf,
+    pub repeats: u32,
+    pub rest_s: f64,
+    pub confirm: bool,
+    pub on_failure: FailurePolicy,
+    pub max_retries: u32,
+    pub seed: u64,
+    /// In the plan's order.
+    pub variants: Vec<PlanVariant>,
+    /// In the plan file's order.
+    pub excitations: Vec<PlanExcitation>,
+}
+
+#[derive(Debug, Clone)]
+pub struct PlanVariant {
+    pub name: String,
+    pub suspension_path: PathBuf,
+    pub params: SuspensionParams,
+}
+
+#[derive(Debug, Clone)]
+pub struct PlanExcitation {
+    pub name: String,
+    /// With its duration resolved and (for a road) its seed; replay paths made absolute.
+    pub spec: ExcitationSpec,
+}
+
+impl Plan {
+    /// Every run, in campaign order.
+    pub fn runs(&self) -> Vec<PlannedRun> {
+        let variants: Vec<String> = self.variants.iter().map(|v| v.name.clone()).collect();
+        let excitations: Vec<String> = self.excitations.iter().map(|e| e.name.clone()).collect();
+        planned_runs(&variants, &excitations, self.repeats, self.seed)
+    }
+
+    /// Directory relative paths in the plan are resolved against.
+    pub fn base_dir(&self) -> &Path {
+        self.path.parent().unwrap_or(Path::new(""))
+    }
+}
+
+/// Loads and resolves a plan. Every problem is reported at its place in the plan file; a rig
+/// config or suspension file that cannot be loaded is a problem at the field naming it, with
+/// that file's own problems in the message.
+pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
+    let text = read_config(path)?;
+    let file_name = path.display().to_string();
+    let file: PlanFile = parse_toml(&file_name, &text)?;
+    let mut issues = Vec::new();
+    file.validate("", &mut issues);
+    if !issues.is_empty() {
+        return Err(locate_issues(&file_name, &text, &issues));
+    }
+    let base = path.parent().unwrap_or(Path::new(""));
+    let rig_path = base.join(&file.campaign.rig);
+    let rig = match Rig::load(&rig_path) {
+        Ok(rig) => rig,
+        Err(e) => {
+            let issue = Issue::new("campaign.rig", format!("cannot load {}: {e}", rig_path.display()));
+            return Err(locate_issues(&file_name, &text, &[issue]));
+        }
+    };
+    let defaults = &rig.config.test_protocol;
+    let repeats = file.campaign.repeats.unwrap_or(defaults.repeats);
+    let rest_s = file.campaign.rest_s.unwrap_or(defaults.rest_s);
+    let excitation_s = file.campaign.excitation_s.unwrap_or(defaults.excitation_s);
+    // The rig's defaults are checked like the plan's own values, at the campaign table.
+    if file.campaign.repeats.is_none() {
+        check_repeats(&mut issues, "campaign".into(), repeats);
+    }
+    if file.campaign.rest_s.is_none() {
+        check_rest(&mut issues, "campaign".into(), rest_s);
+    }
+
+    let mut variants = Vec::new();
+    for (i, v) in file.variants.iter().enumerate() {
+        let field = format!("variants[{i}].suspension");
+        let suspension_path = base.join(&v.suspension);
+        match SuspensionParams::load(&suspension_path) {
+            Ok(params) => {
+                if params.variant.name != v.name {
+                    issues.push(Issue::new(
+                        format!("variants[{i}].name"),
+                        format!(
+                            "`{}`, but {} describes variant `{}`: a mix-up of files?",
+                            v.name,
+                            suspension_path.display(),
+                            params.variant.name
+                        ),
+                    ));
+                }
+                let (bench_kt, variant_kt) = (rig.config.tire.stiffness_n_per_m, params.tire.stiffness_n_per_m);
+                if bench_kt != variant_kt {
+                    issues.push(Issue::new(
+                        field.clone(),
+                        format!(
+                            "its tire stiffness is {variant_kt} N/m but the rig's tire spring is {bench_kt} N/m \
+                             (tire.stiffness_n_per_m): the tire is part of the bench, not of the variant"
+                        ),
+                    ));
+                }
+                variants.push(PlanVariant {
+                    name: v.name.clone(),
+                    suspension_path,
+                    params,
+                });
+            }
+            Err(e) => issues.push(Issue::new(field, format!("cannot load: {e}"))),
+        }
+    }
+
+    let order = excitation_order(&text, file.excitations.keys().cloned());
+    let mut excitations = Vec::new();
+    for name in order {
+        let mut spec = file.excitations[&name].clone();
+        if !sets_duration(&text, &name) {
+            set_spec_duration_s(&mut spec, excitation_s);
+        }
+        let ctx = BuildContext {
+            seed: 0,
+            rate_hz: rig.config.timing.control_rate_hz,
+            base_dir: base.to_path_buf(),
+        };
+        if let Err(e) = spec.build(&ctx) {
+            issues.push(Issue::new(format!("excitations.{name}"), e.to_string()));
+        }
+        // Built against the plan's folder; from here on the drive file is named absolutely.
+        if let ExcitationSpec::Replay(replay) = &mut spec {
+            replay.file = absolute(&base.join(&replay.file));
+        }
+        excitations.push(PlanExcitation { name, spec });
+    }
+    if !issues.is_empty() {
+        return Err(locate_issues(&file_name, &text, &issues));
+    }
+    let rig_path_abs = absolute(&rig.config_path);
+    let dbc_path = absolute(&rig.dbc_path);
+    Ok(Plan {
+        path: absolute(path),
+        name: file.campaign.name.clone(),
+        description: file.campaign.description.clone(),
+        rig: Arc::new(rig.config),
+        protocol: Arc::new(rig.protocol),
+        rig_path: rig_path_abs,
+        dbc_path,
+        repeats,
+        rest_s,
+        confirm: file.campaign.confirm,
+        on_failure: file.campaign.on_failure,
+        max_retries: file.campaign.max_retries,
+        seed: file.campaign.seed,
+        variants: variants
+            .into_iter()
+            .map(|mut v| {
+                v.suspension_path = absolute(&v.suspension_path);
+                v
+            })
+            .collect(),
+        excitations,
+        file,
+    })
+}
+
+/// `path` made absolute against the working directory (not canonicalised: symlinks are kept
+/// as the technician wrote them).
+pub fn absolute(path: &Path) -> PathBuf {
+    std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf())
+}
