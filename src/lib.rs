@@ -1,5 +1,6 @@
 //! rigd: the daemon that runs the suspension test bench. The binary in `main.rs` is a thin CLI over
 //! the modules here.
 
+pub mod campaign;
 pub mod cli;
 pub mod record;

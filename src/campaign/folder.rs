@@ -23,7 +23,8 @@ use serde::Serialize;
 use sha2::{Digest, Sha256};
 
 use super::journal::sync_parent;
-use super::plan::{CampaignSection, PlanFile, PlannedRun, VariantEntry};
+use super::plan::{CampaignSection, PlanFile, VariantEntry};
+use super::runs::PlannedRun;
 use super::plan_load::Plan;
 use super::resume::{MoveAside, RunFiles};
 use super::utc;

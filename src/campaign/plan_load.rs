@@ -14,9 +14,10 @@ use rig_core::protocol::Protocol;
 use sim_rig::model::SuspensionParams;
 
 use super::plan::{
-    FailurePolicy, PlanFile, PlannedRun, check_repeats, check_rest, excitation_order,
-    planned_runs, set_spec_duration_s, sets_duration,
+    FailurePolicy, PlanFile, check_repeats, check_rest, excitation_order, set_spec_duration_s,
+    sets_duration,
 };
+use super::runs::{PlannedRun, planned_runs};
 
 /// A plan with everything it refers to loaded and every default applied.
 #[derive(Debug, Clone)]

@@ -21,7 +21,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use super::journal::{Entry, Event, FailureAction, TornTail};
-use super::plan::PlannedRun;
+use super::runs::PlannedRun;
 
 /// What is on disk for one planned run.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
@@ -143,6 +143,17 @@ fn run_of(event: &Event) -> Option<&str> {
     }
 }
 
+/// The journal's first line, which must say the campaign started.
+pub fn start_line(entries: &[Entry]) -> Result<&Entry, ResumeError> {
+    let first = entries.first().ok_or(ResumeError::Empty)?;
+    match first.event {
+        Event::CampaignStarted { .. } => Ok(first),
+        _ => Err(ResumeError::NoStart {
+            found: event_name(&first.event),
+        }),
+    }
+}
+
 /// Works out what to do. `files` has an entry per run index (a missing entry is "nothing on
 /// disk"); `now_ns` is the campaign clock now.
 pub fn resume(
@@ -153,12 +164,7 @@ pub fn resume(
     rest_s: f64,
     now_ns: u64,
 ) -> Result<Resumption, ResumeError> {
-    let first = entries.first().ok_or(ResumeError::Empty)?;
-    if !matches!(first.event, Event::CampaignStarted { .. }) {
-        return Err(ResumeError::NoStart {
-            found: event_name(&first.event),
-        });
-    }
+    start_line(entries)?;
     let by_id: BTreeMap<&str, &PlannedRun> = runs.iter().map(|r| (r.id.as_str(), r)).collect();
     let mut states: Vec<State> = vec![State::NotStarted; runs.len()];
     let mut last_run_event: Option<(usize, &Entry)> = None;
@@ -221,7 +227,7 @@ pub fn resume(
     for (run, state) in runs.iter().zip(&states) {
         let mut disk = files.get(&run.index).cloned().unwrap_or_default();
         match state {
-            State::Done { sha256 } => match disk.final_sha256.as_deref() {
+            State::Done { sha256 } => match disk.final_sha256.clone().as_deref() {
                 Some(found) if found == sha256 => {
                     out.completed.push(run.index);
                     if disk.partial {

@@ -1,0 +1,248 @@
+//! How the outside sees and steers a campaign while it runs: a broadcast of [`CampaignEvent`]s
+//! (every journal line as it is written, and status updates) and a [`CampaignControl`] handle
+//! (confirm a variant, pause at the end of the run, resume, stop after the run, abort now).
+//! The CLI is one consumer (progress bar, prompts on stdin, Ctrl-C); the daemon's control API is
+//! meant to be another, which is why everything here is plain, serialisable data.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+use tokio::sync::{broadcast, watch};
+
+use super::journal::Entry;
+
+/// What the runner tells its observers.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "type", rename_all = "snake_case")]
+pub enum CampaignEvent {
+    /// A journal line, once it is durable.
+    Journal(Entry),
+    Status(CampaignStatus),
+}
+
+/// A snapshot of the campaign, sent whenever it changes (every second while resting).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CampaignStatus {
+    pub campaign: String,
+    pub total_runs: u32,
+    pub completed: u32,
+    pub skipped: u32,
+    pub phase: Phase,
+    /// Estimated time left on the campaign clock, s: the runs left at the mean duration of the
+    /// runs made so far (their excitation plus a margin before the first), and the rests.
+    pub eta_s: f64,
+    /// Whether a pause is pending or in effect.
+    pub pause_requested: bool,
+    pub stop_requested: StopRequest,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(tag = "phase", rename_all = "snake_case")]
+pub enum Phase {
+    Starting,
+    /// Waiting for the technician to fit `variant` and confirm.
+    AwaitingConfirmation { variant: String, suspension: String },
+    Resting { remaining_s: f64, rest_s: f64 },
+    Running { run: String, attempt: u32, index: u32 },
+    Paused,
+    Finished { outcome: String },
+}
+
+/// A request to stop.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopRequest {
+    #[default]
+    None,
+    /// Finish the current run, then stop (Ctrl-C once).
+    AfterRun,
+    /// Stop the current run safely now (Ctrl-C twice).
+    Now,
+}
+
+/// What the operator has asked for, as the runner reads it.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub(crate) struct Requests {
+    pub stop: StopRequest,
+    pub pause: bool,
+    /// The variant the runner waits to see confirmed, set by the runner.
+    pub awaiting: Option<String>,
+    pub confirmed: Option<String>,
+}
+
+/// The operator's handle on a campaign; cheap to clone.
+#[derive(Debug, Clone)]
+pub struct CampaignControl {
+    requests: Arc<watch::Sender<Requests>>,
+    status: watch::Receiver<CampaignStatus>,
+    events: broadcast::Sender<CampaignEvent>,
+}
+
+/// A control request that does not apply now.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ControlError {
+    #[error("not waiting for variant `{variant}` to be confirmed ({})", match awaiting {
+        Some(a) => format!("waiting for `{a}`"),
+        None => "not waiting for a confirmation".to_string(),
+    })]
+    NotAwaiting {
+        variant: String,
+        awaiting: Option<String>,
+    },
+}
+
+/// The runner's side of the control handle.
+#[derive(Debug)]
+pub struct ControlLink {
+    pub(crate) requests: watch::Receiver<Requests>,
+    pub(crate) requests_tx: Arc<watch::Sender<Requests>>,
+    pub(crate) status: watch::Sender<CampaignStatus>,
+    pub(crate) events: broadcast::Sender<CampaignEvent>,
+}
+
+/// Capacity of the event broadcast: a slow observer loses the oldest events (and is told so by
+/// `broadcast`), it never slows the campaign down.
+const EVENT_CAPACITY: usize = 1024;
+
+/// A control handle and the runner's end of it, for a campaign of `total_runs` runs.
+pub fn channel(campaign: &str, total_runs: u32) -> (CampaignControl, ControlLink) {
+    let (requests_tx, requests) = watch::channel(Requests::default());
+    let requests_tx = Arc::new(requests_tx);
+    let (status_tx, status) = watch::channel(CampaignStatus {
+        campaign: campaign.to_string(),
+        total_runs,
+        completed: 0,
+        skipped: 0,
+        phase: Phase::Starting,
+        eta_s: 0.0,
+        pause_requested: false,
+        stop_requested: StopRequest::None,
+    });
+    let (events, _) = broadcast::channel(EVENT_CAPACITY);
+    (
+        CampaignControl {
+            requests: requests_tx.clone(),
+            status,
+            events: events.clone(),
+        },
+        ControlLink {
+            requests,
+            requests_tx,
+            status: status_tx,
+            events,
+        },
+    )
+}
+
+impl CampaignControl {
+    /// Events from now on.
+    pub fn subscribe(&self) -> broadcast::Receiver<CampaignEvent> {
+        self.events.subscribe()
+    }
+
+    /// The latest status.
+    pub fn status(&self) -> CampaignStatus {
+        self.status.borrow().clone()
+    }
+
+    /// A receiver of status snapshots.
+    pub fn watch_status(&self) -> watch::Receiver<CampaignStatus> {
+        self.status.clone()
+    }
+
+    /// Confirms that `variant` is fitted; only while the runner waits for exactly that.
+    pub fn confirm(&self, variant: &str) -> Result<(), ControlError> {
+        let mut result = Ok(());
+        self.requests.send_if_modified(|r| {
+            if r.awaiting.as_deref() == Some(variant) {
+                r.confirmed = Some(variant.to_string());
+                true
+            } else {
+                result = Err(ControlError::NotAwaiting {
+                    variant: variant.to_string(),
+                    awaiting: r.awaiting.clone(),
+                });
+                false
+            }
+        });
+        result
+    }
+
+    /// Pause at the end of the current run (or now, between runs).
+    pub fn pause(&self) {
+        self.requests.send_if_modified(|r| !std::mem::replace(&mut r.pause, true));
+    }
+
+    pub fn resume(&self) {
+        self.requests.send_if_modified(|r| std::mem::replace(&mut r.pause, false));
+    }
+
+    /// Finish the current run, then stop.
+    pub fn stop(&self) {
+        self.requests.send_if_modified(|r| {
+            let change = r.stop == StopRequest::None;
+            if change {
+                r.stop = StopRequest::AfterRun;
+            }
+            change
+        });
+    }
+
+    /// Stop the current run safely now, then stop the campaign.
+    pub fn abort(&self) {
+        self.requests
+            .send_if_modified(|r| std::mem::replace(&mut r.stop, StopRequest::Now) != StopRequest::Now);
+    }
+
+    /// Ctrl-C: the first asks to stop after the run, the next to stop now. Returns the request
+    /// now in effect.
+    pub fn interrupt(&self) -> StopRequest {
+        let mut now = StopRequest::None;
+        self.requests.send_modify(|r| {
+            r.stop = match r.stop {
+                StopRequest::None => StopRequest::AfterRun,
+                StopRequest::AfterRun | StopRequest::Now => StopRequest::Now,
+            };
+            now = r.stop;
+        });
+        now
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn confirm_only_what_is_awaited() {
+        let (control, link) = channel("c", 4);
+        assert!(matches!(
+            control.confirm("original"),
+            Err(ControlError::NotAwaiting { awaiting: None, .. })
+        ));
+        link.requests_tx.send_modify(|r| r.awaiting = Some("original".into()));
+        assert!(control.confirm("optimized").is_err());
+        control.confirm("original").unwrap();
+        assert_eq!(link.requests.borrow().confirmed.as_deref(), Some("original"));
+    }
+
+    #[test]
+    fn ctrl_c_twice_escalates() {
+        let (control, link) = channel("c", 4);
+        assert_eq!(control.interrupt(), StopRequest::AfterRun);
+        assert_eq!(control.interrupt(), StopRequest::Now);
+        assert_eq!(control.interrupt(), StopRequest::Now);
+        // A later plain stop does not soften an abort.
+        control.stop();
+        assert_eq!(link.requests.borrow().stop, StopRequest::Now);
+    }
+
+    #[test]
+    fn pause_and_resume() {
+        let (control, link) = channel("c", 4);
+        control.pause();
+        assert!(link.requests.borrow().pause);
+        control.resume();
+        assert!(!link.requests.borrow().pause);
+    }
+}

@@ -1,0 +1,65 @@
+//! What the campaign asks of the run engine: make one run of the plan, writing its recording
+//! where told, and stop it safely if asked. [`RunExecutor`] is that contract; the adapters to
+//! `rigd::run` (the simulated bench in-process, the real bench over SocketCAN) implement it, and
+//! tests can drive the runner with their own.
+
+use std::future::Future;
+use std::path::PathBuf;
+use std::time::SystemTime;
+
+use tokio::sync::watch;
+
+use super::control::StopRequest;
+use super::runs::PlannedRun;
+
+/// One attempt at a planned run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunJob {
+    pub run: PlannedRun,
+    /// 1 for the first attempt in this process.
+    pub attempt: u32,
+    /// Absolute path of the recording (`<out_path>.partial` while it is written).
+    pub out_path: PathBuf,
+    /// Campaign-clock time at the start of the run: the recording's log times count from it.
+    pub wall_clock_origin: SystemTime,
+}
+
+/// A run that completed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunSuccess {
+    /// The finished recording; must be the job's `out_path`.
+    pub recording: PathBuf,
+    /// The run engine's summary, as JSON (journaled as is).
+    pub summary: serde_json::Value,
+}
+
+/// Why a run did not complete.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FailureKind {
+    /// A trip, a fault, a bus error: the bench may do better next time.
+    Runtime,
+    /// The run cannot be made as planned (an excitation the actuator cannot follow, a config the
+    /// run engine refuses): retrying cannot help, the campaign stops.
+    BadInput,
+    /// Stopped on the operator's request (abort).
+    Stopped,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFailed {
+    pub kind: FailureKind,
+    pub reason: String,
+    /// The closed recording the run left, if any (the runner moves it aside either way).
+    pub recording: Option<PathBuf>,
+}
+
+/// Makes runs. `stop` carries the operator's stop request: on [`StopRequest::Now`] the run is
+/// to be stopped safely at once (ramp home if the actuator is healthy) and reported as
+/// [`FailureKind::Stopped`]; [`StopRequest::AfterRun`] does not concern the run.
+pub trait RunExecutor {
+    fn execute(
+        &self,
+        job: &RunJob,
+        stop: watch::Receiver<StopRequest>,
+    ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
+}

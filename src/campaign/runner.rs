@@ -1,0 +1,565 @@
+//! The campaign runner: executes a [`Resumption`] (a fresh campaign is one with every run
+//! pending) with a [`RunExecutor`]: for each run, the variant confirmation when the variant
+//! changes, the rest owed, moving aside what is in the run's way, the run itself, and the
+//! decision after a failure; every step journaled and broadcast, the operator's requests read
+//! between and during steps.
+//!
+//! Order of the steps before a run: pause (if asked), confirm the variant (first run of a variant
+//! in this process), rest (only between runs of the same variant: a variant change means new
+//! hardware, whose oil is at rest), clear the way, run.
+
+use std::collections::{BTreeMap, BTreeSet, VecDeque};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use tokio::sync::watch;
+
+use super::clock::CampaignClock;
+use super::control::{CampaignEvent, CampaignStatus, ControlLink, Phase, Requests, StopRequest};
+use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob};
+use super::folder::{self, FolderError};
+use super::journal::{ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction};
+use super::plan::{FailurePolicy, spec_duration_s};
+use super::plan_load::Plan;
+use super::resume::{Resumption, clear_way, secs_to_ns};
+use super::runs::PlannedRun;
+
+/// How a variant gets confirmed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ConfirmMode {
+    /// Ask the technician (through the control handle) and wait.
+    Ask,
+    /// Confirmed without asking (simulated bench only), journaled with who decided.
+    Skip(ConfirmedBy),
+}
+
+/// How a campaign session ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    /// No run left to make.
+    Completed { completed: u32, skipped: u32 },
+    /// The operator stopped it; `immediate` if the current run was cut short.
+    StoppedByOperator { immediate: bool },
+    /// A run failed and the plan (or the kind of failure) says stop.
+    StoppedOnFailure { run: String, reason: String, kind: FailureKind },
+}
+
+/// Why the runner could not go on: the campaign folder itself is in trouble.
+#[derive(Debug, thiserror::Error)]
+pub enum RunnerError {
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    #[error(transparent)]
+    Folder(#[from] FolderError),
+    #[error("run {run}: the run engine reported its recording at {got}, not at {expected}")]
+    RecordingElsewhere {
+        run: String,
+        expected: PathBuf,
+        got: PathBuf,
+    },
+}
+
+/// Journal lines, written and then broadcast.
+struct Log {
+    journal: JournalWriter,
+    clock: CampaignClock,
+    link_events: tokio::sync::broadcast::Sender<CampaignEvent>,
+}
+
+impl Log {
+    fn write(&mut self, event: Event) -> Result<(), JournalError> {
+        let entry = Entry {
+            t_unix_ns: self.clock.now_ns(),
+            event,
+        };
+        self.journal.append(&entry)?;
+        // No observer is not an error.
+        let _ = self.link_events.send(CampaignEvent::Journal(entry));
+        Ok(())
+    }
+}
+
+/// One process's run of a campaign.
+pub struct Runner<E> {
+    dir: PathBuf,
+    plan: Arc<Plan>,
+    runs: Vec<PlannedRun>,
+    log: Log,
+    clock: CampaignClock,
+    confirm: ConfirmMode,
+    executor: E,
+    requests: watch::Receiver<Requests>,
+    requests_tx: Arc<watch::Sender<Requests>>,
+    status: watch::Sender<CampaignStatus>,
+    /// The requests as last journaled.
+    seen: Requests,
+    queue: VecDeque<u32>,
+    completed: BTreeSet<u32>,
+    skipped: BTreeSet<u32>,
+    /// Campaign-clock durations of the runs made in this process, for the time left.
+    run_durations_s: Vec<f64>,
+}
+
+/// What one attempt came to.
+enum Attempt {
+    Done,
+    Failed(RunFailed),
+}
+
+impl<E: RunExecutor> Runner<E> {
+    pub fn new(
+        dir: PathBuf,
+        plan: Arc<Plan>,
+        journal: JournalWriter,
+        clock: CampaignClock,
+        confirm: ConfirmMode,
+        executor: E,
+        link: ControlLink,
+    ) -> Self {
+        let runs = plan.runs();
+        let seen = link.requests.borrow().clone();
+        Self {
+            dir,
+            runs,
+            plan,
+            log: Log {
+                journal,
+                clock,
+                link_events: link.events.clone(),
+            },
+            clock,
+            confirm,
+            executor,
+            requests: link.requests,
+            requests_tx: link.requests_tx,
+            status: link.status,
+            seen,
+            queue: VecDeque::new(),
+            completed: BTreeSet::new(),
+            skipped: BTreeSet::new(),
+            run_durations_s: Vec::new(),
+        }
+    }
+
+    /// Journals an event (for the session set-up: notes, the resume line).
+    pub fn journal(&mut self, event: Event) -> Result<(), JournalError> {
+        self.log.write(event)
+    }
+
+    /// Runs the campaign from `start` until no run is left, the operator stops it or a failure
+    /// does.
+    pub async fn run(mut self, start: Resumption) -> Result<Outcome, RunnerError> {
+        for note in &start.notes {
+            self.log.write(Event::Note { message: note.clone() })?;
+        }
+        for m in &start.moves {
+            folder::move_aside(&self.dir, m)?;
+            self.log.write(Event::FileMovedAside {
+                from: folder::rel_string(&m.from),
+                to: folder::rel_string(&m.to),
+                why: m.why.clone(),
+            })?;
+        }
+        self.completed = start.completed.iter().copied().collect();
+        self.skipped = start.skipped.iter().copied().collect();
+        self.queue = start.pending.iter().copied().collect();
+        let mut last_variant = start.last_variant;
+        let mut rest_until = start.rest_until_ns;
+        let mut confirmed: Option<usize> = None;
+        let mut failures: BTreeMap<u32, u32> = BTreeMap::new();
+        let rest_ns = secs_to_ns(self.plan.rest_s);
+
+        while let Some(&index) = self.queue.front() {
+            self.note_requests()?;
+            if self.seen.stop != StopRequest::None {
+                return self.stopped(false);
+            }
+            if self.seen.pause && !self.wait_paused().await? {
+                return self.stopped(false);
+            }
+            let run = self.runs[index as usize].clone();
+            if confirmed != Some(run.variant) {
+                if !self.confirm_variant(&run).await? {
+                    return self.stopped(false);
+                }
+                confirmed = Some(run.variant);
+            }
+            if last_variant == Some(run.variant)
+                && let Some(until) = rest_until
+                && !self.rest(until).await?
+            {
+                return self.stopped(false);
+            }
+            let attempt = failures.get(&index).copied().unwrap_or(0) + 1;
+            let started_ns = self.clock.now_ns();
+            let result = self.attempt(&run, attempt).await?;
+            let ended_ns = self.clock.now_ns();
+            self.run_durations_s.push((ended_ns.saturating_sub(started_ns)) as f64 * 1e-9);
+            last_variant = Some(run.variant);
+            rest_until = Some(ended_ns.saturating_add(rest_ns));
+            match result {
+                Attempt::Done => {
+                    self.queue.pop_front();
+                    self.completed.insert(index);
+                    self.publish(Phase::Running {
+                        run: run.id.clone(),
+                        attempt,
+                        index,
+                    });
+                }
+                Attempt::Failed(failed) => {
+                    let count = failures.entry(index).or_default();
+                    *count += 1;
+                    let then = decide(self.plan.on_failure, failed.kind, *count, self.plan.max_retries);
+                    let file = self.set_aside_failed(&run, failed.kind)?;
+                    self.log.write(Event::RunFailed {
+                        run: run.id.clone(),
+                        attempt,
+                        reason: failed.reason.clone(),
+                        file,
+                        then,
+                    })?;
+                    match then {
+                        FailureAction::Retry => {}
+                        FailureAction::Skip => {
+                            self.queue.pop_front();
+                            self.skipped.insert(index);
+                        }
+                        FailureAction::Stop if failed.kind == FailureKind::Stopped => {
+                            return self.stopped(true);
+                        }
+                        FailureAction::Stop => {
+                            let reason = match (failed.kind, self.plan.on_failure) {
+                                (FailureKind::BadInput, _) => format!(
+                                    "{} cannot be made as planned: {}",
+                                    run.id, failed.reason
+                                ),
+                                (_, FailurePolicy::Retry) => format!(
+                                    "{} failed {} times, the last: {}",
+                                    run.id, count, failed.reason
+                                ),
+                                _ => format!("{} failed: {}", run.id, failed.reason),
+                            };
+                            self.log.write(Event::CampaignStopped {
+                                reason: reason.clone(),
+                            })?;
+                            self.publish(Phase::Finished {
+                                outcome: format!("stopped: {reason}"),
+                            });
+                            return Ok(Outcome::StoppedOnFailure {
+                                run: run.id,
+                                reason: failed.reason,
+                                kind: failed.kind,
+                            });
+                        }
+                    }
+                }
+            }
+        }
+        let (completed, skipped) = (self.completed.len() as u32, self.skipped.len() as u32);
+        self.log.write(Event::CampaignDone { completed, skipped })?;
+        self.publish(Phase::Finished {
+            outcome: format!("done: {completed} runs completed, {skipped} skipped"),
+        });
+        Ok(Outcome::Completed { completed, skipped })
+    }
+
+    fn stopped(&mut self, immediate: bool) -> Result<Outcome, RunnerError> {
+        self.log.write(Event::StoppedByOperator { immediate })?;
+        self.publish(Phase::Finished {
+            outcome: "stopped by the operator".into(),
+        });
+        Ok(Outcome::StoppedByOperator { immediate })
+    }
+
+    /// One attempt: clear the way, journal the start, run with the operator's stop forwarded,
+    /// journal the result.
+    async fn attempt(&mut self, run: &PlannedRun, attempt: u32) -> Result<Attempt, RunnerError> {
+        folder::create_run_dir(&self.dir, run)?;
+        let mut files = folder::run_files(&self.dir, run)?;
+        for m in clear_way(run, &mut files, "interrupted") {
+            folder::move_aside(&self.dir, &m)?;
+            self.log.write(Event::FileMovedAside {
+                from: folder::rel_string(&m.from),
+                to: folder::rel_string(&m.to),
+                why: m.why.clone(),
+            })?;
+        }
+        let file = folder::rel_string(&run.file);
+        self.log.write(Event::RunStarted {
+            run: run.id.clone(),
+            attempt,
+            file: file.clone(),
+            noise_seed: run.noise_seed,
+        })?;
+        self.publish(Phase::Running {
+            run: run.id.clone(),
+            attempt,
+            index: run.index,
+        });
+        let out_path = self.dir.join(&run.file);
+        let job = RunJob {
+            run: run.clone(),
+            attempt,
+            out_path: out_path.clone(),
+            wall_clock_origin: self.clock.now_system(),
+        };
+        let (stop_tx, stop_rx) = watch::channel(self.seen.stop);
+        let result = {
+            let Self {
+                executor,
+                requests,
+                log,
+                seen,
+                status,
+                ..
+            } = self;
+            let execution = executor.execute(&job, stop_rx);
+            tokio::pin!(execution);
+            loop {
+                tokio::select! {
+                    result = &mut execution => break result,
+                    changed = requests.changed() => {
+                        if changed.is_err() {
+                            // The handle is gone: nobody can ask for anything any more.
+                            break execution.await;
+                        }
+                        let now = requests.borrow_and_update().clone();
+                        journal_requests(log, seen, &now)?;
+                        status.send_modify(|s| {
+                            s.pause_requested = now.pause;
+                            s.stop_requested = now.stop;
+                        });
+                        let _ = stop_tx.send(now.stop);
+                    }
+                }
+            }
+        };
+        match result {
+            Ok(success) => {
+                if success.recording != out_path {
+                    return Err(RunnerError::RecordingElsewhere {
+                        run: run.id.clone(),
+                        expected: out_path,
+                        got: success.recording,
+                    });
+                }
+                let sha256 = folder::sha256_file(&out_path)?;
+                self.log.write(Event::RunDone {
+                    run: run.id.clone(),
+                    file,
+                    sha256,
+                    summary: success.summary,
+                })?;
+                Ok(Attempt::Done)
+            }
+            Err(failed) => Ok(Attempt::Failed(failed)),
+        }
+    }
+
+    /// Moves what a failed (or stopped) run left out of the way of the next attempt; returns
+    /// where its recording went.
+    fn set_aside_failed(&mut self, run: &PlannedRun, kind: FailureKind) -> Result<Option<String>, RunnerError> {
+        let why = if kind == FailureKind::Stopped { "stopped" } else { "failed" };
+        let mut files = folder::run_files(&self.dir, run)?;
+        let moves = clear_way(run, &mut files, why);
+        for m in &moves {
+            folder::move_aside(&self.dir, m)?;
+        }
+        // The finished file comes first in `clear_way`'s moves, then the `.partial`.
+        Ok(moves.first().map(|m| folder::rel_string(&m.to)))
+    }
+
+    async fn confirm_variant(&mut self, run: &PlannedRun) -> Result<bool, RunnerError> {
+        let variant = &self.plan.variants[run.variant];
+        let by = match self.confirm {
+            ConfirmMode::Skip(by) => by,
+            ConfirmMode::Ask => {
+                let name = variant.name.clone();
+                self.requests_tx.send_modify(|r| {
+                    r.awaiting = Some(name.clone());
+                    r.confirmed = None;
+                });
+                self.publish(Phase::AwaitingConfirmation {
+                    variant: name.clone(),
+                    suspension: variant.suspension_path.display().to_string(),
+                });
+                loop {
+                    let now = self.requests.borrow_and_update().clone();
+                    journal_requests(&mut self.log, &mut self.seen, &now)?;
+                    if now.stop != StopRequest::None {
+                        self.requests_tx.send_modify(|r| r.awaiting = None);
+                        return Ok(false);
+                    }
+                    if now.confirmed.as_deref() == Some(name.as_str()) {
+                        break;
+                    }
+                    if self.requests.changed().await.is_err() {
+                        return Ok(false);
+                    }
+                }
+                self.requests_tx.send_modify(|r| {
+                    r.awaiting = None;
+                    r.confirmed = None;
+                });
+                ConfirmedBy::Operator
+            }
+        };
+        self.log.write(Event::VariantConfirmed {
+            variant: variant.name.clone(),
+            by,
+        })?;
+        Ok(true)
+    }
+
+    /// Rests until `until_ns` (at most `rest_s` from now); false if the operator stopped it.
+    async fn rest(&mut self, until_ns: u64) -> Result<bool, RunnerError> {
+        let rest_s = self.plan.rest_s;
+        let left = self.clock.until(until_ns).min(Duration::from_secs_f64(rest_s));
+        if left.is_zero() {
+            return Ok(true);
+        }
+        let until = self.clock.now_ns().saturating_add(u64::try_from(left.as_nanos()).unwrap_or(u64::MAX));
+        self.log.write(Event::RestStarted { until, rest_s })?;
+        loop {
+            let left = self.clock.until(until);
+            self.publish(Phase::Resting {
+                remaining_s: left.as_secs_f64(),
+                rest_s,
+            });
+            if left.is_zero() {
+                return Ok(true);
+            }
+            tokio::select! {
+                () = tokio::time::sleep(left.min(Duration::from_secs(1))) => {}
+                changed = self.requests.changed() => {
+                    if changed.is_err() {
+                        continue;
+                    }
+                    self.note_requests()?;
+                    if self.seen.stop != StopRequest::None {
+                        return Ok(false);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Waits while paused; false if the operator stopped the campaign meanwhile.
+    async fn wait_paused(&mut self) -> Result<bool, RunnerError> {
+        self.publish(Phase::Paused);
+        loop {
+            self.note_requests()?;
+            if self.seen.stop != StopRequest::None {
+                return Ok(false);
+            }
+            if !self.seen.pause {
+                return Ok(true);
+            }
+            if self.requests.changed().await.is_err() {
+                return Ok(true);
+            }
+        }
+    }
+
+    /// Journals operator requests made since last time.
+    fn note_requests(&mut self) -> Result<(), RunnerError> {
+        let now = self.requests.borrow_and_update().clone();
+        journal_requests(&mut self.log, &mut self.seen, &now)?;
+        self.status.send_modify(|s| {
+            s.pause_requested = now.pause;
+            s.stop_requested = now.stop;
+        });
+        Ok(())
+    }
+
+    fn publish(&self, phase: Phase) {
+        let status = CampaignStatus {
+            campaign: self.plan.name.clone(),
+            total_runs: self.runs.len() as u32,
+            completed: self.completed.len() as u32,
+            skipped: self.skipped.len() as u32,
+            eta_s: self.eta_s(&phase),
+            phase,
+            pause_requested: self.seen.pause,
+            stop_requested: self.seen.stop,
+        };
+        self.status.send_replace(status.clone());
+        let _ = self.log.link_events.send(CampaignEvent::Status(status));
+    }
+
+    /// Time left: the runs in the queue at the mean duration so far, the rests between them, and
+    /// what is left of the current rest.
+    fn eta_s(&self, phase: &Phase) -> f64 {
+        let mean_run_s = if self.run_durations_s.is_empty() {
+            // Before the first run: the excitation plus a margin for the ramps, pre- and post-roll.
+            let n = self.plan.excitations.len().max(1) as f64;
+            self.plan
+                .excitations
+                .iter()
+                .map(|e| spec_duration_s(&e.spec).unwrap_or(10.0) + 5.0)
+                .sum::<f64>()
+                / n
+        } else {
+            self.run_durations_s.iter().sum::<f64>() / self.run_durations_s.len() as f64
+        };
+        let queue: Vec<&PlannedRun> = self.queue.iter().map(|&i| &self.runs[i as usize]).collect();
+        let rests = queue.windows(2).filter(|w| w[0].variant == w[1].variant).count();
+        let resting = match phase {
+            Phase::Resting { remaining_s, .. } => *remaining_s,
+            _ => 0.0,
+        };
+        queue.len() as f64 * mean_run_s + rests as f64 * self.plan.rest_s + resting
+    }
+}
+
+/// Journals the operator requests that changed between `seen` and `now`, and remembers them.
+fn journal_requests(log: &mut Log, seen: &mut Requests, now: &Requests) -> Result<(), JournalError> {
+    if now.pause != seen.pause {
+        let action = if now.pause { OperatorAction::Pause } else { OperatorAction::Resume };
+        log.write(Event::Operator { action })?;
+    }
+    if now.stop != seen.stop {
+        let action = match now.stop {
+            StopRequest::Now => Some(OperatorAction::Abort),
+            StopRequest::AfterRun => Some(OperatorAction::Stop),
+            StopRequest::None => None,
+        };
+        if let Some(action) = action {
+            log.write(Event::Operator { action })?;
+        }
+    }
+    *seen = now.clone();
+    Ok(())
+}
+
+/// What to do after the `failures`-th failure of a run.
+pub fn decide(policy: FailurePolicy, kind: FailureKind, failures: u32, max_retries: u32) -> FailureAction {
+    match (kind, policy) {
+        (FailureKind::BadInput | FailureKind::Stopped, _) => FailureAction::Stop,
+        (FailureKind::Runtime, FailurePolicy::Retry) if failures <= max_retries => FailureAction::Retry,
+        (FailureKind::Runtime, FailurePolicy::Retry | FailurePolicy::Stop) => FailureAction::Stop,
+        (FailureKind::Runtime, FailurePolicy::Skip) => FailureAction::Skip,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failure_decisions() {
+        use FailureAction as A;
+        use FailureKind as K;
+        use FailurePolicy as P;
+        assert_eq!(decide(P::Retry, K::Runtime, 1, 2), A::Retry);
+        assert_eq!(decide(P::Retry, K::Runtime, 2, 2), A::Retry);
+        assert_eq!(decide(P::Retry, K::Runtime, 3, 2), A::Stop);
+        assert_eq!(decide(P::Skip, K::Runtime, 1, 0), A::Skip);
+        assert_eq!(decide(P::Stop, K::Runtime, 1, 5), A::Stop);
+        assert_eq!(decide(P::Retry, K::BadInput, 1, 5), A::Stop);
+        assert_eq!(decide(P::Skip, K::BadInput, 1, 5), A::Stop);
+        assert_eq!(decide(P::Skip, K::Stopped, 1, 5), A::Stop);
+    }
+}

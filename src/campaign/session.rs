@@ -1,0 +1,257 @@
+//! Starting and resuming a campaign, up to the point where the runner takes over: the folder
+//! created and the plan frozen into it (start), or the frozen plan and its inputs checked against
+//! the journal, the journal read (its torn tail cut off), and what is on disk looked at (resume).
+//! Both give a [`Session`]: the plan to run from (always the frozen copy), the journal to append
+//! to, the campaign clock, and the [`Resumption`] to execute.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use rig_core::config::ConfigError;
+
+use super::clock::{CampaignClock, wall_now_ns};
+use super::folder::{self, FolderError, JOURNAL_FILE, PLAN_FILE};
+use super::hooks::CrashHooks;
+use super::journal::{self, ClockKind, Entry, Event, JournalError, JournalWriter};
+use super::plan_load::{Plan, load_plan};
+use super::resume::{ResumeError, Resumption, resume, start_line};
+
+/// The `bench` a journal names for the simulated bench.
+pub const SIMULATED_BENCH: &str = "simulated";
+
+/// A campaign ready to run.
+#[derive(Debug)]
+pub struct Session {
+    pub dir: PathBuf,
+    pub plan: Arc<Plan>,
+    pub journal: JournalWriter,
+    pub clock: CampaignClock,
+    pub resumption: Resumption,
+    /// [`SIMULATED_BENCH`] or the CAN interface, as journaled when the campaign started.
+    pub bench: String,
+}
+
+/// A campaign cannot be started or resumed.
+#[derive(Debug, thiserror::Error)]
+pub enum SessionError {
+    #[error(transparent)]
+    Plan(#[from] ConfigError),
+    #[error(transparent)]
+    Folder(#[from] FolderError),
+    #[error(transparent)]
+    Journal(#[from] JournalError),
+    #[error("{}: {source}", journal.display())]
+    Resume {
+        journal: PathBuf,
+        source: ResumeError,
+    },
+    #[error("{}: not a campaign folder: it has no {missing}", dir.display())]
+    NotACampaign { dir: PathBuf, missing: &'static str },
+    #[error(
+        "{}: the frozen plan was changed after the campaign started (sha256 {found}, the journal \
+         says {journaled}); a campaign resumes only with the plan it started with",
+        path.display()
+    )]
+    PlanChanged {
+        path: PathBuf,
+        journaled: String,
+        found: String,
+    },
+    #[error(
+        "{}: this input of the frozen plan {}; a campaign resumes only with the inputs it started with",
+        path.display(),
+        match found { Some(f) => format!("was changed (sha256 {f}, the journal says {journaled})"), None => "is missing".to_string() }
+    )]
+    InputChanged {
+        path: PathBuf,
+        journaled: String,
+        found: Option<String>,
+    },
+}
+
+impl SessionError {
+    /// 2 for bad input (the plan, the folder is not a campaign or was tampered with), 1 for a
+    /// failure of the file system.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            SessionError::Folder(_) | SessionError::Journal(_) => 1,
+            _ => 2,
+        }
+    }
+}
+
+/// Starts a campaign from the plan at `plan_path`: creates its folder under `out_root`,
+/// freezes the plan and writes the journal's first line.
+pub fn start(
+    plan_path: &Path,
+    out_root: &Path,
+    clock: ClockKind,
+    bench: &str,
+    hooks: CrashHooks,
+) -> Result<Session, SessionError> {
+    let source = load_plan(plan_path)?;
+    let now_ns = wall_now_ns();
+    let dir = folder::create_folder(out_root, &source.name, now_ns)?;
+    let frozen = folder::freeze(&source, &dir)?;
+    // From here on the campaign runs from the frozen copy, as a resume would.
+    let plan = Arc::new(load_plan(&dir.join(PLAN_FILE))?);
+    let clock = match clock {
+        ClockKind::Wall => CampaignClock::wall(),
+        ClockKind::Virtual => CampaignClock::virtual_from(now_ns),
+    };
+    let mut journal = JournalWriter::create(&dir.join(JOURNAL_FILE), hooks)?;
+    let runs = plan.runs();
+    let first = Entry {
+        t_unix_ns: clock.now_ns(),
+        event: Event::CampaignStarted {
+            campaign: plan.name.clone(),
+            plan_sha256: frozen.plan_sha256,
+            inputs: frozen.inputs,
+            source: plan_path.display().to_string(),
+            runs: runs.len() as u32,
+            clock: clock.kind(),
+            bench: bench.to_string(),
+        },
+    };
+    journal.append(&first)?;
+    let resumption = resume(&runs, &[first], None, &BTreeMap::new(), plan.rest_s, clock.now_ns())
+        .map_err(|source| SessionError::Resume {
+            journal: dir.join(JOURNAL_FILE),
+            source,
+        })?;
+    Ok(Session {
+        dir,
+        plan,
+        journal,
+        clock,
+        resumption,
+        bench: bench.to_string(),
+    })
+}
+
+/// What a campaign folder holds, read and checked, without changing anything: for `status`,
+/// and the first half of [`resume_session`].
+#[derive(Debug)]
+pub struct Inspection {
+    pub dir: PathBuf,
+    pub plan: Arc<Plan>,
+    pub parsed: journal::Parsed,
+    pub clock: ClockKind,
+    pub bench: String,
+    /// What a resume would do now.
+    pub resumption: Resumption,
+}
+
+/// Reads a campaign folder and works out what resuming it would do (no file is changed).
+pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
+    let (plan_path, journal_path) = (dir.join(PLAN_FILE), dir.join(JOURNAL_FILE));
+    for (path, missing) in [(&plan_path, PLAN_FILE), (&journal_path, JOURNAL_FILE)] {
+        if !path.is_file() {
+            return Err(SessionError::NotACampaign {
+                dir: dir.to_path_buf(),
+                missing,
+            });
+        }
+    }
+    let parsed = journal::read(&journal_path)?;
+    let resume_error = |source| SessionError::Resume {
+        journal: journal_path.clone(),
+        source,
+    };
+    let Event::CampaignStarted {
+        plan_sha256,
+        inputs,
+        clock,
+        bench,
+        ..
+    } = &start_line(&parsed.entries).map_err(resume_error)?.event
+    else {
+        unreachable!("start_line returns a campaign_started line");
+    };
+    let found = folder::sha256_file(&plan_path)?;
+    if &found != plan_sha256 {
+        return Err(SessionError::PlanChanged {
+            path: plan_path,
+            journaled: plan_sha256.clone(),
+            found,
+        });
+    }
+    for (rel, journaled) in inputs {
+        let path = dir.join(rel);
+        let found = path.is_file().then(|| folder::sha256_file(&path)).transpose()?;
+        if found.as_ref() != Some(journaled) {
+            return Err(SessionError::InputChanged {
+                path,
+                journaled: journaled.clone(),
+                found,
+            });
+        }
+    }
+    let (clock, bench) = (*clock, bench.clone());
+    let plan = Arc::new(load_plan(&plan_path)?);
+    let runs = plan.runs();
+    let mut files = BTreeMap::new();
+    for run in &runs {
+        files.insert(run.index, folder::run_files(dir, run)?);
+    }
+    let last_t = parsed.entries.last().map_or(0, |e| e.t_unix_ns);
+    let now_ns = match clock {
+        ClockKind::Wall => wall_now_ns(),
+        ClockKind::Virtual => last_t,
+    };
+    let resumption = resume(&runs, &parsed.entries, parsed.torn.as_ref(), &files, plan.rest_s, now_ns)
+        .map_err(resume_error)?;
+    Ok(Inspection {
+        dir: dir.to_path_buf(),
+        plan,
+        parsed,
+        clock,
+        bench,
+        resumption,
+    })
+}
+
+/// Takes a stopped or killed campaign over: checks it, cuts a torn journal line off and
+/// journals the resume. The runner then journals what resume found and does.
+pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionError> {
+    let inspection = inspect(dir)?;
+    let complete_len = inspection
+        .parsed
+        .torn
+        .as_ref()
+        .map_or_else(|| journal_len(dir), |t| Ok(t.offset))?;
+    let mut journal = JournalWriter::reopen(&dir.join(JOURNAL_FILE), complete_len, hooks)?;
+    let clock = match inspection.clock {
+        ClockKind::Wall => CampaignClock::wall(),
+        ClockKind::Virtual => CampaignClock::virtual_from(inspection.resumption.last_t_ns),
+    };
+    journal.append(&Entry {
+        t_unix_ns: clock.now_ns(),
+        event: Event::CampaignResumed {
+            clock: clock.kind(),
+            bench: inspection.bench.clone(),
+        },
+    })?;
+    Ok(Session {
+        dir: inspection.dir,
+        plan: inspection.plan,
+        journal,
+        clock,
+        resumption: inspection.resumption,
+        bench: inspection.bench,
+    })
+}
+
+fn journal_len(dir: &Path) -> Result<u64, SessionError> {
+    let path = dir.join(JOURNAL_FILE);
+    std::fs::metadata(&path)
+        .map(|m| m.len())
+        .map_err(|source| {
+            SessionError::Journal(JournalError::Io {
+                path,
+                action: "read the journal's length",
+                source,
+            })
+        })
+}
