@@ -52,7 +52,7 @@ pub enum FolderError {
     AsideTaken { path: PathBuf, to: PathBuf },
 }
 
-fn io_err(path: &Path, action: &'static str) -> impl FnOnce(io::Error) -> FolderError + '_ {
+fn io_err<'a>(path: &'a Path, action: &'static str) -> impl FnOnce(io::Error) -> FolderError + 'a {
     move |source| FolderError::Io {
         path: path.to_path_buf(),
         action,

@@ -41,8 +41,11 @@ use serde::{Deserialize, Serialize};
 #[serde(deny_unknown_fields)]
 pub struct PlanFile {
     pub campaign: CampaignSection,
+    /// Absent reads as empty, which validation refuses with a message saying what is needed.
+    #[serde(default)]
     pub variants: Vec<VariantEntry>,
     /// By name; the order of the file is kept separately (serde sees an unordered map).
+    #[serde(default)]
     pub excitations: BTreeMap<String, ExcitationSpec>,
 }
 

@@ -142,6 +142,25 @@ impl<E: RunExecutor> Runner<E> {
         }
     }
 
+    /// A runner for a started or resumed session.
+    pub fn from_session(
+        session: super::session::Session,
+        confirm: ConfirmMode,
+        executor: E,
+        link: ControlLink,
+    ) -> (Self, Resumption) {
+        let runner = Self::new(
+            session.dir,
+            session.plan,
+            session.journal,
+            session.clock,
+            confirm,
+            executor,
+            link,
+        );
+        (runner, session.resumption)
+    }
+
     /// Journals an event (for the session set-up: notes, the resume line).
     pub fn journal(&mut self, event: Event) -> Result<(), JournalError> {
         self.log.write(event)

@@ -17,6 +17,13 @@ use super::journal::{self, ClockKind, Entry, Event, JournalError, JournalWriter}
 use super::plan_load::{Plan, load_plan};
 use super::resume::{ResumeError, Resumption, resume, start_line};
 
+impl Session {
+    /// A control handle for this campaign, and the runner's end of it.
+    pub fn control(&self) -> (super::control::CampaignControl, super::control::ControlLink) {
+        super::control::channel(&self.plan.name, self.plan.runs().len() as u32)
+    }
+}
+
 /// The `bench` a journal names for the simulated bench.
 pub const SIMULATED_BENCH: &str = "simulated";
 

@@ -1,0 +1,178 @@
+//! Campaign plans: the paper's protocol as shipped, defaults from the rig config, every kind of
+//! bad plan refused with its file:line:column, and the frozen copy resolving to the same plan.
+
+use std::path::{Path, PathBuf};
+
+use rig_core::excitation::ExcitationSpec;
+use rigd::campaign::folder::{self, PLAN_FILE};
+use rigd::campaign::plan::spec_duration_s;
+use rigd::campaign::{FailurePolicy, load_plan};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A fresh scratch folder for one test.
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rigd-plan-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A plan file in `dir` with the repo's rig and suspensions, and `body` after the header.
+fn write_plan(dir: &Path, campaign_extra: &str, body: &str) -> PathBuf {
+    let configs = repo().join("rig-configs");
+    let text = format!(
+        "[campaign]\nname = \"t\"\nrig = \"{}\"\nseed = 1\n{campaign_extra}\n\
+         [[variants]]\nname = \"original\"\nsuspension = \"{}\"\n\n{body}",
+        configs.join("3wpg-3000.toml").display(),
+        configs.join("suspensions/original.toml").display(),
+    );
+    let path = dir.join("plan.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const STEP: &str = "[excitations.s]\nkind = \"step\"\nheight_m = 0.05\n";
+
+fn problems(path: &Path) -> String {
+    load_plan(path).unwrap_err().to_string()
+}
+
+#[test]
+fn the_paper_protocol_as_shipped() {
+    let plan = load_plan(&repo().join("rig-configs/campaigns/paper-protocol.toml")).unwrap();
+    assert_eq!(plan.name, "paper-protocol");
+    assert_eq!(plan.repeats, 20);
+    assert_eq!(plan.rest_s, 60.0);
+    assert_eq!(plan.on_failure, FailurePolicy::Retry);
+    assert!(plan.confirm);
+    let variants: Vec<&str> = plan.variants.iter().map(|v| v.name.as_str()).collect();
+    assert_eq!(variants, ["original", "optimized"]);
+    assert_eq!(plan.variants[1].params.variant.name, "optimized");
+    // The file's order, not the alphabetical one.
+    let excitations: Vec<&str> = plan.excitations.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(excitations, ["step-0.05m", "road-class-d"]);
+    for e in &plan.excitations {
+        assert_eq!(spec_duration_s(&e.spec), Some(10.0), "{}", e.name);
+    }
+    let ExcitationSpec::Road(road) = &plan.excitations[1].spec else {
+        panic!("road-class-d is a road")
+    };
+    assert_eq!((road.speed_mps, road.seed), (3.0, Some(8608)));
+    let runs = plan.runs();
+    assert_eq!(runs.len(), 80);
+    assert_eq!(runs[0].id, "original/step-0.05m/run-01");
+    assert_eq!(runs[20].id, "original/road-class-d/run-01");
+    assert_eq!(runs[40].id, "optimized/step-0.05m/run-01");
+    assert_eq!(runs[79].id, "optimized/road-class-d/run-20");
+}
+
+#[test]
+fn defaults_come_from_the_rig_and_explicit_durations_win() {
+    let dir = scratch("defaults");
+    let body = format!("{STEP}\n[excitations.long]\nkind = \"step\"\nheight_m = 0.02\nduration_s = 4.0\n");
+    let plan = load_plan(&write_plan(&dir, "", &body)).unwrap();
+    // rig-configs/3wpg-3000.toml: test_protocol = 10 s, 20 repeats, 60 s rest.
+    assert_eq!((plan.repeats, plan.rest_s), (20, 60.0));
+    assert_eq!(spec_duration_s(&plan.excitations[0].spec), Some(10.0));
+    assert_eq!(spec_duration_s(&plan.excitations[1].spec), Some(4.0));
+    assert_eq!(plan.on_failure, FailurePolicy::Stop);
+
+    let plan = load_plan(&write_plan(&dir, "repeats = 3\nrest_s = 0.5\nexcitation_s = 2.5", &body)).unwrap();
+    assert_eq!((plan.repeats, plan.rest_s), (3, 0.5));
+    assert_eq!(spec_duration_s(&plan.excitations[0].spec), Some(2.5));
+    assert_eq!(spec_duration_s(&plan.excitations[1].spec), Some(4.0));
+    assert_eq!(plan.runs().len(), 6);
+}
+
+#[test]
+fn bad_plans_say_where_and_what() {
+    let dir = scratch("bad");
+    let cases: &[(&str, &str, &[&str])] = &[
+        ("colour = 3", STEP, &["plan.toml:5:1", "colour"]),
+        ("repeats = 0", STEP, &["campaign.repeats", "0 repeats"]),
+        ("rest_s = -1.0", STEP, &["campaign.rest_s"]),
+        ("rest_s = 7200.0", STEP, &["campaign.rest_s"]),
+        ("on_failure = \"retry\"", STEP, &["campaign.max_retries", "needs max_retries"]),
+        ("on_failure = \"sometimes\"", STEP, &["on_failure", "sometimes"]),
+        ("", "", &["excitations", "at least one"]),
+        ("", "[excitations.\"a b\"]\nkind = \"step\"\nheight_m = 0.05\n", &["`a b`", "letters, digits"]),
+        ("", "[excitations.r]\nkind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\n", &["excitations.r", "own `seed`"]),
+        ("", "[excitations.s]\nkind = \"step\"\nheight_m = -1e400\n", &["height_m"]),
+        (
+            "",
+            "[excitations.r]\nkind = \"road\"\nclass = \"D\"\nspeed_mps = 300.0\nseed = 1\n",
+            &["excitations.r", "Nyquist"],
+        ),
+    ];
+    for (extra, body, expected) in cases {
+        let text = problems(&write_plan(&dir, extra, body));
+        for e in *expected {
+            assert!(text.contains(e), "{extra:?} / {body:?}: `{e}` not in:\n{text}");
+        }
+    }
+}
+
+#[test]
+fn files_that_cannot_be_loaded_are_problems_at_their_field() {
+    let dir = scratch("files");
+    let path = write_plan(&dir, "", STEP);
+    let text = std::fs::read_to_string(&path).unwrap();
+
+    std::fs::write(&path, text.replace("3wpg-3000.toml", "no-such-rig.toml")).unwrap();
+    let p = problems(&path);
+    assert!(p.contains("plan.toml:3:1: campaign.rig: cannot load") && p.contains("no-such-rig"), "{p}");
+
+    std::fs::write(&path, text.replace("original.toml", "optimized.toml")).unwrap();
+    let p = problems(&path);
+    assert!(p.contains("variants[0].name") && p.contains("describes variant `optimized`"), "{p}");
+
+    std::fs::write(&path, text.replace("original.toml", "missing.toml")).unwrap();
+    let p = problems(&path);
+    assert!(p.contains("variants[0].suspension: cannot load"), "{p}");
+
+    let twice = format!("{text}\n[[variants]]\nname = \"original\"\nsuspension = \"x.toml\"\n");
+    std::fs::write(&path, twice).unwrap();
+    assert!(problems(&path).contains("listed twice"));
+
+    let p = problems(&dir.join("absent.toml"));
+    assert!(p.contains("absent.toml") && p.contains("cannot read"), "{p}");
+}
+
+#[test]
+fn the_frozen_plan_resolves_to_the_same_campaign() {
+    let dir = scratch("freeze");
+    let source = load_plan(&repo().join("rig-configs/campaigns/paper-protocol.toml")).unwrap();
+    let frozen = folder::freeze(&source, &dir).unwrap();
+    let again = load_plan(&dir.join(PLAN_FILE)).unwrap();
+    assert_eq!(again.name, source.name);
+    assert_eq!((again.repeats, again.rest_s, again.seed), (source.repeats, source.rest_s, source.seed));
+    assert_eq!((again.confirm, again.on_failure, again.max_retries), (source.confirm, source.on_failure, source.max_retries));
+    assert_eq!(*again.rig, *source.rig);
+    for (a, b) in again.variants.iter().zip(&source.variants) {
+        assert_eq!((&a.name, &a.params), (&b.name, &b.params));
+        assert!(a.suspension_path.starts_with(&dir), "{}", a.suspension_path.display());
+    }
+    let names = |p: &rigd::campaign::Plan| p.excitations.iter().map(|e| (e.name.clone(), e.spec.clone())).collect::<Vec<_>>();
+    assert_eq!(names(&again), names(&source));
+    assert_eq!(again.runs(), source.runs());
+    assert!(again.rig_path.starts_with(&dir));
+    // Every input is copied byte for byte, with its checksum.
+    assert_eq!(frozen.inputs.len(), 4, "{:?}", frozen.inputs.keys());
+    for (rel, sha) in &frozen.inputs {
+        let bytes = std::fs::read(dir.join(rel)).unwrap();
+        assert_eq!(&folder::sha256_hex(&bytes), sha, "{rel}");
+    }
+    let original = std::fs::read(repo().join("rig-configs/suspensions/original.toml")).unwrap();
+    assert_eq!(std::fs::read(dir.join("inputs/suspensions/original.toml")).unwrap(), original);
+    let plan_bytes = std::fs::read(dir.join(PLAN_FILE)).unwrap();
+    assert_eq!(folder::sha256_hex(&plan_bytes), frozen.plan_sha256);
+    // The folder can be moved: the frozen plan names its inputs relative to itself.
+    let moved = scratch("freeze-moved");
+    std::fs::remove_dir(&moved).unwrap();
+    std::fs::rename(&dir, &moved).unwrap();
+    let from_moved = load_plan(&moved.join(PLAN_FILE)).unwrap();
+    assert_eq!(from_moved.runs(), source.runs());
+}
