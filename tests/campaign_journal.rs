@@ -51,7 +51,8 @@ fn every_event() -> Vec<Event> {
             run: "original/step-0.05m/run-01".into(),
             file: "runs/original/step-0.05m/run-01.mcap".into(),
             sha256: "ef".repeat(32),
-            summary: serde_json::json!({"rms": {"body_acceleration_mps2": 0.1 + 0.2}, "frames": 12345}),
+            metrics: serde_json::json!({"body_acceleration_rms_mps2": 0.1 + 0.2}),
+            summary: serde_json::json!({"frames": 12345}),
         },
         Event::RunFailed {
             run: "original/step-0.05m/run-02".into(),
@@ -96,8 +97,8 @@ fn every_event_round_trips_bit_for_bit() {
     assert_eq!(events, every_event());
     assert_eq!(parsed.entries[3].t_unix_ns, 1_800_000_000_000_000_003);
     // f64 in the summary survives exactly (serde_json's float_roundtrip).
-    let Event::RunDone { summary, .. } = &events[7] else { panic!() };
-    assert_eq!(summary["rms"]["body_acceleration_mps2"].as_f64(), Some(0.1 + 0.2));
+    let Event::RunDone { metrics, .. } = &events[7] else { panic!() };
+    assert_eq!(metrics["body_acceleration_rms_mps2"].as_f64(), Some(0.1 + 0.2));
 }
 
 #[test]
@@ -191,5 +192,22 @@ fn the_writer_appends_and_resume_cuts_the_torn_tail() {
     let parsed = read(&path).unwrap();
     assert_eq!(parsed.torn, None);
     assert_eq!(parsed.entries, vec![entry(0), entry(1), entry(2)]);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn one_process_at_a_time() {
+    let dir = std::env::temp_dir().join(format!("rigd-journal-lock-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("journal.jsonl");
+    let holder = JournalWriter::create(&path, CrashHooks::default()).unwrap();
+    let len = std::fs::metadata(&path).unwrap().len();
+    match JournalWriter::reopen(&path, len, CrashHooks::default()) {
+        Err(e @ JournalError::Locked { .. }) => assert!(e.to_string().contains("another rigd process"), "{e}"),
+        other => panic!("{other:?}"),
+    }
+    drop(holder);
+    JournalWriter::reopen(&path, len, CrashHooks::default()).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }

@@ -66,6 +66,7 @@ impl J {
             run: run.id.clone(),
             file: run.file.display().to_string(),
             sha256: sha(run),
+            metrics: serde_json::json!(null),
             summary: serde_json::json!({}),
         })
     }
@@ -368,6 +369,7 @@ fn journals_that_do_not_fit_the_plan_are_refused() {
         run: runs[0].id.clone(),
         file: "elsewhere.mcap".into(),
         sha256: "x".into(),
+        metrics: serde_json::json!(null),
         summary: serde_json::json!(null),
     });
     assert!(matches!(

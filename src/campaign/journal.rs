@@ -73,8 +73,11 @@ pub enum Event {
         run: String,
         file: String,
         sha256: String,
-        /// The run engine's summary (duration, frames, drops, trips, RMS previews), kept as JSON
-        /// so that the journal stays readable whatever later versions add to it.
+        /// The run's metrics as the run engine computed them from its samples (`RunMetrics`),
+        /// for the report to cross-check against the recording; `null` if it gave none.
+        metrics: serde_json::Value,
+        /// The run engine's summary (duration, frames, drops, trips), kept as JSON so that the
+        /// journal stays readable whatever later versions add to it.
         summary: serde_json::Value,
     },
     RunFailed {
@@ -169,6 +172,10 @@ pub enum JournalError {
         action: &'static str,
         source: io::Error,
     },
+    #[error(
+        "{path}: another rigd process holds this campaign's journal: a campaign runs in one process at a time"
+    )]
+    Locked { path: PathBuf },
     #[error("{path}:{line}: not a journal entry: {message}")]
     Corrupt {
         path: PathBuf,
@@ -258,7 +265,7 @@ impl JournalWriter {
             .open(path)
             .map_err(|e| io_error(path, "create the journal", e))?;
         sync_parent(path).map_err(|e| io_error(path, "sync the journal's directory", e))?;
-        Ok(Self::new(file, path, hooks))
+        Self::new(file, path, hooks)
     }
 
     /// Opens an existing journal for appending, first cutting it to `complete_len` bytes (the
@@ -268,6 +275,8 @@ impl JournalWriter {
             .append(true)
             .open(path)
             .map_err(|e| io_error(path, "open the journal", e))?;
+        // Lock before cutting anything: the holder may be appending right now.
+        lock(&file, path)?;
         let len = file
             .metadata()
             .map_err(|e| io_error(path, "read the journal's length", e))?
@@ -277,16 +286,17 @@ impl JournalWriter {
                 .and_then(|()| file.sync_all())
                 .map_err(|e| io_error(path, "cut the torn line off the journal", e))?;
         }
-        Ok(Self::new(file, path, hooks))
+        Self::new(file, path, hooks)
     }
 
-    fn new(file: File, path: &Path, hooks: CrashHooks) -> Self {
-        Self {
+    fn new(file: File, path: &Path, hooks: CrashHooks) -> Result<Self, JournalError> {
+        lock(&file, path)?;
+        Ok(Self {
             file,
             path: path.to_path_buf(),
             hooks,
             appended: 0,
-        }
+        })
     }
 
     /// Appends one entry: one write of the whole line, then fsync.
@@ -313,6 +323,18 @@ impl JournalWriter {
     /// Lines appended by this writer.
     pub fn appended(&self) -> u32 {
         self.appended
+    }
+}
+
+/// Takes the advisory lock that keeps two processes from running one campaign (released by the
+/// kernel when the process ends, however it ends). Taking it again on the same handle is a no-op.
+fn lock(file: &File, path: &Path) -> Result<(), JournalError> {
+    match file.try_lock() {
+        Ok(()) => Ok(()),
+        Err(std::fs::TryLockError::WouldBlock) => Err(JournalError::Locked {
+            path: path.to_path_buf(),
+        }),
+        Err(std::fs::TryLockError::Error(e)) => Err(io_error(path, "lock the journal", e)),
     }
 }
 

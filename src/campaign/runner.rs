@@ -369,6 +369,7 @@ impl<E: RunExecutor> Runner<E> {
                     run: run.id.clone(),
                     file,
                     sha256,
+                    metrics: success.metrics,
                     summary: success.summary,
                 })?;
                 Ok(Attempt::Done)

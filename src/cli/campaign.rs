@@ -1,0 +1,596 @@
+//! `rigd campaign run <plan>`, `rigd campaign resume <dir>`, `rigd campaign status <dir>`: the
+//! command line over `rigd::campaign`. One consumer of the runner's events: a progress bar (the
+//! run, its state, the time left), a line per run and per notable journal event, the variant
+//! prompts on stdin, Ctrl-C (once: finish the run and stop; twice: stop the run safely now).
+//!
+//! `--sim` runs on sim-rig's emulated bench in-process, in virtual time (a current-thread tokio
+//! runtime started paused: rests and runs take no wall time) unless `--realtime`. On the real
+//! bench the CAN interface is the rig config's, or `--bus`.
+//!
+//! Exit codes: 0 every planned run completed, 1 a runtime failure (a run failed and the plan
+//! says stop, runs were skipped, the folder could not be written), 2 bad input (plan, folder),
+//! 130 stopped by the operator.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Duration;
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use tokio::sync::broadcast::error::RecvError;
+
+use crate::campaign::bench::{BenchChoice, BenchExecutor};
+use crate::campaign::hooks::CrashHooks;
+use crate::campaign::session::{self, SIMULATED_BENCH, Session, SessionError};
+use crate::campaign::{
+    CampaignControl, CampaignEvent, CampaignStatus, ClockKind, ConfirmMode, ConfirmedBy, Event,
+    FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
+};
+
+pub const EXIT_OK: u8 = 0;
+pub const EXIT_RUNTIME: u8 = 1;
+pub const EXIT_BAD_INPUT: u8 = 2;
+pub const EXIT_STOPPED: u8 = 130;
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct CampaignArgs {
+    #[command(subcommand)]
+    pub command: CampaignCommand,
+}
+
+#[derive(Debug, Clone, clap::Subcommand)]
+pub enum CampaignCommand {
+    /// Start a campaign from a plan: creates campaigns/<name>-<UTC time>/, runs every run, then
+    /// writes the report.
+    Run(RunArgs),
+    /// Continue a stopped or killed campaign: completed runs are verified and kept, an
+    /// interrupted run is redone, the remaining rest is honoured.
+    Resume(ResumeArgs),
+    /// Show how far a campaign got and what resuming it would do (changes nothing).
+    Status(StatusArgs),
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct RunArgs {
+    /// The campaign plan (TOML), e.g. rig-configs/campaigns/paper-protocol.toml.
+    pub plan: PathBuf,
+    /// Run on the simulated bench (sim-rig in-process), in virtual time unless --realtime.
+    #[arg(long)]
+    pub sim: bool,
+    /// With --sim: run in real time instead of virtual time.
+    #[arg(long, requires = "sim")]
+    pub realtime: bool,
+    /// Folder the campaign folder is created in.
+    #[arg(long, default_value = "campaigns")]
+    pub out: PathBuf,
+    /// With --sim: do not wait for variant confirmations.
+    #[arg(long, requires = "sim")]
+    pub yes: bool,
+    /// The real bench's CAN interface (default: the rig config's `can.interface`).
+    #[arg(long, conflicts_with = "sim")]
+    pub bus: Option<String>,
+    /// Do not write the report at the end.
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct ResumeArgs {
+    /// The campaign folder.
+    pub dir: PathBuf,
+    /// On the simulated bench: do not wait for variant confirmations.
+    #[arg(long)]
+    pub yes: bool,
+    /// Do not write the report at the end.
+    #[arg(long)]
+    pub no_report: bool,
+}
+
+#[derive(Debug, Clone, clap::Args)]
+pub struct StatusArgs {
+    /// The campaign folder.
+    pub dir: PathBuf,
+    /// Print the status as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(args: &CampaignArgs) -> ExitCode {
+    ExitCode::from(match &args.command {
+        CampaignCommand::Run(a) => run_campaign(a),
+        CampaignCommand::Resume(a) => resume_campaign(a),
+        CampaignCommand::Status(a) => status(a),
+    })
+}
+
+fn hooks() -> Result<CrashHooks, u8> {
+    CrashHooks::from_env().map_err(|e| {
+        eprintln!("rigd campaign: {e}");
+        EXIT_BAD_INPUT
+    })
+}
+
+fn run_campaign(args: &RunArgs) -> u8 {
+    let hooks = match hooks() {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    let bench = if args.sim {
+        BenchChoice::Simulated {
+            virtual_time: !args.realtime,
+        }
+    } else {
+        BenchChoice::Can {
+            interface: args.bus.clone(),
+        }
+    };
+    let clock = clock_of(&bench);
+    let (plan, out) = (args.plan.clone(), args.out.clone());
+    drive(
+        bench,
+        args.yes,
+        !args.no_report,
+        move |label: &str| session::start(&plan, &out, clock, label, hooks),
+    )
+}
+
+fn resume_campaign(args: &ResumeArgs) -> u8 {
+    let hooks = match hooks() {
+        Ok(h) => h,
+        Err(code) => return code,
+    };
+    // The bench and clock are the journal's: a campaign resumes where it was started.
+    let inspection = match inspect(&args.dir) {
+        Ok(i) => i,
+        Err(e) => return session_failed(&e),
+    };
+    let bench = if inspection.bench == SIMULATED_BENCH {
+        BenchChoice::Simulated {
+            virtual_time: inspection.clock == ClockKind::Virtual,
+        }
+    } else {
+        BenchChoice::Can {
+            interface: Some(inspection.bench.clone()),
+        }
+    };
+    if args.yes && !matches!(bench, BenchChoice::Simulated { .. }) {
+        eprintln!(
+            "rigd campaign resume: --yes is for the simulated bench only: {} ran on {}, where a \
+             variant change is a hardware swap",
+            args.dir.display(),
+            inspection.bench
+        );
+        return EXIT_BAD_INPUT;
+    }
+    let dir = args.dir.clone();
+    drive(bench, args.yes, !args.no_report, move |_: &str| {
+        session::resume_session(&dir, hooks)
+    })
+}
+
+fn clock_of(bench: &BenchChoice) -> ClockKind {
+    match bench {
+        BenchChoice::Simulated { virtual_time: true } => ClockKind::Virtual,
+        _ => ClockKind::Wall,
+    }
+}
+
+fn session_failed(e: &SessionError) -> u8 {
+    eprintln!("rigd campaign: {e}");
+    e.exit_code()
+}
+
+/// Builds the runtime, opens the session inside it (the virtual clock must start on the paused
+/// clock), runs the campaign with the progress display and Ctrl-C, then writes the report.
+fn drive(
+    bench: BenchChoice,
+    yes: bool,
+    report: bool,
+    open: impl FnOnce(&str) -> Result<Session, SessionError>,
+) -> u8 {
+    let virtual_time = clock_of(&bench) == ClockKind::Virtual;
+    let runtime = match tokio::runtime::Builder::new_current_thread()
+        .enable_all()
+        .start_paused(virtual_time)
+        .build()
+    {
+        Ok(rt) => rt,
+        Err(e) => {
+            eprintln!("rigd campaign: cannot start the async runtime: {e}");
+            return EXIT_RUNTIME;
+        }
+    };
+    let result = runtime.block_on(async {
+        let session = open(&bench.label()).map_err(|e| session_failed(&e))?;
+        let executor = BenchExecutor::new(session.plan.clone(), &bench).map_err(|e| {
+            eprintln!("rigd campaign: {e}");
+            EXIT_BAD_INPUT
+        })?;
+        let confirm = match (&bench, yes, session.plan.confirm) {
+            (BenchChoice::Simulated { .. }, true, _) => ConfirmMode::Skip(ConfirmedBy::YesFlag),
+            (BenchChoice::Simulated { .. }, false, false) => ConfirmMode::Skip(ConfirmedBy::Plan),
+            _ => ConfirmMode::Ask,
+        };
+        let dir = session.dir.clone();
+        header(&session, &bench);
+        let (control, link) = session.control();
+        let bar = progress_bar(session.plan.runs().len() as u64);
+        let (runner, start) = crate::campaign::Runner::from_session(session, confirm, executor, link);
+        let ui = tokio::spawn(show_progress(control.clone(), bar.clone()));
+        let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
+        let outcome = runner.run(start).await;
+        signals.abort();
+        // Let the display catch up with the last events before it goes.
+        tokio::task::yield_now().await;
+        ui.abort();
+        bar.finish_and_clear();
+        Ok::<_, u8>((dir, outcome))
+    });
+    // A prompt may still be blocked on stdin: do not wait for it.
+    runtime.shutdown_background();
+    let (dir, outcome) = match result {
+        Ok(r) => r,
+        Err(code) => return code,
+    };
+    let outcome = match outcome {
+        Ok(o) => o,
+        Err(e) => {
+            eprintln!("rigd campaign: {e}");
+            eprintln!("rigd campaign: resume with `rigd campaign resume {}`", dir.display());
+            return EXIT_RUNTIME;
+        }
+    };
+    conclude(&dir, &outcome, report)
+}
+
+/// Prints the outcome, writes the report, and gives the exit code.
+fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
+    let resume_hint = format!("resume with `rigd campaign resume {}`", dir.display());
+    let code = match outcome {
+        Outcome::Completed { completed, skipped } => {
+            eprintln!("rigd campaign: done: {completed} runs completed, {skipped} skipped");
+            if *skipped == 0 { EXIT_OK } else { EXIT_RUNTIME }
+        }
+        Outcome::StoppedByOperator { immediate } => {
+            let how = if *immediate { "the current run was stopped safely" } else { "after the current run" };
+            eprintln!("rigd campaign: stopped by the operator ({how}); {resume_hint}");
+            EXIT_STOPPED
+        }
+        Outcome::StoppedOnFailure { run, reason, kind } => {
+            eprintln!("rigd campaign: stopped: {run} failed: {reason}; {resume_hint}");
+            if *kind == FailureKind::BadInput { EXIT_BAD_INPUT } else { EXIT_RUNTIME }
+        }
+    };
+    if report && matches!(outcome, Outcome::Completed { .. }) {
+        return write_report(dir).map_or(EXIT_RUNTIME, |()| code);
+    }
+    eprintln!("rigd campaign: campaign folder: {}", dir.display());
+    code
+}
+
+fn write_report(dir: &Path) -> Result<(), ()> {
+    eprintln!(
+        "rigd campaign: campaign folder: {} (the report is written by `rigd report {}`)",
+        dir.display(),
+        dir.display()
+    );
+    Ok(())
+}
+
+fn header(session: &Session, bench: &BenchChoice) {
+    let plan = &session.plan;
+    let runs = plan.runs().len();
+    let r = &session.resumption;
+    let verb = if r.completed.is_empty() && r.skipped.is_empty() { "starting" } else { "resuming" };
+    eprintln!(
+        "rigd campaign: {verb} {}: {runs} runs ({} variants x {} excitations x {} repeats, {} s rests) on the {}",
+        plan.name,
+        plan.variants.len(),
+        plan.excitations.len(),
+        plan.repeats,
+        plan.rest_s,
+        bench.describe(),
+    );
+    if !r.completed.is_empty() || !r.skipped.is_empty() {
+        eprintln!(
+            "rigd campaign: {} runs done and verified, {} skipped, {} to make",
+            r.completed.len(),
+            r.skipped.len(),
+            r.pending.len()
+        );
+    }
+    eprintln!("rigd campaign: folder {}", session.dir.display());
+}
+
+fn progress_bar(total: u64) -> ProgressBar {
+    let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
+    bar.set_style(
+        ProgressStyle::with_template("[{bar:30.cyan/blue}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar.enable_steady_tick(Duration::from_millis(250));
+    bar
+}
+
+/// A line above the bar, or on stderr when the bar is hidden (no terminal).
+fn say(bar: &ProgressBar, line: &str) {
+    if bar.is_hidden() {
+        eprintln!("{line}");
+    } else {
+        bar.println(line);
+    }
+}
+
+async fn show_progress(control: CampaignControl, bar: ProgressBar) {
+    let mut events = control.subscribe();
+    let mut prompted: Option<String> = None;
+    loop {
+        match events.recv().await {
+            Ok(CampaignEvent::Status(status)) => {
+                bar.set_length(u64::from(status.total_runs));
+                bar.set_position(u64::from(status.completed + status.skipped));
+                bar.set_message(status_text(&status));
+                if let Phase::AwaitingConfirmation { variant, suspension } = &status.phase
+                    && prompted.as_deref() != Some(variant.as_str())
+                {
+                    prompted = Some(variant.clone());
+                    prompt(&control, &bar, variant, suspension);
+                }
+            }
+            Ok(CampaignEvent::Journal(entry)) => {
+                if let Some(line) = journal_line(&entry.event) {
+                    say(&bar, &line);
+                }
+            }
+            Err(RecvError::Lagged(n)) => say(&bar, &format!("({n} progress events missed)")),
+            Err(RecvError::Closed) => return,
+        }
+    }
+}
+
+/// Asks the technician to fit `variant`; Enter confirms, end of input stops the campaign.
+fn prompt(control: &CampaignControl, bar: &ProgressBar, variant: &str, suspension: &str) {
+    say(
+        bar,
+        &format!(
+            "Fit the `{variant}` suspension ({suspension}) on the bench, then press Enter to \
+             confirm (Ctrl-C stops the campaign)."
+        ),
+    );
+    let (control, variant, bar) = (control.clone(), variant.to_string(), bar.clone());
+    tokio::task::spawn_blocking(move || {
+        let mut line = String::new();
+        match std::io::stdin().read_line(&mut line) {
+            Ok(n) if n > 0 => {
+                if let Err(e) = control.confirm(&variant) {
+                    say(&bar, &format!("rigd campaign: {e}"));
+                }
+            }
+            _ => {
+                say(&bar, "rigd campaign: no input to confirm with (stdin closed); stopping");
+                control.stop();
+            }
+        }
+    });
+}
+
+async fn ctrl_c(control: CampaignControl, bar: ProgressBar) {
+    while tokio::signal::ctrl_c().await.is_ok() {
+        let line = match control.interrupt() {
+            StopRequest::AfterRun => {
+                "Ctrl-C: the current run finishes, then the campaign stops (Ctrl-C again stops the run now, safely)"
+            }
+            _ => "Ctrl-C again: stopping the current run safely now",
+        };
+        say(&bar, line);
+    }
+}
+
+/// The bar's message: the current run or state, and the time left.
+fn status_text(s: &CampaignStatus) -> String {
+    let what = match &s.phase {
+        Phase::Starting => "starting".to_string(),
+        Phase::AwaitingConfirmation { variant, .. } => format!("waiting for `{variant}` to be fitted"),
+        Phase::Resting { remaining_s, .. } => format!("resting, {} left", duration_text(*remaining_s)),
+        Phase::Running { run, attempt, .. } if *attempt > 1 => format!("{run} running (attempt {attempt})"),
+        Phase::Running { run, .. } => format!("{run} running"),
+        Phase::Paused => "paused (resume to go on)".to_string(),
+        Phase::Finished { outcome } => outcome.clone(),
+    };
+    let mut text = format!("{what} | about {} left", duration_text(s.eta_s));
+    match s.stop_requested {
+        StopRequest::None if s.pause_requested => text.push_str(" | pausing after this run"),
+        StopRequest::None => {}
+        StopRequest::AfterRun => text.push_str(" | stopping after this run"),
+        StopRequest::Now => text.push_str(" | stopping now"),
+    }
+    text
+}
+
+/// `1 h 05 min`, `4 min 10 s`, `35 s`.
+pub fn duration_text(s: f64) -> String {
+    let s = s.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {:02} s", s / 60, s % 60),
+        _ => format!("{} h {:02} min", s / 3600, s / 60 % 60),
+    }
+}
+
+/// The line printed for a journal event, if it is one worth a line.
+fn journal_line(event: &Event) -> Option<String> {
+    Some(match event {
+        Event::Note { message } => format!("note: {message}"),
+        Event::FileMovedAside { from, to, why } => format!("moved aside ({why}): {from} -> {to}"),
+        Event::VariantConfirmed { variant, by } => {
+            let by = match by {
+                ConfirmedBy::Operator => "by the technician",
+                ConfirmedBy::YesFlag => "by --yes",
+                ConfirmedBy::Plan => "by the plan's confirm = false",
+            };
+            format!("variant `{variant}` fitted (confirmed {by})")
+        }
+        Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
+        Event::RunFailed { run, attempt, reason, then, .. } => {
+            format!("{run} FAILED (attempt {attempt}): {reason}; {}", match then {
+                crate::campaign::FailureAction::Retry => "it is made again after the rest",
+                crate::campaign::FailureAction::Skip => "skipped",
+                crate::campaign::FailureAction::Stop => "the campaign stops",
+            })
+        }
+        Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
+        _ => return None,
+    })
+}
+
+/// `: RMS body acc. 0.714 m/s^2, susp. defl. 19.1 mm, tire load 4245 N`, from what is there.
+fn metrics_text(metrics: &serde_json::Value) -> String {
+    let get = |k: &str| metrics.get(k).and_then(serde_json::Value::as_f64);
+    let mut parts = Vec::new();
+    if let Some(a) = get("body_acceleration_rms_mps2") {
+        parts.push(format!("body acc. {a:.3} m/s^2"));
+    }
+    if let Some(d) = get("suspension_deflection_rms_m") {
+        parts.push(format!("susp. defl. {:.2} mm", d * 1000.0));
+    }
+    if let Some(f) = get("tire_dynamic_load_rms_n") {
+        parts.push(format!("tire load {f:.1} N"));
+    }
+    if parts.is_empty() { String::new() } else { format!(": RMS {}", parts.join(", ")) }
+}
+
+fn status(args: &StatusArgs) -> u8 {
+    let inspection = match inspect(&args.dir) {
+        Ok(i) => i,
+        Err(e) => return session_failed(&e),
+    };
+    let text = if args.json {
+        serde_json::to_string_pretty(&status_json(&inspection)).unwrap_or_default()
+    } else {
+        status_text_of(&inspection)
+    };
+    println!("{text}");
+    EXIT_OK
+}
+
+/// Where the campaign is, from the journal's last line that is not a note.
+fn state_of(i: &Inspection) -> &'static str {
+    let last = i
+        .parsed
+        .entries
+        .iter()
+        .rev()
+        .map(|e| &e.event)
+        .find(|e| !matches!(e, Event::Note { .. } | Event::FileMovedAside { .. }));
+    match last {
+        _ if i.resumption.pending.is_empty() => "done",
+        Some(Event::StoppedByOperator { .. }) => "stopped by the operator",
+        Some(Event::CampaignStopped { .. }) => "stopped after a failed run",
+        Some(Event::CampaignDone { .. }) => "done, but runs need redoing",
+        _ => "interrupted (killed, or running in another process)",
+    }
+}
+
+fn status_text_of(i: &Inspection) -> String {
+    use std::fmt::Write as _;
+    let plan = &i.plan;
+    let r = &i.resumption;
+    let runs = plan.runs();
+    let mut out = String::new();
+    let _ = writeln!(out, "campaign {} ({})", plan.name, i.dir.display());
+    let _ = writeln!(
+        out,
+        "  {} runs: {} done and verified, {} skipped, {} to make; {}",
+        runs.len(),
+        r.completed.len(),
+        r.skipped.len(),
+        r.pending.len(),
+        state_of(i)
+    );
+    let _ = writeln!(out, "  bench: {}, clock: {:?}", i.bench, i.clock);
+    for v in &plan.variants {
+        for e in &plan.excitations {
+            let of = |list: &[u32]| {
+                list.iter()
+                    .filter(|&&k| {
+                        let run = &runs[k as usize];
+                        plan.variants[run.variant].name == v.name && plan.excitations[run.excitation].name == e.name
+                    })
+                    .count()
+            };
+            let _ = writeln!(
+                out,
+                "  {:<24} {:>3}/{} done{}",
+                format!("{}/{}", v.name, e.name),
+                of(&r.completed),
+                plan.repeats,
+                match of(&r.skipped) {
+                    0 => String::new(),
+                    n => format!(", {n} skipped"),
+                }
+            );
+        }
+    }
+    if let Some(last) = i.parsed.entries.last() {
+        let kind = serde_json::to_value(&last.event)
+            .ok()
+            .and_then(|v| v.get("event").and_then(|e| e.as_str()).map(str::to_string))
+            .unwrap_or_default();
+        let _ = writeln!(out, "  last journal line: {} at {}", kind, crate::campaign::utc::rfc3339_ns(last.t_unix_ns));
+    }
+    if let Some(&next) = r.pending.first() {
+        let _ = writeln!(out, "  next run: {}", runs[next as usize].id);
+    }
+    for note in &r.notes {
+        let _ = writeln!(out, "  resume would note: {note}");
+    }
+    for m in &r.moves {
+        let _ = writeln!(out, "  resume would move aside: {} -> {}", m.from.display(), m.to.display());
+    }
+    out.trim_end().to_string()
+}
+
+fn status_json(i: &Inspection) -> serde_json::Value {
+    let runs = i.plan.runs();
+    let ids = |list: &[u32]| list.iter().map(|&k| runs[k as usize].id.clone()).collect::<Vec<_>>();
+    let r = &i.resumption;
+    serde_json::json!({
+        "campaign": i.plan.name,
+        "dir": i.dir.display().to_string(),
+        "bench": i.bench,
+        "clock": i.clock,
+        "state": state_of(i),
+        "total_runs": runs.len(),
+        "completed": ids(&r.completed),
+        "skipped": ids(&r.skipped),
+        "pending": ids(&r.pending),
+        "resume_notes": r.notes,
+        "resume_moves": r.moves.iter().map(|m| serde_json::json!({
+            "from": m.from.display().to_string(), "to": m.to.display().to_string(), "why": m.why,
+        })).collect::<Vec<_>>(),
+        "journal_lines": i.parsed.entries.len(),
+        "torn_last_line": i.parsed.torn.is_some(),
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_well() {
+        assert_eq!(duration_text(0.4), "0 s");
+        assert_eq!(duration_text(59.4), "59 s");
+        assert_eq!(duration_text(250.0), "4 min 10 s");
+        assert_eq!(duration_text(3900.0), "1 h 05 min");
+        assert_eq!(duration_text(-3.0), "0 s");
+    }
+
+    #[test]
+    fn run_lines_show_the_key_metrics() {
+        let m = serde_json::json!({"body_acceleration_rms_mps2": 0.7142, "suspension_deflection_rms_m": 0.0191, "tire_dynamic_load_rms_n": 4245.06});
+        assert_eq!(metrics_text(&m), ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N");
+        assert_eq!(metrics_text(&serde_json::Value::Null), "");
+    }
+}
