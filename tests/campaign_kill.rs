@@ -1,0 +1,312 @@
+//! Kill tests: the real `rigd` binary runs a small campaign on the simulated bench in virtual
+//! time (2 variants x 2 excitations x 2 repeats, short runs, short rests) and is SIGKILLed at
+//! chosen points (right after a journal line, mid-run, mid-rest, in the middle of a journal
+//! write) and at random times, then resumed (and killed again) until it completes. Every such
+//! campaign must end with exactly one completed recording per planned run, nothing lost or
+//! duplicated, and the same metrics and sensor samples, bit for bit, as an uninterrupted
+//! campaign with the same seeds.
+//!
+//! The chosen points use the binary's hidden test hooks (`rigd::campaign::hooks`): the process
+//! freezes there and says so on stderr, and the test sends SIGKILL (`Child::kill`).
+
+use std::collections::BTreeMap;
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER, TEAR_EVENT};
+use rigd::campaign::journal::{self, Event};
+use rigd::record::{Recording, SensorSample};
+
+const RUNS: [&str; 8] = [
+    "original/step/run-01",
+    "original/step/run-02",
+    "original/road/run-01",
+    "original/road/run-02",
+    "optimized/step/run-01",
+    "optimized/step/run-02",
+    "optimized/road/run-01",
+    "optimized/road/run-02",
+];
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rigd-kill-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// The small plan, written once per test folder.
+fn plan(dir: &Path) -> PathBuf {
+    let c = repo().join("rig-configs");
+    let text = format!(
+        r#"[campaign]
+name = "kill"
+rig = "{rig}"
+repeats = 2
+rest_s = 5.0
+excitation_s = 1.5
+confirm = true
+on_failure = "stop"
+seed = 99
+
+[[variants]]
+name = "original"
+suspension = "{c}/suspensions/original.toml"
+
+[[variants]]
+name = "optimized"
+suspension = "{c}/suspensions/optimized.toml"
+
+[excitations.step]
+kind = "step"
+height_m = 0.05
+start_s = 0.3
+
+[excitations.road]
+kind = "road"
+class = "D"
+speed_mps = 3.0
+seed = 8608
+fade_in_s = 0.2
+fade_out_s = 0.2
+"#,
+        rig = c.join("3wpg-3000.toml").display(),
+        c = c.display(),
+    );
+    let path = dir.join("kill.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn rigd() -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigd"));
+    cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
+    cmd
+}
+
+fn start_cmd(dir: &Path) -> Command {
+    let mut cmd = rigd();
+    cmd.args(["campaign", "run", "--sim", "--yes", "--no-report", "--out"])
+        .arg(dir.join("campaigns"))
+        .arg(plan(dir));
+    cmd
+}
+
+fn resume_cmd(campaign: &Path) -> Command {
+    let mut cmd = rigd();
+    cmd.args(["campaign", "resume", "--yes", "--no-report"]).arg(campaign);
+    cmd
+}
+
+/// Runs to the end; returns the exit code and stderr.
+fn finish(mut cmd: Command) -> (i32, String) {
+    let out = cmd.output().unwrap();
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// Runs until the process freezes at its hook, then SIGKILLs it. Panics if it ends first.
+fn kill_when_frozen(mut cmd: Command, env: (&str, &str)) {
+    let mut child = cmd.env(env.0, env.1).spawn().unwrap();
+    let stderr = child.stderr.take().unwrap();
+    let mut seen = String::new();
+    for line in BufReader::new(stderr).lines() {
+        let line = line.unwrap();
+        seen.push_str(&line);
+        seen.push('\n');
+        if line.starts_with(FROZEN_MARKER) {
+            child.kill().unwrap();
+            child.wait().unwrap();
+            return;
+        }
+    }
+    let status = child.wait().unwrap();
+    panic!("{}={}: the process ended ({status}) before freezing:\n{seen}", env.0, env.1);
+}
+
+/// SIGKILLs the process after `after` of wall time, if it is still running; true if killed.
+fn kill_after(mut child: Child, after: Duration) -> bool {
+    let deadline = Instant::now() + after;
+    while Instant::now() < deadline {
+        if child.try_wait().unwrap().is_some() {
+            return false;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let killed = child.try_wait().unwrap().is_none();
+    let _ = child.kill();
+    child.wait().unwrap();
+    killed
+}
+
+/// The one campaign folder under `dir/campaigns`.
+fn campaign_dir(dir: &Path) -> PathBuf {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(found.len(), 1, "{found:?}");
+    found.pop().unwrap()
+}
+
+/// Resumes until the campaign completes (each attempt must succeed or be the first after a
+/// kill); returns the number of resumes.
+fn resume_to_end(campaign: &Path) -> usize {
+    let (code, err) = finish(resume_cmd(campaign));
+    assert_eq!(code, 0, "resume failed:\n{err}");
+    1
+}
+
+/// What a finished campaign folder holds, per run: the metrics journaled with its (last)
+/// run_done and the sensor samples of its recording.
+struct Result {
+    metrics: BTreeMap<String, serde_json::Value>,
+    samples: BTreeMap<String, Vec<SensorSample>>,
+}
+
+fn check_and_read(campaign: &Path) -> Result {
+    let parsed = journal::read(&campaign.join("journal.jsonl")).unwrap();
+    assert!(parsed.torn.is_none(), "a finished campaign has no torn line");
+    assert!(matches!(parsed.entries.last().map(|e| &e.event), Some(Event::CampaignDone { completed: 8, skipped: 0 })));
+    let mut metrics = BTreeMap::new();
+    let mut sha = BTreeMap::new();
+    for e in &parsed.entries {
+        if let Event::RunDone { run, sha256, metrics: m, .. } = &e.event {
+            // A run is done again only after its recording was lost; here none is.
+            assert!(metrics.insert(run.clone(), m.clone()).is_none(), "{run} completed twice");
+            sha.insert(run.clone(), sha256.clone());
+        }
+    }
+    assert_eq!(metrics.keys().collect::<Vec<_>>(), { let mut r = RUNS.to_vec(); r.sort(); r });
+    let mut samples = BTreeMap::new();
+    for run in RUNS {
+        let (variant_excitation, stem) = run.rsplit_once('/').unwrap();
+        let folder = campaign.join("runs").join(variant_excitation);
+        let names: Vec<String> = std::fs::read_dir(&folder)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        let completed: Vec<&String> = names.iter().filter(|n| **n == format!("{stem}.mcap")).collect();
+        assert_eq!(completed.len(), 1, "{run}: {names:?}");
+        // Whatever else is there was moved aside, never left in the way.
+        for n in names.iter().filter(|n| n.starts_with(stem) && **n != format!("{stem}.mcap")) {
+            assert!(n.contains(".mcap.interrupted-"), "{run}: unexpected {n}");
+        }
+        let path = folder.join(format!("{stem}.mcap"));
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(rigd::campaign::folder::sha256_hex(&bytes), sha[run], "{run}: checksum");
+        let recording = Recording::open(&path).unwrap();
+        assert!(recording.is_complete(), "{run}: recording not finished");
+        samples.insert(run.to_string(), recording.sensors.iter().map(|s| s.msg.clone()).collect());
+    }
+    Result { metrics, samples }
+}
+
+fn same_as_reference(reference: &Result, other: &Result, what: &str) {
+    for run in RUNS {
+        assert_eq!(reference.metrics[run], other.metrics[run], "{what}: {run}: metrics differ");
+        let (a, b) = (&reference.samples[run], &other.samples[run]);
+        assert_eq!(a.len(), b.len(), "{what}: {run}: sample counts differ");
+        assert!(a == b, "{what}: {run}: sensor samples differ");
+    }
+}
+
+/// One campaign killed at a hook and resumed to the end.
+fn killed_at(name: &str, env: (&str, &str)) -> Result {
+    let dir = scratch(name);
+    kill_when_frozen(start_cmd(&dir), env);
+    let campaign = campaign_dir(&dir);
+    resume_to_end(&campaign);
+    let result = check_and_read(&campaign);
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+#[test]
+fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
+    let dir = scratch("reference");
+    let (code, err) = finish(start_cmd(&dir));
+    assert_eq!(code, 0, "{err}");
+    let reference = check_and_read(&campaign_dir(&dir));
+    assert!(reference.metrics.values().all(|m| m["body_acceleration_rms_mps2"].as_f64().is_some_and(|a| a > 0.0)));
+
+    // Journal lines of the reference campaign: 1 campaign_started, 2 variant_confirmed,
+    // 3 run_started, 4 run_done, 5 rest_started, 6 run_started, ...
+    let cases: &[(&str, (&str, &str))] = &[
+        ("after-start", (FREEZE_AFTER_EVENT, "1")),
+        ("after-run-started", (FREEZE_AFTER_EVENT, "3")),
+        ("mid-run", (FREEZE_AFTER_EVENT, "3+2.0")),
+        ("after-run-done", (FREEZE_AFTER_EVENT, "4")),
+        ("mid-rest", (FREEZE_AFTER_EVENT, "5+2.5")),
+        ("torn-run-done", (TEAR_EVENT, "7")),
+        ("torn-rest", (TEAR_EVENT, "5")),
+        ("mid-second-variant", (FREEZE_AFTER_EVENT, "24+1.0")),
+    ];
+    for (name, env) in cases {
+        let result = killed_at(name, *env);
+        same_as_reference(&reference, &result, name);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn killed_again_while_resuming() {
+    let dir = scratch("twice");
+    kill_when_frozen(start_cmd(&dir), (FREEZE_AFTER_EVENT, "6+1.0"));
+    let campaign = campaign_dir(&dir);
+    // The resumed process is killed mid-run too, then in the middle of writing a line.
+    kill_when_frozen(resume_cmd(&campaign), (FREEZE_AFTER_EVENT, "4+0.5"));
+    kill_when_frozen(resume_cmd(&campaign), (TEAR_EVENT, "5"));
+    resume_to_end(&campaign);
+    let result = check_and_read(&campaign);
+    // Against its own reference, made in the same test for independence.
+    let ref_dir = scratch("twice-reference");
+    assert_eq!(finish(start_cmd(&ref_dir)).0, 0);
+    let reference = check_and_read(&campaign_dir(&ref_dir));
+    same_as_reference(&reference, &result, "killed three times");
+    let _ = std::fs::remove_dir_all(&dir);
+    let _ = std::fs::remove_dir_all(&ref_dir);
+}
+
+#[test]
+fn killed_at_random_times() {
+    let dir = scratch("random-reference");
+    assert_eq!(finish(start_cmd(&dir)).0, 0);
+    let reference = check_and_read(&campaign_dir(&dir));
+    // Deterministic "random" wall-clock kill times (a splitmix sequence), from a few ms to a
+    // good part of a campaign's wall time.
+    let mut state = 0x5EED_u64;
+    let mut next_ms = || {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        5 + (z ^ (z >> 31)) % 1500
+    };
+    for round in 0..3 {
+        let dir = scratch(&format!("random-{round}"));
+        let child = start_cmd(&dir).spawn().unwrap();
+        kill_after(child, Duration::from_millis(next_ms()));
+        let Some(campaign) = std::fs::read_dir(dir.join("campaigns")).ok().and_then(|mut d| d.next()).map(|e| e.unwrap().path()) else {
+            continue; // killed before the folder existed: nothing to resume
+        };
+        // Kill some resumes too, then let one finish.
+        for _ in 0..2 {
+            let child = resume_cmd(&campaign).spawn().unwrap();
+            kill_after(child, Duration::from_millis(next_ms()));
+        }
+        let (code, err) = finish(resume_cmd(&campaign));
+        if code == 2 && (err.contains("not a campaign folder") || err.contains("never started")) {
+            continue; // killed between creating the folder and writing the journal's first line
+        }
+        assert_eq!(code, 0, "round {round}:\n{err}");
+        same_as_reference(&reference, &check_and_read(&campaign), &format!("random round {round}"));
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
