@@ -67,6 +67,7 @@ suspension = "{c}/suspensions/optimized.toml"
 kind = "step"
 height_m = 0.05
 start_s = 0.3
+rise_time_s = 0.1
 
 [excitations.road]
 kind = "road"

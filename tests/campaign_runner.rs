@@ -102,6 +102,7 @@ suspension = "{c}/suspensions/optimized.toml"
 [excitations.step]
 kind = "step"
 height_m = 0.05
+rise_time_s = 0.1
 
 [excitations.road]
 kind = "road"
@@ -120,7 +121,7 @@ seed = 1
 
 fn begin(name: &str, on_failure: &str) -> (PathBuf, Session) {
     let dir = scratch(name);
-    let session = start(&plan(&dir, on_failure), &dir.join("campaigns"), ClockKind::Virtual, "simulated", CrashHooks::default()).unwrap();
+    let session = start(&plan(&dir, on_failure), &dir.join("campaigns"), ClockKind::Virtual, Some("simulated"), CrashHooks::default()).unwrap();
     (dir, session)
 }
 

@@ -89,15 +89,17 @@ impl SessionError {
 }
 
 /// Starts a campaign from the plan at `plan_path`: creates its folder under `out_root`,
-/// freezes the plan and writes the journal's first line.
+/// freezes the plan and writes the journal's first line. `bench` is [`SIMULATED_BENCH`] or a
+/// CAN interface; `None` is the rig config's interface.
 pub fn start(
     plan_path: &Path,
     out_root: &Path,
     clock: ClockKind,
-    bench: &str,
+    bench: Option<&str>,
     hooks: CrashHooks,
 ) -> Result<Session, SessionError> {
     let source = load_plan(plan_path)?;
+    let bench = bench.map_or_else(|| source.rig.can.interface.clone(), str::to_string);
     let now_ns = wall_now_ns();
     let dir = folder::create_folder(out_root, &source.name, now_ns)?;
     let frozen = folder::freeze(&source, &dir)?;
@@ -115,10 +117,10 @@ pub fn start(
             campaign: plan.name.clone(),
             plan_sha256: frozen.plan_sha256,
             inputs: frozen.inputs,
-            source: plan_path.display().to_string(),
+            source: source.path.display().to_string(),
             runs: runs.len() as u32,
             clock: clock.kind(),
-            bench: bench.to_string(),
+            bench: bench.clone(),
         },
     };
     journal.append(&first)?;
@@ -133,7 +135,7 @@ pub fn start(
         journal,
         clock,
         resumption,
-        bench: bench.to_string(),
+        bench,
     })
 }
 

@@ -125,13 +125,10 @@ fn run_campaign(args: &RunArgs) -> u8 {
         }
     };
     let clock = clock_of(&bench);
-    let (plan, out) = (args.plan.clone(), args.out.clone());
-    drive(
-        bench,
-        args.yes,
-        !args.no_report,
-        move |label: &str| session::start(&plan, &out, clock, label, hooks),
-    )
+    let (plan, out, label) = (args.plan.clone(), args.out.clone(), bench.label());
+    drive(bench, args.yes, !args.no_report, move || {
+        session::start(&plan, &out, clock, label.as_deref(), hooks)
+    })
 }
 
 fn resume_campaign(args: &ResumeArgs) -> u8 {
@@ -163,9 +160,7 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
         return EXIT_BAD_INPUT;
     }
     let dir = args.dir.clone();
-    drive(bench, args.yes, !args.no_report, move |_: &str| {
-        session::resume_session(&dir, hooks)
-    })
+    drive(bench, args.yes, !args.no_report, move || session::resume_session(&dir, hooks))
 }
 
 fn clock_of(bench: &BenchChoice) -> ClockKind {
@@ -186,7 +181,7 @@ fn drive(
     bench: BenchChoice,
     yes: bool,
     report: bool,
-    open: impl FnOnce(&str) -> Result<Session, SessionError>,
+    open: impl FnOnce() -> Result<Session, SessionError>,
 ) -> u8 {
     let virtual_time = clock_of(&bench) == ClockKind::Virtual;
     let runtime = match tokio::runtime::Builder::new_current_thread()
@@ -201,11 +196,8 @@ fn drive(
         }
     };
     let result = runtime.block_on(async {
-        let session = open(&bench.label()).map_err(|e| session_failed(&e))?;
-        let executor = BenchExecutor::new(session.plan.clone(), &bench).map_err(|e| {
-            eprintln!("rigd campaign: {e}");
-            EXIT_BAD_INPUT
-        })?;
+        let session = open().map_err(|e| session_failed(&e))?;
+        let executor = BenchExecutor::new(session.plan.clone(), &bench);
         let confirm = match (&bench, yes, session.plan.confirm) {
             (BenchChoice::Simulated { .. }, true, _) => ConfirmMode::Skip(ConfirmedBy::YesFlag),
             (BenchChoice::Simulated { .. }, false, false) => ConfirmMode::Skip(ConfirmedBy::Plan),
@@ -289,7 +281,7 @@ fn header(session: &Session, bench: &BenchChoice) {
         plan.excitations.len(),
         plan.repeats,
         plan.rest_s,
-        bench.describe(),
+        bench.describe(&plan.rig.can.interface),
     );
     if !r.completed.is_empty() || !r.skipped.is_empty() {
         eprintln!(
