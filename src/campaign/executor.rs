@@ -65,3 +65,14 @@ pub trait RunExecutor {
         stop: watch::Receiver<StopRequest>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
 }
+
+/// A borrowed executor makes runs too (the runner can then be given `&executor`).
+impl<E: RunExecutor> RunExecutor for &E {
+    fn execute(
+        &self,
+        job: &RunJob,
+        stop: watch::Receiver<StopRequest>,
+    ) -> impl Future<Output = Result<RunSuccess, RunFailed>> {
+        (**self).execute(job, stop)
+    }
+}
