@@ -25,7 +25,11 @@ struct Timed<E> {
 }
 
 impl<E: RunExecutor> RunExecutor for Timed<E> {
-    async fn execute(&self, job: &RunJob, stop: watch::Receiver<StopRequest>) -> Result<RunSuccess, RunFailed> {
+    async fn execute(
+        &self,
+        job: &RunJob,
+        stop: watch::Receiver<StopRequest>,
+    ) -> Result<RunSuccess, RunFailed> {
         let t0 = Instant::now();
         let result = self.inner.execute(job, stop).await;
         *self.in_runs.lock().unwrap() += t0.elapsed();
@@ -47,7 +51,14 @@ fn campaign(out: &Path) -> (Duration, Duration, u64) {
         .unwrap();
     let t0 = Instant::now();
     let (in_runs, dir) = runtime.block_on(async {
-        let session = start(&plan(), out, ClockKind::Virtual, Some("simulated"), CrashHooks::default()).unwrap();
+        let session = start(
+            &plan(),
+            out,
+            ClockKind::Virtual,
+            Some("simulated"),
+            CrashHooks::default(),
+        )
+        .unwrap();
         let bench = BenchChoice::Simulated { virtual_time: true };
         let executor = Timed {
             inner: BenchExecutor::new(session.plan.clone(), &bench),
@@ -55,9 +66,20 @@ fn campaign(out: &Path) -> (Duration, Duration, u64) {
         };
         let dir = session.dir.clone();
         let (_control, link) = session.control();
-        let (runner, resumption) = Runner::from_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), &executor, link);
+        let (runner, resumption) = Runner::from_session(
+            session,
+            ConfirmMode::Skip(ConfirmedBy::YesFlag),
+            &executor,
+            link,
+        );
         let outcome = runner.run(resumption).await.unwrap();
-        assert_eq!(outcome, Outcome::Completed { completed: 80, skipped: 0 });
+        assert_eq!(
+            outcome,
+            Outcome::Completed {
+                completed: 80,
+                skipped: 0
+            }
+        );
         (*executor.in_runs.lock().unwrap(), dir)
     });
     let total = t0.elapsed();
@@ -70,7 +92,11 @@ fn dir_bytes(dir: &Path) -> u64 {
             entries
                 .map(|e| {
                     let path = e.unwrap().path();
-                    if path.is_dir() { dir_bytes(&path) } else { path.metadata().map_or(0, |m| m.len()) }
+                    if path.is_dir() {
+                        dir_bytes(&path)
+                    } else {
+                        path.metadata().map_or(0, |m| m.len())
+                    }
                 })
                 .sum()
         })
@@ -97,7 +123,8 @@ fn bench(c: &mut Criterion) {
     });
     group.finish();
     let n = breakdown.len() as f64;
-    let mean = |f: &dyn Fn(&(Duration, Duration, u64)) -> f64| breakdown.iter().map(f).sum::<f64>() / n;
+    let mean =
+        |f: &dyn Fn(&(Duration, Duration, u64)) -> f64| breakdown.iter().map(f).sum::<f64>() / n;
     let total_s = mean(&|b| b.0.as_secs_f64());
     let runs_s = mean(&|b| b.1.as_secs_f64());
     let mb = mean(&|b| b.2 as f64) / 1e6;

@@ -97,8 +97,13 @@ fn every_event_round_trips_bit_for_bit() {
     assert_eq!(events, every_event());
     assert_eq!(parsed.entries[3].t_unix_ns, 1_800_000_000_000_000_003);
     // f64 in the summary survives exactly (serde_json's float_roundtrip).
-    let Event::RunDone { metrics, .. } = &events[7] else { panic!() };
-    assert_eq!(metrics["body_acceleration_rms_mps2"].as_f64(), Some(0.1 + 0.2));
+    let Event::RunDone { metrics, .. } = &events[7] else {
+        panic!()
+    };
+    assert_eq!(
+        metrics["body_acceleration_rms_mps2"].as_f64(),
+        Some(0.1 + 0.2)
+    );
 }
 
 #[test]
@@ -141,17 +146,27 @@ fn corruption_before_the_end_names_the_line() {
     text.extend(lines(every_event()[..1].to_vec()));
     match parse(&text, Path::new("c/journal.jsonl")) {
         Err(e @ JournalError::Corrupt { line: 3, .. }) => {
-            assert!(e.to_string().starts_with("c/journal.jsonl:3: not a journal entry"), "{e}");
+            assert!(
+                e.to_string()
+                    .starts_with("c/journal.jsonl:3: not a journal entry"),
+                "{e}"
+            );
         }
         other => panic!("{other:?}"),
     }
     let mut text = lines(every_event()[..1].to_vec());
     text.extend(b"\n");
     text.extend(lines(every_event()[..1].to_vec()));
-    assert!(matches!(parse(&text, Path::new("j")), Err(JournalError::Corrupt { line: 2, .. })));
+    assert!(matches!(
+        parse(&text, Path::new("j")),
+        Err(JournalError::Corrupt { line: 2, .. })
+    ));
     // An unknown event kind, and a bad time.
     let bad = b"{\"t\":\"2026-12-13T04:22:34.000000000Z\",\"event\":\"run_exploded\"}\n";
-    assert!(matches!(parse(bad, Path::new("j")), Err(JournalError::Corrupt { line: 1, .. })));
+    assert!(matches!(
+        parse(bad, Path::new("j")),
+        Err(JournalError::Corrupt { line: 1, .. })
+    ));
     let bad = b"{\"t\":\"yesterday\",\"event\":\"note\",\"message\":\"x\"}\n";
     let err = parse(bad, Path::new("j")).unwrap_err().to_string();
     assert!(err.contains("yesterday"), "{err}");
@@ -175,7 +190,10 @@ fn the_writer_appends_and_resume_cuts_the_torn_tail() {
     drop(w);
     assert!(matches!(
         JournalWriter::create(&path, CrashHooks::default()),
-        Err(JournalError::Io { action: "create the journal", .. })
+        Err(JournalError::Io {
+            action: "create the journal",
+            ..
+        })
     ));
     // A torn write at the end, as a kill inside the write leaves it.
     let mut bytes = std::fs::read(&path).unwrap();
@@ -204,7 +222,9 @@ fn one_process_at_a_time() {
     let holder = JournalWriter::create(&path, CrashHooks::default()).unwrap();
     let len = std::fs::metadata(&path).unwrap().len();
     match JournalWriter::reopen(&path, len, CrashHooks::default()) {
-        Err(e @ JournalError::Locked { .. }) => assert!(e.to_string().contains("another rigd process"), "{e}"),
+        Err(e @ JournalError::Locked { .. }) => {
+            assert!(e.to_string().contains("another rigd process"), "{e}")
+        }
         other => panic!("{other:?}"),
     }
     drop(holder);

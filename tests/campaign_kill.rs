@@ -87,7 +87,9 @@ fade_out_s = 0.2
 
 fn rigd() -> Command {
     let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigd"));
-    cmd.stdin(Stdio::null()).stdout(Stdio::null()).stderr(Stdio::piped());
+    cmd.stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
     cmd
 }
 
@@ -101,14 +103,18 @@ fn start_cmd(dir: &Path) -> Command {
 
 fn resume_cmd(campaign: &Path) -> Command {
     let mut cmd = rigd();
-    cmd.args(["campaign", "resume", "--yes", "--no-report"]).arg(campaign);
+    cmd.args(["campaign", "resume", "--yes", "--no-report"])
+        .arg(campaign);
     cmd
 }
 
 /// Runs to the end; returns the exit code and stderr.
 fn finish(mut cmd: Command) -> (i32, String) {
     let out = cmd.output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stderr).into_owned())
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
 }
 
 /// Runs until the process freezes at its hook, then SIGKILLs it. Panics if it ends first.
@@ -127,7 +133,10 @@ fn kill_when_frozen(mut cmd: Command, env: (&str, &str)) {
         }
     }
     let status = child.wait().unwrap();
-    panic!("{}={}: the process ended ({status}) before freezing:\n{seen}", env.0, env.1);
+    panic!(
+        "{}={}: the process ended ({status}) before freezing:\n{seen}",
+        env.0, env.1
+    );
 }
 
 /// SIGKILLs the process after `after` of wall time, if it is still running; true if killed.
@@ -172,18 +181,40 @@ struct Result {
 
 fn check_and_read(campaign: &Path) -> Result {
     let parsed = journal::read(&campaign.join("journal.jsonl")).unwrap();
-    assert!(parsed.torn.is_none(), "a finished campaign has no torn line");
-    assert!(matches!(parsed.entries.last().map(|e| &e.event), Some(Event::CampaignDone { completed: 8, skipped: 0 })));
+    assert!(
+        parsed.torn.is_none(),
+        "a finished campaign has no torn line"
+    );
+    assert!(matches!(
+        parsed.entries.last().map(|e| &e.event),
+        Some(Event::CampaignDone {
+            completed: 8,
+            skipped: 0
+        })
+    ));
     let mut metrics = BTreeMap::new();
     let mut sha = BTreeMap::new();
     for e in &parsed.entries {
-        if let Event::RunDone { run, sha256, metrics: m, .. } = &e.event {
+        if let Event::RunDone {
+            run,
+            sha256,
+            metrics: m,
+            ..
+        } = &e.event
+        {
             // A run is done again only after its recording was lost; here none is.
-            assert!(metrics.insert(run.clone(), m.clone()).is_none(), "{run} completed twice");
+            assert!(
+                metrics.insert(run.clone(), m.clone()).is_none(),
+                "{run} completed twice"
+            );
             sha.insert(run.clone(), sha256.clone());
         }
     }
-    assert_eq!(metrics.keys().collect::<Vec<_>>(), { let mut r = RUNS.to_vec(); r.sort(); r });
+    assert_eq!(metrics.keys().collect::<Vec<_>>(), {
+        let mut r = RUNS.to_vec();
+        r.sort();
+        r
+    });
     let mut samples = BTreeMap::new();
     for run in RUNS {
         let (variant_excitation, stem) = run.rsplit_once('/').unwrap();
@@ -192,25 +223,41 @@ fn check_and_read(campaign: &Path) -> Result {
             .unwrap()
             .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
             .collect();
-        let completed: Vec<&String> = names.iter().filter(|n| **n == format!("{stem}.mcap")).collect();
+        let completed: Vec<&String> = names
+            .iter()
+            .filter(|n| **n == format!("{stem}.mcap"))
+            .collect();
         assert_eq!(completed.len(), 1, "{run}: {names:?}");
         // Whatever else is there was moved aside, never left in the way.
-        for n in names.iter().filter(|n| n.starts_with(stem) && **n != format!("{stem}.mcap")) {
+        for n in names
+            .iter()
+            .filter(|n| n.starts_with(stem) && **n != format!("{stem}.mcap"))
+        {
             assert!(n.contains(".mcap.interrupted-"), "{run}: unexpected {n}");
         }
         let path = folder.join(format!("{stem}.mcap"));
         let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(rigd::campaign::folder::sha256_hex(&bytes), sha[run], "{run}: checksum");
+        assert_eq!(
+            rigd::campaign::folder::sha256_hex(&bytes),
+            sha[run],
+            "{run}: checksum"
+        );
         let recording = Recording::open(&path).unwrap();
         assert!(recording.is_complete(), "{run}: recording not finished");
-        samples.insert(run.to_string(), recording.sensors.iter().map(|s| s.msg.clone()).collect());
+        samples.insert(
+            run.to_string(),
+            recording.sensors.iter().map(|s| s.msg).collect(),
+        );
     }
     Result { metrics, samples }
 }
 
 fn same_as_reference(reference: &Result, other: &Result, what: &str) {
     for run in RUNS {
-        assert_eq!(reference.metrics[run], other.metrics[run], "{what}: {run}: metrics differ");
+        assert_eq!(
+            reference.metrics[run], other.metrics[run],
+            "{what}: {run}: metrics differ"
+        );
         let (a, b) = (&reference.samples[run], &other.samples[run]);
         assert_eq!(a.len(), b.len(), "{what}: {run}: sample counts differ");
         assert!(a == b, "{what}: {run}: sensor samples differ");
@@ -234,7 +281,11 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     let (code, err) = finish(start_cmd(&dir));
     assert_eq!(code, 0, "{err}");
     let reference = check_and_read(&campaign_dir(&dir));
-    assert!(reference.metrics.values().all(|m| m["body_acceleration_rms_mps2"].as_f64().is_some_and(|a| a > 0.0)));
+    assert!(reference.metrics.values().all(|m| {
+        m["body_acceleration_rms_mps2"]
+            .as_f64()
+            .is_some_and(|a| a > 0.0)
+    }));
 
     // Journal lines of the reference campaign: 1 campaign_started, 2 variant_confirmed,
     // 3 run_started, 4 run_done, 5 rest_started, 6 run_started, ...
@@ -293,7 +344,11 @@ fn killed_at_random_times() {
         let dir = scratch(&format!("random-{round}"));
         let child = start_cmd(&dir).spawn().unwrap();
         kill_after(child, Duration::from_millis(next_ms()));
-        let Some(campaign) = std::fs::read_dir(dir.join("campaigns")).ok().and_then(|mut d| d.next()).map(|e| e.unwrap().path()) else {
+        let Some(campaign) = std::fs::read_dir(dir.join("campaigns"))
+            .ok()
+            .and_then(|mut d| d.next())
+            .map(|e| e.unwrap().path())
+        else {
             continue; // killed before the folder existed: nothing to resume
         };
         // Kill some resumes too, then let one finish.
@@ -306,7 +361,11 @@ fn killed_at_random_times() {
             continue; // killed between creating the folder and writing the journal's first line
         }
         assert_eq!(code, 0, "round {round}:\n{err}");
-        same_as_reference(&reference, &check_and_read(&campaign), &format!("random round {round}"));
+        same_as_reference(
+            &reference,
+            &check_and_read(&campaign),
+            &format!("random round {round}"),
+        );
         let _ = std::fs::remove_dir_all(&dir);
     }
     let _ = std::fs::remove_dir_all(&dir);

@@ -72,7 +72,8 @@ fn the_paper_protocol_as_shipped() {
 #[test]
 fn defaults_come_from_the_rig_and_explicit_durations_win() {
     let dir = scratch("defaults");
-    let body = format!("{STEP}\n[excitations.long]\nkind = \"step\"\nheight_m = 0.02\nduration_s = 4.0\n");
+    let body =
+        format!("{STEP}\n[excitations.long]\nkind = \"step\"\nheight_m = 0.02\nduration_s = 4.0\n");
     let plan = load_plan(&write_plan(&dir, "", &body)).unwrap();
     // rig-configs/3wpg-3000.toml: test_protocol = 10 s, 20 repeats, 60 s rest.
     assert_eq!((plan.repeats, plan.rest_s), (20, 60.0));
@@ -80,7 +81,12 @@ fn defaults_come_from_the_rig_and_explicit_durations_win() {
     assert_eq!(spec_duration_s(&plan.excitations[1].spec), Some(4.0));
     assert_eq!(plan.on_failure, FailurePolicy::Stop);
 
-    let plan = load_plan(&write_plan(&dir, "repeats = 3\nrest_s = 0.5\nexcitation_s = 2.5", &body)).unwrap();
+    let plan = load_plan(&write_plan(
+        &dir,
+        "repeats = 3\nrest_s = 0.5\nexcitation_s = 2.5",
+        &body,
+    ))
+    .unwrap();
     assert_eq!((plan.repeats, plan.rest_s), (3, 0.5));
     assert_eq!(spec_duration_s(&plan.excitations[0].spec), Some(2.5));
     assert_eq!(spec_duration_s(&plan.excitations[1].spec), Some(4.0));
@@ -95,12 +101,32 @@ fn bad_plans_say_where_and_what() {
         ("repeats = 0", STEP, &["campaign.repeats", "0 repeats"]),
         ("rest_s = -1.0", STEP, &["campaign.rest_s"]),
         ("rest_s = 7200.0", STEP, &["campaign.rest_s"]),
-        ("on_failure = \"retry\"", STEP, &["campaign.max_retries", "needs max_retries"]),
-        ("on_failure = \"sometimes\"", STEP, &["on_failure", "sometimes"]),
+        (
+            "on_failure = \"retry\"",
+            STEP,
+            &["campaign.max_retries", "needs max_retries"],
+        ),
+        (
+            "on_failure = \"sometimes\"",
+            STEP,
+            &["on_failure", "sometimes"],
+        ),
         ("", "", &["excitations", "at least one"]),
-        ("", "[excitations.\"a b\"]\nkind = \"step\"\nheight_m = 0.05\n", &["`a b`", "letters, digits"]),
-        ("", "[excitations.r]\nkind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\n", &["excitations.r", "own `seed`"]),
-        ("", "[excitations.s]\nkind = \"step\"\nheight_m = -1e400\n", &["height_m"]),
+        (
+            "",
+            "[excitations.\"a b\"]\nkind = \"step\"\nheight_m = 0.05\n",
+            &["`a b`", "letters, digits"],
+        ),
+        (
+            "",
+            "[excitations.r]\nkind = \"road\"\nclass = \"D\"\nspeed_mps = 3.0\n",
+            &["excitations.r", "own `seed`"],
+        ),
+        (
+            "",
+            "[excitations.s]\nkind = \"step\"\nheight_m = -1e400\n",
+            &["height_m"],
+        ),
         (
             "",
             "[excitations.r]\nkind = \"road\"\nclass = \"D\"\nspeed_mps = 300.0\nseed = 1\n",
@@ -110,7 +136,10 @@ fn bad_plans_say_where_and_what() {
     for (extra, body, expected) in cases {
         let text = problems(&write_plan(&dir, extra, body));
         for e in *expected {
-            assert!(text.contains(e), "{extra:?} / {body:?}: `{e}` not in:\n{text}");
+            assert!(
+                text.contains(e),
+                "{extra:?} / {body:?}: `{e}` not in:\n{text}"
+            );
         }
     }
 }
@@ -123,11 +152,17 @@ fn files_that_cannot_be_loaded_are_problems_at_their_field() {
 
     std::fs::write(&path, text.replace("3wpg-3000.toml", "no-such-rig.toml")).unwrap();
     let p = problems(&path);
-    assert!(p.contains("plan.toml:3:1: campaign.rig: cannot load") && p.contains("no-such-rig"), "{p}");
+    assert!(
+        p.contains("plan.toml:3:1: campaign.rig: cannot load") && p.contains("no-such-rig"),
+        "{p}"
+    );
 
     std::fs::write(&path, text.replace("original.toml", "optimized.toml")).unwrap();
     let p = problems(&path);
-    assert!(p.contains("variants[0].name") && p.contains("describes variant `optimized`"), "{p}");
+    assert!(
+        p.contains("variants[0].name") && p.contains("describes variant `optimized`"),
+        "{p}"
+    );
 
     std::fs::write(&path, text.replace("original.toml", "missing.toml")).unwrap();
     let p = problems(&path);
@@ -138,7 +173,10 @@ fn files_that_cannot_be_loaded_are_problems_at_their_field() {
     assert!(problems(&path).contains("listed twice"));
 
     let p = problems(&dir.join("absent.toml"));
-    assert!(p.contains("absent.toml") && p.contains("cannot read"), "{p}");
+    assert!(
+        p.contains("absent.toml") && p.contains("cannot read"),
+        "{p}"
+    );
 }
 
 #[test]
@@ -148,14 +186,29 @@ fn the_frozen_plan_resolves_to_the_same_campaign() {
     let frozen = folder::freeze(&source, &dir).unwrap();
     let again = load_plan(&dir.join(PLAN_FILE)).unwrap();
     assert_eq!(again.name, source.name);
-    assert_eq!((again.repeats, again.rest_s, again.seed), (source.repeats, source.rest_s, source.seed));
-    assert_eq!((again.confirm, again.on_failure, again.max_retries), (source.confirm, source.on_failure, source.max_retries));
+    assert_eq!(
+        (again.repeats, again.rest_s, again.seed),
+        (source.repeats, source.rest_s, source.seed)
+    );
+    assert_eq!(
+        (again.confirm, again.on_failure, again.max_retries),
+        (source.confirm, source.on_failure, source.max_retries)
+    );
     assert_eq!(*again.rig, *source.rig);
     for (a, b) in again.variants.iter().zip(&source.variants) {
         assert_eq!((&a.name, &a.params), (&b.name, &b.params));
-        assert!(a.suspension_path.starts_with(&dir), "{}", a.suspension_path.display());
+        assert!(
+            a.suspension_path.starts_with(&dir),
+            "{}",
+            a.suspension_path.display()
+        );
     }
-    let names = |p: &rigd::campaign::Plan| p.excitations.iter().map(|e| (e.name.clone(), e.spec.clone())).collect::<Vec<_>>();
+    let names = |p: &rigd::campaign::Plan| {
+        p.excitations
+            .iter()
+            .map(|e| (e.name.clone(), e.spec.clone()))
+            .collect::<Vec<_>>()
+    };
     assert_eq!(names(&again), names(&source));
     assert_eq!(again.runs(), source.runs());
     assert!(again.rig_path.starts_with(&dir));
@@ -166,7 +219,10 @@ fn the_frozen_plan_resolves_to_the_same_campaign() {
         assert_eq!(&folder::sha256_hex(&bytes), sha, "{rel}");
     }
     let original = std::fs::read(repo().join("rig-configs/suspensions/original.toml")).unwrap();
-    assert_eq!(std::fs::read(dir.join("inputs/suspensions/original.toml")).unwrap(), original);
+    assert_eq!(
+        std::fs::read(dir.join("inputs/suspensions/original.toml")).unwrap(),
+        original
+    );
     let plan_bytes = std::fs::read(dir.join(PLAN_FILE)).unwrap();
     assert_eq!(folder::sha256_hex(&plan_bytes), frozen.plan_sha256);
     // The folder can be moved: the frozen plan names its inputs relative to itself.

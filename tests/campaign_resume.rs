@@ -28,7 +28,9 @@ struct J {
 
 impl J {
     fn new() -> Self {
-        let mut j = J { entries: Vec::new() };
+        let mut j = J {
+            entries: Vec::new(),
+        };
         j.push(Event::CampaignStarted {
             campaign: "c".into(),
             plan_sha256: "00".into(),
@@ -134,7 +136,15 @@ fn verified_runs_are_kept_and_the_rest_counts_from_the_last_run_end() {
     let mut j = J::new();
     j.done(&runs[0]).done(&runs[1]);
     let end = j.entries.last().unwrap().t_unix_ns;
-    let r = resume(&runs, &j.entries, None, &disk_with(&[&runs[0], &runs[1]]), REST_S, j.t() + 5 * S).unwrap();
+    let r = resume(
+        &runs,
+        &j.entries,
+        None,
+        &disk_with(&[&runs[0], &runs[1]]),
+        REST_S,
+        j.t() + 5 * S,
+    )
+    .unwrap();
     assert_eq!(r.completed, [0, 1]);
     assert_eq!(r.pending, (2..8).collect::<Vec<u32>>());
     assert_eq!(r.last_variant, Some(0));
@@ -157,7 +167,13 @@ fn a_run_killed_mid_way_is_redone_and_its_partial_moved_aside() {
     assert_eq!(r.moves.len(), 1);
     assert_eq!(r.moves[0].from, p("runs/a/s/run-02.mcap.partial"));
     assert_eq!(r.moves[0].to, p("runs/a/s/run-02.mcap.interrupted-1"));
-    assert!(r.notes.iter().any(|n| n.contains("a/s/run-02") && n.contains("interrupted")), "{:?}", r.notes);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("a/s/run-02") && n.contains("interrupted")),
+        "{:?}",
+        r.notes
+    );
     // The run's end is unknown: a whole rest from now.
     assert_eq!(r.rest_until_ns, Some(now + 60 * S));
     assert_eq!(r.last_variant, Some(0));
@@ -184,10 +200,19 @@ fn both_a_final_file_and_a_partial_get_distinct_names() {
     j.started(&runs[0]);
     let mut disk = disk_with(&[&runs[0]]);
     with_partial(&mut disk, &runs[0]);
-    disk.get_mut(&0).unwrap().taken.insert("run-01.mcap.interrupted-1".into());
+    disk.get_mut(&0)
+        .unwrap()
+        .taken
+        .insert("run-01.mcap.interrupted-1".into());
     let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
     let to: Vec<PathBuf> = r.moves.iter().map(|m| m.to.clone()).collect();
-    assert_eq!(to, [p("runs/a/s/run-01.mcap.interrupted-2"), p("runs/a/s/run-01.mcap.interrupted-3")]);
+    assert_eq!(
+        to,
+        [
+            p("runs/a/s/run-01.mcap.interrupted-2"),
+            p("runs/a/s/run-01.mcap.interrupted-3")
+        ]
+    );
 }
 
 #[test]
@@ -195,10 +220,24 @@ fn a_done_run_whose_file_is_missing_is_redone_with_a_note() {
     let runs = runs();
     let mut j = J::new();
     j.done(&runs[0]).done(&runs[1]);
-    let r = resume(&runs, &j.entries, None, &disk_with(&[&runs[1]]), REST_S, j.t()).unwrap();
+    let r = resume(
+        &runs,
+        &j.entries,
+        None,
+        &disk_with(&[&runs[1]]),
+        REST_S,
+        j.t(),
+    )
+    .unwrap();
     assert_eq!(r.completed, [1]);
     assert_eq!(r.pending[..2], [0, 2]);
-    assert!(r.notes.iter().any(|n| n.contains("a/s/run-01") && n.contains("missing")), "{:?}", r.notes);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("a/s/run-01") && n.contains("missing")),
+        "{:?}",
+        r.notes
+    );
 }
 
 #[test]
@@ -212,7 +251,11 @@ fn a_done_run_whose_checksum_changed_is_moved_aside_and_redone() {
     assert!(r.completed.is_empty());
     assert_eq!(r.pending[0], 0);
     assert_eq!(r.moves[0].to, p("runs/a/s/run-01.mcap.corrupt-1"));
-    assert!(r.notes[0].contains("tampered") && r.notes[0].contains("redone"), "{:?}", r.notes);
+    assert!(
+        r.notes[0].contains("tampered") && r.notes[0].contains("redone"),
+        "{:?}",
+        r.notes
+    );
 }
 
 #[test]
@@ -234,8 +277,19 @@ fn an_interrupted_rest_ends_when_it_was_journaled_to_end() {
     let mut j = J::new();
     j.done(&runs[0]);
     let until = j.t() + 60 * S;
-    j.push(Event::RestStarted { until, rest_s: REST_S });
-    let r = resume(&runs, &j.entries, None, &disk_with(&[&runs[0]]), REST_S, j.t() + 20 * S).unwrap();
+    j.push(Event::RestStarted {
+        until,
+        rest_s: REST_S,
+    });
+    let r = resume(
+        &runs,
+        &j.entries,
+        None,
+        &disk_with(&[&runs[0]]),
+        REST_S,
+        j.t() + 20 * S,
+    )
+    .unwrap();
     assert_eq!(r.rest_until_ns, Some(until));
     assert_eq!(r.pending[0], 1);
 }
@@ -244,13 +298,31 @@ fn an_interrupted_rest_ends_when_it_was_journaled_to_end() {
 fn skipped_runs_stay_skipped_and_stopped_ones_are_redone() {
     let runs = runs();
     let mut j = J::new();
-    j.failed(&runs[0], FailureAction::Skip).done(&runs[1]).failed(&runs[2], FailureAction::Stop);
-    j.push(Event::CampaignStopped { reason: "trip".into() });
-    let r = resume(&runs, &j.entries, None, &disk_with(&[&runs[1]]), REST_S, j.t()).unwrap();
+    j.failed(&runs[0], FailureAction::Skip)
+        .done(&runs[1])
+        .failed(&runs[2], FailureAction::Stop);
+    j.push(Event::CampaignStopped {
+        reason: "trip".into(),
+    });
+    let r = resume(
+        &runs,
+        &j.entries,
+        None,
+        &disk_with(&[&runs[1]]),
+        REST_S,
+        j.t(),
+    )
+    .unwrap();
     assert_eq!(r.skipped, [0]);
     assert_eq!(r.completed, [1]);
     assert_eq!(r.pending, (2..8).collect::<Vec<u32>>());
-    assert!(r.notes.iter().any(|n| n.contains("skipped") && n.contains("a/s/run-01")), "{:?}", r.notes);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("skipped") && n.contains("a/s/run-01")),
+        "{:?}",
+        r.notes
+    );
     // Rest from the failed run's end.
     let failed_t = j.entries[j.entries.len() - 2].t_unix_ns;
     assert_eq!(r.rest_until_ns, Some(failed_t + 60 * S));
@@ -272,7 +344,10 @@ fn a_done_campaign_has_nothing_left() {
     for run in &runs {
         j.done(run);
     }
-    j.push(Event::CampaignDone { completed: 8, skipped: 0 });
+    j.push(Event::CampaignDone {
+        completed: 8,
+        skipped: 0,
+    });
     let disk = disk_with(&runs.iter().collect::<Vec<_>>());
     let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
     assert!(r.was_done);
@@ -288,7 +363,10 @@ fn a_done_campaign_with_a_lost_file_redoes_only_that_run() {
     for run in &runs {
         j.done(run);
     }
-    j.push(Event::CampaignDone { completed: 8, skipped: 0 });
+    j.push(Event::CampaignDone {
+        completed: 8,
+        skipped: 0,
+    });
     let disk = disk_with(&runs.iter().filter(|r| r.index != 5).collect::<Vec<_>>());
     let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
     assert_eq!(r.pending, [5]);
@@ -316,9 +394,19 @@ fn other_events_do_not_disturb_the_state() {
         clock: ClockKind::Virtual,
         bench: "simulated".into(),
     });
-    j.push(Event::Note { message: "x".into() });
+    j.push(Event::Note {
+        message: "x".into(),
+    });
     let end = j.entries[3].t_unix_ns; // the run_done
-    let r = resume(&runs, &j.entries, None, &disk_with(&[&runs[0]]), REST_S, j.t()).unwrap();
+    let r = resume(
+        &runs,
+        &j.entries,
+        None,
+        &disk_with(&[&runs[0]]),
+        REST_S,
+        j.t(),
+    )
+    .unwrap();
     assert_eq!(r.completed, [0]);
     assert_eq!(r.rest_until_ns, Some(end + 60 * S));
 }
@@ -331,18 +419,35 @@ fn a_torn_tail_is_noted() {
         offset: 100,
         bytes: b"{\"t\":\"2026-".to_vec(),
     };
-    let r = resume(&runs, &j.entries, Some(&torn), &BTreeMap::new(), REST_S, j.t()).unwrap();
-    assert!(r.notes[0].contains("cut short") && r.notes[0].contains("2026-"), "{:?}", r.notes);
+    let r = resume(
+        &runs,
+        &j.entries,
+        Some(&torn),
+        &BTreeMap::new(),
+        REST_S,
+        j.t(),
+    )
+    .unwrap();
+    assert!(
+        r.notes[0].contains("cut short") && r.notes[0].contains("2026-"),
+        "{:?}",
+        r.notes
+    );
 }
 
 #[test]
 fn journals_that_do_not_fit_the_plan_are_refused() {
     let runs = runs();
-    assert_eq!(resume(&runs, &[], None, &BTreeMap::new(), REST_S, 0), Err(ResumeError::Empty));
+    assert_eq!(
+        resume(&runs, &[], None, &BTreeMap::new(), REST_S, 0),
+        Err(ResumeError::Empty)
+    );
 
     let note = Entry {
         t_unix_ns: T0,
-        event: Event::Note { message: "x".into() },
+        event: Event::Note {
+            message: "x".into(),
+        },
     };
     assert!(matches!(
         resume(&runs, &[note], None, &BTreeMap::new(), REST_S, 0),
@@ -381,7 +486,16 @@ fn journals_that_do_not_fit_the_plan_are_refused() {
 #[test]
 fn aside_names_skip_taken_ones() {
     let mut taken = BTreeSet::from(["f.mcap.failed-1".to_string(), "f.mcap.failed-3".to_string()]);
-    assert_eq!(aside_name("f.mcap", "failed", &mut taken), "f.mcap.failed-2");
-    assert_eq!(aside_name("f.mcap", "failed", &mut taken), "f.mcap.failed-4");
-    assert_eq!(aside_name("f.mcap", "corrupt", &mut taken), "f.mcap.corrupt-1");
+    assert_eq!(
+        aside_name("f.mcap", "failed", &mut taken),
+        "f.mcap.failed-2"
+    );
+    assert_eq!(
+        aside_name("f.mcap", "failed", &mut taken),
+        "f.mcap.failed-4"
+    );
+    assert_eq!(
+        aside_name("f.mcap", "corrupt", &mut taken),
+        "f.mcap.corrupt-1"
+    );
 }

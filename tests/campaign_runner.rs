@@ -34,9 +34,17 @@ impl Scripted {
 }
 
 impl RunExecutor for Scripted {
-    async fn execute(&self, job: &RunJob, mut stop: watch::Receiver<StopRequest>) -> Result<RunSuccess, RunFailed> {
+    async fn execute(
+        &self,
+        job: &RunJob,
+        mut stop: watch::Receiver<StopRequest>,
+    ) -> Result<RunSuccess, RunFailed> {
         let partial = PathBuf::from(format!("{}.partial", job.out_path.display()));
-        std::fs::write(&partial, format!("{} seed {}", job.run.id, job.run.noise_seed)).unwrap();
+        std::fs::write(
+            &partial,
+            format!("{} seed {}", job.run.id, job.run.noise_seed),
+        )
+        .unwrap();
         let stopped = async {
             while *stop.borrow_and_update() != StopRequest::Now {
                 if stop.changed().await.is_err() {
@@ -121,7 +129,14 @@ seed = 1
 
 fn begin(name: &str, on_failure: &str) -> (PathBuf, Session) {
     let dir = scratch(name);
-    let session = start(&plan(&dir, on_failure), &dir.join("campaigns"), ClockKind::Virtual, Some("simulated"), CrashHooks::default()).unwrap();
+    let session = start(
+        &plan(&dir, on_failure),
+        &dir.join("campaigns"),
+        ClockKind::Virtual,
+        Some("simulated"),
+        CrashHooks::default(),
+    )
+    .unwrap();
     (dir, session)
 }
 
@@ -132,13 +147,23 @@ async fn run_session(session: Session, confirm: ConfirmMode, exec: Scripted) -> 
 }
 
 fn events(campaign_dir: &Path) -> Vec<Event> {
-    journal::read(&campaign_dir.join("journal.jsonl")).unwrap().entries.into_iter().map(|e| e.event).collect()
+    journal::read(&campaign_dir.join("journal.jsonl"))
+        .unwrap()
+        .entries
+        .into_iter()
+        .map(|e| e.event)
+        .collect()
 }
 
 fn kinds(events: &[Event]) -> Vec<String> {
     events
         .iter()
-        .map(|e| serde_json::to_value(e).unwrap()["event"].as_str().unwrap().to_string())
+        .map(|e| {
+            serde_json::to_value(e).unwrap()["event"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
         .collect()
 }
 
@@ -168,11 +193,26 @@ async fn a_whole_campaign_in_order_with_rests_between_runs_of_a_variant() {
     let (_dir, session) = begin("whole", "stop");
     let campaign = session.dir.clone();
     let t0 = Instant::now();
-    let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default()).await;
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    let outcome = run_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+    )
+    .await;
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
     // 8 runs, 3 rests within each variant, none across the variant change.
     let expected_s = 8.0 * RUN_S + 6.0 * REST_S;
-    assert!((t0.elapsed().as_secs_f64() - expected_s).abs() < 1e-6, "{:?}", t0.elapsed());
+    assert!(
+        (t0.elapsed().as_secs_f64() - expected_s).abs() < 1e-6,
+        "{:?}",
+        t0.elapsed()
+    );
     let ev = events(&campaign);
     assert_eq!(runs_done(&ev), ALL);
     let k = kinds(&ev);
@@ -181,19 +221,37 @@ async fn a_whole_campaign_in_order_with_rests_between_runs_of_a_variant() {
     assert_eq!(k.first().map(String::as_str), Some("campaign_started"));
     assert_eq!(k.last().map(String::as_str), Some("campaign_done"));
     // Confirmation comes right before the first run of each variant.
-    let confirmed: Vec<usize> = k.iter().enumerate().filter(|(_, k)| *k == "variant_confirmed").map(|(i, _)| i).collect();
+    let confirmed: Vec<usize> = k
+        .iter()
+        .enumerate()
+        .filter(|(_, k)| *k == "variant_confirmed")
+        .map(|(i, _)| i)
+        .collect();
     assert_eq!(k[confirmed[0] + 1], "run_started");
-    assert!(matches!(&ev[confirmed[1]], Event::VariantConfirmed { variant, by: ConfirmedBy::YesFlag } if variant == "optimized"));
+    assert!(
+        matches!(&ev[confirmed[1]], Event::VariantConfirmed { variant, by: ConfirmedBy::YesFlag } if variant == "optimized")
+    );
     // Every journaled checksum is the file's.
     for e in &ev {
-        if let Event::RunDone { file, sha256, summary, .. } = e {
+        if let Event::RunDone {
+            file,
+            sha256,
+            summary,
+            ..
+        } = e
+        {
             let bytes = std::fs::read(campaign.join(file)).unwrap();
             assert_eq!(&rigd::campaign::folder::sha256_hex(&bytes), sha256);
             assert!(summary["seed"].is_u64());
         }
     }
     // Rests are journaled with their end on the campaign clock.
-    let t: Vec<u64> = journal::read(&campaign.join("journal.jsonl")).unwrap().entries.iter().map(|e| e.t_unix_ns).collect();
+    let t: Vec<u64> = journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries
+        .iter()
+        .map(|e| e.t_unix_ns)
+        .collect();
     assert!(t.windows(2).all(|w| w[0] <= w[1]), "journal times go back");
 }
 
@@ -203,27 +261,67 @@ async fn retry_then_success_moves_the_failed_recording_aside() {
     let campaign = session.dir.clone();
     let exec = Scripted::failing(&[((1, 1), FailureKind::Runtime)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
     let ev = events(&campaign);
     assert_eq!(runs_done(&ev), ALL);
-    let failed: Vec<&Event> = ev.iter().filter(|e| matches!(e, Event::RunFailed { .. })).collect();
+    let failed: Vec<&Event> = ev
+        .iter()
+        .filter(|e| matches!(e, Event::RunFailed { .. }))
+        .collect();
     assert_eq!(failed.len(), 1);
-    let Event::RunFailed { run, attempt, file, then, .. } = failed[0] else { unreachable!() };
-    assert_eq!((run.as_str(), *attempt, *then), ("original/step/run-02", 1, FailureAction::Retry));
-    assert_eq!(file.as_deref(), Some("runs/original/step/run-02.mcap.failed-1"));
-    assert!(campaign.join("runs/original/step/run-02.mcap.failed-1").is_file());
-    assert!(ev.iter().any(|e| matches!(e, Event::RunStarted { run, attempt: 2, .. } if run == "original/step/run-02")));
+    let Event::RunFailed {
+        run,
+        attempt,
+        file,
+        then,
+        ..
+    } = failed[0]
+    else {
+        unreachable!()
+    };
+    assert_eq!(
+        (run.as_str(), *attempt, *then),
+        ("original/step/run-02", 1, FailureAction::Retry)
+    );
+    assert_eq!(
+        file.as_deref(),
+        Some("runs/original/step/run-02.mcap.failed-1")
+    );
+    assert!(
+        campaign
+            .join("runs/original/step/run-02.mcap.failed-1")
+            .is_file()
+    );
+    assert!(ev.iter().any(
+        |e| matches!(e, Event::RunStarted { run, attempt: 2, .. } if run == "original/step/run-02")
+    ));
 }
 
 #[tokio::test(start_paused = true)]
 async fn retries_run_out_then_the_campaign_stops() {
     let (_dir, session) = begin("retry-out", "retry");
     let campaign = session.dir.clone();
-    let exec = Scripted::failing(&[((2, 1), FailureKind::Runtime), ((2, 2), FailureKind::Runtime)]);
+    let exec = Scripted::failing(&[
+        ((2, 1), FailureKind::Runtime),
+        ((2, 2), FailureKind::Runtime),
+    ]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
-    assert!(matches!(&outcome, Outcome::StoppedOnFailure { run, kind: FailureKind::Runtime, .. } if run == "original/road/run-01"), "{outcome:?}");
+    assert!(
+        matches!(&outcome, Outcome::StoppedOnFailure { run, kind: FailureKind::Runtime, .. } if run == "original/road/run-01"),
+        "{outcome:?}"
+    );
     let ev = events(&campaign);
-    assert!(matches!(ev.last(), Some(Event::CampaignStopped { reason }) if reason.contains("failed 2 times")), "{:?}", ev.last());
+    assert!(
+        matches!(ev.last(), Some(Event::CampaignStopped { reason }) if reason.contains("failed 2 times")),
+        "{:?}",
+        ev.last()
+    );
     assert_eq!(runs_done(&ev), ALL[..2]);
 }
 
@@ -233,17 +331,43 @@ async fn skip_goes_on_and_bad_input_stops_whatever_the_policy() {
     let campaign = session.dir.clone();
     let exec = Scripted::failing(&[((3, 1), FailureKind::Runtime)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
-    assert_eq!(outcome, Outcome::Completed { completed: 7, skipped: 1 });
-    assert!(matches!(events(&campaign).last(), Some(Event::CampaignDone { completed: 7, skipped: 1 })));
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 7,
+            skipped: 1
+        }
+    );
+    assert!(matches!(
+        events(&campaign).last(),
+        Some(Event::CampaignDone {
+            completed: 7,
+            skipped: 1
+        })
+    ));
 
     let (_dir, session) = begin("bad-input", "skip");
     let exec = Scripted::failing(&[((0, 1), FailureKind::BadInput)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
-    assert!(matches!(outcome, Outcome::StoppedOnFailure { kind: FailureKind::BadInput, .. }), "{outcome:?}");
+    assert!(
+        matches!(
+            outcome,
+            Outcome::StoppedOnFailure {
+                kind: FailureKind::BadInput,
+                ..
+            }
+        ),
+        "{outcome:?}"
+    );
 }
 
 /// Runs a session while `operate` plays the operator on the control handle.
-async fn with_operator<F, Fut>(session: Session, confirm: ConfirmMode, exec: Scripted, operate: F) -> Outcome
+async fn with_operator<F, Fut>(
+    session: Session,
+    confirm: ConfirmMode,
+    exec: Scripted,
+    operate: F,
+) -> Outcome
 where
     F: FnOnce(CampaignControl) -> Fut,
     Fut: std::future::Future<Output = ()> + Send + 'static,
@@ -271,25 +395,53 @@ async fn until_phase(control: &CampaignControl, matches: impl Fn(&Phase) -> bool
 async fn ctrl_c_once_finishes_the_run_then_stops_and_resume_completes() {
     let (_dir, session) = begin("stop", "stop");
     let campaign = session.dir.clone();
-    let outcome = with_operator(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default(), |c| async move {
-        until_phase(&c, |p| matches!(p, Phase::Running { index: 2, .. })).await;
-        tokio::time::sleep(Duration::from_secs(3)).await;
-        assert_eq!(c.interrupt(), StopRequest::AfterRun);
-    })
+    let outcome = with_operator(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+        |c| async move {
+            until_phase(&c, |p| matches!(p, Phase::Running { index: 2, .. })).await;
+            tokio::time::sleep(Duration::from_secs(3)).await;
+            assert_eq!(c.interrupt(), StopRequest::AfterRun);
+        },
+    )
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: false });
     let ev = events(&campaign);
     assert_eq!(runs_done(&ev), ALL[..3]);
-    assert!(ev.iter().any(|e| matches!(e, Event::Operator { action: OperatorAction::Stop })));
-    assert!(matches!(ev.last(), Some(Event::StoppedByOperator { immediate: false })));
+    assert!(ev.iter().any(|e| matches!(
+        e,
+        Event::Operator {
+            action: OperatorAction::Stop
+        }
+    )));
+    assert!(matches!(
+        ev.last(),
+        Some(Event::StoppedByOperator { immediate: false })
+    ));
 
     let session = resume_session(&campaign, CrashHooks::default()).unwrap();
     assert_eq!(session.resumption.completed, [0, 1, 2]);
     // The rest owed after run 3 is honoured in full (virtual time resumes at the journal's end).
     let t0 = Instant::now();
-    let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default()).await;
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
-    assert!((t0.elapsed().as_secs_f64() - (5.0 * RUN_S + 4.0 * REST_S)).abs() < 1e-6, "{:?}", t0.elapsed());
+    let outcome = run_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+    )
+    .await;
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
+    assert!(
+        (t0.elapsed().as_secs_f64() - (5.0 * RUN_S + 4.0 * REST_S)).abs() < 1e-6,
+        "{:?}",
+        t0.elapsed()
+    );
     assert_eq!(runs_done(&events(&campaign)), ALL);
 }
 
@@ -298,24 +450,49 @@ async fn ctrl_c_twice_stops_the_run_now_and_resume_redoes_it() {
     let (_dir, session) = begin("abort", "retry");
     let campaign = session.dir.clone();
     let t0 = Instant::now();
-    let outcome = with_operator(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default(), |c| async move {
-        until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
-        tokio::time::sleep(Duration::from_secs(2)).await;
-        c.interrupt();
-        c.interrupt();
-    })
+    let outcome = with_operator(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+        |c| async move {
+            until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
+            tokio::time::sleep(Duration::from_secs(2)).await;
+            c.interrupt();
+            c.interrupt();
+        },
+    )
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: true });
     // Run 1, a rest, 2 s of run 2.
-    assert!((t0.elapsed().as_secs_f64() - (RUN_S + REST_S + 2.0)).abs() < 1e-6, "{:?}", t0.elapsed());
+    assert!(
+        (t0.elapsed().as_secs_f64() - (RUN_S + REST_S + 2.0)).abs() < 1e-6,
+        "{:?}",
+        t0.elapsed()
+    );
     let ev = events(&campaign);
     assert!(ev.iter().any(|e| matches!(e, Event::RunFailed { then: FailureAction::Stop, file: Some(f), .. } if f == "runs/original/step/run-02.mcap.stopped-1")), "{ev:?}");
-    assert!(ev.iter().any(|e| matches!(e, Event::Operator { action: OperatorAction::Abort })));
+    assert!(ev.iter().any(|e| matches!(
+        e,
+        Event::Operator {
+            action: OperatorAction::Abort
+        }
+    )));
 
     let session = resume_session(&campaign, CrashHooks::default()).unwrap();
     assert_eq!(session.resumption.pending[0], 1);
-    let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default()).await;
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    let outcome = run_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+    )
+    .await;
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
     assert_eq!(runs_done(&events(&campaign)), ALL);
 }
 
@@ -335,9 +512,21 @@ async fn the_technician_confirms_each_variant() {
         c.confirm("optimized").unwrap();
     })
     .await;
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
     let ev = events(&campaign);
-    let by: Vec<ConfirmedBy> = ev.iter().filter_map(|e| match e { Event::VariantConfirmed { by, .. } => Some(*by), _ => None }).collect();
+    let by: Vec<ConfirmedBy> = ev
+        .iter()
+        .filter_map(|e| match e {
+            Event::VariantConfirmed { by, .. } => Some(*by),
+            _ => None,
+        })
+        .collect();
     assert_eq!(by, [ConfirmedBy::Operator, ConfirmedBy::Operator]);
 }
 
@@ -346,23 +535,32 @@ async fn pause_waits_at_the_end_of_the_run_and_stop_during_a_rest_is_at_once() {
     let (_dir, session) = begin("pause", "stop");
     let campaign = session.dir.clone();
     let t0 = Instant::now();
-    let outcome = with_operator(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default(), |c| async move {
-        until_phase(&c, |p| matches!(p, Phase::Running { index: 0, .. })).await;
-        c.pause();
-        until_phase(&c, |p| matches!(p, Phase::Paused)).await;
-        assert_eq!(c.status().completed, 1);
-        tokio::time::sleep(Duration::from_secs(1000)).await;
-        assert_eq!(c.status().completed, 1);
-        c.resume();
-        // The pause counted towards the rest: the next run starts at once.
-        until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
-        until_phase(&c, |p| matches!(p, Phase::Resting { .. })).await;
-        tokio::time::sleep(Duration::from_secs(10)).await;
-        c.stop();
-    })
+    let outcome = with_operator(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+        |c| async move {
+            until_phase(&c, |p| matches!(p, Phase::Running { index: 0, .. })).await;
+            c.pause();
+            until_phase(&c, |p| matches!(p, Phase::Paused)).await;
+            assert_eq!(c.status().completed, 1);
+            tokio::time::sleep(Duration::from_secs(1000)).await;
+            assert_eq!(c.status().completed, 1);
+            c.resume();
+            // The pause counted towards the rest: the next run starts at once.
+            until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
+            until_phase(&c, |p| matches!(p, Phase::Resting { .. })).await;
+            tokio::time::sleep(Duration::from_secs(10)).await;
+            c.stop();
+        },
+    )
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: false });
-    assert!((t0.elapsed().as_secs_f64() - (2.0 * RUN_S + 1000.0 + 10.0)).abs() < 1e-6, "{:?}", t0.elapsed());
+    assert!(
+        (t0.elapsed().as_secs_f64() - (2.0 * RUN_S + 1000.0 + 10.0)).abs() < 1e-6,
+        "{:?}",
+        t0.elapsed()
+    );
     let k = kinds(&events(&campaign));
     let ops: Vec<&String> = k.iter().filter(|k| *k == "operator").collect();
     assert_eq!(ops.len(), 3);
@@ -374,9 +572,20 @@ async fn status_and_events_report_progress() {
     let (_dir, session) = begin("events", "stop");
     let (control, link) = session.control();
     let mut rx = control.subscribe();
-    let (runner, start) = Runner::from_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), Scripted::default(), link);
+    let (runner, start) = Runner::from_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        Scripted::default(),
+        link,
+    );
     let outcome = runner.run(start).await.unwrap();
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
     let mut journal_lines = 0;
     let mut etas = Vec::new();
     while let Ok(event) = rx.try_recv() {

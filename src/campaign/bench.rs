@@ -35,8 +35,12 @@ impl BenchChoice {
     /// For the technician: `simulated bench (virtual time)`, `bench on can0`.
     pub fn describe(&self, rig_interface: &str) -> String {
         match self {
-            BenchChoice::Simulated { virtual_time: true } => "simulated bench, in virtual time".into(),
-            BenchChoice::Simulated { virtual_time: false } => "simulated bench, in real time".into(),
+            BenchChoice::Simulated { virtual_time: true } => {
+                "simulated bench, in virtual time".into()
+            }
+            BenchChoice::Simulated {
+                virtual_time: false,
+            } => "simulated bench, in real time".into(),
             BenchChoice::Can { interface } => {
                 format!("bench on {}", interface.as_deref().unwrap_or(rig_interface))
             }
@@ -64,7 +68,9 @@ impl BenchExecutor {
                 virtual_time: *virtual_time,
             },
             BenchChoice::Can { interface } => Target::Can {
-                interface: interface.clone().unwrap_or_else(|| plan.rig.can.interface.clone()),
+                interface: interface
+                    .clone()
+                    .unwrap_or_else(|| plan.rig.can.interface.clone()),
             },
         };
         Self { plan, target }
@@ -101,15 +107,17 @@ impl BenchExecutor {
         match &self.target {
             Target::Simulated { .. } => {
                 let variant = &self.plan.variants[job.run.variant];
-                run::sim::run_with_sim(request, variant.params.clone(), job.run.noise_seed, cancel).await
+                run::sim::run_with_sim(request, variant.params.clone(), job.run.noise_seed, cancel)
+                    .await
             }
             Target::Can { interface } => {
-                let bus = Bus::open(interface, &SocketCanOptions::default()).map_err(|e| RunFailure {
-                    kind: run::FailureKind::PreflightRefused,
-                    reason: format!("cannot open the CAN interface {interface}: {e}"),
-                    recording: None,
-                    summary: None,
-                })?;
+                let bus =
+                    Bus::open(interface, &SocketCanOptions::default()).map_err(|e| RunFailure {
+                        kind: run::FailureKind::PreflightRefused,
+                        reason: format!("cannot open the CAN interface {interface}: {e}"),
+                        recording: None,
+                        summary: None,
+                    })?;
                 run::execute(request, bus, cancel).await
             }
         }
@@ -117,7 +125,11 @@ impl BenchExecutor {
 }
 
 impl RunExecutor for BenchExecutor {
-    async fn execute(&self, job: &RunJob, mut stop: watch::Receiver<StopRequest>) -> Result<RunSuccess, RunFailed> {
+    async fn execute(
+        &self,
+        job: &RunJob,
+        mut stop: watch::Receiver<StopRequest>,
+    ) -> Result<RunSuccess, RunFailed> {
         let (cancel_tx, cancel) = RunCancel::channel();
         let forward = |request: StopRequest| {
             if request == StopRequest::Now {
@@ -159,7 +171,10 @@ fn success(job: &RunJob, summary: RunSummary) -> RunSuccess {
         object.remove("preview");
     }
     RunSuccess {
-        recording: summary.out_path.clone().unwrap_or_else(|| job.out_path.clone()),
+        recording: summary
+            .out_path
+            .clone()
+            .unwrap_or_else(|| job.out_path.clone()),
         metrics,
         summary: value,
     }

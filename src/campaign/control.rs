@@ -41,11 +41,23 @@ pub struct CampaignStatus {
 pub enum Phase {
     Starting,
     /// Waiting for the technician to fit `variant` and confirm.
-    AwaitingConfirmation { variant: String, suspension: String },
-    Resting { remaining_s: f64, rest_s: f64 },
-    Running { run: String, attempt: u32, index: u32 },
+    AwaitingConfirmation {
+        variant: String,
+        suspension: String,
+    },
+    Resting {
+        remaining_s: f64,
+        rest_s: f64,
+    },
+    Running {
+        run: String,
+        attempt: u32,
+        index: u32,
+    },
     Paused,
-    Finished { outcome: String },
+    Finished {
+        outcome: String,
+    },
 }
 
 /// A request to stop.
@@ -170,11 +182,13 @@ impl CampaignControl {
 
     /// Pause at the end of the current run (or now, between runs).
     pub fn pause(&self) {
-        self.requests.send_if_modified(|r| !std::mem::replace(&mut r.pause, true));
+        self.requests
+            .send_if_modified(|r| !std::mem::replace(&mut r.pause, true));
     }
 
     pub fn resume(&self) {
-        self.requests.send_if_modified(|r| std::mem::replace(&mut r.pause, false));
+        self.requests
+            .send_if_modified(|r| std::mem::replace(&mut r.pause, false));
     }
 
     /// Finish the current run, then stop.
@@ -190,8 +204,9 @@ impl CampaignControl {
 
     /// Stop the current run safely now, then stop the campaign.
     pub fn abort(&self) {
-        self.requests
-            .send_if_modified(|r| std::mem::replace(&mut r.stop, StopRequest::Now) != StopRequest::Now);
+        self.requests.send_if_modified(|r| {
+            std::mem::replace(&mut r.stop, StopRequest::Now) != StopRequest::Now
+        });
     }
 
     /// Ctrl-C: the first asks to stop after the run, the next to stop now. Returns the request
@@ -220,10 +235,14 @@ mod tests {
             control.confirm("original"),
             Err(ControlError::NotAwaiting { awaiting: None, .. })
         ));
-        link.requests_tx.send_modify(|r| r.awaiting = Some("original".into()));
+        link.requests_tx
+            .send_modify(|r| r.awaiting = Some("original".into()));
         assert!(control.confirm("optimized").is_err());
         control.confirm("original").unwrap();
-        assert_eq!(link.requests.borrow().confirmed.as_deref(), Some("original"));
+        assert_eq!(
+            link.requests.borrow().confirmed.as_deref(),
+            Some("original")
+        );
     }
 
     #[test]

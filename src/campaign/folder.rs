@@ -24,9 +24,9 @@ use sha2::{Digest, Sha256};
 
 use super::journal::sync_parent;
 use super::plan::{CampaignSection, PlanFile, VariantEntry};
-use super::runs::PlannedRun;
 use super::plan_load::Plan;
 use super::resume::{MoveAside, RunFiles};
+use super::runs::PlannedRun;
 use super::utc;
 
 pub const PLAN_FILE: &str = "plan.toml";
@@ -65,7 +65,11 @@ pub fn create_folder(root: &Path, name: &str, now_ns: u64) -> Result<PathBuf, Fo
     fs::create_dir_all(root).map_err(io_err(root, "create the campaigns folder"))?;
     let stem = format!("{name}-{}", utc::compact_s(now_ns));
     for k in 1u32.. {
-        let dir = if k == 1 { root.join(&stem) } else { root.join(format!("{stem}-{k}")) };
+        let dir = if k == 1 {
+            root.join(&stem)
+        } else {
+            root.join(format!("{stem}-{k}"))
+        };
         match fs::create_dir(&dir) {
             Ok(()) => {
                 sync_parent(&dir).map_err(io_err(&dir, "sync the campaigns folder"))?;
@@ -106,7 +110,12 @@ pub fn freeze(plan: &Plan, dir: &Path) -> Result<Frozen, FolderError> {
     let inputs_dir = PathBuf::from(INPUTS_DIR);
     let rig_name = plan.rig_path.file_name().unwrap_or_default();
     let rig_rel = copy(&plan.rig_path, inputs_dir.join(rig_name))?;
-    if !plan.rig.dbc.components().all(|c| matches!(c, Component::Normal(_))) {
+    if !plan
+        .rig
+        .dbc
+        .components()
+        .all(|c| matches!(c, Component::Normal(_)))
+    {
         return Err(FolderError::DbcOutside {
             rig: plan.rig_path.clone(),
             dbc: plan.rig.dbc.clone(),
@@ -116,7 +125,12 @@ pub fn freeze(plan: &Plan, dir: &Path) -> Result<Frozen, FolderError> {
 
     let mut variants = Vec::new();
     for v in &plan.variants {
-        let rel = copy(&v.suspension_path, inputs_dir.join("suspensions").join(format!("{}.toml", v.name)))?;
+        let rel = copy(
+            &v.suspension_path,
+            inputs_dir
+                .join("suspensions")
+                .join(format!("{}.toml", v.name)),
+        )?;
         variants.push(VariantEntry {
             name: v.name.clone(),
             suspension: PathBuf::from(rel),
@@ -126,8 +140,18 @@ pub fn freeze(plan: &Plan, dir: &Path) -> Result<Frozen, FolderError> {
     for e in &plan.excitations {
         let mut spec = e.spec.clone();
         if let ExcitationSpec::Replay(replay) = &mut spec {
-            let file_name = replay.file.file_name().unwrap_or_default().to_string_lossy().into_owned();
-            let rel = copy(&replay.file, inputs_dir.join("drives").join(format!("{}-{file_name}", e.name)))?;
+            let file_name = replay
+                .file
+                .file_name()
+                .unwrap_or_default()
+                .to_string_lossy()
+                .into_owned();
+            let rel = copy(
+                &replay.file,
+                inputs_dir
+                    .join("drives")
+                    .join(format!("{}-{file_name}", e.name)),
+            )?;
             replay.file = PathBuf::from(rel);
         }
         excitations.push((e.name.clone(), spec));
@@ -203,7 +227,9 @@ pub fn sha256_file(path: &Path) -> Result<String, FolderError> {
     let mut hasher = Sha256::new();
     let mut buf = vec![0u8; 1 << 20];
     loop {
-        let n = file.read(&mut buf).map_err(io_err(path, "read to checksum"))?;
+        let n = file
+            .read(&mut buf)
+            .map_err(io_err(path, "read to checksum"))?;
         if n == 0 {
             break;
         }
@@ -239,7 +265,11 @@ pub fn run_files(dir: &Path, run: &PlannedRun) -> Result<RunFiles, FolderError> 
         Err(e) if e.kind() == io::ErrorKind::NotFound => {}
         Err(e) => return Err(io_err(run_dir, "list")(e)),
     }
-    let name = file.file_name().unwrap_or_default().to_string_lossy().into_owned();
+    let name = file
+        .file_name()
+        .unwrap_or_default()
+        .to_string_lossy()
+        .into_owned();
     let final_sha256 = if taken.contains(&name) {
         Some(sha256_file(&file)?)
     } else {

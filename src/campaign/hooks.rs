@@ -33,7 +33,10 @@ impl CrashHooks {
         let mut hooks = Self::default();
         if let Ok(value) = std::env::var(FREEZE_AFTER_EVENT) {
             let (n, delay) = match value.split_once('+') {
-                Some((n, d)) => (n, d.parse::<f64>().ok().filter(|d| d.is_finite() && *d >= 0.0)),
+                Some((n, d)) => (
+                    n,
+                    d.parse::<f64>().ok().filter(|d| d.is_finite() && *d >= 0.0),
+                ),
                 None => (value.as_str(), Some(0.0)),
             };
             match (n.parse::<u32>(), delay) {
@@ -74,7 +77,10 @@ impl CrashHooks {
         let delay = Duration::from_secs_f64(self.freeze_delay_s);
         tokio::spawn(async move {
             tokio::time::sleep(delay).await;
-            hooks.freeze(&format!("{} s after journal event {n}", hooks.freeze_delay_s));
+            hooks.freeze(&format!(
+                "{} s after journal event {n}",
+                hooks.freeze_delay_s
+            ));
         });
     }
 

@@ -48,12 +48,24 @@ pub enum Event {
         bench: String,
     },
     /// A later process took the campaign over (`rigd campaign resume`).
-    CampaignResumed { clock: ClockKind, bench: String },
+    CampaignResumed {
+        clock: ClockKind,
+        bench: String,
+    },
     /// Something the technician should know, e.g. what resume found and did.
-    Note { message: String },
+    Note {
+        message: String,
+    },
     /// A file that is not a completed run's recording was moved out of the way (never deleted).
-    FileMovedAside { from: String, to: String, why: String },
-    VariantConfirmed { variant: String, by: ConfirmedBy },
+    FileMovedAside {
+        from: String,
+        to: String,
+        why: String,
+    },
+    VariantConfirmed {
+        variant: String,
+        by: ConfirmedBy,
+    },
     /// A rest between two runs; `until` is on the campaign clock.
     RestStarted {
         #[serde(with = "rfc3339")]
@@ -89,13 +101,22 @@ pub enum Event {
         /// What the campaign does about it.
         then: FailureAction,
     },
-    Operator { action: OperatorAction },
+    Operator {
+        action: OperatorAction,
+    },
     /// The campaign stopped because the operator asked; `immediate` if the current run was cut
     /// short (Ctrl-C twice, abort) rather than finished.
-    StoppedByOperator { immediate: bool },
+    StoppedByOperator {
+        immediate: bool,
+    },
     /// The campaign stopped because a run failed and the plan says stop (or retries ran out).
-    CampaignStopped { reason: String },
-    CampaignDone { completed: u32, skipped: u32 },
+    CampaignStopped {
+        reason: String,
+    },
+    CampaignDone {
+        completed: u32,
+        skipped: u32,
+    },
 }
 
 /// Which clock `t` is on.
@@ -217,8 +238,8 @@ pub fn parse(bytes: &[u8], path: &Path) -> Result<Parsed, JournalError> {
             if line.is_empty() {
                 return Err(corrupt(path, line_no, "empty line".to_string()));
             }
-            let entry: Entry = serde_json::from_slice(line)
-                .map_err(|e| corrupt(path, line_no, e.to_string()))?;
+            let entry: Entry =
+                serde_json::from_slice(line).map_err(|e| corrupt(path, line_no, e.to_string()))?;
             entries.push(entry);
         }
     }
@@ -301,15 +322,17 @@ impl JournalWriter {
 
     /// Appends one entry: one write of the whole line, then fsync.
     pub fn append(&mut self, entry: &Entry) -> Result<(), JournalError> {
-        let mut line = serde_json::to_vec(entry).map_err(|e| {
-            io_error(&self.path, "serialise a journal entry", io::Error::other(e))
-        })?;
+        let mut line = serde_json::to_vec(entry)
+            .map_err(|e| io_error(&self.path, "serialise a journal entry", io::Error::other(e)))?;
         line.push(b'\n');
         self.appended += 1;
         if self.hooks.tears(self.appended) {
             // Test hook: a write cut short by a kill.
             let half = &line[..line.len() / 2];
-            let _ = self.file.write_all(half).and_then(|()| self.file.sync_data());
+            let _ = self
+                .file
+                .write_all(half)
+                .and_then(|()| self.file.sync_data());
             self.hooks.freeze("torn journal write");
         }
         self.file
@@ -340,6 +363,9 @@ fn lock(file: &File, path: &Path) -> Result<(), JournalError> {
 
 /// fsync of a file's directory, so that a newly created or renamed entry survives a power loss.
 pub fn sync_parent(path: &Path) -> io::Result<()> {
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     File::open(dir)?.sync_all()
 }

@@ -28,7 +28,9 @@ pub mod session;
 pub mod utc;
 
 pub use clock::CampaignClock;
-pub use control::{CampaignControl, CampaignEvent, CampaignStatus, ControlError, Phase, StopRequest};
+pub use control::{
+    CampaignControl, CampaignEvent, CampaignStatus, ControlError, Phase, StopRequest,
+};
 pub use executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunSuccess};
 pub use journal::{ClockKind, ConfirmedBy, Entry, Event, FailureAction, OperatorAction};
 pub use plan::{FailurePolicy, PlanFile};

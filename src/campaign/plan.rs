@@ -121,10 +121,15 @@ pub fn name_problem(name: &str) -> Option<String> {
         return Some("must not be empty".into());
     }
     if name.len() > MAX_NAME_LEN {
-        return Some(format!("is {} characters long, at most {MAX_NAME_LEN}", name.len()));
+        return Some(format!(
+            "is {} characters long, at most {MAX_NAME_LEN}",
+            name.len()
+        ));
     }
     if name.starts_with('.') {
-        return Some(format!("`{name}` must not start with a dot (it names a folder)"));
+        return Some(format!(
+            "`{name}` must not start with a dot (it names a folder)"
+        ));
     }
     if let Some(c) = name
         .chars()
@@ -147,7 +152,10 @@ impl Validate for PlanFile {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         self.campaign.validate(&join_path(path, "campaign"), issues);
         if self.variants.is_empty() {
-            issues.push(Issue::new(join_path(path, "variants"), "at least one [[variants]] is needed"));
+            issues.push(Issue::new(
+                join_path(path, "variants"),
+                "at least one [[variants]] is needed",
+            ));
         }
         for (i, v) in self.variants.iter().enumerate() {
             let vpath = join_path(path, &format!("variants[{i}]"));
@@ -159,7 +167,10 @@ impl Validate for PlanFile {
                 ));
             }
             if v.suspension.as_os_str().is_empty() {
-                issues.push(Issue::new(join_path(&vpath, "suspension"), "must name a suspension file"));
+                issues.push(Issue::new(
+                    join_path(&vpath, "suspension"),
+                    "must name a suspension file",
+                ));
             }
         }
         if self.excitations.is_empty() {
@@ -189,7 +200,10 @@ impl Validate for CampaignSection {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         check_name(issues, join_path(path, "name"), &self.name);
         if self.rig.as_os_str().is_empty() {
-            issues.push(Issue::new(join_path(path, "rig"), "must name the rig config file"));
+            issues.push(Issue::new(
+                join_path(path, "rig"),
+                "must name the rig config file",
+            ));
         }
         if let Some(r) = self.repeats {
             check_repeats(issues, join_path(path, "repeats"), r);
@@ -223,13 +237,19 @@ impl Validate for CampaignSection {
 /// Also applied to the rig's default, which the plan inherits.
 pub(crate) fn check_repeats(issues: &mut Vec<Issue>, field: String, repeats: u32) {
     if !(1..=MAX_REPEATS).contains(&repeats) {
-        issues.push(Issue::new(field, format!("{repeats} repeats: must be 1 to {MAX_REPEATS}")));
+        issues.push(Issue::new(
+            field,
+            format!("{repeats} repeats: must be 1 to {MAX_REPEATS}"),
+        ));
     }
 }
 
 pub(crate) fn check_rest(issues: &mut Vec<Issue>, field: String, rest_s: f64) {
     if !(rest_s.is_finite() && (0.0..=MAX_REST_S).contains(&rest_s)) {
-        issues.push(Issue::new(field, format!("{rest_s} s: must be 0 to {MAX_REST_S} s")));
+        issues.push(Issue::new(
+            field,
+            format!("{rest_s} s: must be 0 to {MAX_REST_S} s"),
+        ));
     }
 }
 
@@ -240,7 +260,11 @@ pub fn excitation_order(text: &str, names: impl IntoIterator<Item = String>) -> 
     let positions: BTreeMap<String, usize> = doc
         .as_ref()
         .and_then(|doc| sub_table(doc.get_ref(), "excitations"))
-        .map(|t| t.iter().map(|(k, _)| (k.get_ref().to_string(), k.span().start)).collect())
+        .map(|t| {
+            t.iter()
+                .map(|(k, _)| (k.get_ref().to_string(), k.span().start))
+                .collect()
+        })
         .unwrap_or_default();
     let mut names: Vec<String> = names.into_iter().collect();
     names.sort_by_key(|n| positions.get(n).copied().unwrap_or(usize::MAX));
@@ -258,7 +282,10 @@ pub fn sets_duration(text: &str, name: &str) -> bool {
         .is_some_and(|t| t.iter().any(|(k, _)| k.get_ref().as_ref() == "duration_s"))
 }
 
-fn sub_table<'a, 'i>(table: &'a toml::de::DeTable<'i>, key: &str) -> Option<&'a toml::de::DeTable<'i>> {
+fn sub_table<'a, 'i>(
+    table: &'a toml::de::DeTable<'i>,
+    key: &str,
+) -> Option<&'a toml::de::DeTable<'i>> {
     table
         .iter()
         .find(|(k, _)| k.get_ref().as_ref() == key)
@@ -311,7 +338,10 @@ mod tests {
         let text = "[excitations.\"step-0.05m\"]\nkind='step'\n[excitations.road-class-d]\nkind='road'\n\
                     [excitations.a-sine]\nkind='sine'\n";
         let names = ["a-sine", "road-class-d", "step-0.05m"].map(String::from);
-        assert_eq!(excitation_order(text, names), ["step-0.05m", "road-class-d", "a-sine"]);
+        assert_eq!(
+            excitation_order(text, names),
+            ["step-0.05m", "road-class-d", "a-sine"]
+        );
     }
 
     #[test]

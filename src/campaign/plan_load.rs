@@ -7,8 +7,10 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use rig_core::config::{ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, read_config};
 use rig_core::config::Validate;
+use rig_core::config::{
+    ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, read_config,
+};
 use rig_core::excitation::{BuildContext, ExcitationSpec};
 use rig_core::protocol::Protocol;
 use sim_rig::model::SuspensionParams;
@@ -89,7 +91,10 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
     let rig = match Rig::load(&rig_path) {
         Ok(rig) => rig,
         Err(e) => {
-            let issue = Issue::new("campaign.rig", format!("cannot load {}: {e}", rig_path.display()));
+            let issue = Issue::new(
+                "campaign.rig",
+                format!("cannot load {}: {e}", rig_path.display()),
+            );
             return Err(locate_issues(&file_name, &text, &[issue]));
         }
     };
@@ -122,7 +127,10 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
                         ),
                     ));
                 }
-                let (bench_kt, variant_kt) = (rig.config.tire.stiffness_n_per_m, params.tire.stiffness_n_per_m);
+                let (bench_kt, variant_kt) = (
+                    rig.config.tire.stiffness_n_per_m,
+                    params.tire.stiffness_n_per_m,
+                );
                 if bench_kt != variant_kt {
                     issues.push(Issue::new(
                         field.clone(),

@@ -130,15 +130,17 @@ pub fn clear_way(run: &PlannedRun, files: &mut RunFiles, why: &str) -> Vec<MoveA
 }
 
 fn file_name(path: &Path) -> String {
-    path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default()
+    path.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
 }
 
 /// The event's run id, if it concerns one run.
 fn run_of(event: &Event) -> Option<&str> {
     match event {
-        Event::RunStarted { run, .. } | Event::RunDone { run, .. } | Event::RunFailed { run, .. } => {
-            Some(run)
-        }
+        Event::RunStarted { run, .. }
+        | Event::RunDone { run, .. }
+        | Event::RunFailed { run, .. } => Some(run),
         _ => None,
     }
 }
@@ -273,10 +275,14 @@ pub fn resume(
                 let left = if moves.is_empty() {
                     "it left no recording".to_string()
                 } else {
-                    let names: Vec<String> = moves.iter().map(|m| m.to.display().to_string()).collect();
+                    let names: Vec<String> =
+                        moves.iter().map(|m| m.to.display().to_string()).collect();
                     format!("what it left is moved aside as {}", names.join(", "))
                 };
-                out.notes.push(format!("{}: interrupted mid-run; {left}; the run is redone", run.id));
+                out.notes.push(format!(
+                    "{}: interrupted mid-run; {left}; the run is redone",
+                    run.id
+                ));
                 out.moves.extend(moves);
             }
             State::Failed { .. } | State::NotStarted => {
@@ -298,7 +304,11 @@ pub fn resume(
         out.notes.push(format!(
             "{} run(s) skipped after failing stay skipped: {}",
             out.skipped.len(),
-            out.skipped.iter().map(|&i| runs[i as usize].id.as_str()).collect::<Vec<_>>().join(", ")
+            out.skipped
+                .iter()
+                .map(|&i| runs[i as usize].id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
         ));
     }
     out.rest_until_ns = match (last_run_event, rest_after_last_run) {

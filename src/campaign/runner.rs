@@ -19,7 +19,9 @@ use super::clock::CampaignClock;
 use super::control::{CampaignEvent, CampaignStatus, ControlLink, Phase, Requests, StopRequest};
 use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob};
 use super::folder::{self, FolderError};
-use super::journal::{ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction};
+use super::journal::{
+    ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
+};
 use super::plan::{FailurePolicy, spec_duration_s};
 use super::plan_load::Plan;
 use super::resume::{Resumption, clear_way, secs_to_ns};
@@ -42,7 +44,11 @@ pub enum Outcome {
     /// The operator stopped it; `immediate` if the current run was cut short.
     StoppedByOperator { immediate: bool },
     /// A run failed and the plan (or the kind of failure) says stop.
-    StoppedOnFailure { run: String, reason: String, kind: FailureKind },
+    StoppedOnFailure {
+        run: String,
+        reason: String,
+        kind: FailureKind,
+    },
 }
 
 /// Why the runner could not go on: the campaign folder itself is in trouble.
@@ -170,7 +176,9 @@ impl<E: RunExecutor> Runner<E> {
     /// does.
     pub async fn run(mut self, start: Resumption) -> Result<Outcome, RunnerError> {
         for note in &start.notes {
-            self.log.write(Event::Note { message: note.clone() })?;
+            self.log.write(Event::Note {
+                message: note.clone(),
+            })?;
         }
         for m in &start.moves {
             folder::move_aside(&self.dir, m)?;
@@ -214,7 +222,8 @@ impl<E: RunExecutor> Runner<E> {
             let started_ns = self.clock.now_ns();
             let result = self.attempt(&run, attempt).await?;
             let ended_ns = self.clock.now_ns();
-            self.run_durations_s.push((ended_ns.saturating_sub(started_ns)) as f64 * 1e-9);
+            self.run_durations_s
+                .push((ended_ns.saturating_sub(started_ns)) as f64 * 1e-9);
             last_variant = Some(run.variant);
             rest_until = Some(ended_ns.saturating_add(rest_ns));
             match result {
@@ -230,7 +239,12 @@ impl<E: RunExecutor> Runner<E> {
                 Attempt::Failed(failed) => {
                     let count = failures.entry(index).or_default();
                     *count += 1;
-                    let then = decide(self.plan.on_failure, failed.kind, *count, self.plan.max_retries);
+                    let then = decide(
+                        self.plan.on_failure,
+                        failed.kind,
+                        *count,
+                        self.plan.max_retries,
+                    );
                     let file = self.set_aside_failed(&run, failed.kind)?;
                     self.log.write(Event::RunFailed {
                         run: run.id.clone(),
@@ -380,8 +394,16 @@ impl<E: RunExecutor> Runner<E> {
 
     /// Moves what a failed (or stopped) run left out of the way of the next attempt; returns
     /// where its recording went.
-    fn set_aside_failed(&mut self, run: &PlannedRun, kind: FailureKind) -> Result<Option<String>, RunnerError> {
-        let why = if kind == FailureKind::Stopped { "stopped" } else { "failed" };
+    fn set_aside_failed(
+        &mut self,
+        run: &PlannedRun,
+        kind: FailureKind,
+    ) -> Result<Option<String>, RunnerError> {
+        let why = if kind == FailureKind::Stopped {
+            "stopped"
+        } else {
+            "failed"
+        };
         let mut files = folder::run_files(&self.dir, run)?;
         let moves = clear_way(run, &mut files, why);
         for m in &moves {
@@ -436,11 +458,17 @@ impl<E: RunExecutor> Runner<E> {
     /// Rests until `until_ns` (at most `rest_s` from now); false if the operator stopped it.
     async fn rest(&mut self, until_ns: u64) -> Result<bool, RunnerError> {
         let rest_s = self.plan.rest_s;
-        let left = self.clock.until(until_ns).min(Duration::from_secs_f64(rest_s));
+        let left = self
+            .clock
+            .until(until_ns)
+            .min(Duration::from_secs_f64(rest_s));
         if left.is_zero() {
             return Ok(true);
         }
-        let until = self.clock.now_ns().saturating_add(u64::try_from(left.as_nanos()).unwrap_or(u64::MAX));
+        let until = self
+            .clock
+            .now_ns()
+            .saturating_add(u64::try_from(left.as_nanos()).unwrap_or(u64::MAX));
         self.log.write(Event::RestStarted { until, rest_s })?;
         loop {
             let left = self.clock.until(until);
@@ -525,7 +553,10 @@ impl<E: RunExecutor> Runner<E> {
             self.run_durations_s.iter().sum::<f64>() / self.run_durations_s.len() as f64
         };
         let queue: Vec<&PlannedRun> = self.queue.iter().map(|&i| &self.runs[i as usize]).collect();
-        let rests = queue.windows(2).filter(|w| w[0].variant == w[1].variant).count();
+        let rests = queue
+            .windows(2)
+            .filter(|w| w[0].variant == w[1].variant)
+            .count();
         let resting = match phase {
             Phase::Resting { remaining_s, .. } => *remaining_s,
             _ => 0.0,
@@ -535,9 +566,17 @@ impl<E: RunExecutor> Runner<E> {
 }
 
 /// Journals the operator requests that changed between `seen` and `now`, and remembers them.
-fn journal_requests(log: &mut Log, seen: &mut Requests, now: &Requests) -> Result<(), JournalError> {
+fn journal_requests(
+    log: &mut Log,
+    seen: &mut Requests,
+    now: &Requests,
+) -> Result<(), JournalError> {
     if now.pause != seen.pause {
-        let action = if now.pause { OperatorAction::Pause } else { OperatorAction::Resume };
+        let action = if now.pause {
+            OperatorAction::Pause
+        } else {
+            OperatorAction::Resume
+        };
         log.write(Event::Operator { action })?;
     }
     if now.stop != seen.stop {
@@ -555,10 +594,17 @@ fn journal_requests(log: &mut Log, seen: &mut Requests, now: &Requests) -> Resul
 }
 
 /// What to do after the `failures`-th failure of a run.
-pub fn decide(policy: FailurePolicy, kind: FailureKind, failures: u32, max_retries: u32) -> FailureAction {
+pub fn decide(
+    policy: FailurePolicy,
+    kind: FailureKind,
+    failures: u32,
+    max_retries: u32,
+) -> FailureAction {
     match (kind, policy) {
         (FailureKind::BadInput | FailureKind::Stopped, _) => FailureAction::Stop,
-        (FailureKind::Runtime, FailurePolicy::Retry) if failures <= max_retries => FailureAction::Retry,
+        (FailureKind::Runtime, FailurePolicy::Retry) if failures <= max_retries => {
+            FailureAction::Retry
+        }
         (FailureKind::Runtime, FailurePolicy::Retry | FailurePolicy::Stop) => FailureAction::Stop,
         (FailureKind::Runtime, FailurePolicy::Skip) => FailureAction::Skip,
     }

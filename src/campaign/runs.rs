@@ -8,7 +8,11 @@ use std::path::PathBuf;
 /// output of SplitMix64 started at `base`. Depends on nothing but the two, so a redone or resumed
 /// run gets the seed it would have had in an uninterrupted campaign.
 pub fn noise_seed(base: u64, index: u32) -> u64 {
-    let mut z = base.wrapping_add(u64::from(index).wrapping_add(1).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+    let mut z = base.wrapping_add(
+        u64::from(index)
+            .wrapping_add(1)
+            .wrapping_mul(0x9E37_79B9_7F4A_7C15),
+    );
     z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
     z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
     z ^ (z >> 31)
@@ -73,9 +77,20 @@ mod tests {
         let runs = planned_runs(&v, &e, 3, 7);
         assert_eq!(runs.len(), 12);
         let ids: Vec<&str> = runs.iter().map(|r| r.id.as_str()).collect();
-        assert_eq!(ids[..4], ["original/step/run-01", "original/step/run-02", "original/step/run-03", "original/road/run-01"]);
+        assert_eq!(
+            ids[..4],
+            [
+                "original/step/run-01",
+                "original/step/run-02",
+                "original/step/run-03",
+                "original/road/run-01"
+            ]
+        );
         assert_eq!(ids[11], "optimized/road/run-03");
-        assert_eq!(runs[4].file, PathBuf::from("runs/original/road/run-02.mcap"));
+        assert_eq!(
+            runs[4].file,
+            PathBuf::from("runs/original/road/run-02.mcap")
+        );
         assert!(runs.iter().enumerate().all(|(i, r)| r.index as usize == i));
         // Seeds depend on base and index only, and differ between runs.
         assert_eq!(runs[5].noise_seed, noise_seed(7, 5));

@@ -124,11 +124,18 @@ pub fn start(
         },
     };
     journal.append(&first)?;
-    let resumption = resume(&runs, &[first], None, &BTreeMap::new(), plan.rest_s, clock.now_ns())
-        .map_err(|source| SessionError::Resume {
-            journal: dir.join(JOURNAL_FILE),
-            source,
-        })?;
+    let resumption = resume(
+        &runs,
+        &[first],
+        None,
+        &BTreeMap::new(),
+        plan.rest_s,
+        clock.now_ns(),
+    )
+    .map_err(|source| SessionError::Resume {
+        journal: dir.join(JOURNAL_FILE),
+        source,
+    })?;
     Ok(Session {
         dir,
         plan,
@@ -188,7 +195,10 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
     }
     for (rel, journaled) in inputs {
         let path = dir.join(rel);
-        let found = path.is_file().then(|| folder::sha256_file(&path)).transpose()?;
+        let found = path
+            .is_file()
+            .then(|| folder::sha256_file(&path))
+            .transpose()?;
         if found.as_ref() != Some(journaled) {
             return Err(SessionError::InputChanged {
                 path,
@@ -209,8 +219,15 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
         ClockKind::Wall => wall_now_ns(),
         ClockKind::Virtual => last_t,
     };
-    let resumption = resume(&runs, &parsed.entries, parsed.torn.as_ref(), &files, plan.rest_s, now_ns)
-        .map_err(resume_error)?;
+    let resumption = resume(
+        &runs,
+        &parsed.entries,
+        parsed.torn.as_ref(),
+        &files,
+        plan.rest_s,
+        now_ns,
+    )
+    .map_err(resume_error)?;
     Ok(Inspection {
         dir: dir.to_path_buf(),
         plan,
@@ -254,13 +271,11 @@ pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionE
 
 fn journal_len(dir: &Path) -> Result<u64, SessionError> {
     let path = dir.join(JOURNAL_FILE);
-    std::fs::metadata(&path)
-        .map(|m| m.len())
-        .map_err(|source| {
-            SessionError::Journal(JournalError::Io {
-                path,
-                action: "read the journal's length",
-                source,
-            })
+    std::fs::metadata(&path).map(|m| m.len()).map_err(|source| {
+        SessionError::Journal(JournalError::Io {
+            path,
+            action: "read the journal's length",
+            source,
         })
+    })
 }

@@ -160,7 +160,9 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
         return EXIT_BAD_INPUT;
     }
     let dir = args.dir.clone();
-    drive(bench, args.yes, !args.no_report, move || session::resume_session(&dir, hooks))
+    drive(bench, args.yes, !args.no_report, move || {
+        session::resume_session(&dir, hooks)
+    })
 }
 
 fn clock_of(bench: &BenchChoice) -> ClockKind {
@@ -207,7 +209,8 @@ fn drive(
         header(&session, &bench);
         let (control, link) = session.control();
         let bar = progress_bar(session.plan.runs().len() as u64);
-        let (runner, start) = crate::campaign::Runner::from_session(session, confirm, executor, link);
+        let (runner, start) =
+            crate::campaign::Runner::from_session(session, confirm, executor, link);
         let ui = tokio::spawn(show_progress(control.clone(), bar.clone()));
         let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
         let outcome = runner.run(start).await;
@@ -228,7 +231,10 @@ fn drive(
         Ok(o) => o,
         Err(e) => {
             eprintln!("rigd campaign: {e}");
-            eprintln!("rigd campaign: resume with `rigd campaign resume {}`", dir.display());
+            eprintln!(
+                "rigd campaign: resume with `rigd campaign resume {}`",
+                dir.display()
+            );
             return EXIT_RUNTIME;
         }
     };
@@ -244,13 +250,21 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
             if *skipped == 0 { EXIT_OK } else { EXIT_RUNTIME }
         }
         Outcome::StoppedByOperator { immediate } => {
-            let how = if *immediate { "the current run was stopped safely" } else { "after the current run" };
+            let how = if *immediate {
+                "the current run was stopped safely"
+            } else {
+                "after the current run"
+            };
             eprintln!("rigd campaign: stopped by the operator ({how}); {resume_hint}");
             EXIT_STOPPED
         }
         Outcome::StoppedOnFailure { run, reason, kind } => {
             eprintln!("rigd campaign: stopped: {run} failed: {reason}; {resume_hint}");
-            if *kind == FailureKind::BadInput { EXIT_BAD_INPUT } else { EXIT_RUNTIME }
+            if *kind == FailureKind::BadInput {
+                EXIT_BAD_INPUT
+            } else {
+                EXIT_RUNTIME
+            }
         }
     };
     if report && matches!(outcome, Outcome::Completed { .. }) {
@@ -273,7 +287,11 @@ fn header(session: &Session, bench: &BenchChoice) {
     let plan = &session.plan;
     let runs = plan.runs().len();
     let r = &session.resumption;
-    let verb = if r.completed.is_empty() && r.skipped.is_empty() { "starting" } else { "resuming" };
+    let verb = if r.completed.is_empty() && r.skipped.is_empty() {
+        "starting"
+    } else {
+        "resuming"
+    };
     eprintln!(
         "rigd campaign: {verb} {}: {runs} runs ({} variants x {} excitations x {} repeats, {} s rests) on the {}",
         plan.name,
@@ -323,7 +341,10 @@ async fn show_progress(control: CampaignControl, bar: ProgressBar) {
                 bar.set_length(u64::from(status.total_runs));
                 bar.set_position(u64::from(status.completed + status.skipped));
                 bar.set_message(status_text(&status));
-                if let Phase::AwaitingConfirmation { variant, suspension } = &status.phase
+                if let Phase::AwaitingConfirmation {
+                    variant,
+                    suspension,
+                } = &status.phase
                     && prompted.as_deref() != Some(variant.as_str())
                 {
                     prompted = Some(variant.clone());
@@ -360,7 +381,10 @@ fn prompt(control: &CampaignControl, bar: &ProgressBar, variant: &str, suspensio
                 }
             }
             _ => {
-                say(&bar, "rigd campaign: no input to confirm with (stdin closed); stopping");
+                say(
+                    &bar,
+                    "rigd campaign: no input to confirm with (stdin closed); stopping",
+                );
                 control.stop();
             }
         }
@@ -383,9 +407,15 @@ async fn ctrl_c(control: CampaignControl, bar: ProgressBar) {
 fn status_text(s: &CampaignStatus) -> String {
     let what = match &s.phase {
         Phase::Starting => "starting".to_string(),
-        Phase::AwaitingConfirmation { variant, .. } => format!("waiting for `{variant}` to be fitted"),
-        Phase::Resting { remaining_s, .. } => format!("resting, {} left", duration_text(*remaining_s)),
-        Phase::Running { run, attempt, .. } if *attempt > 1 => format!("{run} running (attempt {attempt})"),
+        Phase::AwaitingConfirmation { variant, .. } => {
+            format!("waiting for `{variant}` to be fitted")
+        }
+        Phase::Resting { remaining_s, .. } => {
+            format!("resting, {} left", duration_text(*remaining_s))
+        }
+        Phase::Running { run, attempt, .. } if *attempt > 1 => {
+            format!("{run} running (attempt {attempt})")
+        }
         Phase::Running { run, .. } => format!("{run} running"),
         Phase::Paused => "paused (resume to go on)".to_string(),
         Phase::Finished { outcome } => outcome.clone(),
@@ -424,12 +454,21 @@ fn journal_line(event: &Event) -> Option<String> {
             format!("variant `{variant}` fitted (confirmed {by})")
         }
         Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
-        Event::RunFailed { run, attempt, reason, then, .. } => {
-            format!("{run} FAILED (attempt {attempt}): {reason}; {}", match then {
-                crate::campaign::FailureAction::Retry => "it is made again after the rest",
-                crate::campaign::FailureAction::Skip => "skipped",
-                crate::campaign::FailureAction::Stop => "the campaign stops",
-            })
+        Event::RunFailed {
+            run,
+            attempt,
+            reason,
+            then,
+            ..
+        } => {
+            format!(
+                "{run} FAILED (attempt {attempt}): {reason}; {}",
+                match then {
+                    crate::campaign::FailureAction::Retry => "it is made again after the rest",
+                    crate::campaign::FailureAction::Skip => "skipped",
+                    crate::campaign::FailureAction::Stop => "the campaign stops",
+                }
+            )
         }
         Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
         _ => return None,
@@ -449,7 +488,11 @@ fn metrics_text(metrics: &serde_json::Value) -> String {
     if let Some(f) = get("tire_dynamic_load_rms_n") {
         parts.push(format!("tire load {f:.1} N"));
     }
-    if parts.is_empty() { String::new() } else { format!(": RMS {}", parts.join(", ")) }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(": RMS {}", parts.join(", "))
+    }
 }
 
 fn status(args: &StatusArgs) -> u8 {
@@ -507,7 +550,8 @@ fn status_text_of(i: &Inspection) -> String {
                 list.iter()
                     .filter(|&&k| {
                         let run = &runs[k as usize];
-                        plan.variants[run.variant].name == v.name && plan.excitations[run.excitation].name == e.name
+                        plan.variants[run.variant].name == v.name
+                            && plan.excitations[run.excitation].name == e.name
                     })
                     .count()
             };
@@ -529,7 +573,12 @@ fn status_text_of(i: &Inspection) -> String {
             .ok()
             .and_then(|v| v.get("event").and_then(|e| e.as_str()).map(str::to_string))
             .unwrap_or_default();
-        let _ = writeln!(out, "  last journal line: {} at {}", kind, crate::campaign::utc::rfc3339_ns(last.t_unix_ns));
+        let _ = writeln!(
+            out,
+            "  last journal line: {} at {}",
+            kind,
+            crate::campaign::utc::rfc3339_ns(last.t_unix_ns)
+        );
     }
     if let Some(&next) = r.pending.first() {
         let _ = writeln!(out, "  next run: {}", runs[next as usize].id);
@@ -538,14 +587,23 @@ fn status_text_of(i: &Inspection) -> String {
         let _ = writeln!(out, "  resume would note: {note}");
     }
     for m in &r.moves {
-        let _ = writeln!(out, "  resume would move aside: {} -> {}", m.from.display(), m.to.display());
+        let _ = writeln!(
+            out,
+            "  resume would move aside: {} -> {}",
+            m.from.display(),
+            m.to.display()
+        );
     }
     out.trim_end().to_string()
 }
 
 fn status_json(i: &Inspection) -> serde_json::Value {
     let runs = i.plan.runs();
-    let ids = |list: &[u32]| list.iter().map(|&k| runs[k as usize].id.clone()).collect::<Vec<_>>();
+    let ids = |list: &[u32]| {
+        list.iter()
+            .map(|&k| runs[k as usize].id.clone())
+            .collect::<Vec<_>>()
+    };
     let r = &i.resumption;
     serde_json::json!({
         "campaign": i.plan.name,
@@ -582,7 +640,10 @@ mod tests {
     #[test]
     fn run_lines_show_the_key_metrics() {
         let m = serde_json::json!({"body_acceleration_rms_mps2": 0.7142, "suspension_deflection_rms_m": 0.0191, "tire_dynamic_load_rms_n": 4245.06});
-        assert_eq!(metrics_text(&m), ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N");
+        assert_eq!(
+            metrics_text(&m),
+            ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N"
+        );
         assert_eq!(metrics_text(&serde_json::Value::Null), "");
     }
 }
