@@ -167,11 +167,6 @@ impl<E: RunExecutor> Runner<E> {
         (runner, session.resumption)
     }
 
-    /// Journals an event (for the session set-up: notes, the resume line).
-    pub fn journal(&mut self, event: Event) -> Result<(), JournalError> {
-        self.log.write(event)
-    }
-
     /// Runs the campaign from `start` until no run is left, the operator stops it or a failure
     /// does.
     pub async fn run(mut self, start: Resumption) -> Result<Outcome, RunnerError> {
@@ -227,14 +222,10 @@ impl<E: RunExecutor> Runner<E> {
             last_variant = Some(run.variant);
             rest_until = Some(ended_ns.saturating_add(rest_ns));
             match result {
+                // The next step (rest, confirmation, run, end) publishes the new count.
                 Attempt::Done => {
                     self.queue.pop_front();
                     self.completed.insert(index);
-                    self.publish(Phase::Running {
-                        run: run.id.clone(),
-                        attempt,
-                        index,
-                    });
                 }
                 Attempt::Failed(failed) => {
                     let count = failures.entry(index).or_default();

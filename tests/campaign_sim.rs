@@ -1,0 +1,111 @@
+//! A whole campaign on the simulated bench in virtual time, in-process: the paper's protocol with
+//! 2 repeats instead of 20 (10 s excitations, 60 s rests, both variants, both excitations), with
+//! the real run engine and sim-rig's emulated bench. Checks the order, the rests on the virtual
+//! clock, one finished recording per run holding every sample, the journal's checksums and
+//! metrics, and that the two variants are told apart the way the paper says.
+
+use std::path::{Path, PathBuf};
+
+use rigd::campaign::bench::{BenchChoice, BenchExecutor};
+use rigd::campaign::hooks::CrashHooks;
+use rigd::campaign::journal::{self, Event};
+use rigd::campaign::{ClockKind, ConfirmMode, ConfirmedBy, Outcome, Runner, start};
+use rigd::record::Recording;
+use tokio::time::Instant;
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// The shipped paper protocol with `repeats = 2`, written next to it so its relative paths hold.
+fn short_paper_protocol(dir: &Path) -> PathBuf {
+    let source = repo().join("rig-configs/campaigns/paper-protocol.toml");
+    let text = std::fs::read_to_string(&source).unwrap();
+    assert!(text.contains("repeats = 20"));
+    let text = text
+        .replace("repeats = 20", "repeats = 2")
+        .replace("../", &format!("{}/rig-configs/", repo().display()));
+    let path = dir.join("paper-protocol-2.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[tokio::test(start_paused = true)]
+async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
+    let dir = std::env::temp_dir().join(format!("rigd-campaign-sim-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let session = start(
+        &short_paper_protocol(&dir),
+        &dir.join("campaigns"),
+        ClockKind::Virtual,
+        Some("simulated"),
+        CrashHooks::default(),
+    )
+    .unwrap();
+    let campaign = session.dir.clone();
+    let bench = BenchChoice::Simulated { virtual_time: true };
+    let executor = BenchExecutor::new(session.plan.clone(), &bench);
+    let (_control, link) = session.control();
+    let (runner, resumption) =
+        Runner::from_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), executor, link);
+    let t0 = Instant::now();
+    let outcome = runner.run(resumption).await.unwrap();
+    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+
+    let entries = journal::read(&campaign.join("journal.jsonl")).unwrap().entries;
+    let done: Vec<(&String, &String, &String, &serde_json::Value)> = entries
+        .iter()
+        .filter_map(|e| match &e.event {
+            Event::RunDone { run, file, sha256, metrics, .. } => Some((run, file, sha256, metrics)),
+            _ => None,
+        })
+        .collect();
+    let ids: Vec<&str> = done.iter().map(|d| d.0.as_str()).collect();
+    assert_eq!(
+        ids,
+        [
+            "original/step-0.05m/run-01",
+            "original/step-0.05m/run-02",
+            "original/road-class-d/run-01",
+            "original/road-class-d/run-02",
+            "optimized/step-0.05m/run-01",
+            "optimized/step-0.05m/run-02",
+            "optimized/road-class-d/run-01",
+            "optimized/road-class-d/run-02",
+        ]
+    );
+    // Six one-minute rests (none across the variant change) on the virtual clock, plus eight runs
+    // of at least their 10 s excitation.
+    let rests = entries.iter().filter(|e| matches!(e.event, Event::RestStarted { .. })).count();
+    assert_eq!(rests, 6);
+    let elapsed_s = t0.elapsed().as_secs_f64();
+    assert!(elapsed_s > 6.0 * 60.0 + 8.0 * 10.0, "{elapsed_s} s of virtual time");
+
+    let rms = |run: &str, key: &str| -> f64 {
+        done.iter().find(|d| d.0 == run).unwrap().3[key].as_f64().unwrap()
+    };
+    for (run, file, sha256, metrics) in &done {
+        let path = campaign.join(file);
+        let bytes = std::fs::read(&path).unwrap();
+        assert_eq!(&rigd::campaign::folder::sha256_hex(&bytes), *sha256, "{run}");
+        let recording = Recording::from_bytes(&bytes, &path).unwrap();
+        assert!(recording.is_complete(), "{run}");
+        assert_eq!(recording.metadata.run.campaign, "paper-protocol");
+        assert_eq!(recording.metadata.run.run_id, **run);
+        // At least the excitation's 10 s at 1 kHz, with no gap in the DAQ counter.
+        let counters: Vec<u64> = recording.sensors.iter().map(|s| s.msg.counter).collect();
+        assert!(counters.len() >= 10_000, "{run}: {} samples", counters.len());
+        assert!(counters.windows(2).all(|w| w[1] == w[0] + 1), "{run}: counter gap");
+        assert!(metrics["body_acceleration_rms_mps2"].as_f64().unwrap() > 0.0, "{run}");
+    }
+    // Same road, same step, different seeds: repeats agree closely but not exactly.
+    let a1 = rms("original/road-class-d/run-01", "body_acceleration_rms_mps2");
+    let a2 = rms("original/road-class-d/run-02", "body_acceleration_rms_mps2");
+    assert!(a1 != a2 && (a1 - a2).abs() < 0.05 * a1, "{a1} vs {a2}");
+    // The paper's finding on the class D road: the optimized suspension lowers the RMS body
+    // acceleration (by 16.5 % on its bench).
+    let optimized = rms("optimized/road-class-d/run-01", "body_acceleration_rms_mps2");
+    assert!(optimized < a1, "optimized {optimized} vs original {a1} m/s^2");
+    let _ = std::fs::remove_dir_all(&dir);
+}
