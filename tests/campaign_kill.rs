@@ -328,17 +328,19 @@ fn killed_again_while_resuming() {
 #[test]
 fn killed_at_random_times() {
     let dir = scratch("random-reference");
+    let t0 = Instant::now();
     assert_eq!(finish(start_cmd(&dir)).0, 0);
+    let campaign_ms = t0.elapsed().as_millis() as u64;
     let reference = check_and_read(&campaign_dir(&dir));
-    // Deterministic "random" wall-clock kill times (a splitmix sequence), from a few ms to a
-    // good part of a campaign's wall time.
+    // Wall-clock kill times spread over a whole campaign's wall time, from a fixed splitmix
+    // sequence so that a failure can be replayed (the wall time itself varies with the load).
     let mut state = 0x5EED_u64;
     let mut next_ms = || {
         state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = state;
         z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        5 + (z ^ (z >> 31)) % 1500
+        (z ^ (z >> 31)) % campaign_ms.max(1)
     };
     for round in 0..3 {
         let dir = scratch(&format!("random-{round}"));

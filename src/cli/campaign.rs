@@ -211,7 +211,9 @@ fn drive(
         let bar = progress_bar(session.plan.runs().len() as u64);
         let (runner, start) =
             crate::campaign::Runner::from_session(session, confirm, executor, link);
-        let ui = tokio::spawn(show_progress(control.clone(), bar.clone()));
+        // Subscribed before the runner starts, so that no event (the first prompt) is missed.
+        let events = control.subscribe();
+        let ui = tokio::spawn(show_progress(control.clone(), events, bar.clone()));
         let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
         let outcome = runner.run(start).await;
         signals.abort();
@@ -332,8 +334,11 @@ fn say(bar: &ProgressBar, line: &str) {
     }
 }
 
-async fn show_progress(control: CampaignControl, bar: ProgressBar) {
-    let mut events = control.subscribe();
+async fn show_progress(
+    control: CampaignControl,
+    mut events: tokio::sync::broadcast::Receiver<CampaignEvent>,
+    bar: ProgressBar,
+) {
     let mut prompted: Option<String> = None;
     loop {
         match events.recv().await {

@@ -1,0 +1,142 @@
+//! `rigd campaign ...` as a technician meets it: bad input refused with exit code 2 and a message
+//! naming the file and place, `status` on a stopped campaign, a tampered folder refused.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rigd-cli-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn rigd(args: &[&str]) -> (i32, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .args(args)
+        .stdin(Stdio::null())
+        .output()
+        .unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// A 2 x 1 x 1 plan with short runs.
+fn small_plan(dir: &Path) -> PathBuf {
+    let c = repo().join("rig-configs");
+    let text = format!(
+        "[campaign]\nname = \"cli\"\nrig = \"{}\"\nrepeats = 1\nrest_s = 1.0\nexcitation_s = 1.0\nseed = 5\n\n\
+         [[variants]]\nname = \"original\"\nsuspension = \"{c}/suspensions/original.toml\"\n\n\
+         [[variants]]\nname = \"optimized\"\nsuspension = \"{c}/suspensions/optimized.toml\"\n\n\
+         [excitations.step]\nkind = \"step\"\nheight_m = 0.02\nstart_s = 0.2\nrise_time_s = 0.1\n",
+        c.join("3wpg-3000.toml").display(),
+        c = c.display()
+    );
+    let path = dir.join("cli.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn only_campaign(dir: &Path) -> PathBuf {
+    let mut found: Vec<PathBuf> =
+        std::fs::read_dir(dir.join("campaigns")).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(found.len(), 1);
+    found.pop().unwrap()
+}
+
+#[test]
+fn a_bad_plan_is_refused_with_its_place() {
+    let dir = scratch("bad-plan");
+    let plan = dir.join("bad.toml");
+    std::fs::write(&plan, "[campaign]\nname = \"x\"\nrig = \"nowhere.toml\"\nseed = 1\nrepeats = 0\n").unwrap();
+    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--yes"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("bad.toml:5:1: campaign.repeats"), "{err}");
+    assert!(!dir.join("campaigns").exists(), "nothing is created for a bad plan");
+}
+
+#[test]
+fn yes_is_only_for_the_simulated_bench() {
+    let dir = scratch("yes");
+    let plan = small_plan(&dir);
+    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--yes"]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("--sim"), "{err}");
+}
+
+#[test]
+fn no_input_to_confirm_with_stops_the_campaign() {
+    // On the simulated bench without --yes and with confirm = true, the prompt meets a closed
+    // stdin: the campaign stops before any run, as the operator would have stopped it.
+    let dir = scratch("prompt");
+    let plan = small_plan(&dir);
+    let out = dir.join("campaigns");
+    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--no-report", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 130, "{err}");
+    assert!(err.contains("Fit the `original` suspension"), "{err}");
+    assert!(err.contains("stdin closed"), "{err}");
+    let campaign = only_campaign(&dir);
+    let (code, status, err) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(status.contains("2 runs: 0 done and verified, 0 skipped, 2 to make; stopped by the operator"), "{status}");
+    assert!(status.contains("next run: original/step/run-01"), "{status}");
+}
+
+#[test]
+fn run_status_resume_and_a_tampered_folder() {
+    let dir = scratch("flow");
+    let plan = small_plan(&dir);
+    let out = dir.join("campaigns");
+    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--yes", "--no-report", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("done: 2 runs completed, 0 skipped"), "{err}");
+    assert!(err.contains("original/step/run-01 done: RMS body acc."), "{err}");
+    let campaign = only_campaign(&dir);
+
+    let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(status.contains("2 runs: 2 done and verified, 0 skipped, 0 to make; done"), "{status}");
+    let (code, json, _) = rigd(&["campaign", "status", "--json", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    let json: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(json["completed"].as_array().unwrap().len(), 2);
+    assert_eq!(json["state"], "done");
+
+    // Resuming a done campaign does nothing and says so.
+    let (code, _, err) = rigd(&["campaign", "resume", "--yes", "--no-report", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("done: 2 runs completed"), "{err}");
+
+    // A recording that lost its checksum is redone on resume; the changed file is kept aside.
+    let rec = campaign.join("runs/optimized/step/run-01.mcap");
+    let mut bytes = std::fs::read(&rec).unwrap();
+    let last = bytes.len() - 1;
+    bytes[last] ^= 0xff;
+    std::fs::write(&rec, &bytes).unwrap();
+    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert!(status.contains("resume would note: optimized/step/run-01: its recording's sha256"), "{status}");
+    let (code, _, err) = rigd(&["campaign", "resume", "--yes", "--no-report", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(campaign.join("runs/optimized/step/run-01.mcap.corrupt-1").is_file());
+    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert!(status.contains("2 done and verified"), "{status}");
+
+    // An edited frozen plan is refused.
+    let frozen = campaign.join("plan.toml");
+    let text = std::fs::read_to_string(&frozen).unwrap();
+    std::fs::write(&frozen, text.replace("rest_s = 1.0", "rest_s = 2.0")).unwrap();
+    let (code, _, err) = rigd(&["campaign", "resume", "--yes", campaign.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(err.contains("frozen plan was changed"), "{err}");
+
+    let (code, _, err) = rigd(&["campaign", "status", dir.to_str().unwrap()]);
+    assert_eq!(code, 2);
+    assert!(err.contains("not a campaign folder"), "{err}");
+}
