@@ -217,8 +217,10 @@ fn drive(
         let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
         let outcome = runner.run(start).await;
         signals.abort();
-        // Let the display catch up with the last events before it goes.
-        tokio::task::yield_now().await;
+        // The display ends at the runner's last status (`Finished`); it gets a moment to print
+        // what is still queued (no time at all in virtual time) if that never comes.
+        let mut ui = ui;
+        let _ = tokio::time::timeout(Duration::from_secs(2), &mut ui).await;
         ui.abort();
         bar.finish_and_clear();
         Ok::<_, u8>((dir, outcome))
@@ -343,6 +345,9 @@ async fn show_progress(
     loop {
         match events.recv().await {
             Ok(CampaignEvent::Status(status)) => {
+                if matches!(status.phase, Phase::Finished { .. }) {
+                    return;
+                }
                 bar.set_length(u64::from(status.total_runs));
                 bar.set_position(u64::from(status.completed + status.skipped));
                 bar.set_message(status_text(&status));
