@@ -4,3 +4,5 @@
 pub mod campaign;
 pub mod cli;
 pub mod record;
+pub mod report;
+pub mod service;

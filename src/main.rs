@@ -20,6 +20,13 @@ enum Command {
     Signal(rigd::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(rigd::cli::export::ExportArgs),
+    /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
+    Report(rigd::cli::report::ReportArgs),
+    /// Run as a daemon: own the bench, run one campaign at a time, serve the control API on a
+    /// Unix socket.
+    Serve(rigd::cli::serve::ServeArgs),
+    #[command(flatten)]
+    Client(rigd::cli::client::ClientCommand),
 }
 
 fn main() -> ExitCode {
@@ -27,6 +34,25 @@ fn main() -> ExitCode {
         Command::Check(args) => rigd::cli::check::run(&args),
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
+        Command::Report(args) => report(&args),
+        Command::Serve(args) => rigd::cli::serve::run(&args),
+        Command::Client(cmd) => rigd::cli::client::run(cmd),
+    }
+}
+
+fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
+    match rigd::cli::report::run(args) {
+        Ok(summary) => {
+            print!("{}", rigd::cli::report::describe(&summary));
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("rigd report: {e}");
+            match e {
+                rigd::report::ReportError::NotACampaign { .. } => ExitCode::from(2),
+                _ => ExitCode::FAILURE,
+            }
+        }
     }
 }
 
