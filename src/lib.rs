@@ -3,6 +3,7 @@
 
 pub mod acquire;
 pub mod actuator;
+pub mod campaign;
 pub mod cli;
 pub mod record;
 pub mod report;
