@@ -13,6 +13,7 @@
 //! - [`clock`]: the campaign clock (wall or virtual time); [`utc`]: timestamps as text.
 //! - [`hooks`]: test-only crash points for the kill tests.
 
+pub mod bench;
 pub mod clock;
 pub mod control;
 pub mod executor;
