@@ -277,13 +277,19 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
     code
 }
 
+/// Writes the report from the folder's recordings (`rigd report` does the same, at any time).
 fn write_report(dir: &Path) -> Result<(), ()> {
-    eprintln!(
-        "rigd campaign: campaign folder: {} (the report is written by `rigd report {}`)",
-        dir.display(),
-        dir.display()
-    );
-    Ok(())
+    eprintln!("rigd campaign: campaign folder: {}", dir.display());
+    match crate::report::generate(dir) {
+        Ok(summary) => {
+            print!("{}", crate::cli::report::describe(&summary));
+            Ok(())
+        }
+        Err(e) => {
+            eprintln!("rigd campaign: the report could not be written: {e}");
+            Err(())
+        }
+    }
 }
 
 fn header(session: &Session, bench: &BenchChoice) {
