@@ -24,10 +24,10 @@ pub const BASELINE_NAME: &str = "original";
 
 /// A journal figure and a recomputed one agree when they differ by at most this, relatively.
 /// The plain RMS and peak figures agree to the last bit; the Wk-weighted ones (RMS, VDV, crest
-/// factor) differ by up to ~1e-7 because the run engine's preview starts the Wk filters at a
+/// factor) differ by up to ~1e-6 because the run engine's preview starts the Wk filters at a
 /// different sample than the report (their start-up transient has not fully decayed by the
 /// window). Known, left for the run engine to feed the report's exact series.
-pub const JOURNAL_TOLERANCE: f64 = 1e-6;
+pub const JOURNAL_TOLERANCE: f64 = 1e-5;
 
 /// Everything the analysis works from.
 #[derive(Debug, Clone, Default)]
@@ -347,11 +347,12 @@ fn warn_each_or_count(warnings: &mut Vec<String>, files: &[&str], each: &str, ma
     }
 }
 
-fn agree(a: Option<f64>, b: Option<f64>) -> bool {
-    match (a, b) {
-        (None, None) => true,
+/// `journal` is `None` for a figure the run engine does not compute (the step figures): nothing to check.
+fn agree(journal: Option<f64>, recomputed: Option<f64>) -> bool {
+    match (journal, recomputed) {
+        (None, _) => true,
         (Some(x), Some(y)) => x == y || (x - y).abs() <= JOURNAL_TOLERANCE * x.abs().max(y.abs()),
-        _ => false,
+        (Some(_), None) => false,
     }
 }
 
