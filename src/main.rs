@@ -24,6 +24,9 @@ enum Command {
     Run(rigd::cli::run::RunArgs),
     /// Print the frames on a bus decoded with the DBC's signal names.
     Monitor(rigd::cli::monitor::MonitorArgs),
+    /// Run a campaign plan (variants x excitations x repeats with rests), resume one, or show
+    /// how far one got.
+    Campaign(rigd::cli::campaign::CampaignArgs),
     /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
     Report(rigd::cli::report::ReportArgs),
     /// Run as a daemon: own the bench, run one campaign at a time, serve the control API on a
@@ -40,6 +43,7 @@ fn main() -> ExitCode {
         Command::Export(args) => export(&args),
         Command::Run(args) => rigd::cli::run::run(&args),
         Command::Monitor(args) => rigd::cli::monitor::run(&args),
+        Command::Campaign(args) => rigd::cli::campaign::run(&args),
         Command::Report(args) => report(&args),
         Command::Serve(args) => rigd::cli::serve::run(&args),
         Command::Client(cmd) => rigd::cli::client::run(cmd),

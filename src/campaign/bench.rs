@@ -106,9 +106,12 @@ impl BenchExecutor {
         let request = self.request(job);
         match &self.target {
             Target::Simulated { .. } => {
-                let variant = &self.plan.variants[job.run.variant];
-                run::sim::run_with_sim(request, variant.params.clone(), job.run.noise_seed, cancel)
-                    .await
+                let options = sim_rig::bench::BenchOptions {
+                    noise_seed: job.run.noise_seed,
+                    ..sim_rig::bench::BenchOptions::default()
+                };
+                let progress = watch::channel(run::RunProgress::default()).0;
+                run::sim::run_with_sim(request, options, cancel, progress).await.result
             }
             Target::Can { interface } => {
                 let bus =

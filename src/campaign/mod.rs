@@ -8,11 +8,13 @@
 //! - [`journal`]: `journal.jsonl`, append-only and fsync'd, torn last lines detected.
 //! - [`resume`]: plan + journal + disk -> what to do next, a pure function.
 //! - [`session`]: start (create and freeze) and resume (check and read) a campaign folder.
-//! - [`runner`]: executes the steps with a [`RunExecutor`] ([`executor`]), journals them.
+//! - [`runner`]: executes the steps with a [`RunExecutor`] ([`executor`]), journals them;
+//!   [`bench`]: the executor over `rigd::run` (simulated bench in-process, or SocketCAN).
 //! - [`control`]: events out, operator requests in (confirm, pause, resume, stop, abort).
 //! - [`clock`]: the campaign clock (wall or virtual time); [`utc`]: timestamps as text.
 //! - [`hooks`]: test-only crash points for the kill tests.
 
+pub mod bench;
 pub mod clock;
 pub mod control;
 pub mod executor;

@@ -11,7 +11,6 @@
 //! says stop, runs were skipped, the folder could not be written), 2 bad input (plan, folder),
 //! 130 stopped by the operator.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
