@@ -277,13 +277,23 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
     code
 }
 
+/// Writes the report (`rigd report`'s work) and prints what `rigd report` prints.
 fn write_report(dir: &Path) -> Result<(), ()> {
-    eprintln!(
-        "rigd campaign: campaign folder: {} (the report is written by `rigd report {}`)",
-        dir.display(),
-        dir.display()
-    );
-    Ok(())
+    eprintln!("rigd campaign: campaign folder: {}", dir.display());
+    match crate::report::generate(dir) {
+        Ok(summary) => {
+            println!("{}", super::report::describe(&summary).trim_end());
+            Ok(())
+        }
+        Err(e) => {
+            eprintln!(
+                "rigd campaign: the campaign is complete but its report failed: {e}; try again \
+                 with `rigd report {}`",
+                dir.display()
+            );
+            Err(())
+        }
+    }
 }
 
 fn header(session: &Session, bench: &BenchChoice) {
