@@ -24,7 +24,8 @@ enum Command {
     Run(rigd::cli::run::RunArgs),
     /// Print the frames on a bus decoded with the DBC's signal names.
     Monitor(rigd::cli::monitor::MonitorArgs),
-    /// Run, resume or inspect a campaign: the plan's variants x excitations x repeats, with rests.
+    /// Run a campaign plan (variants x excitations x repeats with rests), resume one, or show
+    /// how far one got.
     Campaign(rigd::cli::campaign::CampaignArgs),
     /// Generate a campaign's report (tables, plots, CSV/JSON) from its recordings.
     Report(rigd::cli::report::ReportArgs),

@@ -108,9 +108,8 @@ impl BenchExecutor {
             Target::Simulated { .. } => {
                 let options = sim_rig::bench::BenchOptions {
                     noise_seed: job.run.noise_seed,
-                    ..Default::default()
+                    ..sim_rig::bench::BenchOptions::default()
                 };
-                // Nobody watches a campaign run's progress bar: the campaign shows its own.
                 let progress = watch::channel(run::RunProgress::default()).0;
                 run::sim::run_with_sim(request, options, cancel, progress)
                     .await

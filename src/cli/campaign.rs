@@ -277,16 +277,20 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
     code
 }
 
-/// Writes the report from the folder's recordings (`rigd report` does the same, at any time).
+/// Writes the report (`rigd report`'s work) and prints what `rigd report` prints.
 fn write_report(dir: &Path) -> Result<(), ()> {
     eprintln!("rigd campaign: campaign folder: {}", dir.display());
     match crate::report::generate(dir) {
         Ok(summary) => {
-            print!("{}", crate::cli::report::describe(&summary));
+            println!("{}", super::report::describe(&summary).trim_end());
             Ok(())
         }
         Err(e) => {
-            eprintln!("rigd campaign: the report could not be written: {e}");
+            eprintln!(
+                "rigd campaign: the campaign is complete but its report failed: {e}; try again \
+                 with `rigd report {}`",
+                dir.display()
+            );
             Err(())
         }
     }
