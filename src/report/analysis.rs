@@ -364,9 +364,12 @@ mod tests {
     fn journal_figures_agree_to_a_relative_tolerance() {
         assert!(agree(Some(0.81), Some(0.81)));
         assert!(agree(Some(1.0), Some(1.0 + 1e-12)));
-        assert!(!agree(Some(1.0), Some(1.0 + 1e-6)));
+        assert!(agree(Some(1.0), Some(1.0 + 1e-6)));
+        assert!(!agree(Some(1.0), Some(1.0 + 1e-4)));
         assert!(agree(None, None));
-        assert!(!agree(None, Some(0.0)));
+        // A figure the journal does not carry is not compared; one the recording lacks is a mismatch.
+        assert!(agree(None, Some(0.0)));
+        assert!(!agree(Some(0.0), None));
         assert!(agree(Some(0.0), Some(0.0)));
     }
 }

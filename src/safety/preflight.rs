@@ -261,7 +261,7 @@ mod tests {
             "actuator: it is at 5.00 mm, not at home (0 mm +- 1 mm)",
             "sensor: body_acceleration is invalid (the DAQ flags it, or its frame is missing)",
             "sensor: tire_deflection reads 200.000 mm, outside its plausible range -100 to 100 mm",
-            "disk: 100 MB free where the recording goes, 2048 MB needed",
+            "disk: 100 MB free where the recording goes, 1024 MB needed",
         ];
         assert_eq!(found, expect);
 
