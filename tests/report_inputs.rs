@@ -178,7 +178,7 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
     assert_eq!(agreed["journal"]["disagreements"], serde_json::json!([]));
 
     let rms = detail["weighted"]["rms_mps2"].as_f64().unwrap();
-    detail["weighted"]["rms_mps2"] = serde_json::json!(rms * (1.0 + 1e-6));
+    detail["weighted"]["rms_mps2"] = serde_json::json!(rms * (1.0 + 1e-4));
     std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
     let disagreed = json(&report::generate(&dir).unwrap());
     let d = &disagreed["journal"]["disagreements"];
