@@ -164,12 +164,10 @@ fn campaign_dir(dir: &Path) -> PathBuf {
     found.pop().unwrap()
 }
 
-/// Resumes until the campaign completes (each attempt must succeed or be the first after a
-/// kill); returns the number of resumes.
-fn resume_to_end(campaign: &Path) -> usize {
+/// Resumes the campaign, which must then complete.
+fn resume_to_end(campaign: &Path) {
     let (code, err) = finish(resume_cmd(campaign));
     assert_eq!(code, 0, "resume failed:\n{err}");
-    1
 }
 
 /// What a finished campaign folder holds, per run: the metrics journaled with its (last)
@@ -252,25 +250,83 @@ fn check_and_read(campaign: &Path) -> Result {
     Result { metrics, samples }
 }
 
-fn same_as_reference(reference: &Result, other: &Result, what: &str) {
+/// Where two finished campaigns differ (nothing, if they are the same bit for bit).
+fn differences(reference: &Result, other: &Result) -> Vec<String> {
+    let mut out = Vec::new();
     for run in RUNS {
-        assert_eq!(
-            reference.metrics[run], other.metrics[run],
-            "{what}: {run}: metrics differ"
-        );
+        if reference.metrics[run] != other.metrics[run] {
+            out.push(format!("{run}: metrics differ"));
+        }
         let (a, b) = (&reference.samples[run], &other.samples[run]);
-        assert_eq!(a.len(), b.len(), "{what}: {run}: sample counts differ");
-        assert!(a == b, "{what}: {run}: sensor samples differ");
+        if a != b {
+            out.push(format!("{run}: sensor samples differ ({} vs {} samples)", a.len(), b.len()));
+        }
+    }
+    out
+}
+
+fn same_as_reference(reference: &Result, other: &Result, what: &str) {
+    let diff = differences(reference, other);
+    assert!(diff.is_empty(), "{what}: {diff:?}");
+}
+
+/// What a kill must have left for resume to deal with, checked after the campaign completed.
+enum Evidence {
+    /// A file moved aside, relative to the campaign folder.
+    MovedAside(&'static str),
+    /// A journal note containing this.
+    Note(&'static str),
+    /// The resumed session rested until the very end the killed one had journaled.
+    SameRestEnd,
+    /// Nothing to clean up: no note, nothing moved.
+    Clean,
+}
+
+fn check_evidence(campaign: &Path, evidence: &Evidence, name: &str) {
+    let entries = journal::read(&campaign.join("journal.jsonl")).unwrap().entries;
+    let resumed_at = entries
+        .iter()
+        .position(|e| matches!(e.event, Event::CampaignResumed { .. }))
+        .unwrap_or_else(|| panic!("{name}: the campaign was never resumed"));
+    let notes: Vec<&String> = entries
+        .iter()
+        .filter_map(|e| match &e.event {
+            Event::Note { message } => Some(message),
+            _ => None,
+        })
+        .collect();
+    let moved = entries.iter().filter(|e| matches!(e.event, Event::FileMovedAside { .. })).count();
+    match evidence {
+        Evidence::MovedAside(file) => {
+            assert!(campaign.join(file).is_file(), "{name}: {file} is not there; notes: {notes:?}")
+        }
+        Evidence::Note(text) => assert!(notes.iter().any(|n| n.contains(text)), "{name}: no note with `{text}`: {notes:?}"),
+        Evidence::SameRestEnd => {
+            let rest_ends = |entries: &[journal::Entry]| -> Vec<u64> {
+                entries
+                    .iter()
+                    .filter_map(|e| match e.event {
+                        Event::RestStarted { until, .. } => Some(until),
+                        _ => None,
+                    })
+                    .collect()
+            };
+            let before = rest_ends(&entries[..resumed_at]);
+            let after = rest_ends(&entries[resumed_at..]);
+            assert_eq!(before.last(), after.first(), "{name}: the rest owed was not the one journaled");
+        }
+        Evidence::Clean => assert!(notes.is_empty() && moved == 0, "{name}: {notes:?}, {moved} moved"),
     }
 }
 
 /// One campaign killed at a hook and resumed to the end.
-fn killed_at(name: &str, env: (&str, &str)) -> Result {
+fn killed_at(name: &str, env: (&str, &str), evidence: &Evidence) -> Result {
     let dir = scratch(name);
     kill_when_frozen(start_cmd(&dir), env);
     let campaign = campaign_dir(&dir);
     resume_to_end(&campaign);
     let result = check_and_read(&campaign);
+    check_evidence(&campaign, evidence, name);
     let _ = std::fs::remove_dir_all(&dir);
     result
 }
@@ -289,20 +345,34 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
 
     // Journal lines of the reference campaign: 1 campaign_started, 2 variant_confirmed,
     // 3 run_started, 4 run_done, 5 rest_started, 6 run_started, ...
-    let cases: &[(&str, (&str, &str))] = &[
-        ("after-start", (FREEZE_AFTER_EVENT, "1")),
-        ("after-run-started", (FREEZE_AFTER_EVENT, "3")),
-        ("mid-run", (FREEZE_AFTER_EVENT, "3+2.0")),
-        ("after-run-done", (FREEZE_AFTER_EVENT, "4")),
-        ("mid-rest", (FREEZE_AFTER_EVENT, "5+2.5")),
-        ("torn-run-done", (TEAR_EVENT, "7")),
-        ("torn-rest", (TEAR_EVENT, "5")),
-        ("mid-second-variant", (FREEZE_AFTER_EVENT, "24+1.0")),
+    use Evidence::*;
+    let cases: &[(&str, (&str, &str), Evidence)] = &[
+        ("after-start", (FREEZE_AFTER_EVENT, "1"), Clean),
+        ("after-run-started", (FREEZE_AFTER_EVENT, "3"), Note("original/step/run-01: interrupted mid-run; it left no recording")),
+        ("mid-run", (FREEZE_AFTER_EVENT, "3+2.0"), MovedAside("runs/original/step/run-01.mcap.interrupted-1")),
+        ("after-run-done", (FREEZE_AFTER_EVENT, "4"), Clean),
+        ("mid-rest", (FREEZE_AFTER_EVENT, "5+2.5"), SameRestEnd),
+        // The recording of run 2 was finished, but its run_done line never made it.
+        ("torn-run-done", (TEAR_EVENT, "7"), MovedAside("runs/original/step/run-02.mcap.interrupted-1")),
+        ("torn-rest", (TEAR_EVENT, "5"), Note("cut short")),
+        ("mid-second-variant", (FREEZE_AFTER_EVENT, "24+1.0"), MovedAside("runs/optimized/road/run-02.mcap.interrupted-1")),
     ];
-    for (name, env) in cases {
-        let result = killed_at(name, *env);
+    for (name, env, evidence) in cases {
+        let result = killed_at(name, *env, evidence);
         same_as_reference(&reference, &result, name);
     }
+    // The comparison can fail: another base seed gives other sensor noise, hence other samples
+    // and metrics in every run.
+    let other_dir = scratch("other-seed");
+    let plan_path = plan(&other_dir);
+    let text = std::fs::read_to_string(&plan_path).unwrap().replace("seed = 99", "seed = 100");
+    std::fs::write(&plan_path, text).unwrap();
+    let mut cmd = rigd();
+    cmd.args(["campaign", "run", "--sim", "--yes", "--no-report", "--out"]).arg(other_dir.join("campaigns")).arg(&plan_path);
+    assert_eq!(finish(cmd).0, 0);
+    let other = check_and_read(&campaign_dir(&other_dir));
+    assert_eq!(differences(&reference, &other).len(), 2 * RUNS.len());
+    let _ = std::fs::remove_dir_all(&other_dir);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
