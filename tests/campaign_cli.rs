@@ -45,8 +45,10 @@ fn small_plan(dir: &Path) -> PathBuf {
 }
 
 fn only_campaign(dir: &Path) -> PathBuf {
-    let mut found: Vec<PathBuf> =
-        std::fs::read_dir(dir.join("campaigns")).unwrap().map(|e| e.unwrap().path()).collect();
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
     assert_eq!(found.len(), 1);
     found.pop().unwrap()
 }
@@ -55,11 +57,18 @@ fn only_campaign(dir: &Path) -> PathBuf {
 fn a_bad_plan_is_refused_with_its_place() {
     let dir = scratch("bad-plan");
     let plan = dir.join("bad.toml");
-    std::fs::write(&plan, "[campaign]\nname = \"x\"\nrig = \"nowhere.toml\"\nseed = 1\nrepeats = 0\n").unwrap();
+    std::fs::write(
+        &plan,
+        "[campaign]\nname = \"x\"\nrig = \"nowhere.toml\"\nseed = 1\nrepeats = 0\n",
+    )
+    .unwrap();
     let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--yes"]);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("bad.toml:5:1: campaign.repeats"), "{err}");
-    assert!(!dir.join("campaigns").exists(), "nothing is created for a bad plan");
+    assert!(
+        !dir.join("campaigns").exists(),
+        "nothing is created for a bad plan"
+    );
 }
 
 #[test]
@@ -78,15 +87,30 @@ fn no_input_to_confirm_with_stops_the_campaign() {
     let dir = scratch("prompt");
     let plan = small_plan(&dir);
     let out = dir.join("campaigns");
-    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--no-report", "--out", out.to_str().unwrap()]);
+    let (code, _, err) = rigd(&[
+        "campaign",
+        "run",
+        plan.to_str().unwrap(),
+        "--sim",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 130, "{err}");
     assert!(err.contains("Fit the `original` suspension"), "{err}");
     assert!(err.contains("stdin closed"), "{err}");
     let campaign = only_campaign(&dir);
     let (code, status, err) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(status.contains("2 runs: 0 done and verified, 0 skipped, 2 to make; stopped by the operator"), "{status}");
-    assert!(status.contains("next run: original/step/run-01"), "{status}");
+    assert!(
+        status
+            .contains("2 runs: 0 done and verified, 0 skipped, 2 to make; stopped by the operator"),
+        "{status}"
+    );
+    assert!(
+        status.contains("next run: original/step/run-01"),
+        "{status}"
+    );
 }
 
 #[test]
@@ -94,15 +118,30 @@ fn run_status_resume_and_a_tampered_folder() {
     let dir = scratch("flow");
     let plan = small_plan(&dir);
     let out = dir.join("campaigns");
-    let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--yes", "--no-report", "--out", out.to_str().unwrap()]);
+    let (code, _, err) = rigd(&[
+        "campaign",
+        "run",
+        plan.to_str().unwrap(),
+        "--sim",
+        "--yes",
+        "--no-report",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("done: 2 runs completed, 0 skipped"), "{err}");
-    assert!(err.contains("original/step/run-01 done: RMS body acc."), "{err}");
+    assert!(
+        err.contains("original/step/run-01 done: RMS body acc."),
+        "{err}"
+    );
     let campaign = only_campaign(&dir);
 
     let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
     assert_eq!(code, 0);
-    assert!(status.contains("2 runs: 2 done and verified, 0 skipped, 0 to make; done"), "{status}");
+    assert!(
+        status.contains("2 runs: 2 done and verified, 0 skipped, 0 to make; done"),
+        "{status}"
+    );
     let (code, json, _) = rigd(&["campaign", "status", "--json", campaign.to_str().unwrap()]);
     assert_eq!(code, 0);
     let json: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -110,7 +149,13 @@ fn run_status_resume_and_a_tampered_folder() {
     assert_eq!(json["state"], "done");
 
     // Resuming a done campaign does nothing and says so.
-    let (code, _, err) = rigd(&["campaign", "resume", "--yes", "--no-report", campaign.to_str().unwrap()]);
+    let (code, _, err) = rigd(&[
+        "campaign",
+        "resume",
+        "--yes",
+        "--no-report",
+        campaign.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("done: 2 runs completed"), "{err}");
 
@@ -121,10 +166,23 @@ fn run_status_resume_and_a_tampered_folder() {
     bytes[last] ^= 0xff;
     std::fs::write(&rec, &bytes).unwrap();
     let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
-    assert!(status.contains("resume would note: optimized/step/run-01: its recording's sha256"), "{status}");
-    let (code, _, err) = rigd(&["campaign", "resume", "--yes", "--no-report", campaign.to_str().unwrap()]);
+    assert!(
+        status.contains("resume would note: optimized/step/run-01: its recording's sha256"),
+        "{status}"
+    );
+    let (code, _, err) = rigd(&[
+        "campaign",
+        "resume",
+        "--yes",
+        "--no-report",
+        campaign.to_str().unwrap(),
+    ]);
     assert_eq!(code, 0, "{err}");
-    assert!(campaign.join("runs/optimized/step/run-01.mcap.corrupt-1").is_file());
+    assert!(
+        campaign
+            .join("runs/optimized/step/run-01.mcap.corrupt-1")
+            .is_file()
+    );
     let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
     assert!(status.contains("2 done and verified"), "{status}");
 
@@ -139,4 +197,59 @@ fn run_status_resume_and_a_tampered_folder() {
     let (code, _, err) = rigd(&["campaign", "status", dir.to_str().unwrap()]);
     assert_eq!(code, 2);
     assert!(err.contains("not a campaign folder"), "{err}");
+}
+
+#[test]
+fn a_campaign_runs_in_one_process_at_a_time() {
+    let dir = scratch("busy");
+    let plan = small_plan(&dir);
+    let out = dir.join("campaigns");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .args([
+            "campaign",
+            "run",
+            plan.to_str().unwrap(),
+            "--sim",
+            "--yes",
+            "--no-report",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env(rigd::campaign::hooks::FREEZE_AFTER_EVENT, "3")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::BufRead;
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    for line in stderr.lines() {
+        if line
+            .unwrap()
+            .starts_with(rigd::campaign::hooks::FROZEN_MARKER)
+        {
+            break;
+        }
+    }
+    let campaign = only_campaign(&dir);
+    let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(
+        status.contains("running (another rigd process holds its journal)"),
+        "{status}"
+    );
+    let (code, _, err) = rigd(&["campaign", "resume", "--yes", campaign.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("another rigd process holds this campaign's journal"),
+        "{err}"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Once it is gone, the campaign can be taken over.
+    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert!(
+        status.contains("interrupted (killed): resume it"),
+        "{status}"
+    );
 }

@@ -259,7 +259,11 @@ fn differences(reference: &Result, other: &Result) -> Vec<String> {
         }
         let (a, b) = (&reference.samples[run], &other.samples[run]);
         if a != b {
-            out.push(format!("{run}: sensor samples differ ({} vs {} samples)", a.len(), b.len()));
+            out.push(format!(
+                "{run}: sensor samples differ ({} vs {} samples)",
+                a.len(),
+                b.len()
+            ));
         }
     }
     out
@@ -283,7 +287,9 @@ enum Evidence {
 }
 
 fn check_evidence(campaign: &Path, evidence: &Evidence, name: &str) {
-    let entries = journal::read(&campaign.join("journal.jsonl")).unwrap().entries;
+    let entries = journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries;
     let resumed_at = entries
         .iter()
         .position(|e| matches!(e.event, Event::CampaignResumed { .. }))
@@ -295,12 +301,21 @@ fn check_evidence(campaign: &Path, evidence: &Evidence, name: &str) {
             _ => None,
         })
         .collect();
-    let moved = entries.iter().filter(|e| matches!(e.event, Event::FileMovedAside { .. })).count();
+    let moved = entries
+        .iter()
+        .filter(|e| matches!(e.event, Event::FileMovedAside { .. }))
+        .count();
     match evidence {
         Evidence::MovedAside(file) => {
-            assert!(campaign.join(file).is_file(), "{name}: {file} is not there; notes: {notes:?}")
+            assert!(
+                campaign.join(file).is_file(),
+                "{name}: {file} is not there; notes: {notes:?}"
+            )
         }
-        Evidence::Note(text) => assert!(notes.iter().any(|n| n.contains(text)), "{name}: no note with `{text}`: {notes:?}"),
+        Evidence::Note(text) => assert!(
+            notes.iter().any(|n| n.contains(text)),
+            "{name}: no note with `{text}`: {notes:?}"
+        ),
         Evidence::SameRestEnd => {
             let rest_ends = |entries: &[journal::Entry]| -> Vec<u64> {
                 entries
@@ -313,9 +328,16 @@ fn check_evidence(campaign: &Path, evidence: &Evidence, name: &str) {
             };
             let before = rest_ends(&entries[..resumed_at]);
             let after = rest_ends(&entries[resumed_at..]);
-            assert_eq!(before.last(), after.first(), "{name}: the rest owed was not the one journaled");
+            assert_eq!(
+                before.last(),
+                after.first(),
+                "{name}: the rest owed was not the one journaled"
+            );
         }
-        Evidence::Clean => assert!(notes.is_empty() && moved == 0, "{name}: {notes:?}, {moved} moved"),
+        Evidence::Clean => assert!(
+            notes.is_empty() && moved == 0,
+            "{name}: {notes:?}, {moved} moved"
+        ),
     }
 }
 
@@ -348,14 +370,30 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     use Evidence::*;
     let cases: &[(&str, (&str, &str), Evidence)] = &[
         ("after-start", (FREEZE_AFTER_EVENT, "1"), Clean),
-        ("after-run-started", (FREEZE_AFTER_EVENT, "3"), Note("original/step/run-01: interrupted mid-run; it left no recording")),
-        ("mid-run", (FREEZE_AFTER_EVENT, "3+2.0"), MovedAside("runs/original/step/run-01.mcap.interrupted-1")),
+        (
+            "after-run-started",
+            (FREEZE_AFTER_EVENT, "3"),
+            Note("original/step/run-01: interrupted mid-run; it left no recording"),
+        ),
+        (
+            "mid-run",
+            (FREEZE_AFTER_EVENT, "3+2.0"),
+            MovedAside("runs/original/step/run-01.mcap.interrupted-1"),
+        ),
         ("after-run-done", (FREEZE_AFTER_EVENT, "4"), Clean),
         ("mid-rest", (FREEZE_AFTER_EVENT, "5+2.5"), SameRestEnd),
         // The recording of run 2 was finished, but its run_done line never made it.
-        ("torn-run-done", (TEAR_EVENT, "7"), MovedAside("runs/original/step/run-02.mcap.interrupted-1")),
+        (
+            "torn-run-done",
+            (TEAR_EVENT, "7"),
+            MovedAside("runs/original/step/run-02.mcap.interrupted-1"),
+        ),
         ("torn-rest", (TEAR_EVENT, "5"), Note("cut short")),
-        ("mid-second-variant", (FREEZE_AFTER_EVENT, "24+1.0"), MovedAside("runs/optimized/road/run-02.mcap.interrupted-1")),
+        (
+            "mid-second-variant",
+            (FREEZE_AFTER_EVENT, "24+1.0"),
+            MovedAside("runs/optimized/road/run-02.mcap.interrupted-1"),
+        ),
     ];
     for (name, env, evidence) in cases {
         let result = killed_at(name, *env, evidence);
@@ -365,10 +403,14 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     // and metrics in every run.
     let other_dir = scratch("other-seed");
     let plan_path = plan(&other_dir);
-    let text = std::fs::read_to_string(&plan_path).unwrap().replace("seed = 99", "seed = 100");
+    let text = std::fs::read_to_string(&plan_path)
+        .unwrap()
+        .replace("seed = 99", "seed = 100");
     std::fs::write(&plan_path, text).unwrap();
     let mut cmd = rigd();
-    cmd.args(["campaign", "run", "--sim", "--yes", "--no-report", "--out"]).arg(other_dir.join("campaigns")).arg(&plan_path);
+    cmd.args(["campaign", "run", "--sim", "--yes", "--no-report", "--out"])
+        .arg(other_dir.join("campaigns"))
+        .arg(&plan_path);
     assert_eq!(finish(cmd).0, 0);
     let other = check_and_read(&campaign_dir(&other_dir));
     assert_eq!(differences(&reference, &other).len(), 2 * RUNS.len());

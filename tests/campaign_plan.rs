@@ -34,7 +34,7 @@ fn write_plan(dir: &Path, campaign_extra: &str, body: &str) -> PathBuf {
     path
 }
 
-const STEP: &str = "[excitations.s]\nkind = \"step\"\nheight_m = 0.05\n";
+const STEP: &str = "[excitations.s]\nkind = \"step\"\nheight_m = 0.05\nrise_time_s = 0.1\n";
 
 fn problems(path: &Path) -> String {
     load_plan(path).unwrap_err().to_string()
@@ -72,8 +72,9 @@ fn the_paper_protocol_as_shipped() {
 #[test]
 fn defaults_come_from_the_rig_and_explicit_durations_win() {
     let dir = scratch("defaults");
-    let body =
-        format!("{STEP}\n[excitations.long]\nkind = \"step\"\nheight_m = 0.02\nduration_s = 4.0\n");
+    let body = format!(
+        "{STEP}\n[excitations.long]\nkind = \"step\"\nheight_m = 0.02\nrise_time_s = 0.1\nduration_s = 4.0\n"
+    );
     let plan = load_plan(&write_plan(&dir, "", &body)).unwrap();
     // rig-configs/3wpg-3000.toml: test_protocol = 10 s, 20 repeats, 60 s rest.
     assert_eq!((plan.repeats, plan.rest_s), (20, 60.0));
@@ -116,6 +117,16 @@ fn bad_plans_say_where_and_what() {
             "",
             "[excitations.\"a b\"]\nkind = \"step\"\nheight_m = 0.05\n",
             &["`a b`", "letters, digits"],
+        ),
+        // The default 0.05 s rise needs 1.57 m/s for 0.05 m; the actuator does 1 m/s.
+        (
+            "",
+            "[excitations.s]\nkind = \"step\"\nheight_m = 0.05\n",
+            &[
+                "plan.toml:10:14: excitations.s",
+                "cannot follow",
+                "velocity",
+            ],
         ),
         (
             "",

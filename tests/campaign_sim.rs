@@ -47,17 +47,35 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     let bench = BenchChoice::Simulated { virtual_time: true };
     let executor = BenchExecutor::new(session.plan.clone(), &bench);
     let (_control, link) = session.control();
-    let (runner, resumption) =
-        Runner::from_session(session, ConfirmMode::Skip(ConfirmedBy::YesFlag), executor, link);
+    let (runner, resumption) = Runner::from_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        executor,
+        link,
+    );
     let t0 = Instant::now();
     let outcome = runner.run(resumption).await.unwrap();
-    assert_eq!(outcome, Outcome::Completed { completed: 8, skipped: 0 });
+    assert_eq!(
+        outcome,
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
+    );
 
-    let entries = journal::read(&campaign.join("journal.jsonl")).unwrap().entries;
+    let entries = journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries;
     let done: Vec<(&String, &String, &String, &serde_json::Value)> = entries
         .iter()
         .filter_map(|e| match &e.event {
-            Event::RunDone { run, file, sha256, metrics, .. } => Some((run, file, sha256, metrics)),
+            Event::RunDone {
+                run,
+                file,
+                sha256,
+                metrics,
+                ..
+            } => Some((run, file, sha256, metrics)),
             _ => None,
         })
         .collect();
@@ -77,27 +95,49 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     );
     // Six one-minute rests (none across the variant change) on the virtual clock, plus eight runs
     // of at least their 10 s excitation.
-    let rests = entries.iter().filter(|e| matches!(e.event, Event::RestStarted { .. })).count();
+    let rests = entries
+        .iter()
+        .filter(|e| matches!(e.event, Event::RestStarted { .. }))
+        .count();
     assert_eq!(rests, 6);
     let elapsed_s = t0.elapsed().as_secs_f64();
-    assert!(elapsed_s > 6.0 * 60.0 + 8.0 * 10.0, "{elapsed_s} s of virtual time");
+    assert!(
+        elapsed_s > 6.0 * 60.0 + 8.0 * 10.0,
+        "{elapsed_s} s of virtual time"
+    );
 
     let rms = |run: &str, key: &str| -> f64 {
-        done.iter().find(|d| d.0 == run).unwrap().3[key].as_f64().unwrap()
+        done.iter().find(|d| d.0 == run).unwrap().3[key]
+            .as_f64()
+            .unwrap()
     };
     for (run, file, sha256, metrics) in &done {
         let path = campaign.join(file);
         let bytes = std::fs::read(&path).unwrap();
-        assert_eq!(&rigd::campaign::folder::sha256_hex(&bytes), *sha256, "{run}");
+        assert_eq!(
+            &rigd::campaign::folder::sha256_hex(&bytes),
+            *sha256,
+            "{run}"
+        );
         let recording = Recording::from_bytes(&bytes, &path).unwrap();
         assert!(recording.is_complete(), "{run}");
         assert_eq!(recording.metadata.run.campaign, "paper-protocol");
         assert_eq!(recording.metadata.run.run_id, **run);
         // At least the excitation's 10 s at 1 kHz, with no gap in the DAQ counter.
         let counters: Vec<u64> = recording.sensors.iter().map(|s| s.msg.counter).collect();
-        assert!(counters.len() >= 10_000, "{run}: {} samples", counters.len());
-        assert!(counters.windows(2).all(|w| w[1] == w[0] + 1), "{run}: counter gap");
-        assert!(metrics["body_acceleration_rms_mps2"].as_f64().unwrap() > 0.0, "{run}");
+        assert!(
+            counters.len() >= 10_000,
+            "{run}: {} samples",
+            counters.len()
+        );
+        assert!(
+            counters.windows(2).all(|w| w[1] == w[0] + 1),
+            "{run}: counter gap"
+        );
+        assert!(
+            metrics["body_acceleration_rms_mps2"].as_f64().unwrap() > 0.0,
+            "{run}"
+        );
     }
     // Same road, same step, different seeds: repeats agree closely but not exactly.
     let a1 = rms("original/road-class-d/run-01", "body_acceleration_rms_mps2");
@@ -105,7 +145,13 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     assert!(a1 != a2 && (a1 - a2).abs() < 0.05 * a1, "{a1} vs {a2}");
     // The paper's finding on the class D road: the optimized suspension lowers the RMS body
     // acceleration (by 16.5 % on its bench).
-    let optimized = rms("optimized/road-class-d/run-01", "body_acceleration_rms_mps2");
-    assert!(optimized < a1, "optimized {optimized} vs original {a1} m/s^2");
+    let optimized = rms(
+        "optimized/road-class-d/run-01",
+        "body_acceleration_rms_mps2",
+    );
+    assert!(
+        optimized < a1,
+        "optimized {optimized} vs original {a1} m/s^2"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

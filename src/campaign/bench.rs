@@ -111,7 +111,9 @@ impl BenchExecutor {
                     ..sim_rig::bench::BenchOptions::default()
                 };
                 let progress = watch::channel(run::RunProgress::default()).0;
-                run::sim::run_with_sim(request, options, cancel, progress).await.result
+                run::sim::run_with_sim(request, options, cancel, progress)
+                    .await
+                    .result
             }
             Target::Can { interface } => {
                 let bus =
@@ -167,8 +169,8 @@ impl RunExecutor for BenchExecutor {
 }
 
 /// The journal's view of a completed run: the metrics on their own, the rest of the summary.
-fn success(job: &RunJob, summary: RunSummary) -> RunSuccess {
-    let metrics = serde_json::to_value(&summary.preview).unwrap_or(serde_json::Value::Null);
+fn success(job: &RunJob, mut summary: RunSummary) -> RunSuccess {
+    let metrics = serde_json::to_value(summary.preview.take()).unwrap_or(serde_json::Value::Null);
     let mut value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
     if let Some(object) = value.as_object_mut() {
         object.remove("preview");

@@ -361,6 +361,12 @@ fn lock(file: &File, path: &Path) -> Result<(), JournalError> {
     }
 }
 
+/// Whether another process runs the campaign of this journal now (holds its lock).
+pub fn held_elsewhere(path: &Path) -> bool {
+    File::open(path)
+        .is_ok_and(|f| matches!(f.try_lock_shared(), Err(std::fs::TryLockError::WouldBlock)))
+}
+
 /// fsync of a file's directory, so that a newly created or renamed entry survives a power loss.
 pub fn sync_parent(path: &Path) -> io::Result<()> {
     let dir = path

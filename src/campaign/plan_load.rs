@@ -1,7 +1,8 @@
 //! Loading a plan from disk into a [`Plan`]: the plan file (parsed and validated, every problem
 //! placed at file:line:column), the rig config with its DBC, each variant's suspension file, each
-//! excitation built once (so a drive file that cannot be read, or a signal above the control
-//! rate's Nyquist frequency, is refused before the campaign starts), and the defaults taken from
+//! excitation built once and checked against the actuator's limits (so a drive file that
+//! cannot be read, a signal above the control rate's Nyquist frequency or one the actuator cannot
+//! follow is refused before the campaign starts), and the defaults taken from
 //! the rig's `test_protocol`.
 
 use std::path::{Path, PathBuf};
@@ -11,7 +12,7 @@ use rig_core::config::Validate;
 use rig_core::config::{
     ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, read_config,
 };
-use rig_core::excitation::{BuildContext, ExcitationSpec};
+use rig_core::excitation::{BuildContext, ExcitationSpec, check_feasibility};
 use rig_core::protocol::Protocol;
 use sim_rig::model::SuspensionParams;
 
@@ -162,8 +163,20 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
             rate_hz: rig.config.timing.control_rate_hz,
             base_dir: base.to_path_buf(),
         };
-        if let Err(e) = spec.build(&ctx) {
-            issues.push(Issue::new(format!("excitations.{name}"), e.to_string()));
+        // Built and checked against the actuator as the run engine will, so that a signal the
+        // bench cannot follow is refused now rather than when its first run comes.
+        match spec.build(&ctx) {
+            Ok(signal) => {
+                let limits = crate::run::prepare::feasibility_limits(&rig.config);
+                let rate_hz = rig.config.timing.control_rate_hz;
+                if let Err(e) = check_feasibility(&signal, &limits, rate_hz) {
+                    issues.push(Issue::new(
+                        format!("excitations.{name}"),
+                        format!("the bench's actuator cannot follow it: {e}"),
+                    ));
+                }
+            }
+            Err(e) => issues.push(Issue::new(format!("excitations.{name}"), e.to_string())),
         }
         // Built against the plan's folder; from here on the drive file is named absolutely.
         if let ExcitationSpec::Replay(replay) = &mut spec {

@@ -37,6 +37,8 @@ pub struct Session {
     pub resumption: Resumption,
     /// [`SIMULATED_BENCH`] or the CAN interface, as journaled when the campaign started.
     pub bench: String,
+    /// Whether this is a resume of an existing campaign.
+    pub resumed: bool,
 }
 
 /// A campaign cannot be started or resumed.
@@ -78,10 +80,11 @@ pub enum SessionError {
 }
 
 impl SessionError {
-    /// 2 for bad input (the plan, the folder is not a campaign or was tampered with), 1 for a
-    /// failure of the file system.
+    /// 2 for bad input (the plan; the folder is not a campaign, was tampered with, or another
+    /// process runs it), 1 for a failure of the file system.
     pub fn exit_code(&self) -> u8 {
         match self {
+            SessionError::Journal(JournalError::Locked { .. }) => 2,
             SessionError::Folder(_) | SessionError::Journal(_) => 1,
             _ => 2,
         }
@@ -143,6 +146,7 @@ pub fn start(
         clock,
         resumption,
         bench,
+        resumed: false,
     })
 }
 
@@ -157,6 +161,8 @@ pub struct Inspection {
     pub bench: String,
     /// What a resume would do now.
     pub resumption: Resumption,
+    /// Another process runs this campaign now (it holds the journal's lock).
+    pub running_elsewhere: bool,
 }
 
 /// Reads a campaign folder and works out what resuming it would do (no file is changed).
@@ -235,6 +241,7 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
         clock,
         bench,
         resumption,
+        running_elsewhere: journal::held_elsewhere(&journal_path),
     })
 }
 
@@ -266,6 +273,7 @@ pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionE
         clock,
         resumption: inspection.resumption,
         bench: inspection.bench,
+        resumed: true,
     })
 }
 

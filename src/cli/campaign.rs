@@ -300,10 +300,10 @@ fn header(session: &Session, bench: &BenchChoice) {
     let plan = &session.plan;
     let runs = plan.runs().len();
     let r = &session.resumption;
-    let verb = if r.completed.is_empty() && r.skipped.is_empty() {
-        "starting"
-    } else {
+    let verb = if session.resumed {
         "resuming"
+    } else {
+        "starting"
     };
     eprintln!(
         "rigd campaign: {verb} {}: {runs} runs ({} variants x {} excitations x {} repeats, {} s rests) on the {}",
@@ -314,7 +314,7 @@ fn header(session: &Session, bench: &BenchChoice) {
         plan.rest_s,
         bench.describe(&plan.rig.can.interface),
     );
-    if !r.completed.is_empty() || !r.skipped.is_empty() {
+    if session.resumed {
         eprintln!(
             "rigd campaign: {} runs done and verified, {} skipped, {} to make",
             r.completed.len(),
@@ -538,11 +538,12 @@ fn state_of(i: &Inspection) -> &'static str {
         .map(|e| &e.event)
         .find(|e| !matches!(e, Event::Note { .. } | Event::FileMovedAside { .. }));
     match last {
+        _ if i.running_elsewhere => "running (another rigd process holds its journal)",
         _ if i.resumption.pending.is_empty() => "done",
         Some(Event::StoppedByOperator { .. }) => "stopped by the operator",
         Some(Event::CampaignStopped { .. }) => "stopped after a failed run",
         Some(Event::CampaignDone { .. }) => "done, but runs need redoing",
-        _ => "interrupted (killed, or running in another process)",
+        _ => "interrupted (killed): resume it",
     }
 }
 
