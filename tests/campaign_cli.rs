@@ -198,3 +198,58 @@ fn run_status_resume_and_a_tampered_folder() {
     assert_eq!(code, 2);
     assert!(err.contains("not a campaign folder"), "{err}");
 }
+
+#[test]
+fn a_campaign_runs_in_one_process_at_a_time() {
+    let dir = scratch("busy");
+    let plan = small_plan(&dir);
+    let out = dir.join("campaigns");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .args([
+            "campaign",
+            "run",
+            plan.to_str().unwrap(),
+            "--sim",
+            "--yes",
+            "--no-report",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .env(rigd::campaign::hooks::FREEZE_AFTER_EVENT, "3")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    use std::io::BufRead;
+    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
+    for line in stderr.lines() {
+        if line
+            .unwrap()
+            .starts_with(rigd::campaign::hooks::FROZEN_MARKER)
+        {
+            break;
+        }
+    }
+    let campaign = only_campaign(&dir);
+    let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(
+        status.contains("running (another rigd process holds its journal)"),
+        "{status}"
+    );
+    let (code, _, err) = rigd(&["campaign", "resume", "--yes", campaign.to_str().unwrap()]);
+    assert_eq!(code, 2, "{err}");
+    assert!(
+        err.contains("another rigd process holds this campaign's journal"),
+        "{err}"
+    );
+    child.kill().unwrap();
+    child.wait().unwrap();
+    // Once it is gone, the campaign can be taken over.
+    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert!(
+        status.contains("interrupted (killed): resume it"),
+        "{status}"
+    );
+}
