@@ -69,6 +69,14 @@ fn bad_drive_files_are_refused_with_file_line_and_field() {
         "drive file drive.csv: 1 samples, at least 2 needed"
     );
 
+    let drive = parse("0,0\n10,0\n").unwrap();
+    let e = Replay::resample(&drive, 1e9, PathBuf::from("drive.csv")).unwrap_err();
+    assert!(
+        e.to_string()
+            .contains("more than the 67108864 a replay holds"),
+        "{e}"
+    );
+
     let dir = scratch("missing");
     let e = build(&dir, ReplaySpec::new("nope.csv"), 1000.0)
         .unwrap_err()

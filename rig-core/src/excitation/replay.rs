@@ -203,6 +203,10 @@ fn header_columns(fields: &[&str]) -> Result<(usize, usize), String> {
     Ok((find("t_s")?, find("displacement_m")?))
 }
 
+/// Most control ticks a replay is resampled to (2^26: 18 hours at 1 kHz), so a wrong rate or
+/// time column cannot exhaust memory.
+const MAX_TICKS: f64 = (1u64 << 26) as f64;
+
 /// A drive file resampled to the control rate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replay {
@@ -222,6 +226,15 @@ impl Replay {
         let end_s = *drive.t_s.last().unwrap_or(&0.0);
         // Ticks inside the file; the tolerance keeps a last sample at 9.999999999 s of a 10 s file.
         let ticks = (end_s * rate_hz + 1e-6).floor();
+        if ticks > MAX_TICKS {
+            return Err(DriveFileError::Content {
+                path: source,
+                message: format!(
+                    "lasts {end_s} s: {ticks} control ticks at {rate_hz} Hz, more than the \
+                     {MAX_TICKS} a replay holds"
+                ),
+            });
+        }
         if ticks < 1.0 {
             return Err(DriveFileError::Content {
                 path: source,
