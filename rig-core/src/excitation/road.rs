@@ -18,7 +18,10 @@
 //! shortest wavelength, and [`UniformHermite`] interpolates in time between nodes. Its error is at
 //! most `(pi / 16)^6 / 720 = 8e-8` of the amplitude of the band's shortest wave (less for the
 //! others), and velocity and acceleration are the derivatives of what displacement returns.
-//! A 10 s class D road at 3 m/s costs three FFTs of 17 280 points; see `benches/excitation.rs`.
+//! Measured against direct superposition for a 10 s class D road at 3 m/s (unit test below):
+//! 9e-11 m in displacement, 4e-8 m/s in velocity, 4e-5 m/s^2 in acceleration (rms 30 mm,
+//! 0.1 m/s, 3 m/s^2). It costs three FFTs of 17 280 points, 0.5 to 0.9 ms here
+//! (`benches/excitation.rs`), against 200 ms for point-by-point superposition.
 //!
 //! The same seed gives the same profile bit for bit on one machine (ChaCha8, and uniform and
 //! normal draws derived here from its raw output, not from a distribution crate whose algorithm
