@@ -1,3 +1,6 @@
-//! The `rigd` subcommands, one module each: argument structs (clap) and a `run` function.
+//! The subcommands of the `rigd` binary, one module each, each a thin layer over the library:
+//! arguments in, files and a process exit code out (0 ok, 1 runtime failure, 2 bad input).
 
+pub mod check;
+pub mod export;
 pub mod signal;
