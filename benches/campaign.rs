@@ -13,8 +13,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rigd::campaign::bench::{BenchChoice, BenchExecutor};
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::{
-    ClockKind, ConfirmMode, ConfirmedBy, Outcome, RunExecutor, RunFailed, RunJob, RunSuccess,
-    Runner, StopRequest, start,
+    ClockKind, ConfirmMode, ConfirmedBy, Outcome, RunExecutor, RunFailed, RunJob, RunState,
+    RunSuccess, Runner, StopRequest, start,
 };
 use tokio::sync::watch;
 
@@ -29,9 +29,10 @@ impl<E: RunExecutor> RunExecutor for Timed<E> {
         &self,
         job: &RunJob,
         stop: watch::Receiver<StopRequest>,
+        state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
         let t0 = Instant::now();
-        let result = self.inner.execute(job, stop).await;
+        let result = self.inner.execute(job, stop, state).await;
         *self.in_runs.lock().unwrap() += t0.elapsed();
         result
     }

@@ -253,3 +253,142 @@ fn a_campaign_runs_in_one_process_at_a_time() {
         "{status}"
     );
 }
+
+/// Sends SIGINT (Ctrl-C) to a child by its pid.
+fn ctrl_c(child: &std::process::Child) {
+    let status = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success());
+}
+
+/// Starts a simulated campaign (virtual time) and waits until its first run is done.
+fn start_and_wait_for_a_run(
+    dir: &Path,
+) -> (
+    std::process::Child,
+    std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
+) {
+    use std::io::BufRead;
+    let plan = small_plan(dir);
+    // More repeats, so that the campaign is still going when the signal comes.
+    let text = std::fs::read_to_string(&plan)
+        .unwrap()
+        .replace("repeats = 1", "repeats = 10");
+    std::fs::write(&plan, text).unwrap();
+    let out = dir.join("campaigns");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_rigd"))
+        .args([
+            "campaign",
+            "run",
+            plan.to_str().unwrap(),
+            "--sim",
+            "--yes",
+            "--no-report",
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    for line in lines.by_ref() {
+        if line.unwrap().contains("original/step/run-01 done") {
+            break;
+        }
+    }
+    (child, lines)
+}
+
+fn journal_events(campaign: &Path) -> Vec<rigd::campaign::Event> {
+    rigd::campaign::journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries
+        .into_iter()
+        .map(|e| e.event)
+        .collect()
+}
+
+#[test]
+fn ctrl_c_once_finishes_the_run_then_stops() {
+    use rigd::campaign::{Event, OperatorAction};
+    let dir = scratch("ctrl-c-once");
+    let (mut child, lines) = start_and_wait_for_a_run(&dir);
+    ctrl_c(&child);
+    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
+    let text = rest.join("\n");
+    assert!(text.contains("Ctrl-C: the current run finishes"), "{text}");
+    let events = journal_events(&only_campaign(&dir));
+    assert!(events.iter().any(|e| matches!(
+        e,
+        Event::Operator {
+            action: OperatorAction::Stop
+        }
+    )));
+    assert!(
+        matches!(
+            events.last(),
+            Some(Event::StoppedByOperator { immediate: false })
+        ),
+        "{events:?}"
+    );
+    // Every run started was finished: none was cut short.
+    let started = events
+        .iter()
+        .filter(|e| matches!(e, Event::RunStarted { .. }))
+        .count();
+    let done = events
+        .iter()
+        .filter(|e| matches!(e, Event::RunDone { .. }))
+        .count();
+    assert!(
+        done >= 1 && done == started && done < 20,
+        "{started} started, {done} done"
+    );
+}
+
+#[test]
+fn ctrl_c_twice_stops_at_once() {
+    use rigd::campaign::Event;
+    let dir = scratch("ctrl-c-twice");
+    let (mut child, lines) = start_and_wait_for_a_run(&dir);
+    ctrl_c(&child);
+    ctrl_c(&child);
+    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
+    assert!(
+        rest.join("\n")
+            .contains("stopping the current run safely now"),
+        "{rest:?}"
+    );
+    let campaign = only_campaign(&dir);
+    let events = journal_events(&campaign);
+    let Some(Event::StoppedByOperator { immediate }) = events.last() else {
+        panic!("{events:?}")
+    };
+    // In virtual time the signals may land in a rest; if they landed in a run, that run was
+    // stopped, its recording kept aside, and resume makes it again.
+    if *immediate {
+        let Some(Event::RunFailed {
+            run,
+            file: Some(file),
+            ..
+        }) = events
+            .iter()
+            .rev()
+            .find(|e| matches!(e, Event::RunFailed { .. }))
+        else {
+            panic!("{events:?}")
+        };
+        assert!(
+            file.contains(".mcap.stopped-1") && campaign.join(file).is_file(),
+            "{file}"
+        );
+        let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+        assert!(status.contains(&format!("next run: {run}")), "{status}");
+    }
+}

@@ -9,8 +9,8 @@ use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::journal::{self, Event};
 use rigd::campaign::{
     CampaignControl, CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, FailureAction,
-    FailureKind, OperatorAction, Outcome, Phase, RunExecutor, RunFailed, RunJob, RunSuccess,
-    Runner, Session, StopRequest, resume_session, start,
+    FailureKind, OperatorAction, Outcome, Phase, RunExecutor, RunFailed, RunJob, RunState,
+    RunSuccess, Runner, Session, StopRequest, resume_session, start,
 };
 use tokio::sync::watch;
 use tokio::time::Instant;
@@ -38,7 +38,13 @@ impl RunExecutor for Scripted {
         &self,
         job: &RunJob,
         mut stop: watch::Receiver<StopRequest>,
+        state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
+        state.send_replace(RunState {
+            step: "scripted".into(),
+            t_s: 0.0,
+            total_s: RUN_S,
+        });
         let partial = PathBuf::from(format!("{}.partial", job.out_path.display()));
         std::fs::write(
             &partial,

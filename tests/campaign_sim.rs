@@ -9,7 +9,9 @@ use std::path::{Path, PathBuf};
 use rigd::campaign::bench::{BenchChoice, BenchExecutor};
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::journal::{self, Event};
-use rigd::campaign::{ClockKind, ConfirmMode, ConfirmedBy, Outcome, Runner, start};
+use rigd::campaign::{
+    CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, Outcome, Phase, Runner, start,
+};
 use rigd::record::Recording;
 use tokio::time::Instant;
 
@@ -46,7 +48,8 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     let campaign = session.dir.clone();
     let bench = BenchChoice::Simulated { virtual_time: true };
     let executor = BenchExecutor::new(session.plan.clone(), &bench);
-    let (_control, link) = session.control();
+    let (control, link) = session.control();
+    let mut events = control.subscribe();
     let (runner, resumption) = Runner::from_session(
         session,
         ConfirmMode::Skip(ConfirmedBy::YesFlag),
@@ -54,7 +57,31 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
         link,
     );
     let t0 = Instant::now();
+    // Watch the first run's steps go by while the campaign runs.
+    let watcher = tokio::spawn(async move {
+        let mut steps: Vec<String> = Vec::new();
+        while let Ok(event) = events.recv().await {
+            if let CampaignEvent::Status(status) = event {
+                if let Phase::Running {
+                    index: 0, state, ..
+                } = &status.phase
+                    && steps.last() != Some(&state.step)
+                {
+                    steps.push(state.step.clone());
+                }
+                if matches!(status.phase, Phase::Finished { .. }) {
+                    break;
+                }
+            }
+        }
+        steps
+    });
     let outcome = runner.run(resumption).await.unwrap();
+    let steps = watcher.await.unwrap();
+    assert!(
+        steps.iter().any(|s| s == "excitation") && steps.iter().any(|s| s == "ramp-home"),
+        "the first run's steps as shown: {steps:?}"
+    );
     assert_eq!(
         outcome,
         Outcome::Completed {
@@ -152,6 +179,95 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     assert!(
         optimized < a1,
         "optimized {optimized} vs original {a1} m/s^2"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[tokio::test(start_paused = true)]
+async fn abort_stops_the_run_safely_and_resume_makes_it_again() {
+    let dir = std::env::temp_dir().join(format!("rigd-campaign-abort-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let plan = short_paper_protocol(&dir);
+    let session = start(
+        &plan,
+        &dir.join("campaigns"),
+        ClockKind::Virtual,
+        Some("simulated"),
+        CrashHooks::default(),
+    )
+    .unwrap();
+    let campaign = session.dir.clone();
+    let bench = BenchChoice::Simulated { virtual_time: true };
+    let executor = BenchExecutor::new(session.plan.clone(), &bench);
+    let (control, link) = session.control();
+    let (runner, resumption) = Runner::from_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        executor,
+        link,
+    );
+    // Abort in the middle of the second run's excitation.
+    let operator = tokio::spawn(async move {
+        let mut status = control.watch_status();
+        loop {
+            if let Phase::Running {
+                index: 1, state, ..
+            } = &status.borrow_and_update().phase
+                && state.step == "excitation"
+                && state.t_s > 5.0
+            {
+                break;
+            }
+            status.changed().await.unwrap();
+        }
+        control.abort();
+    });
+    let outcome = runner.run(resumption).await.unwrap();
+    operator.await.unwrap();
+    assert_eq!(outcome, Outcome::StoppedByOperator { immediate: true });
+    let entries = journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries;
+    let failed = entries.iter().find_map(|e| match &e.event {
+        Event::RunFailed {
+            run, reason, file, ..
+        } => Some((run.clone(), reason.clone(), file.clone())),
+        _ => None,
+    });
+    let (run, reason, file) = failed.expect("the aborted run is journaled as failed");
+    assert_eq!(run, "original/step-0.05m/run-02");
+    assert!(
+        reason.contains("operator") || reason.contains("stop"),
+        "{reason}"
+    );
+    // The run engine closed its recording, which was moved aside and reads back.
+    let file = file.expect("the stopped run left a recording");
+    assert!(file.ends_with("run-02.mcap.stopped-1"), "{file}");
+    let recording = Recording::open(campaign.join(&file)).unwrap();
+    assert!(
+        recording.sensors.len() > 5000,
+        "{} samples",
+        recording.sensors.len()
+    );
+
+    // Resume redoes it: same seed, same recording content as if it had never been stopped.
+    let session = rigd::campaign::resume_session(&campaign, CrashHooks::default()).unwrap();
+    assert_eq!(session.resumption.pending[0], 1);
+    let executor = BenchExecutor::new(session.plan.clone(), &bench);
+    let (_control, link) = session.control();
+    let (runner, resumption) = Runner::from_session(
+        session,
+        ConfirmMode::Skip(ConfirmedBy::YesFlag),
+        executor,
+        link,
+    );
+    assert_eq!(
+        runner.run(resumption).await.unwrap(),
+        Outcome::Completed {
+            completed: 8,
+            skipped: 0
+        }
     );
     let _ = std::fs::remove_dir_all(&dir);
 }

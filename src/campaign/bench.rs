@@ -9,7 +9,7 @@ use rig_core::can::{Bus, SocketCanOptions};
 use tokio::sync::watch;
 
 use super::control::StopRequest;
-use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunSuccess};
+use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState, RunSuccess};
 use super::plan_load::Plan;
 use super::session::SIMULATED_BENCH;
 use crate::run::{self, CancelRequest, RunCancel, RunFailure, RunRequest, RunSummary};
@@ -102,7 +102,12 @@ impl BenchExecutor {
         }
     }
 
-    async fn make(&self, job: &RunJob, cancel: RunCancel) -> Result<RunSummary, RunFailure> {
+    async fn make(
+        &self,
+        job: &RunJob,
+        cancel: RunCancel,
+        progress: watch::Sender<run::RunProgress>,
+    ) -> Result<RunSummary, RunFailure> {
         let request = self.request(job);
         match &self.target {
             Target::Simulated { .. } => {
@@ -110,7 +115,6 @@ impl BenchExecutor {
                     noise_seed: job.run.noise_seed,
                     ..sim_rig::bench::BenchOptions::default()
                 };
-                let progress = watch::channel(run::RunProgress::default()).0;
                 run::sim::run_with_sim(request, options, cancel, progress)
                     .await
                     .result
@@ -123,7 +127,7 @@ impl BenchExecutor {
                         recording: None,
                         summary: None,
                     })?;
-                run::execute(request, bus, cancel).await
+                run::execute_observed(request, bus, cancel, progress).await
             }
         }
     }
@@ -134,6 +138,7 @@ impl RunExecutor for BenchExecutor {
         &self,
         job: &RunJob,
         mut stop: watch::Receiver<StopRequest>,
+        state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
         let (cancel_tx, cancel) = RunCancel::channel();
         let forward = |request: StopRequest| {
@@ -142,11 +147,25 @@ impl RunExecutor for BenchExecutor {
             }
         };
         forward(*stop.borrow_and_update());
-        let making = self.make(job, cancel);
+        let (progress_tx, mut progress) = watch::channel(run::RunProgress::default());
+        let mut progress_open = true;
+        let making = self.make(job, cancel, progress_tx);
         tokio::pin!(making);
         let result = loop {
             tokio::select! {
                 result = &mut making => break result,
+                changed = progress.changed(), if progress_open => {
+                    if changed.is_err() {
+                        progress_open = false;
+                        continue;
+                    }
+                    let p = progress.borrow_and_update().clone();
+                    state.send_replace(RunState {
+                        step: p.phase.map(|phase| phase.as_str().to_string()).unwrap_or_default(),
+                        t_s: p.t_s,
+                        total_s: p.total_s,
+                    });
+                }
                 changed = stop.changed() => match changed {
                     Ok(()) => forward(*stop.borrow_and_update()),
                     Err(_) => break making.await,

@@ -53,6 +53,8 @@ pub enum Phase {
         run: String,
         attempt: u32,
         index: u32,
+        /// Where the run is, as its executor last said (updated about once a second).
+        state: super::executor::RunState,
     },
     Paused,
     Finished {

@@ -55,14 +55,26 @@ pub struct RunFailed {
     pub recording: Option<PathBuf>,
 }
 
+/// Where a run is, as the executor reports it while the run goes.
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+pub struct RunState {
+    /// The run's phase (`preflight`, `excitation`, `ramp-home`, ...); empty before it starts.
+    pub step: String,
+    /// Time since the run started and its scheduled total, s.
+    pub t_s: f64,
+    pub total_s: f64,
+}
+
 /// Makes runs. `stop` carries the operator's stop request: on [`StopRequest::Now`] the run is
 /// to be stopped safely at once (ramp home if the actuator is healthy) and reported as
-/// [`FailureKind::Stopped`]; [`StopRequest::AfterRun`] does not concern the run.
+/// [`FailureKind::Stopped`]; [`StopRequest::AfterRun`] does not concern the run. `state` is
+/// for the executor to say how far the run is (it may say nothing).
 pub trait RunExecutor {
     fn execute(
         &self,
         job: &RunJob,
         stop: watch::Receiver<StopRequest>,
+        state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
 }
 
@@ -72,7 +84,8 @@ impl<E: RunExecutor> RunExecutor for &E {
         &self,
         job: &RunJob,
         stop: watch::Receiver<StopRequest>,
+        state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>> {
-        (**self).execute(job, stop)
+        (**self).execute(job, stop, state)
     }
 }

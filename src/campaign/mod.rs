@@ -33,7 +33,7 @@ pub use clock::CampaignClock;
 pub use control::{
     CampaignControl, CampaignEvent, CampaignStatus, ControlError, Phase, StopRequest,
 };
-pub use executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunSuccess};
+pub use executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState, RunSuccess};
 pub use journal::{ClockKind, ConfirmedBy, Entry, Event, FailureAction, OperatorAction};
 pub use plan::{FailurePolicy, PlanFile};
 pub use plan_load::{Plan, PlanExcitation, PlanVariant, load_plan};

@@ -17,7 +17,7 @@ use tokio::sync::watch;
 
 use super::clock::CampaignClock;
 use super::control::{CampaignEvent, CampaignStatus, ControlLink, Phase, Requests, StopRequest};
-use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob};
+use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState};
 use super::folder::{self, FolderError};
 use super::journal::{
     ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
@@ -321,6 +321,7 @@ impl<E: RunExecutor> Runner<E> {
             run: run.id.clone(),
             attempt,
             index: run.index,
+            state: RunState::default(),
         });
         let out_path = self.dir.join(&run.file);
         let job = RunJob {
@@ -330,6 +331,11 @@ impl<E: RunExecutor> Runner<E> {
             wall_clock_origin: self.clock.now_system(),
         };
         let (stop_tx, stop_rx) = watch::channel(self.seen.stop);
+        let (state_tx, mut state_rx) = watch::channel(RunState::default());
+        let mut shown = RunState::default();
+        let mut state_open = true;
+        // The time left with the current run counted at the mean, to swap in what it has left.
+        let (eta_s, mean_run_s) = (self.eta_s(&Phase::Starting), self.mean_run_s());
         let result = {
             let Self {
                 executor,
@@ -339,11 +345,33 @@ impl<E: RunExecutor> Runner<E> {
                 status,
                 ..
             } = self;
-            let execution = executor.execute(&job, stop_rx);
+            let execution = executor.execute(&job, stop_rx, state_tx);
             tokio::pin!(execution);
             loop {
                 tokio::select! {
                     result = &mut execution => break result,
+                    changed = state_rx.changed(), if state_open => {
+                        if changed.is_err() {
+                            // The executor dropped its end: it will say no more.
+                            state_open = false;
+                            continue;
+                        }
+                        let state = state_rx.borrow_and_update().clone();
+                        // A new step, or another whole second into the run: enough for a display.
+                        if state.step != shown.step || state.t_s.floor() != shown.t_s.floor() {
+                            shown = state.clone();
+                            status.send_modify(|s| {
+                                if let Phase::Running { state: current, .. } = &mut s.phase {
+                                    if state.total_s > 0.0 {
+                                        let left_s = (state.total_s - state.t_s).max(0.0);
+                                        s.eta_s = (eta_s - mean_run_s + left_s).max(0.0);
+                                    }
+                                    *current = state.clone();
+                                }
+                            });
+                            let _ = log.link_events.send(CampaignEvent::Status(status.borrow().clone()));
+                        }
+                    }
                     changed = requests.changed() => {
                         if changed.is_err() {
                             // The handle is gone: nobody can ask for anything any more.
@@ -528,11 +556,10 @@ impl<E: RunExecutor> Runner<E> {
         let _ = self.log.link_events.send(CampaignEvent::Status(status));
     }
 
-    /// Time left: the runs in the queue at the mean duration so far, the rests between them, and
-    /// what is left of the current rest.
-    fn eta_s(&self, phase: &Phase) -> f64 {
-        let mean_run_s = if self.run_durations_s.is_empty() {
-            // Before the first run: the excitation plus a margin for the ramps, pre- and post-roll.
+    /// Mean campaign-clock duration of a run: of the runs made in this process, or before the
+    /// first, the excitations plus a margin for the ramps, pre- and post-roll.
+    fn mean_run_s(&self) -> f64 {
+        if self.run_durations_s.is_empty() {
             let n = self.plan.excitations.len().max(1) as f64;
             self.plan
                 .excitations
@@ -542,17 +569,26 @@ impl<E: RunExecutor> Runner<E> {
                 / n
         } else {
             self.run_durations_s.iter().sum::<f64>() / self.run_durations_s.len() as f64
-        };
+        }
+    }
+
+    /// Time left: the runs in the queue at the mean duration, the rests between them, and what
+    /// is left of the current rest (or of the current run, instead of a mean run).
+    fn eta_s(&self, phase: &Phase) -> f64 {
+        let mean_run_s = self.mean_run_s();
         let queue: Vec<&PlannedRun> = self.queue.iter().map(|&i| &self.runs[i as usize]).collect();
         let rests = queue
             .windows(2)
             .filter(|w| w[0].variant == w[1].variant)
             .count();
-        let resting = match phase {
+        let now = match phase {
             Phase::Resting { remaining_s, .. } => *remaining_s,
+            Phase::Running { state, .. } if state.total_s > 0.0 => {
+                (state.total_s - state.t_s).max(0.0) - mean_run_s
+            }
             _ => 0.0,
         };
-        queue.len() as f64 * mean_run_s + rests as f64 * self.plan.rest_s + resting
+        (queue.len() as f64 * mean_run_s + rests as f64 * self.plan.rest_s + now).max(0.0)
     }
 }
 

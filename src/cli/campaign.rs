@@ -206,6 +206,12 @@ fn drive(
         };
         let dir = session.dir.clone();
         header(&session, &bench);
+        if matches!(bench, BenchChoice::Can { .. }) && !session.plan.confirm {
+            eprintln!(
+                "rigd campaign: note: the plan's confirm = false applies to the simulated bench \
+                 only; on the bench each variant change is a hardware swap and is confirmed"
+            );
+        }
         let (control, link) = session.control();
         let bar = progress_bar(session.plan.runs().len() as u64);
         let (runner, start) =
@@ -432,10 +438,22 @@ fn status_text(s: &CampaignStatus) -> String {
         Phase::Resting { remaining_s, .. } => {
             format!("resting, {} left", duration_text(*remaining_s))
         }
-        Phase::Running { run, attempt, .. } if *attempt > 1 => {
-            format!("{run} running (attempt {attempt})")
+        Phase::Running {
+            run,
+            attempt,
+            state,
+            ..
+        } => {
+            let mut text = run.clone();
+            if *attempt > 1 {
+                text.push_str(&format!(" (attempt {attempt})"));
+            }
+            match state.step.as_str() {
+                "" => text.push_str(" starting"),
+                step => text.push_str(&format!(" {step} {:.0}/{:.0} s", state.t_s, state.total_s)),
+            }
+            text
         }
-        Phase::Running { run, .. } => format!("{run} running"),
         Phase::Paused => "paused (resume to go on)".to_string(),
         Phase::Finished { outcome } => outcome.clone(),
     };
