@@ -123,6 +123,8 @@ kind = "road"
 class = "D"
 speed_mps = 3.0
 seed = 1
+fade_in_s = 0.2
+fade_out_s = 0.2
 "#,
         rig = c.join("3wpg-3000.toml").display(),
         c = c.display(),
