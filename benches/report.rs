@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use criterion::{Criterion, criterion_group, criterion_main};
 use report_common::*;
 use rigd::record::Recording;
-use rigd::report::extract::{run_params, run_series};
+use rigd::report::extract::run_metrics_of;
 use rigd::report::folder::scan;
 use rigd::report::load::load_all;
 use rigd::report::{ReportOptions, analysis, content, generate_with, html, markdown};
@@ -86,11 +86,7 @@ fn bench_report(c: &mut Criterion) {
     });
     let recording = Recording::open(&one).unwrap();
     group.bench_function("metrics of one run (series + run_metrics)", |b| {
-        b.iter(|| {
-            let params = run_params(&recording).unwrap();
-            let series = run_series(&recording, &params).unwrap();
-            rig_core::metrics::run_metrics(&series, &params).unwrap()
-        })
+        b.iter(|| run_metrics_of(&recording.sensors, &recording.metadata).unwrap())
     });
 
     let listing = scan(&dir).unwrap();

@@ -180,6 +180,17 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
         optimized < a1,
         "optimized {optimized} vs original {a1} m/s^2"
     );
+    // The report recomputes every run from its recording and finds the journal's figures to the
+    // bit: the run engine's preview and the report extract the same series.
+    let report = rigd::report::generate(&campaign).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&report.json).unwrap()).unwrap();
+    assert_eq!(
+        report["journal"]["runs_compared"], 8,
+        "{}",
+        report["journal"]
+    );
+    assert_eq!(report["journal"]["disagreements"], serde_json::json!([]));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -77,11 +77,17 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             },
         );
         let sha = sha256_hex(&std::fs::read(&path).unwrap());
+        // The journal holds what the run engine computed from the samples it recorded, which is
+        // what the report recomputes from the file, to the bit (not the closed forms, which
+        // they match to round-off).
+        let recording = rigd::record::Recording::open(&path).unwrap();
+        let (_, _, journaled) =
+            rigd::report::extract::run_metrics_of(&recording.sensors, &recording.metadata).unwrap();
         let wrong = run.variant == "original" && run.excitation == ROAD && run.repeat == 1;
         let body = if wrong {
-            run.body_rms_mps2 * 1.01
+            journaled.body_acceleration_rms_mps2 * 1.01
         } else {
-            run.body_rms_mps2
+            journaled.body_acceleration_rms_mps2
         };
         // Absolute paths for one variant, relative for the other: the journal may write either.
         let file = if run.variant == "original" {
@@ -93,7 +99,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             "{{\"t\": 2, \"event\": \"run_done\", \"file\": \"{file}\", \"sha256\": \"{sha}\", \
              \"metrics\": {{\"body_acceleration_rms_mps2\": {body:?}, \
              \"suspension_deflection_rms_m\": {:?}, \"tire_dynamic_load_rms_n\": {:?}}}}}\n",
-            run.suspension_rms_m, run.tire_load_rms_n
+            journaled.suspension_deflection_rms_m, journaled.tire_dynamic_load_rms_n
         ));
     }
     journal.push_str("{\"t\": 3, \"event\": \"run_sta");

@@ -178,7 +178,8 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
     assert_eq!(agreed["journal"]["disagreements"], serde_json::json!([]));
 
     let rms = detail["weighted"]["rms_mps2"].as_f64().unwrap();
-    detail["weighted"]["rms_mps2"] = serde_json::json!(rms * (1.0 + 1e-4));
+    // One unit in the last place is a disagreement: the figures are the same numbers or not.
+    detail["weighted"]["rms_mps2"] = serde_json::json!(f64::from_bits(rms.to_bits() + 1));
     std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
     let disagreed = json(&report::generate(&dir).unwrap());
     let d = &disagreed["journal"]["disagreements"];

@@ -99,10 +99,10 @@ async fn a_ten_second_step_run_completes_with_every_sample() {
     let (start, _) = rec.metadata.excitation.window_s();
     assert_eq!(rec.metadata.excitation.step_start_s, Some(start + 1.0));
     assert_eq!(rec.metadata.excitation.pre_roll_s, 1.0);
-    let params = rigd::report::extract::run_params(&rec).unwrap();
-    let series = rigd::report::extract::run_series(&rec, &params).unwrap();
-    let report = rig_core::metrics::run_metrics(&series, &params).unwrap();
+    let (_, _, report) =
+        rigd::report::extract::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
     let step = report.step.unwrap();
+    assert_eq!(preview.step, Some(step));
     eprintln!("step response: {step:?}");
 }
 
@@ -121,34 +121,11 @@ async fn a_class_d_road_run_completes_with_every_sample() {
     assert_eq!(rec.metadata.excitation.parameters["spec.class"], "D");
     let preview = summary.preview.unwrap();
     assert!(preview.body_acceleration_rms_mps2 > 0.1, "{preview:?}");
-    // The report, from the recording alone, gets the same figures as the run's preview.
-    let params = rigd::report::extract::run_params(&rec).unwrap();
-    let series = rigd::report::extract::run_series(&rec, &params).unwrap();
-    let report = rig_core::metrics::run_metrics(&series, &params).unwrap();
-    assert_eq!(report.samples, preview.samples);
-    for (a, b) in [
-        (
-            report.body_acceleration_rms_mps2,
-            preview.body_acceleration_rms_mps2,
-        ),
-        (
-            report.suspension_deflection_rms_m,
-            preview.suspension_deflection_rms_m,
-        ),
-        (
-            report.tire_dynamic_load_rms_n,
-            preview.tire_dynamic_load_rms_n,
-        ),
-        (
-            report.dynamic_load_coefficient,
-            preview.dynamic_load_coefficient,
-        ),
-    ] {
-        assert!(
-            (a - b).abs() <= 1e-12 * a.abs(),
-            "report {a} vs preview {b}"
-        );
-    }
+    // The report, from the recording alone, gets the same figures as the run's preview, to the
+    // last bit: the same samples through the same extraction.
+    let (_, _, report) =
+        rigd::report::extract::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
+    assert_eq!(report, preview);
     assert_eq!(
         rec.metadata.rig.static_tire_load_n,
         (2400.0 + 470.0) * 9.80665

@@ -25,6 +25,14 @@ pub struct Stamped<M> {
     pub msg: M,
 }
 
+/// Lets code that reads messages take them stamped (from a recording) or bare (as a run
+/// acquires them), e.g. `report::extract::series_from_samples`.
+impl<M> std::borrow::Borrow<M> for Stamped<M> {
+    fn borrow(&self) -> &M {
+        &self.msg
+    }
+}
+
 /// How far a file could be read.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ReadEnd {

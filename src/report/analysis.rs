@@ -22,13 +22,6 @@ pub const BEST_RUN: BestRunCriterion = BestRunCriterion::DEFAULT;
 /// The baseline's name when a campaign has it.
 pub const BASELINE_NAME: &str = "original";
 
-/// A journal figure and a recomputed one agree when they differ by at most this, relatively.
-/// The plain RMS and peak figures agree to the last bit; the Wk-weighted ones (RMS, VDV, crest
-/// factor) differ by up to ~1e-6 because the run engine's preview starts the Wk filters at a
-/// different sample than the report (their start-up transient has not fully decayed by the
-/// window). Known, left for the run engine to feed the report's exact series.
-pub const JOURNAL_TOLERANCE: f64 = 1e-5;
-
 /// Everything the analysis works from.
 #[derive(Debug, Clone, Default)]
 pub struct Inputs {
@@ -347,11 +340,15 @@ fn warn_each_or_count(warnings: &mut Vec<String>, files: &[&str], each: &str, ma
     }
 }
 
-/// `journal` is `None` for a figure the run engine does not compute (the step figures): nothing to check.
+/// A journal figure and a recomputed one agree when they are the same number: the run engine
+/// journals what `extract::run_metrics_of` gives for the samples it recorded, and the journal's
+/// JSON keeps every bit, so any difference means the recording is not what the run saw.
+/// `journal` is `None` for a figure the journal does not carry (a journal of an older rigd):
+/// nothing to check.
 fn agree(journal: Option<f64>, recomputed: Option<f64>) -> bool {
     match (journal, recomputed) {
         (None, _) => true,
-        (Some(x), Some(y)) => x == y || (x - y).abs() <= JOURNAL_TOLERANCE * x.abs().max(y.abs()),
+        (Some(x), Some(y)) => x == y,
         (Some(_), None) => false,
     }
 }
@@ -361,10 +358,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn journal_figures_agree_to_a_relative_tolerance() {
+    fn journal_figures_agree_only_when_they_are_the_same_number() {
         assert!(agree(Some(0.81), Some(0.81)));
-        assert!(agree(Some(1.0), Some(1.0 + 1e-12)));
-        assert!(agree(Some(1.0), Some(1.0 + 1e-6)));
+        assert!(!agree(Some(1.0), Some(1.0 + f64::EPSILON)));
         assert!(!agree(Some(1.0), Some(1.0 + 1e-4)));
         assert!(agree(None, None));
         // A figure the journal does not carry is not compared; one the recording lacks is a mismatch.

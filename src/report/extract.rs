@@ -1,6 +1,8 @@
 //! From a recording to the inputs of `rig_core::metrics::run_metrics`: the four sensor channels on
 //! one uniform time base ([`RunSeries`]) and the window, static reference, tire stiffness, static
-//! load and step time ([`RunParams`]), all taken from the recording itself.
+//! load and step time ([`RunParams`]), all taken from the recording itself. The run engine's
+//! preview goes through the same functions with the samples it acquired ([`run_metrics_of`]), so
+//! the figures it journals and the ones the report recomputes from the file are the same numbers.
 //!
 //! Samples are placed by their DAQ counter (sample `c` at `t_first + (c - c_first) / f_s`), never by
 //! arrival. The pre-roll and the excitation window must be covered by whole, valid samples: a
@@ -8,9 +10,13 @@
 //! filling it in would change the figures. Before the pre-roll the series goes back as far as the
 //! samples stay gap-free, so that the Wk filter has settled by the window's start.
 
-use rig_core::metrics::{RunParams, RunSeries, StaticReference, StepSpec, TimeWindow};
+use std::borrow::Borrow;
 
-use crate::record::{Recording, SensorChannel, SensorSample, Stamped};
+use rig_core::metrics::{
+    RunMetrics, RunParams, RunSeries, StaticReference, StepSpec, TimeWindow, run_metrics,
+};
+
+use crate::record::{Recording, RunMetadata, SensorChannel, SensorSample};
 
 /// A sample's `t_s` may differ from the counter's time by this much (round-off only).
 const TIME_BASE_SLACK_S: f64 = 1e-6;
@@ -77,9 +83,8 @@ fn channel_name(channel: SensorChannel) -> &'static str {
     }
 }
 
-/// The metric parameters the recording's metadata states.
-pub fn run_params(recording: &Recording) -> Result<RunParams, ExtractError> {
-    let meta = &recording.metadata;
+/// The metric parameters a recording's metadata states.
+pub fn run_params(meta: &RunMetadata) -> Result<RunParams, ExtractError> {
     let ex = &meta.excitation;
     let finite = |what, value: f64, expected| {
         if value.is_finite() {
@@ -142,7 +147,17 @@ fn needed_span(params: &RunParams) -> TimeWindow {
 
 /// The sensor series of a recording, covering at least [`needed_span`] of `params`.
 pub fn run_series(recording: &Recording, params: &RunParams) -> Result<RunSeries, ExtractError> {
-    let fs = recording.metadata.rig.sample_rate_hz;
+    samples_series(&recording.sensors, &recording.metadata, params)
+}
+
+/// The sensor series of `samples` (stamped from a recording, or bare as a run acquires them)
+/// taken at the sample rate `meta` states, covering at least [`needed_span`] of `params`.
+pub fn samples_series<S: Borrow<SensorSample>>(
+    samples: &[S],
+    meta: &RunMetadata,
+    params: &RunParams,
+) -> Result<RunSeries, ExtractError> {
+    let fs = meta.rig.sample_rate_hz;
     if !(fs.is_finite() && fs > 0.0) {
         return Err(ExtractError::BadMetadata {
             what: "rig sample_rate_hz",
@@ -150,16 +165,39 @@ pub fn run_series(recording: &Recording, params: &RunParams) -> Result<RunSeries
             expected: "a positive sample rate",
         });
     }
-    series_from_samples(&recording.sensors, fs, needed_span(params))
+    series_from_samples(samples, fs, needed_span(params))
 }
 
-fn series_from_samples(
-    samples: &[Stamped<SensorSample>],
+/// Why a run has no metrics: its samples or metadata ([`ExtractError`]), or the metrics
+/// themselves refused the series.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum MetricsError {
+    #[error("sensor data: {0}")]
+    Extract(#[from] ExtractError),
+    #[error("metrics: {0}")]
+    Metrics(String),
+}
+
+/// A run's parameters, series and metrics from its metadata and sensor samples: what the report
+/// computes from a recording and the run engine previews from what it acquired.
+pub fn run_metrics_of<S: Borrow<SensorSample>>(
+    samples: &[S],
+    meta: &RunMetadata,
+) -> Result<(RunParams, RunSeries, RunMetrics), MetricsError> {
+    let params = run_params(meta)?;
+    let series = samples_series(samples, meta, &params)?;
+    let metrics =
+        run_metrics(&series, &params).map_err(|e| MetricsError::Metrics(e.to_string()))?;
+    Ok((params, series, metrics))
+}
+
+fn series_from_samples<S: Borrow<SensorSample>>(
+    samples: &[S],
     fs: f64,
     needed: TimeWindow,
 ) -> Result<RunSeries, ExtractError> {
-    let first = samples.first().ok_or(ExtractError::NoSamples)?;
-    let (c_first, t_first) = (first.msg.counter, first.msg.t_s);
+    let first: &SensorSample = samples.first().ok_or(ExtractError::NoSamples)?.borrow();
+    let (c_first, t_first) = (first.counter, first.t_s);
     if !t_first.is_finite() {
         return Err(ExtractError::OffTimeBase {
             counter: c_first,
@@ -171,13 +209,13 @@ fn series_from_samples(
 
     // Dense grid from the first counter to the last; `None` where the counter skipped.
     let last_offset = samples[samples.len() - 1]
-        .msg
+        .borrow()
         .counter
         .saturating_sub(c_first);
     let mut grid: Vec<Option<&SensorSample>> = vec![None; last_offset as usize + 1];
     let mut previous = None;
-    for (index, stamped) in samples.iter().enumerate() {
-        let s = &stamped.msg;
+    for (index, sample) in samples.iter().enumerate() {
+        let s: &SensorSample = sample.borrow();
         if let Some(prev) = previous
             && s.counter <= prev
         {
@@ -264,6 +302,7 @@ fn series_from_samples(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::record::Stamped;
 
     fn sample(counter: u64, value: Option<f64>) -> Stamped<SensorSample> {
         Stamped {
@@ -334,7 +373,7 @@ mod tests {
             Err(ExtractError::NotCovered { .. })
         ));
         assert_eq!(
-            series_from_samples(&[], 1000.0, window(1.0, 2.0)),
+            series_from_samples::<SensorSample>(&[], 1000.0, window(1.0, 2.0)),
             Err(ExtractError::NoSamples)
         );
     }

@@ -5,10 +5,9 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rig_core::metrics::run_metrics;
 use sha2::{Digest, Sha256};
 
-use super::extract::{run_params, run_series};
+use super::extract::run_metrics_of;
 use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
 use super::model::{Excluded, RunId, UsedRun};
 use crate::record::Recording;
@@ -156,19 +155,10 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         return LoadedFile { outcome, warnings };
     }
 
-    let computed = run_params(&recording)
-        .and_then(|params| run_series(&recording, &params).map(|series| (series, params)));
-    let (series, params) = match computed {
+    let (params, series, metrics) = match run_metrics_of(&recording.sensors, meta) {
         Ok(x) => x,
         Err(e) => {
-            let outcome = excluded(Some(run), format!("sensor data: {e}"));
-            return LoadedFile { outcome, warnings };
-        }
-    };
-    let metrics = match run_metrics(&series, &params) {
-        Ok(m) => m,
-        Err(e) => {
-            let outcome = excluded(Some(run), format!("metrics: {e}"));
+            let outcome = excluded(Some(run), e.to_string());
             return LoadedFile { outcome, warnings };
         }
     };

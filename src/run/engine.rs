@@ -132,7 +132,8 @@ fn leaves_actuator_unhealthy(kind: TripKind) -> bool {
 /// What the loop hands back.
 pub struct LoopResult {
     pub session: ActuatorSession,
-    pub samples: Vec<Sample>,
+    /// Every sample acquired, as recorded.
+    pub samples: Vec<SensorSample>,
     pub trips: Vec<Trip>,
     pub preflight: Vec<PreflightProblem>,
     pub counters: RunCounters,
@@ -161,7 +162,7 @@ pub struct Engine<'a> {
     latest_sample: Option<Sample>,
     heartbeats: HashMap<u8, (f64, NodeState)>,
     daq_state: Option<DaqState>,
-    samples: Vec<Sample>,
+    samples: Vec<SensorSample>,
     sample_buf: Vec<Sample>,
     pending: VecDeque<Trip>,
     trip_buf: Vec<Trip>,
@@ -637,7 +638,7 @@ impl<'a> Engine<'a> {
         self.sink
             .record(RecordItem::Sensor(self.log_ns(s.t_s), record));
         self.latest_sample = Some(s);
-        self.samples.push(s);
+        self.samples.push(record);
     }
 
     /// Acts on the queued trips, in order.

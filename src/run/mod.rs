@@ -31,7 +31,7 @@ pub use request::{
 use crate::actuator::{ActuatorSession, SessionOutcome, StopKind};
 use crate::safety::{Action, Trip, TripKind};
 use engine::{Engine, EngineParts, LoopResult};
-use preview::{PreviewParams, preview};
+use preview::preview;
 use rig_core::can::Bus;
 use rig_core::metrics::TimeWindow;
 
@@ -118,14 +118,7 @@ async fn conclude(
         .cloned()
         .unwrap_or(SessionOutcome::Completed);
     let (preview, preview_unavailable) = if outcome == SessionOutcome::Completed {
-        let params = PreviewParams {
-            sample_rate_hz: request.rig.timing.sample_rate_hz,
-            window,
-            pre_roll_s: prepared.durations.pre_roll_s,
-            tire_stiffness_n_per_m: request.rig.tire.stiffness_n_per_m,
-            static_tire_load_n: prepared.static_tire_load_n,
-        };
-        match preview(&samples, &params) {
+        match preview(&samples, &prepared.metadata) {
             Ok(m) => (Some(m), None),
             Err(e) => (None, Some(e)),
         }
