@@ -118,6 +118,12 @@ fn bad_plans_say_where_and_what() {
             "[excitations.\"a b\"]\nkind = \"step\"\nheight_m = 0.05\n",
             &["`a b`", "letters, digits"],
         ),
+        // A name with a dot is one key: the problem is found at its own line, not the header's.
+        (
+            "",
+            "[excitations.\"step-0.05m\"]\nkind = \"step\"\nheight_m = 0.05\nrise_time_s = -1.0\n",
+            &["plan.toml:13:1: excitations.\"step-0.05m\".rise_time_s"],
+        ),
         // The default 0.05 s rise needs 1.57 m/s for 0.05 m; the actuator does 1 m/s.
         (
             "",

@@ -32,7 +32,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use rig_core::config::{Issue, Validate, join_path};
+use rig_core::config::{Issue, Validate, join_path, path_key};
 use rig_core::excitation::ExcitationSpec;
 use serde::{Deserialize, Serialize};
 
@@ -180,7 +180,7 @@ impl Validate for PlanFile {
             ));
         }
         for (name, spec) in &self.excitations {
-            let epath = join_path(path, &format!("excitations.{name}"));
+            let epath = join_path(path, &format!("excitations.{}", path_key(name)));
             check_name(issues, epath.clone(), name);
             spec.validate(&epath, issues);
             if let ExcitationSpec::Road(road) = spec

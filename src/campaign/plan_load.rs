@@ -10,7 +10,7 @@ use std::sync::Arc;
 
 use rig_core::config::Validate;
 use rig_core::config::{
-    ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, read_config,
+    ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, path_key, read_config,
 };
 use rig_core::excitation::{BuildContext, ExcitationSpec, check_feasibility};
 use rig_core::protocol::Protocol;
@@ -171,12 +171,15 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
                 let rate_hz = rig.config.timing.control_rate_hz;
                 if let Err(e) = check_feasibility(&signal, &limits, rate_hz) {
                     issues.push(Issue::new(
-                        format!("excitations.{name}"),
+                        format!("excitations.{}", path_key(&name)),
                         format!("the bench's actuator cannot follow it: {e}"),
                     ));
                 }
             }
-            Err(e) => issues.push(Issue::new(format!("excitations.{name}"), e.to_string())),
+            Err(e) => issues.push(Issue::new(
+                format!("excitations.{}", path_key(&name)),
+                e.to_string(),
+            )),
         }
         // Built against the plan's folder; from here on the drive file is named absolutely.
         if let ExcitationSpec::Replay(replay) = &mut spec {

@@ -52,7 +52,11 @@ pub trait Validate {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>);
 }
 
+pub use spans::path_key;
+
 /// `join_path("sensors[2]", "range_mm")` is `sensors[2].range_mm`; an empty parent gives the child.
+/// A key that is not bare TOML goes through [`path_key`] first: `join_path("excitations",
+/// &path_key("step-0.05m"))`.
 pub fn join_path(parent: &str, child: &str) -> String {
     if parent.is_empty() {
         child.to_string()

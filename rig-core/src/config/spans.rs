@@ -12,44 +12,72 @@ pub(crate) enum Step {
     Index(usize),
 }
 
-/// Splits `a.b[2].c` into steps. Brackets that do not hold a number are kept as part of the key.
+/// Splits `a.b[2].c` into steps. A key that is not bare is quoted as in TOML
+/// (`excitations."step-0.05m".height_m`): dots inside the quotes belong to the key. Brackets
+/// that do not hold a number are kept as part of the key.
 pub(crate) fn parse_path(path: &str) -> Vec<Step> {
     let mut steps = Vec::new();
-    for part in path.split('.').filter(|p| !p.is_empty()) {
-        let (key, mut rest) = match part.find('[') {
-            Some(i) => part.split_at(i),
-            None => (part, ""),
-        };
-        let mut indices = Vec::new();
-        let mut whole = true;
-        while let Some(r) = rest.strip_prefix('[') {
-            match r
-                .split_once(']')
-                .and_then(|(n, tail)| n.parse().ok().map(|n| (n, tail)))
-            {
-                Some((n, tail)) => {
-                    indices.push(n);
-                    rest = tail;
-                }
-                None => {
-                    whole = false;
-                    break;
-                }
-            }
-        }
-        if !whole || !rest.is_empty() {
-            steps.push(Step::Key(part.to_string()));
+    let mut rest = path;
+    while !rest.is_empty() {
+        if let Some(r) = rest.strip_prefix('.') {
+            rest = r;
             continue;
         }
-        if !key.is_empty() {
-            steps.push(Step::Key(key.to_string()));
+        if let Some(quoted) = rest.strip_prefix('"') {
+            let end = quoted.find('"').unwrap_or(quoted.len());
+            steps.push(Step::Key(quoted[..end].to_string()));
+            rest = quoted.get(end + 1..).unwrap_or("");
+            while let Some((n, tail)) = leading_index(rest) {
+                steps.push(Step::Index(n));
+                rest = tail;
+            }
+            continue;
         }
-        steps.extend(indices.into_iter().map(Step::Index));
+        let end = rest.find('.').unwrap_or(rest.len());
+        push_bare_part(&rest[..end], &mut steps);
+        rest = &rest[end..];
     }
     steps
 }
 
-/// Renders steps back as a path: `sensors[2].range_mm`.
+/// `[3]tail` -> `(3, "tail")`.
+fn leading_index(text: &str) -> Option<(usize, &str)> {
+    let (n, tail) = text.strip_prefix('[')?.split_once(']')?;
+    Some((n.parse().ok()?, tail))
+}
+
+/// `key[1][2]` -> the key and its indices; a part whose brackets do not all hold numbers is one key.
+fn push_bare_part(part: &str, steps: &mut Vec<Step>) {
+    let (key, mut rest) = part.split_at(part.find('[').unwrap_or(part.len()));
+    let mut indices = Vec::new();
+    while let Some((n, tail)) = leading_index(rest) {
+        indices.push(n);
+        rest = tail;
+    }
+    if !rest.is_empty() {
+        steps.push(Step::Key(part.to_string()));
+        return;
+    }
+    if !key.is_empty() {
+        steps.push(Step::Key(key.to_string()));
+    }
+    steps.extend(indices.into_iter().map(Step::Index));
+}
+
+/// A key as a path writes it: bare when TOML allows (`A-Za-z0-9_-`), quoted otherwise.
+pub fn path_key(key: &str) -> String {
+    let bare = !key.is_empty()
+        && key
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+    if bare {
+        key.to_string()
+    } else {
+        format!("\"{key}\"")
+    }
+}
+
+/// Renders steps back as a path: `sensors[2].range_mm`, `excitations."step-0.05m"`.
 pub(crate) fn render_path(steps: &[Step]) -> String {
     let mut out = String::new();
     for step in steps {
@@ -58,7 +86,7 @@ pub(crate) fn render_path(steps: &[Step]) -> String {
                 if !out.is_empty() {
                     out.push('.');
                 }
-                out.push_str(k);
+                out.push_str(&path_key(k));
             }
             Step::Index(i) => out.push_str(&format!("[{i}]")),
         }
@@ -183,6 +211,44 @@ mod tests {
         assert_eq!(render_path(&steps), "sensors[2].range_mm.min");
         assert_eq!(parse_path(""), vec![]);
         assert_eq!(parse_path("a[x]"), vec![Step::Key("a[x]".into())]);
+        assert_eq!(parse_path("a[1]x"), vec![Step::Key("a[1]x".into())]);
+        assert_eq!(
+            parse_path("a[1][2]"),
+            vec![Step::Key("a".into()), Step::Index(1), Step::Index(2)]
+        );
+        // A quoted key keeps its dots; it renders quoted again, a bare one bare.
+        let steps = parse_path("excitations.\"step-0.05m\".height_m");
+        assert_eq!(
+            steps,
+            vec![
+                Step::Key("excitations".into()),
+                Step::Key("step-0.05m".into()),
+                Step::Key("height_m".into())
+            ]
+        );
+        assert_eq!(render_path(&steps), "excitations.\"step-0.05m\".height_m");
+        assert_eq!(
+            parse_path("\"a.b\"[0].c"),
+            vec![
+                Step::Key("a.b".into()),
+                Step::Index(0),
+                Step::Key("c".into())
+            ]
+        );
+        assert_eq!(render_path(&parse_path("road-class-d.x")), "road-class-d.x");
+    }
+
+    #[test]
+    fn a_quoted_key_with_dots_is_found_in_the_document() {
+        let text = "[excitations.\"step-0.05m\"]\nkind = \"step\"\nheight_m = 0.05\n";
+        let doc = DeTable::parse(text).unwrap();
+        let at = |p: &str| line_column(text, offset_of(doc.get_ref(), p));
+        assert_eq!(at("excitations.\"step-0.05m\".height_m"), (3, 1));
+        let off = text.find("0.05\n").unwrap();
+        assert_eq!(
+            path_at(doc.get_ref(), off),
+            "excitations.\"step-0.05m\".height_m"
+        );
     }
 
     const DOC: &str = "name = \"x\"\n\n[actuator]\nstroke_mm = 600.0\n\n[[sensors]]\nname = \"a\"\n\n[[sensors]]\nname = \"b\"\nrange = { min = 5.0, max = -5.0 }\n";
