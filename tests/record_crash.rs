@@ -1,12 +1,12 @@
 //! A run killed mid-way: a child process records and is killed with SIGKILL while it writes;
 //! the `.partial` it leaves reads back with every message of its complete chunks.
 
+mod child_test;
 mod record_common;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
 use std::time::Duration;
 
+use child_test::spawn_until_ready;
 use record_common::*;
 use rigd::record::*;
 
@@ -47,31 +47,12 @@ fn crash_child() {
 fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
     let dir = temp_dir("crash");
     let final_path = dir.join("run-01.mcap");
-    let mut child = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--ignored",
-            "--exact",
-            "crash_child",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(PATH_ENV, &final_path)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let mut lines = BufReader::new(stdout).lines();
-    loop {
-        match lines.next() {
-            Some(Ok(line)) if line.contains(READY) => break,
-            Some(Ok(_)) => continue,
-            other => {
-                let _ = child.kill();
-                panic!("the child stopped before it was ready: {other:?}");
-            }
-        }
-    }
+    let mut child = spawn_until_ready(
+        "crash_child",
+        (PATH_ENV, final_path.as_os_str()),
+        READY,
+        "it was ready",
+    );
     // Let it write for a while (about three more seconds of log time), then kill it mid-write.
     std::thread::sleep(Duration::from_millis(400));
     child.kill().unwrap();

@@ -2,12 +2,10 @@
 //! `.partial` recording reads back up to its last whole chunk, with the metadata, attachments and
 //! a contiguous run of samples.
 
+mod child_test;
 mod run_support;
 
-use std::io::{BufRead, BufReader};
-use std::process::{Command, Stdio};
-use std::time::Duration;
-
+use child_test::spawn_until_ready;
 use rigd::record::{ReadEnd, Recording};
 use run_support::*;
 
@@ -29,17 +27,29 @@ fn kill_child() {
         let mut request = request(std::path::Path::new(&dir), "road", road_spec());
         request.record_inline = false;
         request.wall_clock_origin = std::time::SystemTime::now();
-        // Real time on a shared test machine: scheduling stalls of a few ms must not trip the
-        // 10 ms sensor timeout before the parent kills the run.
+        // Real time on a shared test machine: scheduling stalls (89 ms seen under a parallel
+        // build) must not trip the 10 ms sensor timeout or the 20 ms command watchdog (the
+        // bench's and the status timeout rigd derives from it) before the parent kills the run.
         let mut rig = (*request.rig).clone();
         rig.timing.sensor_timeout_ms = 200;
+        rig.actuator.command_watchdog_ms = 200;
         request.rig = std::sync::Arc::new(rig);
-        tokio::spawn(async {
-            // Past preflight, enable and into the excitation, with two chunks closed.
-            tokio::time::sleep(Duration::from_millis(2500)).await;
-            println!("{READY}");
+        // Ready once 3 s of samples are in (past preflight, enable and into the excitation, with
+        // two chunks closed), counted in samples rather than wall time so that a loaded machine
+        // cannot make the parent kill the run before there is anything to recover.
+        let (progress, mut seen) = tokio::sync::watch::channel(rigd::run::RunProgress::default());
+        tokio::spawn(async move {
+            while seen.changed().await.is_ok() {
+                if seen.borrow().samples >= 3000 {
+                    println!("{READY}");
+                    break;
+                }
+            }
         });
-        let run = run_sim(request, Default::default()).await;
+        let options = sim_rig::bench::BenchOptions::default();
+        let run =
+            rigd::run::sim::run_with_sim(request, options, rigd::run::RunCancel::never(), progress)
+                .await;
         eprintln!("child run ended: {:?}", run.result.err().map(|e| e.reason));
     });
 }
@@ -47,31 +57,12 @@ fn kill_child() {
 #[test]
 fn a_killed_run_leaves_a_readable_partial_recording() {
     let dir = temp_dir("run-kill");
-    let mut child = Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--ignored",
-            "--exact",
-            "kill_child",
-            "--nocapture",
-            "--test-threads=1",
-        ])
-        .env(DIR_ENV, &dir)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::inherit())
-        .spawn()
-        .unwrap();
-    let stdout = child.stdout.take().unwrap();
-    let mut lines = BufReader::new(stdout).lines();
-    loop {
-        match lines.next() {
-            Some(Ok(line)) if line.contains(READY) => break,
-            Some(Ok(_)) => continue,
-            other => {
-                let _ = child.kill();
-                panic!("the child stopped before the run was moving: {other:?}");
-            }
-        }
-    }
+    let mut child = spawn_until_ready(
+        "kill_child",
+        (DIR_ENV, dir.as_os_str()),
+        READY,
+        "the run was moving",
+    );
     child.kill().unwrap();
     assert!(!child.wait().unwrap().success());
 
