@@ -5,8 +5,8 @@
 use std::f64::consts::PI;
 
 use rig_core::metrics::{
-    MetricsError, RunParams, RunSeries, StaticReference, StepSpec, TimeWindow, run_metrics,
-    step_metrics,
+    MetricsError, RunMetrics, RunParams, RunSeries, StaticReference, StepSpec, StepUnavailable,
+    TimeWindow, run_metrics, step_metrics,
 };
 
 const FS_HZ: f64 = 1000.0;
@@ -154,6 +154,42 @@ fn a_step_between_samples_is_timed_from_its_own_start() {
     let got = m.step.unwrap().settling_time_s.unwrap();
     let expected = system.settling_time_s(0.02);
     assert!((got - expected).abs() < 1e-4, "{got} vs {expected}");
+}
+
+#[test]
+fn a_step_too_late_for_the_final_value_tail_leaves_only_the_step_figures_out() {
+    let system = SecondOrder {
+        zeta: 0.3,
+        wn: 2.0 * PI * 1.5,
+    };
+    // 0.8 s from the step to the window's end, less than the 1 s final-value tail.
+    let series = step_run(&system, 10.2);
+    let m = run_metrics(&series, &step_params(StepSpec::at(10.2))).unwrap();
+    assert_eq!(m.step, None);
+    assert_eq!(
+        m.step_unavailable,
+        Some(StepUnavailable::TooShort {
+            needed: 1001,
+            got: 800
+        })
+    );
+    assert!(m.body_acceleration_rms_mps2 > 0.0 && m.samples == 10_000);
+    // The RMS figures are those of the same run with no step analysis asked for.
+    let plain = run_metrics(
+        &series,
+        &RunParams {
+            step: None,
+            ..step_params(StepSpec::at(10.2))
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        RunMetrics {
+            step_unavailable: None,
+            ..m
+        },
+        plain
+    );
 }
 
 #[test]

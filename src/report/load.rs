@@ -162,6 +162,12 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
             return LoadedFile { outcome, warnings };
         }
     };
+    if let Some(why) = &metrics.step_unavailable {
+        warnings.push(format!(
+            "{}: no step-response figures ({why}); its RMS figures are used",
+            file.rel_path
+        ));
+    }
     let outcome = Loaded::Used(Box::new(UsedRun {
         id: run,
         file: file.rel_path.clone(),

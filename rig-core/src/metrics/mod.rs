@@ -34,8 +34,8 @@ pub use iso2631::{WeightedVibration, crest_factor, vdv, weighted_vibration, wk_w
 pub use psd::{Psd, welch_psd};
 pub use repeats::{BestRunCriterion, MetricSummary, VariantSummary, best_run, summarize_variant};
 pub use run::{
-    Metric, RunMetrics, RunParams, RunSeries, StaticLevels, StaticReference, TimeWindow,
-    run_metrics,
+    Metric, RunMetrics, RunParams, RunSeries, StaticLevels, StaticReference, StepUnavailable,
+    TimeWindow, run_metrics,
 };
 pub use series::{mean, peak_abs, rms, std_dev};
 pub use stats::{ConfidenceInterval, RepeatStats, repeat_stats, sample_std_dev};

@@ -99,6 +99,32 @@ pub struct RunMetrics {
     pub static_levels: StaticLevels,
     /// The sprung displacement's step response, for a step run.
     pub step: Option<StepMetrics>,
+    /// For a step run without `step` figures: why. The RMS figures above stand regardless.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub step_unavailable: Option<StepUnavailable>,
+}
+
+/// Why a step run has no step-response figures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", tag = "why")]
+pub enum StepUnavailable {
+    /// From the step to the window's end there are fewer samples than the final-value tail
+    /// (`StepSpec::final_value_s`) plus one.
+    TooShort { needed: usize, got: usize },
+    /// The sprung displacement's final value equals its initial level.
+    DidNotMove,
+}
+
+impl std::fmt::Display for StepUnavailable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Self::TooShort { needed, got } => write!(
+                f,
+                "the step response has {got} samples; its final-value tail needs {needed}"
+            ),
+            Self::DidNotMove => write!(f, "the sprung mass did not move"),
+        }
+    }
 }
 
 /// The sample indices whose times lie in `window`; an error naming `what` if the window is not
@@ -259,8 +285,8 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
     let weighted_all = wk_weighted(&offset_free, fs)?;
     let weighted = weighted_vibration(&weighted_all[window.clone()], fs)?;
 
-    let step = match &params.step {
-        None => None,
+    let (step, step_unavailable) = match &params.step {
+        None => (None, None),
         Some(spec) => {
             let response_window = TimeWindow {
                 start_s: spec.start_s,
@@ -273,21 +299,32 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
                     reason: "must lie inside the excitation window",
                 });
             }
+            // A response window too short for the final-value tail, or one in which the
+            // sprung mass did not move, leaves the step figures out, not the run's RMS figures.
             let response = sample_range(
                 "step response (step start to window end)",
                 response_window,
                 series.t0_s,
                 fs,
                 series.len(),
-            )?;
-            let delay_s = (series.t0_s + response.start as f64 / fs - spec.start_s).max(0.0);
-            Some(step_metrics(
-                &series.sprung_displacement_m[response],
-                fs,
-                delay_s,
-                static_levels.sprung_displacement_m,
-                spec,
-            )?)
+            );
+            match response.and_then(|response| {
+                let delay_s = (series.t0_s + response.start as f64 / fs - spec.start_s).max(0.0);
+                step_metrics(
+                    &series.sprung_displacement_m[response],
+                    fs,
+                    delay_s,
+                    static_levels.sprung_displacement_m,
+                    spec,
+                )
+            }) {
+                Ok(m) => (Some(m), None),
+                Err(MetricsError::TooShort { needed, got, .. }) => {
+                    (None, Some(StepUnavailable::TooShort { needed, got }))
+                }
+                Err(MetricsError::Undefined { .. }) => (None, Some(StepUnavailable::DidNotMove)),
+                Err(e) => return Err(e),
+            }
         }
     };
 
@@ -306,6 +343,7 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
         weighted,
         static_levels,
         step,
+        step_unavailable,
     })
 }
 
