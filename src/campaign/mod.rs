@@ -12,6 +12,8 @@
 //!   [`bench`]: the executor over `rigd::run` (simulated bench in-process, or SocketCAN).
 //! - [`control`]: events out, operator requests in (confirm, pause, resume, stop, abort).
 //! - [`clock`]: the campaign clock (wall or virtual time); [`utc`]: timestamps as text.
+//! - [`launch`]: what `rigd campaign run` and the daemon share to make a campaign go: the
+//!   runtime, the confirmation mode, the runner over the bench, the report at the end.
 //! - [`hooks`]: test-only crash points for the kill tests.
 
 pub mod bench;
@@ -21,6 +23,7 @@ pub mod executor;
 pub mod folder;
 pub mod hooks;
 pub mod journal;
+pub mod launch;
 pub mod plan;
 pub mod plan_load;
 pub mod resume;
@@ -36,8 +39,10 @@ pub use control::{
 pub use executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState, RunSuccess};
 pub use journal::{ClockKind, ConfirmedBy, Entry, Event, FailureAction, OperatorAction};
 pub use plan::{FailurePolicy, PlanFile};
-pub use plan_load::{Plan, PlanExcitation, PlanVariant, load_plan};
+pub use plan_load::{Plan, PlanExcitation, PlanVariant, load_plan, load_plan_text};
 pub use resume::{MoveAside, Resumption, RunFiles, resume};
 pub use runner::{ConfirmMode, Outcome, Runner, RunnerError};
 pub use runs::{PlannedRun, noise_seed, planned_runs};
-pub use session::{Inspection, Session, SessionError, inspect, resume_session, start};
+pub use session::{
+    Inspection, Session, SessionError, inspect, resume_session, start, start_plan,
+};

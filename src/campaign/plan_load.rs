@@ -1,4 +1,4 @@
-//! Loading a plan from disk into a [`Plan`]: the plan file (parsed and validated, every problem
+//! Loading a plan from disk (or from its text, as the daemon receives it) into a [`Plan`]: the plan file (parsed and validated, every problem
 //! placed at file:line:column), the rig config with its DBC, each variant's suspension file, each
 //! excitation built once and checked against the actuator's limits (so a drive file that
 //! cannot be read, a signal above the control rate's Nyquist frequency or one the actuator cannot
@@ -25,8 +25,11 @@ use super::runs::{PlannedRun, planned_runs};
 /// A plan with everything it refers to loaded and every default applied.
 #[derive(Debug, Clone)]
 pub struct Plan {
-    /// The file it was loaded from.
+    /// The file it was loaded from (absolute), or for a plan loaded from text what its sender
+    /// called it (the client's path, `posted plan`): for messages and the journal.
     pub path: PathBuf,
+    /// The directory relative paths in the plan were resolved against (absolute).
+    pub base_dir: PathBuf,
     /// The plan file as written (paths as written, defaults not applied).
     pub file: PlanFile,
     pub name: String,
@@ -71,7 +74,7 @@ impl Plan {
 
     /// Directory relative paths in the plan are resolved against.
     pub fn base_dir(&self) -> &Path {
-        self.path.parent().unwrap_or(Path::new(""))
+        &self.base_dir
     }
 }
 
@@ -80,14 +83,24 @@ impl Plan {
 /// that file's own problems in the message.
 pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
     let text = read_config(path)?;
-    let file_name = path.display().to_string();
-    let file: PlanFile = parse_toml(&file_name, &text)?;
+    let base = path.parent().unwrap_or(Path::new(""));
+    let mut plan = load_plan_text(&text, &path.display().to_string(), base)?;
+    plan.path = absolute(path);
+    Ok(plan)
+}
+
+/// [`load_plan`] on a plan's text (the daemon gets plans as text from its clients):
+/// `source_name` names it in every message (`file:line:column`), and relative paths in it (rig
+/// config, suspension files, drive files) are resolved against `base_dir`.
+pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<Plan, ConfigError> {
+    let file_name = source_name.to_string();
+    let file: PlanFile = parse_toml(&file_name, text)?;
     let mut issues = Vec::new();
     file.validate("", &mut issues);
     if !issues.is_empty() {
-        return Err(locate_issues(&file_name, &text, &issues));
+        return Err(locate_issues(&file_name, text, &issues));
     }
-    let base = path.parent().unwrap_or(Path::new(""));
+    let base = base_dir;
     let rig_path = base.join(&file.campaign.rig);
     let rig = match Rig::load(&rig_path) {
         Ok(rig) => rig,
@@ -96,7 +109,7 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
                 "campaign.rig",
                 format!("cannot load {}: {e}", rig_path.display()),
             );
-            return Err(locate_issues(&file_name, &text, &[issue]));
+            return Err(locate_issues(&file_name, text, &[issue]));
         }
     };
     let defaults = &rig.config.test_protocol;
@@ -151,11 +164,11 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
         }
     }
 
-    let order = excitation_order(&text, file.excitations.keys().cloned());
+    let order = excitation_order(text, file.excitations.keys().cloned());
     let mut excitations = Vec::new();
     for name in order {
         let mut spec = file.excitations[&name].clone();
-        if !sets_duration(&text, &name) {
+        if !sets_duration(text, &name) {
             set_spec_duration_s(&mut spec, excitation_s);
         }
         let ctx = BuildContext {
@@ -185,12 +198,13 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
         excitations.push(PlanExcitation { name, spec });
     }
     if !issues.is_empty() {
-        return Err(locate_issues(&file_name, &text, &issues));
+        return Err(locate_issues(&file_name, text, &issues));
     }
     let rig_path_abs = absolute(&rig.config_path);
     let dbc_path = absolute(&rig.dbc_path);
     Ok(Plan {
-        path: absolute(path),
+        path: PathBuf::from(source_name),
+        base_dir: absolute(base),
         name: file.campaign.name.clone(),
         description: file.campaign.description.clone(),
         rig: Arc::new(rig.config),

@@ -101,7 +101,17 @@ pub fn start(
     bench: Option<&str>,
     hooks: CrashHooks,
 ) -> Result<Session, SessionError> {
-    let source = load_plan(plan_path)?;
+    start_plan(load_plan(plan_path)?, out_root, clock, bench, hooks)
+}
+
+/// [`start`] with the plan already loaded (the daemon loads it from the text a client sent).
+pub fn start_plan(
+    source: Plan,
+    out_root: &Path,
+    clock: ClockKind,
+    bench: Option<&str>,
+    hooks: CrashHooks,
+) -> Result<Session, SessionError> {
     let bench = bench.map_or_else(|| source.rig.can.interface.clone(), str::to_string);
     let now_ns = wall_now_ns();
     let dir = folder::create_folder(out_root, &source.name, now_ns)?;

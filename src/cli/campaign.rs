@@ -18,12 +18,13 @@ use std::time::Duration;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use tokio::sync::broadcast::error::RecvError;
 
-use crate::campaign::bench::{BenchChoice, BenchExecutor};
+use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
-use crate::campaign::session::{self, SIMULATED_BENCH, Session, SessionError};
+use crate::campaign::launch::{self, state_of};
+use crate::campaign::session::{self, Session, SessionError};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, CampaignStatus, ClockKind, ConfirmMode, ConfirmedBy, Event,
-    FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
+    CampaignControl, CampaignEvent, CampaignStatus, ConfirmedBy, Event, FailureKind, Inspection,
+    Outcome, Phase, StopRequest, inspect,
 };
 
 pub const EXIT_OK: u8 = 0;
@@ -123,7 +124,7 @@ fn run_campaign(args: &RunArgs) -> u8 {
             interface: args.bus.clone(),
         }
     };
-    let clock = clock_of(&bench);
+    let clock = launch::clock_of(&bench);
     let (plan, out, label) = (args.plan.clone(), args.out.clone(), bench.label());
     drive(bench, args.yes, !args.no_report, move || {
         session::start(&plan, &out, clock, label.as_deref(), hooks)
@@ -140,15 +141,7 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
         Ok(i) => i,
         Err(e) => return session_failed(&e),
     };
-    let bench = if inspection.bench == SIMULATED_BENCH {
-        BenchChoice::Simulated {
-            virtual_time: inspection.clock == ClockKind::Virtual,
-        }
-    } else {
-        BenchChoice::Can {
-            interface: Some(inspection.bench.clone()),
-        }
-    };
+    let bench = launch::bench_of(&inspection);
     if args.yes && !matches!(bench, BenchChoice::Simulated { .. }) {
         eprintln!(
             "rigd campaign resume: --yes is for the simulated bench only: {} ran on {}, where a \
@@ -164,13 +157,6 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
     })
 }
 
-fn clock_of(bench: &BenchChoice) -> ClockKind {
-    match bench {
-        BenchChoice::Simulated { virtual_time: true } => ClockKind::Virtual,
-        _ => ClockKind::Wall,
-    }
-}
-
 fn session_failed(e: &SessionError) -> u8 {
     eprintln!("rigd campaign: {e}");
     e.exit_code()
@@ -184,12 +170,7 @@ fn drive(
     report: bool,
     open: impl FnOnce() -> Result<Session, SessionError>,
 ) -> u8 {
-    let virtual_time = clock_of(&bench) == ClockKind::Virtual;
-    let runtime = match tokio::runtime::Builder::new_current_thread()
-        .enable_all()
-        .start_paused(virtual_time)
-        .build()
-    {
+    let runtime = match launch::runtime_for(&bench) {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("rigd campaign: cannot start the async runtime: {e}");
@@ -198,12 +179,6 @@ fn drive(
     };
     let result = runtime.block_on(async {
         let session = open().map_err(|e| session_failed(&e))?;
-        let executor = BenchExecutor::new(session.plan.clone(), &bench);
-        let confirm = match (&bench, yes, session.plan.confirm) {
-            (BenchChoice::Simulated { .. }, true, _) => ConfirmMode::Skip(ConfirmedBy::YesFlag),
-            (BenchChoice::Simulated { .. }, false, false) => ConfirmMode::Skip(ConfirmedBy::Plan),
-            _ => ConfirmMode::Ask,
-        };
         let dir = session.dir.clone();
         header(&session, &bench);
         if matches!(bench, BenchChoice::Can { .. }) && !session.plan.confirm {
@@ -212,15 +187,14 @@ fn drive(
                  only; on the bench each variant change is a hardware swap and is confirmed"
             );
         }
-        let (control, link) = session.control();
         let bar = progress_bar(session.plan.runs().len() as u64);
-        let (runner, start) =
-            crate::campaign::Runner::from_session(session, confirm, executor, link);
+        let prepared = launch::prepare(session, &bench, yes);
+        let control = prepared.control.clone();
         // Subscribed before the runner starts, so that no event (the first prompt) is missed.
         let events = control.subscribe();
         let ui = tokio::spawn(show_progress(control.clone(), events, bar.clone()));
         let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
-        let outcome = runner.run(start).await;
+        let outcome = prepared.run().await;
         signals.abort();
         // The display ends at the runner's last status (`Finished`); it gets a moment to print
         // what is still queued (no time at all in virtual time) if that never comes.
@@ -276,7 +250,7 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
             }
         }
     };
-    if report && matches!(outcome, Outcome::Completed { .. }) {
+    if report && launch::report_due(outcome) {
         return write_report(dir).map_or(EXIT_RUNTIME, |()| code);
     }
     eprintln!("rigd campaign: campaign folder: {}", dir.display());
@@ -286,7 +260,7 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
 /// Writes the report (`rigd report`'s work) and prints what `rigd report` prints.
 fn write_report(dir: &Path) -> Result<(), ()> {
     eprintln!("rigd campaign: campaign folder: {}", dir.display());
-    match crate::report::generate(dir) {
+    match launch::write_report(dir) {
         Ok(summary) => {
             println!("{}", super::report::describe(&summary).trim_end());
             Ok(())
@@ -544,25 +518,6 @@ fn status(args: &StatusArgs) -> u8 {
     };
     println!("{text}");
     EXIT_OK
-}
-
-/// Where the campaign is, from the journal's last line that is not a note.
-fn state_of(i: &Inspection) -> &'static str {
-    let last = i
-        .parsed
-        .entries
-        .iter()
-        .rev()
-        .map(|e| &e.event)
-        .find(|e| !matches!(e, Event::Note { .. } | Event::FileMovedAside { .. }));
-    match last {
-        _ if i.running_elsewhere => "running (another rigd process holds its journal)",
-        _ if i.resumption.pending.is_empty() => "done",
-        Some(Event::StoppedByOperator { .. }) => "stopped by the operator",
-        Some(Event::CampaignStopped { .. }) => "stopped after a failed run",
-        Some(Event::CampaignDone { .. }) => "done, but runs need redoing",
-        _ => "interrupted (killed): resume it",
-    }
 }
 
 fn status_text_of(i: &Inspection) -> String {
