@@ -114,7 +114,10 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                 path: plan.clone(),
                 source,
             })?;
-            let body = serde_json::json!({ "plan": text, "source": plan.display().to_string() });
+            // Named absolutely: the daemon resolves the plan's relative paths against its folder
+            // when it can read it there (docs/api.md).
+            let source = crate::campaign::plan_load::absolute(&plan);
+            let body = serde_json::json!({ "plan": text, "source": source.display().to_string() });
             let started: Started = client
                 .request(
                     Method::POST,

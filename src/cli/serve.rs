@@ -7,6 +7,9 @@ use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
+use crate::campaign::bench::BenchChoice;
+use crate::campaign::hooks::CrashHooks;
+use crate::service::campaigns::{Campaigns, CampaignsSetup};
 use crate::service::logging::{self, LogFormat};
 use crate::service::server::{Listen, serve};
 use crate::service::{Backend, Daemon};
@@ -142,16 +145,28 @@ pub fn run_with(
     }
 }
 
-/// `rigd serve`: checks the rig config, then serves.
+/// `rigd serve`: checks the rig config, then serves with the campaign backend on its bench.
 pub fn run(args: &ServeArgs) -> ExitCode {
     run_with(args, |args| {
         let rig = rig_core::config::Rig::load(&args.config)
             .map_err(|e| ServeSetupError::Config(e.to_string()))?;
         let bench = if args.sim {
-            "simulated".to_string()
+            BenchChoice::Simulated {
+                virtual_time: args.virtual_time,
+            }
         } else {
-            rig.config.can.interface.clone()
+            BenchChoice::Can {
+                interface: Some(rig.config.can.interface.clone()),
+            }
         };
-        Ok(Box::new(crate::service::unwired::Unwired { bench }))
+        let hooks = CrashHooks::from_env().map_err(ServeSetupError::Config)?;
+        let backend = Campaigns::new(CampaignsSetup {
+            rig_config: args.config.clone(),
+            bench,
+            state_dir: args.state_dir.clone(),
+            hooks,
+        })
+        .map_err(|e| ServeSetupError::Config(e.to_string()))?;
+        Ok(Box::new(backend))
     })
 }

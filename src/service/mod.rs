@@ -3,7 +3,7 @@
 //!
 //! - [`api`]: the wire types and [`api::ApiError`] (status codes, `{"error": ...}` bodies).
 //! - [`backend`]: what the daemon needs of the campaign runner, as traits.
-//! - [`unwired`]: the backend used until `rigd::campaign` is wired in (refuses campaigns).
+//! - [`campaigns`]: the backend over `rigd::campaign` that `rigd serve` runs campaigns with.
 //! - [`daemon`]: the daemon's state and what each request does to it.
 //! - [`routes`]: the HTTP routes, strict request parsing, size limits, SSE, bearer tokens.
 //! - [`socket`]: the control socket on disk (stale file, 0660, the `rig` group).
@@ -13,6 +13,7 @@
 
 pub mod api;
 pub mod backend;
+pub mod campaigns;
 pub mod client;
 pub mod daemon;
 pub mod logging;
@@ -20,7 +21,6 @@ pub mod routes;
 pub mod server;
 pub mod socket;
 pub mod systemd;
-pub mod unwired;
 
 pub use api::ApiError;
 pub use backend::{Backend, CampaignHandle, EventSink, StartError};

@@ -1,0 +1,431 @@
+//! The daemon's campaign backend: [`Campaigns`] implements [`Backend`] over `rigd::campaign`, on
+//! the daemon's one bench (the simulated bench in-process with `--sim`, in virtual time with
+//! `--virtual-time`; else the rig config's CAN interface).
+//!
+//! - A posted plan is loaded from its text ([`intake`]: where its relative paths point, and the
+//!   check that it names the daemon's rig config); its campaign folder is created under
+//!   `<state-dir>/campaigns/`.
+//! - Each campaign runs on a thread of its own with its own current-thread tokio runtime, built as
+//!   `rigd campaign run` builds it ([`crate::campaign::launch`]): a virtual-time campaign then
+//!   pauses only its own clock, never the server's, and the test hooks that freeze a campaign
+//!   freeze only that thread.
+//! - The runner's events (journal lines, status snapshots) are forwarded to the daemon's event
+//!   broadcast; the handle maps confirm, pause, resume and abort onto `CampaignControl`; the
+//!   report is written when every run is made, then the outcome is published.
+//! - [`scan`] finds the unfinished campaign to offer for resume.
+//!
+//! Confirmations: a variant change is confirmed by the technician (`rigd confirm`); only a plan's
+//! `confirm = false` on the simulated bench skips it (the daemon has no `--yes`).
+
+pub mod intake;
+pub mod scan;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use tokio::sync::broadcast::error::{RecvError, TryRecvError};
+use tokio::sync::watch;
+
+use crate::campaign::bench::BenchChoice;
+use crate::campaign::hooks::CrashHooks;
+use crate::campaign::journal::JournalError;
+use crate::campaign::session::{self, SIMULATED_BENCH};
+use crate::campaign::{
+    CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, Plan, RunnerError,
+    SessionError, inspect, launch,
+};
+
+use self::intake::{RigIdentity, RigIdentityError, load_posted_plan};
+use self::scan::Scanner;
+use super::api::{ApiEvent, Interrupted, event_kind};
+use super::backend::{Backend, CampaignHandle, EventSink, StartError};
+
+/// Where campaigns live under the state directory.
+pub const CAMPAIGNS_DIR: &str = "campaigns";
+
+/// What the backend is built from.
+#[derive(Debug, Clone)]
+pub struct CampaignsSetup {
+    /// The daemon's rig config (its bench).
+    pub rig_config: PathBuf,
+    /// [`BenchChoice::Simulated`], or [`BenchChoice::Can`] with the rig config's interface.
+    pub bench: BenchChoice,
+    pub state_dir: PathBuf,
+    /// Test-only crash points (`RIGD_TEST_*`), passed to every campaign's journal.
+    pub hooks: CrashHooks,
+}
+
+/// The campaign backend; see the module docs.
+pub struct Campaigns {
+    bench: BenchChoice,
+    /// As journals name it: [`SIMULATED_BENCH`] or the CAN interface.
+    bench_label: String,
+    rig: RigIdentity,
+    campaigns_dir: PathBuf,
+    /// `<rig config dir>/campaigns/`: where a posted plan's relative paths point when its source
+    /// path cannot be read (see [`intake::plan_base_dir`]).
+    fallback_base: PathBuf,
+    hooks: CrashHooks,
+    scanner: Scanner,
+}
+
+impl Campaigns {
+    pub fn new(setup: CampaignsSetup) -> Result<Self, RigIdentityError> {
+        let rig = RigIdentity::of(&setup.rig_config)?;
+        let fallback_base = rig
+            .path
+            .parent()
+            .unwrap_or(Path::new("/"))
+            .join(CAMPAIGNS_DIR);
+        let bench_label = match &setup.bench {
+            BenchChoice::Simulated { .. } => SIMULATED_BENCH.to_string(),
+            BenchChoice::Can { interface } => interface.clone().unwrap_or_default(),
+        };
+        Ok(Self {
+            bench: setup.bench,
+            bench_label,
+            rig,
+            campaigns_dir: setup.state_dir.join(CAMPAIGNS_DIR),
+            fallback_base,
+            hooks: setup.hooks,
+            scanner: Scanner::default(),
+        })
+    }
+
+    /// Why this daemon cannot resume an inspected campaign, if it cannot: it ran on another bench,
+    /// or with another rig config.
+    fn veto(&self, i: &Inspection) -> Option<String> {
+        if i.bench != self.bench_label {
+            return Some(format!(
+                "it ran on the {} bench; this daemon runs the {} bench",
+                i.bench, self.bench_label
+            ));
+        }
+        self.rig
+            .mismatch(&i.plan.rig_path)
+            .map(|why| format!("its frozen rig config differs: {why}"))
+    }
+
+    /// Starts the campaign thread, opens the session on it and waits for that to succeed or fail.
+    fn launch(
+        &self,
+        open: Open,
+        bench: BenchChoice,
+        events: EventSink,
+    ) -> Result<Box<dyn CampaignHandle>, StartError> {
+        let (reply_tx, reply_rx) = std::sync::mpsc::sync_channel(1);
+        let outcome = Arc::new(watch::channel(None).0);
+        let thread = CampaignThread {
+            open,
+            bench,
+            hooks: self.hooks.clone(),
+            campaigns_dir: self.campaigns_dir.clone(),
+            events,
+            outcome: OutcomeGuard(outcome.clone()),
+        };
+        std::thread::Builder::new()
+            .name("rigd-campaign".into())
+            .spawn(move || thread.run(reply_tx))
+            .map_err(|e| StartError::Failed(format!("cannot start a campaign thread: {e}")))?;
+        match reply_rx.recv() {
+            Ok(Ok(opened)) => Ok(Box::new(Running {
+                id: opened
+                    .dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default(),
+                dir: opened.dir,
+                control: opened.control,
+                outcome,
+            })),
+            Ok(Err(e)) => Err(e),
+            Err(_) => Err(StartError::Failed(
+                "the campaign thread ended before the campaign started".into(),
+            )),
+        }
+    }
+}
+
+impl Backend for Campaigns {
+    fn bench(&self) -> String {
+        self.bench_label.clone()
+    }
+
+    fn start(
+        &self,
+        plan_toml: &str,
+        source: &str,
+        events: EventSink,
+    ) -> Result<Box<dyn CampaignHandle>, StartError> {
+        let plan = load_posted_plan(plan_toml, source, &self.fallback_base, &self.rig)
+            .map_err(|e| StartError::Invalid(e.to_string()))?;
+        self.launch(Open::Start(Box::new(plan)), self.bench.clone(), events)
+    }
+
+    fn resume(&self, dir: &Path, events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
+        let inspection = inspect(dir).map_err(session_error)?;
+        if let Some(why) = self.veto(&inspection) {
+            return Err(StartError::Refused(format!(
+                "{}: cannot be resumed here: {why}",
+                dir.display()
+            )));
+        }
+        // The journal's bench and clock: a campaign resumes on the clock it started with.
+        let bench = launch::bench_of(&inspection);
+        self.launch(Open::Resume(dir.to_path_buf()), bench, events)
+    }
+
+    fn find_interrupted(&self) -> Result<Option<Interrupted>, String> {
+        self.scanner
+            .find(&self.campaigns_dir, &|i: &Inspection| self.veto(i))
+    }
+}
+
+/// What the campaign thread opens.
+enum Open {
+    Start(Box<Plan>),
+    Resume(PathBuf),
+}
+
+/// What the campaign thread hands back once its session is open.
+struct Opened {
+    dir: PathBuf,
+    control: CampaignControl,
+}
+
+type Reply = std::sync::mpsc::SyncSender<Result<Opened, StartError>>;
+
+/// Everything a campaign thread needs.
+struct CampaignThread {
+    open: Open,
+    bench: BenchChoice,
+    hooks: CrashHooks,
+    campaigns_dir: PathBuf,
+    events: EventSink,
+    outcome: OutcomeGuard,
+}
+
+impl CampaignThread {
+    fn run(self, reply: Reply) {
+        let runtime = match launch::runtime_for(&self.bench) {
+            Ok(rt) => rt,
+            Err(e) => {
+                let _ = reply.send(Err(StartError::Failed(format!(
+                    "cannot start the campaign's async runtime: {e}"
+                ))));
+                return;
+            }
+        };
+        let CampaignThread {
+            open,
+            bench,
+            hooks,
+            campaigns_dir,
+            events,
+            outcome,
+        } = self;
+        let ended = runtime.block_on(drive(open, bench, hooks, campaigns_dir, events, reply));
+        if let Some(value) = ended {
+            outcome.set(value);
+        }
+    }
+}
+
+/// Opens the session (inside the runtime: the virtual clock reads it), replies, runs the campaign
+/// forwarding its events, writes the report if every run is made; returns the outcome, or `None`
+/// if the campaign never started.
+async fn drive(
+    open: Open,
+    bench: BenchChoice,
+    hooks: CrashHooks,
+    campaigns_dir: PathBuf,
+    events: EventSink,
+    reply: Reply,
+) -> Option<serde_json::Value> {
+    let opened = match open {
+        Open::Start(plan) => session::start_plan(
+            *plan,
+            &campaigns_dir,
+            launch::clock_of(&bench),
+            bench.label().as_deref(),
+            hooks,
+        ),
+        Open::Resume(dir) => session::resume_session(&dir, hooks),
+    };
+    let session = match opened {
+        Ok(s) => s,
+        Err(e) => {
+            let _ = reply.send(Err(session_error(e)));
+            return None;
+        }
+    };
+    let dir = session.dir.clone();
+    let prepared = launch::prepare(session, &bench, false);
+    let control = prepared.control.clone();
+    // Subscribed before the runner starts, so that the first prompt is not missed.
+    let mut rx = control.subscribe();
+    let _ = reply.send(Ok(Opened {
+        dir: dir.clone(),
+        control: control.clone(),
+    }));
+    let running = prepared.run();
+    tokio::pin!(running);
+    let result = loop {
+        tokio::select! {
+            result = &mut running => break result,
+            received = rx.recv() => match received {
+                Ok(event) => forward(&events, event),
+                Err(RecvError::Lagged(n)) => lagged(&events, n),
+                Err(RecvError::Closed) => break running.await,
+            },
+        }
+    };
+    // What the runner said last (its final status) is still queued.
+    loop {
+        match rx.try_recv() {
+            Ok(event) => forward(&events, event),
+            Err(TryRecvError::Lagged(n)) => lagged(&events, n),
+            Err(_) => break,
+        }
+    }
+    Some(conclude(&dir, result))
+}
+
+fn forward(events: &EventSink, event: CampaignEvent) {
+    let (kind, data) = match event {
+        CampaignEvent::Journal(entry) => (event_kind::JOURNAL, serde_json::to_value(entry)),
+        CampaignEvent::Status(status) => (event_kind::STATUS, serde_json::to_value(status)),
+    };
+    // No subscriber is not an error.
+    let _ = events.send(ApiEvent {
+        kind,
+        data: data.unwrap_or_default(),
+    });
+}
+
+fn lagged(events: &EventSink, missed: u64) {
+    let _ = events.send(ApiEvent {
+        kind: event_kind::LAGGED,
+        data: serde_json::json!({ "missed": missed }),
+    });
+}
+
+/// The outcome as JSON (`result` says which), after writing the report when it is due.
+fn conclude(dir: &Path, result: Result<Outcome, RunnerError>) -> serde_json::Value {
+    let outcome = match result {
+        Ok(o) => o,
+        Err(e) => {
+            tracing::error!(dir = %dir.display(), "campaign runner failed: {e}");
+            return serde_json::json!({ "result": "error", "error": e.to_string() });
+        }
+    };
+    let mut value = match &outcome {
+        Outcome::Completed { completed, skipped } => serde_json::json!({
+            "result": "completed", "completed": completed, "skipped": skipped,
+        }),
+        Outcome::StoppedByOperator { immediate } => serde_json::json!({
+            "result": "stopped_by_operator", "immediate": immediate,
+        }),
+        Outcome::StoppedOnFailure { run, reason, kind } => serde_json::json!({
+            "result": "stopped_on_failure", "run": run, "reason": reason,
+            "kind": match kind {
+                FailureKind::BadInput => "bad_input",
+                FailureKind::Runtime => "runtime",
+                FailureKind::Stopped => "stopped",
+            },
+        }),
+    };
+    if launch::report_due(&outcome) {
+        value["report"] = match launch::write_report(dir) {
+            Ok(summary) => serde_json::json!({ "html": summary.html, "dir": summary.report_dir }),
+            Err(e) => {
+                tracing::error!(dir = %dir.display(), "the campaign is complete but its report failed: {e}");
+                serde_json::json!({ "error": e.to_string() })
+            }
+        };
+    }
+    value
+}
+
+/// A session error as the API answers it: a folder another process runs is a conflict, a file
+/// system failure is the daemon's, anything else is the plan's or the folder's content.
+fn session_error(e: SessionError) -> StartError {
+    match e {
+        SessionError::Journal(JournalError::Locked { .. }) => StartError::Refused(e.to_string()),
+        SessionError::Folder(_) | SessionError::Journal(_) => StartError::Failed(e.to_string()),
+        _ => StartError::Invalid(e.to_string()),
+    }
+}
+
+/// The outcome's sender; if the thread ends without an outcome (a panic), it says so, so that the
+/// daemon never waits for ever on a campaign that is gone.
+struct OutcomeGuard(Arc<watch::Sender<Option<serde_json::Value>>>);
+
+impl OutcomeGuard {
+    fn set(&self, value: serde_json::Value) {
+        self.0.send_replace(Some(value));
+    }
+}
+
+impl Drop for OutcomeGuard {
+    fn drop(&mut self) {
+        if self.0.borrow().is_none() {
+            self.0.send_replace(Some(serde_json::json!({
+                "result": "error",
+                "error": "the campaign thread ended without an outcome (see the daemon's log)",
+            })));
+        }
+    }
+}
+
+/// The handle on a campaign this daemon runs.
+struct Running {
+    id: String,
+    dir: PathBuf,
+    control: CampaignControl,
+    outcome: Arc<watch::Sender<Option<serde_json::Value>>>,
+}
+
+impl CampaignHandle for Running {
+    fn id(&self) -> String {
+        self.id.clone()
+    }
+
+    fn dir(&self) -> PathBuf {
+        self.dir.clone()
+    }
+
+    fn status(&self) -> serde_json::Value {
+        serde_json::to_value(self.control.status()).unwrap_or_default()
+    }
+
+    fn confirm(&self, variant: Option<&str>) -> Result<String, String> {
+        let variant = match variant {
+            Some(v) => v.to_string(),
+            None => match self.control.status().phase {
+                Phase::AwaitingConfirmation { variant, .. } => variant,
+                _ => return Err("the campaign is not waiting for a variant to be confirmed".into()),
+            },
+        };
+        self.control
+            .confirm(&variant)
+            .map(|()| variant)
+            .map_err(|e| e.to_string())
+    }
+
+    fn pause(&self) {
+        self.control.pause();
+    }
+
+    fn resume(&self) {
+        self.control.resume();
+    }
+
+    fn abort(&self) {
+        self.control.abort();
+    }
+
+    fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>> {
+        self.outcome.subscribe()
+    }
+}

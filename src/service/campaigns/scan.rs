@@ -1,0 +1,177 @@
+//! Finding the unfinished campaign in the state directory, for `GET /status` (offered for resume)
+//! and for `POST /campaigns` (refused over it): every folder under `<state-dir>/campaigns/` with a
+//! journal is inspected (`rigd::campaign::inspect`, which changes nothing), and the most recently
+//! written unfinished one is chosen, a resumable one before one that cannot be resumed.
+//!
+//! Inspecting reads and checksums a campaign's inputs and recordings, and the status is asked for
+//! every couple of seconds: each folder's findings are kept until its journal or frozen plan
+//! changes on disk. Whether another process holds a journal's lock is looked at every time, since
+//! a killed process releases it without writing anything.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::SystemTime;
+
+use crate::campaign::folder::{JOURNAL_FILE, PLAN_FILE};
+use crate::campaign::journal::held_elsewhere;
+use crate::campaign::launch::state_of;
+use crate::campaign::{Inspection, inspect};
+
+use super::super::api::Interrupted;
+
+/// What a campaign folder says, as far as resuming goes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Finding {
+    pub id: String,
+    pub dir: PathBuf,
+    /// `None`: every run is made; nothing to resume.
+    pub unfinished: Option<Unfinished>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct Unfinished {
+    pub completed_runs: u32,
+    pub total_runs: u32,
+    /// What a resume would do.
+    pub detail: String,
+    /// Why it cannot be resumed here, if it cannot (read without the journal lock's state).
+    pub blocked: Option<String>,
+}
+
+/// Decides whether an inspected campaign can be resumed by this daemon: `Some(why not)`.
+pub type Veto<'a> = &'a (dyn Fn(&Inspection) -> Option<String> + Sync);
+
+/// Inspects `dir` (see the module docs); `veto` adds this daemon's own conditions (its bench,
+/// its rig config).
+pub fn examine(dir: &Path, veto: Veto<'_>) -> Finding {
+    let id = folder_id(dir);
+    let unfinished = match inspect(dir) {
+        Err(e) => Some(Unfinished {
+            completed_runs: 0,
+            total_runs: 0,
+            detail: String::new(),
+            blocked: Some(format!("it cannot be read: {e}")),
+        }),
+        Ok(i) if i.resumption.pending.is_empty() => None,
+        Ok(i) => Some(Unfinished {
+            completed_runs: i.resumption.completed.len() as u32,
+            total_runs: i.plan.runs().len() as u32,
+            detail: describe(&i),
+            blocked: veto(&i),
+        }),
+    };
+    Finding {
+        id,
+        dir: dir.to_path_buf(),
+        unfinished,
+    }
+}
+
+/// `stopped by the operator: 2 of 4 runs done, 0 skipped, 2 to make; next optimized/step/run-01`.
+pub fn describe(i: &Inspection) -> String {
+    let r = &i.resumption;
+    let runs = i.plan.runs();
+    let mut text = format!(
+        "{}: {} of {} runs done, {} skipped, {} to make",
+        state_of(i),
+        r.completed.len(),
+        runs.len(),
+        r.skipped.len(),
+        r.pending.len()
+    );
+    if let Some(run) = r.pending.first().and_then(|&k| runs.get(k as usize)) {
+        text.push_str(&format!("; next {}", run.id));
+    }
+    if !r.moves.is_empty() {
+        text.push_str(&format!(
+            "; {} file(s) of an interrupted run are moved aside first",
+            r.moves.len()
+        ));
+    }
+    text
+}
+
+fn folder_id(dir: &Path) -> String {
+    dir.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| dir.display().to_string())
+}
+
+/// When a folder was last changed, as far as its findings go.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Stamp {
+    journal_len: u64,
+    journal_modified: Option<SystemTime>,
+    plan_modified: Option<SystemTime>,
+}
+
+fn stamp(dir: &Path) -> Option<Stamp> {
+    let journal = std::fs::metadata(dir.join(JOURNAL_FILE)).ok()?;
+    Some(Stamp {
+        journal_len: journal.len(),
+        journal_modified: journal.modified().ok(),
+        plan_modified: std::fs::metadata(dir.join(PLAN_FILE))
+            .and_then(|m| m.modified())
+            .ok(),
+    })
+}
+
+/// The findings of every campaign folder, kept until the folder changes.
+#[derive(Debug, Default)]
+pub struct Scanner {
+    seen: Mutex<BTreeMap<PathBuf, (Stamp, Finding)>>,
+}
+
+impl Scanner {
+    /// The unfinished campaign to offer under `root`, if any (see the module docs).
+    pub fn find(&self, root: &Path, veto: Veto<'_>) -> Result<Option<Interrupted>, String> {
+        let entries = match std::fs::read_dir(root) {
+            Ok(e) => e,
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+            Err(e) => return Err(format!("{}: cannot list: {e}", root.display())),
+        };
+        let mut seen = self.seen.lock().unwrap_or_else(|p| p.into_inner());
+        let mut kept = BTreeMap::new();
+        // (resumable, last written, name): the largest wins.
+        let mut best: Option<((bool, Option<SystemTime>, String), Interrupted)> = None;
+        for entry in entries.flatten() {
+            let dir = entry.path();
+            let Some(stamp) = stamp(&dir) else { continue };
+            let finding = match seen.remove(&dir) {
+                Some((s, f)) if s == stamp => f,
+                _ => examine(&dir, veto),
+            };
+            if let Some(u) = &finding.unfinished {
+                let blocked = if held_elsewhere(&dir.join(JOURNAL_FILE)) {
+                    Some("another rigd process runs it now (it holds its journal's lock)".into())
+                } else {
+                    u.blocked.clone()
+                };
+                let interrupted = Interrupted {
+                    id: finding.id.clone(),
+                    dir: dir.clone(),
+                    resumable: blocked.is_none(),
+                    completed_runs: u.completed_runs,
+                    total_runs: u.total_runs,
+                    detail: match blocked {
+                        None => u.detail.clone(),
+                        Some(why) if u.detail.is_empty() => format!("cannot be resumed: {why}"),
+                        Some(why) => format!("{}; cannot be resumed: {why}", u.detail),
+                    },
+                };
+                let key = (
+                    interrupted.resumable,
+                    stamp.journal_modified,
+                    finding.id.clone(),
+                );
+                if best.as_ref().is_none_or(|(k, _)| key > *k) {
+                    best = Some((key, interrupted));
+                }
+            }
+            kept.insert(dir, (stamp, finding));
+        }
+        *seen = kept;
+        Ok(best.map(|(_, i)| i))
+    }
+}
