@@ -1,0 +1,500 @@
+//! The daemon running real campaigns: the `rigd serve --sim --virtual-time` binary on a temporary
+//! socket and state directory, driven through the `rigd` client binary (start, watch, confirm,
+//! pause, resume, abort, status) over a small plan (2 variants x 1 excitation x 2 repeats, 1 s
+//! steps, 2 s rests; relative paths into the repository's rig-configs). Also: a daemon SIGKILLed
+//! mid-run (at a known point, through the test hook `RIGD_TEST_FREEZE_AFTER_EVENT`) and restarted
+//! on the same state directory offers the campaign for resume and completes it without losing or
+//! redoing a completed run; plans with errors get 422s naming file:line and field, and the daemon
+//! keeps running.
+
+use std::io::{BufRead, BufReader};
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::sync::mpsc;
+use std::time::{Duration, Instant};
+
+use rigd::campaign::folder::sha256_file;
+use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER};
+use rigd::campaign::journal::{self, Event};
+use serde_json::Value;
+
+const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+
+fn repo() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn config() -> PathBuf {
+    repo().join("rig-configs/3wpg-3000.toml")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("rigd-svc-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `to` written relative to the directory `from` (both absolute).
+fn relative(from: &Path, to: &Path) -> PathBuf {
+    let up = from.components().count() - 1;
+    let mut rel = PathBuf::new();
+    for _ in 0..up {
+        rel.push("..");
+    }
+    rel.join(to.strip_prefix("/").unwrap())
+}
+
+/// The small plan in `dir`, its paths relative to `dir`.
+fn write_plan(dir: &Path, confirm: bool) -> PathBuf {
+    let c = relative(dir, &repo().join("rig-configs"));
+    let text = format!(
+        r#"[campaign]
+name = "svc"
+rig = "{c}/3wpg-3000.toml"
+repeats = 2
+rest_s = 2.0
+excitation_s = 1.0
+confirm = {confirm}
+on_failure = "stop"
+seed = 7
+
+[[variants]]
+name = "original"
+suspension = "{c}/suspensions/original.toml"
+
+[[variants]]
+name = "optimized"
+suspension = "{c}/suspensions/optimized.toml"
+
+[excitations.step]
+kind = "step"
+height_m = 0.05
+start_s = 0.2
+rise_time_s = 0.1
+"#,
+        c = c.display()
+    );
+    let path = dir.join("svc.toml");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+const RUNS: [&str; 4] = [
+    "original/step/run-01",
+    "original/step/run-02",
+    "optimized/step/run-01",
+    "optimized/step/run-02",
+];
+
+/// A `rigd serve` process; killed when dropped.
+struct Served {
+    child: Child,
+    socket: PathBuf,
+    state: PathBuf,
+    stderr: mpsc::Receiver<String>,
+}
+
+impl Served {
+    fn start(dir: &Path, env: &[(&str, &str)]) -> Self {
+        let (socket, state) = (dir.join("rigd.sock"), dir.join("state"));
+        let mut cmd = Command::new(RIGD);
+        cmd.args(["serve", "--sim", "--virtual-time", "--config"])
+            .arg(config())
+            .arg("--state-dir")
+            .arg(&state)
+            .arg("--socket")
+            .arg(&socket)
+            .env_remove("NOTIFY_SOCKET")
+            .env_remove(FREEZE_AFTER_EVENT)
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped());
+        for (k, v) in env {
+            cmd.env(k, v);
+        }
+        let mut child = cmd.spawn().unwrap();
+        let (tx, stderr) = mpsc::channel();
+        let pipe = child.stderr.take().unwrap();
+        std::thread::spawn(move || {
+            for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+                if tx.send(line).is_err() {
+                    return;
+                }
+            }
+        });
+        let served = Self {
+            child,
+            socket,
+            state,
+            stderr,
+        };
+        let end = Instant::now() + Duration::from_secs(30);
+        while !served.client(&["status"]).status.success() {
+            assert!(Instant::now() < end, "the daemon does not answer");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        served
+    }
+
+    fn client(&self, args: &[&str]) -> Output {
+        Command::new(RIGD)
+            .args(args)
+            .arg("--socket")
+            .arg(&self.socket)
+            .stdin(Stdio::null())
+            .output()
+            .unwrap()
+    }
+
+    /// A client verb that must succeed; its stdout.
+    fn ok(&self, args: &[&str]) -> String {
+        let out = self.client(args);
+        assert!(
+            out.status.success(),
+            "rigd {args:?}: {}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        String::from_utf8_lossy(&out.stdout).into_owned()
+    }
+
+    fn status(&self) -> Value {
+        serde_json::from_str(&self.ok(&["status", "--json"])).unwrap()
+    }
+
+    /// Polls the status until `pred` holds.
+    fn wait_for(&self, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
+        let end = Instant::now() + Duration::from_secs(120);
+        loop {
+            let s = self.status();
+            if pred(&s) {
+                return s;
+            }
+            assert!(Instant::now() < end, "timed out waiting for {what}: {s:#}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn wait_awaiting(&self, variant: &str, completed: u64) -> Value {
+        self.wait_for(&format!("waiting for `{variant}`"), |s| {
+            let c = &s["campaign"]["status"];
+            c["phase"]["phase"] == "awaiting_confirmation"
+                && c["phase"]["variant"] == variant
+                && c["completed"] == completed
+        })
+    }
+
+    fn wait_ended(&self) -> Value {
+        self.wait_for("the campaign to end", |s| s["campaign"]["active"] == false)
+    }
+
+    /// Waits for a line on the daemon's stderr containing `marker`.
+    fn wait_stderr(&self, marker: &str) -> String {
+        let end = Instant::now() + Duration::from_secs(120);
+        loop {
+            let left = end.saturating_duration_since(Instant::now());
+            match self.stderr.recv_timeout(left) {
+                Ok(line) if line.contains(marker) => return line,
+                Ok(_) => {}
+                Err(e) => panic!("no `{marker}` on the daemon's stderr: {e}"),
+            }
+        }
+    }
+
+    /// SIGTERM, then the exit code.
+    fn terminate(mut self) -> Option<i32> {
+        let ok = Command::new("kill")
+            .args(["-TERM", &self.child.id().to_string()])
+            .status()
+            .unwrap();
+        assert!(ok.success());
+        let end = Instant::now() + Duration::from_secs(60);
+        loop {
+            if let Some(s) = self.child.try_wait().unwrap() {
+                return s.code();
+            }
+            assert!(Instant::now() < end, "rigd serve did not stop on SIGTERM");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+    }
+}
+
+impl Drop for Served {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn events(dir: &Path) -> Vec<Event> {
+    journal::read(&dir.join("journal.jsonl"))
+        .unwrap()
+        .entries
+        .into_iter()
+        .map(|e| e.event)
+        .collect()
+}
+
+fn runs_done(dir: &Path) -> Vec<(String, String)> {
+    events(dir)
+        .into_iter()
+        .filter_map(|e| match e {
+            Event::RunDone { run, sha256, .. } => Some((run, sha256)),
+            _ => None,
+        })
+        .collect()
+}
+
+fn campaign_dir(status: &Value) -> PathBuf {
+    PathBuf::from(status["campaign"]["dir"].as_str().unwrap())
+}
+
+#[test]
+fn a_campaign_driven_through_the_client() {
+    let dir = scratch("drive");
+    let plan = write_plan(&dir, true);
+    let served = Served::start(&dir, &[]);
+    let plan_arg = plan.to_str().unwrap();
+
+    let started = served.ok(&["start", plan_arg]);
+    assert!(started.starts_with("campaign svc-"), "{started}");
+    let status = served.wait_awaiting("original", 0);
+    let campaign = campaign_dir(&status);
+    assert!(campaign.starts_with(served.state.join("campaigns")));
+    assert!(campaign.join("plan.toml").is_file());
+
+    // A watcher follows it to the end.
+    let watch = Command::new(RIGD)
+        .args(["watch", "--socket"])
+        .arg(&served.socket)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+
+    // One at a time.
+    let second = served.client(&["start", plan_arg]);
+    assert_eq!(second.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&second.stderr).contains("409"));
+
+    // A pause asked for now takes effect at the end of the next run.
+    assert!(served.ok(&["pause"]).contains("pauses at the end of the current run"));
+    assert!(served.ok(&["confirm"]).contains("variant original confirmed"));
+    let paused = served.wait_for("the pause", |s| {
+        s["campaign"]["status"]["phase"]["phase"] == "paused"
+    });
+    assert_eq!(paused["campaign"]["status"]["completed"], 1);
+    assert!(served.ok(&["status"]).contains("phase: paused"));
+    assert!(served.ok(&["resume"]).contains("resumed"));
+
+    // The second run of `original`, after its rest; then the variant change waits again.
+    served.wait_awaiting("optimized", 2);
+    let wrong = served.client(&["confirm", "original"]);
+    assert_eq!(wrong.status.code(), Some(1), "a 409");
+    assert!(String::from_utf8_lossy(&wrong.stderr).contains("optimized"));
+    served.ok(&["confirm", "optimized"]);
+    assert!(served.ok(&["abort"]).contains("stopping the current run safely now"));
+    let ended = served.wait_ended();
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"], "stopped_by_operator",
+        "{ended:#}"
+    );
+
+    let out = watch.wait_with_output().unwrap();
+    let watched = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{watched}");
+    for line in [
+        "variant_confirmed",
+        "run_done",
+        "rest_started",
+        "operator",
+        "stopped_by_operator",
+        "campaign ended",
+    ] {
+        assert!(watched.contains(line), "no `{line}` in the watch:\n{watched}");
+    }
+
+    // The journal: the operator's actions, the two runs done, the safe stop.
+    let evs = events(&campaign);
+    let operator: Vec<String> = evs
+        .iter()
+        .filter_map(|e| match e {
+            Event::Operator { action } => Some(format!("{action:?}")),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(operator, ["Pause", "Resume", "Abort"], "{evs:?}");
+    assert!(matches!(evs.last(), Some(Event::StoppedByOperator { .. })));
+    let done = runs_done(&campaign);
+    assert_eq!(done[..2].iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), &RUNS[..2]);
+
+    // Stopped, it is offered for resume, and nothing new starts over it.
+    let status = served.status();
+    let interrupted = &status["interrupted"];
+    assert_eq!(interrupted["resumable"], true, "{status:#}");
+    assert_eq!(interrupted["total_runs"], 4);
+    assert_eq!(interrupted["completed_runs"], done.len() as u64);
+    assert!(served.ok(&["status"]).contains("resumable with `rigd resume`"));
+    let over = served.client(&["start", plan_arg]);
+    assert_eq!(over.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&over.stderr).contains("resume it"));
+
+    // Resumed, it completes and writes its report.
+    assert!(served.ok(&["resume"]).contains("resumed from its journal"));
+    // A new process confirms the variant of its first run again: the technician checks the bench.
+    served.wait_awaiting("optimized", done.len() as u64);
+    served.ok(&["confirm", "optimized"]);
+    let ended = served.wait_for("the resumed campaign to end", |s| {
+        s["campaign"]["active"] == false
+    });
+    assert_eq!(ended["campaign"]["outcome"]["result"], "completed", "{ended:#}");
+    assert!(campaign.join("report/report.html").is_file());
+    let done = runs_done(&campaign);
+    assert_eq!(done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), RUNS);
+    assert_eq!(served.status()["interrupted"], Value::Null);
+
+    assert_eq!(served.terminate(), Some(0));
+}
+
+#[test]
+fn a_killed_daemon_resumes_its_campaign_without_losing_a_run() {
+    let dir = scratch("kill");
+    let plan = write_plan(&dir, false);
+    // Journal lines: 1 campaign_started, 2 variant_confirmed, 3 run_started, 4 run_done,
+    // 5 rest_started, 6 run_started, 7 run_done, 8 variant_confirmed, 9 run_started: frozen half
+    // a second (campaign clock) into the third run, then SIGKILLed.
+    let served = Served::start(&dir, &[(FREEZE_AFTER_EVENT, "9+0.5")]);
+    served.ok(&["start", plan.to_str().unwrap()]);
+    let frozen = served.wait_stderr(FROZEN_MARKER);
+    assert!(frozen.contains("after journal event 9"), "{frozen}");
+    let campaign = campaign_dir(&served.status());
+    drop(served); // SIGKILL
+
+    let before = runs_done(&campaign);
+    assert_eq!(
+        before.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(),
+        &RUNS[..2]
+    );
+    let kept: Vec<String> = RUNS[..2]
+        .iter()
+        .map(|r| sha256_file(&campaign.join(format!("runs/{r}.mcap"))).unwrap())
+        .collect();
+    assert_eq!(kept, before.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
+    assert!(matches!(events(&campaign).last(), Some(Event::RunStarted { .. })));
+
+    // Restarted on the same state directory: it offers the campaign, and resumes it on request.
+    let served = Served::start(&dir, &[]);
+    let status = served.status();
+    assert_eq!(status["campaign"], Value::Null);
+    let interrupted = &status["interrupted"];
+    assert_eq!(interrupted["resumable"], true, "{status:#}");
+    assert_eq!(interrupted["completed_runs"], 2);
+    assert_eq!(interrupted["total_runs"], 4);
+    assert_eq!(PathBuf::from(interrupted["dir"].as_str().unwrap()), campaign);
+    assert!(
+        interrupted["detail"]
+            .as_str()
+            .unwrap()
+            .contains("next optimized/step/run-01"),
+        "{status:#}"
+    );
+    let text = served.ok(&["status"]);
+    assert!(text.contains("(2/4 runs done), resumable"), "{text}");
+    assert!(served.ok(&["resume"]).contains("resumed from its journal"));
+    let ended = served.wait_ended();
+    assert_eq!(ended["campaign"]["outcome"]["result"], "completed", "{ended:#}");
+
+    // Every run done exactly once; the two made before the kill untouched; the interrupted one
+    // redone, what it left moved aside.
+    let done = runs_done(&campaign);
+    assert_eq!(done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), RUNS);
+    for (k, run) in RUNS[..2].iter().enumerate() {
+        assert_eq!(
+            sha256_file(&campaign.join(format!("runs/{run}.mcap"))).unwrap(),
+            kept[k]
+        );
+    }
+    let aside: Vec<String> = std::fs::read_dir(campaign.join("runs/optimized/step"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("interrupted"))
+        .collect();
+    assert_eq!(aside.len(), 1, "{aside:?}");
+    assert!(campaign.join("report/report.html").is_file());
+    assert_eq!(served.terminate(), Some(0));
+}
+
+#[test]
+fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
+    let dir = scratch("bad");
+    let served = Served::start(&dir, &[]);
+
+    // An error in the plan: 422 with file:line:column and the field.
+    let plan = write_plan(&dir, true);
+    let text = std::fs::read_to_string(&plan)
+        .unwrap()
+        .replace("repeats = 2", "repeats = 0");
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, text).unwrap();
+    let out = served.client(&["start", bad.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("422"), "{err}");
+    assert!(err.contains(&format!("{}:4:", bad.display())), "{err}");
+    assert!(err.contains("campaign.repeats"), "{err}");
+
+    // A rig config that is not the daemon's (a copy with one comment more): refused at
+    // `campaign.rig`; an identical copy is fine.
+    let rigs = dir.join("rigs");
+    std::fs::create_dir_all(&rigs).unwrap();
+    std::fs::copy(repo().join("rig-configs/3wpg-3000.dbc"), rigs.join("3wpg-3000.dbc")).unwrap();
+    let rig_text = std::fs::read_to_string(config()).unwrap();
+    std::fs::write(rigs.join("edited.toml"), format!("# edited\n{rig_text}")).unwrap();
+    let plan_text = std::fs::read_to_string(&plan).unwrap();
+    let rig_line = plan_text.lines().find(|l| l.starts_with("rig = ")).unwrap();
+    let other = dir.join("other-rig.toml");
+    std::fs::write(
+        &other,
+        plan_text.replace(rig_line, "rig = \"rigs/edited.toml\""),
+    )
+    .unwrap();
+    let out = served.client(&["start", other.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains(&format!("{}:3:", other.display())), "{err}");
+    assert!(err.contains("campaign.rig"), "{err}");
+    assert!(err.contains("not this daemon's rig config"), "{err}");
+
+    // Still answering, nothing started.
+    let status = served.status();
+    assert_eq!(status["campaign"], Value::Null);
+    assert_eq!(status["interrupted"], Value::Null);
+
+    // Posted without a path the daemon can read (curl, a sandboxed daemon), relative paths are
+    // the rig config folder's `campaigns/`: the repository's paper protocol works as it is.
+    let paper = std::fs::read(repo().join("rig-configs/campaigns/paper-protocol.toml")).unwrap();
+    let curl = Command::new("curl")
+        .args(["-s", "-o", "-", "-w", "\n%{http_code}", "--unix-socket"])
+        .arg(&served.socket)
+        .args(["-H", "Content-Type: application/toml", "--data-binary", "@-"])
+        .arg("http://rigd/campaigns")
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .and_then(|mut c| {
+            use std::io::Write;
+            c.stdin.take().unwrap().write_all(&paper)?;
+            c.wait_with_output()
+        });
+    if let Ok(out) = curl {
+        let answer = String::from_utf8_lossy(&out.stdout);
+        assert!(answer.ends_with("201"), "{answer}");
+        served.wait_awaiting("original", 0);
+        served.ok(&["abort"]);
+        let ended = served.wait_ended();
+        assert_eq!(ended["campaign"]["outcome"]["result"], "stopped_by_operator");
+    }
+    assert_eq!(served.terminate(), Some(0));
+}
