@@ -280,8 +280,16 @@ fn a_campaign_driven_through_the_client() {
     assert!(String::from_utf8_lossy(&second.stderr).contains("409"));
 
     // A pause asked for now takes effect at the end of the next run.
-    assert!(served.ok(&["pause"]).contains("pauses at the end of the current run"));
-    assert!(served.ok(&["confirm"]).contains("variant original confirmed"));
+    assert!(
+        served
+            .ok(&["pause"])
+            .contains("pauses at the end of the current run")
+    );
+    assert!(
+        served
+            .ok(&["confirm"])
+            .contains("variant original confirmed")
+    );
     let paused = served.wait_for("the pause", |s| {
         s["campaign"]["status"]["phase"]["phase"] == "paused"
     });
@@ -295,7 +303,11 @@ fn a_campaign_driven_through_the_client() {
     assert_eq!(wrong.status.code(), Some(1), "a 409");
     assert!(String::from_utf8_lossy(&wrong.stderr).contains("optimized"));
     served.ok(&["confirm", "optimized"]);
-    assert!(served.ok(&["abort"]).contains("stopping the current run safely now"));
+    assert!(
+        served
+            .ok(&["abort"])
+            .contains("stopping the current run safely now")
+    );
     let ended = served.wait_ended();
     assert_eq!(
         ended["campaign"]["outcome"]["result"], "stopped_by_operator",
@@ -313,7 +325,10 @@ fn a_campaign_driven_through_the_client() {
         "stopped_by_operator",
         "campaign ended",
     ] {
-        assert!(watched.contains(line), "no `{line}` in the watch:\n{watched}");
+        assert!(
+            watched.contains(line),
+            "no `{line}` in the watch:\n{watched}"
+        );
     }
 
     // The journal: the operator's actions, the two runs done, the safe stop.
@@ -328,7 +343,13 @@ fn a_campaign_driven_through_the_client() {
     assert_eq!(operator, ["Pause", "Resume", "Abort"], "{evs:?}");
     assert!(matches!(evs.last(), Some(Event::StoppedByOperator { .. })));
     let done = runs_done(&campaign);
-    assert_eq!(done[..2].iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), &RUNS[..2]);
+    assert_eq!(
+        done[..2]
+            .iter()
+            .map(|(r, _)| r.as_str())
+            .collect::<Vec<_>>(),
+        &RUNS[..2]
+    );
 
     // Stopped, it is offered for resume, and nothing new starts over it.
     let status = served.status();
@@ -336,7 +357,11 @@ fn a_campaign_driven_through_the_client() {
     assert_eq!(interrupted["resumable"], true, "{status:#}");
     assert_eq!(interrupted["total_runs"], 4);
     assert_eq!(interrupted["completed_runs"], done.len() as u64);
-    assert!(served.ok(&["status"]).contains("resumable with `rigd resume`"));
+    assert!(
+        served
+            .ok(&["status"])
+            .contains("resumable with `rigd resume`")
+    );
     let over = served.client(&["start", plan_arg]);
     assert_eq!(over.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&over.stderr).contains("resume it"));
@@ -349,10 +374,16 @@ fn a_campaign_driven_through_the_client() {
     let ended = served.wait_for("the resumed campaign to end", |s| {
         s["campaign"]["active"] == false
     });
-    assert_eq!(ended["campaign"]["outcome"]["result"], "completed", "{ended:#}");
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"], "completed",
+        "{ended:#}"
+    );
     assert!(campaign.join("report/report.html").is_file());
     let done = runs_done(&campaign);
-    assert_eq!(done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), RUNS);
+    assert_eq!(
+        done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(),
+        RUNS
+    );
     assert_eq!(served.status()["interrupted"], Value::Null);
 
     assert_eq!(served.terminate(), Some(0));
@@ -381,8 +412,14 @@ fn a_killed_daemon_resumes_its_campaign_without_losing_a_run() {
         .iter()
         .map(|r| sha256_file(&campaign.join(format!("runs/{r}.mcap"))).unwrap())
         .collect();
-    assert_eq!(kept, before.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>());
-    assert!(matches!(events(&campaign).last(), Some(Event::RunStarted { .. })));
+    assert_eq!(
+        kept,
+        before.iter().map(|(_, s)| s.clone()).collect::<Vec<_>>()
+    );
+    assert!(matches!(
+        events(&campaign).last(),
+        Some(Event::RunStarted { .. })
+    ));
 
     // Restarted on the same state directory: it offers the campaign, and resumes it on request.
     let served = Served::start(&dir, &[]);
@@ -392,7 +429,10 @@ fn a_killed_daemon_resumes_its_campaign_without_losing_a_run() {
     assert_eq!(interrupted["resumable"], true, "{status:#}");
     assert_eq!(interrupted["completed_runs"], 2);
     assert_eq!(interrupted["total_runs"], 4);
-    assert_eq!(PathBuf::from(interrupted["dir"].as_str().unwrap()), campaign);
+    assert_eq!(
+        PathBuf::from(interrupted["dir"].as_str().unwrap()),
+        campaign
+    );
     assert!(
         interrupted["detail"]
             .as_str()
@@ -404,12 +444,18 @@ fn a_killed_daemon_resumes_its_campaign_without_losing_a_run() {
     assert!(text.contains("(2/4 runs done), resumable"), "{text}");
     assert!(served.ok(&["resume"]).contains("resumed from its journal"));
     let ended = served.wait_ended();
-    assert_eq!(ended["campaign"]["outcome"]["result"], "completed", "{ended:#}");
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"], "completed",
+        "{ended:#}"
+    );
 
     // Every run done exactly once; the two made before the kill untouched; the interrupted one
     // redone, what it left moved aside.
     let done = runs_done(&campaign);
-    assert_eq!(done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(), RUNS);
+    assert_eq!(
+        done.iter().map(|(r, _)| r.as_str()).collect::<Vec<_>>(),
+        RUNS
+    );
     for (k, run) in RUNS[..2].iter().enumerate() {
         assert_eq!(
             sha256_file(&campaign.join(format!("runs/{run}.mcap"))).unwrap(),
@@ -449,7 +495,11 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
     // `campaign.rig`; an identical copy is fine.
     let rigs = dir.join("rigs");
     std::fs::create_dir_all(&rigs).unwrap();
-    std::fs::copy(repo().join("rig-configs/3wpg-3000.dbc"), rigs.join("3wpg-3000.dbc")).unwrap();
+    std::fs::copy(
+        repo().join("rig-configs/3wpg-3000.dbc"),
+        rigs.join("3wpg-3000.dbc"),
+    )
+    .unwrap();
     let rig_text = std::fs::read_to_string(config()).unwrap();
     std::fs::write(rigs.join("edited.toml"), format!("# edited\n{rig_text}")).unwrap();
     let plan_text = std::fs::read_to_string(&plan).unwrap();
@@ -478,7 +528,12 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
     let curl = Command::new("curl")
         .args(["-s", "-o", "-", "-w", "\n%{http_code}", "--unix-socket"])
         .arg(&served.socket)
-        .args(["-H", "Content-Type: application/toml", "--data-binary", "@-"])
+        .args([
+            "-H",
+            "Content-Type: application/toml",
+            "--data-binary",
+            "@-",
+        ])
         .arg("http://rigd/campaigns")
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -494,7 +549,10 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
         served.wait_awaiting("original", 0);
         served.ok(&["abort"]);
         let ended = served.wait_ended();
-        assert_eq!(ended["campaign"]["outcome"]["result"], "stopped_by_operator");
+        assert_eq!(
+            ended["campaign"]["outcome"]["result"],
+            "stopped_by_operator"
+        );
     }
     assert_eq!(served.terminate(), Some(0));
 }

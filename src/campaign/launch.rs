@@ -91,7 +91,9 @@ pub fn report_due(outcome: &Outcome) -> bool {
 }
 
 /// Writes the campaign's report (`rigd report`'s work) into `dir/report/`.
-pub fn write_report(dir: &Path) -> Result<crate::report::ReportSummary, crate::report::ReportError> {
+pub fn write_report(
+    dir: &Path,
+) -> Result<crate::report::ReportSummary, crate::report::ReportError> {
     crate::report::generate(dir)
 }
 

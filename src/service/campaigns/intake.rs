@@ -141,6 +141,10 @@ mod tests {
         std::fs::write(&other, "name = \"bench\"\n# edited\n").unwrap();
         let why = id.mismatch(&other).unwrap();
         assert!(why.contains("other.toml") && why.contains("not this daemon's rig config"));
-        assert!(id.mismatch(&dir.join("missing.toml")).unwrap().contains("unreadable"));
+        assert!(
+            id.mismatch(&dir.join("missing.toml"))
+                .unwrap()
+                .contains("unreadable")
+        );
     }
 }

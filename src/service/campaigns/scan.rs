@@ -117,6 +117,10 @@ fn stamp(dir: &Path) -> Option<Stamp> {
     })
 }
 
+/// How candidates are ranked, the largest winning: resumable first, then the journal written
+/// last, then the folder name.
+type Rank = (bool, Option<SystemTime>, String);
+
 /// The findings of every campaign folder, kept until the folder changes.
 #[derive(Debug, Default)]
 pub struct Scanner {
@@ -133,8 +137,7 @@ impl Scanner {
         };
         let mut seen = self.seen.lock().unwrap_or_else(|p| p.into_inner());
         let mut kept = BTreeMap::new();
-        // (resumable, last written, name): the largest wins.
-        let mut best: Option<((bool, Option<SystemTime>, String), Interrupted)> = None;
+        let mut best: Option<(Rank, Interrupted)> = None;
         for entry in entries.flatten() {
             let dir = entry.path();
             let Some(stamp) = stamp(&dir) else { continue };
