@@ -1,6 +1,6 @@
 //! The control API and the CLI client against a daemon served in-process on a temporary socket,
-//! with a scripted campaign backend (runs are timers; the real campaign runner is not wired into
-//! the daemon yet): malformed requests get clear 4xx answers and the daemon keeps answering; the
+//! with a scripted campaign backend (runs are timers, so the API's own behaviour is tested apart
+//! from the campaign runner; tests/service_campaign.rs runs the real one): malformed requests get clear 4xx answers and the daemon keeps answering; the
 //! `rigd` client binary drives a campaign through start, watch, confirm, pause, resume and abort;
 //! a client outside the socket's group is refused by the kernel (when the tests run as root).
 

@@ -556,3 +556,37 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
     }
     assert_eq!(served.terminate(), Some(0));
 }
+
+#[test]
+fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
+    let dir = scratch("sigterm");
+    let plan = write_plan(&dir, false);
+    let served = Served::start(&dir, &[]);
+    served.ok(&["start", plan.to_str().unwrap()]);
+    let running = served.wait_for("a run", |s| {
+        s["campaign"]["status"]["phase"]["phase"] == "running"
+    });
+    let campaign = campaign_dir(&running);
+    assert_eq!(served.terminate(), Some(0));
+    let evs = events(&campaign);
+    assert!(
+        evs.iter().any(|e| matches!(
+            e,
+            Event::Operator {
+                action: rigd::campaign::OperatorAction::Abort
+            }
+        )),
+        "{evs:?}"
+    );
+    assert!(
+        matches!(evs.last(), Some(Event::StoppedByOperator { .. })),
+        "{evs:?}"
+    );
+    let served = Served::start(&dir, &[]);
+    let status = served.status();
+    assert_eq!(status["interrupted"]["resumable"], true, "{status:#}");
+    assert_eq!(
+        PathBuf::from(status["interrupted"]["dir"].as_str().unwrap()),
+        campaign
+    );
+}
