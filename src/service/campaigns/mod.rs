@@ -129,11 +129,7 @@ impl Campaigns {
             .map_err(|e| StartError::Failed(format!("cannot start a campaign thread: {e}")))?;
         match reply_rx.recv() {
             Ok(Ok(opened)) => Ok(Box::new(Running {
-                id: opened
-                    .dir
-                    .file_name()
-                    .map(|n| n.to_string_lossy().into_owned())
-                    .unwrap_or_default(),
+                id: folder_name(&opened.dir),
                 dir: opened.dir,
                 control: opened.control,
                 outcome,
@@ -260,6 +256,7 @@ async fn drive(
         }
     };
     let dir = session.dir.clone();
+    let id = folder_name(&dir);
     let prepared = launch::prepare(session, &bench, false);
     let control = prepared.control.clone();
     // Subscribed before the runner starts, so that the first prompt is not missed.
@@ -274,7 +271,7 @@ async fn drive(
         tokio::select! {
             result = &mut running => break result,
             received = rx.recv() => match received {
-                Ok(event) => forward(&events, event),
+                Ok(event) => forward(&events, &id, event),
                 Err(RecvError::Lagged(n)) => lagged(&events, n),
                 Err(RecvError::Closed) => break running.await,
             },
@@ -283,7 +280,7 @@ async fn drive(
     // What the runner said last (its final status) is still queued.
     loop {
         match rx.try_recv() {
-            Ok(event) => forward(&events, event),
+            Ok(event) => forward(&events, &id, event),
             Err(TryRecvError::Lagged(n)) => lagged(&events, n),
             Err(_) => break,
         }
@@ -291,16 +288,32 @@ async fn drive(
     Some(conclude(&dir, result))
 }
 
-fn forward(events: &EventSink, event: CampaignEvent) {
+/// A campaign's id: its folder's name.
+fn folder_name(dir: &Path) -> String {
+    dir.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Sends a runner event to the daemon's subscribers; journal lines are logged too (their kind and
+/// run: the journal itself has the rest).
+fn forward(events: &EventSink, id: &str, event: CampaignEvent) {
     let (kind, data) = match event {
         CampaignEvent::Journal(entry) => (event_kind::JOURNAL, serde_json::to_value(entry)),
         CampaignEvent::Status(status) => (event_kind::STATUS, serde_json::to_value(status)),
     };
+    let data = data.unwrap_or_default();
+    if kind == event_kind::JOURNAL {
+        let field = |k: &str| data.get(k).and_then(|v| v.as_str()).unwrap_or("");
+        tracing::info!(
+            campaign = id,
+            run = field("run"),
+            "journal: {}",
+            field("event")
+        );
+    }
     // No subscriber is not an error.
-    let _ = events.send(ApiEvent {
-        kind,
-        data: data.unwrap_or_default(),
-    });
+    let _ = events.send(ApiEvent { kind, data });
 }
 
 fn lagged(events: &EventSink, missed: u64) {

@@ -45,7 +45,7 @@ pub type Veto<'a> = &'a (dyn Fn(&Inspection) -> Option<String> + Sync);
 /// Inspects `dir` (see the module docs); `veto` adds this daemon's own conditions (its bench,
 /// its rig config).
 pub fn examine(dir: &Path, veto: Veto<'_>) -> Finding {
-    let id = folder_id(dir);
+    let id = super::folder_name(dir);
     let unfinished = match inspect(dir) {
         Err(e) => Some(Unfinished {
             completed_runs: 0,
@@ -90,12 +90,6 @@ pub fn describe(i: &Inspection) -> String {
         ));
     }
     text
-}
-
-fn folder_id(dir: &Path) -> String {
-    dir.file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| dir.display().to_string())
 }
 
 /// When a folder was last changed, as far as its findings go.
