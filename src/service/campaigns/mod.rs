@@ -442,3 +442,157 @@ impl CampaignHandle for Running {
         self.outcome.subscribe()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::campaign::ClockKind;
+
+    fn repo() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+    }
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("rigd-backend-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn backend(state: &Path, rig: &Path, bench: BenchChoice) -> Campaigns {
+        Campaigns::new(CampaignsSetup {
+            rig_config: rig.to_path_buf(),
+            bench,
+            state_dir: state.to_path_buf(),
+            hooks: CrashHooks::default(),
+        })
+        .unwrap()
+    }
+
+    const SIM: BenchChoice = BenchChoice::Simulated { virtual_time: true };
+
+    /// A campaign folder as a killed daemon leaves it right after the start: no run made.
+    fn started(state: &Path) -> session::Session {
+        let plan =
+            crate::campaign::load_plan(&repo().join("rig-configs/campaigns/paper-protocol.toml"))
+                .unwrap();
+        session::start_plan(
+            plan,
+            &state.join(CAMPAIGNS_DIR),
+            ClockKind::Wall,
+            Some(SIMULATED_BENCH),
+            CrashHooks::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn an_unfinished_campaign_is_offered_only_where_it_can_resume() {
+        let dir = scratch("offer");
+        let state = dir.join("state");
+        let rig = repo().join("rig-configs/3wpg-3000.toml");
+        let sim = backend(&state, &rig, SIM);
+        assert_eq!(
+            sim.find_interrupted().unwrap(),
+            None,
+            "no campaigns folder yet"
+        );
+
+        let session = started(&state);
+        let campaign = session.dir.clone();
+        // While its journal is held (another process would hold it so), it is not resumable.
+        let held = sim.find_interrupted().unwrap().unwrap();
+        assert!(
+            !held.resumable && held.detail.contains("holds its journal's lock"),
+            "{held:?}"
+        );
+        drop(session);
+
+        let found = sim.find_interrupted().unwrap().unwrap();
+        assert_eq!(found.dir, campaign);
+        assert!(found.resumable, "{found:?}");
+        assert_eq!((found.completed_runs, found.total_runs), (0, 80));
+        assert!(
+            found
+                .detail
+                .starts_with("interrupted (killed): resume it: 0 of 80 runs done")
+                && found.detail.contains("next original/step-0.05m/run-01"),
+            "{}",
+            found.detail
+        );
+        // Asked again (the findings are kept): the same answer.
+        assert_eq!(sim.find_interrupted().unwrap().as_ref(), Some(&found));
+
+        // A daemon on the real bench does not take a simulated campaign over...
+        let can = backend(
+            &state,
+            &rig,
+            BenchChoice::Can {
+                interface: Some("can0".into()),
+            },
+        );
+        let other = can.find_interrupted().unwrap().unwrap();
+        assert!(!other.resumable);
+        assert!(
+            other
+                .detail
+                .contains("it ran on the simulated bench; this daemon runs the can0 bench"),
+            "{}",
+            other.detail
+        );
+        assert!(matches!(
+            can.resume(&campaign, broadcast_sink()),
+            Err(StartError::Refused(m)) if m.contains("can0")
+        ));
+
+        // ...nor does one whose rig config is another.
+        let rigs = dir.join("rigs");
+        std::fs::create_dir_all(&rigs).unwrap();
+        let text = std::fs::read_to_string(&rig).unwrap();
+        std::fs::write(rigs.join("edited.toml"), format!("# edited\n{text}")).unwrap();
+        let edited = backend(&state, &rigs.join("edited.toml"), SIM);
+        let other = edited.find_interrupted().unwrap().unwrap();
+        assert!(!other.resumable);
+        assert!(
+            other.detail.contains("its frozen rig config differs"),
+            "{}",
+            other.detail
+        );
+
+        // A folder that cannot be read is reported, not resumable, and a resumable one is preferred.
+        let broken = state.join(CAMPAIGNS_DIR).join("zz-broken");
+        std::fs::create_dir_all(&broken).unwrap();
+        std::fs::write(broken.join("journal.jsonl"), "not json\n").unwrap();
+        assert_eq!(sim.find_interrupted().unwrap().unwrap().dir, campaign);
+        std::fs::remove_dir_all(&campaign).unwrap();
+        let left = sim.find_interrupted().unwrap().unwrap();
+        assert_eq!(left.dir, broken);
+        assert!(
+            !left.resumable && left.detail.contains("cannot be read"),
+            "{left:?}"
+        );
+    }
+
+    fn broadcast_sink() -> EventSink {
+        tokio::sync::broadcast::channel(4).0
+    }
+
+    #[test]
+    fn a_posted_plan_must_name_the_daemons_rig() {
+        let dir = scratch("post");
+        let rig = repo().join("rig-configs/3wpg-3000.toml");
+        let sim = backend(&dir.join("state"), &rig, SIM);
+        // Posted without a readable path: relative to the rig config's `campaigns/` folder.
+        let paper =
+            std::fs::read_to_string(repo().join("rig-configs/campaigns/paper-protocol.toml"))
+                .unwrap();
+        let line = paper.lines().position(|l| l.starts_with("rig = ")).unwrap() + 1;
+        let text = paper.replace("rig = \"../3wpg-3000.toml\"", "rig = \"../nowhere.toml\"");
+        let Err(StartError::Invalid(m)) = sim.start(&text, "posted plan", broadcast_sink()) else {
+            panic!("a plan naming a missing rig config is accepted")
+        };
+        let at = format!("posted plan:{line}:1: campaign.rig: cannot load");
+        assert!(m.starts_with(&at), "{m}");
+        assert!(m.contains("rig-configs/campaigns/../nowhere.toml"), "{m}");
+    }
+}

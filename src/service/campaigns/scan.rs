@@ -54,10 +54,14 @@ pub fn examine(dir: &Path, veto: Veto<'_>) -> Finding {
             blocked: Some(format!("it cannot be read: {e}")),
         }),
         Ok(i) if i.resumption.pending.is_empty() => None,
-        Ok(i) => Some(Unfinished {
+        Ok(mut i) => Some(Unfinished {
             completed_runs: i.resumption.completed.len() as u32,
             total_runs: i.plan.runs().len() as u32,
-            detail: describe(&i),
+            // The journal's lock is looked at on every scan, not kept with the findings.
+            detail: {
+                i.running_elsewhere = false;
+                describe(&i)
+            },
             blocked: veto(&i),
         }),
     };
