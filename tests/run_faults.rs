@@ -305,3 +305,73 @@ async fn too_little_disk_space_blocks_the_start() {
         err.reason
     );
 }
+
+/// A 0.12 m sine at 1.2 Hz: 0.90 m/s and 6.8 m/s^2 at its peaks, within the rig's 1 m/s and
+/// 30 m/s^2, and slow enough for the tire to stay within its limits.
+fn fast_sine() -> rig_core::excitation::ExcitationSpec {
+    toml::from_str(
+        "kind = \"sine\"\namplitude_m = 0.12\nfrequency_hz = 1.2\nduration_s = 6.0\n\
+         fade_in_s = 1.0\nfade_out_s = 1.0\n",
+    )
+    .unwrap()
+}
+
+/// A stop-run while the actuator moves at full speed: the stop decelerates the setpoint within
+/// the actuator's acceleration limit before ramping home, so that the stop itself cannot trip
+/// the following-error limit (which would escalate it to an e-stop) or overshoot.
+#[tokio::test(start_paused = true)]
+async fn an_operator_stop_at_full_speed_decelerates_then_ramps_home() {
+    let dir = temp_dir("fault-operator-fast");
+    // The excitation starts at 1.55 s; 3 half periods later (1.25 s, past the fade-in) the sine
+    // crosses zero at its full velocity.
+    let stop_at_s = 1.55 + 3.0 / (2.0 * 1.2);
+    let (cancel_tx, cancel) = rigd::run::RunCancel::channel();
+    tokio::spawn(async move {
+        tokio::time::sleep(Duration::from_secs_f64(stop_at_s)).await;
+        cancel_tx.send(rigd::run::CancelRequest::StopNow).unwrap();
+        tokio::time::sleep(Duration::from_secs(60)).await;
+    });
+    let run = run_sim_cancellable(
+        request(&dir, "sine", fast_sine()),
+        FaultPlan::none(),
+        cancel,
+    )
+    .await;
+    let err = run.result.unwrap_err();
+    assert_eq!(err.kind, FailureKind::Cancelled, "{err}");
+    let rec = Recording::open(err.recording.as_ref().unwrap()).unwrap();
+    let trips: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.msg.kind == EventKind::Trip && e.msg.action.as_deref() != Some("indicate"))
+        .map(|e| e.msg.text.clone())
+        .collect();
+    assert!(trips.is_empty(), "the stop tripped: {trips:?}");
+    // The setpoint's velocity was near full speed when the stop came, and its acceleration never
+    // exceeded the actuator's limit (a 1 ms difference quotient of a 1 kHz stream).
+    let cmds: Vec<_> = rec.commands.iter().map(|c| &c.msg).collect();
+    let mut peak_accel = 0.0f64;
+    let mut speed_at_stop = 0.0f64;
+    for w in cmds.windows(3) {
+        let (dt1, dt2) = (w[1].t_s - w[0].t_s, w[2].t_s - w[1].t_s);
+        if !(dt1 > 0.0 && dt2 > 0.0 && w.iter().all(|c| c.enable)) {
+            continue;
+        }
+        let v1 = (w[1].setpoint_m - w[0].setpoint_m) / dt1;
+        let v2 = (w[2].setpoint_m - w[1].setpoint_m) / dt2;
+        if (w[1].t_s - stop_at_s).abs() < 0.002 {
+            speed_at_stop = speed_at_stop.max(v1.abs());
+        }
+        if w[1].t_s > stop_at_s - 0.01 {
+            peak_accel = peak_accel.max(((v2 - v1) / (0.5 * (dt1 + dt2))).abs());
+        }
+    }
+    eprintln!(
+        "speed at the stop {speed_at_stop:.3} m/s, peak acceleration after it {peak_accel:.1} m/s^2"
+    );
+    assert!(speed_at_stop > 0.8, "{speed_at_stop}");
+    assert!(peak_accel <= 30.0 * 1.05, "{peak_accel}");
+    let (state, x) = last_status(&rec);
+    assert_eq!(state, DISABLED);
+    assert!(x.abs() < 0.001, "{x}");
+}

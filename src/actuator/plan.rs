@@ -72,6 +72,8 @@ pub struct MotionPlan {
     start_mm: f64,
     end_mm: f64,
     ramp_velocity_mps: f64,
+    /// A stop-run brakes the setpoint at this rate (the actuator's rated acceleration).
+    stop_deceleration_mps2: f64,
     times: PlanTimes,
 }
 
@@ -122,11 +124,12 @@ pub fn raised_cosine_ramp(from: f64, to: f64, t0_s: f64, duration_s: f64, t_s: f
 
 impl MotionPlan {
     /// The schedule for `signal` (displacement from home, m) on an actuator whose home is at
-    /// `home_mm`, ramping at `ramp_velocity_mps`.
+    /// `home_mm`, ramping at `ramp_velocity_mps`; a stop-run brakes at `stop_deceleration_mps2`.
     pub fn new(
         signal: Arc<dyn Signal>,
         home_mm: f64,
         ramp_velocity_mps: f64,
+        stop_deceleration_mps2: f64,
         durations: PhaseDurations,
     ) -> Self {
         let start_mm = home_mm + 1000.0 * signal.displacement_m(0.0);
@@ -146,6 +149,7 @@ impl MotionPlan {
             start_mm,
             end_mm,
             ramp_velocity_mps,
+            stop_deceleration_mps2,
             times: PlanTimes {
                 enable_s,
                 ramp_to_start_s,
@@ -168,6 +172,10 @@ impl MotionPlan {
 
     pub fn ramp_velocity_mps(&self) -> f64 {
         self.ramp_velocity_mps
+    }
+
+    pub fn stop_deceleration_mps2(&self) -> f64 {
+        self.stop_deceleration_mps2
     }
 
     /// The excitation's length, s.
@@ -223,6 +231,35 @@ impl MotionPlan {
             _ => self.home_mm,
         }
     }
+
+    /// The scheduled setpoint's velocity at `t_s`, m/s.
+    pub fn setpoint_velocity_mps(&self, t_s: f64) -> f64 {
+        let t = &self.times;
+        let ramp = |from_mm: f64, to_mm: f64, t0_s: f64, duration_s: f64| {
+            if duration_s <= 0.0 {
+                return 0.0;
+            }
+            let s = ((t_s - t0_s) / duration_s).clamp(0.0, 1.0);
+            let pi = std::f64::consts::PI;
+            (to_mm - from_mm) / 1000.0 * 0.5 * pi / duration_s * (pi * s).sin()
+        };
+        match self.phase_at(t_s) {
+            RunPhase::RampToStart => ramp(
+                self.home_mm,
+                self.start_mm,
+                t.ramp_to_start_s,
+                t.pre_roll_s - t.ramp_to_start_s,
+            ),
+            RunPhase::Excitation => self.signal.velocity_mps(t_s - t.excitation_s),
+            RunPhase::RampHome => ramp(
+                self.end_mm,
+                self.home_mm,
+                t.ramp_home_s,
+                t.disable_s - t.ramp_home_s,
+            ),
+            _ => 0.0,
+        }
+    }
 }
 
 #[cfg(test)]
@@ -251,6 +288,7 @@ mod tests {
             Arc::new(Line),
             5.0,
             0.02,
+            30.0,
             PhaseDurations {
                 preflight_s: 0.4,
                 enable_s: 0.2,

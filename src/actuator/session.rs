@@ -5,7 +5,7 @@
 //! ```text
 //! Preflight --passed--> Enable --Enabled seen--> RampToStart .. RampHome --> Disable --> Done
 //!     \--refused------------------------------------------------------------/^
-//!  any phase --stop-run--> StopRamp (ramp home from the setpoint) ----------/|
+//!  any phase --stop-run--> StopRamp (brake to rest, ramp home) --------------/|
 //!  any phase --e-stop----> Disable at once, holding where it is --------------/
 //! ```
 //!
@@ -17,7 +17,8 @@
 
 use rig_core::protocol::{ActuatorMode, ActuatorState, ActuatorStatus, DbcEnum};
 
-use super::plan::{MotionPlan, RunPhase, raised_cosine_ramp, ramp_duration_s};
+use super::plan::{MotionPlan, RunPhase};
+use super::stop::StopTrajectory;
 
 /// Disable commands are sent at least this long, so that a lost frame cannot leave the
 /// actuator enabled.
@@ -74,13 +75,6 @@ impl std::fmt::Display for SessionOutcome {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-struct StopRamp {
-    from_mm: f64,
-    t0_s: f64,
-    duration_s: f64,
-}
-
 /// The session of one run.
 #[derive(Debug, Clone)]
 pub struct ActuatorSession {
@@ -89,7 +83,7 @@ pub struct ActuatorSession {
     enabled_seen: bool,
     setpoint_mm: f64,
     mode: ActuatorMode,
-    stop_ramp: Option<StopRamp>,
+    stop_ramp: Option<StopTrajectory>,
     disable_since_s: Option<f64>,
     /// The actuator confirmed it is no longer enabled.
     disable_confirmed: bool,
@@ -205,12 +199,21 @@ impl ActuatorSession {
             self.outcome = Some(SessionOutcome::Stopped { kind, at_s: now_s });
         }
         if self.following() {
-            let distance_m = (self.setpoint_mm - self.plan.home_mm()) / 1000.0;
-            self.stop_ramp = Some(StopRamp {
-                from_mm: self.setpoint_mm,
-                t0_s: now_s,
-                duration_s: ramp_duration_s(distance_m, self.plan.ramp_velocity_mps()),
-            });
+            // Moving on the plan's setpoint: brake it to rest first (see `stop`).
+            let velocity_mps = match self.phase {
+                RunPhase::RampToStart | RunPhase::Excitation | RunPhase::RampHome => {
+                    self.plan.setpoint_velocity_mps(now_s)
+                }
+                _ => 0.0,
+            };
+            self.stop_ramp = Some(StopTrajectory::new(
+                now_s,
+                self.setpoint_mm,
+                velocity_mps,
+                self.plan.stop_deceleration_mps2(),
+                self.plan.home_mm(),
+                self.plan.ramp_velocity_mps(),
+            ));
             self.phase = RunPhase::StopRamp;
         } else {
             self.begin_disable(now_s);
@@ -268,12 +271,10 @@ impl ActuatorSession {
                 }
             }
             RunPhase::StopRamp => {
-                if let Some(r) = self.stop_ramp {
-                    let home = self.plan.home_mm();
-                    self.setpoint_mm =
-                        raised_cosine_ramp(r.from_mm, home, r.t0_s, r.duration_s, now_s);
-                    if now_s >= r.t0_s + r.duration_s {
-                        self.setpoint_mm = home;
+                if let Some(stop) = self.stop_ramp {
+                    self.setpoint_mm = stop.setpoint_mm(now_s);
+                    if now_s >= stop.end_s() {
+                        self.setpoint_mm = self.plan.home_mm();
                         self.begin_disable(now_s);
                     }
                 }
@@ -344,6 +345,7 @@ mod tests {
             Arc::new(Hold(offset_m)),
             0.0,
             0.02,
+            30.0,
             PhaseDurations {
                 preflight_s: 0.1,
                 enable_s: 0.1,

@@ -158,6 +158,7 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         excitation.clone(),
         rig.actuator.home_position_mm,
         rig.actuator.ramp_velocity_mps,
+        rig.actuator.max_acceleration_mps2,
         durations,
     );
 
