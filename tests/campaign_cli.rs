@@ -355,10 +355,21 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
 fn ctrl_c_twice_stops_at_once() {
     use rigd::campaign::Event;
     let dir = scratch("ctrl-c-twice");
-    let (mut child, lines) = start_and_wait_for_a_run(&dir);
+    let (mut child, mut lines) = start_and_wait_for_a_run(&dir);
     ctrl_c(&child);
+    // The second Ctrl-C once the first has been seen: two signals sent back to back may be
+    // delivered as one (a pending signal is not queued twice).
+    let mut rest: Vec<String> = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        let seen = line.contains("Ctrl-C: the current run finishes");
+        rest.push(line);
+        if seen {
+            break;
+        }
+    }
     ctrl_c(&child);
-    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+    rest.extend(lines.map(|l| l.unwrap()));
     assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
     assert!(
         rest.join("\n")

@@ -391,7 +391,21 @@ fn prompt(control: &CampaignControl, bar: &ProgressBar, variant: &str, suspensio
 }
 
 async fn ctrl_c(control: CampaignControl, bar: ProgressBar) {
-    while tokio::signal::ctrl_c().await.is_ok() {
+    // One stream for the whole campaign: `tokio::signal::ctrl_c()` in a loop would leave a
+    // moment between two calls in which a second Ctrl-C is not listened for.
+    let mut interrupts =
+        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt()) {
+            Ok(stream) => stream,
+            Err(e) => {
+                let line = format!(
+                    "rigd campaign: cannot catch Ctrl-C ({e}): it kills the campaign, which \
+                     `rigd campaign resume` then continues"
+                );
+                say(&bar, &line);
+                return;
+            }
+        };
+    while interrupts.recv().await.is_some() {
         let line = match control.interrupt() {
             StopRequest::AfterRun => {
                 "Ctrl-C: the current run finishes, then the campaign stops (Ctrl-C again stops the run now, safely)"
