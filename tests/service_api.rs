@@ -79,8 +79,12 @@ struct ScriptedBackend {
     run_ms: u64,
 }
 
+/// A status snapshot as the runner's `CampaignStatus` serializes it (the clients read it back).
 fn status(id: &str, completed: u32, phase: serde_json::Value) -> serde_json::Value {
-    serde_json::json!({"campaign": id, "total_runs": 3, "completed": completed, "phase": phase})
+    serde_json::json!({
+        "campaign": id, "total_runs": 3, "completed": completed, "skipped": 0, "phase": phase,
+        "eta_s": 30.0, "pause_requested": false, "stop_requested": "none",
+    })
 }
 
 impl Backend for ScriptedBackend {
@@ -125,7 +129,7 @@ impl Backend for ScriptedBackend {
             publish(status(
                 &cid,
                 0,
-                serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1"}),
+                serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1", "suspension": "v1.toml"}),
             ));
             let finish = |outcome: &str| {
                 outcome_tx.send_replace(Some(serde_json::json!(outcome)));
@@ -151,7 +155,10 @@ impl Backend for ScriptedBackend {
                 publish(status(
                     &cid,
                     n,
-                    serde_json::json!({"phase": "running", "run": format!("run-{n}"), "attempt": 1}),
+                    serde_json::json!({
+                        "phase": "running", "run": format!("run-{n}"), "attempt": 1, "index": n,
+                        "state": {"step": "excitation", "t_s": 1.0, "total_s": 2.0},
+                    }),
                 ));
                 journal("run_started");
                 for _ in 0..run_ms / 10 {
@@ -521,7 +528,7 @@ async fn the_cli_client_drives_a_campaign() {
     wait_phase(&d.client(), "awaiting_confirmation").await;
     let out = rigd(&d.socket, &["status"]).await;
     assert!(
-        text(&out).contains("waiting for variant v1"),
+        text(&out).contains("waiting for `v1` to be fitted") && text(&out).contains("rigd confirm"),
         "{}",
         text(&out)
     );

@@ -6,7 +6,7 @@
 
 use std::sync::Arc;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tokio::sync::{broadcast, watch};
 
 use super::journal::Entry;
@@ -20,8 +20,9 @@ pub enum CampaignEvent {
     Status(CampaignStatus),
 }
 
-/// A snapshot of the campaign, sent whenever it changes (every second while resting).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// A snapshot of the campaign, sent whenever it changes (every second while resting). The
+/// daemon's clients read it back (`rigd status`, `rigd watch`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignStatus {
     pub campaign: String,
     pub total_runs: u32,
@@ -36,7 +37,7 @@ pub struct CampaignStatus {
     pub stop_requested: StopRequest,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "phase", rename_all = "snake_case")]
 pub enum Phase {
     Starting,
@@ -63,7 +64,7 @@ pub enum Phase {
 }
 
 /// A request to stop.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopRequest {
     #[default]

@@ -56,7 +56,7 @@ pub struct RunFailed {
 }
 
 /// Where a run is, as the executor reports it while the run goes.
-#[derive(Debug, Clone, Default, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RunState {
     /// The run's phase (`preflight`, `excitation`, `ramp-home`, ...); empty before it starts.
     pub step: String,

@@ -23,9 +23,9 @@ use crate::campaign::hooks::CrashHooks;
 use crate::campaign::launch::{self, state_of};
 use crate::campaign::session::{self, Session, SessionError};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, CampaignStatus, ConfirmedBy, Event, FailureKind, Inspection,
-    Outcome, Phase, StopRequest, inspect,
+    CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
 };
+use crate::cli::describe::{journal_line, status_text};
 
 pub const EXIT_OK: u8 = 0;
 pub const EXIT_RUNTIME: u8 = 1;
@@ -416,110 +416,6 @@ async fn ctrl_c(control: CampaignControl, bar: ProgressBar) {
     }
 }
 
-/// The bar's message: the current run or state, and the time left.
-fn status_text(s: &CampaignStatus) -> String {
-    let what = match &s.phase {
-        Phase::Starting => "starting".to_string(),
-        Phase::AwaitingConfirmation { variant, .. } => {
-            format!("waiting for `{variant}` to be fitted")
-        }
-        Phase::Resting { remaining_s, .. } => {
-            format!("resting, {} left", duration_text(*remaining_s))
-        }
-        Phase::Running {
-            run,
-            attempt,
-            state,
-            ..
-        } => {
-            let mut text = run.clone();
-            if *attempt > 1 {
-                text.push_str(&format!(" (attempt {attempt})"));
-            }
-            match state.step.as_str() {
-                "" => text.push_str(" starting"),
-                step => text.push_str(&format!(" {step} {:.0}/{:.0} s", state.t_s, state.total_s)),
-            }
-            text
-        }
-        Phase::Paused => "paused (resume to go on)".to_string(),
-        Phase::Finished { outcome } => outcome.clone(),
-    };
-    let mut text = format!("{what} | about {} left", duration_text(s.eta_s));
-    match s.stop_requested {
-        StopRequest::None if s.pause_requested => text.push_str(" | pausing after this run"),
-        StopRequest::None => {}
-        StopRequest::AfterRun => text.push_str(" | stopping after this run"),
-        StopRequest::Now => text.push_str(" | stopping now"),
-    }
-    text
-}
-
-/// `1 h 05 min`, `4 min 10 s`, `35 s`.
-pub fn duration_text(s: f64) -> String {
-    let s = s.max(0.0).round() as u64;
-    match s {
-        0..60 => format!("{s} s"),
-        60..3600 => format!("{} min {:02} s", s / 60, s % 60),
-        _ => format!("{} h {:02} min", s / 3600, s / 60 % 60),
-    }
-}
-
-/// The line printed for a journal event, if it is one worth a line.
-fn journal_line(event: &Event) -> Option<String> {
-    Some(match event {
-        Event::Note { message } => format!("note: {message}"),
-        Event::FileMovedAside { from, to, why } => format!("moved aside ({why}): {from} -> {to}"),
-        Event::VariantConfirmed { variant, by } => {
-            let by = match by {
-                ConfirmedBy::Operator => "by the technician",
-                ConfirmedBy::YesFlag => "by --yes",
-                ConfirmedBy::Plan => "by the plan's confirm = false",
-            };
-            format!("variant `{variant}` fitted (confirmed {by})")
-        }
-        Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
-        Event::RunFailed {
-            run,
-            attempt,
-            reason,
-            then,
-            ..
-        } => {
-            format!(
-                "{run} FAILED (attempt {attempt}): {reason}; {}",
-                match then {
-                    crate::campaign::FailureAction::Retry => "it is made again after the rest",
-                    crate::campaign::FailureAction::Skip => "skipped",
-                    crate::campaign::FailureAction::Stop => "the campaign stops",
-                }
-            )
-        }
-        Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
-        _ => return None,
-    })
-}
-
-/// `: RMS body acc. 0.714 m/s^2, susp. defl. 19.1 mm, tire load 4245 N`, from what is there.
-fn metrics_text(metrics: &serde_json::Value) -> String {
-    let get = |k: &str| metrics.get(k).and_then(serde_json::Value::as_f64);
-    let mut parts = Vec::new();
-    if let Some(a) = get("body_acceleration_rms_mps2") {
-        parts.push(format!("body acc. {a:.3} m/s^2"));
-    }
-    if let Some(d) = get("suspension_deflection_rms_m") {
-        parts.push(format!("susp. defl. {:.2} mm", d * 1000.0));
-    }
-    if let Some(f) = get("tire_dynamic_load_rms_n") {
-        parts.push(format!("tire load {f:.1} N"));
-    }
-    if parts.is_empty() {
-        String::new()
-    } else {
-        format!(": RMS {}", parts.join(", "))
-    }
-}
-
 fn status(args: &StatusArgs) -> u8 {
     let inspection = match inspect(&args.dir) {
         Ok(i) => i,
@@ -629,28 +525,4 @@ fn status_json(i: &Inspection) -> serde_json::Value {
         "journal_lines": i.parsed.entries.len(),
         "torn_last_line": i.parsed.torn.is_some(),
     })
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn durations_read_well() {
-        assert_eq!(duration_text(0.4), "0 s");
-        assert_eq!(duration_text(59.4), "59 s");
-        assert_eq!(duration_text(250.0), "4 min 10 s");
-        assert_eq!(duration_text(3900.0), "1 h 05 min");
-        assert_eq!(duration_text(-3.0), "0 s");
-    }
-
-    #[test]
-    fn run_lines_show_the_key_metrics() {
-        let m = serde_json::json!({"body_acceleration_rms_mps2": 0.7142, "suspension_deflection_rms_m": 0.0191, "tire_dynamic_load_rms_n": 4245.06});
-        assert_eq!(
-            metrics_text(&m),
-            ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N"
-        );
-        assert_eq!(metrics_text(&serde_json::Value::Null), "");
-    }
 }

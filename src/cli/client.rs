@@ -9,6 +9,9 @@ use std::process::ExitCode;
 
 use hyper::Method;
 
+use crate::campaign::utc::rfc3339_ns;
+use crate::campaign::{CampaignStatus, Entry, Phase};
+use crate::cli::describe::{duration_text, journal_line, phase_text, status_text};
 use crate::service::api::{Accepted, Started, Status, event_kind};
 use crate::service::client::{Client, ClientError, socket_path};
 
@@ -223,15 +226,20 @@ pub fn render_status(s: &Status) -> String {
                 "campaign {} ({state}): {done}/{total} runs done",
                 c.id
             ));
-            if let Some(phase) = st.get("phase") {
-                lines.push(format!("  phase: {}", describe_phase(phase)));
-            }
-            if let Some(eta) = st
-                .get("eta_s")
-                .and_then(|v| v.as_f64())
-                .filter(|_| c.active)
-            {
-                lines.push(format!("  time left: {}", hms(eta)));
+            match serde_json::from_value::<CampaignStatus>(st.clone()) {
+                Ok(status) => {
+                    lines.push(format!("  phase: {}", phase_text(&status.phase)));
+                    if matches!(status.phase, Phase::AwaitingConfirmation { .. }) {
+                        lines.push("  confirm with `rigd confirm` once it is fitted".to_string());
+                    }
+                    if c.active {
+                        lines.push(format!(
+                            "  time left: about {}",
+                            duration_text(status.eta_s)
+                        ));
+                    }
+                }
+                Err(_) => lines.push(format!("  status: {st}")),
             }
             if let Some(o) = &c.outcome {
                 lines.push(format!("  outcome: {o}"));
@@ -254,39 +262,6 @@ pub fn render_status(s: &Status) -> String {
         ));
     }
     lines.join("\n")
-}
-
-fn describe_phase(phase: &serde_json::Value) -> String {
-    let name = phase.get("phase").and_then(|p| p.as_str()).unwrap_or("?");
-    let field = |k: &str| {
-        phase
-            .get(k)
-            .map(|v| v.as_str().map_or_else(|| v.to_string(), str::to_string))
-    };
-    match name {
-        "awaiting_confirmation" => format!(
-            "waiting for variant {} to be fitted and confirmed (`rigd confirm`)",
-            field("variant").unwrap_or_default()
-        ),
-        "resting" => format!(
-            "resting, {} s left",
-            phase
-                .get("remaining_s")
-                .and_then(|v| v.as_f64())
-                .map_or("?".into(), |r| format!("{r:.0}"))
-        ),
-        "running" => format!(
-            "running {} (attempt {})",
-            field("run").unwrap_or_default(),
-            field("attempt").unwrap_or_default()
-        ),
-        other => other.replace('_', " "),
-    }
-}
-
-fn hms(s: f64) -> String {
-    let s = s.max(0.0).round() as u64;
-    format!("{}:{:02}:{:02}", s / 3600, s / 60 % 60, s % 60)
 }
 
 /// `rigd watch`: a progress bar from status events, one line per journal event.
@@ -323,21 +298,23 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
                         return false;
                     }
                 }
-                event_kind::STATUS => {
-                    let total = value
-                        .get("total_runs")
-                        .and_then(|v| v.as_u64())
-                        .unwrap_or(0);
-                    let done = value.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
-                    bar.set_length(total);
-                    bar.set_position(done);
-                    if let Some(p) = value.get("phase") {
-                        bar.set_message(describe_phase(p));
+                event_kind::STATUS => match serde_json::from_value::<CampaignStatus>(value) {
+                    Ok(status) => {
+                        bar.set_length(u64::from(status.total_runs));
+                        bar.set_position(u64::from(status.completed + status.skipped));
+                        bar.set_message(status_text(&status));
                     }
-                }
-                event_kind::JOURNAL => {
-                    emit(describe_journal(&value));
-                }
+                    Err(e) => emit(format!("(unreadable status event: {e}: {data})")),
+                },
+                event_kind::JOURNAL => match serde_json::from_value::<Entry>(value) {
+                    Ok(entry) => {
+                        if let Some(line) = journal_line(&entry.event) {
+                            emit(format!("{} {line}", rfc3339_ns(entry.t_unix_ns)));
+                        }
+                    }
+                    // A journal event this client does not know (a newer daemon): as it came.
+                    Err(_) => emit(format!("journal: {data}")),
+                },
                 event_kind::CAMPAIGN_STARTED => {
                     emit(format!("campaign started: {data}"));
                 }
@@ -364,18 +341,4 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
         let _ = writeln!(out, "the daemon closed the event stream");
     }
     Ok(())
-}
-
-/// One journal line (`{"t": ..., "event": "run_done", ...}`) as `t event: {fields}`.
-fn describe_journal(entry: &serde_json::Value) -> String {
-    let name = entry
-        .get("event")
-        .and_then(|e| e.as_str())
-        .unwrap_or("event");
-    let t = entry.get("t").and_then(|t| t.as_str()).unwrap_or("");
-    let mut fields = entry.as_object().cloned().unwrap_or_default();
-    fields.remove("event");
-    fields.remove("t");
-    fields.remove("type");
-    format!("{t} {name}: {}", serde_json::Value::Object(fields))
 }

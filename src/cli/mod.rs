@@ -4,6 +4,7 @@
 pub mod campaign;
 pub mod check;
 pub mod client;
+pub mod describe;
 pub mod export;
 pub mod monitor;
 pub mod report;

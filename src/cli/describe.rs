@@ -1,0 +1,165 @@
+//! How a campaign reads to a technician: one line per notable journal event, the progress bar's
+//! message from a status snapshot, durations. Shared by `rigd campaign` (the runner in-process)
+//! and the daemon's clients (`rigd watch`, `rigd status`), which get the same types as JSON.
+
+use crate::campaign::{CampaignStatus, ConfirmedBy, Event, FailureAction, Phase, StopRequest};
+
+/// What the campaign is doing: `original/road-class-d/run-03 excitation 4/18 s`, `resting, 55 s left`.
+pub fn phase_text(phase: &Phase) -> String {
+    match phase {
+        Phase::Starting => "starting".to_string(),
+        Phase::AwaitingConfirmation { variant, .. } => {
+            format!("waiting for `{variant}` to be fitted")
+        }
+        Phase::Resting { remaining_s, .. } => {
+            format!("resting, {} left", duration_text(*remaining_s))
+        }
+        Phase::Running {
+            run,
+            attempt,
+            state,
+            ..
+        } => {
+            let mut text = run.clone();
+            if *attempt > 1 {
+                text.push_str(&format!(" (attempt {attempt})"));
+            }
+            match state.step.as_str() {
+                "" => text.push_str(" starting"),
+                step => text.push_str(&format!(" {step} {:.0}/{:.0} s", state.t_s, state.total_s)),
+            }
+            text
+        }
+        Phase::Paused => "paused (resume to go on)".to_string(),
+        Phase::Finished { outcome } => outcome.clone(),
+    }
+}
+
+/// A progress bar's message: [`phase_text`], the time left, a pending pause or stop.
+pub fn status_text(s: &CampaignStatus) -> String {
+    let mut text = format!(
+        "{} | about {} left",
+        phase_text(&s.phase),
+        duration_text(s.eta_s)
+    );
+    match s.stop_requested {
+        StopRequest::None if s.pause_requested => text.push_str(" | pausing after this run"),
+        StopRequest::None => {}
+        StopRequest::AfterRun => text.push_str(" | stopping after this run"),
+        StopRequest::Now => text.push_str(" | stopping now"),
+    }
+    text
+}
+
+/// `1 h 05 min`, `4 min 10 s`, `35 s`.
+pub fn duration_text(s: f64) -> String {
+    let s = s.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {:02} s", s / 60, s % 60),
+        _ => format!("{} h {:02} min", s / 3600, s / 60 % 60),
+    }
+}
+
+/// The line printed for a journal event, if it is one worth a line.
+pub fn journal_line(event: &Event) -> Option<String> {
+    Some(match event {
+        Event::Note { message } => format!("note: {message}"),
+        Event::FileMovedAside { from, to, why } => format!("moved aside ({why}): {from} -> {to}"),
+        Event::VariantConfirmed { variant, by } => {
+            let by = match by {
+                ConfirmedBy::Operator => "by the technician",
+                ConfirmedBy::YesFlag => "by --yes",
+                ConfirmedBy::Plan => "by the plan's confirm = false",
+            };
+            format!("variant `{variant}` fitted (confirmed {by})")
+        }
+        Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
+        Event::RunFailed {
+            run,
+            attempt,
+            reason,
+            then,
+            ..
+        } => {
+            format!(
+                "{run} FAILED (attempt {attempt}): {reason}; {}",
+                match then {
+                    FailureAction::Retry => "it is made again after the rest",
+                    FailureAction::Skip => "skipped",
+                    FailureAction::Stop => "the campaign stops",
+                }
+            )
+        }
+        Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
+        _ => return None,
+    })
+}
+
+/// `: RMS body acc. 0.714 m/s^2, susp. defl. 19.1 mm, tire load 4245 N`, from what is there.
+fn metrics_text(metrics: &serde_json::Value) -> String {
+    let get = |k: &str| metrics.get(k).and_then(serde_json::Value::as_f64);
+    let mut parts = Vec::new();
+    if let Some(a) = get("body_acceleration_rms_mps2") {
+        parts.push(format!("body acc. {a:.3} m/s^2"));
+    }
+    if let Some(d) = get("suspension_deflection_rms_m") {
+        parts.push(format!("susp. defl. {:.2} mm", d * 1000.0));
+    }
+    if let Some(f) = get("tire_dynamic_load_rms_n") {
+        parts.push(format!("tire load {f:.1} N"));
+    }
+    if parts.is_empty() {
+        String::new()
+    } else {
+        format!(": RMS {}", parts.join(", "))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn durations_read_well() {
+        assert_eq!(duration_text(0.4), "0 s");
+        assert_eq!(duration_text(59.4), "59 s");
+        assert_eq!(duration_text(250.0), "4 min 10 s");
+        assert_eq!(duration_text(3900.0), "1 h 05 min");
+        assert_eq!(duration_text(-3.0), "0 s");
+    }
+
+    #[test]
+    fn run_lines_show_the_key_metrics() {
+        let m = serde_json::json!({"body_acceleration_rms_mps2": 0.7142, "suspension_deflection_rms_m": 0.0191, "tire_dynamic_load_rms_n": 4245.06});
+        assert_eq!(
+            metrics_text(&m),
+            ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N"
+        );
+        assert_eq!(metrics_text(&serde_json::Value::Null), "");
+    }
+
+    #[test]
+    fn a_status_read_back_from_json_reads_the_same() {
+        let status = CampaignStatus {
+            campaign: "c".into(),
+            total_runs: 80,
+            completed: 3,
+            skipped: 0,
+            phase: Phase::Resting {
+                remaining_s: 55.2,
+                rest_s: 60.0,
+            },
+            eta_s: 3900.0,
+            pause_requested: true,
+            stop_requested: StopRequest::None,
+        };
+        let back: CampaignStatus =
+            serde_json::from_value(serde_json::to_value(&status).unwrap()).unwrap();
+        assert_eq!(back, status);
+        assert_eq!(
+            status_text(&back),
+            "resting, 55 s left | about 1 h 05 min left | pausing after this run"
+        );
+    }
+}
