@@ -460,7 +460,7 @@ fn journal_section(report: &Report, doc: &mut Document) {
     if j.disagreements.is_empty() {
         doc.paragraph(format!(
             "The figures of {} run(s) were compared with those the journal recorded at the end of \
-             each run: all agree (to a relative 1e-9).",
+             each run: all agree, to the last bit.",
             j.runs_compared
         ));
         return;
