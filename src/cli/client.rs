@@ -27,6 +27,9 @@ pub struct SocketArg {
 pub enum ClientCommand {
     /// Start a campaign on the daemon from a plan file (its contents are sent).
     Start {
+        /// The campaign plan (TOML), e.g. rig-configs/campaigns/paper-protocol.toml; its paths are
+        /// resolved next to it if the daemon can read that folder, else under the daemon's
+        /// `<rig config dir>/campaigns/` (docs/api.md).
         plan: PathBuf,
         #[command(flatten)]
         socket: SocketArg,
