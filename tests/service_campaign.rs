@@ -543,17 +543,16 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
             c.stdin.take().unwrap().write_all(&paper)?;
             c.wait_with_output()
         });
-    if let Ok(out) = curl {
-        let answer = String::from_utf8_lossy(&out.stdout);
-        assert!(answer.ends_with("201"), "{answer}");
-        served.wait_awaiting("original", 0);
-        served.ok(&["abort"]);
-        let ended = served.wait_ended();
-        assert_eq!(
-            ended["campaign"]["outcome"]["result"],
-            "stopped_by_operator"
-        );
-    }
+    let out = curl.expect("curl runs (.ci/run installs it): the API is documented for curl");
+    let answer = String::from_utf8_lossy(&out.stdout);
+    assert!(answer.ends_with("201"), "{answer}");
+    served.wait_awaiting("original", 0);
+    served.ok(&["abort"]);
+    let ended = served.wait_ended();
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"],
+        "stopped_by_operator"
+    );
     assert_eq!(served.terminate(), Some(0));
 }
 
