@@ -318,11 +318,11 @@ fn a_campaign_driven_through_the_client() {
     let watched = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{watched}");
     for line in [
-        "variant_confirmed",
-        "run_done",
-        "rest_started",
-        "operator",
-        "stopped_by_operator",
+        "variant `original` fitted (confirmed by the technician)",
+        "original/step/run-01 done: RMS body acc.",
+        "operator: pause at the end of this run",
+        "operator: abort",
+        "campaign stopped by the operator (its current run cut short)",
         "campaign ended",
     ] {
         assert!(

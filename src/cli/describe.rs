@@ -2,7 +2,9 @@
 //! message from a status snapshot, durations. Shared by `rigd campaign` (the runner in-process)
 //! and the daemon's clients (`rigd watch`, `rigd status`), which get the same types as JSON.
 
-use crate::campaign::{CampaignStatus, ConfirmedBy, Event, FailureAction, Phase, StopRequest};
+use crate::campaign::{
+    CampaignStatus, ConfirmedBy, Event, FailureAction, OperatorAction, Phase, StopRequest,
+};
 
 /// What the campaign is doing: `original/road-class-d/run-03 excitation 4/18 s`, `resting, 55 s left`.
 pub fn phase_text(phase: &Phase) -> String {
@@ -91,7 +93,27 @@ pub fn journal_line(event: &Event) -> Option<String> {
                 }
             )
         }
+        Event::Operator { action } => format!(
+            "operator: {}",
+            match action {
+                OperatorAction::Pause => "pause at the end of this run",
+                OperatorAction::Resume => "resume",
+                OperatorAction::Stop => "stop at the end of this run",
+                OperatorAction::Abort => "abort: the current run stops safely now",
+            }
+        ),
+        Event::StoppedByOperator { immediate } => format!(
+            "campaign stopped by the operator ({}); it can be resumed",
+            if *immediate {
+                "its current run cut short"
+            } else {
+                "after its run"
+            }
+        ),
         Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
+        Event::CampaignDone { completed, skipped } => {
+            format!("campaign done: {completed} runs completed, {skipped} skipped")
+        }
         _ => return None,
     })
 }
