@@ -199,6 +199,7 @@ fn run(a: f64, d: f64, settling_time_s: Option<f64>) -> RunMetrics {
             settling_band: 0.02,
             settling_time_s,
         }),
+        step_unavailable: None,
     }
 }
 

@@ -12,6 +12,7 @@ use super::control::StopRequest;
 use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState, RunSuccess};
 use super::plan_load::Plan;
 use super::session::SIMULATED_BENCH;
+use crate::run::ticker::TickSource;
 use crate::run::{self, CancelRequest, RunCancel, RunFailure, RunRequest, RunSummary};
 
 /// Which bench a campaign runs on.
@@ -98,8 +99,18 @@ impl BenchExecutor {
             out_path: job.out_path.clone(),
             wall_clock_origin: job.wall_clock_origin,
             // Virtual time: written on the run task, so nothing is dropped and the clock waits.
-            record_inline: matches!(self.target, Target::Simulated { virtual_time: true }),
+            record_inline: self.virtual_time(),
+            // Real time: the microsecond tick; virtual time has only tokio's.
+            tick_source: if self.virtual_time() {
+                TickSource::Tokio
+            } else {
+                TickSource::TimerFd
+            },
         }
+    }
+
+    fn virtual_time(&self) -> bool {
+        matches!(self.target, Target::Simulated { virtual_time: true })
     }
 
     async fn make(

@@ -135,6 +135,10 @@ pub fn request(args: &RunArgs) -> Result<RunRequest, RunCliError> {
     request.campaign = args.campaign.clone();
     // Virtual time: write on the run task, so nothing is dropped and the clock waits.
     request.record_inline = args.sim && !args.realtime;
+    // Real time (the bench, or --sim --realtime): the microsecond control tick.
+    if !request.record_inline {
+        request.tick_source = crate::run::ticker::TickSource::TimerFd;
+    }
     Ok(request)
 }
 

@@ -19,10 +19,11 @@ use rig_core::protocol::{
     DbcEnum, DecodeError, Decoded, EStop, EStopReason, Heartbeat, NodeState, Protocol,
 };
 use tokio::sync::watch;
-use tokio::time::{Instant, MissedTickBehavior};
+use tokio::time::Instant;
 
 use super::request::{CancelRequest, RunCancel, RunCounters, RunProgress};
 use super::sink::Sink;
+use super::ticker::{TickSource, Ticker};
 use crate::acquire::{Assembler, ChannelMap, Sample, StaleTracker};
 use crate::actuator::{ActuatorSession, Command, RunPhase, StopKind, TickStats};
 use crate::record::{
@@ -149,6 +150,7 @@ pub struct Engine<'a> {
     map: ChannelMap,
     out_dir: PathBuf,
     t0: Instant,
+    tick_source: TickSource,
     origin_ns: u64,
     period: Duration,
     session: ActuatorSession,
@@ -192,6 +194,7 @@ pub struct EngineParts<'a> {
     pub sink: Sink,
     pub tx: BusSender,
     pub progress: watch::Sender<RunProgress>,
+    pub tick_source: TickSource,
 }
 
 impl<'a> Engine<'a> {
@@ -209,6 +212,7 @@ impl<'a> Engine<'a> {
             t0: Instant::now(),
             origin_ns: parts.origin_ns,
             period: Duration::from_secs_f64(1.0 / rate),
+            tick_source: parts.tick_source,
             session: parts.session,
             stale: StaleTracker::default(),
             alive: ActuatorCmd::alive_counter(parts.protocol),
@@ -257,8 +261,7 @@ impl<'a> Engine<'a> {
             self.counters.before_start += 1;
         }
         self.drops_at_start = self.tx.stats().drops_rx;
-        let mut interval = tokio::time::interval_at(self.t0, self.period);
-        interval.set_missed_tick_behavior(MissedTickBehavior::Skip);
+        let mut ticker = Ticker::new(self.tick_source, self.t0, self.period);
         let mut rx_open = true;
         let mut cancel_open = true;
         self.event(
@@ -297,7 +300,7 @@ impl<'a> Engine<'a> {
                         ));
                     }
                 },
-                scheduled = interval.tick() => self.on_tick(scheduled).await,
+                scheduled = ticker.tick() => self.on_tick(scheduled).await,
             }
             let t = self.secs(Instant::now());
             self.process_trips(t).await;

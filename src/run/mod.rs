@@ -7,6 +7,7 @@
 //! - [`engine`]: the run loop.
 //! - [`sink`]: the recording, inline (virtual time) or on the recorder thread (real time).
 //! - [`preview`]: the run's metrics from its samples, for the summary.
+//! - [`ticker`]: the control tick's clock (tokio's, or a timerfd in real time).
 //! - [`sim`]: a run against sim-rig's emulated bench in-process, on a virtual bus.
 //!
 //! The recording: `/can/frames` has every frame received and sent, `/sensors` every sample on
@@ -20,6 +21,7 @@ pub mod preview;
 pub mod request;
 pub mod sim;
 pub mod sink;
+pub mod ticker;
 
 use tokio::sync::watch;
 
@@ -87,6 +89,7 @@ pub async fn execute_observed(
         sink,
         tx,
         progress,
+        tick_source: request.tick_source,
     });
     let result = engine.run(rx, cancel).await;
     conclude(&request, &prepared, result).await

@@ -15,6 +15,7 @@ use tokio::sync::watch;
 
 use crate::acquire::AcquireStats;
 use crate::actuator::{PlanTimes, RunPhase, SessionOutcome};
+use crate::run::ticker::TickSource;
 use crate::safety::{PreflightProblem, Trip};
 
 /// One run to do.
@@ -48,6 +49,9 @@ pub struct RunRequest {
     /// time: nothing is ever dropped and virtual time does not run on while a chunk is written.
     /// In real time leave it false: the control loop must never wait on the disk.
     pub record_inline: bool,
+    /// The control tick's clock: tokio's (the default; the only one in virtual time) or a
+    /// timerfd, which ticks within microseconds in real time (`run::ticker`).
+    pub tick_source: TickSource,
 }
 
 impl RunRequest {
@@ -77,6 +81,7 @@ impl RunRequest {
             out_path: out_path.into(),
             wall_clock_origin: SystemTime::now(),
             record_inline: false,
+            tick_source: TickSource::Tokio,
         }
     }
 
