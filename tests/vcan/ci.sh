@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # ci.sh: the SocketCAN part of CI, for .ci/run to call: a quick VM selftest, then rig-core's SocketCAN
 # integration tests (rig-core/tests/socketcan.rs) inside the VM through the cargo runner, then the
-# end-to-end bus test (e2e.sh: sim-rig on vcan0, candump, cangen noise, decoded on the host).
+# end-to-end test (e2e.sh: `rigd run` and `sim-rig run` as two processes over vcan0, candump, cangen
+# noise; the bus log and rigd's recording checked on the host against the same run on the virtual bus).
 #
 # Fails (non-zero, with a banner) when this machine cannot run the VM: a SocketCAN test that cannot run
 # is a failure here, never a silent skip. Extra arguments go to `cargo test` (e.g. --locked).
@@ -32,7 +33,7 @@ else
 	banner "rig-core/tests/socketcan.rs does not exist yet: the SocketCAN backend tests were NOT run"
 fi
 
-banner "end-to-end: sim-rig on vcan0 with candump and cangen noise, decoded against the DBC on the host"
-cargo build -p sim-rig "$@" || die "cannot build sim-rig for the end-to-end test"
+banner "end-to-end: rigd run and sim-rig over vcan0 with candump and cangen noise, checked on the host"
+cargo build -p rigd -p sim-rig "$@" || die "cannot build rigd and sim-rig for the end-to-end test"
 tests/vcan/e2e.sh || die "the SocketCAN end-to-end test failed (see above; it did not pass, it was not skipped)"
 banner "SocketCAN tests done in $SECONDS s"

@@ -2,10 +2,12 @@
 """e2e_check.py: host-side checks of what e2e-guest.sh brought back from the VM.
 
 Reads the VM's stdout (the marker sections written by e2e-guest.sh), then checks the candump -L log
-against the DBC with cantools: every frame with a DBC identifier decodes at its DBC length, every
-ActuatorStatus checksum is the CRC-8 SAE J1850 the DBC describes, alive counters step by one (mod 16),
-DAQ sample counters step by one and DaqSampleA/B pairs agree, the noise identifier 0x5A5 was on the bus,
-and the sim-rig summary parses. Prints sim-rig's send-period jitter as candump timestamps it (informational).
+of the two-process run (sim-rig and rigd on vcan0) against the DBC with cantools: every frame with a
+DBC identifier decodes at its DBC length, every ActuatorStatus (sim-rig) and ActuatorCmd (rigd)
+checksum is the CRC-8 SAE J1850 the DBC describes, alive counters step by one (mod 16), DAQ sample
+counters step by one and DaqSampleA/B pairs agree, the noise identifier 0x5A5 was on the bus, and
+sim-rig's summary agrees with the log (frames sent, rigd's commands all accepted, the noise ignored).
+rigd's own recording is checked by two_process_check.py. Prints sim-rig's send-period jitter as candump timestamps it (informational).
 Prints what it found; exits 1 with the reasons on any failure.
 
 Usage: e2e_check.py VM_STDOUT DBC
@@ -79,10 +81,22 @@ def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> l
         problems.append(f"sim-rig summary frames.sent = {frames.get('sent')}, candump saw {sum(expect.values())}")
     if bench.get("samples") != seen.get("DaqSampleA", 0):
         problems.append(f"sim-rig summary samples = {bench.get('samples')}, DaqSampleA frames {seen.get('DaqSampleA', 0)}")
-    # cangen runs from before sim-rig starts to after it stops, so sim-rig hears at most what candump saw.
+    # sim-rig ignores every frame that is neither a command nor an EStop: rigd's heartbeats (all of them:
+    # sim-rig runs from before rigd starts to after it ends) and the noise. cangen runs from before
+    # sim-rig starts to after it stops, so sim-rig hears some but at most all of the noise frames.
     ignored = frames.get("ignored_rx", 0)
-    if not 0 < ignored <= counts[NOISE_ID]:
-        problems.append(f"sim-rig ignored_rx = {ignored}, expected 1..{counts[NOISE_ID]} (the 0x5A5 noise frames)")
+    rigd_heartbeats = seen.get("RigdHeartbeat", 0)
+    if not rigd_heartbeats < ignored <= rigd_heartbeats + counts[NOISE_ID]:
+        problems.append(f"sim-rig ignored_rx = {ignored}, expected {rigd_heartbeats + 1}..{rigd_heartbeats + counts[NOISE_ID]} "
+                        f"({rigd_heartbeats} RigdHeartbeat frames and some of the {counts[NOISE_ID]} 0x5A5 noise frames)")
+    # Every command rigd put on the bus reached the emulated actuator and passed its checks (checksum,
+    # alive counter, length): none refused.
+    commands = bench.get("commands", {})
+    if commands.get("accepted") != seen.get("ActuatorCmd", 0):
+        problems.append(f"sim-rig accepted {commands.get('accepted')} commands, candump saw {seen.get('ActuatorCmd', 0)} ActuatorCmd frames")
+    for field in ("refused_checksum", "refused_malformed", "refused_stale_alive", "unheard", "estops"):
+        if commands.get(field):
+            problems.append(f"sim-rig commands.{field} = {commands.get(field)}")
     for field in ("send_errors", "lost_by_fault"):
         if frames.get(field):
             problems.append(f"sim-rig summary frames.{field} = {frames.get(field)}")
@@ -90,8 +104,8 @@ def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> l
         problems.append("sim-rig reported faults/bus_error/model_error: " + json.dumps(
             {k: bench.get(k) for k in ("faults", "bus_error", "model_error")}))
     if problems == []:
-        print(f"e2e_check: sim-rig's frame counts match the bus log; {ignored} of the "
-              f"{counts[NOISE_ID]} noise frames heard and ignored, none fatal")
+        print(f"e2e_check: sim-rig's frame counts match the bus log; it accepted all {commands.get('accepted')} of "
+              f"rigd's commands; {ignored - rigd_heartbeats} of the {counts[NOISE_ID]} noise frames heard and ignored, none fatal")
     return problems
 
 
@@ -178,7 +192,7 @@ def main() -> int:
     span_s = (t_last - t_first) if t_first is not None else 0.0
     print(f"e2e_check: {sum(counts.values())} frames over {span_s:.2f} s: "
           + ", ".join(f"{names[i]}={c}" for i, c in sorted(counts.items())))
-    for need in ("DaqSampleA", "DaqSampleB", "ActuatorHeartbeat", "DaqHeartbeat"):
+    for need in ("DaqSampleA", "DaqSampleB", "ActuatorHeartbeat", "DaqHeartbeat", "ActuatorCmd", "RigdHeartbeat"):
         if not any(names[i] == need for i in counts):
             problems.append(f"no {need} frame on the bus")
     if counts[NOISE_ID] == 0:
