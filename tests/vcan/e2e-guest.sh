@@ -3,7 +3,7 @@
 #
 # Two processes over the kernel's vcan0, in real time: the emulated bench (`sim-rig run --bus vcan0`)
 # in the background, and one `rigd run --bus vcan0` against it, while `candump -L vcan0` records the
-# bus and `cangen vcan0 -I 5A5 -g 5` puts frames with an identifier unknown to the DBC on it. Both
+# bus and `cangen vcan0 -I 5A5 -g 20` puts frames with an identifier unknown to the DBC on it. Both
 # processes take the same rig config (E2E_RIG_CONFIG). python3 is not in the guest, so nothing is
 # decoded here: rigd's and sim-rig's summaries, the candump log and rigd's recording (both gzip +
 # base64) are printed between `==== BEGIN name` / `==== END name` lines on stdout, which run-in-vm.sh
@@ -18,6 +18,8 @@ CONFIG=${E2E_RIG_CONFIG:?E2E_RIG_CONFIG is not set}
 EXCITATION=${E2E_EXCITATION:?E2E_EXCITATION is not set}
 SUSPENSION=${E2E_SUSPENSION:-rig-configs/suspensions/original.toml}
 OUT=/tmp/e2e
+# Fresh each time (rigd refuses to overwrite a recording; on a host the directory may be left over).
+rm -rf "$OUT"
 mkdir -p "$OUT"
 uptime_s() { cut -d' ' -f1 /proc/uptime; }
 
@@ -39,7 +41,8 @@ until grep -qE '^ +vcan0 ' /proc/net/can/rcvlist_all; do
 	sleep 0.05
 done
 
-cangen vcan0 -I 5A5 -L 8 -g 5 &
+# 50 noise frames/s: enough to be heard and counted, little enough not to load the emulated CPU.
+cangen vcan0 -I 5A5 -L 8 -g 20 &
 CANGEN=$!
 
 t_sim=$(uptime_s)

@@ -75,11 +75,21 @@ rm -f "$WORK/sim.mcap"
 	{ cat "$WORK/sim.stderr" >&2; die "the reference run on the virtual bus (rigd run --sim) failed"; }
 echo "vcan e2e: reference run (rigd run --sim) took $((SECONDS - t1)) s"
 
-((RC == 0)) || die "rigd run in the guest failed (exit $RC; its stderr is above)"
-python3 tests/vcan/e2e_check.py "$WORK/vm.out" "$DBC" || die "host-side checks of the VM's bus log failed"
-python3 tests/vcan/two_process_check.py --vm-out "$WORK/vm.out" --sim-mcap "$WORK/sim.mcap" \
+# Every check runs even when rigd's run failed, so a failure shows all that went wrong (a bad checksum
+# on the bus as well as the refused run it caused).
+FAILED=()
+((RC == 0)) || FAILED+=("rigd run in the guest failed (exit $RC; its stderr is above)")
+python3 tests/vcan/e2e_check.py "$WORK/vm.out" "$DBC" || FAILED+=("host-side checks of the VM's bus log failed")
+if python3 tests/vcan/two_process_check.py --vm-out "$WORK/vm.out" --sim-mcap "$WORK/sim.mcap" \
 	--sim-summary "$WORK/sim.json" --config "$CONFIG" --suspension "$SUSPENSION" --dbc "$DBC" \
-	--save-mcap "$WORK/vm-run.mcap" || die "host-side checks of rigd's VM run failed"
-python3 tests/python/check_mcap.py "$WORK/vm-run.mcap" --validate >/dev/null ||
-	die "rigd's VM recording fails tests/python/check_mcap.py --validate"
-echo "vcan e2e: tests/python/check_mcap.py --validate: rigd's VM recording is valid"
+	--save-mcap "$WORK/vm-run.mcap"; then
+	if python3 tests/python/check_mcap.py "$WORK/vm-run.mcap" --validate >/dev/null; then
+		echo "vcan e2e: tests/python/check_mcap.py --validate: rigd's VM recording is valid"
+	else
+		FAILED+=("rigd's VM recording fails tests/python/check_mcap.py --validate")
+	fi
+else
+	FAILED+=("host-side checks of rigd's VM run and its recording failed")
+fi
+((${#FAILED[@]} == 0)) || die "$(printf '%s; ' "${FAILED[@]}")"
+echo "vcan e2e: PASS in $((SECONDS - t0)) s"

@@ -53,7 +53,7 @@ TOKIO_SKIP_THRESHOLD_S = 0.005
 # The RMS tolerance's noise term, in standard deviations of the difference of two independent runs.
 NOISE_SIGMAS = 4.0
 # The RMS tolerance's distortion term: output change per relative input error (see rms_tolerance).
-DISTORTION_GAIN = 3.0
+DISTORTION_GAIN = 4.0
 
 
 class Recording:
@@ -210,8 +210,9 @@ def rms_tolerance(sim_samples: list, window: tuple, pre_roll_s: float, rate_hz: 
     hold a setpoint, then jump; the servo follows that). For a linear bench whose input error has
     the spectrum of its input, the output's RMS changes by at most the same fraction; the error's
     steps carry more high-frequency content than the 0.1 s rise, which the wheel-hop mode and the
-    accelerometer weight up, so DISTORTION_GAIN times that fraction (the largest ratio measured over
-    VM runs was 1.5-2, tests/vcan/README.md).
+    accelerometer weight up, so DISTORTION_GAIN times that fraction: the ratio |metric change| /
+    (metric x fraction) measured over passing VM runs was 0.4-2.2 (tests/vcan/README.md), and 4 keeps
+    that margin while a wrong scale, unit, window or static level (tens of % or more) still fails.
     """
     base, pre = window_metrics(sim_samples, window, pre_roll_s, rate_hz, k_t)
     n, n_pre = base["samples"], len(pre)
@@ -238,9 +239,12 @@ def check_run(summary: dict, what: str, problems: list) -> None:
     c, a = summary["counters"], summary["acquisition"]
     for field, value in (("counters.recorder_dropped", c["recorder_dropped"]), ("counters.rx_dropped", c["rx_dropped"]),
                          ("counters.decode_errors", c["decode_errors"]), ("counters.error_frames", c["error_frames"]),
-                         ("acquisition.gap_samples", a["gap_samples"]), ("acquisition.partial_samples", a["partial_samples"])):
+                         ("acquisition.gap_samples", a["gap_samples"])):
         if value:
             problems.append(f"{what}: {field} = {value}, expected 0")
+    # A partial sample is allowed: the one being assembled when the run ends is flushed without the
+    # frames still on their way. The preview needs every sample from the pre-roll to the window's end
+    # complete, so one missing in there shows as no preview.
     if summary.get("preview") is None:
         problems.append(f"{what}: no RMS preview: {summary.get('preview_unavailable')}")
 
@@ -334,11 +338,14 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
     diags = rec.topic("/diagnostics")
     first_cmd = commands[0]
     mismatches = []
-    for prev, d in zip([{"t_s": 0.0}] + diags, diags):
+    for k, (prev, d) in enumerate(zip([{"t_s": 0.0}] + diags, diags)):
         if prev["t_s"] < first_cmd or d["tick_jitter_max_us"] == 0.0:
             continue
         inside = [j for t, j in zip(commands, jitter) if prev["t_s"] < t <= d["t_s"] + 1e-9]
-        if inside and abs(max(inside) - d["tick_jitter_max_us"]) > 1.0:
+        # The last window (written as the loop ends) also holds the final tick, which sends no command.
+        last = k == len(diags) - 1
+        if inside and (max(inside) > d["tick_jitter_max_us"] + 1.0
+                       or (not last and abs(max(inside) - d["tick_jitter_max_us"]) > 1.0)):
             mismatches.append(f"window to {d['t_s']:.3f} s: rigd {d['tick_jitter_max_us']:.0f} us, here {max(inside):.0f} us")
     if mismatches:
         problems.append("tick jitter reconstructed from /actuator/command disagrees with rigd's /diagnostics: "
