@@ -54,6 +54,9 @@ TOKIO_SKIP_THRESHOLD_S = 0.005
 NOISE_SIGMAS = 4.0
 # The RMS tolerance's distortion term: output change per relative input error (see rms_tolerance).
 DISTORTION_GAIN = 4.0
+# Beyond this input distortion the comparison would need a tolerance so wide it could not fail: the
+# check fails instead (a stall of several hundred ms in the step's 0.1 s rise, seen under host load).
+MAX_INPUT_DISTORTION = 0.05
 
 
 class Recording:
@@ -92,18 +95,24 @@ def tick_jitter_us(command_t_s: list, period_s: float) -> list:
     start; which multiple a tick was due at follows tokio's rule: the deadline after d is d + period,
     unless the tick ran more than 5 ms late, then the next multiple after it ran. The first command
     is taken as due on the period it falls in. Checked against rigd's own /diagnostics (per window
-    max) and summary (max) by the caller, so a wrong reconstruction fails the check, not just skews it.
+    max, to within one period: see check_jitter) and summary (max) by the caller, so a wrong
+    reconstruction fails the check, not just skews it.
     """
     out, deadline = [], None
-    for t in command_t_s:
+    for i, t in enumerate(command_t_s):
         if deadline is None or deadline > t + 1e-9:
             deadline = math.floor(t / period_s + 1e-9) * period_s
         out.append((t - deadline) * 1e6)
+        burst = deadline + period_s
         if t > deadline + TOKIO_SKIP_THRESHOLD_S:
-            offset = (t - deadline) % period_s
-            deadline = t + (period_s - offset)
+            # tokio judged "more than 5 ms late" at its poll, a little before t: near the threshold
+            # either rule may have applied. The next tick tells: after a burst step it comes at once,
+            # before the skip deadline (which is after t) could have passed.
+            skip = t + (period_s - (t - deadline) % period_s)
+            nxt = command_t_s[i + 1] if i + 1 < len(command_t_s) else math.inf
+            deadline = burst if nxt < skip - 1e-9 else skip
         else:
-            deadline += period_s
+            deadline = burst
     return out
 
 
@@ -335,6 +344,10 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
         return []
     # Cross-check against rigd's own figures: the max of every /diagnostics window, and the run's max
     # (summary).
+    # Exact but for one case: a VM stall between tokio's clock read (which picks the rule) and rigd's
+    # (the recorded t) can put a tick across the 5 ms threshold, and when the loop is then busy with
+    # queued frames the next tick cannot tell which rule applied: that tick's deadline is one period off.
+    slack_us = period_s * 1e6 + 1.0
     diags = rec.topic("/diagnostics")
     first_cmd = commands[0]
     mismatches = []
@@ -344,8 +357,8 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
         inside = [j for t, j in zip(commands, jitter) if prev["t_s"] < t <= d["t_s"] + 1e-9]
         # The last window (written as the loop ends) also holds the final tick, which sends no command.
         last = k == len(diags) - 1
-        if inside and (max(inside) > d["tick_jitter_max_us"] + 1.0
-                       or (not last and abs(max(inside) - d["tick_jitter_max_us"]) > 1.0)):
+        if inside and (max(inside) > d["tick_jitter_max_us"] + slack_us
+                       or (not last and abs(max(inside) - d["tick_jitter_max_us"]) > slack_us)):
             mismatches.append(f"window to {d['t_s']:.3f} s: rigd {d['tick_jitter_max_us']:.0f} us, here {max(inside):.0f} us")
     if mismatches:
         problems.append("tick jitter reconstructed from /actuator/command disagrees with rigd's /diagnostics: "
@@ -354,6 +367,10 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
     if max(jitter) > run_max + 1.0:
         problems.append(f"reconstructed max tick jitter {max(jitter):.0f} us exceeds rigd's summary max {run_max:.0f} us")
     s = sorted(jitter)
+    # rigd's own figures, for the record: the largest per-window p99 bounds the run's p99 from above.
+    p99_windows = max((d["tick_jitter_p99_us"] for d in diags), default=float("nan"))
+    print(f"two_process_check: rigd's /diagnostics: largest 1 s window p99 {p99_windows:.0f} us, "
+          f"largest window max {max((d['tick_jitter_max_us'] for d in diags), default=float('nan')):.0f} us")
     print(f"two_process_check: control-tick jitter over vcan0 ({len(s)} ticks with a command, "
           f"{1 / period_s:.0f} Hz): p50 {percentile(s, 0.5):.0f} us, p99 {percentile(s, 0.99):.0f} us, "
           f"max {s[-1]:.0f} us; rigd's summary: max {run_max:.0f} us, "
@@ -388,6 +405,11 @@ def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, 
                                          pre_roll_s, rate_hz)
     print(f"two_process_check: the bench's input (actuator position on the DAQ time base): the VM run's is "
           f"{1e3 * shift_s:+.0f} ms off the reference's; aligned, the rest differs by {100 * residual:.2f} % RMS")
+    if residual > MAX_INPUT_DISTORTION:
+        problems.append(f"the VM run's actuator motion differs from the reference's by {100 * residual:.1f} % RMS once "
+                        f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %): VM stalls during the motion disturbed "
+                        f"the run too much for its metrics to be compared (tick jitter above)")
+        return
     tolerance = rms_tolerance(series_from(sim), window, pre_roll_s, rate_hz, k_t, shift_s, residual)
     print(f"two_process_check: samples in the excitation window {window[0]:.2f}-{window[1]:.2f} s: VM {n_vm}, virtual bus {n_sim}")
     for metric in RMS_METRICS:
