@@ -58,6 +58,12 @@ until grep -q ' 702#' "$OUT/bus.log"; do
 	sleep 0.05
 done
 
+# Second warm-up, of rigd's SocketCAN receive path (not run by the virtual-bus warm-up): one second of
+# `rigd monitor` on the live bus. Without it a 750 ms translation stall at rigd's start was seen to
+# outlast the 200 ms the actuator has to report Enabled.
+"$RIGD" monitor --bus vcan0 --config "$CONFIG" --duration-s 1 >/dev/null 2>&1 ||
+	{ echo "e2e-guest: rigd monitor --bus vcan0 (the receive-path warm-up) failed"; exit 10; }
+
 t_rigd=$(uptime_s)
 set +e
 "$RIGD" run --bus vcan0 --config "$CONFIG" --excitation "$EXCITATION" --suspension "$SUSPENSION" \
