@@ -5,10 +5,9 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rig_core::metrics::run_metrics;
 use sha2::{Digest, Sha256};
 
-use super::extract::{run_params, run_series};
+use super::extract::run_metrics_of;
 use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
 use super::model::{Excluded, RunId, UsedRun};
 use crate::record::Recording;
@@ -156,22 +155,19 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         return LoadedFile { outcome, warnings };
     }
 
-    let computed = run_params(&recording)
-        .and_then(|params| run_series(&recording, &params).map(|series| (series, params)));
-    let (series, params) = match computed {
+    let (params, series, metrics) = match run_metrics_of(&recording.sensors, meta) {
         Ok(x) => x,
         Err(e) => {
-            let outcome = excluded(Some(run), format!("sensor data: {e}"));
+            let outcome = excluded(Some(run), e.to_string());
             return LoadedFile { outcome, warnings };
         }
     };
-    let metrics = match run_metrics(&series, &params) {
-        Ok(m) => m,
-        Err(e) => {
-            let outcome = excluded(Some(run), format!("metrics: {e}"));
-            return LoadedFile { outcome, warnings };
-        }
-    };
+    if let Some(why) = &metrics.step_unavailable {
+        warnings.push(format!(
+            "{}: no step-response figures ({why}); its RMS figures are used",
+            file.rel_path
+        ));
+    }
     let outcome = Loaded::Used(Box::new(UsedRun {
         id: run,
         file: file.rel_path.clone(),
