@@ -39,7 +39,7 @@ fn an_unknown_field_is_reported_where_it_is_written() {
         [
             "tests/fixtures/unknown_field.toml:31:1: actuator.stroke_m: unknown field `stroke_m`, expected one of \
           `stroke_mm`, `travel_mm`, `home_position_mm`, `max_velocity_mps`, `max_acceleration_mps2`, \
-          `ramp_velocity_mps`, `following_error_limit_mm`, `command_watchdog_ms`"
+          `ramp_velocity_mps`, `following_error_limit_mm`, `command_watchdog_ms`, `enable_timeout_ms`"
         ]
     );
 }

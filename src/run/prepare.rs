@@ -31,8 +31,6 @@ pub const ATTACHMENT_SUSPENSION: &str = "suspension.toml";
 pub const PRE_ROLL_S: f64 = 1.0;
 /// Rest after the excitation, for the step response to settle before the ramp home.
 pub const POST_ROLL_S: f64 = 2.0;
-/// Time the actuator has to report Enabled.
-pub const ENABLE_S: f64 = 0.2;
 
 /// A request, worked out.
 pub struct Prepared {
@@ -60,11 +58,11 @@ pub fn feasibility_limits(rig: &RigConfig) -> ActuatorLimits {
 }
 
 /// The phases' fixed durations for a rig: preflight listens for one heartbeat timeout, so a
-/// node that is up has been heard.
+/// node that is up has been heard; the enable phase is the actuator's enable window.
 pub fn phase_durations(rig: &RigConfig) -> PhaseDurations {
     PhaseDurations {
         preflight_s: f64::from(rig.timing.heartbeat_timeout_ms) / 1000.0,
-        enable_s: ENABLE_S,
+        enable_s: f64::from(rig.actuator.enable_timeout_ms) / 1000.0,
         pre_roll_s: PRE_ROLL_S,
         post_roll_s: POST_ROLL_S,
     }

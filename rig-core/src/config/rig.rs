@@ -119,6 +119,20 @@ pub struct ActuatorLimits {
     pub following_error_limit_mm: f64,
     /// The actuator faults when no valid command arrives for this long.
     pub command_watchdog_ms: u32,
+    /// Time the actuator has to report Enabled once rigd asks it to; the run's enable phase lasts
+    /// this long. Optional: the bench's servo drive enables within 200 ms.
+    #[serde(default = "default_enable_timeout_ms")]
+    pub enable_timeout_ms: u32,
+}
+
+/// [`ActuatorLimits::enable_timeout_ms`] when a config does not set it.
+pub const DEFAULT_ENABLE_TIMEOUT_MS: u32 = 200;
+
+/// Largest [`ActuatorLimits::enable_timeout_ms`] accepted.
+pub const MAX_ENABLE_TIMEOUT_MS: u32 = 60_000;
+
+fn default_enable_timeout_ms() -> u32 {
+    DEFAULT_ENABLE_TIMEOUT_MS
 }
 
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -262,20 +276,26 @@ impl Validate for RigConfig {
 }
 
 impl RigConfig {
-    /// The actuator's watchdog must outlast a control period, or it trips between two commands.
+    /// The actuator's watchdog must outlast a control period, or it trips between two commands;
+    /// the enable window likewise, or no status can come back in it.
     fn check_watchdog(&self, path: &str, issues: &mut Vec<Issue>) {
         let rate = self.timing.control_rate_hz;
         if rate.is_finite() && rate > 0.0 {
             let period_ms = 1000.0 / rate;
-            if f64::from(self.actuator.command_watchdog_ms) <= 2.0 * period_ms {
-                issues.push(Issue::new(
-                    join_path(path, "actuator.command_watchdog_ms"),
-                    format!(
-                        "{} ms must exceed two control periods ({} ms at {rate} Hz)",
-                        self.actuator.command_watchdog_ms,
-                        2.0 * period_ms
-                    ),
-                ));
+            // The enable window must hold a command out and a status back, with a period to spare.
+            for (key, ms) in [
+                ("command_watchdog_ms", self.actuator.command_watchdog_ms),
+                ("enable_timeout_ms", self.actuator.enable_timeout_ms),
+            ] {
+                if f64::from(ms) <= 2.0 * period_ms {
+                    issues.push(Issue::new(
+                        join_path(path, &format!("actuator.{key}")),
+                        format!(
+                            "{ms} ms must exceed two control periods ({} ms at {rate} Hz)",
+                            2.0 * period_ms
+                        ),
+                    ));
+                }
             }
         }
     }
@@ -458,10 +478,22 @@ impl Validate for ActuatorLimits {
             "following_error_limit_mm",
             self.following_error_limit_mm,
         );
-        if self.command_watchdog_ms == 0 {
+        for (key, ms) in [
+            ("command_watchdog_ms", self.command_watchdog_ms),
+            ("enable_timeout_ms", self.enable_timeout_ms),
+        ] {
+            if ms == 0 {
+                issues.push(Issue::new(join_path(path, key), "must be positive"));
+            }
+        }
+        // A minute is far beyond any servo drive: a value that large was written in the wrong unit.
+        if self.enable_timeout_ms > MAX_ENABLE_TIMEOUT_MS {
             issues.push(Issue::new(
-                join_path(path, "command_watchdog_ms"),
-                "must be positive",
+                join_path(path, "enable_timeout_ms"),
+                format!(
+                    "{} ms is over the {MAX_ENABLE_TIMEOUT_MS} ms limit (the key is in milliseconds)",
+                    self.enable_timeout_ms
+                ),
             ));
         }
     }
@@ -550,5 +582,65 @@ impl Validate for Detector {
                 }
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::from_toml_str;
+
+    const BENCH: &str = include_str!("../../../rig-configs/3wpg-3000.toml");
+
+    /// The bench config with its `enable_timeout_ms` line replaced by `line` ("" drops it).
+    fn with_enable_line(line: &str) -> Result<RigConfig, String> {
+        let text: String = BENCH
+            .lines()
+            .map(|l| {
+                if l.starts_with("enable_timeout_ms") {
+                    line.to_string()
+                } else {
+                    l.to_string()
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("\n");
+        assert_ne!(text, BENCH, "the bench config sets enable_timeout_ms");
+        from_toml_str::<RigConfig>("bench.toml", &text).map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn the_enable_timeout_defaults_to_200_ms() {
+        let rig = with_enable_line("").unwrap();
+        assert_eq!(rig.actuator.enable_timeout_ms, 200);
+        assert_eq!(
+            with_enable_line("enable_timeout_ms = 2000")
+                .unwrap()
+                .actuator
+                .enable_timeout_ms,
+            2000
+        );
+    }
+
+    #[test]
+    fn an_enable_timeout_out_of_range_is_named() {
+        // At 1 kHz two control periods are 2 ms.
+        let e = with_enable_line("enable_timeout_ms = 2").unwrap_err();
+        assert!(
+            e.contains(
+                "actuator.enable_timeout_ms: 2 ms must exceed two control periods (2 ms at 1000 Hz)"
+            ),
+            "{e}"
+        );
+        let e = with_enable_line("enable_timeout_ms = 0").unwrap_err();
+        assert!(
+            e.contains("actuator.enable_timeout_ms: must be positive"),
+            "{e}"
+        );
+        let e = with_enable_line("enable_timeout_ms = 200000").unwrap_err();
+        assert!(
+            e.contains("actuator.enable_timeout_ms: 200000 ms is over the 60000 ms limit"),
+            "{e}"
+        );
     }
 }

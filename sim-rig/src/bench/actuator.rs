@@ -328,6 +328,7 @@ mod tests {
             ramp_velocity_mps: 0.02,
             following_error_limit_mm: 10.0,
             command_watchdog_ms: 20,
+            enable_timeout_ms: 200,
         }
     }
 
