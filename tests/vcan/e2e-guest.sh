@@ -9,8 +9,15 @@
 # base64) are printed between `==== BEGIN name` / `==== END name` lines on stdout, which run-in-vm.sh
 # streams back; e2e.sh checks them on the host.
 #
-# Environment: SIM_RIG, RIGD (binary paths), E2E_RIG_CONFIG, E2E_EXCITATION, E2E_SUSPENSION.
-# Exit status: rigd's (0 when its run completed), or 9/10 when the setup here failed.
+# Attempts (E2E_ATTEMPTS, default 1): each is a fresh candump, cangen, sim-rig and rigd run, printed
+# between `==== ATTEMPT n BEGIN` / `==== ATTEMPT n END` lines. After an attempt that is not the last, the
+# guest reads one line from stdin (run-in-vm.sh --stdin: e2e.sh, once it has checked the attempt):
+# `retry` runs the next attempt, anything else (or nothing within 120 s) ends here. So a run spoilt by a
+# VM stall can be repeated in the same boot; e2e.sh decides which failures may be retried.
+#
+# Environment: SIM_RIG, RIGD (binary paths), E2E_RIG_CONFIG, E2E_EXCITATION, E2E_SUSPENSION, E2E_ATTEMPTS.
+# Exit status: the last attempt's rigd exit status (0 when its run completed), or 9/10 when the setup
+# here failed.
 set -e
 : "${SIM_RIG:?SIM_RIG is not set}"
 : "${RIGD:?RIGD is not set}"
@@ -18,6 +25,17 @@ CONFIG=${E2E_RIG_CONFIG:?E2E_RIG_CONFIG is not set}
 EXCITATION=${E2E_EXCITATION:?E2E_EXCITATION is not set}
 SUSPENSION=${E2E_SUSPENSION:-rig-configs/suspensions/original.toml}
 OUT=/tmp/e2e
+ATTEMPTS=${E2E_ATTEMPTS:-1}
+# Each process on one CPU of its own. The PF_CAN core delivers a sent frame to the other sockets on
+# vcan0 through the sending CPU's network backlog (netif_rx); a thread that moves to the other CPU
+# between two sends can have its second frame delivered before the first, which is still queued on the
+# CPU it left (seen: DaqSampleA 1329 before 1328). A real CAN controller sends in order. Pinned, each
+# sender's frames go through one backlog, in order. (tests/vcan/README.md, "Frame order".)
+if [ "$(nproc)" -ge 2 ]; then
+	PIN_RIGD="taskset -c 0" PIN_SIM="taskset -c 1"
+else
+	PIN_RIGD="" PIN_SIM=""
+fi
 # Fresh each time (rigd refuses to overwrite a recording; on a host the directory may be left over).
 rm -rf "$OUT"
 mkdir -p "$OUT"
@@ -32,78 +50,105 @@ t_warm=$(uptime_s)
 	{ echo "e2e-guest: the warm-up run (rigd run --sim) failed"; cat "$OUT/warm-up.stderr"; exit 10; }
 rm -f "$OUT/warm-up.mcap"
 
-candump -L vcan0 >"$OUT/bus.log" &
-CANDUMP=$!
-# Wait until candump's raw socket is bound, so no frame of the run is missed.
-n=0
-until grep -qE '^ +vcan0 ' /proc/net/can/rcvlist_all; do
-	n=$((n + 1)); [ $n -lt 200 ] || { echo "e2e-guest: candump never bound to vcan0"; exit 9; }
-	sleep 0.05
+attempt() { # attempt N: one two-process run in $OUT/N; prints its sections; returns rigd's exit status
+	dir=$OUT/$1
+	mkdir -p "$dir"
+	candump -L vcan0 >"$dir/bus.log" </dev/null &
+	CANDUMP=$!
+	# Wait until candump's raw socket is bound, so no frame of the run is missed.
+	n=0
+	until grep -qE '^ +vcan0 ' /proc/net/can/rcvlist_all; do
+		n=$((n + 1)); [ $n -lt 200 ] || { echo "e2e-guest: candump never bound to vcan0"; exit 9; }
+		sleep 0.05
+	done
+
+	# 50 noise frames/s: enough to be heard and counted, little enough not to load the emulated CPU.
+	cangen vcan0 -I 5A5 -L 8 -g 20 </dev/null &
+	CANGEN=$!
+
+	t_sim=$(uptime_s)
+	$PIN_SIM "$SIM_RIG" run --bus vcan0 --config "$CONFIG" --suspension "$SUSPENSION" --json \
+		</dev/null >"$dir/sim-rig.json" 2>"$dir/sim-rig.stderr" &
+	SIM=$!
+	# rigd's preflight listens for one heartbeat timeout and refuses a bench it has not heard: start it
+	# once sim-rig's actuator heartbeat (0x702, 10 Hz) is on the bus.
+	n=0
+	until grep -q ' 702#' "$dir/bus.log"; do
+		n=$((n + 1)); [ $n -lt 300 ] || { echo "e2e-guest: sim-rig sent no heartbeat in 15 s"; exit 10; }
+		kill -0 "$SIM" 2>/dev/null || { echo "e2e-guest: sim-rig exited early"; cat "$dir/sim-rig.stderr"; exit 10; }
+		sleep 0.05
+	done
+
+	if [ "$1" = 1 ]; then
+		# Second warm-up, of rigd's SocketCAN receive path (not run by the virtual-bus warm-up): one
+		# second of `rigd monitor` on the live bus. Without it a 750 ms translation stall at rigd's
+		# start was seen to outlast the 200 ms the actuator then had to report Enabled.
+		$PIN_RIGD "$RIGD" monitor --bus vcan0 --config "$CONFIG" --duration-s 1 </dev/null >/dev/null 2>&1 ||
+			{ echo "e2e-guest: rigd monitor --bus vcan0 (the receive-path warm-up) failed"; exit 10; }
+	fi
+
+	t_rigd=$(uptime_s)
+	set +e
+	$PIN_RIGD "$RIGD" run --bus vcan0 --config "$CONFIG" --excitation "$EXCITATION" --suspension "$SUSPENSION" \
+		--out "$dir/run.mcap" --json </dev/null >"$dir/rigd.json" 2>"$dir/rigd.stderr"
+	rc=$?
+	set -e
+	t_end=$(uptime_s)
+	# SIGTERM: sim-rig stops and prints its summary.
+	kill -TERM "$SIM" 2>/dev/null || true
+	set +e
+	wait "$SIM" 2>/dev/null
+	sim_rc=$?
+	set -e
+	kill "$CANGEN" 2>/dev/null || true
+	sleep 0.2
+	kill "$CANDUMP" 2>/dev/null || true
+	wait 2>/dev/null || true
+
+	echo "==== ATTEMPT $1 BEGIN"
+	echo "e2e-guest: attempt $1: guest uptime: sim-rig started $t_sim s, rigd $t_rigd .. $t_end s"
+	echo "e2e-guest: attempt $1: rigd run exit $rc, sim-rig exit $sim_rc, bus.log $(wc -l <"$dir/bus.log") lines," \
+		"run.mcap $(wc -c <"$dir/run.mcap" 2>/dev/null || echo none) bytes"
+	echo "==== BEGIN rigd.stderr"
+	tail -n 40 "$dir/rigd.stderr"
+	echo "==== END rigd.stderr"
+	echo "==== BEGIN sim-rig.stderr"
+	tail -n 40 "$dir/sim-rig.stderr"
+	echo "==== END sim-rig.stderr"
+	echo "==== BEGIN rigd.json"
+	cat "$dir/rigd.json"
+	echo
+	echo "==== END rigd.json"
+	echo "==== BEGIN summary.json"
+	cat "$dir/sim-rig.json"
+	echo
+	echo "==== END summary.json"
+	echo "==== BEGIN bus.log.gz.b64"
+	gzip -c "$dir/bus.log" | base64
+	echo "==== END bus.log.gz.b64"
+	if [ -f "$dir/run.mcap" ]; then
+		echo "==== BEGIN run.mcap.gz.b64"
+		gzip -c "$dir/run.mcap" | base64
+		echo "==== END run.mcap.gz.b64"
+	fi
+	[ "$sim_rc" -eq 0 ] || echo "e2e-guest: attempt $1: sim-rig exited with $sim_rc"
+	echo "==== ATTEMPT $1 END rigd-exit $rc"
+	# The guest's /tmp is RAM.
+	rm -rf "$dir"
+	return "$rc"
+}
+
+echo "e2e-guest: warm-up from $t_warm s to $(uptime_s) s; pinning: rigd ${PIN_RIGD:-none}, sim-rig ${PIN_SIM:-none}"
+i=1
+while :; do
+	set +e
+	attempt "$i"
+	RIGD_RC=$?
+	set -e
+	[ "$i" -lt "$ATTEMPTS" ] || break
+	answer=""
+	read -r -t 120 answer || true
+	[ "$answer" = retry ] || break
+	i=$((i + 1))
 done
-
-# 50 noise frames/s: enough to be heard and counted, little enough not to load the emulated CPU.
-cangen vcan0 -I 5A5 -L 8 -g 20 &
-CANGEN=$!
-
-t_sim=$(uptime_s)
-"$SIM_RIG" run --bus vcan0 --config "$CONFIG" --suspension "$SUSPENSION" --json \
-	>"$OUT/sim-rig.json" 2>"$OUT/sim-rig.stderr" &
-SIM=$!
-# rigd's preflight listens for one heartbeat timeout and refuses a bench it has not heard: start it
-# once sim-rig's actuator heartbeat (0x702, 10 Hz) is on the bus.
-n=0
-until grep -q ' 702#' "$OUT/bus.log"; do
-	n=$((n + 1)); [ $n -lt 300 ] || { echo "e2e-guest: sim-rig sent no heartbeat in 15 s"; exit 10; }
-	kill -0 "$SIM" 2>/dev/null || { echo "e2e-guest: sim-rig exited early"; cat "$OUT/sim-rig.stderr"; exit 10; }
-	sleep 0.05
-done
-
-# Second warm-up, of rigd's SocketCAN receive path (not run by the virtual-bus warm-up): one second of
-# `rigd monitor` on the live bus. Without it a 750 ms translation stall at rigd's start was seen to
-# outlast the 200 ms the actuator has to report Enabled.
-"$RIGD" monitor --bus vcan0 --config "$CONFIG" --duration-s 1 >/dev/null 2>&1 ||
-	{ echo "e2e-guest: rigd monitor --bus vcan0 (the receive-path warm-up) failed"; exit 10; }
-
-t_rigd=$(uptime_s)
-set +e
-"$RIGD" run --bus vcan0 --config "$CONFIG" --excitation "$EXCITATION" --suspension "$SUSPENSION" \
-	--out "$OUT/run.mcap" --json >"$OUT/rigd.json" 2>"$OUT/rigd.stderr"
-RIGD_RC=$?
-set -e
-t_end=$(uptime_s)
-# SIGTERM: sim-rig stops and prints its summary.
-kill -TERM "$SIM" 2>/dev/null || true
-wait "$SIM" 2>/dev/null
-SIM_RC=$?
-kill "$CANGEN" 2>/dev/null || true
-sleep 0.2
-kill "$CANDUMP" 2>/dev/null || true
-wait 2>/dev/null || true
-
-echo "e2e-guest: guest uptime: warm-up from $t_warm s, sim-rig started $t_sim s, rigd $t_rigd .. $t_end s"
-echo "e2e-guest: rigd run exit $RIGD_RC, sim-rig exit $SIM_RC, bus.log $(wc -l <"$OUT/bus.log") lines," \
-	"run.mcap $(wc -c <"$OUT/run.mcap" 2>/dev/null || echo none) bytes"
-echo "==== BEGIN rigd.stderr"
-tail -n 40 "$OUT/rigd.stderr"
-echo "==== END rigd.stderr"
-echo "==== BEGIN sim-rig.stderr"
-tail -n 40 "$OUT/sim-rig.stderr"
-echo "==== END sim-rig.stderr"
-echo "==== BEGIN rigd.json"
-cat "$OUT/rigd.json"
-echo
-echo "==== END rigd.json"
-echo "==== BEGIN summary.json"
-cat "$OUT/sim-rig.json"
-echo
-echo "==== END summary.json"
-echo "==== BEGIN bus.log.gz.b64"
-gzip -c "$OUT/bus.log" | base64
-echo "==== END bus.log.gz.b64"
-if [ -f "$OUT/run.mcap" ]; then
-	echo "==== BEGIN run.mcap.gz.b64"
-	gzip -c "$OUT/run.mcap" | base64
-	echo "==== END run.mcap.gz.b64"
-fi
-[ "$SIM_RC" -eq 0 ] || echo "e2e-guest: sim-rig exited with $SIM_RC"
 exit "$RIGD_RC"

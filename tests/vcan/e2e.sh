@@ -15,9 +15,19 @@
 # Fails loudly (non-zero, banner) when the VM cannot run: exit 125 from run-in-vm.sh is a VM failure and
 # fails this script too.
 #
+# Retries, narrowly: the guest makes up to E2E_ATTEMPTS (3) attempts in the one boot. Each attempt is
+# checked here as soon as the guest has printed it, while the guest waits (run-in-vm.sh --stdin), and
+# e2e.sh answers `retry` ONLY when every problem found is one a VM stall explains: rigd's run ended on
+# an enable timeout or a timeout-type trip (with the CommandWatchdog fault and EStop that follow on
+# sim-rig's side), or the comparison's input distortion limit was exceeded while a control tick in the
+# excitation window ran 100 ms or more late. Every other check (checksums, counters, byte-for-byte
+# frames, unknown ids, the recording, attachments, sample counts) must pass on every attempt: any
+# other problem fails at once. Each attempt's verdict, and the reason for a retry, is printed.
+#
 # Usage: tests/vcan/e2e.sh    (env: CARGO_TARGET_DIR, where debug/sim-rig and debug/rigd are built;
 #                              RIGD_VM_E2E_ARGS, extra run-in-vm.sh options; E2E_KEEP=DIR keeps the
-#                              VM's raw output and both recordings there, to rerun the checks on them)
+#                              VM's raw output, each attempt's and both recordings there, to rerun the
+#                              checks on them; E2E_ATTEMPTS, at most this many attempts, default 3)
 set -euo pipefail
 
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
@@ -31,6 +41,8 @@ EXCITATION=tests/vcan/step-short.toml
 SUSPENSION=rig-configs/suspensions/original.toml
 DBC=rig-configs/3wpg-3000.dbc
 read -r -a EXTRA <<<"${RIGD_VM_E2E_ARGS:-}"
+ATTEMPTS=${E2E_ATTEMPTS:-3}
+[[ $ATTEMPTS =~ ^[1-9]$ ]] || { echo "vcan e2e: E2E_ATTEMPTS must be 1 to 9, got '$ATTEMPTS'" >&2; exit 1; }
 die() {
 	printf '\n!!! vcan e2e: %s\n' "$*" >&2
 	exit 1
@@ -51,45 +63,124 @@ else
 	trap 'rm -rf "$WORK"' EXIT
 fi
 t0=$SECONDS
-set +e
-# Two vCPUs: sim-rig and rigd each get one (QEMU runs them on two host threads); with one, the VM's
-# stalls were three times longer (tests/vcan/README.md).
-tests/vcan/run-in-vm.sh --cpus 2 "${EXTRA[@]}" --timeout 150 --workdir "$ROOT" \
-	--also "$SIM_RIG" --also "$RIGD" --also /usr/bin/candump --also /usr/bin/cangen --also tests/vcan \
-	--env "SIM_RIG=$SIM_RIG" --env "RIGD=$RIGD" --env "E2E_RIG_CONFIG=$CONFIG" \
-	--env "E2E_EXCITATION=$EXCITATION" --env "E2E_SUSPENSION=$SUSPENSION" \
-	-- "$ROOT/tests/vcan/e2e-guest.sh" >"$WORK/vm.out"
-RC=$?
-set -e
-echo "vcan e2e: VM run took $((SECONDS - t0)) s (boot, warm-up, the two-process run, output), exit $RC"
-# What the guest said, and the two processes' stderr; not the summaries and files (the checks read them).
-awk '/^==== BEGIN /{sec=$3; if (sec ~ /stderr$/) print "--- " sec; next} /^==== END /{sec=""; next}
-	sec == "" || sec ~ /stderr$/' "$WORK/vm.out" | head -n 80 || true
-((RC != 125)) || die "run-in-vm.sh exit 125: the VM could not run, the SocketCAN end-to-end test did NOT run"
-
-# The same run on the virtual bus, in virtual time: the reference the VM run is compared with.
-t1=$SECONDS
+# The reference first, on the virtual bus in virtual time (the VM run is compared with it): run while
+# the VM is up it would take the host CPU from the emulated one.
 rm -f "$WORK/sim.mcap"
 "$RIGD" run --sim --config "$CONFIG" --excitation "$EXCITATION" --suspension "$SUSPENSION" \
 	--out "$WORK/sim.mcap" --json >"$WORK/sim.json" 2>"$WORK/sim.stderr" ||
 	{ cat "$WORK/sim.stderr" >&2; die "the reference run on the virtual bus (rigd run --sim) failed"; }
-echo "vcan e2e: reference run (rigd run --sim) took $((SECONDS - t1)) s"
+echo "vcan e2e: reference run (rigd run --sim) took $((SECONDS - t0)) s"
 
-# Every check runs even when rigd's run failed, so a failure shows all that went wrong (a bad checksum
-# on the bus as well as the refused run it caused).
-FAILED=()
-((RC == 0)) || FAILED+=("rigd run in the guest failed (exit $RC; its stderr is above)")
-python3 tests/vcan/e2e_check.py "$WORK/vm.out" "$DBC" || FAILED+=("host-side checks of the VM's bus log failed")
-if python3 tests/vcan/two_process_check.py --vm-out "$WORK/vm.out" --sim-mcap "$WORK/sim.mcap" \
-	--sim-summary "$WORK/sim.json" --config "$CONFIG" --suspension "$SUSPENSION" --dbc "$DBC" \
-	--save-mcap "$WORK/vm-run.mcap"; then
-	if python3 tests/python/check_mcap.py "$WORK/vm-run.mcap" --validate >/dev/null; then
-		echo "vcan e2e: tests/python/check_mcap.py --validate: rigd's VM recording is valid"
+# The guest reads our answers from its stdin: a FIFO held open here (fd 3), so it never sees EOF early.
+rm -f "$WORK/answers"
+mkfifo "$WORK/answers"
+exec 3<>"$WORK/answers"
+t1=$SECONDS
+# Two vCPUs, rigd pinned to one and sim-rig to the other (e2e-guest.sh says why; README "Frame order").
+tests/vcan/run-in-vm.sh --stdin --cpus 2 "${EXTRA[@]}" --timeout $((60 + 50 * ATTEMPTS)) --workdir "$ROOT" \
+	--also "$SIM_RIG" --also "$RIGD" --also /usr/bin/candump --also /usr/bin/cangen --also tests/vcan \
+	--env "SIM_RIG=$SIM_RIG" --env "RIGD=$RIGD" --env "E2E_RIG_CONFIG=$CONFIG" \
+	--env "E2E_EXCITATION=$EXCITATION" --env "E2E_SUSPENSION=$SUSPENSION" --env "E2E_ATTEMPTS=$ATTEMPTS" \
+	-- "$ROOT/tests/vcan/e2e-guest.sh" <"$WORK/answers" >"$WORK/vm.out" &
+VM=$!
+trap 'kill "$VM" 2>/dev/null || true; [[ -n ${E2E_KEEP:-} ]] || rm -rf "$WORK"' EXIT
+
+# check_attempt N: the checks on attempt N's part of the VM output; sets VERDICT (pass, retry or fail)
+# and WHY, and prints both.
+check_attempt() {
+	local n=$1 out=$WORK/attempt-$n.out
+	sed -n "/^==== ATTEMPT $n BEGIN\$/,/^==== ATTEMPT $n END /p" "$WORK/vm.out" >"$out"
+	local rc
+	rc=$(sed -n "s/^==== ATTEMPT $n END rigd-exit \([0-9]*\)\$/\1/p" "$out")
+	echo "--- attempt $n: what the guest said, and the two processes' stderr"
+	awk '/^==== BEGIN /{sec=$3; if (sec ~ /stderr$/) print "--- " sec; next} /^==== END /{sec=""; next}
+		sec == "" || sec ~ /stderr$/' "$out" | head -n 60 || true
+	echo "--- attempt $n: checks"
+	python3 tests/vcan/e2e_check.py "$out" "$DBC" --verdict "$out.bus.json" || true
+	python3 tests/vcan/two_process_check.py --vm-out "$out" --sim-mcap "$WORK/sim.mcap" \
+		--sim-summary "$WORK/sim.json" --config "$CONFIG" --suspension "$SUSPENSION" --dbc "$DBC" \
+		--save-mcap "$WORK/vm-run-$n.mcap" --verdict "$out.run.json" || true
+	if [[ -f $WORK/vm-run-$n.mcap ]] && ! python3 tests/python/check_mcap.py "$WORK/vm-run-$n.mcap" --validate >/dev/null; then
+		echo '{"fatal": ["rigd'"'"'s VM recording fails tests/python/check_mcap.py --validate"], "timing": []}' >"$out.mcap.json"
 	else
-		FAILED+=("rigd's VM recording fails tests/python/check_mcap.py --validate")
+		echo '{"fatal": [], "timing": []}' >"$out.mcap.json"
+		[[ -f $WORK/vm-run-$n.mcap ]] && echo "vcan e2e: tests/python/check_mcap.py --validate: rigd's VM recording is valid"
 	fi
-else
-	FAILED+=("host-side checks of rigd's VM run and its recording failed")
-fi
-((${#FAILED[@]} == 0)) || die "$(printf '%s; ' "${FAILED[@]}")"
-echo "vcan e2e: PASS in $((SECONDS - t0)) s"
+	local decision
+	decision=$(python3 - "$rc" "$out.bus.json" "$out.run.json" "$out.mcap.json" <<-'PY'
+		import json, sys
+		rc, paths = sys.argv[1], sys.argv[2:]
+		fatal, timing = [], []
+		for p in paths:
+		    try:
+		        v = json.load(open(p))
+		        fatal += v["fatal"]; timing += v["timing"]
+		    except (OSError, ValueError, KeyError) as e:
+		        fatal.append(f"{p}: no verdict from the check ({e})")
+		if rc == "":
+		    fatal.append("the guest printed no rigd exit status for this attempt")
+		elif rc != "0" and not timing:
+		    fatal.append(f"rigd run exited {rc} for no reason a VM stall explains")
+		if fatal:
+		    print("fail " + "; ".join(fatal)[:1500])
+		elif timing:
+		    print("retry " + "; ".join(timing)[:1500])
+		else:
+		    print("pass")
+	PY
+	)
+	VERDICT=${decision%% *}
+	WHY=${decision#"$VERDICT"}
+	WHY=${WHY# }
+}
+
+RESULT=fail
+REASONS=()
+n=1
+while :; do
+	# Wait for attempt n, or for the VM to end without it.
+	until grep -q "^==== ATTEMPT $n END " "$WORK/vm.out" 2>/dev/null; do
+		kill -0 "$VM" 2>/dev/null || break
+		sleep 0.2
+	done
+	if ! grep -q "^==== ATTEMPT $n END " "$WORK/vm.out" 2>/dev/null; then
+		REASONS+=("the guest ended before attempt $n was complete")
+		break
+	fi
+	echo "vcan e2e: attempt $n printed after $((SECONDS - t1)) s of VM; checking it"
+	check_attempt "$n"
+	case $VERDICT in
+	pass)
+		echo "vcan e2e: attempt $n of $ATTEMPTS: PASS"
+		RESULT=pass
+		;;
+	retry)
+		echo "vcan e2e: attempt $n of $ATTEMPTS: FAILED on what a VM stall explains: $WHY"
+		REASONS+=("attempt $n: $WHY")
+		if ((n < ATTEMPTS)); then
+			echo "vcan e2e: attempt $n: RETRY (every timing-independent check passed)"
+			echo retry >&3
+			n=$((n + 1))
+			continue
+		fi
+		REASONS+=("all $ATTEMPTS attempts were spoilt by VM stalls")
+		;;
+	*)
+		echo "vcan e2e: attempt $n of $ATTEMPTS: FAIL (not retried): $WHY"
+		REASONS+=("attempt $n: $WHY")
+		;;
+	esac
+	break
+done
+echo stop >&3
+set +e
+wait "$VM"
+RC=$?
+set -e
+exec 3>&-
+echo "vcan e2e: VM run took $((SECONDS - t1)) s (boot, warm-up, $n attempt(s), output), exit $RC"
+awk '!/^==== ATTEMPT /{next} {print "vcan e2e: guest: " $0}' "$WORK/vm.out" | head -n 20
+((RC != 125)) || die "run-in-vm.sh exit 125: the VM could not run, the SocketCAN end-to-end test did NOT run"
+[[ $RESULT == pass ]] || die "$(printf '%s; ' "${REASONS[@]}")"
+((RC == 0)) || die "attempt $n passed its checks but the guest exited $RC"
+echo "vcan e2e: PASS in $((SECONDS - t0)) s, attempt $n of $ATTEMPTS${REASONS[0]:+ (retried: ${REASONS[*]})}"

@@ -8,9 +8,11 @@ checksum is the CRC-8 SAE J1850 the DBC describes, alive counters step by one (m
 counters step by one and DaqSampleA/B pairs agree, the noise identifier 0x5A5 was on the bus, and
 sim-rig's summary agrees with the log (frames sent, rigd's commands all accepted, the noise ignored).
 rigd's own recording is checked by two_process_check.py. Prints sim-rig's send-period jitter as candump timestamps it (informational).
-Prints what it found; exits 1 with the reasons on any failure.
+Prints what it found; exits 1 with the reasons on any failure. With --verdict, also writes the
+problems as JSON for e2e.sh's retry decision: "fatal" ones, and "timing" ones that only follow from
+rigd's run ending on a VM stall (stall_explained: sim-rig's CommandWatchdog fault, the EStop it heard).
 
-Usage: e2e_check.py VM_STDOUT DBC
+Usage: e2e_check.py VM_STDOUT DBC [--verdict VERDICT.json]
 """
 import base64
 import collections
@@ -21,6 +23,40 @@ import sys
 import cantools
 
 NOISE_ID = 0x5A5
+# rigd's trips that a VM stall explains: something was not heard for longer than its timeout. Every
+# other trip (a limit, a frozen or implausible sensor, a following error, sample loss...) is a failure.
+TIMEOUT_TRIPS = {"sensor_timeout", "actuator_status_missing", "heartbeat_missing"}
+
+
+def stall_explained(rigd_summary) -> str | None:
+    """Why rigd's run ended early, if a VM stall explains it; None if it completed or failed otherwise.
+
+    Explained: the actuator did not report Enabled within the enable window, or the run was stopped by
+    a timeout-type trip (a sensor, the actuator's status or a heartbeat unheard for its timeout, or the
+    actuator's own CommandWatchdog fault: it heard no command for command_watchdog_ms)."""
+    if not isinstance(rigd_summary, dict):
+        return None
+    outcome = rigd_summary.get("outcome") or {}
+    if outcome.get("outcome") == "enable-failed" and "did not report Enabled within" in outcome.get("detail", ""):
+        return "enable timeout: " + outcome["detail"]
+    if outcome.get("outcome") != "stopped":
+        return None
+    stopping = [t for t in rigd_summary.get("trips", []) if t.get("action") in ("stop-run", "e-stop")]
+    if not stopping:
+        return None
+    first = min(stopping, key=lambda t: t.get("t_s", 0.0))
+    watchdog = first.get("kind") == "actuator_fault" and "fault CommandWatchdog" in first.get("text", "")
+    if first.get("kind") in TIMEOUT_TRIPS or watchdog:
+        return f"timeout trip at {first.get('t_s', float('nan')):.3f} s: {first.get('kind')}: {first.get('text', '')}"
+    return None
+
+
+def write_verdict(path: str | None, fatal: list, timing: list, **facts) -> None:
+    """The checks' findings for e2e.sh's retry decision: `fatal` problems fail the test at once,
+    `timing` ones are what a VM stall explains (see stall_explained)."""
+    if path:
+        with open(path, "w") as f:
+            json.dump({"fatal": fatal, "timing": timing, **facts}, f, indent=1)
 
 
 def crc8_j1850(data: bytes) -> int:
@@ -59,14 +95,16 @@ def parse_candump_l(log: str):
         yield n, float(t.strip("()")), iface, int(ident, 16), bytes.fromhex(payload)
 
 
-def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> list:
+def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict, stall: str | None) -> tuple:
     """What sim-rig says it sent must be exactly what candump saw (vcan loses nothing), and the noise it
-    received must be counted as ignored, not fatal."""
-    problems = []
+    received must be counted as ignored, not fatal. Returns (problems, timing problems): when rigd's run
+    ended on a timeout (`stall`), sim-rig's CommandWatchdog fault and the EStop rigd sent are its
+    consequences, not failures of their own."""
+    problems, timing = [], []
     try:
         bench, frames = summary["bench"], summary["bench"]["frames"]
     except (KeyError, TypeError) as e:
-        return [f"sim-rig summary has no bench.frames ({e})"]
+        return [f"sim-rig summary has no bench.frames ({e})"], []
     seen = {by_id[i].name: c for i, c in counts.items() if i in by_id}
     expect = {
         "actuator_status": seen.get("ActuatorStatus", 0),
@@ -94,19 +132,25 @@ def summary_vs_bus(summary: dict, counts: collections.Counter, by_id: dict) -> l
     commands = bench.get("commands", {})
     if commands.get("accepted") != seen.get("ActuatorCmd", 0):
         problems.append(f"sim-rig accepted {commands.get('accepted')} commands, candump saw {seen.get('ActuatorCmd', 0)} ActuatorCmd frames")
-    for field in ("refused_checksum", "refused_malformed", "refused_stale_alive", "unheard", "estops"):
+    for field in ("refused_checksum", "refused_malformed", "refused_stale_alive", "unheard"):
         if commands.get(field):
             problems.append(f"sim-rig commands.{field} = {commands.get(field)}")
+    if commands.get("estops"):
+        (timing if stall else problems).append(f"sim-rig commands.estops = {commands.get('estops')}")
     for field in ("send_errors", "lost_by_fault"):
         if frames.get(field):
             problems.append(f"sim-rig summary frames.{field} = {frames.get(field)}")
-    if bench.get("faults") or bench.get("bus_error") or bench.get("model_error"):
+    faults = bench.get("faults") or []
+    watchdog_only = bool(faults) and all(f.get("code") == "CommandWatchdog" for f in faults)
+    if faults and stall and watchdog_only:
+        timing.append("sim-rig's actuator faulted CommandWatchdog: " + json.dumps(faults)[:300])
+    elif faults or bench.get("bus_error") or bench.get("model_error"):
         problems.append("sim-rig reported faults/bus_error/model_error: " + json.dumps(
             {k: bench.get(k) for k in ("faults", "bus_error", "model_error")}))
-    if problems == []:
+    if problems == [] and timing == []:
         print(f"e2e_check: sim-rig's frame counts match the bus log; it accepted all {commands.get('accepted')} of "
               f"rigd's commands; {ignored - rigd_heartbeats} of the {counts[NOISE_ID]} noise frames heard and ignored, none fatal")
-    return problems
+    return problems, timing
 
 
 def print_period_jitter(log: str, by_id: dict) -> None:
@@ -123,13 +167,25 @@ def print_period_jitter(log: str, by_id: dict) -> None:
 
 
 def main() -> int:
-    vm_out, dbc_path = sys.argv[1], sys.argv[2]
-    problems = []
+    args = sys.argv[1:]
+    verdict = None
+    if len(args) == 4 and args[2] == "--verdict":
+        verdict = args[3]
+    elif len(args) != 2:
+        print(__doc__.split("Usage: ")[1].strip())
+        return 2
+    vm_out, dbc_path = args[0], args[1]
+    problems, timing = [], []
     sec = sections(open(vm_out, encoding="utf-8", errors="replace").read())
     for need in ("summary.json", "bus.log.gz.b64"):
         if need not in sec:
             print(f"e2e_check: FAIL: no '{need}' section in the VM output {vm_out}")
+            write_verdict(verdict, [f"no '{need}' section in the VM output"], [])
             return 1
+    try:
+        stall = stall_explained(json.loads(sec.get("rigd.json", "")))
+    except json.JSONDecodeError:
+        stall = None
     try:
         summary = json.loads(sec["summary.json"])
     except json.JSONDecodeError as e:
@@ -199,13 +255,17 @@ def main() -> int:
         problems.append("no cangen noise frame (0x5A5) on the bus: the noise part did not run")
     if summary is not None:
         print("e2e_check: sim-rig summary: " + json.dumps(summary)[:600])
-        problems += summary_vs_bus(summary, counts, by_id)
+        found, timing = summary_vs_bus(summary, counts, by_id, stall)
+        problems += found
     print(f"e2e_check: checksum errors {bad_crc}, alive-counter steps wrong {bad_alive}, "
           f"sample-counter steps wrong {bad_sample}, undecodable {undecodable}")
-    if problems:
-        print("e2e_check: FAIL")
+    write_verdict(verdict, problems, timing)
+    if problems or timing:
+        print("e2e_check: FAIL" + ("" if problems else " (only what a VM stall explains: " + stall + ")"))
         for p in problems[:40]:
             print("    - " + p)
+        for p in timing:
+            print("    - (stall) " + p)
         return 1
     print("e2e_check: PASS")
     return 0

@@ -5,7 +5,7 @@
 # Mounts the kernel filesystems, loads the CAN modules, brings up vcan0 (..vcanN-1), runs the command that
 # run-in-vm.sh wrote to /etc/rigd-vm/cmd.sh with a time limit, and powers off. The serial ports:
 #   ttyS0  kernel console and this script's own log (a file on the host, printed on a VM failure)
-#   ttyS1  the command's stdout and stderr (run-in-vm.sh's stdout, live)
+#   ttyS1  the command's stdout and stderr (run-in-vm.sh's stdout, live), and with --stdin its stdin
 #   ttyS2  one line "RIGD_VM_STATUS <code> <exited|timeout>" (a file on the host)
 # Any failure before the command runs powers off without writing a status: the host reports a VM failure.
 #
@@ -49,8 +49,11 @@ done
 log "$RIGD_VM_VCAN_COUNT vcan interface(s) up; running the command (limit ${RIGD_VM_TIMEOUT_S} s)"
 
 cd "$RIGD_VM_WORKDIR" || fail "cd $RIGD_VM_WORKDIR"
-# The command in its own session, so that a time-out kills everything it started.
-setsid sh /etc/rigd-vm/cmd.sh </dev/null >/dev/ttyS1 2>&1 &
+# The command in its own session, so that a time-out kills everything it started. Its stdin is ttyS1
+# (what the host writes to run-in-vm.sh's stdin) with --stdin, else nothing.
+stdin=/dev/null
+if [ "${RIGD_VM_STDIN:-0}" = 1 ]; then stdin=/dev/ttyS1; fi
+setsid sh /etc/rigd-vm/cmd.sh <"$stdin" >/dev/ttyS1 2>&1 &
 pid=$!
 (
 	sleep "$RIGD_VM_TIMEOUT_S"

@@ -37,6 +37,9 @@
 #   --no-strip         ship ELF files as they are (default: debug info stripped, symbols kept, to keep the
 #                      initramfs small).
 #   --no-rig-configs   do not ship the workspace's rig-configs/ directory (shipped by default if present).
+#   --stdin            pass this script's stdin to the command: QEMU reads it into ttyS1, which becomes the
+#                      command's stdin (raw, no echo), so a host script can answer a guest that asks
+#                      (e2e.sh's retry decisions). Default: the command's stdin is /dev/null.
 #   --keep             keep the run's scratch directory (initrd, console log) and print its path.
 #   -v, --verbose      print what is shipped, phase times and the kernel console log.
 #   -h, --help         print this header.
@@ -104,6 +107,7 @@ KERNEL_ARGS=""
 STRIP=1
 SHIP_RIG_CONFIGS=1
 KEEP=0
+STDIN=0
 VERBOSE=0
 PREPARE_ONLY=0
 
@@ -125,6 +129,7 @@ while (($#)); do
 	--no-strip) STRIP=0 && shift ;;
 	--no-rig-configs) SHIP_RIG_CONFIGS=0 && shift ;;
 	--keep) KEEP=1 && shift ;;
+	--stdin) STDIN=1 && shift ;;
 	--prepare) PREPARE_ONLY=1 && shift ;;
 	-v | --verbose) VERBOSE=1 && shift ;;
 	-h | --help) usage && exit 0 ;;
@@ -568,6 +573,7 @@ write_guest_files() { # write_guest_files COMMAND_PATH ARGS...
 		printf 'RIGD_VM_VCAN_COUNT=%d\n' "$VCAN_COUNT"
 		printf 'RIGD_VM_TIMEOUT_S=%d\n' "$TIMEOUT_S"
 		printf 'RIGD_VM_WORKDIR=%s\n' "$(sq "$WORKDIR")"
+		printf 'RIGD_VM_STDIN=%s\n' "$STDIN"
 	} >"$STAGE/etc/rigd-vm/run.conf"
 
 	local name kv word
@@ -672,7 +678,11 @@ if [[ $ACCEL == kvm ]]; then QEMU+=(-cpu host); fi
 
 T_BOOT=$(now_ms)
 set +e
-timeout --foreground --kill-after=10 "$HOST_TIMEOUT_S" "${QEMU[@]}" </dev/null
+if ((STDIN)); then
+	timeout --foreground --kill-after=10 "$HOST_TIMEOUT_S" "${QEMU[@]}"
+else
+	timeout --foreground --kill-after=10 "$HOST_TIMEOUT_S" "${QEMU[@]}" </dev/null
+fi
 QEMU_RC=$?
 set -e
 verbose "boot to exit: $(elapsed_s "$T_BOOT") s (whole run $(elapsed_s "$T_START") s, prepare $((T_PREPARED - T_START)) ms)"

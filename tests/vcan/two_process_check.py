@@ -19,10 +19,14 @@ config, excitation, suspension and seeds), then checks:
    disturbance (see rms_tolerance). The metrics are recomputed here from each recording's /sensors
    and must equal what rigd printed (so the report is reproducible from the recording alone).
 
-Prints what it found; exits 1 with every reason on any failure.
+Prints what it found; exits 1 with every reason on any failure. With --verdict it writes them as JSON
+for e2e.sh's retry decision, split in two: "timing" holds only a run that ended on what a VM stall
+explains (e2e_check.stall_explained) and an input distortion over MAX_INPUT_DISTORTION while a control
+tick in the excitation window ran STALL_S or more late; everything else is "fatal".
 
 Usage: two_process_check.py --vm-out VM_STDOUT --sim-mcap SIM.mcap --sim-summary SIM.json
                             --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc [--save-mcap OUT.mcap]
+                            [--verdict VERDICT.json]
 """
 import argparse
 import base64
@@ -35,7 +39,7 @@ import sys
 import cantools
 from mcap.reader import make_reader
 
-from e2e_check import NOISE_ID, parse_candump_l, sections
+from e2e_check import NOISE_ID, parse_candump_l, sections, stall_explained, write_verdict
 
 CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics"}
 METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "recording_end"}
@@ -57,6 +61,9 @@ DISTORTION_GAIN = 4.0
 # Beyond this input distortion the comparison would need a tolerance so wide it could not fail: the
 # check fails instead (a stall of several hundred ms in the step's 0.1 s rise, seen under host load).
 MAX_INPUT_DISTORTION = 0.05
+# A run over MAX_INPUT_DISTORTION may be retried only when a control tick in the excitation window ran
+# at least this late: a VM stall then explains the distortion (e2e.sh's retry policy).
+STALL_S = 0.1
 
 
 class Recording:
@@ -239,11 +246,16 @@ def rms_tolerance(sim_samples: list, window: tuple, pre_roll_s: float, rate_hz: 
     return out
 
 
-def check_run(summary: dict, what: str, problems: list) -> None:
-    if summary.get("outcome", {}).get("outcome") != "completed":
+def check_run(summary: dict, what: str, problems: list, timing: list | None = None) -> None:
+    """The run completed cleanly. With `timing`, a run that ended early for a reason a VM stall
+    explains (stall_explained) goes there instead of `problems`, with the missing preview it causes."""
+    stall = stall_explained(summary) if timing is not None else None
+    if stall:
+        timing.append(f"{what}: ended early on what a VM stall explains: {stall}")
+    elif summary.get("outcome", {}).get("outcome") != "completed":
         problems.append(f"{what}: outcome {summary.get('outcome')}, expected completed")
     stopping = [t for t in summary.get("trips", []) if t.get("action") in ("stop-run", "e-stop")]
-    if stopping:
+    if stopping and not stall:
         problems.append(f"{what}: {len(stopping)} stop-run/e-stop trips: " + json.dumps(stopping)[:300])
     c, a = summary["counters"], summary["acquisition"]
     for field, value in (("counters.recorder_dropped", c["recorder_dropped"]), ("counters.rx_dropped", c["rx_dropped"]),
@@ -254,7 +266,7 @@ def check_run(summary: dict, what: str, problems: list) -> None:
     # A partial sample is allowed: the one being assembled when the run ends is flushed without the
     # frames still on their way. The preview needs every sample from the pre-roll to the window's end
     # complete, so one missing in there shows as no preview.
-    if summary.get("preview") is None:
+    if summary.get("preview") is None and not stall:
         problems.append(f"{what}: no RMS preview: {summary.get('preview_unavailable')}")
 
 
@@ -378,7 +390,8 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
     return jitter
 
 
-def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, db, problems: list) -> None:
+def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, db, problems: list,
+            timing: list, jitter: list) -> None:
     meta = sim.metadata
     rate_hz = float(meta["rig"]["sample_rate_hz"])
     k_t = float(meta["rig"]["tire_stiffness_n_per_m"])
@@ -406,9 +419,17 @@ def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, 
     print(f"two_process_check: the bench's input (actuator position on the DAQ time base): the VM run's is "
           f"{1e3 * shift_s:+.0f} ms off the reference's; aligned, the rest differs by {100 * residual:.2f} % RMS")
     if residual > MAX_INPUT_DISTORTION:
-        problems.append(f"the VM run's actuator motion differs from the reference's by {100 * residual:.1f} % RMS once "
-                        f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %): VM stalls during the motion disturbed "
-                        f"the run too much for its metrics to be compared (tick jitter above)")
+        # The stall that explains it: the latest control tick between the window's start and end.
+        commands = [c["t_s"] for c in vm.topic("/actuator/command")]
+        in_window = [j for t, j in zip(commands, jitter) if window[0] <= t <= window[1]]
+        stall_s = max(in_window, default=0.0) * 1e-6
+        text = (f"the VM run's actuator motion differs from the reference's by {100 * residual:.1f} % RMS once "
+                f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %); the latest control tick in the excitation "
+                f"window ran {1e3 * stall_s:.0f} ms late")
+        if stall_s >= STALL_S:
+            timing.append(text + f" (a VM stall of {1e3 * STALL_S:.0f} ms or more explains it)")
+        else:
+            problems.append(text + f": no stall of {1e3 * STALL_S:.0f} ms explains it")
         return
     tolerance = rms_tolerance(series_from(sim), window, pre_roll_s, rate_hz, k_t, shift_s, residual)
     print(f"two_process_check: samples in the excitation window {window[0]:.2f}-{window[1]:.2f} s: VM {n_vm}, virtual bus {n_sim}")
@@ -432,13 +453,16 @@ def main() -> int:
     ap.add_argument("--suspension", required=True)
     ap.add_argument("--dbc", required=True)
     ap.add_argument("--save-mcap", help="where to write the VM run's recording (default: next to --vm-out)")
+    ap.add_argument("--verdict", help="also write the problems here as JSON: fatal ones, and the timing ones "
+                                      "a VM stall explains (for e2e.sh's retry decision)")
     args = ap.parse_args()
-    problems = []
+    problems, timing = [], []
 
     sec = sections(open(args.vm_out, encoding="utf-8", errors="replace").read())
     for need in ("rigd.json", "bus.log.gz.b64", "run.mcap.gz.b64"):
         if need not in sec:
             print(f"two_process_check: FAIL: no '{need}' section in the VM output {args.vm_out}")
+            write_verdict(args.verdict, [f"no '{need}' section in the VM output"], [])
             return 1
     save = args.save_mcap or args.vm_out + ".run.mcap"
     with open(save, "wb") as f:
@@ -450,26 +474,30 @@ def main() -> int:
         vm, sim = Recording(save), Recording(args.sim_mcap)
     except (ValueError, OSError) as e:
         print(f"two_process_check: FAIL: {e}")
+        write_verdict(args.verdict, [str(e)], [])
         return 1
     db = cantools.database.load_file(args.dbc)
     files = {"rig.toml": args.config, "rig.dbc": args.dbc, "suspension.toml": args.suspension}
     print(f"two_process_check: {save}: {len(vm.topics)} channels, "
           + ", ".join(f"{t} {len(vm.topic(t))}" for t in sorted(vm.topics)))
 
-    check_run(vm_summary, "VM run", problems)
+    check_run(vm_summary, "VM run", problems, timing)
     check_run(sim_summary, "virtual-bus run", problems)
     check_recording(vm, vm_summary, files, "VM recording", problems)
     check_recording(sim, sim_summary, files, "virtual-bus recording", problems)
     check_bus(vm, bus_log, db, problems)
     check_noise(vm, vm_summary, bus_log, db, problems)
     period_s = 1.0 / float(vm.metadata["rig"]["control_rate_hz"])
-    check_jitter(vm, vm_summary, period_s, problems)
-    if not problems:
-        compare(vm, vm_summary, sim, sim_summary, db, problems)
-    if problems:
-        print("two_process_check: FAIL")
+    jitter = check_jitter(vm, vm_summary, period_s, problems)
+    if not problems and not timing:
+        compare(vm, vm_summary, sim, sim_summary, db, problems, timing, jitter)
+    write_verdict(args.verdict, problems, timing, max_tick_jitter_us=max(jitter, default=None))
+    if problems or timing:
+        print("two_process_check: FAIL" + ("" if problems else " (only what a VM stall explains)"))
         for p in problems[:40]:
             print("    - " + p)
+        for p in timing:
+            print("    - (stall) " + p)
         return 1
     print("two_process_check: PASS")
     return 0
