@@ -36,7 +36,7 @@ TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
 SIM_RIG=$TARGET/debug/sim-rig
 RIGD=$TARGET/debug/rigd
 # The rig config both processes load: the bench's, at rates and limits a TCG VM can hold (see its header).
-CONFIG=tests/vcan/3wpg-3000-vm.toml
+CONFIG=${E2E_RIG_CONFIG:-tests/vcan/3wpg-3000-vm.toml}
 EXCITATION=tests/vcan/step-short.toml
 SUSPENSION=rig-configs/suspensions/original.toml
 DBC=rig-configs/3wpg-3000.dbc
