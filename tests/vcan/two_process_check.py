@@ -21,8 +21,8 @@ config, excitation, suspension and seeds), then checks:
 
 Prints what it found; exits 1 with every reason on any failure. With --verdict it writes them as JSON
 for e2e.sh's retry decision, split in two: "timing" holds only a run that ended on what a VM stall
-explains (e2e_check.stall_explained) and an input distortion over MAX_INPUT_DISTORTION while a control
-tick in the excitation window ran STALL_S or more late; everything else is "fatal".
+explains (e2e_check.stall_explained) and an input distortion over MAX_INPUT_DISTORTION while two control
+commands in the excitation window are STALL_S or more apart; everything else is "fatal".
 
 Usage: two_process_check.py --vm-out VM_STDOUT --sim-mcap SIM.mcap --sim-summary SIM.json
                             --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc [--save-mcap OUT.mcap]
@@ -61,8 +61,10 @@ DISTORTION_GAIN = 4.0
 # Beyond this input distortion the comparison would need a tolerance so wide it could not fail: the
 # check fails instead (a stall of several hundred ms in the step's 0.1 s rise, seen under host load).
 MAX_INPUT_DISTORTION = 0.05
-# A run over MAX_INPUT_DISTORTION may be retried only when a control tick in the excitation window ran
-# at least this late: a VM stall then explains the distortion (e2e.sh's retry policy).
+# A run over MAX_INPUT_DISTORTION may be retried only when two consecutive control commands in the
+# excitation window are at least this far apart: a VM stall then explains the distortion (e2e.sh's
+# retry policy). The gap, not the lateness: tokio's Skip drops the ticks a stall covers, so the tick
+# after a stall is measured against a later deadline and can look almost on time.
 STALL_S = 0.1
 
 
@@ -367,8 +369,9 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
         if prev["t_s"] < first_cmd or d["tick_jitter_max_us"] == 0.0:
             continue
         inside = [j for t, j in zip(commands, jitter) if prev["t_s"] < t <= d["t_s"] + 1e-9]
-        # The last window (written as the loop ends) also holds the final tick, which sends no command.
-        last = k == len(diags) - 1
+        # A window that ends after the last command may hold the final tick, which sends no command (the
+        # loop's last window; a record written just after it, with no tick in it, is skipped above).
+        last = k == len(diags) - 1 or d["t_s"] >= commands[-1]
         if inside and (max(inside) > d["tick_jitter_max_us"] + slack_us
                        or (not last and abs(max(inside) - d["tick_jitter_max_us"]) > slack_us)):
             mismatches.append(f"window to {d['t_s']:.3f} s: rigd {d['tick_jitter_max_us']:.0f} us, here {max(inside):.0f} us")
@@ -391,7 +394,7 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
 
 
 def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, db, problems: list,
-            timing: list, jitter: list) -> None:
+            timing: list) -> None:
     meta = sim.metadata
     rate_hz = float(meta["rig"]["sample_rate_hz"])
     k_t = float(meta["rig"]["tire_stiffness_n_per_m"])
@@ -419,13 +422,13 @@ def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, 
     print(f"two_process_check: the bench's input (actuator position on the DAQ time base): the VM run's is "
           f"{1e3 * shift_s:+.0f} ms off the reference's; aligned, the rest differs by {100 * residual:.2f} % RMS")
     if residual > MAX_INPUT_DISTORTION:
-        # The stall that explains it: the latest control tick between the window's start and end.
+        # The stall that explains it: the longest gap between two control commands in the window.
         commands = [c["t_s"] for c in vm.topic("/actuator/command")]
-        in_window = [j for t, j in zip(commands, jitter) if window[0] <= t <= window[1]]
-        stall_s = max(in_window, default=0.0) * 1e-6
+        stall_s = max((b - a for a, b in zip(commands, commands[1:]) if window[0] <= b and a <= window[1]),
+                      default=0.0)
         text = (f"the VM run's actuator motion differs from the reference's by {100 * residual:.1f} % RMS once "
-                f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %); the latest control tick in the excitation "
-                f"window ran {1e3 * stall_s:.0f} ms late")
+                f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %); the longest gap between two control "
+                f"commands in the excitation window is {1e3 * stall_s:.0f} ms")
         if stall_s >= STALL_S:
             timing.append(text + f" (a VM stall of {1e3 * STALL_S:.0f} ms or more explains it)")
         else:
@@ -490,7 +493,7 @@ def main() -> int:
     period_s = 1.0 / float(vm.metadata["rig"]["control_rate_hz"])
     jitter = check_jitter(vm, vm_summary, period_s, problems)
     if not problems and not timing:
-        compare(vm, vm_summary, sim, sim_summary, db, problems, timing, jitter)
+        compare(vm, vm_summary, sim, sim_summary, db, problems, timing)
     write_verdict(args.verdict, problems, timing, max_tick_jitter_us=max(jitter, default=None))
     if problems or timing:
         print("two_process_check: FAIL" + ("" if problems else " (only what a VM stall explains)"))
