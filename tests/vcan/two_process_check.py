@@ -21,8 +21,9 @@ config, excitation, suspension and seeds), then checks:
 
 Prints what it found; exits 1 with every reason on any failure. With --verdict it writes them as JSON
 for e2e.sh's retry decision, split in two: "timing" holds only a run that ended on what a VM stall
-explains (e2e_check.stall_explained) and an input distortion over MAX_INPUT_DISTORTION while two control
-commands in the excitation window are STALL_S or more apart; everything else is "fatal".
+explains (e2e_check.stall_explained), an input distortion over MAX_INPUT_DISTORTION while two control
+commands in the excitation window are STALL_S or more apart, and an RMS metric out of tolerance in a run
+that served less than MIN_SERVED_TICKS of its control ticks; everything else is "fatal".
 
 Usage: two_process_check.py --vm-out VM_STDOUT --sim-mcap SIM.mcap --sim-summary SIM.json
                             --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc [--save-mcap OUT.mcap]
@@ -50,10 +51,6 @@ RMS_METRICS = {
     "tire_deflection_rms_m": "tire_deflection_m",
     "tire_dynamic_load_rms_n": "tire_deflection_m",
 }
-# tokio::time::Interval: a tick polled more than this late is rescheduled by MissedTickBehavior::Skip
-# (to the next multiple of the period after now); a tick less late is followed by the next deadline,
-# one period on (tokio 1.x, src/time/interval.rs, poll_tick).
-TOKIO_SKIP_THRESHOLD_S = 0.005
 # The RMS tolerance's noise term, in standard deviations of the difference of two independent runs.
 NOISE_SIGMAS = 4.0
 # The RMS tolerance's distortion term: output change per relative input error (see rms_tolerance).
@@ -63,9 +60,13 @@ DISTORTION_GAIN = 4.0
 MAX_INPUT_DISTORTION = 0.05
 # A run over MAX_INPUT_DISTORTION may be retried only when two consecutive control commands in the
 # excitation window are at least this far apart: a VM stall then explains the distortion (e2e.sh's
-# retry policy). The gap, not the lateness: tokio's Skip drops the ticks a stall covers, so the tick
-# after a stall is measured against a later deadline and can look almost on time.
+# retry policy). The gap, not the lateness: the ticker's Skip rule drops the ticks a stall covers, so
+# the tick after a stall is measured against a later deadline and can look almost on time.
 STALL_S = 0.1
+# An RMS mismatch may be retried only when the VM run served less than this share of its control
+# ticks in the excitation window (the host starving the emulated CPU: e2e.sh's retry policy). With
+# 30 % or more of the ticks skipped the setpoint is a staircase the tolerance does not model.
+MIN_SERVED_TICKS = 0.7
 
 
 class Recording:
@@ -100,28 +101,26 @@ def tick_jitter_us(command_t_s: list, period_s: float) -> list:
     """Per-tick lateness of rigd's control ticks, us, from the times of the commands they sent.
 
     rigd sends one ActuatorCmd per control tick (from the first, preflight included) and records it
-    with the tick's actual time t (the time TickStats takes too). Deadlines sit on multiples of the period from the run's
-    start; which multiple a tick was due at follows tokio's rule: the deadline after d is d + period,
-    unless the tick ran more than 5 ms late, then the next multiple after it ran. The first command
-    is taken as due on the period it falls in. Checked against rigd's own /diagnostics (per window
-    max, to within one period: see check_jitter) and summary (max) by the caller, so a wrong
-    reconstruction fails the check, not just skews it.
+    with the tick's actual time t (the time TickStats takes too). Deadlines sit on multiples of the
+    period from the run's start; which multiple a tick was due at follows rigd's real-time ticker
+    (src/run/ticker.rs, a timerfd with tokio's Skip rule): the kernel counts the deadlines passed
+    by the time rigd reads the timer, a little before t; the tick served is the first of them and
+    the next one due is the first deadline after the read. The first command is taken as due on
+    the period it falls in. Checked against rigd's own /diagnostics (per window max, to within one
+    period: see check_jitter) and summary (max) by the caller, so a wrong reconstruction fails the
+    check, not just skews it.
     """
     out, deadline = [], None
     for i, t in enumerate(command_t_s):
         if deadline is None or deadline > t + 1e-9:
             deadline = math.floor(t / period_s + 1e-9) * period_s
         out.append((t - deadline) * 1e6)
-        burst = deadline + period_s
-        if t > deadline + TOKIO_SKIP_THRESHOLD_S:
-            # tokio judged "more than 5 ms late" at its poll, a little before t: near the threshold
-            # either rule may have applied. The next tick tells: after a burst step it comes at once,
-            # before the skip deadline (which is after t) could have passed.
-            skip = t + (period_s - (t - deadline) % period_s)
-            nxt = command_t_s[i + 1] if i + 1 < len(command_t_s) else math.inf
-            deadline = burst if nxt < skip - 1e-9 else skip
-        else:
-            deadline = burst
+        due = deadline + (math.floor((t - deadline) / period_s + 1e-9) + 1) * period_s
+        nxt = command_t_s[i + 1] if i + 1 < len(command_t_s) else math.inf
+        if nxt < due - 1e-9 and due - period_s > deadline + 1e-9:
+            # The read came just before a deadline that t is past: that deadline is the next one.
+            due -= period_s
+        deadline = due
     return out
 
 
@@ -358,9 +357,9 @@ def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list)
         return []
     # Cross-check against rigd's own figures: the max of every /diagnostics window, and the run's max
     # (summary).
-    # Exact but for one case: a VM stall between tokio's clock read (which picks the rule) and rigd's
-    # (the recorded t) can put a tick across the 5 ms threshold, and when the loop is then busy with
-    # queued frames the next tick cannot tell which rule applied: that tick's deadline is one period off.
+    # Exact but for one case: a VM stall between the timer read (which counts the deadlines passed)
+    # and rigd's clock read (the recorded t) can put a deadline between the two, and when the loop is
+    # then busy with queued frames the next tick cannot tell: that tick's deadline is one period off.
     slack_us = period_s * 1e6 + 1.0
     diags = rec.topic("/diagnostics")
     first_cmd = commands[0]
@@ -435,6 +434,12 @@ def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, 
             problems.append(text + f": no stall of {1e3 * STALL_S:.0f} ms explains it")
         return
     tolerance = rms_tolerance(series_from(sim), window, pre_roll_s, rate_hz, k_t, shift_s, residual)
+    # The share of the window's control ticks the VM run served: an emulated CPU starved by the host
+    # runs a debug rigd's loop at a fraction of its rate for seconds, moving the setpoint in steps.
+    control_period_s = 1.0 / float(meta["rig"]["control_rate_hz"])
+    commands = [c["t_s"] for c in vm.topic("/actuator/command") if window[0] <= c["t_s"] < window[1]]
+    served = len(commands) * control_period_s / (window[1] - window[0])
+    print(f"two_process_check: the VM run served {100 * served:.0f} % of the control ticks in the window")
     print(f"two_process_check: samples in the excitation window {window[0]:.2f}-{window[1]:.2f} s: VM {n_vm}, virtual bus {n_sim}")
     for metric in RMS_METRICS:
         v, s = vm_summary["preview"][metric], sim_summary["preview"][metric]
@@ -444,7 +449,11 @@ def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, 
               f"tolerance {100 * tol / s:5.2f} % (noise {100 * noise / s:.2f} % [sigma {sigma:.3g}], "
               f"shift {100 * shift / s:.2f} %, distortion {100 * distortion / s:.2f} %)  {'ok' if ok else 'MISMATCH'}")
         if not ok:
-            problems.append(f"{metric}: VM {v:.6g}, virtual bus {s:.6g}: differ by {abs(v - s):.3g}, more than the tolerance {tol:.3g}")
+            text = f"{metric}: VM {v:.6g}, virtual bus {s:.6g}: differ by {abs(v - s):.3g}, more than the tolerance {tol:.3g}"
+            if served < MIN_SERVED_TICKS:
+                timing.append(text + f" (the VM served only {100 * served:.0f} % of the control ticks)")
+            else:
+                problems.append(text)
 
 
 def main() -> int:
