@@ -235,8 +235,14 @@ async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemo
         .await
         .unwrap();
     });
+    // Ready when it answers: the socket file exists a moment before its mode and group are set.
+    let client = Client::new(&socket);
     for _ in 0..200 {
-        if socket.exists() {
+        if client
+            .request_raw(Method::GET, "/status", None, vec![])
+            .await
+            .is_ok()
+        {
             break;
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
