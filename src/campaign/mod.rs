@@ -6,10 +6,10 @@
 //!   and suspension files into a [`Plan`]; [`runs`]: the runs in order, ids, files, seeds.
 //! - [`folder`]: the campaign folder (frozen plan, inputs, recordings), moving files aside.
 //! - [`journal`]: `journal.jsonl`, append-only and fsync'd, torn last lines detected.
-//! - [`resume`]: plan + journal + disk -> what to do next, a pure function.
+//! - [`resume`](mod@resume): plan + journal + disk -> what to do next, a pure function.
 //! - [`session`]: start (create and freeze) and resume (check and read) a campaign folder.
 //! - [`runner`]: executes the steps with a [`RunExecutor`] ([`executor`]), journals them;
-//!   [`bench`]: the executor over `rigd::run` (simulated bench in-process, or SocketCAN).
+//!   [`bench`](mod@bench): the executor over `rigd::run` (simulated bench in-process, or SocketCAN).
 //! - [`control`]: events out, operator requests in (confirm, pause, resume, stop, abort).
 //! - [`clock`]: the campaign clock (wall or virtual time); [`utc`]: timestamps as text.
 //! - [`launch`]: what `rigd campaign run` and the daemon share to make a campaign go: the

@@ -40,7 +40,7 @@ pub struct CampaignArgs {
 
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum CampaignCommand {
-    /// Start a campaign from a plan: creates campaigns/<name>-<UTC time>/, runs every run, then
+    /// Start a campaign from a plan: creates `campaigns/<name>-<UTC time>/`, runs every run, then
     /// writes the report.
     Run(RunArgs),
     /// Continue a stopped or killed campaign: completed runs are verified and kept, an

@@ -145,13 +145,13 @@ fn needed_span(params: &RunParams) -> TimeWindow {
     }
 }
 
-/// The sensor series of a recording, covering at least [`needed_span`] of `params`.
+/// The sensor series of a recording, covering at least `needed_span` of `params`.
 pub fn run_series(recording: &Recording, params: &RunParams) -> Result<RunSeries, ExtractError> {
     samples_series(&recording.sensors, &recording.metadata, params)
 }
 
 /// The sensor series of `samples` (stamped from a recording, or bare as a run acquires them)
-/// taken at the sample rate `meta` states, covering at least [`needed_span`] of `params`.
+/// taken at the sample rate `meta` states, covering at least `needed_span` of `params`.
 pub fn samples_series<S: Borrow<SensorSample>>(
     samples: &[S],
     meta: &RunMetadata,

@@ -6,7 +6,7 @@
 //! - [`prepare`]: what is worked out before the bus is touched; its errors are bad input.
 //! - [`engine`]: the run loop.
 //! - [`sink`]: the recording, inline (virtual time) or on the recorder thread (real time).
-//! - [`preview`]: the run's metrics from its samples, for the summary.
+//! - [`preview`](mod@preview): the run's metrics from its samples, for the summary.
 //! - [`ticker`]: the control tick's clock (tokio's, or a timerfd in real time).
 //! - [`sim`]: a run against sim-rig's emulated bench in-process, on a virtual bus.
 //!

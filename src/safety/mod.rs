@@ -7,7 +7,7 @@
 //! - [`limits`]: the config's limit detectors per channel, latched.
 //! - [`monitor`]: every run-time check (detectors, plausibility, validity, frozen sensors, sensor
 //!   timeout, sample loss, actuator fault and status, following error, heartbeats, bus errors).
-//! - [`preflight`]: the checks before enabling the actuator.
+//! - [`preflight`](mod@preflight): the checks before enabling the actuator.
 //! - [`disk`]: free space where the recording goes.
 
 pub mod disk;

@@ -1,7 +1,7 @@
 //! The CAN bus as rigd and sim-rig see it: one async interface ([`Bus`]) over SocketCAN and an
 //! in-process [`VirtualBus`]; frames and error frames with receive timestamps; bus statistics.
 //!
-//! - [`frame`]: the classic CAN data frame and its worst-case wire length.
+//! - `frame`: the classic CAN data frame and its worst-case wire length.
 //! - [`error_frame`]: SocketCAN error frames, decoded and described.
 //! - [`event`]: what a receive returns ([`Received`], [`BusEvent`]).
 //! - [`filter`]: receive filters on identifiers.

@@ -8,7 +8,7 @@
 //! - [`equilibrium`]: where the physical form rests, and whether it can.
 //! - [`quarter_car`]: Eq. 13, the state, the step-by-step API and the sensor truth.
 //! - [`integrator`]: fixed-step RK4.
-//! - [`simulate`]: one offline run and its RMS/peak figures.
+//! - [`simulate`](mod@simulate): one offline run and its RMS/peak figures.
 
 pub mod equilibrium;
 pub mod integrator;
