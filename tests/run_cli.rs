@@ -142,3 +142,43 @@ fn a_sim_run_in_virtual_time_completes_with_a_summary() {
     let rec = rigd::record::Recording::open(&out).unwrap();
     assert!(rec.is_complete());
 }
+
+/// `--sim --realtime`: the run engine on its real-time tick (a timerfd, `src/run/ticker.rs`)
+/// against the emulated bench, as on the bench but for the bus. The rig config is the VM test's
+/// (250 Hz, 1 s timeouts: a loaded test machine must not trip a 10 ms timeout), the excitation
+/// its 2 s step: about 8 s of wall time.
+#[test]
+fn a_real_time_run_on_the_timerfd_tick_completes() {
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-realtime");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("rt.mcap");
+    let _ = std::fs::remove_file(&out);
+    let (code, err) = rigd(&[
+        "run",
+        "--sim",
+        "--realtime",
+        "--config",
+        "tests/vcan/3wpg-3000-vm.toml",
+        "--suspension",
+        "rig-configs/suspensions/original.toml",
+        "--excitation",
+        "tests/vcan/step-short.toml",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains("no trips"), "{err}");
+    let rec = rigd::record::Recording::open(&out).unwrap();
+    assert!(rec.is_complete(), "{}", rec.end);
+    // One command per tick at 250 Hz over the whole run (about 8 s), each on the 4 ms grid of the
+    // run's start give or take its lateness: the tick kept the schedule rather than drifting.
+    let times: Vec<f64> = rec.commands.iter().map(|c| c.msg.t_s).collect();
+    assert!(times.len() > 1800, "{} commands", times.len());
+    let last = *times.last().unwrap();
+    let expected = (last / 0.004).floor() as usize + 1;
+    assert!(
+        times.len() <= expected && times.len() + expected / 10 >= expected,
+        "{} commands for {expected} ticks scheduled",
+        times.len()
+    );
+}
