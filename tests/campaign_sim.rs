@@ -60,8 +60,10 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     // Watch the first run's steps go by while the campaign runs.
     let watcher = tokio::spawn(async move {
         let mut steps: Vec<String> = Vec::new();
+        let mut first_eta_s = None;
         while let Ok(event) = events.recv().await {
             if let CampaignEvent::Status(status) = event {
+                first_eta_s.get_or_insert(status.eta_s);
                 if let Phase::Running {
                     index: 0, state, ..
                 } = &status.phase
@@ -74,10 +76,18 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
                 }
             }
         }
-        steps
+        (steps, first_eta_s)
     });
     let outcome = runner.run(resumption).await.unwrap();
-    let steps = watcher.await.unwrap();
+    let elapsed_s = t0.elapsed().as_secs_f64();
+    let (steps, first_eta_s) = watcher.await.unwrap();
+    // The estimate shown before the first run (the runs as the engine schedules them, and the
+    // rests) is the campaign's length to within the actuator's disable confirmations.
+    let first_eta_s = first_eta_s.unwrap();
+    assert!(
+        (first_eta_s - elapsed_s).abs() < 0.005 * elapsed_s,
+        "first estimate {first_eta_s} s, the campaign took {elapsed_s} s"
+    );
     assert!(
         steps.iter().any(|s| s == "excitation") && steps.iter().any(|s| s == "ramp-home"),
         "the first run's steps as shown: {steps:?}"

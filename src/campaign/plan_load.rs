@@ -62,6 +62,9 @@ pub struct PlanExcitation {
     pub name: String,
     /// With its duration resolved and (for a road) its seed; replay paths made absolute.
     pub spec: ExcitationSpec,
+    /// How long one run of it takes as the run engine schedules it (preflight to disable), s:
+    /// the campaign's time estimate before the first run is made.
+    pub scheduled_run_s: f64,
 }
 
 impl Plan {
@@ -178,11 +181,14 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         };
         // Built and checked against the actuator as the run engine will, so that a signal the
         // bench cannot follow is refused now rather than when its first run comes.
+        let mut scheduled_run_s = 0.0;
         match spec.build(&ctx) {
             Ok(signal) => {
+                let signal = std::sync::Arc::new(signal);
+                scheduled_run_s = crate::run::prepare::scheduled_run_s(&rig.config, signal.clone());
                 let limits = crate::run::prepare::feasibility_limits(&rig.config);
                 let rate_hz = rig.config.timing.control_rate_hz;
-                if let Err(e) = check_feasibility(&signal, &limits, rate_hz) {
+                if let Err(e) = check_feasibility(signal.as_ref(), &limits, rate_hz) {
                     issues.push(Issue::new(
                         format!("excitations.{}", path_key(&name)),
                         format!("the bench's actuator cannot follow it: {e}"),
@@ -198,7 +204,11 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         if let ExcitationSpec::Replay(replay) = &mut spec {
             replay.file = absolute(&base.join(&replay.file));
         }
-        excitations.push(PlanExcitation { name, spec });
+        excitations.push(PlanExcitation {
+            name,
+            spec,
+            scheduled_run_s,
+        });
     }
     if !issues.is_empty() {
         return Err(locate_issues(&file_name, text, &issues));

@@ -22,7 +22,7 @@ use super::folder::{self, FolderError};
 use super::journal::{
     ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
 };
-use super::plan::{FailurePolicy, spec_duration_s};
+use super::plan::FailurePolicy;
 use super::plan_load::Plan;
 use super::resume::{Resumption, clear_way, secs_to_ns};
 use super::runs::PlannedRun;
@@ -557,14 +557,14 @@ impl<E: RunExecutor> Runner<E> {
     }
 
     /// Mean campaign-clock duration of a run: of the runs made in this process, or before the
-    /// first, the excitations plus a margin for the ramps, pre- and post-roll.
+    /// first, of the excitations' runs as the run engine schedules them.
     fn mean_run_s(&self) -> f64 {
         if self.run_durations_s.is_empty() {
             let n = self.plan.excitations.len().max(1) as f64;
             self.plan
                 .excitations
                 .iter()
-                .map(|e| spec_duration_s(&e.spec).unwrap_or(10.0) + 5.0)
+                .map(|e| e.scheduled_run_s)
                 .sum::<f64>()
                 / n
         } else {

@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use rig_core::config::RigConfig;
 use rig_core::excitation::{
-    ActuatorLimits, BuildContext, Excitation, ExcitationSpec, check_feasibility,
+    ActuatorLimits, BuildContext, Excitation, ExcitationSpec, Signal, check_feasibility,
 };
 use sim_rig::model::SuspensionParams;
 
@@ -55,6 +55,23 @@ pub fn feasibility_limits(rig: &RigConfig) -> ActuatorLimits {
         max_velocity_mps: a.max_velocity_mps,
         max_acceleration_mps2: a.max_acceleration_mps2,
     }
+}
+
+/// The motion schedule of a run of `signal` on `rig`.
+pub fn motion_plan(rig: &RigConfig, signal: Arc<dyn Signal>) -> MotionPlan {
+    MotionPlan::new(
+        signal,
+        rig.actuator.home_position_mm,
+        rig.actuator.ramp_velocity_mps,
+        rig.actuator.max_acceleration_mps2,
+        phase_durations(rig),
+    )
+}
+
+/// How long a run of `signal` on `rig` takes as scheduled, s: to the disable phase, plus its
+/// shortest length (the actuator confirming at once).
+pub fn scheduled_run_s(rig: &RigConfig, signal: Arc<dyn Signal>) -> f64 {
+    motion_plan(rig, signal).times().disable_s + crate::actuator::session::DISABLE_MIN_S
 }
 
 /// The phases' fixed durations for a rig: preflight listens for one heartbeat timeout, so a
@@ -152,13 +169,7 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
 
     let excitation = Arc::new(excitation);
     let durations = phase_durations(rig);
-    let plan = MotionPlan::new(
-        excitation.clone(),
-        rig.actuator.home_position_mm,
-        rig.actuator.ramp_velocity_mps,
-        rig.actuator.max_acceleration_mps2,
-        durations,
-    );
+    let plan = motion_plan(rig, excitation.clone());
 
     let masses = &suspension.masses;
     let static_tire_load_n =
