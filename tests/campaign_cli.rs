@@ -44,6 +44,16 @@ fn small_plan(dir: &Path) -> PathBuf {
     path
 }
 
+/// `rigd campaign run <plan> --sim --yes --no-report --out <out>`, to be spawned.
+fn sim_campaign(plan: &Path, out: &Path) -> Command {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigd"));
+    cmd.args(["campaign", "run"])
+        .arg(plan)
+        .args(["--sim", "--yes", "--no-report", "--out"])
+        .arg(out);
+    cmd
+}
+
 fn only_campaign(dir: &Path) -> PathBuf {
     let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
         .unwrap()
@@ -204,17 +214,7 @@ fn a_campaign_runs_in_one_process_at_a_time() {
     let dir = scratch("busy");
     let plan = small_plan(&dir);
     let out = dir.join("campaigns");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rigd"))
-        .args([
-            "campaign",
-            "run",
-            plan.to_str().unwrap(),
-            "--sim",
-            "--yes",
-            "--no-report",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let mut child = sim_campaign(&plan, &out)
         .env(rigd::campaign::hooks::FREEZE_AFTER_EVENT, "3")
         .stdin(Stdio::null())
         .stdout(Stdio::null())
@@ -278,17 +278,7 @@ fn start_and_wait_for_a_run(
         .replace("repeats = 1", "repeats = 10");
     std::fs::write(&plan, text).unwrap();
     let out = dir.join("campaigns");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_rigd"))
-        .args([
-            "campaign",
-            "run",
-            plan.to_str().unwrap(),
-            "--sim",
-            "--yes",
-            "--no-report",
-            "--out",
-            out.to_str().unwrap(),
-        ])
+    let mut child = sim_campaign(&plan, &out)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())

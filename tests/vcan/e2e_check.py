@@ -260,14 +260,19 @@ def main() -> int:
     print(f"e2e_check: checksum errors {bad_crc}, alive-counter steps wrong {bad_alive}, "
           f"sample-counter steps wrong {bad_sample}, undecodable {undecodable}")
     write_verdict(verdict, problems, timing)
+    return conclude("e2e_check", problems, timing, "" if problems else f": {stall}")
+
+
+def conclude(tool: str, problems: list, timing: list, stall_note: str = "") -> int:
+    """Prints the verdict of `tool` (PASS, or FAIL with every problem); its exit status."""
     if problems or timing:
-        print("e2e_check: FAIL" + ("" if problems else " (only what a VM stall explains: " + stall + ")"))
+        print(f"{tool}: FAIL" + ("" if problems else f" (only what a VM stall explains{stall_note})"))
         for p in problems[:40]:
             print("    - " + p)
         for p in timing:
             print("    - (stall) " + p)
         return 1
-    print("e2e_check: PASS")
+    print(f"{tool}: PASS")
     return 0
 
 

@@ -40,7 +40,7 @@ import sys
 import cantools
 from mcap.reader import make_reader
 
-from e2e_check import NOISE_ID, parse_candump_l, sections, stall_explained, write_verdict
+from e2e_check import NOISE_ID, conclude, parse_candump_l, sections, stall_explained, write_verdict
 
 CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics"}
 METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "recording_end"}
@@ -504,15 +504,7 @@ def main() -> int:
     if not problems and not timing:
         compare(vm, vm_summary, sim, sim_summary, db, problems, timing)
     write_verdict(args.verdict, problems, timing, max_tick_jitter_us=max(jitter, default=None))
-    if problems or timing:
-        print("two_process_check: FAIL" + ("" if problems else " (only what a VM stall explains)"))
-        for p in problems[:40]:
-            print("    - " + p)
-        for p in timing:
-            print("    - (stall) " + p)
-        return 1
-    print("two_process_check: PASS")
-    return 0
+    return conclude("two_process_check", problems, timing)
 
 
 if __name__ == "__main__":
