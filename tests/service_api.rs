@@ -199,6 +199,13 @@ impl Backend for ScriptedBackend {
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String> {
         Ok(None)
     }
+
+    fn abandon(&self, dir: &Path) -> Result<(), StartError> {
+        Err(StartError::Refused(format!(
+            "{}: the scripted backend leaves nothing unfinished",
+            dir.display()
+        )))
+    }
 }
 
 /// A daemon on a fresh socket; dropping `stop` shuts it down.

@@ -588,4 +588,40 @@ fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
         PathBuf::from(status["interrupted"]["dir"].as_str().unwrap()),
         campaign
     );
+
+    // The technician gives it up: a new campaign is refused until then, and starts after.
+    let refused = served.client(&["start", plan.to_str().unwrap()]);
+    assert!(!refused.status.success());
+    let said = served.ok(&["abandon"]);
+    assert!(said.contains("abandoned"), "{said}");
+    let status = served.status();
+    assert_eq!(status["interrupted"], Value::Null, "{status:#}");
+    assert!(
+        matches!(evs_last(&campaign), Some(Event::CampaignAbandoned { .. })),
+        "{:?}",
+        events(&campaign)
+    );
+    let again = served.client(&["abandon"]);
+    assert!(!again.status.success(), "nothing is left to abandon");
+    served.ok(&["start", plan.to_str().unwrap()]);
+    // The abandoned folder is as it was, and the one-shot CLI still reads it.
+    assert!(campaign.join("journal.jsonl").is_file());
+    let (code, shown) = rigd_cli(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert_eq!(code, 0, "{shown}");
+    assert!(shown.contains("abandoned by the operator"), "{shown}");
+    served.ok(&["abort"]);
+    served.wait_ended();
+}
+
+fn evs_last(campaign: &Path) -> Option<Event> {
+    events(campaign).pop()
+}
+
+/// `rigd <args>` without a daemon: exit code and stdout.
+fn rigd_cli(args: &[&str]) -> (i32, String) {
+    let out = Command::new(RIGD).args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+    )
 }

@@ -117,6 +117,12 @@ pub enum Event {
         completed: u32,
         skipped: u32,
     },
+    /// The operator chose not to continue this unfinished campaign (`rigd abandon`): the daemon
+    /// no longer offers it for resume, and it no longer holds new campaigns back. Nothing is
+    /// deleted; `rigd campaign resume <folder>` can still continue it.
+    CampaignAbandoned {
+        reason: String,
+    },
 }
 
 /// Which clock `t` is on.

@@ -109,6 +109,9 @@ pub fn state_of(i: &Inspection) -> &'static str {
     match last {
         _ if i.running_elsewhere => "running (another rigd process holds its journal)",
         _ if i.resumption.pending.is_empty() => "done",
+        _ if i.abandoned => {
+            "abandoned by the operator (`rigd campaign resume` can still continue it)"
+        }
         Some(Event::StoppedByOperator { .. }) => "stopped by the operator",
         Some(Event::CampaignStopped { .. }) => "stopped after a failed run",
         Some(Event::CampaignDone { .. }) => "done, but runs need redoing",

@@ -43,4 +43,6 @@ pub use plan_load::{Plan, PlanExcitation, PlanVariant, load_plan, load_plan_text
 pub use resume::{MoveAside, Resumption, RunFiles, resume};
 pub use runner::{ConfirmMode, Outcome, Runner, RunnerError};
 pub use runs::{PlannedRun, noise_seed, planned_runs};
-pub use session::{Inspection, Session, SessionError, inspect, resume_session, start, start_plan};
+pub use session::{
+    Inspection, Session, SessionError, abandon, inspect, resume_session, start, start_plan,
+};

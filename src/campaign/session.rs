@@ -173,6 +173,45 @@ pub struct Inspection {
     pub resumption: Resumption,
     /// Another process runs this campaign now (it holds the journal's lock).
     pub running_elsewhere: bool,
+    /// Abandoned by the operator since it was last started or resumed.
+    pub abandoned: bool,
+}
+
+/// Whether the journal's last start, resume or abandon is an abandon.
+fn is_abandoned(entries: &[Entry]) -> bool {
+    entries
+        .iter()
+        .rev()
+        .find_map(|e| match e.event {
+            Event::CampaignAbandoned { .. } => Some(true),
+            Event::CampaignStarted { .. } | Event::CampaignResumed { .. } => Some(false),
+            _ => None,
+        })
+        .unwrap_or(false)
+}
+
+/// Journals that the operator abandons the unfinished campaign in `dir` (see
+/// [`Event::CampaignAbandoned`]). Refused while another process runs it (the journal's lock).
+pub fn abandon(dir: &Path, reason: &str, hooks: CrashHooks) -> Result<(), SessionError> {
+    let inspection = inspect(dir)?;
+    let complete_len = inspection
+        .parsed
+        .torn
+        .as_ref()
+        .map_or_else(|| journal_len(dir), |t| Ok(t.offset))?;
+    let mut journal = JournalWriter::reopen(&dir.join(JOURNAL_FILE), complete_len, hooks)?;
+    // On the campaign's clock, never before its last line (a virtual clock may be ahead).
+    let t_unix_ns = match inspection.clock {
+        ClockKind::Wall => wall_now_ns().max(inspection.resumption.last_t_ns),
+        ClockKind::Virtual => inspection.resumption.last_t_ns,
+    };
+    journal.append(&Entry {
+        t_unix_ns,
+        event: Event::CampaignAbandoned {
+            reason: reason.to_string(),
+        },
+    })?;
+    Ok(())
 }
 
 /// Reads a campaign folder and works out what resuming it would do (no file is changed).
@@ -244,6 +283,7 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
         now_ns,
     )
     .map_err(resume_error)?;
+    let abandoned = is_abandoned(&parsed.entries);
     Ok(Inspection {
         dir: dir.to_path_buf(),
         plan,
@@ -252,6 +292,7 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
         bench,
         resumption,
         running_elsewhere: journal::held_elsewhere(&journal_path),
+        abandoned,
     })
 }
 

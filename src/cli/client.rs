@@ -72,6 +72,12 @@ pub enum ClientCommand {
         #[command(flatten)]
         socket: SocketArg,
     },
+    /// Give up the unfinished campaign the daemon offers for resume, so that a new one can start
+    /// (its folder and journal stay; `rigd campaign resume <folder>` can still continue it).
+    Abandon {
+        #[command(flatten)]
+        socket: SocketArg,
+    },
 }
 
 /// Runs a client verb on a small runtime of its own.
@@ -103,7 +109,8 @@ fn socket_of(cmd: &ClientCommand) -> PathBuf {
         | ClientCommand::Confirm { socket, .. }
         | ClientCommand::Pause { socket }
         | ClientCommand::Resume { socket }
-        | ClientCommand::Abort { socket } => socket.socket.clone(),
+        | ClientCommand::Abort { socket }
+        | ClientCommand::Abandon { socket } => socket.socket.clone(),
     };
     socket_path(s)
 }
@@ -181,6 +188,17 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
         ClientCommand::Abort { .. } => {
             let a: Accepted = client
                 .request(Method::POST, "/campaigns/current/abort", None, Vec::new())
+                .await?;
+            w(out, a.message);
+        }
+        ClientCommand::Abandon { .. } => {
+            let a: Accepted = client
+                .request(
+                    Method::POST,
+                    "/campaigns/interrupted/abandon",
+                    None,
+                    Vec::new(),
+                )
                 .await?;
             w(out, a.message);
         }

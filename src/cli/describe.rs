@@ -111,6 +111,7 @@ pub fn journal_line(event: &Event) -> Option<String> {
             }
         ),
         Event::CampaignStopped { reason } => format!("campaign stopped: {reason}"),
+        Event::CampaignAbandoned { reason } => format!("campaign abandoned: {reason}"),
         Event::CampaignDone { completed, skipped } => {
             format!("campaign done: {completed} runs completed, {skipped} skipped")
         }

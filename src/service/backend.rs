@@ -63,4 +63,7 @@ pub trait Backend: Send + Sync + 'static {
     fn resume(&self, dir: &Path, events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError>;
     /// The most recent unfinished campaign in the state directory, if any.
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String>;
+    /// Journals that the operator abandons the unfinished campaign in `dir`: it is offered for
+    /// resume no more (its folder stays as it is).
+    fn abandon(&self, dir: &Path) -> Result<(), StartError>;
 }

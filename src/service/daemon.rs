@@ -264,6 +264,38 @@ impl Daemon {
         })
     }
 
+    /// `POST /campaigns/interrupted/abandon`: the unfinished campaign on disk is offered for resume
+    /// no more, and no longer holds new campaigns back. Its journal says so; nothing is deleted.
+    pub fn abandon(&self) -> Result<Accepted, ApiError> {
+        // Held throughout, so that a resume cannot take the campaign up meanwhile.
+        let current = self.current();
+        if current
+            .as_ref()
+            .is_some_and(|h| h.outcome().borrow().is_none())
+        {
+            return Err(ApiError::Conflict(
+                "a campaign is running: abort it first, then abandon it".into(),
+            ));
+        }
+        let Some(found) = self.find_interrupted() else {
+            return Err(ApiError::Conflict(
+                "no unfinished campaign to abandon".into(),
+            ));
+        };
+        self.inner.backend.abandon(&found.dir)?;
+        drop(current);
+        tracing::info!(campaign = %found.id, "campaign abandoned over the API");
+        Ok(Accepted {
+            ok: true,
+            message: format!(
+                "campaign {}: abandoned, no longer offered for resume; its folder {} stays as it \
+                 is (`rigd campaign resume` on it can still continue it)",
+                found.id,
+                found.dir.display()
+            ),
+        })
+    }
+
     /// The daemon is stopping (SIGTERM): abort the current campaign and wait until its runner
     /// has stopped the run safely and finished its journal.
     pub async fn shut_down(&self) {

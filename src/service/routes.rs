@@ -29,6 +29,7 @@ pub fn router(daemon: Daemon) -> Router {
         .route("/campaigns/current/pause", post(pause))
         .route("/campaigns/current/resume", post(resume))
         .route("/campaigns/current/abort", post(abort))
+        .route("/campaigns/interrupted/abandon", post(abandon))
         .route("/events", get(events))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -243,6 +244,15 @@ async fn abort(
 ) -> Result<Response, ApiError> {
     no_body(&headers, body).await?;
     Ok(Json(daemon.abort()?).into_response())
+}
+
+async fn abandon(
+    State(daemon): State<Daemon>,
+    headers: HeaderMap,
+    body: Body,
+) -> Result<Response, ApiError> {
+    no_body(&headers, body).await?;
+    Ok(Json(daemon.abandon()?).into_response())
 }
 
 async fn resume(

@@ -175,6 +175,15 @@ impl Backend for Campaigns {
         self.scanner
             .find(&self.campaigns_dir, &|i: &Inspection| self.veto(i))
     }
+
+    fn abandon(&self, dir: &Path) -> Result<(), StartError> {
+        session::abandon(
+            dir,
+            "the operator chose not to continue it (rigd abandon)",
+            self.hooks.clone(),
+        )
+        .map_err(session_error)
+    }
 }
 
 /// What the campaign thread opens.

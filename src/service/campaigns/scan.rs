@@ -53,7 +53,8 @@ pub fn examine(dir: &Path, veto: Veto<'_>) -> Finding {
             detail: String::new(),
             blocked: Some(format!("it cannot be read: {e}")),
         }),
-        Ok(i) if i.resumption.pending.is_empty() => None,
+        // Done, or abandoned by the operator: nothing to offer.
+        Ok(i) if i.resumption.pending.is_empty() || i.abandoned => None,
         Ok(mut i) => Some(Unfinished {
             completed_runs: i.resumption.completed.len() as u32,
             total_runs: i.plan.runs().len() as u32,
