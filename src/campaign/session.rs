@@ -194,12 +194,7 @@ fn is_abandoned(entries: &[Entry]) -> bool {
 /// [`Event::CampaignAbandoned`]). Refused while another process runs it (the journal's lock).
 pub fn abandon(dir: &Path, reason: &str, hooks: CrashHooks) -> Result<(), SessionError> {
     let inspection = inspect(dir)?;
-    let complete_len = inspection
-        .parsed
-        .torn
-        .as_ref()
-        .map_or_else(|| journal_len(dir), |t| Ok(t.offset))?;
-    let mut journal = JournalWriter::reopen(&dir.join(JOURNAL_FILE), complete_len, hooks)?;
+    let mut journal = reopen_journal(dir, &inspection, hooks)?;
     // On the campaign's clock, never before its last line (a virtual clock may be ahead).
     let t_unix_ns = match inspection.clock {
         ClockKind::Wall => wall_now_ns().max(inspection.resumption.last_t_ns),
@@ -300,12 +295,7 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
 /// journals the resume. The runner then journals what resume found and does.
 pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionError> {
     let inspection = inspect(dir)?;
-    let complete_len = inspection
-        .parsed
-        .torn
-        .as_ref()
-        .map_or_else(|| journal_len(dir), |t| Ok(t.offset))?;
-    let mut journal = JournalWriter::reopen(&dir.join(JOURNAL_FILE), complete_len, hooks)?;
+    let mut journal = reopen_journal(dir, &inspection, hooks)?;
     let clock = match inspection.clock {
         ClockKind::Wall => CampaignClock::wall(),
         ClockKind::Virtual => CampaignClock::virtual_from(inspection.resumption.last_t_ns),
@@ -326,6 +316,25 @@ pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionE
         bench: inspection.bench,
         resumed: true,
     })
+}
+
+/// The journal of an inspected campaign, opened for appending after its last whole line (a torn
+/// last line is cut off), with its lock taken.
+fn reopen_journal(
+    dir: &Path,
+    inspection: &Inspection,
+    hooks: CrashHooks,
+) -> Result<JournalWriter, SessionError> {
+    let complete_len = inspection
+        .parsed
+        .torn
+        .as_ref()
+        .map_or_else(|| journal_len(dir), |t| Ok(t.offset))?;
+    Ok(JournalWriter::reopen(
+        &dir.join(JOURNAL_FILE),
+        complete_len,
+        hooks,
+    )?)
 }
 
 fn journal_len(dir: &Path) -> Result<u64, SessionError> {

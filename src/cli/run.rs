@@ -133,10 +133,11 @@ pub fn request(args: &RunArgs) -> Result<RunRequest, RunCliError> {
     request.seed = args.seed;
     request.repeat_index = args.repeat;
     request.campaign = args.campaign.clone();
+    let virtual_time = args.sim && !args.realtime;
     // Virtual time: write on the run task, so nothing is dropped and the clock waits.
-    request.record_inline = args.sim && !args.realtime;
+    request.record_inline = virtual_time;
     // Real time (the bench, or --sim --realtime): the microsecond control tick.
-    if !request.record_inline {
+    if !virtual_time {
         request.tick_source = crate::run::ticker::TickSource::TimerFd;
     }
     Ok(request)
