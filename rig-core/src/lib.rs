@@ -4,12 +4,14 @@
 //! - [`can`]: the CAN bus, one async interface over SocketCAN and an in-process virtual bus.
 //! - [`protocol`]: the wire protocol, loaded from the DBC file; encode and decode of every message.
 //! - [`excitation`]: the actuator's displacement signals, pure functions of time.
+//! - [`digest`]: sha256 as hex, the one digest written into the project's files.
 //! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
 //!
 //! Nothing here knows about the daemon or the suspension model.
 
 pub mod can;
 pub mod config;
+pub mod digest;
 pub mod excitation;
 pub mod metrics;
 pub mod protocol;

@@ -12,6 +12,8 @@ fn main() {
             init_logging();
             sim_rig::cli::run::run(args, &mut std::io::stdout().lock()).map_err(|e| e.to_string())
         }
+        Command::Replay(args) => sim_rig::cli::replay::run(args, &mut std::io::stdout().lock())
+            .map_err(|e| e.to_string()),
     };
     if let Err(e) = result {
         eprintln!("sim-rig: error: {e}");

@@ -20,7 +20,7 @@ use std::path::{Component, Path, PathBuf};
 
 use rig_core::excitation::ExcitationSpec;
 use serde::Serialize;
-use sha2::{Digest, Sha256};
+use sha2::{Digest as _, Sha256};
 
 use super::journal::sync_parent;
 use super::plan::{CampaignSection, PlanFile, VariantEntry};
@@ -216,10 +216,7 @@ fn write_durable(path: &Path, bytes: &[u8]) -> Result<(), FolderError> {
         .map_err(io_err(path, "write"))
 }
 
-/// sha256 of bytes, as lowercase hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    hex(&Sha256::digest(bytes))
-}
+pub use rig_core::digest::sha256_hex;
 
 /// sha256 of a file, read in blocks.
 pub fn sha256_file(path: &Path) -> Result<String, FolderError> {
@@ -235,11 +232,7 @@ pub fn sha256_file(path: &Path) -> Result<String, FolderError> {
         }
         hasher.update(&buf[..n]);
     }
-    Ok(hex(&hasher.finalize()))
-}
-
-fn hex(bytes: &[u8]) -> String {
-    bytes.iter().map(|b| format!("{b:02x}")).collect()
+    Ok(rig_core::digest::hex(&hasher.finalize()))
 }
 
 /// A relative path as journal text, `/`-separated.

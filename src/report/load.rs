@@ -5,8 +5,6 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use sha2::{Digest, Sha256};
-
 use super::extract::run_metrics_of;
 use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
 use super::model::{Excluded, RunId, UsedRun};
@@ -59,13 +57,7 @@ pub fn load_all(files: &[FoundFile], threads: usize) -> Vec<LoadedFile> {
     results.into_iter().map(|(_, r)| r).collect()
 }
 
-/// The sha256 of some bytes, lowercase hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
-    Sha256::digest(bytes)
-        .iter()
-        .map(|b| format!("{b:02x}"))
-        .collect()
-}
+pub use rig_core::digest::sha256_hex;
 
 /// One file: read it, check it, compute its metrics.
 pub fn load_one(file: &FoundFile) -> LoadedFile {

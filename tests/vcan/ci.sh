@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # ci.sh: the SocketCAN part of CI, for .ci/run to call: a quick VM selftest, then rig-core's SocketCAN
 # integration tests (rig-core/tests/socketcan.rs) inside the VM through the cargo runner, then the
-# end-to-end test (e2e.sh: `rigd run` and `sim-rig run` as two processes over vcan0, candump, cangen
-# noise; the bus log and rigd's recording checked on the host against the same run on the virtual bus).
+# end-to-end test (e2e.sh: release builds of `rigd run` and `sim-rig run` as two processes over vcan0,
+# candump, cangen noise; every frame and sample checked on the host against the bus log and the model's
+# offline replay of what sim-rig received).
 #
 # Fails (non-zero, with a banner) when this machine cannot run the VM: a SocketCAN test that cannot run
 # is a failure here, never a silent skip. Extra arguments go to `cargo test` (e.g. --locked).
@@ -34,6 +35,8 @@ else
 fi
 
 banner "end-to-end: rigd run and sim-rig over vcan0 with candump and cangen noise, checked on the host"
-cargo build -p rigd -p sim-rig "$@" || die "cannot build rigd and sim-rig for the end-to-end test"
-tests/vcan/e2e.sh || die "the SocketCAN end-to-end test failed (see above; it did not pass, it was not skipped)"
+# Release builds, as on a bench PC: under TCG a debug rigd served 40-70 % of its 250 Hz control ticks on a
+# quiet host (tests/vcan/README.md, "Figures"), a release one 98-99 %. The build costs about 5 min once.
+cargo build --release -p rigd -p sim-rig "$@" || die "cannot build rigd and sim-rig for the end-to-end test"
+E2E_PROFILE=release tests/vcan/e2e.sh || die "the SocketCAN end-to-end test failed (see above; it did not pass, it was not skipped)"
 banner "SocketCAN tests done in $SECONDS s"

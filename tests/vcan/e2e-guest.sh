@@ -5,8 +5,9 @@
 # in the background, and one `rigd run --bus vcan0` against it, while `candump -L vcan0` records the
 # bus and `cangen vcan0 -I 5A5 -g 20` puts frames with an identifier unknown to the DBC on it. Both
 # processes take the same rig config (E2E_RIG_CONFIG). python3 is not in the guest, so nothing is
-# decoded here: rigd's and sim-rig's summaries, the candump log and rigd's recording (both gzip +
-# base64) are printed between `==== BEGIN name` / `==== END name` lines on stdout, which run-in-vm.sh
+# decoded here: rigd's and sim-rig's summaries, the candump log, sim-rig's input trace (every frame it
+# received, with the tick that handled it: `sim-rig run --trace`) and rigd's recording (gzip + base64)
+# are printed between `==== BEGIN name` / `==== END name` lines on stdout, which run-in-vm.sh
 # streams back; e2e.sh checks them on the host.
 #
 # Attempts (E2E_ATTEMPTS, default 1): each is a fresh candump, cangen, sim-rig and rigd run, printed
@@ -68,7 +69,7 @@ attempt() { # attempt N: one two-process run in $OUT/N; prints its sections; ret
 
 	t_sim=$(uptime_s)
 	$PIN_SIM "$SIM_RIG" run --bus vcan0 --config "$CONFIG" --suspension "$SUSPENSION" --json \
-		</dev/null >"$dir/sim-rig.json" 2>"$dir/sim-rig.stderr" &
+		--trace "$dir/trace.jsonl" </dev/null >"$dir/sim-rig.json" 2>"$dir/sim-rig.stderr" &
 	SIM=$!
 	# rigd's preflight listens for one heartbeat timeout and refuses a bench it has not heard: start it
 	# once sim-rig's actuator heartbeat (0x702, 10 Hz) is on the bus.
@@ -123,6 +124,9 @@ attempt() { # attempt N: one two-process run in $OUT/N; prints its sections; ret
 	cat "$dir/sim-rig.json"
 	echo
 	echo "==== END summary.json"
+	echo "==== BEGIN trace.jsonl.gz.b64"
+	gzip -c "$dir/trace.jsonl" 2>/dev/null | base64
+	echo "==== END trace.jsonl.gz.b64"
 	echo "==== BEGIN bus.log.gz.b64"
 	gzip -c "$dir/bus.log" | base64
 	echo "==== END bus.log.gz.b64"

@@ -1,30 +1,33 @@
 #!/usr/bin/env bash
 # e2e.sh: the SocketCAN end-to-end test in ONE VM boot (issue 7, part 2), for ci.sh to call.
 #
-# Guest (tests/vcan/e2e-guest.sh): sim-rig runs the emulated bench on vcan0 in real time and one
-# `rigd run --bus vcan0` drives it (two processes over the kernel's bus), while candump -L records the
-# bus and cangen puts frames with an id unknown to the DBC (0x5A5) on it. The guest prints both
-# summaries, the candump log and rigd's recording. Host: the same run with `rigd run --sim` (virtual bus,
-# virtual time, same rig config, excitation, suspension and seeds), then
+# Guest (tests/vcan/e2e-guest.sh): sim-rig runs the emulated bench on vcan0 in real time, writing its
+# input trace, and one `rigd run --bus vcan0` drives it (two processes over the kernel's bus), while
+# candump -L records the bus and cangen puts frames with an id unknown to the DBC (0x5A5) on it. The
+# guest prints both summaries, the candump log, the trace and rigd's recording. Host:
 #   tests/vcan/e2e_check.py          the bus log: cantools decode against the DBC, checksums, counters,
 #                                    sim-rig's counts equal to what candump saw, the noise ignored;
-#   tests/vcan/two_process_check.py  rigd's recording: opens with the mcap reader, channels, metadata,
-#                                    attachments, every frame rigd sent is on the bus, the unknown id
-#                                    counted and recorded, control-tick jitter, and the comparison of
-#                                    sample counts and RMS metrics with the virtual-bus run.
+#   tests/vcan/two_process_check.py  the chain rigd -> bus -> sim-rig -> bus -> rigd, byte for byte,
+#                                    with sim-rig's frames checked against `sim-rig replay` of its
+#                                    trace (the model, offline) and rigd's /sensors against the model
+#                                    sample by sample; the recording; then it prints the timing figures
+#                                    (tests/vcan/distortion.py: jitter, stalls, distortion against the
+#                                    same run with `rigd run --sim` on the virtual bus);
+#   tests/vcan/checker_selftest.py   on a passing attempt: broken copies of its output (a wrong sensor
+#                                    value, a command recorded but never sent) must fail the checks.
 # Fails loudly (non-zero, banner) when the VM cannot run: exit 125 from run-in-vm.sh is a VM failure and
 # fails this script too.
 #
-# Retries, narrowly: the guest makes up to E2E_ATTEMPTS (3) attempts in the one boot. Each attempt is
-# checked here as soon as the guest has printed it, while the guest waits (run-in-vm.sh --stdin), and
-# e2e.sh answers `retry` ONLY when every problem found is one a VM stall explains: rigd's run ended on
-# an enable timeout or a timeout-type trip (with the CommandWatchdog fault and EStop that follow on
-# sim-rig's side), or the comparison's input distortion limit was exceeded while a control tick in the
-# excitation window ran 100 ms or more late. Every other check (checksums, counters, byte-for-byte
-# frames, unknown ids, the recording, attachments, sample counts) must pass on every attempt: any
-# other problem fails at once. Each attempt's verdict, and the reason for a retry, is printed.
+# Retries, for measured causes only: the guest makes up to E2E_ATTEMPTS (3) attempts in the one boot.
+# Each attempt is checked here as soon as the guest has printed it, while the guest waits (run-in-vm.sh
+# --stdin), and e2e.sh answers `retry` ONLY when every correctness check passed and what remains is a
+# run the emulated CPU was too slow for: rigd's run ended on an enable timeout or a timeout-type trip
+# (with the CommandWatchdog fault and EStop that follow on sim-rig's side), the kernel dropped frames
+# from rigd's full receive queue, or fewer than half of the control ticks were served. Any other
+# problem fails at once. Each attempt's verdict, and the reason for a retry, is printed.
 #
-# Usage: tests/vcan/e2e.sh    (env: CARGO_TARGET_DIR, where debug/sim-rig and debug/rigd are built;
+# Usage: tests/vcan/e2e.sh    (env: CARGO_TARGET_DIR, where sim-rig and rigd are built; E2E_PROFILE,
+#                              which build: release (default) or debug;
 #                              RIGD_VM_E2E_ARGS, extra run-in-vm.sh options; E2E_KEEP=DIR keeps the
 #                              VM's raw output, each attempt's and both recordings there, to rerun the
 #                              checks on them; E2E_ATTEMPTS, at most this many attempts, default 3)
@@ -33,8 +36,11 @@ set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$ROOT"
 TARGET=${CARGO_TARGET_DIR:-$ROOT/target}
-SIM_RIG=$TARGET/debug/sim-rig
-RIGD=$TARGET/debug/rigd
+# Which build runs in the VM (ci.sh builds it): release by default, as on a bench PC; see ci.sh.
+PROFILE=${E2E_PROFILE:-release}
+[[ $PROFILE == debug || $PROFILE == release ]] || { echo "vcan e2e: E2E_PROFILE must be debug or release" >&2; exit 1; }
+SIM_RIG=$TARGET/$PROFILE/sim-rig
+RIGD=$TARGET/$PROFILE/rigd
 # The rig config both processes load: the bench's, at rates and limits a TCG VM can hold (see its header).
 CONFIG=${E2E_RIG_CONFIG:-tests/vcan/3wpg-3000-vm.toml}
 EXCITATION=tests/vcan/step-short.toml
@@ -47,10 +53,10 @@ die() {
 	printf '\n!!! vcan e2e: %s\n' "$*" >&2
 	exit 1
 }
-[[ -x $SIM_RIG ]] || die "$SIM_RIG is not built (cargo build -p sim-rig)"
-[[ -x $RIGD ]] || die "$RIGD is not built (cargo build -p rigd)"
-"$SIM_RIG" run --help >/dev/null 2>&1 || die "$SIM_RIG has no 'run' subcommand: rebuild it (cargo build -p sim-rig)"
-"$RIGD" run --help >/dev/null 2>&1 || die "$RIGD has no 'run' subcommand: rebuild it (cargo build -p rigd)"
+[[ -x $SIM_RIG ]] || die "$SIM_RIG is not built (cargo build --profile $PROFILE -p sim-rig)"
+[[ -x $RIGD ]] || die "$RIGD is not built (cargo build --profile $PROFILE -p rigd)"
+"$SIM_RIG" replay --help >/dev/null 2>&1 || die "$SIM_RIG has no 'replay' subcommand: rebuild it"
+"$RIGD" run --help >/dev/null 2>&1 || die "$RIGD has no 'run' subcommand: rebuild it"
 for module in cantools mcap jsonschema; do
 	python3 -c "import $module" 2>/dev/null || die "python3 $module is not installed on the host (pip install $module)"
 done
@@ -85,6 +91,10 @@ tests/vcan/run-in-vm.sh --stdin --cpus 2 "${EXTRA[@]}" --timeout $((60 + 50 * AT
 VM=$!
 trap 'kill "$VM" 2>/dev/null || true; [[ -n ${E2E_KEEP:-} ]] || rm -rf "$WORK"' EXIT
 
+# What two_process_check.py (and checker_selftest.py) are given besides the attempt's output.
+CHECK_ARGS=(--sim-mcap "$WORK/sim.mcap" --sim-summary "$WORK/sim.json" --config "$CONFIG"
+	--suspension "$SUSPENSION" --dbc "$DBC" --sim-rig "$SIM_RIG")
+
 # check_attempt N: the checks on attempt N's part of the VM output; sets VERDICT (pass, retry or fail)
 # and WHY, and prints both.
 check_attempt() {
@@ -97,8 +107,7 @@ check_attempt() {
 		sec == "" || sec ~ /stderr$/' "$out" | head -n 60 || true
 	echo "--- attempt $n: checks"
 	python3 tests/vcan/e2e_check.py "$out" "$DBC" --verdict "$out.bus.json" || true
-	python3 tests/vcan/two_process_check.py --vm-out "$out" --sim-mcap "$WORK/sim.mcap" \
-		--sim-summary "$WORK/sim.json" --config "$CONFIG" --suspension "$SUSPENSION" --dbc "$DBC" \
+	python3 tests/vcan/two_process_check.py --vm-out "$out" "${CHECK_ARGS[@]}" \
 		--save-mcap "$WORK/vm-run-$n.mcap" --verdict "$out.run.json" || true
 	if [[ -f $WORK/vm-run-$n.mcap ]] && ! python3 tests/python/check_mcap.py "$WORK/vm-run-$n.mcap" --validate >/dev/null; then
 		echo '{"fatal": ["rigd'"'"'s VM recording fails tests/python/check_mcap.py --validate"], "timing": []}' >"$out.mcap.json"
@@ -120,7 +129,7 @@ check_attempt() {
 		if rc == "":
 		    fatal.append("the guest printed no rigd exit status for this attempt")
 		elif rc != "0" and not timing:
-		    fatal.append(f"rigd run exited {rc} for no reason a VM stall explains")
+		    fatal.append(f"rigd run exited {rc} for no reason a slow emulated CPU explains")
 		if fatal:
 		    print("fail " + "; ".join(fatal)[:1500])
 		elif timing:
@@ -153,9 +162,15 @@ while :; do
 	pass)
 		echo "vcan e2e: attempt $n of $ATTEMPTS: PASS"
 		RESULT=pass
+		# The checks must also be able to fail: broken copies of this attempt's output (a wrong
+		# sensor value in rigd's recording, a command rigd recorded but never sent) must fail them.
+		if ! python3 tests/vcan/checker_selftest.py "$WORK/attempt-$n.out" -- "${CHECK_ARGS[@]}"; then
+			RESULT=fail
+			REASONS+=("the checks passed broken copies of attempt $n's output (checker_selftest.py)")
+		fi
 		;;
 	retry)
-		echo "vcan e2e: attempt $n of $ATTEMPTS: FAILED on what a VM stall explains: $WHY"
+		echo "vcan e2e: attempt $n of $ATTEMPTS: FAILED on what a slow emulated CPU explains: $WHY"
 		REASONS+=("attempt $n: $WHY")
 		if ((n < ATTEMPTS)); then
 			echo "vcan e2e: attempt $n: RETRY (every timing-independent check passed)"
@@ -163,7 +178,7 @@ while :; do
 			n=$((n + 1))
 			continue
 		fi
-		REASONS+=("all $ATTEMPTS attempts were spoilt by VM stalls")
+		REASONS+=("all $ATTEMPTS attempts were too slow to be control runs")
 		;;
 	*)
 		echo "vcan e2e: attempt $n of $ATTEMPTS: FAIL (not retried): $WHY"

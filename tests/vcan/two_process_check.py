@@ -1,72 +1,74 @@
 #!/usr/bin/env python3
 """two_process_check.py: host-side checks of the two-process run (rigd + sim-rig over vcan0 in the VM).
 
-Reads the VM's stdout (the marker sections of e2e-guest.sh: rigd's JSON summary, the candump -L log,
-rigd's recording gzip+base64) and the reference run on the virtual bus (`rigd run --sim`, same rig
-config, excitation, suspension and seeds), then checks:
+Asserts only what does not depend on how fast the emulated CPU ran. Reads the VM's stdout (the
+marker sections of e2e-guest.sh: rigd's JSON summary, the candump -L log, rigd's recording and
+sim-rig's input trace, gzip+base64), replays the trace offline (`sim-rig replay`: the same bench,
+fed the frames sim-rig received at the ticks it handled them) and checks the chain from rigd's
+commands to rigd's recorded sensors:
 
-1. the run: rigd completed it, no stop-run or e-stop trip, nothing dropped by the recorder, no sample gap;
-2. the recording: opens with the standard `mcap` reader, has rigd's six channels, its metadata records
-   and its three attachments, byte-identical to the rig config, DBC and suspension file used;
-   every message count in it agrees with rigd's summary;
-3. the bus: every frame rigd recorded as sent is on candump's log of vcan0, in order and byte for
-   byte, and candump saw no frame with one of rigd's identifiers that rigd did not record;
-4. the noise: frames with the unknown id 0x5A5 reached rigd, were counted (summary and /diagnostics),
-   each one is recorded in /can/frames, and none was fatal;
-5. control-tick jitter p50/p99/max over the whole run (printed; see tick_jitter_us for how);
-6. the comparison with the virtual-bus run: the same number of samples in the excitation window, and
-   each RMS metric within a tolerance derived from the sensor noise and the VM run's measured timing
-   disturbance (see rms_tolerance). The metrics are recomputed here from each recording's /sensors
-   and must equal what rigd printed (so the report is reproducible from the recording alone).
+1. the run: rigd completed it, no stop-run or e-stop trip, nothing dropped, no sample gap, the RMS
+   preview present and equal to what the recording's /sensors give;
+2. the recording: opens with the standard `mcap` reader, has rigd's six channels, its metadata
+   records and its three attachments, byte-identical to the files used; every message count in
+   it agrees with rigd's summary;
+3. rigd -> bus: every frame rigd recorded as sent is on candump's log, in order, byte for byte, and
+   nothing with rigd's identifiers is on the bus that rigd did not record;
+4. bus -> sim-rig: the frames sim-rig's trace says it received are the bus's frames from rigd, in
+   order, byte for byte (so sim-rig heard every command, and only those);
+5. sim-rig -> bus: sim-rig's frames on the bus are, byte for byte and in order, the frames the
+   model gives when replayed on those commands at the ticks sim-rig handled them (same seed, same
+   code: the replay reproduces the sensor noise too, so the comparison is exact);
+6. bus -> rigd: rigd's recorded received frames (/can/frames) are the bus's frames from each other
+   sender (sim-rig's identifiers; cangen's 0x5A5), in order, byte for byte;
+7. rigd's /sensors: every sample equals the replayed model's sample of the same counter, decoded
+   independently with cantools, channel by channel, to a millionth of the DBC's quantum (one quantum
+   is the smallest real difference), and the validity flags agree;
+8. the noise: frames with the unknown id 0x5A5 reached rigd, were counted and recorded, none fatal.
 
-Prints what it found; exits 1 with every reason on any failure. With --verdict it writes them as JSON
-for e2e.sh's retry decision, split in two: "timing" holds only a run that ended on what a VM stall
-explains (e2e_check.stall_explained), an input distortion over MAX_INPUT_DISTORTION while two control
-commands in the excitation window are STALL_S or more apart, and an RMS metric out of tolerance in a run
-that served less than MIN_SERVED_TICKS of its control ticks; everything else is "fatal".
+Then it prints the timing figures (distortion.py): jitter, stalls, ticks served, and the distortion
+against the ideal run on the virtual bus (`rigd run --sim`, same config and seeds).
+
+Exits 1 with every reason on any failure. With --verdict it writes them as JSON for e2e.sh's retry
+decision, split in two: "timing" holds only what a slow emulated CPU explains and is measured
+(rigd's run ended on a timeout trip, e2e_check.stall_explained; the kernel dropped frames from rigd's
+full receive queue; fewer than distortion.MIN_SERVED_TICKS of the control ticks served), everything
+else is "fatal".
 
 Usage: two_process_check.py --vm-out VM_STDOUT --sim-mcap SIM.mcap --sim-summary SIM.json
-                            --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc [--save-mcap OUT.mcap]
-                            [--verdict VERDICT.json]
+                            --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc --sim-rig SIM_RIG
+                            [--save-mcap OUT.mcap] [--verdict VERDICT.json]
 """
 import argparse
 import base64
-import bisect
 import gzip
 import json
-import math
+import os
+import subprocess
 import sys
+import tempfile
+import tomllib
 
 import cantools
 from mcap.reader import make_reader
 
+import distortion
 from e2e_check import NOISE_ID, conclude, parse_candump_l, sections, stall_explained, write_verdict
 
 CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics"}
 METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "recording_end"}
-# The four RMS metrics rigd prints and stores, and the /sensors field each comes from.
-RMS_METRICS = {
-    "body_acceleration_rms_mps2": "body_accel_m_s2",
-    "suspension_deflection_rms_m": "suspension_deflection_m",
-    "tire_deflection_rms_m": "tire_deflection_m",
-    "tire_dynamic_load_rms_n": "tire_deflection_m",
+# rigd's /sensors fields per sensor role (src/record/messages.rs SensorSample): value, validity flag.
+SENSOR_FIELDS = {
+    "sprung-displacement": ("sprung_displacement_m", "sprung_displacement_valid"),
+    "body-acceleration": ("body_accel_m_s2", "body_accel_valid"),
+    "suspension-deflection": ("suspension_deflection_m", "suspension_deflection_valid"),
+    "tire-deflection": ("tire_deflection_m", "tire_deflection_valid"),
 }
-# The RMS tolerance's noise term, in standard deviations of the difference of two independent runs.
-NOISE_SIGMAS = 4.0
-# The RMS tolerance's distortion term: output change per relative input error (see rms_tolerance).
-DISTORTION_GAIN = 4.0
-# Beyond this input distortion the comparison would need a tolerance so wide it could not fail: the
-# check fails instead (a stall of several hundred ms in the step's 0.1 s rise, seen under host load).
-MAX_INPUT_DISTORTION = 0.05
-# A run over MAX_INPUT_DISTORTION may be retried only when two consecutive control commands in the
-# excitation window are at least this far apart: a VM stall then explains the distortion (e2e.sh's
-# retry policy). The gap, not the lateness: the ticker's Skip rule drops the ticks a stall covers, so
-# the tick after a stall is measured against a later deadline and can look almost on time.
-STALL_S = 0.1
-# An RMS mismatch may be retried only when the VM run served less than this share of its control
-# ticks in the excitation window (the host starving the emulated CPU: e2e.sh's retry policy). With
-# 30 % or more of the ticks skipped the setpoint is a staircase the tolerance does not model.
-MIN_SERVED_TICKS = 0.7
+# A DBC unit to the SI unit rigd records.
+TO_SI = {"mm": 1e-3, "m/s^2": 1.0}
+# Two decodings of one raw value agree far better than this fraction of the signal's quantum; a
+# recorded value that is wrong is off by a whole quantum or more.
+QUANTUM_FRACTION = 1e-6
 
 
 class Recording:
@@ -74,7 +76,6 @@ class Recording:
 
     def __init__(self, path: str):
         self.path = path
-        self.problems = []
         with open(path, "rb") as f:
             reader = make_reader(f)
             self.summary = reader.get_summary()
@@ -91,165 +92,53 @@ class Recording:
         return self.messages.get(name, [])
 
 
-def percentile(sorted_values: list, q: float) -> float:
-    """Nearest-rank percentile, as rigd's TickWindow computes it."""
-    rank = min(max(math.ceil(q * len(sorted_values)), 1), len(sorted_values))
-    return sorted_values[rank - 1]
+def frames_from(log: str, ids: set) -> list:
+    """(line, id, data) of the candump -L lines with one of `ids`."""
+    return [(n, i, d) for n, _t, _if, i, d in parse_candump_l(log) if i in ids]
 
 
-def tick_jitter_us(command_t_s: list, period_s: float) -> list:
-    """Per-tick lateness of rigd's control ticks, us, from the times of the commands they sent.
-
-    rigd sends one ActuatorCmd per control tick (from the first, preflight included) and records it
-    with the tick's actual time t (the time TickStats takes too). Deadlines sit on multiples of the
-    period from the run's start; which multiple a tick was due at follows rigd's real-time ticker
-    (src/run/ticker.rs, a timerfd with tokio's Skip rule): the kernel counts the deadlines passed
-    by the time rigd reads the timer, a little before t; the tick served is the first of them and
-    the next one due is the first deadline after the read. The first command is taken as due on
-    the period it falls in. Checked against rigd's own /diagnostics (per window max, to within one
-    period: see check_jitter) and summary (max) by the caller, so a wrong reconstruction fails the
-    check, not just skews it.
-    """
-    out, deadline = [], None
-    for i, t in enumerate(command_t_s):
-        if deadline is None or deadline > t + 1e-9:
-            deadline = math.floor(t / period_s + 1e-9) * period_s
-        out.append((t - deadline) * 1e6)
-        due = deadline + (math.floor((t - deadline) / period_s + 1e-9) + 1) * period_s
-        nxt = command_t_s[i + 1] if i + 1 < len(command_t_s) else math.inf
-        if nxt < due - 1e-9 and due - period_s > deadline + 1e-9:
-            # The read came just before a deadline that t is past: that deadline is the next one.
-            due -= period_s
-        deadline = due
-    return out
+def name_of(db, can_id: int) -> str:
+    try:
+        return db.get_message_by_frame_id(can_id).name
+    except KeyError:
+        return f"0x{can_id:X}"
 
 
-def series_from(rec: Recording) -> dict:
-    """/sensors by counter: (t_s, field values)."""
-    return sorted(rec.topic("/sensors"), key=lambda s: s["counter"])
+def describe(db, can_id: int, data: bytes) -> str:
+    """A frame as a reader wants it in a message: name, bytes, and its sample counter if it has one."""
+    text = f"{name_of(db, can_id)} {data.hex().upper()}"
+    try:
+        signals = db.get_message_by_frame_id(can_id).decode(data, decode_choices=False)
+        if "SampleCounter" in signals:
+            text += f" (sample counter {signals['SampleCounter']})"
+    except Exception:  # cantools raises several types; the raw bytes are named anyway
+        pass
+    return text
 
 
-def window_metrics(samples: list, window: tuple, pre_roll_s: float, rate_hz: float, k_t: float, shift: int = 0):
-    """rigd's RMS metrics (rig_core::metrics::run_metrics via src/run/preview.rs), recomputed: the
-    series starts at the last sample at or before the pre-roll's start; the static level of each
-    channel is its mean over the pre-roll; RMS about it over the window; the tire load is k_t times
-    the tire deflection. `shift` moves both ranges by that many samples (for the timing tolerance)."""
-    start_s, end_s = window
-    first = max(i for i, s in enumerate(samples) if s["t_s"] <= start_s - pre_roll_s)
-    t0 = samples[first]["t_s"]
-    index = lambda t: first + max(math.ceil((t - t0) * rate_hz - 1e-6), 0)
-    pre = range(index(start_s - pre_roll_s) + shift, index(start_s) + shift)
-    win = range(index(start_s) + shift, index(end_s) + shift)
-    if pre.start < 0 or win.stop > len(samples):
-        raise ValueError(f"window {window} moved by {shift} samples is outside the recorded samples")
-    series = samples
-    out = {}
-    for metric, field in RMS_METRICS.items():
-        level = sum(series[i][field] for i in pre) / len(pre)
-        scale = k_t if metric == "tire_dynamic_load_rms_n" else 1.0
-        out[metric] = scale * math.sqrt(sum((series[i][field] - level) ** 2 for i in win) / len(win))
-    out["samples"] = len(win)
-    return out, [series[i] for i in pre]
+def first_difference(a: list, b: list) -> int:
+    return next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
 
 
-def noise_sigma(pre_roll: list, field: str) -> float:
-    """The channel's noise, sample standard deviation over the pre-roll (bench at rest): sim-rig's DAQ
-    noise (0.02 mm, 0.01 m/s^2 RMS, sim-rig/src/bench/daq.rs) with the DBC's quantisation in it."""
-    values = [s[field] for s in pre_roll]
-    mean = sum(values) / len(values)
-    return math.sqrt(sum((v - mean) ** 2 for v in values) / (len(values) - 1))
-
-
-def actuator_position(rec: Recording, db) -> list:
-    """The emulated actuator's measured position, m, on the DAQ time base: sim-rig sends a tick's
-    DaqSampleA, DaqSampleB and ActuatorStatus in that order, so each ActuatorStatus frame in
-    /can/frames belongs to the sample of the DaqSampleA before it. (The status's own receive time
-    would carry the bus latency, tens of ms in the VM.) Returns sorted (t_s, position_m)."""
-    daq, status = db.get_message_by_name("DaqSampleA"), db.get_message_by_name("ActuatorStatus")
-    modulus = 1 << next(s.length for s in daq.signals if s.name == "SampleCounter")
-    t_of = {s["counter"] % modulus: s["t_s"] for s in rec.topic("/sensors")}
-    out, counter = [], None
-    for f in rec.topic("/can/frames"):
-        if f["direction"] != "rx" or f["error"]:
-            continue
-        if f["id"] == daq.frame_id:
-            counter = daq.decode(bytes.fromhex(f["data"]), decode_choices=False)["SampleCounter"]
-        elif f["id"] == status.frame_id and counter in t_of:
-            mm = status.decode(bytes.fromhex(f["data"]), decode_choices=False)["MeasuredPosition"]
-            out.append((t_of[counter], mm * 1e-3))
-    return sorted(out)
-
-
-def interpolate(points: list, t: float) -> float:
-    """Linear interpolation in sorted (t, x) points, held at the ends."""
-    i = bisect.bisect_right(points, (t, math.inf))
-    if i == 0:
-        return points[0][1]
-    if i == len(points):
-        return points[-1][1]
-    (t0, x0), (t1, x1) = points[i - 1], points[i]
-    return x0 + (x1 - x0) * (t - t0) / (t1 - t0)
-
-
-def input_difference(vm_x: list, sim_x: list, window: tuple, pre_roll_s: float, rate_hz: float) -> tuple:
-    """How differently the bench was driven in the two runs: the time shift that best aligns the VM
-    run's actuator position with the reference run's over the window (least squares, 1 ms steps up to
-    +-0.2 s), and the RMS of what remains, relative to the reference motion's RMS about its pre-roll
-    level. Returns (shift_s, residual_ratio)."""
-    inside = [(t, x) for t, x in vm_x if window[0] <= t < window[1]]
-    pre = [x for t, x in sim_x if window[0] - pre_roll_s <= t < window[0]]
-    level = sum(pre) / len(pre)
-    ref = [x - level for t, x in sim_x if window[0] <= t < window[1]]
-    ref_rms = math.sqrt(sum(x * x for x in ref) / len(ref))
-    best = None
-    for k in range(-200, 201):
-        shift_s = k * 1e-3
-        ss = sum((x - interpolate(sim_x, t - shift_s)) ** 2 for t, x in inside)
-        if best is None or ss < best[1]:
-            best = (shift_s, ss)
-    return best[0], math.sqrt(best[1] / len(inside)) / ref_rms
-
-
-def rms_tolerance(sim_samples: list, window: tuple, pre_roll_s: float, rate_hz: float, k_t: float,
-                  shift_s: float, residual: float) -> dict:
-    """Per metric, how far the VM run's RMS may lie from the virtual-bus run's, and its three parts.
-
-    Noise: the two runs draw independent noise (sim-rig's noise stream is indexed by its sample
-    counter, which has run on in the VM since sim-rig started). An RMS over N samples about a level
-    taken over N_pre samples varies by about sigma * sqrt(1/N + 1/N_pre) between realisations (sigma
-    measured over the pre-roll, bench at rest); the difference of two runs by sqrt(2) times that;
-    NOISE_SIGMAS of it.
-    Shift: rigd anchors the DAQ time base at one frame's receive time, and in the VM that frame can
-    be tens of ms late, so the whole response sits shifted against the window. The bench is
-    time-invariant, so that is the window moved over the reference response: this part is the
-    largest change of the reference's metric over windows moved by the measured shift +-1 sample.
-    Distortion: what is left of the input difference once aligned (late and skipped control ticks
-    hold a setpoint, then jump; the servo follows that). For a linear bench whose input error has
-    the spectrum of its input, the output's RMS changes by at most the same fraction; the error's
-    steps carry more high-frequency content than the 0.1 s rise, which the wheel-hop mode and the
-    accelerometer weight up, so DISTORTION_GAIN times that fraction: the ratio |metric change| /
-    (metric x fraction) measured over passing VM runs was 0.4-2.2 (tests/vcan/README.md), and 4 keeps
-    that margin while a wrong scale, unit, window or static level (tens of % or more) still fails.
-    """
-    base, pre = window_metrics(sim_samples, window, pre_roll_s, rate_hz, k_t)
-    n, n_pre = base["samples"], len(pre)
-    k = round(shift_s * rate_hz)
-    moved = [window_metrics(sim_samples, window, pre_roll_s, rate_hz, k_t, -s)[0]
-             for s in (k - 1, k, k + 1) if s != 0]
-    out = {}
-    for metric, field in RMS_METRICS.items():
-        scale = k_t if metric == "tire_dynamic_load_rms_n" else 1.0
-        sigma = scale * noise_sigma(pre, field)
-        noise = NOISE_SIGMAS * math.sqrt(2.0) * sigma * math.sqrt(1.0 / n + 1.0 / n_pre)
-        shift = max((abs(m[metric] - base[metric]) for m in moved), default=0.0)
-        distortion = DISTORTION_GAIN * residual * base[metric]
-        out[metric] = (noise + shift + distortion, noise, shift, distortion, sigma / scale)
-    return out
+def contiguous_in(whole: list, part: list) -> tuple:
+    """Where `part` lies in `whole` as one contiguous run: (start, None); else (the start that
+    matches longest, the index in `part` of its first difference)."""
+    if not part:
+        return 0, None
+    best_start, best_k = 0, 0
+    for start in (k for k, x in enumerate(whole) if x == part[0]):
+        k = first_difference(whole[start:start + len(part)], part)
+        if k == len(part):
+            return start, None
+        if k > best_k:
+            best_start, best_k = start, k
+    return best_start, best_k
 
 
 def check_run(summary: dict, what: str, problems: list, timing: list | None = None) -> None:
-    """The run completed cleanly. With `timing`, a run that ended early for a reason a VM stall
-    explains (stall_explained) goes there instead of `problems`, with the missing preview it causes."""
+    """The run completed cleanly. With `timing`, a run that ended early on what a VM stall explains
+    (stall_explained) goes there instead of `problems`, with the missing preview it causes; so do
+    frames the kernel dropped from rigd's full receive queue (the emulated CPU did not read it)."""
     stall = stall_explained(summary) if timing is not None else None
     if stall:
         timing.append(f"{what}: ended early on what a VM stall explains: {stall}")
@@ -259,19 +148,21 @@ def check_run(summary: dict, what: str, problems: list, timing: list | None = No
     if stopping and not stall:
         problems.append(f"{what}: {len(stopping)} stop-run/e-stop trips: " + json.dumps(stopping)[:300])
     c, a = summary["counters"], summary["acquisition"]
+    if c["rx_dropped"] and timing is not None:
+        timing.append(f"{what}: the kernel dropped {c['rx_dropped']} frames from rigd's full receive queue")
     for field, value in (("counters.recorder_dropped", c["recorder_dropped"]), ("counters.rx_dropped", c["rx_dropped"]),
                          ("counters.decode_errors", c["decode_errors"]), ("counters.error_frames", c["error_frames"]),
                          ("acquisition.gap_samples", a["gap_samples"])):
-        if value:
+        if value and not (field == "counters.rx_dropped" and timing is not None):
             problems.append(f"{what}: {field} = {value}, expected 0")
     # A partial sample is allowed: the one being assembled when the run ends is flushed without the
-    # frames still on their way. The preview needs every sample from the pre-roll to the window's end
-    # complete, so one missing in there shows as no preview.
+    # frames still on their way. The preview needs every sample from the pre-roll to the window's end.
     if summary.get("preview") is None and not stall:
         problems.append(f"{what}: no RMS preview: {summary.get('preview_unavailable')}")
 
 
 def check_recording(rec: Recording, summary: dict, files: dict, what: str, problems: list) -> None:
+    """Channels, metadata, attachments, and message counts against rigd's summary."""
     if rec.topics != CHANNELS:
         problems.append(f"{what}: channels {sorted(rec.topics)}, expected {sorted(CHANNELS)}")
     missing = METADATA - set(rec.metadata)
@@ -304,35 +195,184 @@ def check_recording(rec: Recording, summary: dict, files: dict, what: str, probl
             problems.append(f"{what}: recording_end says {n} {topic} messages, read {len(rec.topic(topic))}")
 
 
-def check_bus(rec: Recording, bus_log: str, db, problems: list) -> None:
+def check_preview(rec: Recording, summary: dict, what: str, problems: list) -> None:
+    """The RMS figures rigd printed are what its recording's /sensors give (to 1e-9): the report is
+    reproducible from the recording alone."""
+    if summary.get("preview") is None:
+        return
+    meta = rec.metadata
+    mine = distortion.window_metrics(
+        sorted(rec.topic("/sensors"), key=lambda s: s["counter"]), tuple(summary["excitation_window_s"]),
+        float(meta["excitation"]["pre_roll_s"]), float(meta["rig"]["sample_rate_hz"]),
+        float(meta["rig"]["tire_stiffness_n_per_m"]))
+    for metric in distortion.RMS_METRICS:
+        theirs = summary["preview"][metric]
+        if abs(mine[metric] - theirs) > 1e-9 * max(abs(theirs), 1e-12) + 1e-12:
+            problems.append(f"{what}: {metric} from its recording is {mine[metric]!r}, rigd printed {theirs!r}")
+    if mine["samples"] != summary["preview"]["samples"]:
+        problems.append(f"{what}: {mine['samples']} samples in the window from its recording, "
+                        f"rigd says {summary['preview']['samples']}")
+
+
+def check_rigd_to_bus(rec: Recording, bus_log: str, db, rigd_ids: set, problems: list) -> None:
     """rigd's sent frames, as it recorded them, against candump's log of vcan0."""
-    rigd_ids = {m.frame_id for m in db.messages if "Rigd" in m.senders}
-    sent = [(f["id"], f["data"].upper()) for f in rec.topic("/can/frames") if f["direction"] == "tx"]
-    on_bus = [(i, d.hex().upper()) for _n, _t, _if, i, d in parse_candump_l(bus_log) if i in rigd_ids]
-    if sent != on_bus:
-        first = next((k for k, (a, b) in enumerate(zip(sent, on_bus)) if a != b), min(len(sent), len(on_bus)))
-        problems.append(f"rigd recorded {len(sent)} frames sent, candump saw {len(on_bus)} frames with rigd's ids "
-                        f"({sorted(hex(i) for i in rigd_ids)}); first difference at frame {first}: "
-                        f"recorded {sent[first] if first < len(sent) else None}, on the bus "
-                        f"{on_bus[first] if first < len(on_bus) else None}")
+    sent = [(f["id"], bytes.fromhex(f["data"])) for f in rec.topic("/can/frames") if f["direction"] == "tx"]
+    sent_t = [f["t_s"] for f in rec.topic("/can/frames") if f["direction"] == "tx"]
+    on_bus = frames_from(bus_log, rigd_ids)
+    if sent != [(i, d) for _n, i, d in on_bus]:
+        k = first_difference(sent, [(i, d) for _n, i, d in on_bus])
+        recorded = f"{describe(db, *sent[k])} at t = {sent_t[k]:.4f} s" if k < len(sent) else "nothing more"
+        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        problems.append(f"rigd -> bus: rigd recorded {len(sent)} frames sent, candump saw {len(on_bus)} with rigd's ids; "
+                        f"they differ first at rigd's frame #{k}: rigd recorded {recorded}, the bus has {bus}")
+        return
+    by_name = {}
+    for i, _d in sent:
+        by_name[name_of(db, i)] = by_name.get(name_of(db, i), 0) + 1
+    n_cmd = sum(1 for i, _d in sent if name_of(db, i) == "ActuatorCmd")
+    if len(rec.topic("/actuator/command")) != n_cmd:
+        problems.append(f"/actuator/command has {len(rec.topic('/actuator/command'))} messages, "
+                        f"rigd recorded {n_cmd} ActuatorCmd frames sent")
+    print(f"two_process_check: rigd -> bus: every frame rigd recorded as sent is on vcan0, in order, byte for byte: {by_name}")
+
+
+def check_bus_to_sim(trace: list, bus_log: str, db, rigd_ids: set, problems: list) -> None:
+    """The frames sim-rig's trace says it received are the bus's frames, sender by sender."""
+    already = len(problems)
+    got = [(f.id, f.data) for f in trace if f.id in rigd_ids]
+    on_bus = frames_from(bus_log, rigd_ids)
+    if got != [(i, d) for _n, i, d in on_bus]:
+        k = first_difference(got, [(i, d) for _n, i, d in on_bus])
+        heard = f"{describe(db, *got[k])} in tick {trace_ticks(trace, rigd_ids)[k]}" if k < len(got) else "nothing more"
+        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        problems.append(f"bus -> sim-rig: sim-rig received {len(got)} of rigd's frames, the bus has {len(on_bus)}; they "
+                        f"differ first at frame #{k}: sim-rig received {heard}, the bus has {bus}")
+    noise_got = [f.data for f in trace if f.id == NOISE_ID]
+    noise_bus = [d for _n, _i, d in frames_from(bus_log, {NOISE_ID})]
+    start, k = contiguous_in(noise_bus, noise_got)
+    if k is not None:
+        problems.append(f"bus -> sim-rig: the 0x5A5 noise frames sim-rig received are not a run of the bus's: "
+                        f"its #{k} {noise_got[k].hex().upper()} differs from the bus's #{start + k}")
+    strangers = sorted({hex(f.id) for f in trace if f.id not in rigd_ids and f.id != NOISE_ID})
+    if strangers:
+        problems.append(f"bus -> sim-rig: sim-rig received frames no one should have sent: {strangers}")
+    if len(problems) == already:
+        print(f"two_process_check: bus -> sim-rig: sim-rig's trace holds every one of rigd's {len(got)} frames on the bus, "
+              f"in order, byte for byte, and {len(noise_got)} of the noise frames")
+
+
+def trace_ticks(trace: list, ids: set) -> list:
+    return [f.tick for f in trace if f.id in ids]
+
+
+def check_sim_to_bus(replay_log: str, bus_log: str, db, sim_ids: set, problems: list) -> list:
+    """sim-rig's frames on the bus against the model replayed on what sim-rig received."""
+    model = [(i, d) for _n, _t, _if, i, d in parse_candump_l(replay_log)]
+    on_bus = frames_from(bus_log, sim_ids)
+    if model != [(i, d) for _n, i, d in on_bus]:
+        k = first_difference(model, [(i, d) for _n, i, d in on_bus])
+        replayed = describe(db, *model[k]) if k < len(model) else "nothing more"
+        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        problems.append(f"sim-rig -> bus: sim-rig sent {len(on_bus)} frames, the replay of its trace gives {len(model)}; "
+                        f"they differ first at frame #{k}: the model gives {replayed}, the bus has {bus}")
     else:
-        by_name = {}
-        for i, _d in sent:
-            by_name[db.get_message_by_frame_id(i).name] = by_name.get(db.get_message_by_frame_id(i).name, 0) + 1
-        print(f"two_process_check: every frame rigd sent is on vcan0 as recorded, in order: {by_name}")
-    commands = rec.topic("/actuator/command")
-    n_cmd = sum(i == db.get_message_by_name("ActuatorCmd").frame_id for i, _d in on_bus)
-    if len(commands) != n_cmd:
-        problems.append(f"/actuator/command has {len(commands)} messages, candump saw {n_cmd} ActuatorCmd frames")
+        print(f"two_process_check: sim-rig -> bus: all {len(on_bus)} of sim-rig's frames on the bus are the model's, "
+              f"replayed offline on the frames it received, bit for bit")
+    return model
+
+
+def check_bus_to_rigd(rec: Recording, bus_log: str, db, sim_ids: set, rx_dropped: int, problems: list) -> None:
+    """rigd's received frames, as recorded, against the bus: each sender's frames in order."""
+    rx = [f for f in rec.topic("/can/frames") if f["direction"] == "rx" and not f["error"]]
+    if rx_dropped:
+        print(f"two_process_check: bus -> rigd: not compared: the kernel dropped {rx_dropped} frames rigd did not read in time")
+        return
+    for sender, ids in (("sim-rig", sim_ids), ("cangen", {NOISE_ID})):
+        got = [(f["id"], bytes.fromhex(f["data"])) for f in rx if f["id"] in ids]
+        on_bus = frames_from(bus_log, ids)
+        start, k = contiguous_in([(i, d) for _n, i, d in on_bus], got)
+        if k is not None:
+            t = [f["t_s"] for f in rx if f["id"] in ids][k] if k < len(got) else float("nan")
+            bus = f"{describe(db, on_bus[start + k][1], on_bus[start + k][2])} (bus.log line {on_bus[start + k][0]})" \
+                if start + k < len(on_bus) else "nothing more"
+            recorded = describe(db, *got[k]) if k < len(got) else "nothing more"
+            problems.append(f"bus -> rigd: rigd's recorded {sender} frames are not the bus's: its #{k} (t = {t:.4f} s) "
+                            f"is {recorded}, the bus has {bus}")
+        else:
+            print(f"two_process_check: bus -> rigd: rigd recorded {len(got)} of {sender}'s frames, a contiguous run of "
+                  f"the bus's (lines {on_bus[start][0] if got else '-'}..{on_bus[start + len(got) - 1][0] if got else '-'}), "
+                  f"byte for byte")
+
+
+def check_sensors(rec: Recording, model_frames: list, db, rig_config: dict, problems: list) -> None:
+    """rigd's /sensors against the replayed model's DAQ frames, decoded with cantools. A channel whose
+    frame rigd never received (the last sample of a run: its second frame was still on its way when
+    the run ended) must be recorded invalid and empty, and only one sample may be partial so."""
+    wanted = {}
+    for sensor in rig_config["sensors"]:
+        value_field, valid_field = SENSOR_FIELDS[sensor["role"]]
+        msg = db.get_message_by_name(sensor["message"])
+        signal = next(s for s in msg.signals if s.name == sensor["signal"])
+        wanted.setdefault(msg.frame_id, []).append(
+            (sensor["signal"], value_field, valid_field, TO_SI[sensor["unit"]], signal.scale))
+    counter_bits = {i: next(s.length for s in db.get_message_by_frame_id(i).signals if s.name == "SampleCounter")
+                    for i in wanted}
+    modulus = 1 << min(counter_bits.values())
+    model = {}  # counter -> frame id -> [(value field, valid field, value, valid, quantum)]
+    for can_id, data in model_frames:
+        if can_id not in wanted:
+            continue
+        signals = db.get_message_by_frame_id(can_id).decode(data, decode_choices=False)
+        model.setdefault(signals["SampleCounter"], {})[can_id] = [
+            (value_field, valid_field, signals[signal] * to_si, bool(signals[signal + "Valid"]), quantum * to_si)
+            for signal, value_field, valid_field, to_si, quantum in wanted[can_id]]
+    heard = set()
+    for f in rec.topic("/can/frames"):
+        if f["direction"] == "rx" and not f["error"] and f["id"] in wanted:
+            data = bytes.fromhex(f["data"])
+            heard.add((f["id"], db.get_message_by_frame_id(f["id"]).decode(data, decode_choices=False)["SampleCounter"]))
+    samples = rec.topic("/sensors")
+    bad, partial = [], []
+    for s in samples:
+        where = f"sample counter {s['counter']} (t = {s['t_s']:.4f} s)"
+        raw = s["counter"] % modulus
+        if raw not in model:
+            bad.append(f"{where} is not among the model's")
+            continue
+        for can_id, channels in model[raw].items():
+            if (can_id, raw) not in heard:
+                partial.append(where)
+                for value_field, valid_field, *_ in channels:
+                    if s[valid_field] or s[value_field] is not None:
+                        bad.append(f"{where}: rigd never received its {name_of(db, can_id)} frame, yet records "
+                                   f"{value_field} = {s[value_field]!r}, {valid_field} = {s[valid_field]}")
+                continue
+            for value_field, valid_field, value, valid, quantum in channels:
+                if s[valid_field] != valid:
+                    bad.append(f"{where}: {valid_field} = {s[valid_field]}, the model's is {valid}")
+                elif valid and (s[value_field] is None or abs(s[value_field] - value) > QUANTUM_FRACTION * quantum):
+                    bad.append(f"{where}: {value_field} = {s[value_field]!r}, the model gives {value!r} "
+                               f"(DBC quantum {quantum:g})")
+    if len(set(partial)) > 1:
+        bad.append(f"{len(set(partial))} samples lack a frame rigd never received, at most the last may: {sorted(set(partial))[:3]}")
+    elif partial and partial[0] != f"sample counter {samples[-1]['counter']} (t = {samples[-1]['t_s']:.4f} s)":
+        bad.append(f"{partial[0]} lacks a frame rigd never received, and it is not the run's last sample")
+    if bad:
+        problems.append(f"rigd's /sensors: {len(bad)} differences from the model's samples: " + "; ".join(bad[:5]))
+    else:
+        print(f"two_process_check: rigd's /sensors: all {len(samples)} samples equal the model's replay (every "
+              f"channel to {QUANTUM_FRACTION:g} of its DBC quantum, and every validity flag)"
+              + (f"; the last lacks a frame the run ended before (recorded invalid, as it must be)" if partial else ""))
 
 
 def check_noise(rec: Recording, summary: dict, bus_log: str, db, problems: list) -> None:
+    """The unknown id reached rigd, was counted (summary and last /diagnostics) and recorded, none fatal."""
     already = len(problems)
     known = {m.frame_id for m in db.messages}
     rx = [f for f in rec.topic("/can/frames") if f["direction"] == "rx" and not f["error"]]
     recorded_noise = sum(f["id"] == NOISE_ID for f in rx)
     strangers = sorted({hex(f["id"]) for f in rx if f["id"] not in known and f["id"] != NOISE_ID})
-    on_bus = sum(i == NOISE_ID for _n, _t, _if, i, _d in parse_candump_l(bus_log))
+    on_bus = len(frames_from(bus_log, {NOISE_ID}))
     counted = summary["counters"]["unknown_ids"]
     diagnostics = rec.topic("/diagnostics")
     last_diag = diagnostics[-1]["unknown_ids"] if diagnostics else None
@@ -349,111 +389,47 @@ def check_noise(rec: Recording, summary: dict, bus_log: str, db, problems: list)
               f"(summary, /diagnostics), each recorded in /can/frames, none fatal")
 
 
-def check_jitter(rec: Recording, summary: dict, period_s: float, problems: list) -> list:
-    commands = [c["t_s"] for c in rec.topic("/actuator/command")]
-    jitter = tick_jitter_us(commands, period_s)
-    if not jitter:
-        problems.append("no /actuator/command messages: no control tick to measure")
-        return []
-    # Cross-check against rigd's own figures: the max of every /diagnostics window, and the run's max
-    # (summary).
-    # Exact but for one case: a VM stall between the timer read (which counts the deadlines passed)
-    # and rigd's clock read (the recorded t) can put a deadline between the two, and when the loop is
-    # then busy with queued frames the next tick cannot tell: that tick's deadline is one period off.
-    slack_us = period_s * 1e6 + 1.0
-    diags = rec.topic("/diagnostics")
-    first_cmd = commands[0]
-    mismatches = []
-    for k, (prev, d) in enumerate(zip([{"t_s": 0.0}] + diags, diags)):
-        if prev["t_s"] < first_cmd or d["tick_jitter_max_us"] == 0.0:
-            continue
-        inside = [j for t, j in zip(commands, jitter) if prev["t_s"] < t <= d["t_s"] + 1e-9]
-        # A window that ends after the last command may hold the final tick, which sends no command (the
-        # loop's last window; a record written just after it, with no tick in it, is skipped above).
-        last = k == len(diags) - 1 or d["t_s"] >= commands[-1]
-        if inside and (max(inside) > d["tick_jitter_max_us"] + slack_us
-                       or (not last and abs(max(inside) - d["tick_jitter_max_us"]) > slack_us)):
-            mismatches.append(f"window to {d['t_s']:.3f} s: rigd {d['tick_jitter_max_us']:.0f} us, here {max(inside):.0f} us")
-    if mismatches:
-        problems.append("tick jitter reconstructed from /actuator/command disagrees with rigd's /diagnostics: "
-                        + "; ".join(mismatches[:5]))
-    run_max = summary["counters"]["max_tick_jitter_us"]
-    if max(jitter) > run_max + 1.0:
-        problems.append(f"reconstructed max tick jitter {max(jitter):.0f} us exceeds rigd's summary max {run_max:.0f} us")
-    s = sorted(jitter)
-    # rigd's own figures, for the record: the largest per-window p99 bounds the run's p99 from above.
-    p99_windows = max((d["tick_jitter_p99_us"] for d in diags), default=float("nan"))
-    print(f"two_process_check: rigd's /diagnostics: largest 1 s window p99 {p99_windows:.0f} us, "
-          f"largest window max {max((d['tick_jitter_max_us'] for d in diags), default=float('nan')):.0f} us")
-    print(f"two_process_check: control-tick jitter over vcan0 ({len(s)} ticks with a command, "
-          f"{1 / period_s:.0f} Hz): p50 {percentile(s, 0.5):.0f} us, p99 {percentile(s, 0.99):.0f} us, "
-          f"max {s[-1]:.0f} us; rigd's summary: max {run_max:.0f} us, "
-          f"{summary['counters']['late_ticks']} ticks a period or more late of {summary['counters']['control_ticks']}")
-    return jitter
+class Traced:
+    """One `frame` line of sim-rig's trace (sim-rig/src/bench/trace.rs)."""
+
+    def __init__(self, record: dict):
+        self.tick, self.t_s = record["tick"], record["t_s"]
+        ident, _, payload = record["frame"].partition("#")
+        self.id, self.data = int(ident, 16), bytes.fromhex(payload)
 
 
-def compare(vm: Recording, vm_summary: dict, sim: Recording, sim_summary: dict, db, problems: list,
-            timing: list) -> None:
-    meta = sim.metadata
-    rate_hz = float(meta["rig"]["sample_rate_hz"])
-    k_t = float(meta["rig"]["tire_stiffness_n_per_m"])
-    pre_roll_s = float(meta["excitation"]["pre_roll_s"])
-    window = tuple(sim_summary["excitation_window_s"])
-    if tuple(vm_summary["excitation_window_s"]) != window:
-        problems.append(f"excitation windows differ: VM {vm_summary['excitation_window_s']}, virtual bus {window}")
-        return
-    recomputed = {}
-    for what, rec, summary in (("VM", vm, vm_summary), ("virtual bus", sim, sim_summary)):
-        mine, _pre = window_metrics(series_from(rec), window, pre_roll_s, rate_hz, k_t)
-        recomputed[what] = mine
-        for metric in RMS_METRICS:
-            theirs = summary["preview"][metric]
-            if abs(mine[metric] - theirs) > 1e-9 * max(abs(theirs), 1e-12) + 1e-12:
-                problems.append(f"{what} run: {metric} from its recording is {mine[metric]!r}, rigd printed {theirs!r}")
-        if mine["samples"] != summary["preview"]["samples"]:
-            problems.append(f"{what} run: {mine['samples']} samples in the window from its recording, rigd says {summary['preview']['samples']}")
-    n_vm, n_sim = vm_summary["preview"]["samples"], sim_summary["preview"]["samples"]
-    if n_vm != n_sim:
-        problems.append(f"samples in the excitation window: VM {n_vm}, virtual bus {n_sim}")
+def replay(sim_rig: str, trace_text: str, config: str, suspension: str) -> tuple:
+    """Runs `sim-rig replay` on the trace; returns (the trace's frames, the replay's candump log)."""
+    with tempfile.TemporaryDirectory() as tmp:
+        path = os.path.join(tmp, "trace.jsonl")
+        with open(path, "w") as f:
+            f.write(trace_text)
+        done = subprocess.run([sim_rig, "replay", "--trace", path, "--config", config, "--suspension", suspension],
+                              capture_output=True, text=True)
+    if done.returncode != 0:
+        raise ValueError(f"sim-rig replay failed ({done.returncode}): {done.stderr.strip()[:500]}")
+    frames = [Traced(r) for r in map(json.loads, trace_text.splitlines()) if r["record"] == "frame"]
+    return frames, done.stdout
 
-    shift_s, residual = input_difference(actuator_position(vm, db), actuator_position(sim, db), window,
-                                         pre_roll_s, rate_hz)
-    print(f"two_process_check: the bench's input (actuator position on the DAQ time base): the VM run's is "
-          f"{1e3 * shift_s:+.0f} ms off the reference's; aligned, the rest differs by {100 * residual:.2f} % RMS")
-    if residual > MAX_INPUT_DISTORTION:
-        # The stall that explains it: the longest gap between two control commands in the window.
-        commands = [c["t_s"] for c in vm.topic("/actuator/command")]
-        stall_s = max((b - a for a, b in zip(commands, commands[1:]) if window[0] <= b and a <= window[1]),
-                      default=0.0)
-        text = (f"the VM run's actuator motion differs from the reference's by {100 * residual:.1f} % RMS once "
-                f"aligned (more than {100 * MAX_INPUT_DISTORTION:.0f} %); the longest gap between two control "
-                f"commands in the excitation window is {1e3 * stall_s:.0f} ms")
-        if stall_s >= STALL_S:
-            timing.append(text + f" (a VM stall of {1e3 * STALL_S:.0f} ms or more explains it)")
-        else:
-            problems.append(text + f": no stall of {1e3 * STALL_S:.0f} ms explains it")
-        return
-    tolerance = rms_tolerance(series_from(sim), window, pre_roll_s, rate_hz, k_t, shift_s, residual)
-    # The share of the window's control ticks the VM run served: an emulated CPU starved by the host
-    # runs a debug rigd's loop at a fraction of its rate for seconds, moving the setpoint in steps.
-    control_period_s = 1.0 / float(meta["rig"]["control_rate_hz"])
-    commands = [c["t_s"] for c in vm.topic("/actuator/command") if window[0] <= c["t_s"] < window[1]]
-    served = len(commands) * control_period_s / (window[1] - window[0])
-    print(f"two_process_check: the VM run served {100 * served:.0f} % of the control ticks in the window")
-    print(f"two_process_check: samples in the excitation window {window[0]:.2f}-{window[1]:.2f} s: VM {n_vm}, virtual bus {n_sim}")
-    for metric in RMS_METRICS:
-        v, s = vm_summary["preview"][metric], sim_summary["preview"][metric]
-        tol, noise, shift, distortion, sigma = tolerance[metric]
-        ok = abs(v - s) <= tol
-        print(f"    {metric:28s} VM {v:10.6g}  virtual bus {s:10.6g}  diff {100 * (v - s) / s:+6.2f} %  "
-              f"tolerance {100 * tol / s:5.2f} % (noise {100 * noise / s:.2f} % [sigma {sigma:.3g}], "
-              f"shift {100 * shift / s:.2f} %, distortion {100 * distortion / s:.2f} %)  {'ok' if ok else 'MISMATCH'}")
-        if not ok:
-            text = f"{metric}: VM {v:.6g}, virtual bus {s:.6g}: differ by {abs(v - s):.3g}, more than the tolerance {tol:.3g}"
-            if served < MIN_SERVED_TICKS:
-                timing.append(text + f" (the VM served only {100 * served:.0f} % of the control ticks)")
-            else:
-                problems.append(text)
+
+def print_tick_assignment(trace: list, bus_log: str, db) -> None:
+    """How the tick sim-rig handled each command compares with where the command sits on the bus:
+    offset 0 when sim-rig read it in the tick after the last DAQ sample logged before it. Informational:
+    the bus order cannot decide the tick (see sim-rig/src/bench/trace.rs), the trace does."""
+    cmd_id, daq_id = db.get_message_by_name("ActuatorCmd").frame_id, db.get_message_by_name("DaqSampleA").frame_id
+    sample = db.get_message_by_name("DaqSampleA")
+    bus_tick, last = [], None
+    for _n, _t, _if, i, d in parse_candump_l(bus_log):
+        if i == daq_id:
+            last = sample.decode(d, decode_choices=False)["SampleCounter"]
+        elif i == cmd_id:
+            bus_tick.append(None if last is None else last + 1)
+    offsets = {}
+    for f, b in zip([f for f in trace if f.id == cmd_id], bus_tick):
+        if b is not None:
+            offsets[f.tick - b] = offsets.get(f.tick - b, 0) + 1
+    print("two_process_check: tick sim-rig handled each command minus the tick its bus position implies: "
+          + ", ".join(f"{k:+d}: {v}" for k, v in sorted(offsets.items())))
 
 
 def main() -> int:
@@ -464,14 +440,15 @@ def main() -> int:
     ap.add_argument("--config", required=True, help="the rig config both runs used")
     ap.add_argument("--suspension", required=True)
     ap.add_argument("--dbc", required=True)
+    ap.add_argument("--sim-rig", required=True, help="the sim-rig binary (for `sim-rig replay`)")
     ap.add_argument("--save-mcap", help="where to write the VM run's recording (default: next to --vm-out)")
     ap.add_argument("--verdict", help="also write the problems here as JSON: fatal ones, and the timing ones "
-                                      "a VM stall explains (for e2e.sh's retry decision)")
+                                      "a slow emulated CPU explains (for e2e.sh's retry decision)")
     args = ap.parse_args()
     problems, timing = [], []
 
     sec = sections(open(args.vm_out, encoding="utf-8", errors="replace").read())
-    for need in ("rigd.json", "bus.log.gz.b64", "run.mcap.gz.b64"):
+    for need in ("rigd.json", "bus.log.gz.b64", "run.mcap.gz.b64", "trace.jsonl.gz.b64"):
         if need not in sec:
             print(f"two_process_check: FAIL: no '{need}' section in the VM output {args.vm_out}")
             write_verdict(args.verdict, [f"no '{need}' section in the VM output"], [])
@@ -480,15 +457,21 @@ def main() -> int:
     with open(save, "wb") as f:
         f.write(gzip.decompress(base64.b64decode(sec["run.mcap.gz.b64"])))
     bus_log = gzip.decompress(base64.b64decode(sec["bus.log.gz.b64"])).decode()
+    trace_text = gzip.decompress(base64.b64decode(sec["trace.jsonl.gz.b64"])).decode()
     try:
         vm_summary = json.loads(sec["rigd.json"])
         sim_summary = json.load(open(args.sim_summary))
         vm, sim = Recording(save), Recording(args.sim_mcap)
+        trace, replay_log = replay(args.sim_rig, trace_text, args.config, args.suspension)
     except (ValueError, OSError) as e:
         print(f"two_process_check: FAIL: {e}")
         write_verdict(args.verdict, [str(e)], [])
         return 1
     db = cantools.database.load_file(args.dbc)
+    with open(args.config, "rb") as f:
+        rig_config = tomllib.load(f)
+    rigd_ids = {m.frame_id for m in db.messages if "Rigd" in m.senders}
+    sim_ids = {m.frame_id for m in db.messages if {"Actuator", "Daq"} & set(m.senders)}
     files = {"rig.toml": args.config, "rig.dbc": args.dbc, "suspension.toml": args.suspension}
     print(f"two_process_check: {save}: {len(vm.topics)} channels, "
           + ", ".join(f"{t} {len(vm.topic(t))}" for t in sorted(vm.topics)))
@@ -497,13 +480,22 @@ def main() -> int:
     check_run(sim_summary, "virtual-bus run", problems)
     check_recording(vm, vm_summary, files, "VM recording", problems)
     check_recording(sim, sim_summary, files, "virtual-bus recording", problems)
-    check_bus(vm, bus_log, db, problems)
+    check_preview(vm, vm_summary, "VM run", problems)
+    check_preview(sim, sim_summary, "virtual-bus run", problems)
+    check_rigd_to_bus(vm, bus_log, db, rigd_ids, problems)
+    check_bus_to_sim(trace, bus_log, db, rigd_ids, problems)
+    model_frames = check_sim_to_bus(replay_log, bus_log, db, sim_ids, problems)
+    check_bus_to_rigd(vm, bus_log, db, sim_ids, vm_summary["counters"]["rx_dropped"], problems)
+    check_sensors(vm, model_frames, db, rig_config, problems)
     check_noise(vm, vm_summary, bus_log, db, problems)
-    period_s = 1.0 / float(vm.metadata["rig"]["control_rate_hz"])
-    jitter = check_jitter(vm, vm_summary, period_s, problems)
-    if not problems and not timing:
-        compare(vm, vm_summary, sim, sim_summary, db, problems, timing)
-    write_verdict(args.verdict, problems, timing, max_tick_jitter_us=max(jitter, default=None))
+    print_tick_assignment(trace, bus_log, db)
+
+    facts = distortion.measure(vm, vm_summary, sim, sim_summary, db)
+    served = facts.get("served")
+    if served is not None and served < distortion.MIN_SERVED_TICKS:
+        timing.append(f"the VM run served only {100 * served:.0f} % of the excitation window's control ticks "
+                      f"(a broken control run below {100 * distortion.MIN_SERVED_TICKS:.0f} %)")
+    write_verdict(args.verdict, problems, timing, **facts)
     return conclude("two_process_check", problems, timing)
 
 

@@ -14,6 +14,8 @@ pub enum FrameError {
     IdOutOfRange { id: u32, bits: u8 },
     #[error("CAN data length {len} is over the classic CAN maximum of 8 bytes")]
     TooLong { len: usize },
+    #[error("{text:?} is not a frame in candump's compact form (123#DEADBEEF): {reason}")]
+    NotCandump { text: String, reason: &'static str },
 }
 
 /// A classic CAN data frame (no CAN FD). Plain data: copy it freely.
@@ -111,6 +113,49 @@ impl fmt::Display for CanFrame {
     }
 }
 
+/// Parses candump's compact form, as [`Display`](fmt::Display) writes it: a 3-digit identifier is
+/// a standard one, an 8-digit one extended; data as pairs of hex digits. Remote, error and CAN FD
+/// frames (`R`, the error flag, `##`) are refused: a `CanFrame` is none of them.
+impl std::str::FromStr for CanFrame {
+    type Err = FrameError;
+
+    fn from_str(text: &str) -> Result<Self, Self::Err> {
+        let bad = |reason| FrameError::NotCandump {
+            text: text.chars().take(40).collect(),
+            reason,
+        };
+        let (id, data) = text.split_once('#').ok_or_else(|| bad("no '#'"))?;
+        let extended = match id.len() {
+            3 => false,
+            8 => true,
+            _ => {
+                return Err(bad(
+                    "the identifier must be 3 (standard) or 8 (extended) hex digits",
+                ));
+            }
+        };
+        if !id.bytes().all(|b| b.is_ascii_hexdigit())
+            || !data.bytes().all(|b| b.is_ascii_hexdigit())
+        {
+            return Err(bad("only hex digits may stand around the '#'"));
+        }
+        if data.len() % 2 != 0 {
+            return Err(bad("the data must be whole bytes (pairs of hex digits)"));
+        }
+        let id = u32::from_str_radix(id, 16).map_err(|_| bad("the identifier is not hex"))?;
+        let mut bytes = [0u8; 8];
+        let len = data.len() / 2;
+        if len > 8 {
+            return Err(FrameError::TooLong { len });
+        }
+        for (i, byte) in bytes.iter_mut().take(len).enumerate() {
+            *byte = u8::from_str_radix(&data[2 * i..2 * i + 2], 16)
+                .map_err(|_| bad("the data is not hex"))?;
+        }
+        Self::new(id, extended, &bytes[..len])
+    }
+}
+
 /// Worst-case length in bits of a classic CAN data frame with `data_len` bytes, including stuff
 /// bits and the 3-bit interframe space.
 ///
@@ -152,5 +197,32 @@ mod tests {
         assert_eq!(f.to_string(), "123#DEAD");
         let e = CanFrame::new_extended(0x1ABCDE, &[]).unwrap();
         assert_eq!(e.to_string(), "001ABCDE#");
+    }
+
+    #[test]
+    fn candump_compact_form_parses_back() {
+        for f in [
+            CanFrame::new_standard(0x123, &[0xDE, 0xAD]).unwrap(),
+            CanFrame::new_standard(0x7FF, &[0; 8]).unwrap(),
+            CanFrame::new_extended(0x1ABCDE, &[]).unwrap(),
+        ] {
+            assert_eq!(f.to_string().parse::<CanFrame>(), Ok(f));
+        }
+        for bad in [
+            "123",
+            "12#00",
+            "123#0",
+            "123#0G",
+            "800#",
+            "123#000000000000000000",
+            "123R",
+        ] {
+            assert!(bad.parse::<CanFrame>().is_err(), "{bad}");
+        }
+        assert_eq!(
+            "1234#00".parse::<CanFrame>().unwrap_err().to_string(),
+            "\"1234#00\" is not a frame in candump's compact form (123#DEADBEEF): the identifier \
+             must be 3 (standard) or 8 (extended) hex digits"
+        );
     }
 }

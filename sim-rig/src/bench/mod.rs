@@ -23,14 +23,18 @@
 //! - [`daq`]: sensor zero, noise, quantisation, validity, sensor faults.
 //! - [`faults`]: the fault plan.
 //! - [`report`]: what the bench returns at shutdown.
+//! - [`trace`]: the input trace a run can write (every frame received, the tick that handled it).
+//! - [`replay`]: the same bench, offline, driven by a trace: the frames it sends.
 //! - `task`: the tick loop and the bus.
 
 pub mod actuator;
 pub mod daq;
 pub mod faults;
+pub mod replay;
 pub mod report;
 pub mod servo;
 mod task;
+pub mod trace;
 
 use std::sync::Arc;
 
@@ -138,9 +142,22 @@ pub fn spawn(
     suspension: SuspensionParams,
     options: BenchOptions,
 ) -> Result<BenchHandle, BenchError> {
+    spawn_traced(bus, rig, protocol, suspension, options, None)
+}
+
+/// [`spawn`], writing every frame the bench receives to `trace` (see [`trace`]); the report's
+/// `trace_error` says if the trace could not be written.
+pub fn spawn_traced(
+    bus: Bus,
+    rig: &RigConfig,
+    protocol: Arc<Protocol>,
+    suspension: SuspensionParams,
+    options: BenchOptions,
+    trace: Option<trace::TraceWriter>,
+) -> Result<BenchHandle, BenchError> {
     let bench = task::Bench::new(rig, protocol, &suspension, options)?;
     let (stop_tx, stop_rx) = oneshot::channel();
-    let task = tokio::spawn(bench.run(bus, stop_rx));
+    let task = tokio::spawn(bench.run(bus, stop_rx, trace));
     Ok(BenchHandle {
         stop: Some(stop_tx),
         task,

@@ -69,4 +69,7 @@ pub struct BenchReport {
     pub model_error: Option<String>,
     /// The bus failed for good (interface down or gone) and the bench stopped there.
     pub bus_error: Option<String>,
+    /// The input trace (`sim-rig run --trace`) could not be written completely.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trace_error: Option<String>,
 }

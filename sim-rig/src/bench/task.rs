@@ -6,7 +6,7 @@ use std::time::Duration;
 
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rig_core::can::{Bus, BusError, BusEvent, BusSender, CanFrame, Received};
+use rig_core::can::{Bus, BusError, BusEvent, BusSender, CanFrame};
 use rig_core::config::RigConfig;
 use rig_core::protocol::{
     ActuatorCmd, ActuatorStatus, AliveCounter, DaqState, DaqStatus, DecodeError, Decoded,
@@ -19,6 +19,7 @@ use super::actuator::ActuatorController;
 use super::daq::Daq;
 use super::faults::{FaultKind, FaultPlan, Node};
 use super::report::BenchReport;
+use super::trace::TraceWriter;
 use super::{BenchError, BenchOptions};
 use crate::model::{ActuatorInput, QuarterCar, SuspensionParams};
 
@@ -49,6 +50,22 @@ enum Fate {
     Withheld,
     /// The bus refused it: the node knows (counted in `DaqStatus.DroppedSamples`).
     Failed,
+}
+
+/// Where the bench's frames go: the bus when it runs, a list when it is replayed.
+pub(super) trait Outbox {
+    /// Puts one frame out at `t_s` on the bench clock.
+    fn put(
+        &mut self,
+        t_s: f64,
+        frame: &CanFrame,
+    ) -> impl std::future::Future<Output = Result<(), BusError>>;
+}
+
+impl Outbox for BusSender {
+    async fn put(&mut self, _t_s: f64, frame: &CanFrame) -> Result<(), BusError> {
+        self.send(frame).await
+    }
 }
 
 /// Everything the bench task owns.
@@ -184,8 +201,14 @@ impl Bench {
     }
 
     /// The tick loop, until `stop` fires (or its sender is dropped) or the bus fails for good.
-    pub(super) async fn run(mut self, bus: Bus, mut stop: oneshot::Receiver<()>) -> BenchReport {
-        let (tx, mut rx) = bus.split();
+    /// With a `trace`, every frame received is written to it with the tick that handled it.
+    pub(super) async fn run(
+        mut self,
+        bus: Bus,
+        mut stop: oneshot::Receiver<()>,
+        mut trace: Option<TraceWriter>,
+    ) -> BenchReport {
+        let (mut tx, mut rx) = bus.split();
         let start = Instant::now();
         let dt_s = 1.0 / self.sample_rate_hz;
         let mut n: u64 = 0;
@@ -197,20 +220,24 @@ impl Bench {
                 _ = &mut stop => break,
                 _ = tokio::time::sleep_until(deadline) => {}
             }
-            if let Err(e) = self.receive_all(&mut rx, start, t_s) {
+            if let Err(e) = self.receive_all(&mut rx, start, n, t_s, trace.as_mut()) {
                 self.report.bus_error = Some(e.to_string());
                 break;
             }
-            if n > 0 {
-                self.advance(t_s, dt_s);
-            }
-            if let Err(e) = self.send_tick(&tx, n, t_s).await {
+            if let Err(e) = self.finish_tick(&mut tx, n, t_s).await {
                 self.report.bus_error = Some(e.to_string());
                 break;
             }
-            self.report.elapsed_s = t_s;
             n += 1;
         }
+        if let Some(trace) = trace {
+            self.report.trace_error = trace.finish(n).err();
+        }
+        self.into_report()
+    }
+
+    /// What the bench did, once it has stopped.
+    pub(super) fn into_report(mut self) -> BenchReport {
         self.report.commands = self.actuator.counts().clone();
         self.report.faults = self.actuator.faults().to_vec();
         if let Some(e) = &self.report.bus_error {
@@ -219,16 +246,48 @@ impl Bench {
         self.report
     }
 
+    /// The rest of tick `n` once its received frames are handled: the actuator and the model
+    /// advance over the tick (from the second tick on), then the tick's frames go out. The live
+    /// loop and the offline replay both run this, so a replay is the same bench.
+    pub(super) async fn finish_tick(
+        &mut self,
+        out: &mut impl Outbox,
+        n: u64,
+        t_s: f64,
+    ) -> Result<(), BusError> {
+        if n > 0 {
+            self.advance(t_s, 1.0 / self.sample_rate_hz);
+        }
+        self.send_tick(out, n, t_s).await?;
+        self.report.elapsed_s = t_s;
+        Ok(())
+    }
+
     /// Handles every frame that has arrived.
     fn receive_all(
         &mut self,
         rx: &mut rig_core::can::BusReceiver,
         start: Instant,
-        t_s: f64,
+        n: u64,
+        tick_s: f64,
+        mut trace: Option<&mut TraceWriter>,
     ) -> Result<(), BusError> {
         loop {
             match rx.try_recv() {
-                Ok(Some(r)) => self.handle(&r, start, t_s),
+                Ok(Some(r)) => {
+                    let BusEvent::Frame(frame) = r.event else {
+                        continue;
+                    };
+                    // Frames queued before the bench started count as arriving at its start.
+                    let t_s =
+                        r.rx.saturating_duration_since(start)
+                            .as_secs_f64()
+                            .min(tick_s);
+                    if let Some(trace) = trace.as_deref_mut() {
+                        trace.frame(n, t_s, &frame);
+                    }
+                    self.on_frame(t_s, &frame);
+                }
                 Ok(None) => return Ok(()),
                 Err(e) if e.needs_reopen() => return Err(e),
                 Err(e) => {
@@ -239,15 +298,8 @@ impl Bench {
         }
     }
 
-    fn handle(&mut self, r: &Received, start: Instant, tick_s: f64) {
-        let BusEvent::Frame(frame) = r.event else {
-            return;
-        };
-        // Frames queued before the bench started count as arriving at its start.
-        let t_s =
-            r.rx.saturating_duration_since(start)
-                .as_secs_f64()
-                .min(tick_s);
+    /// One received frame, arrived at `t_s` on the bench clock.
+    pub(super) fn on_frame(&mut self, t_s: f64, frame: &CanFrame) {
         let kind = self
             .protocol
             .message_index(frame.id(), frame.is_extended())
@@ -258,7 +310,7 @@ impl Bench {
                     self.actuator.count_unheard();
                     return;
                 }
-                let decoded = match self.protocol.decode(&frame) {
+                let decoded = match self.protocol.decode(frame) {
                     Ok(Decoded::ActuatorCmd(c)) => Ok(c),
                     // rig-core decodes the command identifier as a command; anything else is
                     // refused as malformed rather than trusted.
@@ -272,6 +324,11 @@ impl Bench {
             Some(MessageKind::EStop) => self.actuator.estop(t_s),
             _ => self.report.frames.ignored_rx += 1,
         }
+    }
+
+    /// The tick rate, Hz.
+    pub(super) fn sample_rate_hz(&self) -> f64 {
+        self.sample_rate_hz
     }
 
     fn commands_unheard(&self, t_s: f64) -> bool {
@@ -312,7 +369,7 @@ impl Bench {
     }
 
     /// The frames of tick `n`.
-    async fn send_tick(&mut self, tx: &BusSender, n: u64, t_s: f64) -> Result<(), BusError> {
+    async fn send_tick(&mut self, tx: &mut impl Outbox, n: u64, t_s: f64) -> Result<(), BusError> {
         let counter = (n % self.counter_modulus) as u32;
         let truth = self
             .report
@@ -389,7 +446,7 @@ impl Bench {
     /// Sends one frame unless a fault withholds it; `Err` only when the bus is gone.
     async fn send(
         &mut self,
-        tx: &BusSender,
+        tx: &mut impl Outbox,
         t_s: f64,
         kind: Outgoing,
         frame: &CanFrame,
@@ -416,7 +473,7 @@ impl Bench {
             counts.lost_by_fault += 1;
             return Ok(Fate::Withheld);
         }
-        match tx.send(frame).await {
+        match tx.put(t_s, frame).await {
             Ok(()) => {
                 counts.sent += 1;
                 match kind {

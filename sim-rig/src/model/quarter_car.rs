@@ -26,7 +26,7 @@ use super::params::{CompressionSign, SuspensionParams};
 use super::strut::Strut;
 
 /// Which equations the quarter car integrates (see the module docs).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Form {
     Paper,

@@ -45,13 +45,26 @@ pub struct Harness {
 }
 
 pub fn start(options: BenchOptions) -> Harness {
+    start_traced(options, None)
+}
+
+/// [`start`], the bench writing its input trace to `trace`.
+pub fn start_traced(options: BenchOptions, trace: Option<bench::trace::TraceWriter>) -> Harness {
     let rig = rig();
     let protocol = Arc::new(rig.protocol.clone());
     let vbus = VirtualBus::new(VirtualBusConfig::default());
     let rigd = vbus.connect("rigd").unwrap();
     let port = vbus.connect("bench").unwrap();
     let t0 = Instant::now();
-    let bench = bench::spawn(port, &rig.config, protocol.clone(), original(), options).unwrap();
+    let bench = bench::spawn_traced(
+        port,
+        &rig.config,
+        protocol.clone(),
+        original(),
+        options,
+        trace,
+    )
+    .unwrap();
     Harness {
         vbus,
         rig,
@@ -117,6 +130,8 @@ pub struct Observed {
     pub heartbeats: Vec<(f64, Heartbeat)>,
     /// Raw sample frames, for bit-level checks.
     pub sample_frames: Vec<(f64, CanFrame)>,
+    /// Every frame, as received, in order.
+    pub frames: Vec<CanFrame>,
     pub undecodable: usize,
 }
 
@@ -236,6 +251,7 @@ pub fn collect(h: &mut Harness, seen: &mut Observed) {
     while let Some(r) = h.rigd.try_recv().unwrap() {
         let Some(f) = r.event.frame() else { continue };
         let t = r.rx.saturating_duration_since(h.t0).as_secs_f64();
+        seen.frames.push(*f);
         match h.protocol.decode(f) {
             Ok(Decoded::ActuatorStatus(s)) => seen.status.push((t, s)),
             Ok(Decoded::DaqSample(s)) => {

@@ -29,6 +29,7 @@ use rig_core::protocol::{DbcEnum, FaultCode};
 use tokio::sync::oneshot;
 
 use super::simulate::FormArg;
+use crate::bench::trace::{TRACE_FORMAT, TraceStart, TraceWriter};
 use crate::bench::{
     self, BenchError, BenchOptions, BenchReport, Fault, FaultKind, FaultPlan, Node,
 };
@@ -59,6 +60,10 @@ pub struct RunArgs {
     /// Print the summary as JSON.
     #[arg(long)]
     pub json: bool,
+    /// Write every frame the bench receives, with the tick that handled it, to this new file
+    /// (JSON Lines), so that `sim-rig replay` can run the same bench on it offline.
+    #[arg(long, value_name = "FILE")]
+    pub trace: Option<PathBuf>,
 
     /// Lose a node's frames at random: NODE=PROBABILITY@START[..END] (node: actuator, daq).
     #[arg(long, value_name = "NODE=P@T", help_heading = "Faults")]
@@ -91,7 +96,7 @@ pub enum RunError {
     Config(#[from] ConfigError),
     #[error("--{flag} {value:?}: {reason}")]
     FaultFlag {
-        flag: &'static str,
+        flag: String,
         value: String,
         reason: String,
     },
@@ -107,6 +112,11 @@ pub enum RunError {
     Observer(String),
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
+    #[error("--trace {path}: {source}")]
+    Trace {
+        path: PathBuf,
+        source: std::io::Error,
+    },
     #[error("cannot write the summary: {0}")]
     Output(#[from] std::io::Error),
 }
@@ -131,6 +141,17 @@ pub fn run(args: &RunArgs, out: &mut impl std::io::Write) -> Result<(), RunError
         faults,
         ..BenchOptions::default()
     };
+    let trace = match &args.trace {
+        Some(path) => {
+            let start = trace_start(args, rig.config.timing.sample_rate_hz, &options)
+                .and_then(|start| TraceWriter::create(path, start));
+            Some(start.map_err(|source| RunError::Trace {
+                path: path.clone(),
+                source,
+            })?)
+        }
+        None => None,
+    };
     let runtime = tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -151,7 +172,14 @@ pub fn run(args: &RunArgs, out: &mut impl std::io::Write) -> Result<(), RunError
             };
             (Bus::open(&bus_name, &socket)?, None)
         };
-        let handle = bench::spawn(bus, &rig.config, protocol.clone(), suspension, options)?;
+        let handle = bench::spawn_traced(
+            bus,
+            &rig.config,
+            protocol.clone(),
+            suspension,
+            options,
+            trace,
+        )?;
         tracing::info!(bus = %bus_name, "emulated bench running");
         wait_for_stop(args.duration_s).await;
         let report = handle.shutdown().await;
@@ -272,22 +300,61 @@ fn write_summary(out: &mut impl std::io::Write, bus: &str, r: &BenchReport) -> s
     Ok(())
 }
 
-/// Every fault flag, as one plan.
-pub fn fault_plan(args: &RunArgs) -> Result<FaultPlan, RunError> {
-    let mut plan = FaultPlan::none();
-    let flags: [(&'static str, &[String]); 7] = [
-        ("frame-loss", &args.frame_loss),
+/// The trace's `start` line for this run: what a replay needs to build the same bench.
+fn trace_start(
+    args: &RunArgs,
+    sample_rate_hz: f64,
+    options: &BenchOptions,
+) -> std::io::Result<TraceStart> {
+    let digest = |path: &PathBuf| {
+        std::fs::read(path)
+            .map(|bytes| rig_core::digest::sha256_hex(&bytes))
+            .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))
+    };
+    Ok(TraceStart {
+        format: TRACE_FORMAT,
+        sim_rig_version: env!("CARGO_PKG_VERSION").to_string(),
+        rig_config: args.config.clone(),
+        suspension: args.suspension.clone(),
+        rig_config_sha256: digest(&args.config)?,
+        suspension_sha256: digest(&args.suspension)?,
+        sample_rate_hz,
+        form: options.form,
+        noise_seed: options.noise_seed,
+        faults: fault_flags(args)
+            .flat_map(|(flag, values)| values.iter().map(move |v| format!("--{flag}={v}")))
+            .collect(),
+    })
+}
+
+/// The fault flags and their values, in one fixed order.
+fn fault_flags(args: &RunArgs) -> impl Iterator<Item = (&'static str, &[String])> {
+    [
+        ("frame-loss", args.frame_loss.as_slice()),
         ("freeze", &args.freeze),
         ("nan", &args.nan),
         ("out-of-range", &args.out_of_range),
         ("actuator-fault", &args.actuator_fault),
         ("silent", &args.silent),
         ("watchdog-trip", &args.watchdog_trip),
-    ];
+    ]
+    .into_iter()
+}
+
+/// Every fault flag, as one plan.
+pub fn fault_plan(args: &RunArgs) -> Result<FaultPlan, RunError> {
+    fault_plan_of(fault_flags(args))
+}
+
+/// The plan of fault flags given as (flag without `--`, values).
+pub fn fault_plan_of<'a, 'b>(
+    flags: impl Iterator<Item = (&'a str, &'b [String])>,
+) -> Result<FaultPlan, RunError> {
+    let mut plan = FaultPlan::none();
     for (flag, values) in flags {
         for value in values {
             let fault = parse_fault(flag, value).map_err(|reason| RunError::FaultFlag {
-                flag,
+                flag: flag.to_string(),
                 value: value.clone(),
                 reason,
             })?;
@@ -295,7 +362,7 @@ pub fn fault_plan(args: &RunArgs) -> Result<FaultPlan, RunError> {
         }
     }
     plan.validate().map_err(|e| RunError::FaultFlag {
-        flag: "fault",
+        flag: "fault".to_string(),
         value: e.what.clone(),
         reason: e.reason,
     })?;
