@@ -27,12 +27,16 @@ fn kill_child() {
         let mut request = request(std::path::Path::new(&dir), "road", road_spec());
         request.record_inline = false;
         request.wall_clock_origin = std::time::SystemTime::now();
-        // Real time on a shared test machine: scheduling stalls (89 ms seen under a parallel
-        // build) must not trip the 10 ms sensor timeout or the 20 ms command watchdog (the
-        // bench's and the status timeout rigd derives from it) before the parent kills the run.
+        // Real time on a shared test machine: a scheduling stall (89 ms seen under a parallel
+        // build, 750 ms at a first enable in the VM) must not trip a timeout before the parent
+        // kills the run. Every timeout is a liveness limit here, set to seconds: the sensor
+        // timeout, the command watchdog (and the status timeout rigd derives from it), the
+        // heartbeat timeout and the enable window.
         let mut rig = (*request.rig).clone();
-        rig.timing.sensor_timeout_ms = 200;
-        rig.actuator.command_watchdog_ms = 200;
+        rig.timing.sensor_timeout_ms = 5000;
+        rig.timing.heartbeat_timeout_ms = 5000;
+        rig.actuator.command_watchdog_ms = 5000;
+        rig.actuator.enable_timeout_ms = 5000;
         request.rig = std::sync::Arc::new(rig);
         // Ready once 3 s of samples are in (past preflight, enable and into the excitation, with
         // two chunks closed), counted in samples rather than wall time so that a loaded machine

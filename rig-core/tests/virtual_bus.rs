@@ -35,6 +35,17 @@ async fn nothing_arrives(bus: &mut Bus) -> bool {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn all_receivers_see_one_order_and_never_their_own_frames() {
+    // Senders on two threads at once; whether they interleave is up to the scheduler.
+    three_senders_one_order(false).await;
+}
+
+#[tokio::test(flavor = "current_thread")]
+async fn all_receivers_see_one_order_when_the_senders_interleave() {
+    // One thread: `yield_now` hands over round robin, so the senders interleave for certain.
+    three_senders_one_order(true).await;
+}
+
+async fn three_senders_one_order(must_interleave: bool) {
     const PER_SENDER: u32 = 2000;
     let vbus = VirtualBus::new(VirtualBusConfig {
         queue_capacity: 10_000,
@@ -74,9 +85,12 @@ async fn all_receivers_see_one_order_and_never_their_own_frames() {
             .collect();
         assert_eq!(mine, (0..PER_SENDER).collect::<Vec<_>>());
     }
-    // The senders interleaved (else this test proves little).
+    // The senders interleaved (else the order check proves little): certain on one thread.
     let switches = all.windows(2).filter(|w| w[0].0 != w[1].0).count();
-    assert!(switches > 10, "only {switches} switches between senders");
+    assert!(
+        !must_interleave || switches > 10,
+        "only {switches} switches between senders"
+    );
 
     for (i, mut rx) in receivers.into_iter().enumerate() {
         let own = 0x100 + i as u32;

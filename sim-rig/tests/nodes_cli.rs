@@ -45,14 +45,17 @@ fn the_virtual_self_test_shows_the_injected_faults() {
     let observed = &v["observed"];
     let tire = &observed["channels"]["TireDeflection"];
     // Samples 0 to 99 valid, then invalid until the DAQ fell silent at sample 300: fault times
-    // are bench time, so these are exact once the bench has run past 0.3 s (it catches up on a
-    // loaded machine; the margin allows it to be up to 0.1 s behind when stopped).
+    // and --duration-s are bench time, so the counts are exact however loaded the machine.
     let (valid, invalid) = (
         tire["valid"].as_u64().unwrap(),
         tire["invalid"].as_u64().unwrap(),
     );
     assert_eq!(valid, 100, "{tire}");
-    assert!((100..=200).contains(&invalid), "{tire}");
+    assert_eq!(invalid, 200, "{tire}");
+    assert_eq!(
+        bench["samples"], 501,
+        "ticks 0 to 500: up to 0.5 s of bench time"
+    );
     let states = observed["actuator_states"].as_array().unwrap();
     assert_eq!(states.last().unwrap()["fault"], "Internal");
     assert!(bench["frames"]["silenced"].as_u64().unwrap() > 0);

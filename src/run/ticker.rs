@@ -138,22 +138,62 @@ async fn read_expirations(fd: &AsyncFd<OwnedFd>) -> io::Result<u64> {
 mod tests {
     use super::*;
 
-    /// Both sources tick on the same schedule; the timerfd wakes close to it.
+    /// In virtual time the schedule is exact: t0, t0 + p, then after a stall the first tick missed
+    /// and the first deadline after the present.
+    #[tokio::test(start_paused = true)]
+    async fn the_schedule_in_virtual_time_is_exact() {
+        let period = Duration::from_millis(2);
+        let t0 = Instant::now() + Duration::from_millis(5);
+        let mut ticker = Ticker::new(TickSource::Tokio, t0, period);
+        assert_eq!(ticker.tick().await, t0);
+        assert_eq!(ticker.tick().await, t0 + period);
+        tokio::time::advance(period * 5).await;
+        assert_eq!(ticker.tick().await, t0 + period * 2);
+        assert_eq!(ticker.tick().await, t0 + period * 7);
+    }
+
+    /// Both sources keep to the grid in real time and skip what a stall made them miss. Only what
+    /// no load can change is asserted (a busy machine may wake the loop late at any tick): the
+    /// first tick is t0, every tick is on the grid and later than the one before, the tick served
+    /// after a stall is one the stall covered, and the next one lies after the stall.
     #[tokio::test]
-    async fn both_sources_keep_the_schedule_and_skip_what_they_missed() {
+    async fn both_sources_keep_the_grid_and_skip_what_they_missed() {
         for source in [TickSource::Tokio, TickSource::TimerFd] {
             let period = Duration::from_millis(2);
             let t0 = Instant::now() + Duration::from_millis(5);
             let mut ticker = Ticker::new(source, t0, period);
-            assert_eq!(ticker.tick().await, t0, "{source:?}");
-            assert_eq!(ticker.tick().await, t0 + period, "{source:?}");
-            // Busy for 5 periods: the tick served is the first one missed, then the schedule
-            // goes on from the present, skipping the backlog.
+            let on_grid = |t: Instant| (t - t0).as_nanos() % period.as_nanos() == 0;
+            let mut last = ticker.tick().await;
+            assert_eq!(last, t0, "{source:?}");
+            for _ in 0..3 {
+                let t = ticker.tick().await;
+                assert!(
+                    on_grid(t) && t > last,
+                    "{source:?}: {:?} after {:?}",
+                    t - t0,
+                    last - t0
+                );
+                last = t;
+            }
             std::thread::sleep(period * 5);
-            assert_eq!(ticker.tick().await, t0 + period * 2, "{source:?}");
+            let stall_end = Instant::now();
+            let served = ticker.tick().await;
+            assert!(
+                on_grid(served) && served > last,
+                "{source:?}: {:?}",
+                served - t0
+            );
+            assert!(
+                served < stall_end,
+                "{source:?}: the tick served after a stall is a missed one"
+            );
             let next = ticker.tick().await;
-            assert!(next >= t0 + period * 6, "{source:?}: {:?}", next - t0);
-            assert_eq!((next - t0).as_nanos() % period.as_nanos(), 0, "{source:?}");
+            assert!(on_grid(next), "{source:?}: {:?}", next - t0);
+            assert!(
+                next > stall_end,
+                "{source:?}: the backlog is skipped: {:?}",
+                next - t0
+            );
         }
     }
 }

@@ -110,7 +110,21 @@ pub enum BenchError {
 #[derive(Debug)]
 pub struct BenchHandle {
     stop: Option<oneshot::Sender<()>>,
+    /// Resolves (with an error: its sender is dropped) when the task's loop has ended.
+    ended: oneshot::Receiver<()>,
     task: JoinHandle<BenchReport>,
+}
+
+/// How one session of the bench is run, beyond how the bench is built ([`BenchOptions`]).
+#[derive(Debug, Default)]
+pub struct Session {
+    /// Write every frame the bench receives here (see [`trace`]); the report's `trace_error`
+    /// says if it could not be written.
+    pub trace: Option<trace::TraceWriter>,
+    /// Stop by itself after the tick at this bench time, s ([`BenchHandle::ended`] then
+    /// resolves). Bench time, not wall time: on a loaded machine the bench still runs every tick
+    /// up to it. `None`: until [`BenchHandle::shutdown`].
+    pub stop_after_s: Option<f64>,
 }
 
 impl BenchHandle {
@@ -130,6 +144,12 @@ impl BenchHandle {
     pub fn is_finished(&self) -> bool {
         self.task.is_finished()
     }
+
+    /// Waits until the bench has stopped by itself: at [`Session::stop_after_s`], or on a fatal
+    /// bus error. Then [`BenchHandle::shutdown`] returns its report at once.
+    pub async fn ended(&mut self) {
+        let _ = (&mut self.ended).await;
+    }
 }
 
 /// Starts the emulated actuator and DAQ on `bus` (a connected port: a virtual-bus node or an open
@@ -142,24 +162,29 @@ pub fn spawn(
     suspension: SuspensionParams,
     options: BenchOptions,
 ) -> Result<BenchHandle, BenchError> {
-    spawn_traced(bus, rig, protocol, suspension, options, None)
+    spawn_session(bus, rig, protocol, suspension, options, Session::default())
 }
 
-/// [`spawn`], writing every frame the bench receives to `trace` (see [`trace`]); the report's
-/// `trace_error` says if the trace could not be written.
-pub fn spawn_traced(
+/// [`spawn`], run as `session` says (a trace, a stop time).
+pub fn spawn_session(
     bus: Bus,
     rig: &RigConfig,
     protocol: Arc<Protocol>,
     suspension: SuspensionParams,
     options: BenchOptions,
-    trace: Option<trace::TraceWriter>,
+    session: Session,
 ) -> Result<BenchHandle, BenchError> {
     let bench = task::Bench::new(rig, protocol, &suspension, options)?;
     let (stop_tx, stop_rx) = oneshot::channel();
-    let task = tokio::spawn(bench.run(bus, stop_rx, trace));
+    let (ended_tx, ended) = oneshot::channel::<()>();
+    let task = tokio::spawn(async move {
+        let report = bench.run(bus, stop_rx, session).await;
+        drop(ended_tx);
+        report
+    });
     Ok(BenchHandle {
         stop: Some(stop_tx),
+        ended,
         task,
     })
 }

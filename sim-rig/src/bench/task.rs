@@ -20,7 +20,7 @@ use super::daq::Daq;
 use super::faults::{FaultKind, FaultPlan, Node};
 use super::report::BenchReport;
 use super::trace::TraceWriter;
-use super::{BenchError, BenchOptions};
+use super::{BenchError, BenchOptions, Session};
 use crate::model::{ActuatorInput, QuarterCar, SuspensionParams};
 
 /// What kind of frame the bench is about to send, for the counts.
@@ -200,14 +200,19 @@ impl Bench {
         })
     }
 
-    /// The tick loop, until `stop` fires (or its sender is dropped) or the bus fails for good.
-    /// With a `trace`, every frame received is written to it with the tick that handled it.
+    /// The tick loop, until `stop` fires (or its sender is dropped), the session's stop time has
+    /// been ticked, or the bus fails for good. With a trace, every frame received is written to it
+    /// with the tick that handled it.
     pub(super) async fn run(
         mut self,
         bus: Bus,
         mut stop: oneshot::Receiver<()>,
-        mut trace: Option<TraceWriter>,
+        session: Session,
     ) -> BenchReport {
+        let Session {
+            mut trace,
+            stop_after_s,
+        } = session;
         let (mut tx, mut rx) = bus.split();
         let start = Instant::now();
         let dt_s = 1.0 / self.sample_rate_hz;
@@ -229,6 +234,9 @@ impl Bench {
                 break;
             }
             n += 1;
+            if stop_after_s.is_some_and(|end| t_s >= end) {
+                break;
+            }
         }
         if let Some(trace) = trace {
             self.report.trace_error = trace.finish(n).err();

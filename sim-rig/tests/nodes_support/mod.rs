@@ -56,13 +56,16 @@ pub fn start_traced(options: BenchOptions, trace: Option<bench::trace::TraceWrit
     let rigd = vbus.connect("rigd").unwrap();
     let port = vbus.connect("bench").unwrap();
     let t0 = Instant::now();
-    let bench = bench::spawn_traced(
+    let bench = bench::spawn_session(
         port,
         &rig.config,
         protocol.clone(),
         original(),
         options,
-        trace,
+        bench::Session {
+            trace,
+            stop_after_s: None,
+        },
     )
     .unwrap();
     Harness {

@@ -20,7 +20,6 @@ pub mod observer;
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::time::Duration;
 
 use clap::Args;
 use rig_core::can::{Bus, BusError, SocketCanOptions, VIRTUAL_BUS_NAME, VirtualBus};
@@ -54,7 +53,8 @@ pub struct RunArgs {
     /// Seed of the sensor noise and of the frame-loss draws.
     #[arg(long, default_value_t = 0)]
     pub noise_seed: u64,
-    /// Stop after this long, s (default: run until Ctrl-C or SIGTERM).
+    /// Stop after this long of bench time, s: the bench runs every tick up to it, however
+    /// loaded the machine (default: run until Ctrl-C or SIGTERM).
     #[arg(long, allow_negative_numbers = true)]
     pub duration_s: Option<f64>,
     /// Print the summary as JSON.
@@ -172,16 +172,20 @@ pub fn run(args: &RunArgs, out: &mut impl std::io::Write) -> Result<(), RunError
             };
             (Bus::open(&bus_name, &socket)?, None)
         };
-        let handle = bench::spawn_traced(
+        let session = bench::Session {
+            trace,
+            stop_after_s: args.duration_s,
+        };
+        let mut handle = bench::spawn_session(
             bus,
             &rig.config,
             protocol.clone(),
             suspension,
             options,
-            trace,
+            session,
         )?;
         tracing::info!(bus = %bus_name, "emulated bench running");
-        wait_for_stop(args.duration_s).await;
+        wait_for_stop(handle.ended()).await;
         let report = handle.shutdown().await;
         let observed = match observer {
             Some((stop, task)) => {
@@ -219,14 +223,8 @@ pub struct Summary<'a> {
     pub observed: Option<&'a observer::Observed>,
 }
 
-/// Returns on Ctrl-C, SIGTERM or after `duration_s`.
-async fn wait_for_stop(duration_s: Option<f64>) {
-    let duration = async {
-        match duration_s {
-            Some(d) => tokio::time::sleep(Duration::from_secs_f64(d)).await,
-            None => std::future::pending().await,
-        }
-    };
+/// Returns on Ctrl-C, SIGTERM or when the bench has ended by itself (`--duration-s`).
+async fn wait_for_stop(ended: impl std::future::Future<Output = ()>) {
     #[cfg(unix)]
     let terminate = async {
         use tokio::signal::unix::{SignalKind, signal};
@@ -240,7 +238,7 @@ async fn wait_for_stop(duration_s: Option<f64>) {
     #[cfg(not(unix))]
     let terminate = std::future::pending::<()>();
     tokio::select! {
-        _ = duration => {}
+        _ = ended => {}
         _ = tokio::signal::ctrl_c() => tracing::info!("Ctrl-C: stopping"),
         _ = terminate => tracing::info!("SIGTERM: stopping"),
     }
