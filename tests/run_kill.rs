@@ -31,20 +31,22 @@ fn kill_child() {
         // build, 750 ms at a first enable in the VM) must not trip a timeout before the parent
         // kills the run. Every timeout is a liveness limit here, set to seconds: the sensor
         // timeout, the command watchdog (and the status timeout rigd derives from it), the
-        // heartbeat timeout and the enable window.
+        // heartbeat timeout (1 s: preflight listens for one heartbeat timeout) and the enable
+        // window.
         let mut rig = (*request.rig).clone();
         rig.timing.sensor_timeout_ms = 5000;
-        rig.timing.heartbeat_timeout_ms = 5000;
+        rig.timing.heartbeat_timeout_ms = 1000;
         rig.actuator.command_watchdog_ms = 5000;
         rig.actuator.enable_timeout_ms = 5000;
         request.rig = std::sync::Arc::new(rig);
-        // Ready once 3 s of samples are in (past preflight, enable and into the excitation, with
-        // two chunks closed), counted in samples rather than wall time so that a loaded machine
-        // cannot make the parent kill the run before there is anything to recover.
+        // Ready once the excitation is under way and 3 s of samples are in (two chunks closed),
+        // told by the run's progress rather than by wall time, so that a loaded machine cannot
+        // make the parent kill the run before there is anything to recover.
         let (progress, mut seen) = tokio::sync::watch::channel(rigd::run::RunProgress::default());
         tokio::spawn(async move {
             while seen.changed().await.is_ok() {
-                if seen.borrow().samples >= 3000 {
+                let p = seen.borrow();
+                if p.phase == Some(rigd::actuator::RunPhase::Excitation) && p.samples >= 3000 {
                     println!("{READY}");
                     break;
                 }
