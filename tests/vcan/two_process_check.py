@@ -116,6 +116,13 @@ def describe(db, can_id: int, data: bytes) -> str:
     return text
 
 
+def on_bus_at(db, on_bus: list, k: int) -> str:
+    """The bus's frame number `k` of `on_bus` (frames_from), for a message."""
+    if 0 <= k < len(on_bus):
+        return f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})"
+    return "nothing more"
+
+
 def first_difference(a: list, b: list) -> int:
     return next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
 
@@ -222,7 +229,7 @@ def check_rigd_to_bus(rec: Recording, bus_log: str, db, rigd_ids: set, problems:
     if sent != [(i, d) for _n, i, d in on_bus]:
         k = first_difference(sent, [(i, d) for _n, i, d in on_bus])
         recorded = f"{describe(db, *sent[k])} at t = {sent_t[k]:.4f} s" if k < len(sent) else "nothing more"
-        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        bus = on_bus_at(db, on_bus, k)
         problems.append(f"rigd -> bus: rigd recorded {len(sent)} frames sent, candump saw {len(on_bus)} with rigd's ids; "
                         f"they differ first at rigd's frame #{k}: rigd recorded {recorded}, the bus has {bus}")
         return
@@ -244,7 +251,7 @@ def check_bus_to_sim(trace: list, bus_log: str, db, rigd_ids: set, problems: lis
     if got != [(i, d) for _n, i, d in on_bus]:
         k = first_difference(got, [(i, d) for _n, i, d in on_bus])
         heard = f"{describe(db, *got[k])} in tick {trace_ticks(trace, rigd_ids)[k]}" if k < len(got) else "nothing more"
-        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        bus = on_bus_at(db, on_bus, k)
         problems.append(f"bus -> sim-rig: sim-rig received {len(got)} of rigd's frames, the bus has {len(on_bus)}; they "
                         f"differ first at frame #{k}: sim-rig received {heard}, the bus has {bus}")
     noise_got = [f.data for f in trace if f.id == NOISE_ID]
@@ -272,7 +279,7 @@ def check_sim_to_bus(replay_log: str, bus_log: str, db, sim_ids: set, problems: 
     if model != [(i, d) for _n, i, d in on_bus]:
         k = first_difference(model, [(i, d) for _n, i, d in on_bus])
         replayed = describe(db, *model[k]) if k < len(model) else "nothing more"
-        bus = f"{describe(db, on_bus[k][1], on_bus[k][2])} (bus.log line {on_bus[k][0]})" if k < len(on_bus) else "nothing more"
+        bus = on_bus_at(db, on_bus, k)
         problems.append(f"sim-rig -> bus: sim-rig sent {len(on_bus)} frames, the replay of its trace gives {len(model)}; "
                         f"they differ first at frame #{k}: the model gives {replayed}, the bus has {bus}")
     else:
@@ -293,8 +300,7 @@ def check_bus_to_rigd(rec: Recording, bus_log: str, db, sim_ids: set, rx_dropped
         start, k = contiguous_in([(i, d) for _n, i, d in on_bus], got)
         if k is not None:
             t = [f["t_s"] for f in rx if f["id"] in ids][k] if k < len(got) else float("nan")
-            bus = f"{describe(db, on_bus[start + k][1], on_bus[start + k][2])} (bus.log line {on_bus[start + k][0]})" \
-                if start + k < len(on_bus) else "nothing more"
+            bus = on_bus_at(db, on_bus, start + k)
             recorded = describe(db, *got[k]) if k < len(got) else "nothing more"
             problems.append(f"bus -> rigd: rigd's recorded {sender} frames are not the bus's: its #{k} (t = {t:.4f} s) "
                             f"is {recorded}, the bus has {bus}")
