@@ -51,8 +51,8 @@ fn every_event() -> Vec<Event> {
             run: "original/step-0.05m/run-01".into(),
             file: "runs/original/step-0.05m/run-01.mcap".into(),
             sha256: "ef".repeat(32),
-            metrics: serde_json::json!({"body_acceleration_rms_mps2": 0.1 + 0.2}),
-            summary: serde_json::json!({"frames": 12345}),
+            metrics: None,
+            summary: serde_json::json!({"frames": 12345, "duration_s": 0.1 + 0.2}),
         },
         Event::RunFailed {
             run: "original/step-0.05m/run-02".into(),
@@ -97,13 +97,10 @@ fn every_event_round_trips_bit_for_bit() {
     assert_eq!(events, every_event());
     assert_eq!(parsed.entries[3].t_unix_ns, 1_800_000_000_000_000_003);
     // f64 in the summary survives exactly (serde_json's float_roundtrip).
-    let Event::RunDone { metrics, .. } = &events[7] else {
+    let Event::RunDone { summary, .. } = &events[7] else {
         panic!()
     };
-    assert_eq!(
-        metrics["body_acceleration_rms_mps2"].as_f64(),
-        Some(0.1 + 0.2)
-    );
+    assert_eq!(summary["duration_s"].as_f64(), Some(0.1 + 0.2));
 }
 
 #[test]

@@ -68,7 +68,7 @@ impl J {
             run: run.id.clone(),
             file: run.file.display().to_string(),
             sha256: sha(run),
-            metrics: serde_json::json!(null),
+            metrics: None,
             summary: serde_json::json!({}),
         })
     }
@@ -474,7 +474,7 @@ fn journals_that_do_not_fit_the_plan_are_refused() {
         run: runs[0].id.clone(),
         file: "elsewhere.mcap".into(),
         sha256: "x".into(),
-        metrics: serde_json::json!(null),
+        metrics: None,
         summary: serde_json::json!(null),
     });
     assert!(matches!(

@@ -74,7 +74,7 @@ impl RunExecutor for Scripted {
         }
         Ok(RunSuccess {
             recording: job.out_path.clone(),
-            metrics: serde_json::json!({"body_acceleration_rms_mps2": job.run.index as f64}),
+            metrics: None,
             summary: serde_json::json!({"seed": job.run.noise_seed}),
         })
     }

@@ -103,7 +103,8 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     let entries = journal::read(&campaign.join("journal.jsonl"))
         .unwrap()
         .entries;
-    let done: Vec<(&String, &String, &String, &serde_json::Value)> = entries
+    // The journal's metrics as their JSON, to read them by name as the report's JSON names them.
+    let done: Vec<(&String, &String, &String, serde_json::Value)> = entries
         .iter()
         .filter_map(|e| match &e.event {
             Event::RunDone {
@@ -112,7 +113,7 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
                 sha256,
                 metrics,
                 ..
-            } => Some((run, file, sha256, metrics)),
+            } => Some((run, file, sha256, serde_json::to_value(metrics).unwrap())),
             _ => None,
         })
         .collect();

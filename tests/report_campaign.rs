@@ -11,6 +11,7 @@ use std::path::Path;
 use report_common::*;
 use rig_core::metrics::Metric;
 use rig_core::metrics::iso2631::{WK, weighting_filter};
+use rigd::campaign::journal::{Entry, Event, FailureAction};
 use rigd::report::{self, load::sha256_hex};
 use serde_json::Value;
 
@@ -39,7 +40,21 @@ macro_rules! assert_close {
 fn build_campaign(dir: &Path) -> Vec<SynthRun> {
     std::fs::write(dir.join("plan.toml"), PLAN).unwrap();
     let runs = synthetic_runs(3);
-    let mut journal = String::from("{\"t\": 0, \"event\": \"campaign_started\"}\n");
+    // Written with the journal's own types, as the campaign runner writes it.
+    let line = |t: u64, event: Event| {
+        serde_json::to_string(&Entry {
+            t_unix_ns: t,
+            event,
+        })
+        .unwrap()
+            + "\n"
+    };
+    let mut journal = line(
+        0,
+        Event::Note {
+            message: "synthetic campaign".into(),
+        },
+    );
     for run in &runs {
         let path = dir.join(run.rel_path());
         let cut_short = run.variant == "optimized" && run.excitation == STEP && run.repeat == 3;
@@ -61,10 +76,15 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             let interrupted = dir.join("runs/original/road-class-d/run-02.mcap.interrupted-1");
             std::fs::create_dir_all(interrupted.parent().unwrap()).unwrap();
             std::fs::write(interrupted, &bytes[..bytes.len() / 3]).unwrap();
-            journal.push_str(&format!(
-                "{{\"t\": 1, \"event\": \"run_failed\", \"file\": \"{}\", \"reason\": \"stopped: \
-                 tire-overload trip at 5.2 s\"}}\n",
-                run.rel_path()
+            journal.push_str(&line(
+                1,
+                Event::RunFailed {
+                    run: run_id(run),
+                    attempt: 1,
+                    reason: "stopped: tire-overload trip at 5.2 s".into(),
+                    file: Some(run.rel_path()),
+                    then: FailureAction::Skip,
+                },
             ));
             continue;
         }
@@ -95,16 +115,28 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
         } else {
             run.rel_path()
         };
-        journal.push_str(&format!(
-            "{{\"t\": 2, \"event\": \"run_done\", \"file\": \"{file}\", \"sha256\": \"{sha}\", \
-             \"metrics\": {{\"body_acceleration_rms_mps2\": {body:?}, \
-             \"suspension_deflection_rms_m\": {:?}, \"tire_dynamic_load_rms_n\": {:?}}}}}\n",
-            journaled.suspension_deflection_rms_m, journaled.tire_dynamic_load_rms_n
+        journal.push_str(&line(
+            2,
+            Event::RunDone {
+                run: run_id(run),
+                file,
+                sha256: sha,
+                metrics: Some(rig_core::metrics::RunMetrics {
+                    body_acceleration_rms_mps2: body,
+                    ..journaled
+                }),
+                summary: Value::Null,
+            },
         ));
     }
-    journal.push_str("{\"t\": 3, \"event\": \"run_sta");
+    journal.push_str("{\"t\": \"2026-01-01T00:00:03Z\", \"event\": \"run_sta");
     std::fs::write(dir.join("journal.jsonl"), journal).unwrap();
     runs
+}
+
+/// The campaign's id of a run.
+fn run_id(run: &SynthRun) -> String {
+    format!("{}/{}/run-{:02}", run.variant, run.excitation, run.repeat)
 }
 
 /// One run's cells of metrics.csv, by column.

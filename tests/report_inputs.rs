@@ -157,17 +157,21 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
     let first = report::generate(&dir).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&first.json).unwrap()).unwrap();
-    // What the campaign runner would journal: the run's whole `RunMetrics`.
+    // What the campaign runner journals: the run's whole `RunMetrics`, written with the journal's
+    // own types.
     let mut detail = json["runs"][0]["detail"].clone();
     let line = |detail: &serde_json::Value| {
-        serde_json::json!({
-            "event": "run_done",
-            "file": run.rel_path(),
-            "sha256": rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
-            "summary": {"metrics": detail},
-        })
-        .to_string()
-            + "\n"
+        let entry = rigd::campaign::journal::Entry {
+            t_unix_ns: 1_800_000_000_000_000_000,
+            event: rigd::campaign::journal::Event::RunDone {
+                run: format!("{}/{}/run-{:02}", run.variant, run.excitation, run.repeat),
+                file: run.rel_path(),
+                sha256: rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
+                metrics: Some(serde_json::from_value(detail.clone()).unwrap()),
+                summary: serde_json::Value::Null,
+            },
+        };
+        serde_json::to_string(&entry).unwrap() + "\n"
     };
     std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
     let json = |s: &rigd::report::ReportSummary| -> serde_json::Value {

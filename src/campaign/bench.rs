@@ -200,7 +200,7 @@ impl RunExecutor for BenchExecutor {
 
 /// The journal's view of a completed run: the metrics on their own, the rest of the summary.
 fn success(job: &RunJob, mut summary: RunSummary) -> RunSuccess {
-    let metrics = serde_json::to_value(summary.preview.take()).unwrap_or(serde_json::Value::Null);
+    let metrics = summary.preview.take();
     let mut value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
     if let Some(object) = value.as_object_mut() {
         object.remove("preview");

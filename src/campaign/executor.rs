@@ -29,8 +29,8 @@ pub struct RunJob {
 pub struct RunSuccess {
     /// The finished recording; must be the job's `out_path`.
     pub recording: PathBuf,
-    /// The run's metrics from its samples, as JSON (`null` if none).
-    pub metrics: serde_json::Value,
+    /// The run's metrics from its samples (`None` if it gave none).
+    pub metrics: Option<rig_core::metrics::RunMetrics>,
     /// The run engine's summary, as JSON (journaled as is).
     pub summary: serde_json::Value,
 }

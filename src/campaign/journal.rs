@@ -85,9 +85,9 @@ pub enum Event {
         run: String,
         file: String,
         sha256: String,
-        /// The run's metrics as the run engine computed them from its samples (`RunMetrics`),
-        /// for the report to cross-check against the recording; `null` if it gave none.
-        metrics: serde_json::Value,
+        /// The run's metrics as the run engine computed them from its samples, for the report
+        /// to cross-check against the recording; `null` if it gave none.
+        metrics: Option<rig_core::metrics::RunMetrics>,
         /// The run engine's summary (duration, frames, drops, trips), kept as JSON so that the
         /// journal stays readable whatever later versions add to it.
         summary: serde_json::Value,

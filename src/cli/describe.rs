@@ -120,22 +120,15 @@ pub fn journal_line(event: &Event) -> Option<String> {
 }
 
 /// `: RMS body acc. 0.714 m/s^2, susp. defl. 19.1 mm, tire load 4245 N`, from what is there.
-fn metrics_text(metrics: &serde_json::Value) -> String {
-    let get = |k: &str| metrics.get(k).and_then(serde_json::Value::as_f64);
-    let mut parts = Vec::new();
-    if let Some(a) = get("body_acceleration_rms_mps2") {
-        parts.push(format!("body acc. {a:.3} m/s^2"));
-    }
-    if let Some(d) = get("suspension_deflection_rms_m") {
-        parts.push(format!("susp. defl. {:.2} mm", d * 1000.0));
-    }
-    if let Some(f) = get("tire_dynamic_load_rms_n") {
-        parts.push(format!("tire load {f:.1} N"));
-    }
-    if parts.is_empty() {
-        String::new()
-    } else {
-        format!(": RMS {}", parts.join(", "))
+fn metrics_text(metrics: &Option<rig_core::metrics::RunMetrics>) -> String {
+    match metrics {
+        Some(m) => format!(
+            ": RMS body acc. {:.3} m/s^2, susp. defl. {:.2} mm, tire load {:.1} N",
+            m.body_acceleration_rms_mps2,
+            m.suspension_deflection_rms_m * 1000.0,
+            m.tire_dynamic_load_rms_n
+        ),
+        None => String::new(),
     }
 }
 
@@ -154,12 +147,43 @@ mod tests {
 
     #[test]
     fn run_lines_show_the_key_metrics() {
-        let m = serde_json::json!({"body_acceleration_rms_mps2": 0.7142, "suspension_deflection_rms_m": 0.0191, "tire_dynamic_load_rms_n": 4245.06});
+        use rig_core::metrics::{RunMetrics, StaticLevels, TimeWindow, WeightedVibration};
+        let m = RunMetrics {
+            samples: 10_000,
+            window: TimeWindow {
+                start_s: 1.0,
+                end_s: 11.0,
+            },
+            body_acceleration_rms_mps2: 0.7142,
+            body_acceleration_peak_mps2: 2.0,
+            suspension_deflection_rms_m: 0.0191,
+            suspension_deflection_peak_m: 0.05,
+            tire_deflection_rms_m: 0.0065,
+            tire_deflection_peak_m: 0.02,
+            tire_dynamic_load_rms_n: 4245.06,
+            tire_dynamic_load_peak_n: 13000.0,
+            dynamic_load_coefficient: 0.1,
+            weighted: WeightedVibration {
+                rms_mps2: 0.5,
+                peak_mps2: 1.5,
+                crest_factor: Some(3.0),
+                vdv_mps1_75: 1.0,
+                mtvv_mps2: None,
+            },
+            static_levels: StaticLevels {
+                sprung_displacement_m: 0.0,
+                body_acceleration_mps2: 0.0,
+                suspension_deflection_m: 0.0,
+                tire_deflection_m: 0.0,
+            },
+            step: None,
+            step_unavailable: None,
+        };
         assert_eq!(
-            metrics_text(&m),
+            metrics_text(&Some(m)),
             ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N"
         );
-        assert_eq!(metrics_text(&serde_json::Value::Null), "");
+        assert_eq!(metrics_text(&None), "");
     }
 
     #[test]

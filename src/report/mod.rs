@@ -138,7 +138,7 @@ pub fn generate_with(
         journal: listing
             .journal
             .as_deref()
-            .map(|text| journal::parse(text, &absolute)),
+            .map(|text| journal::parse(text.as_bytes(), &absolute)),
         loaded,
         notes: listing.notes,
     });

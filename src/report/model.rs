@@ -15,6 +15,29 @@ pub struct RunId {
     pub repeat: u32,
 }
 
+impl RunId {
+    /// Reads what [`Display`](std::fmt::Display) writes, `<variant>/<excitation>/run-NN` (the
+    /// campaign journal's run ids).
+    pub fn parse(id: &str) -> Option<Self> {
+        let mut parts = id.split('/');
+        let (variant, excitation, run) = (parts.next()?, parts.next()?, parts.next()?);
+        let digits = run.strip_prefix("run-")?;
+        if parts.next().is_some()
+            || variant.is_empty()
+            || excitation.is_empty()
+            || digits.is_empty()
+            || !digits.bytes().all(|b| b.is_ascii_digit())
+        {
+            return None;
+        }
+        Some(Self {
+            variant: variant.to_string(),
+            excitation: excitation.to_string(),
+            repeat: digits.parse().ok()?,
+        })
+    }
+}
+
 impl std::fmt::Display for RunId {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(

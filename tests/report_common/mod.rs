@@ -246,9 +246,12 @@ pub fn write_recording(path: &Path, run: &SynthRun, options: WriteOptions) {
     rec.finish().unwrap();
 }
 
+/// A frozen plan as the campaign writes it (one schema: `rigd::campaign::plan::PlanFile`).
 pub const PLAN: &str = r#"
 [campaign]
 name = "synthetic"
+rig = "/abs/rig.toml"
+seed = 1
 repeats = 3
 rest_s = 60.0
 
@@ -267,6 +270,7 @@ height_m = 0.05
 [excitations.road-class-d]
 kind = "road"
 class = "D"
+speed_mps = 3.0
 "#;
 
 /// A fresh directory for one test or benchmark.
