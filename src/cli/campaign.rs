@@ -11,6 +11,7 @@
 //! says stop, runs were skipped, the folder could not be written), 2 bad input (plan, folder),
 //! 130 stopped by the operator.
 
+pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME, EXIT_STOPPED};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -26,11 +27,6 @@ use crate::campaign::{
     CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
 };
 use crate::cli::describe::{journal_line, status_text};
-
-pub const EXIT_OK: u8 = 0;
-pub const EXIT_RUNTIME: u8 = 1;
-pub const EXIT_BAD_INPUT: u8 = 2;
-pub const EXIT_STOPPED: u8 = 130;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct CampaignArgs {

@@ -2,6 +2,7 @@
 //! worst-case bus load the config implies, and refuses a config above the 70 % load limit.
 //! Exit codes: 0 ok, 2 bad input (config, DBC or bus load), 1 runtime failure (output failed).
 
+pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
 use std::fmt::Write as _;
 use std::io::Write;
 use std::path::PathBuf;
@@ -9,10 +10,6 @@ use std::process::ExitCode;
 
 use rig_core::config::{BusLoad, MAX_BUS_LOAD, Rig, bus_load};
 use rig_core::protocol::{ByteOrder, SignalDef};
-
-pub const EXIT_OK: u8 = 0;
-pub const EXIT_RUNTIME: u8 = 1;
-pub const EXIT_BAD_INPUT: u8 = 2;
 
 /// Arguments of `rigd check`.
 #[derive(Debug, Clone, clap::Args)]

@@ -14,6 +14,7 @@
 //! safely (the stop-run path). Exit codes: 0 ok, 2 bad input, 1 runtime failure (trip, fault,
 //! bus), each with a one-line reason.
 
+pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -30,10 +31,6 @@ use crate::run::{
     CancelRequest, RunCancel, RunFailure, RunProgress, RunRequest, RunSummary, execute_observed,
 };
 use sim_rig::bench::BenchOptions;
-
-pub const EXIT_OK: u8 = 0;
-pub const EXIT_RUNTIME: u8 = 1;
-pub const EXIT_BAD_INPUT: u8 = 2;
 
 /// Arguments of `rigd run`.
 #[derive(Debug, Clone, clap::Args)]

@@ -3,6 +3,7 @@
 //! the bench (`--sim`: the emulated bench in-process) and serves the control API until SIGTERM.
 //! Exit codes: 0 stopped cleanly, 1 runtime failure, 78 bad config or flags.
 
+pub use super::exit::EXIT_CONFIG;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -13,9 +14,6 @@ use crate::service::campaigns::{Campaigns, CampaignsSetup};
 use crate::service::logging::{self, LogFormat};
 use crate::service::server::{Listen, serve};
 use crate::service::{Backend, Daemon};
-
-/// sysexits.h EX_CONFIG: the unit's `RestartPreventExitStatus=78`.
-pub const EXIT_CONFIG: u8 = 78;
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct ServeArgs {

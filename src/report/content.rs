@@ -13,22 +13,8 @@ use super::figures;
 use super::model::{Comparison, Group, Report, RunId};
 use super::paper::{PaperTable, TABLE_6, TABLE_7, is_road};
 use super::present::{
-    REPEAT_COLUMNS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number,
-    percent,
+    KEY_METRICS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number, percent,
 };
-
-/// The metrics of the CLI's summary table.
-pub const KEY_METRICS: [Metric; 9] = [
-    Metric::BodyAccelerationRms,
-    Metric::SuspensionDeflectionRms,
-    Metric::TireDynamicLoadRms,
-    Metric::WeightedAccelerationRms,
-    Metric::VibrationDoseValue,
-    Metric::DynamicLoadCoefficient,
-    Metric::SprungDisplacementPeak,
-    Metric::Overshoot,
-    Metric::SettlingTime,
-];
 
 pub fn build(report: &Report) -> Document {
     let mut doc = Document::default();
@@ -387,7 +373,7 @@ fn paper_comparison_table(c: &Comparison) -> Table {
 }
 
 fn repeat_table(report: &Report, group: &Group) -> Table {
-    let columns: Vec<Metric> = REPEAT_COLUMNS
+    let columns: Vec<Metric> = KEY_METRICS
         .iter()
         .copied()
         .filter(|&m| group.summary.metric(m).is_some())

@@ -24,8 +24,9 @@ pub const REPORT_ORDER: [Metric; 16] = [
     Metric::SettlingTime,
 ];
 
-/// The metrics of the per-repeat tables (the full set is in `metrics.csv`).
-pub const REPEAT_COLUMNS: [Metric; 9] = [
+/// The key metrics: the CLI's summary table and the per-repeat tables (the full set is in
+/// `metrics.csv`).
+pub const KEY_METRICS: [Metric; 9] = [
     Metric::BodyAccelerationRms,
     Metric::SuspensionDeflectionRms,
     Metric::TireDynamicLoadRms,

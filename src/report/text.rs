@@ -1,8 +1,9 @@
 //! Plain-text tables for a terminal: what `rigd report` (and the campaign runner) print.
 
-use super::content::{KEY_METRICS, comparison_table};
+use super::content::comparison_table;
 use super::doc::{Align, Table};
 use super::model::Report;
+use super::present::KEY_METRICS;
 
 /// Per excitation, the comparison table of the key metrics.
 pub fn comparison_tables(report: &Report) -> String {

@@ -1,0 +1,13 @@
+//! The exit codes of every rigd command, in one place (README, "Campaigns"; `deploy/` relies on
+//! `EXIT_CONFIG`).
+
+/// Done.
+pub const EXIT_OK: u8 = 0;
+/// A runtime failure: the run or campaign failed, or the bus did.
+pub const EXIT_RUNTIME: u8 = 1;
+/// Bad input: a file, flag or value refused before anything moved.
+pub const EXIT_BAD_INPUT: u8 = 2;
+/// Stopped by the operator (Ctrl-C): 128 + SIGINT, as a shell reports it.
+pub const EXIT_STOPPED: u8 = 130;
+/// sysexits.h EX_CONFIG: the unit's `RestartPreventExitStatus=78`.
+pub const EXIT_CONFIG: u8 = 78;
