@@ -1,6 +1,7 @@
 //! `rigd campaign ...` as a technician meets it: bad input refused with exit code 2 and a message
 //! naming the file and place, `status` on a stopped campaign, a tampered folder refused.
 
+use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
@@ -221,16 +222,8 @@ fn a_campaign_runs_in_one_process_at_a_time() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    use std::io::BufRead;
-    let stderr = std::io::BufReader::new(child.stderr.take().unwrap());
-    for line in stderr.lines() {
-        if line
-            .unwrap()
-            .starts_with(rigd::campaign::hooks::FROZEN_MARKER)
-        {
-            break;
-        }
-    }
+    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    wait_for_line(&mut stderr, rigd::campaign::hooks::FROZEN_MARKER);
     let campaign = only_campaign(&dir);
     let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
     assert_eq!(code, 0);
@@ -263,34 +256,54 @@ fn ctrl_c(child: &std::process::Child) {
     assert!(status.success());
 }
 
-/// Starts a simulated campaign (virtual time) and waits until its first run is done.
-fn start_and_wait_for_a_run(
+/// Starts a simulated campaign (virtual time, 2 variants x 10 repeats) held, through the test
+/// hook `RIGD_TEST_HOLD_AFTER_EVENT=<hold>`, right after journal line 6 (1 campaign_started,
+/// 2 variant_confirmed, 3 run_started, 4 run_done, 5 rest_started, 6 run_started of
+/// original/step/run-02), and waits for it to say it is held: its clock stands still there until
+/// the operator's request(s), so the signals land mid-run however slow the machine.
+fn start_held_in_a_run(
     dir: &Path,
+    hold: &str,
 ) -> (
     std::process::Child,
     std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
 ) {
-    use std::io::BufRead;
+    use rigd::campaign::hooks::{HELD_MARKER, HOLD_AFTER_EVENT};
     let plan = small_plan(dir);
-    // More repeats, so that the campaign is still going when the signal comes.
+    // More repeats, so that the campaign has runs left when it stops.
     let text = std::fs::read_to_string(&plan)
         .unwrap()
         .replace("repeats = 1", "repeats = 10");
     std::fs::write(&plan, text).unwrap();
     let out = dir.join("campaigns");
     let mut child = sim_campaign(&plan, &out)
+        .env(HOLD_AFTER_EVENT, hold)
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    wait_for_line(&mut lines, HELD_MARKER);
+    (child, lines)
+}
+
+/// Reads stderr up to the first line containing `marker`; the lines read, that one last. The
+/// end of stderr before it is a failure (the process ended without saying it).
+fn wait_for_line(
+    lines: &mut std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
+    marker: &str,
+) -> Vec<String> {
+    let mut read = Vec::new();
     for line in lines.by_ref() {
-        if line.unwrap().contains("original/step/run-01 done") {
-            break;
+        let line = line.unwrap();
+        let seen = line.contains(marker);
+        read.push(line);
+        if seen {
+            return read;
         }
     }
-    (child, lines)
+    panic!("stderr ended without `{marker}`: {read:#?}");
 }
 
 fn journal_events(campaign: &Path) -> Vec<rigd::campaign::Event> {
@@ -302,23 +315,43 @@ fn journal_events(campaign: &Path) -> Vec<rigd::campaign::Event> {
         .collect()
 }
 
+/// The journal's sixth line is where the campaign was held: the start of original/step/run-02.
+fn assert_held_in_run_02(events: &[rigd::campaign::Event]) {
+    assert!(
+        matches!(
+            &events[5],
+            rigd::campaign::Event::RunStarted { run, .. } if run == "original/step/run-02"
+        ),
+        "{events:#?}"
+    );
+}
+
 #[test]
 fn ctrl_c_once_finishes_the_run_then_stops() {
     use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-once");
-    let (mut child, lines) = start_and_wait_for_a_run(&dir);
+    let (mut child, lines) = start_held_in_a_run(&dir, "6");
     ctrl_c(&child);
     let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
     assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
     let text = rest.join("\n");
     assert!(text.contains("Ctrl-C: the current run finishes"), "{text}");
     let events = journal_events(&only_campaign(&dir));
-    assert!(events.iter().any(|e| matches!(
-        e,
-        Event::Operator {
-            action: OperatorAction::Stop
-        }
-    )));
+    assert_held_in_run_02(&events);
+    // The Ctrl-C came mid-run: journaled right after the run's start, the run finished after it.
+    assert!(
+        matches!(
+            events[6],
+            Event::Operator {
+                action: OperatorAction::Stop
+            }
+        ),
+        "{events:#?}"
+    );
+    assert!(
+        matches!(&events[7], Event::RunDone { run, .. } if run == "original/step/run-02"),
+        "{events:#?}"
+    );
     assert!(
         matches!(
             events.last(),
@@ -326,6 +359,7 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
         ),
         "{events:?}"
     );
+    assert_eq!(events.len(), 9, "{events:#?}");
     // Every run started was finished: none was cut short.
     let started = events
         .iter()
@@ -336,28 +370,26 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
         .filter(|e| matches!(e, Event::RunDone { .. }))
         .count();
     assert!(
-        done >= 1 && done == started && done < 20,
+        done == 2 && done == started,
         "{started} started, {done} done"
     );
 }
 
 #[test]
 fn ctrl_c_twice_stops_at_once() {
-    use rigd::campaign::Event;
+    use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-twice");
-    let (mut child, mut lines) = start_and_wait_for_a_run(&dir);
+    // Held until the operator's second request: both Ctrl-Cs land in the same instant of the run.
+    let (mut child, mut lines) = start_held_in_a_run(&dir, "6:2");
     ctrl_c(&child);
-    // The second Ctrl-C once the first has been seen: two signals sent back to back may be
-    // delivered as one (a pending signal is not queued twice).
-    let mut rest: Vec<String> = Vec::new();
-    for line in lines.by_ref() {
-        let line = line.unwrap();
-        let seen = line.contains("Ctrl-C: the current run finishes");
-        rest.push(line);
-        if seen {
-            break;
-        }
-    }
+    // The second Ctrl-C once the first has been journaled: two signals sent back to back may be
+    // delivered as one (a pending signal is not queued twice), and two requests read at once are
+    // journaled as one.
+    let mut rest = wait_for_line(&mut lines, "operator: stop at the end of this run");
+    assert!(
+        rest.join("\n").contains("Ctrl-C: the current run finishes"),
+        "{rest:?}"
+    );
     ctrl_c(&child);
     rest.extend(lines.map(|l| l.unwrap()));
     assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
@@ -368,28 +400,40 @@ fn ctrl_c_twice_stops_at_once() {
     );
     let campaign = only_campaign(&dir);
     let events = journal_events(&campaign);
-    let Some(Event::StoppedByOperator { immediate }) = events.last() else {
-        panic!("{events:?}")
+    assert_held_in_run_02(&events);
+    assert!(
+        matches!(
+            events[6..8],
+            [
+                Event::Operator {
+                    action: OperatorAction::Stop
+                },
+                Event::Operator {
+                    action: OperatorAction::Abort
+                }
+            ]
+        ),
+        "{events:#?}"
+    );
+    // The signals landed in run-02: it was stopped, its recording kept aside, and resume makes
+    // it again.
+    let Some(Event::StoppedByOperator { immediate: true }) = events.last() else {
+        panic!("{events:#?}")
     };
-    // In virtual time the signals may land in a rest; if they landed in a run, that run was
-    // stopped, its recording kept aside, and resume makes it again.
-    if *immediate {
-        let Some(Event::RunFailed {
-            run,
-            file: Some(file),
-            ..
-        }) = events
-            .iter()
-            .rev()
-            .find(|e| matches!(e, Event::RunFailed { .. }))
-        else {
-            panic!("{events:?}")
-        };
-        assert!(
-            file.contains(".mcap.stopped-1") && campaign.join(file).is_file(),
-            "{file}"
-        );
-        let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
-        assert!(status.contains(&format!("next run: {run}")), "{status}");
-    }
+    let Event::RunFailed {
+        run,
+        file: Some(file),
+        ..
+    } = &events[8]
+    else {
+        panic!("{events:#?}")
+    };
+    assert_eq!(run, "original/step/run-02");
+    assert_eq!(events.len(), 10, "{events:#?}");
+    assert!(
+        file.contains(".mcap.stopped-1") && campaign.join(file).is_file(),
+        "{file}"
+    );
+    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    assert!(status.contains(&format!("next run: {run}")), "{status}");
 }

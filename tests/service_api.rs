@@ -1,14 +1,20 @@
 //! The control API and the CLI client against a daemon served in-process on a temporary socket,
-//! with a scripted campaign backend (runs are timers, so the API's own behaviour is tested apart
-//! from the campaign runner; tests/service_campaign.rs runs the real one): malformed requests get clear 4xx answers and the daemon keeps answering; the
-//! `rigd` client binary drives a campaign through start, watch, confirm, pause, resume and abort;
-//! a client outside the socket's group is refused by the kernel (when the tests run as root).
+//! with a scripted campaign backend (so the API's own behaviour is tested apart from the campaign
+//! runner; tests/service_campaign.rs runs the real one): malformed requests get clear 4xx answers
+//! and the daemon keeps answering; the `rigd` client binary drives a campaign through start,
+//! watch, confirm, pause, resume and abort; a client outside the socket's group is refused by the
+//! kernel (when the tests run as root).
+//!
+//! Nothing waits for time to pass: a scripted run ends when the test ends it
+//! ([`TestDaemon::end_run`]) or on an abort, the scripted campaign reacts to requests as they come,
+//! the watcher is followed once it says it is subscribed, and every deadline is a liveness limit.
 
+use std::io::{BufRead, BufReader, Read};
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::{Arc, Mutex};
+use std::process::{Command, Output, Stdio};
+use std::sync::Arc;
 use std::time::Duration;
 
 use hyper::{Method, StatusCode};
@@ -16,9 +22,13 @@ use rigd::service::api::{ApiEvent, Interrupted, MAX_BODY_BYTES, event_kind};
 use rigd::service::client::Client;
 use rigd::service::server::{Listen, serve_until};
 use rigd::service::{Backend, CampaignHandle, Daemon, EventSink, StartError};
-use tokio::sync::{oneshot, watch};
+use tokio::sync::{Notify, oneshot, watch};
 
 const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+
+/// How long anything here may take before the test gives up: a liveness limit only, generous for
+/// a busy 2-core machine; no outcome depends on it.
+const LIVENESS: Duration = Duration::from_secs(60);
 
 /// What the scripted campaign's operator asked.
 #[derive(Debug, Default, Clone)]
@@ -28,11 +38,12 @@ struct Requests {
     abort: bool,
 }
 
-/// A campaign of `total` runs of `run_ms` each that waits for variant `v1` to be confirmed.
+/// A campaign of 3 runs that waits for variant `v1` to be confirmed; each run lasts until the
+/// test ends it or the operator aborts.
 struct Scripted {
     id: String,
     dir: PathBuf,
-    requests: Arc<Mutex<Requests>>,
+    requests: watch::Sender<Requests>,
     status: watch::Receiver<serde_json::Value>,
     outcome: watch::Receiver<Option<serde_json::Value>>,
 }
@@ -55,19 +66,19 @@ impl CampaignHandle for Scripted {
         match variant {
             Some(v) if v != "v1" => Err(format!("waiting for `v1`, not `{v}`")),
             _ => {
-                self.requests.lock().unwrap().confirmed = true;
+                self.requests.send_modify(|r| r.confirmed = true);
                 Ok("v1".into())
             }
         }
     }
     fn pause(&self) {
-        self.requests.lock().unwrap().pause = true;
+        self.requests.send_modify(|r| r.pause = true);
     }
     fn resume(&self) {
-        self.requests.lock().unwrap().pause = false;
+        self.requests.send_modify(|r| r.pause = false);
     }
     fn abort(&self) {
-        self.requests.lock().unwrap().abort = true;
+        self.requests.send_modify(|r| r.abort = true);
     }
     fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>> {
         self.outcome.clone()
@@ -76,7 +87,8 @@ impl CampaignHandle for Scripted {
 
 struct ScriptedBackend {
     root: PathBuf,
-    run_ms: u64,
+    /// Ends the current run (a permit is kept if no run is going yet).
+    run_end: Arc<Notify>,
 }
 
 /// A status snapshot as the runner's `CampaignStatus` serializes it (the clients read it back).
@@ -107,11 +119,11 @@ impl Backend for ScriptedBackend {
             .and_then(|n| n.as_str())
             .ok_or_else(|| StartError::Invalid("posted plan: campaign.name: missing".into()))?
             .to_string();
-        let requests = Arc::new(Mutex::new(Requests::default()));
+        let (requests, mut req) = watch::channel(Requests::default());
         let (status_tx, status_rx) =
             watch::channel(status(&id, 0, serde_json::json!({"phase": "starting"})));
         let (outcome_tx, outcome_rx) = watch::channel(None);
-        let (req, run_ms, cid) = (requests.clone(), self.run_ms, id.clone());
+        let (run_end, cid) = (self.run_end.clone(), id.clone());
         tokio::spawn(async move {
             let publish = |s: serde_json::Value| {
                 status_tx.send_replace(s.clone());
@@ -126,31 +138,39 @@ impl Backend for ScriptedBackend {
                     data: serde_json::json!({"t": "now", "event": event}),
                 });
             };
+            let finish = |outcome: &str| {
+                outcome_tx.send_replace(Some(serde_json::json!(outcome)));
+            };
             publish(status(
                 &cid,
                 0,
                 serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1", "suspension": "v1.toml"}),
             ));
-            let finish = |outcome: &str| {
-                outcome_tx.send_replace(Some(serde_json::json!(outcome)));
+            // The handle holds the sender as long as the daemon holds the campaign.
+            let Ok(asked) = req
+                .wait_for(|r| r.confirmed || r.abort)
+                .await
+                .map(|r| r.clone())
+            else {
+                return;
             };
-            loop {
-                if req.lock().unwrap().abort {
-                    return finish("stopped_by_operator");
-                }
-                if req.lock().unwrap().confirmed {
-                    journal("variant_confirmed");
-                    break;
-                }
-                tokio::time::sleep(Duration::from_millis(10)).await;
+            if asked.abort {
+                return finish("stopped_by_operator");
             }
+            journal("variant_confirmed");
             for n in 0..3 {
-                while req.lock().unwrap().pause {
+                if req.borrow().pause {
                     publish(status(&cid, n, serde_json::json!({"phase": "paused"})));
-                    if req.lock().unwrap().abort {
+                    let Ok(asked) = req
+                        .wait_for(|r| !r.pause || r.abort)
+                        .await
+                        .map(|r| r.clone())
+                    else {
+                        return;
+                    };
+                    if asked.abort {
                         return finish("stopped_by_operator");
                     }
-                    tokio::time::sleep(Duration::from_millis(10)).await;
                 }
                 publish(status(
                     &cid,
@@ -161,14 +181,13 @@ impl Backend for ScriptedBackend {
                     }),
                 ));
                 journal("run_started");
-                for _ in 0..run_ms / 10 {
-                    if req.lock().unwrap().abort {
+                tokio::select! {
+                    () = run_end.notified() => journal("run_done"),
+                    _ = req.wait_for(|r| r.abort) => {
                         journal("run_failed");
                         return finish("stopped_by_operator");
                     }
-                    tokio::time::sleep(Duration::from_millis(10)).await;
                 }
-                journal("run_done");
             }
             publish(status(
                 &cid,
@@ -214,18 +233,20 @@ struct TestDaemon {
     socket: PathBuf,
     stop: Option<oneshot::Sender<()>>,
     served: tokio::task::JoinHandle<()>,
+    run_end: Arc<Notify>,
 }
 
-async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemon {
+async fn start_daemon(name: &str, group: Option<&str>) -> TestDaemon {
     let dir = std::env::temp_dir().join(format!("rigd-service-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).unwrap();
     // Other uids must be able to reach the socket file for the access test to mean anything.
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
     let socket = dir.join("rigd.sock");
+    let run_end = Arc::new(Notify::new());
     let backend = ScriptedBackend {
         root: dir.join("campaigns"),
-        run_ms,
+        run_end: run_end.clone(),
     };
     let daemon = Daemon::new(Box::new(backend), dir.clone());
     let listen = Listen {
@@ -244,13 +265,18 @@ async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemo
     });
     // Ready when it answers: the socket file exists a moment before its mode and group are set.
     let client = Client::new(&socket);
-    for _ in 0..200 {
-        if client
+    let end = tokio::time::Instant::now() + LIVENESS;
+    loop {
+        match client
             .request_raw(Method::GET, "/status", None, vec![])
             .await
-            .is_ok()
         {
-            break;
+            Ok(_) => break,
+            Err(e) => assert!(
+                tokio::time::Instant::now() < end,
+                "the in-process daemon does not answer GET /status on {} within {LIVENESS:?}: {e}",
+                socket.display()
+            ),
         }
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
@@ -259,15 +285,16 @@ async fn start_daemon(name: &str, run_ms: u64, group: Option<&str>) -> TestDaemo
         socket,
         stop: Some(stop),
         served,
+        run_end,
     }
 }
 
 impl TestDaemon {
     async fn shut_down(mut self) {
         let _ = self.stop.take().unwrap().send(());
-        tokio::time::timeout(Duration::from_secs(10), self.served)
+        tokio::time::timeout(LIVENESS, self.served)
             .await
-            .unwrap()
+            .expect("the daemon shuts down (liveness limit)")
             .unwrap();
         assert!(!self.socket.exists(), "the socket file is removed at exit");
         let _ = std::fs::remove_dir_all(&self.dir);
@@ -275,6 +302,11 @@ impl TestDaemon {
 
     fn client(&self) -> Client {
         Client::new(&self.socket)
+    }
+
+    /// Ends the scripted campaign's current run (or its next one, if none is going).
+    fn end_run(&self) {
+        self.run_end.notify_one();
     }
 }
 
@@ -304,18 +336,101 @@ fn text(o: &Output) -> String {
     )
 }
 
-async fn wait_phase(client: &Client, phase: &str) {
-    for _ in 0..500 {
+/// Polls the daemon's status until `pred` holds; the deadline is a liveness limit.
+async fn wait_status(
+    client: &Client,
+    what: &str,
+    pred: impl Fn(&serde_json::Value) -> bool,
+) -> serde_json::Value {
+    let end = tokio::time::Instant::now() + LIVENESS;
+    loop {
         let s: serde_json::Value = client
             .request(Method::GET, "/status", None, vec![])
             .await
             .unwrap();
-        if s["campaign"]["status"]["phase"]["phase"] == phase {
-            return;
+        if pred(&s) {
+            return s;
         }
+        assert!(
+            tokio::time::Instant::now() < end,
+            "{what} not reached within {LIVENESS:?}; the last status: {s:#}"
+        );
         tokio::time::sleep(Duration::from_millis(10)).await;
     }
-    panic!("phase {phase} never reached");
+}
+
+async fn wait_phase(client: &Client, phase: &str) -> serde_json::Value {
+    wait_status(client, &format!("phase {phase}"), |s| {
+        s["campaign"]["status"]["phase"]["phase"] == phase
+    })
+    .await
+}
+
+/// `rigd watch <args>` started, once it has said (its first line) that it is subscribed: every
+/// event from now on reaches it. Its first line, and a task giving its exit status and the whole
+/// output (stdout, then stderr) when it ends.
+async fn watching(
+    socket: &Path,
+    args: &[&str],
+) -> (
+    String,
+    tokio::task::JoinHandle<(std::process::ExitStatus, String)>,
+) {
+    let mut child = Command::new(RIGD)
+        .args(args)
+        .arg("--socket")
+        .arg(socket)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut stdout = BufReader::new(child.stdout.take().unwrap());
+    let (first_tx, first_rx) = oneshot::channel();
+    let rest = tokio::task::spawn_blocking(move || {
+        let mut first = String::new();
+        let _ = stdout.read_line(&mut first);
+        let _ = first_tx.send(first.clone());
+        let mut text = first;
+        let _ = stdout.read_to_string(&mut text);
+        let _ = child.stderr.take().unwrap().read_to_string(&mut text);
+        (child.wait().unwrap(), text)
+    });
+    let first = tokio::time::timeout(LIVENESS, first_rx)
+        .await
+        .expect("rigd watch says it is subscribed (liveness limit)")
+        .unwrap();
+    (first, rest)
+}
+
+/// One HTTP answer read off a raw connection: up to the end of its head and its
+/// `Content-Length` of body (one read may return only a part), or the connection's end.
+async fn read_answer(s: &mut tokio::net::UnixStream) -> String {
+    use tokio::io::AsyncReadExt;
+    let mut answer = Vec::new();
+    let mut buf = vec![0u8; 4096];
+    loop {
+        let text = String::from_utf8_lossy(&answer).into_owned();
+        if let Some(head_end) = text.find("\r\n\r\n") {
+            let length = text[..head_end].lines().find_map(|l| {
+                let (name, value) = l.split_once(':')?;
+                name.eq_ignore_ascii_case("content-length")
+                    .then(|| value.trim().parse::<usize>().ok())
+                    .flatten()
+            });
+            if length.is_some_and(|n| answer.len() >= head_end + 4 + n) {
+                return text;
+            }
+        }
+        let n = tokio::time::timeout(LIVENESS, s.read(&mut buf))
+            .await
+            .expect("the daemon answers (liveness limit)")
+            .unwrap();
+        if n == 0 {
+            return text;
+        }
+        answer.extend_from_slice(&buf[..n]);
+    }
 }
 
 /// method, path, content type, body, expected status, expected part of the message.
@@ -330,7 +445,7 @@ type Case = (
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
-    let d = start_daemon("malformed", 50, None).await;
+    let d = start_daemon("malformed", None).await;
     let c = d.client();
     let json = Some("application/json");
     let toml = Some("application/toml");
@@ -460,22 +575,20 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
     // A body declared larger than the limit is refused before it is read (raw request: the
     // answer comes while the client is still sending, which an ordinary client may not read).
     let raw = {
-        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        use tokio::io::AsyncWriteExt;
         let mut s = tokio::net::UnixStream::connect(&d.socket).await.unwrap();
         let head = format!(
             "POST /campaigns HTTP/1.1\r\nHost: rigd\r\nContent-Type: application/toml\r\nContent-Length: {}\r\n\r\n#",
             MAX_BODY_BYTES + 1
         );
         s.write_all(head.as_bytes()).await.unwrap();
-        let mut answer = vec![0u8; 4096];
-        let n = s.read(&mut answer).await.unwrap();
-        String::from_utf8_lossy(&answer[..n]).into_owned()
+        read_answer(&mut s).await
     };
     assert!(raw.starts_with("HTTP/1.1 413"), "{raw}");
     assert!(raw.contains("262144 byte limit"), "{raw}");
     // A chunked body with no Content-Length is cut off at the limit too.
     let raw = {
-        use tokio::io::{AsyncReadExt, AsyncWriteExt};
+        use tokio::io::AsyncWriteExt;
         let mut s = tokio::net::UnixStream::connect(&d.socket).await.unwrap();
         s.write_all(b"POST /campaigns HTTP/1.1\r\nHost: rigd\r\nContent-Type: application/toml\r\nTransfer-Encoding: chunked\r\n\r\n").await.unwrap();
         // Exactly one byte over the limit and no terminating chunk: the daemon has read all that
@@ -488,9 +601,7 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
             s.write_all(part).await.unwrap();
             s.write_all(b"\r\n").await.unwrap();
         }
-        let mut answer = vec![0u8; 4096];
-        let n = s.read(&mut answer).await.unwrap();
-        String::from_utf8_lossy(&answer[..n]).into_owned()
+        read_answer(&mut s).await
     };
     assert!(raw.starts_with("HTTP/1.1 413"), "{raw}");
     // Garbage that is not HTTP at all does not take the daemon down.
@@ -509,7 +620,7 @@ async fn malformed_requests_get_4xx_and_the_daemon_keeps_running() {
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn the_cli_client_drives_a_campaign() {
-    let d = start_daemon("cli", 300, None).await;
+    let d = start_daemon("cli", None).await;
     let plan = d.dir.join("plan.toml");
     std::fs::write(&plan, "[campaign]\nname = \"c1\"\n").unwrap();
     let bad_plan = d.dir.join("bad.toml");
@@ -519,12 +630,12 @@ async fn the_cli_client_drives_a_campaign() {
     assert_eq!(out.status.code(), Some(2), "{}", text(&out));
     assert!(text(&out).contains("422"), "{}", text(&out));
 
-    // watch, started before the campaign, follows it to its end.
-    let watch = {
-        let socket = d.socket.clone();
-        tokio::spawn(async move { rigd(&socket, &["watch", "--follow"]).await })
-    };
-    tokio::time::sleep(Duration::from_millis(200)).await;
+    // watch, started (subscribed) before the campaign, follows it to its end.
+    let (first, watch) = watching(&d.socket, &["watch", "--follow"]).await;
+    assert_eq!(
+        first.trim_end(),
+        "watching the daemon: no campaign is running now"
+    );
 
     let out = rigd(&d.socket, &["start", plan.to_str().unwrap()]).await;
     assert!(out.status.success(), "{}", text(&out));
@@ -558,17 +669,23 @@ async fn the_cli_client_drives_a_campaign() {
         text(&out)
     );
 
-    wait_phase(&d.client(), "running").await;
+    // Run 0 goes until the test ends it: the pause is asked for mid-run, for its end.
+    let running = wait_phase(&d.client(), "running").await;
+    assert_eq!(running["campaign"]["status"]["phase"]["run"], "run-0");
     let out = rigd(&d.socket, &["pause"]).await;
     assert!(out.status.success(), "{}", text(&out));
-    wait_phase(&d.client(), "paused").await;
+    d.end_run();
+    let paused = wait_phase(&d.client(), "paused").await;
+    assert_eq!(paused["campaign"]["status"]["completed"], 1);
     let out = rigd(&d.socket, &["resume"]).await;
     assert!(
         out.status.success() && text(&out).contains("resumed"),
         "{}",
         text(&out)
     );
-    wait_phase(&d.client(), "running").await;
+    // Run 1 is going, and goes on until the abort.
+    let running = wait_phase(&d.client(), "running").await;
+    assert_eq!(running["campaign"]["status"]["phase"]["run"], "run-1");
     let out = rigd(&d.socket, &["abort"]).await;
     assert!(
         out.status.success() && text(&out).contains("stopping the current run"),
@@ -576,29 +693,21 @@ async fn the_cli_client_drives_a_campaign() {
         text(&out)
     );
 
-    let mut ended = false;
-    for _ in 0..300 {
-        let s: serde_json::Value = d
-            .client()
-            .request(Method::GET, "/status", None, vec![])
-            .await
-            .unwrap();
-        if s["campaign"]["active"] == false {
-            assert_eq!(s["campaign"]["outcome"], "stopped_by_operator");
-            ended = true;
-            break;
-        }
-        tokio::time::sleep(Duration::from_millis(10)).await;
-    }
-    assert!(ended);
-    tokio::time::sleep(Duration::from_millis(100)).await;
+    let ended = wait_status(&d.client(), "the campaign's end", |s| {
+        s["campaign"]["active"] == false
+    })
+    .await;
+    assert_eq!(ended["campaign"]["outcome"], "stopped_by_operator");
     let out = rigd(&d.socket, &["status", "--json"]).await;
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["campaign"]["id"], "c1");
 
     d.shut_down().await;
-    let watched = watch.await.unwrap();
-    let w = text(&watched);
+    let (watched, w) = tokio::time::timeout(LIVENESS, watch)
+        .await
+        .expect("rigd watch ends with the daemon (liveness limit)")
+        .unwrap();
+    assert!(watched.success(), "{w}");
     for expected in [
         "campaign started",
         "variant_confirmed",
@@ -618,7 +727,7 @@ async fn a_client_outside_the_group_is_refused_by_the_kernel() {
         return;
     }
     // The socket belongs to root:nogroup (65534), 0660.
-    let d = start_daemon("access", 50, Some("nogroup")).await;
+    let d = start_daemon("access", Some("nogroup")).await;
     use std::os::unix::fs::MetadataExt;
     let meta = std::fs::symlink_metadata(&d.socket).unwrap();
     assert_eq!(meta.mode() & 0o777, 0o660);

@@ -6,6 +6,11 @@
 //! on the same state directory offers the campaign for resume and completes it without losing or
 //! redoing a completed run; plans with errors get 422s naming file:line and field, and the daemon
 //! keeps running.
+//!
+//! Nothing here waits for time to pass: a request that must land mid-run is sent once the daemon
+//! says its campaign is held there (the test hook `RIGD_TEST_HOLD_AFTER_EVENT`: the virtual clock
+//! stands still until the request), a watcher is followed once it says it is subscribed, and the
+//! deadlines are liveness limits only.
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -14,11 +19,17 @@ use std::sync::mpsc;
 use std::time::{Duration, Instant};
 
 use rigd::campaign::folder::sha256_file;
-use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER};
+use rigd::campaign::hooks::{
+    FREEZE_AFTER_EVENT, FROZEN_MARKER, HELD_MARKER, HOLD_AFTER_EVENT, TEAR_EVENT,
+};
 use rigd::campaign::journal::{self, Event};
 use serde_json::Value;
 
 const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+
+/// How long anything here may take before the test gives up: a liveness limit only, generous for
+/// a busy 2-core machine; no outcome depends on it.
+const LIVENESS: Duration = Duration::from_secs(120);
 
 fn repo() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -107,6 +118,8 @@ impl Served {
             .arg(&socket)
             .env_remove("NOTIFY_SOCKET")
             .env_remove(FREEZE_AFTER_EVENT)
+            .env_remove(TEAR_EVENT)
+            .env_remove(HOLD_AFTER_EVENT)
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped());
@@ -114,24 +127,25 @@ impl Served {
             cmd.env(k, v);
         }
         let mut child = cmd.spawn().unwrap();
-        let (tx, stderr) = mpsc::channel();
-        let pipe = child.stderr.take().unwrap();
-        std::thread::spawn(move || {
-            for line in BufReader::new(pipe).lines().map_while(Result::ok) {
-                if tx.send(line).is_err() {
-                    return;
-                }
-            }
-        });
+        let stderr = lines_of(child.stderr.take().unwrap());
         let served = Self {
             child,
             socket,
             state,
             stderr,
         };
-        let end = Instant::now() + Duration::from_secs(30);
-        while !served.client(&["status"]).status.success() {
-            assert!(Instant::now() < end, "the daemon does not answer");
+        // Ready when it answers (the socket file exists a moment before it listens).
+        let end = Instant::now() + LIVENESS;
+        loop {
+            let out = served.client(&["status"]);
+            if out.status.success() {
+                break;
+            }
+            assert!(
+                Instant::now() < end,
+                "the daemon does not answer `rigd status` within {LIVENESS:?}: {}",
+                String::from_utf8_lossy(&out.stderr)
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
         served
@@ -163,9 +177,9 @@ impl Served {
         serde_json::from_str(&self.ok(&["status", "--json"])).unwrap()
     }
 
-    /// Polls the status until `pred` holds.
+    /// Polls the status until `pred` holds (the deadline is a liveness limit).
     fn wait_for(&self, what: &str, pred: impl Fn(&Value) -> bool) -> Value {
-        let end = Instant::now() + Duration::from_secs(120);
+        let end = Instant::now() + LIVENESS;
         loop {
             let s = self.status();
             if pred(&s) {
@@ -191,15 +205,20 @@ impl Served {
 
     /// Waits for a line on the daemon's stderr containing `marker`.
     fn wait_stderr(&self, marker: &str) -> String {
-        let end = Instant::now() + Duration::from_secs(120);
-        loop {
-            let left = end.saturating_duration_since(Instant::now());
-            match self.stderr.recv_timeout(left) {
-                Ok(line) if line.contains(marker) => return line,
-                Ok(_) => {}
-                Err(e) => panic!("no `{marker}` on the daemon's stderr: {e}"),
-            }
-        }
+        wait_line(&self.stderr, marker, "the daemon's stderr")
+    }
+
+    /// Waits until the daemon's campaign says it is held (`RIGD_TEST_HOLD_AFTER_EVENT`), then
+    /// checks that the status agrees: running `run`, held at its start.
+    fn wait_held_in(&self, run: &str) -> Value {
+        let held = self.wait_stderr(HELD_MARKER);
+        let status = self.status();
+        let phase = &status["campaign"]["status"]["phase"];
+        assert!(
+            phase["phase"] == "running" && phase["run"] == run,
+            "{held}: {status:#}"
+        );
+        status
     }
 
     /// SIGTERM, then the exit code.
@@ -209,12 +228,15 @@ impl Served {
             .status()
             .unwrap();
         assert!(ok.success());
-        let end = Instant::now() + Duration::from_secs(60);
+        let end = Instant::now() + LIVENESS;
         loop {
             if let Some(s) = self.child.try_wait().unwrap() {
                 return s.code();
             }
-            assert!(Instant::now() < end, "rigd serve did not stop on SIGTERM");
+            assert!(
+                Instant::now() < end,
+                "rigd serve did not stop on SIGTERM within {LIVENESS:?}"
+            );
             std::thread::sleep(Duration::from_millis(20));
         }
     }
@@ -224,6 +246,47 @@ impl Drop for Served {
     fn drop(&mut self) {
         let _ = self.child.kill();
         let _ = self.child.wait();
+    }
+}
+
+/// The lines of a child's pipe, as they come, read on a thread of their own (so that a wait for
+/// one can have a liveness limit).
+fn lines_of(pipe: impl std::io::Read + Send + 'static) -> mpsc::Receiver<String> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        for line in BufReader::new(pipe).lines().map_while(Result::ok) {
+            if tx.send(line).is_err() {
+                return;
+            }
+        }
+    });
+    rx
+}
+
+/// Waits for a line containing `marker` on `lines` (from `what`).
+fn wait_line(lines: &mpsc::Receiver<String>, marker: &str, what: &str) -> String {
+    let end = Instant::now() + LIVENESS;
+    loop {
+        let left = end.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(line) if line.contains(marker) => return line,
+            Ok(_) => {}
+            Err(e) => panic!("no `{marker}` on {what}: {e}"),
+        }
+    }
+}
+
+/// Every line still to come on `lines`, until the pipe closes.
+fn rest_of(lines: &mpsc::Receiver<String>, what: &str) -> Vec<String> {
+    let end = Instant::now() + LIVENESS;
+    let mut rest = Vec::new();
+    loop {
+        let left = end.saturating_duration_since(Instant::now());
+        match lines.recv_timeout(left) {
+            Ok(line) => rest.push(line),
+            Err(mpsc::RecvTimeoutError::Disconnected) => return rest,
+            Err(e) => panic!("{what} did not end: {e}; so far: {rest:#?}"),
+        }
     }
 }
 
@@ -254,7 +317,11 @@ fn campaign_dir(status: &Value) -> PathBuf {
 fn a_campaign_driven_through_the_client() {
     let dir = scratch("drive");
     let plan = write_plan(&dir, true);
-    let served = Served::start(&dir, &[]);
+    // Journal lines: 1 campaign_started, 2 operator pause, 3 variant_confirmed, 4 run_started,
+    // 5 run_done, 6 operator resume, 7 rest_started, 8 run_started, 9 run_done,
+    // 10 variant_confirmed, 11 run_started of optimized/step/run-01: held there (the campaign
+    // clock stands still) until the abort, which thus lands mid-run.
+    let served = Served::start(&dir, &[(HOLD_AFTER_EVENT, "11")]);
     let plan_arg = plan.to_str().unwrap();
 
     let started = served.ok(&["start", plan_arg]);
@@ -264,8 +331,8 @@ fn a_campaign_driven_through_the_client() {
     assert!(campaign.starts_with(served.state.join("campaigns")));
     assert!(campaign.join("plan.toml").is_file());
 
-    // A watcher follows it to the end.
-    let watch = Command::new(RIGD)
+    // A watcher follows it to the end, from its first line on: once it has it, it is subscribed.
+    let mut watch = Command::new(RIGD)
         .args(["watch", "--socket"])
         .arg(&served.socket)
         .stdin(Stdio::null())
@@ -273,6 +340,9 @@ fn a_campaign_driven_through_the_client() {
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
+    let watch_out = lines_of(watch.stdout.take().unwrap());
+    let first = wait_line(&watch_out, "watching", "rigd watch's stdout");
+    assert!(first.starts_with("watching campaign svc-"), "{first}");
 
     // One at a time.
     let second = served.client(&["start", plan_arg]);
@@ -303,6 +373,7 @@ fn a_campaign_driven_through_the_client() {
     assert_eq!(wrong.status.code(), Some(1), "a 409");
     assert!(String::from_utf8_lossy(&wrong.stderr).contains("optimized"));
     served.ok(&["confirm", "optimized"]);
+    served.wait_held_in("optimized/step/run-01");
     assert!(
         served
             .ok(&["abort"])
@@ -314,9 +385,13 @@ fn a_campaign_driven_through_the_client() {
         "{ended:#}"
     );
 
+    let watched = rest_of(&watch_out, "rigd watch's stdout").join("\n");
     let out = watch.wait_with_output().unwrap();
-    let watched = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{watched}");
+    assert!(
+        out.status.success(),
+        "{watched}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     for line in [
         "variant `original` fitted (confirmed by the technician)",
         "original/step/run-01 done: RMS body acc.",
@@ -341,7 +416,30 @@ fn a_campaign_driven_through_the_client() {
         })
         .collect();
     assert_eq!(operator, ["Pause", "Resume", "Abort"], "{evs:?}");
-    assert!(matches!(evs.last(), Some(Event::StoppedByOperator { .. })));
+    // Held where the plan says: the abort came right after optimized/step/run-01 started, and
+    // cut that run short.
+    assert!(
+        matches!(&evs[10], Event::RunStarted { run, .. } if run == RUNS[2]),
+        "{evs:#?}"
+    );
+    assert!(
+        matches!(
+            evs[11],
+            Event::Operator {
+                action: rigd::campaign::OperatorAction::Abort
+            }
+        ),
+        "{evs:#?}"
+    );
+    assert!(
+        matches!(&evs[12], Event::RunFailed { run, .. } if run == RUNS[2]),
+        "{evs:#?}"
+    );
+    assert!(matches!(
+        evs.last(),
+        Some(Event::StoppedByOperator { immediate: true })
+    ));
+    assert_eq!(evs.len(), 14, "{evs:#?}");
     let done = runs_done(&campaign);
     assert_eq!(
         done[..2]
@@ -560,28 +658,39 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
 fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
     let dir = scratch("sigterm");
     let plan = write_plan(&dir, false);
-    let served = Served::start(&dir, &[]);
+    // Journal lines: 1 campaign_started, 2 variant_confirmed (by the plan), 3 run_started of
+    // original/step/run-01: held there until the operator's request (SIGTERM aborts the run).
+    let held = [(HOLD_AFTER_EVENT, "3")];
+    let served = Served::start(&dir, &held);
     served.ok(&["start", plan.to_str().unwrap()]);
-    let running = served.wait_for("a run", |s| {
-        s["campaign"]["status"]["phase"]["phase"] == "running"
-    });
+    let running = served.wait_held_in(RUNS[0]);
     let campaign = campaign_dir(&running);
     assert_eq!(served.terminate(), Some(0));
     let evs = events(&campaign);
     assert!(
-        evs.iter().any(|e| matches!(
-            e,
+        matches!(
+            evs[3],
             Event::Operator {
                 action: rigd::campaign::OperatorAction::Abort
             }
-        )),
+        ),
         "{evs:?}"
     );
     assert!(
-        matches!(evs.last(), Some(Event::StoppedByOperator { .. })),
+        matches!(&evs[4], Event::RunFailed { run, .. } if run == RUNS[0]),
         "{evs:?}"
     );
-    let served = Served::start(&dir, &[]);
+    assert!(
+        matches!(
+            evs.last(),
+            Some(Event::StoppedByOperator { immediate: true })
+        ),
+        "{evs:?}"
+    );
+    assert_eq!(evs.len(), 6, "{evs:?}");
+    // Held again in the next campaign's first run, for the abort at the end (`rigd abandon`'s
+    // one journal line is not a campaign's third).
+    let served = Served::start(&dir, &held);
     let status = served.status();
     assert_eq!(status["interrupted"]["resumable"], true, "{status:#}");
     assert_eq!(
@@ -604,13 +713,22 @@ fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
     let again = served.client(&["abandon"]);
     assert!(!again.status.success(), "nothing is left to abandon");
     served.ok(&["start", plan.to_str().unwrap()]);
+    served.wait_held_in(RUNS[0]);
     // The abandoned folder is as it was, and the one-shot CLI still reads it.
     assert!(campaign.join("journal.jsonl").is_file());
     let (code, shown) = rigd_cli(&["campaign", "status", campaign.to_str().unwrap()]);
     assert_eq!(code, 0, "{shown}");
     assert!(shown.contains("abandoned by the operator"), "{shown}");
-    served.ok(&["abort"]);
-    served.wait_ended();
+    assert!(
+        served
+            .ok(&["abort"])
+            .contains("stopping the current run safely now")
+    );
+    let ended = served.wait_ended();
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"], "stopped_by_operator",
+        "{ended:#}"
+    );
 }
 
 fn evs_last(campaign: &Path) -> Option<Event> {

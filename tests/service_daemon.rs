@@ -11,6 +11,10 @@ use std::time::{Duration, Instant};
 const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/rig-configs/3wpg-3000.toml");
 
+/// How long anything here may take before the test gives up: a liveness limit only, generous for
+/// a busy 2-core machine; no outcome depends on it.
+const LIVENESS: Duration = Duration::from_secs(60);
+
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("rigd-daemon-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
@@ -34,13 +38,52 @@ fn serve(dir: &Path, notify: Option<&PathBuf>) -> Child {
     cmd.spawn().unwrap()
 }
 
-fn wait_exit(child: &mut Child, within: Duration) -> std::process::ExitStatus {
-    let end = Instant::now() + within;
+/// Waits for the child to exit (the deadline is a liveness limit).
+fn wait_exit(child: &mut Child) -> std::process::ExitStatus {
+    let end = Instant::now() + LIVENESS;
     loop {
         if let Some(s) = child.try_wait().unwrap() {
             return s;
         }
-        assert!(Instant::now() < end, "rigd did not exit within {within:?}");
+        assert!(
+            Instant::now() < end,
+            "rigd did not exit within {LIVENESS:?}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
+
+/// `rigd status` against `socket`.
+fn status(socket: &Path) -> std::process::Output {
+    Command::new(RIGD)
+        .args(["status", "--socket"])
+        .arg(socket)
+        .output()
+        .unwrap()
+}
+
+/// Waits until a daemon answers `rigd status` on `socket` (listening: the socket file alone
+/// exists from the bind on, a moment before the daemon listens); the deadline is a liveness
+/// limit. `child` is the daemon expected to answer: its early exit is a failure.
+fn wait_answering(socket: &Path, child: &mut Child) {
+    let end = Instant::now() + LIVENESS;
+    loop {
+        let out = status(socket);
+        if out.status.success() {
+            return;
+        }
+        if let Some(exit) = child.try_wait().unwrap() {
+            panic!(
+                "rigd serve exited ({exit}) before it answered on {}",
+                socket.display()
+            );
+        }
+        assert!(
+            Instant::now() < end,
+            "no daemon answers `rigd status` on {} within {LIVENESS:?}: {}",
+            socket.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
         std::thread::sleep(Duration::from_millis(20));
     }
 }
@@ -74,9 +117,8 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
     let dir = tmp("notify");
     let notify_path = dir.join("notify.sock");
     let notify = UnixDatagram::bind(&notify_path).unwrap();
-    notify
-        .set_read_timeout(Some(Duration::from_secs(20)))
-        .unwrap();
+    // A liveness limit only: each message is waited for as it comes.
+    notify.set_read_timeout(Some(LIVENESS)).unwrap();
     let mut child = serve(&dir, Some(&notify_path));
     let mut messages = Vec::new();
     let mut buf = [0u8; 4096];
@@ -101,28 +143,28 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
         std::fs::symlink_metadata(&socket).unwrap().mode() & 0o777,
         0o660
     );
-    let status = Command::new(RIGD)
-        .args(["status", "--socket"])
-        .arg(&socket)
-        .output()
-        .unwrap();
-    assert!(status.status.success());
-    assert!(String::from_utf8_lossy(&status.stdout).contains("bench simulated"));
+    let answer = status(&socket);
+    assert!(answer.status.success());
+    assert!(String::from_utf8_lossy(&answer.stdout).contains("bench simulated"));
 
     let killed = Command::new("kill")
         .args(["-TERM", &child.id().to_string()])
         .status()
         .unwrap();
     assert!(killed.success());
-    let exit = wait_exit(&mut child, Duration::from_secs(20));
+    let exit = wait_exit(&mut child);
     assert_eq!(exit.code(), Some(0));
     assert!(!socket.exists(), "the socket is removed at exit");
+    // The process has exited: whatever it sent is queued on our socket already. Read it all,
+    // without waiting for more.
     let mut rest = Vec::new();
-    notify
-        .set_read_timeout(Some(Duration::from_millis(200)))
-        .unwrap();
-    while let Ok(n) = notify.recv(&mut buf) {
-        rest.push(String::from_utf8_lossy(&buf[..n]).into_owned());
+    notify.set_nonblocking(true).unwrap();
+    loop {
+        match notify.recv(&mut buf) {
+            Ok(n) => rest.push(String::from_utf8_lossy(&buf[..n]).into_owned()),
+            Err(e) if e.kind() == std::io::ErrorKind::WouldBlock => break,
+            Err(e) => panic!("reading the notify socket: {e}"),
+        }
     }
     assert!(rest.iter().any(|m| m.contains("STOPPING=1")), "{rest:?}");
 }
@@ -132,31 +174,18 @@ fn a_killed_daemons_socket_is_taken_over() {
     let dir = tmp("stale");
     let mut first = serve(&dir, None);
     let socket = dir.join("rigd.sock");
-    let end = Instant::now() + Duration::from_secs(20);
-    while !socket.exists() {
-        assert!(Instant::now() < end);
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    // Listening, not just bound: a daemon that answers.
+    wait_answering(&socket, &mut first);
     // A second daemon on the same socket is refused while the first lives...
     let mut second = serve(&dir, None);
-    assert_eq!(
-        wait_exit(&mut second, Duration::from_secs(20)).code(),
-        Some(1)
-    );
+    assert_eq!(wait_exit(&mut second).code(), Some(1));
     // ...and after SIGKILL (socket file left behind) a new one takes over.
     first.kill().unwrap();
     first.wait().unwrap();
     assert!(socket.exists());
     let mut third = serve(&dir, None);
-    let ok = (0..500).any(|_| {
-        std::thread::sleep(Duration::from_millis(20));
-        Command::new(RIGD)
-            .args(["status", "--socket"])
-            .arg(&socket)
-            .output()
-            .is_ok_and(|o| o.status.success())
-    });
-    assert!(ok, "the restarted daemon answers");
+    // The restarted daemon answers.
+    wait_answering(&socket, &mut third);
     third.kill().unwrap();
     third.wait().unwrap();
 }

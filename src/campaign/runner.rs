@@ -169,7 +169,14 @@ impl<E: RunExecutor> Runner<E> {
 
     /// Runs the campaign from `start` until no run is left, the operator stops it or a failure
     /// does.
-    pub async fn run(mut self, start: Resumption) -> Result<Outcome, RunnerError> {
+    pub async fn run(self, start: Resumption) -> Result<Outcome, RunnerError> {
+        let outcome = self.run_to_end(start).await;
+        // A test hold nothing ended (see `hooks`) must not outlive the runner.
+        super::hooks::end_hold();
+        outcome
+    }
+
+    async fn run_to_end(mut self, start: Resumption) -> Result<Outcome, RunnerError> {
         for note in &start.notes {
             self.log.write(Event::Note {
                 message: note.clone(),
@@ -593,6 +600,7 @@ impl<E: RunExecutor> Runner<E> {
 }
 
 /// Journals the operator requests that changed between `seen` and `now`, and remembers them.
+/// Each one journaled counts towards the end of a test hold (`RIGD_TEST_HOLD_AFTER_EVENT`).
 fn journal_requests(
     log: &mut Log,
     seen: &mut Requests,
@@ -605,6 +613,7 @@ fn journal_requests(
             OperatorAction::Resume
         };
         log.write(Event::Operator { action })?;
+        super::hooks::operator_request();
     }
     if now.stop != seen.stop {
         let action = match now.stop {
@@ -614,6 +623,7 @@ fn journal_requests(
         };
         if let Some(action) = action {
             log.write(Event::Operator { action })?;
+            super::hooks::operator_request();
         }
     }
     *seen = now.clone();

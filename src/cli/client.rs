@@ -285,7 +285,10 @@ pub fn render_status(s: &Status) -> String {
     lines.join("\n")
 }
 
-/// `rigd watch`: a progress bar from status events, one line per journal event.
+/// `rigd watch`: a progress bar from status events, one line per journal event. Its first line
+/// comes with the daemon's first event (`daemon_status`), which the daemon sends once this
+/// stream is subscribed: it says what is followed, and no later event is missed (a script or a
+/// test can wait for it before it starts or steers a campaign).
 async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(), ClientError> {
     let bar = indicatif::ProgressBar::new(0);
     bar.set_style(
@@ -308,15 +311,26 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
             let value: serde_json::Value = serde_json::from_str(data).unwrap_or_default();
             match kind {
                 "daemon_status" => {
-                    let active = value
+                    let campaign = value
                         .get("campaign")
-                        .and_then(|c| c.get("active"))
-                        .and_then(|a| a.as_bool())
-                        .unwrap_or(false);
-                    if !active && !follow {
-                        emit("no campaign is running".to_string());
-                        ended = true;
-                        return false;
+                        .filter(|c| c.get("active").and_then(|a| a.as_bool()).unwrap_or(false));
+                    let id = campaign
+                        .and_then(|c| c.get("id"))
+                        .and_then(|i| i.as_str())
+                        .unwrap_or("?");
+                    match (campaign, follow) {
+                        (None, false) => {
+                            emit("no campaign is running".to_string());
+                            ended = true;
+                            return false;
+                        }
+                        (None, true) => {
+                            emit("watching the daemon: no campaign is running now".to_string())
+                        }
+                        (Some(_), false) => emit(format!("watching campaign {id}")),
+                        (Some(_), true) => {
+                            emit(format!("watching the daemon: campaign {id} is running"))
+                        }
                     }
                 }
                 event_kind::STATUS => match serde_json::from_value::<CampaignStatus>(value) {
