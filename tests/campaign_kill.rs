@@ -173,7 +173,7 @@ fn resume_to_end(campaign: &Path) {
 /// What a finished campaign folder holds, per run: the metrics journaled with its (last)
 /// run_done and the sensor samples of its recording.
 struct Result {
-    metrics: BTreeMap<String, Option<rig_core::metrics::RunMetrics>>,
+    metrics: BTreeMap<String, Option<Box<rig_core::metrics::RunMetrics>>>,
     samples: BTreeMap<String, Vec<SensorSample>>,
 }
 
@@ -359,12 +359,10 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     let (code, err) = finish(start_cmd(&dir));
     assert_eq!(code, 0, "{err}");
     let reference = check_and_read(&campaign_dir(&dir));
-    assert!(
-        reference
-            .metrics
-            .values()
-            .all(|m| m.is_some_and(|m| m.body_acceleration_rms_mps2 > 0.0))
-    );
+    assert!(reference.metrics.values().all(|m| {
+        m.as_ref()
+            .is_some_and(|m| m.body_acceleration_rms_mps2 > 0.0)
+    }));
 
     // Journal lines of the reference campaign: 1 campaign_started, 2 variant_confirmed,
     // 3 run_started, 4 run_done, 5 rest_started, 6 run_started, ...

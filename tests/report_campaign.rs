@@ -121,10 +121,10 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
                 run: run_id(run),
                 file,
                 sha256: sha,
-                metrics: Some(rig_core::metrics::RunMetrics {
+                metrics: Some(Box::new(rig_core::metrics::RunMetrics {
                     body_acceleration_rms_mps2: body,
                     ..journaled
-                }),
+                })),
                 summary: Value::Null,
             },
         ));

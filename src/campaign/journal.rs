@@ -87,7 +87,8 @@ pub enum Event {
         sha256: String,
         /// The run's metrics as the run engine computed them from its samples, for the report
         /// to cross-check against the recording; `null` if it gave none.
-        metrics: Option<rig_core::metrics::RunMetrics>,
+        /// (Boxed: it is most of an event's size.)
+        metrics: Option<Box<rig_core::metrics::RunMetrics>>,
         /// The run engine's summary (duration, frames, drops, trips), kept as JSON so that the
         /// journal stays readable whatever later versions add to it.
         summary: serde_json::Value,

@@ -409,7 +409,7 @@ impl<E: RunExecutor> Runner<E> {
                     run: run.id.clone(),
                     file,
                     sha256,
-                    metrics: success.metrics,
+                    metrics: success.metrics.map(Box::new),
                     summary: success.summary,
                 })?;
                 Ok(Attempt::Done)

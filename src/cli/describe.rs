@@ -120,7 +120,7 @@ pub fn journal_line(event: &Event) -> Option<String> {
 }
 
 /// `: RMS body acc. 0.714 m/s^2, susp. defl. 19.1 mm, tire load 4245 N`, from what is there.
-fn metrics_text(metrics: &Option<rig_core::metrics::RunMetrics>) -> String {
+fn metrics_text(metrics: &Option<Box<rig_core::metrics::RunMetrics>>) -> String {
     match metrics {
         Some(m) => format!(
             ": RMS body acc. {:.3} m/s^2, susp. defl. {:.2} mm, tire load {:.1} N",
@@ -180,7 +180,7 @@ mod tests {
             step_unavailable: None,
         };
         assert_eq!(
-            metrics_text(&Some(m)),
+            metrics_text(&Some(Box::new(m))),
             ": RMS body acc. 0.714 m/s^2, susp. defl. 19.10 mm, tire load 4245.1 N"
         );
         assert_eq!(metrics_text(&None), "");

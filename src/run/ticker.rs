@@ -162,7 +162,7 @@ mod tests {
             let period = Duration::from_millis(2);
             let t0 = Instant::now() + Duration::from_millis(5);
             let mut ticker = Ticker::new(source, t0, period);
-            let on_grid = |t: Instant| (t - t0).as_nanos() % period.as_nanos() == 0;
+            let on_grid = |t: Instant| (t - t0).as_nanos().is_multiple_of(period.as_nanos());
             let mut last = ticker.tick().await;
             assert_eq!(last, t0, "{source:?}");
             for _ in 0..3 {
