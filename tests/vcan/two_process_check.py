@@ -123,6 +123,13 @@ def on_bus_at(db, on_bus: list, k: int) -> str:
     return "nothing more"
 
 
+def difference_from_bus(got: list, on_bus: list) -> int | None:
+    """None if `got` (id, data) pairs are `on_bus` (frames_from) frame for frame; else the index of
+    the first difference."""
+    bus = [(i, d) for _n, i, d in on_bus]
+    return None if got == bus else first_difference(got, bus)
+
+
 def first_difference(a: list, b: list) -> int:
     return next((k for k, (x, y) in enumerate(zip(a, b)) if x != y), min(len(a), len(b)))
 
@@ -226,8 +233,8 @@ def check_rigd_to_bus(rec: Recording, bus_log: str, db, rigd_ids: set, problems:
     sent = [(f["id"], bytes.fromhex(f["data"])) for f in rec.topic("/can/frames") if f["direction"] == "tx"]
     sent_t = [f["t_s"] for f in rec.topic("/can/frames") if f["direction"] == "tx"]
     on_bus = frames_from(bus_log, rigd_ids)
-    if sent != [(i, d) for _n, i, d in on_bus]:
-        k = first_difference(sent, [(i, d) for _n, i, d in on_bus])
+    k = difference_from_bus(sent, on_bus)
+    if k is not None:
         recorded = f"{describe(db, *sent[k])} at t = {sent_t[k]:.4f} s" if k < len(sent) else "nothing more"
         bus = on_bus_at(db, on_bus, k)
         problems.append(f"rigd -> bus: rigd recorded {len(sent)} frames sent, candump saw {len(on_bus)} with rigd's ids; "
@@ -248,8 +255,8 @@ def check_bus_to_sim(trace: list, bus_log: str, db, rigd_ids: set, problems: lis
     already = len(problems)
     got = [(f.id, f.data) for f in trace if f.id in rigd_ids]
     on_bus = frames_from(bus_log, rigd_ids)
-    if got != [(i, d) for _n, i, d in on_bus]:
-        k = first_difference(got, [(i, d) for _n, i, d in on_bus])
+    k = difference_from_bus(got, on_bus)
+    if k is not None:
         heard = f"{describe(db, *got[k])} in tick {trace_ticks(trace, rigd_ids)[k]}" if k < len(got) else "nothing more"
         bus = on_bus_at(db, on_bus, k)
         problems.append(f"bus -> sim-rig: sim-rig received {len(got)} of rigd's frames, the bus has {len(on_bus)}; they "
@@ -276,8 +283,8 @@ def check_sim_to_bus(replay_log: str, bus_log: str, db, sim_ids: set, problems: 
     """sim-rig's frames on the bus against the model replayed on what sim-rig received."""
     model = [(i, d) for _n, _t, _if, i, d in parse_candump_l(replay_log)]
     on_bus = frames_from(bus_log, sim_ids)
-    if model != [(i, d) for _n, i, d in on_bus]:
-        k = first_difference(model, [(i, d) for _n, i, d in on_bus])
+    k = difference_from_bus(model, on_bus)
+    if k is not None:
         replayed = describe(db, *model[k]) if k < len(model) else "nothing more"
         bus = on_bus_at(db, on_bus, k)
         problems.append(f"sim-rig -> bus: sim-rig sent {len(on_bus)} frames, the replay of its trace gives {len(model)}; "
