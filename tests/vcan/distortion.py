@@ -14,16 +14,14 @@ That is a property of the machine, not of rigd, so two_process_check.py asserts 
   the time shift that best aligns the two runs' actuator positions, what differs once aligned (%
   RMS of the reference motion), and each RMS metric of both runs with their difference.
 
-The only bound is the one that means a broken run: fewer than MIN_SERVED_TICKS of the window's
-control ticks served (the control loop did not run; two_process_check.py calls that a timing
-failure, which e2e.sh may retry).
+Nothing here is a pass/fail criterion. A run the host starved (a quarter of its ticks served was
+seen at host load 6) is still a correct run when every check of two_process_check.py passes: rigd
+sent the right commands for the times it ran at, the bench followed them, and rigd recorded what the
+bench sent. Whether a control loop that late is acceptable is rigd's own call, by its timeouts (a
+run that trips on one fails or is retried, two_process_check.py).
 """
 import bisect
 import math
-
-# Below this share of the excitation window's control ticks served, the run is not a control run
-# any more (the host starved the emulated CPU): a timing failure, not a measurement.
-MIN_SERVED_TICKS = 0.5
 
 # The four RMS metrics rigd prints and stores, and the /sensors field each comes from.
 RMS_METRICS = {
@@ -134,8 +132,7 @@ def input_difference(vm_x: list, sim_x: list, window: tuple, pre_roll_s: float) 
 
 def measure(vm, vm_summary: dict, sim, sim_summary: dict, db) -> dict:
     """Prints the figures above; returns them (for the verdict file): max_tick_jitter_us,
-    longest_gap_s, window_gap_s, served, shift_s, distortion and metric differences. The caller
-    decides what a broken run is (served < MIN_SERVED_TICKS)."""
+    longest_gap_s, window_gap_s, served, shift_s, distortion and metric differences."""
     meta = vm.metadata
     period_s = 1.0 / float(meta["rig"]["control_rate_hz"])
     window = tuple(vm_summary["excitation_window_s"])
@@ -163,7 +160,7 @@ def measure(vm, vm_summary: dict, sim, sim_summary: dict, db) -> dict:
     served = len(served_cmds) * period_s / (window[1] - window[0])
     print(f"distortion: stalls: longest gap between two control commands {1e3 * longest:.0f} ms in the run, "
           f"{1e3 * in_window:.0f} ms in the excitation window; {100 * served:.0f} % of the window's control "
-          f"ticks served (a broken run below {100 * MIN_SERVED_TICKS:.0f} %)")
+          f"ticks served")
     facts.update(longest_gap_s=longest, window_gap_s=in_window, served=served)
 
     if vm_summary.get("preview") is None or sim_summary.get("preview") is None:

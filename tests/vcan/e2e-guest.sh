@@ -37,6 +37,13 @@ if [ "$(nproc)" -ge 2 ]; then
 else
 	PIN_RIGD="" PIN_SIM=""
 fi
+# Socket receive buffers of 4 MiB (the kernel's default is 208 KiB, about 60 ms of this bus's traffic):
+# a starved emulated CPU was seen to leave rigd unread for 100 ms and more, and the kernel then drops
+# what no longer fits (counted: rigd's rx_dropped). 4 MiB holds over a second of traffic, longer than
+# the VM config's timeouts, so a stall that long trips rigd before a frame is lost. Where /proc/sys is
+# not writable (a host without root), the defaults stay.
+echo 4194304 >/proc/sys/net/core/rmem_max 2>/dev/null || true
+echo 4194304 >/proc/sys/net/core/rmem_default 2>/dev/null || true
 # Fresh each time (rigd refuses to overwrite a recording; on a host the directory may be left over).
 rm -rf "$OUT"
 mkdir -p "$OUT"

@@ -22,9 +22,9 @@
 # Each attempt is checked here as soon as the guest has printed it, while the guest waits (run-in-vm.sh
 # --stdin), and e2e.sh answers `retry` ONLY when every correctness check passed and what remains is a
 # run the emulated CPU was too slow for: rigd's run ended on an enable timeout or a timeout-type trip
-# (with the CommandWatchdog fault and EStop that follow on sim-rig's side), the kernel dropped frames
-# from rigd's full receive queue, or fewer than half of the control ticks were served. Any other
-# problem fails at once. Each attempt's verdict, and the reason for a retry, is printed.
+# (with the CommandWatchdog fault and EStop that follow on sim-rig's side), or the kernel dropped
+# frames from rigd's full receive queue. How many control ticks were served is printed, never judged:
+# a starved but correct run passes. Any other problem fails at once. Each attempt's verdict, and the reason for a retry, is printed.
 #
 # Usage: tests/vcan/e2e.sh    (env: CARGO_TARGET_DIR, where sim-rig and rigd are built; E2E_PROFILE,
 #                              which build: release (default) or debug;

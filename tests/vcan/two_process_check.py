@@ -32,8 +32,7 @@ against the ideal run on the virtual bus (`rigd run --sim`, same config and seed
 Exits 1 with every reason on any failure. With --verdict it writes them as JSON for e2e.sh's retry
 decision, split in two: "timing" holds only what a slow emulated CPU explains and is measured
 (rigd's run ended on a timeout trip, e2e_check.stall_explained; the kernel dropped frames from rigd's
-full receive queue; fewer than distortion.MIN_SERVED_TICKS of the control ticks served), everything
-else is "fatal".
+full receive queue), everything else is "fatal".
 
 Usage: two_process_check.py --vm-out VM_STDOUT --sim-mcap SIM.mcap --sim-summary SIM.json
                             --config RIG.toml --suspension SUSP.toml --dbc RIG.dbc --sim-rig SIM_RIG
@@ -504,10 +503,6 @@ def main() -> int:
     print_tick_assignment(trace, bus_log, db)
 
     facts = distortion.measure(vm, vm_summary, sim, sim_summary, db)
-    served = facts.get("served")
-    if served is not None and served < distortion.MIN_SERVED_TICKS:
-        timing.append(f"the VM run served only {100 * served:.0f} % of the excitation window's control ticks "
-                      f"(a broken control run below {100 * distortion.MIN_SERVED_TICKS:.0f} %)")
     write_verdict(args.verdict, problems, timing, **facts)
     return conclude("two_process_check", problems, timing)
 
