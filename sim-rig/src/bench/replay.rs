@@ -1,4 +1,4 @@
-//! The bench replayed offline: the same [`Bench`](super::task) as a live run, fed the frames of a
+//! The bench replayed offline: the same bench as a live run (`task::Bench`), fed the frames of a
 //! [`Trace`] at the ticks and arrival times the live bench recorded, with its output collected
 //! instead of sent. Same code path, same noise seed, same arithmetic: a replay of a live run gives
 //! its frames bit for bit, so comparing the two checks the live bench against its model whatever
