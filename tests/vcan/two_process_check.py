@@ -318,8 +318,9 @@ def check_bus_to_rigd(rec: Recording, bus_log: str, db, sim_ids: set, rx_dropped
 
 def check_sensors(rec: Recording, model_frames: list, db, rig_config: dict, problems: list) -> None:
     """rigd's /sensors against the replayed model's DAQ frames, decoded with cantools. A channel whose
-    frame rigd never received (the last sample of a run: its second frame was still on its way when
-    the run ended) must be recorded invalid and empty, and only one sample may be partial so."""
+    frame rigd never received must be recorded invalid and empty, and only the run's first sample
+    (its first frame sent before rigd's socket was bound) and last (its second still on its way when
+    the run ended) may be partial so."""
     wanted = {}
     for sensor in rig_config["sensors"]:
         value_field, valid_field = SENSOR_FIELDS[sensor["role"]]
@@ -365,16 +366,21 @@ def check_sensors(rec: Recording, model_frames: list, db, rig_config: dict, prob
                 elif valid and (s[value_field] is None or abs(s[value_field] - value) > QUANTUM_FRACTION * quantum):
                     bad.append(f"{where}: {value_field} = {s[value_field]!r}, the model gives {value!r} "
                                f"(DBC quantum {quantum:g})")
-    if len(set(partial)) > 1:
-        bad.append(f"{len(set(partial))} samples lack a frame rigd never received, at most the last may: {sorted(set(partial))[:3]}")
-    elif partial and partial[0] != f"sample counter {samples[-1]['counter']} (t = {samples[-1]['t_s']:.4f} s)":
-        bad.append(f"{partial[0]} lacks a frame rigd never received, and it is not the run's last sample")
+    # The ends of the run: the first sample's first frame may have been sent before rigd's socket
+    # was bound (seen: DaqSampleA 600 before, DaqSampleB 600 after), the last sample's second frame
+    # after rigd stopped reading.
+    ends = {f"sample counter {s['counter']} (t = {s['t_s']:.4f} s)" for s in (samples[0], samples[-1])} if samples else set()
+    inner = sorted(set(partial) - ends)
+    if inner:
+        bad.append(f"{len(inner)} samples inside the run lack a frame rigd never received (only the first and the "
+                   f"last may): {inner[:3]}")
     if bad:
         problems.append(f"rigd's /sensors: {len(bad)} differences from the model's samples: " + "; ".join(bad[:5]))
     else:
         print(f"two_process_check: rigd's /sensors: all {len(samples)} samples equal the model's replay (every "
               f"channel to {QUANTUM_FRACTION:g} of its DBC quantum, and every validity flag)"
-              + (f"; the last lacks a frame the run ended before (recorded invalid, as it must be)" if partial else ""))
+              + (f"; {len(set(partial))} at the run's ends lack a frame sent outside it (recorded invalid, as they must be)"
+                 if partial else ""))
 
 
 def check_noise(rec: Recording, summary: dict, bus_log: str, db, problems: list) -> None:
