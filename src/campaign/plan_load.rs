@@ -14,7 +14,7 @@ use rig_core::config::{
 };
 use rig_core::excitation::{BuildContext, ExcitationSpec, check_feasibility};
 use rig_core::protocol::Protocol;
-use sim_rig::model::SuspensionParams;
+use rig_core::config::SuspensionParams;
 
 use super::plan::{
     FailurePolicy, PlanFile, check_repeats, check_rest, excitation_order, set_spec_duration_s,

@@ -157,7 +157,7 @@ async fn watch(mut bus: Bus, protocol: &Protocol, args: &MonitorArgs) -> ExitCod
 
 /// The virtual bus with the emulated bench and a demo run on it.
 async fn watch_virtual(args: &MonitorArgs, rig: &Rig) -> ExitCode {
-    let suspension = match sim_rig::model::SuspensionParams::load(&args.suspension) {
+    let suspension = match rig_core::config::SuspensionParams::load(&args.suspension) {
         Ok(s) => s,
         Err(e) => {
             eprintln!("rigd monitor: {e}");

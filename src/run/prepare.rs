@@ -11,7 +11,7 @@ use rig_core::config::RigConfig;
 use rig_core::excitation::{
     ActuatorLimits, BuildContext, Excitation, ExcitationSpec, Signal, check_feasibility,
 };
-use sim_rig::model::SuspensionParams;
+use rig_core::config::SuspensionParams;
 
 use super::request::{RunFailure, RunRequest};
 use crate::acquire::ChannelMap;

@@ -74,7 +74,7 @@ pub async fn run_with_sim(
     cancel: RunCancel,
     progress: watch::Sender<RunProgress>,
 ) -> SimRun {
-    let suspension = match sim_rig::model::SuspensionParams::load(&request.suspension_path) {
+    let suspension = match rig_core::config::SuspensionParams::load(&request.suspension_path) {
         Ok(s) => s,
         Err(e) => {
             return SimRun {

@@ -10,12 +10,15 @@
 //!   add a config type).
 //! - [`RigConfig`]: the bench description; [`Rig::load`] loads it with its DBC and checks both.
 //! - [`bus_load`]: the worst-case CAN load a rig config implies.
+//! - [`suspension`]: a suspension variant's parameter file (`rig-configs/suspensions/*.toml`),
+//!   read by rigd (to describe and record the variant) and by sim-rig's model (to emulate it).
 
 mod bus_load;
 mod load;
 mod rig;
 mod rig_load;
 mod spans;
+pub mod suspension;
 
 pub use bus_load::{BusLoad, MAX_BUS_LOAD, MessageLoad, bus_load, message_rate_hz};
 pub use load::{
@@ -26,6 +29,7 @@ pub use rig::{
     SensorRole, TestProtocol, Timing, Tire,
 };
 pub use rig_load::{Rig, check_against_protocol};
+pub use suspension::SuspensionParams;
 
 /// One problem found while validating a config value.
 #[derive(Debug, Clone, PartialEq)]

@@ -3,7 +3,8 @@
 //! form's static equilibrium, the two-mass model in the paper's and the physical form, the RK4
 //! integrator, and offline runs. `docs/model.md` gives the equations and every decision.
 //!
-//! - [`params`]: the suspension file (`rig-configs/suspensions/*.toml`) and its validation.
+//! - [`params`]: the suspension file's type, defined in `rig_core::config::suspension` (rigd reads
+//!   the same file without the model), re-exported here under the model's name for it.
 //! - [`strut`]: Eqs. 7, 10, 11, 12 in SI units.
 //! - [`equilibrium`]: where the physical form rests, and whether it can.
 //! - [`quarter_car`]: Eq. 13, the state, the step-by-step API and the sensor truth.
@@ -12,13 +13,14 @@
 
 pub mod equilibrium;
 pub mod integrator;
-pub mod params;
 pub mod quarter_car;
 pub mod simulate;
 pub mod strut;
 
+pub use rig_core::config::suspension as params;
+
 pub use equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium};
-pub use params::SuspensionParams;
+pub use rig_core::config::SuspensionParams;
 pub use quarter_car::{
     ActuatorInput, Form, ModelError, QuarterCar, QuarterCarState, SensorTruth, StrutState,
 };

@@ -9,7 +9,7 @@
 use std::f64::consts::PI;
 use std::path::Path;
 
-use rig_core::config::{ConfigError, Issue, Validate, join_path};
+use super::{ConfigError, Issue, Validate, join_path};
 use serde::{Deserialize, Serialize};
 
 /// One suspension variant, as read from its TOML file.
@@ -204,13 +204,13 @@ impl SuspensionParams {
 
     /// Parses and validates a suspension file's text; `file` names it in the problems.
     pub fn from_toml_str(file: &str, text: &str) -> Result<Self, ConfigError> {
-        rig_core::config::from_toml_str(file, text)
+        super::from_toml_str(file, text)
     }
 
     /// Reads, parses and validates a suspension file; every problem is reported as
     /// `file:line:column: field: message`.
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
-        rig_core::config::load_toml(path)
+        super::load_toml(path)
     }
 }
 
