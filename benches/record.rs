@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use rig_core::sample::PerSensor;
 use rigd::record::*;
 
 const T0_NS: u64 = 1_700_000_000_000_000_000;
@@ -78,14 +79,12 @@ fn sample(n: u64) -> (u64, SensorSample) {
         SensorSample {
             counter: n,
             t_s,
-            sprung_displacement_m: Some(0.02 * x),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: Some(-1.77 * x),
-            body_accel_valid: true,
-            suspension_deflection_m: Some(0.005 * x),
-            suspension_deflection_valid: true,
-            tire_deflection_m: Some(0.001 * x),
-            tire_deflection_valid: true,
+            values: PerSensor([
+                Some(0.02 * x),
+                Some(-1.77 * x),
+                Some(0.005 * x),
+                Some(0.001 * x),
+            ]),
         },
     )
 }

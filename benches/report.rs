@@ -13,10 +13,10 @@ use std::path::{Path, PathBuf};
 use criterion::{Criterion, criterion_group, criterion_main};
 use report_common::*;
 use rigd::record::Recording;
-use rigd::report::extract::run_metrics_of;
 use rigd::report::folder::scan;
 use rigd::report::load::load_all;
 use rigd::report::{ReportOptions, analysis, content, generate_with, html, markdown};
+use rigd::series::run_metrics_of;
 
 const REPEATS: u32 = 20;
 

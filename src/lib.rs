@@ -9,4 +9,5 @@ pub mod record;
 pub mod report;
 pub mod run;
 pub mod safety;
+pub mod series;
 pub mod service;

@@ -78,14 +78,14 @@ fn every_channel_metadata_and_attachment_round_trips() {
     assert_same(&got.events, &want.events, "got.events");
     assert_same(&got.diagnostics, &want.diagnostics, "got.diagnostics");
     // A sample the DAQ flagged invalid reads back as such.
-    assert_eq!(back.sensors[7].msg.suspension_deflection_m, None);
-    assert!(!back.sensors[7].msg.suspension_deflection_valid);
+    let deflection = rig_core::config::SensorRole::SuspensionDeflection;
+    assert_eq!(back.sensors[7].msg.values[deflection], None);
 
     let end = back.recording_end.as_ref().unwrap();
     assert_eq!(end.dropped_messages, 0);
     assert_eq!(end.messages["/can/frames"], 10_002);
     assert_eq!(end.messages["/sensors"], 2500);
-    assert_eq!(back.raw_metadata["recording"]["format_version"], "1");
+    assert_eq!(back.raw_metadata["recording"]["format_version"], "2");
 }
 
 #[test]
@@ -384,4 +384,28 @@ async fn drops_of_a_full_queue_are_counted_and_recorded() {
         .collect();
     assert!(stamped.windows(2).all(|w| w[0] <= w[1]), "{stamped:?}");
     assert!(stamped.iter().all(|&d| d <= dropped));
+}
+
+#[test]
+fn a_read_of_some_topics_decodes_only_those_and_still_checks_the_summary() {
+    let dir = temp_dir("topics");
+    let path = dir.join("run-01.mcap");
+    let mut rec = RunRecorder::create(&path, &meta()).unwrap();
+    write_run(&mut rec, 1200);
+    rec.finish().unwrap();
+    let bytes = std::fs::read(&path).unwrap();
+
+    let all = Recording::from_bytes(&bytes, &path).unwrap();
+    let sensors_only =
+        Recording::from_bytes_topics(&bytes, &path, Topics::only(&[Topic::Sensors])).unwrap();
+    assert!(sensors_only.is_complete());
+    assert_eq!(sensors_only.sensors, all.sensors);
+    assert_eq!(sensors_only.metadata, all.metadata);
+    assert!(sensors_only.frames.is_empty() && sensors_only.commands.is_empty());
+    assert_eq!(
+        sensors_only.not_decoded.get(Topic::CanFrames.name()),
+        Some(&(all.frames.len() as u64))
+    );
+    assert!(!sensors_only.not_decoded.contains_key(Topic::Sensors.name()));
+    assert!(all.not_decoded.is_empty());
 }

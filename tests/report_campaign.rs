@@ -102,7 +102,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
         // they match to round-off).
         let recording = rigd::record::Recording::open(&path).unwrap();
         let (_, _, journaled) =
-            rigd::report::extract::run_metrics_of(&recording.sensors, &recording.metadata).unwrap();
+            rigd::series::run_metrics_of(&recording.sensors, &recording.metadata).unwrap();
         let wrong = run.variant == "original" && run.excitation == ROAD && run.repeat == 1;
         let body = if wrong {
             journaled.body_acceleration_rms_mps2 * 1.01

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use report_common::{PRE_ROLL_S, RUN_S, T0_NS, WINDOW_S, WINDOW_START_S, temp_dir};
 use rig_core::excitation::{Fade, Faded, RoadClass, RoadSpec, Signal, Step};
 use rig_core::metrics::{mean, rms};
+use rig_core::sample::PerSensor;
 use rigd::record::*;
 use sim_rig::model::{Form, RunSettings, SuspensionParams, Trace, simulate};
 
@@ -92,17 +93,11 @@ fn record(path: &Path, meta: &RunMetadata, trace: &Trace, seed: u64) -> Recorded
         out.accel.push(a);
         out.suspension.push(s);
         out.tire.push(w);
+        let sprung = trace.sprung_displacement_m[k] + noise.next(2e-5);
         let sample = SensorSample {
             counter: k as u64,
             t_s: k as f64 / FS_HZ,
-            sprung_displacement_m: Some(trace.sprung_displacement_m[k] + noise.next(2e-5)),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: Some(a),
-            body_accel_valid: true,
-            suspension_deflection_m: Some(s),
-            suspension_deflection_valid: true,
-            tire_deflection_m: Some(w),
-            tire_deflection_valid: true,
+            values: PerSensor([Some(sprung), Some(a), Some(s), Some(w)]),
         };
         rec.write_sensor(T0_NS + k as u64 * 1_000_000, &sample)
             .unwrap();

@@ -29,11 +29,7 @@ fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
         .filter(|s| s.msg.t_s >= start && s.msg.t_s < end)
         .count();
     assert_eq!(in_window, 10_000);
-    assert!(rec.sensors.iter().all(|s| {
-        rigd::record::SensorChannel::ALL
-            .iter()
-            .all(|c| s.msg.value(*c).is_some())
-    }));
+    assert!(rec.sensors.iter().all(|s| s.msg.is_whole()));
     assert_eq!(summary.acquisition.gap_samples, 0);
     assert_eq!(summary.acquisition.partial_samples, 0);
     assert_eq!(summary.counters.recorder_dropped, 0);
@@ -93,14 +89,13 @@ async fn a_ten_second_step_run_completes_with_every_sample() {
         .iter()
         .rfind(|s| s.msg.t_s < rec.metadata.excitation.window_s().1)
         .unwrap();
-    let x = last.msg.sprung_displacement_m.unwrap();
+    let x = last.msg.values[rig_core::config::SensorRole::SprungDisplacement].unwrap();
     assert!((x - 0.05).abs() < 0.002, "{x}");
     // The step is applied 1 s into the excitation; the report finds its response figures.
     let (start, _) = rec.metadata.excitation.window_s();
     assert_eq!(rec.metadata.excitation.step_start_s, Some(start + 1.0));
     assert_eq!(rec.metadata.excitation.pre_roll_s, 1.0);
-    let (_, _, report) =
-        rigd::report::extract::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
+    let (_, _, report) = rigd::series::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
     let step = report.step.unwrap();
     assert_eq!(preview.step, Some(step));
     eprintln!("step response: {step:?}");
@@ -123,8 +118,7 @@ async fn a_class_d_road_run_completes_with_every_sample() {
     assert!(preview.body_acceleration_rms_mps2 > 0.1, "{preview:?}");
     // The report, from the recording alone, gets the same figures as the run's preview, to the
     // last bit: the same samples through the same extraction.
-    let (_, _, report) =
-        rigd::report::extract::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
+    let (_, _, report) = rigd::series::run_metrics_of(&rec.sensors, &rec.metadata).unwrap();
     assert_eq!(report, preview);
     assert_eq!(
         rec.metadata.rig.static_tire_load_n,

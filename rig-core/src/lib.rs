@@ -4,6 +4,7 @@
 //! - [`can`]: the CAN bus, one async interface over SocketCAN and an in-process virtual bus.
 //! - [`protocol`]: the wire protocol, loaded from the DBC file; encode and decode of every message.
 //! - [`excitation`]: the actuator's displacement signals, pure functions of time.
+//! - [`sample`]: one sample of the four bench sensors, indexed by the sensor's role, and its JSON form.
 //! - [`digest`]: sha256 as hex, the one digest written into the project's files.
 //! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
 //!
@@ -15,3 +16,4 @@ pub mod digest;
 pub mod excitation;
 pub mod metrics;
 pub mod protocol;
+pub mod sample;

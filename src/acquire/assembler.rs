@@ -1,5 +1,5 @@
 //! Joins the DAQ's sample frames (one per group of channels, all with the same sample counter)
-//! into one [`Sample`] per counter, in SI units, timed on the DAQ's time base.
+//! into one [`SensorSample`] per counter, in SI units, timed on the DAQ's time base.
 //!
 //! Time base: the first sample's counter `n0` is anchored at the receive time of its first frame
 //! `t_a`; sample `n` is at `t_a + (n - n0) / f_s`. Bus jitter therefore never enters sample
@@ -11,27 +11,31 @@
 //! emitted as it is (the missing channels absent and invalid) and counted as partial. Frames of
 //! a counter older than the one being assembled are late and dropped (counted).
 
+use rig_core::config::SensorRole;
 use rig_core::protocol::DaqSample;
+use rig_core::sample::{PerSensor, SensorSample};
 
 use super::channels::ChannelMap;
 
-/// One sample of the four bench sensors, in [`rig_core::config::SensorRole::ALL`] order.
+/// A sample as acquisition delivers it: the [`SensorSample`] (what is recorded and analysed) and
+/// how its frames arrived (what the safety checks need besides).
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Sample {
-    /// The DAQ's sample counter, unwrapped.
-    pub counter: u64,
-    /// Sample time on the run time base, s: `t_a + (counter - n0) / f_s`.
-    pub t_s: f64,
+pub struct Acquired {
+    pub sample: SensorSample,
     /// Receive time of the sample's first frame on the run time base, s.
     pub rx_t_s: f64,
-    /// Values in SI units; `None` when the frame is missing or the DAQ flagged the reading invalid.
-    pub values: [Option<f64>; 4],
-    /// The DAQ's validity flag (false when the frame never came).
-    pub valid: [bool; 4],
-    /// The frame carrying the channel arrived.
-    pub received: [bool; 4],
+    /// The frame carrying the sensor arrived: a `None` value with its frame received is the DAQ
+    /// flagging the sensor invalid, one without is a lost frame.
+    pub received: PerSensor<bool>,
     /// Every frame of the sample arrived.
     pub complete: bool,
+}
+
+impl Acquired {
+    /// The DAQ sent the sensor's frame and flagged the reading invalid.
+    pub fn flagged_invalid(&self, role: SensorRole) -> bool {
+        self.received[role] && self.sample.values[role].is_none()
+    }
 }
 
 /// Counters since the assembler started.
@@ -54,9 +58,8 @@ struct Pending {
     counter: u64,
     frames_seen: u32,
     rx_t_s: f64,
-    values: [Option<f64>; 4],
-    valid: [bool; 4],
-    received: [bool; 4],
+    values: PerSensor<Option<f64>>,
+    received: PerSensor<bool>,
 }
 
 /// Builds samples out of DAQ frames.
@@ -103,7 +106,7 @@ impl Assembler {
     /// Takes one decoded DAQ frame received at `rx_t_s`; pushes onto `out` the samples it
     /// completes (the previous counter's, if this frame starts a new one, and this one's, if it
     /// is now complete).
-    pub fn push(&mut self, frame: &DaqSample, rx_t_s: f64, out: &mut Vec<Sample>) {
+    pub fn push(&mut self, frame: &DaqSample, rx_t_s: f64, out: &mut Vec<Acquired>) {
         let Some(counter) = self.unwrap(frame.sample_counter) else {
             self.stats.late_frames += 1;
             return;
@@ -129,9 +132,8 @@ impl Assembler {
             counter,
             frames_seen: 0,
             rx_t_s,
-            values: [None; 4],
-            valid: [false; 4],
-            received: [false; 4],
+            values: PerSensor::default(),
+            received: PerSensor::default(),
         });
         let bit = 1u32 << frame.frame.min(31);
         if p.frames_seen & bit != 0 {
@@ -139,7 +141,7 @@ impl Assembler {
             return;
         }
         p.frames_seen |= bit;
-        for (i, slot) in self.map.slots().iter().enumerate() {
+        for slot in self.map.slots() {
             if slot.frame != frame.frame {
                 continue;
             }
@@ -148,9 +150,8 @@ impl Assembler {
                 .iter()
                 .find(|r| r.channel == slot.daq_channel)
             {
-                p.received[i] = true;
-                p.valid[i] = r.value.is_some();
-                p.values[i] = r.value.map(|v| v * slot.to_si);
+                p.received[slot.role] = true;
+                p.values[slot.role] = r.value.map(|v| v * slot.to_si);
             }
         }
         if p.frames_seen & self.map.needed_frames() == self.map.needed_frames()
@@ -162,7 +163,7 @@ impl Assembler {
 
     /// Emits a sample still waiting for frames (at the end of the run, or when its frames are
     /// overdue).
-    pub fn flush(&mut self) -> Option<Sample> {
+    pub fn flush(&mut self) -> Option<Acquired> {
         self.take_pending()
     }
 
@@ -185,7 +186,7 @@ impl Assembler {
         Some(unwrapped)
     }
 
-    fn take_pending(&mut self) -> Option<Sample> {
+    fn take_pending(&mut self) -> Option<Acquired> {
         let p = self.pending.take()?;
         let (n0, t_a) = *self.anchor.get_or_insert((p.counter, p.rx_t_s));
         if let Some(e) = self.emitted {
@@ -201,12 +202,13 @@ impl Assembler {
         if !complete {
             self.stats.partial_samples += 1;
         }
-        Some(Sample {
-            counter: p.counter,
-            t_s: t_a + (p.counter - n0) as f64 / self.sample_rate_hz,
+        Some(Acquired {
+            sample: SensorSample {
+                counter: p.counter,
+                t_s: t_a + (p.counter - n0) as f64 / self.sample_rate_hz,
+                values: p.values,
+            },
             rx_t_s: p.rx_t_s,
-            values: p.values,
-            valid: p.valid,
             received: p.received,
             complete,
         })
@@ -252,14 +254,15 @@ mod tests {
         a.push(&frame(&rig, 0, 101, Some(1.0)), 0.2519, &mut out);
         a.push(&frame(&rig, 1, 101, Some(1.0)), 0.2519, &mut out);
         assert_eq!(out.len(), 2);
-        let s = out[0];
-        assert!(s.complete);
+        let a0 = out[0];
+        let s = a0.sample;
+        assert!(a0.complete);
         assert_eq!(s.counter, 100);
         assert_eq!(s.t_s, 0.2503);
-        assert_eq!(out[1].t_s, 0.2503 + 0.001);
+        assert_eq!(out[1].sample.t_s, 0.2503 + 0.001);
         // Displacements in mm become m; the acceleration is already m/s^2.
-        assert_eq!(s.values[0], Some(0.0125));
-        assert_eq!(s.values[1], Some(12.5));
+        assert_eq!(s.values[SensorRole::SprungDisplacement], Some(0.0125));
+        assert_eq!(s.values[SensorRole::BodyAcceleration], Some(12.5));
         assert_eq!(a.stats().gap_samples, 0);
     }
 
@@ -281,11 +284,13 @@ mod tests {
         }
         // 10 complete; 11 partial (its second frame came after 15 had started: late, dropped);
         // 12..14 missing; 15, 16 complete.
-        let counters: Vec<u64> = out.iter().map(|s| s.counter).collect();
+        let counters: Vec<u64> = out.iter().map(|s| s.sample.counter).collect();
         assert_eq!(counters, [10, 11, 15, 16]);
         assert!(!out[1].complete);
-        assert_eq!(out[1].values[2], None);
-        assert!(!out[1].received[2] && out[1].received[0]);
+        let deflection = SensorRole::SuspensionDeflection;
+        assert_eq!(out[1].sample.values[deflection], None);
+        assert!(!out[1].received[deflection] && out[1].received[SensorRole::SprungDisplacement]);
+        assert!(!out[1].flagged_invalid(deflection));
         let st = a.stats();
         assert_eq!(
             (st.gaps, st.gap_samples, st.partial_samples, st.late_frames),
@@ -302,7 +307,7 @@ mod tests {
             a.push(&frame(&rig, 0, c, Some(1.0)), 0.0, &mut out);
             a.push(&frame(&rig, 1, c, Some(1.0)), 0.0, &mut out);
         }
-        let counters: Vec<u64> = out.iter().map(|s| s.counter).collect();
+        let counters: Vec<u64> = out.iter().map(|s| s.sample.counter).collect();
         let top = u64::from(top);
         assert_eq!(counters, [top, top + 1, top + 2, top + 3]);
         assert_eq!(a.stats().gap_samples, 0);
@@ -314,12 +319,17 @@ mod tests {
         let mut out = Vec::new();
         a.push(&frame(&rig, 0, 1, None), 0.0, &mut out);
         a.push(&frame(&rig, 1, 1, Some(2.0)), 0.0, &mut out);
-        let s = out[0];
-        assert!(s.complete);
+        let a0 = out[0];
+        assert!(a0.complete);
+        let sprung = SensorRole::SprungDisplacement;
         assert_eq!(
-            (s.values[0], s.valid[0], s.received[0]),
-            (None, false, true)
+            (a0.sample.values[sprung], a0.received[sprung]),
+            (None, true)
         );
-        assert_eq!(s.values[2], Some(0.002));
+        assert!(a0.flagged_invalid(sprung));
+        assert_eq!(
+            a0.sample.values[SensorRole::SuspensionDeflection],
+            Some(0.002)
+        );
     }
 }

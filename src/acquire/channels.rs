@@ -61,7 +61,7 @@ pub struct ChannelSlot {
     pub unit: String,
 }
 
-/// The four bench sensors, indexed by [`role_index`], and the DAQ frames that carry them.
+/// The four bench sensors, indexed by `SensorRole::index`, and the DAQ frames that carry them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ChannelMap {
     slots: [ChannelSlot; 4],
@@ -69,14 +69,6 @@ pub struct ChannelMap {
     needed_frames: u32,
     /// Modulus of the DAQ's sample counter (2^bits of `SampleCounter`).
     counter_modulus: u64,
-}
-
-/// Position of a role in [`SensorRole::ALL`], the order of every per-channel array here.
-pub fn role_index(role: SensorRole) -> usize {
-    SensorRole::ALL
-        .iter()
-        .position(|r| *r == role)
-        .unwrap_or_default()
 }
 
 impl ChannelMap {
@@ -97,7 +89,7 @@ impl ChannelMap {
                 sensor: s.name.clone(),
                 unit: c.unit.clone(),
             })?;
-            slots[role_index(s.role)] = Some(ChannelSlot {
+            slots[s.role.index()] = Some(ChannelSlot {
                 name: s.name.clone(),
                 role: s.role,
                 sensor: i,
@@ -140,7 +132,7 @@ impl ChannelMap {
 
     /// The sensor with this role.
     pub fn slot(&self, role: SensorRole) -> &ChannelSlot {
-        &self.slots[role_index(role)]
+        &self.slots[role.index()]
     }
 
     /// Bit mask of the DAQ frames a complete sample needs.

@@ -4,7 +4,8 @@
 //! touches the bus.
 //!
 //! - [`channels`]: which DAQ signal carries which bench sensor, and its unit's factor to SI.
-//! - [`assembler`]: frames of one sample counter joined into one [`Sample`], the counter
+//! - [`assembler`]: frames of one sample counter joined into one `rig_core::sample::SensorSample`
+//!   (delivered as [`Acquired`], with how its frames arrived), the counter
 //!   unwrapped, gaps and partial samples counted.
 //! - [`stale`]: when each channel last had a valid value, and which are stale now.
 
@@ -12,6 +13,6 @@ pub mod assembler;
 pub mod channels;
 pub mod stale;
 
-pub use assembler::{AcquireStats, Assembler, Sample};
+pub use assembler::{AcquireStats, Acquired, Assembler};
 pub use channels::{AcquireError, ChannelMap, ChannelSlot, si_factor};
 pub use stale::StaleTracker;

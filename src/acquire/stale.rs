@@ -4,7 +4,7 @@
 
 use rig_core::config::SensorRole;
 
-use super::assembler::Sample;
+use super::assembler::Acquired;
 
 /// Last valid value of each channel, in [`SensorRole::ALL`] order.
 #[derive(Debug, Clone, Default)]
@@ -14,21 +14,17 @@ pub struct StaleTracker {
 
 impl StaleTracker {
     /// Counts the valid values of `sample`.
-    pub fn update(&mut self, sample: &Sample) {
-        for (last, (value, valid)) in self
-            .last_valid_rx_s
-            .iter_mut()
-            .zip(sample.values.iter().zip(sample.valid))
-        {
-            if valid && value.is_some_and(f64::is_finite) {
-                *last = Some(sample.rx_t_s);
+    pub fn update(&mut self, acquired: &Acquired) {
+        for role in SensorRole::ALL {
+            if acquired.sample.value(role).is_some() {
+                self.last_valid_rx_s[role.index()] = Some(acquired.rx_t_s);
             }
         }
     }
 
     /// When the channel last had a valid value, on the run time base.
     pub fn last_valid_s(&self, role: SensorRole) -> Option<f64> {
-        self.last_valid_rx_s[super::channels::role_index(role)]
+        self.last_valid_rx_s[role.index()]
     }
 
     /// The channels with no valid value in the `timeout_s` up to `now_s`, with the time since

@@ -8,13 +8,13 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
+use rig_core::config::SuspensionParams;
 use rig_core::config::Validate;
 use rig_core::config::{
     ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, path_key, read_config,
 };
 use rig_core::excitation::{BuildContext, ExcitationSpec, check_feasibility};
 use rig_core::protocol::Protocol;
-use rig_core::config::SuspensionParams;
 
 use super::plan::{
     FailurePolicy, PlanFile, check_repeats, check_rest, excitation_order, set_spec_duration_s,

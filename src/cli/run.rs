@@ -21,9 +21,9 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressStyle};
 use rig_core::can::{Bus, SocketCanOptions};
+use rig_core::config::SuspensionParams;
 use rig_core::config::{Rig, load_toml};
 use rig_core::excitation::ExcitationSpec;
-use rig_core::config::SuspensionParams;
 use tokio::sync::watch;
 
 use crate::run::sim::run_with_sim;

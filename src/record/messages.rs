@@ -241,65 +241,9 @@ impl RecordMessage for CanFrameMsg {
     const TOPIC: Topic = Topic::CanFrames;
 }
 
-/// The four bench sensors (design.md, "The bench").
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
-pub enum SensorChannel {
-    /// Sensor 1: frame to mass block, m.
-    SprungDisplacement,
-    /// Sensor 2: accelerometer on the mass block, m/s^2.
-    BodyAccel,
-    /// Sensor 3: across the cylinder (x_s - x_u), m.
-    SuspensionDeflection,
-    /// Sensor 4: across the tire spring (x_u - w), m.
-    TireDeflection,
-}
-
-impl SensorChannel {
-    pub const ALL: [SensorChannel; 4] = [
-        SensorChannel::SprungDisplacement,
-        SensorChannel::BodyAccel,
-        SensorChannel::SuspensionDeflection,
-        SensorChannel::TireDeflection,
-    ];
-}
-
-/// `/sensors`: one DAQ sample in SI units. Each value is `null` when the DAQ sent none or it is
-/// not a finite number; its `_valid` flag is the DAQ's own judgement of the sensor.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SensorSample {
-    /// The DAQ's sample counter, unwrapped (it never goes back within a run).
-    pub counter: u64,
-    /// Sample time on the DAQ time base, `t0 + counter / f_s`, on the run time base.
-    #[serde(deserialize_with = "f64_or_nan")]
-    pub t_s: f64,
-    pub sprung_displacement_m: Option<f64>,
-    pub sprung_displacement_valid: bool,
-    pub body_accel_m_s2: Option<f64>,
-    pub body_accel_valid: bool,
-    pub suspension_deflection_m: Option<f64>,
-    pub suspension_deflection_valid: bool,
-    pub tire_deflection_m: Option<f64>,
-    pub tire_deflection_valid: bool,
-}
-
-impl SensorSample {
-    /// The channel's value if the DAQ flagged it valid and it is a finite number.
-    pub fn value(&self, channel: SensorChannel) -> Option<f64> {
-        let (value, valid) = match channel {
-            SensorChannel::SprungDisplacement => {
-                (self.sprung_displacement_m, self.sprung_displacement_valid)
-            }
-            SensorChannel::BodyAccel => (self.body_accel_m_s2, self.body_accel_valid),
-            SensorChannel::SuspensionDeflection => (
-                self.suspension_deflection_m,
-                self.suspension_deflection_valid,
-            ),
-            SensorChannel::TireDeflection => (self.tire_deflection_m, self.tire_deflection_valid),
-        };
-        value.filter(|v| valid && v.is_finite())
-    }
-}
+/// `/sensors`: one DAQ sample in SI units; its type and JSON form are `rig_core::sample`'s (the
+/// one sample type from acquisition to report).
+pub use rig_core::sample::SensorSample;
 
 impl RecordMessage for SensorSample {
     const TOPIC: Topic = Topic::Sensors;
@@ -460,26 +404,7 @@ const CAN_FRAME_SCHEMA: &str = r#"{
   "additionalProperties": false
 }"#;
 
-const SENSOR_SAMPLE_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.SensorSample",
-  "description": "One DAQ sample in SI units; a value is null when missing or not finite.",
-  "type": "object",
-  "properties": {
-    "counter": {"type": "integer", "minimum": 0, "description": "DAQ sample counter, unwrapped"},
-    "t_s": {"type": ["number", "null"], "description": "sample time t0 + counter / f_s, s on the run time base"},
-    "sprung_displacement_m": {"type": ["number", "null"], "description": "sensor 1, frame to mass block, m"},
-    "sprung_displacement_valid": {"type": "boolean"},
-    "body_accel_m_s2": {"type": ["number", "null"], "description": "sensor 2, mass block acceleration, m/s^2"},
-    "body_accel_valid": {"type": "boolean"},
-    "suspension_deflection_m": {"type": ["number", "null"], "description": "sensor 3, across the cylinder, m"},
-    "suspension_deflection_valid": {"type": "boolean"},
-    "tire_deflection_m": {"type": ["number", "null"], "description": "sensor 4, across the tire spring, m"},
-    "tire_deflection_valid": {"type": "boolean"}
-  },
-  "required": ["counter", "t_s", "sprung_displacement_m", "sprung_displacement_valid", "body_accel_m_s2", "body_accel_valid", "suspension_deflection_m", "suspension_deflection_valid", "tire_deflection_m", "tire_deflection_valid"],
-  "additionalProperties": false
-}"#;
+use rig_core::sample::SENSOR_SAMPLE_SCHEMA;
 
 const ACTUATOR_COMMAND_SCHEMA: &str = r#"{
   "$schema": "http://json-schema.org/draft-07/schema#",
@@ -560,6 +485,9 @@ const DIAGNOSTICS_SCHEMA: &str = r#"{
 
 #[cfg(test)]
 mod tests {
+    use rig_core::config::SensorRole;
+    use rig_core::sample::PerSensor;
+
     use super::*;
     use serde_json::Value;
 
@@ -638,17 +566,10 @@ mod tests {
         let sample = SensorSample {
             counter: 7,
             t_s: 0.007,
-            sprung_displacement_m: Some(0.012),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: None,
-            body_accel_valid: false,
-            suspension_deflection_m: Some(-0.003),
-            suspension_deflection_valid: true,
-            tire_deflection_m: Some(0.0001),
-            tire_deflection_valid: true,
+            values: PerSensor([Some(0.012), None, Some(-0.003), Some(0.0001)]),
         };
         let v = roundtrip(&sample);
-        assert!(v["body_accel_m_s2"].is_null());
+        assert!(v["body_acceleration_mps2"].is_null());
         roundtrip(&ActuatorCommandMsg {
             t_s: 0.5,
             setpoint_m: 0.05,
@@ -699,23 +620,12 @@ mod tests {
         let sample = SensorSample {
             counter: 1,
             t_s: 0.001,
-            sprung_displacement_m: Some(f64::NAN),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: Some(f64::INFINITY),
-            body_accel_valid: true,
-            suspension_deflection_m: Some(0.0),
-            suspension_deflection_valid: false,
-            tire_deflection_m: Some(0.002),
-            tire_deflection_valid: true,
+            values: PerSensor([Some(f64::NAN), Some(f64::INFINITY), None, Some(0.002)]),
         };
         let text = serde_json::to_string(&sample).unwrap();
         let back: SensorSample = serde_json::from_str(&text).unwrap();
-        assert_eq!(back.sprung_displacement_m, None);
-        assert_eq!(back.body_accel_m_s2, None);
-        assert_eq!(back.value(SensorChannel::SprungDisplacement), None);
-        // Present but flagged invalid by the DAQ: not a usable value.
-        assert_eq!(back.value(SensorChannel::SuspensionDeflection), None);
-        assert_eq!(back.value(SensorChannel::TireDeflection), Some(0.002));
+        assert_eq!(back.values, PerSensor([None, None, None, Some(0.002)]));
+        assert_eq!(back.value(SensorRole::TireDeflection), Some(0.002));
 
         let status = ActuatorStatusMsg {
             t_s: 0.0,

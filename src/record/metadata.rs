@@ -22,7 +22,9 @@ pub const RECORDING: &str = "recording";
 pub const RECORDING_END: &str = "recording_end";
 
 /// Version of the recording layout (channels, schemas, metadata keys) written by this code.
-pub const FORMAT_VERSION: u32 = 1;
+/// 2: `/sensors` names the body acceleration `body_acceleration_mps2` / `body_acceleration_valid`
+/// (format 1: `body_accel_m_s2` / `body_accel_valid`, still read: `rig_core::sample`).
+pub const FORMAT_VERSION: u32 = 2;
 
 /// Everything about a run that is not a message.
 #[derive(Debug, Clone, PartialEq)]

@@ -28,12 +28,12 @@ pub mod writer;
 
 pub use messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
-    EventKind, EventMsg, RecordMessage, SensorChannel, SensorSample, Severity, Topic,
+    EventKind, EventMsg, RecordMessage, SensorSample, Severity, Topic,
 };
 pub use metadata::{
     ExcitationInfo, MetadataError, RecordingEnd, RigInfo, RunInfo, RunMetadata, SoftwareInfo,
     VariantInfo,
 };
-pub use reader::{ReadEnd, ReadError, Recording, Stamped};
+pub use reader::{ReadEnd, ReadError, Recording, Stamped, Topics};
 pub use task::{RecordItem, RecorderHandle, RecorderSender};
 pub use writer::{AttachmentFile, RecorderOptions, RunRecorder, WriteError, partial_path};

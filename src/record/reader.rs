@@ -1,5 +1,5 @@
-//! Reading a run recording back: metadata, attachments and every message typed back into its
-//! struct. A complete file is checked against its summary; a `.partial` or cut-off file gives
+//! Reading a run recording back: metadata, attachments and the messages of the topics asked for
+//! ([`Topics`]: all of them by default) typed back into their structs. A complete file is checked against its summary; a `.partial` or cut-off file gives
 //! every message of its complete chunks and says where and why it stopped, instead of failing.
 //!
 //! Each chunk's CRC is checked before any of its messages is taken, so a chunk cut short or
@@ -26,10 +26,37 @@ pub struct Stamped<M> {
 }
 
 /// Lets code that reads messages take them stamped (from a recording) or bare (as a run
-/// acquires them), e.g. `report::extract::series_from_samples`.
+/// acquires them), e.g. `series::samples_series`.
 impl<M> std::borrow::Borrow<M> for Stamped<M> {
     fn borrow(&self) -> &M {
         &self.msg
+    }
+}
+
+/// Which topics a read decodes. Messages on the others are counted, not decoded (a complete file is
+/// still checked against its summary): the report, which needs only `/sensors`, skips decoding the
+/// ~55 k raw frames of a run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Topics(u8);
+
+impl Topics {
+    /// Every topic.
+    pub const ALL: Topics = Topics((1 << Topic::ALL.len()) - 1);
+
+    /// Just these topics.
+    pub fn only(topics: &[Topic]) -> Self {
+        Topics(topics.iter().fold(0, |bits, t| bits | 1 << t.index()))
+    }
+
+    /// The read decodes `topic`.
+    pub fn contains(self, topic: Topic) -> bool {
+        self.0 & (1 << topic.index()) != 0
+    }
+}
+
+impl Default for Topics {
+    fn default() -> Self {
+        Topics::ALL
     }
 }
 
@@ -88,6 +115,8 @@ pub struct Recording {
     pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
     /// Message counts on topics this version does not know.
     pub other_topics: BTreeMap<String, u64>,
+    /// Message counts on topics the read was not asked to decode (their vectors stay empty).
+    pub not_decoded: BTreeMap<&'static str, u64>,
     pub end: ReadEnd,
 }
 
@@ -161,6 +190,15 @@ impl Recording {
 
     /// Reads a recording held in memory; `path` is only used in messages.
     pub fn from_bytes(bytes: &[u8], path: impl AsRef<Path>) -> Result<Self, ReadError> {
+        Self::from_bytes_topics(bytes, path, Topics::ALL)
+    }
+
+    /// Reads a recording held in memory, decoding only the messages of `topics`.
+    pub fn from_bytes_topics(
+        bytes: &[u8],
+        path: impl AsRef<Path>,
+        topics: Topics,
+    ) -> Result<Self, ReadError> {
         let path = path.as_ref().to_path_buf();
         if !bytes.starts_with(mcap::MAGIC) {
             return Err(ReadError::NotMcap {
@@ -168,7 +206,7 @@ impl Recording {
                 len: bytes.len(),
             });
         }
-        let mut scan = Scan::new(path);
+        let mut scan = Scan::new(path, topics);
         let stop_reason = scan_records(bytes, |record| scan.visit(record))?;
         scan.finish(stop_reason)
     }
@@ -211,7 +249,7 @@ struct Scan {
 }
 
 impl Scan {
-    fn new(path: PathBuf) -> Self {
+    fn new(path: PathBuf, topics: Topics) -> Self {
         Self {
             path,
             schema_encodings: HashMap::new(),
@@ -222,7 +260,10 @@ impl Scan {
             footer_seen: false,
             messages_read: 0,
             last_log_time_ns: None,
-            messages: Messages::default(),
+            messages: Messages {
+                topics,
+                ..Messages::default()
+            },
         }
     }
 
@@ -362,6 +403,7 @@ impl Scan {
             events: m.events,
             diagnostics: m.diagnostics,
             other_topics: m.other,
+            not_decoded: m.not_decoded,
             end,
         })
     }
@@ -403,6 +445,8 @@ fn scan_records(
 /// The typed messages as they are read.
 #[derive(Default)]
 struct Messages {
+    topics: Topics,
+    not_decoded: BTreeMap<&'static str, u64>,
     frames: Vec<Stamped<CanFrameMsg>>,
     sensors: Vec<Stamped<SensorSample>>,
     commands: Vec<Stamped<ActuatorCommandMsg>>,
@@ -413,8 +457,13 @@ struct Messages {
 }
 
 impl Messages {
-    /// Decodes one message; on failure, its index on the topic and why.
+    /// Decodes one message (or counts it, on a topic not asked for); on failure, its index on the
+    /// topic and why.
     fn push(&mut self, topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<(), (u64, String)> {
+        if !self.topics.contains(topic) {
+            *self.not_decoded.entry(topic.name()).or_default() += 1;
+            return Ok(());
+        }
         match topic {
             Topic::CanFrames => {
                 let index = self.frames.len() as u64;
@@ -437,6 +486,9 @@ impl Messages {
     }
 
     fn count(&self, channel: &ChannelInfo) -> u64 {
+        if let Some(topic) = channel.known.filter(|&t| !self.topics.contains(t)) {
+            return self.not_decoded.get(topic.name()).copied().unwrap_or(0);
+        }
         let n = match channel.known {
             Some(Topic::CanFrames) => self.frames.len(),
             Some(Topic::Sensors) => self.sensors.len(),

@@ -341,7 +341,7 @@ fn warn_each_or_count(warnings: &mut Vec<String>, files: &[&str], each: &str, ma
 }
 
 /// A journal figure and a recomputed one agree when they are the same number: the run engine
-/// journals what `extract::run_metrics_of` gives for the samples it recorded, and the journal's
+/// journals what `series::run_metrics_of` gives for the samples it recorded, and the journal's
 /// JSON keeps every bit, so any difference means the recording is not what the run saw.
 /// `journal` is `None` for a figure the journal does not carry (a journal of an older rigd):
 /// nothing to check.

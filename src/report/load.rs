@@ -5,10 +5,10 @@
 
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::extract::run_metrics_of;
 use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
 use super::model::{Excluded, RunId, UsedRun};
-use crate::record::Recording;
+use crate::record::{Recording, Topic, Topics};
+use crate::series::run_metrics_of;
 
 /// What became of one file under `runs/`.
 #[derive(Debug, Clone, PartialEq)]
@@ -101,7 +101,9 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         }
     };
     let sha256 = sha256_hex(&bytes);
-    let recording = match Recording::from_bytes(&bytes, &file.rel_path) {
+    // The metrics need only the samples and the metadata: the raw frames are not decoded.
+    let sensors_only = Topics::only(&[Topic::Sensors]);
+    let recording = match Recording::from_bytes_topics(&bytes, &file.rel_path, sensors_only) {
         Ok(r) => r,
         Err(e) => {
             let outcome = excluded(path_run, format!("unreadable recording: {e}"));

@@ -11,7 +11,6 @@
 //!
 //! - [`folder`]: the folder layout; the one place that lists the disk.
 //! - [`load`]: each recording to its metrics (reads files, on a few threads).
-//! - [`extract`]: a recording's samples and metadata to `RunSeries` and `RunParams`.
 //! - [`journal`], [`plan`]: what the report reads from `journal.jsonl` and `plan.toml`.
 //! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`].
 //! - [`content`]: the document (tables, notes); [`figures`]: its plots; [`markdown`], [`html`],
@@ -23,7 +22,6 @@ pub mod analysis;
 pub mod content;
 pub mod doc;
 pub mod export;
-pub mod extract;
 pub mod figures;
 pub mod folder;
 pub mod html;

@@ -24,7 +24,7 @@ use tokio::time::Instant;
 use super::request::{CancelRequest, RunCancel, RunCounters, RunProgress};
 use super::sink::Sink;
 use super::ticker::{TickSource, Ticker};
-use crate::acquire::{Assembler, ChannelMap, Sample, StaleTracker};
+use crate::acquire::{Acquired, Assembler, ChannelMap, StaleTracker};
 use crate::actuator::{ActuatorSession, Command, RunPhase, StopKind, TickStats};
 use crate::record::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
@@ -161,11 +161,11 @@ pub struct Engine<'a> {
     status_alive: AliveMonitor,
     raw: RawValues,
     latest_status: Option<(f64, ActuatorStatus)>,
-    latest_sample: Option<Sample>,
+    latest_sample: Option<Acquired>,
     heartbeats: HashMap<u8, (f64, NodeState)>,
     daq_state: Option<DaqState>,
     samples: Vec<SensorSample>,
-    sample_buf: Vec<Sample>,
+    sample_buf: Vec<Acquired>,
     pending: VecDeque<Trip>,
     trip_buf: Vec<Trip>,
     trips: Vec<Trip>,
@@ -616,32 +616,20 @@ impl<'a> Engine<'a> {
         self.trip_buf = trips;
     }
 
-    fn on_sample(&mut self, s: Sample) {
+    fn on_sample(&mut self, s: Acquired) {
         let mut trips = std::mem::take(&mut self.trip_buf);
         self.on_sample_into(s, &mut trips);
         self.pending.extend(trips.drain(..));
         self.trip_buf = trips;
     }
 
-    fn on_sample_into(&mut self, s: Sample, trips: &mut Vec<Trip>) {
+    fn on_sample_into(&mut self, s: Acquired, trips: &mut Vec<Trip>) {
         self.stale.update(&s);
         self.monitor.on_sample(&s, self.assembler.stats(), trips);
-        let record = SensorSample {
-            counter: s.counter,
-            t_s: s.t_s,
-            sprung_displacement_m: s.values[0],
-            sprung_displacement_valid: s.valid[0],
-            body_accel_m_s2: s.values[1],
-            body_accel_valid: s.valid[1],
-            suspension_deflection_m: s.values[2],
-            suspension_deflection_valid: s.valid[2],
-            tire_deflection_m: s.values[3],
-            tire_deflection_valid: s.valid[3],
-        };
         self.sink
-            .record(RecordItem::Sensor(self.log_ns(s.t_s), record));
+            .record(RecordItem::Sensor(self.log_ns(s.sample.t_s), s.sample));
         self.latest_sample = Some(s);
-        self.samples.push(record);
+        self.samples.push(s.sample);
     }
 
     /// Acts on the queued trips, in order.

@@ -8,10 +8,10 @@ use std::path::Path;
 use std::sync::Arc;
 
 use rig_core::config::RigConfig;
+use rig_core::config::SuspensionParams;
 use rig_core::excitation::{
     ActuatorLimits, BuildContext, Excitation, ExcitationSpec, Signal, check_feasibility,
 };
-use rig_core::config::SuspensionParams;
 
 use super::request::{RunFailure, RunRequest};
 use crate::acquire::ChannelMap;

@@ -2,15 +2,15 @@
 //! `above` or below `below` (thresholds in the sensor's unit, compared here in SI), and then
 //! stays latched for the rest of the run with the time, value and threshold of its first trip.
 
-use rig_core::config::{Action, Detector, RigConfig};
+use rig_core::config::{Action, Detector, RigConfig, SensorRole};
+use rig_core::sample::SensorSample;
 
 use super::trip::{Trip, TripKind, action_name};
-use crate::acquire::{ChannelMap, Sample};
+use crate::acquire::ChannelMap;
 
 #[derive(Debug, Clone)]
 struct Armed {
-    /// Index in the per-channel arrays ([`rig_core::config::SensorRole::ALL`] order).
-    channel: usize,
+    channel: SensorRole,
     sensor: String,
     unit: String,
     to_si: f64,
@@ -30,10 +30,10 @@ pub struct LimitDetectors {
 impl LimitDetectors {
     pub fn new(rig: &RigConfig, map: &ChannelMap) -> Self {
         let mut armed = Vec::new();
-        for (channel, slot) in map.slots().iter().enumerate() {
+        for slot in map.slots() {
             let sensor = &rig.sensors[slot.sensor];
             for d in &sensor.detectors {
-                armed.push(arm(channel, &sensor.name, &slot.unit, slot.to_si, d));
+                armed.push(arm(slot.role, &sensor.name, &slot.unit, slot.to_si, d));
             }
         }
         Self { armed }
@@ -41,9 +41,9 @@ impl LimitDetectors {
 
     /// The trips `sample` causes among detectors not yet latched. Absent values trip nothing
     /// (validity is the monitor's concern).
-    pub fn check(&mut self, sample: &Sample, out: &mut Vec<Trip>) {
+    pub fn check(&mut self, sample: &SensorSample, out: &mut Vec<Trip>) {
         for d in self.armed.iter_mut().filter(|d| !d.latched) {
-            let Some(v) = sample.values[d.channel].filter(|v| v.is_finite()) else {
+            let Some(v) = sample.value(d.channel) else {
                 continue;
             };
             let crossed = match (d.above_si, d.below_si) {
@@ -82,7 +82,7 @@ impl LimitDetectors {
     }
 }
 
-fn arm(channel: usize, sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Armed {
+fn arm(channel: SensorRole, sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Armed {
     Armed {
         channel,
         sensor: sensor.to_string(),
@@ -104,15 +104,11 @@ mod tests {
 
     use super::*;
 
-    fn sample(values: [f64; 4]) -> Sample {
-        Sample {
+    fn sample(values: [f64; 4]) -> SensorSample {
+        SensorSample {
             counter: 0,
             t_s: 1.5,
-            rx_t_s: 1.5,
-            values: values.map(Some),
-            valid: [true; 4],
-            received: [true; 4],
-            complete: true,
+            values: rig_core::sample::PerSensor(values.map(Some)),
         }
     }
 

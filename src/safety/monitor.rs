@@ -15,12 +15,12 @@
 use std::collections::{HashMap, HashSet, VecDeque};
 
 use rig_core::can::{BusError, ErrorFrame, ErrorSeverity};
-use rig_core::config::{Action, RigConfig};
+use rig_core::config::{Action, RigConfig, SensorRole};
 use rig_core::protocol::{ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode};
 
 use super::limits::LimitDetectors;
 use super::trip::{Trip, TripKind};
-use crate::acquire::{AcquireStats, ChannelMap, Sample, StaleTracker};
+use crate::acquire::{AcquireStats, Acquired, ChannelMap, StaleTracker};
 
 /// The monitor's thresholds, from the rig config.
 #[derive(Debug, Clone, PartialEq)]
@@ -169,16 +169,18 @@ impl SafetyMonitor {
     }
 
     /// Checks one sample; `stats` are the assembler's counters after it.
-    pub fn on_sample(&mut self, sample: &Sample, stats: AcquireStats, out: &mut Vec<Trip>) {
+    pub fn on_sample(&mut self, acquired: &Acquired, stats: AcquireStats, out: &mut Vec<Trip>) {
+        let sample = &acquired.sample;
         // Losses before arming are counted by the assembler but are not the run's.
         self.check_loss(sample.t_s, stats, out);
         if self.armed_at_s.is_none() {
             return;
         }
-        for i in 0..4 {
+        for role in SensorRole::ALL {
+            let i = role.index();
             let name = self.names[i].clone();
-            match sample.values[i] {
-                Some(v) if sample.valid[i] && v.is_finite() => {
+            match sample.values[role] {
+                Some(v) if v.is_finite() => {
                     let (lo, hi) = self.plausible_si[i];
                     if !(lo..=hi).contains(&v) {
                         if self.latch(TripKind::SensorOutOfRange, Some(&name)) {
@@ -207,7 +209,7 @@ impl SafetyMonitor {
                 }
                 // A missing frame is the loss check's business; a present, invalid reading is
                 // the DAQ saying the sensor is broken.
-                _ if !sample.received[i] => {}
+                _ if !acquired.received[role] => {}
                 value => {
                     if self.latch(TripKind::SensorInvalid, Some(&name)) {
                         let what = match value {
@@ -229,9 +231,8 @@ impl SafetyMonitor {
         }
         // Limits only on plausible values: an implausible one is a sensor fault, not motion.
         let mut plausible = *sample;
-        for (i, v) in plausible.values.iter_mut().enumerate() {
-            let (lo, hi) = self.plausible_si[i];
-            if v.is_some_and(|x| !(lo..=hi).contains(&x)) || !sample.valid[i] {
+        for (v, (lo, hi)) in plausible.values.0.iter_mut().zip(self.plausible_si) {
+            if v.is_some_and(|x| !(lo..=hi).contains(&x)) {
                 *v = None;
             }
         }
@@ -389,7 +390,7 @@ impl SafetyMonitor {
         };
         let timeout = self.settings.sensor_timeout_s;
         for (role, since) in stale.stale(now_s, armed_at, timeout) {
-            let name = self.names[crate::acquire::channels::role_index(role)].clone();
+            let name = self.names[role.index()].clone();
             if self.latch(TripKind::SensorTimeout, Some(&name)) {
                 let text = match since {
                     Some(s) => format!(
@@ -513,13 +514,14 @@ mod tests {
         m.on_heartbeat(1.0, 3);
         m.on_status(1.0, &status(ActuatorState::Disabled, 0.0), 0.0, &mut out);
         let mut stale = StaleTracker::default();
-        stale.update(&Sample {
-            counter: 0,
-            t_s: 1.0,
+        stale.update(&Acquired {
+            sample: rig_core::sample::SensorSample {
+                counter: 0,
+                t_s: 1.0,
+                values: rig_core::sample::PerSensor([Some(0.0); 4]),
+            },
             rx_t_s: 1.0,
-            values: [Some(0.0); 4],
-            valid: [true; 4],
-            received: [true; 4],
+            received: rig_core::sample::PerSensor([true; 4]),
             complete: true,
         });
         m.on_tick(1.010, &stale, &mut out);

@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use rig_core::config::RigConfig;
 use rig_core::protocol::{ActuatorState, ActuatorStatus, DaqState, DbcEnum, FaultCode, NodeState};
 
-use crate::acquire::{ChannelMap, Sample};
+use crate::acquire::{Acquired, ChannelMap};
 
 /// How far from home the actuator may be and still count as at home, mm. The position loop of a
 /// servo-hydraulic actuator holds well inside this; a bigger offset means it was left elsewhere.
@@ -25,7 +25,7 @@ pub struct PreflightView<'a> {
     pub status: Option<(f64, ActuatorStatus)>,
     pub daq_state: Option<DaqState>,
     /// The latest sample.
-    pub sample: Option<&'a Sample>,
+    pub sample: Option<&'a Acquired>,
     /// Free disk space where the recording is written, MB, or why it could not be read.
     pub free_disk_mb: Result<u64, String>,
 }
@@ -147,10 +147,10 @@ pub fn preflight(
             ),
         )),
         Some(s) => {
-            for (i, slot) in map.slots().iter().enumerate() {
+            for slot in map.slots() {
                 let sensor = &rig.sensors[slot.sensor];
                 let r = sensor.plausible_range;
-                match s.values[i].filter(|v| s.valid[i] && v.is_finite()) {
+                match s.sample.value(slot.role) {
                     None => out.push(problem(
                         "sensor",
                         format!(
@@ -194,18 +194,20 @@ pub fn preflight(
 mod tests {
     use std::path::Path;
 
-    use rig_core::config::Rig;
+    use rig_core::config::{Rig, SensorRole};
+    use rig_core::sample::{PerSensor, SensorSample};
 
     use super::*;
 
-    fn healthy_sample() -> Sample {
-        Sample {
-            counter: 10,
-            t_s: 0.35,
+    fn healthy_sample() -> Acquired {
+        Acquired {
+            sample: SensorSample {
+                counter: 10,
+                t_s: 0.35,
+                values: PerSensor([Some(0.0); 4]),
+            },
             rx_t_s: 0.35,
-            values: [Some(0.0); 4],
-            valid: [true; 4],
-            received: [true; 4],
+            received: PerSensor([true; 4]),
             complete: true,
         }
     }
@@ -245,8 +247,9 @@ mod tests {
 
         let stale = HashMap::from([(2, (0.3, op)), (3, (-0.1, op))]);
         let mut bad_sample = sample;
-        bad_sample.values[3] = Some(0.2); // 200 mm on the tire spring: implausible
-        bad_sample.valid[1] = false;
+        // 200 mm on the tire spring: implausible.
+        bad_sample.sample.values[SensorRole::TireDeflection] = Some(0.2);
+        bad_sample.sample.values[SensorRole::BodyAcceleration] = None;
         let bad = PreflightView {
             heartbeats: &stale,
             status: Some((0.35, status(ActuatorState::Fault, FaultCode::EStop, 5.0))),

@@ -5,6 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use rig_core::sample::PerSensor;
 use rigd::record::*;
 
 pub const T0_NS: u64 = 1_700_000_000_000_000_000;
@@ -108,18 +109,12 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
         SensorSample {
             counter: ms,
             t_s,
-            sprung_displacement_m: Some(0.02 * phase.sin()),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: Some(-0.02 * (2.0 * std::f64::consts::PI * 1.5).powi(2) * phase.sin()),
-            body_accel_valid: true,
-            suspension_deflection_m: if ms % 500 == 7 {
-                None
-            } else {
-                Some(0.005 * phase.cos())
-            },
-            suspension_deflection_valid: ms % 500 != 7,
-            tire_deflection_m: Some(0.001 * phase.sin()),
-            tire_deflection_valid: true,
+            values: PerSensor([
+                Some(0.02 * phase.sin()),
+                Some(-0.02 * (2.0 * std::f64::consts::PI * 1.5).powi(2) * phase.sin()),
+                (ms % 500 != 7).then(|| 0.005 * phase.cos()),
+                Some(0.001 * phase.sin()),
+            ]),
         },
     ));
     items.push(RecordItem::Command(

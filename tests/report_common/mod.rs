@@ -14,6 +14,7 @@ use std::collections::BTreeMap;
 use std::f64::consts::{PI, SQRT_2};
 use std::path::{Path, PathBuf};
 
+use rig_core::sample::PerSensor;
 use rigd::record::*;
 
 pub const T0_NS: u64 = 1_700_000_000_000_000_000;
@@ -126,16 +127,12 @@ impl SynthRun {
         SensorSample {
             counter,
             t_s: t,
-            sprung_displacement_m: Some(STATIC_SPRUNG_M + sprung),
-            sprung_displacement_valid: true,
-            body_accel_m_s2: Some(STATIC_ACCEL + sine(self.body_rms_mps2, BODY_HZ)),
-            body_accel_valid: true,
-            suspension_deflection_m: Some(
-                STATIC_SUSPENSION_M + sine(self.suspension_rms_m, SUSPENSION_HZ),
-            ),
-            suspension_deflection_valid: true,
-            tire_deflection_m: Some(STATIC_TIRE_M + sine(self.tire_load_rms_n / K_T, TIRE_HZ)),
-            tire_deflection_valid: true,
+            values: PerSensor([
+                Some(STATIC_SPRUNG_M + sprung),
+                Some(STATIC_ACCEL + sine(self.body_rms_mps2, BODY_HZ)),
+                Some(STATIC_SUSPENSION_M + sine(self.suspension_rms_m, SUSPENSION_HZ)),
+                Some(STATIC_TIRE_M + sine(self.tire_load_rms_n / K_T, TIRE_HZ)),
+            ]),
         }
     }
 }

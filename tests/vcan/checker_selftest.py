@@ -76,15 +76,15 @@ def broken_sensor(text: str) -> tuple:
 
     def change(sample):
         seen["n"] += 1
-        if seen["n"] == 400 and sample.get("body_accel_m_s2") is not None:
-            sample["body_accel_m_s2"] += 0.01
+        if seen["n"] == 400 and sample.get("body_acceleration_mps2") is not None:
+            sample["body_acceleration_mps2"] += 0.01
             seen["counter"] = sample["counter"]
         return sample
 
     mcap = rewrite_mcap(unpack(sec["run.mcap.gz.b64"]), change)
     if seen["counter"] is None:
         raise SystemExit("checker_selftest: the recording has no 400th /sensors sample with a body acceleration")
-    return replace_section(text, "run.mcap.gz.b64", pack(mcap)), rf"sample counter {seen['counter']}\b.*body_accel_m_s2"
+    return replace_section(text, "run.mcap.gz.b64", pack(mcap)), rf"sample counter {seen['counter']}\b.*body_acceleration_mps2"
 
 
 def broken_command(text: str) -> tuple:

@@ -25,7 +25,7 @@ import math
 
 # The four RMS metrics rigd prints and stores, and the /sensors field each comes from.
 RMS_METRICS = {
-    "body_acceleration_rms_mps2": "body_accel_m_s2",
+    "body_acceleration_rms_mps2": "body_acceleration_mps2",
     "suspension_deflection_rms_m": "suspension_deflection_m",
     "tire_deflection_rms_m": "tire_deflection_m",
     "tire_dynamic_load_rms_n": "tire_deflection_m",

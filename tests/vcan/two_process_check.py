@@ -59,7 +59,7 @@ METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "rec
 # rigd's /sensors fields per sensor role (src/record/messages.rs SensorSample): value, validity flag.
 SENSOR_FIELDS = {
     "sprung-displacement": ("sprung_displacement_m", "sprung_displacement_valid"),
-    "body-acceleration": ("body_accel_m_s2", "body_accel_valid"),
+    "body-acceleration": ("body_acceleration_mps2", "body_acceleration_valid"),
     "suspension-deflection": ("suspension_deflection_m", "suspension_deflection_valid"),
     "tire-deflection": ("tire_deflection_m", "tire_deflection_valid"),
 }

@@ -180,6 +180,28 @@ impl SensorRole {
         SensorRole::TireDeflection,
     ];
 
+    /// Position in [`SensorRole::ALL`], the order of every per-sensor array
+    /// ([`crate::sample::PerSensor`]).
+    pub const fn index(self) -> usize {
+        match self {
+            SensorRole::SprungDisplacement => 0,
+            SensorRole::BodyAcceleration => 1,
+            SensorRole::SuspensionDeflection => 2,
+            SensorRole::TireDeflection => 3,
+        }
+    }
+
+    /// The quantity's one name with its SI unit, as a JSON field, CSV column and series name
+    /// (`body_acceleration_mps2`).
+    pub fn key(self) -> &'static str {
+        match self {
+            SensorRole::SprungDisplacement => "sprung_displacement_m",
+            SensorRole::BodyAcceleration => "body_acceleration_mps2",
+            SensorRole::SuspensionDeflection => "suspension_deflection_m",
+            SensorRole::TireDeflection => "tire_deflection_m",
+        }
+    }
+
     /// The name used in config files.
     pub fn as_str(self) -> &'static str {
         match self {

@@ -14,13 +14,16 @@ use std::ops::Range;
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::SensorRole;
+
 use super::error::{MetricsError, Result, require_finite, require_positive, require_sample_rate};
 use super::iso2631::{WeightedVibration, weighted_vibration, wk_weighted};
 use super::series::{mean, peak_abs, rms, std_dev};
 use super::step::{StepMetrics, StepSpec, step_metrics};
 
 /// The sensor series of one run on one time base: sample `i` of every channel is at
-/// `t0_s + i / sample_rate_hz`. All channels have the same length.
+/// `t0_s + i / sample_rate_hz`. All channels have the same length; each field is named by its
+/// sensor's [`SensorRole::key`] ([`RunSeries::channel`] indexes them by role).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSeries {
     pub sample_rate_hz: f64,
@@ -170,15 +173,16 @@ fn sample_range(
 }
 
 impl RunSeries {
-    const REFERENCE: &'static str = "sprung_displacement_m";
+    const REFERENCE: SensorRole = SensorRole::SprungDisplacement;
 
-    fn channels(&self) -> [(&'static str, &[f64]); 4] {
-        [
-            ("sprung_displacement_m", &self.sprung_displacement_m),
-            ("body_acceleration_mps2", &self.body_acceleration_mps2),
-            ("suspension_deflection_m", &self.suspension_deflection_m),
-            ("tire_deflection_m", &self.tire_deflection_m),
-        ]
+    /// The series of one sensor.
+    pub fn channel(&self, role: SensorRole) -> &[f64] {
+        match role {
+            SensorRole::SprungDisplacement => &self.sprung_displacement_m,
+            SensorRole::BodyAcceleration => &self.body_acceleration_mps2,
+            SensorRole::SuspensionDeflection => &self.suspension_deflection_m,
+            SensorRole::TireDeflection => &self.tire_deflection_m,
+        }
     }
 
     /// Checks the sample rate, the time base, equal lengths and that every sample is finite.
@@ -192,12 +196,13 @@ impl RunSeries {
             });
         }
         let expected = self.sprung_displacement_m.len();
-        for (what, samples) in self.channels() {
+        for role in SensorRole::ALL {
+            let (what, samples) = (role.key(), self.channel(role));
             if samples.len() != expected {
                 return Err(MetricsError::LengthMismatch {
                     what,
                     len: samples.len(),
-                    reference: Self::REFERENCE,
+                    reference: Self::REFERENCE.key(),
                     expected,
                 });
             }

@@ -20,10 +20,10 @@ pub mod strut;
 pub use rig_core::config::suspension as params;
 
 pub use equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium};
-pub use rig_core::config::SuspensionParams;
 pub use quarter_car::{
     ActuatorInput, Form, ModelError, QuarterCar, QuarterCarState, SensorTruth, StrutState,
 };
 pub use rig_core::config::ConfigError;
+pub use rig_core::config::SuspensionParams;
 pub use simulate::{Figure, Run, RunMetrics, RunSettings, Trace, simulate};
 pub use strut::Strut;

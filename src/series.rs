@@ -1,3 +1,6 @@
+//! A run's series and metrics, from its sensor samples and its recording's metadata: the one path
+//! from samples to figures, shared by the run (its preview) and the report.
+//!
 //! From a recording to the inputs of `rig_core::metrics::run_metrics`: the four sensor channels on
 //! one uniform time base ([`RunSeries`]) and the window, static reference, tire stiffness, static
 //! load and step time ([`RunParams`]), all taken from the recording itself. The run engine's
@@ -16,7 +19,10 @@ use rig_core::metrics::{
     RunMetrics, RunParams, RunSeries, StaticReference, StepSpec, TimeWindow, run_metrics,
 };
 
-use crate::record::{Recording, RunMetadata, SensorChannel, SensorSample};
+use rig_core::config::SensorRole;
+use rig_core::sample::SensorSample;
+
+use crate::record::{Recording, RunMetadata};
 
 /// A sample's `t_s` may differ from the counter's time by this much (round-off only).
 const TIME_BASE_SLACK_S: f64 = 1e-6;
@@ -71,16 +77,6 @@ pub enum ExtractError {
         count: usize,
         first_t_s: f64,
     },
-}
-
-/// The column name of a sensor channel, as in `RunSeries`.
-fn channel_name(channel: SensorChannel) -> &'static str {
-    match channel {
-        SensorChannel::SprungDisplacement => "sprung_displacement_m",
-        SensorChannel::BodyAccel => "body_acceleration_mps2",
-        SensorChannel::SuspensionDeflection => "suspension_deflection_m",
-        SensorChannel::TireDeflection => "tire_deflection_m",
-    }
 }
 
 /// The metric parameters a recording's metadata states.
@@ -261,13 +257,13 @@ fn series_from_samples<S: Borrow<SensorSample>>(
             first_t_s: time_of(first_missing as u64),
         });
     }
-    for channel in SensorChannel::ALL {
+    for role in SensorRole::ALL {
         let invalid: Vec<usize> = (lo..hi)
-            .filter(|&i| grid[i].and_then(|s| s.value(channel)).is_none())
+            .filter(|&i| grid[i].and_then(|s| s.value(role)).is_none())
             .collect();
         if let Some(&first_invalid) = invalid.first() {
             return Err(ExtractError::Invalid {
-                channel: channel_name(channel),
+                channel: role.key(),
                 count: invalid.len(),
                 first_t_s: time_of(first_invalid as u64),
             });
@@ -275,27 +271,25 @@ fn series_from_samples<S: Borrow<SensorSample>>(
     }
 
     // Back from the pre-roll while every channel has a valid sample.
-    let complete = |i: usize| {
-        grid[i].is_some_and(|s| SensorChannel::ALL.iter().all(|&c| s.value(c).is_some()))
-    };
+    let complete = |i: usize| grid[i].is_some_and(SensorSample::is_whole);
     let mut start = lo;
     while start > 0 && complete(start - 1) {
         start -= 1;
     }
 
-    let column = |channel: SensorChannel| -> Vec<f64> {
+    let column = |role: SensorRole| -> Vec<f64> {
         grid[start..hi]
             .iter()
-            .map(|s| s.and_then(|s| s.value(channel)).unwrap_or(f64::NAN))
+            .map(|s| s.and_then(|s| s.value(role)).unwrap_or(f64::NAN))
             .collect()
     };
     Ok(RunSeries {
         sample_rate_hz: fs,
         t0_s: time_of(start as u64),
-        sprung_displacement_m: column(SensorChannel::SprungDisplacement),
-        body_acceleration_mps2: column(SensorChannel::BodyAccel),
-        suspension_deflection_m: column(SensorChannel::SuspensionDeflection),
-        tire_deflection_m: column(SensorChannel::TireDeflection),
+        sprung_displacement_m: column(SensorRole::SprungDisplacement),
+        body_acceleration_mps2: column(SensorRole::BodyAcceleration),
+        suspension_deflection_m: column(SensorRole::SuspensionDeflection),
+        tire_deflection_m: column(SensorRole::TireDeflection),
     })
 }
 
@@ -310,14 +304,7 @@ mod tests {
             msg: SensorSample {
                 counter,
                 t_s: counter as f64 / 1000.0,
-                sprung_displacement_m: value,
-                sprung_displacement_valid: true,
-                body_accel_m_s2: Some(1.0),
-                body_accel_valid: true,
-                suspension_deflection_m: Some(2.0),
-                suspension_deflection_valid: true,
-                tire_deflection_m: Some(3.0),
-                tire_deflection_valid: true,
+                values: rig_core::sample::PerSensor([value, Some(1.0), Some(2.0), Some(3.0)]),
             },
         }
     }
