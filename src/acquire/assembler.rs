@@ -38,6 +38,9 @@ impl Acquired {
     }
 }
 
+/// The samples one DAQ frame completes: none, one or two.
+pub type Emitted = std::iter::Flatten<std::array::IntoIter<Option<Acquired>, 2>>;
+
 /// Counters since the assembler started.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct AcquireStats {
@@ -103,10 +106,16 @@ impl Assembler {
         self.anchor
     }
 
-    /// Takes one decoded DAQ frame received at `rx_t_s`; pushes onto `out` the samples it
-    /// completes (the previous counter's, if this frame starts a new one, and this one's, if it
-    /// is now complete).
-    pub fn push(&mut self, frame: &DaqSample, rx_t_s: f64, out: &mut Vec<Acquired>) {
+    /// Takes one decoded DAQ frame received at `rx_t_s`; returns the samples it completes, in
+    /// order: the previous counter's, if this frame starts a new one, and this one's, if it is
+    /// now complete.
+    pub fn push(&mut self, frame: &DaqSample, rx_t_s: f64) -> Emitted {
+        let mut emitted = [None, None];
+        self.push_into(frame, rx_t_s, &mut emitted);
+        emitted.into_iter().flatten()
+    }
+
+    fn push_into(&mut self, frame: &DaqSample, rx_t_s: f64, out: &mut [Option<Acquired>; 2]) {
         let Some(counter) = self.unwrap(frame.sample_counter) else {
             self.stats.late_frames += 1;
             return;
@@ -122,9 +131,7 @@ impl Assembler {
                 return;
             }
             Some(_) => {
-                if let Some(sample) = self.take_pending() {
-                    out.push(sample);
-                }
+                out[0] = self.take_pending();
             }
             None => {}
         }
@@ -154,10 +161,8 @@ impl Assembler {
                 p.values[slot.role] = r.value.map(|v| v * slot.to_si);
             }
         }
-        if p.frames_seen & self.map.needed_frames() == self.map.needed_frames()
-            && let Some(sample) = self.take_pending()
-        {
-            out.push(sample);
+        if p.frames_seen & self.map.needed_frames() == self.map.needed_frames() {
+            out[1] = self.take_pending();
         }
     }
 
@@ -248,11 +253,11 @@ mod tests {
         let (mut a, rig) = assembler();
         let mut out = Vec::new();
         // Received late and jittery: the sample times do not care.
-        a.push(&frame(&rig, 0, 100, Some(12.5)), 0.2503, &mut out);
+        out.extend(a.push(&frame(&rig, 0, 100, Some(12.5)), 0.2503));
         assert!(out.is_empty());
-        a.push(&frame(&rig, 1, 100, Some(12.5)), 0.2504, &mut out);
-        a.push(&frame(&rig, 0, 101, Some(1.0)), 0.2519, &mut out);
-        a.push(&frame(&rig, 1, 101, Some(1.0)), 0.2519, &mut out);
+        out.extend(a.push(&frame(&rig, 1, 100, Some(12.5)), 0.2504));
+        out.extend(a.push(&frame(&rig, 0, 101, Some(1.0)), 0.2519));
+        out.extend(a.push(&frame(&rig, 1, 101, Some(1.0)), 0.2519));
         assert_eq!(out.len(), 2);
         let a0 = out[0];
         let s = a0.sample;
@@ -280,7 +285,7 @@ mod tests {
             (0, 16),
             (1, 16),
         ] {
-            a.push(&frame(&rig, f, c, Some(1.0)), 0.0, &mut out);
+            out.extend(a.push(&frame(&rig, f, c, Some(1.0)), 0.0));
         }
         // 10 complete; 11 partial (its second frame came after 15 had started: late, dropped);
         // 12..14 missing; 15, 16 complete.
@@ -304,8 +309,8 @@ mod tests {
         let mut out = Vec::new();
         let top = (1u32 << 24) - 2;
         for c in [top, top + 1, 0, 1] {
-            a.push(&frame(&rig, 0, c, Some(1.0)), 0.0, &mut out);
-            a.push(&frame(&rig, 1, c, Some(1.0)), 0.0, &mut out);
+            out.extend(a.push(&frame(&rig, 0, c, Some(1.0)), 0.0));
+            out.extend(a.push(&frame(&rig, 1, c, Some(1.0)), 0.0));
         }
         let counters: Vec<u64> = out.iter().map(|s| s.sample.counter).collect();
         let top = u64::from(top);
@@ -317,8 +322,8 @@ mod tests {
     fn an_invalid_reading_is_absent_and_flagged() {
         let (mut a, rig) = assembler();
         let mut out = Vec::new();
-        a.push(&frame(&rig, 0, 1, None), 0.0, &mut out);
-        a.push(&frame(&rig, 1, 1, Some(2.0)), 0.0, &mut out);
+        out.extend(a.push(&frame(&rig, 0, 1, None), 0.0));
+        out.extend(a.push(&frame(&rig, 1, 1, Some(2.0)), 0.0));
         let a0 = out[0];
         assert!(a0.complete);
         let sprung = SensorRole::SprungDisplacement;

@@ -13,6 +13,6 @@ pub mod assembler;
 pub mod channels;
 pub mod stale;
 
-pub use assembler::{AcquireStats, Acquired, Assembler};
+pub use assembler::{AcquireStats, Acquired, Assembler, Emitted};
 pub use channels::{AcquireError, ChannelMap, ChannelSlot, si_factor};
 pub use stale::StaleTracker;

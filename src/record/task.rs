@@ -28,6 +28,20 @@ pub enum RecordItem {
     Diagnostics(u64, DiagnosticsMsg),
 }
 
+impl RecordItem {
+    /// Writes the message on its channel.
+    pub fn write_to(&self, recorder: &mut RunRecorder) -> Result<(), WriteError> {
+        match self {
+            RecordItem::Frame(t, m) => recorder.write_frame(*t, m),
+            RecordItem::Sensor(t, m) => recorder.write_sensor(*t, m),
+            RecordItem::Command(t, m) => recorder.write_command(*t, m),
+            RecordItem::Status(t, m) => recorder.write_status(*t, m),
+            RecordItem::Event(t, m) => recorder.write_event(*t, m),
+            RecordItem::Diagnostics(t, m) => recorder.write_diagnostics(*t, m),
+        }
+    }
+}
+
 enum Command {
     Record(RecordItem),
     Flush,
@@ -154,23 +168,16 @@ fn writer_loop(
     let mut failed: Option<WriteError> = None;
     while let Some(command) = rx.blocking_recv() {
         match command {
-            Command::Record(item) => {
+            Command::Record(mut item) => {
                 if failed.is_some() {
                     dropped.fetch_add(1, Ordering::Relaxed);
                     continue;
                 }
-                let result = match item {
-                    RecordItem::Frame(t, m) => recorder.write_frame(t, &m),
-                    RecordItem::Sensor(t, m) => recorder.write_sensor(t, &m),
-                    RecordItem::Command(t, m) => recorder.write_command(t, &m),
-                    RecordItem::Status(t, m) => recorder.write_status(t, &m),
-                    RecordItem::Event(t, m) => recorder.write_event(t, &m),
-                    RecordItem::Diagnostics(t, mut m) => {
-                        m.recorder_dropped = dropped.load(Ordering::Relaxed);
-                        recorder.write_diagnostics(t, &m)
-                    }
-                };
-                if let Err(e) = result {
+                // The queue's drops are counted here, not where the message was made.
+                if let RecordItem::Diagnostics(_, m) = &mut item {
+                    m.recorder_dropped = dropped.load(Ordering::Relaxed);
+                }
+                if let Err(e) = item.write_to(&mut recorder) {
                     dropped.fetch_add(1, Ordering::Relaxed);
                     failed = Some(e);
                 }

@@ -81,15 +81,7 @@ impl Sink {
                     *dropped += 1;
                     return;
                 }
-                let result = match item {
-                    RecordItem::Frame(t, m) => recorder.write_frame(t, &m),
-                    RecordItem::Sensor(t, m) => recorder.write_sensor(t, &m),
-                    RecordItem::Command(t, m) => recorder.write_command(t, &m),
-                    RecordItem::Status(t, m) => recorder.write_status(t, &m),
-                    RecordItem::Event(t, m) => recorder.write_event(t, &m),
-                    RecordItem::Diagnostics(t, m) => recorder.write_diagnostics(t, &m),
-                };
-                if let Err(e) = result {
+                if let Err(e) = item.write_to(recorder) {
                     *dropped += 1;
                     *failed = Some(e);
                 }

@@ -31,6 +31,7 @@ pub mod spectrum;
 mod spline;
 mod step;
 mod sweep;
+mod validation;
 mod waveform;
 
 pub use fade::{Fade, Faded};
@@ -40,14 +41,15 @@ pub use feasibility::{
 };
 pub use hermite::UniformHermite;
 pub use iso8608::{Band, RoadClass};
-pub use replay::{DriveFileError, DriveSamples, Replay, ReplaySpec, parse_drive_csv};
+pub use replay::{DriveSamples, Replay, ReplaySpec, parse_drive_csv};
 pub use road::{Road, RoadMethod, RoadSpec};
 pub use road_fit::{FitError, RoadFit, fit_road};
 pub use sample::{Samples, SignalStats, sample};
 pub use sine::{Sine, SineSpec};
-pub use spec::{BuildContext, ExcitationError, ExcitationSpec};
+pub use spec::{BuildContext, ExcitationSpec};
 pub use step::{Step, StepSpec};
 pub use sweep::{Sweep, SweepLaw, SweepSpec};
+pub use validation::{DriveFileError, ExcitationError};
 pub use waveform::{Excitation, Waveform};
 
 /// A displacement signal for the actuator: deterministic, a pure function of time since the start

@@ -14,8 +14,8 @@
 //! acceleration.
 
 use super::hermite::UniformHermite;
-use super::spec::{ExcitationError, check_fade, check_finite};
 use super::spline;
+use super::validation::{DriveFileError, ExcitationError, check_fade, check_finite};
 use super::{At, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
 use serde::{Deserialize, Serialize};
@@ -92,24 +92,6 @@ impl Validate for ReplaySpec {
         check_finite(path, "offset_m", self.offset_m, issues);
         check_fade(path, self.fade_in_s, self.fade_out_s, f64::INFINITY, issues);
     }
-}
-
-/// What was wrong with a drive file.
-#[derive(Debug, thiserror::Error)]
-pub enum DriveFileError {
-    #[error("drive file {}: {source}", .path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{}:{line}: {message}", .path.display())]
-    Line {
-        path: PathBuf,
-        line: usize,
-        message: String,
-    },
-    #[error("drive file {}: {message}", .path.display())]
-    Content { path: PathBuf, message: String },
 }
 
 /// The samples of a drive file, as read.

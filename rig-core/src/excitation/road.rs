@@ -29,7 +29,7 @@
 
 use super::hermite::UniformHermite;
 use super::iso8608::{Band, RoadClass, band_power_m2};
-use super::spec::{ExcitationError, check_fade, check_positive, check_ranged};
+use super::validation::{ExcitationError, check_fade, check_positive, check_ranged};
 use super::{At, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
 use rand::{Rng, SeedableRng};

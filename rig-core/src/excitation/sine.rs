@@ -2,7 +2,7 @@
 //! It starts moving at `A 2 pi f cos(phase)`, so it needs a fade-in to start from rest (see
 //! [`super::Fade`]); the paper's section 2.1.2 excitation is 0.05 m at 3 Hz.
 
-use super::spec::{check_fade, check_finite, check_non_negative, check_positive};
+use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
 use super::{At, Signal, at};
 use crate::config::{Issue, Validate};
 use std::f64::consts::PI;

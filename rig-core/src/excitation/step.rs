@@ -10,7 +10,7 @@
 //! means; `T = 0.1 s` would already lose 3 dB at wheel hop.
 
 use super::Signal;
-use super::spec::{check_fade, check_finite, check_non_negative, check_positive};
+use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
 use crate::config::{Issue, Validate, join_path};
 use std::f64::consts::PI;
 

@@ -8,7 +8,7 @@
 //!
 //! Velocity `A phi' cos phi`, acceleration `A (phi'' cos phi - phi'^2 sin phi)`, exact.
 
-use super::spec::{check_fade, check_non_negative, check_positive};
+use super::validation::{check_fade, check_non_negative, check_positive};
 use super::{At, Signal, at};
 use crate::config::{Issue, Validate};
 use serde::{Deserialize, Serialize};
