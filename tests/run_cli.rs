@@ -170,10 +170,14 @@ fn a_real_time_run_on_the_timerfd_tick_completes() {
     assert!(rec.is_complete(), "{}", rec.end);
     // At most one command per tick of the 250 Hz schedule over the whole run (about 8 s), never
     // two for one deadline: the tick skips what it missed instead of catching up in a burst, and
-    // keeps the schedule instead of drifting. How many ticks a loaded machine served is a figure,
-    // not a correctness property: at least half is asserted only so that a loop that stopped
-    // ticking fails (the VM e2e test prints the share it served, tests/vcan/distortion.py).
+    // keeps the schedule instead of drifting. Each command records the tick it was sent on, so
+    // this is exact (the time it was sent is not: a thread preempted between the timer's wake
+    // and reading the clock puts a tick's time in the next period). How many ticks a loaded
+    // machine served is a figure, not a correctness property: at least half is asserted only so
+    // that a loop that stopped ticking fails (the VM e2e test prints the share it served,
+    // tests/vcan/distortion.py).
     let times: Vec<f64> = rec.commands.iter().map(|c| c.msg.t_s).collect();
+    let ticks: Vec<u64> = rec.commands.iter().map(|c| c.msg.tick.unwrap()).collect();
     let last = *times.last().unwrap();
     let scheduled = (last / 0.004).floor() as usize + 1;
     assert!(
@@ -181,11 +185,18 @@ fn a_real_time_run_on_the_timerfd_tick_completes() {
         "{} commands for {scheduled} ticks",
         times.len()
     );
-    let deadlines: std::collections::BTreeSet<u64> = times
-        .iter()
-        .map(|t| (t / 0.004 + 1e-9).floor() as u64)
-        .collect();
-    assert_eq!(deadlines.len(), times.len(), "two commands for one tick");
+    assert!(
+        ticks.windows(2).all(|w| w[0] < w[1]),
+        "two commands for one tick, or ticks out of order"
+    );
+    // A tick never runs before its deadline.
+    assert!(
+        ticks
+            .iter()
+            .zip(&times)
+            .all(|(&k, &t)| t >= k as f64 * 0.004 - 1e-9),
+        "a command sent before its tick's deadline"
+    );
     assert!(
         times.len() * 2 >= scheduled && scheduled > 1800,
         "{} commands for {scheduled} ticks scheduled",

@@ -262,6 +262,9 @@ pub struct ActuatorCommandMsg {
     pub mode: u8,
     /// The alive counter as sent.
     pub alive: u8,
+    /// The control tick it was sent on: its deadline is `tick` control periods after the run's
+    /// start, so `t_s` minus that is how late the tick ran. `None` only in a format-1 file.
+    pub tick: Option<u64>,
 }
 
 impl RecordMessage for ActuatorCommandMsg {
@@ -416,9 +419,10 @@ const ACTUATOR_COMMAND_SCHEMA: &str = r#"{
     "setpoint_m": {"type": ["number", "null"], "description": "position setpoint, m"},
     "enable": {"type": "boolean"},
     "mode": {"type": "integer", "minimum": 0, "maximum": 255},
-    "alive": {"type": "integer", "minimum": 0, "maximum": 255}
+    "alive": {"type": "integer", "minimum": 0, "maximum": 255},
+    "tick": {"type": "integer", "minimum": 0, "description": "control tick sent on: its deadline is tick x the control period after the run's start"}
   },
-  "required": ["t_s", "setpoint_m", "enable", "mode", "alive"],
+  "required": ["t_s", "setpoint_m", "enable", "mode", "alive", "tick"],
   "additionalProperties": false
 }"#;
 
@@ -576,6 +580,7 @@ mod tests {
             enable: true,
             mode: 1,
             alive: 15,
+            tick: Some(125),
         });
         roundtrip(&ActuatorStatusMsg {
             t_s: 0.5,

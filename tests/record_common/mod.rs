@@ -125,6 +125,7 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
             enable: true,
             mode: 1,
             alive: (ms % 16) as u8,
+            tick: Some(ms),
         },
     ));
     items.push(RecordItem::Status(

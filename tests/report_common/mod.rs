@@ -218,6 +218,7 @@ pub fn write_recording(path: &Path, run: &SynthRun, options: WriteOptions) {
                     enable: true,
                     mode: 1,
                     alive: (counter % 16) as u8,
+                    tick: Some(counter),
                 },
             )
             .unwrap();

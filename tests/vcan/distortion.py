@@ -6,7 +6,7 @@ skipped, the setpoint then holds and jumps, and the bench's response differs fro
 That is a property of the machine, not of rigd, so two_process_check.py asserts correctness only
 (every frame, every sample, against the bus and the model's replay) and prints these figures:
 
-- control-tick jitter per tick, reconstructed from /actuator/command (tick_jitter_us), beside
+- control-tick jitter per tick, from /actuator/command's recorded tick and time (tick_jitter_us), beside
   rigd's own /diagnostics and summary figures;
 - stalls: the longest gap between two control commands, in the whole run and in the excitation
   window, and the share of the window's control ticks that were served;
@@ -38,27 +38,10 @@ def percentile(sorted_values: list, q: float) -> float:
     return sorted_values[rank - 1]
 
 
-def tick_jitter_us(command_t_s: list, period_s: float) -> list:
-    """Per-tick lateness of rigd's control ticks, us, from the times of the commands they sent.
-
-    rigd sends one ActuatorCmd per control tick and records it with the tick's actual time. Deadlines
-    sit on multiples of the period from the run's start; which multiple a tick was due at follows
-    rigd's real-time ticker (src/run/ticker.rs, a timerfd with tokio's Skip rule): the kernel counts
-    the deadlines passed by the time rigd reads the timer, a little before t; the tick served is the
-    first of them and the next one due is the first deadline after the read.
-    """
-    out, deadline = [], None
-    for i, t in enumerate(command_t_s):
-        if deadline is None or deadline > t + 1e-9:
-            deadline = math.floor(t / period_s + 1e-9) * period_s
-        out.append((t - deadline) * 1e6)
-        due = deadline + (math.floor((t - deadline) / period_s + 1e-9) + 1) * period_s
-        nxt = command_t_s[i + 1] if i + 1 < len(command_t_s) else math.inf
-        if nxt < due - 1e-9 and due - period_s > deadline + 1e-9:
-            # The read came just before a deadline that t is past: that deadline is the next one.
-            due -= period_s
-        deadline = due
-    return out
+def tick_jitter_us(commands: list, period_s: float) -> list:
+    """Per-tick lateness of rigd's control ticks, us: each /actuator/command records the time it was
+    sent (t_s) and the tick it was sent on, whose deadline is tick x period after the run's start."""
+    return [(c["t_s"] - c["tick"] * period_s) * 1e6 for c in commands]
 
 
 def window_metrics(samples: list, window: tuple, pre_roll_s: float, rate_hz: float, k_t: float) -> dict:
@@ -136,17 +119,18 @@ def measure(vm, vm_summary: dict, sim, sim_summary: dict, db) -> dict:
     meta = vm.metadata
     period_s = 1.0 / float(meta["rig"]["control_rate_hz"])
     window = tuple(vm_summary["excitation_window_s"])
-    commands = [c["t_s"] for c in vm.topic("/actuator/command")]
+    command_msgs = vm.topic("/actuator/command")
+    commands = [c["t_s"] for c in command_msgs]
     facts = {}
     if not commands:
         print("distortion: no /actuator/command messages: nothing to measure")
         return facts
 
-    jitter = sorted(tick_jitter_us(commands, period_s))
+    jitter = sorted(tick_jitter_us(command_msgs, period_s))
     c = vm_summary["counters"]
     diags = vm.topic("/diagnostics")
     print(f"distortion: control-tick jitter over vcan0 ({len(jitter)} ticks with a command, "
-          f"{1 / period_s:.0f} Hz), reconstructed: p50 {percentile(jitter, 0.5):.0f} us, "
+          f"{1 / period_s:.0f} Hz), from the recorded ticks: p50 {percentile(jitter, 0.5):.0f} us, "
           f"p99 {percentile(jitter, 0.99):.0f} us, max {jitter[-1]:.0f} us; rigd's own: max "
           f"{c['max_tick_jitter_us']:.0f} us, largest 1 s window p99 "
           f"{max((d['tick_jitter_p99_us'] for d in diags), default=float('nan')):.0f} us, "

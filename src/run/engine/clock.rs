@@ -42,6 +42,12 @@ impl RunClock {
         self.secs(Instant::now())
     }
 
+    /// The index of the control tick whose deadline is `deadline_s` (deadlines are whole periods
+    /// after `t0`).
+    pub(super) fn tick_of(&self, deadline_s: f64) -> u64 {
+        (deadline_s / self.period.as_secs_f64()).round() as u64
+    }
+
     /// The MCAP `log_time` of run time `t_s`, ns since the Unix epoch.
     pub(super) fn log_ns(&self, t_s: f64) -> u64 {
         self.origin_ns

@@ -268,7 +268,8 @@ impl<'a> Engine<'a> {
 
     async fn on_tick(&mut self, scheduled: Instant) {
         let t = self.clock.now_s();
-        self.cadence.ticks.record(self.clock.secs(scheduled), t);
+        let deadline_s = self.clock.secs(scheduled);
+        self.cadence.ticks.record(deadline_s, t);
         if self.session.preflight_due(t) {
             self.run_preflight(t).await;
         }
@@ -279,7 +280,8 @@ impl<'a> Engine<'a> {
 
         let status = self.bench.latest_status.as_ref().map(|(ts, s)| (*ts, s));
         if let Some(cmd) = self.session.tick(t, status) {
-            self.send_command(t, cmd).await;
+            let tick = self.clock.tick_of(deadline_s);
+            self.send_command(t, tick, cmd).await;
             self.monitor.on_setpoint(t, cmd.setpoint_mm / 1000.0);
         }
         self.monitor.check_following(self.session.following());

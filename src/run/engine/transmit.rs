@@ -16,7 +16,8 @@ use crate::safety::{Trip, TripKind};
 const SEND_TIMEOUT_PERIODS: u32 = 5;
 
 impl Engine<'_> {
-    pub(super) async fn send_command(&mut self, t: f64, cmd: Command) {
+    /// Sends the command of control tick `tick`, run at `t`.
+    pub(super) async fn send_command(&mut self, t: f64, tick: u64, cmd: Command) {
         let msg = ActuatorCmd {
             position_setpoint_mm: cmd.setpoint_mm,
             enable: cmd.enable,
@@ -34,6 +35,7 @@ impl Engine<'_> {
                         // The DBC's raw value, as on the wire; it fits the signal's bits.
                         mode: self.protocol.mode_raw(cmd.mode) as u8,
                         alive: msg.alive_counter,
+                        tick: Some(tick),
                     };
                     let at = self.clock.log_ns(t);
                     self.sink.record(RecordItem::Command(at, record));
