@@ -18,7 +18,8 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use hyper::{Method, StatusCode};
-use rigd::service::api::{ApiEvent, Interrupted, MAX_BODY_BYTES, event_kind};
+use rigd::campaign::{CampaignStatus, Phase, RunState, StopRequest};
+use rigd::service::api::{ApiEvent, CampaignOutcome, Interrupted, MAX_BODY_BYTES, ReportOutcome};
 use rigd::service::client::Client;
 use rigd::service::server::{Listen, serve_until};
 use rigd::service::{Backend, CampaignHandle, Daemon, EventSink, StartError};
@@ -44,8 +45,8 @@ struct Scripted {
     id: String,
     dir: PathBuf,
     requests: watch::Sender<Requests>,
-    status: watch::Receiver<serde_json::Value>,
-    outcome: watch::Receiver<Option<serde_json::Value>>,
+    status: watch::Receiver<CampaignStatus>,
+    outcome: watch::Receiver<Option<CampaignOutcome>>,
 }
 
 impl CampaignHandle for Scripted {
@@ -55,12 +56,14 @@ impl CampaignHandle for Scripted {
     fn dir(&self) -> PathBuf {
         self.dir.clone()
     }
-    fn status(&self) -> serde_json::Value {
+    fn status(&self) -> CampaignStatus {
         self.status.borrow().clone()
     }
     fn confirm(&self, variant: Option<&str>) -> Result<String, String> {
-        let phase = self.status.borrow()["phase"]["phase"].clone();
-        if phase != "awaiting_confirmation" {
+        if !matches!(
+            self.status.borrow().phase,
+            Phase::AwaitingConfirmation { .. }
+        ) {
             return Err("not waiting for a confirmation".into());
         }
         match variant {
@@ -80,7 +83,7 @@ impl CampaignHandle for Scripted {
     fn abort(&self) {
         self.requests.send_modify(|r| r.abort = true);
     }
-    fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>> {
+    fn outcome(&self) -> watch::Receiver<Option<CampaignOutcome>> {
         self.outcome.clone()
     }
 }
@@ -91,12 +94,104 @@ struct ScriptedBackend {
     run_end: Arc<Notify>,
 }
 
-/// A status snapshot as the runner's `CampaignStatus` serializes it (the clients read it back).
-fn status(id: &str, completed: u32, phase: serde_json::Value) -> serde_json::Value {
-    serde_json::json!({
-        "campaign": id, "total_runs": 3, "completed": completed, "skipped": 0, "phase": phase,
-        "eta_s": 30.0, "pause_requested": false, "stop_requested": "none",
-    })
+/// A status snapshot of the scripted campaign (the clients read it back).
+fn status(id: &str, completed: u32, phase: Phase) -> CampaignStatus {
+    CampaignStatus {
+        campaign: id.to_string(),
+        total_runs: 3,
+        completed,
+        skipped: 0,
+        phase,
+        eta_s: 30.0,
+        pause_requested: false,
+        stop_requested: StopRequest::None,
+    }
+}
+
+/// Why the scripted campaign stopped before its end.
+enum Halt {
+    /// The operator aborted it.
+    Aborted,
+    /// The daemon dropped its handle.
+    Gone,
+}
+
+/// Waits until the operator's requests satisfy `wanted`, or the operator aborts.
+async fn operator(
+    req: &mut watch::Receiver<Requests>,
+    wanted: fn(&Requests) -> bool,
+) -> Result<(), Halt> {
+    // The handle holds the sender as long as the daemon holds the campaign.
+    match req.wait_for(|r| wanted(r) || r.abort).await {
+        Ok(r) if r.abort => Err(Halt::Aborted),
+        Ok(_) => Ok(()),
+        Err(_) => Err(Halt::Gone),
+    }
+}
+
+/// The scripted campaign's steps, publishing its status and journal lines as it goes.
+async fn script(
+    id: String,
+    mut req: watch::Receiver<Requests>,
+    status_tx: watch::Sender<CampaignStatus>,
+    events: EventSink,
+    run_end: Arc<Notify>,
+) -> Result<(), Halt> {
+    let publish = |s: CampaignStatus| {
+        status_tx.send_replace(s.clone());
+        let _ = events.send(ApiEvent::Status(Box::new(s)));
+    };
+    let journal = |event: &str| {
+        let _ = events.send(ApiEvent::Journal(
+            serde_json::json!({"t": "now", "event": event}),
+        ));
+    };
+    publish(status(
+        &id,
+        0,
+        Phase::AwaitingConfirmation {
+            variant: "v1".into(),
+            suspension: "v1.toml".into(),
+        },
+    ));
+    operator(&mut req, |r| r.confirmed).await?;
+    journal("variant_confirmed");
+    for n in 0..3 {
+        if req.borrow().pause {
+            publish(status(&id, n, Phase::Paused));
+            operator(&mut req, |r| !r.pause).await?;
+        }
+        publish(status(
+            &id,
+            n,
+            Phase::Running {
+                run: format!("run-{n}"),
+                attempt: 1,
+                index: n,
+                state: RunState {
+                    step: "excitation".into(),
+                    t_s: 1.0,
+                    total_s: 2.0,
+                },
+            },
+        ));
+        journal("run_started");
+        tokio::select! {
+            () = run_end.notified() => journal("run_done"),
+            _ = req.wait_for(|r| r.abort) => {
+                journal("run_failed");
+                return Err(Halt::Aborted);
+            }
+        }
+    }
+    publish(status(
+        &id,
+        3,
+        Phase::Finished {
+            outcome: "completed".into(),
+        },
+    ));
+    Ok(())
 }
 
 impl Backend for ScriptedBackend {
@@ -119,82 +214,23 @@ impl Backend for ScriptedBackend {
             .and_then(|n| n.as_str())
             .ok_or_else(|| StartError::Invalid("posted plan: campaign.name: missing".into()))?
             .to_string();
-        let (requests, mut req) = watch::channel(Requests::default());
-        let (status_tx, status_rx) =
-            watch::channel(status(&id, 0, serde_json::json!({"phase": "starting"})));
+        let (requests, req) = watch::channel(Requests::default());
+        let (status_tx, status_rx) = watch::channel(status(&id, 0, Phase::Starting));
         let (outcome_tx, outcome_rx) = watch::channel(None);
         let (run_end, cid) = (self.run_end.clone(), id.clone());
         tokio::spawn(async move {
-            let publish = |s: serde_json::Value| {
-                status_tx.send_replace(s.clone());
-                let _ = events.send(ApiEvent {
-                    kind: event_kind::STATUS,
-                    data: s,
-                });
+            let outcome = match script(cid, req, status_tx, events, run_end).await {
+                Ok(()) => CampaignOutcome::Completed {
+                    completed: 3,
+                    skipped: 0,
+                    report: ReportOutcome::Failed {
+                        error: "the scripted backend writes no report".into(),
+                    },
+                },
+                Err(Halt::Aborted) => CampaignOutcome::StoppedByOperator { immediate: true },
+                Err(Halt::Gone) => return,
             };
-            let journal = |event: &str| {
-                let _ = events.send(ApiEvent {
-                    kind: event_kind::JOURNAL,
-                    data: serde_json::json!({"t": "now", "event": event}),
-                });
-            };
-            let finish = |outcome: &str| {
-                outcome_tx.send_replace(Some(serde_json::json!(outcome)));
-            };
-            publish(status(
-                &cid,
-                0,
-                serde_json::json!({"phase": "awaiting_confirmation", "variant": "v1", "suspension": "v1.toml"}),
-            ));
-            // The handle holds the sender as long as the daemon holds the campaign.
-            let Ok(asked) = req
-                .wait_for(|r| r.confirmed || r.abort)
-                .await
-                .map(|r| r.clone())
-            else {
-                return;
-            };
-            if asked.abort {
-                return finish("stopped_by_operator");
-            }
-            journal("variant_confirmed");
-            for n in 0..3 {
-                if req.borrow().pause {
-                    publish(status(&cid, n, serde_json::json!({"phase": "paused"})));
-                    let Ok(asked) = req
-                        .wait_for(|r| !r.pause || r.abort)
-                        .await
-                        .map(|r| r.clone())
-                    else {
-                        return;
-                    };
-                    if asked.abort {
-                        return finish("stopped_by_operator");
-                    }
-                }
-                publish(status(
-                    &cid,
-                    n,
-                    serde_json::json!({
-                        "phase": "running", "run": format!("run-{n}"), "attempt": 1, "index": n,
-                        "state": {"step": "excitation", "t_s": 1.0, "total_s": 2.0},
-                    }),
-                ));
-                journal("run_started");
-                tokio::select! {
-                    () = run_end.notified() => journal("run_done"),
-                    _ = req.wait_for(|r| r.abort) => {
-                        journal("run_failed");
-                        return finish("stopped_by_operator");
-                    }
-                }
-            }
-            publish(status(
-                &cid,
-                3,
-                serde_json::json!({"phase": "finished", "outcome": "completed"}),
-            ));
-            finish("completed");
+            outcome_tx.send_replace(Some(outcome));
         });
         Ok(Box::new(Scripted {
             dir: self.root.join(&id),
@@ -697,7 +733,10 @@ async fn the_cli_client_drives_a_campaign() {
         s["campaign"]["active"] == false
     })
     .await;
-    assert_eq!(ended["campaign"]["outcome"], "stopped_by_operator");
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"],
+        "stopped_by_operator"
+    );
     let out = rigd(&d.socket, &["status", "--json"]).await;
     let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(s["campaign"]["id"], "c1");
@@ -713,7 +752,7 @@ async fn the_cli_client_drives_a_campaign() {
         "variant_confirmed",
         "run_started",
         "run_failed",
-        "campaign ended: \"stopped_by_operator\"",
+        "campaign ended: {\"result\":\"stopped_by_operator\"",
     ] {
         assert!(w.contains(expected), "watch output lacks {expected}:\n{w}");
     }

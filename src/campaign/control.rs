@@ -63,6 +63,20 @@ pub enum Phase {
     },
 }
 
+impl Phase {
+    /// The phase's name, as its `phase` tag in JSON: `starting`, `awaiting_confirmation`, ...
+    pub fn name(&self) -> &'static str {
+        match self {
+            Phase::Starting => "starting",
+            Phase::AwaitingConfirmation { .. } => "awaiting_confirmation",
+            Phase::Resting { .. } => "resting",
+            Phase::Running { .. } => "running",
+            Phase::Paused => "paused",
+            Phase::Finished { .. } => "finished",
+        }
+    }
+}
+
 /// A request to stop.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -230,6 +244,34 @@ impl CampaignControl {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_phase_is_named_as_its_json_tag() {
+        let phases = [
+            Phase::Starting,
+            Phase::AwaitingConfirmation {
+                variant: "v".into(),
+                suspension: "s".into(),
+            },
+            Phase::Resting {
+                remaining_s: 1.0,
+                rest_s: 2.0,
+            },
+            Phase::Running {
+                run: "r".into(),
+                attempt: 1,
+                index: 0,
+                state: Default::default(),
+            },
+            Phase::Paused,
+            Phase::Finished {
+                outcome: "done".into(),
+            },
+        ];
+        for phase in phases {
+            assert_eq!(serde_json::to_value(&phase).unwrap()["phase"], phase.name());
+        }
+    }
 
     #[test]
     fn confirm_only_what_is_awaited() {

@@ -35,8 +35,9 @@ pub struct RunSuccess {
     pub summary: serde_json::Value,
 }
 
-/// Why a run did not complete.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Why a run did not complete (`bad_input`, `runtime`, `stopped` in the daemon's outcome).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FailureKind {
     /// A trip, a fault, a bus error: the bench may do better next time.
     Runtime,

@@ -10,10 +10,12 @@ use std::process::ExitCode;
 use hyper::Method;
 
 use crate::campaign::utc::rfc3339_ns;
-use crate::campaign::{CampaignStatus, Entry, Phase};
+use crate::campaign::{Entry, Phase};
 use crate::cli::describe::{duration_text, journal_line, phase_text, status_text};
-use crate::service::api::{Accepted, Started, Status, event_kind};
-use crate::service::client::{Client, ClientError, socket_path};
+use crate::service::api::{
+    ApiEvent, CampaignOutcome, ConfirmRequest, ResumeAnswer, StartRequest, Status,
+};
+use crate::service::client::{Client, ClientError, Received, socket_path};
 
 #[derive(Debug, Clone, clap::Args)]
 pub struct SocketArg {
@@ -130,14 +132,11 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
             // Named absolutely: the daemon resolves the plan's relative paths against its folder
             // when it can read it there (docs/api.md).
             let source = crate::campaign::plan_load::absolute(&plan);
-            let body = serde_json::json!({ "plan": text, "source": source.display().to_string() });
-            let started: Started = client
-                .request(
-                    Method::POST,
-                    "/campaigns",
-                    Some("application/json"),
-                    body.to_string().into_bytes(),
-                )
+            let started = client
+                .start(&StartRequest {
+                    plan: text,
+                    source: Some(source.display().to_string()),
+                })
                 .await?;
             w(
                 out,
@@ -148,7 +147,8 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                 ),
             );
         }
-        ClientCommand::Status { json, .. } => {
+        ClientCommand::Status { json: true, .. } => {
+            // The daemon's own text, as it sent it.
             let (status, bytes) = client
                 .request_raw(Method::GET, "/status", None, Vec::new())
                 .await?;
@@ -158,72 +158,30 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                     message: String::from_utf8_lossy(&bytes).into_owned(),
                 });
             }
-            if json {
-                w(out, String::from_utf8_lossy(&bytes).into_owned());
-            } else {
-                let s: Status = serde_json::from_slice(&bytes)
-                    .map_err(|e| ClientError::BadAnswer(e.to_string()))?;
-                w(out, render_status(&s));
-            }
+            w(out, String::from_utf8_lossy(&bytes).into_owned());
         }
+        ClientCommand::Status { json: false, .. } => w(out, render_status(&client.status().await?)),
         ClientCommand::Watch { follow, .. } => watch(&client, follow, out).await?,
         ClientCommand::Confirm { variant, .. } => {
-            let body = serde_json::json!({ "variant": variant });
-            let a: Accepted = client
-                .request(
-                    Method::POST,
-                    "/campaigns/current/confirm",
-                    Some("application/json"),
-                    body.to_string().into_bytes(),
-                )
-                .await?;
-            w(out, a.message);
+            w(
+                out,
+                client.confirm(&ConfirmRequest { variant }).await?.message,
+            );
         }
-        ClientCommand::Pause { .. } => {
-            let a: Accepted = client
-                .request(Method::POST, "/campaigns/current/pause", None, Vec::new())
-                .await?;
-            w(out, a.message);
-        }
-        ClientCommand::Abort { .. } => {
-            let a: Accepted = client
-                .request(Method::POST, "/campaigns/current/abort", None, Vec::new())
-                .await?;
-            w(out, a.message);
-        }
-        ClientCommand::Abandon { .. } => {
-            let a: Accepted = client
-                .request(
-                    Method::POST,
-                    "/campaigns/interrupted/abandon",
-                    None,
-                    Vec::new(),
-                )
-                .await?;
-            w(out, a.message);
-        }
-        ClientCommand::Resume { .. } => {
-            let v: serde_json::Value = client
-                .request(Method::POST, "/campaigns/current/resume", None, Vec::new())
-                .await?;
-            match serde_json::from_value::<Started>(v.clone()) {
-                Ok(s) => w(
-                    out,
-                    format!(
-                        "campaign {} resumed from its journal in {}",
-                        s.id,
-                        s.dir.display()
-                    ),
+        ClientCommand::Pause { .. } => w(out, client.pause().await?.message),
+        ClientCommand::Abort { .. } => w(out, client.abort().await?.message),
+        ClientCommand::Abandon { .. } => w(out, client.abandon().await?.message),
+        ClientCommand::Resume { .. } => match client.resume().await? {
+            ResumeAnswer::Resumed(s) => w(
+                out,
+                format!(
+                    "campaign {} resumed from its journal in {}",
+                    s.id,
+                    s.dir.display()
                 ),
-                Err(_) => w(
-                    out,
-                    v.get("message")
-                        .and_then(|m| m.as_str())
-                        .unwrap_or("resumed")
-                        .to_string(),
-                ),
-            }
-        }
+            ),
+            ResumeAnswer::Unpaused(a) => w(out, a.message),
+        },
     }
     Ok(())
 }
@@ -239,31 +197,24 @@ pub fn render_status(s: &Status) -> String {
     )];
     match &s.campaign {
         Some(c) => {
-            let st = &c.status;
-            let done = st.get("completed").and_then(|v| v.as_u64()).unwrap_or(0);
-            let total = st.get("total_runs").and_then(|v| v.as_u64()).unwrap_or(0);
+            let status = &c.status;
             let state = if c.active { "active" } else { "ended" };
             lines.push(format!(
-                "campaign {} ({state}): {done}/{total} runs done",
-                c.id
+                "campaign {} ({state}): {}/{} runs done",
+                c.id, status.completed, status.total_runs
             ));
-            match serde_json::from_value::<CampaignStatus>(st.clone()) {
-                Ok(status) => {
-                    lines.push(format!("  phase: {}", phase_text(&status.phase)));
-                    if matches!(status.phase, Phase::AwaitingConfirmation { .. }) {
-                        lines.push("  confirm with `rigd confirm` once it is fitted".to_string());
-                    }
-                    if c.active {
-                        lines.push(format!(
-                            "  time left: about {}",
-                            duration_text(status.eta_s)
-                        ));
-                    }
-                }
-                Err(_) => lines.push(format!("  status: {st}")),
+            lines.push(format!("  phase: {}", phase_text(&status.phase)));
+            if matches!(status.phase, Phase::AwaitingConfirmation { .. }) {
+                lines.push("  confirm with `rigd confirm` once it is fitted".to_string());
+            }
+            if c.active {
+                lines.push(format!(
+                    "  time left: about {}",
+                    duration_text(status.eta_s)
+                ));
             }
             if let Some(o) = &c.outcome {
-                lines.push(format!("  outcome: {o}"));
+                lines.push(format!("  outcome: {}", outcome_json(o)));
             }
         }
         None => lines.push("no campaign started by this daemon".to_string()),
@@ -283,6 +234,11 @@ pub fn render_status(s: &Status) -> String {
         ));
     }
     lines.join("\n")
+}
+
+/// The outcome as the API's JSON (`{"result": "completed", ...}`), on one line.
+fn outcome_json(outcome: &CampaignOutcome) -> String {
+    serde_json::to_string(outcome).unwrap_or_default()
 }
 
 /// `rigd watch`: a progress bar from status events, one line per journal event. Its first line
@@ -307,17 +263,18 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
         }
     };
     client
-        .events(|kind, data| {
-            let value: serde_json::Value = serde_json::from_str(data).unwrap_or_default();
-            match kind {
-                "daemon_status" => {
-                    let campaign = value
-                        .get("campaign")
-                        .filter(|c| c.get("active").and_then(|a| a.as_bool()).unwrap_or(false));
-                    let id = campaign
-                        .and_then(|c| c.get("id"))
-                        .and_then(|i| i.as_str())
-                        .unwrap_or("?");
+        .events(|received| {
+            let event = match received {
+                Received::Event(event) => event,
+                Received::Unreadable { kind, data, error } => {
+                    emit(format!("(unreadable {kind} event: {error}: {data})"));
+                    return true;
+                }
+            };
+            match event {
+                ApiEvent::DaemonStatus(status) => {
+                    let campaign = status.campaign.as_ref().filter(|c| c.active);
+                    let id = campaign.map_or("?", |c| c.id.as_str());
                     match (campaign, follow) {
                         (None, false) => {
                             emit("no campaign is running".to_string());
@@ -333,40 +290,38 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
                         }
                     }
                 }
-                event_kind::STATUS => match serde_json::from_value::<CampaignStatus>(value) {
-                    Ok(status) => {
-                        bar.set_length(u64::from(status.total_runs));
-                        bar.set_position(u64::from(status.completed + status.skipped));
-                        bar.set_message(status_text(&status));
-                    }
-                    Err(e) => emit(format!("(unreadable status event: {e}: {data})")),
-                },
-                event_kind::JOURNAL => match serde_json::from_value::<Entry>(value) {
+                ApiEvent::Status(status) => {
+                    bar.set_length(u64::from(status.total_runs));
+                    bar.set_position(u64::from(status.completed + status.skipped));
+                    bar.set_message(status_text(&status));
+                }
+                ApiEvent::Journal(line) => match serde_json::from_value::<Entry>(line.clone()) {
                     Ok(entry) => {
                         if let Some(line) = journal_line(&entry.event) {
                             emit(format!("{} {line}", rfc3339_ns(entry.t_unix_ns)));
                         }
                     }
                     // A journal event this client does not know (a newer daemon): as it came.
-                    Err(_) => emit(format!("journal: {data}")),
+                    Err(_) => emit(format!("journal: {line}")),
                 },
-                event_kind::CAMPAIGN_STARTED => {
-                    emit(format!("campaign started: {data}"));
+                ApiEvent::CampaignStarted(started) => {
+                    let started = serde_json::to_string(&started).unwrap_or_default();
+                    emit(format!("campaign started: {started}"));
                 }
-                event_kind::CAMPAIGN_ENDED => {
+                ApiEvent::CampaignEnded(ended_event) => {
                     emit(format!(
                         "campaign ended: {}",
-                        value
-                            .get("outcome")
-                            .map(|o| o.to_string())
-                            .unwrap_or_default()
+                        ended_event
+                            .outcome
+                            .as_ref()
+                            .map_or_else(|| "null".to_string(), outcome_json)
                     ));
                     if !follow {
                         ended = true;
                         return false;
                     }
                 }
-                _ => {}
+                ApiEvent::Lagged(_) => {}
             }
             true
         })

@@ -1,6 +1,10 @@
-//! The control API's wire types: request bodies (strict: unknown fields are refused), responses,
-//! the server-sent events, and [`ApiError`], the one error type every handler returns, which
-//! renders as `{"error": "..."}` with its HTTP status. Documented in `docs/api.md`.
+//! The control API's wire types, shared by the server ([`super::routes`], [`super::daemon`]) and
+//! the client ([`super::client`], `rigd start|status|watch|...`): request bodies (strict: unknown
+//! fields are refused), responses, the campaign's status and outcome, the server-sent events
+//! ([`ApiEvent`]), and [`ApiError`], the one error type every handler returns, which renders as
+//! `{"error": "..."}` with its HTTP status. Both sides serialize and parse these types, so a
+//! renamed field is a compile error, not a key the other side silently misses. Documented in
+//! `docs/api.md`.
 
 use std::path::PathBuf;
 
@@ -8,6 +12,8 @@ use axum::Json;
 use axum::http::StatusCode;
 use axum::response::{IntoResponse, Response};
 use serde::{Deserialize, Serialize};
+
+use crate::campaign::{CampaignStatus, FailureKind};
 
 /// Largest request body the daemon reads, bytes. A campaign plan is a few kB; this leaves room
 /// for comments and many variants while keeping a hostile client from making the daemon buffer
@@ -45,11 +51,27 @@ pub struct Started {
     pub resumed: bool,
 }
 
+/// The answer to `POST /campaigns/current/resume`: `200` with [`Accepted`] when it undid a pause
+/// of the running campaign, `201` with [`Started`] when it took an unfinished campaign up again.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum ResumeAnswer {
+    Resumed(Started),
+    Unpaused(Accepted),
+}
+
 /// The answer to the other control requests.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct Accepted {
     pub ok: bool,
     pub message: String,
+}
+
+impl Accepted {
+    /// `{"ok": true, "message": message}`.
+    pub fn new(message: String) -> Self {
+        Self { ok: true, message }
+    }
 }
 
 /// `GET /status`.
@@ -79,10 +101,44 @@ pub struct CampaignInfo {
     pub dir: PathBuf,
     /// Whether its runner is still going (running, resting, paused or waiting for a confirmation).
     pub active: bool,
-    /// The campaign runner's own status snapshot (see docs/api.md).
-    pub status: serde_json::Value,
+    /// The campaign's own status snapshot (see docs/api.md).
+    pub status: CampaignStatus,
     /// How it ended, once it has.
-    pub outcome: Option<serde_json::Value>,
+    pub outcome: Option<CampaignOutcome>,
+}
+
+/// How a campaign the daemon ran ended: `campaign.outcome` in the status, and the
+/// `campaign_ended` event. Tagged by `result` (docs/api.md's table).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(tag = "result", rename_all = "snake_case")]
+pub enum CampaignOutcome {
+    /// No run left to make; the report was written (or failed) after the last one.
+    Completed {
+        completed: u32,
+        skipped: u32,
+        report: ReportOutcome,
+    },
+    /// The operator stopped it; `immediate` if the current run was cut short (abort, SIGTERM)
+    /// rather than finished.
+    StoppedByOperator { immediate: bool },
+    /// A run failed and the plan's `on_failure` (or the kind of failure) said stop.
+    StoppedOnFailure {
+        run: String,
+        reason: String,
+        kind: FailureKind,
+    },
+    /// The campaign folder itself failed (journal, file system), or the campaign's thread ended
+    /// without an outcome.
+    Error { error: String },
+}
+
+/// The report written when a campaign completes: where it is, or why it failed (then
+/// `rigd report <dir>` retries it).
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+#[serde(untagged)]
+pub enum ReportOutcome {
+    Written { html: PathBuf, dir: PathBuf },
+    Failed { error: String },
 }
 
 /// An unfinished campaign found on disk.
@@ -98,15 +154,85 @@ pub struct Interrupted {
     pub detail: String,
 }
 
-/// One server-sent event: `event: <kind>` and `data: <data as JSON>`.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ApiEvent {
-    pub kind: &'static str,
-    pub data: serde_json::Value,
+/// `data` of the `campaign_ended` event.
+#[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
+pub struct CampaignEnded {
+    pub id: String,
+    /// `None` only if the campaign's outcome could not be read at all.
+    pub outcome: Option<CampaignOutcome>,
+}
+
+/// `data` of the `lagged` event.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+pub struct Lagged {
+    /// Events this subscriber lost.
+    pub missed: u64,
+}
+
+/// One server-sent event on `GET /events`: `event: <kind>` and `data: <its JSON>`; the kind
+/// names are [`event_kind`]'s.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ApiEvent {
+    /// The first event of every stream: the `GET /status` answer.
+    DaemonStatus(Box<Status>),
+    CampaignStarted(Started),
+    Status(Box<CampaignStatus>),
+    /// A journal line as the campaign wrote it. Kept as JSON: the journal's schema is the
+    /// campaign's (`rigd::campaign::Entry`), forwarded as written, and a client shows a line it
+    /// does not know (from a newer daemon) as it came rather than refusing the stream.
+    Journal(serde_json::Value),
+    CampaignEnded(CampaignEnded),
+    Lagged(Lagged),
+}
+
+impl ApiEvent {
+    /// The SSE `event:` field.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ApiEvent::DaemonStatus(_) => event_kind::DAEMON_STATUS,
+            ApiEvent::CampaignStarted(_) => event_kind::CAMPAIGN_STARTED,
+            ApiEvent::Status(_) => event_kind::STATUS,
+            ApiEvent::Journal(_) => event_kind::JOURNAL,
+            ApiEvent::CampaignEnded(_) => event_kind::CAMPAIGN_ENDED,
+            ApiEvent::Lagged(_) => event_kind::LAGGED,
+        }
+    }
+
+    /// The SSE `data:` field.
+    pub fn data_json(&self) -> String {
+        let data = match self {
+            ApiEvent::DaemonStatus(s) => serde_json::to_string(s),
+            ApiEvent::CampaignStarted(s) => serde_json::to_string(s),
+            ApiEvent::Status(s) => serde_json::to_string(s),
+            ApiEvent::Journal(j) => serde_json::to_string(j),
+            ApiEvent::CampaignEnded(e) => serde_json::to_string(e),
+            ApiEvent::Lagged(l) => serde_json::to_string(l),
+        };
+        // These types always serialize (no maps with non-string keys).
+        data.unwrap_or_default()
+    }
+
+    /// The event an SSE `(event, data)` pair carries: `None` for a kind this client does not
+    /// know (a newer daemon's), an error for a known kind whose data does not parse.
+    pub fn parse(kind: &str, data: &str) -> Option<Result<ApiEvent, serde_json::Error>> {
+        Some(match kind {
+            event_kind::DAEMON_STATUS => serde_json::from_str(data).map(ApiEvent::DaemonStatus),
+            event_kind::CAMPAIGN_STARTED => {
+                serde_json::from_str(data).map(ApiEvent::CampaignStarted)
+            }
+            event_kind::STATUS => serde_json::from_str(data).map(ApiEvent::Status),
+            event_kind::JOURNAL => serde_json::from_str(data).map(ApiEvent::Journal),
+            event_kind::CAMPAIGN_ENDED => serde_json::from_str(data).map(ApiEvent::CampaignEnded),
+            event_kind::LAGGED => serde_json::from_str(data).map(ApiEvent::Lagged),
+            _ => return None,
+        })
+    }
 }
 
 /// Event kinds on `GET /events`.
 pub mod event_kind {
+    /// The daemon's status (`GET /status`), first on every stream.
+    pub const DAEMON_STATUS: &str = "daemon_status";
     /// A journal line of the current campaign (run started/finished, trips, rests, operator
     /// actions), as the campaign wrote it.
     pub const JOURNAL: &str = "journal";
@@ -186,5 +312,89 @@ impl IntoResponse for ApiError {
             );
         }
         response
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde_json::json;
+
+    #[test]
+    fn outcomes_are_tagged_by_result_as_the_api_doc_says() {
+        let cases = [
+            (
+                CampaignOutcome::Completed {
+                    completed: 2,
+                    skipped: 1,
+                    report: ReportOutcome::Written {
+                        html: "r/index.html".into(),
+                        dir: "r".into(),
+                    },
+                },
+                json!({"result": "completed", "completed": 2, "skipped": 1,
+                       "report": {"html": "r/index.html", "dir": "r"}}),
+            ),
+            (
+                CampaignOutcome::Completed {
+                    completed: 2,
+                    skipped: 0,
+                    report: ReportOutcome::Failed { error: "x".into() },
+                },
+                json!({"result": "completed", "completed": 2, "skipped": 0,
+                       "report": {"error": "x"}}),
+            ),
+            (
+                CampaignOutcome::StoppedByOperator { immediate: true },
+                json!({"result": "stopped_by_operator", "immediate": true}),
+            ),
+            (
+                CampaignOutcome::StoppedOnFailure {
+                    run: "a/b/run-01".into(),
+                    reason: "trip".into(),
+                    kind: FailureKind::BadInput,
+                },
+                json!({"result": "stopped_on_failure", "run": "a/b/run-01", "reason": "trip",
+                       "kind": "bad_input"}),
+            ),
+            (
+                CampaignOutcome::Error { error: "e".into() },
+                json!({"result": "error", "error": "e"}),
+            ),
+        ];
+        for (outcome, expected) in cases {
+            assert_eq!(serde_json::to_value(&outcome).unwrap(), expected);
+            assert_eq!(
+                serde_json::from_value::<CampaignOutcome>(expected).unwrap(),
+                outcome
+            );
+        }
+    }
+
+    #[test]
+    fn an_event_reads_back_from_its_kind_and_data() {
+        let events = [
+            ApiEvent::CampaignStarted(Started {
+                id: "c".into(),
+                dir: "/s/c".into(),
+                resumed: false,
+            }),
+            ApiEvent::Journal(json!({"t": "2026-01-01T00:00:00Z", "event": "note"})),
+            ApiEvent::CampaignEnded(CampaignEnded {
+                id: "c".into(),
+                outcome: Some(CampaignOutcome::StoppedByOperator { immediate: false }),
+            }),
+            ApiEvent::Lagged(Lagged { missed: 3 }),
+        ];
+        for event in events {
+            let back = ApiEvent::parse(event.kind(), &event.data_json());
+            assert_eq!(back.unwrap().unwrap(), event);
+        }
+        assert_eq!(
+            ApiEvent::Lagged(Lagged { missed: 3 }).data_json(),
+            r#"{"missed":3}"#
+        );
+        assert!(ApiEvent::parse("from_a_newer_daemon", "{}").is_none());
+        assert!(ApiEvent::parse(event_kind::LAGGED, "{}").unwrap().is_err());
     }
 }

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 
 use tokio::sync::{broadcast, watch};
 
-use super::api::{ApiEvent, Interrupted};
+use super::api::{ApiEvent, CampaignOutcome, Interrupted};
+use crate::campaign::CampaignStatus;
 
 /// Where a campaign's observers get its events; the daemon's one broadcast, shared by every
 /// campaign this process runs, so an SSE subscriber stays subscribed across campaigns.
@@ -33,8 +34,8 @@ pub trait CampaignHandle: Send + Sync {
     /// The campaign folder's name, unique under the state directory.
     fn id(&self) -> String;
     fn dir(&self) -> PathBuf;
-    /// The runner's latest status snapshot, as JSON.
-    fn status(&self) -> serde_json::Value;
+    /// The campaign's latest status snapshot.
+    fn status(&self) -> CampaignStatus;
     /// Confirms the variant awaited (`None`: whichever it is); returns the variant confirmed, or
     /// says why not.
     fn confirm(&self, variant: Option<&str>) -> Result<String, String>;
@@ -44,8 +45,8 @@ pub trait CampaignHandle: Send + Sync {
     fn resume(&self);
     /// Stop the current run safely now, then stop the campaign (its journal stays resumable).
     fn abort(&self);
-    /// `None` while the runner goes on; its outcome as JSON once it has ended.
-    fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>>;
+    /// `None` while the campaign goes on; its outcome once it has ended.
+    fn outcome(&self) -> watch::Receiver<Option<CampaignOutcome>>;
 }
 
 /// Runs campaigns for the daemon.

@@ -1,6 +1,7 @@
 //! The control API's client: HTTP/1.1 over the daemon's Unix socket (hyper), one connection per
-//! request, answers parsed into the API's types or into [`ClientError`] with the daemon's own
-//! message; and the event stream read line by line as server-sent events.
+//! request, one method per route taking and giving the API's types ([`super::api`], the ones the
+//! server uses), errors as [`ClientError`] with the daemon's own message; and the event stream
+//! read line by line as server-sent events, each parsed into an [`ApiEvent`].
 
 use std::path::{Path, PathBuf};
 
@@ -9,7 +10,9 @@ use hyper::body::{Bytes, Incoming};
 use hyper::{Method, Request, Response, StatusCode};
 use hyper_util::rt::TokioIo;
 
-use super::api::ErrorBody;
+use super::api::{
+    Accepted, ApiEvent, ConfirmRequest, ErrorBody, ResumeAnswer, StartRequest, Started, Status,
+};
 
 /// The socket the client talks to when none is given: `$RIGD_SOCKET`, else this.
 pub const DEFAULT_SOCKET: &str = "/run/rigd/rigd.sock";
@@ -176,11 +179,62 @@ impl Client {
         })
     }
 
-    /// `GET /events`, calling `on_event(kind, data)` for each event until the stream ends or
-    /// `on_event` returns `false`.
+    /// Sends `body` as JSON; the answer parsed as `T`, as [`Client::request`] does.
+    async fn post_json<T: serde::de::DeserializeOwned>(
+        &self,
+        path: &str,
+        body: &impl serde::Serialize,
+    ) -> Result<T, ClientError> {
+        let body = serde_json::to_vec(body).map_err(|e| ClientError::Http(e.to_string()))?;
+        self.request(Method::POST, path, Some("application/json"), body)
+            .await
+    }
+
+    /// A bodiless `POST`.
+    async fn post<T: serde::de::DeserializeOwned>(&self, path: &str) -> Result<T, ClientError> {
+        self.request(Method::POST, path, None, Vec::new()).await
+    }
+
+    /// `GET /status`.
+    pub async fn status(&self) -> Result<Status, ClientError> {
+        self.request(Method::GET, "/status", None, Vec::new()).await
+    }
+
+    /// `POST /campaigns` (as JSON).
+    pub async fn start(&self, request: &StartRequest) -> Result<Started, ClientError> {
+        self.post_json("/campaigns", request).await
+    }
+
+    /// `POST /campaigns/current/confirm`.
+    pub async fn confirm(&self, request: &ConfirmRequest) -> Result<Accepted, ClientError> {
+        self.post_json("/campaigns/current/confirm", request).await
+    }
+
+    /// `POST /campaigns/current/pause`.
+    pub async fn pause(&self) -> Result<Accepted, ClientError> {
+        self.post("/campaigns/current/pause").await
+    }
+
+    /// `POST /campaigns/current/resume`.
+    pub async fn resume(&self) -> Result<ResumeAnswer, ClientError> {
+        self.post("/campaigns/current/resume").await
+    }
+
+    /// `POST /campaigns/current/abort`.
+    pub async fn abort(&self) -> Result<Accepted, ClientError> {
+        self.post("/campaigns/current/abort").await
+    }
+
+    /// `POST /campaigns/interrupted/abandon`.
+    pub async fn abandon(&self) -> Result<Accepted, ClientError> {
+        self.post("/campaigns/interrupted/abandon").await
+    }
+
+    /// `GET /events`, calling `on_event` for each event until the stream ends or `on_event`
+    /// returns `false`. Events of a kind this client does not know are skipped.
     pub async fn events(
         &self,
-        mut on_event: impl FnMut(&str, &str) -> bool,
+        mut on_event: impl FnMut(Received) -> bool,
     ) -> Result<(), ClientError> {
         let response = self.send(Method::GET, "/events", None, Vec::new()).await?;
         if !response.status().is_success() {
@@ -197,13 +251,34 @@ impl Client {
                 continue;
             };
             for (kind, data) in parser.push(&data) {
-                if !on_event(&kind, &data) {
+                let received = match ApiEvent::parse(&kind, &data) {
+                    None => continue,
+                    Some(Ok(event)) => Received::Event(event),
+                    Some(Err(e)) => Received::Unreadable {
+                        kind,
+                        data,
+                        error: e.to_string(),
+                    },
+                };
+                if !on_event(received) {
                     return Ok(());
                 }
             }
         }
         Ok(())
     }
+}
+
+/// One event off the stream, as [`Client::events`] read it.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Received {
+    Event(ApiEvent),
+    /// An event of a known kind whose data does not parse (a daemon of another version).
+    Unreadable {
+        kind: String,
+        data: String,
+        error: String,
+    },
 }
 
 /// Splits a server-sent event stream into `(event, data)` pairs; keeps partial lines between

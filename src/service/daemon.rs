@@ -10,10 +10,11 @@ use std::time::Instant;
 use tokio::sync::{broadcast, watch};
 
 use super::api::{
-    Accepted, ApiError, ApiEvent, CampaignInfo, DaemonInfo, Interrupted, Started, Status,
-    event_kind,
+    Accepted, ApiError, ApiEvent, CampaignEnded, CampaignInfo, DaemonInfo, Interrupted,
+    ResumeAnswer, Started, Status,
 };
 use super::backend::{Backend, CampaignHandle, StartError};
+use crate::campaign::CampaignStatus;
 
 /// Events kept for a slow SSE subscriber before it starts losing the oldest.
 const EVENT_CAPACITY: usize = 4096;
@@ -151,19 +152,12 @@ impl Daemon {
                 i.total_runs
             )));
         }
-        let handle: Arc<dyn CampaignHandle> = self
+        let handle = self
             .inner
             .backend
-            .start(plan_toml, source, self.inner.events.clone())?
-            .into();
-        let started = Started {
-            id: handle.id(),
-            dir: handle.dir(),
-            resumed: false,
-        };
+            .start(plan_toml, source, self.inner.events.clone())?;
+        let started = self.take_up(&mut current, handle, false);
         tracing::info!(campaign = %started.id, dir = %started.dir.display(), "campaign started");
-        self.announce_start(&handle, &started);
-        *current = Some(handle);
         Ok(started)
     }
 
@@ -173,13 +167,10 @@ impl Daemon {
         let mut current = self.current();
         if let Some(h) = current.as_ref().filter(|h| h.outcome().borrow().is_none()) {
             h.resume();
-            return Ok(ResumeAnswer::Unpaused(Accepted {
-                ok: true,
-                message: format!(
-                    "campaign {}: resumed (no pause is pending any more)",
-                    h.id()
-                ),
-            }));
+            return Ok(ResumeAnswer::Unpaused(Accepted::new(format!(
+                "campaign {}: resumed (no pause is pending any more)",
+                h.id()
+            ))));
         }
         let Some(found) = self.find_interrupted() else {
             return Err(ApiError::Conflict(
@@ -192,39 +183,48 @@ impl Daemon {
                 found.id, found.detail
             )));
         }
-        let handle: Arc<dyn CampaignHandle> = self
+        let handle = self
             .inner
             .backend
-            .resume(&found.dir, self.inner.events.clone())?
-            .into();
-        let started = Started {
-            id: handle.id(),
-            dir: handle.dir(),
-            resumed: true,
-        };
+            .resume(&found.dir, self.inner.events.clone())?;
+        let started = self.take_up(&mut current, handle, true);
         tracing::info!(campaign = %started.id, "campaign resumed from its journal");
-        self.announce_start(&handle, &started);
-        *current = Some(handle);
         Ok(ResumeAnswer::Resumed(started))
     }
 
+    /// Makes a campaign just started or resumed the current one and tells the subscribers, now
+    /// and when it ends.
+    fn take_up(
+        &self,
+        current: &mut Option<Arc<dyn CampaignHandle>>,
+        handle: Box<dyn CampaignHandle>,
+        resumed: bool,
+    ) -> Started {
+        let handle: Arc<dyn CampaignHandle> = handle.into();
+        let started = Started {
+            id: handle.id(),
+            dir: handle.dir(),
+            resumed,
+        };
+        self.announce_start(&handle, &started);
+        *current = Some(handle);
+        started
+    }
+
     fn announce_start(&self, handle: &Arc<dyn CampaignHandle>, started: &Started) {
-        let _ = self.inner.events.send(ApiEvent {
-            kind: event_kind::CAMPAIGN_STARTED,
-            data: serde_json::to_value(started).unwrap_or_default(),
-        });
+        let _ = self
+            .inner
+            .events
+            .send(ApiEvent::CampaignStarted(started.clone()));
         // Tell subscribers when it ends, whoever asked it to.
         let mut outcome = handle.outcome();
         let events = self.inner.events.clone();
         let id = started.id.clone();
         tokio::spawn(async move {
             let ended = outcome.wait_for(Option::is_some).await.map(|o| o.clone());
-            let outcome = ended.ok().flatten().unwrap_or(serde_json::Value::Null);
-            tracing::info!(campaign = %id, %outcome, "campaign ended");
-            let _ = events.send(ApiEvent {
-                kind: event_kind::CAMPAIGN_ENDED,
-                data: serde_json::json!({ "id": id, "outcome": outcome }),
-            });
+            let outcome = ended.ok().flatten();
+            tracing::info!(campaign = %id, ?outcome, "campaign ended");
+            let _ = events.send(ApiEvent::CampaignEnded(CampaignEnded { id, outcome }));
         });
     }
 
@@ -233,10 +233,7 @@ impl Daemon {
         let h = self.active_or_conflict()?;
         let confirmed = h.confirm(variant).map_err(ApiError::Conflict)?;
         tracing::info!(campaign = %h.id(), variant = %confirmed, "variant confirmed over the API");
-        Ok(Accepted {
-            ok: true,
-            message: format!("variant {confirmed} confirmed"),
-        })
+        Ok(Accepted::new(format!("variant {confirmed} confirmed")))
     }
 
     /// `POST /campaigns/current/pause`.
@@ -244,10 +241,10 @@ impl Daemon {
         let h = self.active_or_conflict()?;
         h.pause();
         tracing::info!(campaign = %h.id(), "pause requested over the API");
-        Ok(Accepted {
-            ok: true,
-            message: format!("campaign {}: pauses at the end of the current run", h.id()),
-        })
+        Ok(Accepted::new(format!(
+            "campaign {}: pauses at the end of the current run",
+            h.id()
+        )))
     }
 
     /// `POST /campaigns/current/abort`.
@@ -255,13 +252,10 @@ impl Daemon {
         let h = self.active_or_conflict()?;
         h.abort();
         tracing::info!(campaign = %h.id(), "abort requested over the API");
-        Ok(Accepted {
-            ok: true,
-            message: format!(
-                "campaign {}: stopping the current run safely now; the campaign stays resumable",
-                h.id()
-            ),
-        })
+        Ok(Accepted::new(format!(
+            "campaign {}: stopping the current run safely now; the campaign stays resumable",
+            h.id()
+        )))
     }
 
     /// `POST /campaigns/interrupted/abandon`: the unfinished campaign on disk is offered for resume
@@ -285,15 +279,12 @@ impl Daemon {
         self.inner.backend.abandon(&found.dir)?;
         drop(current);
         tracing::info!(campaign = %found.id, "campaign abandoned over the API");
-        Ok(Accepted {
-            ok: true,
-            message: format!(
-                "campaign {}: abandoned, no longer offered for resume; its folder {} stays as it \
+        Ok(Accepted::new(format!(
+            "campaign {}: abandoned, no longer offered for resume; its folder {} stays as it \
                  is (`rigd campaign resume` on it can still continue it)",
-                found.id,
-                found.dir.display()
-            ),
-        })
+            found.id,
+            found.dir.display()
+        )))
     }
 
     /// The daemon is stopping (SIGTERM): abort the current campaign and wait until its runner
@@ -322,46 +313,39 @@ impl Daemon {
     }
 }
 
-/// What `POST /campaigns/current/resume` did.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ResumeAnswer {
-    Unpaused(Accepted),
-    Resumed(Started),
-}
-
-/// `running campaign X run n/N (phase)` from the runner's status JSON; tolerant of missing
-/// fields, since it only informs.
-pub fn status_line_of(id: &str, status: &serde_json::Value) -> String {
-    let done = status
-        .get("completed")
-        .and_then(|v| v.as_u64())
-        .unwrap_or(0);
-    let total = status
-        .get("total_runs")
-        .and_then(|v| v.as_u64())
-        .unwrap_or(0);
-    let phase = status
-        .get("phase")
-        .and_then(|p| p.get("phase"))
-        .and_then(|p| p.as_str())
-        .unwrap_or("starting");
-    format!("running campaign {id}: {done}/{total} runs done, {phase}")
+/// `running campaign X: n/N runs done, <phase>` from the campaign's status.
+pub fn status_line_of(id: &str, status: &CampaignStatus) -> String {
+    format!(
+        "running campaign {id}: {}/{} runs done, {}",
+        status.completed,
+        status.total_runs,
+        status.phase.name()
+    )
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::campaign::{Phase, StopRequest};
 
     #[test]
-    fn status_line_reads_the_runner_status() {
-        let s = serde_json::json!({"completed": 3, "total_runs": 8, "phase": {"phase": "resting"}});
+    fn status_line_reads_the_campaign_status() {
+        let s = CampaignStatus {
+            campaign: "c".into(),
+            total_runs: 8,
+            completed: 3,
+            skipped: 0,
+            phase: Phase::Resting {
+                remaining_s: 1.0,
+                rest_s: 2.0,
+            },
+            eta_s: 0.0,
+            pause_requested: false,
+            stop_requested: StopRequest::None,
+        };
         assert_eq!(
             status_line_of("c1", &s),
             "running campaign c1: 3/8 runs done, resting"
-        );
-        assert_eq!(
-            status_line_of("c1", &serde_json::Value::Null),
-            "running campaign c1: 0/0 runs done, starting"
         );
     }
 }

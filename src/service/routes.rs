@@ -17,8 +17,11 @@ use axum::routing::{get, post};
 use axum::{Json, extract::DefaultBodyLimit};
 use tokio::sync::broadcast::error::RecvError;
 
-use super::api::{ApiError, ConfirmRequest, MAX_BODY_BYTES, StartRequest, event_kind};
-use super::daemon::{Daemon, ResumeAnswer};
+use super::api::{
+    Accepted, ApiError, ApiEvent, ConfirmRequest, Lagged, MAX_BODY_BYTES, ResumeAnswer,
+    StartRequest,
+};
+use super::daemon::Daemon;
 
 /// The API's routes over `daemon`.
 pub fn router(daemon: Daemon) -> Router {
@@ -228,31 +231,39 @@ async fn no_body(headers: &HeaderMap, body: Body) -> Result<(), ApiError> {
     }
 }
 
+/// A bodiless control request: its body checked, then `act` done on the daemon.
+async fn control(
+    daemon: &Daemon,
+    headers: &HeaderMap,
+    body: Body,
+    act: fn(&Daemon) -> Result<Accepted, ApiError>,
+) -> Result<Json<Accepted>, ApiError> {
+    no_body(headers, body).await?;
+    Ok(Json(act(daemon)?))
+}
+
 async fn pause(
     State(daemon): State<Daemon>,
     headers: HeaderMap,
     body: Body,
-) -> Result<Response, ApiError> {
-    no_body(&headers, body).await?;
-    Ok(Json(daemon.pause()?).into_response())
+) -> Result<Json<Accepted>, ApiError> {
+    control(&daemon, &headers, body, Daemon::pause).await
 }
 
 async fn abort(
     State(daemon): State<Daemon>,
     headers: HeaderMap,
     body: Body,
-) -> Result<Response, ApiError> {
-    no_body(&headers, body).await?;
-    Ok(Json(daemon.abort()?).into_response())
+) -> Result<Json<Accepted>, ApiError> {
+    control(&daemon, &headers, body, Daemon::abort).await
 }
 
 async fn abandon(
     State(daemon): State<Daemon>,
     headers: HeaderMap,
     body: Body,
-) -> Result<Response, ApiError> {
-    no_body(&headers, body).await?;
-    Ok(Json(daemon.abandon()?).into_response())
+) -> Result<Json<Accepted>, ApiError> {
+    control(&daemon, &headers, body, Daemon::abandon).await
 }
 
 async fn resume(
@@ -273,13 +284,9 @@ async fn events(
 ) -> Sse<impl futures_core::Stream<Item = Result<Event, Infallible>>> {
     let mut rx = daemon.subscribe();
     let mut closing = daemon.closing();
-    let first = serde_json::to_string(&daemon.status()).unwrap_or_default();
+    let first = ApiEvent::DaemonStatus(Box::new(daemon.status()));
     let stream = async_stream(move |tx| async move {
-        if tx
-            .send(Event::default().event("daemon_status").data(first))
-            .await
-            .is_err()
-        {
+        if tx.send(sse(&first)).await.is_err() {
             return;
         }
         loop {
@@ -288,20 +295,21 @@ async fn events(
                 _ = closing.wait_for(|c| *c) => return,
             };
             let event = match received {
-                Ok(e) => Event::default()
-                    .event(e.kind)
-                    .data(serde_json::to_string(&e.data).unwrap_or_default()),
-                Err(RecvError::Lagged(n)) => Event::default()
-                    .event(event_kind::LAGGED)
-                    .data(format!("{{\"missed\":{n}}}")),
+                Ok(e) => e,
+                Err(RecvError::Lagged(missed)) => ApiEvent::Lagged(Lagged { missed }),
                 Err(RecvError::Closed) => return,
             };
-            if tx.send(event).await.is_err() {
+            if tx.send(sse(&event)).await.is_err() {
                 return;
             }
         }
     });
     Sse::new(stream).keep_alive(KeepAlive::new().interval(Duration::from_secs(15)))
+}
+
+/// An API event as a server-sent event.
+fn sse(event: &ApiEvent) -> Event {
+    Event::default().event(event.kind()).data(event.data_json())
 }
 
 /// A stream fed by a task through a small channel: the task ends when the client goes away

@@ -31,13 +31,13 @@ use crate::campaign::hooks::CrashHooks;
 use crate::campaign::journal::JournalError;
 use crate::campaign::session::{self, SIMULATED_BENCH};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, Plan, RunnerError,
+    CampaignControl, CampaignEvent, CampaignStatus, Inspection, Outcome, Phase, Plan, RunnerError,
     SessionError, inspect, launch,
 };
 
 use self::intake::{RigIdentity, RigIdentityError, load_posted_plan};
 use self::scan::Scanner;
-use super::api::{ApiEvent, Interrupted, event_kind};
+use super::api::{ApiEvent, CampaignOutcome, Interrupted, Lagged, ReportOutcome};
 use super::backend::{Backend, CampaignHandle, EventSink, StartError};
 
 /// Where campaigns live under the state directory.
@@ -246,7 +246,7 @@ async fn drive(
     campaigns_dir: PathBuf,
     events: EventSink,
     reply: Reply,
-) -> Option<serde_json::Value> {
+) -> Option<CampaignOutcome> {
     let opened = match open {
         Open::Start(plan) => session::start_plan(
             *plan,
@@ -307,66 +307,66 @@ fn folder_name(dir: &Path) -> String {
 /// Sends a runner event to the daemon's subscribers; journal lines are logged too (their kind and
 /// run: the journal itself has the rest).
 fn forward(events: &EventSink, id: &str, event: CampaignEvent) {
-    let (kind, data) = match event {
-        CampaignEvent::Journal(entry) => (event_kind::JOURNAL, serde_json::to_value(entry)),
-        CampaignEvent::Status(status) => (event_kind::STATUS, serde_json::to_value(status)),
+    let event = match event {
+        CampaignEvent::Journal(entry) => {
+            // The journal line as written: the journal's own JSON (see `ApiEvent::Journal`).
+            let line = serde_json::to_value(&entry).unwrap_or_default();
+            let field = |k: &str| line.get(k).and_then(|v| v.as_str()).unwrap_or("");
+            tracing::info!(
+                campaign = id,
+                run = field("run"),
+                "journal: {}",
+                field("event")
+            );
+            ApiEvent::Journal(line)
+        }
+        CampaignEvent::Status(status) => ApiEvent::Status(Box::new(status)),
     };
-    let data = data.unwrap_or_default();
-    if kind == event_kind::JOURNAL {
-        let field = |k: &str| data.get(k).and_then(|v| v.as_str()).unwrap_or("");
-        tracing::info!(
-            campaign = id,
-            run = field("run"),
-            "journal: {}",
-            field("event")
-        );
-    }
     // No subscriber is not an error.
-    let _ = events.send(ApiEvent { kind, data });
+    let _ = events.send(event);
 }
 
 fn lagged(events: &EventSink, missed: u64) {
-    let _ = events.send(ApiEvent {
-        kind: event_kind::LAGGED,
-        data: serde_json::json!({ "missed": missed }),
-    });
+    let _ = events.send(ApiEvent::Lagged(Lagged { missed }));
 }
 
-/// The outcome as JSON (`result` says which), after writing the report when it is due.
-fn conclude(dir: &Path, result: Result<Outcome, RunnerError>) -> serde_json::Value {
-    let outcome = match result {
-        Ok(o) => o,
+/// The outcome as the API tells it, after writing the report when it is due (every run made).
+fn conclude(dir: &Path, result: Result<Outcome, RunnerError>) -> CampaignOutcome {
+    match result {
+        Ok(Outcome::Completed { completed, skipped }) => CampaignOutcome::Completed {
+            completed,
+            skipped,
+            report: report(dir),
+        },
+        Ok(Outcome::StoppedByOperator { immediate }) => {
+            CampaignOutcome::StoppedByOperator { immediate }
+        }
+        Ok(Outcome::StoppedOnFailure { run, reason, kind }) => {
+            CampaignOutcome::StoppedOnFailure { run, reason, kind }
+        }
         Err(e) => {
             tracing::error!(dir = %dir.display(), "campaign runner failed: {e}");
-            return serde_json::json!({ "result": "error", "error": e.to_string() });
-        }
-    };
-    let mut value = match &outcome {
-        Outcome::Completed { completed, skipped } => serde_json::json!({
-            "result": "completed", "completed": completed, "skipped": skipped,
-        }),
-        Outcome::StoppedByOperator { immediate } => serde_json::json!({
-            "result": "stopped_by_operator", "immediate": immediate,
-        }),
-        Outcome::StoppedOnFailure { run, reason, kind } => serde_json::json!({
-            "result": "stopped_on_failure", "run": run, "reason": reason,
-            "kind": match kind {
-                FailureKind::BadInput => "bad_input",
-                FailureKind::Runtime => "runtime",
-                FailureKind::Stopped => "stopped",
-            },
-        }),
-    };
-    if launch::report_due(&outcome) {
-        value["report"] = match launch::write_report(dir) {
-            Ok(summary) => serde_json::json!({ "html": summary.html, "dir": summary.report_dir }),
-            Err(e) => {
-                tracing::error!(dir = %dir.display(), "the campaign is complete but its report failed: {e}");
-                serde_json::json!({ "error": e.to_string() })
+            CampaignOutcome::Error {
+                error: e.to_string(),
             }
-        };
+        }
     }
-    value
+}
+
+/// Writes the report of the complete campaign in `dir`.
+fn report(dir: &Path) -> ReportOutcome {
+    match launch::write_report(dir) {
+        Ok(summary) => ReportOutcome::Written {
+            html: summary.html,
+            dir: summary.report_dir,
+        },
+        Err(e) => {
+            tracing::error!(dir = %dir.display(), "the campaign is complete but its report failed: {e}");
+            ReportOutcome::Failed {
+                error: e.to_string(),
+            }
+        }
+    }
 }
 
 /// A session error as the API answers it: a folder another process runs is a conflict, a file
@@ -381,21 +381,20 @@ fn session_error(e: SessionError) -> StartError {
 
 /// The outcome's sender; if the thread ends without an outcome (a panic), it says so, so that the
 /// daemon never waits for ever on a campaign that is gone.
-struct OutcomeGuard(Arc<watch::Sender<Option<serde_json::Value>>>);
+struct OutcomeGuard(Arc<watch::Sender<Option<CampaignOutcome>>>);
 
 impl OutcomeGuard {
-    fn set(&self, value: serde_json::Value) {
-        self.0.send_replace(Some(value));
+    fn set(&self, outcome: CampaignOutcome) {
+        self.0.send_replace(Some(outcome));
     }
 }
 
 impl Drop for OutcomeGuard {
     fn drop(&mut self) {
         if self.0.borrow().is_none() {
-            self.0.send_replace(Some(serde_json::json!({
-                "result": "error",
-                "error": "the campaign thread ended without an outcome (see the daemon's log)",
-            })));
+            self.0.send_replace(Some(CampaignOutcome::Error {
+                error: "the campaign thread ended without an outcome (see the daemon's log)".into(),
+            }));
         }
     }
 }
@@ -405,7 +404,7 @@ struct Running {
     id: String,
     dir: PathBuf,
     control: CampaignControl,
-    outcome: Arc<watch::Sender<Option<serde_json::Value>>>,
+    outcome: Arc<watch::Sender<Option<CampaignOutcome>>>,
 }
 
 impl CampaignHandle for Running {
@@ -417,8 +416,8 @@ impl CampaignHandle for Running {
         self.dir.clone()
     }
 
-    fn status(&self) -> serde_json::Value {
-        serde_json::to_value(self.control.status()).unwrap_or_default()
+    fn status(&self) -> CampaignStatus {
+        self.control.status()
     }
 
     fn confirm(&self, variant: Option<&str>) -> Result<String, String> {
@@ -447,7 +446,7 @@ impl CampaignHandle for Running {
         self.control.abort();
     }
 
-    fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>> {
+    fn outcome(&self) -> watch::Receiver<Option<CampaignOutcome>> {
         self.outcome.subscribe()
     }
 }
