@@ -13,8 +13,8 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use rigd::campaign::bench::{BenchChoice, BenchExecutor};
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::{
-    ClockKind, ConfirmMode, ConfirmedBy, Outcome, RunExecutor, RunFailed, RunJob, RunState,
-    RunSuccess, Runner, StopRequest, start,
+    CampaignRunner, ClockKind, ConfirmMode, ConfirmedBy, Outcome, RunAttempt, RunExecutor,
+    RunFailed, RunState, RunSuccess, StopRequest, start,
 };
 use tokio::sync::watch;
 
@@ -27,7 +27,7 @@ struct Timed<E> {
 impl<E: RunExecutor> RunExecutor for Timed<E> {
     async fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
@@ -67,7 +67,7 @@ fn campaign(out: &Path) -> (Duration, Duration, u64) {
         };
         let dir = session.dir.clone();
         let (_control, link) = session.control();
-        let (runner, resumption) = Runner::from_session(
+        let (runner, resumption) = CampaignRunner::from_session(
             session,
             ConfirmMode::Skip(ConfirmedBy::YesFlag),
             &executor,

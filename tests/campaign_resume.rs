@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use rigd::campaign::journal::{Entry, Event, FailureAction, TornTail};
 use rigd::campaign::resume::{ResumeError, RunFiles, aside_name, resume};
-use rigd::campaign::runs::{PlannedRun, planned_runs};
+use rigd::campaign::schedule::{PlannedRun, planned_runs};
 use rigd::campaign::{ClockKind, ConfirmedBy};
 
 const REST_S: f64 = 60.0;

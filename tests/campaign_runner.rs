@@ -8,9 +8,9 @@ use std::time::Duration;
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::journal::{self, Event};
 use rigd::campaign::{
-    CampaignControl, CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, FailureAction,
-    FailureKind, OperatorAction, Outcome, Phase, RunExecutor, RunFailed, RunJob, RunState,
-    RunSuccess, Runner, Session, StopRequest, resume_session, start,
+    CampaignControl, CampaignEvent, CampaignRunner, ClockKind, ConfirmMode, ConfirmedBy,
+    FailureAction, FailureKind, OperatorAction, Outcome, Phase, RunAttempt, RunExecutor, RunFailed,
+    RunState, RunSuccess, Session, StopRequest, resume_session, start,
 };
 use tokio::sync::watch;
 use tokio::time::Instant;
@@ -36,7 +36,7 @@ impl Scripted {
 impl RunExecutor for Scripted {
     async fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         mut stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
@@ -150,7 +150,7 @@ fn begin(name: &str, on_failure: &str) -> (PathBuf, Session) {
 
 async fn run_session(session: Session, confirm: ConfirmMode, exec: Scripted) -> Outcome {
     let (_control, link) = session.control();
-    let (runner, start) = Runner::from_session(session, confirm, exec, link);
+    let (runner, start) = CampaignRunner::from_session(session, confirm, exec, link);
     runner.run(start).await.unwrap()
 }
 
@@ -381,7 +381,7 @@ where
     Fut: std::future::Future<Output = ()> + Send + 'static,
 {
     let (control, link) = session.control();
-    let (runner, start) = Runner::from_session(session, confirm, exec, link);
+    let (runner, start) = CampaignRunner::from_session(session, confirm, exec, link);
     let operator = tokio::spawn(operate(control));
     let outcome = runner.run(start).await.unwrap();
     operator.abort();
@@ -580,7 +580,7 @@ async fn status_and_events_report_progress() {
     let (_dir, session) = begin("events", "stop");
     let (control, link) = session.control();
     let mut rx = control.subscribe();
-    let (runner, start) = Runner::from_session(
+    let (runner, start) = CampaignRunner::from_session(
         session,
         ConfirmMode::Skip(ConfirmedBy::YesFlag),
         Scripted::default(),

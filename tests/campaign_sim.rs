@@ -10,7 +10,7 @@ use rigd::campaign::bench::{BenchChoice, BenchExecutor};
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::journal::{self, Event};
 use rigd::campaign::{
-    CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, Outcome, Phase, Runner, start,
+    CampaignEvent, CampaignRunner, ClockKind, ConfirmMode, ConfirmedBy, Outcome, Phase, start,
 };
 use rigd::record::Recording;
 use tokio::time::Instant;
@@ -50,7 +50,7 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
     let executor = BenchExecutor::new(session.plan.clone(), &bench);
     let (control, link) = session.control();
     let mut events = control.subscribe();
-    let (runner, resumption) = Runner::from_session(
+    let (runner, resumption) = CampaignRunner::from_session(
         session,
         ConfirmMode::Skip(ConfirmedBy::YesFlag),
         executor,
@@ -223,7 +223,7 @@ async fn abort_stops_the_run_safely_and_resume_makes_it_again() {
     let bench = BenchChoice::Simulated { virtual_time: true };
     let executor = BenchExecutor::new(session.plan.clone(), &bench);
     let (control, link) = session.control();
-    let (runner, resumption) = Runner::from_session(
+    let (runner, resumption) = CampaignRunner::from_session(
         session,
         ConfirmMode::Skip(ConfirmedBy::YesFlag),
         executor,
@@ -278,7 +278,7 @@ async fn abort_stops_the_run_safely_and_resume_makes_it_again() {
     assert_eq!(session.resumption.pending[0], 1);
     let executor = BenchExecutor::new(session.plan.clone(), &bench);
     let (_control, link) = session.control();
-    let (runner, resumption) = Runner::from_session(
+    let (runner, resumption) = CampaignRunner::from_session(
         session,
         ConfirmMode::Skip(ConfirmedBy::YesFlag),
         executor,

@@ -9,7 +9,7 @@ use rig_core::can::{Bus, SocketCanOptions};
 use tokio::sync::watch;
 
 use super::control::StopRequest;
-use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState, RunSuccess};
+use super::executor::{FailureKind, RunAttempt, RunExecutor, RunFailed, RunState, RunSuccess};
 use super::plan_load::Plan;
 use super::session::SIMULATED_BENCH;
 use crate::run::ticker::TickSource;
@@ -78,7 +78,7 @@ impl BenchExecutor {
     }
 
     /// The run engine's request for a job.
-    pub fn request(&self, job: &RunJob) -> RunRequest {
+    pub fn request(&self, job: &RunAttempt) -> RunRequest {
         let plan = &self.plan;
         let variant = &plan.variants[job.run.variant];
         let excitation = &plan.excitations[job.run.excitation];
@@ -115,7 +115,7 @@ impl BenchExecutor {
 
     async fn make(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         cancel: RunCancel,
         progress: watch::Sender<run::RunProgress>,
     ) -> Result<RunSummary, RunFailure> {
@@ -147,7 +147,7 @@ impl BenchExecutor {
 impl RunExecutor for BenchExecutor {
     async fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         mut stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> Result<RunSuccess, RunFailed> {
@@ -199,7 +199,7 @@ impl RunExecutor for BenchExecutor {
 }
 
 /// The journal's view of a completed run: the metrics on their own, the rest of the summary.
-fn success(job: &RunJob, mut summary: RunSummary) -> RunSuccess {
+fn success(job: &RunAttempt, mut summary: RunSummary) -> RunSuccess {
     let metrics = summary.preview.take();
     let mut value = serde_json::to_value(&summary).unwrap_or(serde_json::Value::Null);
     if let Some(object) = value.as_object_mut() {

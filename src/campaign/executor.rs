@@ -10,11 +10,11 @@ use std::time::SystemTime;
 use tokio::sync::watch;
 
 use super::control::StopRequest;
-use super::runs::PlannedRun;
+use super::schedule::PlannedRun;
 
 /// One attempt at a planned run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunJob {
+pub struct RunAttempt {
     pub run: PlannedRun,
     /// 1 for the first attempt in this process.
     pub attempt: u32,
@@ -73,7 +73,7 @@ pub struct RunState {
 pub trait RunExecutor {
     fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
@@ -83,7 +83,7 @@ pub trait RunExecutor {
 impl<E: RunExecutor> RunExecutor for &E {
     fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>> {

@@ -26,7 +26,7 @@ use super::journal::sync_parent;
 use super::plan::{CampaignSection, PlanFile, VariantEntry};
 use super::plan_load::Plan;
 use super::resume::{MoveAside, RunFiles};
-use super::runs::PlannedRun;
+use super::schedule::PlannedRun;
 use super::utc;
 
 pub const PLAN_FILE: &str = "plan.toml";

@@ -1,19 +1,146 @@
-//! What the one-shot `rigd campaign run|resume` and the daemon (`rigd serve`) share to make a
-//! campaign go, written once: the async runtime a campaign runs on (current-thread, started
-//! paused for virtual time, so that the virtual clock starts on the paused clock), the bench and
-//! clock a resumed campaign takes from its journal, who confirms variant changes, the runner over
-//! the bench built from a session, whether the report is due at the end, and where a campaign is
-//! as the technician reads it. Each front end adds only its own I/O (a progress bar and stdin, or
-//! the control API).
+//! The one assembly that makes a campaign go, shared by `rigd campaign run|resume`
+//! ([`crate::cli::campaign`]) and the daemon ([`crate::service::campaigns`]). A [`Launch`] says
+//! what to open ([`Opening`]) and on which bench; [`Launch::go`] builds the async runtime
+//! (current-thread, started paused for virtual time, so that the virtual clock starts on the
+//! paused clock), opens the session inside it, builds the campaign runner over the bench with the
+//! confirmation mode, hands the front end the operator's handle, runs the campaign while passing
+//! every event on to the front end, and returns how it ended. A front end adds only its own I/O
+//! (a progress bar and stdin, or the control API) through [`FrontEnd`]. Also here: the bench and
+//! clock a resumed campaign takes from its journal, whether the report is due at the end, and
+//! where a campaign is as the technician reads it.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
+
+use tokio::sync::broadcast::error::{RecvError, TryRecvError};
 
 use super::bench::{BenchChoice, BenchExecutor};
-use super::control::CampaignControl;
+use super::control::{CampaignControl, CampaignEvent};
+use super::hooks::CrashHooks;
 use super::journal::{ClockKind, ConfirmedBy, Event};
-use super::resume::Resumption;
-use super::runner::{ConfirmMode, Outcome, Runner, RunnerError};
-use super::session::{Inspection, SIMULATED_BENCH, Session};
+use super::plan_load::Plan;
+use super::runner::{CampaignRunner, ConfirmMode, Outcome, RunnerError};
+use super::session::{self, Inspection, SIMULATED_BENCH, Session, SessionError};
+
+/// What a launch opens.
+#[derive(Debug)]
+pub enum Opening {
+    /// A new campaign from the plan file at `plan`, its folder created under `out_root`.
+    PlanFile { plan: PathBuf, out_root: PathBuf },
+    /// A new campaign from a plan already loaded (the daemon loads it from the text a client
+    /// sent), its folder created under `out_root`.
+    Plan { plan: Box<Plan>, out_root: PathBuf },
+    /// The unfinished campaign in `dir`; the launch's bench should be the journal's
+    /// ([`bench_of`]).
+    Resume { dir: PathBuf },
+}
+
+impl Opening {
+    /// The session, opened for a campaign on `bench`.
+    fn open(self, bench: &BenchChoice, hooks: CrashHooks) -> Result<Session, SessionError> {
+        let (clock, label) = (clock_of(bench), bench.label());
+        match self {
+            Opening::PlanFile { plan, out_root } => {
+                session::start(&plan, &out_root, clock, label.as_deref(), hooks)
+            }
+            Opening::Plan { plan, out_root } => {
+                session::start_plan(*plan, &out_root, clock, label.as_deref(), hooks)
+            }
+            Opening::Resume { dir } => session::resume_session(&dir, hooks),
+        }
+    }
+}
+
+/// A campaign to make go: what to open, on which bench, who confirms.
+#[derive(Debug)]
+pub struct Launch {
+    pub opening: Opening,
+    pub bench: BenchChoice,
+    /// The CLI's `--yes` (see [`confirm_mode`]); the daemon has none.
+    pub yes: bool,
+    /// Test-only crash points, passed to the journal.
+    pub hooks: CrashHooks,
+}
+
+/// A front end's part in a launch: what it shows, and the operator's handle it keeps. Called on
+/// the campaign's runtime (a front end may spawn tasks there, which end with the launch).
+pub trait FrontEnd {
+    /// The campaign is open and about to go (no step made yet).
+    fn ready(&mut self, session: &Session, bench: &BenchChoice, control: &CampaignControl);
+    /// Every event the runner sends, in order, up to its last (its final status).
+    fn event(&mut self, event: CampaignEvent);
+    /// This many events were lost: the front end fell behind.
+    fn lagged(&mut self, missed: u64);
+}
+
+/// How a launched campaign ended.
+#[derive(Debug)]
+pub struct Ended {
+    /// The campaign folder.
+    pub dir: PathBuf,
+    pub result: Result<Outcome, RunnerError>,
+}
+
+/// Why a campaign did not start.
+#[derive(Debug, thiserror::Error)]
+pub enum LaunchError {
+    #[error("cannot start the campaign's async runtime: {0}")]
+    Runtime(std::io::Error),
+    /// The plan or the folder is wrong, or the folder cannot be written.
+    #[error(transparent)]
+    Open(#[from] SessionError),
+}
+
+impl Launch {
+    /// Makes the campaign go until no run is left, the operator stops it or a failure does;
+    /// `front` sees it all. Blocks the calling thread.
+    pub fn go(self, front: &mut impl FrontEnd) -> Result<Ended, LaunchError> {
+        let runtime = runtime_for(&self.bench).map_err(LaunchError::Runtime)?;
+        let ended = runtime.block_on(self.drive(front));
+        // A front end's blocking task (a prompt waiting on stdin) must not hold the end up.
+        runtime.shutdown_background();
+        ended
+    }
+
+    async fn drive(self, front: &mut impl FrontEnd) -> Result<Ended, LaunchError> {
+        let Launch {
+            opening,
+            bench,
+            yes,
+            hooks,
+        } = self;
+        // Inside the runtime: the virtual campaign clock reads the runtime's clock.
+        let session = opening.open(&bench, hooks)?;
+        let dir = session.dir.clone();
+        let (control, link) = session.control();
+        // Subscribed before the runner starts, so that no event (the first prompt) is missed.
+        let mut events = control.subscribe();
+        front.ready(&session, &bench, &control);
+        let executor = BenchExecutor::new(session.plan.clone(), &bench);
+        let confirm = confirm_mode(&bench, yes, session.plan.confirm);
+        let (runner, start) = CampaignRunner::from_session(session, confirm, executor, link);
+        let running = runner.run(start);
+        tokio::pin!(running);
+        let result = loop {
+            tokio::select! {
+                result = &mut running => break result,
+                received = events.recv() => match received {
+                    Ok(event) => front.event(event),
+                    Err(RecvError::Lagged(n)) => front.lagged(n),
+                    Err(RecvError::Closed) => break running.await,
+                },
+            }
+        };
+        // What the runner said last (its final status) is still queued.
+        loop {
+            match events.try_recv() {
+                Ok(event) => front.event(event),
+                Err(TryRecvError::Lagged(n)) => front.lagged(n),
+                Err(_) => break,
+            }
+        }
+        Ok(Ended { dir, result })
+    }
+}
 
 /// The clock a campaign on `bench` runs on: virtual only for the simulated bench in virtual time.
 pub fn clock_of(bench: &BenchChoice) -> ClockKind {
@@ -26,7 +153,7 @@ pub fn clock_of(bench: &BenchChoice) -> ClockKind {
 /// The runtime a campaign on `bench` runs on: current-thread (the test hooks freeze it whole),
 /// started paused in virtual time (rests and runs then take no wall time). The session must be
 /// opened inside it, since the virtual campaign clock reads the runtime's clock.
-pub fn runtime_for(bench: &BenchChoice) -> std::io::Result<tokio::runtime::Runtime> {
+fn runtime_for(bench: &BenchChoice) -> std::io::Result<tokio::runtime::Runtime> {
     tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .start_paused(clock_of(bench) == ClockKind::Virtual)
@@ -54,34 +181,6 @@ pub fn confirm_mode(bench: &BenchChoice, yes: bool, plan_confirm: bool) -> Confi
         (BenchChoice::Simulated { .. }, true, _) => ConfirmMode::Skip(ConfirmedBy::YesFlag),
         (BenchChoice::Simulated { .. }, false, false) => ConfirmMode::Skip(ConfirmedBy::Plan),
         _ => ConfirmMode::Ask,
-    }
-}
-
-/// A campaign ready to run on its bench: the operator's handle, and the runner.
-pub struct Prepared {
-    pub control: CampaignControl,
-    runner: Runner<BenchExecutor>,
-    start: Resumption,
-}
-
-/// Builds the runner of `session` on `bench` (see [`confirm_mode`] for `yes`). Subscribe to
-/// `control` before [`Prepared::run`] to see every event (the first prompt included).
-pub fn prepare(session: Session, bench: &BenchChoice, yes: bool) -> Prepared {
-    let executor = BenchExecutor::new(session.plan.clone(), bench);
-    let confirm = confirm_mode(bench, yes, session.plan.confirm);
-    let (control, link) = session.control();
-    let (runner, start) = Runner::from_session(session, confirm, executor, link);
-    Prepared {
-        control,
-        runner,
-        start,
-    }
-}
-
-impl Prepared {
-    /// Runs the campaign until no run is left, the operator stops it or a failure does.
-    pub async fn run(self) -> Result<Outcome, RunnerError> {
-        self.runner.run(self.start).await
     }
 }
 

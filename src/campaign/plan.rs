@@ -78,7 +78,7 @@ pub struct CampaignSection {
     #[serde(default)]
     pub max_retries: u32,
     /// Base seed of the simulated bench's sensor noise; each run's seed is derived from it and
-    /// the run's index ([`noise_seed`](super::runs::noise_seed)).
+    /// the run's index ([`noise_seed`](super::schedule::noise_seed)).
     pub seed: u64,
 }
 

@@ -20,7 +20,7 @@ use super::plan::{
     FailurePolicy, PlanFile, check_repeats, check_rest, excitation_order, set_spec_duration_s,
     sets_duration,
 };
-use super::runs::{PlannedRun, planned_runs};
+use super::schedule::{PlannedRun, planned_runs};
 
 /// A plan with everything it refers to loaded and every default applied.
 #[derive(Debug, Clone)]

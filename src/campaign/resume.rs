@@ -21,7 +21,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use super::journal::{Entry, Event, FailureAction, TornTail};
-use super::runs::PlannedRun;
+use super::schedule::PlannedRun;
 
 /// What is on disk for one planned run.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]

@@ -17,7 +17,7 @@ use tokio::sync::watch;
 
 use super::clock::CampaignClock;
 use super::control::{CampaignEvent, CampaignStatus, ControlLink, Phase, Requests, StopRequest};
-use super::executor::{FailureKind, RunExecutor, RunFailed, RunJob, RunState};
+use super::executor::{FailureKind, RunAttempt, RunExecutor, RunFailed, RunState};
 use super::folder::{self, FolderError};
 use super::journal::{
     ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
@@ -25,7 +25,7 @@ use super::journal::{
 use super::plan::FailurePolicy;
 use super::plan_load::Plan;
 use super::resume::{Resumption, clear_way, secs_to_ns};
-use super::runs::PlannedRun;
+use super::schedule::PlannedRun;
 
 /// How a variant gets confirmed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -87,7 +87,7 @@ impl Log {
 }
 
 /// One process's run of a campaign.
-pub struct Runner<E> {
+pub struct CampaignRunner<E> {
     dir: PathBuf,
     plan: Arc<Plan>,
     runs: Vec<PlannedRun>,
@@ -113,7 +113,7 @@ enum Attempt {
     Failed(RunFailed),
 }
 
-impl<E: RunExecutor> Runner<E> {
+impl<E: RunExecutor> CampaignRunner<E> {
     pub fn new(
         dir: PathBuf,
         plan: Arc<Plan>,
@@ -331,7 +331,7 @@ impl<E: RunExecutor> Runner<E> {
             state: RunState::default(),
         });
         let out_path = self.dir.join(&run.file);
-        let job = RunJob {
+        let job = RunAttempt {
             run: run.clone(),
             attempt,
             out_path: out_path.clone(),

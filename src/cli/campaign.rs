@@ -1,5 +1,5 @@
 //! `rigd campaign run <plan>`, `rigd campaign resume <dir>`, `rigd campaign status <dir>`: the
-//! command line over `rigd::campaign`. One consumer of the runner's events: a progress bar (the
+//! command line over `rigd::campaign`, its front end to [`Launch`]: a progress bar (the
 //! run, its state, the time left), a line per run and per notable journal event, the variant
 //! prompts on stdin, Ctrl-C (once: finish the run and stop; twice: stop the run safely now).
 //!
@@ -17,12 +17,11 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use tokio::sync::broadcast::error::RecvError;
 
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
-use crate::campaign::launch::{self, state_of};
-use crate::campaign::session::{self, Session, SessionError};
+use crate::campaign::launch::{self, Ended, FrontEnd, Launch, LaunchError, Opening, state_of};
+use crate::campaign::session::{Session, SessionError};
 use crate::campaign::{
     CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
 };
@@ -120,11 +119,16 @@ fn run_campaign(args: &RunArgs) -> u8 {
             interface: args.bus.clone(),
         }
     };
-    let clock = launch::clock_of(&bench);
-    let (plan, out, label) = (args.plan.clone(), args.out.clone(), bench.label());
-    drive(bench, args.yes, !args.no_report, move || {
-        session::start(&plan, &out, clock, label.as_deref(), hooks)
-    })
+    let launch = Launch {
+        opening: Opening::PlanFile {
+            plan: args.plan.clone(),
+            out_root: args.out.clone(),
+        },
+        bench,
+        yes: args.yes,
+        hooks,
+    };
+    drive(launch, !args.no_report)
 }
 
 fn resume_campaign(args: &ResumeArgs) -> u8 {
@@ -147,10 +151,15 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
         );
         return EXIT_BAD_INPUT;
     }
-    let dir = args.dir.clone();
-    drive(bench, args.yes, !args.no_report, move || {
-        session::resume_session(&dir, hooks)
-    })
+    let launch = Launch {
+        opening: Opening::Resume {
+            dir: args.dir.clone(),
+        },
+        bench,
+        yes: args.yes,
+        hooks,
+    };
+    drive(launch, !args.no_report)
 }
 
 fn session_failed(e: &SessionError) -> u8 {
@@ -158,55 +167,21 @@ fn session_failed(e: &SessionError) -> u8 {
     e.exit_code()
 }
 
-/// Builds the runtime, opens the session inside it (the virtual clock must start on the paused
-/// clock), runs the campaign with the progress display and Ctrl-C, then writes the report.
-fn drive(
-    bench: BenchChoice,
-    yes: bool,
-    report: bool,
-    open: impl FnOnce() -> Result<Session, SessionError>,
-) -> u8 {
-    let runtime = match launch::runtime_for(&bench) {
-        Ok(rt) => rt,
-        Err(e) => {
-            eprintln!("rigd campaign: cannot start the async runtime: {e}");
+/// Makes the campaign go ([`Launch::go`]) with the console as its front end, then writes the
+/// report.
+fn drive(launch: Launch, report: bool) -> u8 {
+    let mut console = Console::default();
+    let ended = launch.go(&mut console);
+    console.bar.finish_and_clear();
+    let Ended { dir, result } = match ended {
+        Ok(ended) => ended,
+        Err(LaunchError::Open(e)) => return session_failed(&e),
+        Err(e @ LaunchError::Runtime(_)) => {
+            eprintln!("rigd campaign: {e}");
             return EXIT_RUNTIME;
         }
     };
-    let result = runtime.block_on(async {
-        let session = open().map_err(|e| session_failed(&e))?;
-        let dir = session.dir.clone();
-        header(&session, &bench);
-        if matches!(bench, BenchChoice::Can { .. }) && !session.plan.confirm {
-            eprintln!(
-                "rigd campaign: note: the plan's confirm = false applies to the simulated bench \
-                 only; on the bench each variant change is a hardware swap and is confirmed"
-            );
-        }
-        let bar = progress_bar(session.plan.runs().len() as u64);
-        let prepared = launch::prepare(session, &bench, yes);
-        let control = prepared.control.clone();
-        // Subscribed before the runner starts, so that no event (the first prompt) is missed.
-        let events = control.subscribe();
-        let ui = tokio::spawn(show_progress(control.clone(), events, bar.clone()));
-        let signals = tokio::spawn(ctrl_c(control.clone(), bar.clone()));
-        let outcome = prepared.run().await;
-        signals.abort();
-        // The display ends at the runner's last status (`Finished`); it gets a moment to print
-        // what is still queued (no time at all in virtual time) if that never comes.
-        let mut ui = ui;
-        let _ = tokio::time::timeout(Duration::from_secs(2), &mut ui).await;
-        ui.abort();
-        bar.finish_and_clear();
-        Ok::<_, u8>((dir, outcome))
-    });
-    // A prompt may still be blocked on stdin: do not wait for it.
-    runtime.shutdown_background();
-    let (dir, outcome) = match result {
-        Ok(r) => r,
-        Err(code) => return code,
-    };
-    let outcome = match outcome {
+    let outcome = match result {
         Ok(o) => o,
         Err(e) => {
             eprintln!("rigd campaign: {e}");
@@ -321,39 +296,79 @@ fn say(bar: &ProgressBar, line: &str) {
     }
 }
 
-async fn show_progress(
-    control: CampaignControl,
-    mut events: tokio::sync::broadcast::Receiver<CampaignEvent>,
+/// The terminal as a campaign's front end: the header, a progress bar, a line per notable journal
+/// event, the variant prompts on stdin, Ctrl-C.
+struct Console {
+    /// Hidden until the campaign is open.
     bar: ProgressBar,
-) {
-    let mut prompted: Option<String> = None;
-    loop {
-        match events.recv().await {
-            Ok(CampaignEvent::Status(status)) => {
+    control: Option<CampaignControl>,
+    /// The variant last prompted for, so that each is asked for once.
+    prompted: Option<String>,
+    /// The sequencer's final status came: the display is done.
+    finished: bool,
+}
+
+impl Default for Console {
+    fn default() -> Self {
+        Self {
+            bar: ProgressBar::hidden(),
+            control: None,
+            prompted: None,
+            finished: false,
+        }
+    }
+}
+
+impl FrontEnd for Console {
+    fn ready(&mut self, session: &Session, bench: &BenchChoice, control: &CampaignControl) {
+        header(session, bench);
+        if matches!(bench, BenchChoice::Can { .. }) && !session.plan.confirm {
+            eprintln!(
+                "rigd campaign: note: the plan's confirm = false applies to the simulated bench \
+                 only; on the bench each variant change is a hardware swap and is confirmed"
+            );
+        }
+        self.bar = progress_bar(session.plan.runs().len() as u64);
+        // Ends with the campaign's runtime.
+        tokio::spawn(ctrl_c(control.clone(), self.bar.clone()));
+        self.control = Some(control.clone());
+    }
+
+    fn event(&mut self, event: CampaignEvent) {
+        if self.finished {
+            return;
+        }
+        match event {
+            CampaignEvent::Status(status) => {
                 if matches!(status.phase, Phase::Finished { .. }) {
+                    self.finished = true;
                     return;
                 }
-                bar.set_length(u64::from(status.total_runs));
-                bar.set_position(u64::from(status.completed + status.skipped));
-                bar.set_message(status_text(&status));
+                self.bar.set_length(u64::from(status.total_runs));
+                self.bar
+                    .set_position(u64::from(status.completed + status.skipped));
+                self.bar.set_message(status_text(&status));
                 if let Phase::AwaitingConfirmation {
                     variant,
                     suspension,
                 } = &status.phase
-                    && prompted.as_deref() != Some(variant.as_str())
+                    && self.prompted.as_deref() != Some(variant.as_str())
+                    && let Some(control) = &self.control
                 {
-                    prompted = Some(variant.clone());
-                    prompt(&control, &bar, variant, suspension);
+                    self.prompted = Some(variant.clone());
+                    prompt(control, &self.bar, variant, suspension);
                 }
             }
-            Ok(CampaignEvent::Journal(entry)) => {
+            CampaignEvent::Journal(entry) => {
                 if let Some(line) = journal_line(&entry.event) {
-                    say(&bar, &line);
+                    say(&self.bar, &line);
                 }
             }
-            Err(RecvError::Lagged(n)) => say(&bar, &format!("({n} progress events missed)")),
-            Err(RecvError::Closed) => return,
         }
+    }
+
+    fn lagged(&mut self, missed: u64) {
+        say(&self.bar, &format!("({missed} progress events missed)"));
     }
 }
 

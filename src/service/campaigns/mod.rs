@@ -5,10 +5,10 @@
 //! - A posted plan is loaded from its text ([`intake`]: where its relative paths point, and the
 //!   check that it names the daemon's rig config); its campaign folder is created under
 //!   `<state-dir>/campaigns/`.
-//! - Each campaign runs on a thread of its own with its own current-thread tokio runtime, built as
-//!   `rigd campaign run` builds it ([`crate::campaign::launch`]): a virtual-time campaign then
-//!   pauses only its own clock, never the server's, and the test hooks that freeze a campaign
-//!   freeze only that thread.
+//! - Each campaign runs on a thread of its own, made to go by the assembly `rigd campaign run`
+//!   uses too ([`crate::campaign::launch::Launch`]), on its own current-thread tokio runtime: a
+//!   virtual-time campaign then pauses only its own clock, never the server's, and the test hooks
+//!   that freeze a campaign freeze only that thread.
 //! - The runner's events (journal lines, status snapshots) are forwarded to the daemon's event
 //!   broadcast; the handle maps confirm, pause, resume and abort onto `CampaignControl`; the
 //!   report is written when every run is made, then the outcome is published.
@@ -23,16 +23,16 @@ pub mod scan;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use tokio::sync::broadcast::error::{RecvError, TryRecvError};
 use tokio::sync::watch;
 
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
 use crate::campaign::journal::JournalError;
-use crate::campaign::session::{self, SIMULATED_BENCH};
+use crate::campaign::launch::{self, FrontEnd, Launch, LaunchError, Opening};
+use crate::campaign::session::{self, SIMULATED_BENCH, Session};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, CampaignStatus, Inspection, Outcome, Phase, Plan, RunnerError,
-    SessionError, inspect, launch,
+    CampaignControl, CampaignEvent, CampaignStatus, Inspection, Outcome, Phase, RunnerError,
+    SessionError, inspect,
 };
 
 use self::intake::{RigIdentity, RigIdentityError, load_posted_plan};
@@ -109,17 +109,20 @@ impl Campaigns {
     /// Starts the campaign thread, opens the session on it and waits for that to succeed or fail.
     fn launch(
         &self,
-        open: Open,
+        opening: Opening,
         bench: BenchChoice,
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         let (reply_tx, reply_rx) = std::sync::mpsc::sync_channel(1);
         let outcome = Arc::new(watch::channel(None).0);
         let thread = CampaignThread {
-            open,
-            bench,
-            hooks: self.hooks.clone(),
-            campaigns_dir: self.campaigns_dir.clone(),
+            launch: Launch {
+                opening,
+                bench,
+                // The daemon has no `--yes`: only a plan's `confirm = false` skips confirmations.
+                yes: false,
+                hooks: self.hooks.clone(),
+            },
             events,
             outcome: OutcomeGuard(outcome.clone()),
         };
@@ -155,7 +158,11 @@ impl Backend for Campaigns {
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         let plan = load_posted_plan(plan_toml, source, &self.fallback_base, &self.rig)
             .map_err(|e| StartError::Invalid(e.to_string()))?;
-        self.launch(Open::Start(Box::new(plan)), self.bench.clone(), events)
+        let opening = Opening::Plan {
+            plan: Box::new(plan),
+            out_root: self.campaigns_dir.clone(),
+        };
+        self.launch(opening, self.bench.clone(), events)
     }
 
     fn resume(&self, dir: &Path, events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
@@ -168,7 +175,10 @@ impl Backend for Campaigns {
         }
         // The journal's bench and clock: a campaign resumes on the clock it started with.
         let bench = launch::bench_of(&inspection);
-        self.launch(Open::Resume(dir.to_path_buf()), bench, events)
+        let opening = Opening::Resume {
+            dir: dir.to_path_buf(),
+        };
+        self.launch(opening, bench, events)
     }
 
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String> {
@@ -186,12 +196,6 @@ impl Backend for Campaigns {
     }
 }
 
-/// What the campaign thread opens.
-enum Open {
-    Start(Box<Plan>),
-    Resume(PathBuf),
-}
-
 /// What the campaign thread hands back once its session is open.
 struct Opened {
     dir: PathBuf,
@@ -202,99 +206,65 @@ type Reply = std::sync::mpsc::SyncSender<Result<Opened, StartError>>;
 
 /// Everything a campaign thread needs.
 struct CampaignThread {
-    open: Open,
-    bench: BenchChoice,
-    hooks: CrashHooks,
-    campaigns_dir: PathBuf,
+    launch: Launch,
     events: EventSink,
     outcome: OutcomeGuard,
 }
 
 impl CampaignThread {
+    /// Makes the campaign go on this thread ([`Launch::go`]: its own runtime, so that a
+    /// virtual-time campaign pauses only its own clock), replies once it is open, then writes
+    /// the report if every run is made and publishes the outcome.
     fn run(self, reply: Reply) {
-        let runtime = match launch::runtime_for(&self.bench) {
-            Ok(rt) => rt,
-            Err(e) => {
-                let _ = reply.send(Err(StartError::Failed(format!(
-                    "cannot start the campaign's async runtime: {e}"
-                ))));
-                return;
-            }
-        };
         let CampaignThread {
-            open,
-            bench,
-            hooks,
-            campaigns_dir,
+            launch,
             events,
             outcome,
         } = self;
-        let ended = runtime.block_on(drive(open, bench, hooks, campaigns_dir, events, reply));
-        if let Some(value) = ended {
-            outcome.set(value);
+        let mut forwarder = Forwarder {
+            events,
+            id: String::new(),
+            reply: Some(reply),
+        };
+        match launch.go(&mut forwarder) {
+            Ok(ended) => outcome.set(conclude(&ended.dir, ended.result)),
+            Err(e) => {
+                if let Some(reply) = forwarder.reply.take() {
+                    let _ = reply.send(Err(launch_error(e)));
+                }
+            }
         }
     }
 }
 
-/// Opens the session (inside the runtime: the virtual clock reads it), replies, runs the campaign
-/// forwarding its events, writes the report if every run is made; returns the outcome, or `None`
-/// if the campaign never started.
-async fn drive(
-    open: Open,
-    bench: BenchChoice,
-    hooks: CrashHooks,
-    campaigns_dir: PathBuf,
+/// The daemon's front end to a campaign: the start is replied to the request that asked for it,
+/// the campaign's events are forwarded to the daemon's subscribers.
+struct Forwarder {
     events: EventSink,
-    reply: Reply,
-) -> Option<CampaignOutcome> {
-    let opened = match open {
-        Open::Start(plan) => session::start_plan(
-            *plan,
-            &campaigns_dir,
-            launch::clock_of(&bench),
-            bench.label().as_deref(),
-            hooks,
-        ),
-        Open::Resume(dir) => session::resume_session(&dir, hooks),
-    };
-    let session = match opened {
-        Ok(s) => s,
-        Err(e) => {
-            let _ = reply.send(Err(session_error(e)));
-            return None;
-        }
-    };
-    let dir = session.dir.clone();
-    let id = folder_name(&dir);
-    let prepared = launch::prepare(session, &bench, false);
-    let control = prepared.control.clone();
-    // Subscribed before the runner starts, so that the first prompt is not missed.
-    let mut rx = control.subscribe();
-    let _ = reply.send(Ok(Opened {
-        dir: dir.clone(),
-        control: control.clone(),
-    }));
-    let running = prepared.run();
-    tokio::pin!(running);
-    let result = loop {
-        tokio::select! {
-            result = &mut running => break result,
-            received = rx.recv() => match received {
-                Ok(event) => forward(&events, &id, event),
-                Err(RecvError::Lagged(n)) => lagged(&events, n),
-                Err(RecvError::Closed) => break running.await,
-            },
-        }
-    };
-    // What the runner said last (its final status) is still queued.
-    loop {
-        match rx.try_recv() {
-            Ok(event) => forward(&events, &id, event),
-            Err(TryRecvError::Lagged(n)) => lagged(&events, n),
-            Err(_) => break,
+    /// The campaign's id, once it is open.
+    id: String,
+    /// Taken when the campaign is open (or failed to open).
+    reply: Option<Reply>,
+}
+
+impl FrontEnd for Forwarder {
+    fn ready(&mut self, session: &Session, _bench: &BenchChoice, control: &CampaignControl) {
+        self.id = folder_name(&session.dir);
+        if let Some(reply) = self.reply.take() {
+            let _ = reply.send(Ok(Opened {
+                dir: session.dir.clone(),
+                control: control.clone(),
+            }));
         }
     }
-    Some(conclude(&dir, result))
+
+    fn event(&mut self, event: CampaignEvent) {
+        forward(&self.events, &self.id, event);
+    }
+
+    fn lagged(&mut self, missed: u64) {
+        lagged(&self.events, missed);
+    }
 }
 
 /// A campaign's id: its folder's name.
@@ -366,6 +336,14 @@ fn report(dir: &Path) -> ReportOutcome {
                 error: e.to_string(),
             }
         }
+    }
+}
+
+/// A launch that failed before the campaign was open, as the API answers it.
+fn launch_error(e: LaunchError) -> StartError {
+    match e {
+        LaunchError::Runtime(_) => StartError::Failed(e.to_string()),
+        LaunchError::Open(e) => session_error(e),
     }
 }
 
