@@ -92,8 +92,8 @@ pub struct StatusArgs {
 
 pub fn run(args: &CampaignArgs) -> ExitCode {
     ExitCode::from(match &args.command {
-        CampaignCommand::Run(a) => run_campaign(a),
-        CampaignCommand::Resume(a) => resume_campaign(a),
+        CampaignCommand::Run(a) => hooks().map_or_else(|code| code, |h| run_campaign(a, h)),
+        CampaignCommand::Resume(a) => hooks().map_or_else(|code| code, |h| resume_campaign(a, h)),
         CampaignCommand::Status(a) => status(a),
     })
 }
@@ -105,11 +105,7 @@ fn hooks() -> Result<CrashHooks, u8> {
     })
 }
 
-fn run_campaign(args: &RunArgs) -> u8 {
-    let hooks = match hooks() {
-        Ok(h) => h,
-        Err(code) => return code,
-    };
+fn run_campaign(args: &RunArgs, hooks: CrashHooks) -> u8 {
     let bench = if args.sim {
         BenchChoice::Simulated {
             virtual_time: !args.realtime,
@@ -119,23 +115,14 @@ fn run_campaign(args: &RunArgs) -> u8 {
             interface: args.bus.clone(),
         }
     };
-    let launch = Launch {
-        opening: Opening::PlanFile {
-            plan: args.plan.clone(),
-            out_root: args.out.clone(),
-        },
-        bench,
-        yes: args.yes,
-        hooks,
+    let opening = Opening::PlanFile {
+        plan: args.plan.clone(),
+        out_root: args.out.clone(),
     };
-    drive(launch, !args.no_report)
+    drive(opening, bench, args.yes, hooks, !args.no_report)
 }
 
-fn resume_campaign(args: &ResumeArgs) -> u8 {
-    let hooks = match hooks() {
-        Ok(h) => h,
-        Err(code) => return code,
-    };
+fn resume_campaign(args: &ResumeArgs, hooks: CrashHooks) -> u8 {
     // The bench and clock are the journal's: a campaign resumes where it was started.
     let inspection = match inspect(&args.dir) {
         Ok(i) => i,
@@ -151,15 +138,10 @@ fn resume_campaign(args: &ResumeArgs) -> u8 {
         );
         return EXIT_BAD_INPUT;
     }
-    let launch = Launch {
-        opening: Opening::Resume {
-            dir: args.dir.clone(),
-        },
-        bench,
-        yes: args.yes,
-        hooks,
+    let opening = Opening::Resume {
+        dir: args.dir.clone(),
     };
-    drive(launch, !args.no_report)
+    drive(opening, bench, args.yes, hooks, !args.no_report)
 }
 
 fn session_failed(e: &SessionError) -> u8 {
@@ -168,8 +150,14 @@ fn session_failed(e: &SessionError) -> u8 {
 }
 
 /// Makes the campaign go ([`Launch::go`]) with the console as its front end, then writes the
-/// report.
-fn drive(launch: Launch, report: bool) -> u8 {
+/// report (unless `report` is false).
+fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, report: bool) -> u8 {
+    let launch = Launch {
+        opening,
+        bench,
+        yes,
+        hooks,
+    };
     let mut console = Console::default();
     let ended = launch.go(&mut console);
     console.bar.finish_and_clear();

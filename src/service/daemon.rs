@@ -238,24 +238,34 @@ impl Daemon {
 
     /// `POST /campaigns/current/pause`.
     pub fn pause(&self) -> Result<Accepted, ApiError> {
-        let h = self.active_or_conflict()?;
-        h.pause();
-        tracing::info!(campaign = %h.id(), "pause requested over the API");
-        Ok(Accepted::new(format!(
-            "campaign {}: pauses at the end of the current run",
-            h.id()
-        )))
+        self.steer(
+            "pause",
+            |h| h.pause(),
+            |id| format!("campaign {id}: pauses at the end of the current run"),
+        )
     }
 
     /// `POST /campaigns/current/abort`.
     pub fn abort(&self) -> Result<Accepted, ApiError> {
+        self.steer("abort", |h| h.abort(), |id| {
+            format!(
+                "campaign {id}: stopping the current run safely now; the campaign stays resumable"
+            )
+        })
+    }
+
+    /// Asks the running campaign for `what` (`act`); the answer says `message(id)`.
+    fn steer(
+        &self,
+        what: &str,
+        act: impl FnOnce(&dyn CampaignHandle),
+        message: impl FnOnce(&str) -> String,
+    ) -> Result<Accepted, ApiError> {
         let h = self.active_or_conflict()?;
-        h.abort();
-        tracing::info!(campaign = %h.id(), "abort requested over the API");
-        Ok(Accepted::new(format!(
-            "campaign {}: stopping the current run safely now; the campaign stays resumable",
-            h.id()
-        )))
+        act(h.as_ref());
+        let id = h.id();
+        tracing::info!(campaign = %id, "{what} requested over the API");
+        Ok(Accepted::new(message(&id)))
     }
 
     /// `POST /campaigns/interrupted/abandon`: the unfinished campaign on disk is offered for resume

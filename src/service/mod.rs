@@ -21,6 +21,8 @@ pub mod routes;
 pub mod server;
 pub mod socket;
 pub mod systemd;
+#[cfg(test)]
+mod test_dirs;
 
 pub use api::ApiError;
 pub use backend::{Backend, CampaignHandle, EventSink, StartError};

@@ -13,7 +13,7 @@ use axum::http::{HeaderMap, StatusCode, header};
 use axum::middleware::{self, Next};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
-use axum::routing::{get, post};
+use axum::routing::{MethodRouter, get, post};
 use axum::{Json, extract::DefaultBodyLimit};
 use tokio::sync::broadcast::error::RecvError;
 
@@ -29,10 +29,10 @@ pub fn router(daemon: Daemon) -> Router {
         .route("/status", get(status))
         .route("/campaigns", post(start))
         .route("/campaigns/current/confirm", post(confirm))
-        .route("/campaigns/current/pause", post(pause))
+        .route("/campaigns/current/pause", control(Daemon::pause))
         .route("/campaigns/current/resume", post(resume))
-        .route("/campaigns/current/abort", post(abort))
-        .route("/campaigns/interrupted/abandon", post(abandon))
+        .route("/campaigns/current/abort", control(Daemon::abort))
+        .route("/campaigns/interrupted/abandon", control(Daemon::abandon))
         .route("/events", get(events))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -231,39 +231,14 @@ async fn no_body(headers: &HeaderMap, body: Body) -> Result<(), ApiError> {
     }
 }
 
-/// A bodiless control request: its body checked, then `act` done on the daemon.
-async fn control(
-    daemon: &Daemon,
-    headers: &HeaderMap,
-    body: Body,
-    act: fn(&Daemon) -> Result<Accepted, ApiError>,
-) -> Result<Json<Accepted>, ApiError> {
-    no_body(headers, body).await?;
-    Ok(Json(act(daemon)?))
-}
-
-async fn pause(
-    State(daemon): State<Daemon>,
-    headers: HeaderMap,
-    body: Body,
-) -> Result<Json<Accepted>, ApiError> {
-    control(&daemon, &headers, body, Daemon::pause).await
-}
-
-async fn abort(
-    State(daemon): State<Daemon>,
-    headers: HeaderMap,
-    body: Body,
-) -> Result<Json<Accepted>, ApiError> {
-    control(&daemon, &headers, body, Daemon::abort).await
-}
-
-async fn abandon(
-    State(daemon): State<Daemon>,
-    headers: HeaderMap,
-    body: Body,
-) -> Result<Json<Accepted>, ApiError> {
-    control(&daemon, &headers, body, Daemon::abandon).await
+/// The route of a bodiless control request: its body checked, then `act` done on the daemon.
+fn control(act: fn(&Daemon) -> Result<Accepted, ApiError>) -> MethodRouter<Daemon> {
+    post(
+        move |State(daemon): State<Daemon>, headers: HeaderMap, body: Body| async move {
+            no_body(&headers, body).await?;
+            act(&daemon).map(Json)
+        },
+    )
 }
 
 async fn resume(

@@ -136,10 +136,7 @@ mod tests {
     use std::os::unix::fs::MetadataExt;
 
     fn tmp(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("rigd-socket-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+        crate::service::test_dirs::scratch("socket", name)
     }
 
     #[tokio::test]

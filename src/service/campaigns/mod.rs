@@ -434,15 +434,10 @@ mod tests {
     use super::*;
     use crate::campaign::ClockKind;
 
-    fn repo() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-    }
+    use crate::service::test_dirs::repo;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("rigd-backend-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+        crate::service::test_dirs::scratch("backend", name)
     }
 
     fn backend(state: &Path, rig: &Path, bench: BenchChoice) -> Campaigns {
