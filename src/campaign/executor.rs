@@ -10,11 +10,11 @@ use std::time::SystemTime;
 use tokio::sync::watch;
 
 use super::control::StopRequest;
-use super::runs::PlannedRun;
+use super::schedule::PlannedRun;
 
 /// One attempt at a planned run.
 #[derive(Debug, Clone, PartialEq)]
-pub struct RunJob {
+pub struct RunAttempt {
     pub run: PlannedRun,
     /// 1 for the first attempt in this process.
     pub attempt: u32,
@@ -35,8 +35,9 @@ pub struct RunSuccess {
     pub summary: serde_json::Value,
 }
 
-/// Why a run did not complete.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Why a run did not complete (`bad_input`, `runtime`, `stopped` in the daemon's outcome).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum FailureKind {
     /// A trip, a fault, a bus error: the bench may do better next time.
     Runtime,
@@ -72,7 +73,7 @@ pub struct RunState {
 pub trait RunExecutor {
     fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
@@ -82,7 +83,7 @@ pub trait RunExecutor {
 impl<E: RunExecutor> RunExecutor for &E {
     fn execute(
         &self,
-        job: &RunJob,
+        job: &RunAttempt,
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>> {

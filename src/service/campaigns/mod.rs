@@ -5,10 +5,10 @@
 //! - A posted plan is loaded from its text ([`intake`]: where its relative paths point, and the
 //!   check that it names the daemon's rig config); its campaign folder is created under
 //!   `<state-dir>/campaigns/`.
-//! - Each campaign runs on a thread of its own with its own current-thread tokio runtime, built as
-//!   `rigd campaign run` builds it ([`crate::campaign::launch`]): a virtual-time campaign then
-//!   pauses only its own clock, never the server's, and the test hooks that freeze a campaign
-//!   freeze only that thread.
+//! - Each campaign runs on a thread of its own, made to go by the assembly `rigd campaign run`
+//!   uses too ([`crate::campaign::launch::Launch`]), on its own current-thread tokio runtime: a
+//!   virtual-time campaign then pauses only its own clock, never the server's, and the test hooks
+//!   that freeze a campaign freeze only that thread.
 //! - The runner's events (journal lines, status snapshots) are forwarded to the daemon's event
 //!   broadcast; the handle maps confirm, pause, resume and abort onto `CampaignControl`; the
 //!   report is written when every run is made, then the outcome is published.
@@ -23,21 +23,21 @@ pub mod scan;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use tokio::sync::broadcast::error::{RecvError, TryRecvError};
 use tokio::sync::watch;
 
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
 use crate::campaign::journal::JournalError;
-use crate::campaign::session::{self, SIMULATED_BENCH};
+use crate::campaign::launch::{self, FrontEnd, Launch, LaunchError, Opening};
+use crate::campaign::session::{self, SIMULATED_BENCH, Session};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, Plan, RunnerError,
-    SessionError, inspect, launch,
+    CampaignControl, CampaignEvent, CampaignStatus, Inspection, Outcome, Phase, RunnerError,
+    SessionError, inspect,
 };
 
 use self::intake::{RigIdentity, RigIdentityError, load_posted_plan};
 use self::scan::Scanner;
-use super::api::{ApiEvent, Interrupted, event_kind};
+use super::api::{ApiEvent, CampaignOutcome, Interrupted, Lagged, ReportOutcome};
 use super::backend::{Backend, CampaignHandle, EventSink, StartError};
 
 /// Where campaigns live under the state directory.
@@ -109,17 +109,20 @@ impl Campaigns {
     /// Starts the campaign thread, opens the session on it and waits for that to succeed or fail.
     fn launch(
         &self,
-        open: Open,
+        opening: Opening,
         bench: BenchChoice,
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         let (reply_tx, reply_rx) = std::sync::mpsc::sync_channel(1);
         let outcome = Arc::new(watch::channel(None).0);
         let thread = CampaignThread {
-            open,
-            bench,
-            hooks: self.hooks.clone(),
-            campaigns_dir: self.campaigns_dir.clone(),
+            launch: Launch {
+                opening,
+                bench,
+                // The daemon has no `--yes`: only a plan's `confirm = false` skips confirmations.
+                yes: false,
+                hooks: self.hooks.clone(),
+            },
             events,
             outcome: OutcomeGuard(outcome.clone()),
         };
@@ -155,7 +158,11 @@ impl Backend for Campaigns {
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         let plan = load_posted_plan(plan_toml, source, &self.fallback_base, &self.rig)
             .map_err(|e| StartError::Invalid(e.to_string()))?;
-        self.launch(Open::Start(Box::new(plan)), self.bench.clone(), events)
+        let opening = Opening::Plan {
+            plan: Box::new(plan),
+            out_root: self.campaigns_dir.clone(),
+        };
+        self.launch(opening, self.bench.clone(), events)
     }
 
     fn resume(&self, dir: &Path, events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError> {
@@ -168,7 +175,10 @@ impl Backend for Campaigns {
         }
         // The journal's bench and clock: a campaign resumes on the clock it started with.
         let bench = launch::bench_of(&inspection);
-        self.launch(Open::Resume(dir.to_path_buf()), bench, events)
+        let opening = Opening::Resume {
+            dir: dir.to_path_buf(),
+        };
+        self.launch(opening, bench, events)
     }
 
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String> {
@@ -186,12 +196,6 @@ impl Backend for Campaigns {
     }
 }
 
-/// What the campaign thread opens.
-enum Open {
-    Start(Box<Plan>),
-    Resume(PathBuf),
-}
-
 /// What the campaign thread hands back once its session is open.
 struct Opened {
     dir: PathBuf,
@@ -202,99 +206,65 @@ type Reply = std::sync::mpsc::SyncSender<Result<Opened, StartError>>;
 
 /// Everything a campaign thread needs.
 struct CampaignThread {
-    open: Open,
-    bench: BenchChoice,
-    hooks: CrashHooks,
-    campaigns_dir: PathBuf,
+    launch: Launch,
     events: EventSink,
     outcome: OutcomeGuard,
 }
 
 impl CampaignThread {
+    /// Makes the campaign go on this thread ([`Launch::go`]: its own runtime, so that a
+    /// virtual-time campaign pauses only its own clock), replies once it is open, then writes
+    /// the report if every run is made and publishes the outcome.
     fn run(self, reply: Reply) {
-        let runtime = match launch::runtime_for(&self.bench) {
-            Ok(rt) => rt,
-            Err(e) => {
-                let _ = reply.send(Err(StartError::Failed(format!(
-                    "cannot start the campaign's async runtime: {e}"
-                ))));
-                return;
-            }
-        };
         let CampaignThread {
-            open,
-            bench,
-            hooks,
-            campaigns_dir,
+            launch,
             events,
             outcome,
         } = self;
-        let ended = runtime.block_on(drive(open, bench, hooks, campaigns_dir, events, reply));
-        if let Some(value) = ended {
-            outcome.set(value);
+        let mut forwarder = Forwarder {
+            events,
+            id: String::new(),
+            reply: Some(reply),
+        };
+        match launch.go(&mut forwarder) {
+            Ok(ended) => outcome.set(conclude(&ended.dir, ended.result)),
+            Err(e) => {
+                if let Some(reply) = forwarder.reply.take() {
+                    let _ = reply.send(Err(launch_error(e)));
+                }
+            }
         }
     }
 }
 
-/// Opens the session (inside the runtime: the virtual clock reads it), replies, runs the campaign
-/// forwarding its events, writes the report if every run is made; returns the outcome, or `None`
-/// if the campaign never started.
-async fn drive(
-    open: Open,
-    bench: BenchChoice,
-    hooks: CrashHooks,
-    campaigns_dir: PathBuf,
+/// The daemon's front end to a campaign: the start is replied to the request that asked for it,
+/// the campaign's events are forwarded to the daemon's subscribers.
+struct Forwarder {
     events: EventSink,
-    reply: Reply,
-) -> Option<serde_json::Value> {
-    let opened = match open {
-        Open::Start(plan) => session::start_plan(
-            *plan,
-            &campaigns_dir,
-            launch::clock_of(&bench),
-            bench.label().as_deref(),
-            hooks,
-        ),
-        Open::Resume(dir) => session::resume_session(&dir, hooks),
-    };
-    let session = match opened {
-        Ok(s) => s,
-        Err(e) => {
-            let _ = reply.send(Err(session_error(e)));
-            return None;
-        }
-    };
-    let dir = session.dir.clone();
-    let id = folder_name(&dir);
-    let prepared = launch::prepare(session, &bench, false);
-    let control = prepared.control.clone();
-    // Subscribed before the runner starts, so that the first prompt is not missed.
-    let mut rx = control.subscribe();
-    let _ = reply.send(Ok(Opened {
-        dir: dir.clone(),
-        control: control.clone(),
-    }));
-    let running = prepared.run();
-    tokio::pin!(running);
-    let result = loop {
-        tokio::select! {
-            result = &mut running => break result,
-            received = rx.recv() => match received {
-                Ok(event) => forward(&events, &id, event),
-                Err(RecvError::Lagged(n)) => lagged(&events, n),
-                Err(RecvError::Closed) => break running.await,
-            },
-        }
-    };
-    // What the runner said last (its final status) is still queued.
-    loop {
-        match rx.try_recv() {
-            Ok(event) => forward(&events, &id, event),
-            Err(TryRecvError::Lagged(n)) => lagged(&events, n),
-            Err(_) => break,
+    /// The campaign's id, once it is open.
+    id: String,
+    /// Taken when the campaign is open (or failed to open).
+    reply: Option<Reply>,
+}
+
+impl FrontEnd for Forwarder {
+    fn ready(&mut self, session: &Session, _bench: &BenchChoice, control: &CampaignControl) {
+        self.id = folder_name(&session.dir);
+        if let Some(reply) = self.reply.take() {
+            let _ = reply.send(Ok(Opened {
+                dir: session.dir.clone(),
+                control: control.clone(),
+            }));
         }
     }
-    Some(conclude(&dir, result))
+
+    fn event(&mut self, event: CampaignEvent) {
+        forward(&self.events, &self.id, event);
+    }
+
+    fn lagged(&mut self, missed: u64) {
+        lagged(&self.events, missed);
+    }
 }
 
 /// A campaign's id: its folder's name.
@@ -307,66 +277,74 @@ fn folder_name(dir: &Path) -> String {
 /// Sends a runner event to the daemon's subscribers; journal lines are logged too (their kind and
 /// run: the journal itself has the rest).
 fn forward(events: &EventSink, id: &str, event: CampaignEvent) {
-    let (kind, data) = match event {
-        CampaignEvent::Journal(entry) => (event_kind::JOURNAL, serde_json::to_value(entry)),
-        CampaignEvent::Status(status) => (event_kind::STATUS, serde_json::to_value(status)),
+    let event = match event {
+        CampaignEvent::Journal(entry) => {
+            // The journal line as written: the journal's own JSON (see `ApiEvent::Journal`).
+            let line = serde_json::to_value(&entry).unwrap_or_default();
+            let field = |k: &str| line.get(k).and_then(|v| v.as_str()).unwrap_or("");
+            tracing::info!(
+                campaign = id,
+                run = field("run"),
+                "journal: {}",
+                field("event")
+            );
+            ApiEvent::Journal(line)
+        }
+        CampaignEvent::Status(status) => ApiEvent::Status(Box::new(status)),
     };
-    let data = data.unwrap_or_default();
-    if kind == event_kind::JOURNAL {
-        let field = |k: &str| data.get(k).and_then(|v| v.as_str()).unwrap_or("");
-        tracing::info!(
-            campaign = id,
-            run = field("run"),
-            "journal: {}",
-            field("event")
-        );
-    }
     // No subscriber is not an error.
-    let _ = events.send(ApiEvent { kind, data });
+    let _ = events.send(event);
 }
 
 fn lagged(events: &EventSink, missed: u64) {
-    let _ = events.send(ApiEvent {
-        kind: event_kind::LAGGED,
-        data: serde_json::json!({ "missed": missed }),
-    });
+    let _ = events.send(ApiEvent::Lagged(Lagged { missed }));
 }
 
-/// The outcome as JSON (`result` says which), after writing the report when it is due.
-fn conclude(dir: &Path, result: Result<Outcome, RunnerError>) -> serde_json::Value {
-    let outcome = match result {
-        Ok(o) => o,
+/// The outcome as the API tells it, after writing the report when it is due (every run made).
+fn conclude(dir: &Path, result: Result<Outcome, RunnerError>) -> CampaignOutcome {
+    match result {
+        Ok(Outcome::Completed { completed, skipped }) => CampaignOutcome::Completed {
+            completed,
+            skipped,
+            report: report(dir),
+        },
+        Ok(Outcome::StoppedByOperator { immediate }) => {
+            CampaignOutcome::StoppedByOperator { immediate }
+        }
+        Ok(Outcome::StoppedOnFailure { run, reason, kind }) => {
+            CampaignOutcome::StoppedOnFailure { run, reason, kind }
+        }
         Err(e) => {
             tracing::error!(dir = %dir.display(), "campaign runner failed: {e}");
-            return serde_json::json!({ "result": "error", "error": e.to_string() });
-        }
-    };
-    let mut value = match &outcome {
-        Outcome::Completed { completed, skipped } => serde_json::json!({
-            "result": "completed", "completed": completed, "skipped": skipped,
-        }),
-        Outcome::StoppedByOperator { immediate } => serde_json::json!({
-            "result": "stopped_by_operator", "immediate": immediate,
-        }),
-        Outcome::StoppedOnFailure { run, reason, kind } => serde_json::json!({
-            "result": "stopped_on_failure", "run": run, "reason": reason,
-            "kind": match kind {
-                FailureKind::BadInput => "bad_input",
-                FailureKind::Runtime => "runtime",
-                FailureKind::Stopped => "stopped",
-            },
-        }),
-    };
-    if launch::report_due(&outcome) {
-        value["report"] = match launch::write_report(dir) {
-            Ok(summary) => serde_json::json!({ "html": summary.html, "dir": summary.report_dir }),
-            Err(e) => {
-                tracing::error!(dir = %dir.display(), "the campaign is complete but its report failed: {e}");
-                serde_json::json!({ "error": e.to_string() })
+            CampaignOutcome::Error {
+                error: e.to_string(),
             }
-        };
+        }
     }
-    value
+}
+
+/// Writes the report of the complete campaign in `dir`.
+fn report(dir: &Path) -> ReportOutcome {
+    match launch::write_report(dir) {
+        Ok(summary) => ReportOutcome::Written {
+            html: summary.html,
+            dir: summary.report_dir,
+        },
+        Err(e) => {
+            tracing::error!(dir = %dir.display(), "the campaign is complete but its report failed: {e}");
+            ReportOutcome::Failed {
+                error: e.to_string(),
+            }
+        }
+    }
+}
+
+/// A launch that failed before the campaign was open, as the API answers it.
+fn launch_error(e: LaunchError) -> StartError {
+    match e {
+        LaunchError::Runtime(_) => StartError::Failed(e.to_string()),
+        LaunchError::Open(e) => session_error(e),
+    }
 }
 
 /// A session error as the API answers it: a folder another process runs is a conflict, a file
@@ -381,21 +359,20 @@ fn session_error(e: SessionError) -> StartError {
 
 /// The outcome's sender; if the thread ends without an outcome (a panic), it says so, so that the
 /// daemon never waits for ever on a campaign that is gone.
-struct OutcomeGuard(Arc<watch::Sender<Option<serde_json::Value>>>);
+struct OutcomeGuard(Arc<watch::Sender<Option<CampaignOutcome>>>);
 
 impl OutcomeGuard {
-    fn set(&self, value: serde_json::Value) {
-        self.0.send_replace(Some(value));
+    fn set(&self, outcome: CampaignOutcome) {
+        self.0.send_replace(Some(outcome));
     }
 }
 
 impl Drop for OutcomeGuard {
     fn drop(&mut self) {
         if self.0.borrow().is_none() {
-            self.0.send_replace(Some(serde_json::json!({
-                "result": "error",
-                "error": "the campaign thread ended without an outcome (see the daemon's log)",
-            })));
+            self.0.send_replace(Some(CampaignOutcome::Error {
+                error: "the campaign thread ended without an outcome (see the daemon's log)".into(),
+            }));
         }
     }
 }
@@ -405,7 +382,7 @@ struct Running {
     id: String,
     dir: PathBuf,
     control: CampaignControl,
-    outcome: Arc<watch::Sender<Option<serde_json::Value>>>,
+    outcome: Arc<watch::Sender<Option<CampaignOutcome>>>,
 }
 
 impl CampaignHandle for Running {
@@ -417,8 +394,8 @@ impl CampaignHandle for Running {
         self.dir.clone()
     }
 
-    fn status(&self) -> serde_json::Value {
-        serde_json::to_value(self.control.status()).unwrap_or_default()
+    fn status(&self) -> CampaignStatus {
+        self.control.status()
     }
 
     fn confirm(&self, variant: Option<&str>) -> Result<String, String> {
@@ -447,7 +424,7 @@ impl CampaignHandle for Running {
         self.control.abort();
     }
 
-    fn outcome(&self) -> watch::Receiver<Option<serde_json::Value>> {
+    fn outcome(&self) -> watch::Receiver<Option<CampaignOutcome>> {
         self.outcome.subscribe()
     }
 }
@@ -457,15 +434,10 @@ mod tests {
     use super::*;
     use crate::campaign::ClockKind;
 
-    fn repo() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-    }
+    use crate::service::test_dirs::repo;
 
     fn scratch(name: &str) -> PathBuf {
-        let dir = std::env::temp_dir().join(format!("rigd-backend-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        dir
+        crate::service::test_dirs::scratch("backend", name)
     }
 
     fn backend(state: &Path, rig: &Path, bench: BenchChoice) -> Campaigns {
