@@ -5,6 +5,9 @@
 //!
 //! `cargo bench --bench campaign` (each sample is a whole campaign: expect minutes).
 
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 use std::time::{Duration, Instant};
@@ -39,7 +42,7 @@ impl<E: RunExecutor> RunExecutor for Timed<E> {
 }
 
 fn plan() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("rig-configs/campaigns/paper-protocol.toml")
+    support::rig_configs().join("campaigns/paper-protocol.toml")
 }
 
 /// One whole campaign in virtual time; returns (total, inside the runs, recordings' bytes).
@@ -105,7 +108,7 @@ fn dir_bytes(dir: &Path) -> u64 {
 }
 
 fn bench(c: &mut Criterion) {
-    let out = std::env::temp_dir().join(format!("rigd-bench-campaign-{}", std::process::id()));
+    let out = support::scratch("campaign");
     let mut group = c.benchmark_group("campaign");
     group.sample_size(10);
     group.warm_up_time(Duration::from_millis(1));

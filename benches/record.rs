@@ -2,54 +2,15 @@
 //! (1 s chunks, fsync per chunk, as a run writes them), the same through the writer thread's
 //! queue, and reading a 10 s run back.
 
+#[path = "../tests/support/mod.rs"]
+mod support;
+
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rigd::record::*;
-
-const T0_NS: u64 = 1_700_000_000_000_000_000;
-
-fn meta() -> RunMetadata {
-    RunMetadata {
-        rig: RigInfo {
-            name: "bench".into(),
-            tire_stiffness_n_per_m: 650_000.0,
-            static_tire_load_n: 28_153.5,
-            sample_rate_hz: 1000.0,
-            control_rate_hz: 1000.0,
-            can_interface: "vcan0".into(),
-            bitrate_bps: 1_000_000,
-        },
-        variant: VariantInfo {
-            name: "original".into(),
-            parameters: Default::default(),
-        },
-        excitation: ExcitationInfo {
-            kind: "step".into(),
-            seed: None,
-            start_s: 1.0,
-            duration_s: 10.0,
-            pre_roll_s: 1.0,
-            step_start_s: None,
-            parameters: Default::default(),
-        },
-        run: RunInfo {
-            campaign: "bench".into(),
-            run_id: "bench".into(),
-            repeat_index: 1,
-            t0_unix_ns: T0_NS,
-        },
-        software: SoftwareInfo::current(),
-    }
-}
-
-fn dir() -> PathBuf {
-    let d = std::env::temp_dir().join(format!("rigd-record-bench-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
+use support::record::{T0_NS, meta};
 
 /// The i-th frame of a bus carrying 4000 frames/s: four ids, 8 changing bytes.
 fn frame(i: u64) -> (u64, CanFrameMsg) {
@@ -91,7 +52,7 @@ fn sample(n: u64) -> (u64, SensorSample) {
 }
 
 fn bench_write(c: &mut Criterion) {
-    let dir = dir();
+    let dir = support::scratch("record-bench");
     let mut group = c.benchmark_group("record");
     group
         .sample_size(10)

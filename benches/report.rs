@@ -4,19 +4,19 @@
 //! and decode one recording, the metrics of one run, the documents and plots of the campaign), to
 //! show what dominates.
 
-#[path = "../tests/report_common/mod.rs"]
-mod report_common;
+#[path = "../tests/support/mod.rs"]
+mod support;
 
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use report_common::*;
 use rigd::record::Recording;
 use rigd::report::extract::run_metrics_of;
 use rigd::report::folder::scan;
 use rigd::report::load::load_all;
 use rigd::report::{ReportOptions, analysis, content, generate_with, html, markdown};
+use support::report::*;
 
 const REPEATS: u32 = 20;
 
@@ -71,10 +71,7 @@ fn bench_report(c: &mut Criterion) {
     // /sensors would cost.
     let sensors_only = dir.join("sensors-only.mcap");
     if !sensors_only.exists() {
-        let options = WriteOptions {
-            bus_traffic: false,
-            gap: None,
-        };
+        let options = WriteOptions::SENSORS_ONLY;
         write_recording(&sensors_only, &synthetic_runs(1)[0], options);
     }
     group.bench_function("read and decode one recording (sensors only)", |b| {

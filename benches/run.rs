@@ -3,13 +3,14 @@
 //! its rests (which cost nothing in virtual time). The run is 17.5 s of virtual time in all
 //! (preflight, enable, pre-roll, the 10 s excitation, post-roll, the ramp home, disable).
 
-#[path = "../tests/run_support/mod.rs"]
-mod run_support;
+#[path = "../tests/support/mod.rs"]
+mod support;
 
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use run_support::*;
+use support::run::*;
+use support::scratch;
 
 fn one_run(dir: &std::path::Path, i: u64) {
     let runtime = tokio::runtime::Builder::new_current_thread()
@@ -30,7 +31,7 @@ fn one_run(dir: &std::path::Path, i: u64) {
 }
 
 fn bench_run(c: &mut Criterion) {
-    let dir = temp_dir("bench-run");
+    let dir = scratch("bench-run");
     let mut i = 0;
     let mut group = c.benchmark_group("run");
     group

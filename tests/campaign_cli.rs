@@ -1,67 +1,63 @@
 //! `rigd campaign ...` as a technician meets it: bad input refused with exit code 2 and a message
 //! naming the file and place, `status` on a stopped campaign, a tampered folder refused.
 
+mod support;
+
 use std::io::BufRead;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::{Child, Stdio};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-fn rigd(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
-        .args(args)
-        .stdin(Stdio::null())
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use support::campaign::{journal_events, plan, the_campaign};
+use support::process::{rigd_output as rigd, signal};
+use support::scratch;
 
 /// A 2 x 1 x 1 plan with short runs.
 fn small_plan(dir: &Path) -> PathBuf {
-    let c = repo().join("rig-configs");
-    let text = format!(
-        "[campaign]\nname = \"cli\"\nrig = \"{}\"\nrepeats = 1\nrest_s = 1.0\nexcitation_s = 1.0\nseed = 5\n\n\
-         [[variants]]\nname = \"original\"\nsuspension = \"{c}/suspensions/original.toml\"\n\n\
-         [[variants]]\nname = \"optimized\"\nsuspension = \"{c}/suspensions/optimized.toml\"\n\n\
-         [excitations.step]\nkind = \"step\"\nheight_m = 0.02\nstart_s = 0.2\nrise_time_s = 0.1\n",
-        c.join("3wpg-3000.toml").display(),
-        c = c.display()
-    );
-    let path = dir.join("cli.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    plan("cli")
+        .settings("repeats = 1\nrest_s = 1.0\nexcitation_s = 1.0\nseed = 5\n")
+        .excitations(
+            "[excitations.step]\nkind = \"step\"\nheight_m = 0.02\nstart_s = 0.2\nrise_time_s = 0.1\n",
+        )
+        .write(dir.join("cli.toml"))
 }
 
-/// `rigd campaign run <plan> --sim --yes --no-report --out <out>`, to be spawned.
-fn sim_campaign(plan: &Path, out: &Path) -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigd"));
-    cmd.args(["campaign", "run"])
+/// `rigd campaign run <plan> --sim --no-report --out <dir>/campaigns <flags>`, to its end.
+fn campaign_run(plan: &Path, dir: &Path, flags: &[&str]) -> (i32, String, String) {
+    let (plan, out) = (plan.to_str().unwrap(), dir.join("campaigns"));
+    let mut args = vec!["campaign", "run", plan, "--sim", "--no-report", "--out"];
+    args.push(out.to_str().unwrap());
+    args.extend(flags);
+    rigd(&args)
+}
+
+/// `rigd campaign <verb and flags> <folder>` to its end: exit code, stdout, stderr.
+fn rigd_campaign(verb_and_flags: &[&str], folder: &Path) -> (i32, String, String) {
+    let mut args = vec!["campaign"];
+    args.extend(verb_and_flags);
+    args.push(folder.to_str().unwrap());
+    rigd(&args)
+}
+
+/// A child's stderr, line by line.
+type StderrLines = std::io::Lines<std::io::BufReader<std::process::ChildStderr>>;
+
+/// `rigd campaign run <plan> --sim --yes --no-report --out <dir>/campaigns` spawned with the
+/// test hook `hook` (variable, value) set, once it has said `marker` on stderr: the child and the
+/// rest of its stderr.
+fn spawn_until(plan: &Path, dir: &Path, hook: (&str, &str), marker: &str) -> (Child, StderrLines) {
+    let mut child = support::process::rigd()
+        .args(["campaign", "run"])
         .arg(plan)
         .args(["--sim", "--yes", "--no-report", "--out"])
-        .arg(out);
-    cmd
-}
-
-fn only_campaign(dir: &Path) -> PathBuf {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert_eq!(found.len(), 1);
-    found.pop().unwrap()
+        .arg(dir.join("campaigns"))
+        .env(hook.0, hook.1)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    wait_for_line(&mut lines, marker);
+    (child, lines)
 }
 
 #[test]
@@ -97,21 +93,12 @@ fn no_input_to_confirm_with_stops_the_campaign() {
     // stdin: the campaign stops before any run, as the operator would have stopped it.
     let dir = scratch("prompt");
     let plan = small_plan(&dir);
-    let out = dir.join("campaigns");
-    let (code, _, err) = rigd(&[
-        "campaign",
-        "run",
-        plan.to_str().unwrap(),
-        "--sim",
-        "--no-report",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = campaign_run(&plan, &dir, &[]);
     assert_eq!(code, 130, "{err}");
     assert!(err.contains("Fit the `original` suspension"), "{err}");
     assert!(err.contains("stdin closed"), "{err}");
-    let campaign = only_campaign(&dir);
-    let (code, status, err) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let campaign = the_campaign(&dir);
+    let (code, status, err) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0, "{err}");
     assert!(
         status
@@ -128,45 +115,29 @@ fn no_input_to_confirm_with_stops_the_campaign() {
 fn run_status_resume_and_a_tampered_folder() {
     let dir = scratch("flow");
     let plan = small_plan(&dir);
-    let out = dir.join("campaigns");
-    let (code, _, err) = rigd(&[
-        "campaign",
-        "run",
-        plan.to_str().unwrap(),
-        "--sim",
-        "--yes",
-        "--no-report",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, _, err) = campaign_run(&plan, &dir, &["--yes"]);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("done: 2 runs completed, 0 skipped"), "{err}");
     assert!(
         err.contains("original/step/run-01 done: RMS body acc."),
         "{err}"
     );
-    let campaign = only_campaign(&dir);
+    let campaign = the_campaign(&dir);
 
-    let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (code, status, _) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0);
     assert!(
         status.contains("2 runs: 2 done and verified, 0 skipped, 0 to make; done"),
         "{status}"
     );
-    let (code, json, _) = rigd(&["campaign", "status", "--json", campaign.to_str().unwrap()]);
+    let (code, json, _) = rigd_campaign(&["status", "--json"], &campaign);
     assert_eq!(code, 0);
     let json: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(json["completed"].as_array().unwrap().len(), 2);
     assert_eq!(json["state"], "done");
 
     // Resuming a done campaign does nothing and says so.
-    let (code, _, err) = rigd(&[
-        "campaign",
-        "resume",
-        "--yes",
-        "--no-report",
-        campaign.to_str().unwrap(),
-    ]);
+    let (code, _, err) = rigd_campaign(&["resume", "--yes", "--no-report"], &campaign);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("done: 2 runs completed"), "{err}");
 
@@ -176,62 +147,48 @@ fn run_status_resume_and_a_tampered_folder() {
     let last = bytes.len() - 1;
     bytes[last] ^= 0xff;
     std::fs::write(&rec, &bytes).unwrap();
-    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (_, status, _) = rigd_campaign(&["status"], &campaign);
     assert!(
         status.contains("resume would note: optimized/step/run-01: its recording's sha256"),
         "{status}"
     );
-    let (code, _, err) = rigd(&[
-        "campaign",
-        "resume",
-        "--yes",
-        "--no-report",
-        campaign.to_str().unwrap(),
-    ]);
+    let (code, _, err) = rigd_campaign(&["resume", "--yes", "--no-report"], &campaign);
     assert_eq!(code, 0, "{err}");
     assert!(
         campaign
             .join("runs/optimized/step/run-01.mcap.corrupt-1")
             .is_file()
     );
-    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (_, status, _) = rigd_campaign(&["status"], &campaign);
     assert!(status.contains("2 done and verified"), "{status}");
 
     // An edited frozen plan is refused.
     let frozen = campaign.join("plan.toml");
     let text = std::fs::read_to_string(&frozen).unwrap();
     std::fs::write(&frozen, text.replace("rest_s = 1.0", "rest_s = 2.0")).unwrap();
-    let (code, _, err) = rigd(&["campaign", "resume", "--yes", campaign.to_str().unwrap()]);
+    let (code, _, err) = rigd_campaign(&["resume", "--yes"], &campaign);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("frozen plan was changed"), "{err}");
 
-    let (code, _, err) = rigd(&["campaign", "status", dir.to_str().unwrap()]);
+    let (code, _, err) = rigd_campaign(&["status"], &dir);
     assert_eq!(code, 2);
     assert!(err.contains("not a campaign folder"), "{err}");
 }
 
 #[test]
 fn a_campaign_runs_in_one_process_at_a_time() {
+    use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER};
     let dir = scratch("busy");
     let plan = small_plan(&dir);
-    let out = dir.join("campaigns");
-    let mut child = sim_campaign(&plan, &out)
-        .env(rigd::campaign::hooks::FREEZE_AFTER_EVENT, "3")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut stderr = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
-    wait_for_line(&mut stderr, rigd::campaign::hooks::FROZEN_MARKER);
-    let campaign = only_campaign(&dir);
-    let (code, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (mut child, _stderr) = spawn_until(&plan, &dir, (FREEZE_AFTER_EVENT, "3"), FROZEN_MARKER);
+    let campaign = the_campaign(&dir);
+    let (code, status, _) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0);
     assert!(
         status.contains("running (another rigd process holds its journal)"),
         "{status}"
     );
-    let (code, _, err) = rigd(&["campaign", "resume", "--yes", campaign.to_str().unwrap()]);
+    let (code, _, err) = rigd_campaign(&["resume", "--yes"], &campaign);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("another rigd process holds this campaign's journal"),
@@ -240,7 +197,7 @@ fn a_campaign_runs_in_one_process_at_a_time() {
     child.kill().unwrap();
     child.wait().unwrap();
     // Once it is gone, the campaign can be taken over.
-    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (_, status, _) = rigd_campaign(&["status"], &campaign);
     assert!(
         status.contains("interrupted (killed): resume it"),
         "{status}"
@@ -248,12 +205,8 @@ fn a_campaign_runs_in_one_process_at_a_time() {
 }
 
 /// Sends SIGINT (Ctrl-C) to a child by its pid.
-fn ctrl_c(child: &std::process::Child) {
-    let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(status.success());
+fn ctrl_c(child: &Child) {
+    signal(child, "INT");
 }
 
 /// Starts a simulated campaign (virtual time, 2 variants x 10 repeats) held, through the test
@@ -261,13 +214,7 @@ fn ctrl_c(child: &std::process::Child) {
 /// 2 variant_confirmed, 3 run_started, 4 run_done, 5 rest_started, 6 run_started of
 /// original/step/run-02), and waits for it to say it is held: its clock stands still there until
 /// the operator's request(s), so the signals land mid-run however slow the machine.
-fn start_held_in_a_run(
-    dir: &Path,
-    hold: &str,
-) -> (
-    std::process::Child,
-    std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
-) {
+fn start_held_in_a_run(dir: &Path, hold: &str) -> (Child, StderrLines) {
     use rigd::campaign::hooks::{HELD_MARKER, HOLD_AFTER_EVENT};
     let plan = small_plan(dir);
     // More repeats, so that the campaign has runs left when it stops.
@@ -275,25 +222,12 @@ fn start_held_in_a_run(
         .unwrap()
         .replace("repeats = 1", "repeats = 10");
     std::fs::write(&plan, text).unwrap();
-    let out = dir.join("campaigns");
-    let mut child = sim_campaign(&plan, &out)
-        .env(HOLD_AFTER_EVENT, hold)
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
-    wait_for_line(&mut lines, HELD_MARKER);
-    (child, lines)
+    spawn_until(&plan, dir, (HOLD_AFTER_EVENT, hold), HELD_MARKER)
 }
 
 /// Reads stderr up to the first line containing `marker`; the lines read, that one last. The
 /// end of stderr before it is a failure (the process ended without saying it).
-fn wait_for_line(
-    lines: &mut std::io::Lines<std::io::BufReader<std::process::ChildStderr>>,
-    marker: &str,
-) -> Vec<String> {
+fn wait_for_line(lines: &mut StderrLines, marker: &str) -> Vec<String> {
     let mut read = Vec::new();
     for line in lines.by_ref() {
         let line = line.unwrap();
@@ -304,15 +238,6 @@ fn wait_for_line(
         }
     }
     panic!("stderr ended without `{marker}`: {read:#?}");
-}
-
-fn journal_events(campaign: &Path) -> Vec<rigd::campaign::Event> {
-    rigd::campaign::journal::read(&campaign.join("journal.jsonl"))
-        .unwrap()
-        .entries
-        .into_iter()
-        .map(|e| e.event)
-        .collect()
 }
 
 /// The journal's sixth line is where the campaign was held: the start of original/step/run-02.
@@ -336,7 +261,7 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
     assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
     let text = rest.join("\n");
     assert!(text.contains("Ctrl-C: the current run finishes"), "{text}");
-    let events = journal_events(&only_campaign(&dir));
+    let events = journal_events(&the_campaign(&dir));
     assert_held_in_run_02(&events);
     // The Ctrl-C came mid-run: journaled right after the run's start, the run finished after it.
     assert!(
@@ -398,7 +323,7 @@ fn ctrl_c_twice_stops_at_once() {
             .contains("stopping the current run safely now"),
         "{rest:?}"
     );
-    let campaign = only_campaign(&dir);
+    let campaign = the_campaign(&dir);
     let events = journal_events(&campaign);
     assert_held_in_run_02(&events);
     assert!(
@@ -434,6 +359,6 @@ fn ctrl_c_twice_stops_at_once() {
         file.contains(".mcap.stopped-1") && campaign.join(file).is_file(),
         "{file}"
     );
-    let (_, status, _) = rigd(&["campaign", "status", campaign.to_str().unwrap()]);
+    let (_, status, _) = rigd_campaign(&["status"], &campaign);
     assert!(status.contains(&format!("next run: {run}")), "{status}");
 }

@@ -1,6 +1,8 @@
 //! The journal file: every event round-trips, torn last lines are set aside (never trusted),
 //! corruption elsewhere is an error naming the line, and the writer appends durable lines.
 
+mod support;
+
 use std::collections::BTreeMap;
 use std::path::Path;
 
@@ -9,6 +11,7 @@ use rigd::campaign::journal::{
     ClockKind, ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter,
     OperatorAction, parse, read,
 };
+use support::scratch;
 
 fn every_event() -> Vec<Event> {
     vec![
@@ -171,9 +174,7 @@ fn corruption_before_the_end_names_the_line() {
 
 #[test]
 fn the_writer_appends_and_resume_cuts_the_torn_tail() {
-    let dir = std::env::temp_dir().join(format!("rigd-journal-test-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("writer");
     let path = dir.join("journal.jsonl");
     let events = every_event();
     let entry = |i: usize| Entry {
@@ -212,9 +213,7 @@ fn the_writer_appends_and_resume_cuts_the_torn_tail() {
 
 #[test]
 fn one_process_at_a_time() {
-    let dir = std::env::temp_dir().join(format!("rigd-journal-lock-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("lock");
     let path = dir.join("journal.jsonl");
     let holder = JournalWriter::create(&path, CrashHooks::default()).unwrap();
     let len = std::fs::metadata(&path).unwrap().len();

@@ -9,6 +9,8 @@
 //! The chosen points use the binary's hidden test hooks (`rigd::campaign::hooks`): the process
 //! freezes there and says so on stderr, and the test sends SIGKILL (`Child::kill`).
 
+mod support;
+
 use std::collections::BTreeMap;
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -18,78 +20,25 @@ use std::time::{Duration, Instant};
 use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER, TEAR_EVENT};
 use rigd::campaign::journal::{self, Event};
 use rigd::record::{Recording, SensorSample};
-
-const RUNS: [&str; 8] = [
-    "original/step/run-01",
-    "original/step/run-02",
-    "original/road/run-01",
-    "original/road/run-02",
-    "optimized/step/run-01",
-    "optimized/step/run-02",
-    "optimized/road/run-01",
-    "optimized/road/run-02",
-];
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-kill-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
+use support::campaign::{ROAD_D_EXCITATION, RUNS_2X2X2, the_campaign};
+use support::scratch;
 
 /// The small plan, written once per test folder.
 fn plan(dir: &Path) -> PathBuf {
-    let c = repo().join("rig-configs");
-    let text = format!(
-        r#"[campaign]
-name = "kill"
-rig = "{rig}"
-repeats = 2
-rest_s = 5.0
-excitation_s = 1.5
-confirm = true
-on_failure = "stop"
-seed = 99
-
-[[variants]]
-name = "original"
-suspension = "{c}/suspensions/original.toml"
-
-[[variants]]
-name = "optimized"
-suspension = "{c}/suspensions/optimized.toml"
-
-[excitations.step]
-kind = "step"
-height_m = 0.05
-start_s = 0.3
-rise_time_s = 0.1
-
-[excitations.road]
-kind = "road"
-class = "D"
-speed_mps = 3.0
-seed = 8608
-fade_in_s = 0.2
-fade_out_s = 0.2
-"#,
-        rig = c.join("3wpg-3000.toml").display(),
-        c = c.display(),
-    );
-    let path = dir.join("kill.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    let settings = "repeats = 2\nrest_s = 5.0\nexcitation_s = 1.5\nconfirm = true\n\
+                    on_failure = \"stop\"\nseed = 99\n";
+    let step = "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.3\n\
+                rise_time_s = 0.1\n\n";
+    support::campaign::plan("kill")
+        .settings(settings)
+        .excitations(&format!("{step}{ROAD_D_EXCITATION}"))
+        .write(dir.join("kill.toml"))
 }
 
+/// `rigd`, its stderr piped for the hooks' markers.
 fn rigd() -> Command {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_rigd"));
-    cmd.stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
+    let mut cmd = support::process::rigd();
+    cmd.stdout(Stdio::null()).stderr(Stdio::piped());
     cmd
 }
 
@@ -154,16 +103,6 @@ fn kill_after(mut child: Child, after: Duration) -> bool {
     killed
 }
 
-/// The one campaign folder under `dir/campaigns`.
-fn campaign_dir(dir: &Path) -> PathBuf {
-    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .collect();
-    assert_eq!(found.len(), 1, "{found:?}");
-    found.pop().unwrap()
-}
-
 /// Resumes the campaign, which must then complete.
 fn resume_to_end(campaign: &Path) {
     let (code, err) = finish(resume_cmd(campaign));
@@ -209,12 +148,12 @@ fn check_and_read(campaign: &Path) -> Result {
         }
     }
     assert_eq!(metrics.keys().collect::<Vec<_>>(), {
-        let mut r = RUNS.to_vec();
+        let mut r = RUNS_2X2X2.to_vec();
         r.sort();
         r
     });
     let mut samples = BTreeMap::new();
-    for run in RUNS {
+    for run in RUNS_2X2X2 {
         let (variant_excitation, stem) = run.rsplit_once('/').unwrap();
         let folder = campaign.join("runs").join(variant_excitation);
         let names: Vec<String> = std::fs::read_dir(&folder)
@@ -253,7 +192,7 @@ fn check_and_read(campaign: &Path) -> Result {
 /// Where two finished campaigns differ (nothing, if they are the same bit for bit).
 fn differences(reference: &Result, other: &Result) -> Vec<String> {
     let mut out = Vec::new();
-    for run in RUNS {
+    for run in RUNS_2X2X2 {
         if reference.metrics[run] != other.metrics[run] {
             out.push(format!("{run}: metrics differ"));
         }
@@ -345,7 +284,7 @@ fn check_evidence(campaign: &Path, evidence: &Evidence, name: &str) {
 fn killed_at(name: &str, env: (&str, &str), evidence: &Evidence) -> Result {
     let dir = scratch(name);
     kill_when_frozen(start_cmd(&dir), env);
-    let campaign = campaign_dir(&dir);
+    let campaign = the_campaign(&dir);
     resume_to_end(&campaign);
     let result = check_and_read(&campaign);
     check_evidence(&campaign, evidence, name);
@@ -358,7 +297,7 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     let dir = scratch("reference");
     let (code, err) = finish(start_cmd(&dir));
     assert_eq!(code, 0, "{err}");
-    let reference = check_and_read(&campaign_dir(&dir));
+    let reference = check_and_read(&the_campaign(&dir));
     assert!(reference.metrics.values().all(|m| {
         m.as_ref()
             .is_some_and(|m| m.body_acceleration_rms_mps2 > 0.0)
@@ -411,8 +350,8 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
         .arg(other_dir.join("campaigns"))
         .arg(&plan_path);
     assert_eq!(finish(cmd).0, 0);
-    let other = check_and_read(&campaign_dir(&other_dir));
-    assert_eq!(differences(&reference, &other).len(), 2 * RUNS.len());
+    let other = check_and_read(&the_campaign(&other_dir));
+    assert_eq!(differences(&reference, &other).len(), 2 * RUNS_2X2X2.len());
     let _ = std::fs::remove_dir_all(&other_dir);
     let _ = std::fs::remove_dir_all(&dir);
 }
@@ -421,7 +360,7 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
 fn killed_again_while_resuming() {
     let dir = scratch("twice");
     kill_when_frozen(start_cmd(&dir), (FREEZE_AFTER_EVENT, "6+1.0"));
-    let campaign = campaign_dir(&dir);
+    let campaign = the_campaign(&dir);
     // The resumed process is killed mid-run too, then in the middle of writing a line.
     kill_when_frozen(resume_cmd(&campaign), (FREEZE_AFTER_EVENT, "4+0.5"));
     kill_when_frozen(resume_cmd(&campaign), (TEAR_EVENT, "5"));
@@ -430,7 +369,7 @@ fn killed_again_while_resuming() {
     // Against its own reference, made in the same test for independence.
     let ref_dir = scratch("twice-reference");
     assert_eq!(finish(start_cmd(&ref_dir)).0, 0);
-    let reference = check_and_read(&campaign_dir(&ref_dir));
+    let reference = check_and_read(&the_campaign(&ref_dir));
     same_as_reference(&reference, &result, "killed three times");
     let _ = std::fs::remove_dir_all(&dir);
     let _ = std::fs::remove_dir_all(&ref_dir);
@@ -442,7 +381,7 @@ fn killed_at_random_times() {
     let t0 = Instant::now();
     assert_eq!(finish(start_cmd(&dir)).0, 0);
     let campaign_ms = t0.elapsed().as_millis() as u64;
-    let reference = check_and_read(&campaign_dir(&dir));
+    let reference = check_and_read(&the_campaign(&dir));
     // Wall-clock kill times spread over a whole campaign's wall time, from a fixed splitmix
     // sequence so that a failure can be replayed (the wall time itself varies with the load).
     let mut state = 0x5EED_u64;

@@ -1,37 +1,25 @@
 //! Campaign plans: the paper's protocol as shipped, defaults from the rig config, every kind of
 //! bad plan refused with its file:line:column, and the frozen copy resolving to the same plan.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 
 use rig_core::excitation::ExcitationSpec;
 use rigd::campaign::folder::{self, PLAN_FILE};
 use rigd::campaign::plan::spec_duration_s;
 use rigd::campaign::{FailurePolicy, load_plan};
+use support::campaign::plan;
+use support::{repo, scratch};
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// A fresh scratch folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-plan-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// A plan file in `dir` with the repo's rig and suspensions, and `body` after the header.
+/// A plan file in `dir` with the repo's rig and its original suspension, `campaign_extra` on
+/// line 5 (after the seed), the variant on lines 6-8 and `body` from line 10 on.
 fn write_plan(dir: &Path, campaign_extra: &str, body: &str) -> PathBuf {
-    let configs = repo().join("rig-configs");
-    let text = format!(
-        "[campaign]\nname = \"t\"\nrig = \"{}\"\nseed = 1\n{campaign_extra}\n\
-         [[variants]]\nname = \"original\"\nsuspension = \"{}\"\n\n{body}",
-        configs.join("3wpg-3000.toml").display(),
-        configs.join("suspensions/original.toml").display(),
-    );
-    let path = dir.join("plan.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    plan("t")
+        .settings(&format!("seed = 1\n{campaign_extra}"))
+        .variants(&["original"])
+        .excitations(body)
+        .write(dir.join("plan.toml"))
 }
 
 const STEP: &str = "[excitations.s]\nkind = \"step\"\nheight_m = 0.05\nrise_time_s = 0.1\n";

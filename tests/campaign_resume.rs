@@ -5,7 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::PathBuf;
 
 use rigd::campaign::journal::{Entry, Event, FailureAction, TornTail};
-use rigd::campaign::resume::{ResumeError, RunFiles, aside_name, resume};
+use rigd::campaign::resume::{ResumeError, Resumption, RunFiles, aside_name, resume};
 use rigd::campaign::runs::{PlannedRun, planned_runs};
 use rigd::campaign::{ClockKind, ConfirmedBy};
 
@@ -73,6 +73,16 @@ impl J {
         })
     }
 
+    /// `resume` of `runs` over this journal (its tail whole) and `disk` at `now_ns`, 60 s rests.
+    fn resume_at(
+        &self,
+        runs: &[PlannedRun],
+        disk: &BTreeMap<u32, RunFiles>,
+        now_ns: u64,
+    ) -> Resumption {
+        resume(runs, &self.entries, None, disk, REST_S, now_ns).unwrap()
+    }
+
     fn failed(&mut self, run: &PlannedRun, then: FailureAction) -> &mut Self {
         self.started(run);
         self.push(Event::RunFailed {
@@ -122,7 +132,7 @@ fn p(s: &str) -> PathBuf {
 fn fresh_campaign_has_everything_pending_and_no_rest() {
     let runs = runs();
     let j = J::new();
-    let r = resume(&runs, &j.entries, None, &BTreeMap::new(), REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &BTreeMap::new(), j.t());
     assert_eq!(r.pending, (0..8).collect::<Vec<u32>>());
     assert!(r.completed.is_empty() && r.moves.is_empty() && r.notes.is_empty());
     assert_eq!(r.last_variant, None);
@@ -136,15 +146,7 @@ fn verified_runs_are_kept_and_the_rest_counts_from_the_last_run_end() {
     let mut j = J::new();
     j.done(&runs[0]).done(&runs[1]);
     let end = j.entries.last().unwrap().t_unix_ns;
-    let r = resume(
-        &runs,
-        &j.entries,
-        None,
-        &disk_with(&[&runs[0], &runs[1]]),
-        REST_S,
-        j.t() + 5 * S,
-    )
-    .unwrap();
+    let r = j.resume_at(&runs, &disk_with(&[&runs[0], &runs[1]]), j.t() + 5 * S);
     assert_eq!(r.completed, [0, 1]);
     assert_eq!(r.pending, (2..8).collect::<Vec<u32>>());
     assert_eq!(r.last_variant, Some(0));
@@ -161,7 +163,7 @@ fn a_run_killed_mid_way_is_redone_and_its_partial_moved_aside() {
     let mut disk = disk_with(&[&runs[0]]);
     with_partial(&mut disk, &runs[1]);
     let now = j.t() + 3 * S;
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, now).unwrap();
+    let r = j.resume_at(&runs, &disk, now);
     assert_eq!(r.completed, [0]);
     assert_eq!(r.pending[0], 1);
     assert_eq!(r.moves.len(), 1);
@@ -187,7 +189,7 @@ fn a_finished_file_the_journal_never_heard_of_is_moved_aside() {
     j.started(&runs[0]);
     let mut disk = disk_with(&[&runs[0]]);
     disk.get_mut(&0).unwrap().final_sha256 = Some("whatever".into());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert_eq!(r.pending[0], 0);
     assert_eq!(r.moves[0].from, p("runs/a/s/run-01.mcap"));
     assert_eq!(r.moves[0].to, p("runs/a/s/run-01.mcap.interrupted-1"));
@@ -204,7 +206,7 @@ fn both_a_final_file_and_a_partial_get_distinct_names() {
         .unwrap()
         .taken
         .insert("run-01.mcap.interrupted-1".into());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     let to: Vec<PathBuf> = r.moves.iter().map(|m| m.to.clone()).collect();
     assert_eq!(
         to,
@@ -220,15 +222,7 @@ fn a_done_run_whose_file_is_missing_is_redone_with_a_note() {
     let runs = runs();
     let mut j = J::new();
     j.done(&runs[0]).done(&runs[1]);
-    let r = resume(
-        &runs,
-        &j.entries,
-        None,
-        &disk_with(&[&runs[1]]),
-        REST_S,
-        j.t(),
-    )
-    .unwrap();
+    let r = j.resume_at(&runs, &disk_with(&[&runs[1]]), j.t());
     assert_eq!(r.completed, [1]);
     assert_eq!(r.pending[..2], [0, 2]);
     assert!(
@@ -247,7 +241,7 @@ fn a_done_run_whose_checksum_changed_is_moved_aside_and_redone() {
     j.done(&runs[0]);
     let mut disk = disk_with(&[&runs[0]]);
     disk.get_mut(&0).unwrap().final_sha256 = Some("tampered".into());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert!(r.completed.is_empty());
     assert_eq!(r.pending[0], 0);
     assert_eq!(r.moves[0].to, p("runs/a/s/run-01.mcap.corrupt-1"));
@@ -265,7 +259,7 @@ fn a_stray_partial_beside_a_verified_run_is_moved_and_the_run_kept() {
     j.done(&runs[0]);
     let mut disk = disk_with(&[&runs[0]]);
     with_partial(&mut disk, &runs[0]);
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert_eq!(r.completed, [0]);
     assert_eq!(r.moves.len(), 1);
     assert_eq!(r.moves[0].from, p("runs/a/s/run-01.mcap.partial"));
@@ -281,15 +275,7 @@ fn an_interrupted_rest_ends_when_it_was_journaled_to_end() {
         until,
         rest_s: REST_S,
     });
-    let r = resume(
-        &runs,
-        &j.entries,
-        None,
-        &disk_with(&[&runs[0]]),
-        REST_S,
-        j.t() + 20 * S,
-    )
-    .unwrap();
+    let r = j.resume_at(&runs, &disk_with(&[&runs[0]]), j.t() + 20 * S);
     assert_eq!(r.rest_until_ns, Some(until));
     assert_eq!(r.pending[0], 1);
 }
@@ -304,15 +290,7 @@ fn skipped_runs_stay_skipped_and_stopped_ones_are_redone() {
     j.push(Event::CampaignStopped {
         reason: "trip".into(),
     });
-    let r = resume(
-        &runs,
-        &j.entries,
-        None,
-        &disk_with(&[&runs[1]]),
-        REST_S,
-        j.t(),
-    )
-    .unwrap();
+    let r = j.resume_at(&runs, &disk_with(&[&runs[1]]), j.t());
     assert_eq!(r.skipped, [0]);
     assert_eq!(r.completed, [1]);
     assert_eq!(r.pending, (2..8).collect::<Vec<u32>>());
@@ -333,7 +311,7 @@ fn a_retry_pending_when_killed_is_made_again() {
     let runs = runs();
     let mut j = J::new();
     j.failed(&runs[0], FailureAction::Retry);
-    let r = resume(&runs, &j.entries, None, &BTreeMap::new(), REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &BTreeMap::new(), j.t());
     assert_eq!(r.pending[0], 0);
 }
 
@@ -349,7 +327,7 @@ fn a_done_campaign_has_nothing_left() {
         skipped: 0,
     });
     let disk = disk_with(&runs.iter().collect::<Vec<_>>());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert!(r.was_done);
     assert!(r.pending.is_empty());
     assert_eq!(r.completed.len(), 8);
@@ -368,12 +346,12 @@ fn a_done_campaign_with_a_lost_file_redoes_only_that_run() {
         skipped: 0,
     });
     let disk = disk_with(&runs.iter().filter(|r| r.index != 5).collect::<Vec<_>>());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert_eq!(r.pending, [5]);
     // A redone corrupt run that then completes is kept on the next resume.
     j.done(&runs[5]);
     let disk = disk_with(&runs.iter().collect::<Vec<_>>());
-    let r = resume(&runs, &j.entries, None, &disk, REST_S, j.t()).unwrap();
+    let r = j.resume_at(&runs, &disk, j.t());
     assert!(r.pending.is_empty());
 }
 
@@ -398,15 +376,7 @@ fn other_events_do_not_disturb_the_state() {
         message: "x".into(),
     });
     let end = j.entries[3].t_unix_ns; // the run_done
-    let r = resume(
-        &runs,
-        &j.entries,
-        None,
-        &disk_with(&[&runs[0]]),
-        REST_S,
-        j.t(),
-    )
-    .unwrap();
+    let r = j.resume_at(&runs, &disk_with(&[&runs[0]]), j.t());
     assert_eq!(r.completed, [0]);
     assert_eq!(r.rest_until_ns, Some(end + 60 * S));
 }

@@ -1,6 +1,8 @@
 //! The runner in virtual time with a scripted run engine: order, rests, confirmations, the
 //! failure policies, the operator's stop / abort / pause, and start + resume through sessions.
 
+mod support;
+
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -12,11 +14,20 @@ use rigd::campaign::{
     FailureKind, OperatorAction, Outcome, Phase, RunExecutor, RunFailed, RunJob, RunState,
     RunSuccess, Runner, Session, StopRequest, resume_session, start,
 };
+use support::campaign::{ROAD_D_EXCITATION, RUNS_2X2X2, journal_events};
+use support::scratch;
 use tokio::sync::watch;
 use tokio::time::Instant;
 
 const RUN_S: f64 = 12.0;
 const REST_S: f64 = 60.0;
+/// How a campaign of the plan ends when all its 8 runs are made.
+const ALL_DONE: Outcome = Outcome::Completed {
+    completed: 8,
+    skipped: 0,
+};
+/// Variants confirmed by `--yes`, as on the simulated bench.
+const YES_FLAG: ConfirmMode = ConfirmMode::Skip(ConfirmedBy::YesFlag);
 
 /// A run engine that takes `RUN_S` of virtual time, writes `<out>.partial` and renames it, and
 /// fails the attempts it is told to.
@@ -80,62 +91,23 @@ impl RunExecutor for Scripted {
     }
 }
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-runner-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
-
-/// 2 variants x 2 excitations x 2 repeats, 60 s rests.
+/// 2 variants x 2 excitations x 2 repeats, 60 s rests. (The scripted engine reads no
+/// excitation: only the plan's runs and rests matter here.)
 fn plan(dir: &Path, on_failure: &str) -> PathBuf {
-    let c = repo().join("rig-configs");
-    let text = format!(
-        r#"[campaign]
-name = "small"
-rig = "{rig}"
-repeats = 2
-rest_s = {REST_S}
-excitation_s = 2.0
-on_failure = "{on_failure}"
-max_retries = {retries}
-seed = 7
-
-[[variants]]
-name = "original"
-suspension = "{c}/suspensions/original.toml"
-
-[[variants]]
-name = "optimized"
-suspension = "{c}/suspensions/optimized.toml"
-
-[excitations.step]
-kind = "step"
-height_m = 0.05
-rise_time_s = 0.1
-
-[excitations.road]
-kind = "road"
-class = "D"
-speed_mps = 3.0
-seed = 1
-fade_in_s = 0.2
-fade_out_s = 0.2
-"#,
-        rig = c.join("3wpg-3000.toml").display(),
-        c = c.display(),
-        retries = if on_failure == "retry" { 1 } else { 0 },
+    let retries = if on_failure == "retry" { 1 } else { 0 };
+    let settings = format!(
+        "repeats = 2\nrest_s = {REST_S}\nexcitation_s = 2.0\non_failure = \"{on_failure}\"\n\
+         max_retries = {retries}\nseed = 7\n"
     );
-    let path = dir.join("small.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    let step = "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nrise_time_s = 0.1\n\n";
+    support::campaign::plan("small")
+        .settings(&settings)
+        .excitations(&format!("{step}{ROAD_D_EXCITATION}"))
+        .write(dir.join("small.toml"))
 }
 
-fn begin(name: &str, on_failure: &str) -> (PathBuf, Session) {
+/// A session started on the plan in a fresh folder, and its campaign folder.
+fn begin(name: &str, on_failure: &str) -> (Session, PathBuf) {
     let dir = scratch(name);
     let session = start(
         &plan(&dir, on_failure),
@@ -145,22 +117,14 @@ fn begin(name: &str, on_failure: &str) -> (PathBuf, Session) {
         CrashHooks::default(),
     )
     .unwrap();
-    (dir, session)
+    let campaign = session.dir.clone();
+    (session, campaign)
 }
 
 async fn run_session(session: Session, confirm: ConfirmMode, exec: Scripted) -> Outcome {
     let (_control, link) = session.control();
     let (runner, start) = Runner::from_session(session, confirm, exec, link);
     runner.run(start).await.unwrap()
-}
-
-fn events(campaign_dir: &Path) -> Vec<Event> {
-    journal::read(&campaign_dir.join("journal.jsonl"))
-        .unwrap()
-        .entries
-        .into_iter()
-        .map(|e| e.event)
-        .collect()
 }
 
 fn kinds(events: &[Event]) -> Vec<String> {
@@ -185,35 +149,12 @@ fn runs_done(events: &[Event]) -> Vec<String> {
         .collect()
 }
 
-const ALL: [&str; 8] = [
-    "original/step/run-01",
-    "original/step/run-02",
-    "original/road/run-01",
-    "original/road/run-02",
-    "optimized/step/run-01",
-    "optimized/step/run-02",
-    "optimized/road/run-01",
-    "optimized/road/run-02",
-];
-
 #[tokio::test(start_paused = true)]
 async fn a_whole_campaign_in_order_with_rests_between_runs_of_a_variant() {
-    let (_dir, session) = begin("whole", "stop");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("whole", "stop");
     let t0 = Instant::now();
-    let outcome = run_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-    )
-    .await;
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
+    let outcome = run_session(session, YES_FLAG, Scripted::default()).await;
+    assert_eq!(outcome, ALL_DONE);
     // 8 runs, 3 rests within each variant, none across the variant change.
     let expected_s = 8.0 * RUN_S + 6.0 * REST_S;
     assert!(
@@ -221,8 +162,8 @@ async fn a_whole_campaign_in_order_with_rests_between_runs_of_a_variant() {
         "{:?}",
         t0.elapsed()
     );
-    let ev = events(&campaign);
-    assert_eq!(runs_done(&ev), ALL);
+    let ev = journal_events(&campaign);
+    assert_eq!(runs_done(&ev), RUNS_2X2X2);
     let k = kinds(&ev);
     assert_eq!(k.iter().filter(|k| *k == "rest_started").count(), 6);
     assert_eq!(k.iter().filter(|k| *k == "variant_confirmed").count(), 2);
@@ -265,19 +206,12 @@ async fn a_whole_campaign_in_order_with_rests_between_runs_of_a_variant() {
 
 #[tokio::test(start_paused = true)]
 async fn retry_then_success_moves_the_failed_recording_aside() {
-    let (_dir, session) = begin("retry", "retry");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("retry", "retry");
     let exec = Scripted::failing(&[((1, 1), FailureKind::Runtime)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
-    let ev = events(&campaign);
-    assert_eq!(runs_done(&ev), ALL);
+    assert_eq!(outcome, ALL_DONE);
+    let ev = journal_events(&campaign);
+    assert_eq!(runs_done(&ev), RUNS_2X2X2);
     let failed: Vec<&Event> = ev
         .iter()
         .filter(|e| matches!(e, Event::RunFailed { .. }))
@@ -313,8 +247,7 @@ async fn retry_then_success_moves_the_failed_recording_aside() {
 
 #[tokio::test(start_paused = true)]
 async fn retries_run_out_then_the_campaign_stops() {
-    let (_dir, session) = begin("retry-out", "retry");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("retry-out", "retry");
     let exec = Scripted::failing(&[
         ((2, 1), FailureKind::Runtime),
         ((2, 2), FailureKind::Runtime),
@@ -324,19 +257,18 @@ async fn retries_run_out_then_the_campaign_stops() {
         matches!(&outcome, Outcome::StoppedOnFailure { run, kind: FailureKind::Runtime, .. } if run == "original/road/run-01"),
         "{outcome:?}"
     );
-    let ev = events(&campaign);
+    let ev = journal_events(&campaign);
     assert!(
         matches!(ev.last(), Some(Event::CampaignStopped { reason }) if reason.contains("failed 2 times")),
         "{:?}",
         ev.last()
     );
-    assert_eq!(runs_done(&ev), ALL[..2]);
+    assert_eq!(runs_done(&ev), RUNS_2X2X2[..2]);
 }
 
 #[tokio::test(start_paused = true)]
 async fn skip_goes_on_and_bad_input_stops_whatever_the_policy() {
-    let (_dir, session) = begin("skip", "skip");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("skip", "skip");
     let exec = Scripted::failing(&[((3, 1), FailureKind::Runtime)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
     assert_eq!(
@@ -347,14 +279,14 @@ async fn skip_goes_on_and_bad_input_stops_whatever_the_policy() {
         }
     );
     assert!(matches!(
-        events(&campaign).last(),
+        journal_events(&campaign).last(),
         Some(Event::CampaignDone {
             completed: 7,
             skipped: 1
         })
     ));
 
-    let (_dir, session) = begin("bad-input", "skip");
+    let (session, _) = begin("bad-input", "skip");
     let exec = Scripted::failing(&[((0, 1), FailureKind::BadInput)]);
     let outcome = run_session(session, ConfirmMode::Skip(ConfirmedBy::Plan), exec).await;
     assert!(
@@ -401,22 +333,16 @@ async fn until_phase(control: &CampaignControl, matches: impl Fn(&Phase) -> bool
 
 #[tokio::test(start_paused = true)]
 async fn ctrl_c_once_finishes_the_run_then_stops_and_resume_completes() {
-    let (_dir, session) = begin("stop", "stop");
-    let campaign = session.dir.clone();
-    let outcome = with_operator(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-        |c| async move {
-            until_phase(&c, |p| matches!(p, Phase::Running { index: 2, .. })).await;
-            tokio::time::sleep(Duration::from_secs(3)).await;
-            assert_eq!(c.interrupt(), StopRequest::AfterRun);
-        },
-    )
+    let (session, campaign) = begin("stop", "stop");
+    let outcome = with_operator(session, YES_FLAG, Scripted::default(), |c| async move {
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 2, .. })).await;
+        tokio::time::sleep(Duration::from_secs(3)).await;
+        assert_eq!(c.interrupt(), StopRequest::AfterRun);
+    })
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: false });
-    let ev = events(&campaign);
-    assert_eq!(runs_done(&ev), ALL[..3]);
+    let ev = journal_events(&campaign);
+    assert_eq!(runs_done(&ev), RUNS_2X2X2[..3]);
     assert!(ev.iter().any(|e| matches!(
         e,
         Event::Operator {
@@ -432,43 +358,26 @@ async fn ctrl_c_once_finishes_the_run_then_stops_and_resume_completes() {
     assert_eq!(session.resumption.completed, [0, 1, 2]);
     // The rest owed after run 3 is honoured in full (virtual time resumes at the journal's end).
     let t0 = Instant::now();
-    let outcome = run_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-    )
-    .await;
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
+    let outcome = run_session(session, YES_FLAG, Scripted::default()).await;
+    assert_eq!(outcome, ALL_DONE);
     assert!(
         (t0.elapsed().as_secs_f64() - (5.0 * RUN_S + 4.0 * REST_S)).abs() < 1e-6,
         "{:?}",
         t0.elapsed()
     );
-    assert_eq!(runs_done(&events(&campaign)), ALL);
+    assert_eq!(runs_done(&journal_events(&campaign)), RUNS_2X2X2);
 }
 
 #[tokio::test(start_paused = true)]
 async fn ctrl_c_twice_stops_the_run_now_and_resume_redoes_it() {
-    let (_dir, session) = begin("abort", "retry");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("abort", "retry");
     let t0 = Instant::now();
-    let outcome = with_operator(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-        |c| async move {
-            until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
-            tokio::time::sleep(Duration::from_secs(2)).await;
-            c.interrupt();
-            c.interrupt();
-        },
-    )
+    let outcome = with_operator(session, YES_FLAG, Scripted::default(), |c| async move {
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
+        tokio::time::sleep(Duration::from_secs(2)).await;
+        c.interrupt();
+        c.interrupt();
+    })
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: true });
     // Run 1, a rest, 2 s of run 2.
@@ -477,7 +386,7 @@ async fn ctrl_c_twice_stops_the_run_now_and_resume_redoes_it() {
         "{:?}",
         t0.elapsed()
     );
-    let ev = events(&campaign);
+    let ev = journal_events(&campaign);
     assert!(ev.iter().any(|e| matches!(e, Event::RunFailed { then: FailureAction::Stop, file: Some(f), .. } if f == "runs/original/step/run-02.mcap.stopped-1")), "{ev:?}");
     assert!(ev.iter().any(|e| matches!(
         e,
@@ -488,26 +397,14 @@ async fn ctrl_c_twice_stops_the_run_now_and_resume_redoes_it() {
 
     let session = resume_session(&campaign, CrashHooks::default()).unwrap();
     assert_eq!(session.resumption.pending[0], 1);
-    let outcome = run_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-    )
-    .await;
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
-    assert_eq!(runs_done(&events(&campaign)), ALL);
+    let outcome = run_session(session, YES_FLAG, Scripted::default()).await;
+    assert_eq!(outcome, ALL_DONE);
+    assert_eq!(runs_done(&journal_events(&campaign)), RUNS_2X2X2);
 }
 
 #[tokio::test(start_paused = true)]
 async fn the_technician_confirms_each_variant() {
-    let (_dir, session) = begin("confirm", "stop");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("confirm", "stop");
     let outcome = with_operator(session, ConfirmMode::Ask, Scripted::default(), |c| async move {
         until_phase(&c, |p| matches!(p, Phase::AwaitingConfirmation { variant, .. } if variant == "original")).await;
         // Nothing happens until confirmed, however long.
@@ -520,14 +417,8 @@ async fn the_technician_confirms_each_variant() {
         c.confirm("optimized").unwrap();
     })
     .await;
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
-    let ev = events(&campaign);
+    assert_eq!(outcome, ALL_DONE);
+    let ev = journal_events(&campaign);
     let by: Vec<ConfirmedBy> = ev
         .iter()
         .filter_map(|e| match e {
@@ -540,28 +431,22 @@ async fn the_technician_confirms_each_variant() {
 
 #[tokio::test(start_paused = true)]
 async fn pause_waits_at_the_end_of_the_run_and_stop_during_a_rest_is_at_once() {
-    let (_dir, session) = begin("pause", "stop");
-    let campaign = session.dir.clone();
+    let (session, campaign) = begin("pause", "stop");
     let t0 = Instant::now();
-    let outcome = with_operator(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-        |c| async move {
-            until_phase(&c, |p| matches!(p, Phase::Running { index: 0, .. })).await;
-            c.pause();
-            until_phase(&c, |p| matches!(p, Phase::Paused)).await;
-            assert_eq!(c.status().completed, 1);
-            tokio::time::sleep(Duration::from_secs(1000)).await;
-            assert_eq!(c.status().completed, 1);
-            c.resume();
-            // The pause counted towards the rest: the next run starts at once.
-            until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
-            until_phase(&c, |p| matches!(p, Phase::Resting { .. })).await;
-            tokio::time::sleep(Duration::from_secs(10)).await;
-            c.stop();
-        },
-    )
+    let outcome = with_operator(session, YES_FLAG, Scripted::default(), |c| async move {
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 0, .. })).await;
+        c.pause();
+        until_phase(&c, |p| matches!(p, Phase::Paused)).await;
+        assert_eq!(c.status().completed, 1);
+        tokio::time::sleep(Duration::from_secs(1000)).await;
+        assert_eq!(c.status().completed, 1);
+        c.resume();
+        // The pause counted towards the rest: the next run starts at once.
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
+        until_phase(&c, |p| matches!(p, Phase::Resting { .. })).await;
+        tokio::time::sleep(Duration::from_secs(10)).await;
+        c.stop();
+    })
     .await;
     assert_eq!(outcome, Outcome::StoppedByOperator { immediate: false });
     assert!(
@@ -569,31 +454,20 @@ async fn pause_waits_at_the_end_of_the_run_and_stop_during_a_rest_is_at_once() {
         "{:?}",
         t0.elapsed()
     );
-    let k = kinds(&events(&campaign));
+    let k = kinds(&journal_events(&campaign));
     let ops: Vec<&String> = k.iter().filter(|k| *k == "operator").collect();
     assert_eq!(ops.len(), 3);
-    assert_eq!(runs_done(&events(&campaign)), ALL[..2]);
+    assert_eq!(runs_done(&journal_events(&campaign)), RUNS_2X2X2[..2]);
 }
 
 #[tokio::test(start_paused = true)]
 async fn status_and_events_report_progress() {
-    let (_dir, session) = begin("events", "stop");
+    let (session, _) = begin("events", "stop");
     let (control, link) = session.control();
     let mut rx = control.subscribe();
-    let (runner, start) = Runner::from_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        Scripted::default(),
-        link,
-    );
+    let (runner, start) = Runner::from_session(session, YES_FLAG, Scripted::default(), link);
     let outcome = runner.run(start).await.unwrap();
-    assert_eq!(
-        outcome,
-        Outcome::Completed {
-            completed: 8,
-            skipped: 0
-        }
-    );
+    assert_eq!(outcome, ALL_DONE);
     let mut journal_lines = 0;
     let mut etas = Vec::new();
     while let Ok(event) = rx.try_recv() {

@@ -4,20 +4,20 @@
 //! clock, one finished recording per run holding every sample, the journal's checksums and
 //! metrics, and that the two variants are told apart the way the paper says.
 
+mod support;
+
 use std::path::{Path, PathBuf};
 
 use rigd::campaign::bench::{BenchChoice, BenchExecutor};
 use rigd::campaign::hooks::CrashHooks;
 use rigd::campaign::journal::{self, Event};
 use rigd::campaign::{
-    CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, Outcome, Phase, Runner, start,
+    CampaignControl, CampaignEvent, ClockKind, ConfirmMode, ConfirmedBy, Outcome, Phase,
+    Resumption, Runner, Session, start,
 };
 use rigd::record::Recording;
+use support::{repo, scratch};
 use tokio::time::Instant;
-
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// The shipped paper protocol with `repeats = 2`, written next to it so its relative paths hold.
 fn short_paper_protocol(dir: &Path) -> PathBuf {
@@ -32,30 +32,39 @@ fn short_paper_protocol(dir: &Path) -> PathBuf {
     path
 }
 
-#[tokio::test(start_paused = true)]
-async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
-    let dir = std::env::temp_dir().join(format!("rigd-campaign-sim-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let session = start(
-        &short_paper_protocol(&dir),
+/// A session of the short paper protocol started in `dir`: virtual campaign clock, simulated
+/// bench.
+fn start_in(dir: &Path) -> Session {
+    start(
+        &short_paper_protocol(dir),
         &dir.join("campaigns"),
         ClockKind::Virtual,
         Some("simulated"),
         CrashHooks::default(),
     )
-    .unwrap();
-    let campaign = session.dir.clone();
-    let bench = BenchChoice::Simulated { virtual_time: true };
-    let executor = BenchExecutor::new(session.plan.clone(), &bench);
+    .unwrap()
+}
+
+/// The simulated bench in virtual time.
+const BENCH: BenchChoice = BenchChoice::Simulated { virtual_time: true };
+
+/// The runner of `session` on [`BENCH`], the variants confirmed by `--yes`: its control handle,
+/// the runner and where it starts.
+fn runner_of(session: Session) -> (CampaignControl, Runner<BenchExecutor>, Resumption) {
+    let executor = BenchExecutor::new(session.plan.clone(), &BENCH);
     let (control, link) = session.control();
+    let confirm = ConfirmMode::Skip(ConfirmedBy::YesFlag);
+    let (runner, resumption) = Runner::from_session(session, confirm, executor, link);
+    (control, runner, resumption)
+}
+
+#[tokio::test(start_paused = true)]
+async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
+    let dir = scratch("paper");
+    let session = start_in(&dir);
+    let campaign = session.dir.clone();
+    let (control, runner, resumption) = runner_of(session);
     let mut events = control.subscribe();
-    let (runner, resumption) = Runner::from_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        executor,
-        link,
-    );
     let t0 = Instant::now();
     // Watch the first run's steps go by while the campaign runs.
     let watcher = tokio::spawn(async move {
@@ -207,28 +216,10 @@ async fn the_paper_protocol_with_two_repeats_in_virtual_time() {
 
 #[tokio::test(start_paused = true)]
 async fn abort_stops_the_run_safely_and_resume_makes_it_again() {
-    let dir = std::env::temp_dir().join(format!("rigd-campaign-abort-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    let plan = short_paper_protocol(&dir);
-    let session = start(
-        &plan,
-        &dir.join("campaigns"),
-        ClockKind::Virtual,
-        Some("simulated"),
-        CrashHooks::default(),
-    )
-    .unwrap();
+    let dir = scratch("abort");
+    let session = start_in(&dir);
     let campaign = session.dir.clone();
-    let bench = BenchChoice::Simulated { virtual_time: true };
-    let executor = BenchExecutor::new(session.plan.clone(), &bench);
-    let (control, link) = session.control();
-    let (runner, resumption) = Runner::from_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        executor,
-        link,
-    );
+    let (control, runner, resumption) = runner_of(session);
     // Abort in the middle of the second run's excitation.
     let operator = tokio::spawn(async move {
         let mut status = control.watch_status();
@@ -276,14 +267,7 @@ async fn abort_stops_the_run_safely_and_resume_makes_it_again() {
     // Resume redoes it: same seed, same recording content as if it had never been stopped.
     let session = rigd::campaign::resume_session(&campaign, CrashHooks::default()).unwrap();
     assert_eq!(session.resumption.pending[0], 1);
-    let executor = BenchExecutor::new(session.plan.clone(), &bench);
-    let (_control, link) = session.control();
-    let (runner, resumption) = Runner::from_session(
-        session,
-        ConfirmMode::Skip(ConfirmedBy::YesFlag),
-        executor,
-        link,
-    );
+    let (_control, runner, resumption) = runner_of(session);
     assert_eq!(
         runner.run(resumption).await.unwrap(),
         Outcome::Completed {

@@ -1,14 +1,14 @@
 //! A run killed mid-way: a child process records and is killed with SIGKILL while it writes;
 //! the `.partial` it leaves reads back with every message of its complete chunks.
 
-mod child_test;
-mod record_common;
+mod support;
 
 use std::time::Duration;
 
-use child_test::spawn_until_ready;
-use record_common::*;
 use rigd::record::*;
+use support::child::spawn_until_ready;
+use support::record::*;
+use support::scratch;
 
 const PATH_ENV: &str = "RIGD_RECORD_CRASH_PATH";
 const READY: &str = "RECORDER READY";
@@ -23,10 +23,7 @@ fn crash_child() {
     let Some(path) = std::env::var_os(PATH_ENV) else {
         return;
     };
-    let mut rec = RunRecorder::create(&path, &meta()).unwrap();
-    for a in attachments() {
-        rec.attach(&a).unwrap();
-    }
+    let mut rec = recorder_with_attachments(path.as_ref());
     write_run(&mut rec, BEFORE_READY_MS);
     // The first message of the next second closes the last chunk before READY: the parent may
     // kill this process at any moment after it.
@@ -45,7 +42,7 @@ fn crash_child() {
 
 #[test]
 fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
-    let dir = temp_dir("crash");
+    let dir = scratch("crash");
     let final_path = dir.join("run-01.mcap");
     let mut child = spawn_until_ready(
         "crash_child",
@@ -93,11 +90,5 @@ fn a_run_killed_mid_way_reads_back_to_its_last_chunk() {
         0,
         "{n} samples: not a whole number of one-second chunks"
     );
-    let want = expected(n);
-    assert_same(&back.sensors, &want.sensors, "sensors");
-    assert_same(&back.frames, &want.frames, "frames");
-    assert_same(&back.commands, &want.commands, "commands");
-    assert_same(&back.statuses, &want.statuses, "statuses");
-    assert_same(&back.events, &want.events, "events");
-    assert_same(&back.diagnostics, &want.diagnostics, "diagnostics");
+    assert_same_messages(&actual(&back), &expected(n), "back");
 }

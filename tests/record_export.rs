@@ -2,13 +2,15 @@
 //! line and read by can-utils' own `log2asc` (fails, not skips, when can-utils is missing,
 //! unless `RIGD_SKIP_CAN_UTILS=1`).
 
-mod record_common;
+mod support;
 
 use std::path::Path;
 use std::process::Command;
 
-use record_common::*;
 use rigd::record::*;
+use support::process::rigd;
+use support::record::*;
+use support::scratch;
 
 fn frame(id: u32, extended: bool, error: bool, data: &[u8], direction: Direction) -> CanFrameMsg {
     CanFrameMsg {
@@ -63,13 +65,9 @@ fn write_recording(dir: &Path) -> std::path::PathBuf {
     rec.finish().unwrap()
 }
 
-fn rigd() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_rigd"))
-}
-
 #[test]
 fn export_writes_candump_lines_that_log2asc_reads() {
-    let dir = temp_dir("export");
+    let dir = scratch("export");
     let mcap = write_recording(&dir);
     let log = dir.join("run.log");
     let out = rigd()
@@ -176,7 +174,7 @@ fn export_writes_candump_lines_that_log2asc_reads() {
 
 #[test]
 fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
-    let dir = temp_dir("export-partial");
+    let dir = scratch("export-partial");
     {
         let mut rec = RunRecorder::create(dir.join("run.mcap"), &meta()).unwrap();
         write_run(&mut rec, 1500);
@@ -209,7 +207,7 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
 
 #[test]
 fn export_errors_name_the_problem() {
-    let dir = temp_dir("export-bad");
+    let dir = scratch("export-bad");
     let out = rigd()
         .args(["export", "--candump"])
         .arg(dir.join("none.mcap"))

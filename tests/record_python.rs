@@ -3,20 +3,21 @@
 //! JSON Schema. Fails (does not skip) when python3 or its `mcap`/`jsonschema` packages are
 //! missing, unless `RIGD_SKIP_PYTHON=1`.
 
-mod record_common;
+mod support;
 
 use std::path::Path;
 use std::process::Command;
 
-use record_common::*;
 use rigd::record::*;
+use support::record::*;
+use support::scratch;
 
 fn check_mcap(file: &Path, args: &[String]) -> Option<std::process::Output> {
     if std::env::var("RIGD_SKIP_PYTHON").as_deref() == Ok("1") {
         eprintln!("RIGD_SKIP_PYTHON=1: not running check_mcap.py");
         return None;
     }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/python/check_mcap.py");
+    let script = support::repo().join("tests/python/check_mcap.py");
     let output = Command::new("python3")
         .arg(script)
         .arg(file)
@@ -37,12 +38,9 @@ fn check_mcap(file: &Path, args: &[String]) -> Option<std::process::Output> {
 
 #[test]
 fn python_mcap_reads_the_recording_with_the_expected_channels_and_counts() {
-    let dir = temp_dir("python");
+    let dir = scratch("python");
     let final_path = dir.join("run-01.mcap");
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    for a in attachments() {
-        rec.attach(&a).unwrap();
-    }
+    let mut rec = recorder_with_attachments(&final_path);
     write_run(&mut rec, 2500);
     // Non-finite values must still give schema-valid JSON (null).
     let mut status = match &items_at(0)[6] {

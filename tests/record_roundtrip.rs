@@ -1,21 +1,29 @@
 //! Writing a run recording and reading it back: every channel, the metadata and attachments,
 //! chunking by time, files cut short at any byte, and bad input.
 
-mod record_common;
+mod support;
 
-use record_common::*;
 use rigd::record::*;
+use support::record::*;
+use support::scratch;
+
+/// The chunk index entries of an MCAP file's chunks that hold messages, in file order.
+fn message_chunks(mcap_bytes: &[u8]) -> Vec<mcap::records::ChunkIndex> {
+    let summary = mcap::Summary::read(mcap_bytes).unwrap().unwrap();
+    summary
+        .chunk_indexes
+        .into_iter()
+        .filter(|c| !c.message_index_offsets.is_empty())
+        .collect()
+}
 
 #[test]
 fn every_channel_metadata_and_attachment_round_trips() {
-    let dir = temp_dir("roundtrip");
+    let dir = scratch("roundtrip");
     let final_path = dir.join("run-01.mcap");
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
+    let mut rec = recorder_with_attachments(&final_path);
     assert_eq!(rec.partial_path(), dir.join("run-01.mcap.partial"));
     assert!(dir.join("run-01.mcap.partial").exists());
-    for a in attachments() {
-        rec.attach(&a).unwrap();
-    }
     write_run(&mut rec, 2500);
     // An error frame (bus-off) and an extended frame, which the synthetic run has none of.
     let error_frame = CanFrameMsg {
@@ -58,25 +66,11 @@ fn every_channel_metadata_and_attachment_round_trips() {
     assert_eq!(back.attachment("rig.dbc").unwrap().media_type, "text/plain");
 
     let mut want = expected(2500);
-    want.frames.push(Stamped {
-        log_time_ns: T0_NS + 2_500_000_000,
-        msg: error_frame,
-    });
-    want.frames.push(Stamped {
-        log_time_ns: T0_NS + 2_500_000_001,
-        msg: ext,
-    });
-    want.events.push(Stamped {
-        log_time_ns: T0_NS + 2_500_000_002,
-        msg: trip,
-    });
-    let got = actual(&back);
-    assert_same(&got.sensors, &want.sensors, "got.sensors");
-    assert_same(&got.frames, &want.frames, "got.frames");
-    assert_same(&got.commands, &want.commands, "got.commands");
-    assert_same(&got.statuses, &want.statuses, "got.statuses");
-    assert_same(&got.events, &want.events, "got.events");
-    assert_same(&got.diagnostics, &want.diagnostics, "got.diagnostics");
+    want.frames
+        .push(stamped(T0_NS + 2_500_000_000, error_frame));
+    want.frames.push(stamped(T0_NS + 2_500_000_001, ext));
+    want.events.push(stamped(T0_NS + 2_500_000_002, trip));
+    assert_same_messages(&actual(&back), &want, "got");
     // A sample the DAQ flagged invalid reads back as such.
     assert_eq!(back.sensors[7].msg.suspension_deflection_m, None);
     assert!(!back.sensors[7].msg.suspension_deflection_valid);
@@ -90,18 +84,9 @@ fn every_channel_metadata_and_attachment_round_trips() {
 
 #[test]
 fn chunks_close_every_second_of_log_time() {
-    let dir = temp_dir("chunking");
-    let final_path = dir.join("run.mcap");
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    write_run(&mut rec, 3500);
-    rec.finish().unwrap();
-    let bytes = std::fs::read(&final_path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let message_chunks: Vec<_> = summary
-        .chunk_indexes
-        .iter()
-        .filter(|c| !c.message_index_offsets.is_empty())
-        .collect();
+    let dir = scratch("chunking");
+    let final_path = recorded_run(&dir.join("run.mcap"), 3500);
+    let message_chunks = message_chunks(&std::fs::read(&final_path).unwrap());
     // Seconds 0, 1, 2 and the half second 3.0-3.5.
     assert_eq!(message_chunks.len(), 4, "{message_chunks:#?}");
     for (k, c) in message_chunks.iter().enumerate() {
@@ -118,22 +103,13 @@ fn chunks_close_every_second_of_log_time() {
 
 #[test]
 fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
-    let dir = temp_dir("cut");
+    let dir = scratch("cut");
     let final_path = dir.join("run.mcap");
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    for a in attachments() {
-        rec.attach(&a).unwrap();
-    }
+    let mut rec = recorder_with_attachments(&final_path);
     write_run(&mut rec, 3000);
     rec.finish().unwrap();
     let bytes = std::fs::read(&final_path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let chunks: Vec<_> = summary
-        .chunk_indexes
-        .iter()
-        .filter(|c| !c.message_index_offsets.is_empty())
-        .cloned()
-        .collect();
+    let chunks = message_chunks(&bytes);
     assert_eq!(chunks.len(), 3);
     let all = expected(3000);
 
@@ -203,7 +179,7 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
 
 #[test]
 fn a_dropped_recorder_leaves_its_partial_file() {
-    let dir = temp_dir("dropped");
+    let dir = scratch("dropped");
     let final_path = dir.join("run-02.mcap");
     {
         let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
@@ -219,7 +195,7 @@ fn a_dropped_recorder_leaves_its_partial_file() {
 
 #[test]
 fn create_refuses_a_finished_run_and_replaces_a_crashed_attempt() {
-    let dir = temp_dir("create");
+    let dir = scratch("create");
     let final_path = dir.join("run.mcap");
     std::fs::write(dir.join("run.mcap.partial"), b"left by a crash").unwrap();
     let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
@@ -255,7 +231,7 @@ fn create_refuses_a_finished_run_and_replaces_a_crashed_attempt() {
 
 #[test]
 fn bad_files_give_errors_that_name_them() {
-    let dir = temp_dir("bad");
+    let dir = scratch("bad");
     let err = Recording::open(dir.join("missing.mcap")).unwrap_err();
     assert!(
         err.to_string()
@@ -290,18 +266,10 @@ fn bad_files_give_errors_that_name_them() {
 
 #[test]
 fn a_corrupt_chunk_stops_the_read_there() {
-    let dir = temp_dir("corrupt");
-    let final_path = dir.join("run.mcap");
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    write_run(&mut rec, 3000);
-    rec.finish().unwrap();
+    let dir = scratch("corrupt");
+    let final_path = recorded_run(&dir.join("run.mcap"), 3000);
     let mut bytes = std::fs::read(&final_path).unwrap();
-    let summary = mcap::Summary::read(&bytes).unwrap().unwrap();
-    let chunks: Vec<_> = summary
-        .chunk_indexes
-        .iter()
-        .filter(|c| !c.message_index_offsets.is_empty())
-        .collect();
+    let chunks = message_chunks(&bytes);
     // Flip a byte inside the compressed data of the second message chunk.
     let target = (chunks[1].chunk_start_offset + chunks[1].chunk_length - 100) as usize;
     bytes[target] ^= 0xFF;
@@ -312,7 +280,7 @@ fn a_corrupt_chunk_stops_the_read_there() {
 
 #[tokio::test]
 async fn the_writer_thread_records_what_tasks_send() {
-    let dir = temp_dir("task");
+    let dir = scratch("task");
     let final_path = dir.join("run.mcap");
     let rec = RunRecorder::create(&final_path, &meta()).unwrap();
     let handle = RecorderHandle::spawn(rec, 4096).unwrap();
@@ -347,7 +315,7 @@ async fn the_writer_thread_records_what_tasks_send() {
 
 #[tokio::test]
 async fn drops_of_a_full_queue_are_counted_and_recorded() {
-    let dir = temp_dir("drops");
+    let dir = scratch("drops");
     let final_path = dir.join("run.mcap");
     let rec = RunRecorder::create(&final_path, &meta()).unwrap();
     let handle = RecorderHandle::spawn(rec, 8).unwrap();

@@ -3,17 +3,19 @@
 //! be used (a `.partial` cut short, an interrupted attempt, a failure in the journal), the journal
 //! cross-check, and byte-identical regeneration.
 
-mod report_common;
+mod support;
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use report_common::*;
 use rig_core::metrics::Metric;
 use rig_core::metrics::iso2631::{WK, weighting_filter};
-use rigd::campaign::journal::{Entry, Event, FailureAction};
+use rigd::campaign::journal::{Event, FailureAction};
 use rigd::report::{self, load::sha256_hex};
 use serde_json::Value;
+use support::campaign::journal_line;
+use support::report::*;
+use support::scratch;
 
 const T_975_2DOF: f64 = 4.302652729911275;
 
@@ -40,16 +42,8 @@ macro_rules! assert_close {
 fn build_campaign(dir: &Path) -> Vec<SynthRun> {
     std::fs::write(dir.join("plan.toml"), PLAN).unwrap();
     let runs = synthetic_runs(3);
-    // Written with the journal's own types, as the campaign runner writes it.
-    let line = |t: u64, event: Event| {
-        serde_json::to_string(&Entry {
-            t_unix_ns: t,
-            event,
-        })
-        .unwrap()
-            + "\n"
-    };
-    let mut journal = line(
+    // Written with the journal's own types, as the campaign runner writes it (journal_line).
+    let mut journal = journal_line(
         0,
         Event::Note {
             message: "synthetic campaign".into(),
@@ -60,14 +54,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
         let cut_short = run.variant == "optimized" && run.excitation == STEP && run.repeat == 3;
         if cut_short {
             let whole = dir.join("whole.mcap");
-            write_recording(
-                &whole,
-                run,
-                WriteOptions {
-                    bus_traffic: false,
-                    gap: None,
-                },
-            );
+            write_recording(&whole, run, WriteOptions::SENSORS_ONLY);
             let bytes = std::fs::read(&whole).unwrap();
             std::fs::remove_file(&whole).unwrap();
             let partial = format!("{}.partial", path.display());
@@ -76,7 +63,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             let interrupted = dir.join("runs/original/road-class-d/run-02.mcap.interrupted-1");
             std::fs::create_dir_all(interrupted.parent().unwrap()).unwrap();
             std::fs::write(interrupted, &bytes[..bytes.len() / 3]).unwrap();
-            journal.push_str(&line(
+            journal.push_str(&journal_line(
                 1,
                 Event::RunFailed {
                     run: run_id(run),
@@ -88,14 +75,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             ));
             continue;
         }
-        write_recording(
-            &path,
-            run,
-            WriteOptions {
-                bus_traffic: false,
-                gap: None,
-            },
-        );
+        write_recording(&path, run, WriteOptions::SENSORS_ONLY);
         let sha = sha256_hex(&std::fs::read(&path).unwrap());
         // The journal holds what the run engine computed from the samples it recorded, which is
         // what the report recomputes from the file, to the bit (not the closed forms, which
@@ -115,7 +95,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
         } else {
             run.rel_path()
         };
-        journal.push_str(&line(
+        journal.push_str(&journal_line(
             2,
             Event::RunDone {
                 run: run_id(run),
@@ -189,7 +169,7 @@ fn report_files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
 
 #[test]
 fn a_synthetic_campaign_gives_its_closed_form_figures() {
-    let dir = temp_dir("report_campaign");
+    let dir = scratch("report_campaign");
     let runs = build_campaign(&dir);
     let summary = report::generate(&dir).unwrap();
 

@@ -1,34 +1,28 @@
 //! Bad and partial campaign folders: a report is still written and says what is wrong with each
 //! file; only a folder that is not a campaign at all is an error. And `rigd report` itself.
 
-mod report_common;
+mod support;
 
-use std::process::Command;
-
-use report_common::*;
 use rigd::report::{self, ReportError};
+use support::campaign::journal_line;
+use support::process::rigd;
+use support::report::*;
+use support::scratch;
 
 /// One good run, one with a DAQ gap inside its window, one that is not MCAP at all, a stray file;
 /// no plan and no journal.
 fn messy_folder(name: &str) -> std::path::PathBuf {
-    let dir = temp_dir(name);
+    let dir = scratch(name);
     let runs = synthetic_runs(2);
     let good = &runs[0];
-    write_recording(
-        &dir.join(good.rel_path()),
-        good,
-        WriteOptions {
-            bus_traffic: false,
-            gap: None,
-        },
-    );
+    write_recording(&dir.join(good.rel_path()), good, WriteOptions::SENSORS_ONLY);
     let gappy = &runs[1];
     write_recording(
         &dir.join(gappy.rel_path()),
         gappy,
         WriteOptions {
-            bus_traffic: false,
             gap: Some((5000, 5003)),
+            ..WriteOptions::SENSORS_ONLY
         },
     );
     let garbage = dir.join("runs/original/step-0.05m/run-03.mcap");
@@ -85,12 +79,12 @@ fn unusable_files_are_listed_with_the_reason_and_do_not_stop_the_report() {
 
 #[test]
 fn a_folder_that_is_not_a_campaign_is_an_error_naming_it() {
-    let missing = temp_dir("report_inputs_missing").join("nope");
+    let missing = scratch("report_inputs_missing").join("nope");
     let err = report::generate(&missing).unwrap_err();
     assert!(matches!(err, ReportError::NotACampaign { .. }), "{err}");
     assert!(err.to_string().contains("nope"), "{err}");
 
-    let empty = temp_dir("report_inputs_empty");
+    let empty = scratch("report_inputs_empty");
     let err = report::generate(&empty).unwrap_err();
     assert_eq!(
         err.to_string(),
@@ -104,11 +98,7 @@ fn a_folder_that_is_not_a_campaign_is_an_error_naming_it() {
 #[test]
 fn rigd_report_prints_where_the_report_is_and_the_table() {
     let dir = messy_folder("report_inputs_cli");
-    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
-        .arg("report")
-        .arg(&dir)
-        .output()
-        .unwrap();
+    let out = rigd().arg("report").arg(&dir).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),
@@ -127,7 +117,7 @@ fn rigd_report_prints_where_the_report_is_and_the_table() {
     assert!(stdout.contains("step-0.05m (step)"), "{stdout}");
     assert!(stdout.contains("RMS body acceleration (m/s²)"), "{stdout}");
 
-    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
+    let out = rigd()
         .arg("report")
         .arg(dir.join("absent"))
         .output()
@@ -143,17 +133,10 @@ fn rigd_report_prints_where_the_report_is_and_the_table() {
 
 #[test]
 fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
-    let dir = temp_dir("report_inputs_journal");
+    let dir = scratch("report_inputs_journal");
     let run = &synthetic_runs(1)[0];
     let path = dir.join(run.rel_path());
-    write_recording(
-        &path,
-        run,
-        WriteOptions {
-            bus_traffic: false,
-            gap: None,
-        },
-    );
+    write_recording(&path, run, WriteOptions::SENSORS_ONLY);
     let first = report::generate(&dir).unwrap();
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&first.json).unwrap()).unwrap();
@@ -161,17 +144,14 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
     // own types.
     let mut detail = json["runs"][0]["detail"].clone();
     let line = |detail: &serde_json::Value| {
-        let entry = rigd::campaign::journal::Entry {
-            t_unix_ns: 1_800_000_000_000_000_000,
-            event: rigd::campaign::journal::Event::RunDone {
-                run: format!("{}/{}/run-{:02}", run.variant, run.excitation, run.repeat),
-                file: run.rel_path(),
-                sha256: rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
-                metrics: Some(serde_json::from_value(detail.clone()).unwrap()),
-                summary: serde_json::Value::Null,
-            },
+        let done = rigd::campaign::journal::Event::RunDone {
+            run: format!("{}/{}/run-{:02}", run.variant, run.excitation, run.repeat),
+            file: run.rel_path(),
+            sha256: rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
+            metrics: Some(serde_json::from_value(detail.clone()).unwrap()),
+            summary: serde_json::Value::Null,
         };
-        serde_json::to_string(&entry).unwrap() + "\n"
+        journal_line(1_800_000_000_000_000_000, done)
     };
     std::fs::write(dir.join("journal.jsonl"), line(&detail)).unwrap();
     let json = |s: &rigd::report::ReportSummary| -> serde_json::Value {

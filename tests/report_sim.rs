@@ -4,15 +4,16 @@
 //! after the trip through MCAP and JSON (same window, same static reference), and the report must
 //! hold every part for such data (plots, PSDs, step figures).
 
-mod report_common;
+mod support;
 
 use std::path::{Path, PathBuf};
 
-use report_common::{PRE_ROLL_S, RUN_S, T0_NS, WINDOW_S, WINDOW_START_S, temp_dir};
 use rig_core::excitation::{Fade, Faded, RoadClass, RoadSpec, Signal, Step};
 use rig_core::metrics::{mean, rms};
 use rigd::record::*;
 use sim_rig::model::{Form, RunSettings, SuspensionParams, Trace, simulate};
+use support::report::{PRE_ROLL_S, RUN_S, T0_NS, WINDOW_S, WINDOW_START_S};
+use support::scratch;
 
 const FS_HZ: f64 = 1000.0;
 const ROAD_SPEED_MPS: f64 = 3.0;
@@ -60,8 +61,7 @@ impl Noise {
 }
 
 fn suspension(name: &str) -> SuspensionParams {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("rig-configs/suspensions/{name}.toml"));
+    let path = support::rig_configs().join(format!("suspensions/{name}.toml"));
     SuspensionParams::load(&path).unwrap()
 }
 
@@ -154,7 +154,7 @@ fn metadata(
 
 #[test]
 fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
-    let dir: PathBuf = temp_dir("report_sim");
+    let dir: PathBuf = scratch("report_sim");
     let mut road = RoadSpec::new(RoadClass::D, ROAD_SPEED_MPS, WINDOW_S);
     road.seed = Some(7);
     let road = Faded::new(

@@ -1,18 +1,16 @@
 //! `rigd run` as a process: bad input is refused with exit code 2 and a reason, before any bus is
 //! opened.
 
-use std::process::Command;
+mod support;
 
+use std::path::{Path, PathBuf};
+
+use support::{rig_configs, scratch};
+
+/// `rigd <args>` in the repository: its exit code and stderr.
 fn rigd(args: &[&str]) -> (i32, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_rigd"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let (code, _, stderr) = support::process::rigd_output(args);
+    (code, stderr)
 }
 
 const BASE: [&str; 6] = [
@@ -26,8 +24,7 @@ const BASE: [&str; 6] = [
 
 #[test]
 fn an_infeasible_excitation_is_refused_with_exit_code_2() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-infeasible");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("infeasible");
     let spec = dir.join("fast-sine.toml");
     std::fs::write(
         &spec,
@@ -83,8 +80,7 @@ fn an_unknown_excitation_and_a_bad_config_are_refused_with_exit_code_2() {
 
 #[test]
 fn a_missing_bus_is_a_runtime_failure_with_exit_code_1() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-nobus");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("nobus");
     let out = dir.join("x.mcap");
     let mut args = BASE.to_vec();
     args.extend([
@@ -101,8 +97,8 @@ fn a_missing_bus_is_a_runtime_failure_with_exit_code_1() {
 
 /// The rig config with a small disk-space requirement (the test machine's disk is nearly full),
 /// next to a copy of its DBC.
-fn small_disk_config(dir: &std::path::Path) -> std::path::PathBuf {
-    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("rig-configs");
+fn small_disk_config(dir: &Path) -> PathBuf {
+    let root = rig_configs();
     let text = std::fs::read_to_string(root.join("3wpg-3000.toml"))
         .unwrap()
         .replace("min_free_disk_mb = 2048", "min_free_disk_mb = 1");
@@ -113,9 +109,7 @@ fn small_disk_config(dir: &std::path::Path) -> std::path::PathBuf {
 
 #[test]
 fn a_sim_run_in_virtual_time_completes_with_a_summary() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-sim");
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("sim");
     let config = small_disk_config(&dir);
     let out = dir.join("step.mcap");
     // 17.5 s of virtual time; how fast is for the benchmarks (benches/), not for a test.
@@ -147,10 +141,8 @@ fn a_sim_run_in_virtual_time_completes_with_a_summary() {
 /// its 2 s step: about 8 s of wall time.
 #[test]
 fn a_real_time_run_on_the_timerfd_tick_completes() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("cli-realtime");
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = scratch("realtime");
     let out = dir.join("rt.mcap");
-    let _ = std::fs::remove_file(&out);
     let (code, err) = rigd(&[
         "run",
         "--sim",

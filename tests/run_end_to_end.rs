@@ -2,11 +2,12 @@
 //! complete, and their recordings hold every sample of the run without a counter gap, with the
 //! metadata and attachments a report needs.
 
-mod run_support;
+mod support;
 
 use rigd::record::{EventKind, Recording};
 use rigd::run::prepare::{ATTACHMENT_DBC, ATTACHMENT_RIG_CONFIG, ATTACHMENT_SUSPENSION};
-use run_support::*;
+use support::run::*;
+use support::scratch;
 
 fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
     let path = summary.out_path.as_ref().unwrap();
@@ -76,7 +77,7 @@ fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
 
 #[tokio::test(start_paused = true)]
 async fn a_ten_second_step_run_completes_with_every_sample() {
-    let dir = temp_dir("e2e-step");
+    let dir = scratch("e2e-step");
     let run = run_sim(request(&dir, "step-0.05m", step_spec()), Default::default()).await;
     let summary = run.result.unwrap();
     let bench = run.bench.unwrap();
@@ -108,7 +109,7 @@ async fn a_ten_second_step_run_completes_with_every_sample() {
 
 #[tokio::test(start_paused = true)]
 async fn a_class_d_road_run_completes_with_every_sample() {
-    let dir = temp_dir("e2e-road");
+    let dir = scratch("e2e-road");
     let run = run_sim(
         request(&dir, "road-class-d", road_spec()),
         Default::default(),

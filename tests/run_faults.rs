@@ -2,16 +2,15 @@
 //! a safe position, the right trip in `/events`, a closed and readable recording, and a failure
 //! (exit code 1) whose reason says what happened.
 
-mod run_support;
-
-use std::time::Duration;
+mod support;
 
 use rig_core::config::SensorRole;
 use rig_core::protocol::FaultCode;
 use rigd::record::{EventKind, Recording};
 use rigd::run::{FailureKind, RunFailure};
-use run_support::*;
 use sim_rig::bench::{FaultKind, FaultPlan, Node};
+use support::run::*;
+use support::scratch;
 
 /// When faults start, s (bench time is run time): 0.35 s preflight, 0.2 s enable, 1 s pre-roll
 /// put the excitation's start at 1.55 s; 2.5 s is 0.95 s into it.
@@ -78,7 +77,7 @@ const FAULT: u8 = 2;
 
 /// A road run with `faults`; its failure.
 async fn failing_run(name: &str, faults: FaultPlan) -> RunFailure {
-    let dir = temp_dir(name);
+    let dir = scratch(name);
     let run = run_sim(request(&dir, "road", road_spec()), faults).await;
     run.result.unwrap_err()
 }
@@ -264,20 +263,8 @@ async fn an_invalid_sensor_blocks_the_start() {
 
 #[tokio::test(start_paused = true)]
 async fn an_operator_stop_ramps_home() {
-    let dir = temp_dir("fault-operator");
-    let (cancel_tx, cancel) = rigd::run::RunCancel::channel();
-    tokio::spawn(async move {
-        tokio::time::sleep(Duration::from_secs_f64(FAULT_AT_S)).await;
-        cancel_tx.send(rigd::run::CancelRequest::StopNow).unwrap();
-        // Keep the sender: a dropped sender is not a request.
-        tokio::time::sleep(Duration::from_secs(60)).await;
-    });
-    let run = run_sim_cancellable(
-        request(&dir, "road", road_spec()),
-        FaultPlan::none(),
-        cancel,
-    )
-    .await;
+    let dir = scratch("fault-operator");
+    let run = run_sim_stopped_at(request(&dir, "road", road_spec()), FAULT_AT_S).await;
     let err = run.result.unwrap_err();
     assert_eq!(err.kind, FailureKind::Cancelled, "{err}");
     assert!(err.reason.contains("operator"), "{}", err.reason);
@@ -292,7 +279,7 @@ async fn an_operator_stop_ramps_home() {
 
 #[tokio::test(start_paused = true)]
 async fn too_little_disk_space_blocks_the_start() {
-    let dir = temp_dir("fault-disk");
+    let dir = scratch("fault-disk");
     let mut req = request(&dir, "road", road_spec());
     let mut rig = (*req.rig).clone();
     rig.preflight.min_free_disk_mb = u64::MAX / 2;
@@ -321,22 +308,11 @@ fn fast_sine() -> rig_core::excitation::ExcitationSpec {
 /// the following-error limit (which would escalate it to an e-stop) or overshoot.
 #[tokio::test(start_paused = true)]
 async fn an_operator_stop_at_full_speed_decelerates_then_ramps_home() {
-    let dir = temp_dir("fault-operator-fast");
+    let dir = scratch("fault-operator-fast");
     // The excitation starts at 1.55 s; 3 half periods later (1.25 s, past the fade-in) the sine
     // crosses zero at its full velocity.
     let stop_at_s = 1.55 + 3.0 / (2.0 * 1.2);
-    let (cancel_tx, cancel) = rigd::run::RunCancel::channel();
-    tokio::spawn(async move {
-        tokio::time::sleep(Duration::from_secs_f64(stop_at_s)).await;
-        cancel_tx.send(rigd::run::CancelRequest::StopNow).unwrap();
-        tokio::time::sleep(Duration::from_secs(60)).await;
-    });
-    let run = run_sim_cancellable(
-        request(&dir, "sine", fast_sine()),
-        FaultPlan::none(),
-        cancel,
-    )
-    .await;
+    let run = run_sim_stopped_at(request(&dir, "sine", fast_sine()), stop_at_s).await;
     let err = run.result.unwrap_err();
     assert_eq!(err.kind, FailureKind::Cancelled, "{err}");
     let rec = Recording::open(err.recording.as_ref().unwrap()).unwrap();

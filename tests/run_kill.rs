@@ -2,12 +2,12 @@
 //! `.partial` recording reads back up to its last whole chunk, with the metadata, attachments and
 //! a contiguous run of samples.
 
-mod child_test;
-mod run_support;
+mod support;
 
-use child_test::spawn_until_ready;
 use rigd::record::{ReadEnd, Recording};
-use run_support::*;
+use support::child::spawn_until_ready;
+use support::run::*;
+use support::scratch;
 
 const DIR_ENV: &str = "RIGD_RUN_KILL_DIR";
 const READY: &str = "RUN IS MOVING";
@@ -62,7 +62,7 @@ fn kill_child() {
 
 #[test]
 fn a_killed_run_leaves_a_readable_partial_recording() {
-    let dir = temp_dir("run-kill");
+    let dir = scratch("run-kill");
     let mut child = spawn_until_ready(
         "kill_child",
         (DIR_ENV, dir.as_os_str()),

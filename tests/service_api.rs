@@ -9,6 +9,8 @@
 //! ([`TestDaemon::end_run`]) or on an abort, the scripted campaign reacts to requests as they come,
 //! the watcher is followed once it says it is subscribed, and every deadline is a liveness limit.
 
+mod support;
+
 use std::io::{BufRead, BufReader, Read};
 use std::os::unix::fs::PermissionsExt;
 use std::os::unix::process::CommandExt;
@@ -22,9 +24,8 @@ use rigd::service::api::{ApiEvent, Interrupted, MAX_BODY_BYTES, event_kind};
 use rigd::service::client::Client;
 use rigd::service::server::{Listen, serve_until};
 use rigd::service::{Backend, CampaignHandle, Daemon, EventSink, StartError};
+use support::process::RIGD;
 use tokio::sync::{Notify, oneshot, watch};
-
-const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
 
 /// How long anything here may take before the test gives up: a liveness limit only, generous for
 /// a busy 2-core machine; no outcome depends on it.
@@ -237,9 +238,7 @@ struct TestDaemon {
 }
 
 async fn start_daemon(name: &str, group: Option<&str>) -> TestDaemon {
-    let dir = std::env::temp_dir().join(format!("rigd-service-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = support::scratch(name);
     // Other uids must be able to reach the socket file for the access test to mean anything.
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
     let socket = dir.join("rigd.sock");

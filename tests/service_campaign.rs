@@ -12,6 +12,8 @@
 //! stands still until the request), a watcher is followed once it says it is subscribed, and the
 //! deadlines are liveness limits only.
 
+mod support;
+
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
@@ -22,28 +24,18 @@ use rigd::campaign::folder::sha256_file;
 use rigd::campaign::hooks::{
     FREEZE_AFTER_EVENT, FROZEN_MARKER, HELD_MARKER, HOLD_AFTER_EVENT, TEAR_EVENT,
 };
-use rigd::campaign::journal::{self, Event};
+use rigd::campaign::journal::Event;
 use serde_json::Value;
-
-const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+use support::campaign::{journal_events as events, plan};
+use support::process::{RIGD, rigd_output, signal, wait_exit};
+use support::{repo, rig_configs, scratch};
 
 /// How long anything here may take before the test gives up: a liveness limit only, generous for
 /// a busy 2-core machine; no outcome depends on it.
 const LIVENESS: Duration = Duration::from_secs(120);
 
-fn repo() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
 fn config() -> PathBuf {
-    repo().join("rig-configs/3wpg-3000.toml")
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-svc-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    rig_configs().join("3wpg-3000.toml")
 }
 
 /// `to` written relative to the directory `from` (both absolute).
@@ -58,37 +50,16 @@ fn relative(from: &Path, to: &Path) -> PathBuf {
 
 /// The small plan in `dir`, its paths relative to `dir`.
 fn write_plan(dir: &Path, confirm: bool) -> PathBuf {
-    let c = relative(dir, &repo().join("rig-configs"));
-    let text = format!(
-        r#"[campaign]
-name = "svc"
-rig = "{c}/3wpg-3000.toml"
-repeats = 2
-rest_s = 2.0
-excitation_s = 1.0
-confirm = {confirm}
-on_failure = "stop"
-seed = 7
-
-[[variants]]
-name = "original"
-suspension = "{c}/suspensions/original.toml"
-
-[[variants]]
-name = "optimized"
-suspension = "{c}/suspensions/optimized.toml"
-
-[excitations.step]
-kind = "step"
-height_m = 0.05
-start_s = 0.2
-rise_time_s = 0.1
-"#,
-        c = c.display()
-    );
-    let path = dir.join("svc.toml");
-    std::fs::write(&path, text).unwrap();
-    path
+    plan("svc")
+        .configs(relative(dir, &rig_configs()))
+        .settings(&format!(
+            "repeats = 2\nrest_s = 2.0\nexcitation_s = 1.0\nconfirm = {confirm}\n\
+             on_failure = \"stop\"\nseed = 7\n"
+        ))
+        .excitations(
+            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\nrise_time_s = 0.1\n",
+        )
+        .write(dir.join("svc.toml"))
 }
 
 const RUNS: [&str; 4] = [
@@ -223,22 +194,9 @@ impl Served {
 
     /// SIGTERM, then the exit code.
     fn terminate(mut self) -> Option<i32> {
-        let ok = Command::new("kill")
-            .args(["-TERM", &self.child.id().to_string()])
-            .status()
-            .unwrap();
-        assert!(ok.success());
-        let end = Instant::now() + LIVENESS;
-        loop {
-            if let Some(s) = self.child.try_wait().unwrap() {
-                return s.code();
-            }
-            assert!(
-                Instant::now() < end,
-                "rigd serve did not stop on SIGTERM within {LIVENESS:?}"
-            );
-            std::thread::sleep(Duration::from_millis(20));
-        }
+        signal(&self.child, "TERM");
+        let what = "rigd serve did not stop on SIGTERM";
+        wait_exit(&mut self.child, LIVENESS, what).code()
     }
 }
 
@@ -288,15 +246,6 @@ fn rest_of(lines: &mpsc::Receiver<String>, what: &str) -> Vec<String> {
             Err(e) => panic!("{what} did not end: {e}; so far: {rest:#?}"),
         }
     }
-}
-
-fn events(dir: &Path) -> Vec<Event> {
-    journal::read(&dir.join("journal.jsonl"))
-        .unwrap()
-        .entries
-        .into_iter()
-        .map(|e| e.event)
-        .collect()
 }
 
 fn runs_done(dir: &Path) -> Vec<(String, String)> {
@@ -737,9 +686,6 @@ fn evs_last(campaign: &Path) -> Option<Event> {
 
 /// `rigd <args>` without a daemon: exit code and stdout.
 fn rigd_cli(args: &[&str]) -> (i32, String) {
-    let out = Command::new(RIGD).args(args).output().unwrap();
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-    )
+    let (code, stdout, _) = rigd_output(args);
+    (code, stdout)
 }

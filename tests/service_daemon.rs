@@ -2,25 +2,23 @@
 //! a notify socket as systemd would see them, the socket 0660, SIGTERM -> exit 0 with the socket
 //! file removed, and a stale socket file from a killed daemon taken over.
 
+mod support;
+
 use std::os::unix::fs::MetadataExt;
 use std::os::unix::net::UnixDatagram;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+use support::process::RIGD;
+use support::process::signal;
+use support::scratch;
+
 const CONFIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/rig-configs/3wpg-3000.toml");
 
 /// How long anything here may take before the test gives up: a liveness limit only, generous for
 /// a busy 2-core machine; no outcome depends on it.
 const LIVENESS: Duration = Duration::from_secs(60);
-
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("rigd-daemon-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 fn serve(dir: &Path, notify: Option<&PathBuf>) -> Child {
     let mut cmd = Command::new(RIGD);
@@ -40,17 +38,7 @@ fn serve(dir: &Path, notify: Option<&PathBuf>) -> Child {
 
 /// Waits for the child to exit (the deadline is a liveness limit).
 fn wait_exit(child: &mut Child) -> std::process::ExitStatus {
-    let end = Instant::now() + LIVENESS;
-    loop {
-        if let Some(s) = child.try_wait().unwrap() {
-            return s;
-        }
-        assert!(
-            Instant::now() < end,
-            "rigd did not exit within {LIVENESS:?}"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
+    support::process::wait_exit(child, LIVENESS, "rigd did not exit")
 }
 
 /// `rigd status` against `socket`.
@@ -90,7 +78,7 @@ fn wait_answering(socket: &Path, child: &mut Child) {
 
 #[test]
 fn a_bad_config_exits_78() {
-    let dir = tmp("badconfig");
+    let dir = scratch("badconfig");
     let config = dir.join("rig.toml");
     std::fs::write(&config, "name = \"x\"\nbogus = 1\n").unwrap();
     let out = Command::new(RIGD)
@@ -114,7 +102,7 @@ fn a_bad_config_exits_78() {
 
 #[test]
 fn notifies_systemd_and_stops_cleanly_on_sigterm() {
-    let dir = tmp("notify");
+    let dir = scratch("notify");
     let notify_path = dir.join("notify.sock");
     let notify = UnixDatagram::bind(&notify_path).unwrap();
     // A liveness limit only: each message is waited for as it comes.
@@ -147,11 +135,7 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
     assert!(answer.status.success());
     assert!(String::from_utf8_lossy(&answer.stdout).contains("bench simulated"));
 
-    let killed = Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
+    signal(&child, "TERM");
     let exit = wait_exit(&mut child);
     assert_eq!(exit.code(), Some(0));
     assert!(!socket.exists(), "the socket is removed at exit");
@@ -171,7 +155,7 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
 
 #[test]
 fn a_killed_daemons_socket_is_taken_over() {
-    let dir = tmp("stale");
+    let dir = scratch("stale");
     let mut first = serve(&dir, None);
     let socket = dir.join("rigd.sock");
     // Listening, not just bound: a daemon that answers.

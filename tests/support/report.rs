@@ -8,11 +8,10 @@
 //! suspension deflection at 1.5 Hz, tire deflection at 5 Hz. A step run's sprung displacement is a
 //! first-order response `0.05 (1 - exp(-(t - 3 s) / tau))` from t = 3 s, which settles into the
 //! 2 % band at `tau ln 50` and does not overshoot.
-#![allow(dead_code)]
 
 use std::collections::BTreeMap;
 use std::f64::consts::{PI, SQRT_2};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rigd::record::*;
 
@@ -184,6 +183,14 @@ pub struct WriteOptions {
     pub gap: Option<(u64, u64)>,
 }
 
+impl WriteOptions {
+    /// Only the sensor samples, none left out: what the report reads, and quick to write.
+    pub const SENSORS_ONLY: Self = Self {
+        bus_traffic: false,
+        gap: None,
+    };
+}
+
 /// Writes the run's recording at `path`, finished.
 pub fn write_recording(path: &Path, run: &SynthRun, options: WriteOptions) {
     std::fs::create_dir_all(path.parent().unwrap()).unwrap();
@@ -272,11 +279,3 @@ kind = "road"
 class = "D"
 speed_mps = 3.0
 "#;
-
-/// A fresh directory for one test or benchmark.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}

@@ -1,16 +1,14 @@
-//! Test support for the run engine's integration tests: a run against sim-rig's emulated bench
+//! Runs for the `run_*` tests and `benches/run.rs`: a run against sim-rig's emulated bench
 //! in-process on a virtual bus (under paused time in the tests that want it), and the specs and
 //! paths they share.
 
-#![allow(dead_code)]
-
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, SystemTime};
 
 use rig_core::config::Rig;
 use rig_core::excitation::ExcitationSpec;
 use rigd::run::sim::{SimRun, run_with_sim};
-use rigd::run::{RunCancel, RunProgress, RunRequest};
+use rigd::run::{CancelRequest, RunCancel, RunProgress, RunRequest};
 use sim_rig::bench::{BenchOptions, Fault, FaultKind, FaultPlan};
 use tokio::sync::watch;
 
@@ -19,14 +17,6 @@ pub const ORIGINAL: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
     "/rig-configs/suspensions/original.toml"
 );
-
-/// A fresh directory for one test.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 pub fn step_spec() -> ExcitationSpec {
     rigd::cli::run::builtin_excitation("step").unwrap()
@@ -79,6 +69,19 @@ pub async fn run_sim_cancellable(
         watch::channel(RunProgress::default()).0,
     )
     .await
+}
+
+/// Runs `request` against the emulated bench without faults, the operator asking to stop the
+/// run now at `stop_at_s` of bench time.
+pub async fn run_sim_stopped_at(request: RunRequest, stop_at_s: f64) -> SimRun {
+    let (cancel_tx, cancel) = RunCancel::channel();
+    tokio::spawn(async move {
+        tokio::time::sleep(Duration::from_secs_f64(stop_at_s)).await;
+        cancel_tx.send(CancelRequest::StopNow).unwrap();
+        // Keep the sender: a dropped sender is not a request.
+        tokio::time::sleep(Duration::from_secs(60)).await;
+    });
+    run_sim_cancellable(request, FaultPlan::none(), cancel).await
 }
 
 /// One fault from `at_s` (bench time, which is run time) on.

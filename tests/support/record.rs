@@ -1,9 +1,9 @@
-//! Shared by the `record_*` integration tests: run metadata and a deterministic synthetic run
-//! (1 kHz sensors, command and status, four raw frames per millisecond, diagnostics at 10 Hz).
-#![allow(dead_code)]
+//! The recording fixture of the `record_*` tests and `benches/record.rs`: run metadata,
+//! attachments and a deterministic synthetic run (1 kHz sensors, command and status, four raw
+//! frames per millisecond, diagnostics at 10 Hz), and what reading it back must give.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use rigd::record::*;
 
@@ -62,14 +62,6 @@ pub fn attachments() -> Vec<AttachmentFile> {
             data: b"VERSION \"\"\nBO_ 256 ActuatorCmd: 8 rigd\n".to_vec(),
         },
     ]
-}
-
-/// A fresh directory for one test.
-pub fn temp_dir(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
 }
 
 /// Everything of the synthetic run at millisecond `ms`, in write order.
@@ -171,6 +163,23 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
     items
 }
 
+/// A recorder of the fixture's run at `path`, its attachments written.
+pub fn recorder_with_attachments(path: &Path) -> RunRecorder {
+    let mut rec = RunRecorder::create(path, &meta()).unwrap();
+    for a in attachments() {
+        rec.attach(&a).unwrap();
+    }
+    rec
+}
+
+/// The finished recording of the synthetic run's milliseconds `0..ms` at `path`, without
+/// attachments.
+pub fn recorded_run(path: &Path, ms: u64) -> PathBuf {
+    let mut rec = RunRecorder::create(path, &meta()).unwrap();
+    write_run(&mut rec, ms);
+    rec.finish().unwrap()
+}
+
 /// Writes one item directly.
 pub fn write_item(rec: &mut RunRecorder, item: &RecordItem) {
     match item {
@@ -210,34 +219,21 @@ pub fn expected(ms: u64) -> Expected {
     for i in 0..ms {
         for item in items_at(i) {
             match item {
-                RecordItem::Frame(t, msg) => e.frames.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
-                RecordItem::Sensor(t, msg) => e.sensors.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
-                RecordItem::Command(t, msg) => e.commands.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
-                RecordItem::Status(t, msg) => e.statuses.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
-                RecordItem::Event(t, msg) => e.events.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
-                RecordItem::Diagnostics(t, msg) => e.diagnostics.push(Stamped {
-                    log_time_ns: t,
-                    msg,
-                }),
+                RecordItem::Frame(t, msg) => e.frames.push(stamped(t, msg)),
+                RecordItem::Sensor(t, msg) => e.sensors.push(stamped(t, msg)),
+                RecordItem::Command(t, msg) => e.commands.push(stamped(t, msg)),
+                RecordItem::Status(t, msg) => e.statuses.push(stamped(t, msg)),
+                RecordItem::Event(t, msg) => e.events.push(stamped(t, msg)),
+                RecordItem::Diagnostics(t, msg) => e.diagnostics.push(stamped(t, msg)),
             }
         }
     }
     e
+}
+
+/// A message as the reader gives it back, with its log time.
+pub fn stamped<T>(log_time_ns: u64, msg: T) -> Stamped<T> {
+    Stamped { log_time_ns, msg }
 }
 
 pub fn actual(rec: &Recording) -> Expected {
@@ -249,6 +245,21 @@ pub fn actual(rec: &Recording) -> Expected {
         events: rec.events.clone(),
         diagnostics: rec.diagnostics.clone(),
     }
+}
+
+/// [`assert_same`] on every topic of `got` and `want`, each named `<what>.<topic>`.
+#[track_caller]
+pub fn assert_same_messages(got: &Expected, want: &Expected, what: &str) {
+    assert_same(&got.sensors, &want.sensors, &format!("{what}.sensors"));
+    assert_same(&got.frames, &want.frames, &format!("{what}.frames"));
+    assert_same(&got.commands, &want.commands, &format!("{what}.commands"));
+    assert_same(&got.statuses, &want.statuses, &format!("{what}.statuses"));
+    assert_same(&got.events, &want.events, &format!("{what}.events"));
+    assert_same(
+        &got.diagnostics,
+        &want.diagnostics,
+        &format!("{what}.diagnostics"),
+    );
 }
 
 /// `assert_eq!` for long message vectors: reports the lengths and the first difference only.

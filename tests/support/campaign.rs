@@ -1,0 +1,126 @@
+//! Campaigns as the tests set them up and read them back: plan texts over the repository's rig
+//! config and suspensions, the one campaign folder a run made, and its journal's events.
+
+use std::path::{Path, PathBuf};
+
+use rigd::campaign::journal::{self, Event};
+
+/// The runs of a plan of variants `original` and `optimized`, excitations `step` and `road` and
+/// 2 repeats, in the order the campaign makes them.
+pub const RUNS_2X2X2: [&str; 8] = [
+    "original/step/run-01",
+    "original/step/run-02",
+    "original/road/run-01",
+    "original/road/run-02",
+    "optimized/step/run-01",
+    "optimized/step/run-02",
+    "optimized/road/run-01",
+    "optimized/road/run-02",
+];
+
+/// A class D road at 3 m/s with its own seed and short fades, named `road`.
+pub const ROAD_D_EXCITATION: &str = r#"[excitations.road]
+kind = "road"
+class = "D"
+speed_mps = 3.0
+seed = 8608
+fade_in_s = 0.2
+fade_out_s = 0.2
+"#;
+
+/// A plan text: the `[campaign]` table (its name, the rig config, then the settings given), one
+/// `[[variants]]` table per suspension named, then the excitation tables given. Lines 1 to 3 are
+/// always `[campaign]`, `name` and `rig`, the settings start on line 4: tests of a plan's errors
+/// count on where each line is.
+pub struct PlanText {
+    name: String,
+    settings: String,
+    variants: Vec<String>,
+    excitations: String,
+    configs: PathBuf,
+}
+
+/// A plan named `name` with both of the repository's suspensions (`original`, `optimized`), no
+/// settings and no excitations yet, naming its files by absolute path.
+pub fn plan(name: &str) -> PlanText {
+    PlanText {
+        name: name.into(),
+        settings: String::new(),
+        variants: vec!["original".into(), "optimized".into()],
+        excitations: String::new(),
+        configs: super::rig_configs(),
+    }
+}
+
+impl PlanText {
+    /// TOML lines of the `[campaign]` table after `name` and `rig`, as they are.
+    pub fn settings(mut self, toml: &str) -> Self {
+        self.settings = toml.into();
+        self
+    }
+
+    /// The variants, each the repository's suspension file of that name.
+    pub fn variants(mut self, names: &[&str]) -> Self {
+        self.variants = names.iter().map(|n| n.to_string()).collect();
+        self
+    }
+
+    /// The excitation tables, as they are.
+    pub fn excitations(mut self, toml: &str) -> Self {
+        self.excitations = toml.into();
+        self
+    }
+
+    /// Names the rig config and the suspensions from `configs` (say, a path relative to the
+    /// plan's folder) instead of the repository's `rig-configs/` by absolute path.
+    pub fn configs(mut self, configs: impl Into<PathBuf>) -> Self {
+        self.configs = configs.into();
+        self
+    }
+
+    pub fn text(&self) -> String {
+        let c = self.configs.display();
+        let mut text = format!(
+            "[campaign]\nname = \"{}\"\nrig = \"{c}/3wpg-3000.toml\"\n{}\n",
+            self.name, self.settings
+        );
+        for v in &self.variants {
+            text.push_str(&format!(
+                "[[variants]]\nname = \"{v}\"\nsuspension = \"{c}/suspensions/{v}.toml\"\n\n"
+            ));
+        }
+        text + &self.excitations
+    }
+
+    /// Writes the text at `path`; returns `path`.
+    pub fn write(&self, path: impl Into<PathBuf>) -> PathBuf {
+        let path = path.into();
+        std::fs::write(&path, self.text()).unwrap();
+        path
+    }
+}
+
+/// The one campaign folder under `dir/campaigns` (where the tests send `--out`).
+pub fn the_campaign(dir: &Path) -> PathBuf {
+    let mut found: Vec<PathBuf> = std::fs::read_dir(dir.join("campaigns"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(found.len(), 1, "{found:?}");
+    found.pop().unwrap()
+}
+
+/// One journal line, as the campaign runner writes it: `event` at `t_unix_ns`, and its newline.
+pub fn journal_line(t_unix_ns: u64, event: Event) -> String {
+    serde_json::to_string(&journal::Entry { t_unix_ns, event }).unwrap() + "\n"
+}
+
+/// The events of a campaign folder's journal, in order.
+pub fn journal_events(campaign: &Path) -> Vec<Event> {
+    journal::read(&campaign.join("journal.jsonl"))
+        .unwrap()
+        .entries
+        .into_iter()
+        .map(|e| e.event)
+        .collect()
+}

@@ -1,0 +1,47 @@
+//! The `rigd` binary as the tests run it: a command for it, a finished run's exit code and
+//! output, a signal to a child, and a wait for a child's exit with a liveness limit.
+
+use std::process::{Child, Command, ExitStatus, Stdio};
+use std::time::{Duration, Instant};
+
+/// The `rigd` binary cargo built for these tests.
+pub const RIGD: &str = env!("CARGO_BIN_EXE_rigd");
+
+/// `rigd` with stdin closed (nothing a test runs may wait for a terminal), run in the repository
+/// so that relative paths in its arguments are the repository's.
+pub fn rigd() -> Command {
+    let mut cmd = Command::new(RIGD);
+    cmd.stdin(Stdio::null()).current_dir(super::repo());
+    cmd
+}
+
+/// Runs `rigd <args>` to its end: the exit code (-1 if a signal ended it), stdout and stderr.
+pub fn rigd_output(args: &[&str]) -> (i32, String, String) {
+    let out = rigd().args(args).output().unwrap();
+    (
+        out.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+/// Sends signal `name` (`INT`, `TERM`, ...) to a child, as the operator's Ctrl-C or systemd would.
+pub fn signal(child: &Child, name: &str) {
+    let status = Command::new("kill")
+        .args([format!("-{name}"), child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(status.success(), "kill -{name} {}", child.id());
+}
+
+/// Waits for the child to exit; `limit` is a liveness limit only, `what` says what did not end.
+pub fn wait_exit(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
+    let end = Instant::now() + limit;
+    loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            return status;
+        }
+        assert!(Instant::now() < end, "{what} within {limit:?}");
+        std::thread::sleep(Duration::from_millis(20));
+    }
+}
