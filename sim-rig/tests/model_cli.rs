@@ -172,68 +172,35 @@ fn sine_and_road_options_and_the_physical_forms_equilibrium() {
     }
 }
 
+/// The error of `sim-rig simulate --suspension <original> --excitation <excitation> <options>`.
+fn refused(excitation: &str, options: &[&str]) -> String {
+    let original = original();
+    let mut args = vec!["--suspension", &original, "--excitation", excitation];
+    args.extend(options);
+    run(&args).unwrap_err()
+}
+
 #[test]
 fn bad_options_are_refused_with_a_message() {
-    let original = original();
-    let err = run(&[
-        "--suspension",
-        &original,
-        "--excitation",
-        "step",
-        "--frequency-hz",
-        "3",
-    ])
-    .unwrap_err();
+    let err = refused("step", &["--frequency-hz", "3"]);
     assert!(
         err.contains("--frequency-hz does not apply to --excitation step"),
         "{err}"
     );
-    let err = run(&[
-        "--suspension",
-        &original,
-        "--excitation",
-        "sine",
-        "--class",
-        "D",
-    ])
-    .unwrap_err();
+    let err = refused("sine", &["--class", "D"]);
     assert!(err.contains("--class does not apply"), "{err}");
-    let err = run(&[
-        "--suspension",
-        &original,
-        "--excitation",
-        "road",
-        "--class",
-        "Q",
-    ])
-    .unwrap_err();
+    let err = refused("road", &["--class", "Q"]);
     assert!(
         err.contains("excitation options") && err.contains("`Q`"),
         "{err}"
     );
-    let err = run(&[
-        "--suspension",
-        &original,
-        "--excitation",
-        "sine",
-        "--frequency-hz",
-        "-2",
-    ])
-    .unwrap_err();
+    let err = refused("sine", &["--frequency-hz", "-2"]);
     assert!(err.contains("frequency_hz"), "{err}");
     let err = run(&["--suspension", "no/such.toml", "--excitation", "step"]).unwrap_err();
     assert!(
         err.contains("no/such.toml") && err.contains("cannot read"),
         "{err}"
     );
-    let err = run(&[
-        "--suspension",
-        &original,
-        "--excitation",
-        "step",
-        "--max-step-ms",
-        "0",
-    ])
-    .unwrap_err();
+    let err = refused("step", &["--max-step-ms", "0"]);
     assert!(err.contains("maximum integration step"), "{err}");
 }

@@ -11,9 +11,7 @@ use sim_rig::bench::{BenchOptions, ServoParams};
 
 #[tokio::test(start_paused = true)]
 async fn starts_disabled_at_home_and_reports_at_the_control_rate() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.5, |_| Send::Nothing).await;
     // One status per millisecond, t = 0 to 0.5 s inclusive.
     assert_eq!(seen.status.len(), 501);
@@ -31,9 +29,7 @@ async fn starts_disabled_at_home_and_reports_at_the_control_rate() {
 
 #[tokio::test(start_paused = true)]
 async fn enabled_it_follows_a_ramp_with_the_loops_lag() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t_ramp = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     // 0.2 m/s for 0.5 s: 100 mm, within the 1 m/s and 30 m/s^2 limits.
     let v_mm_per_s = 200.0;
@@ -84,9 +80,7 @@ async fn enabled_it_follows_a_ramp_with_the_loops_lag() {
 
 #[tokio::test(start_paused = true)]
 async fn the_watchdog_faults_20_ms_after_the_commands_stop_and_the_rod_holds() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     let setpoint = move |t: f64| 50.0 * (t - t1);
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.2, |t| {
@@ -121,22 +115,33 @@ async fn the_watchdog_faults_20_ms_after_the_commands_stop_and_the_rod_holds() {
     assert_eq!(report.faults[0].code, "CommandWatchdog");
 }
 
-#[tokio::test(start_paused = true)]
-async fn bad_checksums_are_refused_and_three_in_a_row_fault() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
-    // Two bad frames among good ones, then a far setpoint in a bad frame: refused, not followed.
-    drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.1, |t| {
-        let k = ((t - t1) * 1e3).round() as u64;
-        if k == 20 || k == 40 || k == 41 {
-            Send::BadChecksum(Cmd::enabled(5.0))
+/// 100 ms from `from_s` of enabled commands at home, but for the milliseconds (counted from
+/// `from_s`) in `bad_ms`, where `bad` (a frame the actuator must refuse) carries `setpoint_mm`.
+async fn at_home_but(
+    (h, ctl, seen): (&mut Harness, &mut Controller, &mut Observed),
+    from_s: f64,
+    bad_ms: &[u64],
+    bad: fn(Cmd) -> Send,
+    setpoint_mm: f64,
+) {
+    drive(h, ctl, seen, from_s, from_s + 0.1, |t| {
+        let k = ((t - from_s) * 1e3).round() as u64;
+        if bad_ms.contains(&k) {
+            bad(Cmd::enabled(setpoint_mm))
         } else {
             Send::Cmd(Cmd::enabled(0.0))
         }
     })
     .await;
+}
+
+#[tokio::test(start_paused = true)]
+async fn bad_checksums_are_refused_and_three_in_a_row_fault() {
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
+    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    // Two bad frames among good ones, then a far setpoint in a bad frame: refused, not followed.
+    let bad = Send::BadChecksum;
+    at_home_but((&mut h, &mut ctl, &mut seen), t1, &[20, 40, 41], bad, 5.0).await;
     assert_eq!(seen.first(ActuatorState::Fault), None);
     assert!(
         seen.status
@@ -144,15 +149,8 @@ async fn bad_checksums_are_refused_and_three_in_a_row_fault() {
             .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
     );
     // Now three in a row.
-    drive(&mut h, &mut ctl, &mut seen, t1 + 0.1, t1 + 0.2, |t| {
-        let k = ((t - t1) * 1e3).round() as u64;
-        if (150..153).contains(&k) {
-            Send::BadChecksum(Cmd::enabled(0.0))
-        } else {
-            Send::Cmd(Cmd::enabled(0.0))
-        }
-    })
-    .await;
+    let three = [50, 51, 52]; // 150..153 ms after the enable
+    at_home_but((&mut h, &mut ctl, &mut seen), t1 + 0.1, &three, bad, 0.0).await;
     let (t_fault, code) = seen.first(ActuatorState::Fault).expect("a fault");
     assert_eq!(code, FaultCode::BadChecksum);
     assert!(
@@ -170,35 +168,19 @@ async fn bad_checksums_are_refused_and_three_in_a_row_fault() {
 
 #[tokio::test(start_paused = true)]
 async fn a_repeated_alive_counter_is_refused_and_three_in_a_row_fault() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     // A repeated frame carrying a new setpoint: refused, so the rod stays.
-    drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.1, |t| {
-        let k = ((t - t1) * 1e3).round() as u64;
-        if k == 30 {
-            Send::StaleAlive(Cmd::enabled(1.0))
-        } else {
-            Send::Cmd(Cmd::enabled(0.0))
-        }
-    })
-    .await;
+    let bad = Send::StaleAlive;
+    at_home_but((&mut h, &mut ctl, &mut seen), t1, &[30], bad, 1.0).await;
     assert_eq!(seen.first(ActuatorState::Fault), None);
     assert!(
         seen.status
             .iter()
             .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
     );
-    drive(&mut h, &mut ctl, &mut seen, t1 + 0.1, t1 + 0.2, |t| {
-        let k = ((t - t1) * 1e3).round() as u64;
-        if (150..153).contains(&k) {
-            Send::StaleAlive(Cmd::enabled(0.0))
-        } else {
-            Send::Cmd(Cmd::enabled(0.0))
-        }
-    })
-    .await;
+    let three = [50, 51, 52]; // 150..153 ms after the enable
+    at_home_but((&mut h, &mut ctl, &mut seen), t1 + 0.1, &three, bad, 0.0).await;
     let (_, code) = seen.first(ActuatorState::Fault).expect("a fault");
     assert_eq!(code, FaultCode::StaleAliveCounter);
     let report = finish(h).await;
@@ -207,9 +189,7 @@ async fn a_repeated_alive_counter_is_refused_and_three_in_a_row_fault() {
 
 #[tokio::test(start_paused = true)]
 async fn an_overtravel_setpoint_faults_and_the_rod_holds() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     // The travel is -290 to 290 mm; 295 mm still fits the DBC signal (+-300 mm).
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.1, |t| {
@@ -235,9 +215,7 @@ async fn an_overtravel_setpoint_faults_and_the_rod_holds() {
 
 #[tokio::test(start_paused = true)]
 async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     let estop = EStop {
         reason: EStopReason::Operator,
@@ -303,9 +281,7 @@ async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
 
 #[tokio::test(start_paused = true)]
 async fn an_enable_far_from_the_rod_is_refused_with_a_fault() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.05, |_| {
         Send::Cmd(Cmd::disabled(0.0))
     })
@@ -327,9 +303,7 @@ async fn an_enable_far_from_the_rod_is_refused_with_a_fault() {
 
 #[tokio::test(start_paused = true)]
 async fn hold_and_home_modes() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.5, |t| {
         Send::Cmd(Cmd::enabled(((t - t1) * 100.0).min(20.0)))

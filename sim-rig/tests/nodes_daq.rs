@@ -10,17 +10,6 @@ use rig_core::protocol::{DaqState, NodeState, Protocol};
 use sim_rig::bench::{BenchOptions, SensorNoise};
 use sim_rig::model::{Form, QuarterCar};
 
-fn channel_of(h: &Harness, role: SensorRole) -> usize {
-    let s = h
-        .rig
-        .config
-        .sensors
-        .iter()
-        .find(|s| s.role == role)
-        .unwrap();
-    h.protocol.daq_channel(&s.message, &s.signal).unwrap()
-}
-
 fn values(seen: &Observed, p: &Protocol, channel: usize) -> Vec<f64> {
     seen.channel(p, channel)
         .into_iter()
@@ -30,9 +19,7 @@ fn values(seen: &Observed, p: &Protocol, channel: usize) -> Vec<f64> {
 
 #[tokio::test(start_paused = true)]
 async fn samples_are_continuous_at_the_configured_rate() {
-    let mut h = start(BenchOptions::default());
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
     drive(&mut h, &mut ctl, &mut seen, 0.0, 2.0, |_| Send::Nothing).await;
     let frames = h.protocol.daq_frames().len();
     assert_eq!(frames, 2);
@@ -80,13 +67,11 @@ async fn samples_are_continuous_at_the_configured_rate() {
 #[tokio::test(start_paused = true)]
 async fn without_noise_every_sensor_reads_zero_at_rest() {
     for form in [Form::Physical, Form::Paper] {
-        let mut h = start(BenchOptions {
+        let (mut h, mut ctl, mut seen) = started(BenchOptions {
             form,
             noise: SensorNoise::NONE,
             ..BenchOptions::default()
         });
-        let mut ctl = Controller::new(h.protocol.clone());
-        let mut seen = Observed::default();
         drive(&mut h, &mut ctl, &mut seen, 0.0, 1.0, |_| Send::Nothing).await;
         for (_, s) in &seen.samples {
             for r in &s.readings {
@@ -103,13 +88,11 @@ async fn noise_has_the_configured_rms_and_is_quantised_to_the_dbc_resolution() {
         displacement_mm_rms: 0.05,
         acceleration_mps2_rms: 0.02,
     };
-    let mut h = start(BenchOptions {
+    let (mut h, mut ctl, mut seen) = started(BenchOptions {
         noise,
         noise_seed: 7,
         ..BenchOptions::default()
     });
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 4.0, |_| Send::Nothing).await;
     for role in SensorRole::ALL {
         let (rms, step) = match role {
@@ -146,13 +129,11 @@ async fn noise_has_the_configured_rms_and_is_quantised_to_the_dbc_resolution() {
     let first = frames_of(&seen);
     finish(h).await;
     for (seed, same) in [(7, true), (8, false)] {
-        let mut h = start(BenchOptions {
+        let (mut h, mut ctl, mut again) = started(BenchOptions {
             noise,
             noise_seed: seed,
             ..BenchOptions::default()
         });
-        let mut ctl = Controller::new(h.protocol.clone());
-        let mut again = Observed::default();
         drive(&mut h, &mut ctl, &mut again, 0.0, 4.0, |_| Send::Nothing).await;
         assert_eq!(frames_of(&again) == first, same, "seed {seed}");
         finish(h).await;
@@ -161,12 +142,10 @@ async fn noise_has_the_configured_rms_and_is_quantised_to_the_dbc_resolution() {
 
 #[tokio::test(start_paused = true)]
 async fn the_sensors_follow_the_model_as_the_actuator_moves() {
-    let mut h = start(BenchOptions {
+    let (mut h, mut ctl, mut seen) = started(BenchOptions {
         noise: SensorNoise::NONE,
         ..BenchOptions::default()
     });
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     // Raise the actuator 50 mm at the rig's ramp speed (20 mm/s), then hold for 6 s.
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 8.5, |t| {

@@ -17,21 +17,10 @@ fn with_faults(faults: FaultPlan) -> BenchOptions {
     }
 }
 
-fn channel_of(h: &Harness, role: SensorRole) -> usize {
-    let s = h
-        .rig
-        .config
-        .sensors
-        .iter()
-        .find(|s| s.role == role)
-        .unwrap();
-    h.protocol.daq_channel(&s.message, &s.signal).unwrap()
-}
-
 #[tokio::test(start_paused = true)]
 async fn frame_loss_shows_as_counter_gaps_on_that_node_only() {
     let p = 0.2;
-    let mut h = start(with_faults(
+    let (mut h, mut ctl, mut seen) = started(with_faults(
         FaultPlan::none().with(
             Fault::at(
                 1.0,
@@ -43,8 +32,6 @@ async fn frame_loss_shows_as_counter_gaps_on_that_node_only() {
             .until(3.0),
         ),
     ));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 4.0, |_| Send::Nothing).await;
     let report = finish(h).await;
     for frame in 0..2 {
@@ -77,7 +64,7 @@ async fn frame_loss_shows_as_counter_gaps_on_that_node_only() {
 
 #[tokio::test(start_paused = true)]
 async fn a_frozen_sensor_repeats_its_raw_value_while_the_counter_advances() {
-    let mut h = start(with_faults(
+    let (mut h, mut ctl, mut seen) = started(with_faults(
         FaultPlan::none().with(
             Fault::at(
                 0.5,
@@ -88,8 +75,6 @@ async fn a_frozen_sensor_repeats_its_raw_value_while_the_counter_advances() {
             .until(1.5),
         ),
     ));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 2.0, |_| Send::Nothing).await;
     let acc = seen.channel(&h.protocol, channel_of(&h, SensorRole::BodyAcceleration));
     let sprung = seen.channel(&h.protocol, channel_of(&h, SensorRole::SprungDisplacement));
@@ -118,14 +103,12 @@ async fn a_frozen_sensor_repeats_its_raw_value_while_the_counter_advances() {
 
 #[tokio::test(start_paused = true)]
 async fn a_nan_sensor_clears_its_validity_bit_and_reads_raw_zero() {
-    let mut h = start(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
         0.3,
         FaultKind::NanSensor {
             sensor: SensorRole::TireDeflection,
         },
     ))));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.6, |_| Send::Nothing).await;
     let tire = seen.channel(&h.protocol, channel_of(&h, SensorRole::TireDeflection));
     for (_, c, v) in &tire {
@@ -147,7 +130,7 @@ async fn a_nan_sensor_clears_its_validity_bit_and_reads_raw_zero() {
 
 #[tokio::test(start_paused = true)]
 async fn an_out_of_range_sensor_reads_beyond_its_plausible_range() {
-    let mut h = start(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
         0.2,
         FaultKind::OutOfRange {
             sensor: SensorRole::SprungDisplacement,
@@ -156,8 +139,6 @@ async fn an_out_of_range_sensor_reads_beyond_its_plausible_range() {
     ))));
     let plausible = h.rig.config.sensors[0].plausible_range;
     assert_eq!(h.rig.config.sensors[0].role, SensorRole::SprungDisplacement);
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.4, |_| Send::Nothing).await;
     let v = seen.channel(&h.protocol, channel_of(&h, SensorRole::SprungDisplacement));
     for (_, c, v) in &v {
@@ -196,14 +177,12 @@ async fn an_out_of_range_value_the_dbc_cannot_carry_is_refused_at_start() {
 
 #[tokio::test(start_paused = true)]
 async fn a_drive_fault_latches_in_the_status_and_the_rod_stops_following() {
-    let mut h = start(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
         0.3,
         FaultKind::ActuatorFault {
             code: FaultCode::HydraulicPressure,
         },
     ))));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, 0.6, |t| {
         Send::Cmd(Cmd::enabled(40.0 * (t - t1)))
@@ -241,13 +220,12 @@ async fn a_drive_fault_latches_in_the_status_and_the_rod_stops_following() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_daq_sends_nothing_and_comes_back_with_a_counter_gap() {
-    let mut h = start(with_faults(FaultPlan::none().with(
-        Fault::at(0.5, FaultKind::SilentNode { node: Node::Daq }).until(1.0),
-    )));
+    let (mut h, mut ctl, mut seen) = started(with_faults(
+        FaultPlan::none()
+            .with(Fault::at(0.5, FaultKind::SilentNode { node: Node::Daq }).until(1.0)),
+    ));
     let daq_id = h.rig.config.nodes.daq;
     let act_id = h.rig.config.nodes.actuator;
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     drive(&mut h, &mut ctl, &mut seen, 0.0, 1.5, |_| Send::Nothing).await;
     let silent = |t: f64| (0.5..1.0).contains(&t);
     assert!(!seen.samples.iter().any(|(t, _)| silent(*t)));
@@ -275,15 +253,13 @@ async fn a_silent_daq_sends_nothing_and_comes_back_with_a_counter_gap() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_actuator_sends_nothing_but_still_obeys() {
-    let mut h = start(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
         0.2,
         FaultKind::SilentNode {
             node: Node::Actuator,
         },
     ))));
     let act_id = h.rig.config.nodes.actuator;
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, 1.0, |t| {
         Send::Cmd(Cmd::enabled((20.0 * (t - t1)).min(10.0)))
@@ -306,11 +282,9 @@ async fn a_silent_actuator_sends_nothing_but_still_obeys() {
 
 #[tokio::test(start_paused = true)]
 async fn a_watchdog_trip_faults_the_enabled_actuator_20_ms_later() {
-    let mut h = start(with_faults(
+    let (mut h, mut ctl, mut seen) = started(with_faults(
         FaultPlan::none().with(Fault::at(0.3, FaultKind::WatchdogTrip).until(0.35)),
     ));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, 0.5, |_| {
         Send::Cmd(Cmd::enabled(0.0))

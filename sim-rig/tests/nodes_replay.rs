@@ -59,9 +59,7 @@ fn start_line() -> TraceStart {
 async fn a_replay_of_the_trace_sends_the_live_frames_bit_for_bit() {
     let path = scratch("live");
     let trace = TraceWriter::create(&path, start_line()).unwrap();
-    let mut h = start_traced(options(), Some(trace));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started_traced(options(), Some(trace));
     let t = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     let noise = CanFrame::new_standard(0x5A5, &[1, 2, 3]).unwrap();
     drive(&mut h, &mut ctl, &mut seen, t, 0.4, |t_s| {
@@ -133,9 +131,7 @@ async fn a_replay_with_another_noise_seed_differs() {
     // The comparison above is not vacuous: the replay depends on what the trace says.
     let path = scratch("seed");
     let trace = TraceWriter::create(&path, start_line()).unwrap();
-    let mut h = start_traced(options(), Some(trace));
-    let mut ctl = Controller::new(h.protocol.clone());
-    let mut seen = Observed::default();
+    let (mut h, mut ctl, mut seen) = started_traced(options(), Some(trace));
     enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     finish(h).await;
     let trace = Trace::read(&path).unwrap();

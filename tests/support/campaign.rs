@@ -78,6 +78,7 @@ impl PlanText {
         self
     }
 
+    /// The plan as TOML.
     pub fn text(&self) -> String {
         let c = self.configs.display();
         let mut text = format!(

@@ -10,7 +10,7 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use rig_core::can::{Bus, CanFrame, VirtualBus, VirtualBusConfig};
-use rig_core::config::Rig;
+use rig_core::config::{Rig, SensorRole};
 use rig_core::protocol::{
     ActuatorCmd, ActuatorMode, ActuatorState, ActuatorStatus, AliveCounter, DaqSample, DaqStatus,
     Decoded, FaultCode, Heartbeat, Protocol,
@@ -46,6 +46,21 @@ pub struct Harness {
 
 pub fn start(options: BenchOptions) -> Harness {
     start_traced(options, None)
+}
+
+/// [`start`], with a fresh test-side controller and nothing observed yet: what a test drives.
+pub fn started(options: BenchOptions) -> (Harness, Controller, Observed) {
+    started_traced(options, None)
+}
+
+/// [`started`], the bench writing its input trace to `trace`.
+pub fn started_traced(
+    options: BenchOptions,
+    trace: Option<bench::trace::TraceWriter>,
+) -> (Harness, Controller, Observed) {
+    let h = start_traced(options, trace);
+    let ctl = Controller::new(h.protocol.clone());
+    (h, ctl, Observed::default())
 }
 
 /// [`start`], the bench writing its input trace to `trace`.
@@ -293,6 +308,18 @@ pub async fn enable(
         "enabled at {t} s before the enable command"
     );
     from_s + 0.06
+}
+
+/// The DAQ channel (index in the DAQ's frames) of the sensor of `role` in the rig config.
+pub fn channel_of(h: &Harness, role: SensorRole) -> usize {
+    let s = h
+        .rig
+        .config
+        .sensors
+        .iter()
+        .find(|s| s.role == role)
+        .unwrap();
+    h.protocol.daq_channel(&s.message, &s.signal).unwrap()
 }
 
 pub async fn finish(h: Harness) -> BenchReport {
