@@ -42,40 +42,22 @@ fn beta_continued_fraction(a: f64, b: f64, x: f64) -> Result<f64> {
     const EPS: f64 = 1e-16;
     const TINY: f64 = 1e-300;
     let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    // Lentz's c and d, kept away from zero; the first d is that of the fraction's first term.
+    let tiny_guard = |v: f64| if v.abs() < TINY { TINY } else { v };
     let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
-    }
-    d = 1.0 / d;
+    let mut d = 1.0 / tiny_guard(1.0 - qab * x / qap);
     let mut h = d;
+    // One Lentz step with the next coefficient: the factor it multiplies h by.
+    let mut step = |aa: f64| {
+        d = 1.0 / tiny_guard(1.0 + aa * d);
+        c = tiny_guard(1.0 + aa / c);
+        d * c
+    };
     for m in 1..=MAX_ITERATIONS {
         let m = m as f64;
         let m2 = 2.0 * m;
-        // Even step.
-        let aa = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        h *= d * c;
-        // Odd step.
-        let aa = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + aa * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + aa / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        let delta = d * c;
+        h *= step(m * (b - m) * x / ((qam + m2) * (a + m2))); // even step
+        let delta = step(-(a + m) * (qab + m) * x / ((a + m2) * (qap + m2))); // odd step
         h *= delta;
         if (delta - 1.0).abs() < EPS {
             return Ok(h);
