@@ -227,3 +227,16 @@ fn one_process_at_a_time() {
     JournalWriter::reopen(&path, len, CrashHooks::default()).unwrap();
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn every_event_names_its_tag_and_run() {
+    let mut names = std::collections::BTreeSet::new();
+    for event in every_event() {
+        let value = serde_json::to_value(&event).unwrap();
+        assert_eq!(value["event"], event.name(), "{event:?}");
+        assert_eq!(value["run"].as_str(), event.run(), "{event:?}");
+        names.insert(event.name());
+    }
+    // every_event() has each kind once, so a kind added without a name fails here.
+    assert_eq!(names.len(), every_event().len());
+}

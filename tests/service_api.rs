@@ -20,7 +20,9 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use hyper::{Method, StatusCode};
-use rigd::campaign::{CampaignStatus, Phase, RunState, StopRequest};
+use rigd::campaign::{
+    CampaignStatus, ConfirmedBy, Entry, Event, FailureAction, Phase, RunState, StopRequest,
+};
 use rigd::service::api::{ApiEvent, CampaignOutcome, Interrupted, MAX_BODY_BYTES, ReportOutcome};
 use rigd::service::client::Client;
 use rigd::service::server::{Listen, serve_until};
@@ -142,10 +144,12 @@ async fn script(
         status_tx.send_replace(s.clone());
         let _ = events.send(ApiEvent::Status(Box::new(s)));
     };
-    let journal = |event: &str| {
-        let _ = events.send(ApiEvent::Journal(
-            serde_json::json!({"t": "now", "event": event}),
-        ));
+    let journal = |event: Event| {
+        let entry = Entry {
+            t_unix_ns: 1_800_000_000_000_000_000,
+            event,
+        };
+        let _ = events.send(ApiEvent::Journal(Box::new(entry)));
     };
     publish(status(
         &id,
@@ -156,7 +160,10 @@ async fn script(
         },
     ));
     operator(&mut req, |r| r.confirmed).await?;
-    journal("variant_confirmed");
+    journal(Event::VariantConfirmed {
+        variant: "v1".into(),
+        by: ConfirmedBy::Operator,
+    });
     for n in 0..3 {
         if req.borrow().pause {
             publish(status(&id, n, Phase::Paused));
@@ -176,11 +183,29 @@ async fn script(
                 },
             },
         ));
-        journal("run_started");
+        let run = format!("v1/step/run-{:02}", n + 1);
+        journal(Event::RunStarted {
+            run: run.clone(),
+            attempt: 1,
+            file: format!("{run}.mcap"),
+            noise_seed: 0,
+        });
         tokio::select! {
-            () = run_end.notified() => journal("run_done"),
+            () = run_end.notified() => journal(Event::RunDone {
+                run,
+                file: String::new(),
+                sha256: String::new(),
+                metrics: None,
+                summary: serde_json::Value::Null,
+            }),
             _ = req.wait_for(|r| r.abort) => {
-                journal("run_failed");
+                journal(Event::RunFailed {
+                    run,
+                    attempt: 1,
+                    reason: "aborted by the operator".into(),
+                    file: None,
+                    then: FailureAction::Stop,
+                });
                 return Err(Halt::Aborted);
             }
         }
@@ -746,11 +771,12 @@ async fn the_cli_client_drives_a_campaign() {
         .expect("rigd watch ends with the daemon (liveness limit)")
         .unwrap();
     assert!(watched.success(), "{w}");
+    // The journal lines as `rigd watch` describes them (a run's start shows on the progress bar,
+    // not as a line).
     for expected in [
         "campaign started",
-        "variant_confirmed",
-        "run_started",
-        "run_failed",
+        "variant `v1` fitted (confirmed by the technician)",
+        "FAILED (attempt 1): aborted by the operator; the campaign stops",
         "campaign ended: {\"result\":\"stopped_by_operator\"",
     ] {
         assert!(w.contains(expected), "watch output lacks {expected}:\n{w}");

@@ -126,6 +126,39 @@ pub enum Event {
     },
 }
 
+impl Event {
+    /// The `event` tag the line is written with (`run_done`); `tests/campaign_journal.rs` checks
+    /// it against the serialisation of every event.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Event::CampaignStarted { .. } => "campaign_started",
+            Event::CampaignResumed { .. } => "campaign_resumed",
+            Event::Note { .. } => "note",
+            Event::FileMovedAside { .. } => "file_moved_aside",
+            Event::VariantConfirmed { .. } => "variant_confirmed",
+            Event::RestStarted { .. } => "rest_started",
+            Event::RunStarted { .. } => "run_started",
+            Event::RunDone { .. } => "run_done",
+            Event::RunFailed { .. } => "run_failed",
+            Event::Operator { .. } => "operator",
+            Event::StoppedByOperator { .. } => "stopped_by_operator",
+            Event::CampaignStopped { .. } => "campaign_stopped",
+            Event::CampaignDone { .. } => "campaign_done",
+            Event::CampaignAbandoned { .. } => "campaign_abandoned",
+        }
+    }
+
+    /// The run the event concerns, for the events of one run.
+    pub fn run(&self) -> Option<&str> {
+        match self {
+            Event::RunStarted { run, .. }
+            | Event::RunDone { run, .. }
+            | Event::RunFailed { run, .. } => Some(run),
+            _ => None,
+        }
+    }
+}
+
 /// Which clock `t` is on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -9,11 +9,11 @@ use std::process::ExitCode;
 
 use hyper::Method;
 
+use crate::campaign::Phase;
 use crate::campaign::utc::rfc3339_ns;
-use crate::campaign::{Entry, Phase};
 use crate::cli::describe::{duration_text, journal_line, phase_text, status_text};
 use crate::service::api::{
-    ApiEvent, CampaignOutcome, ConfirmRequest, ResumeAnswer, StartRequest, Status,
+    ApiEvent, CampaignOutcome, ConfirmRequest, ResumeAnswer, StartRequest, Status, event_kind,
 };
 use crate::service::client::{Client, ClientError, Received, socket_path};
 
@@ -266,6 +266,11 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
         .events(|received| {
             let event = match received {
                 Received::Event(event) => event,
+                // A journal event this client does not know (a newer daemon): as it came.
+                Received::Unreadable { kind, data, .. } if kind == event_kind::JOURNAL => {
+                    emit(format!("journal: {data}"));
+                    return true;
+                }
                 Received::Unreadable { kind, data, error } => {
                     emit(format!("(unreadable {kind} event: {error}: {data})"));
                     return true;
@@ -295,15 +300,11 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
                     bar.set_position(u64::from(status.completed + status.skipped));
                     bar.set_message(status_text(&status));
                 }
-                ApiEvent::Journal(line) => match serde_json::from_value::<Entry>(line.clone()) {
-                    Ok(entry) => {
-                        if let Some(line) = journal_line(&entry.event) {
-                            emit(format!("{} {line}", rfc3339_ns(entry.t_unix_ns)));
-                        }
+                ApiEvent::Journal(entry) => {
+                    if let Some(line) = journal_line(&entry.event) {
+                        emit(format!("{} {line}", rfc3339_ns(entry.t_unix_ns)));
                     }
-                    // A journal event this client does not know (a newer daemon): as it came.
-                    Err(_) => emit(format!("journal: {line}")),
-                },
+                }
                 ApiEvent::CampaignStarted(started) => {
                     let started = serde_json::to_string(&started).unwrap_or_default();
                     emit(format!("campaign started: {started}"));

@@ -177,10 +177,10 @@ pub enum ApiEvent {
     DaemonStatus(Box<Status>),
     CampaignStarted(Started),
     Status(Box<CampaignStatus>),
-    /// A journal line as the campaign wrote it. Kept as JSON: the journal's schema is the
-    /// campaign's (`rigd::campaign::Entry`), forwarded as written, and a client shows a line it
-    /// does not know (from a newer daemon) as it came rather than refusing the stream.
-    Journal(serde_json::Value),
+    /// A journal line as the campaign wrote it, in the journal's own schema
+    /// (`rigd::campaign::Entry`). A line a client cannot read (a newer daemon's event) arrives as
+    /// an unreadable event, which the client shows as it came.
+    Journal(Box<crate::campaign::Entry>),
     CampaignEnded(CampaignEnded),
     Lagged(Lagged),
 }
@@ -379,7 +379,12 @@ mod tests {
                 dir: "/s/c".into(),
                 resumed: false,
             }),
-            ApiEvent::Journal(json!({"t": "2026-01-01T00:00:00Z", "event": "note"})),
+            ApiEvent::Journal(Box::new(crate::campaign::Entry {
+                t_unix_ns: 1_767_225_600_000_000_000,
+                event: crate::campaign::Event::Note {
+                    message: "n".into(),
+                },
+            })),
             ApiEvent::CampaignEnded(CampaignEnded {
                 id: "c".into(),
                 outcome: Some(CampaignOutcome::StoppedByOperator { immediate: false }),

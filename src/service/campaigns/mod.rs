@@ -279,16 +279,13 @@ fn folder_name(dir: &Path) -> String {
 fn forward(events: &EventSink, id: &str, event: CampaignEvent) {
     let event = match event {
         CampaignEvent::Journal(entry) => {
-            // The journal line as written: the journal's own JSON (see `ApiEvent::Journal`).
-            let line = serde_json::to_value(&entry).unwrap_or_default();
-            let field = |k: &str| line.get(k).and_then(|v| v.as_str()).unwrap_or("");
             tracing::info!(
                 campaign = id,
-                run = field("run"),
+                run = entry.event.run().unwrap_or(""),
                 "journal: {}",
-                field("event")
+                entry.event.name()
             );
-            ApiEvent::Journal(line)
+            ApiEvent::Journal(Box::new(entry))
         }
         CampaignEvent::Status(status) => ApiEvent::Status(Box::new(status)),
     };
