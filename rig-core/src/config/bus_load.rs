@@ -23,15 +23,18 @@ pub struct MessageLoad {
     pub rate_hz: Option<f64>,
     /// Worst-case length of one frame on the wire, stuff bits and interframe space included.
     pub frame_bits: u32,
+    /// Bits per second the message puts on the bus: `rate_hz` times `frame_bits`, 0 for an event.
     pub bits_per_s: f64,
 }
 
 /// The whole bus.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BusLoad {
+    /// The bus's bit rate in bit/s, from the rig config's `can.bitrate_bps`.
     pub bitrate_bps: u32,
     /// In the DBC's message order.
     pub messages: Vec<MessageLoad>,
+    /// Sum of every message's `bits_per_s`.
     pub total_bits_per_s: f64,
 }
 

@@ -23,12 +23,15 @@ use super::{Issue, Validate};
 /// One problem, placed in its file.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct Problem {
+    /// The file the problem is in, as given to the loader (`rig-configs/x.toml`).
     pub file: String,
     /// 1-based line and column (in characters).
     pub line: usize,
+    /// 1-based column, counted in characters.
     pub column: usize,
     /// Path of the field from the file's root; empty when the problem is in no field.
     pub field: String,
+    /// What is wrong, e.g. `min 5 > max -5`.
     pub message: String,
 }
 
@@ -45,11 +48,16 @@ impl fmt::Display for Problem {
 /// A config file could not be read, or it has problems. Displays one problem per line.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// The file could not be read.
     #[error("{file}: cannot read: {source}")]
     Read {
+        /// The file's path as displayed.
         file: String,
+        /// The I/O error from reading it.
         source: std::io::Error,
     },
+    /// The file was read, but it does not parse or does not validate: every problem found, in
+    /// file order.
     #[error("{}", Lines(.0))]
     Invalid(Vec<Problem>),
 }

@@ -41,6 +41,7 @@ pub struct Issue {
 }
 
 impl Issue {
+    /// An issue at the field path `field` (see [`join_path`]) saying `message`.
     pub fn new(field: impl Into<String>, message: impl Into<String>) -> Self {
         Self {
             field: field.into(),

@@ -15,25 +15,37 @@ use super::{Issue, Validate, join_path};
 pub struct RigConfig {
     /// Short name of the bench, used in recordings and reports.
     pub name: String,
+    /// Free text about the bench; empty when the key is left out.
     #[serde(default)]
     pub description: String,
     /// The DBC file, relative to the config file.
     pub dbc: PathBuf,
+    /// The CAN interface the bench's nodes are on.
     pub can: CanConfig,
+    /// The CAN node ids of rigd, the actuator controller and the DAQ.
     pub nodes: NodeIds,
+    /// Frame rates, heartbeat periods and the timeouts that derive from them.
     pub timing: Timing,
+    /// The actuator's stroke, travel, speed limits and watchdogs.
     pub actuator: ActuatorLimits,
+    /// The simulated tire: the coil spring between actuator and unsprung mass.
     pub tire: Tire,
+    /// Checks run before a recording starts.
     pub preflight: Preflight,
+    /// The test protocol's defaults: excitation length, repeats, rest.
     pub test_protocol: TestProtocol,
+    /// The bench's sensors, one for each [`SensorRole`]; names, roles and (message, signal) pairs are
+    /// unique.
     pub sensors: Vec<Sensor>,
 }
 
+/// The CAN interface and its bit rate.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct CanConfig {
     /// SocketCAN interface name.
     pub interface: String,
+    /// Bus bit rate in bit/s, 1 to 1 000 000 (classic CAN); used to compute the bus load.
     pub bitrate_bps: u32,
 }
 
@@ -41,11 +53,15 @@ pub struct CanConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeIds {
+    /// rigd's own node id.
     pub rigd: u8,
+    /// The actuator controller's node id.
     pub actuator: u8,
+    /// The DAQ node's node id.
     pub daq: u8,
 }
 
+/// Frame rates and periods of the bus traffic, and the timeouts derived from them.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Timing {
@@ -67,11 +83,14 @@ pub struct Timing {
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Range {
+    /// Lower bound, included; finite.
     pub min: f64,
+    /// Upper bound, included; finite and greater than `min`.
     pub max: f64,
 }
 
 impl Range {
+    /// Whether `v` is within the interval, both ends included.
     pub fn contains(&self, v: f64) -> bool {
         self.min <= v && v <= self.max
     }
@@ -107,11 +126,15 @@ impl Validate for Range {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorLimits {
+    /// Full mechanical stroke of the actuator in mm; `travel_mm` must span no more than this.
     pub stroke_mm: f64,
     /// Positions the actuator may be commanded to, 0 at mid-stroke.
     pub travel_mm: Range,
+    /// Position in mm the actuator starts from and ramps back to after a run; within `travel_mm`.
     pub home_position_mm: f64,
+    /// Largest actuator velocity in m/s an excitation may demand; the ramp velocity may not exceed it.
     pub max_velocity_mps: f64,
+    /// Largest actuator acceleration in m/s^2 an excitation may demand.
     pub max_acceleration_mps2: f64,
     /// Speed of the ramps to the start position and back home.
     pub ramp_velocity_mps: f64,
@@ -135,6 +158,7 @@ fn default_enable_timeout_ms() -> u32 {
     DEFAULT_ENABLE_TIMEOUT_MS
 }
 
+/// The simulated tire of the bench.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tire {
@@ -142,6 +166,7 @@ pub struct Tire {
     pub stiffness_n_per_m: f64,
 }
 
+/// Checks made before a recording starts.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Preflight {
@@ -153,8 +178,11 @@ pub struct Preflight {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TestProtocol {
+    /// Default length of one run's excitation in s; positive.
     pub excitation_s: f64,
+    /// Default number of repeats of each run; at least 1.
     pub repeats: u32,
+    /// Default rest between two runs in s; 0 or more.
     pub rest_s: f64,
 }
 
@@ -173,6 +201,7 @@ pub enum SensorRole {
 }
 
 impl SensorRole {
+    /// Every role, in the order of the per-sensor arrays (see [`SensorRole::index`]).
     pub const ALL: [SensorRole; 4] = [
         SensorRole::SprungDisplacement,
         SensorRole::BodyAcceleration,
@@ -231,17 +260,21 @@ pub enum Action {
 pub struct Sensor {
     /// Unique name, used in recordings (`sprung_displacement`).
     pub name: String,
+    /// The quantity the sensor measures; each role is given to exactly one sensor.
     pub role: SensorRole,
+    /// Free text about the sensor; empty when the key is left out.
     #[serde(default)]
     pub description: String,
     /// DBC message and signal carrying the value.
     pub message: String,
+    /// DBC signal in `message` carrying the value.
     pub signal: String,
     /// Unit of the value, of `plausible_range` and of the detector thresholds; must be the DBC
     /// signal's unit.
     pub unit: String,
     /// Values outside this range mean a broken or misplaced sensor: preflight refuses to start.
     pub plausible_range: Range,
+    /// Limit detectors watching the value; names unique within the sensor.
     #[serde(default)]
     pub detectors: Vec<Detector>,
 }
@@ -251,9 +284,13 @@ pub struct Sensor {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct Detector {
+    /// Unique name within the sensor, reported when the detector trips.
     pub name: String,
+    /// Threshold in the sensor's unit: trips when the value goes above it; inside `plausible_range`.
     pub above: Option<f64>,
+    /// Threshold in the sensor's unit: trips when the value goes below it; less than `above`.
     pub below: Option<f64>,
+    /// What a trip does.
     pub action: Action,
 }
 

@@ -12,10 +12,13 @@ use crate::protocol::Protocol;
 /// A validated rig config and the wire protocol it names.
 #[derive(Debug, Clone)]
 pub struct Rig {
+    /// The rig config, validated on its own and against the DBC.
     pub config: RigConfig,
+    /// The wire protocol loaded from the DBC the config names.
     pub protocol: Protocol,
     /// Where the config and its DBC were read from.
     pub config_path: PathBuf,
+    /// The DBC's path: the config's `dbc` joined to the config file's directory.
     pub dbc_path: PathBuf,
 }
 

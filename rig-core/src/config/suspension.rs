@@ -16,16 +16,25 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SuspensionParams {
+    /// The variant's name and where its numbers come from.
     pub variant: Variant,
+    /// The sprung and unsprung masses.
     pub masses: Masses,
+    /// The hydraulic cylinder's diameters, stroke and static position.
     pub strut: StrutGeometry,
+    /// The accumulator's nitrogen charge.
     pub gas: Gas,
+    /// The damping holes between cylinder and accumulator.
     pub orifices: Orifices,
+    /// The hydraulic oil's density and viscosity.
     pub oil: Oil,
+    /// The tire's stiffness and damping (on the bench, a coil spring).
     pub tire: Tire,
+    /// How the paper's ambiguous equations are read (see `docs/model.md`).
     pub model: ModelChoices,
 }
 
+/// `[variant]`: which suspension this file describes.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Variant {
@@ -35,6 +44,7 @@ pub struct Variant {
     pub description: String,
 }
 
+/// `[masses]`: the quarter car's two masses (paper Table 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Masses {
@@ -44,6 +54,7 @@ pub struct Masses {
     pub unsprung_mass_kg: f64,
 }
 
+/// `[strut]`: the hydraulic cylinder's geometry (paper Table 1).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StrutGeometry {
@@ -57,6 +68,8 @@ pub struct StrutGeometry {
     pub static_position_mm: f64,
 }
 
+/// `[gas]`: the accumulator's nitrogen charge (paper Table 2), and how the model derives its
+/// precharge.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gas {
@@ -74,6 +87,7 @@ pub struct Gas {
     pub static_compression_mm: f64,
 }
 
+/// Where the physical form's precharge P0 comes from ([`Gas::precharge_mode`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PrechargeMode {
@@ -83,6 +97,7 @@ pub enum PrechargeMode {
     Derived,
 }
 
+/// `[orifices]`: the damping holes between cylinder and accumulator (paper Table 2, Eq. 10).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Orifices {
@@ -96,6 +111,7 @@ pub struct Orifices {
     pub discharge_coefficient: f64,
 }
 
+/// `[oil]`: the hydraulic oil, whose values the paper does not give.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Oil {
@@ -105,6 +121,7 @@ pub struct Oil {
     pub dynamic_viscosity_pa_s: f64,
 }
 
+/// `[tire]`: the tire, between the road (the actuator) and the unsprung mass.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Tire {
@@ -130,6 +147,8 @@ pub struct ModelChoices {
     pub gravity_mps2: f64,
 }
 
+/// Which cross-section areas the paper's A1 and A2 denote ([`ModelChoices::area_reading`]); the
+/// paper's text allows both readings.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum AreaReading {
@@ -139,6 +158,8 @@ pub enum AreaReading {
     Rod,
 }
 
+/// Which relative displacement the paper form's stiffness and damping are evaluated at
+/// ([`ModelChoices::paper_compression_sign`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum CompressionSign {
@@ -148,6 +169,7 @@ pub enum CompressionSign {
     AsPrinted,
 }
 
+/// How Eq. 10's denominator is evaluated ([`ModelChoices::orifice_sum`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum OrificeSum {
