@@ -53,18 +53,22 @@ impl ErrorClass {
         Self(bits & 0x1FFF_FFFF)
     }
 
+    /// The raw class bits, as in the frame's identifier without `CAN_ERR_FLAG`.
     pub const fn bits(self) -> u32 {
         self.0
     }
 
+    /// True when every bit of `other` is set here; false for an empty `other`.
     pub const fn contains(self, other: Self) -> bool {
         self.0 & other.0 == other.0 && other.0 != 0
     }
 
+    /// The bits of both.
     pub const fn union(self, other: Self) -> Self {
         Self(self.0 | other.0)
     }
 
+    /// True when no class bit is set.
     pub const fn is_empty(self) -> bool {
         self.0 == 0
     }
@@ -107,11 +111,17 @@ impl fmt::Display for ErrorClass {
 pub struct ControllerStatus(pub u8);
 
 impl ControllerStatus {
+    /// RX buffer overflow: received frames were lost (`CAN_ERR_CRTL_RX_OVERFLOW`).
     pub const RX_OVERFLOW: u8 = 0x01;
+    /// TX buffer overflow: frames to send were lost (`CAN_ERR_CRTL_TX_OVERFLOW`).
     pub const TX_OVERFLOW: u8 = 0x02;
+    /// The RX error counter reached the warning level, 96 (`CAN_ERR_CRTL_RX_WARNING`).
     pub const RX_WARNING: u8 = 0x04;
+    /// The TX error counter reached the warning level, 96 (`CAN_ERR_CRTL_TX_WARNING`).
     pub const TX_WARNING: u8 = 0x08;
+    /// The RX error counter reached 128: the controller is error-passive (`CAN_ERR_CRTL_RX_PASSIVE`).
     pub const RX_PASSIVE: u8 = 0x10;
+    /// The TX error counter reached 128: the controller is error-passive (`CAN_ERR_CRTL_TX_PASSIVE`).
     pub const TX_PASSIVE: u8 = 0x20;
     /// Back to error-active after a warning or passive state.
     pub const ACTIVE: u8 = 0x40;
@@ -126,6 +136,7 @@ impl ControllerStatus {
         (Self::ACTIVE, "back to error-active"),
     ];
 
+    /// True when the bit `bit` (one of the constants above) is set.
     pub fn has(self, bit: u8) -> bool {
         self.0 & bit != 0
     }
@@ -140,18 +151,29 @@ impl fmt::Display for ControllerStatus {
 /// Protocol violation, data\[2\] (kind bits) and data\[3\] (where in the frame) of a `PROTOCOL` error.
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Default, Debug)]
 pub struct ProtocolViolation {
+    /// Kind bits, data\[2\]: the `BIT`..`TX` constants below, or'ed.
     pub kind: u8,
+    /// Where in the frame it happened, data\[3\] (`CAN_ERR_PROT_LOC_*`, e.g. 0x08 for the CRC
+    /// sequence).
     pub location: u8,
 }
 
 impl ProtocolViolation {
+    /// Single bit error (`CAN_ERR_PROT_BIT`).
     pub const BIT: u8 = 0x01;
+    /// Frame format error (`CAN_ERR_PROT_FORM`).
     pub const FORM: u8 = 0x02;
+    /// Bit stuffing error (`CAN_ERR_PROT_STUFF`).
     pub const STUFF: u8 = 0x04;
+    /// Unable to send a dominant bit (`CAN_ERR_PROT_BIT0`).
     pub const BIT0: u8 = 0x08;
+    /// Unable to send a recessive bit (`CAN_ERR_PROT_BIT1`).
     pub const BIT1: u8 = 0x10;
+    /// Bus overload (`CAN_ERR_PROT_OVERLOAD`).
     pub const OVERLOAD: u8 = 0x20;
+    /// Active error announcement (`CAN_ERR_PROT_ACTIVE`).
     pub const ACTIVE: u8 = 0x40;
+    /// The error occurred while transmitting (`CAN_ERR_PROT_TX`).
     pub const TX: u8 = 0x80;
 
     const KIND_NAMES: [(u8, &'static str); 8] = [
@@ -289,6 +311,7 @@ impl ErrorFrame {
         Self::new(ErrorClass::PROTOCOL, data)
     }
 
+    /// The error class bits.
     pub fn class(&self) -> ErrorClass {
         self.class
     }
@@ -298,10 +321,12 @@ impl ErrorFrame {
         &self.data
     }
 
+    /// True when the controller went bus-off: nothing is sent or received until it restarts.
     pub fn is_bus_off(&self) -> bool {
         self.class.contains(ErrorClass::BUS_OFF)
     }
 
+    /// True when a transmission had no acknowledge: no other node is on the bus.
     pub fn is_ack_missing(&self) -> bool {
         self.class.contains(ErrorClass::ACK_MISSING)
     }

@@ -10,7 +10,9 @@ use super::frame::CanFrame;
 /// One thing seen on the bus.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum BusEvent {
+    /// A data frame.
     Frame(CanFrame),
+    /// An error frame the controller reported (or the virtual bus injected).
     Error(ErrorFrame),
 }
 
@@ -35,6 +37,7 @@ impl BusEvent {
 /// A received event and when it arrived.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Received {
+    /// What arrived.
     pub event: BusEvent,
     /// Monotonic `tokio::time` instant of arrival, for control and jitter figures. On the virtual
     /// bus it is the (virtual) time the frame reached this node, so it follows `tokio::time::pause()`;

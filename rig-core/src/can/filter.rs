@@ -9,10 +9,22 @@ use super::raw::{CAN_EFF_FLAG, CAN_RTR_FLAG};
 /// Why a filter cannot be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FilterError {
+    /// The identifier has bits above the format's width.
     #[error("filter id {id:#x} does not fit in {bits} bits")]
-    IdOutOfRange { id: u32, bits: u8 },
+    IdOutOfRange {
+        /// The identifier as given.
+        id: u32,
+        /// The format's width: 11 or 29.
+        bits: u8,
+    },
+    /// The mask has bits above the format's width.
     #[error("filter mask {mask:#x} does not fit in {bits} bits")]
-    MaskOutOfRange { mask: u32, bits: u8 },
+    MaskOutOfRange {
+        /// The mask as given.
+        mask: u32,
+        /// The format's width: 11 or 29.
+        bits: u8,
+    },
 }
 
 /// Accept frames whose identifier, masked, equals `id` masked, in one identifier format.

@@ -10,12 +10,28 @@ pub const MAX_EXTENDED_ID: u32 = 0x1FFF_FFFF;
 /// Why a frame could not be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FrameError {
+    /// The identifier has bits above the format's width.
     #[error("CAN id {id:#x} does not fit in {bits} bits")]
-    IdOutOfRange { id: u32, bits: u8 },
+    IdOutOfRange {
+        /// The identifier as given.
+        id: u32,
+        /// The format's width: 11 (standard) or 29 (extended).
+        bits: u8,
+    },
+    /// More than 8 data bytes.
     #[error("CAN data length {len} is over the classic CAN maximum of 8 bytes")]
-    TooLong { len: usize },
+    TooLong {
+        /// The number of bytes given.
+        len: usize,
+    },
+    /// A string that is not a frame in candump's compact form.
     #[error("{text:?} is not a frame in candump's compact form (123#DEADBEEF): {reason}")]
-    NotCandump { text: String, reason: &'static str },
+    NotCandump {
+        /// The string as given.
+        text: String,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
 }
 
 /// A classic CAN data frame (no CAN FD). Plain data: copy it freely.

@@ -28,16 +28,30 @@ pub const CAN_ERR_MASK: u32 = 0x1FFF_FFFF;
 /// Why received bytes are not a frame this bus can hand on.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RawFrameError {
+    /// The read returned a size other than `CAN_MTU` (a CAN FD frame is 72 bytes).
     #[error(
         "received {len} bytes where a classic CAN frame is {CAN_MTU} (CAN FD frame on a classic socket?)"
     )]
-    WrongSize { len: usize },
+    WrongSize {
+        /// Bytes received.
+        len: usize,
+    },
+    /// A remote (RTR) frame, which the rig protocol does not use: skipped and counted.
     #[error(
         "received a remote (RTR) frame for id {id:#x}; the rig protocol uses none, so it is skipped"
     )]
-    Remote { id: u32, extended: bool },
+    Remote {
+        /// Its identifier, without flags.
+        id: u32,
+        /// True for a 29-bit identifier.
+        extended: bool,
+    },
+    /// The frame's length byte is over 8.
     #[error("received a frame with length {len} over the classic CAN maximum of 8")]
-    BadLength { len: u8 },
+    BadLength {
+        /// The length byte as received.
+        len: u8,
+    },
 }
 
 /// The 16 bytes of `struct can_frame` for a data frame.

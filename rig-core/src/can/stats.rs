@@ -38,7 +38,9 @@ pub struct BusStats {
     /// Fraction of the bus's capacity used over the last `load_window_s` (0 to 1; above 1 only if
     /// frames were counted faster than the wire could carry them).
     pub load: f64,
+    /// Length of the window `load` is taken over, in s.
     pub load_window_s: f64,
+    /// The bitrate `load` is a fraction of, in bit/s.
     pub bitrate_bps: u32,
 }
 
@@ -71,10 +73,12 @@ impl LoadMeter {
         }
     }
 
+    /// The window the load is taken over: `SLOTS` slots of equal width.
     pub fn window(&self) -> Duration {
         self.slot_width * Self::SLOTS as u32
     }
 
+    /// The bitrate the load is a fraction of, in bit/s (at least 1).
     pub fn bitrate_bps(&self) -> u32 {
         self.bitrate_bps
     }
@@ -123,8 +127,11 @@ impl LoadMeter {
 /// A periodic message, for the load a configuration implies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PeriodicFrame {
+    /// Data bytes per frame, 0 to 8.
     pub data_len: usize,
+    /// True for a 29-bit identifier.
     pub extended: bool,
+    /// Frames per second.
     pub rate_hz: f64,
 }
 

@@ -16,8 +16,14 @@ use crate::can::frame::CanFrame;
 /// Why a fault setting is refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FaultError {
+    /// A probability outside 0 to 1 (or NaN).
     #[error("{field} = {value} is not a probability: it must be between 0 and 1")]
-    NotAProbability { field: &'static str, value: f64 },
+    NotAProbability {
+        /// The field: `drop_probability` or `corrupt_probability`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
 }
 
 /// What goes wrong with the frames a node (or every node) sends.

@@ -81,14 +81,28 @@ pub struct NodeOptions {
 /// Why a virtual-bus operation was refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum VirtualBusError {
+    /// A node of this name is already connected; names are unique on a bus.
     #[error("a node named {0:?} is already connected to this virtual bus")]
     DuplicateNode(String),
+    /// No node of that name is connected.
     #[error("no node named {name:?} is connected to this virtual bus (connected: {connected})")]
-    UnknownNode { name: String, connected: String },
+    UnknownNode {
+        /// The name asked for.
+        name: String,
+        /// The connected nodes' names, comma-separated, to show in the message.
+        connected: String,
+    },
+    /// A node was connected with an empty name.
     #[error("a virtual bus node needs a non-empty name")]
     EmptyName,
+    /// A fault setting was refused.
     #[error("invalid faults for {target}: {source}")]
-    BadFaults { target: String, source: FaultError },
+    BadFaults {
+        /// What it was for: `the whole bus` or `node "name"`.
+        target: String,
+        /// Why.
+        source: FaultError,
+    },
 }
 
 /// Bus-wide counters and every connected node's own figures.
@@ -96,23 +110,35 @@ pub enum VirtualBusError {
 pub struct VirtualBusStats {
     /// Data frames that went on the bus (after drop and silence faults), and their data bytes.
     pub frames: u64,
+    /// Data bytes in those frames.
     pub bytes: u64,
+    /// Error frames delivered by [`VirtualBus::inject_error`] (one per call, whatever the number of
+    /// receivers).
     pub error_frames_injected: u64,
+    /// Frames sent that a drop fault kept off the bus.
     pub dropped_by_fault: u64,
+    /// Frames sent while a silence fault was set, delivered to no one.
     pub silenced: u64,
+    /// Frames delivered with a bit flipped by a corruption fault.
     pub corrupted: u64,
     /// Sum of the nodes' receive-queue drops.
     pub drops_rx: u64,
+    /// Fraction of the bitrate used over the last `load_window_s` (see [`BusStats::load`]).
     pub load: f64,
+    /// Length of the bus-load window in s.
     pub load_window_s: f64,
+    /// The bus's bitrate in bit/s ([`VirtualBusConfig::bitrate_bps`]).
     pub bitrate_bps: u32,
     /// In connection order.
     pub nodes: Vec<NodeStats>,
 }
 
+/// One connected node's figures.
 #[derive(Debug, Clone, PartialEq, Default, serde::Serialize)]
 pub struct NodeStats {
+    /// The name the node connected with.
     pub name: String,
+    /// Its own counters, as its [`Bus`](crate::can::Bus) would report them.
     pub stats: BusStats,
 }
 
