@@ -28,7 +28,9 @@ pub struct Protocol {
 /// `message.signals[i]`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DecodedSignals<'p> {
+    /// The message the frame was decoded as.
     pub message: &'p MessageDef,
+    /// Physical values, one per signal of `message`, in the DBC's order.
     pub values: Vec<f64>,
 }
 

@@ -11,6 +11,7 @@ use super::signal::{ByteOrder, PayloadBuilder, SignalDef};
 /// A message of the DBC.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MessageDef {
+    /// The message's name in the DBC (`ActuatorCmd`).
     pub name: String,
     /// The CAN identifier, without format flags.
     pub id: u32,
@@ -20,7 +21,9 @@ pub struct MessageDef {
     pub dlc: usize,
     /// The sending node, when the DBC names one.
     pub sender: Option<String>,
+    /// The DBC's `CM_ BO_` comment, when it has one.
     pub comment: Option<String>,
+    /// The message's signals, in the DBC's order.
     pub signals: Vec<SignalDef>,
 }
 

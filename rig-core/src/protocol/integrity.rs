@@ -91,7 +91,10 @@ pub enum AliveCheck {
     /// The first frame seen: nothing to compare with.
     First,
     /// The counter advanced; `lost` frames were skipped in between (0 when none).
-    Fresh { lost: u16 },
+    Fresh {
+        /// Frames missed between the previous counter and this one, modulo the counter's range.
+        lost: u16,
+    },
     /// The counter did not advance: a repeated or frozen sender. Refuse the frame.
     Stale,
 }

@@ -21,20 +21,28 @@ pub enum ByteOrder {
 /// A signal of a message, with its layout resolved for the codec.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SignalDef {
+    /// The signal's name in the DBC.
     pub name: String,
     /// Start bit as written in the DBC.
     pub start_bit: u32,
+    /// Width in bits, 1 to 64.
     pub size_bits: u32,
+    /// Intel (little-endian) or Motorola (big-endian), from the DBC's `@1` or `@0`.
     pub byte_order: ByteOrder,
+    /// True for a two's-complement raw value (`-` in the DBC).
     pub signed: bool,
     /// physical = raw * factor + offset
     pub factor: f64,
+    /// Added after scaling: physical = raw * factor + offset.
     pub offset: f64,
     /// Physical range from the DBC's `[min|max]`; `None` when the DBC writes `[0|0]` (no range,
     /// the convention cantools follows too).
     pub min: Option<f64>,
+    /// Upper end of the physical range; `None` with `min`.
     pub max: Option<f64>,
+    /// Physical unit as written in the DBC (`mm`, `m/s^2`), empty for none.
     pub unit: String,
+    /// The DBC's `CM_ SG_` comment, when it has one.
     pub comment: Option<String>,
     /// The DBC's `VAL_` table for this signal: raw value and its name.
     pub value_names: Vec<(i64, String)>,

@@ -34,6 +34,7 @@ fn put_raw(m: &MessageDef, signal: usize, raw: i64, payload: &mut PayloadBuilder
 }
 
 impl EStop {
+    /// Encodes the frame; the reason goes out as the raw value the DBC's value table gives it.
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
         let l = &p.rig.estop;
         build(p, l.msg, None, |m, b| {
@@ -44,6 +45,7 @@ impl EStop {
 }
 
 impl ActuatorCmd {
+    /// Encodes the frame, with its CRC-8 checksum; a setpoint outside the DBC range is refused.
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
         let l = &p.rig.cmd;
         build(p, l.msg, Some(l.checksum), |m, b| {
@@ -63,6 +65,7 @@ impl ActuatorCmd {
 }
 
 impl ActuatorStatus {
+    /// Encodes the frame, with its CRC-8 checksum (as the emulated actuator sends it).
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
         let l = &p.rig.status;
         build(p, l.msg, Some(l.checksum), |m, b| {
@@ -125,6 +128,7 @@ impl DaqSample {
 }
 
 impl DaqStatus {
+    /// Encodes the frame; the state goes out as the raw value the DBC's value table gives it.
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
         let l = &p.rig.daq_status;
         build(p, l.msg, None, |m, b| {
@@ -135,6 +139,7 @@ impl DaqStatus {
 }
 
 impl Heartbeat {
+    /// Encodes the node's heartbeat; fails when the DBC has no heartbeat message for the node.
     pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
         let l = p
             .rig

@@ -51,12 +51,20 @@ macro_rules! dbc_enum {
 dbc_enum!(
     /// Why an emergency stop was sent (`EStop.Reason`).
     EStopReason {
+        /// No reason given.
         Unspecified = "Unspecified",
+        /// The operator asked for it.
         Operator = "Operator",
+        /// A limit detector on a sensor tripped.
         LimitDetector = "LimitDetector",
+        /// A sensor failed: invalid, out of range, frozen, timed out, samples lost, or the DAQ faulted.
         SensorFault = "SensorFault",
+        /// The actuator reported a fault or exceeded its following error.
         ActuatorFault = "ActuatorFault",
+        /// A node's heartbeat or the actuator's status went missing, the bus went off or degraded, or a
+        /// send failed.
         CommunicationLoss = "CommunicationLoss",
+        /// A software failure in the sender.
         Software = "Software",
     }
 );
@@ -76,8 +84,11 @@ dbc_enum!(
 dbc_enum!(
     /// The actuator controller's state (`ActuatorStatus.State`).
     ActuatorState {
+        /// Hydraulics off, position loop open.
         Disabled = "Disabled",
+        /// Hydraulics on, position loop closed.
         Enabled = "Enabled",
+        /// A fault is latched (see [`FaultCode`]); the actuator holds its safe state until a fault reset.
         Fault = "Fault",
     }
 );
@@ -85,15 +96,25 @@ dbc_enum!(
 dbc_enum!(
     /// The actuator's latched fault (`ActuatorStatus.FaultCode`).
     FaultCode {
+        /// No fault.
         None = "None",
+        /// No valid command arrived within the watchdog time.
         CommandWatchdog = "CommandWatchdog",
+        /// A command frame's checksum was wrong.
         BadChecksum = "BadChecksum",
+        /// A command frame's alive counter did not advance.
         StaleAliveCounter = "StaleAliveCounter",
+        /// A setpoint or the rod left the travel range.
         StrokeLimit = "StrokeLimit",
+        /// The commanded motion exceeded the velocity limit.
         VelocityLimit = "VelocityLimit",
+        /// The rod was too far from the setpoint (or, at enable, the setpoint too far from the rod).
         FollowingError = "FollowingError",
+        /// Hydraulic supply pressure lost.
         HydraulicPressure = "HydraulicPressure",
+        /// An `EStop` frame was received.
         EStop = "EStop",
+        /// The controller's own failure.
         Internal = "Internal",
     }
 );
@@ -101,8 +122,11 @@ dbc_enum!(
 dbc_enum!(
     /// The DAQ's acquisition state (`DaqStatus.DaqState`).
     DaqState {
+        /// Powered, not sampling.
         Idle = "Idle",
+        /// Sampling and sending sample frames at the sample rate.
         Sampling = "Sampling",
+        /// A fault stopped the acquisition.
         Fault = "Fault",
     }
 );
@@ -110,9 +134,13 @@ dbc_enum!(
 dbc_enum!(
     /// CANopen NMT state in a heartbeat (`NodeState`).
     NodeState {
+        /// The node has just started (raw value 0).
         BootUp = "BootUp",
+        /// NMT stopped: the node sends only its heartbeat (raw value 4).
         Stopped = "Stopped",
+        /// NMT operational: the node does its work (raw value 5).
         Operational = "Operational",
+        /// NMT pre-operational: configured but not yet working (raw value 127).
         PreOperational = "PreOperational",
     }
 );
@@ -120,6 +148,7 @@ dbc_enum!(
 /// Emergency stop: the actuator drops to its safe state on receipt.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct EStop {
+    /// Why the stop was sent.
     pub reason: EStopReason,
     /// Node id of the sender.
     pub source_node: u8,
@@ -128,10 +157,14 @@ pub struct EStop {
 /// Command to the actuator, sent at the control rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorCmd {
+    /// Position the rod is to follow, in mm, 0 at mid-stroke; the DBC allows -300 to 300 at 1 um
+    /// resolution, the rig config's `travel_mm` less.
     pub position_setpoint_mm: f64,
+    /// True: hydraulics enabled and position loop closed; false: disabled.
     pub enable: bool,
     /// A rising edge acknowledges a latched fault.
     pub fault_reset: bool,
+    /// What the actuator does with the setpoint.
     pub mode: ActuatorMode,
     /// From [`ActuatorCmd::alive_counter`]'s `next()`.
     pub alive_counter: u8,
@@ -140,9 +173,13 @@ pub struct ActuatorCmd {
 /// Status from the actuator, sent at the control rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorStatus {
+    /// Measured rod position in mm, 0 at mid-stroke, 1 um resolution.
     pub measured_position_mm: f64,
+    /// The controller's state.
     pub state: ActuatorState,
+    /// The latched fault, [`FaultCode::None`] when none.
     pub fault: FaultCode,
+    /// Alive counter of the status frame, 0 to 15, one more (mod 16) on every frame.
     pub alive_counter: u8,
 }
 
@@ -152,6 +189,7 @@ pub struct ActuatorStatus {
 pub struct Reading {
     /// Index in [`Protocol::daq_channels`].
     pub channel: usize,
+    /// The value in the channel's DBC unit, `None` when the frame's `XValid` bit is 0.
     pub value: Option<f64>,
 }
 
@@ -161,6 +199,8 @@ pub struct Reading {
 pub struct DaqSample {
     /// Index in [`Protocol::daq_frames`].
     pub frame: usize,
+    /// Sample index since the DAQ started sampling, the same in every frame of one sample; 24 bits,
+    /// wraps at 2^24.
     pub sample_counter: u32,
     /// One reading per channel of the frame, in the frame's channel order when decoded (any
     /// order when encoding).
@@ -170,6 +210,7 @@ pub struct DaqSample {
 /// DAQ status, sent at a low rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DaqStatus {
+    /// The acquisition state.
     pub state: DaqState,
     /// Samples the DAQ could not send since it started (wraps).
     pub dropped_samples: u16,
@@ -178,33 +219,48 @@ pub struct DaqStatus {
 /// CANopen-style heartbeat of a node, on identifier `0x700 + node`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heartbeat {
+    /// The sender's node id, 1 to 127; the frame's identifier is `0x700 + node`.
     pub node: u8,
+    /// The node's CANopen NMT state.
     pub state: NodeState,
 }
 
 /// A frame decoded into its typed message.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Decoded {
+    /// An `EStop` frame.
     EStop(EStop),
+    /// An `ActuatorCmd` frame (as the actuator sees it).
     ActuatorCmd(ActuatorCmd),
+    /// An `ActuatorStatus` frame.
     ActuatorStatus(ActuatorStatus),
+    /// One of the `DaqSample*` frames.
     DaqSample(DaqSample),
+    /// A `DaqStatus` frame.
     DaqStatus(DaqStatus),
+    /// A heartbeat of any node.
     Heartbeat(Heartbeat),
 }
 
 /// What a DBC message is to the rig.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MessageKind {
+    /// The `EStop` message.
     EStop,
+    /// The `ActuatorCmd` message.
     ActuatorCmd,
+    /// The `ActuatorStatus` message.
     ActuatorStatus,
     /// A DAQ sample frame: index in [`Protocol::daq_frames`].
     DaqSample {
+        /// Index in [`Protocol::daq_frames`].
         frame: usize,
     },
+    /// The `DaqStatus` message.
     DaqStatus,
+    /// A heartbeat message, on identifier `0x700 + node`.
     Heartbeat {
+        /// The sending node's id.
         node: u8,
     },
     /// A message rigd has no typed form for (decode it with [`Protocol::decode_signals`]).
@@ -216,6 +272,7 @@ pub enum MessageKind {
 pub struct DaqChannel {
     /// The DAQ sample message and the value signal, as named in the DBC.
     pub message: String,
+    /// The value signal's name in the DBC (`SprungDisplacement`); its validity bit is `<signal>Valid`.
     pub signal: String,
     /// The value's unit in the DBC.
     pub unit: String,
@@ -228,6 +285,7 @@ pub struct DaqChannel {
 /// A DAQ sample frame and the channels it carries.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DaqFrame {
+    /// The message's name in the DBC (`DaqSampleA`).
     pub message: String,
     /// Indices in [`Protocol::daq_channels`], in the DBC's order.
     pub channels: Vec<usize>,
