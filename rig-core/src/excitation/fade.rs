@@ -14,7 +14,10 @@ use std::f64::consts::PI;
 /// Fade-in and fade-out lengths in seconds; zero means no fade at that end.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Fade {
+    /// Length of the raised-cosine fade-in in s, 0 or more.
     pub fade_in_s: f64,
+    /// Length of the raised-cosine fade-out in s, 0 or more; with `fade_in_s`, no longer than the
+    /// signal.
     pub fade_out_s: f64,
 }
 
@@ -65,6 +68,7 @@ impl<S: Signal> Faded<S> {
         &self.signal
     }
 
+    /// The fade lengths applied.
     pub fn fade(&self) -> Fade {
         self.fade
     }

@@ -31,7 +31,9 @@ pub struct ActuatorLimits {
     pub stroke_mm: f64,
     /// Where home (displacement 0 of every signal) is within the stroke, mm from the retracted end.
     pub home_mm: f64,
+    /// Largest velocity magnitude the actuator may be commanded, m/s.
     pub max_velocity_mps: f64,
+    /// Largest acceleration magnitude the actuator may be commanded, m/s^2.
     pub max_acceleration_mps2: f64,
 }
 
@@ -75,21 +77,28 @@ impl Validate for ActuatorLimits {
 /// The largest (or smallest) value of a quantity and when.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Extreme {
+    /// The value, in the quantity's unit.
     pub value: f64,
+    /// When it occurs, s from the start of the signal.
     pub at_t_s: f64,
 }
 
 /// How far a signal moves, how fast and how hard: what the check compares with the limits.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionEnvelope {
+    /// Largest displacement from home, m (towards the extended end when positive).
     pub max_displacement_m: Extreme,
+    /// Smallest displacement from home, m (towards the retracted end when negative).
     pub min_displacement_m: Extreme,
     /// Largest |velocity| (the value is the signed velocity there).
     pub peak_velocity_mps: Extreme,
     /// Largest |acceleration| (signed value).
     pub peak_acceleration_mps2: Extreme,
+    /// Velocity at `t = 0`, m/s; the actuator starts from rest.
     pub start_velocity_mps: f64,
+    /// Velocity at the end, m/s; the actuator must come to rest.
     pub end_velocity_mps: f64,
+    /// The signal's length, s.
     pub duration_s: f64,
     /// The control rate it was checked for, Hz.
     pub rate_hz: f64,
@@ -102,7 +111,9 @@ pub enum Limit {
     StrokeExtend,
     /// Past the retracted end of the stroke.
     StrokeRetract,
+    /// Faster than `max_velocity_mps`.
     Velocity,
+    /// Harder than `max_acceleration_mps2`.
     Acceleration,
     /// Starts moving faster than the actuator can get going from rest in one control period.
     StartAtRest,
@@ -115,12 +126,17 @@ pub enum Limit {
 /// m/s for velocity and for the start and end at rest, m/s^2 for acceleration.
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 pub struct FeasibilityError {
+    /// Which limit is broken.
     pub limit: Limit,
+    /// What the signal needs there, in the limit's unit (see above).
     pub required: f64,
+    /// What the limit allows, in the same unit.
     pub allowed: f64,
+    /// When, s from the start of the signal.
     pub at_t_s: f64,
     /// The limits checked against (they name the stroke and home in messages).
     pub limits: ActuatorLimits,
+    /// The control rate checked for, Hz: it sets how much velocity one period can gain or lose.
     pub rate_hz: f64,
 }
 

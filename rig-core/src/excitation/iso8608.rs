@@ -15,17 +15,26 @@ pub const N0_CYCLES_PER_M: f64 = 0.1;
 /// An ISO 8608 road class.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum RoadClass {
+    /// Class A, `Gd(n0)` = 16e-6 m^3: very good road.
     A,
+    /// Class B, 64e-6 m^3: good.
     B,
+    /// Class C, 256e-6 m^3: average.
     C,
+    /// Class D, 1024e-6 m^3: poor.
     D,
+    /// Class E, 4096e-6 m^3: very poor.
     E,
+    /// Class F, 16 384e-6 m^3.
     F,
+    /// Class G, 65 536e-6 m^3.
     G,
+    /// Class H, 262 144e-6 m^3: the roughest.
     H,
 }
 
 impl RoadClass {
+    /// Every class, smoothest first.
     pub const ALL: [RoadClass; 8] = [
         RoadClass::A,
         RoadClass::B,
@@ -72,7 +81,9 @@ impl fmt::Display for RoadClass {
 /// A spatial frequency band, cycles/m.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Band {
+    /// Lowest spatial frequency, cycles/m; positive.
     pub min_cycles_per_m: f64,
+    /// Highest spatial frequency, cycles/m; above `min_cycles_per_m`.
     pub max_cycles_per_m: f64,
 }
 

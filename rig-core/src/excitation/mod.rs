@@ -78,8 +78,11 @@ pub trait Signal: Send + Sync {
 /// A signal's state at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Kinematics {
+    /// Displacement from home in m, positive as the signal's own sign (see [`Signal::displacement_m`]).
     pub displacement_m: f64,
+    /// Velocity in m/s; zero outside the signal's duration.
     pub velocity_mps: f64,
+    /// Acceleration in m/s^2; zero outside the signal's duration.
     pub acceleration_mps2: f64,
 }
 

@@ -25,13 +25,19 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReplaySpec {
+    /// The drive file (CSV `t_s,displacement_m`), relative to the directory of the config file
+    /// that declares it.
     pub file: PathBuf,
+    /// Multiplies every displacement before `offset_m` is added; default 1.
     #[serde(default = "default_scale")]
     pub scale: f64,
+    /// Added to every scaled displacement, in m; default 0.
     #[serde(default)]
     pub offset_m: f64,
+    /// Raised-cosine fade-in length in s; default 0.
     #[serde(default)]
     pub fade_in_s: f64,
+    /// Raised-cosine fade-out length in s; default 0.
     #[serde(default)]
     pub fade_out_s: f64,
 }
@@ -41,6 +47,7 @@ fn default_scale() -> f64 {
 }
 
 impl ReplaySpec {
+    /// A spec replaying `file` at full level (scale 1, offset 0), no fades.
     pub fn new(file: impl Into<PathBuf>) -> Self {
         Self {
             file: file.into(),
@@ -97,7 +104,9 @@ impl Validate for ReplaySpec {
 /// The samples of a drive file, as read.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct DriveSamples {
+    /// Times in s, strictly increasing from 0.
     pub t_s: Vec<f64>,
+    /// Displacements in m, as in the file (not yet scaled).
     pub displacement_m: Vec<f64>,
 }
 

@@ -63,20 +63,28 @@ const MAX_GRID_POINTS: usize = 1 << 24;
 pub struct RoadSpec {
     /// ISO 8608 class, `"A"` to `"H"`; the profile has the class's mean `Gd(n0)`.
     pub class: RoadClass,
+    /// Driving speed in m/s, positive: maps spatial frequency n (cycles/m) to `n * speed_mps` Hz.
     pub speed_mps: f64,
+    /// Length of the excitation in s; default 10 s. The profile covers `speed_mps * duration_s` m.
     #[serde(default = "default_duration_s")]
     pub duration_s: f64,
     /// Fixes the profile; without it the run's seed (from the build context) is used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub seed: Option<u64>,
+    /// Lowest spatial frequency synthesised, cycles/m; default 0.011 ([`Band::ISO_8608`]).
     #[serde(default = "default_band_min")]
     pub band_min_cycles_per_m: f64,
+    /// Highest spatial frequency synthesised, cycles/m; default 2.83; above the minimum, and
+    /// times `speed_mps` below half the control rate.
     #[serde(default = "default_band_max")]
     pub band_max_cycles_per_m: f64,
+    /// How the harmonic coefficients are drawn; default `harmonic`.
     #[serde(default)]
     pub method: RoadMethod,
+    /// Raised-cosine fade-in length in s; default 0.
     #[serde(default)]
     pub fade_in_s: f64,
+    /// Raised-cosine fade-out length in s; default 0.
     #[serde(default)]
     pub fade_out_s: f64,
 }
@@ -107,6 +115,7 @@ impl RoadSpec {
         }
     }
 
+    /// The synthesised band, from `band_min_cycles_per_m` to `band_max_cycles_per_m`.
     pub fn band(&self) -> Band {
         Band {
             min_cycles_per_m: self.band_min_cycles_per_m,
@@ -199,14 +208,17 @@ impl Road {
         self.seed
     }
 
+    /// The ISO 8608 class the profile was synthesised for.
     pub fn class(&self) -> RoadClass {
         self.spec.class
     }
 
+    /// The driving speed in m/s.
     pub fn speed_mps(&self) -> f64 {
         self.spec.speed_mps
     }
 
+    /// The synthesised spatial frequency band.
     pub fn band(&self) -> Band {
         self.spec.band()
     }

@@ -23,23 +23,32 @@ pub struct RoadFit {
     pub class: Option<RoadClass>,
     /// PSD bins the fit used, and the spatial frequencies they span, cycles/m.
     pub bins: usize,
+    /// Lowest spatial frequency of the bins used, cycles/m.
     pub fitted_from_cycles_per_m: f64,
+    /// Highest spatial frequency of the bins used, cycles/m.
     pub fitted_to_cycles_per_m: f64,
 }
 
+/// Why a profile's road class could not be fitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// The profile's PSD could not be estimated.
     #[error("road fit: {0}")]
     Spectrum(#[from] SpectrumError),
+    /// The PSD has no bin inside the band, away from its edges, to fit.
     #[error(
         "road fit: no PSD bins between {from_cycles_per_m:.4} and {to_cycles_per_m:.4} cycles/m: \
          the profile ({length_m:.1} m sampled every {spacing_m} m) is too short or too coarse \
          for the band"
     )]
     NoBins {
+        /// Low end of the usable bins, cycles/m.
         from_cycles_per_m: f64,
+        /// High end of the usable bins, cycles/m.
         to_cycles_per_m: f64,
+        /// Length of the profile, m.
         length_m: f64,
+        /// Spacing of its samples, m.
         spacing_m: f64,
     },
 }

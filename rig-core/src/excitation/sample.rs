@@ -6,18 +6,25 @@ use crate::metrics::{peak_abs, rms};
 /// A signal at `t_k = k / rate_hz`, `k = 0..=floor(duration * rate)`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Samples {
+    /// The sampling rate in Hz.
     pub rate_hz: f64,
+    /// Sample times in s from the start of the signal, `k / rate_hz`.
     pub t_s: Vec<f64>,
+    /// Displacement in m at each time.
     pub displacement_m: Vec<f64>,
+    /// Velocity in m/s at each time.
     pub velocity_mps: Vec<f64>,
+    /// Acceleration in m/s^2 at each time.
     pub acceleration_mps2: Vec<f64>,
 }
 
 impl Samples {
+    /// Number of samples.
     pub fn len(&self) -> usize {
         self.t_s.len()
     }
 
+    /// True when there are no samples (a rate that is not a positive number).
     pub fn is_empty(&self) -> bool {
         self.t_s.is_empty()
     }
@@ -55,16 +62,24 @@ pub fn sample<S: Signal + ?Sized>(signal: &S, rate_hz: f64) -> Samples {
 /// Figures over a sampled signal.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SignalStats {
+    /// Number of samples the figures are over.
     pub samples: usize,
+    /// RMS of the displacement in m.
     pub rms_displacement_m: f64,
+    /// Largest absolute displacement in m.
     pub peak_displacement_m: f64,
+    /// Smallest (most negative) displacement in m; +infinity for no samples.
     pub min_displacement_m: f64,
+    /// Largest displacement in m; -infinity for no samples.
     pub max_displacement_m: f64,
+    /// Largest absolute velocity in m/s.
     pub peak_velocity_mps: f64,
+    /// Largest absolute acceleration in m/s^2.
     pub peak_acceleration_mps2: f64,
 }
 
 impl SignalStats {
+    /// The figures over `samples`.
     pub fn of(samples: &Samples) -> Self {
         let x = &samples.displacement_m;
         SignalStats {

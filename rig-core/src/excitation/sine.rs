@@ -10,13 +10,18 @@ use std::f64::consts::PI;
 /// A sine of constant amplitude and frequency.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sine {
+    /// Amplitude in m (half the peak-to-peak displacement).
     pub amplitude_m: f64,
+    /// Frequency in Hz.
     pub frequency_hz: f64,
+    /// Phase at `t = 0`, in radians.
     pub phase_rad: f64,
+    /// Length in s; the signal holds its end value after it.
     pub duration_s: f64,
 }
 
 impl Sine {
+    /// A sine of `amplitude_m` at `frequency_hz` with phase `phase_rad`, lasting `duration_s`.
     pub fn new(amplitude_m: f64, frequency_hz: f64, phase_rad: f64, duration_s: f64) -> Self {
         Self {
             amplitude_m,
@@ -64,14 +69,21 @@ impl Signal for Sine {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SineSpec {
+    /// Amplitude in m, 0 or more.
     pub amplitude_m: f64,
+    /// Frequency in Hz, positive and below half the control rate.
     pub frequency_hz: f64,
+    /// Phase at `t = 0` in degrees; default 0.
     #[serde(default)]
     pub phase_deg: f64,
+    /// Length in s; default 10 s.
     #[serde(default = "default_duration_s")]
     pub duration_s: f64,
+    /// Raised-cosine fade-in length in s; default 0. A sine with a non-zero phase or any motion at
+    /// `t = 0` needs one to start from rest.
     #[serde(default)]
     pub fade_in_s: f64,
+    /// Raised-cosine fade-out length in s; default 0.
     #[serde(default)]
     pub fade_out_s: f64,
 }
@@ -93,6 +105,8 @@ impl SineSpec {
         }
     }
 
+    /// The sine the spec describes, phase in radians (unfaded; [`super::ExcitationSpec::build`] adds
+    /// the fades).
     pub fn signal(&self) -> Sine {
         Sine::new(
             self.amplitude_m,

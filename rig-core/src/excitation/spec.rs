@@ -35,10 +35,15 @@ use std::path::PathBuf;
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum ExcitationSpec {
+    /// `kind = "step"`: a smoothed step to a height.
     Step(StepSpec),
+    /// `kind = "sine"`: a sine at one frequency.
     Sine(SineSpec),
+    /// `kind = "road"`: an ISO 8608 road profile driven at a speed.
     Road(RoadSpec),
+    /// `kind = "sweep"`: a sine whose frequency moves from a start to an end frequency.
     Sweep(SweepSpec),
+    /// `kind = "replay"`: a drive file, resampled to the control rate.
     Replay(ReplaySpec),
 }
 
@@ -67,6 +72,7 @@ impl ExcitationSpec {
         }
     }
 
+    /// The fade-in and fade-out lengths the spec gives (0 s each by default).
     pub fn fade(&self) -> Fade {
         let (fade_in_s, fade_out_s) = match self {
             ExcitationSpec::Step(s) => (s.fade_in_s, s.fade_out_s),

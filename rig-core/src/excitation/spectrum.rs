@@ -15,6 +15,8 @@ use std::f64::consts::PI;
 pub struct Psd {
     /// Bin spacing, cycles per unit of sample spacing.
     pub resolution: f64,
+    /// One-sided density per bin, in the samples' unit squared per (cycle per unit of spacing): m^3
+    /// for a profile sampled in metres.
     pub density: Vec<f64>,
     /// Segments averaged.
     pub segments: usize,
@@ -27,14 +29,29 @@ impl Psd {
     }
 }
 
+/// Why a PSD could not be estimated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SpectrumError {
+    /// The sample spacing is not a positive number.
     #[error("sample spacing {spacing} must be a positive number")]
-    Spacing { spacing: f64 },
+    Spacing {
+        /// The spacing given.
+        spacing: f64,
+    },
+    /// Segments shorter than 8 samples.
     #[error("segment of {segment_len} samples: at least 8 are needed")]
-    SegmentTooShort { segment_len: usize },
+    SegmentTooShort {
+        /// The segment length given, in samples.
+        segment_len: usize,
+    },
+    /// Fewer samples than one segment.
     #[error("{samples} samples are fewer than one segment of {segment_len}")]
-    TooFewSamples { samples: usize, segment_len: usize },
+    TooFewSamples {
+        /// Samples given.
+        samples: usize,
+        /// The segment length, in samples.
+        segment_len: usize,
+    },
 }
 
 /// Welch PSD of `samples` taken every `spacing` (seconds, metres...), segments of `segment_len`.

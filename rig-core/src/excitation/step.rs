@@ -17,10 +17,15 @@ use std::f64::consts::PI;
 /// A raised-cosine step. Build with [`Step::new`]; parameters validated by the spec.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Step {
+    /// Level held before the step, in m from home.
     pub hold_m: f64,
+    /// How far the step rises, in m; negative steps down.
     pub height_m: f64,
+    /// When the rise begins, in s from the start of the excitation.
     pub start_s: f64,
+    /// Length of the raised-cosine rise in s; positive.
     pub rise_time_s: f64,
+    /// Length of the whole excitation in s; at least `start_s + rise_time_s`.
     pub duration_s: f64,
 }
 
@@ -31,6 +36,8 @@ impl Step {
     /// The default rise time, see the module documentation for why 0.05 s.
     pub const DEFAULT_RISE_TIME_S: f64 = 0.05;
 
+    /// A step from `hold_m` by `height_m`, rising from `start_s` over `rise_time_s`, lasting
+    /// `duration_s` (in m and s; see the fields).
     pub fn new(
         hold_m: f64,
         height_m: f64,
@@ -95,17 +102,24 @@ impl Signal for Step {
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct StepSpec {
+    /// How far the step rises, in m; negative steps down.
     pub height_m: f64,
+    /// Level held before the step, in m from home; default 0.
     #[serde(default)]
     pub hold_m: f64,
+    /// When the rise begins, in s; default 1 s ([`Step::DEFAULT_START_S`]).
     #[serde(default = "default_start_s")]
     pub start_s: f64,
+    /// Length of the rise in s; default 0.05 s ([`Step::DEFAULT_RISE_TIME_S`]).
     #[serde(default = "default_rise_time_s")]
     pub rise_time_s: f64,
+    /// Length of the excitation in s; default 10 s; must not end before the rise does.
     #[serde(default = "default_duration_s")]
     pub duration_s: f64,
+    /// Raised-cosine fade-in length in s; default 0.
     #[serde(default)]
     pub fade_in_s: f64,
+    /// Raised-cosine fade-out length in s; default 0.
     #[serde(default)]
     pub fade_out_s: f64,
 }
@@ -134,6 +148,7 @@ impl StepSpec {
         }
     }
 
+    /// The step the spec describes (unfaded; [`super::ExcitationSpec::build`] adds the fades).
     pub fn signal(&self) -> Step {
         Step::new(
             self.hold_m,

@@ -18,7 +18,9 @@ use std::f64::consts::PI;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum SweepLaw {
+    /// `f(t) = f0 + (f1 - f0) t / D`: equal time per hertz.
     Linear,
+    /// `f(t) = f0 (f1 / f0)^(t / D)`: equal time per octave (`"log"` in TOML too).
     #[serde(alias = "log")]
     Logarithmic,
 }
@@ -26,14 +28,20 @@ pub enum SweepLaw {
 /// A constant-amplitude sine sweep.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Sweep {
+    /// Displacement amplitude in m, constant over the sweep.
     pub amplitude_m: f64,
+    /// Instantaneous frequency at `t = 0`, Hz.
     pub start_frequency_hz: f64,
+    /// Instantaneous frequency at the end, Hz; above or below the start.
     pub end_frequency_hz: f64,
+    /// How the frequency runs from start to end.
     pub law: SweepLaw,
+    /// Length in s.
     pub duration_s: f64,
 }
 
 impl Sweep {
+    /// A sweep of `amplitude_m` from `start_frequency_hz` to `end_frequency_hz` over `duration_s`.
     pub fn new(
         amplitude_m: f64,
         start_frequency_hz: f64,
@@ -129,14 +137,22 @@ impl Signal for Sweep {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SweepSpec {
+    /// Displacement amplitude in m, 0 or more.
     pub amplitude_m: f64,
+    /// Frequency at the start in Hz; positive.
     pub start_frequency_hz: f64,
+    /// Frequency at the end in Hz; positive; the higher of the two must be below half the control
+    /// rate.
     pub end_frequency_hz: f64,
+    /// Length in s; positive.
     pub duration_s: f64,
+    /// How the frequency runs; default `"logarithmic"`.
     #[serde(default = "default_law")]
     pub law: SweepLaw,
+    /// Raised-cosine fade-in length in s; default 0.
     #[serde(default)]
     pub fade_in_s: f64,
+    /// Raised-cosine fade-out length in s; default 0.
     #[serde(default)]
     pub fade_out_s: f64,
 }
@@ -146,6 +162,7 @@ fn default_law() -> SweepLaw {
 }
 
 impl SweepSpec {
+    /// The sweep the spec describes (unfaded; [`super::ExcitationSpec::build`] adds the fades).
     pub fn signal(&self) -> Sweep {
         Sweep::new(
             self.amplitude_m,

@@ -9,20 +9,31 @@ use crate::config::{Issue, Validate, join_path};
 /// Why an excitation could not be built.
 #[derive(Debug, thiserror::Error)]
 pub enum ExcitationError {
+    /// The spec's values are invalid: every issue, with its field path from the spec's root.
     #[error("invalid excitation: {}", list(.0))]
     Invalid(Vec<Issue>),
+    /// The control rate given to the build is not a positive number.
     #[error("control rate {rate_hz} Hz: must be a positive number")]
-    ControlRate { rate_hz: f64 },
+    ControlRate {
+        /// The rate given, Hz.
+        rate_hz: f64,
+    },
+    /// The signal has content at or above half the control rate, which commanding at that rate
+    /// would alias.
     #[error(
         "{what} reaches {frequency_hz:.1} Hz, at or above {nyquist_hz:.1} Hz, the Nyquist \
          frequency of the {rate_hz} Hz control rate: it cannot be commanded without aliasing",
         nyquist_hz = .rate_hz / 2.0
     )]
     AboveNyquist {
+        /// Which signal, e.g. `the sine` or `the road (2.83 cycles/m at 3 m/s)`.
         what: String,
+        /// Its highest frequency, Hz.
         frequency_hz: f64,
+        /// The control rate, Hz.
         rate_hz: f64,
     },
+    /// The drive file of a replay could not be used.
     #[error(transparent)]
     DriveFile(#[from] DriveFileError),
 }
@@ -51,19 +62,34 @@ impl ExcitationError {
 /// What was wrong with a drive file.
 #[derive(Debug, thiserror::Error)]
 pub enum DriveFileError {
+    /// The file could not be read.
     #[error("drive file {}: {source}", .path.display())]
     Read {
+        /// The file's path, resolved against the config's directory.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// A line of the file is malformed (bad header, missing field, not a finite number, time not
+    /// increasing).
     #[error("{}:{line}: {message}", .path.display())]
     Line {
+        /// The file's path.
         path: PathBuf,
+        /// 1-based line number.
         line: usize,
+        /// What is wrong with the line.
         message: String,
     },
+    /// The file as a whole is unusable (fewer than two samples, shorter than a control period, too
+    /// long to hold).
     #[error("drive file {}: {message}", .path.display())]
-    Content { path: PathBuf, message: String },
+    Content {
+        /// The file's path.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 // Field checks shared by the kinds' validations. Each pushes one issue naming the field.

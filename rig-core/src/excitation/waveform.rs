@@ -6,10 +6,15 @@ use super::{Faded, Kinematics, Replay, Road, Signal, Sine, Step, Sweep};
 /// One of the signal kinds.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Waveform {
+    /// A step ([`Step`]).
     Step(Step),
+    /// A sine ([`Sine`]).
     Sine(Sine),
+    /// A frequency sweep ([`Sweep`]).
     Sweep(Sweep),
+    /// An ISO 8608 road profile ([`Road`]).
     Road(Road),
+    /// A replayed drive file ([`Replay`]).
     Replay(Replay),
 }
 
