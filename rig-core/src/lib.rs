@@ -10,6 +10,8 @@
 //!
 //! Nothing here knows about the daemon or the suspension model.
 
+#![deny(missing_docs)]
+
 pub mod can;
 pub mod config;
 pub mod digest;

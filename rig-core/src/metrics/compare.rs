@@ -33,13 +33,18 @@ pub fn improvement_rate_pct(original: f64, optimized: f64) -> Result<f64> {
 /// One metric, two variants.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricComparison {
+    /// The metric compared.
     pub metric: Metric,
+    /// The original variant's mean over its repeats, in the metric's unit.
     pub original_mean: f64,
+    /// The optimized variant's mean over its repeats, in the metric's unit.
     pub optimized_mean: f64,
     /// Improvement of the mean over the repeats, %; `None` where the original mean is 0 (e.g. no
     /// overshoot at all), where a rate is undefined.
     pub mean_improvement_pct: Option<f64>,
+    /// The metric's value in the original variant's best run, if that run has one.
     pub original_best: Option<f64>,
+    /// The metric's value in the optimized variant's best run, if that run has one.
     pub optimized_best: Option<f64>,
     /// Improvement of the best runs' values, % (the paper's way); `None` where either is missing
     /// or the original is 0.

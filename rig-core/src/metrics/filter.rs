@@ -12,7 +12,9 @@ use super::error::{Result, require_sample_rate};
 /// coefficients in ascending powers of s (s in rad/s).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AnalogSection {
+    /// Numerator coefficients `[b0, b1, b2]`, ascending powers of s.
     pub num: [f64; 3],
+    /// Denominator coefficients `[a0, a1, a2]`, ascending powers of s; not all zero.
     pub den: [f64; 3],
 }
 
@@ -99,6 +101,7 @@ pub struct Cascade {
 }
 
 impl Cascade {
+    /// The filter of `sections` in series, applied in order (each one's output feeds the next).
     pub fn new(sections: Vec<Biquad>) -> Self {
         Self { sections }
     }

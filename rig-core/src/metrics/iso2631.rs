@@ -26,14 +26,23 @@ use serde::{Deserialize, Serialize};
 /// The parameters of an ISO 2631-1 / ISO 8041 frequency weighting with finite corner frequencies.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WeightingParams {
+    /// f1, corner of the band-limiting high-pass, Hz.
     pub f1_hz: f64,
+    /// f2, corner of the band-limiting low-pass, Hz.
     pub f2_hz: f64,
+    /// f3, zero of the acceleration-velocity transition, Hz.
     pub f3_hz: f64,
+    /// f4, pole of the acceleration-velocity transition, Hz.
     pub f4_hz: f64,
+    /// Q4, quality factor of the f4 pole.
     pub q4: f64,
+    /// f5, zero pair of the upward step, Hz.
     pub f5_hz: f64,
+    /// Q5, quality factor of the f5 zeros.
     pub q5: f64,
+    /// f6, pole pair of the upward step, Hz.
     pub f6_hz: f64,
+    /// Q6, quality factor of the f6 poles.
     pub q6: f64,
 }
 

@@ -89,6 +89,7 @@ pub fn best_run(runs: &[RunMetrics], criterion: BestRunCriterion) -> Result<usiz
 /// One metric over the repeats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MetricSummary {
+    /// The metric summarised.
     pub metric: Metric,
     /// Over the runs that have a value for the metric.
     pub stats: RepeatStats,
@@ -101,7 +102,9 @@ pub struct MetricSummary {
 /// One variant under one excitation, over its repeats.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct VariantSummary {
+    /// Number of runs summarised.
     pub runs: usize,
+    /// How the best run was chosen.
     pub best_run_criterion: BestRunCriterion,
     /// Index into the runs given to [`summarize_variant`].
     pub best_run_index: usize,

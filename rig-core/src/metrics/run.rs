@@ -26,7 +26,9 @@ use super::step::{StepMetrics, StepSpec, step_metrics};
 /// sensor's [`SensorRole::key`] ([`RunSeries::channel`] indexes them by role).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunSeries {
+    /// Sample rate of every channel, Hz; positive.
     pub sample_rate_hz: f64,
+    /// Time of sample 0, s, on the recording's time base (the window is on the same base).
     pub t0_s: f64,
     /// Sensor 1, frame to mass block, m.
     pub sprung_displacement_m: Vec<f64>,
@@ -41,7 +43,9 @@ pub struct RunSeries {
 /// A time interval `start_s <= t < end_s` on the series' time base.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct TimeWindow {
+    /// Start, s, included.
     pub start_s: f64,
+    /// End, s, excluded; after `start_s`.
     pub end_s: f64,
 }
 
@@ -50,7 +54,10 @@ pub struct TimeWindow {
 pub enum StaticReference {
     /// The channel's mean over the `duration_s` just before the window: the bench at rest under
     /// its static load. Needed for step runs.
-    PreRoll { duration_s: f64 },
+    PreRoll {
+        /// Length of the pre-roll in s; positive, and inside the series.
+        duration_s: f64,
+    },
     /// The channel's mean over the window itself.
     WindowMean,
 }
@@ -60,6 +67,7 @@ pub enum StaticReference {
 pub struct RunParams {
     /// The excitation window the metrics are taken over.
     pub window: TimeWindow,
+    /// How each channel's static level is found.
     pub reference: StaticReference,
     /// Tire (coil spring) stiffness k_t, N/m; 650e3 on the paper's bench.
     pub tire_stiffness_n_per_m: f64,
@@ -72,9 +80,13 @@ pub struct RunParams {
 /// The static level each channel's dynamic part is taken about.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct StaticLevels {
+    /// Sensor 1's static level, m.
     pub sprung_displacement_m: f64,
+    /// Sensor 2's static level, m/s^2 (about 0 with a gravity-compensated accelerometer).
     pub body_acceleration_mps2: f64,
+    /// Sensor 3's static level, m.
     pub suspension_deflection_m: f64,
+    /// Sensor 4's static level, m (the tire's static deflection relative to the sensor's zero).
     pub tire_deflection_m: f64,
 }
 
@@ -84,21 +96,30 @@ pub struct StaticLevels {
 pub struct RunMetrics {
     /// Samples in the window.
     pub samples: usize,
+    /// The window the figures are over, as given.
     pub window: TimeWindow,
+    /// RMS of the dynamic body acceleration, m/s^2 (unweighted).
     pub body_acceleration_rms_mps2: f64,
+    /// Largest absolute dynamic body acceleration, m/s^2.
     pub body_acceleration_peak_mps2: f64,
+    /// RMS of the dynamic suspension deflection, m.
     pub suspension_deflection_rms_m: f64,
+    /// Largest absolute dynamic suspension deflection, m.
     pub suspension_deflection_peak_m: f64,
+    /// RMS of the dynamic tire deflection, m.
     pub tire_deflection_rms_m: f64,
+    /// Largest absolute dynamic tire deflection, m.
     pub tire_deflection_peak_m: f64,
     /// k_t times the dynamic tire deflection, N.
     pub tire_dynamic_load_rms_n: f64,
+    /// Largest absolute tire dynamic load (k_t times the dynamic tire deflection), N.
     pub tire_dynamic_load_peak_n: f64,
     /// Dynamic load coefficient: the standard deviation of the dynamic tire load (about its mean
     /// over the window) over the static tire load.
     pub dynamic_load_coefficient: f64,
     /// ISO 2631-1 Wk-weighted body acceleration figures.
     pub weighted: WeightedVibration,
+    /// The static levels the dynamic parts are taken about.
     pub static_levels: StaticLevels,
     /// The sprung displacement's step response, for a step run.
     pub step: Option<StepMetrics>,
@@ -113,7 +134,12 @@ pub struct RunMetrics {
 pub enum StepUnavailable {
     /// From the step to the window's end there are fewer samples than the final-value tail
     /// (`StepSpec::final_value_s`) plus one.
-    TooShort { needed: usize, got: usize },
+    TooShort {
+        /// Samples the step response needs.
+        needed: usize,
+        /// Samples it has.
+        got: usize,
+    },
     /// The sprung displacement's final value equals its initial level.
     DidNotMove,
 }
@@ -356,36 +382,53 @@ pub fn run_metrics(series: &RunSeries, params: &RunParams) -> Result<RunMetrics>
 /// For every one of them lower is better. Serialized as its [`Metric::name`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
 pub enum Metric {
+    /// [`RunMetrics::body_acceleration_rms_mps2`], m/s^2.
     #[serde(rename = "body_acceleration_rms_mps2")]
     BodyAccelerationRms,
+    /// [`RunMetrics::body_acceleration_peak_mps2`], m/s^2.
     #[serde(rename = "body_acceleration_peak_mps2")]
     BodyAccelerationPeak,
+    /// [`RunMetrics::suspension_deflection_rms_m`], m.
     #[serde(rename = "suspension_deflection_rms_m")]
     SuspensionDeflectionRms,
+    /// [`RunMetrics::suspension_deflection_peak_m`], m.
     #[serde(rename = "suspension_deflection_peak_m")]
     SuspensionDeflectionPeak,
+    /// [`RunMetrics::tire_deflection_rms_m`], m.
     #[serde(rename = "tire_deflection_rms_m")]
     TireDeflectionRms,
+    /// [`RunMetrics::tire_deflection_peak_m`], m.
     #[serde(rename = "tire_deflection_peak_m")]
     TireDeflectionPeak,
+    /// [`RunMetrics::tire_dynamic_load_rms_n`], N.
     #[serde(rename = "tire_dynamic_load_rms_n")]
     TireDynamicLoadRms,
+    /// [`RunMetrics::tire_dynamic_load_peak_n`], N.
     #[serde(rename = "tire_dynamic_load_peak_n")]
     TireDynamicLoadPeak,
+    /// [`RunMetrics::dynamic_load_coefficient`], dimensionless.
     #[serde(rename = "dynamic_load_coefficient")]
     DynamicLoadCoefficient,
+    /// ISO 2631-1 Wk-weighted RMS body acceleration, m/s^2.
     #[serde(rename = "wk_weighted_acceleration_rms_mps2")]
     WeightedAccelerationRms,
+    /// Crest factor of the Wk-weighted acceleration (peak over RMS), dimensionless.
     #[serde(rename = "wk_crest_factor")]
     CrestFactor,
+    /// Vibration dose value of the Wk-weighted acceleration, m/s^1.75.
     #[serde(rename = "wk_vdv_mps1_75")]
     VibrationDoseValue,
+    /// Maximum transient vibration value (largest 1 s running RMS) of the Wk-weighted acceleration,
+    /// m/s^2.
     #[serde(rename = "wk_mtvv_mps2")]
     MaximumTransientVibrationValue,
+    /// Step runs only: largest sprung displacement of the step response, m.
     #[serde(rename = "step_sprung_displacement_peak_m")]
     SprungDisplacementPeak,
+    /// Step runs only: overshoot of the sprung displacement over its final value, %.
     #[serde(rename = "step_overshoot_pct")]
     Overshoot,
+    /// Step runs only: settling time of the sprung displacement, s.
     #[serde(rename = "step_settling_time_s")]
     SettlingTime,
 }

@@ -13,7 +13,9 @@ pub const CONFIDENCE_LEVEL: f64 = 0.95;
 /// A two-sided confidence interval of a mean.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct ConfidenceInterval {
+    /// Lower end, `mean - half_width`.
     pub low: f64,
+    /// Upper end, `mean + half_width`.
     pub high: f64,
     /// t_{(1+level)/2, n-1} s / sqrt(n).
     pub half_width: f64,
@@ -22,14 +24,18 @@ pub struct ConfidenceInterval {
 /// One figure over n repeats.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct RepeatStats {
+    /// Number of repeats the figures are over, at least 1.
     pub n: usize,
+    /// Arithmetic mean over the repeats.
     pub mean: f64,
     /// Sample standard deviation (divides by n - 1); `None` for a single run.
     pub std_dev: Option<f64>,
     /// 95 % confidence interval of the mean, Student t with n - 1 degrees of freedom (assumes the
     /// repeats are independent and roughly normal); `None` for a single run.
     pub ci95: Option<ConfidenceInterval>,
+    /// Smallest value over the repeats.
     pub min: f64,
+    /// Largest value over the repeats.
     pub max: f64,
 }
 
