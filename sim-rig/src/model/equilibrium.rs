@@ -32,6 +32,8 @@ pub struct StaticEquilibrium {
 /// Why the physical form has no usable equilibrium.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum EquilibriumError {
+    /// With the precharge as given, the sprung weight cannot compress the gas below V0: at rest the
+    /// accumulator would be empty of oil and the strut topped out.
     #[error(
         "variant {variant}: no static equilibrium inside the accumulator: the sprung weight needs {static_pressure_mpa:.2} MPa, \
          below the {precharge_mpa:.2} MPa precharge, so at rest the gas would expand to {gas_volume_l:.2} L in a \
@@ -40,11 +42,17 @@ pub enum EquilibriumError {
          the static pressure"
     )]
     AccumulatorEmptyAtRest {
+        /// The variant's name.
         variant: String,
+        /// Gas pressure needed to carry the sprung weight, MPa.
         static_pressure_mpa: f64,
+        /// The precharge P0, MPa (above the static pressure).
         precharge_mpa: f64,
+        /// Gas volume the polytropic law gives at the static pressure, L (above V0).
         gas_volume_l: f64,
+        /// The accumulator's charge volume V0, L.
         charge_volume_l: f64,
+        /// How far past the empty-accumulator point the strut would sit, mm of extension.
         extension_mm: f64,
     },
 }

@@ -29,23 +29,31 @@ use super::strut::Strut;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Form {
+    /// Eq. 13 as printed: no gravity, the strut's k_s(x) and c_s(x') about P0 and V0 at rest.
     Paper,
+    /// The full forces of Eqs. 7 and 10 with gravity, about the computed static equilibrium.
     Physical,
 }
 
 /// The actuator's displacement and velocity at one instant.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct ActuatorInput {
+    /// Actuator (road) displacement w from home, m, positive up.
     pub w_m: f64,
+    /// Actuator velocity w', m/s, positive up.
     pub w_dot_mps: f64,
 }
 
 /// Positions and velocities of the two masses, from static equilibrium, positive up.
 #[derive(Debug, Clone, Copy, PartialEq, Default, Serialize)]
 pub struct QuarterCarState {
+    /// x_s, the mass block's displacement from static equilibrium, m, positive up.
     pub sprung_displacement_m: f64,
+    /// x_s', m/s, positive up.
     pub sprung_velocity_mps: f64,
+    /// x_u, the unsprung plate's displacement from static equilibrium, m, positive up.
     pub unsprung_displacement_m: f64,
+    /// x_u', m/s, positive up.
     pub unsprung_velocity_mps: f64,
 }
 
@@ -91,39 +99,79 @@ pub struct StrutState {
 /// Why the quarter car could not be built or advanced. A failed step leaves the state untouched.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
+    /// The step asked for is not a positive finite time.
     #[error("time step {dt_s} s must be positive and finite")]
-    InvalidStep { dt_s: f64 },
+    InvalidStep {
+        /// The step given, s.
+        dt_s: f64,
+    },
+    /// The maximum RK4 substep is not a positive finite time.
     #[error("maximum integration step {max_step_s} s must be positive and finite")]
-    InvalidMaxStep { max_step_s: f64 },
+    InvalidMaxStep {
+        /// The value given, s.
+        max_step_s: f64,
+    },
+    /// The actuator input is not finite.
     #[error("actuator input at t = {t_s:.4} s is not finite: w = {w_m} m, w' = {w_dot_mps} m/s")]
-    InvalidInput { t_s: f64, w_m: f64, w_dot_mps: f64 },
+    InvalidInput {
+        /// Model time of the input, s.
+        t_s: f64,
+        /// The displacement given, m.
+        w_m: f64,
+        /// The velocity given, m/s.
+        w_dot_mps: f64,
+    },
+    /// The strut compression left the cylinder's stroke: past full extension or full compression.
     #[error(
         "at t = {t_s:.4} s the strut travel {travel_mm:.1} mm from rest leaves its stroke \
          ({min_mm:.0} to {max_mm:.0} mm from rest, compression positive)"
     )]
     StrokeExceeded {
+        /// Model time, s.
         t_s: f64,
+        /// Compression from rest, mm (positive compressed).
         travel_mm: f64,
+        /// Full-extension limit, mm from rest (negative).
         min_mm: f64,
+        /// Full-compression limit, mm from rest.
         max_mm: f64,
     },
+    /// Physical form: the gas expanded past the charge volume V0, so the accumulator would hold no
+    /// oil; the model does not cover the strut topping out.
     #[error(
         "at t = {t_s:.4} s the accumulator emptied of oil: gas volume {gas_volume_l:.3} L above the \
          {charge_volume_l:.3} L charge volume, the strut tops out on the accumulator, outside the model"
     )]
     AccumulatorEmptied {
+        /// Model time, s.
         t_s: f64,
+        /// The gas volume reached, L.
         gas_volume_l: f64,
+        /// The accumulator's charge volume V0, L.
         charge_volume_l: f64,
     },
+    /// The gas volume reached zero or less: the gas spring is compressed solid.
     #[error(
         "at t = {t_s:.4} s the gas volume fell to {gas_volume_l:.4} L: the gas spring collapsed"
     )]
-    GasCollapsed { t_s: f64, gas_volume_l: f64 },
+    GasCollapsed {
+        /// Model time, s.
+        t_s: f64,
+        /// The gas volume reached, L.
+        gas_volume_l: f64,
+    },
+    /// The state became NaN or infinite (the integration diverged).
     #[error("at t = {t_s:.4} s the state became non-finite: {state:?}")]
-    NonFinite { t_s: f64, state: [f64; 4] },
+    NonFinite {
+        /// Model time, s.
+        t_s: f64,
+        /// The state `[x_s, x_s', x_u, x_u']` at that time.
+        state: [f64; 4],
+    },
+    /// The settings of a simulation are unusable (a duration or sample rate that is not positive...).
     #[error("run settings: {0}")]
     InvalidSettings(String),
+    /// The physical form found no static equilibrium for the parameters.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
 }
@@ -323,6 +371,7 @@ impl QuarterCar {
         Ok(())
     }
 
+    /// The equations this car integrates.
     pub fn form(&self) -> Form {
         self.dynamics.form
     }
@@ -337,6 +386,7 @@ impl QuarterCar {
         self.input
     }
 
+    /// The largest RK4 substep, s.
     pub fn max_step_s(&self) -> f64 {
         self.max_step_s
     }
@@ -346,6 +396,7 @@ impl QuarterCar {
         self.equilibrium.as_ref()
     }
 
+    /// Positions and velocities of the two masses, from static equilibrium.
     pub fn state(&self) -> QuarterCarState {
         let y = &self.state;
         QuarterCarState {

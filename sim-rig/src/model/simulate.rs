@@ -16,6 +16,7 @@ use super::quarter_car::{ActuatorInput, Form, ModelError, QuarterCar, SensorTrut
 /// How a run is sampled and integrated.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RunSettings {
+    /// Which equations to integrate.
     pub form: Form,
     /// Length of the recorded window, s.
     pub duration_s: f64,
@@ -28,17 +29,29 @@ pub struct RunSettings {
 /// The sampled run, one column per quantity.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {
+    /// Sample times, s, `k / rate_hz`.
     pub t_s: Vec<f64>,
+    /// Actuator displacement w, m from home, positive up.
     pub actuator_m: Vec<f64>,
+    /// Sensor 1: x_s, m from static equilibrium, positive up.
     pub sprung_displacement_m: Vec<f64>,
+    /// x_u, m from static equilibrium, positive up (not a bench sensor).
     pub unsprung_displacement_m: Vec<f64>,
+    /// Sensor 2: x_s'', m/s^2, positive up.
     pub body_acceleration_mps2: Vec<f64>,
+    /// Sensor 3: x_s - x_u, m, positive in rebound.
     pub suspension_deflection_m: Vec<f64>,
+    /// Sensor 4: x_u - w, m.
     pub tire_deflection_m: Vec<f64>,
+    /// Tire dynamic load k_t (x_u - w), N.
     pub tire_load_n: Vec<f64>,
+    /// Strut spring force on the body, N (see [`StrutState::spring_force_n`]).
     pub spring_force_n: Vec<f64>,
+    /// Strut damping force on the body, N (see [`StrutState::damping_force_n`]).
     pub damping_force_n: Vec<f64>,
+    /// Strut stiffness, Eq. 11 where the form evaluates it, N/m.
     pub stiffness_n_per_m: Vec<f64>,
+    /// Strut damping coefficient, Eq. 12 where the form evaluates it, N s/m.
     pub damping_coefficient_n_s_per_m: Vec<f64>,
 }
 
@@ -117,7 +130,9 @@ impl Trace {
 /// RMS and peak (largest absolute value) of one quantity over the run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Figure {
+    /// Root mean square, about zero (the static equilibrium), in the quantity's unit.
     pub rms: f64,
+    /// Largest absolute value, in the quantity's unit.
     pub peak: f64,
 }
 
@@ -133,14 +148,20 @@ impl Figure {
 /// The paper's evaluation indicators (Tables 6 and 7) for one run, plus the sprung displacement.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct RunMetrics {
+    /// Body acceleration (sensor 2), m/s^2.
     pub body_acceleration_mps2: Figure,
+    /// Suspension dynamic deflection (sensor 3), m.
     pub suspension_deflection_m: Figure,
+    /// Tire deflection (sensor 4), m.
     pub tire_deflection_m: Figure,
+    /// Tire dynamic load, k_t times the tire deflection, N.
     pub tire_dynamic_load_n: Figure,
+    /// Sprung displacement (sensor 1), m.
     pub sprung_displacement_m: Figure,
 }
 
 impl RunMetrics {
+    /// The figures of every quantity over the whole trace.
     pub fn of(trace: &Trace) -> Self {
         Self {
             body_acceleration_mps2: Figure::of(&trace.body_acceleration_mps2),
@@ -155,7 +176,9 @@ impl RunMetrics {
 /// A finished run.
 #[derive(Debug, Clone)]
 pub struct Run {
+    /// The sampled quantities.
     pub trace: Trace,
+    /// Their RMS and peak figures.
     pub metrics: RunMetrics,
 }
 
