@@ -54,9 +54,13 @@ pub struct ActuatorController {
 /// What the status frame reports.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ActuatorView {
+    /// Measured rod position, mm, 0 at mid-stroke, as the status frame reports it.
     pub position_mm: f64,
+    /// Rod velocity, m/s.
     pub velocity_mps: f64,
+    /// The controller's state.
     pub state: ActuatorState,
+    /// The latched fault, [`FaultCode::None`] when none.
     pub fault: FaultCode,
 }
 
@@ -88,6 +92,7 @@ impl ActuatorController {
         }
     }
 
+    /// What the next status frame reports.
     pub fn view(&self) -> ActuatorView {
         ActuatorView {
             position_mm: self.servo.position_mm(),
@@ -97,10 +102,12 @@ impl ActuatorController {
         }
     }
 
+    /// The command frames counted so far.
     pub fn counts(&self) -> &CommandCounts {
         &self.counts
     }
 
+    /// Every fault latched so far, in order.
     pub fn faults(&self) -> &[FaultRecord] {
         &self.faults
     }

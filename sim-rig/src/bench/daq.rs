@@ -55,25 +55,39 @@ impl SensorNoise {
 /// Why the DAQ cannot be set up for this rig and DBC.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DaqSetupError {
+    /// A sensor of the rig config names a DAQ channel the DBC does not have.
     #[error("sensor {sensor}: the DBC has no DAQ sample channel {message}.{signal}")]
     NoChannel {
+        /// The sensor's name in the rig config.
         sensor: String,
+        /// The DBC message named.
         message: String,
+        /// The DBC signal named.
         signal: String,
     },
+    /// A sensor's DBC unit is not one the emulated DAQ can produce for the sensor's quantity.
     #[error(
         "sensor {sensor}: unit \"{unit}\" of {channel} is not one the emulated DAQ can produce \
          for this sensor (it knows {known})"
     )]
     Unit {
+        /// The sensor's name in the rig config.
         sensor: String,
         /// `Message.Signal`.
         channel: String,
+        /// The DBC unit.
         unit: String,
+        /// The units the DAQ knows for the sensor's quantity.
         known: &'static str,
     },
+    /// A sensor-noise setting is negative or not finite.
     #[error("sensor noise {field} = {value} must be a finite number >= 0")]
-    Noise { field: &'static str, value: f64 },
+    Noise {
+        /// The [`SensorNoise`] field.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
 }
 
 /// One channel of one DAQ frame.

@@ -27,6 +27,7 @@ pub enum Node {
 }
 
 impl Node {
+    /// Both emulated nodes.
     pub const ALL: [Node; 2] = [Node::Actuator, Node::Daq];
 
     /// The name used on the command line and in reports.
@@ -42,18 +43,40 @@ impl Node {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum FaultKind {
     /// Each frame of `node` is lost with this probability (0 to 1).
-    FrameLoss { node: Node, probability: f64 },
+    FrameLoss {
+        /// The node whose frames are lost.
+        node: Node,
+        /// Probability that one frame is lost, 0 to 1.
+        probability: f64,
+    },
     /// The sensor's reading stops changing.
-    FrozenSensor { sensor: SensorRole },
+    FrozenSensor {
+        /// The sensor, by role.
+        sensor: SensorRole,
+    },
     /// The sensor reads NaN (or open wire): the DAQ marks it invalid.
-    NanSensor { sensor: SensorRole },
+    NanSensor {
+        /// The sensor, by role.
+        sensor: SensorRole,
+    },
     /// The sensor reads `value`, in its DBC unit (a misplaced or broken sensor). Must be one the
     /// DBC signal can carry; to mean anything it is beyond the rig config's plausible range.
-    OutOfRange { sensor: SensorRole, value: f64 },
+    OutOfRange {
+        /// The sensor, by role.
+        sensor: SensorRole,
+        /// The reading, in the sensor's DBC unit.
+        value: f64,
+    },
     /// The drive faults with `code` (`HydraulicPressure` for a lost supply, `Internal`, ...).
-    ActuatorFault { code: FaultCode },
+    ActuatorFault {
+        /// The fault code the drive latches.
+        code: FaultCode,
+    },
     /// The node sends nothing.
-    SilentNode { node: Node },
+    SilentNode {
+        /// The node that goes silent.
+        node: Node,
+    },
     /// The actuator hears no command.
     WatchdogTrip,
 }
@@ -82,8 +105,11 @@ impl FaultKind {
 /// when `None`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Fault {
+    /// When the fault starts, s since the bench started.
     pub at_s: f64,
+    /// When it ends, s since the bench started, after `at_s`; `None`: to the end of the session.
     pub until_s: Option<f64>,
+    /// What goes wrong.
     pub kind: FaultKind,
 }
 
@@ -114,6 +140,7 @@ impl Fault {
 /// Every fault the bench injects. Empty by default: a healthy bench.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct FaultPlan {
+    /// The faults, in any order; they may overlap.
     pub faults: Vec<Fault>,
 }
 
@@ -123,7 +150,9 @@ pub struct FaultPlan {
 pub struct FaultPlanError {
     /// Position in [`FaultPlan::faults`].
     pub index: usize,
+    /// The fault, as the command line would write it.
     pub what: String,
+    /// Why it is refused.
     pub reason: String,
 }
 

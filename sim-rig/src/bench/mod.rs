@@ -58,8 +58,11 @@ pub struct BenchOptions {
     pub form: Form,
     /// Seed of the sensor noise (and of the frame-loss draws): the same seed gives the same frames.
     pub noise_seed: u64,
+    /// Noise and quantisation of the emulated sensors.
     pub noise: SensorNoise,
+    /// Faults to inject, by node and time.
     pub faults: FaultPlan,
+    /// The emulated servo drive's position loop.
     pub servo: ServoParams,
 }
 
@@ -78,29 +81,53 @@ impl Default for BenchOptions {
 /// Why the bench could not start.
 #[derive(Debug, thiserror::Error)]
 pub enum BenchError {
+    /// The rig config has a value the emulated bench cannot run with (e.g. a control rate above the
+    /// sample rate).
     #[error("rig config: {field} = {value}: {reason}")]
     Rig {
+        /// The config key, e.g. `timing.control_rate_hz`.
         field: &'static str,
+        /// Its value, as written.
         value: String,
+        /// Why it is refused.
         reason: String,
     },
+    /// The suspension file and the rig config give different tire stiffnesses; the bench's tire
+    /// spring is the rig's, so they must agree.
     #[error(
         "the suspension file's tire stiffness {suspension_n_per_m} N/m differs from the rig's \
          tire.stiffness_n_per_m {rig_n_per_m} N/m: the bench's tire spring is the rig's; make \
          them agree"
     )]
     TireMismatch {
+        /// The suspension file's `tire.stiffness_n_per_m`, N/m.
         suspension_n_per_m: f64,
+        /// The rig config's `tire.stiffness_n_per_m`, N/m.
         rig_n_per_m: f64,
     },
+    /// The DBC has no heartbeat message for an emulated node.
     #[error("the DBC has no heartbeat message for the {node} node (id {id}, heartbeat 0x{:x})", 0x700 + u32::from(*id))]
-    NoHeartbeat { node: &'static str, id: u8 },
+    NoHeartbeat {
+        /// Which node: `actuator` or `daq`.
+        node: &'static str,
+        /// Its node id from the rig config.
+        id: u8,
+    },
+    /// A servo parameter is out of its domain.
     #[error("servo parameter {field}: {reason}")]
-    Servo { field: &'static str, reason: String },
+    Servo {
+        /// The parameter's name in [`ServoParams`].
+        field: &'static str,
+        /// Why it is refused.
+        reason: String,
+    },
+    /// The DAQ's sensor setup failed.
     #[error("DAQ: {0}")]
     Daq(#[from] DaqSetupError),
+    /// The fault plan is invalid.
     #[error("fault plan: {0}")]
     Faults(#[from] FaultPlanError),
+    /// The quarter-car model could not be built.
     #[error("model: {0}")]
     Model(#[from] ModelError),
 }

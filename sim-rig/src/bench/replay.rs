@@ -20,19 +20,27 @@ use crate::model::SuspensionParams;
 pub struct Replayed {
     /// (tick time s, frame), in the order sent.
     pub frames: Vec<(f64, CanFrame)>,
+    /// What the replayed bench reports at its end.
     pub report: BenchReport,
 }
 
 /// Why a trace cannot be replayed on this bench.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayError {
+    /// The bench could not be built from the trace's files.
     #[error(transparent)]
     Bench(#[from] BenchError),
+    /// The trace's tick rate differs from the rig config's sample rate.
     #[error(
         "the trace was written at {trace_hz} Hz, the rig config samples at {rig_hz} Hz: replay it \
          with the rig config it was written with"
     )]
-    Rate { trace_hz: f64, rig_hz: f64 },
+    Rate {
+        /// The trace's `sample_rate_hz`.
+        trace_hz: f64,
+        /// The rig config's `timing.sample_rate_hz`.
+        rig_hz: f64,
+    },
 }
 
 struct Collect(Vec<(f64, CanFrame)>);

@@ -31,6 +31,7 @@ pub struct FaultRecord {
     pub t_s: f64,
     /// The DBC name of the fault code (`CommandWatchdog`, ...).
     pub code: String,
+    /// What raised it, in words.
     pub detail: String,
 }
 
@@ -39,9 +40,13 @@ pub struct FaultRecord {
 pub struct FrameCounts {
     /// Frames put on the bus (all kinds).
     pub sent: u64,
+    /// `DaqSample*` frames sent.
     pub daq_samples: u64,
+    /// `DaqStatus` frames sent.
     pub daq_status: u64,
+    /// `ActuatorStatus` frames sent.
     pub actuator_status: u64,
+    /// Heartbeat frames sent (both nodes).
     pub heartbeats: u64,
     /// Withheld by an injected frame loss.
     pub lost_by_fault: u64,
@@ -61,8 +66,11 @@ pub struct BenchReport {
     pub elapsed_s: f64,
     /// DAQ samples taken (whether or not sent).
     pub samples: u64,
+    /// The actuator's command-frame counts.
     pub commands: CommandCounts,
+    /// Every fault the actuator latched, in order.
     pub faults: Vec<FaultRecord>,
+    /// Frames sent and withheld.
     pub frames: FrameCounts,
     /// Why the model stopped, if it did (the bench then reports a DAQ fault and an `Internal`
     /// actuator fault, and holds its last state).

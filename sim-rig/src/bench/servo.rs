@@ -95,10 +95,12 @@ impl ServoLoop {
         }
     }
 
+    /// Rod position, mm, 0 at mid-stroke.
     pub fn position_mm(&self) -> f64 {
         self.position_m * 1e3
     }
 
+    /// Rod velocity, m/s.
     pub fn velocity_mps(&self) -> f64 {
         self.velocity_mps
     }

@@ -56,13 +56,17 @@ pub struct TraceStart {
     pub sim_rig_version: String,
     /// The rig config and suspension files, as named on the command line (for the reader).
     pub rig_config: PathBuf,
+    /// The suspension file, as named on the command line.
     pub suspension: PathBuf,
     /// sha256 of their bytes: a replay refuses other files.
     pub rig_config_sha256: String,
+    /// sha256 of the suspension file's bytes, hex.
     pub suspension_sha256: String,
     /// The tick rate, Hz (the rig config's sample rate).
     pub sample_rate_hz: f64,
+    /// Which equations the bench's model integrated.
     pub form: Form,
+    /// Seed of the sensor noise and frame-loss draws.
     pub noise_seed: u64,
     /// The fault flags, as `sim-rig run` took them (`freeze=body-acceleration@4`).
     pub faults: Vec<String>,
@@ -72,6 +76,7 @@ pub struct TraceStart {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TracedFrame {
+    /// The tick that handled the frame, counted from 0 at the bench's start.
     pub tick: u64,
     /// The arrival time the bench used, s on its clock (the receive time, at most the tick's time).
     pub t_s: f64,
@@ -162,6 +167,7 @@ impl TraceWriter {
 /// A whole trace, read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trace {
+    /// The `start` line: how the bench was built.
     pub start: TraceStart,
     /// In the order received; ticks never go back.
     pub frames: Vec<TracedFrame>,
@@ -172,20 +178,47 @@ pub struct Trace {
 /// Why a trace file cannot be read; names the file and, where it applies, the line.
 #[derive(Debug, thiserror::Error)]
 pub enum TraceError {
+    /// The file could not be opened or read.
     #[error("{path}: {source}")]
-    Io { path: PathBuf, source: io::Error },
+    Io {
+        /// The trace file.
+        path: PathBuf,
+        /// The I/O error.
+        source: io::Error,
+    },
+    /// The path is not a regular file.
     #[error("{path}: not a regular file: a trace is a file sim-rig run --trace wrote")]
-    NotAFile { path: PathBuf },
+    NotAFile {
+        /// The path given.
+        path: PathBuf,
+    },
+    /// The file is larger than [`MAX_TRACE_BYTES`].
     #[error("{path}: {bytes} bytes is more than the {max} a trace may have")]
-    TooLarge { path: PathBuf, bytes: u64, max: u64 },
+    TooLarge {
+        /// The trace file.
+        path: PathBuf,
+        /// Its size, bytes.
+        bytes: u64,
+        /// The limit, bytes.
+        max: u64,
+    },
+    /// A line is not a trace record, or out of place (no `start` first, a tick going back, a line
+    /// after `end`...).
     #[error("{path}:{line}: {reason}")]
     Line {
+        /// The trace file.
         path: PathBuf,
+        /// 1-based line number.
         line: usize,
+        /// What is wrong with the line.
         reason: String,
     },
+    /// The file has no `end` line.
     #[error("{path}: ends without its `end` line: the bench that wrote it did not stop cleanly")]
-    NoEnd { path: PathBuf },
+    NoEnd {
+        /// The trace file.
+        path: PathBuf,
+    },
 }
 
 impl Trace {
