@@ -11,10 +11,12 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(name = "sim-rig", version, about)]
 pub struct Cli {
+    /// The subcommand to run.
     #[command(subcommand)]
     pub command: Command,
 }
 
+/// The `sim-rig` subcommands, each with its module's arguments.
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Simulate one run offline and print its RMS and peak figures.

@@ -37,31 +37,45 @@ pub struct ReplayArgs {
 /// Why `sim-rig replay` could not replay.
 #[derive(Debug, thiserror::Error)]
 pub enum ReplayCliError {
+    /// The trace could not be read.
     #[error(transparent)]
     Trace(#[from] TraceError),
+    /// The rig config, DBC or suspension file named in the trace could not be loaded.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// The rig config or suspension file could not be read to check its sha256.
     #[error("{path}: {source}")]
     Read {
+        /// The file.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// A file's sha256 differs from the one the trace recorded: not the file the live run loaded.
     #[error(
         "{path}: its sha256 is {got}, the trace was written with a {what} whose sha256 is \
          {want}: replay it with the file the live run loaded"
     )]
     NotTheFile {
+        /// The file.
         path: PathBuf,
+        /// Which file: the rig config or the suspension file.
         what: &'static str,
+        /// Its sha256, hex.
         got: String,
+        /// The sha256 the trace recorded, hex.
         want: String,
     },
+    /// The trace's fault flags do not parse.
     #[error("the trace's fault flags: {0}")]
     Faults(#[from] RunError),
+    /// The bench could not replay the trace.
     #[error(transparent)]
     Replay(#[from] ReplayError),
+    /// `--iface` is not an interface name a candump log can carry.
     #[error("--iface {0:?}: must be 1 to 15 characters without spaces (a candump interface name)")]
     Iface(String),
+    /// The log could not be written.
     #[error("cannot write the log: {0}")]
     Output(#[from] std::io::Error),
 }

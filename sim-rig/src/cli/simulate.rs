@@ -18,13 +18,18 @@ use crate::model::{
     SuspensionParams, simulate,
 };
 
+/// The `--excitation` kinds: each takes its options under its own help heading.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum ExcitationKind {
+    /// Raised-cosine step; options --height-m, --start-s, --rise-time-s.
     Step,
+    /// Sine; options --amplitude-m, --frequency-hz.
     Sine,
+    /// ISO 8608 road profile; options --class, --speed-mps, --seed.
     Road,
 }
 
+/// `--form`: which equations the model integrates ([`Form`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum FormArg {
     /// Eq. 13 with the state-dependent coefficients, no gravity.
@@ -110,21 +115,30 @@ pub struct SimulateArgs {
 /// Why a simulation could not be run.
 #[derive(Debug, thiserror::Error)]
 pub enum SimulateError {
+    /// The suspension file could not be loaded.
     #[error(transparent)]
     Suspension(#[from] ConfigError),
+    /// An option does not apply to the chosen excitation kind (`--class` for a step...).
     #[error("{0}")]
     Option(String),
+    /// The excitation built from the options is invalid.
     #[error("excitation: {0}")]
     Excitation(#[from] ExcitationError),
+    /// The options do not make an excitation table (a missing required key, a bad class...).
     #[error("excitation options: {0}")]
     ExcitationOptions(String),
+    /// The model could not be built or advanced.
     #[error("simulation: {0}")]
     Model(#[from] ModelError),
+    /// The `--out` CSV could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
+        /// The path given.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The report could not be written to the output.
     #[error("cannot write the output: {0}")]
     Output(#[from] std::io::Error),
 }
@@ -132,16 +146,24 @@ pub enum SimulateError {
 /// What `--json` prints.
 #[derive(Debug, Clone, Serialize)]
 pub struct Report {
+    /// The variant's name, from the suspension file.
     pub variant: String,
+    /// The suspension file, as given.
     pub suspension_file: PathBuf,
+    /// Which equations were integrated.
     pub form: Form,
+    /// The excitation, as the table the options made.
     pub excitation: ExcitationSpec,
+    /// Length of the run, s.
     pub duration_s: f64,
+    /// Output sample rate, Hz.
     pub rate_hz: f64,
+    /// Longest RK4 substep, s.
     pub max_step_s: f64,
     /// The physical form's static equilibrium; absent in the paper form.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub equilibrium: Option<StaticEquilibrium>,
+    /// RMS and peak figures of the run.
     pub metrics: RunMetrics,
 }
 

@@ -92,31 +92,48 @@ pub struct RunArgs {
 /// Why `sim-rig run` could not run.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
+    /// The rig config, DBC or suspension file could not be loaded.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// A fault flag (`--freeze`, `--actuator-fault`, ...) does not parse, or the plan it makes is
+    /// invalid.
     #[error("--{flag} {value:?}: {reason}")]
     FaultFlag {
+        /// The flag, without `--`.
         flag: String,
+        /// Its value, as given.
         value: String,
+        /// Why it is refused.
         reason: String,
     },
+    /// `--duration-s` is not a positive number of seconds.
     #[error("--duration-s {0}: must be a positive number of seconds")]
     Duration(f64),
+    /// The SocketCAN interface could not be opened.
     #[error(transparent)]
     Bus(#[from] BusError),
+    /// The bench could not start.
     #[error(transparent)]
     Bench(#[from] BenchError),
+    /// The self-test virtual bus refused a connection (the bench's or the observer's).
     #[error(transparent)]
     VirtualBus(#[from] rig_core::can::VirtualBusError),
+    /// The self-test observer's task failed (panicked or was cancelled).
     #[error("the self-test observer failed: {0}")]
     Observer(String),
+    /// The tokio runtime could not be built.
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
+    /// The `--trace` file could not be started: the rig config or suspension file could not be
+    /// read for its sha256, or the trace file could not be created.
     #[error("--trace {path}: {source}")]
     Trace {
+        /// The path given.
         path: PathBuf,
+        /// The I/O error.
         source: std::io::Error,
     },
+    /// The summary could not be written.
     #[error("cannot write the summary: {0}")]
     Output(#[from] std::io::Error),
 }
@@ -216,7 +233,9 @@ pub fn run(args: &RunArgs, out: &mut impl std::io::Write) -> Result<(), RunError
 /// What `--json` prints.
 #[derive(Debug, serde::Serialize)]
 pub struct Summary<'a> {
+    /// The bus the bench ran on: an interface name, or `virtual`.
     pub bus: &'a str,
+    /// What the bench did.
     pub bench: &'a BenchReport,
     /// The self-test observer's account (`--bus virtual` only).
     #[serde(skip_serializing_if = "Option::is_none")]

@@ -16,46 +16,67 @@ use tokio::time::Instant;
 /// One channel's readings.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct ChannelSeen {
+    /// The channel's DBC unit.
     pub unit: String,
+    /// Readings marked valid.
     pub valid: u64,
+    /// Readings marked invalid (the frame's `XValid` bit 0).
     pub invalid: u64,
+    /// Smallest valid reading, in `unit`; `None` before the first.
     pub min: Option<f64>,
+    /// Largest valid reading, in `unit`; `None` before the first.
     pub max: Option<f64>,
 }
 
 /// One DAQ sample message's counters.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct SamplesSeen {
+    /// Frames received.
     pub frames: u64,
+    /// `SampleCounter` of the first frame.
     pub first_counter: Option<u32>,
+    /// `SampleCounter` of the latest frame.
     pub last_counter: Option<u32>,
     /// Places where the counter skipped, and the samples skipped in all.
     pub gaps: u64,
+    /// Samples skipped in all gaps.
     pub missing: u64,
 }
 
 /// A change of the actuator's reported state.
 #[derive(Debug, Clone, Serialize)]
 pub struct StateChange {
+    /// When the observer saw the change, s since it started.
     pub t_s: f64,
+    /// The DBC name of the new `ActuatorStatus.State`.
     pub state: String,
+    /// The DBC name of the new `ActuatorStatus.FaultCode`.
     pub fault: String,
 }
 
 /// What the observer saw.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct Observed {
+    /// Per DAQ sample message, by its DBC name.
     pub samples: BTreeMap<String, SamplesSeen>,
+    /// Per sensor channel, by its DBC signal name.
     pub channels: BTreeMap<String, ChannelSeen>,
+    /// `ActuatorStatus` frames received.
     pub status_frames: u64,
     /// Status frames whose alive counter skipped values, and how many it skipped.
     pub status_gaps: u64,
+    /// Status frames the alive-counter gaps skipped, in all.
     pub status_missing: u64,
+    /// Every change of the actuator's (state, fault), in order.
     pub actuator_states: Vec<StateChange>,
     /// Heartbeats per node id, and the last state each reported.
     pub heartbeats: BTreeMap<u8, (u64, String)>,
+    /// `DaqStatus` frames received.
     pub daq_status_frames: u64,
+    /// `DroppedSamples` of the latest `DaqStatus`; `None` before the first.
     pub last_dropped_samples: Option<u16>,
+    /// Frames of no other counter: undecodable ones, and decoded messages the observer does not
+    /// count (`ActuatorCmd`, `EStop`).
     pub undecodable: u64,
 }
 
