@@ -7,7 +7,8 @@ use std::collections::BTreeMap;
 
 use rig_core::can::{BusEvent, BusReceiver};
 use rig_core::protocol::{
-    ActuatorState, AliveCheck, AliveMonitor, DbcEnum, Decoded, FaultCode, NodeState, Protocol,
+    ActuatorState, ActuatorStatus, AliveCheck, AliveMonitor, DbcEnum, Decoded, FaultCode,
+    NodeState, Protocol,
 };
 use serde::Serialize;
 use tokio::sync::oneshot;
@@ -130,7 +131,10 @@ pub async fn observe(
             }
             Ok(Decoded::ActuatorStatus(s)) => {
                 seen.status_frames += 1;
-                let monitor = status_alive.get_or_insert_with(|| AliveMonitor::new(16));
+                // The counter's width is the DBC's, as rigd reads it.
+                let monitor = status_alive.get_or_insert_with(|| {
+                    AliveMonitor::new(ActuatorStatus::alive_counter(protocol).modulus())
+                });
                 if let AliveCheck::Fresh { lost } = monitor.check(s.alive_counter)
                     && lost > 0
                 {
