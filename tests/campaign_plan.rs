@@ -237,3 +237,54 @@ fn the_frozen_plan_resolves_to_the_same_campaign() {
     let from_moved = load_plan(&moved.join(PLAN_FILE)).unwrap();
     assert_eq!(from_moved.runs(), source.runs());
 }
+
+/// Loads `plan` on another thread: a loader that blocks (on a FIFO, say) fails the test at the
+/// liveness limit instead of hanging it.
+fn load_within_liveness_limit(plan: PathBuf) -> String {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(load_plan(&plan).map(|_| ()).map_err(|e| e.to_string()));
+    });
+    rx.recv_timeout(std::time::Duration::from_secs(60))
+        .expect("the plan loader returns (liveness limit): it must not block on the file")
+        .expect_err("the plan must be refused")
+}
+
+#[test]
+fn a_plan_naming_a_fifo_or_a_device_is_refused_at_once_without_reading_it() {
+    // Issue 15, finding 1: a FIFO blocked the loader (and the daemon's state lock with it) until
+    // a writer came; /dev/zero was read until memory ran out.
+    let dir = scratch("fifo-plan");
+    let configs = dir.join("configs");
+    std::fs::create_dir_all(configs.join("suspensions")).unwrap();
+    for file in ["3wpg-3000.toml", "3wpg-3000.dbc"] {
+        std::fs::copy(repo().join("rig-configs").join(file), configs.join(file)).unwrap();
+    }
+    let fifo = configs.join("suspensions/original.toml");
+    nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).unwrap();
+    let plan_path = plan("t")
+        .settings("seed = 1")
+        .variants(&["original"])
+        .excitations(STEP)
+        .configs(&configs)
+        .write(dir.join("plan.toml"));
+    let err = load_within_liveness_limit(plan_path);
+    assert!(
+        err.contains("original.toml") && err.contains("(a FIFO)"),
+        "{err}"
+    );
+
+    let text = std::fs::read_to_string(dir.join("plan.toml"))
+        .unwrap()
+        .replace(
+            &configs.join("3wpg-3000.toml").display().to_string(),
+            "/dev/zero",
+        );
+    let plan_path = dir.join("zero.toml");
+    std::fs::write(&plan_path, text).unwrap();
+    let err = load_within_liveness_limit(plan_path);
+    assert!(
+        err.contains("/dev/zero") && err.contains("(a character device)"),
+        "{err}"
+    );
+}

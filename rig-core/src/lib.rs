@@ -5,6 +5,7 @@
 //! - [`protocol`]: the wire protocol, loaded from the DBC file; encode and decode of every message.
 //! - [`excitation`]: the actuator's displacement signals, pure functions of time.
 //! - [`sample`]: one sample of the four bench sensors, indexed by the sensor's role, and its JSON form.
+//! - [`input_file`]: reading a file a user named: regular files only, size-limited, never blocking.
 //! - [`digest`]: sha256 as hex, the one digest written into the project's files.
 //! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
 //!
@@ -16,6 +17,7 @@ pub mod can;
 pub mod config;
 pub mod digest;
 pub mod excitation;
+pub mod input_file;
 pub mod metrics;
 pub mod protocol;
 pub mod sample;

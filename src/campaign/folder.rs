@@ -13,6 +13,7 @@
 //! on later edits to the files, and the folder can be moved as a whole. Nothing here deletes a
 //! file: what is in a run's way is renamed aside.
 
+use rig_core::input_file;
 use std::collections::BTreeMap;
 use std::fs;
 use std::io::{self, Read};
@@ -100,7 +101,9 @@ pub fn freeze(plan: &Plan, dir: &Path) -> Result<Frozen, FolderError> {
         if let Some(parent) = to.parent() {
             fs::create_dir_all(parent).map_err(io_err(parent, "create a folder for the inputs"))?;
         }
-        let bytes = fs::read(from).map_err(io_err(from, "read an input of the plan"))?;
+        // The largest input is a drive file; configs are far smaller.
+        let bytes = input_file::read(from, input_file::DRIVE_FILE_MAX_BYTES)
+            .map_err(io_err(from, "read an input of the plan"))?;
         write_durable(&to, &bytes)?;
         let rel_text = rel_string(&rel);
         inputs.insert(rel_text.clone(), sha256_hex(&bytes));

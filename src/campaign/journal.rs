@@ -296,7 +296,9 @@ fn corrupt(path: &Path, line: usize, message: String) -> JournalError {
 
 /// Reads and parses the journal file.
 pub fn read(path: &Path) -> Result<Parsed, JournalError> {
-    let bytes = std::fs::read(path).map_err(|source| io_error(path, "read the journal", source))?;
+    let max_bytes = rig_core::input_file::JOURNAL_MAX_BYTES;
+    let bytes = rig_core::input_file::read(path, max_bytes)
+        .map_err(|source| io_error(path, "read the journal", source))?;
     parse(&bytes, path)
 }
 

@@ -125,10 +125,14 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
     };
     match cmd {
         ClientCommand::Start { plan, .. } => {
-            let text = std::fs::read_to_string(&plan).map_err(|source| ClientError::ReadPlan {
-                path: plan.clone(),
-                source,
-            })?;
+            let max_bytes = rig_core::input_file::CONFIG_MAX_BYTES;
+            let text =
+                rig_core::input_file::read_to_string(&plan, max_bytes).map_err(|source| {
+                    ClientError::ReadPlan {
+                        path: plan.clone(),
+                        source,
+                    }
+                })?;
             // Named absolutely: the daemon resolves the plan's relative paths against its folder
             // when it can read it there (docs/api.md).
             let source = crate::campaign::plan_load::absolute(&plan);

@@ -72,9 +72,12 @@ pub fn tcp_listen(args: &ServeArgs) -> Result<Option<(SocketAddr, String)>, Serv
         return Err(ServeSetupError::NotLoopback(addr));
     }
     let path = args.token_file.clone().unwrap_or_default();
-    let text = std::fs::read_to_string(&path).map_err(|e| ServeSetupError::Token {
-        path: path.clone(),
-        why: e.to_string(),
+    let max_bytes = rig_core::input_file::CONFIG_MAX_BYTES;
+    let text = rig_core::input_file::read_to_string(&path, max_bytes).map_err(|e| {
+        ServeSetupError::Token {
+            path: path.clone(),
+            why: e.to_string(),
+        }
     })?;
     let token = text.lines().next().unwrap_or("").trim().to_string();
     if token.len() < 16 {

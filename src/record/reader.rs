@@ -181,10 +181,12 @@ impl Recording {
     /// Reads the file at `path`: a finished `.mcap`, or a `.partial` a crash left.
     pub fn open(path: impl AsRef<Path>) -> Result<Self, ReadError> {
         let path = path.as_ref();
-        let bytes = std::fs::read(path).map_err(|source| ReadError::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let max_bytes = rig_core::input_file::RECORDING_MAX_BYTES;
+        let bytes =
+            rig_core::input_file::read(path, max_bytes).map_err(|source| ReadError::Io {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Self::from_bytes(&bytes, path)
     }
 

@@ -70,7 +70,12 @@ pub fn scan(campaign_dir: &Path) -> Result<Listing, (PathBuf, std::io::Error)> {
     let mut notes = Vec::new();
     let mut read_text = |name: &str| -> Option<String> {
         let path = campaign_dir.join(name);
-        match std::fs::read(&path) {
+        let max_bytes = if name.ends_with(".jsonl") {
+            rig_core::input_file::JOURNAL_MAX_BYTES
+        } else {
+            rig_core::input_file::CONFIG_MAX_BYTES
+        };
+        match rig_core::input_file::read(&path, max_bytes) {
             Ok(bytes) => match String::from_utf8(bytes) {
                 Ok(text) => Some(text),
                 Err(_) => {

@@ -93,13 +93,14 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         FileKind::Finished | FileKind::Partial => {}
     }
 
-    let bytes = match std::fs::read(&file.path) {
-        Ok(b) => b,
-        Err(e) => {
-            let outcome = excluded(path_run, format!("cannot be read: {e}"));
-            return LoadedFile { outcome, warnings };
-        }
-    };
+    let bytes =
+        match rig_core::input_file::read(&file.path, rig_core::input_file::RECORDING_MAX_BYTES) {
+            Ok(b) => b,
+            Err(e) => {
+                let outcome = excluded(path_run, format!("cannot be read: {e}"));
+                return LoadedFile { outcome, warnings };
+            }
+        };
     let sha256 = sha256_hex(&bytes);
     // The metrics need only the samples and the metadata: the raw frames are not decoded.
     let sensors_only = Topics::only(&[Topic::Sensors]);

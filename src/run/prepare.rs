@@ -90,12 +90,13 @@ fn read_attachment(
     name: &str,
     media_type: &str,
 ) -> Result<AttachmentFile, RunFailure> {
-    let data = std::fs::read(path).map_err(|e| {
-        RunFailure::bad_input(format!(
-            "{}: cannot read it to attach it: {e}",
-            path.display()
-        ))
-    })?;
+    let data =
+        rig_core::input_file::read(path, rig_core::input_file::CONFIG_MAX_BYTES).map_err(|e| {
+            RunFailure::bad_input(format!(
+                "{}: cannot read it to attach it: {e}",
+                path.display()
+            ))
+        })?;
     Ok(AttachmentFile {
         name: name.to_string(),
         media_type: media_type.to_string(),

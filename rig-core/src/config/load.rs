@@ -86,11 +86,14 @@ impl fmt::Display for Lines<'_> {
     }
 }
 
-/// Reads a config file as text; the error names the file.
+/// Reads a config file as text (a regular file of at most
+/// [`CONFIG_MAX_BYTES`](crate::input_file::CONFIG_MAX_BYTES)); the error names the file.
 pub fn read_config(path: &Path) -> Result<String, ConfigError> {
-    std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
-        file: path.display().to_string(),
-        source,
+    crate::input_file::read_to_string(path, crate::input_file::CONFIG_MAX_BYTES).map_err(|source| {
+        ConfigError::Read {
+            file: path.display().to_string(),
+            source,
+        }
     })
 }
 

@@ -62,9 +62,12 @@ impl ReplaySpec {
     pub fn build(&self, base_dir: &Path, rate_hz: f64) -> Result<Replay, ExcitationError> {
         ExcitationError::from_issues(self)?;
         let path = base_dir.join(&self.file);
-        let text = std::fs::read_to_string(&path).map_err(|source| DriveFileError::Read {
-            path: path.clone(),
-            source,
+        let max_bytes = crate::input_file::DRIVE_FILE_MAX_BYTES;
+        let text = crate::input_file::read_to_string(&path, max_bytes).map_err(|source| {
+            DriveFileError::Read {
+                path: path.clone(),
+                source,
+            }
         })?;
         let mut drive = parse_drive_csv(&text, &path)?;
         for x in &mut drive.displacement_m {

@@ -49,10 +49,12 @@ impl DecodedSignals<'_> {
 impl Protocol {
     /// Reads and resolves the DBC file at `path`.
     pub fn load(path: &Path) -> Result<Self, ProtocolError> {
-        let bytes = std::fs::read(path).map_err(|source| ProtocolError::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let max_bytes = crate::input_file::CONFIG_MAX_BYTES;
+        let bytes =
+            crate::input_file::read(path, max_bytes).map_err(|source| ProtocolError::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
         let file = path.display().to_string();
         let text = String::from_utf8(bytes).map_err(|e| ProtocolError::Syntax {
             file: file.clone(),

@@ -186,22 +186,6 @@ pub enum TraceError {
         /// The I/O error.
         source: io::Error,
     },
-    /// The path is not a regular file.
-    #[error("{path}: not a regular file: a trace is a file sim-rig run --trace wrote")]
-    NotAFile {
-        /// The path given.
-        path: PathBuf,
-    },
-    /// The file is larger than [`MAX_TRACE_BYTES`].
-    #[error("{path}: {bytes} bytes is more than the {max} a trace may have")]
-    TooLarge {
-        /// The trace file.
-        path: PathBuf,
-        /// Its size, bytes.
-        bytes: u64,
-        /// The limit, bytes.
-        max: u64,
-    },
     /// A line is not a trace record, or out of place (no `start` first, a tick going back, a line
     /// after `end`...).
     #[error("{path}:{line}: {reason}")]
@@ -230,20 +214,7 @@ impl Trace {
             path: path.to_path_buf(),
             source,
         };
-        let file = File::open(path).map_err(io)?;
-        let meta = file.metadata().map_err(io)?;
-        if !meta.is_file() {
-            return Err(TraceError::NotAFile {
-                path: path.to_path_buf(),
-            });
-        }
-        if meta.len() > MAX_TRACE_BYTES {
-            return Err(TraceError::TooLarge {
-                path: path.to_path_buf(),
-                bytes: meta.len(),
-                max: MAX_TRACE_BYTES,
-            });
-        }
+        let file = rig_core::input_file::open(path, MAX_TRACE_BYTES).map_err(io)?;
         let reader = BufReader::new(file.take(MAX_TRACE_BYTES + 1));
         let mut start = None;
         let mut frames: Vec<TracedFrame> = Vec::new();

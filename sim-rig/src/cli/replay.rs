@@ -132,10 +132,12 @@ pub fn run(args: &ReplayArgs, out: &mut impl Write) -> Result<(), ReplayCliError
 
 /// `path` must be the file whose sha256 the trace holds.
 fn same_file(path: &Path, what: &'static str, want: &str) -> Result<(), ReplayCliError> {
-    let bytes = std::fs::read(path).map_err(|source| ReplayCliError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let max_bytes = rig_core::input_file::CONFIG_MAX_BYTES;
+    let bytes =
+        rig_core::input_file::read(path, max_bytes).map_err(|source| ReplayCliError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
     let got = rig_core::digest::sha256_hex(&bytes);
     if got != want {
         return Err(ReplayCliError::NotTheFile {

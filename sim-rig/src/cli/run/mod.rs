@@ -324,7 +324,7 @@ fn trace_start(
     options: &BenchOptions,
 ) -> std::io::Result<TraceStart> {
     let digest = |path: &PathBuf| {
-        std::fs::read(path)
+        rig_core::input_file::read(path, rig_core::input_file::CONFIG_MAX_BYTES)
             .map(|bytes| rig_core::digest::sha256_hex(&bytes))
             .map_err(|e| std::io::Error::new(e.kind(), format!("{}: {e}", path.display())))
     };
