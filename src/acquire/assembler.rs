@@ -21,6 +21,7 @@ use super::channels::ChannelMap;
 /// how its frames arrived (what the safety checks need besides).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Acquired {
+    /// The sample: counter, time on the DAQ time base (s on the run time base) and SI values.
     pub sample: SensorSample,
     /// Receive time of the sample's first frame on the run time base, s.
     pub rx_t_s: f64,
@@ -81,6 +82,8 @@ pub struct Assembler {
 }
 
 impl Assembler {
+    /// An assembler for the sensors of `map`, sampled at `sample_rate_hz` (the DAQ's rate, Hz): the
+    /// rate spaces the sample times of successive counters.
     pub fn new(map: ChannelMap, sample_rate_hz: f64) -> Self {
         Self {
             map,
@@ -93,10 +96,12 @@ impl Assembler {
         }
     }
 
+    /// The channel map the assembler resolves frames with.
     pub fn map(&self) -> &ChannelMap {
         &self.map
     }
 
+    /// The counters so far.
     pub fn stats(&self) -> AcquireStats {
         self.stats
     }

@@ -8,25 +8,46 @@ use rig_core::protocol::Protocol;
 /// Why the sensors of a rig config cannot be acquired with this DBC.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum AcquireError {
+    /// A sensor's message and signal are not a DAQ sample channel of the DBC.
     #[error(
         "sensor {sensor}: {message}.{signal} is not a DAQ sample channel of {dbc} \
          (check the sensor's message and signal against the DBC)"
     )]
     UnknownChannel {
+        /// The sensor's name in the rig config.
         sensor: String,
+        /// The DBC message the rig config names.
         message: String,
+        /// The DBC signal the rig config names.
         signal: String,
+        /// The DBC file.
         dbc: String,
     },
+    /// A sensor channel's DBC unit has no known factor to SI (see [`si_factor`]).
     #[error(
         "sensor {sensor}: unit \"{unit}\" has no known conversion to SI \
          (known: m, mm, um, m/s^2, mm/s^2, g)"
     )]
-    UnknownUnit { sensor: String, unit: String },
+    UnknownUnit {
+        /// The sensor's name in the rig config.
+        sensor: String,
+        /// The DBC unit.
+        unit: String,
+    },
+    /// No sensor of the rig config has this role: a run needs all four.
     #[error("no sensor has role {role}: the run needs all four bench sensors")]
-    MissingRole { role: &'static str },
+    MissingRole {
+        /// The role's name (`body-acceleration`).
+        role: &'static str,
+    },
+    /// The DAQ message has no `SampleCounter` signal, so samples cannot be joined or unwrapped.
     #[error("DBC {dbc}: DAQ message {message} has no SampleCounter signal")]
-    NoCounter { dbc: String, message: String },
+    NoCounter {
+        /// The DBC file.
+        dbc: String,
+        /// The DAQ message (that of the first sensor's frame).
+        message: String,
+    },
 }
 
 /// Standard gravity, for accelerometers that report in g.
@@ -48,6 +69,7 @@ pub fn si_factor(unit: &str) -> Option<f64> {
 pub struct ChannelSlot {
     /// The sensor's name in the rig config (`sprung_displacement`).
     pub name: String,
+    /// The sensor's role on the bench, by which samples index it.
     pub role: SensorRole,
     /// Index in the rig config's `sensors`.
     pub sensor: usize,
@@ -140,6 +162,8 @@ impl ChannelMap {
         self.needed_frames
     }
 
+    /// Modulus of the DAQ's sample counter: 2^bits of the DBC's `SampleCounter` (2^24 on the rig's
+    /// DBC).
     pub fn counter_modulus(&self) -> u64 {
         self.counter_modulus
     }

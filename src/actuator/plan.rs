@@ -22,20 +22,30 @@ use rig_core::excitation::Signal;
 )]
 #[serde(rename_all = "kebab-case")]
 pub enum RunPhase {
+    /// Listening to the bus before the preflight checks; the actuator is disabled, holding home.
     Preflight,
+    /// Enabling the actuator at home, until it reports Enabled or the enable time is up.
     Enable,
+    /// Raised-cosine ramp from home to the excitation's start position.
     RampToStart,
+    /// Rest at the start position: the static level the metrics are taken against.
     PreRoll,
+    /// The excitation signal itself.
     Excitation,
+    /// Rest after the excitation, for the response to settle.
     PostRoll,
+    /// Raised-cosine ramp from the excitation's end position back home.
     RampHome,
+    /// Disable commands until the actuator reports it is no longer enabled, or the timeout passes.
     Disable,
+    /// The session is over: no more commands are sent.
     Done,
     /// A stop-run: a ramp home from wherever the setpoint was.
     StopRamp,
 }
 
 impl RunPhase {
+    /// The phase's kebab-case name (`ramp-to-start`), as serialised and in the recording's events.
     pub fn as_str(self) -> &'static str {
         match self {
             RunPhase::Preflight => "preflight",
@@ -55,12 +65,19 @@ impl RunPhase {
 /// When each phase starts, on the run time base (s since the run started).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlanTimes {
+    /// Enable starts (preflight ends), s.
     pub enable_s: f64,
+    /// The ramp to the start position starts (the enable time is over), s.
     pub ramp_to_start_s: f64,
+    /// The pre-roll starts (the ramp to start has ended), s.
     pub pre_roll_s: f64,
+    /// The excitation starts, s: the start of the excitation window in the metadata.
     pub excitation_s: f64,
+    /// The post-roll starts (the excitation has ended), s.
     pub post_roll_s: f64,
+    /// The ramp home starts, s.
     pub ramp_home_s: f64,
+    /// Disable starts (the ramp home has ended), s.
     pub disable_s: f64,
 }
 
@@ -162,18 +179,22 @@ impl MotionPlan {
         }
     }
 
+    /// When each phase starts, on the run time base.
     pub fn times(&self) -> &PlanTimes {
         &self.times
     }
 
+    /// The actuator's home position, mm: where a run starts and ends.
     pub fn home_mm(&self) -> f64 {
         self.home_mm
     }
 
+    /// The ramps' peak velocity, m/s (the rig's ramp velocity).
     pub fn ramp_velocity_mps(&self) -> f64 {
         self.ramp_velocity_mps
     }
 
+    /// The deceleration a stop-run brakes the setpoint at, m/s^2 (the actuator's rated acceleration).
     pub fn stop_deceleration_mps2(&self) -> f64 {
         self.stop_deceleration_mps2
     }

@@ -29,8 +29,11 @@ pub const DISABLE_TIMEOUT_S: f64 = 0.5;
 /// One control tick's command (the run loop adds the alive counter and checksum).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Command {
+    /// Position setpoint, mm in the actuator's frame (home is [`MotionPlan::home_mm`]).
     pub setpoint_mm: f64,
+    /// Enable bit: on from Enable through the ramp home (or the stop ramp), off while disabling.
     pub enable: bool,
+    /// Control mode: `Position` for a run, `Hold` after an e-stop.
     pub mode: ActuatorMode,
 }
 
@@ -53,9 +56,18 @@ pub enum SessionOutcome {
     /// Preflight failed: the actuator was never enabled.
     Refused,
     /// The actuator did not report Enabled in time.
-    EnableFailed { detail: String },
+    EnableFailed {
+        /// Why: the timeout and the state and fault the actuator last reported, or that it sent
+        /// no status at all.
+        detail: String,
+    },
     /// Cut short by a stop.
-    Stopped { kind: StopKind, at_s: f64 },
+    Stopped {
+        /// Which stop.
+        kind: StopKind,
+        /// When the stop was taken, s on the run time base.
+        at_s: f64,
+    },
 }
 
 impl std::fmt::Display for SessionOutcome {
@@ -91,6 +103,7 @@ pub struct ActuatorSession {
 }
 
 impl ActuatorSession {
+    /// A session for `plan`, in preflight with the setpoint at home.
     pub fn new(plan: MotionPlan) -> Self {
         let home = plan.home_mm();
         Self {
@@ -106,10 +119,12 @@ impl ActuatorSession {
         }
     }
 
+    /// The motion schedule the session runs.
     pub fn plan(&self) -> &MotionPlan {
         &self.plan
     }
 
+    /// The phase the session is in (as of the last tick).
     pub fn phase(&self) -> RunPhase {
         self.phase
     }
@@ -158,6 +173,8 @@ impl ActuatorSession {
         self.phase == RunPhase::Done
     }
 
+    /// How the session ended or is ending: set when the disable begins (the schedule completed,
+    /// preflight refused, the enable failed or a stop was taken); `None` before.
     pub fn outcome(&self) -> Option<&SessionOutcome> {
         self.outcome.as_ref()
     }

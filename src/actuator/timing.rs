@@ -12,9 +12,13 @@ pub struct TickWindow {
 /// Figures of one window.
 #[derive(Debug, Clone, Copy, PartialEq, Default, serde::Serialize)]
 pub struct TickFigures {
+    /// Ticks in the window.
     pub ticks: u64,
+    /// Mean jitter (lateness against schedule, never negative), µs.
     pub mean_us: f64,
+    /// 99th-percentile jitter (nearest rank), µs.
     pub p99_us: f64,
+    /// Largest jitter, µs.
     pub max_us: f64,
 }
 
@@ -41,13 +45,17 @@ impl TickWindow {
 pub struct TickStats {
     period_s: f64,
     window: TickWindow,
+    /// Ticks since the run started.
     pub ticks: u64,
     /// Ticks that ran a whole period late or more.
     pub late_ticks: u64,
+    /// Largest jitter since the run started, µs.
     pub max_jitter_us: f64,
 }
 
 impl TickStats {
+    /// Stats for a control loop ticking at `rate_hz` (Hz): one period, `1 / rate_hz`, is the
+    /// lateness that makes a tick late.
     pub fn new(rate_hz: f64) -> Self {
         Self {
             period_s: 1.0 / rate_hz,
