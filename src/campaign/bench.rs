@@ -19,9 +19,15 @@ use crate::run::{self, CancelRequest, RunCancel, RunFailure, RunRequest, RunSumm
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum BenchChoice {
     /// sim-rig in-process; virtual time unless `--realtime`.
-    Simulated { virtual_time: bool },
+    Simulated {
+        /// Run in tokio's virtual (paused) time: runs and rests take no wall time.
+        virtual_time: bool,
+    },
     /// The real bench on a CAN interface (`None`: the rig config's).
-    Can { interface: Option<String> },
+    Can {
+        /// The SocketCAN interface (`can0`), or `None` for the rig config's.
+        interface: Option<String>,
+    },
 }
 
 impl BenchChoice {
@@ -63,6 +69,8 @@ enum Target {
 }
 
 impl BenchExecutor {
+    /// An executor that makes `plan`'s runs on `bench`; a CAN bench without an interface uses the
+    /// rig config's.
     pub fn new(plan: Arc<Plan>, bench: &BenchChoice) -> Self {
         let target = match bench {
             BenchChoice::Simulated { virtual_time } => Target::Simulated {

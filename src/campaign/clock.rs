@@ -12,6 +12,8 @@ use tokio::time::Instant;
 
 use super::journal::ClockKind;
 
+/// The campaign clock: wall-clock time, or virtual time from an origin (see the module doc).
+/// Copied freely: every copy reads the same time.
 #[derive(Debug, Clone, Copy)]
 pub struct CampaignClock {
     kind: ClockKind,
@@ -20,6 +22,7 @@ pub struct CampaignClock {
 }
 
 impl CampaignClock {
+    /// The wall clock.
     pub fn wall() -> Self {
         Self {
             kind: ClockKind::Wall,
@@ -37,6 +40,7 @@ impl CampaignClock {
         }
     }
 
+    /// Which clock this is, as journaled.
     pub fn kind(&self) -> ClockKind {
         self.kind
     }

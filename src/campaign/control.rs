@@ -17,6 +17,7 @@ use super::journal::Entry;
 pub enum CampaignEvent {
     /// A journal line, once it is durable.
     Journal(Entry),
+    /// The campaign's status changed.
     Status(CampaignStatus),
 }
 
@@ -24,41 +25,61 @@ pub enum CampaignEvent {
 /// daemon's clients read it back (`rigd status`, `rigd watch`).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CampaignStatus {
+    /// The campaign's name, from the plan.
     pub campaign: String,
+    /// Runs in the plan.
     pub total_runs: u32,
+    /// Runs completed so far, over the whole campaign (earlier processes included).
     pub completed: u32,
+    /// Runs skipped after failing, over the whole campaign.
     pub skipped: u32,
+    /// What the runner is doing now.
     pub phase: Phase,
     /// Estimated time left on the campaign clock, s: the runs left at the mean duration of the
     /// runs made so far (their excitation plus a margin before the first), and the rests.
     pub eta_s: f64,
     /// Whether a pause is pending or in effect.
     pub pause_requested: bool,
+    /// The stop the operator asked for, if any.
     pub stop_requested: StopRequest,
 }
 
+/// What the runner is doing, as in [`CampaignStatus::phase`]; tagged `phase` in JSON.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "phase", rename_all = "snake_case")]
 pub enum Phase {
+    /// Opening the campaign, before the first run or confirmation.
     Starting,
     /// Waiting for the technician to fit `variant` and confirm.
     AwaitingConfirmation {
+        /// The variant's name.
         variant: String,
+        /// The variant's suspension file, as an absolute path.
         suspension: String,
     },
+    /// Resting between two runs of one variant.
     Resting {
+        /// Rest left, s on the campaign clock.
         remaining_s: f64,
+        /// The whole rest, s (the plan's `rest_s`).
         rest_s: f64,
     },
+    /// Making a run.
     Running {
+        /// The run's id (`<variant>/<excitation>/run-NN`).
         run: String,
+        /// 1 for the first attempt in this process, counting retries.
         attempt: u32,
+        /// The run's 0-based position in campaign order.
         index: u32,
         /// Where the run is, as its executor last said (updated about once a second).
         state: super::executor::RunState,
     },
+    /// Paused on the operator's request, between runs.
     Paused,
+    /// The campaign is over; nothing more happens.
     Finished {
+        /// How it ended, as text (`done: 12 runs completed, 0 skipped`, `stopped by the operator`, ...).
         outcome: String,
     },
 }
@@ -81,6 +102,7 @@ impl Phase {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum StopRequest {
+    /// No stop asked for.
     #[default]
     None,
     /// Finish the current run, then stop (Ctrl-C once).
@@ -110,12 +132,15 @@ pub struct CampaignControl {
 /// A control request that does not apply now.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ControlError {
+    /// A confirmation named a variant the campaign is not waiting for.
     #[error("not waiting for variant `{variant}` to be confirmed ({})", match awaiting {
         Some(a) => format!("waiting for `{a}`"),
         None => "not waiting for a confirmation".to_string(),
     })]
     NotAwaiting {
+        /// The variant the request named.
         variant: String,
+        /// The variant the campaign waits for, or `None` when it waits for none.
         awaiting: Option<String>,
     },
 }
@@ -203,6 +228,7 @@ impl CampaignControl {
             .send_if_modified(|r| !std::mem::replace(&mut r.pause, true));
     }
 
+    /// Lift a pause: the campaign goes on.
     pub fn resume(&self) {
         self.requests
             .send_if_modified(|r| std::mem::replace(&mut r.pause, false));

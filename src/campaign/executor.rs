@@ -15,6 +15,7 @@ use super::schedule::PlannedRun;
 /// One attempt at a planned run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunAttempt {
+    /// The run, as planned.
     pub run: PlannedRun,
     /// 1 for the first attempt in this process.
     pub attempt: u32,
@@ -48,9 +49,13 @@ pub enum FailureKind {
     Stopped,
 }
 
+/// A run that did not complete, and what kind of failure it was (which decides retry, skip
+/// or stop).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunFailed {
+    /// What kind of failure: decides what the failure policy can do about it.
     pub kind: FailureKind,
+    /// Why, as text for the technician (journaled).
     pub reason: String,
     /// The closed recording the run left, if any (the runner moves it aside either way).
     pub recording: Option<PathBuf>,
@@ -63,6 +68,7 @@ pub struct RunState {
     pub step: String,
     /// Time since the run started and its scheduled total, s.
     pub t_s: f64,
+    /// The run's scheduled total, s (0 while unknown).
     pub total_s: f64,
 }
 
@@ -71,6 +77,8 @@ pub struct RunState {
 /// [`FailureKind::Stopped`]; [`StopRequest::AfterRun`] does not concern the run. `state` is
 /// for the executor to say how far the run is (it may say nothing).
 pub trait RunExecutor {
+    /// Makes the attempt `job`: its recording at `job.out_path`, stopping safely on
+    /// [`StopRequest::Now`] from `stop` and reporting progress on `state` as it goes.
     fn execute(
         &self,
         job: &RunAttempt,

@@ -29,27 +29,49 @@ use super::resume::{MoveAside, RunFiles};
 use super::schedule::PlannedRun;
 use super::utc;
 
+/// The frozen plan's file name in the campaign folder.
 pub const PLAN_FILE: &str = "plan.toml";
+/// The journal's file name in the campaign folder.
 pub const JOURNAL_FILE: &str = "journal.jsonl";
+/// The folder the inputs are copied into, in the campaign folder.
 pub const INPUTS_DIR: &str = "inputs";
+/// The folder the report is written to, in the campaign folder.
 pub const REPORT_DIR: &str = "report";
 
 /// A file operation on the campaign folder failed, or the plan cannot be frozen.
 #[derive(Debug, thiserror::Error)]
 pub enum FolderError {
+    /// A file operation failed.
     #[error("{path}: cannot {action}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What was being done (`copy the input`, `move aside`, ...).
         action: &'static str,
+        /// The operating system's error.
         source: io::Error,
     },
+    /// The rig config's DBC is not below the rig config's folder, so it cannot be copied into
+    /// the campaign at the same place relative to the rig config.
     #[error(
         "{rig}: the DBC `{dbc}` is not below the rig config's folder, so it cannot be copied into \
          the campaign beside it; move it there or give the campaign a rig config that names it so"
     )]
-    DbcOutside { rig: PathBuf, dbc: PathBuf },
+    DbcOutside {
+        /// The rig config file.
+        rig: PathBuf,
+        /// The DBC path as the rig config gives it.
+        dbc: PathBuf,
+    },
+    /// A file to move aside cannot go where it is meant to: that name is already there (never
+    /// overwritten).
     #[error("{path}: cannot move aside: {to} already exists")]
-    AsideTaken { path: PathBuf, to: PathBuf },
+    AsideTaken {
+        /// The file to move.
+        path: PathBuf,
+        /// The name already taken.
+        to: PathBuf,
+    },
 }
 
 fn io_err<'a>(path: &'a Path, action: &'static str) -> impl FnOnce(io::Error) -> FolderError + 'a {

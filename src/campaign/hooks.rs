@@ -37,8 +37,11 @@
 use std::sync::{Condvar, Mutex, MutexGuard};
 use std::time::Duration;
 
+/// The variable that freezes the process after the n-th journal line (see the module doc).
 pub const FREEZE_AFTER_EVENT: &str = "RIGD_TEST_FREEZE_AFTER_EVENT";
+/// The variable that tears the n-th journal line and freezes (see the module doc).
 pub const TEAR_EVENT: &str = "RIGD_TEST_TEAR_EVENT";
+/// The variable that holds the campaign clock after the n-th journal line (see the module doc).
 pub const HOLD_AFTER_EVENT: &str = "RIGD_TEST_HOLD_AFTER_EVENT";
 /// What a frozen process prints on stderr.
 pub const FROZEN_MARKER: &str = "RIGD_TEST_FROZEN";

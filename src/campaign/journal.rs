@@ -25,6 +25,7 @@ pub struct Entry {
     /// Campaign-clock time of the event, ns since the Unix epoch (RFC 3339 text in the file).
     #[serde(rename = "t", with = "rfc3339")]
     pub t_unix_ns: u64,
+    /// What happened, with its fields (flattened into the line beside `t`).
     #[serde(flatten)]
     pub event: Event,
 }
@@ -35,6 +36,7 @@ pub struct Entry {
 pub enum Event {
     /// The first line: the folder was created and the plan frozen into it.
     CampaignStarted {
+        /// The campaign's name, from the plan.
         campaign: String,
         /// sha256 of the frozen `plan.toml`: resume refuses a plan that changed since.
         plan_sha256: String,
@@ -42,48 +44,70 @@ pub enum Event {
         inputs: std::collections::BTreeMap<String, String>,
         /// The plan file the campaign was started from, as given.
         source: String,
+        /// Runs in the plan (variants x excitations x repeats).
         runs: u32,
+        /// The clock `t` is on for the whole campaign; resume keeps it.
         clock: ClockKind,
         /// `simulated` or the CAN interface of the real bench.
         bench: String,
     },
     /// A later process took the campaign over (`rigd campaign resume`).
     CampaignResumed {
+        /// The clock of this process (resume refuses one that differs from the start's).
         clock: ClockKind,
+        /// `simulated` or the CAN interface of this process's bench.
         bench: String,
     },
     /// Something the technician should know, e.g. what resume found and did.
     Note {
+        /// Free text for the technician.
         message: String,
     },
     /// A file that is not a completed run's recording was moved out of the way (never deleted).
     FileMovedAside {
+        /// The file's old path, relative to the campaign folder.
         from: String,
+        /// Where it is now, relative to the campaign folder (beside the old one, never overwriting).
         to: String,
+        /// Why, also the suffix of its new name: `interrupted` (a run killed mid-way), `corrupt`
+        /// (a done run whose sha256 no longer matches), `failed` or `stopped`.
         why: String,
     },
+    /// The technician confirmed the variant is fitted: its runs may start.
     VariantConfirmed {
+        /// The variant's name.
         variant: String,
+        /// Who or what confirmed it.
         by: ConfirmedBy,
     },
     /// A rest between two runs; `until` is on the campaign clock.
     RestStarted {
+        /// When the rest ends, ns since the Unix epoch on the campaign clock (RFC 3339 in the file).
         #[serde(with = "rfc3339")]
         until: u64,
+        /// The plan's rest between runs, s; the rest itself can be shorter (a rest already partly
+        /// taken before a resume): `until` says when it ends.
         rest_s: f64,
     },
+    /// An attempt at a run started; its recording is being written to `file`.
     RunStarted {
+        /// The run's id (`<variant>/<excitation>/run-NN`).
         run: String,
         /// 1 for the first attempt of this run in this process, counting retries.
         attempt: u32,
+        /// The run's recording, relative to the campaign folder (`<file>.partial` while written).
         file: String,
         /// Seed of the simulated bench's sensor noise (derived from the plan's seed and the
         /// run's index, so a redone run sees the same noise).
         noise_seed: u64,
     },
+    /// A run finished and its recording was closed into place: the run counts as completed.
     RunDone {
+        /// The run's id.
         run: String,
+        /// The run's recording, relative to the campaign folder.
         file: String,
+        /// sha256 of the recording (hex): resume checks the file against it.
         sha256: String,
         /// The run's metrics as the run engine computed them from its samples, for the report
         /// to cross-check against the recording; `null` if it gave none.
@@ -93,35 +117,47 @@ pub enum Event {
         /// journal stays readable whatever later versions add to it.
         summary: serde_json::Value,
     },
+    /// An attempt at a run failed.
     RunFailed {
+        /// The run's id.
         run: String,
+        /// Which attempt failed, counted as in `RunStarted`.
         attempt: u32,
+        /// Why, as text for the technician.
         reason: String,
         /// Where the failed run's recording was moved, if it left one.
         file: Option<String>,
         /// What the campaign does about it.
         then: FailureAction,
     },
+    /// The operator asked for something and the runner acted on it.
     Operator {
+        /// What the operator asked.
         action: OperatorAction,
     },
     /// The campaign stopped because the operator asked; `immediate` if the current run was cut
     /// short (Ctrl-C twice, abort) rather than finished.
     StoppedByOperator {
+        /// The current run was cut short rather than finished.
         immediate: bool,
     },
     /// The campaign stopped because a run failed and the plan says stop (or retries ran out).
     CampaignStopped {
+        /// Why, as text for the technician.
         reason: String,
     },
+    /// Every run of the plan is completed or skipped: the last line of a finished campaign.
     CampaignDone {
+        /// Runs completed, over the whole campaign (earlier processes included).
         completed: u32,
+        /// Runs skipped after failing (failure policy `skip`), over the whole campaign.
         skipped: u32,
     },
     /// The operator chose not to continue this unfinished campaign (`rigd abandon`): the daemon
     /// no longer offers it for resume, and it no longer holds new campaigns back. Nothing is
     /// deleted; `rigd campaign resume <folder>` can still continue it.
     CampaignAbandoned {
+        /// Why, as the operator gave it.
         reason: String,
     },
 }
@@ -154,8 +190,11 @@ pub enum ConfirmedBy {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum FailureAction {
+    /// Run it again (policy `retry`, retries left).
     Retry,
+    /// Leave it and go on with the next run (policy `skip`).
     Skip,
+    /// Stop the campaign (policy `stop`, retries spent, bad input or a stop request).
     Stop,
 }
 
@@ -165,6 +204,7 @@ pub enum FailureAction {
 pub enum OperatorAction {
     /// Pause at the end of the current run.
     Pause,
+    /// Resume after a pause.
     Resume,
     /// Finish the current run, then stop (Ctrl-C once).
     Stop,
@@ -194,20 +234,32 @@ mod rfc3339 {
 /// Reading or writing the journal failed. Each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum JournalError {
+    /// A file operation on the journal failed.
     #[error("{path}: cannot {action}: {source}")]
     Io {
+        /// The journal file.
         path: PathBuf,
+        /// What was being done (`append to the journal`).
         action: &'static str,
+        /// The operating system's error.
         source: io::Error,
     },
+    /// Another process holds the journal's lock: it runs the campaign now.
     #[error(
         "{path}: another rigd process holds this campaign's journal: a campaign runs in one process at a time"
     )]
-    Locked { path: PathBuf },
+    Locked {
+        /// The journal file.
+        path: PathBuf,
+    },
+    /// A complete line that is not a journal entry (or is empty).
     #[error("{path}:{line}: not a journal entry: {message}")]
     Corrupt {
+        /// The journal file.
         path: PathBuf,
+        /// The line's number, 1-based.
         line: usize,
+        /// What is wrong with it (serde's message).
         message: String,
     },
 }
@@ -215,6 +267,7 @@ pub enum JournalError {
 /// The journal as read back.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Parsed {
+    /// Every complete line, in order.
     pub entries: Vec<Entry>,
     /// A last line without its newline: a write that did not complete.
     pub torn: Option<TornTail>,
@@ -225,6 +278,7 @@ pub struct Parsed {
 pub struct TornTail {
     /// Length of the journal's complete lines: where the torn line starts.
     pub offset: u64,
+    /// The torn line's bytes, as they are (kept for the note resume writes).
     pub bytes: Vec<u8>,
 }
 

@@ -25,13 +25,26 @@ use super::session::{self, Inspection, SIMULATED_BENCH, Session, SessionError};
 #[derive(Debug)]
 pub enum Opening {
     /// A new campaign from the plan file at `plan`, its folder created under `out_root`.
-    PlanFile { plan: PathBuf, out_root: PathBuf },
+    PlanFile {
+        /// The plan file.
+        plan: PathBuf,
+        /// The folder the campaign folder is created in (`campaigns/`).
+        out_root: PathBuf,
+    },
     /// A new campaign from a plan already loaded (the daemon loads it from the text a client
     /// sent), its folder created under `out_root`.
-    Plan { plan: Box<Plan>, out_root: PathBuf },
+    Plan {
+        /// The loaded plan.
+        plan: Box<Plan>,
+        /// The folder the campaign folder is created in.
+        out_root: PathBuf,
+    },
     /// The unfinished campaign in `dir`; the launch's bench should be the journal's
     /// ([`bench_of`]).
-    Resume { dir: PathBuf },
+    Resume {
+        /// The campaign folder.
+        dir: PathBuf,
+    },
 }
 
 impl Opening {
@@ -53,7 +66,9 @@ impl Opening {
 /// A campaign to make go: what to open, on which bench, who confirms.
 #[derive(Debug)]
 pub struct Launch {
+    /// What to open: a new campaign or one to resume.
     pub opening: Opening,
+    /// The bench to run on.
     pub bench: BenchChoice,
     /// The CLI's `--yes` (see [`confirm_mode`]); the daemon has none.
     pub yes: bool,
@@ -77,12 +92,14 @@ pub trait FrontEnd {
 pub struct Ended {
     /// The campaign folder.
     pub dir: PathBuf,
+    /// How the runner ended: its outcome, or why it could not go on.
     pub result: Result<Outcome, RunnerError>,
 }
 
 /// Why a campaign did not start.
 #[derive(Debug, thiserror::Error)]
 pub enum LaunchError {
+    /// The tokio runtime the campaign runs on could not be built.
     #[error("cannot start the campaign's async runtime: {0}")]
     Runtime(std::io::Error),
     /// The plan or the folder is wrong, or the folder cannot be written.

@@ -40,6 +40,7 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlanFile {
+    /// The `[campaign]` section: name, rig, protocol and failure policy.
     pub campaign: CampaignSection,
     /// Absent reads as empty, which validation refuses with a message saying what is needed.
     #[serde(default)]
@@ -49,11 +50,13 @@ pub struct PlanFile {
     pub excitations: BTreeMap<String, ExcitationSpec>,
 }
 
+/// The plan file's `[campaign]` section.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CampaignSection {
     /// Names the campaign folder (`campaigns/<name>-<UTC time>/`) and the recordings.
     pub name: String,
+    /// Free text for the report; optional.
     #[serde(default, skip_serializing_if = "String::is_empty")]
     pub description: String,
     /// The rig config, relative to the plan file.
@@ -72,6 +75,7 @@ pub struct CampaignSection {
     /// `false` skips the prompt; on the real bench it is always asked.
     #[serde(default = "default_confirm")]
     pub confirm: bool,
+    /// What to do when a run fails; default `stop`.
     #[serde(default)]
     pub on_failure: FailurePolicy,
     /// With `on_failure = "retry"`: attempts after the first before the campaign stops.
@@ -99,6 +103,7 @@ pub enum FailurePolicy {
     Stop,
 }
 
+/// One suspension variant to test, a `[[variants]]` entry; tested in the file's order.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct VariantEntry {
@@ -110,7 +115,9 @@ pub struct VariantEntry {
 
 /// Upper bounds that catch typos (a rest of 6000 s, 2000 repeats) before a campaign starts.
 pub const MAX_REPEATS: u32 = 999;
+/// Upper bound of `rest_s`, s (an hour).
 pub const MAX_REST_S: f64 = 3600.0;
+/// Upper bound of `max_retries`.
 pub const MAX_RETRIES: u32 = 10;
 const MAX_NAME_LEN: usize = 64;
 

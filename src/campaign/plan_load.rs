@@ -32,17 +32,32 @@ pub struct Plan {
     pub base_dir: PathBuf,
     /// The plan file as written (paths as written, defaults not applied).
     pub file: PlanFile,
+    /// The campaign's name (`[campaign] name`).
     pub name: String,
+    /// The plan's description; empty if it gives none.
     pub description: String,
+    /// The rig config the plan names, loaded.
     pub rig: Arc<RigConfig>,
+    /// The rig config's DBC, loaded.
     pub protocol: Arc<Protocol>,
+    /// The rig config file (absolute).
     pub rig_path: PathBuf,
+    /// The rig config's DBC file (absolute).
     pub dbc_path: PathBuf,
+    /// Repeats of each variant and excitation, the rig's default applied
+    /// (1..=[`MAX_REPEATS`](super::plan::MAX_REPEATS)).
     pub repeats: u32,
+    /// Rest between two runs of the same variant, s, the rig's default applied
+    /// (0..=[`MAX_REST_S`](super::plan::MAX_REST_S)).
     pub rest_s: f64,
+    /// Wait for the technician to confirm each variant (always asked on the real bench).
     pub confirm: bool,
+    /// What to do when a run fails.
     pub on_failure: FailurePolicy,
+    /// Attempts after the first, with [`FailurePolicy::Retry`]
+    /// (0..=[`MAX_RETRIES`](super::plan::MAX_RETRIES)).
     pub max_retries: u32,
+    /// Base seed of the simulated bench's sensor noise.
     pub seed: u64,
     /// In the plan's order.
     pub variants: Vec<PlanVariant>,
@@ -50,15 +65,21 @@ pub struct Plan {
     pub excitations: Vec<PlanExcitation>,
 }
 
+/// One suspension variant of the plan, its file loaded.
 #[derive(Debug, Clone)]
 pub struct PlanVariant {
+    /// The variant's name (the suspension file's `[variant] name`, checked).
     pub name: String,
+    /// The suspension file (absolute).
     pub suspension_path: PathBuf,
+    /// The suspension parameters the file gives (the simulated bench's model of the variant).
     pub params: SuspensionParams,
 }
 
+/// One excitation of the plan, ready to build.
 #[derive(Debug, Clone)]
 pub struct PlanExcitation {
+    /// The excitation's name, its key in the plan's `[excitations]` (`step-0.05m`).
     pub name: String,
     /// With its duration resolved and (for a road) its seed; replay paths made absolute.
     pub spec: ExcitationSpec,

@@ -37,8 +37,11 @@ pub struct RunFiles {
 /// A file to move out of a run's way (never deleted). Paths relative to the campaign folder.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct MoveAside {
+    /// The file, relative to the campaign folder.
     pub from: PathBuf,
+    /// Its new name beside it, `<name>.<why>-<k>` (see [`aside_name`]).
     pub to: PathBuf,
+    /// Why: `interrupted`, `corrupt`, `failed` or `stopped` (journaled, and the new name's suffix).
     pub why: String,
 }
 
@@ -47,6 +50,7 @@ pub struct MoveAside {
 pub struct Resumption {
     /// Said in the journal and to the technician, in this order.
     pub notes: Vec<String>,
+    /// Files to move aside before anything else, in this order.
     pub moves: Vec<MoveAside>,
     /// Indices of runs done and verified: kept.
     pub completed: Vec<u32>,
@@ -67,19 +71,35 @@ pub struct Resumption {
 /// The journal does not fit the plan.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum ResumeError {
+    /// The journal has no complete line.
     #[error("the journal is empty: the campaign folder was never started")]
     Empty,
+    /// The first line is not `campaign_started`.
     #[error("journal line 1 is `{found}`, not `campaign_started`: not a campaign journal")]
-    NoStart { found: String },
+    NoStart {
+        /// The first line's event name.
+        found: String,
+    },
+    /// A line names a run the plan does not have (the plan file changed since).
     #[error("journal line {line}: run `{run}` is not in the plan")]
-    UnknownRun { line: usize, run: String },
+    UnknownRun {
+        /// The line's number, 1-based.
+        line: usize,
+        /// The run id the line names.
+        run: String,
+    },
+    /// A line records a run to a file other than the plan's.
     #[error(
         "journal line {line}: run `{run}` was recorded to `{journaled}`, but the plan puts it in `{planned}`"
     )]
     FileMismatch {
+        /// The line's number, 1-based.
         line: usize,
+        /// The run's id.
         run: String,
+        /// The recording path the journal gives, relative to the campaign folder.
         journaled: String,
+        /// The recording path the plan gives, relative to the campaign folder.
         planned: String,
     },
 }

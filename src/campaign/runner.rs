@@ -40,13 +40,24 @@ pub enum ConfirmMode {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Outcome {
     /// No run left to make.
-    Completed { completed: u32, skipped: u32 },
+    Completed {
+        /// Runs completed, over the whole campaign.
+        completed: u32,
+        /// Runs skipped after failing, over the whole campaign.
+        skipped: u32,
+    },
     /// The operator stopped it; `immediate` if the current run was cut short.
-    StoppedByOperator { immediate: bool },
+    StoppedByOperator {
+        /// The current run was cut short rather than finished.
+        immediate: bool,
+    },
     /// A run failed and the plan (or the kind of failure) says stop.
     StoppedOnFailure {
+        /// The run that failed.
         run: String,
+        /// Why, as journaled.
         reason: String,
+        /// What kind of failure.
         kind: FailureKind,
     },
 }
@@ -54,14 +65,21 @@ pub enum Outcome {
 /// Why the runner could not go on: the campaign folder itself is in trouble.
 #[derive(Debug, thiserror::Error)]
 pub enum RunnerError {
+    /// The journal could not be appended to.
     #[error(transparent)]
     Journal(#[from] JournalError),
+    /// A file in the campaign folder could not be read, hashed or moved aside.
     #[error(transparent)]
     Folder(#[from] FolderError),
+    /// The executor reported a recording at another path than the attempt's: a bug, refused
+    /// rather than journaled wrongly.
     #[error("run {run}: the run engine reported its recording at {got}, not at {expected}")]
     RecordingElsewhere {
+        /// The run's id.
         run: String,
+        /// The path the attempt gave.
         expected: PathBuf,
+        /// The path the executor reported.
         got: PathBuf,
     },
 }
@@ -114,6 +132,9 @@ enum Attempt {
 }
 
 impl<E: RunExecutor> CampaignRunner<E> {
+    /// A runner for the campaign in `dir` (its `plan`, its open `journal`), timing on `clock`,
+    /// confirming variants as `confirm` says, making runs with `executor`, reading requests from
+    /// and publishing status on `link`.
     pub fn new(
         dir: PathBuf,
         plan: Arc<Plan>,

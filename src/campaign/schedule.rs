@@ -25,12 +25,15 @@ pub struct PlannedRun {
     pub index: u32,
     /// `<variant>/<excitation>/run-NN`, as in the journal.
     pub id: String,
+    /// Index of the run's variant in the plan's variants.
     pub variant: usize,
+    /// Index of the run's excitation in the plan's excitations (file order).
     pub excitation: usize,
     /// 1-based repeat within its variant and excitation.
     pub repeat: u32,
     /// The recording, relative to the campaign folder: `runs/<variant>/<excitation>/run-NN.mcap`.
     pub file: PathBuf,
+    /// Seed of the simulated bench's sensor noise for this run (see [`noise_seed`]).
     pub noise_seed: u64,
 }
 

@@ -30,10 +30,15 @@ pub const SIMULATED_BENCH: &str = "simulated";
 /// A campaign ready to run.
 #[derive(Debug)]
 pub struct Session {
+    /// The campaign folder.
     pub dir: PathBuf,
+    /// The plan, loaded from the folder's frozen `plan.toml`.
     pub plan: Arc<Plan>,
+    /// The journal, open for appending and locked by this process.
     pub journal: JournalWriter,
+    /// The campaign clock (a resumed virtual campaign continues from the journal's last `t`).
     pub clock: CampaignClock,
+    /// What the runner is to do: runs kept, to redo, to make, and the rest owed.
     pub resumption: Resumption,
     /// [`SIMULATED_BENCH`] or the CAN interface, as journaled when the campaign started.
     pub bench: String,
@@ -44,37 +49,57 @@ pub struct Session {
 /// A campaign cannot be started or resumed.
 #[derive(Debug, thiserror::Error)]
 pub enum SessionError {
+    /// The plan (or the frozen plan) does not load or check.
     #[error(transparent)]
     Plan(#[from] ConfigError),
+    /// The campaign folder cannot be made, frozen into or read.
     #[error(transparent)]
     Folder(#[from] FolderError),
+    /// The journal cannot be read, created, locked or appended to.
     #[error(transparent)]
     Journal(#[from] JournalError),
+    /// The journal does not fit the plan.
     #[error("{}: {source}", journal.display())]
     Resume {
+        /// The journal file.
         journal: PathBuf,
+        /// What does not fit.
         source: ResumeError,
     },
+    /// The folder lacks the frozen plan or the journal.
     #[error("{}: not a campaign folder: it has no {missing}", dir.display())]
-    NotACampaign { dir: PathBuf, missing: &'static str },
+    NotACampaign {
+        /// The folder.
+        dir: PathBuf,
+        /// The missing file's name ([`PLAN_FILE`] or [`JOURNAL_FILE`]).
+        missing: &'static str,
+    },
+    /// The frozen `plan.toml` no longer has the sha256 the journal's first line gives.
     #[error(
         "{}: the frozen plan was changed after the campaign started (sha256 {found}, the journal \
          says {journaled}); a campaign resumes only with the plan it started with",
         path.display()
     )]
     PlanChanged {
+        /// The frozen plan file.
         path: PathBuf,
+        /// The sha256 the journal gives (hex).
         journaled: String,
+        /// The file's sha256 now (hex).
         found: String,
     },
+    /// A copied input is missing or no longer has the sha256 the journal's first line gives.
     #[error(
         "{}: this input of the frozen plan {}; a campaign resumes only with the inputs it started with",
         path.display(),
         match found { Some(f) => format!("was changed (sha256 {f}, the journal says {journaled})"), None => "is missing".to_string() }
     )]
     InputChanged {
+        /// The input file.
         path: PathBuf,
+        /// The sha256 the journal gives (hex).
         journaled: String,
+        /// The file's sha256 now (hex), or `None` if it is missing.
         found: Option<String>,
     },
 }
@@ -164,10 +189,15 @@ pub fn start_plan(
 /// and the first half of [`resume_session`].
 #[derive(Debug)]
 pub struct Inspection {
+    /// The campaign folder.
     pub dir: PathBuf,
+    /// The frozen plan, loaded.
     pub plan: Arc<Plan>,
+    /// The journal, read (its torn tail, if any, set aside).
     pub parsed: journal::Parsed,
+    /// The clock the campaign started on.
     pub clock: ClockKind,
+    /// [`SIMULATED_BENCH`] or the CAN interface, as journaled when the campaign started.
     pub bench: String,
     /// What a resume would do now.
     pub resumption: Resumption,
