@@ -27,12 +27,15 @@ use crate::campaign::{
 };
 use crate::cli::describe::{journal_line, status_text};
 
+/// Arguments of `rigd campaign`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CampaignArgs {
+    /// What to do: run, resume or show a campaign.
     #[command(subcommand)]
     pub command: CampaignCommand,
 }
 
+/// The verbs of `rigd campaign`.
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum CampaignCommand {
     /// Start a campaign from a plan: creates `campaigns/<name>-<UTC time>/`, runs every run, then
@@ -45,6 +48,7 @@ pub enum CampaignCommand {
     Status(StatusArgs),
 }
 
+/// Arguments of `rigd campaign run`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct RunArgs {
     /// The campaign plan (TOML), e.g. rig-configs/campaigns/paper-protocol.toml.
@@ -69,6 +73,7 @@ pub struct RunArgs {
     pub no_report: bool,
 }
 
+/// Arguments of `rigd campaign resume`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ResumeArgs {
     /// The campaign folder.
@@ -81,6 +86,7 @@ pub struct ResumeArgs {
     pub no_report: bool,
 }
 
+/// Arguments of `rigd campaign status`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct StatusArgs {
     /// The campaign folder.
@@ -90,6 +96,9 @@ pub struct StatusArgs {
     pub json: bool,
 }
 
+/// Runs `rigd campaign`. Exit code ([`super::exit`]): 0 when every run completed, 1 for a
+/// runtime failure (runs skipped, a run or the report failed), 2 for bad input, 130 when the
+/// operator stopped it.
 pub fn run(args: &CampaignArgs) -> ExitCode {
     ExitCode::from(match &args.command {
         CampaignCommand::Run(a) => hooks().map_or_else(|code| code, |h| run_campaign(a, h)),

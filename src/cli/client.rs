@@ -17,6 +17,7 @@ use crate::service::api::{
 };
 use crate::service::client::{Client, ClientError, Received, socket_path};
 
+/// The client verbs' `--socket` option.
 #[derive(Debug, Clone, clap::Args)]
 pub struct SocketArg {
     /// The daemon's control socket [default: $RIGD_SOCKET, else /run/rigd/rigd.sock].
@@ -33,6 +34,7 @@ pub enum ClientCommand {
         /// resolved next to it if the daemon can read that folder, else under the daemon's
         /// `<rig config dir>/campaigns/` (docs/api.md).
         plan: PathBuf,
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
@@ -41,6 +43,7 @@ pub enum ClientCommand {
         /// Print the raw JSON status.
         #[arg(long)]
         json: bool,
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
@@ -49,6 +52,7 @@ pub enum ClientCommand {
         /// Keep following after the campaign ends (through later campaigns).
         #[arg(long)]
         follow: bool,
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
@@ -56,27 +60,32 @@ pub enum ClientCommand {
     Confirm {
         /// The variant fitted; refused unless it is the one awaited (default: the one awaited).
         variant: Option<String>,
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Pause the campaign at the end of the current run.
     Pause {
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Resume a paused campaign, or continue the unfinished one the daemon found.
     Resume {
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Stop the current run safely now and stop the campaign (it stays resumable).
     Abort {
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Give up the unfinished campaign the daemon offers for resume, so that a new one can start
     /// (its folder and journal stay; `rigd campaign resume <folder>` can still continue it).
     Abandon {
+        /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },

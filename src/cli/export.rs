@@ -35,26 +35,40 @@ pub struct ExportArgs {
 /// What an export wrote.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ExportSummary {
+    /// Frames written (one candump line each).
     pub frames: u64,
     /// `Some` when the recording was cut short (where and why): the log holds the frames up to
     /// there.
     pub truncated: Option<String>,
 }
 
+/// Why `rigd export` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ExportError {
+    /// The recording cannot be opened or read.
     #[error(transparent)]
     Read(#[from] ReadError),
+    /// The `--iface` name cannot go into a candump line.
     #[error("interface name `{0}` is not usable in a candump log (empty, or has white space)")]
     BadIface(String),
+    /// A recorded frame cannot be written as a candump line.
     #[error("{path}: frame {index} cannot be written: {reason}")]
     BadFrame {
+        /// The recording.
         path: PathBuf,
+        /// The frame's index among the recording's `/can/frames` messages, 0-based.
         index: usize,
+        /// What is wrong with it.
         reason: String,
     },
+    /// The log could not be written.
     #[error("{path}: cannot write the log: {source}")]
-    Write { path: PathBuf, source: io::Error },
+    Write {
+        /// The output file (`<stdout>` when writing to stdout).
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
     /// A write to the output failed; `run` turns it into `Write` with the output's name.
     #[error("cannot write the log: {0}")]
     Output(io::Error),

@@ -88,6 +88,8 @@ pub fn decode_line(protocol: &Protocol, frame: &CanFrame) -> String {
     line
 }
 
+/// Runs `rigd monitor`: prints the frames on the bus, decoded, until Ctrl-C, `--count` frames
+/// or `--duration-s`; exit code 2 for a bad rig config, 1 when the bus cannot be opened.
 pub fn run(args: &MonitorArgs) -> ExitCode {
     let rig = match Rig::load(&args.config) {
         Ok(r) => r,

@@ -13,6 +13,7 @@ pub struct ReportArgs {
     pub campaign_dir: PathBuf,
 }
 
+/// Runs `rigd report`: generates the campaign's report into its `report/` folder.
 pub fn run(args: &ReportArgs) -> Result<ReportSummary, ReportError> {
     report::generate(&args.campaign_dir)
 }

@@ -76,12 +76,16 @@ pub struct RunArgs {
 /// Why `rigd run` could not even start.
 #[derive(Debug, thiserror::Error)]
 pub enum RunCliError {
+    /// The rig config, its DBC or the excitation file does not load or check.
     #[error("{0}")]
     Config(#[from] rig_core::config::ConfigError),
+    /// `--excitation` is neither a built-in name nor a `*.toml` file.
     #[error("--excitation {0}: neither a built-in (step, road) nor an excitation file (*.toml)")]
     UnknownExcitation(String),
+    /// The CAN bus cannot be opened.
     #[error("{0}")]
     Bus(#[from] rig_core::can::BusError),
+    /// The tokio runtime cannot be built.
     #[error("cannot start the async runtime: {0}")]
     Runtime(std::io::Error),
 }

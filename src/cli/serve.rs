@@ -15,6 +15,7 @@ use crate::service::logging::{self, LogFormat};
 use crate::service::server::{Listen, serve};
 use crate::service::{Backend, Daemon};
 
+/// Options of `rigd serve`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct ServeArgs {
     /// The rig config (TOML); its DBC is named relative to it.
@@ -53,14 +54,28 @@ pub struct ServeArgs {
 /// Bad flags or config: what and where.
 #[derive(Debug, thiserror::Error)]
 pub enum ServeSetupError {
+    /// `--listen` names an address that is not loopback, without `--allow-remote`.
     #[error("--listen {0}: not a loopback address; add --allow-remote to listen on it")]
     NotLoopback(SocketAddr),
+    /// The `--token-file` cannot be read, or its token is shorter than 16 characters.
     #[error("--token-file {}: {why}", path.display())]
-    Token { path: PathBuf, why: String },
+    Token {
+        /// The token file.
+        path: PathBuf,
+        /// Why it is refused.
+        why: String,
+    },
+    /// The rig config does not load, or a test hook variable is malformed: the message.
     #[error("{0}")]
     Config(String),
+    /// The `--state-dir` (or its `campaigns/` folder) cannot be made or used.
     #[error("--state-dir {}: {why}", path.display())]
-    StateDir { path: PathBuf, why: String },
+    StateDir {
+        /// The state directory.
+        path: PathBuf,
+        /// The operating system's error.
+        why: String,
+    },
 }
 
 /// The TCP listener's address and token, checked.

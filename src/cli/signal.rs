@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 /// Write an excitation signal as CSV, print its figures, check it against actuator limits.
 #[derive(Args, Debug)]
 pub struct SignalArgs {
+    /// The signal kind and its own options.
     #[command(subcommand)]
     pub kind: KindArgs,
     /// Write the signal to this CSV file: t_s,displacement_m,velocity_mps,acceleration_mps2
@@ -64,6 +65,7 @@ pub enum KindArgs {
     Replay(ReplayArgs),
 }
 
+/// Options of `rigd signal step`: the TOML keys of a step excitation.
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct StepArgs {
@@ -84,6 +86,7 @@ pub struct StepArgs {
     duration_s: Option<f64>,
 }
 
+/// Options of `rigd signal sine`: the TOML keys of a sine excitation.
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct SineArgs {
@@ -101,6 +104,7 @@ pub struct SineArgs {
     duration_s: Option<f64>,
 }
 
+/// Options of `rigd signal road`: the TOML keys of an ISO 8608 road excitation.
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct RoadArgs {
@@ -127,6 +131,7 @@ pub struct RoadArgs {
     method: Option<String>,
 }
 
+/// Options of `rigd signal sweep`: the TOML keys of a sine-sweep excitation.
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct SweepArgs {
@@ -147,6 +152,7 @@ pub struct SweepArgs {
     law: Option<String>,
 }
 
+/// Options of `rigd signal replay`: the TOML keys of a drive-file excitation.
 #[derive(Args, Debug, Serialize)]
 #[command(allow_negative_numbers = true)]
 pub struct ReplayArgs {
@@ -164,25 +170,38 @@ pub struct ReplayArgs {
 /// Why `rigd signal` failed.
 #[derive(Debug, thiserror::Error)]
 pub enum SignalCliError {
+    /// Neither `--out`, `--stats` nor actuator limits were given.
     #[error("nothing to do: give --out FILE, --stats, or actuator limits to check against")]
     NothingToDo,
+    /// The options do not make an excitation spec, or would write too many samples.
     #[error("{0}")]
     Options(String),
+    /// The excitation spec does not build into a signal.
     #[error(transparent)]
     Build(#[from] ExcitationError),
+    /// Some of the four actuator-limit options were given, not all; the missing ones, named.
     #[error(
         "actuator limits: give all of --stroke-mm, --home-mm, --max-velocity-mps and \
          --max-acceleration-mps2 (missing: {0})"
     )]
     PartialLimits(String),
+    /// The actuator limits given do not check (the field and why).
     #[error("actuator limits: {0}")]
     Limits(String),
+    /// The signal leaves the actuator's stroke, velocity or acceleration limits.
     #[error("the actuator cannot follow this signal: {0}")]
     Infeasible(FeasibilityError),
+    /// `--stats` could not fit an ISO 8608 class to a road profile.
     #[error(transparent)]
     Fit(#[from] FitError),
+    /// The CSV or the report could not be written.
     #[error("writing {}: {source}", .path.display())]
-    Write { path: PathBuf, source: io::Error },
+    Write {
+        /// The file (`<stdout>` for the report).
+        path: PathBuf,
+        /// The operating system's error.
+        source: io::Error,
+    },
 }
 
 impl SignalArgs {
