@@ -12,11 +12,17 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 /// The channels of a recording.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Topic {
+    /// `/can/frames`: every raw frame received or sent ([`CanFrameMsg`]).
     CanFrames,
+    /// `/sensors`: the assembled DAQ samples in SI units ([`SensorSample`]).
     Sensors,
+    /// `/actuator/command`: the setpoints sent ([`ActuatorCommandMsg`]).
     ActuatorCommand,
+    /// `/actuator/status`: the servo controller's reports ([`ActuatorStatusMsg`]).
     ActuatorStatus,
+    /// `/events`: state changes, trips, errors, operator actions ([`EventMsg`]).
     Events,
+    /// `/diagnostics`: control-loop, bus and recorder health ([`DiagnosticsMsg`]).
     Diagnostics,
 }
 
@@ -80,6 +86,7 @@ impl Topic {
 
 /// A message type that has its own channel.
 pub trait RecordMessage: Serialize + for<'de> Deserialize<'de> {
+    /// The channel messages of this type are written to.
     const TOPIC: Topic;
 }
 
@@ -87,7 +94,9 @@ pub trait RecordMessage: Serialize + for<'de> Deserialize<'de> {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Direction {
+    /// Received by rigd.
     Rx,
+    /// Sent by rigd.
     Tx,
 }
 
@@ -113,14 +122,17 @@ impl CanData {
         })
     }
 
+    /// The data bytes (`len()` of them).
     pub fn as_slice(&self) -> &[u8] {
         &self.bytes[..self.len as usize]
     }
 
+    /// Number of data bytes, 0 to 8.
     pub fn len(&self) -> usize {
         self.len as usize
     }
 
+    /// No data bytes.
     pub fn is_empty(&self) -> bool {
         self.len == 0
     }
@@ -217,7 +229,9 @@ pub struct CanFrameMsg {
     pub error: bool,
     /// Data length code, 0 to 8; always equal to the number of bytes in `data`.
     pub dlc: u8,
+    /// The frame's data bytes.
     pub data: CanData,
+    /// Received or sent by rigd.
     pub direction: Direction,
 }
 
@@ -253,10 +267,13 @@ impl RecordMessage for SensorSample {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorCommandMsg {
+    /// Send time on the run time base, s.
     #[serde(deserialize_with = "f64_or_nan")]
     pub t_s: f64,
+    /// Position setpoint, m in the actuator's frame (the DBC's mm converted).
     #[serde(deserialize_with = "f64_or_nan")]
     pub setpoint_m: f64,
+    /// The enable bit as sent.
     pub enable: bool,
     /// The mode field as sent (its values are the DBC's value table).
     pub mode: u8,
@@ -275,8 +292,10 @@ impl RecordMessage for ActuatorCommandMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorStatusMsg {
+    /// Receive time on the run time base, s.
     #[serde(deserialize_with = "f64_or_nan")]
     pub t_s: f64,
+    /// Measured position, m in the actuator's frame (the DBC's mm converted).
     #[serde(deserialize_with = "f64_or_nan")]
     pub measured_m: f64,
     /// The state field as received (DBC value table: disabled, enabled, fault, ...).
@@ -291,6 +310,7 @@ impl RecordMessage for ActuatorStatusMsg {
     const TOPIC: Topic = Topic::ActuatorStatus;
 }
 
+/// What an [`EventMsg`] is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
@@ -298,17 +318,23 @@ pub enum EventKind {
     StateChange,
     /// A limit detector tripped (`channel`, `value`, `threshold`, `action`).
     Trip,
+    /// Something went wrong that is not a limit trip (e.g. a failed preflight check).
     Error,
     /// Something the operator did.
     Operator,
 }
 
+/// How serious an [`EventMsg`] is, in increasing order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
+    /// For the record: state changes.
     Info,
+    /// Needs attention, the run goes on (a trip whose action is `indicate`).
     Warning,
+    /// The run fails or stops (a failed preflight, a trip whose action is `stop-run`).
     Error,
+    /// The bench was e-stopped (a trip whose action is `e-stop`).
     Critical,
 }
 
@@ -316,17 +342,24 @@ pub enum Severity {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EventMsg {
+    /// Time of the event on the run time base, s (for a trip: when it tripped).
     #[serde(deserialize_with = "f64_or_nan")]
     pub t_s: f64,
+    /// What the event is about.
     pub kind: EventKind,
+    /// How serious it is.
     pub severity: Severity,
+    /// What happened, for the technician.
     pub text: String,
     /// For a state change: the state entered (e.g. `excitation`).
     pub state: Option<String>,
     /// For a trip: the channel, the value seen, the threshold crossed and the action taken.
     pub channel: Option<String>,
+    /// For a trip: the value seen, in the channel's unit (`None` otherwise, or non-finite).
     pub value: Option<f64>,
+    /// For a trip: the threshold crossed, in the channel's unit.
     pub threshold: Option<f64>,
+    /// For a trip: the action taken (`indicate`, `stop-run`, `e-stop`).
     pub action: Option<String>,
 }
 
@@ -356,26 +389,37 @@ impl RecordMessage for EventMsg {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DiagnosticsMsg {
+    /// Time of the report on the run time base, s.
     #[serde(deserialize_with = "f64_or_nan")]
     pub t_s: f64,
+    /// The window the jitter figures cover, s.
     #[serde(deserialize_with = "f64_or_nan")]
     pub window_s: f64,
+    /// Mean control-tick jitter (lateness against schedule) over the window, µs.
     #[serde(deserialize_with = "f64_or_nan")]
     pub tick_jitter_mean_us: f64,
+    /// 99th-percentile tick jitter over the window (nearest rank), µs.
     #[serde(deserialize_with = "f64_or_nan")]
     pub tick_jitter_p99_us: f64,
+    /// Largest tick jitter over the window, µs.
     #[serde(deserialize_with = "f64_or_nan")]
     pub tick_jitter_max_us: f64,
+    /// Ticks that ran a whole control period late or more, since the run started.
     pub late_ticks: u64,
+    /// Bus load over the bus's load window, % of its capacity.
     #[serde(deserialize_with = "f64_or_nan")]
     pub bus_load_pct: f64,
+    /// Frames received (error frames not included).
     pub frames_rx: u64,
+    /// Frames sent.
     pub frames_tx: u64,
     /// Frames lost before rigd saw them (socket or queue overflow).
     pub rx_dropped: u64,
     /// DAQ samples missing from the counter sequence.
     pub sample_gaps: u64,
+    /// Error frames received.
     pub error_frames: u64,
+    /// Frames with an identifier the DBC does not define.
     pub unknown_ids: u64,
     /// Messages the recorder's queue had to drop. The writer task fills this in itself.
     pub recorder_dropped: u64,

@@ -12,9 +12,13 @@ pub type MetadataRecord = BTreeMap<String, String>;
 
 /// Metadata record names.
 pub const RIG: &str = "rig";
+/// The `variant` record: [`VariantInfo`].
 pub const VARIANT: &str = "variant";
+/// The `excitation` record: [`ExcitationInfo`].
 pub const EXCITATION: &str = "excitation";
+/// The `run` record: [`RunInfo`].
 pub const RUN: &str = "run";
+/// The `software` record: [`SoftwareInfo`].
 pub const SOFTWARE: &str = "software";
 /// Written when the file is created: format version.
 pub const RECORDING: &str = "recording";
@@ -29,16 +33,22 @@ pub const FORMAT_VERSION: u32 = 2;
 /// Everything about a run that is not a message.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunMetadata {
+    /// The bench as configured, record [`RIG`].
     pub rig: RigInfo,
+    /// The suspension variant under test, record [`VARIANT`].
     pub variant: VariantInfo,
+    /// The excitation and its window, record [`EXCITATION`].
     pub excitation: ExcitationInfo,
+    /// Which run of which campaign, and the run time base's origin, record [`RUN`].
     pub run: RunInfo,
+    /// The build that wrote the file, record [`SOFTWARE`].
     pub software: SoftwareInfo,
 }
 
 /// The bench as configured for the run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RigInfo {
+    /// The rig config's name.
     pub name: String,
     /// Tire spring stiffness k_t: tire dynamic load = k_t * tire deflection.
     pub tire_stiffness_n_per_m: f64,
@@ -47,14 +57,18 @@ pub struct RigInfo {
     pub static_tire_load_n: f64,
     /// DAQ sample rate f_s: sample time = t0 + counter / f_s.
     pub sample_rate_hz: f64,
+    /// Control-loop rate, Hz: one actuator command per tick.
     pub control_rate_hz: f64,
+    /// The CAN interface the run used (`can0`, or the virtual bus's name).
     pub can_interface: String,
+    /// The bus bitrate, bit/s.
     pub bitrate_bps: u32,
 }
 
 /// The suspension variant under test, with every parameter as the config gave it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VariantInfo {
+    /// The variant's name (the suspension file's `[variant] name`, or the campaign's).
     pub name: String,
     /// Parameter name (with its unit, e.g. `sprung_mass_kg`) to value, as text.
     pub parameters: BTreeMap<String, String>,
@@ -69,6 +83,7 @@ pub struct ExcitationInfo {
     pub seed: Option<u64>,
     /// Start of the excitation on the run time base, s.
     pub start_s: f64,
+    /// Length of the excitation, s; its window is `[start_s, start_s + duration_s)`.
     pub duration_s: f64,
     /// The rest at the start position just before `start_s`, s: each channel's mean over
     /// `[start_s - pre_roll_s, start_s)` is its static level. 0 when the run had no pre-roll.
@@ -89,6 +104,7 @@ impl ExcitationInfo {
 /// Which run of the campaign this is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RunInfo {
+    /// The campaign's name; empty for a run outside a campaign.
     pub campaign: String,
     /// e.g. `original/step/run-01`.
     pub run_id: String,
@@ -98,9 +114,12 @@ pub struct RunInfo {
     pub t0_unix_ns: u64,
 }
 
+/// The software that wrote the recording.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SoftwareInfo {
+    /// rigd's package version (`CARGO_PKG_VERSION`).
     pub rigd_version: String,
+    /// The git revision rigd was built from, if the build set `RIGD_GIT_REVISION`.
     pub git_revision: Option<String>,
 }
 
@@ -126,21 +145,42 @@ pub struct RecordingEnd {
 /// A metadata record that is missing or malformed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MetadataError {
+    /// A record is not in the file.
     #[error("metadata record `{record}` is missing")]
-    MissingRecord { record: &'static str },
+    MissingRecord {
+        /// The record's name.
+        record: &'static str,
+    },
+    /// A record lacks a key it must have.
     #[error("metadata record `{record}` has no key `{key}`")]
-    MissingKey { record: &'static str, key: String },
+    MissingKey {
+        /// The record's name.
+        record: &'static str,
+        /// The missing key.
+        key: String,
+    },
+    /// A key's value does not parse as its type.
     #[error("metadata record `{record}`, key `{key}`: `{value}` is not {expected}")]
     BadValue {
+        /// The record's name.
         record: &'static str,
+        /// The key.
         key: String,
+        /// The value as written.
         value: String,
+        /// What it should be (`a number`, `an unsigned 64-bit integer`, ...).
         expected: &'static str,
     },
+    /// A variant or excitation parameter has the name of one of the record's own keys.
     #[error(
         "metadata record `{record}`: parameter `{key}` clashes with a key the record uses itself"
     )]
-    ReservedKey { record: &'static str, key: String },
+    ReservedKey {
+        /// The record's name.
+        record: &'static str,
+        /// The parameter's name.
+        key: String,
+    },
 }
 
 const VARIANT_KEYS: [&str; 1] = ["name"];
@@ -264,6 +304,7 @@ impl RunMetadata {
 }
 
 impl RecordingEnd {
+    /// The `recording_end` record: `dropped_messages` and `messages <topic>` per topic.
     pub fn to_record(&self) -> MetadataRecord {
         let mut r = record([("dropped_messages", self.dropped_messages.to_string())]);
         for (topic, n) in &self.messages {
@@ -272,6 +313,7 @@ impl RecordingEnd {
         r
     }
 
+    /// Parses a `recording_end` record written by [`RecordingEnd::to_record`].
     pub fn from_record(r: &MetadataRecord) -> Result<Self, MetadataError> {
         let fields = Fields {
             name: RECORDING_END,

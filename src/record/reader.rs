@@ -21,7 +21,9 @@ use super::writer::AttachmentFile;
 /// A message with its MCAP `log_time` (ns since the Unix epoch).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Stamped<M> {
+    /// The message's MCAP `log_time`, ns since the Unix epoch.
     pub log_time_ns: u64,
+    /// The message.
     pub msg: M,
 }
 
@@ -100,74 +102,122 @@ impl std::fmt::Display for ReadEnd {
 /// A run recording, read into memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Recording {
+    /// The file read.
     pub path: PathBuf,
+    /// The run's metadata, parsed.
     pub metadata: RunMetadata,
     /// Every metadata record as written, by name.
     pub raw_metadata: BTreeMap<String, MetadataRecord>,
     /// Totals written by `finish`; `None` when the writer never finished.
     pub recording_end: Option<RecordingEnd>,
+    /// The files attached to the recording (rig config, DBC, suspension file, ...), in file order.
     pub attachments: Vec<AttachmentFile>,
+    /// `/can/frames`, in file order.
     pub frames: Vec<Stamped<CanFrameMsg>>,
+    /// `/sensors`, in file order.
     pub sensors: Vec<Stamped<SensorSample>>,
+    /// `/actuator/command`, in file order.
     pub commands: Vec<Stamped<ActuatorCommandMsg>>,
+    /// `/actuator/status`, in file order.
     pub statuses: Vec<Stamped<ActuatorStatusMsg>>,
+    /// `/events`, in file order.
     pub events: Vec<Stamped<EventMsg>>,
+    /// `/diagnostics`, in file order.
     pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
     /// Message counts on topics this version does not know.
     pub other_topics: BTreeMap<String, u64>,
     /// Message counts on topics the read was not asked to decode (their vectors stay empty).
     pub not_decoded: BTreeMap<&'static str, u64>,
+    /// How far the file could be read.
     pub end: ReadEnd,
 }
 
 /// Why a recording could not be read at all. Each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum ReadError {
+    /// The file cannot be read.
     #[error("{path}: cannot read the file: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// The file does not start with the MCAP magic.
     #[error("{path}: not an MCAP file ({len} bytes, no MCAP magic at the start)")]
-    NotMcap { path: PathBuf, len: usize },
+    NotMcap {
+        /// The file.
+        path: PathBuf,
+        /// The file's length, bytes.
+        len: usize,
+    },
+    /// The file stops before all its run metadata was written.
     #[error("{path}: the file stops before its run metadata, nothing to recover ({reason})")]
-    NoMetadata { path: PathBuf, reason: String },
+    NoMetadata {
+        /// The file.
+        path: PathBuf,
+        /// Where and why the read stopped.
+        reason: String,
+    },
+    /// A metadata record is missing or malformed (in a file that did not stop early).
     #[error("{path}: {source}")]
     Metadata {
+        /// The file.
         path: PathBuf,
+        /// What is wrong with it.
         source: MetadataError,
     },
+    /// A channel of ours is not JSON with a JSON Schema.
     #[error(
         "{path}: channel `{topic}` has schema encoding `{schema_encoding}` and message encoding \
          `{message_encoding}`, expected `jsonschema` and `json`"
     )]
     BadChannel {
+        /// The file.
         path: PathBuf,
+        /// The channel's topic.
         topic: String,
+        /// The schema's encoding as written.
         schema_encoding: String,
+        /// The channel's message encoding as written.
         message_encoding: String,
     },
+    /// A message names a channel the file never defined.
     #[error(
         "{path}: message {sequence} refers to channel {channel_id}, which the file never defined"
     )]
     UnknownChannel {
+        /// The file.
         path: PathBuf,
+        /// The channel id the message gives.
         channel_id: u16,
+        /// The message's MCAP sequence number.
         sequence: u32,
     },
+    /// A message of ours does not decode as its type.
     #[error("{path}: {topic} message {index} (log time {log_time_ns} ns) is not valid: {reason}")]
     BadMessage {
+        /// The file.
         path: PathBuf,
+        /// The message's topic.
         topic: &'static str,
+        /// The message's index on its topic, 0-based.
         index: u64,
+        /// The message's `log_time`, ns since the Unix epoch.
         log_time_ns: u64,
+        /// The decoder's message.
         reason: String,
     },
+    /// A complete file's message count on a topic differs from its summary's.
     #[error("{path}: topic `{topic}` has {read} messages but the summary says {summary}")]
     CountMismatch {
+        /// The file.
         path: PathBuf,
+        /// The topic.
         topic: String,
+        /// Messages read on it.
         read: u64,
+        /// Messages the summary says it has.
         summary: u64,
     },
 }

@@ -20,11 +20,17 @@ use super::writer::{RunRecorder, WriteError};
 /// One message for the recording, with its `log_time` (ns since the Unix epoch).
 #[derive(Debug, Clone, PartialEq)]
 pub enum RecordItem {
+    /// A raw frame, for `/can/frames`.
     Frame(u64, CanFrameMsg),
+    /// An assembled sample, for `/sensors`.
     Sensor(u64, SensorSample),
+    /// A command sent, for `/actuator/command`.
     Command(u64, ActuatorCommandMsg),
+    /// A status received, for `/actuator/status`.
     Status(u64, ActuatorStatusMsg),
+    /// An event, for `/events`.
     Event(u64, EventMsg),
+    /// A diagnostics report, for `/diagnostics`.
     Diagnostics(u64, DiagnosticsMsg),
 }
 
@@ -127,6 +133,7 @@ impl RecorderHandle {
         self.sender.record(item)
     }
 
+    /// Messages dropped so far because the queue was full (see [`RecorderSender::dropped`]).
     pub fn dropped(&self) -> u64 {
         self.sender.dropped()
     }

@@ -25,9 +25,11 @@ use super::metadata::{
 /// A file attached to a recording: the rig config, the DBC, the suspension file as used.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct AttachmentFile {
+    /// The attachment's name in the file (`rig.toml`, `rig.dbc`, `suspension.toml` for a run).
     pub name: String,
     /// e.g. `application/toml`, `text/plain`.
     pub media_type: String,
+    /// The file's bytes as used.
     pub data: Vec<u8>,
 }
 
@@ -55,33 +57,57 @@ impl Default for RecorderOptions {
 /// Why a recording could not be written. Each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum WriteError {
+    /// A finished recording is already at the final path.
     #[error("{path}: a finished recording is already there; refusing to overwrite it")]
-    FinalExists { path: PathBuf },
+    FinalExists {
+        /// The final path.
+        path: PathBuf,
+    },
+    /// A file operation failed.
     #[error("{path}: cannot {action}: {source}")]
     Io {
+        /// The `.partial` file (its directory, for the directory's fsync).
         path: PathBuf,
+        /// What was being done (`create the file`, `fsync the file`, `rename to its final name`,
+        /// ...).
         action: &'static str,
+        /// The operating system's error.
         source: io::Error,
     },
+    /// The MCAP writer failed.
     #[error("{path}: MCAP writer failed to {action}: {source}")]
     Mcap {
+        /// The `.partial` file.
         path: PathBuf,
+        /// What it was doing (`write a message`, `close a chunk`, `write the summary`, ...).
         action: &'static str,
+        /// The MCAP writer's error.
         source: mcap::McapError,
     },
+    /// The run metadata cannot be written as MCAP metadata records.
     #[error("{path}: metadata: {source}")]
     Metadata {
+        /// The `.partial` file.
         path: PathBuf,
+        /// What is wrong with it.
         source: MetadataError,
     },
+    /// A message could not be serialised as JSON.
     #[error("{path}: cannot serialise a {topic} message: {source}")]
     Json {
+        /// The `.partial` file.
         path: PathBuf,
+        /// The message's topic.
         topic: &'static str,
+        /// serde_json's error.
         source: serde_json::Error,
     },
+    /// The writer thread ended without sending its result back: it panicked.
     #[error("{path}: the recorder's writer thread stopped without a result (it panicked)")]
-    WriterGone { path: PathBuf },
+    WriterGone {
+        /// The `.partial` file.
+        path: PathBuf,
+    },
 }
 
 /// The path a recording has while it is being written: the final name plus `.partial`.
@@ -146,6 +172,7 @@ impl RunRecorder {
         Self::create_with(final_path, meta, &RecorderOptions::default())
     }
 
+    /// [`RunRecorder::create`] with `options` instead of the defaults.
     pub fn create_with(
         final_path: impl AsRef<Path>,
         meta: &RunMetadata,
@@ -284,14 +311,17 @@ impl RunRecorder {
         Ok(())
     }
 
+    /// Writes a `/can/frames` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_frame(&mut self, log_time_ns: u64, msg: &CanFrameMsg) -> Result<(), WriteError> {
         self.write(log_time_ns, msg)
     }
 
+    /// Writes a `/sensors` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_sensor(&mut self, log_time_ns: u64, msg: &SensorSample) -> Result<(), WriteError> {
         self.write(log_time_ns, msg)
     }
 
+    /// Writes an `/actuator/command` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_command(
         &mut self,
         log_time_ns: u64,
@@ -300,6 +330,7 @@ impl RunRecorder {
         self.write(log_time_ns, msg)
     }
 
+    /// Writes an `/actuator/status` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_status(
         &mut self,
         log_time_ns: u64,
@@ -308,10 +339,12 @@ impl RunRecorder {
         self.write(log_time_ns, msg)
     }
 
+    /// Writes an `/events` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_event(&mut self, log_time_ns: u64, msg: &EventMsg) -> Result<(), WriteError> {
         self.write(log_time_ns, msg)
     }
 
+    /// Writes a `/diagnostics` message logged at `log_time_ns` (ns since the Unix epoch).
     pub fn write_diagnostics(
         &mut self,
         log_time_ns: u64,
