@@ -29,12 +29,17 @@ pub struct Inputs {
     pub folder_name: String,
     /// The plan's outline, or why it could not be read; `None` when there is no plan file.
     pub plan: Option<Result<Plan, String>>,
+    /// What the report takes from the journal; `None` when there is no journal file.
     pub journal: Option<Journal>,
+    /// Every file under `runs/`, loaded, in folder order.
     pub loaded: Vec<LoadedFile>,
     /// Notes from reading the folder.
     pub notes: Vec<String>,
 }
 
+/// The report's model from what was read: the runs in report order, the groups and their
+/// summaries, the comparisons against the baseline, the runs missing or failed, the journal
+/// cross-check and the warnings.
 pub fn analyse(inputs: Inputs) -> Report {
     let mut warnings = inputs.notes;
     let plan = match inputs.plan {

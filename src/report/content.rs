@@ -16,6 +16,7 @@ use super::present::{
     KEY_METRICS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number, percent,
 };
 
+/// The document of `report`, in order (see the module doc), plots included.
 pub fn build(report: &Report) -> Document {
     let mut doc = Document::default();
     doc.heading(1, format!("Suspension test report: {}", report.campaign));

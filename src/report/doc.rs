@@ -5,18 +5,24 @@
 /// Column alignment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Align {
+    /// Text aligned left (names, labels).
     Left,
+    /// Text aligned right (numbers).
     Right,
 }
 
+/// A table: a header row, optional column groups, one alignment per column, the rows.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
+    /// The column headers.
     pub header: Vec<String>,
     /// Optional labels over runs of columns, `(label, columns spanned)`, covering every column
     /// (an empty label over columns without a group). HTML draws them as a row above the header;
     /// formats without spans prefix each column's header with its group's label.
     pub groups: Vec<(String, usize)>,
+    /// One alignment per column.
     pub align: Vec<Align>,
+    /// The body rows, each with one cell per column, as display text.
     pub rows: Vec<Vec<String>>,
 }
 
@@ -68,29 +74,41 @@ impl Table {
 pub struct Figure {
     /// File name under `plots/`.
     pub file: String,
+    /// The caption under the plot.
     pub caption: String,
+    /// The SVG file's text.
     pub svg: String,
 }
 
+/// One block of the document, in reading order.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Block {
     /// Level 1 is the title.
     Heading {
+        /// Heading level: 1 is the title (HTML clamps it to 1..=6).
         level: u8,
+        /// The heading's text.
         text: String,
     },
+    /// A paragraph of text.
     Paragraph(String),
+    /// A bullet list, one item per entry.
     List(Vec<String>),
+    /// A table.
     Table(Table),
+    /// A plot.
     Figure(Figure),
 }
 
+/// The report as format-free blocks, rendered by `markdown`, `html` and `text` alike.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Document {
+    /// The blocks, in reading order.
     pub blocks: Vec<Block>,
 }
 
 impl Document {
+    /// Adds a heading of `level` (1 is the title).
     pub fn heading(&mut self, level: u8, text: impl Into<String>) {
         self.blocks.push(Block::Heading {
             level,
@@ -98,20 +116,24 @@ impl Document {
         });
     }
 
+    /// Adds a paragraph.
     pub fn paragraph(&mut self, text: impl Into<String>) {
         self.blocks.push(Block::Paragraph(text.into()));
     }
 
+    /// Adds a bullet list; an empty list adds nothing.
     pub fn list(&mut self, items: Vec<String>) {
         if !items.is_empty() {
             self.blocks.push(Block::List(items));
         }
     }
 
+    /// Adds a table.
     pub fn table(&mut self, table: Table) {
         self.blocks.push(Block::Table(table));
     }
 
+    /// Adds a plot.
     pub fn figure(&mut self, figure: Figure) {
         self.blocks.push(Block::Figure(figure));
     }

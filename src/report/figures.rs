@@ -104,6 +104,8 @@ fn color_of(report: &Report, variant: &str) -> usize {
         .unwrap_or(0)
 }
 
+/// Adds the plots of `excitation` (its `groups`, one per variant) to `doc`: the best runs
+/// overlaid, every repeat's RMS values, the best runs' body-acceleration PSD.
 pub fn plots_for(report: &Report, excitation: &str, groups: &[&Group], doc: &mut Document) {
     let stem = file_safe(excitation);
     let step = groups

@@ -8,10 +8,15 @@ use std::path::{Path, PathBuf};
 
 use super::model::RunId;
 
+/// The plan's file name in the campaign folder.
 pub const PLAN_FILE: &str = "plan.toml";
+/// The journal's file name in the campaign folder.
 pub const JOURNAL_FILE: &str = "journal.jsonl";
+/// The recordings' folder in the campaign folder.
 pub const RUNS_DIR: &str = "runs";
+/// The report's folder in the campaign folder.
 pub const REPORT_DIR: &str = "report";
+/// The plots' folder in the report folder.
 pub const PLOTS_DIR: &str = "plots";
 
 /// What a file under `runs/` is, by its name.
@@ -28,6 +33,7 @@ pub enum FileKind {
 }
 
 impl FileKind {
+    /// The kind of a file under `runs/`, by its name.
     pub fn of(file_name: &str) -> FileKind {
         if file_name.ends_with(".mcap") {
             FileKind::Finished
@@ -46,18 +52,23 @@ impl FileKind {
 pub struct FoundFile {
     /// Path relative to the campaign folder, `/`-separated: how the report names it.
     pub rel_path: String,
+    /// The file's path (the campaign folder joined with `rel_path`).
     pub path: PathBuf,
+    /// What it is, by its name.
     pub kind: FileKind,
     /// `runs/<variant>/<excitation>/<name>`: the variant and excitation folders; `None` for a file
     /// at another depth.
     pub variant: Option<String>,
+    /// The excitation folder, as for `variant`.
     pub excitation: Option<String>,
 }
 
 /// The campaign folder as found on disk.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Listing {
+    /// The text of `plan.toml`, if it is there and is UTF-8.
     pub plan: Option<String>,
+    /// The text of `journal.jsonl`, if it is there and is UTF-8.
     pub journal: Option<String>,
     /// Sorted by `rel_path`.
     pub files: Vec<FoundFile>,

@@ -22,6 +22,7 @@ figcaption { font-size: .9em; color: #444; margin-top: .3em; }
 ul { padding-left: 1.4em; }
 ";
 
+/// The document as one self-contained HTML page titled `title` (style and plots inline).
 pub fn render(title: &str, doc: &Document) -> String {
     let mut out = String::new();
     out.push_str("<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n");
@@ -94,6 +95,7 @@ fn svg_body(svg: &str) -> &str {
     svg.find("<svg").map_or(svg, |i| &svg[i..]).trim_end()
 }
 
+/// `text` with `&`, `<`, `>` and `"` escaped, for HTML text and attribute values.
 pub fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {

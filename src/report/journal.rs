@@ -18,9 +18,11 @@ use crate::campaign::journal::{self as campaign_journal, Event};
 /// A `run_done` line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DoneEntry {
+    /// The line's number in `journal.jsonl`, 1-based.
     pub line: usize,
     /// Normalised (see [`normalize_path`]).
     pub file: String,
+    /// The recording's sha256 the journal gives, lowercase hex.
     pub sha256: Option<String>,
     /// The metrics the journal gives, by metric; `None` values are metrics it gives as `null`.
     /// Empty when the line carries none.
@@ -30,18 +32,23 @@ pub struct DoneEntry {
 /// A `run_failed` line.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FailedEntry {
+    /// The line's number in `journal.jsonl`, 1-based.
     pub line: usize,
     /// `None` only for a run id that is not `<variant>/<excitation>/run-NN` (a journal edited by
     /// hand).
     pub run: Option<RunId>,
+    /// Where the failed run's recording was moved (normalised), if it left one.
     pub file: Option<String>,
+    /// Why it failed, as journaled.
     pub reason: String,
 }
 
 /// The journal's runs, as the report needs them.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Journal {
+    /// The `run_done` lines, in journal order.
     pub done: Vec<DoneEntry>,
+    /// The `run_failed` lines, in journal order.
     pub failed: Vec<FailedEntry>,
     /// What could not be read, with the reason.
     pub notes: Vec<String>,

@@ -13,7 +13,9 @@ use crate::series::run_metrics_of;
 /// What became of one file under `runs/`.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Loaded {
+    /// A recording whose metrics enter the figures.
     Used(Box<UsedRun>),
+    /// A recording found that does not enter the figures, with why.
     Excluded(Excluded),
     /// Not a recording of the layout; the text says what it is.
     Ignored(String),
@@ -22,7 +24,9 @@ pub enum Loaded {
 /// One file's outcome and anything odd noticed on the way.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoadedFile {
+    /// What became of the file.
     pub outcome: Loaded,
+    /// Anything odd noticed that did not exclude it.
     pub warnings: Vec<String>,
 }
 

@@ -3,6 +3,7 @@
 use super::doc::{Align, Block, Document, Table};
 use super::folder::PLOTS_DIR;
 
+/// The document as GitHub-flavoured Markdown, plots linked from `plots/`.
 pub fn render(doc: &Document) -> String {
     let mut out = String::new();
     for block in &doc.blocks {

@@ -58,19 +58,29 @@ impl Default for ReportOptions {
 /// What was written, and what a caller should tell the operator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ReportSummary {
+    /// The report folder, `<campaign>/report/`.
     pub report_dir: PathBuf,
+    /// `report/report.html`, self-contained.
     pub html: PathBuf,
+    /// `report/report.md`.
     pub markdown: PathBuf,
+    /// `report/metrics.csv`.
     pub csv: PathBuf,
+    /// `report/metrics.json`.
     pub json: PathBuf,
+    /// The plots written, `report/plots/*.svg`, in document order.
     pub plots: Vec<PathBuf>,
     /// Runs in the figures.
     pub runs_used: usize,
+    /// Runs the plan asks for, when the plan could be read.
     pub runs_planned: Option<usize>,
     /// Recordings found but not used, failed attempts in the journal, planned runs missing.
     pub recordings_excluded: usize,
+    /// Failed attempts the journal records.
     pub failed_attempts: usize,
+    /// Planned runs with no recording in the figures.
     pub runs_missing: usize,
+    /// Everything else the operator should know (also in the report itself).
     pub warnings: Vec<String>,
     /// Per excitation, the comparison of the key metrics as a plain-text table.
     pub comparison_text: String,
@@ -79,14 +89,25 @@ pub struct ReportSummary {
 /// Why no report could be written.
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {
+    /// The folder is not a campaign folder (no such directory, or none of plan, journal and runs).
     #[error("{path}: not a campaign folder: {reason}")]
-    NotACampaign { path: PathBuf, reason: String },
+    NotACampaign {
+        /// The folder given.
+        path: PathBuf,
+        /// What is missing.
+        reason: String,
+    },
+    /// A file operation failed.
     #[error("{path}: cannot {action}: {source}")]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// What was being done (`list the folder`, `write the file`, ...).
         action: &'static str,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// `metrics.json` could not be serialised.
     #[error("cannot serialise metrics.json: {0}")]
     Json(#[from] serde_json::Error),
 }
@@ -96,6 +117,7 @@ pub fn generate(campaign_dir: &Path) -> Result<ReportSummary, ReportError> {
     generate_with(campaign_dir, &ReportOptions::default())
 }
 
+/// [`generate`] with `options` (e.g. the number of threads reading recordings).
 pub fn generate_with(
     campaign_dir: &Path,
     options: &ReportOptions,

@@ -9,7 +9,9 @@ use serde::Serialize;
 /// Which run: the campaign's variant and excitation names (its folder names) and the repeat.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
 pub struct RunId {
+    /// The variant's name.
     pub variant: String,
+    /// The excitation's name in the plan.
     pub excitation: String,
     /// 1-based.
     pub repeat: u32,
@@ -51,6 +53,7 @@ impl std::fmt::Display for RunId {
 /// A recording whose metrics entered the report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UsedRun {
+    /// Which run.
     pub id: RunId,
     /// Relative to the campaign folder.
     pub file: String,
@@ -60,6 +63,7 @@ pub struct UsedRun {
     pub excitation_kind: String,
     /// What the metrics were computed with (window, static reference, k_t), from the metadata.
     pub params: RunParams,
+    /// The metrics recomputed from the recording's `/sensors`.
     pub metrics: RunMetrics,
     /// The sensor series the metrics were computed from (for the plots).
     pub series: RunSeries,
@@ -68,17 +72,22 @@ pub struct UsedRun {
 /// A recording found under `runs/` that did not enter the figures.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Excluded {
+    /// The recording, relative to the campaign folder.
     pub file: String,
     /// From the path (or the metadata), when either says.
     pub run: Option<RunId>,
+    /// Why it was left out (cut short, unreadable, not in the plan, a later attempt used, ...).
     pub reason: String,
 }
 
 /// A run the journal says failed.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct FailedRun {
+    /// Which run, when the journal line names one that parses.
     pub run: Option<RunId>,
+    /// Where the failed run's recording was moved, relative to the campaign folder, if it left one.
     pub file: Option<String>,
+    /// Why it failed, as journaled.
     pub reason: String,
     /// Line in `journal.jsonl`.
     pub journal_line: usize,
@@ -89,10 +98,13 @@ pub struct FailedRun {
 /// One variant under one excitation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Group {
+    /// The variant's name.
     pub variant: String,
+    /// The excitation's name.
     pub excitation: String,
     /// Indices into [`Report::runs`], by repeat.
     pub runs: Vec<usize>,
+    /// The metrics over its repeats: means, spreads, the best run.
     pub summary: VariantSummary,
     /// Index into [`Report::runs`] of the best run.
     pub best_run: usize,
@@ -101,18 +113,26 @@ pub struct Group {
 /// One variant against the baseline under one excitation.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Comparison {
+    /// The excitation's name.
     pub excitation: String,
+    /// The baseline variant's name (`original` if there is one, else the plan's first variant).
     pub baseline: String,
+    /// The variant compared.
     pub variant: String,
+    /// Each metric both have, in `Metric::ALL` order.
     pub metrics: Vec<MetricComparison>,
 }
 
 /// A figure the journal wrote at the end of a run that the recording does not give again.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Disagreement {
+    /// The recording, relative to the campaign folder.
     pub file: String,
+    /// The metric's name (`body_acceleration_rms_mps2`, ...).
     pub metric: String,
+    /// The value the journal's `run_done` line gives, if any.
     pub journal: Option<f64>,
+    /// The value recomputed from the recording, if any.
     pub recomputed: Option<f64>,
 }
 
@@ -123,15 +143,18 @@ pub struct JournalCheck {
     pub present: bool,
     /// Used runs whose journal entry carried metrics that were compared.
     pub runs_compared: usize,
+    /// The metrics that do not agree, run by run.
     pub disagreements: Vec<Disagreement>,
 }
 
 /// The whole report.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Report {
+    /// The campaign's name: the plan's, else the folder's name.
     pub campaign: String,
     /// Report order: the plan's, then any others by name.
     pub variants: Vec<String>,
+    /// Report order, as for `variants`.
     pub excitations: Vec<String>,
     /// The variant the others are compared against.
     pub baseline: Option<String>,
@@ -141,11 +164,15 @@ pub struct Report {
     pub runs: Vec<UsedRun>,
     /// By excitation, then variant.
     pub groups: Vec<Group>,
+    /// Each variant against the baseline, by excitation, then variant; empty without a baseline.
     pub comparisons: Vec<Comparison>,
+    /// Recordings found that are not in the figures, with why.
     pub excluded: Vec<Excluded>,
+    /// Failed attempts the journal records, in journal order.
     pub failed: Vec<FailedRun>,
     /// Planned runs with no recording in the figures.
     pub missing: Vec<RunId>,
+    /// The cross-check of the recordings against the journal.
     pub journal: JournalCheck,
     /// Everything else the reader should know (disagreements, odd files, unreadable plan).
     pub warnings: Vec<String>,

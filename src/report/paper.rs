@@ -11,8 +11,11 @@ use rig_core::metrics::Metric;
 /// One row of a paper table.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperRow {
+    /// The metric the row reports.
     pub metric: Metric,
+    /// The original suspension's value, in the metric's unit.
     pub original: f64,
+    /// The optimized suspension's value, in the metric's unit.
     pub optimized: f64,
     /// As printed, %.
     pub improvement_pct: f64,
@@ -21,17 +24,22 @@ pub struct PaperRow {
 /// A table of the paper.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PaperTable {
+    /// The table's name in the paper (`Table 7`).
     pub name: &'static str,
+    /// Where its numbers come from (bench or simulation, road, runs).
     pub source: &'static str,
+    /// Its rows, in the paper's order.
     pub rows: &'static [PaperRow],
 }
 
 impl PaperTable {
+    /// The row of `metric`, if the table has one.
     pub fn row(&self, metric: Metric) -> Option<&PaperRow> {
         self.rows.iter().find(|r| r.metric == metric)
     }
 }
 
+/// The paper's Table 7: bench test, class D road, best of 20 runs.
 pub const TABLE_7: PaperTable = PaperTable {
     name: "Table 7",
     source: "bench test, class D road, best of 20 runs",
@@ -57,6 +65,7 @@ pub const TABLE_7: PaperTable = PaperTable {
     ],
 };
 
+/// The paper's Table 6: simulation, class D road.
 pub const TABLE_6: PaperTable = PaperTable {
     name: "Table 6",
     source: "simulation, class D road",

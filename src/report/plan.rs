@@ -10,10 +10,13 @@ use crate::campaign::plan::{PlanFile, excitation_order};
 /// The plan's outline, as the report needs it.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Plan {
+    /// The campaign's name, `[campaign] name`.
     pub name: Option<String>,
+    /// The variants' names, in the plan's order.
     pub variants: Vec<String>,
     /// In the order the plan writes them (the order runs are made in).
     pub excitations: Vec<String>,
+    /// Repeats of each variant and excitation, if the plan sets them (else the rig's default).
     pub repeats: Option<u32>,
 }
 

@@ -23,6 +23,7 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
+/// The colour of the variant at `index` in report order (the palette repeats after six).
 pub fn color(index: usize) -> RGBColor {
     PALETTE[index % PALETTE.len()]
 }
@@ -31,23 +32,31 @@ pub fn color(index: usize) -> RGBColor {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("plot `{title}`: {reason}")]
 pub struct PlotError {
+    /// The plot's title.
     pub title: String,
+    /// Why it could not be drawn (plotters' message).
     pub reason: String,
 }
 
 /// Titles of a chart.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Axes {
+    /// The chart's title.
     pub title: String,
+    /// The x axis' label, with its unit.
     pub x_label: String,
+    /// The y axis' label, with its unit.
     pub y_label: String,
 }
 
 /// One named series of points, drawn in a variant's colour.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Series {
+    /// The legend's label (a variant, or a variant's best run).
     pub label: String,
+    /// Colour index, see [`color`].
     pub color: usize,
+    /// The points, `(x, y)` in the axes' units.
     pub points: Vec<(f64, f64)>,
     /// For a scatter: the mean, drawn as a horizontal line across the chart.
     pub mean: Option<f64>,
