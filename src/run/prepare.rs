@@ -22,7 +22,9 @@ use crate::record::{
 
 /// Attachment names in every recording.
 pub const ATTACHMENT_RIG_CONFIG: &str = "rig.toml";
+/// The DBC's attachment name.
 pub const ATTACHMENT_DBC: &str = "rig.dbc";
+/// The suspension file's attachment name.
 pub const ATTACHMENT_SUSPENSION: &str = "suspension.toml";
 
 /// Rest at the start position before the excitation: each channel's mean over it is the static
@@ -34,14 +36,19 @@ pub const POST_ROLL_S: f64 = 2.0;
 
 /// A request, worked out.
 pub struct Prepared {
+    /// The excitation, built (seed and drive files resolved) and checked against the actuator.
     pub excitation: Arc<Excitation>,
+    /// The run's motion schedule.
     pub plan: MotionPlan,
+    /// The sensors resolved in the DBC.
     pub map: ChannelMap,
     /// `run.t0_unix_ns` is the request's wall-clock origin.
     pub metadata: RunMetadata,
+    /// The rig config, the DBC and the suspension file, as read, to attach.
     pub attachments: Vec<AttachmentFile>,
     /// (m_s + m_u) g of the fitted variant, N.
     pub static_tire_load_n: f64,
+    /// How long each fixed phase lasts.
     pub durations: PhaseDurations,
 }
 
@@ -142,6 +149,9 @@ fn excitation_parameters(spec: &ExcitationSpec) -> Result<BTreeMap<String, Strin
     Ok(out)
 }
 
+/// Works out `request`: builds the excitation and checks it against the actuator's limits,
+/// resolves the sensor channels, fixes the motion schedule and reads the metadata and
+/// attachments. Refuses (as bad input) what cannot be run.
 pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
     let rig = &request.rig;
     let rate_hz = rig.timing.control_rate_hz;

@@ -21,10 +21,13 @@ use crate::safety::{PreflightProblem, Trip};
 /// One run to do.
 #[derive(Debug, Clone)]
 pub struct RunRequest {
+    /// The rig config the run uses.
     pub rig: Arc<RigConfig>,
+    /// The rig config's DBC, loaded: the frames the run sends and decodes.
     pub protocol: Arc<Protocol>,
     /// The rig config file and its DBC as used: attached to the recording.
     pub rig_config_path: PathBuf,
+    /// The DBC file: attached to the recording.
     pub dbc_path: PathBuf,
     /// The suspension variant's file: attached, and its parameters recorded as metadata.
     pub suspension_path: PathBuf,
@@ -32,6 +35,7 @@ pub struct RunRequest {
     pub variant: String,
     /// The excitation's name in the plan (`step-0.05m`) and its spec.
     pub excitation_name: String,
+    /// The excitation's spec, as the plan or the command line gives it.
     pub excitation: ExcitationSpec,
     /// Where relative paths in the excitation spec (drive files) are resolved from.
     pub excitation_dir: PathBuf,
@@ -39,6 +43,7 @@ pub struct RunRequest {
     pub seed: u64,
     /// 1-based repeat index within its variant and excitation.
     pub repeat_index: u32,
+    /// The campaign's name, recorded in the metadata; empty for a run outside a campaign.
     pub campaign: String,
     /// The final recording path; `<out_path>.partial` while it is written.
     pub out_path: PathBuf,
@@ -98,6 +103,7 @@ impl RunRequest {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum CancelRequest {
+    /// Nothing asked.
     #[default]
     None,
     /// Let the current run finish, then stop (for the caller's loop: no effect on the run).
@@ -138,11 +144,15 @@ impl RunCancel {
 /// Progress, published while the run goes (for a progress bar).
 #[derive(Debug, Clone, PartialEq, Default, Serialize)]
 pub struct RunProgress {
+    /// The phase the run is in; `None` before it starts.
     pub phase: Option<RunPhase>,
     /// Time since the run started and the scheduled total, s.
     pub t_s: f64,
+    /// The run's scheduled total (its disable time), s.
     pub total_s: f64,
+    /// DAQ samples assembled so far.
     pub samples: u64,
+    /// Safety trips acted on so far.
     pub trips: usize,
 }
 
@@ -151,10 +161,13 @@ pub struct RunProgress {
 pub struct RunCounters {
     /// Frames already queued when the run started, discarded.
     pub before_start: u64,
+    /// Frames received during the run (error frames not included).
     pub frames_rx: u64,
+    /// Frames sent.
     pub frames_tx: u64,
     /// Frames lost before rigd read them (socket or receive queue overflow) during the run.
     pub rx_dropped: u64,
+    /// Error frames received.
     pub error_frames: u64,
     /// Frames with an identifier the DBC does not have.
     pub unknown_ids: u64,
@@ -164,8 +177,11 @@ pub struct RunCounters {
     pub stale_status: u64,
     /// Actuator status frames skipped, by their alive counter.
     pub lost_status: u64,
+    /// Control ticks run.
     pub control_ticks: u64,
+    /// Ticks that ran a whole control period late or more.
     pub late_ticks: u64,
+    /// Largest tick jitter (lateness against schedule), µs.
     pub max_tick_jitter_us: f64,
     /// Messages the recorder had to drop.
     pub recorder_dropped: u64,
@@ -176,23 +192,34 @@ pub struct RunCounters {
 pub struct RunSummary {
     /// The closed recording (`None` only if it could not be created at all).
     pub out_path: Option<PathBuf>,
+    /// The run's id, `<variant>/<excitation>/run-NN`.
     pub run_id: String,
+    /// The variant's name.
     pub variant: String,
+    /// The excitation's name.
     pub excitation: String,
+    /// 1-based repeat index within its variant and excitation.
     pub repeat_index: u32,
     /// From the run's start to the end of cleanup, s.
     pub duration_s: f64,
+    /// When each phase started, on the run time base.
     pub plan: PlanTimes,
     /// The excitation window on the run time base, s.
     pub excitation_window_s: (f64, f64),
+    /// How the actuator session ended.
     pub outcome: SessionOutcome,
+    /// What acquisition counted: samples, partial samples, gaps, late frames.
     pub acquisition: AcquireStats,
+    /// Bus and loop figures.
     pub counters: RunCounters,
+    /// What preflight refused the start for (empty when it passed).
     pub preflight: Vec<PreflightProblem>,
+    /// The safety trips acted on, in order.
     pub trips: Vec<Trip>,
     /// The run's metrics computed from the acquired samples (`None` with a reason when they
     /// cannot be: a run cut short, gaps in the samples).
     pub preview: Option<RunMetrics>,
+    /// Why there is no `preview`, when there is none.
     pub preview_unavailable: Option<String>,
 }
 
@@ -218,6 +245,7 @@ pub enum FailureKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[error("{reason}")]
 pub struct RunFailure {
+    /// What kind of failure (see [`RunFailure::exit_code`]).
     pub kind: FailureKind,
     /// One line that says what happened.
     pub reason: String,

@@ -8,6 +8,7 @@ use super::request::{FailureKind, RunCancel, RunFailure, RunProgress, RunRequest
 
 /// Node names on the virtual bus.
 pub const BENCH_NODE: &str = "bench";
+/// rigd's node name on the virtual bus.
 pub const RIGD_NODE: &str = "rigd";
 
 fn bus_failure(e: VirtualBusError) -> RunFailure {
@@ -60,6 +61,7 @@ pub async fn run_on_virtual_bus<H, E: std::fmt::Display>(
 /// A run against sim-rig's emulated bench, and what the bench says it did.
 #[derive(Debug)]
 pub struct SimRun {
+    /// The run's summary, or why it failed.
     pub result: Result<RunSummary, RunFailure>,
     /// The bench's own account (commands accepted and refused, faults raised, frames sent);
     /// `None` when it did not start.

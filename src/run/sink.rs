@@ -65,6 +65,7 @@ impl Sink {
         })
     }
 
+    /// The `.partial` file being written.
     pub fn partial_path(&self) -> &Path {
         &self.partial_path
     }

@@ -48,14 +48,21 @@ const DIAGNOSTICS_PERIOD_S: f64 = 1.0;
 
 /// What the loop hands back.
 pub struct LoopResult {
+    /// The actuator session at the end, with its outcome.
     pub session: ActuatorSession,
     /// Every sample acquired, as recorded.
     pub samples: Vec<SensorSample>,
+    /// The safety trips acted on, in order.
     pub trips: Vec<Trip>,
+    /// What preflight refused the start for (empty when it passed).
     pub preflight: Vec<PreflightProblem>,
+    /// Bus and loop figures.
     pub counters: RunCounters,
+    /// What acquisition counted.
     pub acquisition: AcquireStats,
+    /// Run time at the end of the loop, s on the run time base.
     pub duration_s: f64,
+    /// The recorder sink, still open: the caller finishes the recording.
     pub sink: Sink,
 }
 
@@ -101,15 +108,25 @@ pub struct Engine<'a> {
 
 /// Everything the loop needs, from `prepare`.
 pub struct EngineParts<'a> {
+    /// The rig config.
     pub rig: &'a RigConfig,
+    /// The rig config's DBC.
     pub protocol: &'a Protocol,
+    /// The sensors resolved in the DBC.
     pub map: ChannelMap,
+    /// The actuator session, in preflight.
     pub session: ActuatorSession,
+    /// The recording's folder: its free space is checked before the start.
     pub out_dir: PathBuf,
+    /// Unix time of the run time base's origin, ns: MCAP log times are this plus the run time.
     pub origin_ns: u64,
+    /// Where the loop records to.
     pub sink: Sink,
+    /// The bus the loop sends on (its receiver is given to `run` itself).
     pub tx: BusSender,
+    /// Where the loop publishes progress.
     pub progress: watch::Sender<RunProgress>,
+    /// The control tick's clock.
     pub tick_source: TickSource,
 }
 
