@@ -28,6 +28,8 @@ pub struct LimitDetectors {
 }
 
 impl LimitDetectors {
+    /// The detectors the rig config gives each sensor of `map`, thresholds converted to SI; none
+    /// latched.
     pub fn new(rig: &RigConfig, map: &ChannelMap) -> Self {
         let mut armed = Vec::new();
         for slot in map.slots() {

@@ -25,18 +25,25 @@ use crate::acquire::{AcquireStats, Acquired, ChannelMap, StaleTracker};
 /// The monitor's thresholds, from the rig config.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MonitorSettings {
+    /// A sensor is stale after this long without a valid reading, s.
     pub sensor_timeout_s: f64,
     /// The actuator's status is missing after this long without a valid one.
     pub status_timeout_s: f64,
+    /// A node's heartbeat is missing after this long without one, s.
     pub heartbeat_timeout_s: f64,
+    /// Largest |setpoint - measured position| while following, m; beyond it the bench e-stops.
     pub following_error_limit_m: f64,
     /// Samples lost (gaps and partial samples) in any one second beyond which the run stops.
     pub max_lost_samples_per_s: u64,
     /// A reading that does not change for this long while the setpoint travels
     /// `frozen_travel_m` is frozen.
     pub frozen_travel_m: f64,
+    /// How long a reading must stay unchanged while the setpoint travels `frozen_travel_m`
+    /// before it counts as frozen, s.
     pub frozen_min_s: f64,
+    /// The actuator's node id (its heartbeat is watched).
     pub actuator_node: u8,
+    /// The DAQ's node id (its heartbeat is watched).
     pub daq_node: u8,
 }
 
@@ -52,6 +59,7 @@ const FROZEN_MIN_S: f64 = 0.5;
 const TIME_SLACK_S: f64 = 1e-6;
 
 impl MonitorSettings {
+    /// The thresholds the rig config gives (timeouts in ms converted to s, mm to m).
     pub fn from_rig(rig: &RigConfig) -> Self {
         let t = &rig.timing;
         Self {
@@ -98,6 +106,7 @@ pub struct SafetyMonitor {
 }
 
 impl SafetyMonitor {
+    /// The checks for the sensors of `map` with the thresholds and detectors of `rig`; not armed.
     pub fn new(rig: &RigConfig, map: &ChannelMap) -> Self {
         let slots = map.slots();
         let sensor = |i: usize| &rig.sensors[slots[i].sensor];
@@ -122,6 +131,7 @@ impl SafetyMonitor {
         }
     }
 
+    /// The thresholds in use.
     pub fn settings(&self) -> &MonitorSettings {
         &self.settings
     }
@@ -131,6 +141,7 @@ impl SafetyMonitor {
         self.armed_at_s.get_or_insert(now_s);
     }
 
+    /// Whether [`SafetyMonitor::arm`] has been called.
     pub fn is_armed(&self) -> bool {
         self.armed_at_s.is_some()
     }
@@ -340,10 +351,12 @@ impl SafetyMonitor {
         }
     }
 
+    /// A heartbeat from `node` came at `t_s` (run time base, s).
     pub fn on_heartbeat(&mut self, t_s: f64, node: u8) {
         self.heartbeats.insert(node, t_s);
     }
 
+    /// Checks a DAQ status received at `t_s`: a DAQ fault stops the run.
     pub fn on_daq_status(&mut self, t_s: f64, status: &DaqStatus, out: &mut Vec<Trip>) {
         if status.state == DaqState::Fault && self.latch(TripKind::DaqFault, Some("daq")) {
             out.push(
@@ -361,6 +374,7 @@ impl SafetyMonitor {
         }
     }
 
+    /// Checks an error frame received at `t_s`: bus-off e-stops, a degraded bus only indicates.
     pub fn on_error_frame(&mut self, t_s: f64, error: &ErrorFrame, out: &mut Vec<Trip>) {
         let (kind, action) = match error.severity() {
             ErrorSeverity::BusOff => (TripKind::BusOff, Action::EStop),
@@ -372,6 +386,8 @@ impl SafetyMonitor {
         }
     }
 
+    /// A frame (`what`) could not be sent at `t_s`: e-stops, since the actuator may no longer
+    /// hear the setpoint.
     pub fn on_send_failure(&mut self, t_s: f64, what: &str, error: &BusError, out: &mut Vec<Trip>) {
         if self.latch(TripKind::SendFailed, None) {
             out.push(Trip::new(

@@ -18,11 +18,13 @@ pub const HOME_TOLERANCE_MM: f64 = 1.0;
 /// What rigd has seen on the bus when preflight runs.
 #[derive(Debug, Clone)]
 pub struct PreflightView<'a> {
+    /// When preflight runs, s on the run time base.
     pub now_s: f64,
     /// Node id to the time and state of its last heartbeat.
     pub heartbeats: &'a HashMap<u8, (f64, NodeState)>,
     /// The last valid actuator status and when it came.
     pub status: Option<(f64, ActuatorStatus)>,
+    /// The DAQ's state from its last status frame, if any came.
     pub daq_state: Option<DaqState>,
     /// The latest sample.
     pub sample: Option<&'a Acquired>,
@@ -35,6 +37,7 @@ pub struct PreflightView<'a> {
 pub struct PreflightProblem {
     /// `heartbeat`, `actuator`, `daq`, `sensor`, `disk`.
     pub check: String,
+    /// What is wrong, for the operator.
     pub detail: String,
 }
 

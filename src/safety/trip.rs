@@ -42,6 +42,7 @@ pub enum TripKind {
 }
 
 impl TripKind {
+    /// The kind's snake_case name, as serialised (`sensor_timeout`).
     pub fn as_str(self) -> &'static str {
         match self {
             TripKind::Limit => "limit",
@@ -68,12 +69,15 @@ impl TripKind {
 pub struct Trip {
     /// When, on the run time base, s.
     pub t_s: f64,
+    /// Which check fired.
     pub kind: TripKind,
+    /// What it makes the run do (indicate, stop-run, e-stop).
     pub action: Action,
     /// The sensor (config name), node or detector concerned.
     pub channel: Option<String>,
     /// The value seen and the threshold crossed, SI units.
     pub value: Option<f64>,
+    /// The threshold crossed, SI units.
     pub threshold: Option<f64>,
     /// The limit detector's name, for [`TripKind::Limit`].
     pub detector: Option<String>,
@@ -82,6 +86,7 @@ pub struct Trip {
 }
 
 impl Trip {
+    /// A trip at `t_s` (run time base, s) with no channel, value or detector.
     pub fn new(t_s: f64, kind: TripKind, action: Action, text: impl Into<String>) -> Self {
         Self {
             t_s,
@@ -95,11 +100,13 @@ impl Trip {
         }
     }
 
+    /// The trip with its channel set.
     pub fn on_channel(mut self, channel: impl Into<String>) -> Self {
         self.channel = Some(channel.into());
         self
     }
 
+    /// The trip with the value seen and the threshold crossed (SI units).
     pub fn with_value(mut self, value: f64, threshold: Option<f64>) -> Self {
         self.value = Some(value);
         self.threshold = threshold;
@@ -112,6 +119,7 @@ impl Trip {
     }
 }
 
+/// The config name of `action` (`indicate`, `stop-run`, `e-stop`).
 pub fn action_name(action: Action) -> &'static str {
     match action {
         Action::Indicate => "indicate",
