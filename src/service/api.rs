@@ -45,7 +45,9 @@ pub struct ConfirmRequest {
 /// The answer to `POST /campaigns` and `POST /campaigns/current/resume` when a campaign starts.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct Started {
+    /// The campaign's id: its folder's name (`<name>-<UTC time>`).
     pub id: String,
+    /// The campaign folder.
     pub dir: PathBuf,
     /// `true` when an interrupted campaign was taken up again.
     pub resumed: bool,
@@ -56,14 +58,18 @@ pub struct Started {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum ResumeAnswer {
+    /// `201`: an unfinished campaign was taken up again.
     Resumed(Started),
+    /// `200`: the running campaign's pause was undone.
     Unpaused(Accepted),
 }
 
 /// The answer to the other control requests.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct Accepted {
+    /// Always `true`: a refused request is an [`ApiError`].
     pub ok: bool,
+    /// What was done, for the operator.
     pub message: String,
 }
 
@@ -77,6 +83,7 @@ impl Accepted {
 /// `GET /status`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct Status {
+    /// The daemon process itself.
     pub daemon: DaemonInfo,
     /// The campaign this daemon process runs or last ran, if any.
     pub campaign: Option<CampaignInfo>,
@@ -85,19 +92,27 @@ pub struct Status {
     pub interrupted: Option<Interrupted>,
 }
 
+/// The daemon process, in `GET /status`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct DaemonInfo {
+    /// rigd's package version.
     pub version: String,
+    /// The daemon's process id.
     pub pid: u32,
     /// `simulated` or the CAN interface.
     pub bench: String,
+    /// The state directory (`--state-dir`): campaigns live in its `campaigns/`.
     pub state_dir: PathBuf,
+    /// Time since the daemon started, s.
     pub uptime_s: f64,
 }
 
+/// The campaign this daemon process runs or last ran, in `GET /status`.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct CampaignInfo {
+    /// The campaign's id: its folder's name.
     pub id: String,
+    /// The campaign folder.
     pub dir: PathBuf,
     /// Whether its runner is still going (running, resting, paused or waiting for a confirmation).
     pub active: bool,
@@ -114,22 +129,34 @@ pub struct CampaignInfo {
 pub enum CampaignOutcome {
     /// No run left to make; the report was written (or failed) after the last one.
     Completed {
+        /// Runs completed, over the whole campaign.
         completed: u32,
+        /// Runs skipped after failing, over the whole campaign.
         skipped: u32,
+        /// The report written after the last run, or why it failed.
         report: ReportOutcome,
     },
     /// The operator stopped it; `immediate` if the current run was cut short (abort, SIGTERM)
     /// rather than finished.
-    StoppedByOperator { immediate: bool },
+    StoppedByOperator {
+        /// The current run was cut short rather than finished.
+        immediate: bool,
+    },
     /// A run failed and the plan's `on_failure` (or the kind of failure) said stop.
     StoppedOnFailure {
+        /// The run that failed, `<variant>/<excitation>/run-NN`.
         run: String,
+        /// Why it failed, as journaled.
         reason: String,
+        /// What kind of failure.
         kind: FailureKind,
     },
     /// The campaign folder itself failed (journal, file system), or the campaign's thread ended
     /// without an outcome.
-    Error { error: String },
+    Error {
+        /// What failed.
+        error: String,
+    },
 }
 
 /// The report written when a campaign completes: where it is, or why it failed (then
@@ -137,18 +164,32 @@ pub enum CampaignOutcome {
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 #[serde(untagged)]
 pub enum ReportOutcome {
-    Written { html: PathBuf, dir: PathBuf },
-    Failed { error: String },
+    /// The report was written.
+    Written {
+        /// `report/report.html`.
+        html: PathBuf,
+        /// The report folder.
+        dir: PathBuf,
+    },
+    /// The report failed; `rigd report <dir>` retries it.
+    Failed {
+        /// Why.
+        error: String,
+    },
 }
 
 /// An unfinished campaign found on disk.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct Interrupted {
+    /// The campaign's id: its folder's name.
     pub id: String,
+    /// The campaign folder.
     pub dir: PathBuf,
     /// Whether it can be resumed as it is (its plan and inputs unchanged, its journal readable).
     pub resumable: bool,
+    /// Runs completed so far (kept by a resume).
     pub completed_runs: u32,
+    /// Runs in the plan.
     pub total_runs: u32,
     /// What a resume would do, or why it cannot.
     pub detail: String,
@@ -157,6 +198,7 @@ pub struct Interrupted {
 /// `data` of the `campaign_ended` event.
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
 pub struct CampaignEnded {
+    /// The campaign's id: its folder's name.
     pub id: String,
     /// `None` only if the campaign's outcome could not be read at all.
     pub outcome: Option<CampaignOutcome>,
@@ -175,13 +217,17 @@ pub struct Lagged {
 pub enum ApiEvent {
     /// The first event of every stream: the `GET /status` answer.
     DaemonStatus(Box<Status>),
+    /// `campaign_started`: a campaign started or was resumed.
     CampaignStarted(Started),
+    /// `status`: the campaign's status changed.
     Status(Box<CampaignStatus>),
     /// A journal line as the campaign wrote it. Kept as JSON: the journal's schema is the
     /// campaign's (`rigd::campaign::Entry`), forwarded as written, and a client shows a line it
     /// does not know (from a newer daemon) as it came rather than refusing the stream.
     Journal(serde_json::Value),
+    /// `campaign_ended`: the campaign ended.
     CampaignEnded(CampaignEnded),
+    /// `lagged`: this subscriber fell behind and lost events.
     Lagged(Lagged),
 }
 
@@ -252,18 +298,26 @@ pub enum ApiError {
     /// Malformed request: bad JSON, unknown field, wrong type.
     #[error("{0}")]
     BadRequest(String),
+    /// `401`: the bearer token (TCP listener only) is missing or wrong.
     #[error("missing or wrong bearer token")]
     Unauthorized,
+    /// `404`: no such route or resource.
     #[error("no such resource: {0}")]
     NotFound(String),
+    /// `405`: the route does not take this method.
     #[error("{0}")]
     MethodNotAllowed(String),
     /// The request does not fit the daemon's state (a campaign already running, nothing to
     /// confirm).
     #[error("{0}")]
     Conflict(String),
+    /// `413`: the request body is larger than [`MAX_BODY_BYTES`].
     #[error("request body larger than the {limit} byte limit")]
-    TooLarge { limit: usize },
+    TooLarge {
+        /// The limit, bytes.
+        limit: usize,
+    },
+    /// `415`: the body's `Content-Type` is not one the route reads.
     #[error("{0}")]
     UnsupportedMediaType(String),
     /// Well-formed, but its content is wrong: a plan with errors (file:line:col in the message).
@@ -275,6 +329,7 @@ pub enum ApiError {
 }
 
 impl ApiError {
+    /// The HTTP status the error answers with.
     pub fn status_code(&self) -> StatusCode {
         match self {
             ApiError::BadRequest(_) => StatusCode::BAD_REQUEST,
@@ -293,6 +348,7 @@ impl ApiError {
 /// The body of every error answer.
 #[derive(Debug, Clone, PartialEq, Eq, Deserialize, Serialize)]
 pub struct ErrorBody {
+    /// The error's message.
     pub error: String,
 }
 

@@ -33,6 +33,7 @@ pub enum StartError {
 pub trait CampaignHandle: Send + Sync {
     /// The campaign folder's name, unique under the state directory.
     fn id(&self) -> String;
+    /// The campaign folder.
     fn dir(&self) -> PathBuf;
     /// The campaign's latest status snapshot.
     fn status(&self) -> CampaignStatus;

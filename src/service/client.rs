@@ -16,32 +16,54 @@ use super::api::{
 
 /// The socket the client talks to when none is given: `$RIGD_SOCKET`, else this.
 pub const DEFAULT_SOCKET: &str = "/run/rigd/rigd.sock";
+/// The environment variable that names the socket.
 pub const SOCKET_ENV: &str = "RIGD_SOCKET";
 
+/// Why a client request failed.
 #[derive(Debug, thiserror::Error)]
 pub enum ClientError {
+    /// The socket exists but this user may not connect to it.
     #[error("{}: permission denied: connecting needs membership of the socket's group (rig)", socket.display())]
-    PermissionDenied { socket: PathBuf },
+    PermissionDenied {
+        /// The control socket.
+        socket: PathBuf,
+    },
+    /// Nothing listens on the socket (no such file, or connection refused).
     #[error("{}: no daemon is listening ({source}); is rigd serve running?", socket.display())]
     NotRunning {
+        /// The control socket.
         socket: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// Connecting to the socket failed otherwise.
     #[error("{}: {source}", socket.display())]
     Connect {
+        /// The control socket.
         socket: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// The plan file to send cannot be read.
     #[error("{}: cannot read the plan: {source}", path.display())]
     ReadPlan {
+        /// The plan file.
         path: PathBuf,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// The HTTP exchange failed (hyper's message).
     #[error("HTTP: {0}")]
     Http(String),
     /// The daemon answered with an error.
     #[error("the daemon refused ({status}): {message}")]
-    Refused { status: StatusCode, message: String },
+    Refused {
+        /// The answer's HTTP status.
+        status: StatusCode,
+        /// The daemon's `error` message (or the body as it came).
+        message: String,
+    },
+    /// The daemon's answer does not parse as what the request expects.
     #[error("unexpected answer from the daemon: {0}")]
     BadAnswer(String),
 }
@@ -75,12 +97,14 @@ pub struct Client {
 }
 
 impl Client {
+    /// A client of the daemon listening at `socket`; nothing is connected until a request.
     pub fn new(socket: impl Into<PathBuf>) -> Self {
         Self {
             socket: socket.into(),
         }
     }
 
+    /// The control socket.
     pub fn socket(&self) -> &Path {
         &self.socket
     }
@@ -272,11 +296,15 @@ impl Client {
 /// One event off the stream, as [`Client::events`] read it.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Received {
+    /// An event that parsed.
     Event(ApiEvent),
     /// An event of a known kind whose data does not parse (a daemon of another version).
     Unreadable {
+        /// The event's kind (`event:` line).
         kind: String,
+        /// Its data as received.
         data: String,
+        /// Why it does not parse.
         error: String,
     },
 }
@@ -291,6 +319,8 @@ pub struct SseParser {
 }
 
 impl SseParser {
+    /// Feeds `chunk` in; returns the events it completes, in order, as `(event, data)` (the data
+    /// lines of an event joined with newlines).
     pub fn push(&mut self, chunk: &[u8]) -> Vec<(String, String)> {
         self.buf.extend_from_slice(chunk);
         let mut out = Vec::new();

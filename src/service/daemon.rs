@@ -46,6 +46,7 @@ impl From<StartError> for ApiError {
 }
 
 impl Daemon {
+    /// A daemon over `backend`, its campaigns under `state_dir`; no campaign yet.
     pub fn new(backend: Box<dyn Backend>, state_dir: PathBuf) -> Self {
         let (events, _) = broadcast::channel(EVENT_CAPACITY);
         Self {
@@ -94,6 +95,8 @@ impl Daemon {
             .ok_or_else(|| ApiError::Conflict("no campaign is running".into()))
     }
 
+    /// The `GET /status` answer: the daemon, its current (or last) campaign, and the unfinished
+    /// campaign offered for resume while none is active.
     pub fn status(&self) -> Status {
         let campaign = self.current().as_ref().map(|h| {
             let outcome = h.outcome().borrow().clone();

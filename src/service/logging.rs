@@ -6,10 +6,14 @@ use tracing_subscriber::EnvFilter;
 use tracing_subscriber::layer::SubscriberExt;
 use tracing_subscriber::util::SubscriberInitExt;
 
+/// Where and how the daemon logs (`--log-format`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum LogFormat {
+    /// Human-readable lines on stderr
     Text,
+    /// JSON lines on stderr, one object per event
     Json,
+    /// The systemd journal (falls back to text on stderr when its socket is missing)
     Journald,
 }
 

@@ -17,6 +17,7 @@ use super::systemd;
 /// How the daemon listens.
 #[derive(Debug, Clone)]
 pub struct Listen {
+    /// The Unix control socket to create.
     pub socket: PathBuf,
     /// Group given the socket (`rig`); `None` keeps the process's group.
     pub socket_group: Option<String>,
@@ -24,20 +25,29 @@ pub struct Listen {
     pub tcp: Option<(SocketAddr, String)>,
 }
 
+/// Why the daemon could not serve.
 #[derive(Debug, thiserror::Error)]
 pub enum ServeError {
+    /// The control socket cannot be set up.
     #[error(transparent)]
     Socket(#[from] SocketError),
+    /// The TCP listener cannot bind.
     #[error("--listen {addr}: {source}")]
     Tcp {
+        /// The `--listen` address.
         addr: SocketAddr,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// A signal handler cannot be installed.
     #[error("cannot install the {signal} handler: {source}")]
     Signal {
+        /// The signal (`SIGTERM`, `SIGINT`).
         signal: &'static str,
+        /// The operating system's error.
         source: std::io::Error,
     },
+    /// The HTTP server failed while serving.
     #[error("the control API server failed: {0}")]
     Server(std::io::Error),
 }

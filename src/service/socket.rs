@@ -10,31 +10,56 @@ use std::path::{Path, PathBuf};
 /// The socket's mode: owner and group read/write, nobody else.
 pub const SOCKET_MODE: u32 = 0o660;
 
+/// Why the control socket could not be set up.
 #[derive(Debug, thiserror::Error)]
 pub enum SocketError {
+    /// A daemon already answers on the socket.
     #[error("{}: another daemon is listening on this socket", path.display())]
-    InUse { path: PathBuf },
+    InUse {
+        /// The socket.
+        path: PathBuf,
+    },
+    /// Something other than a socket is at the path.
     #[error("{}: exists and is not a socket ({kind}); refusing to replace it", path.display())]
-    NotASocket { path: PathBuf, kind: &'static str },
+    NotASocket {
+        /// The path.
+        path: PathBuf,
+        /// What it is (`a directory`, `a regular file`, ...).
+        kind: &'static str,
+    },
+    /// A file operation on the socket failed.
     #[error("{}: cannot {action}: {source}", path.display())]
     Io {
+        /// The socket.
         path: PathBuf,
+        /// What was being done (`bind`, `chmod 0660`, `remove the stale socket`, ...).
         action: &'static str,
+        /// The operating system's error.
         source: io::Error,
     },
+    /// The group the socket is to be given does not exist.
     #[error("socket group `{group}` does not exist")]
-    NoSuchGroup { group: String },
+    NoSuchGroup {
+        /// The group's name.
+        group: String,
+    },
 }
 
 /// What happened to the socket's group, for the log.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum GroupOutcome {
     /// chown'ed to this group id.
-    Set { gid: u32 },
+    Set {
+        /// The group id.
+        gid: u32,
+    },
     /// The group does not exist: the socket keeps the process's group.
     Missing,
     /// Not permitted (not root and not a member): the socket keeps the process's group.
-    NotPermitted { gid: u32 },
+    NotPermitted {
+        /// The group id it could not be given.
+        gid: u32,
+    },
 }
 
 /// Clears the way for a socket at `path`: removes a stale socket file, refuses anything else.

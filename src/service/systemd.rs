@@ -18,18 +18,22 @@ fn notify(states: &[NotifyState<'_>]) {
     }
 }
 
+/// Tells systemd the daemon is ready (`READY=1`) with a `STATUS=` line.
 pub fn ready(status: &str) {
     notify(&[NotifyState::Ready, NotifyState::Status(status)]);
 }
 
+/// Updates the `STATUS=` line systemd shows.
 pub fn status(status: &str) {
     notify(&[NotifyState::Status(status)]);
 }
 
+/// Tells systemd the daemon is stopping (`STOPPING=1`) with a `STATUS=` line.
 pub fn stopping(status: &str) {
     notify(&[NotifyState::Stopping, NotifyState::Status(status)]);
 }
 
+/// Feeds systemd's watchdog (`WATCHDOG=1`).
 pub fn watchdog() {
     notify(&[NotifyState::Watchdog]);
 }

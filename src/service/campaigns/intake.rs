@@ -29,17 +29,22 @@ pub fn plan_base_dir(source: &str, fallback: &Path) -> PathBuf {
 pub struct RigIdentity {
     /// Canonical path.
     pub path: PathBuf,
+    /// sha256 of the file (hex): an identical copy elsewhere is the same rig.
     pub sha256: String,
 }
 
+/// The daemon's rig config cannot be resolved or read.
 #[derive(Debug, thiserror::Error)]
 #[error("{}: {why}", path.display())]
 pub struct RigIdentityError {
+    /// The path given.
     pub path: PathBuf,
+    /// The operating system's error.
     pub why: String,
 }
 
 impl RigIdentity {
+    /// The identity of the rig config at `path`: its canonical path and sha256.
     pub fn of(path: &Path) -> Result<Self, RigIdentityError> {
         let err = |why: String| RigIdentityError {
             path: path.to_path_buf(),

@@ -50,6 +50,7 @@ pub struct CampaignsSetup {
     pub rig_config: PathBuf,
     /// [`BenchChoice::Simulated`], or [`BenchChoice::Can`] with the rig config's interface.
     pub bench: BenchChoice,
+    /// The daemon's state directory: campaigns live in its `campaigns/`.
     pub state_dir: PathBuf,
     /// Test-only crash points (`RIGD_TEST_*`), passed to every campaign's journal.
     pub hooks: CrashHooks,
@@ -70,6 +71,8 @@ pub struct Campaigns {
 }
 
 impl Campaigns {
+    /// The backend for `setup`; fails when the rig config cannot be read (it is identified by
+    /// its canonical path and sha256).
     pub fn new(setup: CampaignsSetup) -> Result<Self, RigIdentityError> {
         let rig = RigIdentity::of(&setup.rig_config)?;
         let fallback_base = rig

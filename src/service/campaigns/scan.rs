@@ -23,15 +23,20 @@ use super::super::api::Interrupted;
 /// What a campaign folder says, as far as resuming goes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Finding {
+    /// The campaign's id: its folder's name.
     pub id: String,
+    /// The campaign folder.
     pub dir: PathBuf,
     /// `None`: every run is made; nothing to resume.
     pub unfinished: Option<Unfinished>,
 }
 
+/// A campaign with runs left to make (or whose folder cannot be read).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Unfinished {
+    /// Runs completed (kept by a resume).
     pub completed_runs: u32,
+    /// Runs in the plan.
     pub total_runs: u32,
     /// What a resume would do.
     pub detail: String,
