@@ -30,51 +30,79 @@ const TIME_BASE_SLACK_S: f64 = 1e-6;
 /// Why a recording's samples cannot be turned into a run series.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ExtractError {
+    /// A metadata value the series or the window needs is out of range.
     #[error("metadata: {what} is {value}, expected {expected}")]
     BadMetadata {
+        /// Which value (`rig sample_rate_hz`, `excitation pre_roll_s`, ...).
         what: &'static str,
+        /// The value as recorded.
         value: f64,
+        /// What it should be.
         expected: &'static str,
     },
+    /// The recording has no `/sensors` message.
     #[error("the recording holds no sensor samples")]
     NoSamples,
+    /// A sample's counter is not above the one before it.
     #[error("sensor sample {index}: counter {counter} does not follow counter {previous}")]
     CounterNotIncreasing {
+        /// The sample's index on `/sensors`, 0-based.
         index: usize,
+        /// Its counter.
         counter: u64,
+        /// The counter before it.
         previous: u64,
     },
+    /// A sample's `t_s` is not where its counter puts it on the DAQ time base.
     #[error(
         "sensor sample counter {counter}: t_s = {t_s} s, but the counter puts it at {expected_s} s \
          (off the DAQ time base)"
     )]
     OffTimeBase {
+        /// The sample's counter.
         counter: u64,
+        /// Its `t_s`, s on the run time base.
         t_s: f64,
+        /// Where the counter puts it, s on the run time base.
         expected_s: f64,
     },
+    /// The samples do not cover the pre-roll and the excitation window.
     #[error(
         "the samples cover {recorded_start_s} s to {recorded_end_s} s, but the pre-roll and \
          excitation window need {needed_start_s} s to {needed_end_s} s"
     )]
     NotCovered {
+        /// Start of the pre-roll, s on the run time base.
         needed_start_s: f64,
+        /// End of the excitation window, s on the run time base.
         needed_end_s: f64,
+        /// First sample's time, s on the run time base.
         recorded_start_s: f64,
+        /// Last sample's time, s on the run time base.
         recorded_end_s: f64,
     },
+    /// Counter gaps in the pre-roll or the excitation window.
     #[error(
         "{missing} sample(s) missing (counter gaps) in the pre-roll and excitation window, the \
          first at {first_t_s} s"
     )]
-    Gap { missing: usize, first_t_s: f64 },
+    Gap {
+        /// Samples missing.
+        missing: usize,
+        /// Time of the first missing sample, s on the run time base.
+        first_t_s: f64,
+    },
+    /// A channel has invalid or non-finite values in the pre-roll or the excitation window.
     #[error(
         "sensor `{channel}`: {count} invalid or non-finite sample(s) in the pre-roll and \
          excitation window, the first at {first_t_s} s"
     )]
     Invalid {
+        /// The channel's key (its quantity's name).
         channel: &'static str,
+        /// Invalid samples.
         count: usize,
+        /// Time of the first one, s on the run time base.
         first_t_s: f64,
     },
 }
@@ -168,8 +196,10 @@ pub fn samples_series<S: Borrow<SensorSample>>(
 /// themselves refused the series.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum MetricsError {
+    /// The samples or the metadata cannot be made a series.
     #[error("sensor data: {0}")]
     Extract(#[from] ExtractError),
+    /// The metrics refused the series (their message).
     #[error("metrics: {0}")]
     Metrics(String),
 }
