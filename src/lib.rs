@@ -1,6 +1,8 @@
 //! rigd: the daemon that runs the suspension test bench. The binary in `main.rs` is a thin CLI over
 //! the modules here.
 
+#![deny(missing_docs)]
+
 pub mod acquire;
 pub mod actuator;
 pub mod campaign;
