@@ -38,6 +38,8 @@ pub const JOURNAL_FILE: &str = "journal.jsonl";
 pub const INPUTS_DIR: &str = "inputs";
 /// The folder the report is written to, in the campaign folder.
 pub const REPORT_DIR: &str = "report";
+/// The recordings' folder in the campaign folder (`runs/<variant>/<excitation>/run-NN.mcap`).
+pub const RUNS_DIR: &str = "runs";
 
 /// A file operation on the campaign folder failed, or the plan cannot be frozen.
 #[derive(Debug, thiserror::Error)]

@@ -57,7 +57,7 @@ pub fn planned_runs(
                     variant: v,
                     excitation: e,
                     repeat,
-                    file: PathBuf::from("runs")
+                    file: PathBuf::from(super::folder::RUNS_DIR)
                         .join(variant)
                         .join(excitation)
                         .join(format!("{stem}.mcap")),

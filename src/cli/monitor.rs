@@ -13,6 +13,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+use super::exit::{EXIT_BAD_INPUT, EXIT_RUNTIME};
 use std::time::Duration;
 
 use std::sync::Arc;
@@ -95,7 +97,7 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
         Ok(r) => r,
         Err(e) => {
             eprintln!("rigd monitor: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
     let runtime = match tokio::runtime::Builder::new_current_thread()
@@ -105,7 +107,7 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
         Ok(r) => r,
         Err(e) => {
             eprintln!("rigd monitor: cannot start the async runtime: {e}");
-            return ExitCode::from(1);
+            return ExitCode::from(EXIT_RUNTIME);
         }
     };
     runtime.block_on(async {
@@ -116,7 +118,7 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
             Ok(bus) => watch(bus, &rig.protocol, args).await,
             Err(e) => {
                 eprintln!("rigd monitor: {e}");
-                ExitCode::from(1)
+                ExitCode::from(EXIT_RUNTIME)
             }
         }
     })
@@ -150,7 +152,7 @@ async fn watch(mut bus: Bus, protocol: &Protocol, args: &MonitorArgs) -> ExitCod
                 }
                 Err(e) => {
                     eprintln!("rigd monitor: {e}");
-                    return ExitCode::from(1);
+                    return ExitCode::from(EXIT_RUNTIME);
                 }
             },
         }
@@ -163,7 +165,7 @@ async fn watch_virtual(args: &MonitorArgs, rig: &Rig) -> ExitCode {
         Ok(s) => s,
         Err(e) => {
             eprintln!("rigd monitor: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
     let vbus = VirtualBus::new(VirtualBusConfig {
@@ -181,7 +183,7 @@ async fn watch_virtual(args: &MonitorArgs, rig: &Rig) -> ExitCode {
         Ok(p) => p,
         Err(e) => {
             eprintln!("rigd monitor: virtual bus: {e}");
-            return ExitCode::from(1);
+            return ExitCode::from(EXIT_RUNTIME);
         }
     };
     let protocol = Arc::new(rig.protocol.clone());
@@ -195,7 +197,7 @@ async fn watch_virtual(args: &MonitorArgs, rig: &Rig) -> ExitCode {
         Ok(b) => b,
         Err(e) => {
             eprintln!("rigd monitor: the emulated bench did not start: {e}");
-            return ExitCode::from(2);
+            return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
     let scratch =

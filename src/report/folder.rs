@@ -8,14 +8,8 @@ use std::path::{Path, PathBuf};
 
 use super::model::RunId;
 
-/// The plan's file name in the campaign folder.
-pub const PLAN_FILE: &str = "plan.toml";
-/// The journal's file name in the campaign folder.
-pub const JOURNAL_FILE: &str = "journal.jsonl";
-/// The recordings' folder in the campaign folder.
-pub const RUNS_DIR: &str = "runs";
-/// The report's folder in the campaign folder.
-pub const REPORT_DIR: &str = "report";
+/// The campaign folder's names, as the campaign writes them.
+pub use crate::campaign::folder::{JOURNAL_FILE, PLAN_FILE, REPORT_DIR, RUNS_DIR};
 /// The plots' folder in the report folder.
 pub const PLOTS_DIR: &str = "plots";
 

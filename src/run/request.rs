@@ -171,7 +171,8 @@ pub struct RunCounters {
     pub error_frames: u64,
     /// Frames with an identifier the DBC does not have.
     pub unknown_ids: u64,
-    /// Frames the DBC has that did not decode (bad checksum, length, value).
+    /// Frames the DBC has that did not decode (bad checksum, length, value), and commands
+    /// (`ActuatorCmd`, `EStop`) sent by another node: rigd is the bench's only master.
     pub decode_errors: u64,
     /// Actuator status frames refused for a stale alive counter.
     pub stale_status: u64,
