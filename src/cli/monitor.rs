@@ -13,11 +13,8 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
-
-use super::exit::{EXIT_BAD_INPUT, EXIT_RUNTIME};
-use std::time::Duration;
-
 use std::sync::Arc;
+use std::time::Duration;
 
 use rig_core::can::{
     Bus, BusEvent, CanFrame, Received, SocketCanOptions, VIRTUAL_BUS_NAME, VirtualBus,
@@ -26,6 +23,7 @@ use rig_core::can::{
 use rig_core::config::Rig;
 use rig_core::protocol::{DecodeError, Protocol};
 
+use super::exit::{EXIT_BAD_INPUT, EXIT_RUNTIME};
 use crate::run::{RunCancel, RunRequest};
 
 /// Arguments of `rigd monitor`.
