@@ -362,3 +362,46 @@ fn ctrl_c_twice_stops_at_once() {
     let (_, status, _) = rigd_campaign(&["status"], &campaign);
     assert!(status.contains(&format!("next run: {run}")), "{status}");
 }
+
+#[test]
+fn sigterm_and_sighup_stop_the_current_run_safely_now() {
+    // Issue 15, finding 4: SIGTERM and SIGHUP ended the process at once (exit 143/129), leaving
+    // the actuator to its watchdog and the run's recording and journal unclosed.
+    use rigd::campaign::{Event, OperatorAction};
+    for (name, signal_name) in [("TERM", "SIGTERM"), ("HUP", "SIGHUP")] {
+        let dir = scratch(&format!("sig{name}"));
+        let (mut child, lines) = start_held_in_a_run(&dir, "6");
+        signal(&child, name);
+        let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
+        assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
+        let text = rest.join("\n");
+        assert!(
+            text.contains(&format!(
+                "{signal_name}: stopping the current run safely now"
+            )),
+            "{text}"
+        );
+        let events = journal_events(&the_campaign(&dir));
+        assert_held_in_run_02(&events);
+        assert!(
+            matches!(
+                events[6],
+                Event::Operator {
+                    action: OperatorAction::Abort
+                }
+            ),
+            "{events:#?}"
+        );
+        assert!(
+            matches!(&events[7], Event::RunFailed { run, file: Some(_), .. } if run == "original/step/run-02"),
+            "{events:#?}"
+        );
+        assert!(
+            matches!(
+                events.last(),
+                Some(Event::StoppedByOperator { immediate: true })
+            ),
+            "{events:#?}"
+        );
+    }
+}

@@ -195,3 +195,76 @@ fn a_real_time_run_on_the_timerfd_tick_completes() {
         times.len()
     );
 }
+
+#[test]
+fn sigterm_stops_a_real_time_run_safely() {
+    // Issue 15, finding 4: SIGTERM ended `rigd run` at once (exit 143) with the actuator left to
+    // its watchdog. Now it is a safe stop: ramp home, disable, the recording closed, exit 130.
+    // The sine lasts 10 minutes, so the signal always lands mid-run; a run that ignored it would
+    // hit the liveness limit below.
+    use std::io::BufRead;
+    let dir = scratch("sigterm-run");
+    let spec = dir.join("long-sine.toml");
+    std::fs::write(
+        &spec,
+        "kind = \"sine\"\namplitude_m = 0.01\nfrequency_hz = 1.0\nduration_s = 600.0\n\
+         fade_in_s = 1.0\nfade_out_s = 1.0\n",
+    )
+    .unwrap();
+    let out = dir.join("run.mcap");
+    let mut child = support::process::rigd()
+        .args([
+            "run",
+            "--sim",
+            "--realtime",
+            "--config",
+            "tests/vcan/3wpg-3000-vm.toml",
+            "--suspension",
+            "rig-configs/suspensions/original.toml",
+            "--excitation",
+            spec.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut seen = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        let started = line.contains("stops the run safely");
+        seen.push(line);
+        if started {
+            break;
+        }
+    }
+    assert!(
+        seen.last()
+            .is_some_and(|l| l.contains("stops the run safely")),
+        "{seen:?}"
+    );
+    support::process::signal(&child, "TERM");
+    let status = support::process::wait_exit(
+        &mut child,
+        std::time::Duration::from_secs(120),
+        "rigd run stops after SIGTERM (liveness limit)",
+    );
+    seen.extend(lines.map(|l| l.unwrap()));
+    assert_eq!(status.code(), Some(130), "{seen:?}");
+    assert!(
+        seen.iter().any(|l| l.contains("stopping safely (SIGTERM)")),
+        "{seen:?}"
+    );
+    let rec = rigd::record::Recording::open(&out).unwrap();
+    assert!(rec.is_complete(), "{}", rec.end);
+    // The stop is journaled in the recording, and the actuator was disabled at the end.
+    assert!(
+        rec.events
+            .iter()
+            .any(|e| e.msg.text.contains("stop requested by the operator")),
+        "{:?}",
+        rec.events.iter().map(|e| &e.msg.text).collect::<Vec<_>>()
+    );
+    assert!(rec.commands.last().is_some_and(|c| !c.msg.enable));
+}

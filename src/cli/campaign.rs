@@ -18,6 +18,7 @@ use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
+use super::stop_signals::{StopSignal, StopSignals};
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
 use crate::campaign::launch::{self, Ended, FrontEnd, Launch, LaunchError, Opening, state_of};
@@ -327,7 +328,7 @@ impl FrontEnd for Console {
         }
         self.bar = progress_bar(session.plan.runs().len() as u64);
         // Ends with the campaign's runtime.
-        tokio::spawn(ctrl_c(control.clone(), self.bar.clone()));
+        tokio::spawn(stop_on_signals(control.clone(), self.bar.clone()));
         self.control = Some(control.clone());
     }
 
@@ -398,29 +399,34 @@ fn prompt(control: &CampaignControl, bar: &ProgressBar, variant: &str, suspensio
     });
 }
 
-async fn ctrl_c(control: CampaignControl, bar: ProgressBar) {
-    // One stream for the whole campaign: `tokio::signal::ctrl_c()` in a loop would leave a
-    // moment between two calls in which a second Ctrl-C is not listened for.
-    let mut interrupts =
-        match tokio::signal::unix::signal(tokio::signal::unix::SignalKind::interrupt()) {
-            Ok(stream) => stream,
-            Err(e) => {
-                let line = format!(
-                    "rigd campaign: cannot catch Ctrl-C ({e}): it kills the campaign, which \
-                     `rigd campaign resume` then continues"
-                );
-                say(&bar, &line);
-                return;
+/// Ctrl-C once finishes the current run, then stops; Ctrl-C again, SIGTERM or SIGHUP stop the
+/// current run safely now. The campaign stays resumable either way.
+async fn stop_on_signals(control: CampaignControl, bar: ProgressBar) {
+    let mut signals = match StopSignals::install() {
+        Ok(signals) => signals,
+        Err(e) => {
+            let line = format!(
+                "rigd campaign: cannot catch Ctrl-C, SIGTERM and SIGHUP ({e}): they kill the \
+                 campaign, which `rigd campaign resume` then continues"
+            );
+            say(&bar, &line);
+            return;
+        }
+    };
+    while let Some(signal) = signals.next().await {
+        let line = match signal {
+            StopSignal::Interrupt => match control.interrupt() {
+                StopRequest::AfterRun => {
+                    "Ctrl-C: the current run finishes, then the campaign stops (Ctrl-C again stops the run now, safely)".to_string()
+                }
+                _ => "Ctrl-C again: stopping the current run safely now".to_string(),
+            },
+            StopSignal::Terminate | StopSignal::Hangup => {
+                control.abort();
+                format!("{}: stopping the current run safely now", signal.name())
             }
         };
-    while interrupts.recv().await.is_some() {
-        let line = match control.interrupt() {
-            StopRequest::AfterRun => {
-                "Ctrl-C: the current run finishes, then the campaign stops (Ctrl-C again stops the run now, safely)"
-            }
-            _ => "Ctrl-C again: stopping the current run safely now",
-        };
-        say(&bar, line);
+        say(&bar, &line);
     }
 }
 

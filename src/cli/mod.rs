@@ -12,3 +12,4 @@ pub mod report;
 pub mod run;
 pub mod serve;
 pub mod signal;
+pub mod stop_signals;

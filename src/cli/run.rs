@@ -26,6 +26,7 @@ use rig_core::config::{Rig, load_toml};
 use rig_core::excitation::ExcitationSpec;
 use tokio::sync::watch;
 
+use super::stop_signals::StopSignals;
 use crate::run::sim::run_with_sim;
 use crate::run::{
     CancelRequest, RunCancel, RunFailure, RunProgress, RunRequest, RunSummary, execute_observed,
@@ -244,16 +245,28 @@ where
     let (progress_tx, progress_rx) = watch::channel(RunProgress::default());
     let bar = progress_bar();
     let show = tokio::spawn(show_progress(progress_rx, bar.clone()));
-    let ctrl_c = tokio::spawn(async move {
-        if tokio::signal::ctrl_c().await.is_ok() {
-            eprintln!("rigd run: stopping safely (Ctrl-C)");
+    // Ctrl-C, SIGTERM and SIGHUP alike stop the run safely (ramp home, recording closed).
+    let signals = StopSignals::install();
+    let stop = tokio::spawn(async move {
+        let mut signals = match signals {
+            Ok(signals) => signals,
+            Err(e) => {
+                eprintln!("rigd run: cannot catch Ctrl-C, SIGTERM and SIGHUP ({e})");
+                return;
+            }
+        };
+        eprintln!("rigd run: started; Ctrl-C, SIGTERM or SIGHUP stops the run safely");
+        if let Some(signal) = signals.next().await {
+            eprintln!("rigd run: stopping safely ({})", signal.name());
             let _ = cancel_tx.send(CancelRequest::StopNow);
-            // Keep the sender: a dropped one would read as "nothing more will come".
+            // Keep the sender and the handlers: a dropped sender would read as "nothing more
+            // will come", and a further signal must not kill the run while it stops.
+            let _keep = signals;
             std::future::pending::<()>().await;
         }
     });
     let result = run(cancel, progress_tx).await;
-    ctrl_c.abort();
+    stop.abort();
     let _ = show.await;
     bar.finish_and_clear();
     result

@@ -266,12 +266,14 @@ impl RunFailure {
         }
     }
 
-    /// The process exit code for it: 2 for bad input, 1 for everything that went wrong at run
-    /// time.
+    /// The process exit code for it (`cli::exit`): 2 for bad input, 130 for a stop the operator
+    /// asked for (Ctrl-C, SIGTERM, SIGHUP), 1 for everything that went wrong at run time.
     pub fn exit_code(&self) -> u8 {
+        use crate::cli::exit::{EXIT_BAD_INPUT, EXIT_RUNTIME, EXIT_STOPPED};
         match self.kind {
-            FailureKind::BadInput => 2,
-            _ => 1,
+            FailureKind::BadInput => EXIT_BAD_INPUT,
+            FailureKind::Cancelled => EXIT_STOPPED,
+            _ => EXIT_RUNTIME,
         }
     }
 }
