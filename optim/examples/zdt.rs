@@ -23,6 +23,7 @@ use std::time::Instant;
 use clap::{Parser, ValueEnum};
 use plotters::prelude::*;
 use rayon::prelude::*;
+use rig_optim::improved_mopso::{Form, NonEvolution, PositionCondition};
 use rig_optim::{
     ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Solution, Zdt, ZdtFunction,
     improved_mopso, keep_going, mopso, nsga2,
@@ -55,6 +56,46 @@ struct Args {
     /// Output directory (created).
     #[arg(long)]
     out: PathBuf,
+    /// Improved MOPSO, Eq. 16: which event counts as "did not evolve" (see the crate's
+    /// `improved_mopso` docs; default = the reading of the printed text).
+    #[arg(long, value_enum, default_value = "best-dominates-new")]
+    non_evolution: NonEvolutionChoice,
+    /// Improved MOPSO, Eq. 18: the squared distances as vector norms or per dimension.
+    #[arg(long, value_enum, default_value = "vector")]
+    inertia_form: FormChoice,
+    /// Improved MOPSO, Eq. 20: the differences as vector norms or signed per dimension.
+    #[arg(long, value_enum, default_value = "vector")]
+    learning_form: FormChoice,
+    /// Improved MOPSO, Eq. 22: compare positions (the printed formula) or fitness (the text).
+    #[arg(long, value_enum, default_value = "positions")]
+    position_condition: PositionConditionChoice,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum NonEvolutionChoice {
+    BestDominatesNew,
+    BestUnchanged,
+    PreviousPositionDominatesNew,
+    PreviousParticleBest,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FormChoice {
+    Vector,
+    PerDimension,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum PositionConditionChoice {
+    Positions,
+    Fitness,
+}
+
+fn form(choice: FormChoice) -> Form {
+    match choice {
+        FormChoice::Vector => Form::Vector,
+        FormChoice::PerDimension => Form::PerDimension,
+    }
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -134,6 +175,20 @@ fn run_one(
             let settings = ImprovedMopsoSettings {
                 population: args.population,
                 iterations: args.iterations,
+                non_evolution: match args.non_evolution {
+                    NonEvolutionChoice::BestDominatesNew => NonEvolution::BestDominatesNew,
+                    NonEvolutionChoice::BestUnchanged => NonEvolution::BestUnchanged,
+                    NonEvolutionChoice::PreviousPositionDominatesNew => {
+                        NonEvolution::PreviousPositionDominatesNew
+                    }
+                    NonEvolutionChoice::PreviousParticleBest => NonEvolution::PreviousParticleBest,
+                },
+                inertia_form: form(args.inertia_form),
+                learning_form: form(args.learning_form),
+                position_condition: match args.position_condition {
+                    PositionConditionChoice::Positions => PositionCondition::Positions,
+                    PositionConditionChoice::Fitness => PositionCondition::Fitness,
+                },
                 ..Default::default()
             };
             improved_mopso::run(&problem, &settings, seed, record)
@@ -302,13 +357,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
          Population {}, {} iterations, {} repeats (seeds {}..={}), IGD against {} points of the \
          true front, objectives not normalised. Best = smallest final IGD of the repeats (the \
          paper's \"best one\"); spread = largest minus smallest. Table 4 gives MOPSO and improved \
-         MOPSO only.\n",
+         MOPSO only. Improved MOPSO readings: Eq. 16 {:?}, Eq. 18 {:?}, Eq. 20 {:?}, Eq. 22 \
+         {:?}.\n",
         args.population,
         args.iterations,
         args.repeats,
         args.seed,
         args.seed + args.repeats.saturating_sub(1) as u64,
-        args.front_points
+        args.front_points,
+        args.non_evolution,
+        args.inertia_form,
+        args.learning_form,
+        args.position_condition
     )?;
     writeln!(
         table,
