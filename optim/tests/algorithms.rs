@@ -190,3 +190,60 @@ fn archive_and_first_front_are_mutually_non_dominated() {
         }
     }
 }
+
+/// ZDT1 with the constraint `x1 >= 0.5` (violation `0.5 - x1` when below): every algorithm must
+/// end with a feasible front, on the constrained part of the true front.
+struct ConstrainedZdt1(Zdt);
+
+impl rig_optim::Problem for ConstrainedZdt1 {
+    fn bounds(&self) -> &[rig_optim::Bounds] {
+        self.0.bounds()
+    }
+    fn objective_count(&self) -> usize {
+        2
+    }
+    fn evaluate(&self, x: &[f64]) -> rig_optim::Evaluation {
+        rig_optim::Evaluation {
+            objectives: ZdtFunction::Zdt1.objectives(x).to_vec(),
+            constraint_violation: (0.5 - x[0]).max(0.0),
+        }
+    }
+}
+
+#[test]
+fn constraints_steer_every_algorithm_to_a_feasible_front() {
+    let problem = ConstrainedZdt1(Zdt::with_variables(ZdtFunction::Zdt1, 10));
+    let s_improved = ImprovedMopsoSettings {
+        population: 20,
+        iterations: 60,
+        ..Default::default()
+    };
+    let s_standard = MopsoSettings {
+        population: 20,
+        iterations: 60,
+        ..Default::default()
+    };
+    let s_nsga2 = Nsga2Settings {
+        population: 20,
+        iterations: 60,
+        ..Default::default()
+    };
+    for (name, outcome) in [
+        (
+            "improved",
+            improved_mopso::run(&problem, &s_improved, 4, keep_going),
+        ),
+        ("standard", mopso::run(&problem, &s_standard, 4, keep_going)),
+        ("nsga2", nsga2::run(&problem, &s_nsga2, 4, keep_going)),
+    ] {
+        assert!(!outcome.front.is_empty());
+        for s in &outcome.front {
+            assert!(
+                s.evaluation.is_feasible(),
+                "{name}: infeasible {:?} in the front",
+                s.variables
+            );
+            assert!(s.objectives()[0] >= 0.5, "{name}");
+        }
+    }
+}
