@@ -53,7 +53,8 @@ fn main() -> ExitCode {
 fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
     match rigd::cli::report::run(args) {
         Ok(summary) => {
-            print!("{}", rigd::cli::report::describe(&summary));
+            let text = rigd::cli::report::describe(&summary);
+            let _ = std::io::Write::write_all(&mut rig_core::stdout::stdout(), text.as_bytes());
             ExitCode::SUCCESS
         }
         Err(e) => {
@@ -68,7 +69,7 @@ fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
 
 fn signal(args: &rigd::cli::signal::SignalArgs) -> ExitCode {
     use rigd::cli::signal::SignalCliError;
-    match rigd::cli::signal::run(args, &mut std::io::stdout()) {
+    match rigd::cli::signal::run(args, &mut rig_core::stdout::stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("rigd signal: {e}");

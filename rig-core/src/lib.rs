@@ -6,6 +6,7 @@
 //! - [`excitation`]: the actuator's displacement signals, pure functions of time.
 //! - [`sample`]: one sample of the four bench sensors, indexed by the sensor's role, and its JSON form.
 //! - [`input_file`]: reading a file a user named: regular files only, size-limited, never blocking.
+//! - [`stdout`]: a command's standard output, where a closed pipe ends the output quietly.
 //! - [`digest`]: sha256 as hex, the one digest written into the project's files.
 //! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
 //!
@@ -21,3 +22,4 @@ pub mod input_file;
 pub mod metrics;
 pub mod protocol;
 pub mod sample;
+pub mod stdout;

@@ -6,13 +6,15 @@ use sim_rig::cli::{Cli, Command};
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
-        Command::Simulate(args) => sim_rig::cli::simulate::run(args, &mut std::io::stdout().lock())
-            .map_err(|e| e.to_string()),
+        Command::Simulate(args) => {
+            sim_rig::cli::simulate::run(args, &mut rig_core::stdout::stdout())
+                .map_err(|e| e.to_string())
+        }
         Command::Run(args) => {
             init_logging();
-            sim_rig::cli::run::run(args, &mut std::io::stdout().lock()).map_err(|e| e.to_string())
+            sim_rig::cli::run::run(args, &mut rig_core::stdout::stdout()).map_err(|e| e.to_string())
         }
-        Command::Replay(args) => sim_rig::cli::replay::run(args, &mut std::io::stdout().lock())
+        Command::Replay(args) => sim_rig::cli::replay::run(args, &mut rig_core::stdout::stdout())
             .map_err(|e| e.to_string()),
     };
     if let Err(e) = result {

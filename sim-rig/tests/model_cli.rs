@@ -204,3 +204,27 @@ fn bad_options_are_refused_with_a_message() {
     let err = refused("step", &["--max-step-ms", "0"]);
     assert!(err.contains("maximum integration step"), "{err}");
 }
+
+#[test]
+fn a_closed_stdout_ends_the_output_quietly() {
+    // `sim-rig simulate ... | head`: the write to the closed pipe is the end of the output, not a
+    // panic (exit 101). The read end is closed before the process starts, so its first write
+    // fails whatever the timing.
+    let (reader, writer) = std::io::pipe().unwrap();
+    drop(reader);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_sim-rig"))
+        .args([
+            "simulate",
+            "--suspension",
+            &original(),
+            "--excitation",
+            "step",
+        ])
+        .stdout(writer)
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+}

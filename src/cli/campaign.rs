@@ -12,6 +12,7 @@
 //! 130 stopped by the operator.
 
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME, EXIT_STOPPED};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -231,7 +232,8 @@ fn write_report(dir: &Path) -> Result<(), ()> {
     eprintln!("rigd campaign: campaign folder: {}", dir.display());
     match launch::write_report(dir) {
         Ok(summary) => {
-            println!("{}", super::report::describe(&summary).trim_end());
+            let text = super::report::describe(&summary);
+            let _ = writeln!(rig_core::stdout::stdout(), "{}", text.trim_end());
             Ok(())
         }
         Err(e) => {
@@ -440,7 +442,7 @@ fn status(args: &StatusArgs) -> u8 {
     } else {
         status_text_of(&inspection)
     };
-    println!("{text}");
+    let _ = writeln!(rig_core::stdout::stdout(), "{text}");
     EXIT_OK
 }
 

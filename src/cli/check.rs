@@ -22,7 +22,7 @@ pub struct CheckArgs {
 pub fn run(args: &CheckArgs) -> ExitCode {
     ExitCode::from(check(
         args,
-        &mut std::io::stdout().lock(),
+        &mut rig_core::stdout::stdout(),
         &mut std::io::stderr().lock(),
     ))
 }

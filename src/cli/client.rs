@@ -103,7 +103,7 @@ pub fn run(cmd: ClientCommand) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match runtime.block_on(execute(cmd, &mut std::io::stdout())) {
+    match runtime.block_on(execute(cmd, &mut rig_core::stdout::stdout())) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("rigd: {e}");

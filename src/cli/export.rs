@@ -96,14 +96,16 @@ pub fn run(args: &ExportArgs) -> Result<ExportSummary, ExportError> {
             let mut out = BufWriter::new(file);
             let n = write_candump(&recording, &args.iface, args.direction, &mut out)
                 .map_err(name_output)?;
-            out.into_inner()
-                .map_err(|e| write_err(e.into_error()))?
-                .sync_all()
-                .map_err(write_err)?;
+            let file = out.into_inner().map_err(|e| write_err(e.into_error()))?;
+            // Only a regular file can be made durable: `--out /dev/stdout` or a FIFO cannot be
+            // fsync'd (EINVAL), and need not be.
+            if file.metadata().map_err(write_err)?.is_file() {
+                file.sync_all().map_err(write_err)?;
+            }
             n
         }
         None => {
-            let mut out = BufWriter::new(io::stdout().lock());
+            let mut out = BufWriter::new(rig_core::stdout::stdout());
             let n = write_candump(&recording, &args.iface, args.direction, &mut out)
                 .map_err(name_output)?;
             out.flush().map_err(write_err)?;

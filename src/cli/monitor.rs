@@ -11,6 +11,7 @@
 //! Exit codes: 0 ok (Ctrl-C, `--count` or `--duration-s` reached), 2 bad input, 1 bus failure.
 
 use std::fmt::Write as _;
+use std::io::Write as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::sync::Arc;
@@ -146,7 +147,12 @@ async fn watch(mut bus: Bus, protocol: &Protocol, args: &MonitorArgs) -> ExitCod
                 Ok(r) => {
                     seen += 1;
                     let t = r.rx.saturating_duration_since(start).as_secs_f64();
-                    println!("{}", describe(protocol, t, &r));
+                    let line = describe(protocol, t, &r);
+                    let _ = writeln!(rig_core::stdout::stdout(), "{line}");
+                    // `rigd monitor | head`: the reader has seen enough.
+                    if rig_core::stdout::closed() {
+                        return ExitCode::SUCCESS;
+                    }
                 }
                 Err(e) => {
                     eprintln!("rigd monitor: {e}");

@@ -15,6 +15,7 @@
 //! bus), each with a one-line reason.
 
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
+use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::time::Duration;
@@ -180,7 +181,7 @@ pub fn run(args: &RunArgs) -> ExitCode {
         if let Some(s) = summary
             && let Ok(text) = serde_json::to_string_pretty(s)
         {
-            println!("{text}");
+            let _ = writeln!(rig_core::stdout::stdout(), "{text}");
         }
     }
     ExitCode::from(code)
