@@ -30,6 +30,22 @@ fn with_closed_stdout(program: &str, args: &[&str]) -> (Option<i32>, String) {
     )
 }
 
+/// `rigd run --sim` of a short step, recorded to `out`.
+fn sim_run(out: &str) -> [&str; 10] {
+    [
+        "run",
+        "--sim",
+        "--config",
+        "rig-configs/3wpg-3000.toml",
+        "--suspension",
+        "rig-configs/suspensions/original.toml",
+        "--excitation",
+        "tests/vcan/step-short.toml",
+        "--out",
+        out,
+    ]
+}
+
 fn assert_quiet(program: &str, args: &[&str], code: i32) {
     let (status, stderr) = with_closed_stdout(program, args);
     assert!(!stderr.contains("panicked"), "{program} {args:?}: {stderr}");
@@ -47,23 +63,9 @@ fn every_command_that_prints_a_result_ends_quietly_on_a_closed_pipe() {
         &["signal", "--stats", "step", "--height-m", "0.05"],
         0,
     );
-    assert_quiet(
-        RIGD,
-        &[
-            "run",
-            "--sim",
-            "--json",
-            "--config",
-            "rig-configs/3wpg-3000.toml",
-            "--suspension",
-            "rig-configs/suspensions/original.toml",
-            "--excitation",
-            "tests/vcan/step-short.toml",
-            "--out",
-            rec_arg,
-        ],
-        0,
-    );
+    let mut run = sim_run(rec_arg).to_vec();
+    run.push("--json");
+    assert_quiet(RIGD, &run, 0);
     assert_quiet(RIGD, &["export", "--candump", rec_arg], 0);
     // sim-rig's own: sim-rig/tests/model_cli.rs.
 }
@@ -72,18 +74,7 @@ fn every_command_that_prints_a_result_ends_quietly_on_a_closed_pipe() {
 fn export_to_dev_stdout_writes_the_log_without_fsyncing_a_pipe() {
     let dir = scratch("export-dev-stdout");
     let rec = dir.join("run.mcap");
-    let (code, _, err) = support::process::rigd_output(&[
-        "run",
-        "--sim",
-        "--config",
-        "rig-configs/3wpg-3000.toml",
-        "--suspension",
-        "rig-configs/suspensions/original.toml",
-        "--excitation",
-        "tests/vcan/step-short.toml",
-        "--out",
-        rec.to_str().unwrap(),
-    ]);
+    let (code, _, err) = support::process::rigd_output(&sim_run(rec.to_str().unwrap()));
     assert_eq!(code, 0, "{err}");
     let plain = support::process::rigd_output(&["export", "--candump", rec.to_str().unwrap()]);
     let to_dev = support::process::rigd_output(&[
