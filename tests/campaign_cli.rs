@@ -176,6 +176,10 @@ fn run_status_resume_and_a_tampered_folder() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn a_campaign_runs_in_one_process_at_a_time() {
     use rigd::campaign::hooks::{FREEZE_AFTER_EVENT, FROZEN_MARKER};
     let dir = scratch("busy");
@@ -252,6 +256,10 @@ fn assert_held_in_run_02(events: &[rigd::campaign::Event]) {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn ctrl_c_once_finishes_the_run_then_stops() {
     use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-once");
@@ -301,6 +309,10 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn ctrl_c_twice_stops_at_once() {
     use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-twice");
@@ -364,6 +376,10 @@ fn ctrl_c_twice_stops_at_once() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn sigterm_and_sighup_stop_the_current_run_safely_now() {
     // Issue 15, finding 4: SIGTERM and SIGHUP ended the process at once (exit 143/129), leaving
     // the actuator to its watchdog and the run's recording and journal unclosed.

@@ -293,6 +293,10 @@ fn killed_at(name: &str, env: (&str, &str), evidence: &Evidence) -> Result {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
     let dir = scratch("reference");
     let (code, err) = finish(start_cmd(&dir));
@@ -357,6 +361,10 @@ fn killed_anywhere_and_resumed_ends_like_an_uninterrupted_campaign() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn killed_again_while_resuming() {
     let dir = scratch("twice");
     kill_when_frozen(start_cmd(&dir), (FREEZE_AFTER_EVENT, "6+1.0"));
@@ -376,6 +384,10 @@ fn killed_again_while_resuming() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn killed_at_random_times() {
     let dir = scratch("random-reference");
     let t0 = Instant::now();

@@ -263,6 +263,10 @@ fn campaign_dir(status: &Value) -> PathBuf {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn a_campaign_driven_through_the_client() {
     let dir = scratch("drive");
     let plan = write_plan(&dir, true);
@@ -437,6 +441,10 @@ fn a_campaign_driven_through_the_client() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn a_killed_daemon_resumes_its_campaign_without_losing_a_run() {
     let dir = scratch("kill");
     let plan = write_plan(&dir, false);
@@ -604,6 +612,10 @@ fn plans_with_errors_are_refused_and_the_daemon_keeps_running() {
 }
 
 #[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
 fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
     let dir = scratch("sigterm");
     let plan = write_plan(&dir, false);

@@ -1,8 +1,9 @@
 //! Test-only crash and hold points, so that the tests can stop the campaign at exact places (and
 //! then SIGKILL it, or send it the operator's request), instead of hoping a timer lands mid-run.
 //!
-//! Set by hidden environment variables that the CLI and `rigd serve` read (never set them on a
-//! real bench):
+//! Set by hidden environment variables that the CLI and `rigd serve` read only in a build with the
+//! cargo feature `test-hooks`, which the test command turns on and no other build does: a stray
+//! variable on the bench is ignored (with a warning), it cannot freeze or hold the daemon.
 //! - `RIGD_TEST_FREEZE_AFTER_EVENT=<n>`: right after the n-th journal line this process appends
 //!   is durable, print `RIGD_TEST_FROZEN: ...` on stderr and block the process for ever; the test
 //!   then kills it with SIGKILL. `<n>+<s>` freezes `s` seconds of campaign clock after that line
@@ -117,11 +118,32 @@ pub fn end_hold() {
     }
 }
 
+/// Whether this build reads the hooks (the cargo feature `test-hooks`).
+pub const ENABLED: bool = cfg!(feature = "test-hooks");
+
 impl CrashHooks {
-    /// From the environment variables above; an error names the variable and its bad value.
+    /// From the environment variables above in a `test-hooks` build; an error names the variable
+    /// and its bad value. In any other build the variables are ignored, and one that is set is
+    /// named in a warning on stderr.
     pub fn from_env() -> Result<Self, String> {
+        Self::from_vars(|name| std::env::var(name).ok(), ENABLED)
+    }
+
+    /// [`CrashHooks::from_env`] over any source of variables, with the hooks `enabled` or not.
+    pub fn from_vars(var: impl Fn(&str) -> Option<String>, enabled: bool) -> Result<Self, String> {
+        if !enabled {
+            for name in [FREEZE_AFTER_EVENT, TEAR_EVENT, HOLD_AFTER_EVENT] {
+                if var(name).is_some() {
+                    eprintln!(
+                        "rigd: {name} is set, but this build has no test hooks (cargo feature \
+                         `test-hooks`): ignored"
+                    );
+                }
+            }
+            return Ok(Self::default());
+        }
         let mut hooks = Self::default();
-        if let Ok(value) = std::env::var(FREEZE_AFTER_EVENT) {
+        if let Some(value) = var(FREEZE_AFTER_EVENT) {
             let (n, delay) = match value.split_once('+') {
                 Some((n, d)) => (
                     n,
@@ -141,13 +163,13 @@ impl CrashHooks {
                 }
             }
         }
-        if let Ok(value) = std::env::var(TEAR_EVENT) {
+        if let Some(value) = var(TEAR_EVENT) {
             match value.parse::<u32>() {
                 Ok(n) if n > 0 => hooks.tear_at = Some(n),
                 _ => return Err(format!("{TEAR_EVENT}={value}: expected an event count")),
             }
         }
-        if let Ok(value) = std::env::var(HOLD_AFTER_EVENT) {
+        if let Some(value) = var(HOLD_AFTER_EVENT) {
             hooks.hold = Some(HoldPoint::parse(&value)?);
         }
         Ok(hooks)
@@ -251,5 +273,23 @@ mod tests {
             let err = HoldPoint::parse(bad).unwrap_err();
             assert!(err.contains(HOLD_AFTER_EVENT), "{err}");
         }
+    }
+
+    #[test]
+    fn the_variables_are_read_only_when_the_hooks_are_built_in() {
+        let set = |name: &str| (name == HOLD_AFTER_EVENT).then(|| "6:2".to_string());
+        let off = CrashHooks::from_vars(set, false).unwrap();
+        assert_eq!(off, CrashHooks::default());
+        let on = CrashHooks::from_vars(set, true).unwrap();
+        assert_eq!(
+            on.hold,
+            Some(HoldPoint {
+                after: 6,
+                requests: 2
+            })
+        );
+        let bad = |name: &str| (name == TEAR_EVENT).then(|| "x".to_string());
+        assert!(CrashHooks::from_vars(bad, true).is_err());
+        assert!(CrashHooks::from_vars(bad, false).is_ok());
     }
 }
