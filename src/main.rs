@@ -2,7 +2,7 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 
 /// Runs the hydro-pneumatic suspension test bench over SocketCAN.
 #[derive(Parser)]
@@ -34,6 +34,17 @@ enum Command {
     Serve(rigd::cli::serve::ServeArgs),
     #[command(flatten)]
     Client(rigd::cli::client::ClientCommand),
+    /// Print the shell completion script for rigd (bash, zsh, fish, elvish, powershell).
+    Completions {
+        /// The shell to complete for.
+        shell: rigd::cli::docs::Shell,
+    },
+    /// Write rigd's man pages (rigd.1 and one per subcommand) into a folder.
+    Man {
+        /// The folder to write the pages into (created if missing), e.g. /usr/local/share/man/man1.
+        #[arg(long)]
+        out_dir: std::path::PathBuf,
+    },
 }
 
 fn main() -> ExitCode {
@@ -47,6 +58,23 @@ fn main() -> ExitCode {
         Command::Report(args) => report(&args),
         Command::Serve(args) => rigd::cli::serve::run(&args),
         Command::Client(cmd) => rigd::cli::client::run(cmd),
+        Command::Completions { shell } => {
+            let mut out = rig_core::stdout::stdout();
+            rigd::cli::docs::write_completions(&mut Cli::command(), "rigd", shell, &mut out);
+            ExitCode::SUCCESS
+        }
+        Command::Man { out_dir } => {
+            match rigd::cli::docs::write_man_pages(Cli::command(), &out_dir) {
+                Ok(pages) => {
+                    eprintln!("rigd man: {} pages in {}", pages.len(), out_dir.display());
+                    ExitCode::SUCCESS
+                }
+                Err(e) => {
+                    eprintln!("rigd man: {}: {e}", out_dir.display());
+                    ExitCode::FAILURE
+                }
+            }
+        }
     }
 }
 

@@ -5,6 +5,7 @@ pub mod campaign;
 pub mod check;
 pub mod client;
 pub mod describe;
+pub mod docs;
 pub mod exit;
 pub mod export;
 pub mod monitor;
