@@ -1,0 +1,9 @@
+//! The paper's design method on the model (issue 14, parts 3-4): the suspension's structural
+//! parameters as a multi-objective problem for `rig-optim` ([`problem`]), and the screening of
+//! the resulting front down to one manufacturable design ([`choose`]).
+
+pub mod choose;
+pub mod problem;
+
+pub use choose::{Choice, ChoiceError, RoundingSteps, choose_design};
+pub use problem::{Assessment, Design, SuspensionProblem, paper_protocol_road};

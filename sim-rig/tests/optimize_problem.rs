@@ -1,0 +1,152 @@
+//! The suspension design problem (issue 14 part 3): the original design's objectives are
+//! `sim-rig simulate`'s figures for the same road, infeasible designs get a positive finite
+//! violation, and evaluation is deterministic (serial or parallel).
+
+use std::path::PathBuf;
+
+use clap::Parser;
+use rig_optim::Problem;
+use rig_optim::problem::evaluate_all;
+use sim_rig::cli::{Cli, Command};
+use sim_rig::model::params::PrechargeMode;
+use sim_rig::model::{Form, QuarterCar, RunSettings, SuspensionParams};
+use sim_rig::optimize::{Design, SuspensionProblem, paper_protocol_road};
+
+fn original_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../rig-configs/suspensions/original.toml")
+}
+
+fn settings(form: Form) -> RunSettings {
+    RunSettings {
+        form,
+        duration_s: 10.0,
+        rate_hz: 1000.0,
+        max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
+    }
+}
+
+fn problem(base: SuspensionParams, form: Form) -> SuspensionProblem {
+    SuspensionProblem::new(base, paper_protocol_road(), 8608, settings(form)).unwrap()
+}
+
+/// `sim-rig simulate --json` on the plan's road-class-d, parsed.
+fn simulate_json(form: &str) -> serde_json::Value {
+    let path = original_path();
+    let cli = Cli::try_parse_from([
+        "sim-rig",
+        "simulate",
+        "--suspension",
+        path.to_str().unwrap(),
+        "--excitation",
+        "road",
+        "--class",
+        "D",
+        "--speed-mps",
+        "3",
+        "--seed",
+        "8608",
+        "--fade-in-s",
+        "0.5",
+        "--fade-out-s",
+        "0.5",
+        "--form",
+        form,
+        "--json",
+    ])
+    .unwrap();
+    let Command::Simulate(args) = cli.command else {
+        panic!("not simulate")
+    };
+    let mut out = Vec::new();
+    sim_rig::cli::simulate::run(&args, &mut out).unwrap();
+    serde_json::from_slice(&out).unwrap()
+}
+
+#[test]
+fn the_original_objectives_are_simulates_figures_in_both_forms() {
+    for (form, name) in [(Form::Paper, "paper"), (Form::Physical, "physical")] {
+        let base = SuspensionParams::load(&original_path()).unwrap();
+        let p = problem(base.clone(), form);
+        let x = Design::of(&base).to_vector();
+        let e = p.evaluate(&x);
+        assert_eq!(
+            e.constraint_violation, 0.0,
+            "{name}: the original is feasible"
+        );
+        let json = simulate_json(name);
+        let m = &json["metrics"];
+        let rms = |key: &str| m[key]["rms"].as_f64().unwrap();
+        assert_eq!(
+            e.objectives,
+            vec![
+                rms("body_acceleration_mps2"),
+                rms("suspension_deflection_m"),
+                rms("tire_deflection_m")
+            ],
+            "{name} form"
+        );
+    }
+}
+
+#[test]
+fn a_rod_too_close_to_the_bore_is_infeasible_and_finite() {
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let p = problem(base, Form::Paper);
+    // 55 mm bore, 50 mm rod: 5 mm, below the 10 mm wall.
+    let e = p.evaluate(&[55.0, 50.0, 4.0, 4.0, 2.5]);
+    assert!(e.constraint_violation >= 3.0, "{e:?}");
+    assert!(e.objectives.iter().all(|v| v.is_finite()));
+    // A closer rod is further from feasible.
+    let worse = p.evaluate(&[55.0, 52.0, 4.0, 4.0, 2.5]);
+    assert!(worse.constraint_violation > e.constraint_violation);
+    // With a 5 mm wall the same point is buildable.
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let relaxed = problem(base, Form::Paper).with_min_bore_rod_gap_mm(5.0);
+    assert!(
+        relaxed
+            .evaluate(&[55.0, 50.0, 4.0, 4.0, 2.5])
+            .constraint_violation
+            < 3.0
+    );
+}
+
+#[test]
+fn no_static_equilibrium_is_a_tier_two_violation() {
+    // With the precharge as given (12 MPa) the sprung weight cannot compress the gas below V0.
+    let mut base = SuspensionParams::load(&original_path()).unwrap();
+    base.gas.precharge_mode = PrechargeMode::AsGiven;
+    let p = problem(base.clone(), Form::Physical);
+    let a = p.assess(&Design::of(&base));
+    assert!(
+        (2.0..3.0).contains(&a.violation),
+        "{:?} {:?}",
+        a.violation,
+        a.reasons
+    );
+    assert!(a.metrics.is_none());
+    assert!(
+        a.reasons[0].contains("no static equilibrium"),
+        "{:?}",
+        a.reasons
+    );
+}
+
+#[test]
+fn evaluation_is_deterministic_serial_or_parallel() {
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let p = problem(base, Form::Paper);
+    let points: Vec<Vec<f64>> = vec![
+        vec![63.0, 35.0, 4.0, 4.0, 2.5],
+        vec![80.0, 30.0, 6.5, 3.0, 5.0],
+        vec![56.0, 45.0, 2.0, 9.0, 2.0],
+        vec![90.0, 20.0, 9.0, 2.0, 7.0],
+    ];
+    let serial = evaluate_all(&p, &points, false);
+    let parallel = evaluate_all(&p, &points, true);
+    assert_eq!(serial, parallel);
+    assert_eq!(serial, evaluate_all(&p, &points, false));
+    for e in &serial {
+        assert!(e.objectives.iter().all(|v| v.is_finite()));
+        assert!(e.constraint_violation.is_finite() && e.constraint_violation >= 0.0);
+    }
+}
