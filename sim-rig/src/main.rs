@@ -6,6 +6,14 @@ use sim_rig::cli::{Cli, Command};
 fn main() {
     let cli = Cli::parse();
     let result = match &cli.command {
+        Command::Optimize(args) => match sim_rig::cli::optimize::run(args) {
+            Ok(report) if report.outcome.stopped_early => std::process::exit(130),
+            Ok(_) => Ok(()),
+            Err(e) => {
+                eprintln!("sim-rig: error: {e}");
+                std::process::exit(e.exit_code());
+            }
+        },
         Command::Simulate(args) => sim_rig::cli::simulate::run(args, &mut std::io::stdout().lock())
             .map_err(|e| e.to_string()),
         Command::Run(args) => {

@@ -1,6 +1,7 @@
 //! The `sim-rig` command line: the subcommands and their dispatch. Each subcommand owns its
 //! module (arguments, run function, output).
 
+pub mod optimize;
 pub mod replay;
 pub mod run;
 pub mod simulate;
@@ -23,6 +24,9 @@ pub enum Command {
     Simulate(simulate::SimulateArgs),
     /// Run the emulated bench (actuator controller and DAQ) on a SocketCAN interface.
     Run(run::RunArgs),
+    /// Optimize the strut's structural parameters on the model (the paper's design method) and
+    /// choose a manufacturable design.
+    Optimize(optimize::OptimizeArgs),
     /// Replay a live run's input trace (`run --trace`) offline; print the frames as a candump log.
     Replay(replay::ReplayArgs),
 }

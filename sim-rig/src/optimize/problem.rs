@@ -20,7 +20,7 @@
 //! Objectives (all minimised, SI units): RMS body acceleration (m/s^2), RMS suspension dynamic
 //! deflection (m), RMS tire deflection (m), exactly the figures `sim-rig simulate` prints for the
 //! same suspension, excitation and run settings: the evaluation calls the same
-//! [`simulate`](crate::model::simulate) on the same signal.
+//! [`simulate()`](crate::model::simulate()) on the same signal.
 //!
 //! Constraints, as a violation in tiers so that an optimizer is led from the worst kind of
 //! failure towards feasibility (each tier's overshoot is squashed into `[0, 1)` by
@@ -260,7 +260,7 @@ impl SuspensionProblem {
         let gap_mm = design.piston_diameter_mm - design.rod_diameter_mm;
         let mut overshoot = 0.0;
         let mut reasons = Vec::new();
-        if !(gap_mm >= self.min_bore_rod_gap_mm) {
+        if gap_mm.is_nan() || gap_mm < self.min_bore_rod_gap_mm {
             overshoot += (self.min_bore_rod_gap_mm - gap_mm) / self.min_bore_rod_gap_mm.max(1.0);
             reasons.push(format!(
                 "bore {:.2} mm minus rod {:.2} mm is {gap_mm:.2} mm, below the {} mm wall",
