@@ -150,3 +150,37 @@ fn evaluation_is_deterministic_serial_or_parallel() {
         assert!(e.constraint_violation.is_finite() && e.constraint_violation >= 0.0);
     }
 }
+
+#[test]
+fn the_choice_is_comfort_first_then_handling_with_the_tire_no_worse() {
+    use rig_optim::{Evaluation, Solution};
+    use sim_rig::optimize::{RoundingSteps, choose_design};
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let p = problem(base.clone(), Form::Paper);
+    let x = Design::of(&base).to_vector().to_vec();
+    let tire = p.evaluate(&x).objectives[2];
+    // Made-up figures on the original's (manufacturable) variables, so rounding re-evaluates to
+    // the original, whose tire deflection is exactly the limit.
+    let point = |objectives: [f64; 3], violation: f64| Solution {
+        variables: x.clone(),
+        evaluation: Evaluation {
+            objectives: objectives.to_vec(),
+            constraint_violation: violation,
+        },
+    };
+    let front = vec![
+        point([0.500, 0.010, tire], 0.0), // best comfort among the candidates
+        point([0.504, 0.008, tire * 0.9], 0.0), // within 1 %: less suspension deflection
+        point([0.300, 0.005, tire * 1.1], 0.0), // better everywhere but the tire: excluded
+        point([0.100, 0.001, tire * 0.5], 0.5), // infeasible: excluded
+    ];
+    let steps = RoundingSteps::default();
+    let c = choose_design(&p, &front, &steps, 0.01).unwrap();
+    assert_eq!(c.front_index, 1);
+    assert_eq!(c.candidates, 2);
+    assert_eq!(c.rounded, Design::of(&base));
+    let c = choose_design(&p, &front, &steps, 0.0).unwrap();
+    assert_eq!(c.front_index, 0, "no tolerance: comfort alone");
+    // Nothing with the tire no worse: no choice.
+    assert!(choose_design(&p, &front[2..], &steps, 0.01).is_err());
+}
