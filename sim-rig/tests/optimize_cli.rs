@@ -62,7 +62,13 @@ fn a_small_run_writes_every_file_and_a_chosen_design_that_loads() {
     let report = run_with_stop(&a, Arc::new(AtomicBool::new(false))).unwrap();
     assert_eq!(report.outcome.iterations, 3);
     assert!(!report.outcome.stopped_early);
-    for file in ["front.csv", "front.json", "history.csv", "summary.md"] {
+    for file in [
+        "front.csv",
+        "front.json",
+        "front.svg",
+        "history.csv",
+        "summary.md",
+    ] {
         assert!(out.join(file).is_file(), "{file}");
     }
     let csv = std::fs::read_to_string(out.join("front.csv")).unwrap();
@@ -249,4 +255,40 @@ fn ctrl_c_keeps_the_front_found_so_far_and_exits_130() {
         serde_json::from_str(&std::fs::read_to_string(out.join("front.json")).unwrap()).unwrap();
     assert_eq!(json["stopped_early"], true);
     assert!(!json["points"].as_array().unwrap().is_empty());
+}
+
+#[test]
+fn repeats_merge_their_fronts_and_record_each_in_the_history() {
+    let out = out_dir("repeats");
+    let a = args(
+        &[
+            "--algorithm",
+            "nsga2",
+            "--population",
+            "8",
+            "--iterations",
+            "2",
+            "--repeats",
+            "2",
+            "--seed",
+            "4",
+        ],
+        &out,
+    );
+    let report = run_with_stop(&a, Arc::new(AtomicBool::new(false))).unwrap();
+    assert_eq!(report.repeats_done, 2);
+    assert_eq!(report.outcome.evaluations, 2 * 8 * 3);
+    let history = std::fs::read_to_string(out.join("history.csv")).unwrap();
+    assert!(history.starts_with("repeat,iteration,"));
+    assert_eq!(history.lines().filter(|l| l.starts_with("1,")).count(), 3);
+    // The merged front is non-dominated.
+    let f = &report.outcome.front;
+    for a in f {
+        for b in f {
+            assert!(!rig_optim::problem::constrained_dominates(
+                &a.evaluation,
+                &b.evaluation
+            ));
+        }
+    }
 }

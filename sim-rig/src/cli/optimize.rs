@@ -5,7 +5,9 @@
 //! manufacturable design ([`choose_design`]) and writes, into `--out`:
 //!
 //! - `front.csv`, `front.json`: the final front, decision variables and objectives per point;
-//! - `history.csv`: per iteration the evaluations so far, the front size and its best figures;
+//! - `front.svg`: the front's three pairwise projections, the original and the chosen design marked;
+//! - `history.csv`: per repeat and iteration the evaluations so far, the front size and its best
+//!   figures (`--repeats N` runs seeds `seed .. seed + N - 1`; the front is their merged front);
 //! - `chosen.toml`: the chosen, rounded design as a suspension file `sim-rig simulate` and a
 //!   campaign plan take as they are, its provenance in the comments and `[variant] description`;
 //! - `summary.md`: the run, the original against the chosen design, evaluations per second.
@@ -71,9 +73,13 @@ pub struct OptimizeArgs {
     /// Iterations (generations) after the initial population; the paper's run: 100.
     #[arg(long, default_value_t = 100)]
     pub iterations: usize,
-    /// Seed of the optimizer's random numbers (same seed, same front).
+    /// Seed of the optimizer's random numbers (same seed, same front); repeat k uses seed + k.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Independent runs (seeds seed, seed + 1, ...); the front written is the non-dominated union of
+    /// their fronts (the paper: 5 repeats).
+    #[arg(long, default_value_t = 1)]
+    pub repeats: usize,
     /// Output directory (created if missing; files in it are overwritten).
     #[arg(long)]
     pub out: PathBuf,
@@ -227,6 +233,8 @@ pub struct OptimizeReport {
     pub elapsed_s: f64,
     /// The chosen design, or why there is none.
     pub choice: Result<Choice, String>,
+    /// Repeats completed (the last one possibly stopped early).
+    pub repeats_done: usize,
 }
 
 fn flag(flag: &'static str, message: impl Into<String>) -> OptimizeError {
@@ -314,6 +322,9 @@ fn check_flags(args: &OptimizeArgs) -> Result<(), OptimizeError> {
             ),
         ));
     }
+    if args.repeats == 0 {
+        return Err(flag("--repeats", "needs at least 1"));
+    }
     if args.iterations == 0 {
         return Err(flag("--iterations", "needs at least 1"));
     }
@@ -335,6 +346,7 @@ fn check_flags(args: &OptimizeArgs) -> Result<(), OptimizeError> {
 /// One row of `history.csv`.
 #[derive(Debug, Clone, Serialize)]
 struct HistoryRow {
+    repeat: usize,
     iteration: usize,
     evaluations: usize,
     front_size: usize,
@@ -411,79 +423,107 @@ pub fn run_with_stop(
     let started = Instant::now();
     let mut history: Vec<HistoryRow> = Vec::new();
     let quiet = args.quiet;
-    let callback = |p: &Progress<'_>| {
-        let elapsed_s = started.elapsed().as_secs_f64();
-        let feasible: Vec<&Solution> = p
-            .front
-            .iter()
-            .filter(|s| s.evaluation.is_feasible())
-            .collect();
-        let best = [0, 1, 2].map(|k| {
-            feasible
+    let mut fronts: Vec<Solution> = Vec::new();
+    let mut evaluations = 0;
+    let mut last: Option<Outcome> = None;
+    let mut repeats_done = 0;
+    for repeat in 0..args.repeats {
+        let seed = args.seed.wrapping_add(repeat as u64);
+        let evaluations_before = evaluations;
+        let callback = |p: &Progress<'_>| {
+            let elapsed_s = started.elapsed().as_secs_f64();
+            let feasible: Vec<&Solution> = p
+                .front
                 .iter()
-                .map(|s| s.objectives()[k])
-                .fold(f64::NAN, f64::min)
+                .filter(|s| s.evaluation.is_feasible())
+                .collect();
+            let best = [0, 1, 2].map(|k| {
+                feasible
+                    .iter()
+                    .map(|s| s.objectives()[k])
+                    .fold(f64::NAN, f64::min)
+            });
+            history.push(HistoryRow {
+                repeat,
+                iteration: p.iteration,
+                evaluations: evaluations_before + p.evaluations,
+                front_size: p.front.len(),
+                feasible_in_front: feasible.len(),
+                elapsed_s,
+                best,
+            });
+            if !quiet {
+                let done = repeat * (p.iterations + 1) + p.iteration + 1;
+                let total = args.repeats * (p.iterations + 1);
+                let eta_s = elapsed_s / done as f64 * (total - done) as f64;
+                eprintln!(
+                    "repeat {}/{} iteration {}/{}: {} evaluations ({:.0}/s), front {} ({} feasible), best acc {:.4} m/s^2, elapsed {}, ETA {}",
+                    repeat + 1,
+                    args.repeats,
+                    p.iteration,
+                    p.iterations,
+                    evaluations_before + p.evaluations,
+                    (evaluations_before + p.evaluations) as f64 / elapsed_s.max(1e-9),
+                    p.front.len(),
+                    feasible.len(),
+                    best[0],
+                    format_duration(elapsed_s),
+                    format_duration(eta_s),
+                );
+            }
+            if stop.load(Ordering::SeqCst) {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
+        };
+        let outcome = pool.install(|| match args.algorithm {
+            Algorithm::ImprovedMopso => {
+                let settings = ImprovedMopsoSettings {
+                    population: args.population,
+                    iterations: args.iterations,
+                    parallel: true,
+                    ..ImprovedMopsoSettings::default()
+                };
+                improved_mopso::run(&problem, &settings, seed, callback)
+            }
+            Algorithm::Mopso => {
+                let settings = MopsoSettings {
+                    population: args.population,
+                    iterations: args.iterations,
+                    parallel: true,
+                    ..MopsoSettings::default()
+                };
+                mopso::run(&problem, &settings, seed, callback)
+            }
+            Algorithm::Nsga2 => {
+                let settings = Nsga2Settings {
+                    population: args.population,
+                    iterations: args.iterations,
+                    parallel: true,
+                    ..Nsga2Settings::default()
+                };
+                nsga2::run(&problem, &settings, seed, callback)
+            }
         });
-        history.push(HistoryRow {
-            iteration: p.iteration,
-            evaluations: p.evaluations,
-            front_size: p.front.len(),
-            feasible_in_front: feasible.len(),
-            elapsed_s,
-            best,
-        });
-        if !quiet {
-            let done = p.iteration + 1;
-            let total = p.iterations + 1;
-            let eta_s = elapsed_s / done as f64 * (total - done) as f64;
-            eprintln!(
-                "iteration {}/{}: {} evaluations ({:.0}/s), front {} ({} feasible), best acc {:.4} m/s^2, elapsed {}, ETA {}",
-                p.iteration,
-                p.iterations,
-                p.evaluations,
-                p.evaluations as f64 / elapsed_s.max(1e-9),
-                p.front.len(),
-                feasible.len(),
-                best[0],
-                format_duration(elapsed_s),
-                format_duration(eta_s),
-            );
+        evaluations += outcome.evaluations;
+        repeats_done += 1;
+        fronts.extend(outcome.front.iter().cloned());
+        let stopped = outcome.stopped_early;
+        last = Some(outcome);
+        if stopped {
+            break;
         }
-        if stop.load(Ordering::SeqCst) {
-            std::ops::ControlFlow::Break(())
-        } else {
-            std::ops::ControlFlow::Continue(())
-        }
+    }
+    let last = last.expect("at least one repeat");
+    let merged: Vec<&rig_optim::Evaluation> = fronts.iter().map(|s| &s.evaluation).collect();
+    let keep = rig_optim::pareto::non_dominated_indices(&merged);
+    let outcome = Outcome {
+        front: keep.into_iter().map(|i| fronts[i].clone()).collect(),
+        iterations: last.iterations,
+        evaluations,
+        stopped_early: last.stopped_early,
     };
-    let outcome = pool.install(|| match args.algorithm {
-        Algorithm::ImprovedMopso => {
-            let settings = ImprovedMopsoSettings {
-                population: args.population,
-                iterations: args.iterations,
-                parallel: true,
-                ..ImprovedMopsoSettings::default()
-            };
-            improved_mopso::run(&problem, &settings, args.seed, callback)
-        }
-        Algorithm::Mopso => {
-            let settings = MopsoSettings {
-                population: args.population,
-                iterations: args.iterations,
-                parallel: true,
-                ..MopsoSettings::default()
-            };
-            mopso::run(&problem, &settings, args.seed, callback)
-        }
-        Algorithm::Nsga2 => {
-            let settings = Nsga2Settings {
-                population: args.population,
-                iterations: args.iterations,
-                parallel: true,
-                ..Nsga2Settings::default()
-            };
-            nsga2::run(&problem, &settings, args.seed, callback)
-        }
-    });
     let elapsed_s = started.elapsed().as_secs_f64();
 
     let steps = RoundingSteps {
@@ -497,6 +537,7 @@ pub fn run_with_stop(
         outcome,
         elapsed_s,
         choice,
+        repeats_done,
     };
     write_outputs(args, &problem, &report, &history, threads)?;
     Ok(report)
@@ -514,6 +555,8 @@ pub fn run(args: &OptimizeArgs) -> Result<OptimizeReport, OptimizeError> {
 struct FrontJson<'a> {
     algorithm: &'static str,
     seed: u64,
+    repeats_asked: usize,
+    repeats_done: usize,
     population: usize,
     iterations_asked: usize,
     iterations_done: usize,
@@ -596,6 +639,8 @@ fn write_outputs(
     let json = FrontJson {
         algorithm: args.algorithm.name(),
         seed: args.seed,
+        repeats_asked: args.repeats,
+        repeats_done: report.repeats_done,
         population: args.population,
         iterations_asked: args.iterations,
         iterations_done: report.outcome.iterations,
@@ -621,13 +666,14 @@ fn write_outputs(
     write_file(args.out.join("history.csv"), |f| {
         writeln!(
             f,
-            "iteration,evaluations,front_size,feasible_in_front,elapsed_s,best_{},best_{},best_{}",
+            "repeat,iteration,evaluations,front_size,feasible_in_front,elapsed_s,best_{},best_{},best_{}",
             OBJECTIVE_NAMES[0], OBJECTIVE_NAMES[1], OBJECTIVE_NAMES[2]
         )?;
         for h in history {
             writeln!(
                 f,
-                "{},{},{},{},{:.3},{:.9e},{:.9e},{:.9e}",
+                "{},{},{},{},{},{:.3},{:.9e},{:.9e},{:.9e}",
+                h.repeat,
                 h.iteration,
                 h.evaluations,
                 h.front_size,
@@ -649,6 +695,16 @@ fn write_outputs(
         // A stale chosen.toml from an earlier run must not pass for this run's.
         let _ = std::fs::remove_file(args.out.join("chosen.toml"));
     }
+    let original = problem.assess(&Design::of(problem.base())).objectives;
+    let chosen = report
+        .choice
+        .as_ref()
+        .ok()
+        .map(|c| c.rounded_assessment.objectives);
+    match crate::optimize::plot::front_svg(front, original, chosen) {
+        Ok(svg) => write_file(args.out.join("front.svg"), |f| f.write_all(svg.as_bytes()))?,
+        Err(e) => eprintln!("sim-rig optimize: front.svg not drawn: {e}"),
+    }
     let summary = summary_md(args, problem, report, threads);
     write_file(args.out.join("summary.md"), |f| {
         f.write_all(summary.as_bytes())
@@ -657,9 +713,17 @@ fn write_outputs(
 
 fn provenance(args: &OptimizeArgs, problem: &SuspensionProblem, report: &OptimizeReport) -> String {
     format!(
-        "sim-rig optimize --algorithm {} --seed {} --population {} --iterations {}{} on {} ({:?} form, {}), front of {} points",
+        "sim-rig optimize --algorithm {} --seed {}{} --population {} --iterations {}{} on {} ({:?} form, {}), front of {} points",
         args.algorithm.name(),
         args.seed,
+        if args.repeats > 1 {
+            format!(
+                " --repeats {} ({} done, fronts merged)",
+                args.repeats, report.repeats_done
+            )
+        } else {
+            String::new()
+        },
         args.population,
         report.outcome.iterations,
         if report.outcome.stopped_early {
@@ -769,7 +833,7 @@ fn summary_md(
         "# sim-rig optimize: {}\n\n\
          - Run: {}.\n\
          - {} iterations of {}, {} model evaluations in {:.1} s on {} threads: {:.1} evaluations/s{}.\n\
-         - Front: {} points, {} feasible. Files: `front.csv`, `front.json`, `history.csv`{}.\n\n",
+         - Front: {} points, {} feasible. Files: `front.csv`, `front.json`, `front.svg`, `history.csv`{}.\n\n",
         args.algorithm.name(),
         provenance(args, problem, report),
         out.iterations,

@@ -3,6 +3,7 @@
 //! the resulting front down to one manufacturable design ([`choose`]).
 
 pub mod choose;
+pub mod plot;
 pub mod problem;
 
 pub use choose::{Choice, ChoiceError, RoundingSteps, choose_design};
