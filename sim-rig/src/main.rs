@@ -20,6 +20,7 @@ fn main() {
             init_logging();
             sim_rig::cli::run::run(args, &mut std::io::stdout().lock()).map_err(|e| e.to_string())
         }
+        Command::Zdt(args) => sim_rig::cli::zdt::run(args).map_err(|e| e.to_string()),
         Command::Replay(args) => sim_rig::cli::replay::run(args, &mut std::io::stdout().lock())
             .map_err(|e| e.to_string()),
     };

@@ -5,6 +5,7 @@ pub mod optimize;
 pub mod replay;
 pub mod run;
 pub mod simulate;
+pub mod zdt;
 
 use clap::{Parser, Subcommand};
 
@@ -27,6 +28,9 @@ pub enum Command {
     /// Optimize the strut's structural parameters on the model (the paper's design method) and
     /// choose a manufacturable design.
     Optimize(optimize::OptimizeArgs),
+    /// The ZDT check of the optimizers (the paper's Table 4 and Figure 12): IGD per iteration,
+    /// the final IGD table and convergence plots.
+    Zdt(zdt::ZdtArgs),
     /// Replay a live run's input trace (`run --trace`) offline; print the frames as a candump log.
     Replay(replay::ReplayArgs),
 }

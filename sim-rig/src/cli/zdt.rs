@@ -1,4 +1,5 @@
-//! The paper's ZDT check (section 4.1, Table 4, Figure 12) as one command: each algorithm on each
+//! `sim-rig zdt`: the paper's ZDT check (section 4.1, Table 4, Figure 12) of `rig-optim` as one
+//! command (it was the crate's `zdt` example): each algorithm on each
 //! ZDT function, `--repeats` seeded runs, the IGD (Eq. 25) of the archive (or NSGA-II's first
 //! front) against a dense sampling of the true front after every iteration.
 //!
@@ -12,7 +13,7 @@
 //! depend on the number of cores.
 //!
 //! ```text
-//! cargo run --release -p rig-optim --example zdt -- --algorithm all --function all \
+//! sim-rig zdt --algorithm all --function all \
 //!     --population 100 --iterations 1000 --repeats 5 --seed 1 --out zdt-out
 //! ```
 
@@ -20,7 +21,7 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::{Parser, ValueEnum};
+use clap::{Args, ValueEnum};
 use plotters::prelude::*;
 use rayon::prelude::*;
 use rig_optim::improved_mopso::{Form, NonEvolution, PositionCondition};
@@ -30,8 +31,8 @@ use rig_optim::{
 };
 
 /// The ZDT check of the paper's Table 4: IGD per iteration, final IGD table, convergence plots.
-#[derive(Debug, Parser)]
-struct Args {
+#[derive(Debug, Args)]
+pub struct ZdtArgs {
     /// Which algorithm to run (`all`: the three).
     #[arg(long, value_enum, default_value = "all")]
     algorithm: AlgorithmChoice,
@@ -155,7 +156,7 @@ struct RunResult {
 }
 
 fn run_one(
-    args: &Args,
+    args: &ZdtArgs,
     function: ZdtFunction,
     algorithm: Algorithm,
     repeat: usize,
@@ -300,8 +301,8 @@ fn convergence_svg(
     Ok(svg)
 }
 
-fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let args = Args::parse();
+/// Runs `sim-rig zdt`: the runs, the table and the plots into `--out`.
+pub fn run(args: &ZdtArgs) -> Result<(), Box<dyn std::error::Error>> {
     let functions: Vec<ZdtFunction> = match args.function {
         FunctionChoice::Zdt1 => vec![ZdtFunction::Zdt1],
         FunctionChoice::Zdt2 => vec![ZdtFunction::Zdt2],
@@ -334,7 +335,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let results: Vec<RunResult> = jobs
         .par_iter()
         .map(|&(fi, algorithm, repeat)| {
-            let result = run_one(&args, functions[fi], algorithm, repeat, &references[fi]);
+            let result = run_one(args, functions[fi], algorithm, repeat, &references[fi]);
             let n = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
             eprintln!(
                 "[{n}/{total}] {} {} repeat {}: final IGD {:.3e} ({:.1} s)",
