@@ -123,7 +123,7 @@ fn no_static_equilibrium_is_a_tier_two_violation() {
         a.violation,
         a.reasons
     );
-    assert!(a.metrics.is_none());
+    assert!(a.metrics.is_empty());
     assert!(
         a.reasons[0].contains("no static equilibrium"),
         "{:?}",
@@ -183,4 +183,36 @@ fn the_choice_is_comfort_first_then_handling_with_the_tire_no_worse() {
     assert_eq!(c.front_index, 0, "no tolerance: comfort alone");
     // Nothing with the tire no worse: no choice.
     assert!(choose_design(&p, &front[2..], &steps, 0.01).is_err());
+}
+
+#[test]
+fn several_roads_average_the_runs_figures() {
+    use rig_core::excitation::ExcitationSpec;
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let road = |seed: u64| {
+        let ExcitationSpec::Road(mut r) = paper_protocol_road() else {
+            unreachable!()
+        };
+        r.seed = Some(seed);
+        ExcitationSpec::Road(r)
+    };
+    let x = Design::of(&base).to_vector();
+    let one = |seed| {
+        problem_on(base.clone(), vec![road(seed)])
+            .evaluate(&x)
+            .objectives
+    };
+    let both = problem_on(base.clone(), vec![road(8608), road(8609)]).evaluate(&x);
+    let (a, b) = (one(8608), one(8609));
+    for k in 0..3 {
+        assert!((both.objectives[k] - (a[k] + b[k]) / 2.0).abs() <= 1e-15 * a[k].abs().max(1.0));
+    }
+    assert_ne!(a, b, "two seeds, two roads");
+}
+
+fn problem_on(
+    base: SuspensionParams,
+    specs: Vec<rig_core::excitation::ExcitationSpec>,
+) -> SuspensionProblem {
+    SuspensionProblem::with_excitations(base, specs, 1, settings(Form::Paper)).unwrap()
 }

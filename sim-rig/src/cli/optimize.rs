@@ -101,6 +101,10 @@ pub struct OptimizeArgs {
     /// Road: seed of the profile (the paper-protocol plan: 8608).
     #[arg(long, default_value_t = 8608, help_heading = "Road")]
     pub road_seed: u64,
+    /// Road: drive each design over this many profiles (seeds road-seed, road-seed + 1, ...) and
+    /// minimise the mean of their RMS figures (1: the plan's one road).
+    #[arg(long, default_value_t = 1, help_heading = "Road")]
+    pub road_seeds: usize,
     /// Road: cosine fade-in and fade-out, s each (the paper-protocol plan: 0.5).
     #[arg(
         long,
@@ -283,20 +287,27 @@ pub fn build_problem(args: &OptimizeArgs) -> Result<SuspensionProblem, OptimizeE
             format!("{:?} is not an ISO 8608 class A to H", args.road_class),
         )
     })?;
-    let mut road = RoadSpec::new(class, args.road_speed_mps, args.duration_s);
-    road.seed = Some(args.road_seed);
-    road.fade_in_s = args.road_fade_s;
-    road.fade_out_s = args.road_fade_s;
+    if args.road_seeds == 0 {
+        return Err(flag("--road-seeds", "needs at least 1"));
+    }
+    let roads: Vec<ExcitationSpec> = (0..args.road_seeds as u64)
+        .map(|k| {
+            let mut road = RoadSpec::new(class, args.road_speed_mps, args.duration_s);
+            road.seed = Some(args.road_seed.wrapping_add(k));
+            road.fade_in_s = args.road_fade_s;
+            road.fade_out_s = args.road_fade_s;
+            ExcitationSpec::Road(road)
+        })
+        .collect();
     let settings = RunSettings {
         form: args.form.into(),
         duration_s: args.duration_s,
         rate_hz: args.rate_hz,
         max_step_s: args.max_step_ms * 1e-3,
     };
-    let problem =
-        SuspensionProblem::new(base, ExcitationSpec::Road(road), args.road_seed, settings)
-            .map_err(|e| flag("--road-*", format!("the road does not build: {e}")))?
-            .with_min_bore_rod_gap_mm(args.min_bore_rod_gap_mm);
+    let problem = SuspensionProblem::with_excitations(base, roads, args.road_seed, settings)
+        .map_err(|e| flag("--road-*", format!("the road does not build: {e}")))?
+        .with_min_bore_rod_gap_mm(args.min_bore_rod_gap_mm);
     problem
         .check_base()
         .map_err(|e| OptimizeError::BaseDesign {
@@ -564,7 +575,7 @@ struct FrontJson<'a> {
     stopped_early: bool,
     form: Form,
     suspension_file: &'a Path,
-    excitation: &'a ExcitationSpec,
+    excitations: &'a [ExcitationSpec],
     min_bore_rod_gap_mm: f64,
     points: Vec<FrontPoint>,
 }
@@ -648,7 +659,7 @@ fn write_outputs(
         stopped_early: report.outcome.stopped_early,
         form: problem.form(),
         suspension_file: &args.suspension,
-        excitation: problem.excitation(),
+        excitations: problem.excitations(),
         min_bore_rod_gap_mm: problem.min_bore_rod_gap_mm(),
         points: front
             .iter()
@@ -740,13 +751,21 @@ fn provenance(args: &OptimizeArgs, problem: &SuspensionProblem, report: &Optimiz
 
 fn road_words(problem: &SuspensionProblem) -> String {
     match problem.excitation() {
-        ExcitationSpec::Road(r) => format!(
-            "ISO 8608 class {:?} road at {} m/s, seed {}, {} s",
-            r.class,
-            r.speed_mps,
-            r.seed.unwrap_or_default(),
-            r.duration_s
-        ),
+        ExcitationSpec::Road(r) => {
+            let n = problem.excitations().len();
+            let seed = r.seed.unwrap_or_default();
+            format!(
+                "ISO 8608 class {:?} road at {} m/s, seed {}, {} s",
+                r.class,
+                r.speed_mps,
+                if n > 1 {
+                    format!("{seed} to {} (mean of {n})", seed + n as u64 - 1)
+                } else {
+                    seed.to_string()
+                },
+                r.duration_s
+            )
+        }
         other => other.kind().to_string(),
     }
 }

@@ -20,7 +20,9 @@
 //! Objectives (all minimised, SI units): RMS body acceleration (m/s^2), RMS suspension dynamic
 //! deflection (m), RMS tire deflection (m), exactly the figures `sim-rig simulate` prints for the
 //! same suspension, excitation and run settings: the evaluation calls the same
-//! [`simulate()`](crate::model::simulate()) on the same signal.
+//! [`simulate()`](crate::model::simulate()) on the same signal. With several excitations
+//! ([`SuspensionProblem::with_excitations`], e.g. one road driven with several seeds) each
+//! objective is the mean of the runs' figures, and the lift-off check takes the largest peak.
 //!
 //! Constraints, as a violation in tiers so that an optimizer is led from the worst kind of
 //! failure towards feasibility (each tier's overshoot is squashed into `[0, 1)` by
@@ -147,8 +149,8 @@ impl Design {
 /// Everything one evaluation found, for reports (the optimizer sees only its [`Evaluation`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Assessment {
-    /// The run's figures, when it completed.
-    pub metrics: Option<RunMetrics>,
+    /// Each run's figures, one per excitation, when every run completed (else empty).
+    pub metrics: Vec<RunMetrics>,
     /// The three objectives (placeholders when the run did not complete).
     pub objectives: [f64; 3],
     /// Total constraint violation; 0 is feasible.
@@ -177,8 +179,8 @@ impl Assessment {
 pub struct SuspensionProblem {
     base: SuspensionParams,
     bounds: [Bounds; 5],
-    spec: ExcitationSpec,
-    signal: Excitation,
+    specs: Vec<ExcitationSpec>,
+    signals: Vec<Excitation>,
     settings: RunSettings,
     min_bore_rod_gap_mm: f64,
 }
@@ -204,17 +206,32 @@ impl SuspensionProblem {
         seed: u64,
         settings: RunSettings,
     ) -> Result<Self, ExcitationError> {
+        Self::with_excitations(base, vec![spec], seed, settings)
+    }
+
+    /// As [`new`](Self::new) with several excitations: the objectives are the means of the runs'
+    /// figures (`specs` must not be empty).
+    pub fn with_excitations(
+        base: SuspensionParams,
+        specs: Vec<ExcitationSpec>,
+        seed: u64,
+        settings: RunSettings,
+    ) -> Result<Self, ExcitationError> {
         let context = BuildContext {
             seed,
             rate_hz: settings.rate_hz,
             base_dir: std::path::PathBuf::from("."),
         };
-        let signal = spec.build(&context)?;
+        let signals = specs
+            .iter()
+            .map(|spec| spec.build(&context))
+            .collect::<Result<Vec<_>, _>>()?;
+        assert!(!signals.is_empty(), "a problem needs an excitation");
         Ok(Self {
             base,
             bounds: Design::TABLE3_BOUNDS,
-            spec,
-            signal,
+            specs,
+            signals,
             settings,
             min_bore_rod_gap_mm: Self::DEFAULT_MIN_BORE_ROD_GAP_MM,
         })
@@ -236,9 +253,14 @@ impl SuspensionProblem {
         &self.base
     }
 
-    /// The excitation every design is driven with.
+    /// The (first) excitation every design is driven with.
     pub fn excitation(&self) -> &ExcitationSpec {
-        &self.spec
+        &self.specs[0]
+    }
+
+    /// Every excitation each design is driven with.
+    pub fn excitations(&self) -> &[ExcitationSpec] {
+        &self.specs
     }
 
     /// The run settings (form, duration, rate, step).
@@ -249,7 +271,7 @@ impl SuspensionProblem {
     /// Evaluates one design with every detail.
     pub fn assess(&self, design: &Design) -> Assessment {
         let failed = |violation: f64, reasons: Vec<String>| Assessment {
-            metrics: None,
+            metrics: Vec::new(),
             objectives: [Self::FAILED_OBJECTIVE; 3],
             violation,
             reasons,
@@ -304,25 +326,34 @@ impl SuspensionProblem {
             Ok(_) => {}
         }
 
-        // Tier 1: the run completes.
-        let run = match simulate(&params, &self.signal, &self.settings) {
-            Ok(run) => run,
-            Err(e) => {
-                let unfinished = match failure_time_s(&e) {
-                    Some(t_s) => 1.0 - (t_s / self.settings.duration_s).clamp(0.0, 1.0),
-                    None => 1.0,
-                };
-                return failed(
-                    1.0 + squash(unfinished.max(f64::MIN_POSITIVE)),
-                    vec![format!("the run failed: {e}")],
-                );
+        // Tier 1: every run completes.
+        let runs = self.signals.len() as f64;
+        let mut metrics = Vec::with_capacity(self.signals.len());
+        for (k, signal) in self.signals.iter().enumerate() {
+            match simulate(&params, signal, &self.settings) {
+                Ok(run) => metrics.push(run.metrics),
+                Err(e) => {
+                    let done_in_run = match failure_time_s(&e) {
+                        Some(t_s) => (t_s / self.settings.duration_s).clamp(0.0, 1.0),
+                        None => 0.0,
+                    };
+                    let unfinished = 1.0 - (k as f64 + done_in_run) / runs;
+                    return failed(
+                        1.0 + squash(unfinished.max(f64::MIN_POSITIVE)),
+                        vec![format!(
+                            "run {} of {} failed: {e}",
+                            k + 1,
+                            self.signals.len()
+                        )],
+                    );
+                }
             }
-        };
-        let m = run.metrics;
+        }
+        let mean = |f: fn(&RunMetrics) -> f64| metrics.iter().map(f).sum::<f64>() / runs;
         let objectives = [
-            m.body_acceleration_mps2.rms,
-            m.suspension_deflection_m.rms,
-            m.tire_deflection_m.rms,
+            mean(|m| m.body_acceleration_mps2.rms),
+            mean(|m| m.suspension_deflection_m.rms),
+            mean(|m| m.tire_deflection_m.rms),
         ];
         if objectives.iter().any(|v| !v.is_finite()) {
             return failed(
@@ -334,7 +365,10 @@ impl SuspensionProblem {
         // Tier 0: no tire lift-off.
         let static_load_n = (params.masses.sprung_mass_kg + params.masses.unsprung_mass_kg)
             * params.model.gravity_mps2;
-        let peak_n = m.tire_dynamic_load_n.peak;
+        let peak_n = metrics
+            .iter()
+            .map(|m| m.tire_dynamic_load_n.peak)
+            .fold(0.0, f64::max);
         let (violation, reasons) = if peak_n > static_load_n {
             (
                 squash(peak_n / static_load_n - 1.0),
@@ -346,7 +380,7 @@ impl SuspensionProblem {
             (0.0, Vec::new())
         };
         Assessment {
-            metrics: Some(m),
+            metrics,
             objectives,
             violation,
             reasons,
