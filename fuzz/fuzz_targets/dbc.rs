@@ -10,6 +10,9 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     if let Err(e) = Protocol::from_dbc_str("fuzz.dbc", text) {
-        assert!(e.to_string().contains("fuzz.dbc"), "error does not name the file: {e}");
+        assert!(
+            e.to_string().contains("fuzz.dbc"),
+            "error does not name the file: {e}"
+        );
     }
 });

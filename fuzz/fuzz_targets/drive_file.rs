@@ -13,11 +13,23 @@ fuzz_target!(|data: &[u8]| {
     };
     match parse_drive_csv(text, Path::new("fuzz-drive.csv")) {
         Ok(samples) => {
-            assert!(samples.t_s.iter().chain(&samples.displacement_m).all(|v| v.is_finite()));
-            assert!(samples.t_s.windows(2).all(|w| w[0] < w[1]), "times not increasing");
+            assert!(
+                samples
+                    .t_s
+                    .iter()
+                    .chain(&samples.displacement_m)
+                    .all(|v| v.is_finite())
+            );
+            assert!(
+                samples.t_s.windows(2).all(|w| w[0] < w[1]),
+                "times not increasing"
+            );
         }
         Err(e) => {
-            assert!(e.to_string().contains("fuzz-drive.csv"), "error does not name the file: {e}");
+            assert!(
+                e.to_string().contains("fuzz-drive.csv"),
+                "error does not name the file: {e}"
+            );
         }
     }
 });

@@ -13,7 +13,10 @@ use rig_core::protocol::Protocol;
 fn protocol() -> &'static Protocol {
     static PROTOCOL: OnceLock<Protocol> = OnceLock::new();
     PROTOCOL.get_or_init(|| {
-        let dbc = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../rig-configs/3wpg-3000.dbc"));
+        let dbc = Path::new(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../rig-configs/3wpg-3000.dbc"
+        ));
         Protocol::load(dbc).expect("the project's DBC loads")
     })
 }
@@ -31,6 +34,9 @@ fuzz_target!(|data: &[u8]| {
     let typed = protocol.decode(&frame);
     let signals = protocol.decode_signals(&frame);
     if typed.is_ok() {
-        assert!(signals.is_ok(), "typed decode of {frame:?} passed but signal decode failed");
+        assert!(
+            signals.is_ok(),
+            "typed decode of {frame:?} passed but signal decode failed"
+        );
     }
 });

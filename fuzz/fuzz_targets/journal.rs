@@ -9,6 +9,9 @@ use rigd::campaign::journal;
 
 fuzz_target!(|data: &[u8]| {
     if let Err(e) = journal::parse(data, Path::new("fuzz-journal.jsonl")) {
-        assert!(e.to_string().contains("fuzz-journal.jsonl"), "error does not name the file: {e}");
+        assert!(
+            e.to_string().contains("fuzz-journal.jsonl"),
+            "error does not name the file: {e}"
+        );
     }
 });

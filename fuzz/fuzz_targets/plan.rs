@@ -12,8 +12,14 @@ fuzz_target!(|data: &[u8]| {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../rig-configs/campaigns"));
+    let dir = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../rig-configs/campaigns"
+    ));
     if let Err(e) = load_plan_text(text, "fuzz-plan.toml", dir) {
-        assert!(e.to_string().contains("fuzz-plan.toml"), "error does not name the plan: {e}");
+        assert!(
+            e.to_string().contains("fuzz-plan.toml"),
+            "error does not name the plan: {e}"
+        );
     }
 });

@@ -7,6 +7,9 @@ use rigd::record::Recording;
 
 fuzz_target!(|data: &[u8]| {
     if let Err(e) = Recording::from_bytes(data, "fuzz.mcap") {
-        assert!(e.to_string().contains("fuzz.mcap"), "error does not name the file: {e}");
+        assert!(
+            e.to_string().contains("fuzz.mcap"),
+            "error does not name the file: {e}"
+        );
     }
 });

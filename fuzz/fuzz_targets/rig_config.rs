@@ -13,6 +13,9 @@ fuzz_target!(|data: &[u8]| {
     };
     let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/../rig-configs"));
     if let Err(e) = Rig::from_str("fuzz.toml", text, dir) {
-        assert!(e.to_string().contains("fuzz.toml"), "error does not name the file: {e}");
+        assert!(
+            e.to_string().contains("fuzz.toml"),
+            "error does not name the file: {e}"
+        );
     }
 });
