@@ -9,8 +9,8 @@ use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
 use rig_optim::problem::evaluate_all;
 use rig_optim::{
-    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Zdt, ZdtFunction, improved_mopso,
-    keep_going, mopso, nsga2,
+    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, SwarmSettings, Zdt, ZdtFunction,
+    improved_mopso, keep_going, mopso, nsga2,
 };
 
 const POPULATION: usize = 100;
@@ -40,16 +40,22 @@ fn benches(c: &mut Criterion) {
     group.sample_size(20);
     group.bench_function("improved-mopso", |b| {
         let s = ImprovedMopsoSettings {
-            population: POPULATION,
-            iterations: GENERATIONS,
+            swarm: SwarmSettings {
+                population: POPULATION,
+                iterations: GENERATIONS,
+                ..SwarmSettings::default()
+            },
             ..Default::default()
         };
         b.iter(|| improved_mopso::run(&problem, &s, 1, keep_going))
     });
     group.bench_function("mopso", |b| {
         let s = MopsoSettings {
-            population: POPULATION,
-            iterations: GENERATIONS,
+            swarm: SwarmSettings {
+                population: POPULATION,
+                iterations: GENERATIONS,
+                ..SwarmSettings::default()
+            },
             ..Default::default()
         };
         b.iter(|| mopso::run(&problem, &s, 1, keep_going))

@@ -52,9 +52,9 @@
 //!    search: worth knowing when reading Table 4.)
 //! 7. `r1`, `r2` are per dimension, as in the standard MOPSO.
 
-use crate::problem::{BoundsHandling, Problem, constrained_dominates};
+use crate::problem::{Problem, constrained_dominates};
 use crate::progress::{Control, Outcome, Progress};
-use crate::swarm::{self, MoveRecord, Particle, SwarmCommon, SwarmRule};
+use crate::swarm::{self, MoveRecord, Particle, SwarmRule, SwarmSettings};
 
 /// Which event counts as "did not evolve" in Eq. 16 (reading 1 of the module doc).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -93,12 +93,9 @@ pub enum PositionCondition {
 /// module doc.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImprovedMopsoSettings {
-    /// Particles (the paper's ZDT runs: 100).
-    pub population: usize,
-    /// Iterations `T` (the paper's ZDT runs: 1000).
-    pub iterations: usize,
-    /// Most archive members; 0 means "as many as particles".
-    pub archive_capacity: usize,
+    /// The swarm loop's settings (as the standard MOPSO's): population, iterations `T`, archive,
+    /// bounds, velocity limit, parallel evaluation.
+    pub swarm: SwarmSettings,
     /// `w_max` of Eqs. 17, 18, 24: 0.9.
     pub inertia_max: f64,
     /// `w_min` of Eqs. 17, 24: 0.4.
@@ -115,20 +112,12 @@ pub struct ImprovedMopsoSettings {
     pub learning_form: Form,
     /// Eq. 22's comparison (reading 5).
     pub position_condition: PositionCondition,
-    /// What happens at the box (as the standard MOPSO).
-    pub bounds_handling: BoundsHandling,
-    /// If set, each velocity component is limited to this fraction of its variable's range.
-    pub velocity_limit_fraction: Option<f64>,
-    /// Evaluate the swarm on the rayon pool (the result does not depend on it).
-    pub parallel: bool,
 }
 
 impl Default for ImprovedMopsoSettings {
     fn default() -> Self {
         Self {
-            population: 100,
-            iterations: 1000,
-            archive_capacity: 0,
+            swarm: SwarmSettings::default(),
             inertia_max: 0.9,
             inertia_min: 0.4,
             c10: 2.0,
@@ -137,9 +126,6 @@ impl Default for ImprovedMopsoSettings {
             inertia_form: Form::Vector,
             learning_form: Form::Vector,
             position_condition: PositionCondition::Positions,
-            bounds_handling: BoundsHandling::Clamp,
-            velocity_limit_fraction: None,
-            parallel: false,
         }
     }
 }
@@ -383,30 +369,18 @@ where
     P: Problem + ?Sized,
     F: FnMut(&Progress<'_>) -> Control,
 {
-    let common = SwarmCommon {
-        population: settings.population,
-        iterations: settings.iterations,
-        archive_capacity: if settings.archive_capacity == 0 {
-            settings.population
-        } else {
-            settings.archive_capacity
-        },
-        bounds_handling: settings.bounds_handling,
-        velocity_limit_fraction: settings.velocity_limit_fraction,
-        parallel: settings.parallel,
-    };
     let mut rule = Improved {
         s: *settings,
         ps: 1.0,
         t: 0,
-        total: settings.iterations,
+        total: settings.swarm.iterations,
         w1: settings.inertia_max,
         w3: settings.inertia_min,
         mean_position: Vec::new(),
         fitness: Vec::new(),
         mean_fitness: 0.0,
     };
-    swarm::run(problem, common, &mut rule, seed, callback)
+    swarm::run(problem, settings.swarm, &mut rule, seed, callback)
 }
 
 #[cfg(test)]

@@ -27,4 +27,5 @@ pub use mopso::MopsoSettings;
 pub use nsga2::Nsga2Settings;
 pub use problem::{Bounds, BoundsHandling, Evaluation, Problem, Solution};
 pub use progress::{Control, Outcome, Progress, keep_going};
+pub use swarm::SwarmSettings;
 pub use zdt::{Zdt, ZdtFunction};

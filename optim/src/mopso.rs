@@ -10,62 +10,31 @@
 //! - Velocity limit: none by default (the paper states none); bounds handling is clamp with
 //!   velocity reversal (see [`crate::problem::BoundsHandling::Clamp`]). Both are settings.
 
-use crate::problem::{BoundsHandling, Problem};
+use crate::problem::Problem;
 use crate::progress::{Control, Outcome, Progress};
-use crate::swarm::{self, MoveRecord, Particle, SwarmCommon, SwarmRule};
+use crate::swarm::{self, MoveRecord, Particle, SwarmRule, SwarmSettings};
 
 /// Settings of the standard MOPSO.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MopsoSettings {
-    /// Particles (the paper's ZDT runs: 100).
-    pub population: usize,
-    /// Iterations after the initial swarm (the paper's ZDT runs: 1000).
-    pub iterations: usize,
-    /// Most archive members; 0 means "as many as particles".
-    pub archive_capacity: usize,
+    /// The swarm loop's settings: population, iterations, archive, bounds, velocity limit,
+    /// parallel evaluation.
+    pub swarm: SwarmSettings,
     /// Inertia weight `w` of Eq. 14.
     pub inertia: f64,
     /// Individual learning factor `c1` of Eq. 14.
     pub c1: f64,
     /// Social learning factor `c2` of Eq. 14.
     pub c2: f64,
-    /// What happens at the box.
-    pub bounds_handling: BoundsHandling,
-    /// If set, each velocity component is limited to this fraction of its variable's range.
-    pub velocity_limit_fraction: Option<f64>,
-    /// Evaluate the swarm on the rayon pool (the result does not depend on it).
-    pub parallel: bool,
 }
 
 impl Default for MopsoSettings {
     fn default() -> Self {
         Self {
-            population: 100,
-            iterations: 1000,
-            archive_capacity: 0,
+            swarm: SwarmSettings::default(),
             inertia: 0.4,
             c1: 2.0,
             c2: 2.0,
-            bounds_handling: BoundsHandling::Clamp,
-            velocity_limit_fraction: None,
-            parallel: false,
-        }
-    }
-}
-
-impl MopsoSettings {
-    pub(crate) fn common(&self) -> SwarmCommon {
-        SwarmCommon {
-            population: self.population,
-            iterations: self.iterations,
-            archive_capacity: if self.archive_capacity == 0 {
-                self.population
-            } else {
-                self.archive_capacity
-            },
-            bounds_handling: self.bounds_handling,
-            velocity_limit_fraction: self.velocity_limit_fraction,
-            parallel: self.parallel,
         }
     }
 }
@@ -137,7 +106,7 @@ where
     let mut rule = Standard {
         settings: *settings,
     };
-    swarm::run(problem, settings.common(), &mut rule, seed, callback)
+    swarm::run(problem, settings.swarm, &mut rule, seed, callback)
 }
 
 #[cfg(test)]

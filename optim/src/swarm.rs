@@ -17,6 +17,8 @@
 //! - the archive is [`Archive`] (crowding-distance truncation), capacity from the settings, and
 //!   the leader is its crowding tournament, drawn afresh for each particle each iteration.
 //!
+//! The settings of this loop are [`SwarmSettings`], one field of each variant's settings.
+//!
 //! Random numbers are drawn in a fixed order on the calling thread: per particle in index order,
 //! the leader's two draws, then `r1` and `r2` for each dimension; after evaluation, the personal
 //! best coin flips in index order.
@@ -64,20 +66,55 @@ pub(crate) trait SwarmRule {
     fn end_iteration(&mut self, records: &[MoveRecord], swarm: &[Particle]);
 }
 
-/// The settings both variants have.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct SwarmCommon {
+/// The settings both swarm variants have: the loop's, not the equations'. Each variant's settings
+/// hold one ([`crate::MopsoSettings::swarm`], [`crate::ImprovedMopsoSettings::swarm`]), so a
+/// comparison of the two runs them with the same value.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwarmSettings {
+    /// Particles (the paper's ZDT runs: 100; its suspension run: 200).
     pub population: usize,
+    /// Iterations after the initial swarm, `T` of the improved variant's equations (the paper's
+    /// ZDT runs: 1000; its suspension run: 100).
     pub iterations: usize,
+    /// Most archive members; 0 means "as many as particles".
     pub archive_capacity: usize,
+    /// What happens at the box.
     pub bounds_handling: BoundsHandling,
+    /// If set, each velocity component is limited to this fraction of its variable's range.
     pub velocity_limit_fraction: Option<f64>,
+    /// Evaluate the swarm on the rayon pool (the result does not depend on it).
     pub parallel: bool,
+}
+
+impl Default for SwarmSettings {
+    /// The paper's ZDT budget (100 particles, 1000 iterations), an archive as large as the swarm,
+    /// clamping with velocity reversal, no velocity limit, serial evaluation.
+    fn default() -> Self {
+        Self {
+            population: 100,
+            iterations: 1000,
+            archive_capacity: 0,
+            bounds_handling: BoundsHandling::Clamp,
+            velocity_limit_fraction: None,
+            parallel: false,
+        }
+    }
+}
+
+impl SwarmSettings {
+    /// The archive's capacity: `archive_capacity`, or the population when that is 0.
+    pub fn resolved_archive_capacity(&self) -> usize {
+        if self.archive_capacity == 0 {
+            self.population
+        } else {
+            self.archive_capacity
+        }
+    }
 }
 
 pub(crate) fn run<P, R, F>(
     problem: &P,
-    common: SwarmCommon,
+    common: SwarmSettings,
     rule: &mut R,
     seed: u64,
     mut callback: F,
@@ -113,7 +150,7 @@ where
             evaluation,
         })
         .collect();
-    let mut archive = Archive::new(common.archive_capacity);
+    let mut archive = Archive::new(common.resolved_archive_capacity());
     archive.insert_all(swarm.iter().map(|p| &p.best));
     let mut evaluation_count = n;
 

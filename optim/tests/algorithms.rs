@@ -5,8 +5,8 @@
 use std::ops::ControlFlow;
 
 use rig_optim::{
-    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Outcome, Progress, Zdt, ZdtFunction, igd,
-    improved_mopso, keep_going, mopso, nsga2,
+    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Outcome, Progress, SwarmSettings, Zdt,
+    ZdtFunction, igd, improved_mopso, keep_going, mopso, nsga2,
 };
 
 #[derive(Clone, Copy, Debug)]
@@ -30,18 +30,24 @@ fn run_with<F: FnMut(&Progress<'_>) -> rig_optim::Control>(
     match algorithm {
         Algorithm::Improved => {
             let s = ImprovedMopsoSettings {
-                population,
-                iterations,
-                parallel,
+                swarm: SwarmSettings {
+                    population,
+                    iterations,
+                    parallel,
+                    ..SwarmSettings::default()
+                },
                 ..Default::default()
             };
             improved_mopso::run(problem, &s, seed, callback)
         }
         Algorithm::Standard => {
             let s = MopsoSettings {
-                population,
-                iterations,
-                parallel,
+                swarm: SwarmSettings {
+                    population,
+                    iterations,
+                    parallel,
+                    ..SwarmSettings::default()
+                },
                 ..Default::default()
             };
             mopso::run(problem, &s, seed, callback)
@@ -214,13 +220,19 @@ impl rig_optim::Problem for ConstrainedZdt1 {
 fn constraints_steer_every_algorithm_to_a_feasible_front() {
     let problem = ConstrainedZdt1(Zdt::with_variables(ZdtFunction::Zdt1, 10));
     let s_improved = ImprovedMopsoSettings {
-        population: 20,
-        iterations: 60,
+        swarm: SwarmSettings {
+            population: 20,
+            iterations: 60,
+            ..SwarmSettings::default()
+        },
         ..Default::default()
     };
     let s_standard = MopsoSettings {
-        population: 20,
-        iterations: 60,
+        swarm: SwarmSettings {
+            population: 20,
+            iterations: 60,
+            ..SwarmSettings::default()
+        },
         ..Default::default()
     };
     let s_nsga2 = Nsga2Settings {

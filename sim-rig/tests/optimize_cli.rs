@@ -168,7 +168,7 @@ fn binary() -> Command {
 fn bad_input_names_the_file_or_flag_and_exits_2() {
     let out = out_dir("bad");
     let original = original_path();
-    let cases: [(&[&str], &str); 4] = [
+    let cases: [(&[&str], &str); 6] = [
         (
             &["--suspension", "/nonexistent/base.toml"],
             "/nonexistent/base.toml",
@@ -201,6 +201,24 @@ fn bad_input_names_the_file_or_flag_and_exits_2() {
                 "9",
             ],
             "--population",
+        ),
+        (
+            &[
+                "--suspension",
+                original.to_str().unwrap(),
+                "--rig",
+                "/nonexistent/rig.toml",
+            ],
+            "/nonexistent/rig.toml",
+        ),
+        (
+            &[
+                "--suspension",
+                original.to_str().unwrap(),
+                "--max-step-overshoot-pct",
+                "-1",
+            ],
+            "--max-step-overshoot-pct",
         ),
     ];
     for (flags, named) in cases {
@@ -291,4 +309,61 @@ fn repeats_merge_their_fronts_and_record_each_in_the_history() {
             ));
         }
     }
+}
+
+/// `--rig` and `--max-step-overshoot-pct`: the run records both constraints in its files, and the
+/// chosen design keeps them (the re-evaluation of the rounded design is feasible under them).
+#[test]
+fn bench_and_step_constraints_are_recorded_and_kept_by_the_choice() {
+    let out = out_dir("constrained");
+    let rig = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../rig-configs/3wpg-3000.toml");
+    let a = args(
+        &[
+            "--algorithm",
+            "mopso",
+            "--population",
+            "8",
+            "--iterations",
+            "2",
+            "--seed",
+            "3",
+            "--form",
+            "physical",
+            "--rig",
+            rig.to_str().unwrap(),
+            "--max-step-overshoot-pct",
+            "40",
+        ],
+        &out,
+    );
+    let report = run_with_stop(&a, Arc::new(AtomicBool::new(false))).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("front.json")).unwrap()).unwrap();
+    assert_eq!(json["max_step_overshoot_pct"], 40.0);
+    assert!(
+        json["rig_file"]
+            .as_str()
+            .unwrap()
+            .ends_with("3wpg-3000.toml")
+    );
+    assert_eq!(json["step"]["height_m"], 0.05);
+    let summary = std::fs::read_to_string(out.join("summary.md")).unwrap();
+    assert!(
+        summary.contains("within the limits of rig 3wpg-3000"),
+        "{summary}"
+    );
+    let original = report.step_overshoot_pct.original.clone().unwrap();
+    assert!(original > 0.0 && original < 40.0, "{original}");
+    let choice = report.choice.as_ref().expect("a design is chosen");
+    assert!(choice.rounded_assessment.is_feasible());
+    let chosen = report.step_overshoot_pct.chosen.clone().unwrap().unwrap();
+    assert!(chosen <= 40.0, "{chosen}");
+    assert_eq!(choice.rounded_assessment.step_overshoot_pct, Some(chosen));
+    assert!(summary.contains("(limit 40 %)"), "{summary}");
+    let toml = std::fs::read_to_string(out.join("chosen.toml")).unwrap();
+    assert!(toml.contains("step overshoot at most 40 %"), "{toml}");
+    assert!(
+        toml.contains("# Step overshoot (0.05 m step, 0.1 s rise"),
+        "{toml}"
+    );
 }

@@ -216,3 +216,163 @@ fn problem_on(
 ) -> SuspensionProblem {
     SuspensionProblem::with_excitations(base, specs, 1, settings(Form::Paper)).unwrap()
 }
+
+fn rig_path() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../rig-configs/3wpg-3000.toml")
+}
+
+fn rig() -> rig_core::config::RigConfig {
+    rig_core::config::Rig::load(&rig_path()).unwrap().config
+}
+
+fn the_step() -> rig_core::excitation::StepSpec {
+    rig_core::excitation::StepSpec {
+        rise_time_s: 0.1,
+        ..rig_core::excitation::StepSpec::new(0.05)
+    }
+}
+
+/// The bench limits: the 3WPG-3000's bands in SI from its detectors and plausible ranges, the
+/// original inside them on the road and the step, and a design beyond a limit (the same design
+/// on a rig whose suspension-travel stop-run detector sits below its peak deflection) reported
+/// as a tier-0 violation naming the detector.
+#[test]
+fn a_design_beyond_a_bench_limit_violates_it() {
+    use sim_rig::optimize::BenchLimits;
+    let limits = BenchLimits::of(&rig()).unwrap();
+    let band = |name: &str| limits.bands.iter().find(|b| b.sensor == name).unwrap();
+    // Suspension deflection: stop-run at +-260 mm (tighter than the e-stop at 290 and the
+    // plausible 310).
+    let s = band("suspension_deflection");
+    assert_eq!((s.upper.value_si, s.lower.value_si), (0.26, -0.26));
+    assert!(s.upper.source.contains("suspension-travel-limit"), "{s:?}");
+    // Tire deflection: no stop-run above (lift-off only indicates): the plausible 100 mm; below,
+    // the tire-overload stop-run at -60 mm.
+    let t = band("tire_deflection");
+    assert_eq!(t.upper.source, "plausible range");
+    assert!((t.upper.value_si - 0.1).abs() < 1e-15);
+    assert!((t.lower.value_si + 0.06).abs() < 1e-15, "{t:?}");
+    assert_eq!(band("body_acceleration").upper.value_si, 20.0);
+
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let design = Design::of(&base);
+    let on_bench = |rig: rig_core::config::RigConfig| {
+        problem(base.clone(), Form::Physical)
+            .with_step(the_step(), None)
+            .unwrap()
+            .with_bench_limits(BenchLimits::of(&rig).unwrap())
+            .unwrap()
+    };
+    let free = problem(base.clone(), Form::Physical).assess(&design);
+    let a = on_bench(rig()).assess(&design);
+    assert_eq!(a.violation, 0.0, "{:?}", a.reasons);
+    assert_eq!(a.objectives, free.objectives, "the limits change no figure");
+    assert!(
+        a.step_overshoot_pct.is_some(),
+        "the bench test drives the step too"
+    );
+
+    // The original's peak suspension deflection on this road, and a stop-run just below it.
+    let peak_m = free.metrics[0].suspension_deflection_m.peak;
+    let mut tight = rig();
+    let sensor = tight
+        .sensors
+        .iter_mut()
+        .find(|s| s.name == "suspension_deflection")
+        .unwrap();
+    let detector = sensor
+        .detectors
+        .iter_mut()
+        .find(|d| d.name == "suspension-travel-limit")
+        .unwrap();
+    let limit_mm = (peak_m * 1e3 * 0.9).max(0.1);
+    detector.above = Some(limit_mm);
+    detector.below = Some(-limit_mm);
+    let a = on_bench(tight).assess(&design);
+    assert!(
+        a.violation > 0.0 && a.violation < 1.0,
+        "tier 0: {}",
+        a.violation
+    );
+    assert!(
+        a.reasons
+            .iter()
+            .any(|r| r.contains("suspension_deflection") && r.contains("suspension-travel-limit")),
+        "{:?}",
+        a.reasons
+    );
+    // It is the same design, with the same figures: only the limit changed.
+    assert_eq!(a.objectives, free.objectives);
+}
+
+#[test]
+fn a_rig_with_another_tire_or_an_actuator_that_cannot_drive_the_road_is_refused() {
+    use sim_rig::optimize::BenchLimits;
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let mut other_tire = rig();
+    other_tire.tire.stiffness_n_per_m = 700_000.0;
+    let e = problem(base.clone(), Form::Paper)
+        .with_bench_limits(BenchLimits::of(&other_tire).unwrap())
+        .unwrap_err();
+    assert!(e.contains("700000") && e.contains("650000"), "{e}");
+    // 1 mm/s of actuator velocity: no class D road at 3 m/s stays below it.
+    let mut slow = rig();
+    slow.actuator.max_velocity_mps = 0.001;
+    let e = problem(base, Form::Paper)
+        .with_bench_limits(BenchLimits::of(&slow).unwrap())
+        .unwrap_err();
+    assert!(e.contains("cannot drive road 1 of 1"), "{e}");
+}
+
+/// The step overshoot: the sprung displacement's overshoot over its final value (mean of the
+/// last second) from the step's start, recomputed here from the trace, and a limit below it a
+/// tier-0 violation, above it none.
+#[test]
+fn the_step_overshoot_is_the_traces_and_a_limit_below_it_is_violated() {
+    use rig_core::excitation::{BuildContext, ExcitationSpec};
+    use sim_rig::model::simulate;
+    let base = SuspensionParams::load(&original_path()).unwrap();
+    let design = Design::of(&base);
+    let p = problem(base.clone(), Form::Physical)
+        .with_step(the_step(), None)
+        .unwrap();
+    let pct = p.step_overshoot_pct(&design).unwrap().unwrap();
+
+    let signal = ExcitationSpec::Step(the_step())
+        .build(&BuildContext {
+            seed: 0,
+            rate_hz: 1000.0,
+            base_dir: PathBuf::from("."),
+        })
+        .unwrap();
+    let run = simulate(&base, &signal, &settings(Form::Physical)).unwrap();
+    let x = &run.trace.sprung_displacement_m;
+    let final_m = x[x.len() - 1000..].iter().sum::<f64>() / 1000.0;
+    let high = x[1000..].iter().copied().fold(f64::MIN, f64::max);
+    let by_hand = 100.0 * (high - final_m) / final_m;
+    assert!((pct - by_hand).abs() < 1e-9, "{pct} vs {by_hand}");
+    assert!(pct > 1.0, "the original overshoots: {pct} %");
+
+    // Unconstrained, the problem does not drive the step at all.
+    assert_eq!(p.assess(&design).step_overshoot_pct, None);
+    let limited = |max_pct: f64| {
+        problem(base.clone(), Form::Physical)
+            .with_step(the_step(), Some(max_pct))
+            .unwrap()
+            .assess(&design)
+    };
+    let below = limited(pct - 5.0);
+    assert!(below.violation > 0.0 && below.violation < 1.0, "{below:?}");
+    assert!(
+        below.reasons[0].contains("step overshoot"),
+        "{:?}",
+        below.reasons
+    );
+    assert_eq!(below.step_overshoot_pct, Some(pct));
+    let above = limited(pct + 5.0);
+    assert_eq!(above.violation, 0.0);
+    assert_eq!(
+        above.objectives, below.objectives,
+        "the step enters no objective"
+    );
+}

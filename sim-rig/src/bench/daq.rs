@@ -131,7 +131,7 @@ fn truth_si(truth: &SensorTruth, role: SensorRole) -> f64 {
 }
 
 /// The factor from SI to `unit` for a sensor of `role`.
-fn unit_scale(role: SensorRole, unit: &str) -> Result<f64, &'static str> {
+pub(crate) fn unit_scale(role: SensorRole, unit: &str) -> Result<f64, &'static str> {
     match role {
         SensorRole::BodyAcceleration => match unit {
             "m/s^2" | "m/s2" => Ok(1.0),

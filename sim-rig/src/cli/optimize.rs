@@ -12,6 +12,10 @@
 //!   campaign plan take as they are, its provenance in the comments and `[variant] description`;
 //! - `summary.md`: the run, the original against the chosen design, evaluations per second.
 //!
+//! Every design is also driven by the campaign plans' 0.05 m step, for the step overshoot the
+//! summary reports; `--max-step-overshoot-pct` makes that overshoot a constraint, and `--rig`
+//! makes the rig config's limits one (see [`crate::optimize::bench_limits`]).
+//!
 //! Bad input (an unreadable or invalid file, an unusable flag) is reported naming the file or
 //! flag; `main` exits 2 for it ([`OptimizeError::exit_code`]).
 
@@ -22,17 +26,20 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use clap::{Args, ValueEnum};
-use rig_core::excitation::{ExcitationSpec, RoadClass, RoadSpec};
+use rig_core::config::Rig;
+use rig_core::excitation::{ExcitationSpec, RoadClass, RoadSpec, StepSpec};
 use rig_optim::{
     ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Outcome, Progress, Solution,
-    improved_mopso, mopso, nsga2,
+    SwarmSettings, improved_mopso, mopso, nsga2,
 };
 use serde::Serialize;
 
 use super::simulate::FormArg;
 use crate::model::{ConfigError, Form, RunSettings, SuspensionParams};
 use crate::optimize::problem::OBJECTIVE_NAMES;
-use crate::optimize::{Choice, Design, RoundingSteps, SuspensionProblem, choose_design};
+use crate::optimize::{
+    BenchLimits, Choice, Design, RoundingSteps, SuspensionProblem, choose_design,
+};
 
 /// `--algorithm`: which optimizer of `rig-optim` runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Serialize)]
@@ -138,6 +145,35 @@ pub struct OptimizeArgs {
     )]
     pub max_step_ms: f64,
 
+    /// Step: height of the step every design is also driven by, m (the campaign plans'
+    /// `step-0.05m`: 0.05), at 1 s, for its overshoot.
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 0.05,
+        help_heading = "Step"
+    )]
+    pub step_height_m: f64,
+    /// Step: raised-cosine rise time, s (the campaign plans' `step-0.05m`: 0.1).
+    #[arg(
+        long,
+        allow_negative_numbers = true,
+        default_value_t = 0.1,
+        help_heading = "Step"
+    )]
+    pub step_rise_time_s: f64,
+    /// Step: largest overshoot of the sprung displacement a design may have, % of the step
+    /// (the campaign report's `step_overshoot_pct`); unset, the overshoot is only reported.
+    #[arg(long, allow_negative_numbers = true, help_heading = "Step")]
+    pub max_step_overshoot_pct: Option<f64>,
+
+    /// Bench: a rig config (e.g. rig-configs/3wpg-3000.toml) whose limits a design must keep to be
+    /// bench-tested: on the road and the step runs, each sensor's reading inside its plausible
+    /// range and short of its stop-run and e-stop detectors; the actuator must be able to drive
+    /// the excitations and the rig's tire spring must be the suspension file's tire.
+    #[arg(long, help_heading = "Bench")]
+    pub rig: Option<PathBuf>,
+
     /// Smallest bore minus rod diameter a design may have, mm (the wall the strut is built with).
     #[arg(long, allow_negative_numbers = true, default_value_t = SuspensionProblem::DEFAULT_MIN_BORE_ROD_GAP_MM, help_heading = "Design")]
     pub min_bore_rod_gap_mm: f64,
@@ -192,6 +228,9 @@ pub enum OptimizeError {
     /// The base suspension file could not be loaded.
     #[error("--suspension: {0}")]
     Suspension(#[from] ConfigError),
+    /// The rig config could not be loaded.
+    #[error("--rig: {0}")]
+    Rig(ConfigError),
     /// A flag's value is unusable.
     #[error("{flag}: {message}")]
     Flag {
@@ -239,6 +278,39 @@ pub struct OptimizeReport {
     pub choice: Result<Choice, String>,
     /// Repeats completed (the last one possibly stopped early).
     pub repeats_done: usize,
+    /// The step response's overshoot, %, of the original and of the chosen (rounded) design,
+    /// each from its own run (or why there is none).
+    pub step_overshoot_pct: StepOvershoots,
+}
+
+/// The step overshoot of the two designs the reports compare, %.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepOvershoots {
+    /// The base file's design.
+    pub original: Result<f64, String>,
+    /// The chosen design; `None` when none was chosen.
+    pub chosen: Option<Result<f64, String>>,
+}
+
+impl StepOvershoots {
+    fn of(problem: &SuspensionProblem, choice: &Result<Choice, String>) -> Self {
+        let of = |d: &Design| {
+            problem
+                .step_overshoot_pct(d)
+                .unwrap_or_else(|| Err("no step".into()))
+        };
+        Self {
+            original: of(&Design::of(problem.base())),
+            chosen: choice.as_ref().ok().map(|c| of(&c.rounded)),
+        }
+    }
+
+    fn words(value: &Result<f64, String>) -> String {
+        match value {
+            Ok(pct) => format!("{pct:.1} %"),
+            Err(e) => format!("none ({e})"),
+        }
+    }
 }
 
 fn flag(flag: &'static str, message: impl Into<String>) -> OptimizeError {
@@ -305,9 +377,31 @@ pub fn build_problem(args: &OptimizeArgs) -> Result<SuspensionProblem, OptimizeE
         rate_hz: args.rate_hz,
         max_step_s: args.max_step_ms * 1e-3,
     };
-    let problem = SuspensionProblem::with_excitations(base, roads, args.road_seed, settings)
+    if let Some(max_pct) = args.max_step_overshoot_pct
+        && !(max_pct.is_finite() && max_pct >= 0.0)
+    {
+        return Err(flag(
+            "--max-step-overshoot-pct",
+            format!("must be >= 0, got {max_pct}"),
+        ));
+    }
+    let step = StepSpec {
+        rise_time_s: args.step_rise_time_s,
+        ..StepSpec::new(args.step_height_m)
+    };
+    let mut problem = SuspensionProblem::with_excitations(base, roads, args.road_seed, settings)
         .map_err(|e| flag("--road-*", format!("the road does not build: {e}")))?
-        .with_min_bore_rod_gap_mm(args.min_bore_rod_gap_mm);
+        .with_min_bore_rod_gap_mm(args.min_bore_rod_gap_mm)
+        .with_step(step, args.max_step_overshoot_pct)
+        .map_err(|e| flag("--step-*", e))?;
+    if let Some(path) = &args.rig {
+        let rig = Rig::load(path).map_err(OptimizeError::Rig)?;
+        let limits = BenchLimits::of(&rig.config)
+            .map_err(|e| flag("--rig", format!("{}: {e}", path.display())))?;
+        problem = problem
+            .with_bench_limits(limits)
+            .map_err(|e| flag("--rig", format!("{}: {e}", path.display())))?;
+    }
     problem
         .check_base()
         .map_err(|e| OptimizeError::BaseDesign {
@@ -491,18 +585,24 @@ pub fn run_with_stop(
         let outcome = pool.install(|| match args.algorithm {
             Algorithm::ImprovedMopso => {
                 let settings = ImprovedMopsoSettings {
-                    population: args.population,
-                    iterations: args.iterations,
-                    parallel: true,
+                    swarm: SwarmSettings {
+                        population: args.population,
+                        iterations: args.iterations,
+                        parallel: true,
+                        ..SwarmSettings::default()
+                    },
                     ..ImprovedMopsoSettings::default()
                 };
                 improved_mopso::run(&problem, &settings, seed, callback)
             }
             Algorithm::Mopso => {
                 let settings = MopsoSettings {
-                    population: args.population,
-                    iterations: args.iterations,
-                    parallel: true,
+                    swarm: SwarmSettings {
+                        population: args.population,
+                        iterations: args.iterations,
+                        parallel: true,
+                        ..SwarmSettings::default()
+                    },
                     ..MopsoSettings::default()
                 };
                 mopso::run(&problem, &settings, seed, callback)
@@ -544,11 +644,13 @@ pub fn run_with_stop(
     };
     let choice = choose_design(&problem, &outcome.front, &steps, args.comfort_tolerance)
         .map_err(|e| e.to_string());
+    let step_overshoot_pct = StepOvershoots::of(&problem, &choice);
     let report = OptimizeReport {
         outcome,
         elapsed_s,
         choice,
         repeats_done,
+        step_overshoot_pct,
     };
     write_outputs(args, &problem, &report, &history, threads)?;
     Ok(report)
@@ -577,6 +679,9 @@ struct FrontJson<'a> {
     suspension_file: &'a Path,
     excitations: &'a [ExcitationSpec],
     min_bore_rod_gap_mm: f64,
+    step: Option<&'a StepSpec>,
+    max_step_overshoot_pct: Option<f64>,
+    rig_file: Option<&'a Path>,
     points: Vec<FrontPoint>,
 }
 
@@ -661,6 +766,9 @@ fn write_outputs(
         suspension_file: &args.suspension,
         excitations: problem.excitations(),
         min_bore_rod_gap_mm: problem.min_bore_rod_gap_mm(),
+        step: problem.step(),
+        max_step_overshoot_pct: problem.max_step_overshoot_pct(),
+        rig_file: args.rig.as_deref(),
         points: front
             .iter()
             .map(|s| FrontPoint {
@@ -723,8 +831,19 @@ fn write_outputs(
 }
 
 fn provenance(args: &OptimizeArgs, problem: &SuspensionProblem, report: &OptimizeReport) -> String {
+    let mut constraints = String::new();
+    if let Some(max_pct) = problem.max_step_overshoot_pct() {
+        constraints += &format!(", step overshoot at most {max_pct} %");
+    }
+    if let (Some(path), Some(limits)) = (&args.rig, problem.bench_limits()) {
+        constraints += &format!(
+            ", within the limits of rig {} ({})",
+            limits.rig_name,
+            path.display()
+        );
+    }
     format!(
-        "sim-rig optimize --algorithm {} --seed {}{} --population {} --iterations {}{} on {} ({:?} form, {}), front of {} points",
+        "sim-rig optimize --algorithm {} --seed {}{} --population {} --iterations {}{} on {} ({:?} form, {}{constraints}), front of {} points",
         args.algorithm.name(),
         args.seed,
         if args.repeats > 1 {
@@ -807,6 +926,7 @@ fn chosen_toml(
          # RMS suspension deflection, mm  {:>10.4}    {:>10.4}          {:>10.4}  ({:+.1} %)\n\
          # RMS tire deflection, mm        {:>10.4}    {:>10.4}          {:>10.4}  ({:+.1} %)\n\
          #\n\
+         # Step overshoot ({} m step, {} s rise, sprung displacement): {} original, {} this file.\n\
          # Optimizer's point before rounding: d2 {:.3} mm, d1 {:.3} mm, dz {:.3} mm, dj {:.3} mm, V0 {:.3} L.\n\n{}",
         provenance(args, problem, report),
         choice.front_index,
@@ -827,6 +947,14 @@ fn chosen_toml(
         raw[2] * 1e3,
         r[2] * 1e3,
         c[2],
+        args.step_height_m,
+        args.step_rise_time_s,
+        StepOvershoots::words(&report.step_overshoot_pct.original),
+        report
+            .step_overshoot_pct
+            .chosen
+            .as_ref()
+            .map_or_else(|| "-".into(), StepOvershoots::words),
         choice.raw.piston_diameter_mm,
         choice.raw.rod_diameter_mm,
         choice.raw.thick_orifice_diameter_mm,
@@ -899,7 +1027,8 @@ fn summary_md(
                  | objective (model, same road) | original | optimizer's point | rounded | change |\n|---|---|---|---|---|\n\
                  | RMS body acceleration, m/s^2 | {:.5} | {:.5} | {:.5} | {:+.1} % |\n\
                  | RMS suspension deflection, mm | {:.4} | {:.4} | {:.4} | {:+.1} % |\n\
-                 | RMS tire deflection, mm | {:.4} | {:.4} | {:.4} | {:+.1} % |\n",
+                 | RMS tire deflection, mm | {:.4} | {:.4} | {:.4} | {:+.1} % |\n\n\
+                 Step ({} m, {} s rise) overshoot of the sprung displacement: original {}, rounded {}{}.\n",
                 args.comfort_tolerance * 100.0,
                 args.diameter_step_mm,
                 args.orifice_step_mm,
@@ -920,6 +1049,17 @@ fn summary_md(
                 raw[2] * 1e3,
                 r[2] * 1e3,
                 pct[2],
+                args.step_height_m,
+                args.step_rise_time_s,
+                StepOvershoots::words(&report.step_overshoot_pct.original),
+                report
+                    .step_overshoot_pct
+                    .chosen
+                    .as_ref()
+                    .map_or_else(|| "-".into(), StepOvershoots::words),
+                problem
+                    .max_step_overshoot_pct()
+                    .map_or_else(String::new, |max| format!(" (limit {max} %)")),
             );
         }
         Err(e) => s += &format!("## No design chosen\n\n{e}\n"),

@@ -26,7 +26,7 @@ use plotters::prelude::*;
 use rayon::prelude::*;
 use rig_optim::improved_mopso::{Form, NonEvolution, PositionCondition};
 use rig_optim::{
-    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Solution, Zdt, ZdtFunction,
+    ImprovedMopsoSettings, MopsoSettings, Nsga2Settings, Solution, SwarmSettings, Zdt, ZdtFunction,
     improved_mopso, keep_going, mopso, nsga2,
 };
 
@@ -174,8 +174,11 @@ fn run_one(
     let outcome = match algorithm {
         Algorithm::ImprovedMopso => {
             let settings = ImprovedMopsoSettings {
-                population: args.population,
-                iterations: args.iterations,
+                swarm: SwarmSettings {
+                    population: args.population,
+                    iterations: args.iterations,
+                    ..SwarmSettings::default()
+                },
                 non_evolution: match args.non_evolution {
                     NonEvolutionChoice::BestDominatesNew => NonEvolution::BestDominatesNew,
                     NonEvolutionChoice::BestUnchanged => NonEvolution::BestUnchanged,
@@ -196,8 +199,11 @@ fn run_one(
         }
         Algorithm::Mopso => {
             let settings = MopsoSettings {
-                population: args.population,
-                iterations: args.iterations,
+                swarm: SwarmSettings {
+                    population: args.population,
+                    iterations: args.iterations,
+                    ..SwarmSettings::default()
+                },
                 ..Default::default()
             };
             mopso::run(&problem, &settings, seed, record)

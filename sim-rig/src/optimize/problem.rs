@@ -36,9 +36,21 @@
 //!   carry the sprung weight is no design, whatever equations the dynamics are integrated with);
 //! - tier 1, the run fails ([`ModelError`]: stroke exceeded, accumulator emptied, gas collapsed,
 //!   diverged), measured by the part of the run not completed;
-//! - tier 0, tire lift-off: the peak absolute tire dynamic load exceeds the static tire load
-//!   `(m_s + m_u) g` (the usual road-holding constraint `|F_d| < F_s`; `g` from the file's
-//!   `[model] gravity_mps2`, in both forms), measured by the relative excess.
+//! - tier 0, limits of a completed run, each measured by its relative excess and the excesses
+//!   added: tire lift-off, the peak absolute tire dynamic load of a road run above the static tire
+//!   load `(m_s + m_u) g` (the usual road-holding constraint `|F_d| < F_s`; `g` from the file's
+//!   `[model] gravity_mps2`, in both forms); with [`SuspensionProblem::with_bench_limits`] (`sim-rig
+//!   optimize --rig`), a reading beyond what the bench lets a run go on with
+//!   ([`BenchLimits`](super::bench_limits::BenchLimits)), on every run; with a step limit
+//!   ([`SuspensionProblem::with_step`], `--max-step-overshoot-pct`), the step response's
+//!   overshoot above it.
+//!
+//! The step run: the design is also driven by a step (the campaign plans' `step-0.05m`, 0.05 m
+//! with a 0.1 s rise at 1 s, in the CLI) when a step limit is set, or when bench limits are, since
+//! the bench test drives the step too. Its overshoot is rig-core's [`step_metrics`] of the
+//! sprung displacement from the step's start, the figure the campaign report gives
+//! (`step_overshoot_pct`), with the level before the step the static equilibrium (0 in the
+//! trace, where the bench's pre-roll reference puts it). The step run enters no objective.
 //!
 //! A point whose run did not complete has no objective values; it gets
 //! [`SuspensionProblem::FAILED_OBJECTIVE`] for each (finite, never NaN): under constrained
@@ -47,13 +59,15 @@
 
 use rig_core::config::{Issue, Validate};
 use rig_core::excitation::{
-    BuildContext, Excitation, ExcitationError, ExcitationSpec, RoadClass, RoadSpec,
+    BuildContext, Excitation, ExcitationError, ExcitationSpec, RoadClass, RoadSpec, StepSpec,
 };
+use rig_core::metrics::step::{StepSpec as StepJudging, step_metrics};
 use rig_optim::{Bounds, Evaluation, Problem};
 use serde::Serialize;
 
+use super::bench_limits::BenchLimits;
 use crate::model::{
-    Form, ModelError, QuarterCar, RunMetrics, RunSettings, SuspensionParams, simulate,
+    Form, ModelError, QuarterCar, RunMetrics, RunSettings, SuspensionParams, Trace, simulate,
     static_equilibrium,
 };
 
@@ -157,6 +171,8 @@ pub struct Assessment {
     pub violation: f64,
     /// Why the point is infeasible, one line per constraint broken; empty when feasible.
     pub reasons: Vec<String>,
+    /// Overshoot of the step response, %, when the evaluation drove the step.
+    pub step_overshoot_pct: Option<f64>,
 }
 
 impl Assessment {
@@ -183,6 +199,16 @@ pub struct SuspensionProblem {
     signals: Vec<Excitation>,
     settings: RunSettings,
     min_bore_rod_gap_mm: f64,
+    bench: Option<BenchLimits>,
+    step: Option<StepCheck>,
+}
+
+/// The step every design is also driven by, and the overshoot it may have.
+#[derive(Debug)]
+struct StepCheck {
+    spec: StepSpec,
+    signal: Excitation,
+    max_overshoot_pct: Option<f64>,
 }
 
 /// Squashes an overshoot `s >= 0` into `[0, 1)`.
@@ -234,7 +260,126 @@ impl SuspensionProblem {
             signals,
             settings,
             min_bore_rod_gap_mm: Self::DEFAULT_MIN_BORE_ROD_GAP_MM,
+            bench: None,
+            step: None,
         })
+    }
+
+    fn context(&self) -> BuildContext {
+        BuildContext {
+            seed: 0,
+            rate_hz: self.settings.rate_hz,
+            base_dir: std::path::PathBuf::from("."),
+        }
+    }
+
+    /// The same problem for a design to be bench-tested on a rig: every run must keep the
+    /// readings inside `limits`' bands (a tier-0 violation otherwise). Refused, saying why, when
+    /// the base file's tire is not the rig's tire spring or the actuator cannot follow one of
+    /// the excitations (no design could be tested then).
+    pub fn with_bench_limits(mut self, limits: BenchLimits) -> Result<Self, String> {
+        let (bench_kt, file_kt) = (
+            limits.tire_stiffness_n_per_m,
+            self.base.tire.stiffness_n_per_m,
+        );
+        if bench_kt != file_kt {
+            return Err(format!(
+                "the rig's tire spring is {bench_kt} N/m but the suspension file's tire.stiffness_n_per_m \
+                 is {file_kt} N/m: the tire is part of the bench, so the model would evaluate another tire"
+            ));
+        }
+        self.bench = Some(limits);
+        self.check_excitations_on_bench()?;
+        Ok(self)
+    }
+
+    /// The same problem with every design also driven by the step `spec` (its duration is the
+    /// run's), its overshoot at most `max_overshoot_pct` when given (a tier-0 violation
+    /// otherwise). Without a limit the step is only run for reports
+    /// ([`step_overshoot_pct`](Self::step_overshoot_pct)) and when bench limits are set.
+    pub fn with_step(
+        mut self,
+        mut spec: StepSpec,
+        max_overshoot_pct: Option<f64>,
+    ) -> Result<Self, String> {
+        spec.duration_s = self.settings.duration_s;
+        let signal = ExcitationSpec::Step(spec.clone())
+            .build(&self.context())
+            .map_err(|e| format!("the step does not build: {e}"))?;
+        self.step = Some(StepCheck {
+            spec,
+            signal,
+            max_overshoot_pct,
+        });
+        self.check_excitations_on_bench()?;
+        Ok(self)
+    }
+
+    fn check_excitations_on_bench(&self) -> Result<(), String> {
+        let Some(bench) = &self.bench else {
+            return Ok(());
+        };
+        let step = self
+            .step
+            .iter()
+            .map(|s| (&s.signal, "the step".to_string()));
+        let roads = self
+            .signals
+            .iter()
+            .enumerate()
+            .map(|(k, s)| (s, format!("road {} of {}", k + 1, self.signals.len())));
+        for (signal, name) in roads.chain(step) {
+            bench.check_excitation(signal).map_err(|e| {
+                format!(
+                    "the actuator of rig {} cannot drive {name}: {e}",
+                    bench.rig_name
+                )
+            })?;
+        }
+        Ok(())
+    }
+
+    /// The bench limits every run is checked against, if any.
+    pub fn bench_limits(&self) -> Option<&BenchLimits> {
+        self.bench.as_ref()
+    }
+
+    /// The step designs are also driven by, if any.
+    pub fn step(&self) -> Option<&StepSpec> {
+        self.step.as_ref().map(|s| &s.spec)
+    }
+
+    /// The step overshoot limit, %, if any.
+    pub fn max_step_overshoot_pct(&self) -> Option<f64> {
+        self.step.as_ref().and_then(|s| s.max_overshoot_pct)
+    }
+
+    /// The step response's overshoot of `design`, %, from its own run (`None` without a step).
+    pub fn step_overshoot_pct(&self, design: &Design) -> Option<Result<f64, String>> {
+        let step = self.step.as_ref()?;
+        let params = design.apply(&self.base);
+        Some(
+            simulate(&params, &step.signal, &self.settings)
+                .map_err(|e| e.to_string())
+                .and_then(|run| self.overshoot_pct(step, &run.trace)),
+        )
+    }
+
+    /// rig-core's step overshoot of the sprung displacement in `trace` (see the module doc).
+    fn overshoot_pct(&self, step: &StepCheck, trace: &Trace) -> Result<f64, String> {
+        let rate_hz = self.settings.rate_hz;
+        let start_s = step.spec.start_s;
+        let first = ((start_s * rate_hz).ceil().max(0.0) as usize).min(trace.t_s.len());
+        let delay_s = (first as f64 / rate_hz - start_s).max(0.0);
+        step_metrics(
+            &trace.sprung_displacement_m[first..],
+            rate_hz,
+            delay_s,
+            0.0,
+            &StepJudging::at(start_s),
+        )
+        .map(|m| m.overshoot_pct)
+        .map_err(|e| format!("the step response has no overshoot figure: {e}"))
     }
 
     /// The same problem with another bore-to-rod wall, mm.
@@ -275,6 +420,7 @@ impl SuspensionProblem {
             objectives: [Self::FAILED_OBJECTIVE; 3],
             violation,
             reasons,
+            step_overshoot_pct: None,
         };
         let params = design.apply(&self.base);
 
@@ -326,29 +472,61 @@ impl SuspensionProblem {
             Ok(_) => {}
         }
 
-        // Tier 1: every run completes.
-        let runs = self.signals.len() as f64;
-        let mut metrics = Vec::with_capacity(self.signals.len());
-        for (k, signal) in self.signals.iter().enumerate() {
-            match simulate(&params, signal, &self.settings) {
-                Ok(run) => metrics.push(run.metrics),
+        // Tier 1: every run completes: the roads, then the step when it is checked.
+        let step = self
+            .step
+            .as_ref()
+            .filter(|s| s.max_overshoot_pct.is_some() || self.bench.is_some());
+        let roads = self.signals.len();
+        let runs: Vec<&Excitation> = self.signals.iter().chain(step.map(|s| &s.signal)).collect();
+        let mut metrics = Vec::with_capacity(roads);
+        let mut limit_excess = 0.0;
+        let mut reasons = Vec::new();
+        let mut step_overshoot_pct = None;
+        for (k, signal) in runs.iter().enumerate() {
+            let run_failed = |done_in_run: f64, message: String| {
+                let unfinished = 1.0 - (k as f64 + done_in_run) / runs.len() as f64;
+                failed(
+                    1.0 + squash(unfinished.max(f64::MIN_POSITIVE)),
+                    vec![format!("run {} of {} failed: {message}", k + 1, runs.len())],
+                )
+            };
+            let run = match simulate(&params, *signal, &self.settings) {
+                Ok(run) => run,
                 Err(e) => {
                     let done_in_run = match failure_time_s(&e) {
                         Some(t_s) => (t_s / self.settings.duration_s).clamp(0.0, 1.0),
                         None => 0.0,
                     };
-                    let unfinished = 1.0 - (k as f64 + done_in_run) / runs;
-                    return failed(
-                        1.0 + squash(unfinished.max(f64::MIN_POSITIVE)),
-                        vec![format!(
-                            "run {} of {} failed: {e}",
-                            k + 1,
-                            self.signals.len()
-                        )],
-                    );
+                    return run_failed(done_in_run, e.to_string());
                 }
+            };
+            if let Some(bench) = &self.bench {
+                let (excess, why) = bench.excess(&run.trace);
+                limit_excess += excess;
+                reasons.extend(why);
+            }
+            match (k < roads, step) {
+                (true, _) => metrics.push(run.metrics),
+                (false, Some(step)) => {
+                    let pct = match self.overshoot_pct(step, &run.trace) {
+                        Ok(pct) => pct,
+                        Err(e) => return run_failed(1.0, e),
+                    };
+                    step_overshoot_pct = Some(pct);
+                    if let Some(max_pct) = step.max_overshoot_pct
+                        && pct > max_pct
+                    {
+                        limit_excess += (pct - max_pct) / max_pct.max(1.0);
+                        reasons.push(format!(
+                            "step overshoot {pct:.1} % above the {max_pct} % limit"
+                        ));
+                    }
+                }
+                (false, None) => unreachable!("only the step follows the roads"),
             }
         }
+        let runs = roads as f64;
         let mean = |f: fn(&RunMetrics) -> f64| metrics.iter().map(f).sum::<f64>() / runs;
         let objectives = [
             mean(|m| m.body_acceleration_mps2.rms),
@@ -362,28 +540,32 @@ impl SuspensionProblem {
             );
         }
 
-        // Tier 0: no tire lift-off.
+        // Tier 0: no tire lift-off on the roads, the bench's limits, the step's overshoot.
         let static_load_n = (params.masses.sprung_mass_kg + params.masses.unsprung_mass_kg)
             * params.model.gravity_mps2;
         let peak_n = metrics
             .iter()
             .map(|m| m.tire_dynamic_load_n.peak)
             .fold(0.0, f64::max);
-        let (violation, reasons) = if peak_n > static_load_n {
-            (
-                squash(peak_n / static_load_n - 1.0),
-                vec![format!(
+        if peak_n > static_load_n {
+            limit_excess += peak_n / static_load_n - 1.0;
+            reasons.insert(
+                0,
+                format!(
                     "tire lift-off: peak dynamic load {peak_n:.0} N exceeds the static load {static_load_n:.0} N"
-                )],
-            )
-        } else {
-            (0.0, Vec::new())
-        };
+                ),
+            );
+        }
         Assessment {
             metrics,
             objectives,
-            violation,
+            violation: if reasons.is_empty() {
+                0.0
+            } else {
+                squash(limit_excess.max(f64::MIN_POSITIVE))
+            },
             reasons,
+            step_overshoot_pct,
         }
     }
 
