@@ -9,9 +9,14 @@
 //! those whose run completes are kept (checked before timing), so every evaluation is a whole
 //! run: a design refused before its run (no equilibrium, an unbuildable strut) costs microseconds
 //! and would inflate the figure. Criterion's throughput is in evaluations (elements) per second.
+//!
+//! On the team's two shared cores the wall clock counts the time other processes held a core, so
+//! the pool of one is also timed in the process's CPU time (`/proc/self/stat`, user plus system,
+//! every thread): evaluations per CPU-second, what one idle core gives whatever the load.
 
 use std::hint::black_box;
 use std::path::PathBuf;
+use std::time::{Duration, Instant};
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use rand::{RngExt, SeedableRng};
@@ -52,6 +57,18 @@ fn designs(problem: &SuspensionProblem) -> Vec<Vec<f64>> {
     kept
 }
 
+/// User plus system CPU time of the whole process (`/proc/self/stat` fields 14 and 15, in clock
+/// ticks of 10 ms: coarse, so it is summed over a whole batch of iterations).
+fn process_cpu_time() -> Option<Duration> {
+    let text = std::fs::read_to_string("/proc/self/stat").ok()?;
+    // Fields after the command name, which is in parentheses and may contain spaces.
+    let rest = &text[text.rfind(')')? + 2..];
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: u64 = fields.get(11)?.parse::<u64>().ok()? + fields.get(12)?.parse::<u64>().ok()?;
+    // USER_HZ is 100 on every Linux architecture the team builds for.
+    Some(Duration::from_millis(ticks * 10))
+}
+
 fn benches(c: &mut Criterion) {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     for (name, form) in [("paper", Form::Paper), ("physical", Form::Physical)] {
@@ -72,6 +89,22 @@ fn benches(c: &mut Criterion) {
                 b.iter(|| pool.install(|| evaluate_all(&p, black_box(&points), true)))
             });
         }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        group.bench_function("rayon pool of 1, process CPU time", |b| {
+            b.iter_custom(|iters| {
+                let (cpu0, wall0) = (process_cpu_time(), Instant::now());
+                for _ in 0..iters {
+                    pool.install(|| black_box(evaluate_all(&p, black_box(&points), true)));
+                }
+                match (cpu0, process_cpu_time()) {
+                    (Some(a), Some(b)) => b - a,
+                    _ => wall0.elapsed(),
+                }
+            })
+        });
         group.finish();
     }
 }
