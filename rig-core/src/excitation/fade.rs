@@ -23,10 +23,15 @@ pub struct Fade {
 
 impl Fade {
     /// No fade at either end.
-    pub const NONE: Fade = Fade {
-        fade_in_s: 0.0,
-        fade_out_s: 0.0,
-    };
+    pub const NONE: Fade = Fade::new(0.0, 0.0);
+
+    /// A fade-in of `fade_in_s` and a fade-out of `fade_out_s`, s.
+    pub const fn new(fade_in_s: f64, fade_out_s: f64) -> Self {
+        Self {
+            fade_in_s,
+            fade_out_s,
+        }
+    }
 
     /// The envelope `(w, w', w'')` at `t_s` for a signal lasting `duration_s`.
     pub fn envelope(&self, t_s: f64, duration_s: f64) -> (f64, f64, f64) {

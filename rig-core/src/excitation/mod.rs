@@ -86,6 +86,14 @@ pub struct Kinematics {
     pub acceleration_mps2: f64,
 }
 
+/// The length of a step, sine or road whose spec gives none, s.
+pub const DEFAULT_DURATION_S: f64 = 10.0;
+
+/// [`DEFAULT_DURATION_S`], for the specs' `#[serde(default = ...)]`.
+pub(crate) fn default_duration_s() -> f64 {
+    DEFAULT_DURATION_S
+}
+
 /// Where a signal that is defined on `0..=duration_s` is evaluated at `t_s`: inside, the time
 /// itself; outside, the end it holds, and motion (velocity, acceleration) there is zero.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -29,8 +29,8 @@
 
 use super::hermite::UniformHermite;
 use super::iso8608::{Band, RoadClass, band_power_m2};
-use super::validation::{ExcitationError, check_fade, check_positive, check_ranged};
-use super::{At, Kinematics, Signal, at};
+use super::validation::{ExcitationError, check_positive, check_ranged, check_span};
+use super::{At, Fade, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -66,7 +66,7 @@ pub struct RoadSpec {
     /// Driving speed in m/s, positive: maps spatial frequency n (cycles/m) to `n * speed_mps` Hz.
     pub speed_mps: f64,
     /// Length of the excitation in s; default 10 s. The profile covers `speed_mps * duration_s` m.
-    #[serde(default = "default_duration_s")]
+    #[serde(default = "super::default_duration_s")]
     pub duration_s: f64,
     /// Fixes the profile; without it the run's seed (from the build context) is used.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -89,9 +89,6 @@ pub struct RoadSpec {
     pub fade_out_s: f64,
 }
 
-fn default_duration_s() -> f64 {
-    10.0
-}
 fn default_band_min() -> f64 {
     Band::ISO_8608.min_cycles_per_m
 }
@@ -140,12 +137,16 @@ impl RoadSpec {
             profile,
         })
     }
+
+    /// The spec's fade-in and fade-out.
+    pub fn fade(&self) -> Fade {
+        Fade::new(self.fade_in_s, self.fade_out_s)
+    }
 }
 
 impl Validate for RoadSpec {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         check_positive(path, "speed_mps", self.speed_mps, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
         check_positive(
             path,
             "band_min_cycles_per_m",
@@ -166,13 +167,7 @@ impl Validate for RoadSpec {
             "band_min_cycles_per_m",
             issues,
         );
-        check_fade(
-            path,
-            self.fade_in_s,
-            self.fade_out_s,
-            self.duration_s,
-            issues,
-        );
+        check_span(path, self.duration_s, self.fade(), issues);
         if issues.is_empty() {
             let grid = Grid::for_spec(self);
             if grid.points > MAX_GRID_POINTS {

@@ -2,8 +2,8 @@
 //! It starts moving at `A 2 pi f cos(phase)`, so it needs a fade-in to start from rest (see
 //! [`super::Fade`]); the paper's section 2.1.2 excitation is 0.05 m at 3 Hz.
 
-use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
-use super::{At, Signal, at};
+use super::validation::{check_finite, check_non_negative, check_positive, check_span};
+use super::{At, Fade, Signal, at};
 use crate::config::{Issue, Validate};
 use std::f64::consts::PI;
 
@@ -77,7 +77,7 @@ pub struct SineSpec {
     #[serde(default)]
     pub phase_deg: f64,
     /// Length in s; default 10 s.
-    #[serde(default = "default_duration_s")]
+    #[serde(default = "super::default_duration_s")]
     pub duration_s: f64,
     /// Raised-cosine fade-in length in s; default 0. A sine with a non-zero phase or any motion at
     /// `t = 0` needs one to start from rest.
@@ -88,10 +88,6 @@ pub struct SineSpec {
     pub fade_out_s: f64,
 }
 
-fn default_duration_s() -> f64 {
-    10.0
-}
-
 impl SineSpec {
     /// A sine with zero phase, 10 s long, no fades.
     pub fn new(amplitude_m: f64, frequency_hz: f64) -> Self {
@@ -99,7 +95,7 @@ impl SineSpec {
             amplitude_m,
             frequency_hz,
             phase_deg: 0.0,
-            duration_s: default_duration_s(),
+            duration_s: super::default_duration_s(),
             fade_in_s: 0.0,
             fade_out_s: 0.0,
         }
@@ -115,6 +111,11 @@ impl SineSpec {
             self.duration_s,
         )
     }
+
+    /// The spec's fade-in and fade-out.
+    pub fn fade(&self) -> Fade {
+        Fade::new(self.fade_in_s, self.fade_out_s)
+    }
 }
 
 impl Validate for SineSpec {
@@ -122,13 +123,6 @@ impl Validate for SineSpec {
         check_non_negative(path, "amplitude_m", self.amplitude_m, issues);
         check_positive(path, "frequency_hz", self.frequency_hz, issues);
         check_finite(path, "phase_deg", self.phase_deg, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
-        check_fade(
-            path,
-            self.fade_in_s,
-            self.fade_out_s,
-            self.duration_s,
-            issues,
-        );
+        check_span(path, self.duration_s, self.fade(), issues);
     }
 }

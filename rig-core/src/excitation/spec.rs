@@ -74,16 +74,12 @@ impl ExcitationSpec {
 
     /// The fade-in and fade-out lengths the spec gives (0 s each by default).
     pub fn fade(&self) -> Fade {
-        let (fade_in_s, fade_out_s) = match self {
-            ExcitationSpec::Step(s) => (s.fade_in_s, s.fade_out_s),
-            ExcitationSpec::Sine(s) => (s.fade_in_s, s.fade_out_s),
-            ExcitationSpec::Road(s) => (s.fade_in_s, s.fade_out_s),
-            ExcitationSpec::Sweep(s) => (s.fade_in_s, s.fade_out_s),
-            ExcitationSpec::Replay(s) => (s.fade_in_s, s.fade_out_s),
-        };
-        Fade {
-            fade_in_s,
-            fade_out_s,
+        match self {
+            ExcitationSpec::Step(s) => s.fade(),
+            ExcitationSpec::Sine(s) => s.fade(),
+            ExcitationSpec::Road(s) => s.fade(),
+            ExcitationSpec::Sweep(s) => s.fade(),
+            ExcitationSpec::Replay(s) => Fade::new(s.fade_in_s, s.fade_out_s),
         }
     }
 

@@ -9,8 +9,8 @@
 //! 470 kg) and nothing at the 1-2 Hz body mode, so the response is the step response the paper
 //! means; `T = 0.1 s` would already lose 3 dB at wheel hop.
 
-use super::Signal;
-use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
+use super::validation::{check_finite, check_non_negative, check_positive, check_span};
+use super::{Fade, Signal};
 use crate::config::{Issue, Validate, join_path};
 use std::f64::consts::PI;
 
@@ -114,7 +114,7 @@ pub struct StepSpec {
     #[serde(default = "default_rise_time_s")]
     pub rise_time_s: f64,
     /// Length of the excitation in s; default 10 s; must not end before the rise does.
-    #[serde(default = "default_duration_s")]
+    #[serde(default = "super::default_duration_s")]
     pub duration_s: f64,
     /// Raised-cosine fade-in length in s; default 0.
     #[serde(default)]
@@ -130,9 +130,6 @@ fn default_start_s() -> f64 {
 fn default_rise_time_s() -> f64 {
     Step::DEFAULT_RISE_TIME_S
 }
-fn default_duration_s() -> f64 {
-    10.0
-}
 
 impl StepSpec {
     /// A step of `height_m` with the defaults: from 0, at 1 s, 0.05 s rise, 10 s long, no fades.
@@ -142,7 +139,7 @@ impl StepSpec {
             hold_m: 0.0,
             start_s: default_start_s(),
             rise_time_s: default_rise_time_s(),
-            duration_s: default_duration_s(),
+            duration_s: super::default_duration_s(),
             fade_in_s: 0.0,
             fade_out_s: 0.0,
         }
@@ -158,6 +155,11 @@ impl StepSpec {
             self.duration_s,
         )
     }
+
+    /// The spec's fade-in and fade-out.
+    pub fn fade(&self) -> Fade {
+        Fade::new(self.fade_in_s, self.fade_out_s)
+    }
 }
 
 impl Validate for StepSpec {
@@ -166,7 +168,6 @@ impl Validate for StepSpec {
         check_finite(path, "hold_m", self.hold_m, issues);
         check_non_negative(path, "start_s", self.start_s, issues);
         check_positive(path, "rise_time_s", self.rise_time_s, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
         let end_s = self.start_s + self.rise_time_s;
         if end_s.is_finite() && self.duration_s.is_finite() && end_s > self.duration_s {
             issues.push(Issue::new(
@@ -177,12 +178,6 @@ impl Validate for StepSpec {
                 ),
             ));
         }
-        check_fade(
-            path,
-            self.fade_in_s,
-            self.fade_out_s,
-            self.duration_s,
-            issues,
-        );
+        check_span(path, self.duration_s, self.fade(), issues);
     }
 }

@@ -8,8 +8,8 @@
 //!
 //! Velocity `A phi' cos phi`, acceleration `A (phi'' cos phi - phi'^2 sin phi)`, exact.
 
-use super::validation::{check_fade, check_non_negative, check_positive};
-use super::{At, Signal, at};
+use super::validation::{check_non_negative, check_positive, check_span};
+use super::{At, Fade, Signal, at};
 use crate::config::{Issue, Validate};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -172,6 +172,11 @@ impl SweepSpec {
             self.duration_s,
         )
     }
+
+    /// The spec's fade-in and fade-out.
+    pub fn fade(&self) -> Fade {
+        Fade::new(self.fade_in_s, self.fade_out_s)
+    }
 }
 
 impl Validate for SweepSpec {
@@ -179,13 +184,6 @@ impl Validate for SweepSpec {
         check_non_negative(path, "amplitude_m", self.amplitude_m, issues);
         check_positive(path, "start_frequency_hz", self.start_frequency_hz, issues);
         check_positive(path, "end_frequency_hz", self.end_frequency_hz, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
-        check_fade(
-            path,
-            self.fade_in_s,
-            self.fade_out_s,
-            self.duration_s,
-            issues,
-        );
+        check_span(path, self.duration_s, self.fade(), issues);
     }
 }

@@ -1,9 +1,11 @@
 //! Why an excitation is refused: its error types, and the field checks every kind's validation
-//! shares (each pushes one issue naming the field). Nothing here depends on a signal module, so
-//! the signals and the spec that builds them both depend on this, not on each other.
+//! shares (each pushes one issue naming the field). Nothing here depends on a signal module (only
+//! on the plain [`Fade`] value), so the signals and the spec that builds them both depend on this,
+//! not on each other.
 
 use std::path::PathBuf;
 
+use super::Fade;
 use crate::config::{Issue, Validate, join_path};
 
 /// Why an excitation could not be built.
@@ -138,6 +140,13 @@ pub(crate) fn check_ranged(
             format!("{hi} must be above {lo_key} ({lo})"),
         ));
     }
+}
+
+/// The length and fades of a kind whose spec gives its length (all but the replay, whose length is
+/// the file's): `duration_s` positive, and `fade` fitting in it (see [`check_fade`]).
+pub(crate) fn check_span(path: &str, duration_s: f64, fade: Fade, issues: &mut Vec<Issue>) {
+    check_positive(path, "duration_s", duration_s, issues);
+    check_fade(path, fade.fade_in_s, fade.fade_out_s, duration_s, issues);
 }
 
 /// Both fades non-negative and, together, no longer than the signal.
