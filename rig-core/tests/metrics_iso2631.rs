@@ -34,6 +34,22 @@ fn wk_analogue(f_hz: f64) -> f64 {
     hh * hl * ht * hs
 }
 
+/// `n` samples at `FS_HZ` of a sine of `amplitude` at `f_hz`, from phase 0.
+fn sine(amplitude: f64, f_hz: f64, n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| amplitude * (2.0 * PI * f_hz * i as f64 / FS_HZ).sin())
+        .collect()
+}
+
+/// `got` is within `tolerance` of `want`, relative to `want`; `what` names the figure.
+#[track_caller]
+fn assert_relative(what: &str, got: f64, want: f64, tolerance: f64) {
+    assert!(
+        (got - want).abs() / want < tolerance,
+        "{what}: {got} vs {want}"
+    );
+}
+
 /// The gain of the digital Wk filter for a unit sine at `f_hz`, measured in steady state: RMS of
 /// the output over whole periods after the filter has settled, times sqrt 2.
 fn measured_gain(f_hz: f64) -> f64 {
@@ -41,10 +57,7 @@ fn measured_gain(f_hz: f64) -> f64 {
     let periods = (10.0 * f_hz).ceil().max(10.0);
     let measure = (periods / f_hz * FS_HZ).round() as usize;
     let settle = (settle_s * FS_HZ) as usize;
-    let x: Vec<f64> = (0..settle + measure)
-        .map(|i| (2.0 * PI * f_hz * i as f64 / FS_HZ).sin())
-        .collect();
-    let y = wk_weighted(&x, FS_HZ).unwrap();
+    let y = wk_weighted(&sine(1.0, f_hz, settle + measure), FS_HZ).unwrap();
     rms(&y[settle..]) * 2f64.sqrt()
 }
 
@@ -77,11 +90,7 @@ fn the_analogue_formula_reproduces_table_3_of_iso_2631_1() {
         (80.0, 0.132),
     ];
     for (f, expected) in table {
-        let h = wk_analogue(f);
-        assert!(
-            (h - expected).abs() / expected < 0.003,
-            "{f} Hz: {h} vs {expected}"
-        );
+        assert_relative(&format!("{f} Hz"), wk_analogue(f), expected, 0.003);
     }
 }
 
@@ -126,11 +135,7 @@ fn sines_through_the_digital_wk_have_the_tabulated_gain() {
         (8.0, 1.036),
         (16.0, 0.768),
     ] {
-        let measured = measured_gain(f);
-        assert!(
-            (measured - expected).abs() / expected < 0.01,
-            "{f} Hz: {measured} vs {expected}"
-        );
+        assert_relative(&format!("{f} Hz"), measured_gain(f), expected, 0.01);
     }
 }
 
@@ -141,8 +146,7 @@ fn the_filter_frequency_response_agrees_with_the_measured_sine_gain() {
     let cascade = weighting_filter(&WK, FS_HZ).unwrap();
     for f in [0.5, 4.0, 31.5] {
         let g = cascade.gain_at(f, FS_HZ);
-        let measured = measured_gain(f);
-        assert!((g - measured).abs() / g < 2e-3, "{f} Hz: {g} vs {measured}");
+        assert_relative(&format!("{f} Hz"), measured_gain(f), g, 2e-3);
     }
 }
 
@@ -150,10 +154,7 @@ fn the_filter_frequency_response_agrees_with_the_measured_sine_gain() {
 fn vdv_of_a_sine_is_the_fourth_root_of_three_eighths_a4_t() {
     // Over whole periods, the mean of sin^4 is 3/8.
     let (a, f, t) = (1.7, 4.0, 8.0);
-    let n = (t * FS_HZ) as usize;
-    let x: Vec<f64> = (0..n)
-        .map(|i| a * (2.0 * PI * f * i as f64 / FS_HZ).sin())
-        .collect();
+    let x = sine(a, f, (t * FS_HZ) as usize);
     let expected = (a.powi(4) * t * 3.0 / 8.0).powf(0.25);
     assert!((vdv(&x, FS_HZ) - expected).abs() < 1e-12 * expected);
 }
@@ -163,17 +164,14 @@ fn weighted_figures_of_a_settled_sine() {
     // A 4 Hz sine of 1 m/s^2 amplitude: a_w is a sine of amplitude |Wk(4 Hz)|.
     let f = 4.0;
     let settle = 20_000;
-    let x: Vec<f64> = (0..settle + 10_000)
-        .map(|i| (2.0 * PI * f * i as f64 / FS_HZ).sin())
-        .collect();
-    let y = wk_weighted(&x, FS_HZ).unwrap();
+    let y = wk_weighted(&sine(1.0, f, settle + 10_000), FS_HZ).unwrap();
     let w = weighted_vibration(&y[settle..], FS_HZ).unwrap();
     let amplitude = wk_analogue(f);
     assert!((w.rms_mps2 - amplitude / 2f64.sqrt()).abs() / amplitude < 0.01);
-    assert!((w.peak_mps2 - amplitude).abs() / amplitude < 0.01);
+    assert_relative("peak", w.peak_mps2, amplitude, 0.01);
     assert!((w.crest_factor.unwrap() - 2f64.sqrt()).abs() < 1e-3);
     let vdv_expected = (amplitude.powi(4) * 10.0 * 3.0 / 8.0).powf(0.25);
-    assert!((w.vdv_mps1_75 - vdv_expected).abs() / vdv_expected < 0.01);
+    assert_relative("vdv", w.vdv_mps1_75, vdv_expected, 0.01);
     // A steady sine's 1 s running RMS is its RMS (1 s holds 4 whole periods).
     assert!((w.mtvv_mps2.unwrap() - w.rms_mps2).abs() < 1e-3 * w.rms_mps2);
 }

@@ -10,6 +10,21 @@ fn protocol() -> Protocol {
     Protocol::load(Path::new("../rig-configs/3wpg-3000.dbc")).expect("the bench DBC loads")
 }
 
+/// An enabling command, no fault reset.
+fn enabled(position_setpoint_mm: f64, mode: ActuatorMode, alive_counter: u8) -> ActuatorCmd {
+    ActuatorCmd {
+        position_setpoint_mm,
+        enable: true,
+        fault_reset: false,
+        mode,
+        alive_counter,
+    }
+}
+
+fn reading(channel: usize, value: Option<f64>) -> Reading {
+    Reading { channel, value }
+}
+
 #[test]
 fn the_bench_dbc_resolves_every_typed_message() {
     let p = protocol();
@@ -27,13 +42,7 @@ fn the_bench_dbc_resolves_every_typed_message() {
 #[test]
 fn actuator_cmd_bytes_are_big_endian_with_the_crc_last() {
     let p = protocol();
-    let cmd = ActuatorCmd {
-        position_setpoint_mm: -12.345,
-        enable: true,
-        fault_reset: false,
-        mode: ActuatorMode::Position,
-        alive_counter: 7,
-    };
+    let cmd = enabled(-12.345, ActuatorMode::Position, 7);
     let f = cmd.encode(&p).unwrap();
     assert_eq!(f.id(), 0x100);
     // -12345 um as 24-bit two's complement, MSB first: FF CF C7.
@@ -48,13 +57,7 @@ fn actuator_cmd_bytes_are_big_endian_with_the_crc_last() {
 #[test]
 fn a_corrupted_command_fails_its_checksum() {
     let p = protocol();
-    let cmd = ActuatorCmd {
-        position_setpoint_mm: 100.0,
-        enable: true,
-        fault_reset: false,
-        mode: ActuatorMode::Hold,
-        alive_counter: 3,
-    };
+    let cmd = enabled(100.0, ActuatorMode::Hold, 3);
     let f = cmd.encode(&p).unwrap();
     let mut data = f.data().to_vec();
     data[1] ^= 0x01;
@@ -65,13 +68,7 @@ fn a_corrupted_command_fails_its_checksum() {
 #[test]
 fn setpoints_beyond_the_stroke_are_refused_not_clamped() {
     let p = protocol();
-    let cmd = ActuatorCmd {
-        position_setpoint_mm: 300.5,
-        enable: true,
-        fault_reset: false,
-        mode: ActuatorMode::Position,
-        alive_counter: 0,
-    };
+    let cmd = enabled(300.5, ActuatorMode::Position, 0);
     let err = cmd.encode(&p).unwrap_err();
     assert_eq!(
         err.to_string(),
@@ -116,16 +113,7 @@ fn daq_samples_carry_validity_and_the_shared_counter() {
     let sample = DaqSample {
         frame: 0,
         sample_counter: 0xABCDEF,
-        readings: vec![
-            Reading {
-                channel: b,
-                value: None,
-            },
-            Reading {
-                channel: a,
-                value: Some(-10.0),
-            },
-        ],
+        readings: vec![reading(b, None), reading(a, Some(-10.0))],
     };
     let f = sample.encode(&p).unwrap();
     assert_eq!(f.id(), 0x200);
@@ -135,24 +123,9 @@ fn daq_samples_carry_validity_and_the_shared_counter() {
         panic!("not a DAQ sample")
     };
     assert_eq!(d.sample_counter, 0xABCDEF);
-    assert_eq!(
-        d.readings,
-        vec![
-            Reading {
-                channel: a,
-                value: Some(-10.0)
-            },
-            Reading {
-                channel: b,
-                value: None
-            }
-        ]
-    );
+    assert_eq!(d.readings, vec![reading(a, Some(-10.0)), reading(b, None)]);
     let missing = DaqSample {
-        readings: vec![Reading {
-            channel: a,
-            value: Some(1.0),
-        }],
+        readings: vec![reading(a, Some(1.0))],
         ..sample.clone()
     };
     assert!(matches!(
@@ -160,16 +133,7 @@ fn daq_samples_carry_validity_and_the_shared_counter() {
         Err(EncodeError::Readings { .. })
     ));
     let foreign = DaqSample {
-        readings: vec![
-            Reading {
-                channel: a,
-                value: Some(1.0),
-            },
-            Reading {
-                channel: 3,
-                value: Some(1.0),
-            },
-        ],
+        readings: vec![reading(a, Some(1.0)), reading(3, Some(1.0))],
         ..sample
     };
     assert!(matches!(
@@ -256,39 +220,42 @@ fn alive_counter_is_sized_by_the_dbc() {
 #[test]
 fn a_dbc_lacking_what_the_code_needs_is_refused_by_name() {
     let text = std::fs::read_to_string("../rig-configs/3wpg-3000.dbc").unwrap();
-    let no_checksum = text.replace(" SG_ Checksum : 39|8@0+ (1,0) [0|255] \"\" Actuator\n", "");
-    let err = Protocol::from_dbc_str("x.dbc", &no_checksum).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "x.dbc: signal ActuatorCmd.Checksum is needed by rigd but the DBC has none"
-    );
-    let no_mode = text.replace(
-        "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" 2 \"Home\" ;",
-        "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" ;",
-    );
-    let err = Protocol::from_dbc_str("x.dbc", &no_mode).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "x.dbc: value \"Home\" of signal ActuatorCmd.Mode is needed by rigd but the signal's VAL_ table has no such name"
-    );
-    let overlap = text.replace("SG_ FaultReset : 30|1@0+", "SG_ FaultReset : 29|1@0+");
-    let err = Protocol::from_dbc_str("x.dbc", &overlap).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "x.dbc: message ActuatorCmd, signal Mode: overlaps signal FaultReset"
-    );
-    let broken = text.replace("BO_ 256 ActuatorCmd: 5 Rigd", "BO_ 256 ActuatorCmd 5 Rigd");
-    let err = Protocol::from_dbc_str("x.dbc", &broken).unwrap_err();
+    let refused = |from: &str, to: &str| {
+        let dbc = text.replace(from, to);
+        assert_ne!(dbc, text, "{from:?} is not in the DBC");
+        Protocol::from_dbc_str("x.dbc", &dbc)
+            .unwrap_err()
+            .to_string()
+    };
+    let cases = [
+        (
+            " SG_ Checksum : 39|8@0+ (1,0) [0|255] \"\" Actuator\n",
+            "",
+            "x.dbc: signal ActuatorCmd.Checksum is needed by rigd but the DBC has none",
+        ),
+        (
+            "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" 2 \"Home\" ;",
+            "VAL_ 256 Mode 0 \"Position\" 1 \"Hold\" ;",
+            "x.dbc: value \"Home\" of signal ActuatorCmd.Mode is needed by rigd but the signal's VAL_ table has no such name",
+        ),
+        (
+            "SG_ FaultReset : 30|1@0+",
+            "SG_ FaultReset : 29|1@0+",
+            "x.dbc: message ActuatorCmd, signal Mode: overlaps signal FaultReset",
+        ),
+        (
+            "BO_ 1 EStop: 2 Rigd",
+            "BO_ 1800 EStop: 2 Rigd",
+            "x.dbc: message EStop is needed by rigd but it must have the bus's highest priority, and ActuatorCmd (id 0x100) outranks or ties it",
+        ),
+    ];
+    for (from, to, error) in cases {
+        assert_eq!(refused(from, to), error);
+    }
+    let err = refused("BO_ 256 ActuatorCmd: 5 Rigd", "BO_ 256 ActuatorCmd 5 Rigd");
     assert!(
-        err.to_string()
-            .starts_with("x.dbc: DBC syntax error at line 21, column"),
+        err.starts_with("x.dbc: DBC syntax error at line 21, column"),
         "{err}"
-    );
-    let slow_estop = text.replace("BO_ 1 EStop: 2 Rigd", "BO_ 1800 EStop: 2 Rigd");
-    let err = Protocol::from_dbc_str("x.dbc", &slow_estop).unwrap_err();
-    assert_eq!(
-        err.to_string(),
-        "x.dbc: message EStop is needed by rigd but it must have the bus's highest priority, and ActuatorCmd (id 0x100) outranks or ties it"
     );
     let missing = Protocol::load(Path::new("nope.dbc")).unwrap_err();
     assert!(

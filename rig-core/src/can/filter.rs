@@ -3,7 +3,7 @@
 //! The SocketCAN backend hands them to the kernel (`CAN_RAW_FILTER`); the virtual bus applies
 //! [`IdFilter::matches`], which follows the kernel's rule, so a filter behaves the same on both.
 
-use super::frame::{CanFrame, MAX_EXTENDED_ID, MAX_STANDARD_ID};
+use super::frame::{CanFrame, MAX_EXTENDED_ID, MAX_STANDARD_ID, id_limit};
 use super::raw::{CAN_EFF_FLAG, CAN_RTR_FLAG};
 
 /// Why a filter cannot be built.
@@ -51,11 +51,7 @@ impl IdFilter {
     /// Identifiers that agree with `id` on the bits set in `mask` (e.g. `0x700`/`0x780` for every
     /// CANopen heartbeat), in the given format.
     pub fn masked(id: u32, mask: u32, extended: bool) -> Result<Self, FilterError> {
-        let (max, bits) = if extended {
-            (MAX_EXTENDED_ID, 29)
-        } else {
-            (MAX_STANDARD_ID, 11)
-        };
+        let (max, bits) = id_limit(extended);
         if id > max {
             return Err(FilterError::IdOutOfRange { id, bits });
         }

@@ -7,6 +7,15 @@ pub const MAX_STANDARD_ID: u32 = 0x7FF;
 /// Largest extended (29-bit) identifier.
 pub const MAX_EXTENDED_ID: u32 = 0x1FFF_FFFF;
 
+/// The largest identifier of a format and its width in bits: 29 extended, 11 standard.
+pub(crate) fn id_limit(extended: bool) -> (u32, u8) {
+    if extended {
+        (MAX_EXTENDED_ID, 29)
+    } else {
+        (MAX_STANDARD_ID, 11)
+    }
+}
+
 /// Why a frame could not be built.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum FrameError {
@@ -56,11 +65,7 @@ impl CanFrame {
 
     /// A frame with the given identifier format.
     pub fn new(id: u32, extended: bool, data: &[u8]) -> Result<Self, FrameError> {
-        let (max, bits) = if extended {
-            (MAX_EXTENDED_ID, 29)
-        } else {
-            (MAX_STANDARD_ID, 11)
-        };
+        let (max, bits) = id_limit(extended);
         if id > max {
             return Err(FrameError::IdOutOfRange { id, bits });
         }

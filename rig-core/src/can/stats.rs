@@ -179,11 +179,15 @@ impl StatsCell {
         self.load.lock().unwrap_or_else(|e| e.into_inner())
     }
 
-    pub(crate) fn sent(&self, now: Instant, frame: &CanFrame) {
-        self.frames_tx.fetch_add(1, Ordering::Relaxed);
-        self.bytes_tx
-            .fetch_add(frame.len() as u64, Ordering::Relaxed);
+    /// A frame on the wire in either direction: counted with its bytes, and in the bus load.
+    fn count_frame(&self, frames: &AtomicU64, bytes: &AtomicU64, now: Instant, frame: &CanFrame) {
+        frames.fetch_add(1, Ordering::Relaxed);
+        bytes.fetch_add(frame.len() as u64, Ordering::Relaxed);
         self.meter().record_frame(now, frame);
+    }
+
+    pub(crate) fn sent(&self, now: Instant, frame: &CanFrame) {
+        self.count_frame(&self.frames_tx, &self.bytes_tx, now, frame);
     }
 
     pub(crate) fn send_failed(&self) {
@@ -191,10 +195,7 @@ impl StatsCell {
     }
 
     pub(crate) fn received(&self, now: Instant, frame: &CanFrame) {
-        self.frames_rx.fetch_add(1, Ordering::Relaxed);
-        self.bytes_rx
-            .fetch_add(frame.len() as u64, Ordering::Relaxed);
-        self.meter().record_frame(now, frame);
+        self.count_frame(&self.frames_rx, &self.bytes_rx, now, frame);
     }
 
     pub(crate) fn error_received(&self) {

@@ -317,23 +317,22 @@ impl MotionEnvelope {
                 lo.at_t_s,
             ));
         }
-        let v = self.peak_velocity_mps;
-        if exceeds(v.value, limits.max_velocity_mps) {
-            out.push(error(
+        let peaks = [
+            (
                 Limit::Velocity,
-                v.value.abs(),
+                self.peak_velocity_mps,
                 limits.max_velocity_mps,
-                v.at_t_s,
-            ));
-        }
-        let a = self.peak_acceleration_mps2;
-        if exceeds(a.value, limits.max_acceleration_mps2) {
-            out.push(error(
+            ),
+            (
                 Limit::Acceleration,
-                a.value.abs(),
+                self.peak_acceleration_mps2,
                 limits.max_acceleration_mps2,
-                a.at_t_s,
-            ));
+            ),
+        ];
+        for (limit, peak, allowed) in peaks {
+            if exceeds(peak.value, allowed) {
+                out.push(error(limit, peak.value.abs(), allowed, peak.at_t_s));
+            }
         }
         // From rest, one control period at full acceleration.
         let reachable_mps = limits.max_acceleration_mps2 / self.rate_hz;

@@ -124,26 +124,27 @@ pub(crate) fn require_finite(what: &'static str, samples: &[f64]) -> Result<()> 
 
 /// A sample rate must be a positive finite number of hertz.
 pub(crate) fn require_sample_rate(sample_rate_hz: f64) -> Result<()> {
-    if sample_rate_hz.is_finite() && sample_rate_hz > 0.0 {
-        Ok(())
-    } else {
-        Err(MetricsError::InvalidParameter {
-            what: "sample_rate_hz",
-            value: sample_rate_hz,
-            reason: "must be a positive finite number of hertz",
-        })
-    }
+    positive(
+        "sample_rate_hz",
+        sample_rate_hz,
+        "must be a positive finite number of hertz",
+    )
 }
 
-/// A physical constant such as a stiffness or a load must be positive and finite.
+/// A physical constant such as a stiffness or a load, or a count such as the degrees of freedom,
+/// must be positive and finite.
 pub(crate) fn require_positive(what: &'static str, value: f64) -> Result<()> {
+    positive(what, value, "must be a positive finite number")
+}
+
+fn positive(what: &'static str, value: f64, reason: &'static str) -> Result<()> {
     if value.is_finite() && value > 0.0 {
         Ok(())
     } else {
         Err(MetricsError::InvalidParameter {
             what,
             value,
-            reason: "must be a positive finite number",
+            reason,
         })
     }
 }

@@ -6,7 +6,7 @@
 //! (modified Lentz), and the quantile by a bracketed Newton iteration on that tail. The results
 //! agree with `scipy.stats.t.ppf` to better than 1e-10 (see `tests/metrics_stats.rs`).
 
-use super::error::{MetricsError, Result};
+use super::error::{MetricsError, Result, require_positive};
 
 /// ln Gamma(x) for x > 0, Lanczos approximation (g = 7, 9 terms), relative error about 1e-15.
 fn ln_gamma(x: f64) -> f64 {
@@ -100,18 +100,6 @@ pub fn regularized_incomplete_beta(a: f64, b: f64, x: f64) -> Result<f64> {
     }
 }
 
-fn require_dof(degrees_of_freedom: f64) -> Result<()> {
-    if degrees_of_freedom.is_finite() && degrees_of_freedom > 0.0 {
-        Ok(())
-    } else {
-        Err(MetricsError::InvalidParameter {
-            what: "degrees_of_freedom",
-            value: degrees_of_freedom,
-            reason: "must be a positive finite number",
-        })
-    }
-}
-
 /// Upper tail P(T > t) of Student's t with `degrees_of_freedom`, for t >= 0.
 fn upper_tail(t: f64, nu: f64) -> Result<f64> {
     Ok(0.5 * regularized_incomplete_beta(nu / 2.0, 0.5, nu / (nu + t * t))?)
@@ -126,7 +114,7 @@ fn density(t: f64, nu: f64) -> f64 {
 
 /// Cumulative distribution P(T <= t) of Student's t with `degrees_of_freedom` (> 0, may be fractional).
 pub fn t_cdf(t: f64, degrees_of_freedom: f64) -> Result<f64> {
-    require_dof(degrees_of_freedom)?;
+    require_positive("degrees_of_freedom", degrees_of_freedom)?;
     if t.is_nan() {
         return Err(MetricsError::InvalidParameter {
             what: "t",
@@ -142,7 +130,7 @@ pub fn t_cdf(t: f64, degrees_of_freedom: f64) -> Result<f64> {
 /// The two-sided 95 % interval of a mean over n repeats uses `t_quantile(0.975, n - 1)`
 /// (2.093 for n = 20).
 pub fn t_quantile(p: f64, degrees_of_freedom: f64) -> Result<f64> {
-    require_dof(degrees_of_freedom)?;
+    require_positive("degrees_of_freedom", degrees_of_freedom)?;
     if !(p > 0.0 && p < 1.0) {
         return Err(MetricsError::InvalidParameter {
             what: "probability",
