@@ -7,7 +7,7 @@ mod nodes_support;
 
 use nodes_support::*;
 use rig_core::protocol::{ActuatorMode, ActuatorState, EStop, EStopReason, FaultCode};
-use sim_rig::bench::{BenchOptions, ServoParams};
+use sim_rig::bench::{BenchOptions, BenchReport, ServoParams};
 
 #[tokio::test(start_paused = true)]
 async fn starts_disabled_at_home_and_reports_at_the_control_rate() {
@@ -93,7 +93,7 @@ async fn the_watchdog_faults_20_ms_after_the_commands_stop_and_the_rod_holds() {
     })
     .await;
 
-    let (t_fault, code) = seen.first(ActuatorState::Fault).expect("a fault");
+    let (t_fault, code) = seen.fault();
     assert_eq!(code, FaultCode::CommandWatchdog);
     let silent_ms = (t_fault - last_cmd_s) * 1e3;
     assert!(
@@ -135,56 +135,82 @@ async fn at_home_but(
     .await;
 }
 
-#[tokio::test(start_paused = true)]
-async fn bad_checksums_are_refused_and_three_in_a_row_fault() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
-    // Two bad frames among good ones, then a far setpoint in a bad frame: refused, not followed.
-    let bad = Send::BadChecksum;
-    at_home_but((&mut h, &mut ctl, &mut seen), t1, &[20, 40, 41], bad, 5.0).await;
-    assert_eq!(seen.first(ActuatorState::Fault), None);
-    assert!(
-        seen.status
-            .iter()
-            .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
-    );
-    // Now three in a row.
-    let three = [50, 51, 52]; // 150..153 ms after the enable
-    at_home_but((&mut h, &mut ctl, &mut seen), t1 + 0.1, &three, bad, 0.0).await;
-    let (t_fault, code) = seen.first(ActuatorState::Fault).expect("a fault");
-    assert_eq!(code, FaultCode::BadChecksum);
-    assert!(
-        (t_fault - (t1 + 0.152)).abs() < 1.5e-3,
-        "faulted at {t_fault}"
-    );
-    let report = finish(h).await;
-    assert_eq!(report.commands.refused_checksum, 6);
-    assert!(
-        report.faults[0].detail.contains("checksum"),
-        "{:?}",
-        report.faults
-    );
+/// A kind of command frame the actuator must refuse, and what it does about it.
+struct Refused {
+    /// The frame.
+    bad: fn(Cmd) -> Send,
+    /// Milliseconds after the enable of the lone refused frames (then three in a row at 150 ms),
+    /// and the setpoint they carry.
+    lone_ms: &'static [u64],
+    lone_setpoint_mm: f64,
+    /// The fault after three in a row.
+    code: FaultCode,
+    /// Frames the report counts as refused for it, and how many it should count.
+    refused: fn(&BenchReport) -> u64,
+    count: u64,
+    /// What the fault's detail says, and whether it faults at the third frame exactly.
+    detail: Option<&'static str>,
+    at_the_third: bool,
 }
 
 #[tokio::test(start_paused = true)]
-async fn a_repeated_alive_counter_is_refused_and_three_in_a_row_fault() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
-    // A repeated frame carrying a new setpoint: refused, so the rod stays.
-    let bad = Send::StaleAlive;
-    at_home_but((&mut h, &mut ctl, &mut seen), t1, &[30], bad, 1.0).await;
-    assert_eq!(seen.first(ActuatorState::Fault), None);
-    assert!(
-        seen.status
-            .iter()
-            .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
-    );
-    let three = [50, 51, 52]; // 150..153 ms after the enable
-    at_home_but((&mut h, &mut ctl, &mut seen), t1 + 0.1, &three, bad, 0.0).await;
-    let (_, code) = seen.first(ActuatorState::Fault).expect("a fault");
-    assert_eq!(code, FaultCode::StaleAliveCounter);
-    let report = finish(h).await;
-    assert_eq!(report.commands.refused_stale_alive, 4);
+async fn refused_frames_are_not_followed_and_three_in_a_row_fault() {
+    let cases = [
+        // Two bad frames among good ones, then a far setpoint in a bad frame.
+        Refused {
+            bad: Send::BadChecksum,
+            lone_ms: &[20, 40, 41],
+            lone_setpoint_mm: 5.0,
+            code: FaultCode::BadChecksum,
+            refused: |r| r.commands.refused_checksum,
+            count: 6,
+            detail: Some("checksum"),
+            at_the_third: true,
+        },
+        // A repeated frame carrying a new setpoint.
+        Refused {
+            bad: Send::StaleAlive,
+            lone_ms: &[30],
+            lone_setpoint_mm: 1.0,
+            code: FaultCode::StaleAliveCounter,
+            refused: |r| r.commands.refused_stale_alive,
+            count: 4,
+            detail: None,
+            at_the_third: false,
+        },
+    ];
+    for case in cases {
+        let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
+        let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+        let bench = (&mut h, &mut ctl, &mut seen);
+        at_home_but(bench, t1, case.lone_ms, case.bad, case.lone_setpoint_mm).await;
+        // Refused, not followed: the rod stays.
+        assert_eq!(seen.first(ActuatorState::Fault), None);
+        assert!(seen.stayed_home());
+        // Now three in a row.
+        let three = [50, 51, 52]; // 150..153 ms after the enable
+        at_home_but(
+            (&mut h, &mut ctl, &mut seen),
+            t1 + 0.1,
+            &three,
+            case.bad,
+            0.0,
+        )
+        .await;
+        let (t_fault, code) = seen.fault();
+        assert_eq!(code, case.code);
+        if case.at_the_third {
+            assert!(
+                (t_fault - (t1 + 0.152)).abs() < 1.5e-3,
+                "faulted at {t_fault}"
+            );
+        }
+        let report = finish(h).await;
+        assert_eq!((case.refused)(&report), case.count, "{:?}", case.code);
+        if let Some(words) = case.detail {
+            assert_first_fault_says(&report, words);
+        }
+    }
 }
 
 #[tokio::test(start_paused = true)]
@@ -197,20 +223,12 @@ async fn an_overtravel_setpoint_faults_and_the_rod_holds() {
         Send::Cmd(Cmd::enabled(if k < 50 { 0.0 } else { 295.0 }))
     })
     .await;
-    let (t_fault, code) = seen.first(ActuatorState::Fault).expect("a fault");
+    let (t_fault, code) = seen.fault();
     assert_eq!(code, FaultCode::StrokeLimit);
     assert!((t_fault - (t1 + 0.05)).abs() < 1.5e-3);
-    assert!(
-        seen.status
-            .iter()
-            .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
-    );
+    assert!(seen.stayed_home());
     let report = finish(h).await;
-    assert!(
-        report.faults[0].detail.contains("295.000 mm"),
-        "{:?}",
-        report.faults
-    );
+    assert_first_fault_says(&report, "295.000 mm");
 }
 
 #[tokio::test(start_paused = true)]
@@ -231,7 +249,7 @@ async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
         }
     })
     .await;
-    let (t_fault, code) = seen.first(ActuatorState::Fault).expect("a fault");
+    let (t_fault, code) = seen.fault();
     assert_eq!(code, FaultCode::EStop);
     assert!((t_fault - (t1 + 0.1)).abs() < 1.5e-3);
     let held = seen.status_at(t_fault).measured_position_mm;
@@ -268,9 +286,14 @@ async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
     );
     // Enabled again where it stands.
     let t3 = t2 + 0.1;
-    drive(&mut h, &mut ctl, &mut seen, t3, t3 + 0.05, |_| {
-        Send::Cmd(Cmd::enabled(held))
-    })
+    hold(
+        &mut h,
+        &mut ctl,
+        &mut seen,
+        t3,
+        t3 + 0.05,
+        Cmd::enabled(held),
+    )
     .await;
     assert_eq!(seen.status_at(t3 + 0.05).state, ActuatorState::Enabled);
     let report = finish(h).await;
@@ -282,23 +305,13 @@ async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
 #[tokio::test(start_paused = true)]
 async fn an_enable_far_from_the_rod_is_refused_with_a_fault() {
     let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    drive(&mut h, &mut ctl, &mut seen, 0.0, 0.05, |_| {
-        Send::Cmd(Cmd::disabled(0.0))
-    })
-    .await;
-    drive(&mut h, &mut ctl, &mut seen, 0.05, 0.1, |_| {
-        Send::Cmd(Cmd::enabled(20.0))
-    })
-    .await;
-    let (_, code) = seen.first(ActuatorState::Fault).expect("a fault");
+    hold(&mut h, &mut ctl, &mut seen, 0.0, 0.05, Cmd::disabled(0.0)).await;
+    hold(&mut h, &mut ctl, &mut seen, 0.05, 0.1, Cmd::enabled(20.0)).await;
+    let (_, code) = seen.fault();
     assert_eq!(code, FaultCode::FollowingError);
     assert_eq!(seen.first(ActuatorState::Enabled), None);
     let report = finish(h).await;
-    assert!(
-        report.faults[0].detail.contains("enable refused"),
-        "{:?}",
-        report.faults
-    );
+    assert_first_fault_says(&report, "enable refused");
 }
 
 #[tokio::test(start_paused = true)]

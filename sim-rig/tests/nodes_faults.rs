@@ -10,28 +10,32 @@ use rig_core::config::SensorRole;
 use rig_core::protocol::{ActuatorState, FaultCode};
 use sim_rig::bench::{BenchError, BenchOptions, Fault, FaultKind, FaultPlan, Node};
 
-fn with_faults(faults: FaultPlan) -> BenchOptions {
+/// The bench's options with the one fault `fault` to inject.
+fn one_fault(fault: Fault) -> BenchOptions {
     BenchOptions {
-        faults,
+        faults: FaultPlan::none().with(fault),
         ..BenchOptions::default()
     }
+}
+
+/// The bench with `fault` injected, started.
+fn started_with(fault: Fault) -> (Harness, Controller, Observed) {
+    started(one_fault(fault))
 }
 
 #[tokio::test(start_paused = true)]
 async fn frame_loss_shows_as_counter_gaps_on_that_node_only() {
     let p = 0.2;
-    let (mut h, mut ctl, mut seen) = started(with_faults(
-        FaultPlan::none().with(
-            Fault::at(
-                1.0,
-                FaultKind::FrameLoss {
-                    node: Node::Daq,
-                    probability: p,
-                },
-            )
-            .until(3.0),
-        ),
-    ));
+    let (mut h, mut ctl, mut seen) = started_with(
+        Fault::at(
+            1.0,
+            FaultKind::FrameLoss {
+                node: Node::Daq,
+                probability: p,
+            },
+        )
+        .until(3.0),
+    );
     drive(&mut h, &mut ctl, &mut seen, 0.0, 4.0, |_| Send::Nothing).await;
     let report = finish(h).await;
     for frame in 0..2 {
@@ -64,17 +68,15 @@ async fn frame_loss_shows_as_counter_gaps_on_that_node_only() {
 
 #[tokio::test(start_paused = true)]
 async fn a_frozen_sensor_repeats_its_raw_value_while_the_counter_advances() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(
-        FaultPlan::none().with(
-            Fault::at(
-                0.5,
-                FaultKind::FrozenSensor {
-                    sensor: SensorRole::BodyAcceleration,
-                },
-            )
-            .until(1.5),
-        ),
-    ));
+    let (mut h, mut ctl, mut seen) = started_with(
+        Fault::at(
+            0.5,
+            FaultKind::FrozenSensor {
+                sensor: SensorRole::BodyAcceleration,
+            },
+        )
+        .until(1.5),
+    );
     drive(&mut h, &mut ctl, &mut seen, 0.0, 2.0, |_| Send::Nothing).await;
     let acc = seen.channel(&h.protocol, channel_of(&h, SensorRole::BodyAcceleration));
     let sprung = seen.channel(&h.protocol, channel_of(&h, SensorRole::SprungDisplacement));
@@ -103,12 +105,12 @@ async fn a_frozen_sensor_repeats_its_raw_value_while_the_counter_advances() {
 
 #[tokio::test(start_paused = true)]
 async fn a_nan_sensor_clears_its_validity_bit_and_reads_raw_zero() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started_with(Fault::at(
         0.3,
         FaultKind::NanSensor {
             sensor: SensorRole::TireDeflection,
         },
-    ))));
+    ));
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.6, |_| Send::Nothing).await;
     let tire = seen.channel(&h.protocol, channel_of(&h, SensorRole::TireDeflection));
     for (_, c, v) in &tire {
@@ -130,13 +132,13 @@ async fn a_nan_sensor_clears_its_validity_bit_and_reads_raw_zero() {
 
 #[tokio::test(start_paused = true)]
 async fn an_out_of_range_sensor_reads_beyond_its_plausible_range() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started_with(Fault::at(
         0.2,
         FaultKind::OutOfRange {
             sensor: SensorRole::SprungDisplacement,
             value: 325.0,
         },
-    ))));
+    ));
     let plausible = h.rig.config.sensors[0].plausible_range;
     assert_eq!(h.rig.config.sensors[0].role, SensorRole::SprungDisplacement);
     drive(&mut h, &mut ctl, &mut seen, 0.0, 0.4, |_| Send::Nothing).await;
@@ -158,13 +160,13 @@ async fn an_out_of_range_value_the_dbc_cannot_carry_is_refused_at_start() {
         &rig.config,
         std::sync::Arc::new(rig.protocol.clone()),
         original(),
-        with_faults(FaultPlan::none().with(Fault::at(
+        one_fault(Fault::at(
             0.0,
             FaultKind::OutOfRange {
                 sensor: SensorRole::BodyAcceleration,
                 value: 40.0,
             },
-        ))),
+        )),
     )
     .unwrap_err();
     assert!(matches!(err, BenchError::Faults(_)), "{err}");
@@ -177,18 +179,18 @@ async fn an_out_of_range_value_the_dbc_cannot_carry_is_refused_at_start() {
 
 #[tokio::test(start_paused = true)]
 async fn a_drive_fault_latches_in_the_status_and_the_rod_stops_following() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started_with(Fault::at(
         0.3,
         FaultKind::ActuatorFault {
             code: FaultCode::HydraulicPressure,
         },
-    ))));
+    ));
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, 0.6, |t| {
         Send::Cmd(Cmd::enabled(40.0 * (t - t1)))
     })
     .await;
-    let (t_fault, code) = seen.first(ActuatorState::Fault).unwrap();
+    let (t_fault, code) = seen.fault();
     assert_eq!(code, FaultCode::HydraulicPressure);
     assert!((t_fault - 0.3).abs() < 1e-9);
     let held = seen.status_at(0.3).measured_position_mm;
@@ -220,10 +222,8 @@ async fn a_drive_fault_latches_in_the_status_and_the_rod_stops_following() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_daq_sends_nothing_and_comes_back_with_a_counter_gap() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(
-        FaultPlan::none()
-            .with(Fault::at(0.5, FaultKind::SilentNode { node: Node::Daq }).until(1.0)),
-    ));
+    let (mut h, mut ctl, mut seen) =
+        started_with(Fault::at(0.5, FaultKind::SilentNode { node: Node::Daq }).until(1.0));
     let daq_id = h.rig.config.nodes.daq;
     let act_id = h.rig.config.nodes.actuator;
     drive(&mut h, &mut ctl, &mut seen, 0.0, 1.5, |_| Send::Nothing).await;
@@ -253,12 +253,12 @@ async fn a_silent_daq_sends_nothing_and_comes_back_with_a_counter_gap() {
 
 #[tokio::test(start_paused = true)]
 async fn a_silent_actuator_sends_nothing_but_still_obeys() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(FaultPlan::none().with(Fault::at(
+    let (mut h, mut ctl, mut seen) = started_with(Fault::at(
         0.2,
         FaultKind::SilentNode {
             node: Node::Actuator,
         },
-    ))));
+    ));
     let act_id = h.rig.config.nodes.actuator;
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
     drive(&mut h, &mut ctl, &mut seen, t1, 1.0, |t| {
@@ -282,15 +282,11 @@ async fn a_silent_actuator_sends_nothing_but_still_obeys() {
 
 #[tokio::test(start_paused = true)]
 async fn a_watchdog_trip_faults_the_enabled_actuator_20_ms_later() {
-    let (mut h, mut ctl, mut seen) = started(with_faults(
-        FaultPlan::none().with(Fault::at(0.3, FaultKind::WatchdogTrip).until(0.35)),
-    ));
+    let (mut h, mut ctl, mut seen) =
+        started_with(Fault::at(0.3, FaultKind::WatchdogTrip).until(0.35));
     let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
-    drive(&mut h, &mut ctl, &mut seen, t1, 0.5, |_| {
-        Send::Cmd(Cmd::enabled(0.0))
-    })
-    .await;
-    let (t_fault, code) = seen.first(ActuatorState::Fault).unwrap();
+    hold(&mut h, &mut ctl, &mut seen, t1, 0.5, Cmd::enabled(0.0)).await;
+    let (t_fault, code) = seen.fault();
     assert_eq!(code, FaultCode::CommandWatchdog);
     // The last command heard was at 0.299 s.
     let ms = (t_fault - 0.299) * 1e3;

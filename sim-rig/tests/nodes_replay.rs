@@ -79,14 +79,8 @@ async fn a_replay_of_the_trace_sends_the_live_frames_bit_for_bit() {
         Send::Cmd(Cmd::reset())
     })
     .await;
-    drive(&mut h, &mut ctl, &mut seen, 0.5, 0.55, |_| {
-        Send::Cmd(Cmd::disabled(0.0))
-    })
-    .await;
-    drive(&mut h, &mut ctl, &mut seen, 0.55, 0.7, |_| {
-        Send::Cmd(Cmd::enabled(5.0))
-    })
-    .await;
+    hold(&mut h, &mut ctl, &mut seen, 0.5, 0.55, Cmd::disabled(0.0)).await;
+    hold(&mut h, &mut ctl, &mut seen, 0.55, 0.7, Cmd::enabled(5.0)).await;
     let live = finish(h).await;
     assert_eq!(live.trace_error, None);
     assert!(live.commands.refused_checksum > 0 && live.commands.refused_stale_alive > 0);

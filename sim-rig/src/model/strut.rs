@@ -163,13 +163,18 @@ impl Strut {
         2.0 * self.quadratic(x_dot_mps) * x_dot_mps.abs() + self.laminar_n_s_per_m
     }
 
-    /// Integral of Eq. 7 from 0 to x: the gas energy stored by compressing the strut by x, J.
-    pub fn elastic_energy_j(&self, x_m: f64) -> f64 {
-        let (p0, v0, r) = (
+    /// The gas law's constants: precharge P0 (Pa), charge volume V0 (m^3), polytropic index r.
+    fn gas_law(&self) -> (f64, f64, f64) {
+        (
             self.precharge_pa,
             self.charge_volume_m3,
             self.polytropic_index,
-        );
+        )
+    }
+
+    /// Integral of Eq. 7 from 0 to x: the gas energy stored by compressing the strut by x, J.
+    pub fn elastic_energy_j(&self, x_m: f64) -> f64 {
+        let (p0, v0, r) = self.gas_law();
         let v = self.gas_volume_m3(x_m);
         if is_isothermal(r) {
             p0 * v0 * (v0 / v).ln()
@@ -181,11 +186,7 @@ impl Strut {
     /// Integral of k_s(xi) xi from 0 to x: the potential of the paper form's spring force
     /// k_s(x) x, J. (The paper form multiplies Eq. 11 by the deflection, which is not Eq. 7.)
     pub fn paper_spring_energy_j(&self, x_m: f64) -> f64 {
-        let (p0, v0, r) = (
-            self.precharge_pa,
-            self.charge_volume_m3,
-            self.polytropic_index,
-        );
+        let (p0, v0, r) = self.gas_law();
         let v = self.gas_volume_m3(x_m);
         // With u = V0 - A xi: k_s xi dxi = -r P0 V0^r (V0 u^(-r-1) - u^(-r)) du.
         let antiderivative = |u: f64| {

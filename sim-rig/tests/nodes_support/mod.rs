@@ -165,6 +165,18 @@ impl Observed {
             .1
     }
 
+    /// When the actuator first reported a fault, and which; panics if it never did.
+    pub fn fault(&self) -> (f64, FaultCode) {
+        self.first(ActuatorState::Fault).expect("a fault")
+    }
+
+    /// Whether every status so far shows the rod at home.
+    pub fn stayed_home(&self) -> bool {
+        self.status
+            .iter()
+            .all(|(_, s)| s.measured_position_mm.abs() < 1e-9)
+    }
+
     /// The first time the status shows `state`.
     pub fn first(&self, state: ActuatorState) -> Option<(f64, FaultCode)> {
         self.status
@@ -264,6 +276,18 @@ pub async fn drive(
     collect(h, seen);
 }
 
+/// [`drive`] sending the same command `cmd` at every tick.
+pub async fn hold(
+    h: &mut Harness,
+    ctl: &mut Controller,
+    seen: &mut Observed,
+    from_s: f64,
+    to_s: f64,
+    cmd: Cmd,
+) {
+    drive(h, ctl, seen, from_s, to_s, |_| Send::Cmd(cmd)).await;
+}
+
 /// Decodes everything that has arrived for rigd.
 pub fn collect(h: &mut Harness, seen: &mut Observed) {
     while let Some(r) = h.rigd.try_recv().unwrap() {
@@ -292,13 +316,15 @@ pub async fn enable(
     from_s: f64,
 ) -> f64 {
     let home = h.rig.config.actuator.home_position_mm;
-    drive(h, ctl, seen, from_s, from_s + 0.05, |_| {
-        Send::Cmd(Cmd::disabled(home))
-    })
-    .await;
-    drive(h, ctl, seen, from_s + 0.05, from_s + 0.06, |_| {
-        Send::Cmd(Cmd::enabled(home))
-    })
+    hold(h, ctl, seen, from_s, from_s + 0.05, Cmd::disabled(home)).await;
+    hold(
+        h,
+        ctl,
+        seen,
+        from_s + 0.05,
+        from_s + 0.06,
+        Cmd::enabled(home),
+    )
     .await;
     let (t, _) = seen
         .first(ActuatorState::Enabled)
@@ -324,4 +350,14 @@ pub fn channel_of(h: &Harness, role: SensorRole) -> usize {
 
 pub async fn finish(h: Harness) -> BenchReport {
     h.bench.shutdown().await
+}
+
+/// The first fault the report lists says `words` in its detail.
+#[track_caller]
+pub fn assert_first_fault_says(report: &BenchReport, words: &str) {
+    assert!(
+        report.faults[0].detail.contains(words),
+        "{:?}",
+        report.faults
+    );
 }
