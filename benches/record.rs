@@ -6,6 +6,7 @@
 mod support;
 
 use std::hint::black_box;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
@@ -14,10 +15,10 @@ use rigd::record::*;
 use support::record::{T0_NS, meta};
 
 /// The i-th frame of a bus carrying 4000 frames/s: four ids, 8 changing bytes.
-fn frame(i: u64) -> (u64, CanFrameMsg) {
+fn frame(i: u64) -> RecordItem {
     let t_ns = i * 250_000;
     let b = i.to_le_bytes();
-    (
+    RecordItem::Frame(
         T0_NS + t_ns,
         CanFrameMsg {
             t_s: t_ns as f64 * 1e-9,
@@ -32,10 +33,11 @@ fn frame(i: u64) -> (u64, CanFrameMsg) {
     )
 }
 
-fn sample(n: u64) -> (u64, SensorSample) {
+/// The n-th sample of a 1 kHz run.
+fn sample(n: u64) -> RecordItem {
     let t_s = n as f64 * 1e-3;
     let x = (2.0 * std::f64::consts::PI * 1.5 * t_s).sin();
-    (
+    RecordItem::Sensor(
         T0_NS + n * 1_000_000,
         SensorSample {
             counter: n,
@@ -50,6 +52,20 @@ fn sample(n: u64) -> (u64, SensorSample) {
     )
 }
 
+/// Records `items` into a fresh file at `path` with `options` and finishes it.
+fn record(
+    path: &Path,
+    options: &RecorderOptions,
+    items: impl Iterator<Item = RecordItem>,
+) -> PathBuf {
+    let _ = std::fs::remove_file(path);
+    let mut rec = RunRecorder::create_with(path, &meta(), options).unwrap();
+    for item in items {
+        item.write_to(&mut rec).unwrap();
+    }
+    rec.finish().unwrap()
+}
+
 fn bench_write(c: &mut Criterion) {
     let dir = support::scratch("record-bench");
     let mut group = c.benchmark_group("record");
@@ -59,35 +75,20 @@ fn bench_write(c: &mut Criterion) {
 
     const FRAMES: u64 = 40_000; // 10 s of a bus at 4000 frames/s
     group.throughput(Throughput::Elements(FRAMES));
+    let fsync = RecorderOptions::default();
     group.bench_function("can_frames_zstd", |b| {
-        b.iter(|| {
-            let path = dir.join("frames.mcap");
-            let _ = std::fs::remove_file(&path);
-            let mut rec = RunRecorder::create(&path, &meta()).unwrap();
-            for i in 0..FRAMES {
-                let (t, f) = frame(i);
-                rec.write_frame(t, &f).unwrap();
-            }
-            black_box(rec.finish().unwrap());
-        })
+        let path = dir.join("frames.mcap");
+        b.iter(|| black_box(record(&path, &fsync, (0..FRAMES).map(frame))))
     });
 
     // The same without the fsync per chunk: the CPU cost alone.
     group.bench_function("can_frames_zstd_no_fsync", |b| {
-        let options = RecorderOptions {
+        let no_fsync = RecorderOptions {
             fsync_chunks: false,
             ..RecorderOptions::default()
         };
-        b.iter(|| {
-            let path = dir.join("frames-nofsync.mcap");
-            let _ = std::fs::remove_file(&path);
-            let mut rec = RunRecorder::create_with(&path, &meta(), &options).unwrap();
-            for i in 0..FRAMES {
-                let (t, f) = frame(i);
-                rec.write_frame(t, &f).unwrap();
-            }
-            black_box(rec.finish().unwrap());
-        })
+        let path = dir.join("frames-nofsync.mcap");
+        b.iter(|| black_box(record(&path, &no_fsync, (0..FRAMES).map(frame))))
     });
 
     group.bench_function("can_frames_zstd_via_writer_thread", |b| {
@@ -100,9 +101,8 @@ fn bench_write(c: &mut Criterion) {
             let rec = RunRecorder::create(&path, &meta()).unwrap();
             let handle = RecorderHandle::spawn(rec, 65_536).unwrap();
             for i in 0..FRAMES {
-                let (t, f) = frame(i);
                 // A full queue here means the writer cannot keep up: the figure would lie.
-                assert!(handle.record(RecordItem::Frame(t, f)), "dropped at {i}");
+                assert!(handle.record(frame(i)), "dropped at {i}");
             }
             black_box(rt.block_on(handle.finish()).unwrap());
         })
@@ -111,32 +111,15 @@ fn bench_write(c: &mut Criterion) {
     const SAMPLES: u64 = 10_000; // 10 s at 1 kHz
     group.throughput(Throughput::Elements(SAMPLES));
     group.bench_function("sensor_samples_zstd", |b| {
-        b.iter(|| {
-            let path = dir.join("sensors.mcap");
-            let _ = std::fs::remove_file(&path);
-            let mut rec = RunRecorder::create(&path, &meta()).unwrap();
-            for n in 0..SAMPLES {
-                let (t, s) = sample(n);
-                rec.write_sensor(t, &s).unwrap();
-            }
-            black_box(rec.finish().unwrap());
-        })
+        let path = dir.join("sensors.mcap");
+        b.iter(|| black_box(record(&path, &fsync, (0..SAMPLES).map(sample))))
     });
     group.finish();
 
-    // A 10 s run as the run engine writes it, read back as the report will.
-    let path = dir.join("run.mcap");
-    let _ = std::fs::remove_file(&path);
-    let mut rec = RunRecorder::create(&path, &meta()).unwrap();
-    for n in 0..SAMPLES {
-        for k in 0..4 {
-            let (t, f) = frame(4 * n + k);
-            rec.write_frame(t, &f).unwrap();
-        }
-        let (t, s) = sample(n);
-        rec.write_sensor(t, &s).unwrap();
-    }
-    rec.finish().unwrap();
+    // A 10 s run as the run engine writes it (four frames, then the sample, each millisecond),
+    // read back as the report will.
+    let run_items = (0..SAMPLES).flat_map(|n| (4 * n..4 * n + 4).map(frame).chain([sample(n)]));
+    let path = record(&dir.join("run.mcap"), &fsync, run_items);
     let mut group = c.benchmark_group("read");
     group
         .sample_size(10)

@@ -23,18 +23,17 @@ fn crash_child() {
     let Some(path) = std::env::var_os(PATH_ENV) else {
         return;
     };
-    let mut rec = recorder_with_attachments(path.as_ref());
-    write_run(&mut rec, BEFORE_READY_MS);
+    let mut rec = unfinished_run_with_attachments(path.as_ref(), BEFORE_READY_MS);
     // The first message of the next second closes the last chunk before READY: the parent may
     // kill this process at any moment after it.
     for item in items_at(BEFORE_READY_MS) {
-        write_item(&mut rec, &item);
+        item.write_to(&mut rec).unwrap();
     }
     println!("{READY}");
     // Keep writing, ten times faster than real time, until the parent kills this process.
     for ms in BEFORE_READY_MS + 1.. {
         for item in items_at(ms) {
-            write_item(&mut rec, &item);
+            item.write_to(&mut rec).unwrap();
         }
         std::thread::sleep(Duration::from_micros(100));
     }

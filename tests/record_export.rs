@@ -8,9 +8,19 @@ use std::path::Path;
 use std::process::Command;
 
 use rigd::record::*;
-use support::process::rigd;
+use support::process::rigd_output;
 use support::record::*;
 use support::scratch;
+
+/// `rigd export <args>` in the repository, to its end: exit code, stdout, stderr.
+fn export(args: &[&str]) -> (i32, String, String) {
+    rigd_output(&[&["export"], args].concat())
+}
+
+/// `path` as an argument.
+fn arg(path: &Path) -> &str {
+    path.to_str().unwrap()
+}
 
 fn frame(id: u32, extended: bool, error: bool, data: &[u8], direction: Direction) -> CanFrameMsg {
     CanFrameMsg {
@@ -70,19 +80,15 @@ fn export_writes_candump_lines_that_log2asc_reads() {
     let dir = scratch("export");
     let mcap = write_recording(&dir);
     let log = dir.join("run.log");
-    let out = rigd()
-        .args(["export", "--candump"])
-        .arg(&mcap)
-        .arg("--out")
-        .arg(&log)
-        .args(["--iface", "vcan0"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let (code, _, stderr) = export(&[
+        "--candump",
+        arg(&mcap),
+        "--out",
+        arg(&log),
+        "--iface",
+        "vcan0",
+    ]);
+    assert_eq!(code, 0, "{stderr}");
     let text = std::fs::read_to_string(&log).unwrap();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines.len(), 4 + 3 * 4, "{text}");
@@ -141,13 +147,8 @@ fn export_writes_candump_lines_that_log2asc_reads() {
     assert!(body[1].trim_start().starts_with("0.001000 "), "{}", body[1]);
 
     // With --direction, log2asc sees which frames rigd sent.
-    let out = rigd()
-        .args(["export", "--direction", "--candump"])
-        .arg(&mcap)
-        .output()
-        .unwrap();
-    assert!(out.status.success());
-    let stdout = String::from_utf8(out.stdout).unwrap();
+    let (code, stdout, stderr) = export(&["--direction", "--candump", arg(&mcap)]);
+    assert_eq!(code, 0, "{stderr}");
     assert!(
         stdout.starts_with(
             "(1700000000.123456) can0 123#DEADBEEF R\n(1700000000.124456) can0 12345678#0102 T\n"
@@ -175,57 +176,31 @@ fn export_writes_candump_lines_that_log2asc_reads() {
 #[test]
 fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
     let dir = scratch("export-partial");
-    {
-        let mut rec = RunRecorder::create(dir.join("run.mcap"), &meta()).unwrap();
-        write_run(&mut rec, 1500);
-    }
+    drop(unfinished_run(&dir.join("run.mcap"), 1500));
     // Cut the file as a crash would, inside its last chunk.
     let partial = dir.join("run.mcap.partial");
     let bytes = std::fs::read(&partial).unwrap();
     std::fs::write(&partial, &bytes[..bytes.len() * 3 / 4]).unwrap();
-    let out = rigd()
-        .args(["export", "--candump"])
-        .arg(&partial)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (code, stdout, stderr) = export(&["--candump", arg(&partial)]);
+    assert_eq!(code, 0, "{stderr}");
     assert!(
         stderr.contains("the recording is cut short after 7011 messages"),
         "{stderr}"
     );
-    assert_eq!(
-        String::from_utf8_lossy(&out.stdout).lines().count(),
-        4000,
-        "{stderr}"
-    );
+    assert_eq!(stdout.lines().count(), 4000, "{stderr}");
 }
 
 #[test]
 fn export_errors_name_the_problem() {
     let dir = scratch("export-bad");
-    let out = rigd()
-        .args(["export", "--candump"])
-        .arg(dir.join("none.mcap"))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (code, _, stderr) = export(&["--candump", arg(&dir.join("none.mcap"))]);
+    assert_eq!(code, 1, "{stderr}");
     assert!(
         stderr.contains("none.mcap: cannot read the file"),
         "{stderr}"
     );
     let mcap = write_recording(&dir);
-    let out = rigd()
-        .args(["export", "--iface", "can 0", "--candump"])
-        .arg(&mcap)
-        .output()
-        .unwrap();
-    let stderr = String::from_utf8_lossy(&out.stderr);
+    let (_, _, stderr) = export(&["--iface", "can 0", "--candump", arg(&mcap)]);
     assert!(
         stderr.contains("interface name `can 0` is not usable"),
         "{stderr}"

@@ -40,8 +40,7 @@ fn check_mcap(file: &Path, args: &[String]) -> Option<std::process::Output> {
 fn python_mcap_reads_the_recording_with_the_expected_channels_and_counts() {
     let dir = scratch("python");
     let final_path = dir.join("run-01.mcap");
-    let mut rec = recorder_with_attachments(&final_path);
-    write_run(&mut rec, 2500);
+    let mut rec = unfinished_run_with_attachments(&final_path, 2500);
     // Non-finite values must still give schema-valid JSON (null).
     let mut status = match &items_at(0)[6] {
         RecordItem::Status(_, s) => *s,

@@ -3,6 +3,9 @@
 
 mod support;
 
+use std::collections::BTreeMap;
+
+use rigd::record::metadata::{EXCITATION, MetadataRecord, RIG, RUN};
 use rigd::record::*;
 use support::record::*;
 use support::scratch;
@@ -105,9 +108,9 @@ fn chunks_close_every_second_of_log_time() {
 fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
     let dir = scratch("cut");
     let final_path = dir.join("run.mcap");
-    let mut rec = recorder_with_attachments(&final_path);
-    write_run(&mut rec, 3000);
-    rec.finish().unwrap();
+    unfinished_run_with_attachments(&final_path, 3000)
+        .finish()
+        .unwrap();
     let bytes = std::fs::read(&final_path).unwrap();
     let chunks = message_chunks(&bytes);
     assert_eq!(chunks.len(), 3);
@@ -181,10 +184,7 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
 fn a_dropped_recorder_leaves_its_partial_file() {
     let dir = scratch("dropped");
     let final_path = dir.join("run-02.mcap");
-    {
-        let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-        write_run(&mut rec, 1500);
-    }
+    drop(unfinished_run(&final_path, 1500));
     assert!(!final_path.exists());
     let partial = dir.join("run-02.mcap.partial");
     let back = Recording::open(&partial).unwrap();
@@ -198,9 +198,7 @@ fn create_refuses_a_finished_run_and_replaces_a_crashed_attempt() {
     let dir = scratch("create");
     let final_path = dir.join("run.mcap");
     std::fs::write(dir.join("run.mcap.partial"), b"left by a crash").unwrap();
-    let mut rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    write_run(&mut rec, 10);
-    rec.finish().unwrap();
+    recorded_run(&final_path, 10);
     let err = RunRecorder::create(&final_path, &meta()).err().unwrap();
     assert!(matches!(err, WriteError::FinalExists { .. }));
     assert!(
@@ -278,12 +276,16 @@ fn a_corrupt_chunk_stops_the_read_there() {
     assert_same(&back.sensors, &expected(1000).sensors, "back.sensors");
 }
 
+/// The writer thread over a fresh recording of the fixture's metadata in scratch folder `name`,
+/// with a queue of `queue` messages.
+fn writer_thread(name: &str, queue: usize) -> RecorderHandle {
+    let rec = RunRecorder::create(scratch(name).join("run.mcap"), &meta()).unwrap();
+    RecorderHandle::spawn(rec, queue).unwrap()
+}
+
 #[tokio::test]
 async fn the_writer_thread_records_what_tasks_send() {
-    let dir = scratch("task");
-    let final_path = dir.join("run.mcap");
-    let rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    let handle = RecorderHandle::spawn(rec, 4096).unwrap();
+    let handle = writer_thread("task", 4096);
     let sender = handle.sender();
     let producer = tokio::spawn(async move {
         for ms in 0..2000 {
@@ -315,10 +317,7 @@ async fn the_writer_thread_records_what_tasks_send() {
 
 #[tokio::test]
 async fn drops_of_a_full_queue_are_counted_and_recorded() {
-    let dir = scratch("drops");
-    let final_path = dir.join("run.mcap");
-    let rec = RunRecorder::create(&final_path, &meta()).unwrap();
-    let handle = RecorderHandle::spawn(rec, 8).unwrap();
+    let handle = writer_thread("drops", 8);
     let mut sent = 0u64;
     let mut accepted = 0u64;
     let mut diagnostics_accepted = 0;
@@ -358,9 +357,7 @@ async fn drops_of_a_full_queue_are_counted_and_recorded() {
 fn a_read_of_some_topics_decodes_only_those_and_still_checks_the_summary() {
     let dir = scratch("topics");
     let path = dir.join("run-01.mcap");
-    let mut rec = RunRecorder::create(&path, &meta()).unwrap();
-    write_run(&mut rec, 1200);
-    rec.finish().unwrap();
+    recorded_run(&path, 1200);
     let bytes = std::fs::read(&path).unwrap();
 
     let all = Recording::from_bytes(&bytes, &path).unwrap();
@@ -376,4 +373,63 @@ fn a_read_of_some_topics_decodes_only_those_and_still_checks_the_summary() {
     );
     assert!(!sensors_only.not_decoded.contains_key(Topic::Sensors.name()));
     assert!(all.not_decoded.is_empty());
+}
+
+/// The fixture's metadata as the records a recording stores, by name.
+fn records_of(meta: &RunMetadata) -> BTreeMap<String, MetadataRecord> {
+    let records = meta.to_records().unwrap().into_iter();
+    records.map(|(k, v)| (k.to_string(), v)).collect()
+}
+
+#[test]
+fn metadata_records_round_trip_exactly() {
+    let mut meta = meta();
+    meta.rig.tire_stiffness_n_per_m = 0.1 + 0.2; // not a short decimal
+    meta.excitation.seed = Some(u64::MAX);
+    meta.excitation.step_start_s = Some(2.5);
+    meta.run.t0_unix_ns = 1_700_000_000_123_456_789; // more digits than an f64 holds
+    let records = records_of(&meta);
+    assert_eq!(RunMetadata::from_records(&records).unwrap(), meta);
+    assert_eq!(records[EXCITATION]["class"], "D");
+    assert_eq!(records[EXCITATION]["seed"], u64::MAX.to_string());
+
+    meta.excitation.seed = None;
+    meta.software.git_revision = None;
+    assert_eq!(RunMetadata::from_records(&records_of(&meta)).unwrap(), meta);
+}
+
+#[test]
+fn bad_metadata_records_name_the_record_and_key() {
+    let mut records = records_of(&meta());
+    records
+        .get_mut(RIG)
+        .unwrap()
+        .insert("sample_rate_hz".into(), "fast".into());
+    let err = RunMetadata::from_records(&records).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "metadata record `rig`, key `sample_rate_hz`: `fast` is not a number"
+    );
+    records.get_mut(RIG).unwrap().remove("sample_rate_hz");
+    let err = RunMetadata::from_records(&records).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "metadata record `rig` has no key `sample_rate_hz`"
+    );
+    records.remove(RUN);
+    let err = RunMetadata::from_records(&records).unwrap_err();
+    assert_eq!(err.to_string(), "metadata record `run` is missing");
+}
+
+#[test]
+fn a_metadata_parameter_may_not_shadow_a_record_key() {
+    let mut meta = meta();
+    meta.excitation.parameters.insert("seed".into(), "1".into());
+    assert_eq!(
+        meta.to_records().unwrap_err(),
+        MetadataError::ReservedKey {
+            record: EXCITATION,
+            key: "seed".into()
+        }
+    );
 }

@@ -168,32 +168,33 @@ pub fn recorder_with_attachments(path: &Path) -> RunRecorder {
     rec
 }
 
+/// A recorder at `path` with the attachments and the synthetic run's milliseconds `0..ms`
+/// written, not finished.
+pub fn unfinished_run_with_attachments(path: &Path, ms: u64) -> RunRecorder {
+    let mut rec = recorder_with_attachments(path);
+    write_run(&mut rec, ms);
+    rec
+}
+
+/// A recorder at `path` with the synthetic run's milliseconds `0..ms` written (no attachments),
+/// not finished.
+pub fn unfinished_run(path: &Path, ms: u64) -> RunRecorder {
+    let mut rec = RunRecorder::create(path, &meta()).unwrap();
+    write_run(&mut rec, ms);
+    rec
+}
+
 /// The finished recording of the synthetic run's milliseconds `0..ms` at `path`, without
 /// attachments.
 pub fn recorded_run(path: &Path, ms: u64) -> PathBuf {
-    let mut rec = RunRecorder::create(path, &meta()).unwrap();
-    write_run(&mut rec, ms);
-    rec.finish().unwrap()
-}
-
-/// Writes one item directly.
-pub fn write_item(rec: &mut RunRecorder, item: &RecordItem) {
-    match item {
-        RecordItem::Frame(t, m) => rec.write_frame(*t, m),
-        RecordItem::Sensor(t, m) => rec.write_sensor(*t, m),
-        RecordItem::Command(t, m) => rec.write_command(*t, m),
-        RecordItem::Status(t, m) => rec.write_status(*t, m),
-        RecordItem::Event(t, m) => rec.write_event(*t, m),
-        RecordItem::Diagnostics(t, m) => rec.write_diagnostics(*t, m),
-    }
-    .unwrap();
+    unfinished_run(path, ms).finish().unwrap()
 }
 
 /// Writes milliseconds `0..ms` of the synthetic run.
 pub fn write_run(rec: &mut RunRecorder, ms: u64) {
     for i in 0..ms {
         for item in items_at(i) {
-            write_item(rec, &item);
+            item.write_to(rec).unwrap();
         }
     }
 }
