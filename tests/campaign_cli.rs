@@ -3,12 +3,12 @@
 
 mod support;
 
-use std::io::BufRead;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 
+use rigd::campaign::{Event, OperatorAction};
 use support::campaign::{journal_events, plan, the_campaign};
-use support::process::{rigd_output as rigd, signal};
+use support::process::{StderrLines, rigd_output as rigd, signal, stderr_lines, wait_for_line};
 use support::scratch;
 
 /// A 2 x 1 x 1 plan with short runs.
@@ -38,8 +38,11 @@ fn rigd_campaign(verb_and_flags: &[&str], folder: &Path) -> (i32, String, String
     rigd(&args)
 }
 
-/// A child's stderr, line by line.
-type StderrLines = std::io::Lines<std::io::BufReader<std::process::ChildStderr>>;
+/// `text` says `words`, else the test fails showing all of it.
+#[track_caller]
+fn assert_says(text: &str, words: &str) {
+    assert!(text.contains(words), "no `{words}` in:\n{text}");
+}
 
 /// `rigd campaign run <plan> --sim --yes --no-report --out <dir>/campaigns` spawned with the
 /// test hook `hook` (variable, value) set, once it has said `marker` on stderr: the child and the
@@ -55,7 +58,7 @@ fn spawn_until(plan: &Path, dir: &Path, hook: (&str, &str), marker: &str) -> (Ch
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
+    let mut lines = stderr_lines(&mut child);
     wait_for_line(&mut lines, marker);
     (child, lines)
 }
@@ -71,7 +74,7 @@ fn a_bad_plan_is_refused_with_its_place() {
     .unwrap();
     let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--sim", "--yes"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("bad.toml:5:1: campaign.repeats"), "{err}");
+    assert_says(&err, "bad.toml:5:1: campaign.repeats");
     assert!(
         !dir.join("campaigns").exists(),
         "nothing is created for a bad plan"
@@ -84,7 +87,7 @@ fn yes_is_only_for_the_simulated_bench() {
     let plan = small_plan(&dir);
     let (code, _, err) = rigd(&["campaign", "run", plan.to_str().unwrap(), "--yes"]);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("--sim"), "{err}");
+    assert_says(&err, "--sim");
 }
 
 #[test]
@@ -95,20 +98,16 @@ fn no_input_to_confirm_with_stops_the_campaign() {
     let plan = small_plan(&dir);
     let (code, _, err) = campaign_run(&plan, &dir, &[]);
     assert_eq!(code, 130, "{err}");
-    assert!(err.contains("Fit the `original` suspension"), "{err}");
-    assert!(err.contains("stdin closed"), "{err}");
+    assert_says(&err, "Fit the `original` suspension");
+    assert_says(&err, "stdin closed");
     let campaign = the_campaign(&dir);
     let (code, status, err) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0, "{err}");
-    assert!(
-        status
-            .contains("2 runs: 0 done and verified, 0 skipped, 2 to make; stopped by the operator"),
-        "{status}"
+    assert_says(
+        &status,
+        "2 runs: 0 done and verified, 0 skipped, 2 to make; stopped by the operator",
     );
-    assert!(
-        status.contains("next run: original/step/run-01"),
-        "{status}"
-    );
+    assert_says(&status, "next run: original/step/run-01");
 }
 
 #[test]
@@ -117,18 +116,15 @@ fn run_status_resume_and_a_tampered_folder() {
     let plan = small_plan(&dir);
     let (code, _, err) = campaign_run(&plan, &dir, &["--yes"]);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("done: 2 runs completed, 0 skipped"), "{err}");
-    assert!(
-        err.contains("original/step/run-01 done: RMS body acc."),
-        "{err}"
-    );
+    assert_says(&err, "done: 2 runs completed, 0 skipped");
+    assert_says(&err, "original/step/run-01 done: RMS body acc.");
     let campaign = the_campaign(&dir);
 
     let (code, status, _) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0);
-    assert!(
-        status.contains("2 runs: 2 done and verified, 0 skipped, 0 to make; done"),
-        "{status}"
+    assert_says(
+        &status,
+        "2 runs: 2 done and verified, 0 skipped, 0 to make; done",
     );
     let (code, json, _) = rigd_campaign(&["status", "--json"], &campaign);
     assert_eq!(code, 0);
@@ -139,7 +135,7 @@ fn run_status_resume_and_a_tampered_folder() {
     // Resuming a done campaign does nothing and says so.
     let (code, _, err) = rigd_campaign(&["resume", "--yes", "--no-report"], &campaign);
     assert_eq!(code, 0, "{err}");
-    assert!(err.contains("done: 2 runs completed"), "{err}");
+    assert_says(&err, "done: 2 runs completed");
 
     // A recording that lost its checksum is redone on resume; the changed file is kept aside.
     let rec = campaign.join("runs/optimized/step/run-01.mcap");
@@ -148,9 +144,9 @@ fn run_status_resume_and_a_tampered_folder() {
     bytes[last] ^= 0xff;
     std::fs::write(&rec, &bytes).unwrap();
     let (_, status, _) = rigd_campaign(&["status"], &campaign);
-    assert!(
-        status.contains("resume would note: optimized/step/run-01: its recording's sha256"),
-        "{status}"
+    assert_says(
+        &status,
+        "resume would note: optimized/step/run-01: its recording's sha256",
     );
     let (code, _, err) = rigd_campaign(&["resume", "--yes", "--no-report"], &campaign);
     assert_eq!(code, 0, "{err}");
@@ -160,7 +156,7 @@ fn run_status_resume_and_a_tampered_folder() {
             .is_file()
     );
     let (_, status, _) = rigd_campaign(&["status"], &campaign);
-    assert!(status.contains("2 done and verified"), "{status}");
+    assert_says(&status, "2 done and verified");
 
     // An edited frozen plan is refused.
     let frozen = campaign.join("plan.toml");
@@ -168,11 +164,11 @@ fn run_status_resume_and_a_tampered_folder() {
     std::fs::write(&frozen, text.replace("rest_s = 1.0", "rest_s = 2.0")).unwrap();
     let (code, _, err) = rigd_campaign(&["resume", "--yes"], &campaign);
     assert_eq!(code, 2, "{err}");
-    assert!(err.contains("frozen plan was changed"), "{err}");
+    assert_says(&err, "frozen plan was changed");
 
     let (code, _, err) = rigd_campaign(&["status"], &dir);
     assert_eq!(code, 2);
-    assert!(err.contains("not a campaign folder"), "{err}");
+    assert_says(&err, "not a campaign folder");
 }
 
 #[test]
@@ -188,24 +184,15 @@ fn a_campaign_runs_in_one_process_at_a_time() {
     let campaign = the_campaign(&dir);
     let (code, status, _) = rigd_campaign(&["status"], &campaign);
     assert_eq!(code, 0);
-    assert!(
-        status.contains("running (another rigd process holds its journal)"),
-        "{status}"
-    );
+    assert_says(&status, "running (another rigd process holds its journal)");
     let (code, _, err) = rigd_campaign(&["resume", "--yes"], &campaign);
     assert_eq!(code, 2, "{err}");
-    assert!(
-        err.contains("another rigd process holds this campaign's journal"),
-        "{err}"
-    );
+    assert_says(&err, "another rigd process holds this campaign's journal");
     child.kill().unwrap();
     child.wait().unwrap();
     // Once it is gone, the campaign can be taken over.
     let (_, status, _) = rigd_campaign(&["status"], &campaign);
-    assert!(
-        status.contains("interrupted (killed): resume it"),
-        "{status}"
-    );
+    assert_says(&status, "interrupted (killed): resume it");
 }
 
 /// Sends SIGINT (Ctrl-C) to a child by its pid.
@@ -229,30 +216,50 @@ fn start_held_in_a_run(dir: &Path, hold: &str) -> (Child, StderrLines) {
     spawn_until(&plan, dir, (HOLD_AFTER_EVENT, hold), HELD_MARKER)
 }
 
-/// Reads stderr up to the first line containing `marker`; the lines read, that one last. The
-/// end of stderr before it is a failure (the process ended without saying it).
-fn wait_for_line(lines: &mut StderrLines, marker: &str) -> Vec<String> {
-    let mut read = Vec::new();
-    for line in lines.by_ref() {
-        let line = line.unwrap();
-        let seen = line.contains(marker);
-        read.push(line);
-        if seen {
-            return read;
-        }
-    }
-    panic!("stderr ended without `{marker}`: {read:#?}");
+/// What a campaign held in run-02 and stopped there by the operator left: what it said on stderr
+/// after the hold, its folder and its journal. Checked for what every such stop has: exit code
+/// 130, the journal's sixth line the start of original/step/run-02 (where it was held), and a last
+/// line `stopped_by_operator` with `immediate` as given.
+struct Stopped {
+    stderr: String,
+    campaign: PathBuf,
+    events: Vec<Event>,
 }
 
-/// The journal's sixth line is where the campaign was held: the start of original/step/run-02.
-fn assert_held_in_run_02(events: &[rigd::campaign::Event]) {
-    assert!(
-        matches!(
-            &events[5],
-            rigd::campaign::Event::RunStarted { run, .. } if run == "original/step/run-02"
-        ),
-        "{events:#?}"
-    );
+impl Stopped {
+    /// Reads the rest of the child's stderr (after `read`) to its exit and checks the stop.
+    fn check(
+        mut child: Child,
+        lines: StderrLines,
+        mut read: Vec<String>,
+        dir: &Path,
+        immediate: bool,
+    ) -> Stopped {
+        read.extend(lines.map(|l| l.unwrap()));
+        assert_eq!(child.wait().unwrap().code(), Some(130), "{read:?}");
+        let campaign = the_campaign(dir);
+        let events = journal_events(&campaign);
+        assert!(
+            matches!(&events[5], Event::RunStarted { run, .. } if run == "original/step/run-02"),
+            "{events:#?}"
+        );
+        assert_eq!(
+            events.last(),
+            Some(&Event::StoppedByOperator { immediate }),
+            "{events:#?}"
+        );
+        let stderr = read.join("\n");
+        Stopped {
+            stderr,
+            campaign,
+            events,
+        }
+    }
+
+    /// How many lines of the journal `is` picks.
+    fn count(&self, is: fn(&Event) -> bool) -> usize {
+        self.events.iter().filter(|e| is(e)).count()
+    }
 }
 
 #[test]
@@ -261,47 +268,28 @@ fn assert_held_in_run_02(events: &[rigd::campaign::Event]) {
     ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
 )]
 fn ctrl_c_once_finishes_the_run_then_stops() {
-    use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-once");
-    let (mut child, lines) = start_held_in_a_run(&dir, "6");
+    let (child, lines) = start_held_in_a_run(&dir, "6");
     ctrl_c(&child);
-    let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
-    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
-    let text = rest.join("\n");
-    assert!(text.contains("Ctrl-C: the current run finishes"), "{text}");
-    let events = journal_events(&the_campaign(&dir));
-    assert_held_in_run_02(&events);
+    let stop = Stopped::check(child, lines, Vec::new(), &dir, false);
+    assert_says(&stop.stderr, "Ctrl-C: the current run finishes");
     // The Ctrl-C came mid-run: journaled right after the run's start, the run finished after it.
-    assert!(
-        matches!(
-            events[6],
-            Event::Operator {
-                action: OperatorAction::Stop
-            }
-        ),
+    let events = &stop.events;
+    assert_eq!(
+        events[6],
+        Event::Operator {
+            action: OperatorAction::Stop
+        },
         "{events:#?}"
     );
     assert!(
         matches!(&events[7], Event::RunDone { run, .. } if run == "original/step/run-02"),
         "{events:#?}"
     );
-    assert!(
-        matches!(
-            events.last(),
-            Some(Event::StoppedByOperator { immediate: false })
-        ),
-        "{events:?}"
-    );
     assert_eq!(events.len(), 9, "{events:#?}");
     // Every run started was finished: none was cut short.
-    let started = events
-        .iter()
-        .filter(|e| matches!(e, Event::RunStarted { .. }))
-        .count();
-    let done = events
-        .iter()
-        .filter(|e| matches!(e, Event::RunDone { .. }))
-        .count();
+    let started = stop.count(|e| matches!(e, Event::RunStarted { .. }));
+    let done = stop.count(|e| matches!(e, Event::RunDone { .. }));
     assert!(
         done == 2 && done == started,
         "{started} started, {done} done"
@@ -314,49 +302,24 @@ fn ctrl_c_once_finishes_the_run_then_stops() {
     ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
 )]
 fn ctrl_c_twice_stops_at_once() {
-    use rigd::campaign::{Event, OperatorAction};
     let dir = scratch("ctrl-c-twice");
     // Held until the operator's second request: both Ctrl-Cs land in the same instant of the run.
-    let (mut child, mut lines) = start_held_in_a_run(&dir, "6:2");
+    let (child, mut lines) = start_held_in_a_run(&dir, "6:2");
     ctrl_c(&child);
     // The second Ctrl-C once the first has been journaled: two signals sent back to back may be
     // delivered as one (a pending signal is not queued twice), and two requests read at once are
     // journaled as one.
-    let mut rest = wait_for_line(&mut lines, "operator: stop at the end of this run");
-    assert!(
-        rest.join("\n").contains("Ctrl-C: the current run finishes"),
-        "{rest:?}"
-    );
+    let read = wait_for_line(&mut lines, "operator: stop at the end of this run");
+    assert_says(&read.join("\n"), "Ctrl-C: the current run finishes");
     ctrl_c(&child);
-    rest.extend(lines.map(|l| l.unwrap()));
-    assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
-    assert!(
-        rest.join("\n")
-            .contains("stopping the current run safely now"),
-        "{rest:?}"
-    );
-    let campaign = the_campaign(&dir);
-    let events = journal_events(&campaign);
-    assert_held_in_run_02(&events);
-    assert!(
-        matches!(
-            events[6..8],
-            [
-                Event::Operator {
-                    action: OperatorAction::Stop
-                },
-                Event::Operator {
-                    action: OperatorAction::Abort
-                }
-            ]
-        ),
-        "{events:#?}"
-    );
+    let stop = Stopped::check(child, lines, read, &dir, true);
+    assert_says(&stop.stderr, "stopping the current run safely now");
+    let events = &stop.events;
+    let requests =
+        [OperatorAction::Stop, OperatorAction::Abort].map(|action| Event::Operator { action });
+    assert_eq!(events[6..8], requests, "{events:#?}");
     // The signals landed in run-02: it was stopped, its recording kept aside, and resume makes
     // it again.
-    let Some(Event::StoppedByOperator { immediate: true }) = events.last() else {
-        panic!("{events:#?}")
-    };
     let Event::RunFailed {
         run,
         file: Some(file),
@@ -368,11 +331,11 @@ fn ctrl_c_twice_stops_at_once() {
     assert_eq!(run, "original/step/run-02");
     assert_eq!(events.len(), 10, "{events:#?}");
     assert!(
-        file.contains(".mcap.stopped-1") && campaign.join(file).is_file(),
+        file.contains(".mcap.stopped-1") && stop.campaign.join(file).is_file(),
         "{file}"
     );
-    let (_, status, _) = rigd_campaign(&["status"], &campaign);
-    assert!(status.contains(&format!("next run: {run}")), "{status}");
+    let (_, status, _) = rigd_campaign(&["status"], &stop.campaign);
+    assert_says(&status, &format!("next run: {run}"));
 }
 
 #[test]
@@ -383,40 +346,25 @@ fn ctrl_c_twice_stops_at_once() {
 fn sigterm_and_sighup_stop_the_current_run_safely_now() {
     // Issue 15, finding 4: SIGTERM and SIGHUP ended the process at once (exit 143/129), leaving
     // the actuator to its watchdog and the run's recording and journal unclosed.
-    use rigd::campaign::{Event, OperatorAction};
     for (name, signal_name) in [("TERM", "SIGTERM"), ("HUP", "SIGHUP")] {
         let dir = scratch(&format!("sig{name}"));
-        let (mut child, lines) = start_held_in_a_run(&dir, "6");
+        let (child, lines) = start_held_in_a_run(&dir, "6");
         signal(&child, name);
-        let rest: Vec<String> = lines.map(|l| l.unwrap()).collect();
-        assert_eq!(child.wait().unwrap().code(), Some(130), "{rest:?}");
-        let text = rest.join("\n");
-        assert!(
-            text.contains(&format!(
-                "{signal_name}: stopping the current run safely now"
-            )),
-            "{text}"
+        let stop = Stopped::check(child, lines, Vec::new(), &dir, true);
+        assert_says(
+            &stop.stderr,
+            &format!("{signal_name}: stopping the current run safely now"),
         );
-        let events = journal_events(&the_campaign(&dir));
-        assert_held_in_run_02(&events);
-        assert!(
-            matches!(
-                events[6],
-                Event::Operator {
-                    action: OperatorAction::Abort
-                }
-            ),
+        let events = &stop.events;
+        assert_eq!(
+            events[6],
+            Event::Operator {
+                action: OperatorAction::Abort
+            },
             "{events:#?}"
         );
         assert!(
             matches!(&events[7], Event::RunFailed { run, file: Some(_), .. } if run == "original/step/run-02"),
-            "{events:#?}"
-        );
-        assert!(
-            matches!(
-                events.last(),
-                Some(Event::StoppedByOperator { immediate: true })
-            ),
             "{events:#?}"
         );
     }

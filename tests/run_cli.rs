@@ -5,42 +5,55 @@ mod support;
 
 use std::path::{Path, PathBuf};
 
+use support::process::{rigd_output, stderr_lines, wait_for_line};
 use support::{rig_configs, scratch};
 
-/// `rigd <args>` in the repository: its exit code and stderr.
-fn rigd(args: &[&str]) -> (i32, String) {
-    let (code, _, stderr) = support::process::rigd_output(args);
+/// The rig config of the repository, relative to it.
+const RIG: &str = "rig-configs/3wpg-3000.toml";
+/// The rig config of the VM test (250 Hz, 1 s timeouts: a loaded test machine must not trip a
+/// 10 ms timeout).
+const VM_RIG: &str = "tests/vcan/3wpg-3000-vm.toml";
+
+/// `rigd run --config <config> --suspension original.toml --excitation <excitation> <flags>
+/// --out <out>`.
+fn run_args<'a>(
+    config: &'a str,
+    excitation: &'a str,
+    flags: &[&'a str],
+    out: &'a str,
+) -> Vec<&'a str> {
+    let mut args = vec!["run", "--config", config];
+    args.extend(["--suspension", "rig-configs/suspensions/original.toml"]);
+    args.extend(["--excitation", excitation]);
+    args.extend(flags);
+    args.extend(["--out", out]);
+    args
+}
+
+/// [`run_args`] run to its end: the exit code and stderr.
+fn rigd_run(config: &str, excitation: &str, flags: &[&str], out: &Path) -> (i32, String) {
+    let args = run_args(config, excitation, flags, out.to_str().unwrap());
+    let (code, _, stderr) = rigd_output(&args);
     (code, stderr)
 }
 
-const BASE: [&str; 6] = [
-    "run",
-    "--config",
-    "rig-configs/3wpg-3000.toml",
-    "--suspension",
-    "rig-configs/suspensions/original.toml",
-    "--bus",
-];
+/// An excitation spec file `name` in `dir`.
+fn spec_file(dir: &Path, name: &str, toml: &str) -> PathBuf {
+    let spec = dir.join(name);
+    std::fs::write(&spec, toml).unwrap();
+    spec
+}
 
 #[test]
 fn an_infeasible_excitation_is_refused_with_exit_code_2() {
     let dir = scratch("infeasible");
-    let spec = dir.join("fast-sine.toml");
-    std::fs::write(
-        &spec,
+    let spec = spec_file(
+        &dir,
+        "fast-sine.toml",
         "kind = \"sine\"\namplitude_m = 0.2\nfrequency_hz = 5.0\nduration_s = 10.0\n",
-    )
-    .unwrap();
+    );
     let out = dir.join("x.mcap");
-    let mut args = BASE.to_vec();
-    args.extend([
-        "vcan9",
-        "--excitation",
-        spec.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (code, err) = rigd(&args);
+    let (code, err) = rigd_run(RIG, spec.to_str().unwrap(), &["--bus", "vcan9"], &out);
     assert_eq!(code, 2, "{err}");
     assert!(
         err.contains("not feasible") && err.contains("velocity"),
@@ -51,29 +64,13 @@ fn an_infeasible_excitation_is_refused_with_exit_code_2() {
 
 #[test]
 fn an_unknown_excitation_and_a_bad_config_are_refused_with_exit_code_2() {
-    let mut args = BASE.to_vec();
-    args.extend([
-        "vcan9",
-        "--excitation",
-        "wobble",
-        "--out",
-        "/tmp/never.mcap",
-    ]);
-    let (code, err) = rigd(&args);
+    let never = Path::new("/tmp/never.mcap");
+    let (code, err) = rigd_run(RIG, "wobble", &["--bus", "vcan9"], never);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--excitation wobble"), "{err}");
 
-    let (code, err) = rigd(&[
-        "run",
-        "--config",
-        "rig-core/tests/fixtures/unknown_field.toml",
-        "--suspension",
-        "rig-configs/suspensions/original.toml",
-        "--excitation",
-        "step",
-        "--out",
-        "/tmp/never.mcap",
-    ]);
+    let bad_config = "rig-core/tests/fixtures/unknown_field.toml";
+    let (code, err) = rigd_run(bad_config, "step", &[], never);
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("unknown_field.toml:"), "{err}");
 }
@@ -81,16 +78,7 @@ fn an_unknown_excitation_and_a_bad_config_are_refused_with_exit_code_2() {
 #[test]
 fn a_missing_bus_is_a_runtime_failure_with_exit_code_1() {
     let dir = scratch("nobus");
-    let out = dir.join("x.mcap");
-    let mut args = BASE.to_vec();
-    args.extend([
-        "vcan9",
-        "--excitation",
-        "step",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
-    let (code, err) = rigd(&args);
+    let (code, err) = rigd_run(RIG, "step", &["--bus", "vcan9"], &dir.join("x.mcap"));
     assert_eq!(code, 1, "{err}");
     assert!(err.contains("vcan9"), "{err}");
 }
@@ -113,18 +101,7 @@ fn a_sim_run_in_virtual_time_completes_with_a_summary() {
     let config = small_disk_config(&dir);
     let out = dir.join("step.mcap");
     // 17.5 s of virtual time; how fast is for the benchmarks (benches/), not for a test.
-    let (code, err) = rigd(&[
-        "run",
-        "--config",
-        config.to_str().unwrap(),
-        "--suspension",
-        "rig-configs/suspensions/original.toml",
-        "--excitation",
-        "step",
-        "--sim",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (code, err) = rigd_run(config.to_str().unwrap(), "step", &["--sim"], &out);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("no trips"), "{err}");
     assert!(
@@ -136,26 +113,14 @@ fn a_sim_run_in_virtual_time_completes_with_a_summary() {
 }
 
 /// `--sim --realtime`: the run engine on its real-time tick (a timerfd, `src/run/ticker.rs`)
-/// against the emulated bench, as on the bench but for the bus. The rig config is the VM test's
-/// (250 Hz, 1 s timeouts: a loaded test machine must not trip a 10 ms timeout), the excitation
-/// its 2 s step: about 8 s of wall time.
+/// against the emulated bench, as on the bench but for the bus. The rig config is the VM test's,
+/// the excitation its 2 s step: about 8 s of wall time.
 #[test]
 fn a_real_time_run_on_the_timerfd_tick_completes() {
     let dir = scratch("realtime");
     let out = dir.join("rt.mcap");
-    let (code, err) = rigd(&[
-        "run",
-        "--sim",
-        "--realtime",
-        "--config",
-        "tests/vcan/3wpg-3000-vm.toml",
-        "--suspension",
-        "rig-configs/suspensions/original.toml",
-        "--excitation",
-        "tests/vcan/step-short.toml",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let step = "tests/vcan/step-short.toml";
+    let (code, err) = rigd_run(VM_RIG, step, &["--sim", "--realtime"], &out);
     assert_eq!(code, 0, "{err}");
     assert!(err.contains("no trips"), "{err}");
     let rec = rigd::record::Recording::open(&out).unwrap();
@@ -202,48 +167,27 @@ fn sigterm_stops_a_real_time_run_safely() {
     // its watchdog. Now it is a safe stop: ramp home, disable, the recording closed, exit 130.
     // The sine lasts 10 minutes, so the signal always lands mid-run; a run that ignored it would
     // hit the liveness limit below.
-    use std::io::BufRead;
     let dir = scratch("sigterm-run");
-    let spec = dir.join("long-sine.toml");
-    std::fs::write(
-        &spec,
+    let spec = spec_file(
+        &dir,
+        "long-sine.toml",
         "kind = \"sine\"\namplitude_m = 0.01\nfrequency_hz = 1.0\nduration_s = 600.0\n\
          fade_in_s = 1.0\nfade_out_s = 1.0\n",
-    )
-    .unwrap();
+    );
     let out = dir.join("run.mcap");
+    let args = run_args(
+        VM_RIG,
+        spec.to_str().unwrap(),
+        &["--sim", "--realtime"],
+        out.to_str().unwrap(),
+    );
     let mut child = support::process::rigd()
-        .args([
-            "run",
-            "--sim",
-            "--realtime",
-            "--config",
-            "tests/vcan/3wpg-3000-vm.toml",
-            "--suspension",
-            "rig-configs/suspensions/original.toml",
-            "--excitation",
-            spec.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-        ])
+        .args(args)
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    let mut lines = std::io::BufReader::new(child.stderr.take().unwrap()).lines();
-    let mut seen = Vec::new();
-    for line in lines.by_ref() {
-        let line = line.unwrap();
-        let started = line.contains("stops the run safely");
-        seen.push(line);
-        if started {
-            break;
-        }
-    }
-    assert!(
-        seen.last()
-            .is_some_and(|l| l.contains("stops the run safely")),
-        "{seen:?}"
-    );
+    let mut lines = stderr_lines(&mut child);
+    let mut seen = wait_for_line(&mut lines, "stops the run safely");
     support::process::signal(&child, "TERM");
     let status = support::process::wait_exit(
         &mut child,

@@ -1,7 +1,9 @@
 //! The `rigd` binary as the tests run it: a command for it, a finished run's exit code and
-//! output, a signal to a child, and a wait for a child's exit with a liveness limit.
+//! output, a child's stderr read up to a line, a signal to a child, and a wait for a child's exit
+//! with a liveness limit.
 
-use std::process::{Child, Command, ExitStatus, Stdio};
+use std::io::{BufRead, BufReader, Lines};
+use std::process::{Child, ChildStderr, Command, ExitStatus, Stdio};
 use std::time::{Duration, Instant};
 
 /// The `rigd` binary cargo built for these tests.
@@ -23,6 +25,29 @@ pub fn rigd_output(args: &[&str]) -> (i32, String, String) {
         String::from_utf8_lossy(&out.stdout).into_owned(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
+}
+
+/// A child's stderr, line by line.
+pub type StderrLines = Lines<BufReader<ChildStderr>>;
+
+/// The stderr of a child spawned with it piped, to read line by line.
+pub fn stderr_lines(child: &mut Child) -> StderrLines {
+    BufReader::new(child.stderr.take().expect("stderr piped")).lines()
+}
+
+/// Reads stderr up to the first line containing `marker`; the lines read, that one last. The
+/// end of stderr before it is a failure (the process ended without saying it).
+pub fn wait_for_line(lines: &mut StderrLines, marker: &str) -> Vec<String> {
+    let mut read = Vec::new();
+    for line in lines.by_ref() {
+        let line = line.unwrap();
+        let seen = line.contains(marker);
+        read.push(line);
+        if seen {
+            return read;
+        }
+    }
+    panic!("stderr ended without `{marker}`: {read:#?}");
 }
 
 /// Sends signal `name` (`INT`, `TERM`, ...) to a child, as the operator's Ctrl-C or systemd would.
