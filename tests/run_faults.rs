@@ -6,7 +6,7 @@ mod support;
 
 use rig_core::config::SensorRole;
 use rig_core::protocol::FaultCode;
-use rigd::record::{EventKind, Recording};
+use rigd::record::{CanFrameMsg, Direction, EventKind, EventMsg, Recording, Stamped};
 use rigd::run::{FailureKind, RunFailure};
 use sim_rig::bench::{FaultKind, FaultPlan, Node};
 use support::run::*;
@@ -82,153 +82,157 @@ async fn failing_run(name: &str, faults: FaultPlan) -> RunFailure {
     run.result.unwrap_err()
 }
 
+/// How the actuator ends a faulted run, by its last status.
+#[derive(Debug, Clone, Copy)]
+enum Ends {
+    /// Disabled back at home (within 1 mm).
+    DisabledAtHome,
+    /// Disabled, wherever it stopped.
+    Disabled,
+    /// Faulted and holding: the hydraulic lock keeps it where it stopped.
+    Faulted,
+    /// Not known: the actuator fell silent.
+    Unknown,
+}
+
+/// One fault from [`FAULT_AT_S`] and what the run that meets it must show besides
+/// [`check_failure`]'s common checks.
+struct FaultCase {
+    /// Scratch folder.
+    name: &'static str,
+    fault: FaultKind,
+    /// The stopping trip's kind, and whether it e-stops.
+    trip: &'static str,
+    e_stop: bool,
+    /// What the failure's reason names, if anything besides the trip.
+    reason: Option<&'static str>,
+    ends: Ends,
+    /// This fault's own check, if it has one.
+    check: Option<fn(&RunFailure, &Recording)>,
+}
+
 #[tokio::test(start_paused = true)]
-async fn frame_loss_stops_the_run() {
-    let err = failing_run(
-        "fault-loss",
-        fault(
-            FAULT_AT_S,
-            FaultKind::FrameLoss {
+async fn each_fault_stops_the_run_with_its_trip() {
+    let cases = [
+        FaultCase {
+            name: "fault-loss",
+            fault: FaultKind::FrameLoss {
                 node: Node::Daq,
                 probability: 0.05,
             },
-        ),
-    )
-    .await;
-    let rec = check_failure(&err, "sample_loss", false);
-    let (state, x) = last_status(&rec);
-    assert_eq!(state, DISABLED);
-    assert!(x.abs() < 0.001, "{x}");
-    assert!(err.summary.unwrap().acquisition.gap_samples > 0);
-}
-
-#[tokio::test(start_paused = true)]
-async fn a_frozen_sensor_stops_the_run() {
-    let err = failing_run(
-        "fault-frozen",
-        fault(
-            FAULT_AT_S,
-            FaultKind::FrozenSensor {
+            trip: "sample_loss",
+            e_stop: false,
+            reason: None,
+            ends: Ends::DisabledAtHome,
+            check: Some(|err, _| {
+                assert!(err.summary.as_ref().unwrap().acquisition.gap_samples > 0);
+            }),
+        },
+        FaultCase {
+            name: "fault-frozen",
+            fault: FaultKind::FrozenSensor {
                 sensor: SensorRole::SuspensionDeflection,
             },
-        ),
-    )
-    .await;
-    let rec = check_failure(&err, "sensor_frozen", false);
-    assert!(
-        err.reason.contains("suspension_deflection"),
-        "{}",
-        err.reason
-    );
-    let (state, x) = last_status(&rec);
-    assert_eq!(state, DISABLED);
-    assert!(x.abs() < 0.001, "{x}");
-}
-
-#[tokio::test(start_paused = true)]
-async fn a_nan_sensor_stops_the_run() {
-    let err = failing_run(
-        "fault-nan",
-        fault(
-            FAULT_AT_S,
-            FaultKind::NanSensor {
+            trip: "sensor_frozen",
+            e_stop: false,
+            reason: Some("suspension_deflection"),
+            ends: Ends::DisabledAtHome,
+            check: None,
+        },
+        FaultCase {
+            name: "fault-nan",
+            fault: FaultKind::NanSensor {
                 sensor: SensorRole::BodyAcceleration,
             },
-        ),
-    )
-    .await;
-    let rec = check_failure(&err, "sensor_invalid", false);
-    assert!(err.reason.contains("body_acceleration"), "{}", err.reason);
-    assert_eq!(last_status(&rec).0, DISABLED);
-}
-
-#[tokio::test(start_paused = true)]
-async fn an_out_of_range_sensor_stops_the_run() {
-    // A 150 mm compression of the tire spring: past its plausible +-100 mm, and past its e-stop
-    // detector (below -80 mm), which must not fire on an implausible value.
-    let err = failing_run(
-        "fault-range",
-        fault(
-            FAULT_AT_S,
-            FaultKind::OutOfRange {
+            trip: "sensor_invalid",
+            e_stop: false,
+            reason: Some("body_acceleration"),
+            ends: Ends::Disabled,
+            check: None,
+        },
+        // A 150 mm compression of the tire spring: past its plausible +-100 mm, and past its
+        // e-stop detector (below -80 mm), which must not fire on an implausible value.
+        FaultCase {
+            name: "fault-range",
+            fault: FaultKind::OutOfRange {
                 sensor: SensorRole::TireDeflection,
                 value: -150.0,
             },
-        ),
-    )
-    .await;
-    let rec = check_failure(&err, "sensor_out_of_range", false);
-    assert!(err.reason.contains("tire_deflection"), "{}", err.reason);
-    assert!(
-        !rec.events
-            .iter()
-            .any(|e| e.msg.action.as_deref() == Some("e-stop"))
-    );
-    assert_eq!(last_status(&rec).0, DISABLED);
-}
-
-#[tokio::test(start_paused = true)]
-async fn an_actuator_fault_e_stops_the_run() {
-    let err = failing_run(
-        "fault-actuator",
-        fault(
-            FAULT_AT_S,
-            FaultKind::ActuatorFault {
+            trip: "sensor_out_of_range",
+            e_stop: false,
+            reason: Some("tire_deflection"),
+            ends: Ends::Disabled,
+            check: Some(|_, rec| {
+                let e_stop = |e: &Stamped<EventMsg>| e.msg.action.as_deref() == Some("e-stop");
+                assert!(!rec.events.iter().any(e_stop));
+            }),
+        },
+        FaultCase {
+            name: "fault-actuator",
+            fault: FaultKind::ActuatorFault {
                 code: FaultCode::HydraulicPressure,
             },
-        ),
-    )
-    .await;
-    let rec = check_failure(&err, "actuator_fault", true);
-    assert!(err.reason.contains("HydraulicPressure"), "{}", err.reason);
-    // Faulted and holding: the hydraulic lock keeps it where it stopped.
-    assert_eq!(last_status(&rec).0, FAULT);
-    assert!(
-        rec.frames
-            .iter()
-            .any(|f| f.msg.id == 1 && f.msg.direction == rigd::record::Direction::Tx)
-    );
-}
-
-#[tokio::test(start_paused = true)]
-async fn a_silent_daq_stops_the_run() {
-    let err = failing_run(
-        "fault-silent-daq",
-        fault(FAULT_AT_S, FaultKind::SilentNode { node: Node::Daq }),
-    )
-    .await;
-    let rec = check_failure(&err, "sensor_timeout", false);
-    let (state, x) = last_status(&rec);
-    assert_eq!(state, DISABLED);
-    assert!(x.abs() < 0.001, "{x}");
-}
-
-#[tokio::test(start_paused = true)]
-async fn a_silent_actuator_e_stops_the_run() {
-    let err = failing_run(
-        "fault-silent-actuator",
-        fault(
-            FAULT_AT_S,
-            FaultKind::SilentNode {
+            trip: "actuator_fault",
+            e_stop: true,
+            reason: Some("HydraulicPressure"),
+            ends: Ends::Faulted,
+            // The EStop frame (id 1 in the DBC) went out.
+            check: Some(|_, rec| {
+                let sent = |f: &&Stamped<CanFrameMsg>| f.msg.direction == Direction::Tx;
+                assert!(rec.frames.iter().filter(sent).any(|f| f.msg.id == 1));
+            }),
+        },
+        FaultCase {
+            name: "fault-silent-daq",
+            fault: FaultKind::SilentNode { node: Node::Daq },
+            trip: "sensor_timeout",
+            e_stop: false,
+            reason: None,
+            ends: Ends::DisabledAtHome,
+            check: None,
+        },
+        FaultCase {
+            name: "fault-silent-actuator",
+            fault: FaultKind::SilentNode {
                 node: Node::Actuator,
             },
-        ),
-    )
-    .await;
-    check_failure(&err, "actuator_status_missing", true);
-    assert!(
-        err.reason.contains("never confirmed it is disabled"),
-        "{}",
-        err.reason
-    );
-}
-
-#[tokio::test(start_paused = true)]
-async fn a_command_watchdog_trip_e_stops_the_run() {
-    let err = failing_run("fault-watchdog", fault(FAULT_AT_S, FaultKind::WatchdogTrip)).await;
-    let rec = check_failure(&err, "actuator_fault", true);
-    assert!(err.reason.contains("CommandWatchdog"), "{}", err.reason);
-    assert_eq!(last_status(&rec).0, FAULT);
+            trip: "actuator_status_missing",
+            e_stop: true,
+            reason: Some("never confirmed it is disabled"),
+            ends: Ends::Unknown,
+            check: None,
+        },
+        FaultCase {
+            name: "fault-watchdog",
+            fault: FaultKind::WatchdogTrip,
+            trip: "actuator_fault",
+            e_stop: true,
+            reason: Some("CommandWatchdog"),
+            ends: Ends::Faulted,
+            check: None,
+        },
+    ];
+    for case in cases {
+        eprintln!("case {}: {:?}", case.name, case.fault);
+        let err = failing_run(case.name, fault(FAULT_AT_S, case.fault)).await;
+        let rec = check_failure(&err, case.trip, case.e_stop);
+        if let Some(words) = case.reason {
+            assert!(err.reason.contains(words), "{}", err.reason);
+        }
+        match case.ends {
+            Ends::DisabledAtHome => {
+                let (state, x) = last_status(&rec);
+                assert_eq!(state, DISABLED);
+                assert!(x.abs() < 0.001, "{x}");
+            }
+            Ends::Disabled => assert_eq!(last_status(&rec).0, DISABLED),
+            Ends::Faulted => assert_eq!(last_status(&rec).0, FAULT),
+            Ends::Unknown => {}
+        }
+        if let Some(check) = case.check {
+            check(&err, &rec);
+        }
+    }
 }
 
 #[tokio::test(start_paused = true)]

@@ -207,23 +207,19 @@ impl MotionPlan {
     /// The phase the schedule is in at `t_s` (from preflight to done).
     pub fn phase_at(&self, t_s: f64) -> RunPhase {
         let t = &self.times;
-        if t_s < t.enable_s {
-            RunPhase::Preflight
-        } else if t_s < t.ramp_to_start_s {
-            RunPhase::Enable
-        } else if t_s < t.pre_roll_s {
-            RunPhase::RampToStart
-        } else if t_s < t.excitation_s {
-            RunPhase::PreRoll
-        } else if t_s < t.post_roll_s {
-            RunPhase::Excitation
-        } else if t_s < t.ramp_home_s {
-            RunPhase::PostRoll
-        } else if t_s < t.disable_s {
-            RunPhase::RampHome
-        } else {
-            RunPhase::Disable
-        }
+        // Each phase with the time it ends, in schedule order; past the last, Disable.
+        let ends = [
+            (RunPhase::Preflight, t.enable_s),
+            (RunPhase::Enable, t.ramp_to_start_s),
+            (RunPhase::RampToStart, t.pre_roll_s),
+            (RunPhase::PreRoll, t.excitation_s),
+            (RunPhase::Excitation, t.post_roll_s),
+            (RunPhase::PostRoll, t.ramp_home_s),
+            (RunPhase::RampHome, t.disable_s),
+        ];
+        ends.into_iter()
+            .find(|&(_, end_s)| t_s < end_s)
+            .map_or(RunPhase::Disable, |(phase, _)| phase)
     }
 
     /// The scheduled setpoint at `t_s`, mm.

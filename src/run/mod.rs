@@ -43,13 +43,7 @@ pub async fn execute(
     bus: Bus,
     cancel: RunCancel,
 ) -> Result<RunSummary, RunFailure> {
-    execute_observed(
-        request,
-        bus,
-        cancel,
-        watch::channel(RunProgress::default()).0,
-    )
-    .await
+    execute_observed(request, bus, cancel, RunProgress::unwatched()).await
 }
 
 /// [`execute`], publishing its progress on `progress`.

@@ -156,6 +156,13 @@ pub struct RunProgress {
     pub trips: usize,
 }
 
+impl RunProgress {
+    /// Where a run nobody watches publishes its progress.
+    pub fn unwatched() -> watch::Sender<RunProgress> {
+        watch::channel(RunProgress::default()).0
+    }
+}
+
 /// Bus and loop figures of a run.
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 pub struct RunCounters {

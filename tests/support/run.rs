@@ -10,7 +10,6 @@ use rig_core::excitation::ExcitationSpec;
 use rigd::run::sim::{SimRun, run_with_sim};
 use rigd::run::{CancelRequest, RunCancel, RunProgress, RunRequest};
 use sim_rig::bench::{BenchOptions, Fault, FaultKind, FaultPlan};
-use tokio::sync::watch;
 
 pub const RIG: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/rig-configs/3wpg-3000.toml");
 pub const ORIGINAL: &str = concat!(
@@ -62,13 +61,7 @@ pub async fn run_sim_cancellable(
         faults,
         ..BenchOptions::default()
     };
-    run_with_sim(
-        request,
-        options,
-        cancel,
-        watch::channel(RunProgress::default()).0,
-    )
-    .await
+    run_with_sim(request, options, cancel, RunProgress::unwatched()).await
 }
 
 /// Runs `request` against the emulated bench without faults, the operator asking to stop the
