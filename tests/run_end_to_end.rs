@@ -1,10 +1,11 @@
 //! Whole runs against the emulated bench under paused time: a 10 s step and a class D road run
 //! complete, and their recordings hold every sample of the run without a counter gap, with the
-//! metadata and attachments a report needs.
+//! metadata and attachments a report needs; a run whose tire leaves the ground completes with a
+//! warning saying so.
 
 mod support;
 
-use rigd::record::{EventKind, Recording};
+use rigd::record::{EventKind, Recording, Severity};
 use rigd::run::prepare::{ATTACHMENT_DBC, ATTACHMENT_RIG_CONFIG, ATTACHMENT_SUSPENSION};
 use support::run::*;
 use support::scratch;
@@ -125,4 +126,58 @@ async fn a_class_d_road_run_completes_with_every_sample() {
         rec.metadata.rig.static_tire_load_n,
         (2400.0 + 470.0) * 9.80665
     );
+}
+
+#[tokio::test(start_paused = true)]
+async fn a_run_whose_tire_leaves_the_ground_completes_with_a_warning() {
+    // Issue 15, finding 10. A 28 mm sine at 3 Hz, near the body-on-tire resonance: the tire
+    // spring extends by about 50 mm, past its 43.3 mm static compression under the original's
+    // 2870 kg, and compresses by as much, short of the 60 mm overload limit.
+    let dir = scratch("e2e-lift-off");
+    let sine: rig_core::excitation::ExcitationSpec = toml::from_str(
+        "kind = \"sine\"\namplitude_m = 0.028\nfrequency_hz = 3.0\nduration_s = 6.0\n\
+         fade_in_s = 1.0\nfade_out_s = 1.0\n",
+    )
+    .unwrap();
+    let run = run_sim(request(&dir, "sine-lift-off", sine), Default::default()).await;
+    let summary = run.result.unwrap();
+    let lift: Vec<_> = summary
+        .trips
+        .iter()
+        .filter(|t| t.kind == rigd::safety::TripKind::TireLiftOff)
+        .collect();
+    assert_eq!(lift.len(), 1, "{:?}", summary.trips);
+    let threshold_m = (2400.0 + 470.0) * 9.80665 / 650_000.0;
+    assert!(lift[0].value.unwrap() > threshold_m, "{:?}", lift[0]);
+    assert_eq!(lift[0].threshold, Some(threshold_m));
+    let rec = Recording::open(summary.out_path.as_ref().unwrap()).unwrap();
+    assert!(rec.is_complete(), "{}", rec.end);
+    let events: Vec<_> = rec
+        .events
+        .iter()
+        .filter(|e| e.msg.text.starts_with("the tire leaves the ground"))
+        .collect();
+    assert_eq!(events.len(), 1, "{:?}", rec.events);
+    let e = &events[0].msg;
+    assert_eq!(
+        (e.kind, e.severity, e.action.as_deref()),
+        (EventKind::Trip, Severity::Warning, Some("indicate"))
+    );
+    // It happened inside the excitation, where the recorded tire deflection first exceeds the
+    // static compression.
+    let (start, end) = rec.metadata.excitation.window_s();
+    assert!(
+        e.t_s > start && e.t_s < end,
+        "{} not in {start}..{end}",
+        e.t_s
+    );
+    let first = rec
+        .sensors
+        .iter()
+        .find(|s| {
+            s.msg.values[rig_core::config::SensorRole::TireDeflection]
+                .is_some_and(|x| x > threshold_m)
+        })
+        .unwrap();
+    assert_eq!(first.msg.t_s, e.t_s);
 }

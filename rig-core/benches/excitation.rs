@@ -1,6 +1,7 @@
 //! Excitation costs: synthesising the paper's 10 s class D road (3 m/s) and sampling it at the
 //! 1 kHz control rate, against point-by-point harmonic superposition; evaluating a built
-//! excitation per call; the feasibility check.
+//! excitation per call (the road, a step, and that road as a 10 s drive file at 1 kHz, whose
+//! interpolant is searched for the interval at every call); the feasibility check.
 //!
 //! `cargo bench -p rig-core --bench excitation`
 
@@ -75,6 +76,13 @@ fn evaluate(c: &mut Criterion) {
     let step = ExcitationSpec::Step(StepSpec::new(0.05))
         .build(&ctx)
         .unwrap();
+    let samples = sample(&road, RATE_HZ);
+    let drive = DriveSamples {
+        t_s: samples.t_s.clone(),
+        displacement_m: samples.displacement_m.clone(),
+        line: (1..=samples.len()).collect(),
+    };
+    let replay = Replay::resample(&drive, RATE_HZ, PathBuf::from("road.csv")).unwrap();
     let mut g = c.benchmark_group("evaluate one excitation call");
     g.throughput(Throughput::Elements(1));
     // Times stepping through the signal without a division or fmod in the loop.
@@ -95,6 +103,12 @@ fn evaluate(c: &mut Criterion) {
     g.bench_function("step displacement_m", |b| {
         b.iter(|| black_box(step.displacement_m(black_box(next()))))
     });
+    g.bench_function("replay (10001 samples) displacement_m", |b| {
+        b.iter(|| black_box(replay.displacement_m(black_box(next()))))
+    });
+    g.bench_function("replay (10001 samples) kinematics (x, v, a)", |b| {
+        b.iter(|| black_box(replay.kinematics(black_box(next()))))
+    });
     g.finish();
 
     let limits = ActuatorLimits {
@@ -106,6 +120,10 @@ fn evaluate(c: &mut Criterion) {
     c.bench_function(
         "feasibility check, 10 s road at 1 kHz (x4 oversampled)",
         |b| b.iter(|| black_box(check_feasibility(&road, &limits, RATE_HZ).unwrap())),
+    );
+    c.bench_function(
+        "feasibility check, the road as a drive file (x4 oversampled)",
+        |b| b.iter(|| black_box(check_feasibility(&replay, &limits, RATE_HZ).unwrap())),
     );
 }
 

@@ -1,6 +1,7 @@
-//! Drive-file replay: the CSV reader's errors name file and line, scaling, and resampling to the
-//! control rate.
+//! Drive-file replay: the CSV reader's errors name file and line, scaling, the interpolant
+//! between samples (never beyond them, finite or refused, its derivatives exact).
 
+use proptest::prelude::*;
 use rig_core::excitation::*;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -120,11 +121,11 @@ fn a_file_at_the_control_rate_replays_its_samples_exactly_with_rpc_scaling() {
 }
 
 #[test]
-fn a_coarse_file_is_resampled_smoothly_to_the_control_rate() {
+fn a_coarse_file_is_replayed_smoothly_at_the_control_rate() {
     // A 2 Hz raised sine (at rest, but accelerating, at both ends) at 100 Hz, replayed at
-    // 1 kHz: the not-a-knot spline's error is O(h^4) up to the ends, 5/384 h^4 max|x''''|
-    // = 3e-8 m in the interior, about twice that in the end intervals (a natural spline's
-    // would be 8e-6 m there).
+    // 1 kHz. The monotone interpolant is O(h^2) next to the extrema (its slope there is a
+    // one-sided estimate): 5.9e-6 m at worst here, as scipy's PchipInterpolator gives on the
+    // same samples.
     let dir = scratch("coarse");
     let x = |t: f64| 0.01 * (1.0 - (2.0 * PI * 2.0 * t).cos());
     let text: String = (0..=300)
@@ -142,20 +143,118 @@ fn a_coarse_file_is_resampled_smoothly_to_the_control_rate() {
         let t = k as f64 / 1000.0 + 0.0003;
         worst = worst.max((replay.displacement_m(t) - x(t)).abs());
     }
-    assert!(worst < 1e-7, "worst error {worst:e} m");
-    // Velocity and acceleration are those of the interpolant, continuous and consistent.
-    let h = 1e-5;
+    assert!(worst < 1e-5, "worst error {worst:e} m");
+    // Velocity and acceleration are the interpolant's own derivatives (off the samples, where
+    // the acceleration jumps).
+    let h = 1e-6;
     for k in 1..290 {
-        let t = k as f64 * 0.0101;
-        let dx = (replay.displacement_m(t + h) - replay.displacement_m(t - h)) / (2.0 * h);
+        let t = k as f64 * 0.0101 + 3e-5;
+        let (before, after) = (replay.kinematics(t - h), replay.kinematics(t + h));
+        let dx = (after.displacement_m - before.displacement_m) / (2.0 * h);
         assert!((dx - replay.velocity_mps(t)).abs() < 1e-6, "v at {t}");
+        let dv = (after.velocity_mps - before.velocity_mps) / (2.0 * h);
+        assert!((dv - replay.acceleration_mps2(t)).abs() < 1e-3, "a at {t}");
         let v_true = 0.01 * 4.0 * PI * (4.0 * PI * t).sin();
         assert!(
-            (replay.velocity_mps(t) - v_true).abs() < 2e-3,
+            (replay.velocity_mps(t) - v_true).abs() < 5e-3,
             "v vs the sine at {t}"
         );
     }
     std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn a_sparse_file_is_never_commanded_beyond_its_samples() {
+    // Issue 15, finding 5: a rise to 10 mm and a hold. The not-a-knot spline through these
+    // three samples swung to 55 mm, and the feasibility check passed it.
+    let dir = scratch("sparse");
+    std::fs::write(dir.join("sparse.csv"), "0,0\n0.05,0.01\n1,0.01\n").unwrap();
+    let replay = build(&dir, ReplaySpec::new("sparse.csv"), 1000.0).unwrap();
+    let envelope = motion_envelope(&replay, 1000.0);
+    assert_eq!(envelope.max_displacement_m.value, 0.01, "{envelope:?}");
+    assert_eq!(envelope.min_displacement_m.value, 0.0, "{envelope:?}");
+    let samples = sample(&replay, 1000.0);
+    assert!(samples.displacement_m[50..].iter().all(|&x| x == 0.01));
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn an_interpolant_that_is_not_finite_is_refused_naming_the_line() {
+    // Issue 15, finding 5: a 5e-324 s step gave an all-NaN signal.
+    let dir = scratch("nan");
+    std::fs::write(
+        dir.join("tiny.csv"),
+        "t_s,displacement_m\n0,0\n5e-324,0.01\n1,0.01\n",
+    )
+    .unwrap();
+    let e = build(&dir, ReplaySpec::new("tiny.csv"), 1000.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.ends_with(
+            "tiny.csv:3: from the previous sample (line 2, t_s = 0, displacement_m = 0) the \
+             replay's velocity is not finite: a 5e-324 s step is too short for a 0.01 m move"
+        ),
+        "{e}"
+    );
+    // A finite velocity (1e297 m/s) whose acceleration overflows.
+    std::fs::write(dir.join("steep.csv"), "0,0\n1e-300,0.001\n1,0.001\n").unwrap();
+    let e = build(&dir, ReplaySpec::new("steep.csv"), 1000.0)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("steep.csv:2: ") && e.contains("acceleration is not finite"),
+        "{e}"
+    );
+    // A scale that overflows a displacement.
+    std::fs::write(dir.join("big.csv"), "0,0\n0.5,1e10\n1,0\n").unwrap();
+    let mut spec = ReplaySpec::new("big.csv");
+    spec.scale = 1e300;
+    let e = build(&dir, spec, 1000.0).unwrap_err().to_string();
+    assert!(
+        e.contains("big.csv:2: the scaled displacement is not a finite number"),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+
+    /// Whatever the samples, every point of the replay lies between the two samples around it,
+    /// so the commanded extremes are the file's.
+    #[test]
+    fn the_replay_stays_within_each_interval_s_samples(
+        steps in proptest::collection::vec((1e-4f64..0.2, -0.05f64..0.05), 2..40),
+        rate_hz in prop_oneof![Just(1000.0), Just(500.0), Just(2048.0)],
+    ) {
+        let mut drive = DriveSamples::default();
+        let (mut t, mut x) = (0.0, 0.0);
+        drive.t_s.push(t);
+        drive.displacement_m.push(x);
+        for (dt, dx) in steps {
+            t += dt;
+            // Plateaus too: a third of the steps hold the level.
+            x += if dx.abs() < 0.0167 { 0.0 } else { dx };
+            drive.t_s.push(t);
+            drive.displacement_m.push(x);
+        }
+        prop_assume!(t * rate_hz >= 1.0);
+        let replay = Replay::resample(&drive, rate_hz, PathBuf::from("p.csv")).unwrap();
+        let n = (replay.duration_s() * 4.0 * rate_hz) as usize;
+        for k in 0..=n {
+            let s = replay.duration_s() * k as f64 / n as f64;
+            let i = drive.t_s.partition_point(|&ti| ti <= s).clamp(1, drive.t_s.len() - 1);
+            let (a, b) = (drive.displacement_m[i - 1], drive.displacement_m[i]);
+            let v = replay.displacement_m(s);
+            let slack = 1e-15 * (a.abs() + b.abs());
+            prop_assert!(
+                v >= a.min(b) - slack && v <= a.max(b) + slack,
+                "x({}) = {} outside {}..{}", s, v, a.min(b), a.max(b)
+            );
+            prop_assert!(replay.kinematics(s).acceleration_mps2.is_finite());
+        }
+    }
 }
 
 #[test]

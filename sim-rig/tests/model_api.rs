@@ -220,6 +220,74 @@ fn a_rod_wider_than_the_piston_is_refused() {
 }
 
 #[test]
+fn a_rest_beyond_the_stroke_is_refused_with_the_numbers() {
+    // Issue 15, finding 10: both ran without a word. Derived: 1100 mm of a 600 mm stroke (the
+    // 2.5 L charge alone would allow 1160 mm).
+    let text = original_text().replace(
+        "static_compression_mm = 300.0",
+        "static_compression_mm = 1100.0",
+    );
+    let err = SuspensionParams::from_toml_str("deep.toml", &text).unwrap_err();
+    let p = &err.problems()[0];
+    assert_eq!(
+        (p.field.as_str(), p.line),
+        (
+            "gas.static_compression_mm",
+            line_of(&text, "static_compression_mm")
+        )
+    );
+    assert!(
+        err.to_string().contains(
+            "gas.static_compression_mm: 1100 mm of compression at rest is beyond the 600 mm \
+             stroke ([strut] stroke_mm)"
+        ),
+        "{err}"
+    );
+    // As given: 0.45 MPa carries the 23.5 kN weight only 1041 mm in. Closed form: V_s = V0
+    // (P0 / p_s)^(1/r), compression (V0 - V_s) / (A2 - A1); the least precharge inside the
+    // stroke is p_s ((V0 - A S) / V0)^r.
+    let text = original_text()
+        .replace(
+            "precharge_mode = \"derived\"",
+            "precharge_mode = \"as_given\"",
+        )
+        .replace(
+            "precharge_pressure_mpa = 12.0",
+            "precharge_pressure_mpa = 0.45",
+        );
+    let err = SuspensionParams::from_toml_str("soft.toml", &text).unwrap_err();
+    let p = &err.problems()[0];
+    assert_eq!(
+        (p.field.as_str(), p.line),
+        (
+            "gas.precharge_pressure_mpa",
+            line_of(&text, "precharge_pressure_mpa")
+        )
+    );
+    let area_m2 = std::f64::consts::PI / 4.0 * (0.063f64.powi(2) - 0.035f64.powi(2));
+    let p_s = 2400.0 * 9.80665 / area_m2;
+    let v_s = 2.5e-3 * (0.45e6 / p_s).powf(1.0 / 1.4);
+    let compression_mm = (2.5e-3 - v_s) / area_m2 * 1e3;
+    let least_mpa = p_s * ((2.5e-3 - area_m2 * 0.6) / 2.5e-3).powf(1.4) * 1e-6;
+    let expected = format!(
+        "{:.3} L of its 2.5 L, {compression_mm:.0} mm of compression at rest, beyond the 600 mm \
+         stroke ([strut] stroke_mm); a precharge of at least {least_mpa:.2} MPa rests inside it",
+        v_s * 1e3
+    );
+    assert_eq!(format!("{compression_mm:.0}"), "1041");
+    assert!(
+        err.to_string().contains(&expected),
+        "{err}\nwanted {expected}"
+    );
+    // Just inside the stroke, as given, it loads (and the paper form runs on it).
+    let text = text.replace(
+        "precharge_pressure_mpa = 0.45",
+        &format!("precharge_pressure_mpa = {:.2}", least_mpa + 0.01),
+    );
+    SuspensionParams::from_toml_str("firm.toml", &text).unwrap();
+}
+
+#[test]
 fn an_unreadable_file_names_its_path() {
     let err = SuspensionParams::load("no/such/suspension.toml".as_ref()).unwrap_err();
     assert!(matches!(err, ConfigError::Read { .. }));

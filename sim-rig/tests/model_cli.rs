@@ -228,3 +228,70 @@ fn a_closed_stdout_ends_the_output_quietly() {
     assert!(!stderr.contains("panicked"), "{stderr}");
     assert_eq!(out.status.code(), Some(0), "{stderr}");
 }
+
+#[test]
+fn tire_lift_off_is_flagged_in_the_json_from_the_trace() {
+    // Issue 15, finding 10: the 0.05 m / 3 Hz sine unloads the tire a third of the time and
+    // nothing said so. The flag is recomputed here from the trace: the samples whose tire
+    // deflection exceeds the spring's static compression (m_s + m_u) g / k_t.
+    let csv_path = std::env::temp_dir().join(format!("sim-rig-lift-{}.csv", std::process::id()));
+    let csv_arg = csv_path.display().to_string();
+    let original = original();
+    let sine = [
+        "--suspension",
+        &original,
+        "--excitation",
+        "sine",
+        "--form",
+        "physical",
+        "--out",
+        &csv_arg,
+        "--json",
+    ];
+    let report: serde_json::Value = serde_json::from_str(&run(&sine).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(&csv_path).unwrap();
+    std::fs::remove_file(&csv_path).unwrap();
+    let (t, x) = (column(&csv, "t_s"), column(&csv, "tire_deflection_m"));
+    let static_load_n = 2870.0 * 9.80665;
+    let lifted: Vec<usize> = (0..x.len())
+        .filter(|&k| 650_000.0 * x[k] > static_load_n)
+        .collect();
+    let lift = &report["tire_lift_off"];
+    assert!(
+        (lift["static_load_n"].as_f64().unwrap() - static_load_n).abs() < 1e-9,
+        "{lift}"
+    );
+    // The CSV rounds to 10 digits: a sample within that of the threshold could flip.
+    let fraction = lift["lifted_off_fraction"].as_f64().unwrap();
+    assert!(
+        (fraction - lifted.len() as f64 / x.len() as f64).abs() <= 1e-4,
+        "{lift}"
+    );
+    assert!((0.3..0.45).contains(&fraction), "{lift}");
+    assert_eq!(lift["first_lift_off_s"].as_f64(), Some(t[lifted[0]]));
+    let peak_n = x.iter().fold(0.0f64, |m, v| m.max(650_000.0 * v.abs()));
+    assert!((lift["peak_dynamic_load_n"].as_f64().unwrap() - peak_n).abs() < 1e-3 * peak_n);
+    assert!(lift["peak_over_static"].as_f64().unwrap() > 2.0, "{lift}");
+    let text = run(&sine[..6]).unwrap();
+    assert!(
+        text.contains("warning: the tire leaves the ground: first at"),
+        "{text}"
+    );
+    // A class D road keeps it on the ground, and says so.
+    let road = run(&[
+        "--suspension",
+        &original,
+        "--excitation",
+        "road",
+        "--form",
+        "physical",
+        "--json",
+    ])
+    .unwrap();
+    let report: serde_json::Value = serde_json::from_str(&road).unwrap();
+    assert_eq!(
+        report["tire_lift_off"]["first_lift_off_s"],
+        serde_json::Value::Null
+    );
+    assert_eq!(report["tire_lift_off"]["lifted_off_fraction"], 0.0);
+}

@@ -191,6 +191,19 @@ pub enum SignalCliError {
     /// The signal leaves the actuator's stroke, velocity or acceleration limits.
     #[error("the actuator cannot follow this signal: {0}")]
     Infeasible(FeasibilityError),
+    /// A sample of the signal is not a finite number (nothing is written).
+    #[error(
+        "the signal is not finite at t = {t_s} s ({quantity} = {value}): nothing written; \
+         lower the amplitude or the frequency"
+    )]
+    NotFinite {
+        /// When, s.
+        t_s: f64,
+        /// `displacement_m`, `velocity_mps` or `acceleration_mps2`.
+        quantity: &'static str,
+        /// The value.
+        value: f64,
+    },
     /// `--stats` could not fit an ISO 8608 class to a road profile.
     #[error(transparent)]
     Fit(#[from] FitError),
@@ -311,6 +324,7 @@ pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliErr
         .map_err(stdout_error)?;
     }
     let samples = sample(&signal, args.rate_hz);
+    check_finite(&samples)?;
     if let Some(path) = &args.out {
         write_csv(path, &samples).map_err(|source| SignalCliError::Write {
             path: path.clone(),
@@ -322,6 +336,27 @@ pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliErr
             StatsError::Io(source) => stdout_error(source),
             StatsError::Fit(e) => SignalCliError::Fit(e),
         })?;
+    }
+    Ok(())
+}
+
+/// The first sample that is not finite, as an error: a CSV of NaN would replay as nothing.
+fn check_finite(s: &Samples) -> Result<(), SignalCliError> {
+    let columns = [
+        ("displacement_m", &s.displacement_m),
+        ("velocity_mps", &s.velocity_mps),
+        ("acceleration_mps2", &s.acceleration_mps2),
+    ];
+    for k in 0..s.len() {
+        for (quantity, column) in columns {
+            if !column[k].is_finite() {
+                return Err(SignalCliError::NotFinite {
+                    t_s: s.t_s[k],
+                    quantity,
+                    value: column[k],
+                });
+            }
+        }
     }
     Ok(())
 }
@@ -558,5 +593,11 @@ mod tests {
         );
         assert!(err("rigd signal sweep --amplitude-m 0.01 --start-frequency-hz 1 --end-frequency-hz 20 --duration-s 5 --law cubic --stats")
             .contains("unknown variant `cubic`"));
+        // Issue 15, finding 5: non-finite samples are refused, not written.
+        assert_eq!(
+            err("rigd signal sine --amplitude-m 1e308 --frequency-hz 10 --stats"),
+            "the signal is not finite at t = 0 s (velocity_mps = inf): nothing written; lower \
+             the amplitude or the frequency"
+        );
     }
 }

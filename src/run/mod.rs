@@ -90,6 +90,7 @@ pub async fn execute_observed(
         tx,
         progress,
         tick_source: request.tick_source,
+        tire: prepared.tire,
     });
     let result = engine.run(rx, cancel).await;
     conclude(&request, &prepared, result).await

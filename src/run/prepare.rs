@@ -12,6 +12,7 @@ use rig_core::config::SuspensionParams;
 use rig_core::excitation::{
     ActuatorLimits, BuildContext, Excitation, ExcitationSpec, Signal, check_feasibility,
 };
+use rig_core::metrics::TireLoad;
 
 use super::request::{RunFailure, RunRequest};
 use crate::acquire::ChannelMap;
@@ -46,8 +47,9 @@ pub struct Prepared {
     pub metadata: RunMetadata,
     /// The rig config, the DBC and the suspension file, as read, to attach.
     pub attachments: Vec<AttachmentFile>,
-    /// (m_s + m_u) g of the fitted variant, N.
-    pub static_tire_load_n: f64,
+    /// The tire's static load, (m_s + m_u) g of the fitted variant, and the bench's tire
+    /// stiffness: what the run monitor judges lift-off against.
+    pub tire: TireLoad,
     /// How long each fixed phase lasts.
     pub durations: PhaseDurations,
 }
@@ -182,9 +184,7 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
     let durations = phase_durations(rig);
     let plan = motion_plan(rig, excitation.clone());
 
-    let masses = &suspension.masses;
-    let static_tire_load_n =
-        (masses.sprung_mass_kg + masses.unsprung_mass_kg) * suspension.model.gravity_mps2;
+    let static_tire_load_n = suspension.static_tire_load_n();
     let mut parameters = BTreeMap::new();
     let value = serde_json::to_value(&suspension)
         .map_err(|e| RunFailure::bad_input(format!("suspension: cannot record it: {e}")))?;
@@ -243,7 +243,10 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         map,
         metadata,
         attachments,
-        static_tire_load_n,
+        tire: TireLoad {
+            static_load_n: static_tire_load_n,
+            stiffness_n_per_m: rig.tire.stiffness_n_per_m,
+        },
         durations,
     })
 }

@@ -4,6 +4,11 @@
 //!
 //! Actions, and why:
 //! - Limit detectors: the action the rig config gives them.
+//! - Tire lift-off (the tire deflection beyond the tire spring's static compression under the
+//!   variant's weight, [`lift_off`](mod@rig_core::metrics::lift_off)): indicate, once. The
+//!   bench's spring is fastened to the actuator and does not really lift, so the run is still
+//!   valid; the warning says a real tire would have left the road, which the run's figures do
+//!   not show.
 //! - A sensor that is invalid, implausible, frozen or silent: stop-run. The actuator is healthy,
 //!   so a controlled ramp home is the safe way out; the run's data is no longer trustworthy.
 //! - Too many samples lost in a second: stop-run (the run cannot be evaluated).
@@ -16,6 +21,7 @@ use std::collections::{HashMap, HashSet, VecDeque};
 
 use rig_core::can::{BusError, ErrorFrame, ErrorSeverity};
 use rig_core::config::{Action, RigConfig, SensorRole};
+use rig_core::metrics::TireLoad;
 use rig_core::protocol::{ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode};
 
 use super::limits::LimitDetectors;
@@ -103,6 +109,7 @@ pub struct SafetyMonitor {
     last_status_s: Option<f64>,
     heartbeats: HashMap<u8, f64>,
     following_checked: bool,
+    tire: Option<TireLoad>,
 }
 
 impl SafetyMonitor {
@@ -128,7 +135,15 @@ impl SafetyMonitor {
             last_status_s: None,
             heartbeats: HashMap::new(),
             following_checked: false,
+            tire: None,
         }
+    }
+
+    /// The same checks, and a warning when the tire deflection says the tire left the ground
+    /// under `tire` (the fitted variant's static load, the bench's tire stiffness).
+    pub fn with_lift_off(mut self, tire: TireLoad) -> Self {
+        self.tire = Some(tire);
+        self
     }
 
     /// The thresholds in use.
@@ -248,6 +263,34 @@ impl SafetyMonitor {
             }
         }
         self.detectors.check(&plausible, out);
+        self.check_lift_off(&plausible, out);
+    }
+
+    fn check_lift_off(&mut self, sample: &rig_core::sample::SensorSample, out: &mut Vec<Trip>) {
+        let (Some(tire), Some(v)) = (self.tire, sample.values[SensorRole::TireDeflection]) else {
+            return;
+        };
+        let i = SensorRole::TireDeflection.index();
+        let name = self.names[i].clone();
+        if !tire.lifted_off(v) || !self.latch(TripKind::TireLiftOff, Some(&name)) {
+            return;
+        }
+        let threshold = tire.static_compression_m();
+        let text = format!(
+            "the tire leaves the ground: sensor {name} reads {}, beyond the tire spring's static \
+             compression {} ({:.0} N static load over {:.0} N/m), so its dynamic load {:.0} N \
+             unloads it completely",
+            self.in_unit(i, v),
+            self.in_unit(i, threshold),
+            tire.static_load_n,
+            tire.stiffness_n_per_m,
+            tire.dynamic_load_n(v)
+        );
+        out.push(
+            Trip::new(sample.t_s, TripKind::TireLiftOff, Action::Indicate, text)
+                .on_channel(name)
+                .with_value(v, Some(threshold)),
+        );
     }
 
     fn check_frozen(&mut self, i: usize, v: f64, t_s: f64, out: &mut Vec<Trip>) {
@@ -553,5 +596,70 @@ mod tests {
         m.on_tick(1.351, &stale, &mut out);
         let kinds: Vec<_> = out.iter().map(|t| t.kind).collect();
         assert_eq!(kinds, [TripKind::HeartbeatMissing; 2]);
+    }
+
+    fn tire_sample(t_s: f64, tire_deflection_m: f64) -> Acquired {
+        Acquired {
+            sample: rig_core::sample::SensorSample {
+                counter: 0,
+                t_s,
+                values: rig_core::sample::PerSensor([
+                    Some(0.0),
+                    Some(0.0),
+                    Some(0.0),
+                    Some(tire_deflection_m),
+                ]),
+            },
+            rx_t_s: t_s,
+            received: rig_core::sample::PerSensor([true; 4]),
+            complete: true,
+        }
+    }
+
+    #[test]
+    fn a_tire_off_the_ground_is_a_warning_once() {
+        // The original variant on the bench: 28145 N static over 650 kN/m, 43.3 mm.
+        let tire = TireLoad {
+            static_load_n: 2870.0 * 9.80665,
+            stiffness_n_per_m: 650_000.0,
+        };
+        let mut m = monitor().with_lift_off(tire);
+        m.arm(0.0);
+        let mut out = Vec::new();
+        let stats = AcquireStats::default();
+        // Compressed, and extended up to the static compression: on the ground.
+        for (t, x) in [(0.1, -0.05), (0.2, 0.0433)] {
+            m.on_sample(&tire_sample(t, x), stats, &mut out);
+        }
+        let lift: Vec<_> = out
+            .iter()
+            .filter(|t| t.kind == TripKind::TireLiftOff)
+            .collect();
+        assert!(lift.is_empty(), "{out:?}");
+        out.clear();
+        m.on_sample(&tire_sample(0.3, 0.0434), stats, &mut out);
+        m.on_sample(&tire_sample(0.4, 0.09), stats, &mut out);
+        let lift: Vec<_> = out
+            .iter()
+            .filter(|t| t.kind == TripKind::TireLiftOff)
+            .collect();
+        assert_eq!(lift.len(), 1, "{out:?}");
+        let trip = lift[0];
+        assert_eq!((trip.t_s, trip.action), (0.3, Action::Indicate));
+        assert_eq!(trip.channel.as_deref(), Some("tire_deflection"));
+        assert!(
+            trip.text.starts_with(
+                "the tire leaves the ground: sensor tire_deflection reads 43.400 mm, beyond the \
+                 tire spring's static compression 43.300 mm (28145 N static load over 650000 N/m)"
+            ),
+            "{}",
+            trip.text
+        );
+        // Without the variant's tire load there is no such check.
+        let mut plain = monitor();
+        plain.arm(0.0);
+        let mut out = Vec::new();
+        plain.on_sample(&tire_sample(0.3, 0.09), stats, &mut out);
+        assert!(out.iter().all(|t| t.kind != TripKind::TireLiftOff));
     }
 }

@@ -37,6 +37,9 @@ pub enum TripKind {
     BusDegraded,
     /// A frame could not be sent.
     SendFailed,
+    /// The tire deflection left the tire spring unloaded: the tire would leave the ground
+    /// (judged against the variant's static tire load; a warning, the run goes on).
+    TireLiftOff,
     /// The operator (or the campaign) asked for a stop.
     Operator,
 }
@@ -59,6 +62,7 @@ impl TripKind {
             TripKind::BusOff => "bus_off",
             TripKind::BusDegraded => "bus_degraded",
             TripKind::SendFailed => "send_failed",
+            TripKind::TireLiftOff => "tire_lift_off",
             TripKind::Operator => "operator",
         }
     }

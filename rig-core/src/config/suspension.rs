@@ -83,7 +83,7 @@ pub struct Gas {
     /// static load and `static_compression_mm`.
     pub precharge_mode: PrechargeMode,
     /// Strut compression at rest, measured from the point where the accumulator holds no oil (gas
-    /// volume = V0). Used by `precharge_mode = "derived"`.
+    /// volume = V0), at most `stroke_mm`. Used by `precharge_mode = "derived"`.
     pub static_compression_mm: f64,
 }
 
@@ -224,6 +224,38 @@ impl SuspensionParams {
         self.masses.sprung_mass_kg * self.model.gravity_mps2
     }
 
+    /// (m_s + m_u) g, the static load on the tire: the tire leaves the ground when its dynamic
+    /// load unloads more than this.
+    pub fn static_tire_load_n(&self) -> f64 {
+        (self.masses.sprung_mass_kg + self.masses.unsprung_mass_kg) * self.model.gravity_mps2
+    }
+
+    /// Where the gas rests under the sprung weight (the physical form's static equilibrium, as
+    /// the precharge mode gives it): p_s (A2 - A1) = m_s g, and the polytropic law from P0 and
+    /// V0 (`as_given`) or from the chosen compression (`derived`).
+    pub fn rest_gas(&self) -> RestGas {
+        let area_m2 = self.areas().gas_m2();
+        let r = self.gas.polytropic_index;
+        let v0_m3 = self.gas.charge_volume_l * 1e-3;
+        let static_pressure_pa = self.sprung_weight_n() / area_m2;
+        let (precharge_pa, gas_volume_m3) = match self.gas.precharge_mode {
+            PrechargeMode::AsGiven => {
+                let p0 = self.gas.precharge_pressure_mpa * 1e6;
+                (p0, v0_m3 * (p0 / static_pressure_pa).powf(1.0 / r))
+            }
+            PrechargeMode::Derived => {
+                let v_s = v0_m3 - area_m2 * self.gas.static_compression_mm * 1e-3;
+                (static_pressure_pa * (v_s / v0_m3).powf(r), v_s)
+            }
+        };
+        RestGas {
+            precharge_pa,
+            static_pressure_pa,
+            gas_volume_m3,
+            compression_m: (v0_m3 - gas_volume_m3) / area_m2,
+        }
+    }
+
     /// Parses and validates a suspension file's text; `file` names it in the problems.
     pub fn from_toml_str(file: &str, text: &str) -> Result<Self, ConfigError> {
         super::from_toml_str(file, text)
@@ -234,6 +266,20 @@ impl SuspensionParams {
     pub fn load(path: &Path) -> Result<Self, ConfigError> {
         super::load_toml(path)
     }
+}
+
+/// The gas at rest under the sprung weight ([`SuspensionParams::rest_gas`]), SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestGas {
+    /// The precharge P0 the physical form uses (the file's, or derived), Pa.
+    pub precharge_pa: f64,
+    /// m_s g / (A2 - A1), Pa.
+    pub static_pressure_pa: f64,
+    /// Gas volume at rest, m^3 (above V0 when the precharge alone carries more than the weight).
+    pub gas_volume_m3: f64,
+    /// Strut compression at rest from the point where the gas volume is V0, m (negative when
+    /// the accumulator would be empty of oil at rest).
+    pub compression_m: f64,
 }
 
 /// Pushes an issue unless `value` is finite and strictly positive.
@@ -253,6 +299,7 @@ fn require_non_negative(issues: &mut Vec<Issue>, field: String, value: f64) {
 impl Validate for SuspensionParams {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         let at = |section: &str, key: &str| join_path(&join_path(path, section), key);
+        let issues_before = issues.len();
 
         if self.variant.name.trim().is_empty() {
             issues.push(Issue::new(at("variant", "name"), "must not be empty"));
@@ -401,5 +448,59 @@ impl Validate for SuspensionParams {
             self.model.damping_scale,
         );
         require_positive(issues, at("model", "gravity_mps2"), self.model.gravity_mps2);
+
+        // Only on values that are each valid, so that the numbers in the message mean something.
+        if issues.len() == issues_before {
+            check_rest_within_stroke(self, path, issues);
+        }
     }
+}
+
+/// The strut must carry the sprung weight inside its stroke: the oil the accumulator holds at
+/// rest, (A2 - A1) x_rest, is what the cylinder displaced from the point where it was empty, so
+/// the rest compression cannot exceed the stroke (whatever the form integrated: a strut that
+/// cannot carry its load is no strut). A rest below 0 (the accumulator empty) is the physical
+/// form's equilibrium error, with its own explanation.
+fn check_rest_within_stroke(p: &SuspensionParams, path: &str, issues: &mut Vec<Issue>) {
+    let rest = p.rest_gas();
+    let stroke_mm = p.strut.stroke_mm;
+    let compression_mm = rest.compression_m * 1e3;
+    // NaN (from values the other checks refuse) is not beyond the stroke.
+    if compression_mm.is_nan() || compression_mm <= stroke_mm {
+        return;
+    }
+    let field = |key: &str| join_path(&join_path(path, "gas"), key);
+    let g = &p.gas;
+    let issue = match g.precharge_mode {
+        PrechargeMode::Derived => Issue::new(
+            field("static_compression_mm"),
+            format!(
+                "{} mm of compression at rest is beyond the {stroke_mm} mm stroke \
+                 ([strut] stroke_mm): the cylinder cannot travel that far into its gas spring",
+                g.static_compression_mm
+            ),
+        ),
+        PrechargeMode::AsGiven => {
+            // The precharge that would put the rest exactly at full compression.
+            let v0_m3 = g.charge_volume_l * 1e-3;
+            let v_end_m3 = v0_m3 - p.areas().gas_m2() * stroke_mm * 1e-3;
+            let minimum_mpa =
+                rest.static_pressure_pa * (v_end_m3 / v0_m3).powf(g.polytropic_index) * 1e-6;
+            Issue::new(
+                field("precharge_pressure_mpa"),
+                format!(
+                    "{} MPa carries the {:.0} N sprung weight ({:.2} MPa on A2 - A1) only \
+                     with the gas compressed to {:.3} L of its {} L, {compression_mm:.0} mm of \
+                     compression at rest, beyond the {stroke_mm} mm stroke ([strut] stroke_mm); \
+                     a precharge of at least {minimum_mpa:.2} MPa rests inside it",
+                    g.precharge_pressure_mpa,
+                    p.sprung_weight_n(),
+                    rest.static_pressure_pa * 1e-6,
+                    rest.gas_volume_m3 * 1e3,
+                    g.charge_volume_l
+                ),
+            )
+        }
+    };
+    issues.push(issue);
 }

@@ -1,13 +1,14 @@
 //! Excitation signals: what the actuator is asked to do, as pure functions of time.
 //!
 //! Displacements are relative to the actuator's home position, in metres. Every signal is a plain
-//! value built once (the road profile and the replayed drive file are synthesised or resampled up
-//! front) and then evaluated cheaply at any time: the run engine calls it at the 1 kHz control rate
+//! value built once (the road profile synthesised, the drive file read and its slopes computed,
+//! all up front) and then evaluated cheaply at any time: the run engine calls it at the 1 kHz control rate
 //! and sim-rig at every integration step.
 //!
 //! - [`Step`], [`Sine`], [`Sweep`]: closed forms, exact derivatives.
 //! - [`Road`]: an ISO 8608 road profile (classes A to H, see [`iso8608`]) driven at a speed.
-//! - [`Replay`]: a drive file (`t_s,displacement_m` CSV) resampled to the control rate.
+//! - [`Replay`]: a drive file (`t_s,displacement_m` CSV) through a monotone cubic that never
+//!   leaves its samples' range.
 //! - [`Fade`] / [`Faded`]: raised-cosine fade in and out for any signal, so that motion starts and
 //!   ends at rest at home.
 //! - [`ExcitationSpec`]: the TOML form (`kind = "road"`, `class = "D"`, ...), validated, built into
@@ -21,6 +22,7 @@ mod fade;
 mod feasibility;
 mod hermite;
 pub mod iso8608;
+mod pchip;
 mod replay;
 mod road;
 mod road_fit;
@@ -28,7 +30,6 @@ mod sample;
 mod sine;
 mod spec;
 pub mod spectrum;
-mod spline;
 mod step;
 mod sweep;
 mod validation;

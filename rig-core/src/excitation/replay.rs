@@ -6,15 +6,16 @@
 //! columns are time and displacement), `#` comments and blank lines skipped, times strictly
 //! increasing from 0. Displacement is scaled the RPC way, `scale * value + offset_m` (a drive
 //! file is replayed at a fraction of full level while its response is checked, then at full
-//! level). It is read through a not-a-knot cubic spline (C2, so the actuator's acceleration is
-//! continuous) and resampled onto the control-rate grid, where [`UniformHermite`] evaluates it
-//! without search; at the control-rate ticks the values are the spline's exactly.
-//! The replay lasts up to the last control tick inside the file. Content above the control
-//! rate's Nyquist frequency is not filtered out: the feasibility check sees it as velocity and
-//! acceleration.
+//! level). It is replayed through a monotone piecewise cubic ([`super::pchip`]), which never
+//! leaves the range of the samples it joins, so the actuator is never asked for more than the
+//! file says; velocity and acceleration are its exact derivatives (continuous velocity, an
+//! acceleration that jumps at the samples). A file whose interpolant would not be finite (a time
+//! step too small for its displacement step, a scaled displacement that overflows) is refused,
+//! naming the line. The replay lasts up to the last control tick inside the file. Content above
+//! the control rate's Nyquist frequency is not filtered out: the feasibility check sees it as
+//! velocity and acceleration.
 
-use super::hermite::UniformHermite;
-use super::spline;
+use super::pchip::{NonFinite, Pchip};
 use super::validation::{DriveFileError, ExcitationError, check_fade, check_finite};
 use super::{At, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
@@ -111,6 +112,8 @@ pub struct DriveSamples {
     pub t_s: Vec<f64>,
     /// Displacements in m, as in the file (not yet scaled).
     pub displacement_m: Vec<f64>,
+    /// The 1-based line of the file each sample was read from (for errors found later).
+    pub line: Vec<usize>,
 }
 
 /// Parses drive-file CSV text; `path` only names the file in errors.
@@ -174,6 +177,7 @@ pub fn parse_drive_csv(text: &str, path: &Path) -> Result<DriveSamples, DriveFil
         }
         out.t_s.push(if out.t_s.is_empty() { 0.0 } else { t });
         out.displacement_m.push(x);
+        out.line.push(line);
     }
     if out.t_s.len() < 2 {
         return Err(DriveFileError::Content {
@@ -197,21 +201,22 @@ fn header_columns(fields: &[&str]) -> Result<(usize, usize), String> {
     Ok((find("t_s")?, find("displacement_m")?))
 }
 
-/// Most control ticks a replay is resampled to (2^26: 18 hours at 1 kHz), so a wrong rate or
-/// time column cannot exhaust memory.
+/// Most control ticks a replay lasts (2^26: 18 hours at 1 kHz), so a wrong rate or time column
+/// cannot make a run that never ends.
 const MAX_TICKS: f64 = (1u64 << 26) as f64;
 
-/// A drive file resampled to the control rate.
+/// A drive file, to be commanded at the control rate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Replay {
     source: PathBuf,
     file_samples: usize,
     duration_s: f64,
-    profile: UniformHermite,
+    profile: Pchip,
 }
 
 impl Replay {
-    /// Resamples `drive` (already scaled) onto `k / rate_hz`; `source` names it in messages.
+    /// The replay of `drive` (already scaled) at `rate_hz`: its interpolant, lasting to the
+    /// last control tick `k / rate_hz` inside the file; `source` names the file in messages.
     pub fn resample(
         drive: &DriveSamples,
         rate_hz: f64,
@@ -237,15 +242,15 @@ impl Replay {
                 ),
             });
         }
-        let at: Vec<f64> = (0..=ticks as usize)
-            .map(|k| (k as f64 / rate_hz).min(end_s))
-            .collect();
-        let (x, v, a) = spline::resample(&drive.t_s, &drive.displacement_m, &at);
+        let profile = match Pchip::new(drive.t_s.clone(), drive.displacement_m.clone()) {
+            Ok(p) => p,
+            Err(e) => return Err(not_finite(drive, e, source)),
+        };
         Ok(Replay {
             source,
             file_samples: drive.t_s.len(),
             duration_s: ticks / rate_hz,
-            profile: UniformHermite::new(1.0 / rate_hz, x, v, a),
+            profile,
         })
     }
 
@@ -257,6 +262,52 @@ impl Replay {
     /// Samples in the file.
     pub fn file_samples(&self) -> usize {
         self.file_samples
+    }
+}
+
+/// Why the interpolant of `drive` is not finite, at the line of the sample that ends the interval
+/// (or of the sample itself).
+fn not_finite(drive: &DriveSamples, e: NonFinite, path: PathBuf) -> DriveFileError {
+    let sample = |i: usize| {
+        let line = drive
+            .line
+            .get(i)
+            .map_or(String::new(), |l| format!("line {l}, "));
+        format!(
+            "{line}t_s = {}, displacement_m = {}",
+            drive.t_s[i], drive.displacement_m[i]
+        )
+    };
+    let (at, message) = if e.quantity == "displacement" {
+        (
+            e.start,
+            "the scaled displacement is not a finite number (scale and offset_m overflow it)"
+                .to_string(),
+        )
+    } else {
+        let (a, b) = (e.start, e.start + 1);
+        (
+            b,
+            format!(
+                "from the previous sample ({}) the replay's {} is not finite: a {:e} s step is \
+                 too short for a {} m move",
+                sample(a),
+                e.quantity,
+                drive.t_s[b] - drive.t_s[a],
+                drive.displacement_m[b] - drive.displacement_m[a]
+            ),
+        )
+    };
+    match drive.line.get(at) {
+        Some(&line) => DriveFileError::Line {
+            path,
+            line,
+            message,
+        },
+        None => DriveFileError::Content {
+            path,
+            message: format!("{}: {message}", sample(at)),
+        },
     }
 }
 

@@ -43,7 +43,7 @@ pub enum ExcitationSpec {
     Road(RoadSpec),
     /// `kind = "sweep"`: a sine whose frequency moves from a start to an end frequency.
     Sweep(SweepSpec),
-    /// `kind = "replay"`: a drive file, resampled to the control rate.
+    /// `kind = "replay"`: a drive file, replayed through its samples.
     Replay(ReplaySpec),
 }
 
@@ -52,8 +52,8 @@ pub enum ExcitationSpec {
 pub struct BuildContext {
     /// Seed for random signals whose spec does not fix one (the run's seed).
     pub seed: u64,
-    /// The control rate the signal will be commanded at, Hz: drive files are resampled to it and
-    /// content at or above its Nyquist frequency is refused.
+    /// The control rate the signal will be commanded at, Hz: a drive file lasts to its last tick
+    /// inside the file, and content at or above its Nyquist frequency is refused.
     pub rate_hz: f64,
     /// Directory relative paths in the spec (drive files) are resolved against: the directory of
     /// the config file that declared it.
@@ -87,7 +87,7 @@ impl ExcitationSpec {
         }
     }
 
-    /// Validates, then builds the signal: synthesises a road, reads and resamples a drive file.
+    /// Validates, then builds the signal: synthesises a road, reads a drive file.
     pub fn build(&self, ctx: &BuildContext) -> Result<Excitation, ExcitationError> {
         if !(ctx.rate_hz.is_finite() && ctx.rate_hz > 0.0) {
             return Err(ExcitationError::ControlRate {

@@ -11,6 +11,8 @@
 //! - [`repeats`]: per-variant summaries over repeats and the best run.
 //! - [`compare`]: improvement rate between two variants, as in the paper's Tables 6 and 7.
 //! - [`psd`]: Welch power spectral density.
+//! - [`lift_off`](mod@lift_off): when the tire would leave the ground (its dynamic load unloading
+//!   more than its static load), for rigd's run monitor and sim-rig's offline runs alike.
 //!
 //! Errors: every checked entry point returns [`MetricsError`] naming the channel, parameter or run
 //! that was wrong (empty or non-finite input, bad window, bad parameter); nothing here panics on
@@ -20,6 +22,7 @@ pub mod compare;
 pub mod error;
 pub mod filter;
 pub mod iso2631;
+pub mod lift_off;
 pub mod psd;
 pub mod repeats;
 pub mod run;
@@ -31,6 +34,7 @@ pub mod student_t;
 pub use compare::{MetricComparison, compare_variants, improvement_rate_pct};
 pub use error::MetricsError;
 pub use iso2631::{WeightedVibration, crest_factor, vdv, weighted_vibration, wk_weighted};
+pub use lift_off::{LiftOff, TireLoad, lift_off};
 pub use psd::{Psd, welch_psd};
 pub use repeats::{BestRunCriterion, MetricSummary, VariantSummary, best_run, summarize_variant};
 pub use run::{

@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 use rig_core::excitation::{BuildContext, ExcitationError, ExcitationSpec};
+use rig_core::metrics::LiftOff;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
@@ -165,6 +166,9 @@ pub struct Report {
     pub equilibrium: Option<StaticEquilibrium>,
     /// RMS and peak figures of the run.
     pub metrics: RunMetrics,
+    /// Whether, when and how often the tire left the ground (its dynamic load unloading more
+    /// than the static load), and the peak dynamic load over the static.
+    pub tire_lift_off: LiftOff,
 }
 
 /// Runs `sim-rig simulate`, printing to `out`.
@@ -203,6 +207,7 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), SimulateErro
         max_step_s: settings.max_step_s,
         equilibrium,
         metrics: run.metrics,
+        tire_lift_off: run.lift_off,
     };
     if args.json {
         serde_json::to_writer_pretty(&mut *out, &report).map_err(std::io::Error::other)?;
@@ -310,6 +315,23 @@ fn write_text(out: &mut impl Write, r: &Report) -> std::io::Result<()> {
     ];
     for (name, f) in rows {
         writeln!(out, "  {:<28} {:>12.5e} {:>12.5e}", name, f.rms, f.peak)?;
+    }
+    let l = &r.tire_lift_off;
+    match l.first_lift_off_s {
+        Some(t_s) => writeln!(
+            out,
+            "  warning: the tire leaves the ground: first at {t_s:.3} s, {:.1} % of the run; peak \
+             dynamic load {:.0} N, {:.2} times the {:.0} N static load",
+            100.0 * l.lifted_off_fraction,
+            l.peak_dynamic_load_n,
+            l.peak_over_static,
+            l.static_load_n
+        )?,
+        None => writeln!(
+            out,
+            "  tire on the ground throughout: peak dynamic load {:.2} times the {:.0} N static load",
+            l.peak_over_static, l.static_load_n
+        )?,
     }
     Ok(())
 }

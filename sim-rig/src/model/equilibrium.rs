@@ -10,7 +10,7 @@
 
 use serde::Serialize;
 
-use super::params::{PrechargeMode, SuspensionParams};
+use super::params::SuspensionParams;
 
 /// The physical form's state at rest, with the actuator at home.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -57,41 +57,30 @@ pub enum EquilibriumError {
     },
 }
 
-/// Solves the physical form's static equilibrium for a validated parameter set.
+/// Solves the physical form's static equilibrium for a validated parameter set (whose
+/// validation has already refused a rest beyond the stroke).
 pub fn static_equilibrium(p: &SuspensionParams) -> Result<StaticEquilibrium, EquilibriumError> {
     // Positive for every validated file: the rod is narrower than the piston.
     let area_m2 = p.areas().gas_m2();
-    let r = p.gas.polytropic_index;
     let v0_m3 = p.gas.charge_volume_l * 1e-3;
-    let static_pressure_pa = p.sprung_weight_n() / area_m2;
-    let (precharge_pa, gas_volume_m3) = match p.gas.precharge_mode {
-        PrechargeMode::AsGiven => {
-            let p0 = p.gas.precharge_pressure_mpa * 1e6;
-            (p0, v0_m3 * (p0 / static_pressure_pa).powf(1.0 / r))
-        }
-        PrechargeMode::Derived => {
-            let v_s = v0_m3 - area_m2 * p.gas.static_compression_mm * 1e-3;
-            (static_pressure_pa * (v_s / v0_m3).powf(r), v_s)
-        }
-    };
-    if gas_volume_m3 > v0_m3 {
+    let rest = p.rest_gas();
+    if rest.gas_volume_m3 > v0_m3 {
         return Err(EquilibriumError::AccumulatorEmptyAtRest {
             variant: p.variant.name.clone(),
-            static_pressure_mpa: static_pressure_pa * 1e-6,
-            precharge_mpa: precharge_pa * 1e-6,
-            gas_volume_l: gas_volume_m3 * 1e3,
+            static_pressure_mpa: rest.static_pressure_pa * 1e-6,
+            precharge_mpa: rest.precharge_pa * 1e-6,
+            gas_volume_l: rest.gas_volume_m3 * 1e3,
             charge_volume_l: v0_m3 * 1e3,
-            extension_mm: (gas_volume_m3 - v0_m3) / area_m2 * 1e3,
+            extension_mm: -rest.compression_m * 1e3,
         });
     }
     Ok(StaticEquilibrium {
-        precharge_pa,
-        static_pressure_pa,
-        gas_volume_m3,
-        compression_m: (v0_m3 - gas_volume_m3) / area_m2,
-        tire_compression_m: (p.masses.sprung_mass_kg + p.masses.unsprung_mass_kg)
-            * p.model.gravity_mps2
-            / p.tire.stiffness_n_per_m,
-        stiffness_n_per_m: r * static_pressure_pa * area_m2 * area_m2 / gas_volume_m3,
+        precharge_pa: rest.precharge_pa,
+        static_pressure_pa: rest.static_pressure_pa,
+        gas_volume_m3: rest.gas_volume_m3,
+        compression_m: rest.compression_m,
+        tire_compression_m: p.static_tire_load_n() / p.tire.stiffness_n_per_m,
+        stiffness_n_per_m: p.gas.polytropic_index * rest.static_pressure_pa * area_m2 * area_m2
+            / rest.gas_volume_m3,
     })
 }

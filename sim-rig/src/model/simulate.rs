@@ -1,13 +1,14 @@
 //! Offline simulation: one run of the quarter car under an excitation signal, sampled at an output
 //! rate like the bench's DAQ, and the run's RMS and peak figures computed with rig-core's metric
-//! functions (the same ones the campaign report uses).
+//! functions (the same ones the campaign report uses), and whether the tire left the ground
+//! (rig-core's [`lift_off()`], the criterion rigd's run monitor warns on).
 //!
 //! Samples are taken at `t_k = k / rate_hz` for `k = 0 .. round(duration_s * rate_hz)` (the end
 //! excluded), starting at rest with the actuator at the signal's initial position. Between samples
 //! the model follows the signal exactly (it is evaluated at every RK4 stage).
 
 use rig_core::excitation::Signal;
-use rig_core::metrics::{peak_abs, rms};
+use rig_core::metrics::{LiftOff, TireLoad, lift_off, peak_abs, rms};
 use serde::Serialize;
 
 use super::params::SuspensionParams;
@@ -180,6 +181,8 @@ pub struct Run {
     pub trace: Trace,
     /// Their RMS and peak figures.
     pub metrics: RunMetrics,
+    /// When and how far the tire deflection left the tire spring unloaded.
+    pub lift_off: LiftOff,
 }
 
 /// Simulates one run of `params` under `signal`.
@@ -217,5 +220,14 @@ pub fn simulate(
         trace.push(t_s, car.input().w_m, &car.sensors(), &car.strut());
     }
     let metrics = RunMetrics::of(&trace);
-    Ok(Run { trace, metrics })
+    let tire = TireLoad {
+        static_load_n: params.static_tire_load_n(),
+        stiffness_n_per_m: params.tire.stiffness_n_per_m,
+    };
+    let lift_off = lift_off(&tire, &trace.t_s, &trace.tire_deflection_m);
+    Ok(Run {
+        trace,
+        metrics,
+        lift_off,
+    })
 }

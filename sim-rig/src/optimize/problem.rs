@@ -30,10 +30,11 @@
 //!
 //! - tier 3, the strut cannot be built: bore minus rod diameter below the wall
 //!   [`SuspensionProblem::min_bore_rod_gap_mm`] (default 10 mm: a 5 mm radial land for the
-//!   piston seal and the rod guide), or the modified file fails rig-core's validation;
-//! - tier 2, no static equilibrium: [`static_equilibrium`] refuses the design, or the rest
-//!   compression lies outside the cylinder's stroke (checked in both forms: a strut that cannot
-//!   carry the sprung weight is no design, whatever equations the dynamics are integrated with);
+//!   piston seal and the rod guide), or the modified file fails rig-core's validation (which
+//!   includes a rest compression beyond the stroke: a strut that cannot carry the sprung weight
+//!   is no design, whatever equations the dynamics are integrated with);
+//! - tier 2, no static equilibrium: [`static_equilibrium`] refuses the design (the accumulator
+//!   would be empty at rest; checked in both forms);
 //! - tier 1, the run fails ([`ModelError`]: stroke exceeded, accumulator emptied, gas collapsed,
 //!   diverged), measured by the part of the run not completed;
 //! - tier 0, tire lift-off: the peak absolute tire dynamic load exceeds the static tire load
@@ -299,31 +300,11 @@ impl SuspensionProblem {
             return failed(3.0 + squash(overshoot.max(f64::MIN_POSITIVE)), reasons);
         }
 
-        // Tier 2: a static equilibrium inside the stroke.
-        let stroke_m = params.strut.stroke_mm * 1e-3;
-        match static_equilibrium(&params) {
-            Err(e) => {
-                let crate::model::EquilibriumError::AccumulatorEmptyAtRest { extension_mm, .. } =
-                    &e;
-                let s = extension_mm.abs() * 1e-3 / stroke_m;
-                return failed(2.0 + squash(s.max(f64::MIN_POSITIVE)), vec![e.to_string()]);
-            }
-            Ok(eq) if !(eq.compression_m >= 0.0 && eq.compression_m <= stroke_m) => {
-                let outside_m = if eq.compression_m < 0.0 {
-                    -eq.compression_m
-                } else {
-                    eq.compression_m - stroke_m
-                };
-                return failed(
-                    2.0 + squash((outside_m / stroke_m).max(f64::MIN_POSITIVE)),
-                    vec![format!(
-                        "static compression {:.1} mm lies outside the {:.0} mm stroke",
-                        eq.compression_m * 1e3,
-                        params.strut.stroke_mm
-                    )],
-                );
-            }
-            Ok(_) => {}
+        // Tier 2: a static equilibrium (the validation above has refused one beyond the stroke).
+        if let Err(e) = static_equilibrium(&params) {
+            let crate::model::EquilibriumError::AccumulatorEmptyAtRest { extension_mm, .. } = &e;
+            let s = extension_mm.abs() / params.strut.stroke_mm;
+            return failed(2.0 + squash(s.max(f64::MIN_POSITIVE)), vec![e.to_string()]);
         }
 
         // Tier 1: every run completes.
@@ -363,8 +344,7 @@ impl SuspensionProblem {
         }
 
         // Tier 0: no tire lift-off.
-        let static_load_n = (params.masses.sprung_mass_kg + params.masses.unsprung_mass_kg)
-            * params.model.gravity_mps2;
+        let static_load_n = params.static_tire_load_n();
         let peak_n = metrics
             .iter()
             .map(|m| m.tire_dynamic_load_n.peak)

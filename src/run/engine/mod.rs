@@ -25,6 +25,7 @@ use std::path::PathBuf;
 
 use rig_core::can::{BusReceiver, BusSender};
 use rig_core::config::{Action, RigConfig};
+use rig_core::metrics::TireLoad;
 use rig_core::protocol::{ActuatorCmd, ActuatorStatus, AliveCounter, AliveMonitor, Protocol};
 use rig_core::sample::SensorSample;
 use tokio::sync::watch;
@@ -128,6 +129,8 @@ pub struct EngineParts<'a> {
     pub progress: watch::Sender<RunProgress>,
     /// The control tick's clock.
     pub tick_source: TickSource,
+    /// The fitted variant's tire load: the monitor warns when the tire leaves the ground.
+    pub tire: TireLoad,
 }
 
 impl<'a> Engine<'a> {
@@ -138,7 +141,7 @@ impl<'a> Engine<'a> {
         Self {
             rig,
             protocol: parts.protocol,
-            monitor: SafetyMonitor::new(rig, &parts.map),
+            monitor: SafetyMonitor::new(rig, &parts.map).with_lift_off(parts.tire),
             assembler: Assembler::new(parts.map.clone(), rig.timing.sample_rate_hz),
             map: parts.map,
             out_dir: parts.out_dir,

@@ -37,7 +37,7 @@ impl TripQueue {
 /// The EStop reason code for a trip.
 fn estop_reason(kind: TripKind) -> EStopReason {
     match kind {
-        TripKind::Limit => EStopReason::LimitDetector,
+        TripKind::Limit | TripKind::TireLiftOff => EStopReason::LimitDetector,
         TripKind::SensorInvalid
         | TripKind::SensorOutOfRange
         | TripKind::SensorFrozen
