@@ -1,8 +1,10 @@
-//! The `rigd` command line: one subcommand per module of `rigd::cli`.
+//! The `rigd` command line: one subcommand per module of `rigd::cli`; the exit code of each
+//! outcome is `rigd::cli::exit`'s.
 
 use std::process::ExitCode;
 
 use clap::{CommandFactory, Parser, Subcommand};
+use rigd::cli::exit;
 
 /// Runs the hydro-pneumatic suspension test bench over SocketCAN.
 #[derive(Parser)]
@@ -48,7 +50,16 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match Cli::parse().command {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => {
+            let _ = e.print();
+            // The daemon's unit must not restart a command line that can never work.
+            let serve = std::env::args_os().nth(1).is_some_and(|a| a == "serve");
+            return ExitCode::from(exit::of_usage(&e, serve));
+        }
+    };
+    match cli.command {
         Command::Check(args) => rigd::cli::check::run(&args),
         Command::Signal(args) => signal(&args),
         Command::Export(args) => export(&args),
@@ -71,7 +82,7 @@ fn main() -> ExitCode {
                 }
                 Err(e) => {
                     eprintln!("rigd man: {}: {e}", out_dir.display());
-                    ExitCode::FAILURE
+                    ExitCode::from(exit::EXIT_RUNTIME)
                 }
             }
         }
@@ -83,28 +94,29 @@ fn report(args: &rigd::cli::report::ReportArgs) -> ExitCode {
         Ok(summary) => {
             let text = rigd::cli::report::describe(&summary);
             let _ = std::io::Write::write_all(&mut rig_core::stdout::stdout(), text.as_bytes());
-            ExitCode::SUCCESS
+            if summary.recordings_damaged > 0 {
+                eprintln!(
+                    "rigd report: {} recording(s) damaged or unusable, left out of the figures \
+                     (the report lists them): {}",
+                    summary.recordings_damaged,
+                    summary.html.display()
+                );
+            }
+            ExitCode::from(exit::of_report(&summary))
         }
         Err(e) => {
             eprintln!("rigd report: {e}");
-            match e {
-                rigd::report::ReportError::NotACampaign { .. } => ExitCode::from(2),
-                _ => ExitCode::FAILURE,
-            }
+            ExitCode::from(exit::of_report_error(&e))
         }
     }
 }
 
 fn signal(args: &rigd::cli::signal::SignalArgs) -> ExitCode {
-    use rigd::cli::signal::SignalCliError;
     match rigd::cli::signal::run(args, &mut rig_core::stdout::stdout()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("rigd signal: {e}");
-            match e {
-                SignalCliError::Write { .. } => ExitCode::FAILURE,
-                _ => ExitCode::from(2),
-            }
+            ExitCode::from(exit::of_signal_error(&e))
         }
     }
 }
@@ -113,14 +125,14 @@ fn export(args: &rigd::cli::export::ExportArgs) -> ExitCode {
     match rigd::cli::export::run(args) {
         Ok(summary) => {
             eprintln!("rigd export: {} frames written", summary.frames);
-            if let Some(end) = summary.truncated {
+            if let Some(end) = &summary.truncated {
                 eprintln!("rigd export: the recording is {end}; the log ends there");
             }
-            ExitCode::SUCCESS
+            ExitCode::from(exit::of_export(&summary))
         }
         Err(e) => {
             eprintln!("rigd export: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(exit::of_export_error(&e))
         }
     }
 }

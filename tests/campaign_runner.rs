@@ -485,3 +485,47 @@ async fn status_and_events_report_progress() {
     assert!(first > 8.0 * 2.0 + 6.0 * REST_S - 1.0, "{first}");
     assert_eq!(control.status().completed, 8);
 }
+
+/// Issue 15, finding 8: a client toggling pause and resume while a run goes writes at most
+/// `limits::PAUSE_LINES_PER_RUN` lines for the run (each an fsync'd journal line), and the journal
+/// still says which state took effect.
+#[tokio::test(start_paused = true)]
+async fn pause_and_resume_spam_is_journaled_up_to_a_count_per_run() {
+    let (session, campaign) = begin("pause-spam", "stop");
+    let outcome = with_operator(session, YES_FLAG, Scripted::default(), |c| async move {
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 0, .. })).await;
+        for _ in 0..100 {
+            c.pause();
+            tokio::time::sleep(Duration::from_millis(1)).await;
+            c.resume();
+            tokio::time::sleep(Duration::from_millis(1)).await;
+        }
+        // The last request holds: paused at the end of the run, then resumed.
+        c.pause();
+        until_phase(&c, |p| matches!(p, Phase::Paused)).await;
+        c.resume();
+        until_phase(&c, |p| matches!(p, Phase::Running { index: 1, .. })).await;
+        c.stop();
+    })
+    .await;
+    assert_eq!(outcome, Outcome::StoppedByOperator { immediate: false });
+    let ops: Vec<OperatorAction> = journal_events(&campaign)
+        .into_iter()
+        .filter_map(|e| match e {
+            Event::Operator { action } => Some(action),
+            _ => None,
+        })
+        .collect();
+    let cap = rig_core::limits::PAUSE_LINES_PER_RUN.max as usize;
+    // In run 0: the cap, then the pause as it took effect and the resume that ended it; then the
+    // stop in run 1.
+    assert!(ops.len() <= cap + 3, "{} lines: {ops:?}", ops.len());
+    let pauses: Vec<&OperatorAction> = ops
+        .iter()
+        .filter(|a| matches!(a, OperatorAction::Pause | OperatorAction::Resume))
+        .collect();
+    // They alternate, and end on the resume that let run 1 start.
+    assert!(pauses.windows(2).all(|w| w[0] != w[1]), "{pauses:?}");
+    assert_eq!(pauses.last(), Some(&&OperatorAction::Resume), "{pauses:?}");
+    assert_eq!(ops.last(), Some(&OperatorAction::Stop), "{ops:?}");
+}

@@ -188,8 +188,11 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
         .arg(&partial)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
+    // The log has every frame up to the damage, and the exit code says it is not the whole run
+    // (issue 15, finding 8: it was 0).
+    assert_eq!(
+        out.status.code(),
+        Some(2),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
@@ -213,7 +216,8 @@ fn export_errors_name_the_problem() {
         .arg(dir.join("none.mcap"))
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    // A file that is not there is bad input.
+    assert_eq!(out.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("none.mcap: cannot read the file"),
@@ -230,4 +234,6 @@ fn export_errors_name_the_problem() {
         stderr.contains("interface name `can 0` is not usable"),
         "{stderr}"
     );
+    // A bad flag is bad input (issue 15, finding 8: it was 1).
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
 }

@@ -100,10 +100,13 @@ fn rigd_report_prints_where_the_report_is_and_the_table() {
     let dir = messy_folder("report_inputs_cli");
     let out = rigd().arg("report").arg(&dir).output().unwrap();
     let stdout = String::from_utf8_lossy(&out.stdout);
+    // The report is written, and the exit code says two recordings were unusable: bad input
+    // (issue 15, finding 8: it was 0).
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
     assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
+        stderr.contains("rigd report: 2 recording(s) damaged or unusable, left out of the figures"),
+        "{stderr}"
     );
     assert!(
         stdout.starts_with(&format!(

@@ -20,7 +20,7 @@ const FAULT_AT_S: f64 = 2.5;
 fn check_failure(err: &RunFailure, trip_kind: &str, e_stop: bool) -> Recording {
     eprintln!("{err}");
     assert_eq!(err.kind, FailureKind::Trip, "{err}");
-    assert_eq!(err.exit_code(), 1);
+    assert_eq!(rigd::cli::exit::of_run_failure(err), 1);
     assert!(err.reason.contains(trip_kind), "{}", err.reason);
     let path = err.recording.as_ref().expect("a recording");
     let rec = Recording::open(path).unwrap();
@@ -245,7 +245,7 @@ async fn an_invalid_sensor_blocks_the_start() {
     )
     .await;
     assert_eq!(err.kind, FailureKind::PreflightRefused, "{err}");
-    assert_eq!(err.exit_code(), 1);
+    assert_eq!(rigd::cli::exit::of_run_failure(&err), 1);
     assert!(
         err.reason.contains("sprung_displacement is invalid"),
         "{}",

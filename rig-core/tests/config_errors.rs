@@ -25,7 +25,7 @@ fn every_validation_issue_is_reported_at_its_key() {
         [
             "tests/fixtures/invalid_values.toml:17:1: nodes.daq: node id 2 is also used by nodes.actuator",
             "tests/fixtures/invalid_values.toml:38:1: actuator.command_watchdog_ms: 1 ms must exceed two control periods (2 ms at 1000 Hz)",
-            "tests/fixtures/invalid_values.toml:50:1: test_protocol.repeats: must be at least 1",
+            "tests/fixtures/invalid_values.toml:50:1: test_protocol.repeats: 0 repeats: must be 1 to 999",
             "tests/fixtures/invalid_values.toml:93:1: sensors[1].detectors[0].above: threshold 35 m/s^2 is outside the plausible range -29.4 to 29.4",
             "tests/fixtures/invalid_values.toml:110:1: sensors[2].plausible_range: min 310 > max -310",
         ]

@@ -73,7 +73,7 @@ fn bad_drive_files_are_refused_with_file_line_and_field() {
     let e = Replay::resample(&drive, 1e9, PathBuf::from("drive.csv")).unwrap_err();
     assert!(
         e.to_string()
-            .contains("more than the 67108864 a replay holds"),
+            .contains("more than the 4194304 a replay holds"),
         "{e}"
     );
 

@@ -177,8 +177,15 @@ fn validation_reports_every_problem_with_its_field_path() {
         issues[0]
     );
 
-    // An absurdly long road is refused before anything is allocated.
+    // An absurdly long road is refused before anything is allocated: by its duration, or
+    // within it by its length (540 km at 300 m/s).
     let road = RoadSpec::new(RoadClass::D, 30.0, 1e6);
+    let issues = issues_of(&ExcitationSpec::Road(road), "");
+    assert_eq!(
+        issues[0].message, "1000000 s: must be above 0 s, at most 1800 s",
+        "{issues:?}"
+    );
+    let road = RoadSpec::new(RoadClass::D, 300.0, 1800.0);
     let issues = issues_of(&ExcitationSpec::Road(road), "");
     assert!(issues[0].message.contains("synthesis grid"), "{issues:?}");
 }
@@ -190,7 +197,7 @@ fn build_refuses_invalid_specs_and_content_above_the_control_nyquist() {
     let err = ExcitationSpec::Sine(sine).build(&ctx()).unwrap_err();
     assert_eq!(
         err.to_string(),
-        "invalid excitation: duration_s: must be positive, got -1"
+        "invalid excitation: duration_s: -1 s: must be above 0 s, at most 1800 s"
     );
 
     let err = ExcitationSpec::Sine(SineSpec::new(0.001, 600.0))

@@ -34,6 +34,7 @@ use std::path::PathBuf;
 
 use rig_core::config::{Issue, Validate, join_path, path_key};
 use rig_core::excitation::ExcitationSpec;
+use rig_core::limits;
 use serde::{Deserialize, Serialize};
 
 /// A campaign plan file.
@@ -113,12 +114,6 @@ pub struct VariantEntry {
     pub suspension: PathBuf,
 }
 
-/// Upper bounds that catch typos (a rest of 6000 s, 2000 repeats) before a campaign starts.
-pub const MAX_REPEATS: u32 = 999;
-/// Upper bound of `rest_s`, s (an hour).
-pub const MAX_REST_S: f64 = 3600.0;
-/// Upper bound of `max_retries`.
-pub const MAX_RETRIES: u32 = 10;
 const MAX_NAME_LEN: usize = 64;
 
 /// A name that becomes a folder or file name: letters, digits, `.`, `_`, `-`, not starting with
@@ -163,6 +158,9 @@ impl Validate for PlanFile {
                 join_path(path, "variants"),
                 "at least one [[variants]] is needed",
             ));
+        } else {
+            let n = self.variants.len() as f64;
+            limits::VARIANTS.check(issues, join_path(path, "variants"), n);
         }
         for (i, v) in self.variants.iter().enumerate() {
             let vpath = join_path(path, &format!("variants[{i}]"));
@@ -185,6 +183,9 @@ impl Validate for PlanFile {
                 join_path(path, "excitations"),
                 "at least one [excitations.<name>] is needed",
             ));
+        } else {
+            let n = self.excitations.len() as f64;
+            limits::EXCITATIONS.check(issues, join_path(path, "excitations"), n);
         }
         for (name, spec) in &self.excitations {
             let epath = join_path(path, &format!("excitations.{}", path_key(name)));
@@ -212,51 +213,24 @@ impl Validate for CampaignSection {
                 "must name the rig config file",
             ));
         }
+        let field = |key: &str| join_path(path, key);
         if let Some(r) = self.repeats {
-            check_repeats(issues, join_path(path, "repeats"), r);
+            limits::REPEATS.check(issues, field("repeats"), f64::from(r));
         }
         if let Some(r) = self.rest_s {
-            check_rest(issues, join_path(path, "rest_s"), r);
+            limits::REST_S.check(issues, field("rest_s"), r);
         }
-        if let Some(d) = self.excitation_s
-            && !(d.is_finite() && d > 0.0)
-        {
-            issues.push(Issue::new(
-                join_path(path, "excitation_s"),
-                format!("must be a positive number of seconds, is {d}"),
-            ));
+        if let Some(d) = self.excitation_s {
+            limits::EXCITATION_S.check(issues, field("excitation_s"), d);
         }
-        if self.max_retries > MAX_RETRIES {
-            issues.push(Issue::new(
-                join_path(path, "max_retries"),
-                format!("{} is more than {MAX_RETRIES}", self.max_retries),
-            ));
-        }
+        let retries = f64::from(self.max_retries);
+        limits::MAX_RETRIES.check(issues, field("max_retries"), retries);
         if self.on_failure == FailurePolicy::Retry && self.max_retries == 0 {
             issues.push(Issue::new(
                 join_path(path, "max_retries"),
                 "on_failure = \"retry\" needs max_retries of 1 or more",
             ));
         }
-    }
-}
-
-/// Also applied to the rig's default, which the plan inherits.
-pub(crate) fn check_repeats(issues: &mut Vec<Issue>, field: String, repeats: u32) {
-    if !(1..=MAX_REPEATS).contains(&repeats) {
-        issues.push(Issue::new(
-            field,
-            format!("{repeats} repeats: must be 1 to {MAX_REPEATS}"),
-        ));
-    }
-}
-
-pub(crate) fn check_rest(issues: &mut Vec<Issue>, field: String, rest_s: f64) {
-    if !(rest_s.is_finite() && (0.0..=MAX_REST_S).contains(&rest_s)) {
-        issues.push(Issue::new(
-            field,
-            format!("{rest_s} s: must be 0 to {MAX_REST_S} s"),
-        ));
     }
 }
 

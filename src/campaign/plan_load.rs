@@ -2,7 +2,8 @@
 //! placed at file:line:column), the rig config with its DBC, each variant's suspension file, each
 //! excitation built once and checked against the actuator's limits (so a drive file that
 //! cannot be read, a signal above the control rate's Nyquist frequency or one the actuator cannot
-//! follow is refused before the campaign starts), and the defaults taken from
+//! follow is refused before the campaign starts), each excitation's run checked against the
+//! limits of a run's length and recording (`run::budget`), and the defaults taken from
 //! the rig's `test_protocol`.
 
 use std::path::{Path, PathBuf};
@@ -14,13 +15,14 @@ use rig_core::config::{
     ConfigError, Issue, Rig, RigConfig, locate_issues, parse_toml, path_key, read_config,
 };
 use rig_core::excitation::{BuildContext, ExcitationSpec, check_feasibility};
+use rig_core::limits;
 use rig_core::protocol::Protocol;
 
-use super::plan::{
-    FailurePolicy, PlanFile, check_repeats, check_rest, excitation_order, set_spec_duration_s,
-    sets_duration,
-};
+use super::plan::{FailurePolicy, PlanFile, excitation_order, set_spec_duration_s, sets_duration};
 use super::schedule::{PlannedRun, planned_runs};
+use crate::record::RecordingRate;
+use crate::run::budget;
+use crate::run::prepare::{feasibility_limits, motion_plan, scheduled_run_s as scheduled_run_s_of};
 
 /// A plan with everything it refers to loaded and every default applied.
 #[derive(Debug, Clone)]
@@ -44,18 +46,17 @@ pub struct Plan {
     pub rig_path: PathBuf,
     /// The rig config's DBC file (absolute).
     pub dbc_path: PathBuf,
-    /// Repeats of each variant and excitation, the rig's default applied
-    /// (1..=[`MAX_REPEATS`](super::plan::MAX_REPEATS)).
+    /// Repeats of each variant and excitation, the rig's default applied (within
+    /// [`limits::REPEATS`]).
     pub repeats: u32,
-    /// Rest between two runs of the same variant, s, the rig's default applied
-    /// (0..=[`MAX_REST_S`](super::plan::MAX_REST_S)).
+    /// Rest between two runs of the same variant, s, the rig's default applied (within
+    /// [`limits::REST_S`]).
     pub rest_s: f64,
     /// Wait for the technician to confirm each variant (always asked on the real bench).
     pub confirm: bool,
     /// What to do when a run fails.
     pub on_failure: FailurePolicy,
-    /// Attempts after the first, with [`FailurePolicy::Retry`]
-    /// (0..=[`MAX_RETRIES`](super::plan::MAX_RETRIES)).
+    /// Attempts after the first, with [`FailurePolicy::Retry`] (within [`limits::MAX_RETRIES`]).
     pub max_retries: u32,
     /// Base seed of the simulated bench's sensor noise.
     pub seed: u64,
@@ -86,6 +87,9 @@ pub struct PlanExcitation {
     /// How long one run of it takes as the run engine schedules it (preflight to disable), s:
     /// the campaign's time estimate before the first run is made.
     pub scheduled_run_s: f64,
+    /// The expected size of one run's recording, bytes (an upper estimate, attachments aside:
+    /// `run::budget`).
+    pub recording_bytes: u64,
 }
 
 impl Plan {
@@ -94,6 +98,16 @@ impl Plan {
         let variants: Vec<String> = self.variants.iter().map(|v| v.name.clone()).collect();
         let excitations: Vec<String> = self.excitations.iter().map(|e| e.name.clone()).collect();
         planned_runs(&variants, &excitations, self.repeats, self.seed)
+    }
+
+    /// The expected size of the recordings of the runs `runs` (indices into [`Plan::runs`]),
+    /// bytes.
+    pub fn recording_bytes(&self, runs: impl IntoIterator<Item = u32>) -> u64 {
+        let all = self.runs();
+        runs.into_iter()
+            .filter_map(|k| all.get(k as usize))
+            .map(|run| self.excitations[run.excitation].recording_bytes)
+            .fold(0, u64::saturating_add)
     }
 
     /// Directory relative paths in the plan are resolved against.
@@ -140,13 +154,10 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
     let repeats = file.campaign.repeats.unwrap_or(defaults.repeats);
     let rest_s = file.campaign.rest_s.unwrap_or(defaults.rest_s);
     let excitation_s = file.campaign.excitation_s.unwrap_or(defaults.excitation_s);
-    // The rig's defaults are checked like the plan's own values, at the campaign table.
-    if file.campaign.repeats.is_none() {
-        check_repeats(&mut issues, "campaign".into(), repeats);
-    }
-    if file.campaign.rest_s.is_none() {
-        check_rest(&mut issues, "campaign".into(), rest_s);
-    }
+    // The rig's defaults are within the same bounds as the plan's own values (the rig config's
+    // validation checks them against `rig_core::limits`); the plan's size is checked here.
+    let runs = file.variants.len() * file.excitations.len() * repeats as usize;
+    limits::CAMPAIGN_RUNS.check(&mut issues, "campaign", runs as f64);
 
     let mut variants = Vec::new();
     for (i, v) in file.variants.iter().enumerate() {
@@ -188,6 +199,7 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         }
     }
 
+    let recording_rate = RecordingRate::of(&rig.config, &rig.protocol);
     let order = excitation_order(text, file.excitations.keys().cloned());
     let mut excitations = Vec::new();
     for name in order {
@@ -202,24 +214,38 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         };
         // Built and checked against the actuator as the run engine will, so that a signal the
         // bench cannot follow is refused now rather than when its first run comes.
+        let field = format!("excitations.{}", path_key(&name));
         let mut scheduled_run_s = 0.0;
+        let mut recording_bytes = 0;
         match spec.build(&ctx) {
             Ok(signal) => {
                 let signal = std::sync::Arc::new(signal);
-                scheduled_run_s = crate::run::prepare::scheduled_run_s(&rig.config, signal.clone());
-                let limits = crate::run::prepare::feasibility_limits(&rig.config);
+                let plan = motion_plan(&rig.config, signal.clone());
+                scheduled_run_s = scheduled_run_s_of(plan.times());
+                // The run's length and recording as the run engine will check them, and the
+                // cheap checks first: a run of days is refused before its feasibility is worked out.
+                let within = budget::checked_run_s(plan.times())
+                    .and_then(|run_s| budget::checked_recording_bytes(&recording_rate, run_s));
+                let within = match within {
+                    Ok(bytes) => {
+                        recording_bytes = bytes;
+                        true
+                    }
+                    Err(e) => {
+                        issues.push(Issue::new(field.clone(), e));
+                        false
+                    }
+                };
+                let limits = feasibility_limits(&rig.config);
                 let rate_hz = rig.config.timing.control_rate_hz;
-                if let Err(e) = check_feasibility(signal.as_ref(), &limits, rate_hz) {
+                if within && let Err(e) = check_feasibility(signal.as_ref(), &limits, rate_hz) {
                     issues.push(Issue::new(
-                        format!("excitations.{}", path_key(&name)),
+                        field.clone(),
                         format!("the bench's actuator cannot follow it: {e}"),
                     ));
                 }
             }
-            Err(e) => issues.push(Issue::new(
-                format!("excitations.{}", path_key(&name)),
-                e.to_string(),
-            )),
+            Err(e) => issues.push(Issue::new(field.clone(), e.to_string())),
         }
         // Built against the plan's folder; from here on the drive file is named absolutely.
         if let ExcitationSpec::Replay(replay) = &mut spec {
@@ -229,6 +255,7 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
             name,
             spec,
             scheduled_run_s,
+            recording_bytes,
         });
     }
     if !issues.is_empty() {

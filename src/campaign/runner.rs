@@ -13,12 +13,14 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Duration;
 
+use rig_core::limits::PAUSE_LINES_PER_RUN;
 use tokio::sync::watch;
 
 use super::clock::CampaignClock;
 use super::control::{CampaignEvent, CampaignStatus, ControlLink, Phase, Requests, StopRequest};
 use super::executor::{FailureKind, RunAttempt, RunExecutor, RunFailed, RunState};
 use super::folder::{self, FolderError};
+
 use super::journal::{
     ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
 };
@@ -89,9 +91,35 @@ struct Log {
     journal: JournalWriter,
     clock: CampaignClock,
     link_events: tokio::sync::broadcast::Sender<CampaignEvent>,
+    /// The pause state the journal last recorded.
+    pause_journaled: bool,
+    /// Pause and resume lines written since the current run started.
+    pause_lines: u32,
 }
 
 impl Log {
+    /// Journals a pause (`true`) or its lifting, when it differs from what the journal last says.
+    /// Past [`PAUSE_LINES_PER_RUN`] lines in a run a request is journaled only when it takes
+    /// effect (`taking_effect`: the campaign waits, or goes on, or a run starts), so a client
+    /// toggling pause cannot grow the journal (one fsync'd line each) without end.
+    fn journal_pause(&mut self, pause: bool, taking_effect: bool) -> Result<(), JournalError> {
+        if pause == self.pause_journaled
+            || (!taking_effect && f64::from(self.pause_lines) >= PAUSE_LINES_PER_RUN.max)
+        {
+            return Ok(());
+        }
+        let action = if pause {
+            OperatorAction::Pause
+        } else {
+            OperatorAction::Resume
+        };
+        self.write(Event::Operator { action })?;
+        super::hooks::operator_request();
+        self.pause_journaled = pause;
+        self.pause_lines += 1;
+        Ok(())
+    }
+
     fn write(&mut self, event: Event) -> Result<(), JournalError> {
         let entry = Entry {
             t_unix_ns: self.clock.now_ns(),
@@ -154,6 +182,8 @@ impl<E: RunExecutor> CampaignRunner<E> {
                 journal,
                 clock,
                 link_events: link.events.clone(),
+                pause_journaled: seen.pause,
+                pause_lines: 0,
             },
             clock,
             confirm,
@@ -339,12 +369,15 @@ impl<E: RunExecutor> CampaignRunner<E> {
             })?;
         }
         let file = folder::rel_string(&run.file);
+        // A change the cap left unjournaled in the last run: the journal says what this one starts in.
+        self.log.journal_pause(self.seen.pause, true)?;
         self.log.write(Event::RunStarted {
             run: run.id.clone(),
             attempt,
             file: file.clone(),
             noise_seed: run.noise_seed,
         })?;
+        self.log.pause_lines = 0;
         self.publish(Phase::Running {
             run: run.id.clone(),
             attempt,
@@ -543,6 +576,7 @@ impl<E: RunExecutor> CampaignRunner<E> {
 
     /// Waits while paused; false if the operator stopped the campaign meanwhile.
     async fn wait_paused(&mut self) -> Result<bool, RunnerError> {
+        self.log.journal_pause(true, true)?;
         self.publish(Phase::Paused);
         loop {
             self.note_requests()?;
@@ -550,6 +584,7 @@ impl<E: RunExecutor> CampaignRunner<E> {
                 return Ok(false);
             }
             if !self.seen.pause {
+                self.log.journal_pause(false, true)?;
                 return Ok(true);
             }
             if self.requests.changed().await.is_err() {
@@ -620,21 +655,16 @@ impl<E: RunExecutor> CampaignRunner<E> {
     }
 }
 
-/// Journals the operator requests that changed between `seen` and `now`, and remembers them.
-/// Each one journaled counts towards the end of a test hold (`RIGD_TEST_HOLD_AFTER_EVENT`).
+/// Journals the operator requests that changed between `seen` and `now` (pause and resume up to
+/// their count a run, [`Log::journal_pause`]), and remembers them. Each one journaled counts
+/// towards the end of a test hold (`RIGD_TEST_HOLD_AFTER_EVENT`).
 fn journal_requests(
     log: &mut Log,
     seen: &mut Requests,
     now: &Requests,
 ) -> Result<(), JournalError> {
     if now.pause != seen.pause {
-        let action = if now.pause {
-            OperatorAction::Pause
-        } else {
-            OperatorAction::Resume
-        };
-        log.write(Event::Operator { action })?;
-        super::hooks::operator_request();
+        log.journal_pause(now.pause, false)?;
     }
     if now.stop != seen.stop {
         let action = match now.stop {

@@ -58,6 +58,10 @@ pub enum SessionError {
     /// The journal cannot be read, created, locked or appended to.
     #[error(transparent)]
     Journal(#[from] JournalError),
+    /// The disk where the campaign's recordings go cannot hold those still to make (with the
+    /// rig config's reserve): the numbers.
+    #[error("{0}")]
+    Disk(String),
     /// The journal does not fit the plan.
     #[error("{}: {source}", journal.display())]
     Resume {
@@ -104,18 +108,6 @@ pub enum SessionError {
     },
 }
 
-impl SessionError {
-    /// 2 for bad input (the plan; the folder is not a campaign, was tampered with, or another
-    /// process runs it), 1 for a failure of the file system.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            SessionError::Journal(JournalError::Locked { .. }) => 2,
-            SessionError::Folder(_) | SessionError::Journal(_) => 1,
-            _ => 2,
-        }
-    }
-}
-
 /// Starts a campaign from the plan at `plan_path`: creates its folder under `out_root`,
 /// freezes the plan and writes the journal's first line. `bench` is [`SIMULATED_BENCH`] or a
 /// CAN interface; `None` is the rig config's interface.
@@ -138,6 +130,8 @@ pub fn start_plan(
     hooks: CrashHooks,
 ) -> Result<Session, SessionError> {
     let bench = bench.map_or_else(|| source.rig.can.interface.clone(), str::to_string);
+    let all = 0..source.runs().len() as u32;
+    check_disk(&source, out_root, all)?;
     let now_ns = wall_now_ns();
     let dir = folder::create_folder(out_root, &source.name, now_ns)?;
     let frozen = folder::freeze(&source, &dir)?;
@@ -325,6 +319,8 @@ pub fn inspect(dir: &Path) -> Result<Inspection, SessionError> {
 /// journals the resume. The runner then journals what resume found and does.
 pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionError> {
     let inspection = inspect(dir)?;
+    let pending = inspection.resumption.pending.iter().copied();
+    check_disk(&inspection.plan, dir, pending)?;
     let mut journal = reopen_journal(dir, &inspection, hooks)?;
     let clock = match inspection.clock {
         ClockKind::Wall => CampaignClock::wall(),
@@ -346,6 +342,19 @@ pub fn resume_session(dir: &Path, hooks: CrashHooks) -> Result<Session, SessionE
         bench: inspection.bench,
         resumed: true,
     })
+}
+
+/// Whether the disk holding `dir` has room for the recordings of `runs` of `plan`, with the rig
+/// config's reserve left free; checked before a campaign starts or resumes, as before each run.
+fn check_disk(
+    plan: &Plan,
+    dir: &Path,
+    runs: impl ExactSizeIterator<Item = u32>,
+) -> Result<(), SessionError> {
+    let what = format!("the campaign's {} recordings still to make", runs.len());
+    let bytes = plan.recording_bytes(runs);
+    let reserve_mb = plan.rig.preflight.min_free_disk_mb;
+    crate::run::budget::check_disk(dir, bytes, reserve_mb, &what).map_err(SessionError::Disk)
 }
 
 /// The journal of an inspected campaign, opened for appending after its last whole line (a torn

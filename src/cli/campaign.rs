@@ -11,6 +11,7 @@
 //! says stop, runs were skipped, the folder could not be written), 2 bad input (plan, folder),
 //! 130 stopped by the operator.
 
+use super::exit;
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME, EXIT_STOPPED};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -22,10 +23,10 @@ use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use super::stop_signals::{StopSignal, StopSignals};
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
-use crate::campaign::launch::{self, Ended, FrontEnd, Launch, LaunchError, Opening, state_of};
+use crate::campaign::launch::{self, Ended, FrontEnd, Launch, Opening, state_of};
 use crate::campaign::session::{Session, SessionError};
 use crate::campaign::{
-    CampaignControl, CampaignEvent, FailureKind, Inspection, Outcome, Phase, StopRequest, inspect,
+    CampaignControl, CampaignEvent, Inspection, Outcome, Phase, StopRequest, inspect,
 };
 use crate::cli::describe::{journal_line, status_text};
 
@@ -157,7 +158,7 @@ fn resume_campaign(args: &ResumeArgs, hooks: CrashHooks) -> u8 {
 
 fn session_failed(e: &SessionError) -> u8 {
     eprintln!("rigd campaign: {e}");
-    e.exit_code()
+    exit::of_session(e)
 }
 
 /// Makes the campaign go ([`Launch::go`]) with the console as its front end, then writes the
@@ -174,10 +175,9 @@ fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, rep
     console.bar.finish_and_clear();
     let Ended { dir, result } = match ended {
         Ok(ended) => ended,
-        Err(LaunchError::Open(e)) => return session_failed(&e),
-        Err(e @ LaunchError::Runtime(_)) => {
+        Err(e) => {
             eprintln!("rigd campaign: {e}");
-            return EXIT_RUNTIME;
+            return exit::of_launch(&e);
         }
     };
     let outcome = match result {
@@ -197,10 +197,9 @@ fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, rep
 /// Prints the outcome, writes the report, and gives the exit code.
 fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
     let resume_hint = format!("resume with `rigd campaign resume {}`", dir.display());
-    let code = match outcome {
+    match outcome {
         Outcome::Completed { completed, skipped } => {
             eprintln!("rigd campaign: done: {completed} runs completed, {skipped} skipped");
-            if *skipped == 0 { EXIT_OK } else { EXIT_RUNTIME }
         }
         Outcome::StoppedByOperator { immediate } => {
             let how = if *immediate {
@@ -209,17 +208,12 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
                 "after the current run"
             };
             eprintln!("rigd campaign: stopped by the operator ({how}); {resume_hint}");
-            EXIT_STOPPED
         }
-        Outcome::StoppedOnFailure { run, reason, kind } => {
+        Outcome::StoppedOnFailure { run, reason, .. } => {
             eprintln!("rigd campaign: stopped: {run} failed: {reason}; {resume_hint}");
-            if *kind == FailureKind::BadInput {
-                EXIT_BAD_INPUT
-            } else {
-                EXIT_RUNTIME
-            }
         }
-    };
+    }
+    let code = exit::of_campaign(outcome);
     if report && launch::report_due(outcome) {
         return write_report(dir).map_or(EXIT_RUNTIME, |()| code);
     }

@@ -1,5 +1,6 @@
-//! `rigd check <config>`: validates a rig config and its DBC, prints the message map and the
-//! worst-case bus load the config implies, and refuses a config above the 70 % load limit.
+//! `rigd check <config>`: validates a rig config and its DBC (the validation every command that
+//! loads a config makes: bounds, the DBC, a worst-case bus load within the 70 % limit), then prints
+//! the message map and the bus load the config implies.
 //! Exit codes: 0 ok, 2 bad input (config, DBC or bus load), 1 runtime failure (output failed).
 
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
@@ -28,6 +29,8 @@ pub fn run(args: &CheckArgs) -> ExitCode {
 }
 
 /// The check itself, writing the report to `out` and problems to `err`; returns the exit code.
+/// Loading the config is the check (the same one every command makes, bus load included): what
+/// is left is printing what it found.
 pub fn check(args: &CheckArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     let rig = match Rig::load(&args.config) {
         Ok(rig) => rig,
@@ -42,22 +45,7 @@ pub fn check(args: &CheckArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
     if write!(out, "{}", render_report(&rig, &load)).is_err() {
         return EXIT_RUNTIME;
     }
-    if load.is_acceptable() {
-        EXIT_OK
-    } else {
-        let written = writeln!(
-            err,
-            "{}: refused: worst-case bus load {:.1} % is above the {:.0} % limit",
-            args.config.display(),
-            100.0 * load.fraction(),
-            100.0 * MAX_BUS_LOAD
-        );
-        if written.is_ok() {
-            EXIT_BAD_INPUT
-        } else {
-            EXIT_RUNTIME
-        }
-    }
+    EXIT_OK
 }
 
 fn describe_signal(s: &SignalDef) -> String {
@@ -219,14 +207,37 @@ mod tests {
         });
         let (code, out, err) = run_check(path.clone());
         assert_eq!(code, EXIT_BAD_INPUT);
+        assert!(out.is_empty(), "{out}");
         // 2 kHz command and status: 1000 * (2 * 105 + 2 * 115 + 2 * 135) + 850 + 1950 = 712.8 kbit/s.
-        assert!(out.contains("712.80 kbit/s = 71.3 %"), "{out}");
         assert_eq!(
             err.trim(),
             format!(
-                "{}: refused: worst-case bus load 71.3 % is above the 70 % limit",
+                "{}:19:2: timing: the rates load the bus to 71.3 % in the worst case \
+                 (712.80 kbit/s of 1000 kbit/s), above the 70 % limit: lower the rates or raise \
+                 can.bitrate_bps",
                 path.display()
             )
+        );
+    }
+
+    #[test]
+    fn a_rate_no_bus_carries_is_refused_by_its_bound_and_the_load() {
+        // Refused by `rigd check` and, through the same Rig::load, by run, campaign and serve.
+        let path = bench_variant("huge-rate", |t| {
+            t.replace(
+                "sample_rate_hz = 1000.0",
+                "sample_rate_hz = 9223372036854775807",
+            )
+        });
+        let (code, out, err) = run_check(path.clone());
+        assert_eq!(code, EXIT_BAD_INPUT);
+        assert!(out.is_empty(), "{out}");
+        assert!(
+            err.contains(&format!(
+                "{}:21:1: timing.sample_rate_hz: 9223372036854776000 Hz: must be 10 to 10000 Hz",
+                path.display()
+            )),
+            "{err}"
         );
     }
 

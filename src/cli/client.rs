@@ -12,6 +12,7 @@ use hyper::Method;
 use crate::campaign::Phase;
 use crate::campaign::utc::rfc3339_ns;
 use crate::cli::describe::{duration_text, journal_line, phase_text, status_text};
+use crate::cli::exit;
 use crate::service::api::{
     ApiEvent, CampaignOutcome, ConfirmRequest, ResumeAnswer, StartRequest, Status, event_kind,
 };
@@ -100,14 +101,14 @@ pub fn run(cmd: ClientCommand) -> ExitCode {
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("rigd: cannot start the async runtime: {e}");
-            return ExitCode::FAILURE;
+            return ExitCode::from(exit::EXIT_RUNTIME);
         }
     };
     match runtime.block_on(execute(cmd, &mut rig_core::stdout::stdout())) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("rigd: {e}");
-            ExitCode::from(e.exit_code())
+            ExitCode::from(exit::of_client(&e))
         }
     }
 }

@@ -92,6 +92,11 @@ pub fn decode_line(protocol: &Protocol, frame: &CanFrame) -> String {
 /// Runs `rigd monitor`: prints the frames on the bus, decoded, until Ctrl-C, `--count` frames
 /// or `--duration-s`; exit code 2 for a bad rig config, 1 when the bus cannot be opened.
 pub fn run(args: &MonitorArgs) -> ExitCode {
+    let bound = rig_core::limits::OPEN_ENDED_S;
+    if let Some(s) = args.duration_s.filter(|&s| !bound.contains(s)) {
+        eprintln!("rigd monitor: --duration-s {}", bound.refusal(s));
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
     let rig = match Rig::load(&args.config) {
         Ok(r) => r,
         Err(e) => {

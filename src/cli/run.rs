@@ -14,6 +14,7 @@
 //! safely (the stop-run path). Exit codes: 0 ok, 2 bad input, 1 runtime failure (trip, fault,
 //! bus), each with a one-line reason.
 
+use super::exit;
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -162,14 +163,11 @@ pub fn run(args: &RunArgs) -> ExitCode {
             if let Some(s) = &f.summary {
                 print_summary(s);
             }
-            f.exit_code()
+            exit::of_run_failure(f)
         }
         Err(Outcome::NotStarted(e)) => {
             eprintln!("rigd run: {e}");
-            match e {
-                RunCliError::Bus(_) | RunCliError::Runtime(_) => EXIT_RUNTIME,
-                _ => EXIT_BAD_INPUT,
-            }
+            exit::of_run_cli(e)
         }
     };
     if args.json {

@@ -1,9 +1,11 @@
 //! `rigd serve`: the daemon. Loads and checks the rig config (exit 78, EX_CONFIG, when it is
 //! invalid, so systemd does not restart it), sets up logging, builds the campaign backend for
 //! the bench (`--sim`: the emulated bench in-process) and serves the control API until SIGTERM.
-//! Exit codes: 0 stopped cleanly, 1 runtime failure, 78 bad config or flags.
+//! Exit codes: 0 stopped cleanly, 1 runtime failure, 78 bad config or flags (a flag clap refuses,
+//! such as `--listen` without `--token-file`, too: `cli::exit::of_usage`).
 
 pub use super::exit::EXIT_CONFIG;
+use super::exit::EXIT_RUNTIME;
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -131,7 +133,7 @@ pub fn run_with(
         Err(e) => {
             tracing::error!("{e}");
             eprintln!("rigd serve: {e}");
-            return ExitCode::from(EXIT_CONFIG);
+            return ExitCode::from(super::exit::of_serve_setup(&e));
         }
     };
     let runtime = match tokio::runtime::Builder::new_multi_thread()
@@ -142,7 +144,7 @@ pub fn run_with(
         Ok(rt) => rt,
         Err(e) => {
             eprintln!("rigd serve: cannot start the async runtime: {e}");
-            return ExitCode::FAILURE;
+            return ExitCode::from(EXIT_RUNTIME);
         }
     };
     let listen = Listen {
@@ -156,7 +158,7 @@ pub fn run_with(
         Err(e) => {
             tracing::error!("{e}");
             eprintln!("rigd serve: {e}");
-            ExitCode::FAILURE
+            ExitCode::from(EXIT_RUNTIME)
         }
     }
 }

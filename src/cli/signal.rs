@@ -264,9 +264,6 @@ impl SignalArgs {
     }
 }
 
-/// Most samples written (10^8: a 28 h signal at 1 kHz, 7 GB of CSV).
-const MAX_SAMPLES: f64 = 1e8;
-
 /// Runs `rigd signal`; the figures and the check's verdict go to `report`.
 pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliError> {
     let limits = args.limits()?;
@@ -280,12 +277,14 @@ pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliErr
         base_dir: PathBuf::from("."),
     };
     let signal = spec.build(&ctx)?;
-    let count = signal.duration_s() * args.rate_hz;
-    if count > MAX_SAMPLES {
+    let count = (signal.duration_s() * args.rate_hz).floor() + 1.0;
+    let samples = rig_core::limits::SIGNAL_SAMPLES;
+    if !samples.contains(count) {
         return Err(SignalCliError::Options(format!(
-            "{count:.0} samples ({} s at {} Hz): more than the {MAX_SAMPLES} this command writes",
+            "{} s at {} Hz: {}",
             signal.duration_s(),
-            args.rate_hz
+            args.rate_hz,
+            samples.refusal(count)
         )));
     }
     let stdout_error = |source| SignalCliError::Write {
@@ -548,9 +547,9 @@ mod tests {
             err("rigd signal step --height-m 0.05 --rise-time-s 0 --stats"),
             "invalid excitation: rise_time_s: must be positive, got 0"
         );
-        assert!(
-            err("rigd signal step --height-m 0.05 --rate-hz 1e9 --stats")
-                .starts_with("10000000000 samples (10 s at 1000000000 Hz): more than the")
+        assert_eq!(
+            err("rigd signal step --height-m 0.05 --rate-hz 1e9 --stats"),
+            "10 s at 1000000000 Hz: 10000000001 samples: must be 1 to 10000000"
         );
         assert_eq!(
             err("rigd signal step --height-m 0.05"),

@@ -6,6 +6,7 @@
 //! - [`task`]: [`RecorderHandle`], a recorder on its own thread behind a bounded queue, for async
 //!   callers.
 //! - [`reader`]: [`Recording`], a finished or crashed file read back into typed messages.
+//! - [`size`]: [`RecordingRate`], how large a run's recording will be, known before the run.
 //!
 //! The contract with the run engine and the report:
 //! - Times in messages (`t_s`) are seconds on the run time base, zero at `RunInfo::t0_unix_ns`;
@@ -23,6 +24,7 @@
 pub mod messages;
 pub mod metadata;
 pub mod reader;
+pub mod size;
 pub mod task;
 pub mod writer;
 
@@ -35,5 +37,6 @@ pub use metadata::{
     VariantInfo,
 };
 pub use reader::{ReadEnd, ReadError, Recording, Stamped, Topics};
+pub use size::RecordingRate;
 pub use task::{RecordItem, RecorderHandle, RecorderSender};
 pub use writer::{AttachmentFile, RecorderOptions, RunRecorder, WriteError, partial_path};

@@ -67,13 +67,16 @@ pub use rig_core::digest::sha256_hex;
 pub fn load_one(file: &FoundFile) -> LoadedFile {
     let mut warnings = Vec::new();
     let path_run = run_id_from_path(&file.rel_path);
-    let excluded = |run: Option<RunId>, reason: String| {
+    let left_out = |run: Option<RunId>, reason: String, damaged: bool| {
         Loaded::Excluded(Excluded {
             file: file.rel_path.clone(),
             run,
             reason,
+            damaged,
         })
     };
+    let set_aside = |run, reason| left_out(run, reason, false);
+    let excluded = |run, reason| left_out(run, reason, true);
     let (Some(variant), Some(excitation)) = (&file.variant, &file.excitation) else {
         let outcome = Loaded::Ignored(format!(
             "{}: not in runs/<variant>/<excitation>/, ignored",
@@ -87,7 +90,7 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
             return LoadedFile { outcome, warnings };
         }
         FileKind::Interrupted => {
-            let outcome = excluded(
+            let outcome = set_aside(
                 path_run,
                 "an interrupted attempt the campaign moved aside before redoing the run (not read)"
                     .to_string(),
@@ -140,7 +143,7 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
     }
 
     if file.kind == FileKind::Partial {
-        let outcome = excluded(
+        let outcome = set_aside(
             Some(run),
             format!(
                 "incomplete recording (.partial: the run did not end cleanly), {}",

@@ -76,6 +76,8 @@ pub struct ReportSummary {
     pub runs_planned: Option<usize>,
     /// Recordings found but not used, failed attempts in the journal, planned runs missing.
     pub recordings_excluded: usize,
+    /// Of those, the recordings left out because they are damaged or unusable.
+    pub recordings_damaged: usize,
     /// Failed attempts the journal records.
     pub failed_attempts: usize,
     /// Planned runs with no recording in the figures.
@@ -186,6 +188,7 @@ pub fn generate_with(
         runs_used: report.runs.len(),
         runs_planned: report.planned_runs,
         recordings_excluded: report.excluded.len(),
+        recordings_damaged: report.excluded.iter().filter(|e| e.damaged).count(),
         failed_attempts: report.failed.len(),
         runs_missing: report.missing.len(),
         warnings: report.warnings.clone(),

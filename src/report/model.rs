@@ -78,6 +78,11 @@ pub struct Excluded {
     pub run: Option<RunId>,
     /// Why it was left out (cut short, unreadable, not in the plan, a later attempt used, ...).
     pub reason: String,
+    /// Left out because it is damaged or unusable (unreadable, cut short under its final name,
+    /// no metrics), not because the campaign set it aside (an interrupted attempt, a `.partial`):
+    /// `rigd report` then exits 2.
+    #[serde(skip)]
+    pub damaged: bool,
 }
 
 /// A run the journal says failed.

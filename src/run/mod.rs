@@ -4,6 +4,7 @@
 //!
 //! - [`request`]: the public types ([`RunRequest`], [`RunCancel`], [`RunSummary`], [`RunFailure`]).
 //! - [`prepare`]: what is worked out before the bus is touched; its errors are bad input.
+//! - [`budget`]: the run's length and its recording's size against the limits, and the disk.
 //! - [`engine`]: the run loop.
 //! - [`sink`]: the recording, inline (virtual time) or on the recorder thread (real time).
 //! - [`preview`](mod@preview): the run's metrics from its samples, for the summary.
@@ -15,6 +16,7 @@
 //! `/events` phase changes, preflight problems, trips and the end, `/diagnostics` once a second.
 //! Its metadata holds the excitation window, so a report needs nothing but the file.
 
+pub mod budget;
 pub mod engine;
 pub mod prepare;
 pub mod preview;

@@ -1,7 +1,8 @@
 //! Everything a run needs that can be worked out before the bus is touched: the excitation built
 //! and checked against the actuator's limits, the suspension file read, the sensor channel map,
-//! the motion schedule, and the recording's metadata and attachments. Any problem here is bad
-//! input: nothing has moved.
+//! the motion schedule, its length and its recording's size against the limits (`budget`), and
+//! the recording's metadata and attachments. Any problem here is bad input (but for a disk too
+//! full for the recording, a preflight refusal): nothing has moved.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -13,11 +14,13 @@ use rig_core::excitation::{
     ActuatorLimits, BuildContext, Excitation, ExcitationSpec, Signal, check_feasibility,
 };
 
-use super::request::{RunFailure, RunRequest};
+use super::budget;
+use super::request::{FailureKind, RunFailure, RunRequest};
 use crate::acquire::ChannelMap;
 use crate::actuator::{MotionPlan, PhaseDurations};
 use crate::record::{
-    AttachmentFile, ExcitationInfo, RigInfo, RunInfo, RunMetadata, SoftwareInfo, VariantInfo,
+    AttachmentFile, ExcitationInfo, RecordingRate, RigInfo, RunInfo, RunMetadata, SoftwareInfo,
+    VariantInfo,
 };
 
 /// Attachment names in every recording.
@@ -75,10 +78,10 @@ pub fn motion_plan(rig: &RigConfig, signal: Arc<dyn Signal>) -> MotionPlan {
     )
 }
 
-/// How long a run of `signal` on `rig` takes as scheduled, s: to the disable phase, plus its
-/// shortest length (the actuator confirming at once).
-pub fn scheduled_run_s(rig: &RigConfig, signal: Arc<dyn Signal>) -> f64 {
-    motion_plan(rig, signal).times().disable_s + crate::actuator::session::DISABLE_MIN_S
+/// How long a run with the schedule `times` takes, s: to the disable phase, plus its shortest
+/// length (the actuator confirming at once).
+pub fn scheduled_run_s(times: &crate::actuator::PlanTimes) -> f64 {
+    times.disable_s + crate::actuator::session::DISABLE_MIN_S
 }
 
 /// The phases' fixed durations for a rig: preflight listens for one heartbeat timeout, so a
@@ -166,8 +169,17 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         .map_err(|e| {
             RunFailure::bad_input(format!("excitation {}: {e}", request.excitation_name))
         })?;
+    let excitation = Arc::new(excitation);
+    let durations = phase_durations(rig);
+    let plan = motion_plan(rig, excitation.clone());
+    // The cheap bounds first: a run of days, or one whose recording no disk holds, is refused
+    // before its feasibility is worked out.
+    let run_s = budget::checked_run_s(plan.times()).map_err(RunFailure::bad_input)?;
+    let rate = RecordingRate::of(rig, &request.protocol);
+    let recording_bytes =
+        budget::checked_recording_bytes(&rate, run_s).map_err(RunFailure::bad_input)?;
     let limits = feasibility_limits(rig);
-    check_feasibility(&excitation, &limits, rate_hz).map_err(|e| {
+    check_feasibility(excitation.as_ref(), &limits, rate_hz).map_err(|e| {
         RunFailure::bad_input(format!(
             "excitation {} is not feasible on {}: {e}",
             request.excitation_name, rig.name
@@ -177,10 +189,6 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
         .map_err(|e| RunFailure::bad_input(e.to_string()))?;
     let map = ChannelMap::new(rig, &request.protocol)
         .map_err(|e| RunFailure::bad_input(e.to_string()))?;
-
-    let excitation = Arc::new(excitation);
-    let durations = phase_durations(rig);
-    let plan = motion_plan(rig, excitation.clone());
 
     let masses = &suspension.masses;
     let static_tire_load_n =
@@ -237,6 +245,19 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
             "application/toml",
         )?,
     ];
+    let attached: u64 = attachments.iter().map(|a| a.data.len() as u64).sum();
+    let recording_bytes = recording_bytes.saturating_add(attached);
+    // Not bad input: the same run goes once there is room.
+    let out_dir = request.out_path.parent().unwrap_or(Path::new(""));
+    let reserve_mb = rig.preflight.min_free_disk_mb;
+    budget::check_disk(out_dir, recording_bytes, reserve_mb, "the recording").map_err(
+        |reason| RunFailure {
+            kind: FailureKind::PreflightRefused,
+            reason,
+            recording: None,
+            summary: None,
+        },
+    )?;
     Ok(Prepared {
         excitation,
         plan,

@@ -246,7 +246,7 @@ pub enum FailureKind {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, thiserror::Error)]
 #[error("{reason}")]
 pub struct RunFailure {
-    /// What kind of failure (see [`RunFailure::exit_code`]).
+    /// What kind of failure (the CLI's exit code follows from it: `cli::exit`).
     pub kind: FailureKind,
     /// One line that says what happened.
     pub reason: String,
@@ -263,17 +263,6 @@ impl RunFailure {
             reason: reason.into(),
             recording: None,
             summary: None,
-        }
-    }
-
-    /// The process exit code for it (`cli::exit`): 2 for bad input, 130 for a stop the operator
-    /// asked for (Ctrl-C, SIGTERM, SIGHUP), 1 for everything that went wrong at run time.
-    pub fn exit_code(&self) -> u8 {
-        use crate::cli::exit::{EXIT_BAD_INPUT, EXIT_RUNTIME, EXIT_STOPPED};
-        match self.kind {
-            FailureKind::BadInput => EXIT_BAD_INPUT,
-            FailureKind::Cancelled => EXIT_STOPPED,
-            _ => EXIT_RUNTIME,
         }
     }
 }

@@ -68,22 +68,6 @@ pub enum ClientError {
     BadAnswer(String),
 }
 
-impl ClientError {
-    /// Exit code for the CLI: 2 for a request the daemon refused as bad input (4xx other than a
-    /// conflict), 1 otherwise.
-    pub fn exit_code(&self) -> u8 {
-        match self {
-            ClientError::Refused { status, .. }
-                if status.is_client_error() && *status != StatusCode::CONFLICT =>
-            {
-                2
-            }
-            ClientError::ReadPlan { .. } => 2,
-            _ => 1,
-        }
-    }
-}
-
 /// The socket from the flag, else the environment, else [`DEFAULT_SOCKET`].
 pub fn socket_path(flag: Option<PathBuf>) -> PathBuf {
     flag.or_else(|| std::env::var_os(SOCKET_ENV).map(PathBuf::from))

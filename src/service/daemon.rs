@@ -181,8 +181,9 @@ impl Daemon {
             ));
         };
         if !found.resumable {
+            // The detail says "cannot be resumed: <why>" itself.
             return Err(ApiError::Conflict(format!(
-                "campaign {} cannot be resumed: {}",
+                "campaign {}: {}",
                 found.id, found.detail
             )));
         }

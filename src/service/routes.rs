@@ -57,15 +57,21 @@ pub fn router_with_token(daemon: Daemon, token: String) -> Router {
     }))
 }
 
-/// Whether the request carries `Authorization: Bearer <token>`; compared in constant time.
+/// Whether the request carries `Authorization: Bearer <token>`; compared in constant time. The
+/// scheme is case-insensitive and may be followed by more than one space (RFC 7235 section 2.1:
+/// `credentials = auth-scheme 1*SP token68`).
 pub fn bearer_matches(headers: &HeaderMap, token: &str) -> bool {
-    let Some(given) = headers
+    let Some((scheme, given)) = headers
         .get(header::AUTHORIZATION)
         .and_then(|v| v.to_str().ok())
-        .and_then(|v| v.strip_prefix("Bearer "))
+        .and_then(|v| v.split_once(' '))
     else {
         return false;
     };
+    if !scheme.eq_ignore_ascii_case("Bearer") {
+        return false;
+    }
+    let given = given.trim_start_matches(' ');
     let (a, b) = (given.as_bytes(), token.as_bytes());
     a.len() == b.len() && a.iter().zip(b).fold(0u8, |acc, (x, y)| acc | (x ^ y)) == 0
 }

@@ -11,7 +11,7 @@ use crate::can::frame_bits_worst_case;
 use crate::protocol::{MessageKind, Protocol};
 
 /// The most a config may load the bus: above it, arbitration delays for the lower-priority
-/// frames grow quickly, and `rigd check` refuses the config.
+/// frames grow quickly, and loading the config ([`super::Rig::load`]) refuses it.
 pub const MAX_BUS_LOAD: f64 = 0.70;
 
 /// One message's share of the bus.

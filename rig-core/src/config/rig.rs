@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use super::{Issue, Validate, join_path};
+use crate::limits;
 
 /// A rig config file (`rig-configs/*.toml`).
 #[derive(Debug, Clone, PartialEq, Deserialize, Serialize)]
@@ -150,9 +151,6 @@ pub struct ActuatorLimits {
 
 /// [`ActuatorLimits::enable_timeout_ms`] when a config does not set it.
 pub const DEFAULT_ENABLE_TIMEOUT_MS: u32 = 200;
-
-/// Largest [`ActuatorLimits::enable_timeout_ms`] accepted.
-pub const MAX_ENABLE_TIMEOUT_MS: u32 = 60_000;
 
 fn default_enable_timeout_ms() -> u32 {
     DEFAULT_ENABLE_TIMEOUT_MS
@@ -322,12 +320,11 @@ impl Validate for RigConfig {
             "stiffness_n_per_m",
             self.tire.stiffness_n_per_m,
         );
-        if self.preflight.min_free_disk_mb == 0 {
-            issues.push(Issue::new(
-                join_path(path, "preflight.min_free_disk_mb"),
-                "must be positive",
-            ));
-        }
+        limits::MIN_FREE_DISK_MB.check(
+            issues,
+            join_path(path, "preflight.min_free_disk_mb"),
+            self.preflight.min_free_disk_mb as f64,
+        );
         self.test_protocol
             .validate(&join_path(path, "test_protocol"), issues);
         self.validate_sensors(path, issues);
@@ -339,7 +336,7 @@ impl RigConfig {
     /// the enable window likewise, or no status can come back in it.
     fn check_watchdog(&self, path: &str, issues: &mut Vec<Issue>) {
         let rate = self.timing.control_rate_hz;
-        if rate.is_finite() && rate > 0.0 {
+        if limits::CONTROL_RATE_HZ.contains(rate) {
             let period_ms = 1000.0 / rate;
             // The enable window must hold a command out and a status back, with a period to spare.
             for (key, ms) in [
@@ -415,15 +412,11 @@ impl Validate for CanConfig {
                 ),
             ));
         }
-        if self.bitrate_bps == 0 || self.bitrate_bps > 1_000_000 {
-            issues.push(Issue::new(
-                join_path(path, "bitrate_bps"),
-                format!(
-                    "{} is outside classic CAN's 1 to 1000000 bit/s",
-                    self.bitrate_bps
-                ),
-            ));
-        }
+        limits::BITRATE_BPS.check(
+            issues,
+            join_path(path, "bitrate_bps"),
+            f64::from(self.bitrate_bps),
+        );
     }
 }
 
@@ -453,30 +446,38 @@ impl Validate for NodeIds {
 
 impl Validate for Timing {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
-        positive(issues, path, "control_rate_hz", self.control_rate_hz);
-        positive(issues, path, "sample_rate_hz", self.sample_rate_hz);
+        let field = |key: &str| join_path(path, key);
+        limits::CONTROL_RATE_HZ.check(issues, field("control_rate_hz"), self.control_rate_hz);
+        let sample_rate_ok =
+            limits::SAMPLE_RATE_HZ.check(issues, field("sample_rate_hz"), self.sample_rate_hz);
         for (key, ms) in [
             ("heartbeat_period_ms", self.heartbeat_period_ms),
             ("daq_status_period_ms", self.daq_status_period_ms),
         ] {
-            if ms == 0 {
-                issues.push(Issue::new(join_path(path, key), "must be positive"));
-            }
+            limits::STATUS_PERIOD_MS.check(issues, field(key), f64::from(ms));
         }
-        if self.heartbeat_timeout_ms <= self.heartbeat_period_ms {
+        let timeout_ms = self.heartbeat_timeout_ms;
+        let timeout_field = field("heartbeat_timeout_ms");
+        if limits::HEARTBEAT_TIMEOUT_MS.check(issues, timeout_field.clone(), f64::from(timeout_ms))
+            && timeout_ms <= self.heartbeat_period_ms
+        {
             issues.push(Issue::new(
-                join_path(path, "heartbeat_timeout_ms"),
+                timeout_field,
                 format!(
-                    "{} ms must exceed heartbeat_period_ms ({} ms)",
-                    self.heartbeat_timeout_ms, self.heartbeat_period_ms
+                    "{timeout_ms} ms must exceed heartbeat_period_ms ({} ms)",
+                    self.heartbeat_period_ms
                 ),
             ));
         }
-        if self.sample_rate_hz.is_finite() && self.sample_rate_hz > 0.0 {
+        let sensor_ms = f64::from(self.sensor_timeout_ms);
+        let sensor_field = field("sensor_timeout_ms");
+        if limits::SENSOR_TIMEOUT_MS.check(issues, sensor_field.clone(), sensor_ms)
+            && sample_rate_ok
+        {
             let period_ms = 1000.0 / self.sample_rate_hz;
-            if f64::from(self.sensor_timeout_ms) <= period_ms {
+            if sensor_ms <= period_ms {
                 issues.push(Issue::new(
-                    join_path(path, "sensor_timeout_ms"),
+                    sensor_field,
                     format!(
                         "{} ms must exceed the sample period ({period_ms} ms)",
                         self.sensor_timeout_ms
@@ -514,15 +515,23 @@ impl Validate for ActuatorLimits {
                 ));
             }
         }
-        positive(issues, path, "max_velocity_mps", self.max_velocity_mps);
-        positive(
+        let field = |key: &str| join_path(path, key);
+        let velocity_ok = limits::MAX_VELOCITY_MPS.check(
             issues,
-            path,
-            "max_acceleration_mps2",
+            field("max_velocity_mps"),
+            self.max_velocity_mps,
+        );
+        limits::MAX_ACCELERATION_MPS2.check(
+            issues,
+            field("max_acceleration_mps2"),
             self.max_acceleration_mps2,
         );
-        positive(issues, path, "ramp_velocity_mps", self.ramp_velocity_mps);
-        if self.ramp_velocity_mps > self.max_velocity_mps {
+        let ramp_ok = limits::RAMP_VELOCITY_MPS.check(
+            issues,
+            field("ramp_velocity_mps"),
+            self.ramp_velocity_mps,
+        );
+        if velocity_ok && ramp_ok && self.ramp_velocity_mps > self.max_velocity_mps {
             issues.push(Issue::new(
                 join_path(path, "ramp_velocity_mps"),
                 format!(
@@ -537,39 +546,25 @@ impl Validate for ActuatorLimits {
             "following_error_limit_mm",
             self.following_error_limit_mm,
         );
-        for (key, ms) in [
-            ("command_watchdog_ms", self.command_watchdog_ms),
-            ("enable_timeout_ms", self.enable_timeout_ms),
-        ] {
-            if ms == 0 {
-                issues.push(Issue::new(join_path(path, key), "must be positive"));
-            }
-        }
-        // A minute is far beyond any servo drive: a value that large was written in the wrong unit.
-        if self.enable_timeout_ms > MAX_ENABLE_TIMEOUT_MS {
-            issues.push(Issue::new(
-                join_path(path, "enable_timeout_ms"),
-                format!(
-                    "{} ms is over the {MAX_ENABLE_TIMEOUT_MS} ms limit (the key is in milliseconds)",
-                    self.enable_timeout_ms
-                ),
-            ));
-        }
+        limits::COMMAND_WATCHDOG_MS.check(
+            issues,
+            field("command_watchdog_ms"),
+            f64::from(self.command_watchdog_ms),
+        );
+        limits::ENABLE_TIMEOUT_MS.check(
+            issues,
+            field("enable_timeout_ms"),
+            f64::from(self.enable_timeout_ms),
+        );
     }
 }
 
 impl Validate for TestProtocol {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
-        positive(issues, path, "excitation_s", self.excitation_s);
-        if self.repeats == 0 {
-            issues.push(Issue::new(join_path(path, "repeats"), "must be at least 1"));
-        }
-        if !(self.rest_s.is_finite() && self.rest_s >= 0.0) {
-            issues.push(Issue::new(
-                join_path(path, "rest_s"),
-                format!("must be 0 or more, is {}", self.rest_s),
-            ));
-        }
+        let field = |key: &str| join_path(path, key);
+        limits::EXCITATION_S.check(issues, field("excitation_s"), self.excitation_s);
+        limits::REPEATS.check(issues, field("repeats"), f64::from(self.repeats));
+        limits::REST_S.check(issues, field("rest_s"), self.rest_s);
     }
 }
 
@@ -693,12 +688,12 @@ mod tests {
         );
         let e = with_enable_line("enable_timeout_ms = 0").unwrap_err();
         assert!(
-            e.contains("actuator.enable_timeout_ms: must be positive"),
+            e.contains("actuator.enable_timeout_ms: 0 ms: must be 1 to 60000 ms"),
             "{e}"
         );
         let e = with_enable_line("enable_timeout_ms = 200000").unwrap_err();
         assert!(
-            e.contains("actuator.enable_timeout_ms: 200000 ms is over the 60000 ms limit"),
+            e.contains("actuator.enable_timeout_ms: 200000 ms: must be 1 to 60000 ms"),
             "{e}"
         );
     }

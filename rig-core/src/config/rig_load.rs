@@ -1,9 +1,11 @@
 //! [`Rig`]: a rig config loaded together with its DBC, and the checks between the two (sensor
 //! signals exist with the right unit and range, every node has its heartbeat message, the
-//! actuator's travel fits the setpoint signal). A missing or broken DBC is an issue at `dbc`.
+//! actuator's travel fits the setpoint signal, the worst-case bus load is within
+//! [`MAX_BUS_LOAD`]). A missing or broken DBC is an issue at `dbc`.
 
 use std::path::{Path, PathBuf};
 
+use super::bus_load::{MAX_BUS_LOAD, bus_load};
 use super::load::{ConfigError, locate_issues, parse_toml, read_config};
 use super::rig::RigConfig;
 use super::{Issue, Validate, join_path};
@@ -62,8 +64,23 @@ impl Rig {
     }
 }
 
-/// The config's references into the DBC.
+/// The config's references into the DBC, and the bus load the two imply.
 pub fn check_against_protocol(config: &RigConfig, protocol: &Protocol, issues: &mut Vec<Issue>) {
+    // Every command that loads a rig config refuses an overloaded bus, not only `rigd check`.
+    let load = bus_load(config, protocol);
+    if !load.is_acceptable() {
+        issues.push(Issue::new(
+            "timing",
+            format!(
+                "the rates load the bus to {:.1} % in the worst case ({:.2} kbit/s of {} kbit/s), \
+                 above the {:.0} % limit: lower the rates or raise can.bitrate_bps",
+                100.0 * load.fraction(),
+                load.total_bits_per_s / 1000.0,
+                f64::from(load.bitrate_bps) / 1000.0,
+                100.0 * MAX_BUS_LOAD
+            ),
+        ));
+    }
     let heartbeats = protocol.heartbeat_nodes();
     for (key, id) in [
         ("rigd", config.nodes.rigd),

@@ -197,9 +197,9 @@ fn header_columns(fields: &[&str]) -> Result<(usize, usize), String> {
     Ok((find("t_s")?, find("displacement_m")?))
 }
 
-/// Most control ticks a replay is resampled to (2^26: 18 hours at 1 kHz), so a wrong rate or
-/// time column cannot exhaust memory.
-const MAX_TICKS: f64 = (1u64 << 26) as f64;
+/// Most control ticks a replay is resampled to ([`crate::limits::REPLAY_TICKS`]), so a wrong
+/// rate or time column cannot exhaust memory.
+const MAX_TICKS: f64 = crate::limits::REPLAY_TICKS.max;
 
 /// A drive file resampled to the control rate.
 #[derive(Debug, Clone, PartialEq)]
@@ -218,6 +218,14 @@ impl Replay {
         source: PathBuf,
     ) -> Result<Replay, DriveFileError> {
         let end_s = *drive.t_s.last().unwrap_or(&0.0);
+        // As long as any excitation may be (two lines can span days).
+        let length = crate::limits::EXCITATION_S;
+        if end_s > length.max {
+            return Err(DriveFileError::Content {
+                path: source,
+                message: format!("lasts {}", length.refusal(end_s)),
+            });
+        }
         // Ticks inside the file; the tolerance keeps a last sample at 9.999999999 s of a 10 s file.
         let ticks = (end_s * rate_hz + 1e-6).floor();
         if ticks > MAX_TICKS {

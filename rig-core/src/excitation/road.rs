@@ -29,7 +29,9 @@
 
 use super::hermite::UniformHermite;
 use super::iso8608::{Band, RoadClass, band_power_m2};
-use super::validation::{ExcitationError, check_fade, check_positive, check_ranged};
+use super::validation::{
+    ExcitationError, check_duration, check_fade, check_positive, check_ranged,
+};
 use super::{At, Kinematics, Signal, at};
 use crate::config::{Issue, Validate, join_path};
 use rand::{Rng, SeedableRng};
@@ -54,8 +56,8 @@ pub enum RoadMethod {
 const NODES_PER_SHORTEST_WAVE: f64 = 16.0;
 /// The synthesis period covers at least this many wavelengths of the band's longest wave.
 const LONGEST_WAVES_PER_PERIOD: f64 = 4.0;
-/// Largest synthesis grid accepted (2^24 points, about 370 km of ISO-band road).
-const MAX_GRID_POINTS: usize = 1 << 24;
+/// Largest synthesis grid accepted ([`crate::limits::ROAD_GRID_POINTS`]).
+const MAX_GRID_POINTS: usize = crate::limits::ROAD_GRID_POINTS.max as usize;
 
 /// `kind = "road"`: an ISO 8608 class driven at a speed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -145,7 +147,7 @@ impl RoadSpec {
 impl Validate for RoadSpec {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         check_positive(path, "speed_mps", self.speed_mps, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
+        check_duration(path, self.duration_s, issues);
         check_positive(
             path,
             "band_min_cycles_per_m",

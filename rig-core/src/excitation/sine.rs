@@ -2,7 +2,9 @@
 //! It starts moving at `A 2 pi f cos(phase)`, so it needs a fade-in to start from rest (see
 //! [`super::Fade`]); the paper's section 2.1.2 excitation is 0.05 m at 3 Hz.
 
-use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
+use super::validation::{
+    check_duration, check_fade, check_finite, check_non_negative, check_positive,
+};
 use super::{At, Signal, at};
 use crate::config::{Issue, Validate};
 use std::f64::consts::PI;
@@ -122,7 +124,7 @@ impl Validate for SineSpec {
         check_non_negative(path, "amplitude_m", self.amplitude_m, issues);
         check_positive(path, "frequency_hz", self.frequency_hz, issues);
         check_finite(path, "phase_deg", self.phase_deg, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
+        check_duration(path, self.duration_s, issues);
         check_fade(
             path,
             self.fade_in_s,

@@ -10,7 +10,9 @@
 //! means; `T = 0.1 s` would already lose 3 dB at wheel hop.
 
 use super::Signal;
-use super::validation::{check_fade, check_finite, check_non_negative, check_positive};
+use super::validation::{
+    check_duration, check_fade, check_finite, check_non_negative, check_positive,
+};
 use crate::config::{Issue, Validate, join_path};
 use std::f64::consts::PI;
 
@@ -166,7 +168,7 @@ impl Validate for StepSpec {
         check_finite(path, "hold_m", self.hold_m, issues);
         check_non_negative(path, "start_s", self.start_s, issues);
         check_positive(path, "rise_time_s", self.rise_time_s, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
+        check_duration(path, self.duration_s, issues);
         let end_s = self.start_s + self.rise_time_s;
         if end_s.is_finite() && self.duration_s.is_finite() && end_s > self.duration_s {
             issues.push(Issue::new(

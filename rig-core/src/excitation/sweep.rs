@@ -8,7 +8,7 @@
 //!
 //! Velocity `A phi' cos phi`, acceleration `A (phi'' cos phi - phi'^2 sin phi)`, exact.
 
-use super::validation::{check_fade, check_non_negative, check_positive};
+use super::validation::{check_duration, check_fade, check_non_negative, check_positive};
 use super::{At, Signal, at};
 use crate::config::{Issue, Validate};
 use serde::{Deserialize, Serialize};
@@ -179,7 +179,7 @@ impl Validate for SweepSpec {
         check_non_negative(path, "amplitude_m", self.amplitude_m, issues);
         check_positive(path, "start_frequency_hz", self.start_frequency_hz, issues);
         check_positive(path, "end_frequency_hz", self.end_frequency_hz, issues);
-        check_positive(path, "duration_s", self.duration_s, issues);
+        check_duration(path, self.duration_s, issues);
         check_fade(
             path,
             self.fade_in_s,

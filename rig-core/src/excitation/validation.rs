@@ -114,6 +114,14 @@ pub(crate) fn check_positive(path: &str, key: &str, value: f64, issues: &mut Vec
     }
 }
 
+/// An excitation's length: finite and within [`limits::EXCITATION_S`](crate::limits::EXCITATION_S).
+pub(crate) fn check_duration(path: &str, duration_s: f64, issues: &mut Vec<Issue>) {
+    if check_finite(path, "duration_s", duration_s, issues) {
+        let field = join_path(path, "duration_s");
+        crate::limits::EXCITATION_S.check(issues, field, duration_s);
+    }
+}
+
 pub(crate) fn check_non_negative(path: &str, key: &str, value: f64, issues: &mut Vec<Issue>) {
     if check_finite(path, key, value, issues) && value < 0.0 {
         issues.push(Issue::new(

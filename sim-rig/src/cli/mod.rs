@@ -1,6 +1,7 @@
 //! The `sim-rig` command line: the subcommands and their dispatch. Each subcommand owns its
 //! module (arguments, run function, output).
 
+pub mod exit;
 pub mod optimize;
 pub mod replay;
 pub mod run;

@@ -13,7 +13,7 @@
 //! - `summary.md`: the run, the original against the chosen design, evaluations per second.
 //!
 //! Bad input (an unreadable or invalid file, an unusable flag) is reported naming the file or
-//! flag; `main` exits 2 for it ([`OptimizeError::exit_code`]).
+//! flag; `main` exits 2 for it ([`super::exit::of_optimize`]).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -216,16 +216,6 @@ pub enum OptimizeError {
         /// The I/O error.
         source: std::io::Error,
     },
-}
-
-impl OptimizeError {
-    /// 2 for bad input (file or flag), 1 for a failure while writing.
-    pub fn exit_code(&self) -> i32 {
-        match self {
-            Self::Write { .. } => 1,
-            _ => 2,
-        }
-    }
 }
 
 /// What a finished (or stopped) optimization did.

@@ -351,7 +351,10 @@ fn launch_error(e: LaunchError) -> StartError {
 /// system failure is the daemon's, anything else is the plan's or the folder's content.
 fn session_error(e: SessionError) -> StartError {
     match e {
-        SessionError::Journal(JournalError::Locked { .. }) => StartError::Refused(e.to_string()),
+        // Not possible now: another process runs it, or the disk has no room for its recordings.
+        SessionError::Journal(JournalError::Locked { .. }) | SessionError::Disk(_) => {
+            StartError::Refused(e.to_string())
+        }
         SessionError::Folder(_) | SessionError::Journal(_) => StartError::Failed(e.to_string()),
         _ => StartError::Invalid(e.to_string()),
     }

@@ -106,8 +106,8 @@ pub enum RunError {
         /// Why it is refused.
         reason: String,
     },
-    /// `--duration-s` is not a positive number of seconds.
-    #[error("--duration-s {0}: must be a positive number of seconds")]
+    /// `--duration-s` is outside [`rig_core::limits::OPEN_ENDED_S`].
+    #[error("--duration-s {}", rig_core::limits::OPEN_ENDED_S.refusal(*.0))]
     Duration(f64),
     /// The SocketCAN interface could not be opened.
     #[error(transparent)]
@@ -148,7 +148,7 @@ pub fn run(args: &RunArgs, out: &mut impl std::io::Write) -> Result<(), RunError
         .clone()
         .unwrap_or_else(|| rig.config.can.interface.clone());
     if let Some(d) = args.duration_s
-        && !(d.is_finite() && d > 0.0)
+        && !rig_core::limits::OPEN_ENDED_S.contains(d)
     {
         return Err(RunError::Duration(d));
     }
