@@ -182,7 +182,9 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
     let bytes = std::fs::read(&partial).unwrap();
     std::fs::write(&partial, &bytes[..bytes.len() * 3 / 4]).unwrap();
     let (code, stdout, stderr) = export(&["--candump", arg(&partial)]);
-    assert_eq!(code, 0, "{stderr}");
+    // The log has every frame up to the damage, and the exit code says it is not the whole run
+    // (issue 15, finding 8: it was 0).
+    assert_eq!(code, 2, "{stderr}");
     assert!(
         stderr.contains("the recording is cut short after 7011 messages"),
         "{stderr}"
@@ -194,15 +196,18 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
 fn export_errors_name_the_problem() {
     let dir = scratch("export-bad");
     let (code, _, stderr) = export(&["--candump", arg(&dir.join("none.mcap"))]);
-    assert_eq!(code, 1, "{stderr}");
+    // A file that is not there is bad input.
+    assert_eq!(code, 2, "{stderr}");
     assert!(
         stderr.contains("none.mcap: cannot read the file"),
         "{stderr}"
     );
     let mcap = write_recording(&dir);
-    let (_, _, stderr) = export(&["--iface", "can 0", "--candump", arg(&mcap)]);
+    let (code, _, stderr) = export(&["--iface", "can 0", "--candump", arg(&mcap)]);
     assert!(
         stderr.contains("interface name `can 0` is not usable"),
         "{stderr}"
     );
+    // A bad flag is bad input (issue 15, finding 8: it was 1).
+    assert_eq!(code, 2, "{stderr}");
 }

@@ -54,8 +54,8 @@ pub enum RoadMethod {
 const NODES_PER_SHORTEST_WAVE: f64 = 16.0;
 /// The synthesis period covers at least this many wavelengths of the band's longest wave.
 const LONGEST_WAVES_PER_PERIOD: f64 = 4.0;
-/// Largest synthesis grid accepted (2^24 points, about 370 km of ISO-band road).
-const MAX_GRID_POINTS: usize = 1 << 24;
+/// Largest synthesis grid accepted ([`crate::limits::ROAD_GRID_POINTS`]).
+const MAX_GRID_POINTS: usize = crate::limits::ROAD_GRID_POINTS.max as usize;
 
 /// `kind = "road"`: an ISO 8608 class driven at a speed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -116,6 +116,14 @@ pub(crate) fn check_positive(path: &str, key: &str, value: f64, issues: &mut Vec
     }
 }
 
+/// An excitation's length: finite and within [`limits::EXCITATION_S`](crate::limits::EXCITATION_S).
+pub(crate) fn check_duration(path: &str, duration_s: f64, issues: &mut Vec<Issue>) {
+    if check_finite(path, "duration_s", duration_s, issues) {
+        let field = join_path(path, "duration_s");
+        crate::limits::EXCITATION_S.check(issues, field, duration_s);
+    }
+}
+
 pub(crate) fn check_non_negative(path: &str, key: &str, value: f64, issues: &mut Vec<Issue>) {
     if check_finite(path, key, value, issues) && value < 0.0 {
         issues.push(Issue::new(
@@ -143,9 +151,9 @@ pub(crate) fn check_ranged(
 }
 
 /// The length and fades of a kind whose spec gives its length (all but the replay, whose length is
-/// the file's): `duration_s` positive, and `fade` fitting in it (see [`check_fade`]).
+/// the file's): `duration_s` within its bound ([`crate::limits::EXCITATION_S`]), and `fade` fitting in it (see [`check_fade`]).
 pub(crate) fn check_span(path: &str, duration_s: f64, fade: Fade, issues: &mut Vec<Issue>) {
-    check_positive(path, "duration_s", duration_s, issues);
+    check_duration(path, duration_s, issues);
     check_fade(path, fade.fade_in_s, fade.fade_out_s, duration_s, issues);
 }
 
