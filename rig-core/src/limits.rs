@@ -553,5 +553,4 @@ mod tests {
         );
         assert_eq!(REPEATS.refusal(1000.0), "1000 repeats: must be 1 to 999");
     }
-
 }

@@ -192,10 +192,6 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
     let map = ChannelMap::new(rig, &request.protocol)
         .map_err(|e| RunFailure::bad_input(e.to_string()))?;
 
-    let excitation = Arc::new(excitation);
-    let durations = phase_durations(rig);
-    let plan = motion_plan(rig, excitation.clone());
-
     let static_tire_load_n = suspension.static_tire_load_n();
     let mut parameters = BTreeMap::new();
     let value = serde_json::to_value(&suspension)
