@@ -42,7 +42,7 @@
 //!   load `(m_s + m_u) g` (the usual road-holding constraint `|F_d| < F_s`; `g` from the file's
 //!   `[model] gravity_mps2`, in both forms); with [`SuspensionProblem::with_bench_limits`] (`sim-rig
 //!   optimize --rig`), a reading beyond what the bench lets a run go on with
-//!   ([`BenchLimits`](super::bench_limits::BenchLimits)), on every run; with a step limit
+//!   ([`BenchLimits`]), on every run; with a step limit
 //!   ([`SuspensionProblem::with_step`], `--max-step-overshoot-pct`), the step response's
 //!   overshoot above it.
 //!
