@@ -311,6 +311,14 @@ impl StepOvershoots {
             Err(e) => format!("none ({e})"),
         }
     }
+
+    /// The original's and the chosen design's overshoot as the reports write them.
+    fn both_words(&self) -> (String, String) {
+        (
+            Self::words(&self.original),
+            self.chosen.as_ref().map_or_else(|| "-".into(), Self::words),
+        )
+    }
 }
 
 fn flag(flag: &'static str, message: impl Into<String>) -> OptimizeError {
@@ -913,6 +921,7 @@ fn chosen_toml(
     );
     let body = toml::to_string(&params).unwrap_or_default();
     let raw = choice.raw_assessment.objectives;
+    let (step_original, step_chosen) = report.step_overshoot_pct.both_words();
     format!(
         "# A suspension design chosen by `sim-rig optimize` (issue 14): every constant but the five design\n\
          # variables (piston and rod diameters, the two damping holes, the accumulator volume) is the base file's.\n\
@@ -949,12 +958,8 @@ fn chosen_toml(
         c[2],
         args.step_height_m,
         args.step_rise_time_s,
-        StepOvershoots::words(&report.step_overshoot_pct.original),
-        report
-            .step_overshoot_pct
-            .chosen
-            .as_ref()
-            .map_or_else(|| "-".into(), StepOvershoots::words),
+        step_original,
+        step_chosen,
         choice.raw.piston_diameter_mm,
         choice.raw.rod_diameter_mm,
         choice.raw.thick_orifice_diameter_mm,
@@ -1008,6 +1013,7 @@ fn summary_md(
             let r = c.rounded_assessment.objectives;
             let raw = c.raw_assessment.objectives;
             let pct = c.change_percent();
+            let (step_original, step_chosen) = report.step_overshoot_pct.both_words();
             let d = |d: &Design| {
                 format!(
                     "{:.2} | {:.2} | {:.2} | {:.2} | {:.2}",
@@ -1051,12 +1057,8 @@ fn summary_md(
                 pct[2],
                 args.step_height_m,
                 args.step_rise_time_s,
-                StepOvershoots::words(&report.step_overshoot_pct.original),
-                report
-                    .step_overshoot_pct
-                    .chosen
-                    .as_ref()
-                    .map_or_else(|| "-".into(), StepOvershoots::words),
+                step_original,
+                step_chosen,
                 problem
                     .max_step_overshoot_pct()
                     .map_or_else(String::new, |max| format!(" (limit {max} %)")),
