@@ -222,60 +222,77 @@ impl MotionPlan {
             .map_or(RunPhase::Disable, |(phase, _)| phase)
     }
 
+    /// The raised-cosine ramp the schedule makes in `phase`, if it makes one there: home to the
+    /// start position before the pre-roll, the end position home after the post-roll.
+    fn ramp(&self, phase: RunPhase) -> Option<Ramp> {
+        let t = &self.times;
+        let (from_mm, to_mm, t0_s, end_s) = match phase {
+            RunPhase::RampToStart => (self.home_mm, self.start_mm, t.ramp_to_start_s, t.pre_roll_s),
+            RunPhase::RampHome => (self.end_mm, self.home_mm, t.ramp_home_s, t.disable_s),
+            _ => return None,
+        };
+        Some(Ramp {
+            from_mm,
+            to_mm,
+            t0_s,
+            duration_s: end_s - t0_s,
+        })
+    }
+
     /// The scheduled setpoint at `t_s`, mm.
     pub fn setpoint_mm(&self, t_s: f64) -> f64 {
-        let t = &self.times;
-        match self.phase_at(t_s) {
-            RunPhase::RampToStart => raised_cosine_ramp(
-                self.home_mm,
-                self.start_mm,
-                t.ramp_to_start_s,
-                t.pre_roll_s - t.ramp_to_start_s,
-                t_s,
-            ),
+        let phase = self.phase_at(t_s);
+        if let Some(ramp) = self.ramp(phase) {
+            return ramp.position_mm(t_s);
+        }
+        let excitation_s = self.times.excitation_s;
+        match phase {
             RunPhase::PreRoll => self.start_mm,
             RunPhase::Excitation => {
-                self.home_mm + 1000.0 * self.signal.displacement_m(t_s - t.excitation_s)
+                self.home_mm + 1000.0 * self.signal.displacement_m(t_s - excitation_s)
             }
             RunPhase::PostRoll => self.end_mm,
-            RunPhase::RampHome => raised_cosine_ramp(
-                self.end_mm,
-                self.home_mm,
-                t.ramp_home_s,
-                t.disable_s - t.ramp_home_s,
-                t_s,
-            ),
             _ => self.home_mm,
         }
     }
 
     /// The scheduled setpoint's velocity at `t_s`, m/s.
     pub fn setpoint_velocity_mps(&self, t_s: f64) -> f64 {
-        let t = &self.times;
-        let ramp = |from_mm: f64, to_mm: f64, t0_s: f64, duration_s: f64| {
-            if duration_s <= 0.0 {
-                return 0.0;
-            }
-            let s = ((t_s - t0_s) / duration_s).clamp(0.0, 1.0);
-            let pi = std::f64::consts::PI;
-            (to_mm - from_mm) / 1000.0 * 0.5 * pi / duration_s * (pi * s).sin()
-        };
-        match self.phase_at(t_s) {
-            RunPhase::RampToStart => ramp(
-                self.home_mm,
-                self.start_mm,
-                t.ramp_to_start_s,
-                t.pre_roll_s - t.ramp_to_start_s,
-            ),
-            RunPhase::Excitation => self.signal.velocity_mps(t_s - t.excitation_s),
-            RunPhase::RampHome => ramp(
-                self.end_mm,
-                self.home_mm,
-                t.ramp_home_s,
-                t.disable_s - t.ramp_home_s,
-            ),
+        let phase = self.phase_at(t_s);
+        if let Some(ramp) = self.ramp(phase) {
+            return ramp.velocity_mps(t_s);
+        }
+        match phase {
+            RunPhase::Excitation => self.signal.velocity_mps(t_s - self.times.excitation_s),
             _ => 0.0,
         }
+    }
+}
+
+/// A raised-cosine ramp of the schedule: from `from_mm` to `to_mm` over
+/// `[t0_s, t0_s + duration_s]`.
+#[derive(Debug, Clone, Copy)]
+struct Ramp {
+    from_mm: f64,
+    to_mm: f64,
+    t0_s: f64,
+    duration_s: f64,
+}
+
+impl Ramp {
+    /// The position at `t_s`, mm.
+    fn position_mm(&self, t_s: f64) -> f64 {
+        raised_cosine_ramp(self.from_mm, self.to_mm, self.t0_s, self.duration_s, t_s)
+    }
+
+    /// The velocity at `t_s`, m/s: the raised cosine's derivative, 0 outside the ramp.
+    fn velocity_mps(&self, t_s: f64) -> f64 {
+        if self.duration_s <= 0.0 {
+            return 0.0;
+        }
+        let s = ((t_s - self.t0_s) / self.duration_s).clamp(0.0, 1.0);
+        let pi = std::f64::consts::PI;
+        (self.to_mm - self.from_mm) / 1000.0 * 0.5 * pi / self.duration_s * (pi * s).sin()
     }
 }
 
