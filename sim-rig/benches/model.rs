@@ -32,12 +32,7 @@ fn context() -> BuildContext {
 }
 
 fn settings(form: Form) -> RunSettings {
-    RunSettings {
-        form,
-        duration_s: 10.0,
-        rate_hz: 1000.0,
-        max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
-    }
+    RunSettings::at_daq_rate(form, 10.0)
 }
 
 /// On-CPU time of the calling thread (Linux `/proc/thread-self/schedstat`, first field, ns).

@@ -122,12 +122,7 @@ fn quarter_car_peaks(p: &SuspensionParams) -> (f64, f64) {
         frequency_hz: FREQUENCY_HZ,
         duration_s: 6.0,
     };
-    let settings = RunSettings {
-        form: Form::Paper,
-        duration_s: 6.0,
-        rate_hz: 1000.0,
-        max_step_s: 1e-3,
-    };
+    let settings = RunSettings::at_daq_rate(Form::Paper, 6.0);
     let run = simulate(p, &sine, &settings).unwrap();
     let settled = 3000; // the last 3 s
     let peak = |x: &[f64]| x[settled..].iter().fold(0.0_f64, |m, v| m.max(v.abs()));

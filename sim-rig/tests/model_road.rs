@@ -8,12 +8,7 @@ use model_support::{Road, load};
 use sim_rig::model::{Form, RunMetrics, RunSettings, simulate};
 
 fn run(name: &str, road: &Road, form: Form) -> RunMetrics {
-    let settings = RunSettings {
-        form,
-        duration_s: 10.0,
-        rate_hz: 1000.0,
-        max_step_s: 1e-3,
-    };
+    let settings = RunSettings::at_daq_rate(form, 10.0);
     simulate(&load(name), road, &settings).unwrap().metrics
 }
 

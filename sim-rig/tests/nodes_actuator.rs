@@ -29,8 +29,7 @@ async fn starts_disabled_at_home_and_reports_at_the_control_rate() {
 
 #[tokio::test(start_paused = true)]
 async fn enabled_it_follows_a_ramp_with_the_loops_lag() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t_ramp = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    let (mut h, mut ctl, mut seen, t_ramp) = enabled_at_home().await;
     // 0.2 m/s for 0.5 s: 100 mm, within the 1 m/s and 30 m/s^2 limits.
     let v_mm_per_s = 200.0;
     let setpoint = move |t: f64| (v_mm_per_s * (t - t_ramp)).clamp(0.0, 100.0);
@@ -80,8 +79,7 @@ async fn enabled_it_follows_a_ramp_with_the_loops_lag() {
 
 #[tokio::test(start_paused = true)]
 async fn the_watchdog_faults_20_ms_after_the_commands_stop_and_the_rod_holds() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    let (mut h, mut ctl, mut seen, t1) = enabled_at_home().await;
     let setpoint = move |t: f64| 50.0 * (t - t1);
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.2, |t| {
         Send::Cmd(Cmd::enabled(setpoint(t)))
@@ -180,8 +178,7 @@ async fn refused_frames_are_not_followed_and_three_in_a_row_fault() {
         },
     ];
     for case in cases {
-        let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-        let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+        let (mut h, mut ctl, mut seen, t1) = enabled_at_home().await;
         let bench = (&mut h, &mut ctl, &mut seen);
         at_home_but(bench, t1, case.lone_ms, case.bad, case.lone_setpoint_mm).await;
         // Refused, not followed: the rod stays.
@@ -215,8 +212,7 @@ async fn refused_frames_are_not_followed_and_three_in_a_row_fault() {
 
 #[tokio::test(start_paused = true)]
 async fn an_overtravel_setpoint_faults_and_the_rod_holds() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    let (mut h, mut ctl, mut seen, t1) = enabled_at_home().await;
     // The travel is -290 to 290 mm; 295 mm still fits the DBC signal (+-300 mm).
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.1, |t| {
         let k = ((t - t1) * 1e3).round() as u64;
@@ -233,8 +229,7 @@ async fn an_overtravel_setpoint_faults_and_the_rod_holds() {
 
 #[tokio::test(start_paused = true)]
 async fn estop_faults_at_once_and_a_reset_needs_enable_off() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    let (mut h, mut ctl, mut seen, t1) = enabled_at_home().await;
     let estop = EStop {
         reason: EStopReason::Operator,
         source_node: 1,
@@ -316,8 +311,7 @@ async fn an_enable_far_from_the_rod_is_refused_with_a_fault() {
 
 #[tokio::test(start_paused = true)]
 async fn hold_and_home_modes() {
-    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
-    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    let (mut h, mut ctl, mut seen, t1) = enabled_at_home().await;
     drive(&mut h, &mut ctl, &mut seen, t1, t1 + 0.5, |t| {
         Send::Cmd(Cmd::enabled(((t - t1) * 100.0).min(20.0)))
     })

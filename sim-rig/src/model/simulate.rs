@@ -26,6 +26,19 @@ pub struct RunSettings {
     pub max_step_s: f64,
 }
 
+impl RunSettings {
+    /// The bench's 1 kHz DAQ rate and the default RK4 substep
+    /// ([`QuarterCar::DEFAULT_MAX_STEP_S`]), integrating `form` over `duration_s`.
+    pub fn at_daq_rate(form: Form, duration_s: f64) -> Self {
+        Self {
+            form,
+            duration_s,
+            rate_hz: 1000.0,
+            max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
+        }
+    }
+}
+
 /// The sampled run, one column per quantity.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Trace {

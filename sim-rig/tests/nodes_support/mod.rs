@@ -336,6 +336,14 @@ pub async fn enable(
     from_s + 0.06
 }
 
+/// The bench started with the default options and the actuator enabled at home ([`enable`] from
+/// t = 0): the harness, the controller, what was seen, and when the enable took, s.
+pub async fn enabled_at_home() -> (Harness, Controller, Observed, f64) {
+    let (mut h, mut ctl, mut seen) = started(BenchOptions::default());
+    let t1 = enable(&mut h, &mut ctl, &mut seen, 0.0).await;
+    (h, ctl, seen, t1)
+}
+
 /// The DAQ channel (index in the DAQ's frames) of the sensor of `role` in the rig config.
 pub fn channel_of(h: &Harness, role: SensorRole) -> usize {
     let s = h
