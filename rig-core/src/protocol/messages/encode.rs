@@ -28,6 +28,11 @@ fn build(
     Ok(frame_of(m, &bytes))
 }
 
+/// A fresh alive counter as wide as signal `alive` of message `msg`.
+fn alive_counter(p: &Protocol, msg: usize, alive: usize) -> AliveCounter {
+    AliveCounter::new(p.message_at(msg).signals[alive].size_bits)
+}
+
 /// Writes a raw value known to fit (flags, value-table entries).
 fn put_raw(m: &MessageDef, signal: usize, raw: i64, payload: &mut PayloadBuilder) {
     m.signals[signal].insert(raw, payload);
@@ -59,8 +64,7 @@ impl ActuatorCmd {
 
     /// A fresh alive counter sized to the DBC's `ActuatorCmd.AliveCounter`.
     pub fn alive_counter(p: &Protocol) -> AliveCounter {
-        let l = &p.rig.cmd;
-        AliveCounter::new(p.message_at(l.msg).signals[l.alive].size_bits)
+        alive_counter(p, p.rig.cmd.msg, p.rig.cmd.alive)
     }
 }
 
@@ -78,8 +82,7 @@ impl ActuatorStatus {
 
     /// A fresh alive counter sized to the DBC's `ActuatorStatus.AliveCounter`.
     pub fn alive_counter(p: &Protocol) -> AliveCounter {
-        let l = &p.rig.status;
-        AliveCounter::new(p.message_at(l.msg).signals[l.alive].size_bits)
+        alive_counter(p, p.rig.status.msg, p.rig.status.alive)
     }
 }
 

@@ -37,13 +37,15 @@ pub trait DbcEnum: Copy + Eq + Debug + 'static {
     }
 }
 
+/// A value table's enum; each variant's DBC name is the variant's own name.
 macro_rules! dbc_enum {
-    ($(#[$meta:meta])* $name:ident { $($(#[$vmeta:meta])* $variant:ident = $dbc:literal),+ $(,)? }) => {
+    ($(#[$meta:meta])* $name:ident { $($(#[$vmeta:meta])* $variant:ident),+ $(,)? }) => {
         $(#[$meta])*
         #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
         pub enum $name { $($(#[$vmeta])* $variant),+ }
         impl DbcEnum for $name {
-            const NAMES: &'static [(Self, &'static str)] = &[$((Self::$variant, $dbc)),+];
+            const NAMES: &'static [(Self, &'static str)] =
+                &[$((Self::$variant, stringify!($variant))),+];
         }
     };
 }
@@ -52,20 +54,20 @@ dbc_enum!(
     /// Why an emergency stop was sent (`EStop.Reason`).
     EStopReason {
         /// No reason given.
-        Unspecified = "Unspecified",
+        Unspecified,
         /// The operator asked for it.
-        Operator = "Operator",
+        Operator,
         /// A limit detector on a sensor tripped.
-        LimitDetector = "LimitDetector",
+        LimitDetector,
         /// A sensor failed: invalid, out of range, frozen, timed out, samples lost, or the DAQ faulted.
-        SensorFault = "SensorFault",
+        SensorFault,
         /// The actuator reported a fault or exceeded its following error.
-        ActuatorFault = "ActuatorFault",
+        ActuatorFault,
         /// A node's heartbeat or the actuator's status went missing, the bus went off or degraded, or a
         /// send failed.
-        CommunicationLoss = "CommunicationLoss",
+        CommunicationLoss,
         /// A software failure in the sender.
-        Software = "Software",
+        Software,
     }
 );
 
@@ -73,11 +75,11 @@ dbc_enum!(
     /// What the actuator does with the setpoint (`ActuatorCmd.Mode`).
     ActuatorMode {
         /// Follow the position setpoint.
-        Position = "Position",
+        Position,
         /// Hold the present position, ignoring the setpoint.
-        Hold = "Hold",
+        Hold,
         /// Move to the home position on its own.
-        Home = "Home",
+        Home,
     }
 );
 
@@ -85,11 +87,11 @@ dbc_enum!(
     /// The actuator controller's state (`ActuatorStatus.State`).
     ActuatorState {
         /// Hydraulics off, position loop open.
-        Disabled = "Disabled",
+        Disabled,
         /// Hydraulics on, position loop closed.
-        Enabled = "Enabled",
+        Enabled,
         /// A fault is latched (see [`FaultCode`]); the actuator holds its safe state until a fault reset.
-        Fault = "Fault",
+        Fault,
     }
 );
 
@@ -97,25 +99,25 @@ dbc_enum!(
     /// The actuator's latched fault (`ActuatorStatus.FaultCode`).
     FaultCode {
         /// No fault.
-        None = "None",
+        None,
         /// No valid command arrived within the watchdog time.
-        CommandWatchdog = "CommandWatchdog",
+        CommandWatchdog,
         /// A command frame's checksum was wrong.
-        BadChecksum = "BadChecksum",
+        BadChecksum,
         /// A command frame's alive counter did not advance.
-        StaleAliveCounter = "StaleAliveCounter",
+        StaleAliveCounter,
         /// A setpoint or the rod left the travel range.
-        StrokeLimit = "StrokeLimit",
+        StrokeLimit,
         /// The commanded motion exceeded the velocity limit.
-        VelocityLimit = "VelocityLimit",
+        VelocityLimit,
         /// The rod was too far from the setpoint (or, at enable, the setpoint too far from the rod).
-        FollowingError = "FollowingError",
+        FollowingError,
         /// Hydraulic supply pressure lost.
-        HydraulicPressure = "HydraulicPressure",
+        HydraulicPressure,
         /// An `EStop` frame was received.
-        EStop = "EStop",
+        EStop,
         /// The controller's own failure.
-        Internal = "Internal",
+        Internal,
     }
 );
 
@@ -123,11 +125,11 @@ dbc_enum!(
     /// The DAQ's acquisition state (`DaqStatus.DaqState`).
     DaqState {
         /// Powered, not sampling.
-        Idle = "Idle",
+        Idle,
         /// Sampling and sending sample frames at the sample rate.
-        Sampling = "Sampling",
+        Sampling,
         /// A fault stopped the acquisition.
-        Fault = "Fault",
+        Fault,
     }
 );
 
@@ -135,13 +137,13 @@ dbc_enum!(
     /// CANopen NMT state in a heartbeat (`NodeState`).
     NodeState {
         /// The node has just started (raw value 0).
-        BootUp = "BootUp",
+        BootUp,
         /// NMT stopped: the node sends only its heartbeat (raw value 4).
-        Stopped = "Stopped",
+        Stopped,
         /// NMT operational: the node does its work (raw value 5).
-        Operational = "Operational",
+        Operational,
         /// NMT pre-operational: configured but not yet working (raw value 127).
-        PreOperational = "PreOperational",
+        PreOperational,
     }
 );
 
