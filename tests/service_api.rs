@@ -25,6 +25,8 @@ use rigd::campaign::{
 };
 use rigd::service::api::{ApiEvent, CampaignOutcome, Interrupted, MAX_BODY_BYTES, ReportOutcome};
 use rigd::service::client::Client;
+use rigd::service::limits::ConnectionCaps;
+use rigd::service::peer::Peer;
 use rigd::service::server::{Listen, serve_until};
 use rigd::service::{Backend, CampaignHandle, Daemon, EventSink, StartError};
 use support::process::RIGD;
@@ -95,6 +97,41 @@ struct ScriptedBackend {
     root: PathBuf,
     /// Ends the current run (a permit is kept if no run is going yet).
     run_end: Arc<Notify>,
+    /// Holds the start of a plan named `held`.
+    gate: Arc<LoadGate>,
+}
+
+/// Holds the start of a plan named `held` until the test opens it: a load that takes its time, as
+/// a slow disk would (a FIFO or `/dev/zero` no longer can: they are refused at once).
+#[derive(Default)]
+struct LoadGate {
+    /// (a held start has begun, the gate is open)
+    state: std::sync::Mutex<(bool, bool)>,
+    changed: std::sync::Condvar,
+}
+
+impl LoadGate {
+    /// Called by a held start: says it has begun, then waits for the gate to open.
+    fn pass(&self) {
+        let mut s = self.state.lock().unwrap();
+        s.0 = true;
+        self.changed.notify_all();
+        while !s.1 {
+            s = self.changed.wait(s).unwrap();
+        }
+    }
+
+    /// Waits until a held start has begun (the deadline is a liveness limit).
+    fn wait_begun(&self) {
+        let s = self.state.lock().unwrap();
+        let (s, timeout) = self.changed.wait_timeout_while(s, LIVENESS, |s| !s.0).unwrap();
+        assert!(!timeout.timed_out() && s.0, "the held start never began");
+    }
+
+    fn open(&self) {
+        self.state.lock().unwrap().1 = true;
+        self.changed.notify_all();
+    }
 }
 
 /// A status snapshot of the scripted campaign (the clients read it back).
@@ -229,6 +266,7 @@ impl Backend for ScriptedBackend {
         &self,
         plan_toml: &str,
         _source: &str,
+        _peer: &Peer,
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
         // Stands in for the plan loader: a syntax error or a missing name is a 422 with its place.
@@ -240,6 +278,9 @@ impl Backend for ScriptedBackend {
             .and_then(|n| n.as_str())
             .ok_or_else(|| StartError::Invalid("posted plan: campaign.name: missing".into()))?
             .to_string();
+        if id == "held" {
+            self.gate.pass();
+        }
         let (requests, req) = watch::channel(Requests::default());
         let (status_tx, status_rx) = watch::channel(status(&id, 0, Phase::Starting));
         let (outcome_tx, outcome_rx) = watch::channel(None);
@@ -289,13 +330,15 @@ impl Backend for ScriptedBackend {
     }
 }
 
-/// A daemon on a fresh socket; dropping `stop` shuts it down.
+/// A daemon on a fresh socket, served on a runtime of its own (so that a daemon that blocked its
+/// runtime could not block the test's); dropping `stop` shuts it down.
 struct TestDaemon {
     dir: PathBuf,
     socket: PathBuf,
     stop: Option<oneshot::Sender<()>>,
-    served: tokio::task::JoinHandle<()>,
+    served: Option<std::thread::JoinHandle<()>>,
     run_end: Arc<Notify>,
+    gate: Arc<LoadGate>,
 }
 
 async fn start_daemon(name: &str, group: Option<&str>) -> TestDaemon {
@@ -304,24 +347,32 @@ async fn start_daemon(name: &str, group: Option<&str>) -> TestDaemon {
     std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
     let socket = dir.join("rigd.sock");
     let run_end = Arc::new(Notify::new());
+    let gate = Arc::new(LoadGate::default());
     let backend = ScriptedBackend {
         root: dir.join("campaigns"),
         run_end: run_end.clone(),
+        gate: gate.clone(),
     };
     let daemon = Daemon::new(Box::new(backend), dir.clone());
     let listen = Listen {
         socket: socket.clone(),
         socket_group: group.map(str::to_string),
         tcp: None,
+        caps: ConnectionCaps::for_this_process(false).unwrap(),
     };
     let (stop, stopped) = oneshot::channel::<()>();
-    let served = tokio::spawn(async move {
-        serve_until(daemon, listen, async move {
-            let _ = stopped.await;
-            "test"
-        })
-        .await
-        .unwrap();
+    let served = std::thread::spawn(move || {
+        let runtime = tokio::runtime::Builder::new_multi_thread()
+            .worker_threads(2)
+            .enable_all()
+            .build()
+            .unwrap();
+        runtime
+            .block_on(serve_until(daemon, listen, async move {
+                let _ = stopped.await;
+                "test"
+            }))
+            .unwrap();
     });
     // Ready when it answers: the socket file exists a moment before its mode and group are set.
     let client = Client::new(&socket);
@@ -344,17 +395,20 @@ async fn start_daemon(name: &str, group: Option<&str>) -> TestDaemon {
         dir,
         socket,
         stop: Some(stop),
-        served,
+        served: Some(served),
         run_end,
+        gate,
     }
 }
 
 impl TestDaemon {
     async fn shut_down(mut self) {
         let _ = self.stop.take().unwrap().send(());
-        tokio::time::timeout(LIVENESS, self.served)
+        let served = self.served.take().unwrap();
+        tokio::time::timeout(LIVENESS, tokio::task::spawn_blocking(move || served.join()))
             .await
             .expect("the daemon shuts down (liveness limit)")
+            .unwrap()
             .unwrap();
         assert!(!self.socket.exists(), "the socket file is removed at exit");
         let _ = std::fs::remove_dir_all(&self.dir);
@@ -816,5 +870,64 @@ async fn a_client_outside_the_group_is_refused_by_the_kernel() {
     let out = as_user(65533, 65534).await.unwrap();
     assert!(out.status.success(), "{}", text(&out));
     assert!(text(&out).contains("bench scripted"), "{}", text(&out));
+    d.shut_down().await;
+}
+
+/// Finding 1: a plan's load runs off the daemon's runtime and outside its lock. While one is held
+/// (as a slow disk would hold it), `GET /status` answers, a second start is told one is under way,
+/// and the held start then completes.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn the_daemon_answers_while_a_plan_loads() {
+    let d = start_daemon("held", None).await;
+    let c = d.client();
+    let held = tokio::spawn({
+        let c = d.client();
+        async move {
+            c.request_raw(
+                Method::POST,
+                "/campaigns",
+                Some("application/toml"),
+                b"[campaign]\nname = \"held\"\n".to_vec(),
+            )
+            .await
+            .unwrap()
+        }
+    });
+    let gate = d.gate.clone();
+    tokio::task::spawn_blocking(move || gate.wait_begun())
+        .await
+        .unwrap();
+    // The load is under way and stays so until the gate opens: these must answer meanwhile.
+    let answer = |path: &'static str, body: &'static [u8]| {
+        let c = d.client();
+        async move {
+            let method = if body.is_empty() { Method::GET } else { Method::POST };
+            let ct = (!body.is_empty()).then_some("application/toml");
+            tokio::time::timeout(LIVENESS, c.request_raw(method, path, ct, body.to_vec()))
+                .await
+                .unwrap_or_else(|_| panic!("{path} does not answer while a plan loads"))
+                .unwrap()
+        }
+    };
+    let (status, body) = answer("/status", b"").await;
+    assert_eq!(status, StatusCode::OK);
+    let body: serde_json::Value = serde_json::from_slice(&body).unwrap();
+    assert_eq!(body["campaign"], serde_json::Value::Null, "{body:#}");
+    let (status, body) = answer("/campaigns", b"[campaign]\nname = \"c2\"\n").await;
+    assert_eq!(status, StatusCode::CONFLICT);
+    assert!(
+        String::from_utf8_lossy(&body).contains("a start of a campaign is under way"),
+        "{}",
+        String::from_utf8_lossy(&body)
+    );
+    d.gate.open();
+    let (status, body) = tokio::time::timeout(LIVENESS, held)
+        .await
+        .expect("the held start answers once its load ends")
+        .unwrap();
+    assert_eq!(status, StatusCode::CREATED, "{}", String::from_utf8_lossy(&body));
+    wait_phase(&c, "awaiting_confirmation").await;
+    rigd(&d.socket, &["abort"]).await;
+    wait_status(&c, "the abort", |s| s["campaign"]["active"] == false).await;
     d.shut_down().await;
 }

@@ -79,6 +79,17 @@ struct Served {
 
 impl Served {
     fn start(dir: &Path, env: &[(&str, &str)]) -> Self {
+        Self::start_with(dir, env, &[], |_| {})
+    }
+
+    /// [`Served::start`] with more arguments to `rigd serve`, and `setup` applied to its
+    /// command (a descriptor limit, say).
+    fn start_with(
+        dir: &Path,
+        env: &[(&str, &str)],
+        args: &[&str],
+        setup: impl FnOnce(&mut Command),
+    ) -> Self {
         let (socket, state) = (dir.join("rigd.sock"), dir.join("state"));
         let mut cmd = Command::new(RIGD);
         cmd.args(["serve", "--sim", "--virtual-time", "--config"])
@@ -97,6 +108,8 @@ impl Served {
         for (k, v) in env {
             cmd.env(k, v);
         }
+        cmd.args(args);
+        setup(&mut cmd);
         let mut child = cmd.spawn().unwrap();
         let stderr = lines_of(child.stderr.take().unwrap());
         let served = Self {
@@ -122,13 +135,21 @@ impl Served {
         served
     }
 
+    /// `rigd <args> --socket <its socket>`; the daemon must answer within the liveness limit.
     fn client(&self, args: &[&str]) -> Output {
-        Command::new(RIGD)
+        let child = Command::new(RIGD)
             .args(args)
             .arg("--socket")
             .arg(&self.socket)
             .stdin(Stdio::null())
-            .output()
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let (tx, rx) = mpsc::channel();
+        std::thread::spawn(move || tx.send(child.wait_with_output()));
+        rx.recv_timeout(LIVENESS)
+            .unwrap_or_else(|_| panic!("rigd {args:?}: no answer within {LIVENESS:?}"))
             .unwrap()
     }
 
@@ -193,10 +214,15 @@ impl Served {
     }
 
     /// SIGTERM, then the exit code.
-    fn terminate(mut self) -> Option<i32> {
-        signal(&self.child, "TERM");
-        let what = "rigd serve did not stop on SIGTERM";
-        wait_exit(&mut self.child, LIVENESS, what).code()
+    fn terminate(self) -> Option<i32> {
+        self.stop_by("TERM")
+    }
+
+    /// The signal `SIG<name>`, then the exit code (`None`: killed by a signal).
+    fn stop_by(mut self, name: &str) -> Option<i32> {
+        signal(&self.child, name);
+        let what = format!("rigd serve did not stop on SIG{name}");
+        wait_exit(&mut self.child, LIVENESS, &what).code()
     }
 }
 
@@ -690,6 +716,315 @@ fn sigterm_stops_the_run_safely_and_leaves_the_campaign_resumable() {
         ended["campaign"]["outcome"]["result"], "stopped_by_operator",
         "{ended:#}"
     );
+}
+
+/// SIGHUP and SIGINT stop the daemon as SIGTERM does (the CLI's stop signals): the held run is
+/// stopped safely, the journal says the operator aborted it, the daemon exits 0.
+#[test]
+#[cfg_attr(
+    not(feature = "test-hooks"),
+    ignore = "needs the test hooks: cargo test --features rigd/test-hooks"
+)]
+fn sighup_and_sigint_stop_the_daemon_safely_as_sigterm_does() {
+    for name in ["HUP", "INT"] {
+        let dir = scratch(&format!("sig{name}"));
+        let plan = write_plan(&dir, false);
+        // Held in original/step/run-01 (journal line 3, as in the SIGTERM test).
+        let served = Served::start(&dir, &[(HOLD_AFTER_EVENT, "3")]);
+        served.ok(&["start", plan.to_str().unwrap()]);
+        let campaign = campaign_dir(&served.wait_held_in(RUNS[0]));
+        assert_eq!(served.stop_by(name), Some(0), "SIG{name}");
+        let evs = events(&campaign);
+        assert!(
+            matches!(
+                evs[3],
+                Event::Operator {
+                    action: rigd::campaign::OperatorAction::Abort
+                }
+            ),
+            "SIG{name}: {evs:?}"
+        );
+        assert!(
+            matches!(
+                evs.last(),
+                Some(Event::StoppedByOperator { immediate: true })
+            ),
+            "SIG{name}: {evs:?}"
+        );
+    }
+}
+
+/// Finding 6: a finished campaign is not verified again when the daemon starts. One whose
+/// recording was damaged after it finished would be found out by a checksum of its recordings
+/// (the run redone on resume): the daemon does not offer it, so it did not checksum them. Once
+/// its journal no longer says it is done, the same folder is inspected, recordings and all.
+#[test]
+fn a_finished_campaigns_recordings_are_not_read_at_start() {
+    let dir = scratch("finished");
+    let plan = write_plan(&dir, false);
+    let state = dir.join("state");
+    let (code, _, err) = rigd_output(&[
+        "campaign",
+        "run",
+        plan.to_str().unwrap(),
+        "--sim",
+        "--yes",
+        "--no-report",
+        "--out",
+        state.join("campaigns").to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let campaign = support::campaign::the_campaign(&state);
+    assert!(matches!(
+        events(&campaign).last(),
+        Some(Event::CampaignDone { .. })
+    ));
+    // Damage a recording: its sha256 no longer is the journal's.
+    let recording = campaign.join(format!("runs/{}.mcap", RUNS[0]));
+    let mut bytes = std::fs::read(&recording).unwrap();
+    let middle = bytes.len() / 2;
+    bytes[middle] ^= 0xff;
+    std::fs::write(&recording, bytes).unwrap();
+
+    let served = Served::start(&dir, &[]);
+    let status = served.status();
+    assert_eq!(status["interrupted"], Value::Null, "{status:#}");
+
+    // The journal without its `campaign_done` line: unfinished, so inspected, and the damaged
+    // recording is found (that run is to be made again, the file moved aside first).
+    let journal = campaign.join("journal.jsonl");
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let kept: Vec<&str> = text
+        .lines()
+        .filter(|l| !l.contains("\"campaign_done\""))
+        .collect();
+    std::fs::write(&journal, kept.join("\n") + "\n").unwrap();
+    let status = served.status();
+    let interrupted = &status["interrupted"];
+    assert_eq!(interrupted["completed_runs"], 3, "{status:#}");
+    assert!(
+        interrupted["detail"]
+            .as_str()
+            .unwrap()
+            .contains("moved aside first"),
+        "{status:#}"
+    );
+    assert_eq!(served.terminate(), Some(0));
+}
+
+/// Finding 1: a plan naming a FIFO or `/dev/zero` as its rig config, a suspension or a drive file
+/// is refused at once (422, naming the field and saying what the file is), and the daemon answers
+/// throughout.
+#[test]
+fn plans_naming_a_fifo_or_a_device_are_refused_at_once() {
+    let dir = scratch("special");
+    let served = Served::start(&dir, &[]);
+    let fifo = dir.join("fifo.toml");
+    nix::unistd::mkfifo(&fifo, nix::sys::stat::Mode::S_IRWXU).unwrap();
+    let plan = write_plan(&dir, true);
+    let text = std::fs::read_to_string(&plan).unwrap();
+    let rig_line = text.lines().find(|l| l.starts_with("rig = ")).unwrap();
+    let suspension = text
+        .lines()
+        .find(|l| l.starts_with("suspension = "))
+        .unwrap();
+    let replay = "[excitations.drive]\nkind = \"replay\"\n";
+    for (name, special, what) in [
+        ("rig-fifo", fifo.as_path(), "a FIFO"),
+        ("suspension-zero", Path::new("/dev/zero"), "a character device"),
+        ("drive-fifo", fifo.as_path(), "a FIFO"),
+    ] {
+        let named = format!("\"{}\"", special.display());
+        let bad = if name.starts_with("rig") {
+            text.replace(rig_line, &format!("rig = {named}"))
+        } else if name.starts_with("suspension") {
+            text.replace(suspension, &format!("suspension = {named}"))
+        } else {
+            format!("{text}{replay}file = {named}\n")
+        };
+        let path = dir.join(format!("{name}.toml"));
+        std::fs::write(&path, bad).unwrap();
+        let out = served.client(&["start", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{name}: {err}");
+        assert!(err.contains("422"), "{name}: {err}");
+        assert!(err.contains(&format!("not a regular file ({what})")), "{name}: {err}");
+        assert_eq!(served.status()["campaign"], Value::Null);
+    }
+    assert_eq!(served.terminate(), Some(0));
+}
+
+/// Finding 1: an error about a file the client may not read says which file the plan names and
+/// what it should be, not what is in it; to the daemon's own uid the loader's message is given in
+/// full. Needs root, to run the client as another uid.
+#[test]
+fn a_file_the_client_may_not_read_is_named_not_quoted() {
+    use std::os::unix::fs::PermissionsExt;
+    use std::os::unix::process::CommandExt;
+    if !nix::unistd::geteuid().is_root() {
+        eprintln!("not root: cannot run a client as another uid; the check is skipped");
+        return;
+    }
+    let dir = scratch("secret");
+    let mode = |p: &Path, m: u32| {
+        std::fs::set_permissions(p, std::fs::Permissions::from_mode(m)).unwrap();
+    };
+    mode(&dir, 0o755);
+    // A file of the daemon's uid that others may not read, as /etc/shadow is root's.
+    let secret = dir.join("secret.toml");
+    std::fs::write(&secret, "api_key = \"hunter2\"\n[variant]\nname = \"original\"\n").unwrap();
+    mode(&secret, 0o600);
+    let plan = write_plan(&dir, true);
+    let text = std::fs::read_to_string(&plan).unwrap();
+    let first = text
+        .lines()
+        .find(|l| l.starts_with("suspension = "))
+        .unwrap();
+    std::fs::write(
+        &plan,
+        text.replace(first, &format!("suspension = \"{}\"", secret.display())),
+    )
+    .unwrap();
+    mode(&plan, 0o644);
+    // nogroup: the client (uid 65533, gid nogroup) may connect to the socket.
+    let served = Served::start_with(&dir, &[], &["--socket-group", "nogroup"], |_| {});
+    let out = Command::new(RIGD)
+        .args(["start", plan.to_str().unwrap(), "--socket"])
+        .arg(&served.socket)
+        .uid(65533)
+        .gid(65534)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("422"), "{err}");
+    assert!(
+        err.contains(&format!(
+            "variants[0].suspension: `{}` is not a valid suspension file",
+            secret.display()
+        )),
+        "{err}"
+    );
+    for content in ["api_key", "hunter2", "unknown field"] {
+        assert!(!err.contains(content), "`{content}` told to another uid: {err}");
+    }
+    // The daemon's own uid could read the file itself: told in full.
+    let own = served.client(&["start", plan.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&own.stderr);
+    assert!(err.contains("api_key"), "{err}");
+    assert_eq!(served.terminate(), Some(0));
+}
+
+/// `method path` over the daemon's TCP listener (`addr`) with the bearer token `token`, by curl:
+/// the answer's HTTP status and JSON body. `--max-time` is a liveness limit.
+fn over_tcp(addr: &str, token: &str, method: &str, path: &str) -> (u16, Value) {
+    let out = Command::new("curl")
+        .args(["-s", "-o", "-", "-w", "\n%{http_code}", "-X", method, "--max-time"])
+        .arg(LIVENESS.as_secs().to_string())
+        .arg("-H")
+        .arg(format!("Authorization: Bearer {token}"))
+        .arg(format!("http://{addr}{path}"))
+        .stdin(Stdio::null())
+        .output()
+        .expect("curl runs (.ci/run installs it)");
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    let (body, code) = text.rsplit_once('\n').unwrap_or(("", &text));
+    let code = code.trim().parse().unwrap_or(0);
+    (code, serde_json::from_str(body).unwrap_or(Value::Null))
+}
+
+/// Finding 3: more idle connections than the daemon takes, on TCP and then on the Unix socket,
+/// while a campaign runs under a descriptor limit they would exhaust (320: the flood alone is more).
+/// The daemon takes its cap and leaves the rest in the listen backlog, so the campaign completes
+/// (its recordings, journal and report get their descriptors) and the other listener keeps
+/// answering; once the flood closes, the flooded listener answers again.
+#[test]
+fn a_connection_flood_neither_starves_the_campaign_nor_the_other_listener() {
+    use std::os::unix::process::CommandExt;
+    const LIMIT: u64 = 320;
+    let dir = scratch("flood");
+    let plan = write_plan(&dir, true);
+    let token = "flood-test-token-0123456789";
+    let token_file = dir.join("token");
+    std::fs::write(&token_file, format!("{token}\n")).unwrap();
+    let listen = [
+        "--listen",
+        "127.0.0.1:0",
+        "--token-file",
+        token_file.to_str().unwrap(),
+    ];
+    let served = Served::start_with(&dir, &[], &listen, |cmd| {
+        // SAFETY: setrlimit is async-signal-safe; nothing else runs between fork and exec.
+        unsafe {
+            cmd.pre_exec(|| {
+                use nix::sys::resource::{Resource, setrlimit};
+                setrlimit(Resource::RLIMIT_NOFILE, LIMIT, LIMIT).map_err(std::io::Error::from)
+            });
+        }
+    });
+    let line = served.wait_stderr("TCP listener");
+    let port: String = line[line.find("127.0.0.1:").expect("the bound address") + 10..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    let addr = format!("127.0.0.1:{port}");
+    served.ok(&["start", plan.to_str().unwrap()]);
+    let status = served.wait_awaiting("original", 0);
+    let (unix_max, tcp_max) = (
+        status["daemon"]["connections"]["unix"]["max"].as_u64().unwrap(),
+        status["daemon"]["connections"]["tcp"]["max"].as_u64().unwrap(),
+    );
+    assert!(unix_max + tcp_max < LIMIT, "{status:#}");
+
+    // TCP: more connections than the descriptor limit, none sending a byte.
+    let flood: Vec<std::net::TcpStream> = (0..LIMIT + 50)
+        .map(|_| std::net::TcpStream::connect(&addr).unwrap())
+        .collect();
+    served.wait_for("every TCP slot taken", |s| {
+        s["daemon"]["connections"]["tcp"]["open"] == tcp_max
+    });
+    // The socket answers, and the campaign's first variant runs (recordings, journal).
+    served.ok(&["confirm", "original"]);
+    served.wait_awaiting("optimized", 2);
+    drop(flood);
+    // The TCP listener answers again once the flood has closed.
+    let end = Instant::now() + LIVENESS;
+    while over_tcp(&addr, token, "GET", "/status").0 != 200 {
+        assert!(Instant::now() < end, "the TCP listener does not answer again");
+        std::thread::sleep(Duration::from_millis(50));
+    }
+
+    // The Unix socket: more connections than its cap; the campaign is steered over TCP meanwhile.
+    let flood: Vec<std::os::unix::net::UnixStream> = (0..unix_max + 50)
+        .map(|_| std::os::unix::net::UnixStream::connect(&served.socket).unwrap())
+        .collect();
+    let tcp_status = |what: &str, pred: &dyn Fn(&Value) -> bool| {
+        let end = Instant::now() + LIVENESS;
+        loop {
+            let (code, s) = over_tcp(&addr, token, "GET", "/status");
+            if code == 200 && pred(&s) {
+                return s;
+            }
+            assert!(Instant::now() < end, "{what} not seen over TCP: {code} {s:#}");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    tcp_status("every socket slot taken", &|s| {
+        s["daemon"]["connections"]["unix"]["open"] == unix_max
+    });
+    let (code, said) = over_tcp(&addr, token, "POST", "/campaigns/current/confirm");
+    assert_eq!(code, 200, "{said:#}");
+    let ended = tcp_status("the campaign's end", &|s| s["campaign"]["active"] == false);
+    assert_eq!(
+        ended["campaign"]["outcome"]["result"], "completed",
+        "{ended:#}"
+    );
+    assert!(campaign_dir(&ended).join("report/report.html").is_file());
+    drop(flood);
+    // The socket answers again.
+    let status = served.status();
+    assert_eq!(status["campaign"]["outcome"]["result"], "completed");
+    assert_eq!(served.terminate(), Some(0));
 }
 
 fn evs_last(campaign: &Path) -> Option<Event> {

@@ -12,11 +12,16 @@
 //! The errors are `std::io::Error`s (kind `InvalidInput` for the type and size refusals), so every
 //! loader keeps its own error type, which names the file. They say what the file is and how large,
 //! never anything of its content.
+//!
+//! [`noting_opened`] tells a caller which files a load asked for (the daemon loads a plan for a
+//! client, and must know which files its answer describes before it shows the client their
+//! problems).
 
+use std::cell::RefCell;
 use std::fs::{File, OpenOptions};
 use std::io::{self, Read};
 use std::os::unix::fs::{FileTypeExt, OpenOptionsExt};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use nix::fcntl::OFlag;
 
@@ -61,10 +66,36 @@ pub fn read_to_string(path: &Path, max_bytes: u64) -> io::Result<String> {
     })
 }
 
+thread_local! {
+    /// The paths [`open`] was asked for on this thread while a [`noting_opened`] runs.
+    static NOTED: RefCell<Option<Vec<PathBuf>>> = const { RefCell::new(None) };
+}
+
+/// Runs `f` and returns, with its result, every path this module was asked to open on this thread
+/// meanwhile (opened or refused, in order). A load is synchronous, so these are the files it read
+/// or tried to.
+pub fn noting_opened<T>(f: impl FnOnce() -> T) -> (T, Vec<PathBuf>) {
+    let outer = NOTED.with(|n| n.replace(Some(Vec::new())));
+    let value = f();
+    let noted = NOTED.with(|n| n.replace(outer)).unwrap_or_default();
+    // A `noting_opened` around this one sees these files too.
+    NOTED.with(|n| {
+        if let Some(v) = n.borrow_mut().as_mut() {
+            v.extend(noted.iter().cloned());
+        }
+    });
+    (value, noted)
+}
+
 /// Opens `path` without blocking and checks, on the open descriptor, that it is a regular file of
 /// at most `max_bytes`, for a reader that streams it (read it through `take(max_bytes + 1)`, so a
 /// file that grows after the check is still bounded).
 pub fn open(path: &Path, max_bytes: u64) -> io::Result<File> {
+    NOTED.with(|n| {
+        if let Some(v) = n.borrow_mut().as_mut() {
+            v.push(path.to_path_buf());
+        }
+    });
     let file = OpenOptions::new()
         .read(true)
         .custom_flags((OFlag::O_NONBLOCK | OFlag::O_NOCTTY).bits())
@@ -141,6 +172,23 @@ mod tests {
         assert!(err.to_string().contains("(a character device)"), "{err}");
         let err = read(&dir, CONFIG_MAX_BYTES).unwrap_err();
         assert!(err.to_string().contains("(a directory)"), "{err}");
+    }
+
+    #[test]
+    fn the_files_a_load_asked_for_are_noted() {
+        let dir = scratch("noted");
+        let a = dir.join("a.toml");
+        std::fs::write(&a, "x").unwrap();
+        let missing = dir.join("missing.toml");
+        let ((), noted) = noting_opened(|| {
+            read(&a, 10).unwrap();
+            let ((), inner) = noting_opened(|| assert!(read(&missing, 10).is_err()));
+            assert_eq!(inner, [missing.clone()]);
+        });
+        assert_eq!(noted, [a.clone(), missing]);
+        // Nothing is noted outside.
+        read(&a, 10).unwrap();
+        assert!(NOTED.with(|n| n.borrow().is_none()));
     }
 
     #[test]

@@ -165,6 +165,22 @@ fn run_of(event: &Event) -> Option<&str> {
     }
 }
 
+/// Whether the journal says the campaign is done: its last `campaign_done` line comes after its
+/// last `run_started` (a campaign resumed after it was done, to redo a run whose recording was
+/// damaged, is not done until it says so again). Read from the journal alone: no recording is
+/// looked at.
+pub fn says_done(entries: &[Entry]) -> bool {
+    entries
+        .iter()
+        .rev()
+        .find_map(|e| match e.event {
+            Event::CampaignDone { .. } => Some(true),
+            Event::RunStarted { .. } => Some(false),
+            _ => None,
+        })
+        .unwrap_or(false)
+}
+
 /// The journal's first line, which must say the campaign started.
 pub fn start_line(entries: &[Entry]) -> Result<&Entry, ResumeError> {
     let first = entries.first().ok_or(ResumeError::Empty)?;
@@ -191,7 +207,6 @@ pub fn resume(
     let mut states: Vec<State> = vec![State::NotStarted; runs.len()];
     let mut last_run_event: Option<(usize, &Entry)> = None;
     let mut rest_after_last_run: Option<u64> = None;
-    let mut was_done = false;
     for (i, entry) in entries.iter().enumerate() {
         let line = i + 1;
         if let Some(id) = run_of(&entry.event) {
@@ -221,13 +236,11 @@ pub fn resume(
             last_run_event = Some((run.index as usize, entry));
             rest_after_last_run = None;
         }
-        match &entry.event {
-            Event::RestStarted { until, .. } => rest_after_last_run = Some(*until),
-            Event::CampaignDone { .. } => was_done = true,
-            Event::RunStarted { .. } => was_done = false,
-            _ => {}
+        if let Event::RestStarted { until, .. } = &entry.event {
+            rest_after_last_run = Some(*until);
         }
     }
+    let was_done = says_done(entries);
 
     let mut out = Resumption {
         notes: Vec::new(),

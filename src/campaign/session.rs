@@ -208,7 +208,7 @@ pub struct Inspection {
 }
 
 /// Whether the journal's last start, resume or abandon is an abandon.
-fn is_abandoned(entries: &[Entry]) -> bool {
+pub fn is_abandoned(entries: &[Entry]) -> bool {
     entries
         .iter()
         .rev()

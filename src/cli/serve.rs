@@ -11,9 +11,13 @@ use std::process::ExitCode;
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
 use crate::service::campaigns::{Campaigns, CampaignsSetup};
+use crate::service::limits::ConnectionCaps;
 use crate::service::logging::{self, LogFormat};
 use crate::service::server::{Listen, serve};
 use crate::service::{Backend, Daemon};
+
+/// The daemon runtime's blocking threads at most (see `deploy/rigd.service`, `TasksMax=`).
+pub const MAX_BLOCKING_THREADS: usize = 16;
 
 /// Options of `rigd serve`.
 #[derive(Debug, Clone, clap::Args)]
@@ -68,6 +72,9 @@ pub enum ServeSetupError {
     /// The rig config does not load, or a test hook variable is malformed: the message.
     #[error("{0}")]
     Config(String),
+    /// The descriptor limit leaves too few control connections beside the campaign's reserve.
+    #[error("{0}")]
+    Descriptors(String),
     /// The `--state-dir` (or its `campaigns/` folder) cannot be made or used.
     #[error("--state-dir {}: {why}", path.display())]
     StateDir {
@@ -124,9 +131,11 @@ pub fn run_with(
                 why: e.to_string(),
             }
         })?;
-        Ok((tcp, make_backend(args)?))
+        let caps =
+            ConnectionCaps::for_this_process(tcp.is_some()).map_err(ServeSetupError::Descriptors)?;
+        Ok((tcp, caps, make_backend(args)?))
     };
-    let (tcp, backend) = match setup() {
+    let (tcp, caps, backend) = match setup() {
         Ok(v) => v,
         Err(e) => {
             tracing::error!("{e}");
@@ -136,6 +145,10 @@ pub fn run_with(
     };
     let runtime = match tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
+        // The control requests that read files (a plan's load, the status's look at the state
+        // directory) run on these; more wait their turn. Bounded so that the process's threads
+        // are (the unit's TasksMax=).
+        .max_blocking_threads(MAX_BLOCKING_THREADS)
         .enable_all()
         .build()
     {
@@ -149,6 +162,7 @@ pub fn run_with(
         socket: args.socket.clone(),
         socket_group: Some(args.socket_group.clone()),
         tcp,
+        caps,
     };
     let daemon = Daemon::new(backend, args.state_dir.clone());
     match runtime.block_on(serve(daemon, listen)) {

@@ -105,6 +105,27 @@ pub struct DaemonInfo {
     pub state_dir: PathBuf,
     /// Time since the daemon started, s.
     pub uptime_s: f64,
+    /// The control connections open on each listener, and their caps.
+    pub connections: Connections,
+}
+
+/// The control connections of each listener, in `GET /status` (`null` for a listener the daemon
+/// does not have).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Deserialize, Serialize)]
+pub struct Connections {
+    /// On the Unix socket (this request's own connection included).
+    pub unix: Option<ConnectionCount>,
+    /// On the TCP listener (`--listen`).
+    pub tcp: Option<ConnectionCount>,
+}
+
+/// A listener's connections.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize, Serialize)]
+pub struct ConnectionCount {
+    /// Accepted and not yet closed.
+    pub open: usize,
+    /// At most this many are accepted at once; more wait in the kernel's listen backlog.
+    pub max: usize,
 }
 
 /// The campaign this daemon process runs or last ran, in `GET /status`.
@@ -326,6 +347,9 @@ pub enum ApiError {
     /// The daemon failed (file system, a thread that could not start).
     #[error("{0}")]
     Internal(String),
+    /// `503`: the daemon is stopping.
+    #[error("{0}")]
+    Unavailable(String),
 }
 
 impl ApiError {
@@ -341,6 +365,7 @@ impl ApiError {
             ApiError::UnsupportedMediaType(_) => StatusCode::UNSUPPORTED_MEDIA_TYPE,
             ApiError::Unprocessable(_) => StatusCode::UNPROCESSABLE_ENTITY,
             ApiError::Internal(_) => StatusCode::INTERNAL_SERVER_ERROR,
+            ApiError::Unavailable(_) => StatusCode::SERVICE_UNAVAILABLE,
         }
     }
 }

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use tokio::sync::{broadcast, watch};
 
 use super::api::{ApiEvent, CampaignOutcome, Interrupted};
+use super::peer::Peer;
 use crate::campaign::CampaignStatus;
 
 /// Where a campaign's observers get its events; the daemon's one broadcast, shared by every
@@ -54,16 +55,20 @@ pub trait CampaignHandle: Send + Sync {
 pub trait Backend: Send + Sync + 'static {
     /// `simulated` or the CAN interface, for the status.
     fn bench(&self) -> String;
-    /// Validates the plan (`plan_toml`, named `source` in messages) and starts it.
+    /// Validates the plan (`plan_toml`, named `source` in messages) and starts it; `peer`, who
+    /// posted it, decides how much an error may say of the files the plan names. Called off the
+    /// async runtime, without the daemon's lock: it may read files and take its time.
     fn start(
         &self,
         plan_toml: &str,
         source: &str,
+        peer: &Peer,
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError>;
-    /// Continues the unfinished campaign in `dir`.
+    /// Continues the unfinished campaign in `dir` (off the runtime, without the lock, as `start`).
     fn resume(&self, dir: &Path, events: EventSink) -> Result<Box<dyn CampaignHandle>, StartError>;
-    /// The most recent unfinished campaign in the state directory, if any.
+    /// The most recent unfinished campaign in the state directory, if any (reads files: called
+    /// off the async runtime).
     fn find_interrupted(&self) -> Result<Option<Interrupted>, String>;
     /// Journals that the operator abandons the unfinished campaign in `dir`: it is offered for
     /// resume no more (its folder stays as it is).

@@ -1,6 +1,8 @@
 //! The HTTP side of the control API: routes, request bodies read under a size limit and parsed
 //! strictly, every failure answered as `{"error": "..."}` with a 4xx (never a panic, never an
-//! empty body), server-sent events, and the bearer-token check used on the TCP listener.
+//! empty body), server-sent events, and the bearer-token check used on the TCP listener (before
+//! any route or body is read; a refused connection is closed). A request's [`Peer`] comes as a
+//! request extension from [`super::connections`]; without one the client is unknown.
 
 use std::convert::Infallible;
 use std::sync::Arc;
@@ -14,14 +16,15 @@ use axum::middleware::{self, Next};
 use axum::response::sse::{Event, KeepAlive, Sse};
 use axum::response::{IntoResponse, Response};
 use axum::routing::{MethodRouter, get, post};
-use axum::{Json, extract::DefaultBodyLimit};
+use axum::{Extension, Json, extract::DefaultBodyLimit};
 use tokio::sync::broadcast::error::RecvError;
 
 use super::api::{
     Accepted, ApiError, ApiEvent, ConfirmRequest, Lagged, MAX_BODY_BYTES, ResumeAnswer,
     StartRequest,
 };
-use super::daemon::Daemon;
+use super::daemon::{Daemon, off_the_runtime};
+use super::peer::Peer;
 
 /// The API's routes over `daemon`.
 pub fn router(daemon: Daemon) -> Router {
@@ -32,7 +35,7 @@ pub fn router(daemon: Daemon) -> Router {
         .route("/campaigns/current/pause", control(Daemon::pause))
         .route("/campaigns/current/resume", post(resume))
         .route("/campaigns/current/abort", control(Daemon::abort))
-        .route("/campaigns/interrupted/abandon", control(Daemon::abandon))
+        .route("/campaigns/interrupted/abandon", post(abandon))
         .route("/events", get(events))
         .fallback(not_found)
         .method_not_allowed_fallback(method_not_allowed)
@@ -51,7 +54,12 @@ pub fn router_with_token(daemon: Daemon, token: String) -> Router {
             if bearer_matches(req.headers(), &token) {
                 next.run(req).await
             } else {
-                ApiError::Unauthorized.into_response()
+                // Closed after the answer: a client without the token keeps no connection slot.
+                let mut refused = ApiError::Unauthorized.into_response();
+                refused
+                    .headers_mut()
+                    .insert(header::CONNECTION, header::HeaderValue::from_static("close"));
+                refused
             }
         }
     }))
@@ -161,14 +169,16 @@ fn utf8(bytes: &[u8], what: &str) -> Result<String, ApiError> {
         .map_err(|e| ApiError::BadRequest(format!("{what} is not UTF-8: {e}")))
 }
 
-async fn status(State(daemon): State<Daemon>) -> Response {
-    Json(daemon.status()).into_response()
+async fn status(State(daemon): State<Daemon>) -> Result<Response, ApiError> {
+    let status = off_the_runtime(move || Ok(daemon.status())).await?;
+    Ok(Json(status).into_response())
 }
 
 /// `POST /campaigns`: the plan as `application/toml` / `text/plain`, or as JSON
 /// `{"plan": "...", "source": "..."}`.
 async fn start(
     State(daemon): State<Daemon>,
+    peer: Option<Extension<Peer>>,
     headers: HeaderMap,
     body: Body,
 ) -> Result<Response, ApiError> {
@@ -198,7 +208,8 @@ async fn start(
     if plan.trim().is_empty() {
         return Err(ApiError::BadRequest("the plan is empty".into()));
     }
-    let started = daemon.start(&plan, &source)?;
+    let peer = peer.map_or(Peer::Unknown, |Extension(p)| p);
+    let started = daemon.start(plan, source, peer).await?;
     Ok((StatusCode::CREATED, Json(started)).into_response())
 }
 
@@ -241,13 +252,22 @@ fn control(act: fn(&Daemon) -> Result<Accepted, ApiError>) -> MethodRouter<Daemo
     )
 }
 
+async fn abandon(
+    State(daemon): State<Daemon>,
+    headers: HeaderMap,
+    body: Body,
+) -> Result<Json<Accepted>, ApiError> {
+    no_body(&headers, body).await?;
+    daemon.abandon().await.map(Json)
+}
+
 async fn resume(
     State(daemon): State<Daemon>,
     headers: HeaderMap,
     body: Body,
 ) -> Result<Response, ApiError> {
     no_body(&headers, body).await?;
-    Ok(match daemon.resume()? {
+    Ok(match daemon.resume().await? {
         ResumeAnswer::Unpaused(a) => Json(a).into_response(),
         ResumeAnswer::Resumed(s) => (StatusCode::CREATED, Json(s)).into_response(),
     })
@@ -259,8 +279,11 @@ async fn events(
 ) -> Sse<impl futures_core::Stream<Item = Result<Event, Infallible>>> {
     let mut rx = daemon.subscribe();
     let mut closing = daemon.closing();
-    let first = ApiEvent::DaemonStatus(Box::new(daemon.status()));
     let stream = async_stream(move |tx| async move {
+        let Ok(status) = off_the_runtime(move || Ok(daemon.status())).await else {
+            return;
+        };
+        let first = ApiEvent::DaemonStatus(Box::new(status));
         if tx.send(sse(&first)).await.is_err() {
             return;
         }

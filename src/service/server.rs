@@ -1,15 +1,23 @@
 //! The daemon process from start to exit: bind the control socket (and the TCP listener, only
 //! when asked for), say READY to systemd, keep the watchdog fed and `STATUS=` current, and on
-//! SIGTERM or SIGINT stop the current run safely, let the campaign finish its journal, close the
-//! listeners, remove the socket file and return (the process then exits 0).
+//! SIGTERM, SIGHUP or SIGINT stop the current run safely, let the campaign finish its journal,
+//! close the listeners, remove the socket file and return (the process then exits 0).
+//!
+//! The stop signals are the CLI's ([`crate::cli::stop_signals`]): the daemon and a foreground
+//! `rigd run` / `rigd campaign run` treat SIGTERM, SIGHUP and SIGINT alike (a safe stop), so that
+//! neither a supervisor nor a closed terminal ever leaves the actuator to its watchdog. Signals
+//! that come while the daemon stops are caught and ignored: the safe stop is under way (SIGKILL
+//! is the way to cut it short).
 
 use std::net::SocketAddr;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use tokio::signal::unix::{SignalKind, signal};
+use crate::cli::stop_signals::StopSignals;
 
+use super::connections;
 use super::daemon::Daemon;
+use super::limits::ConnectionCaps;
 use super::routes;
 use super::socket::{self, GroupOutcome, SocketError};
 use super::systemd;
@@ -23,6 +31,8 @@ pub struct Listen {
     pub socket_group: Option<String>,
     /// A TCP listener with its bearer token, only when asked for.
     pub tcp: Option<(SocketAddr, String)>,
+    /// How many connections each listener takes at once ([`ConnectionCaps::for_this_process`]).
+    pub caps: ConnectionCaps,
 }
 
 /// Why the daemon could not serve.
@@ -39,15 +49,10 @@ pub enum ServeError {
         /// The operating system's error.
         source: std::io::Error,
     },
-    /// A signal handler cannot be installed.
-    #[error("cannot install the {signal} handler: {source}")]
-    Signal {
-        /// The signal (`SIGTERM`, `SIGINT`).
-        signal: &'static str,
-        /// The operating system's error.
-        source: std::io::Error,
-    },
-    /// The HTTP server failed while serving.
+    /// The stop signals' handlers cannot be installed.
+    #[error("cannot install the SIGTERM/SIGHUP/SIGINT handlers: {0}")]
+    Signal(std::io::Error),
+    /// A listener's task failed while serving.
     #[error("the control API server failed: {0}")]
     Server(std::io::Error),
 }
@@ -55,23 +60,18 @@ pub enum ServeError {
 /// How often STATUS= is refreshed.
 const STATUS_EVERY: Duration = Duration::from_secs(2);
 
-/// Serves `daemon` until SIGTERM/SIGINT, then stops safely (see the module docs).
+/// Serves `daemon` until SIGTERM, SIGHUP or SIGINT, then stops safely (see the module docs).
 pub async fn serve(daemon: Daemon, listen: Listen) -> Result<(), ServeError> {
-    let mut sigterm = signal(SignalKind::terminate()).map_err(|source| ServeError::Signal {
-        signal: "SIGTERM",
-        source,
-    })?;
-    let mut sigint = signal(SignalKind::interrupt()).map_err(|source| ServeError::Signal {
-        signal: "SIGINT",
-        source,
-    })?;
-    let signals = async move {
-        tokio::select! {
-            _ = sigterm.recv() => "SIGTERM",
-            _ = sigint.recv() => "SIGINT",
+    let mut signals = StopSignals::install().map_err(ServeError::Signal)?;
+    // Once installed, tokio's handlers stay for the life of the process (dropping the streams
+    // does not restore the default action): a second signal cannot kill the safe stop.
+    let first = async move {
+        match signals.next().await {
+            Some(s) => s.name(),
+            None => "the signal streams' end",
         }
     };
-    serve_until(daemon, listen, signals).await
+    serve_until(daemon, listen, first).await
 }
 
 /// [`serve`], stopping when `stop` resolves (to the name of what stopped it, for the log)
@@ -104,50 +104,58 @@ pub async fn serve_until(
                     addr: *addr,
                     source,
                 })?;
-            tracing::warn!(%addr, "TCP listener (bearer token required)");
+            let bound = l.local_addr().unwrap_or(*addr);
+            tracing::warn!(addr = %bound, "TCP listener (bearer token required)");
             Some((l, token.clone()))
         }
         None => None,
     };
 
-    let closing = daemon.closing();
-    let shutdown = move || {
-        let mut c = closing.clone();
-        async move {
-            let _ = c.wait_for(|c| *c).await;
-        }
-    };
-    let unix_server =
-        axum::serve(unix, routes::router(daemon.clone())).with_graceful_shutdown(shutdown());
-    let unix_task = tokio::spawn(async move { unix_server.await });
+    let caps = listen.caps;
+    tracing::info!(
+        unix = caps.unix,
+        tcp = caps.tcp,
+        "control connections at most (the rest wait in the listen backlog)"
+    );
+    let unix_slots = connections::slots(caps.unix);
+    let mut counted = vec![("unix", unix_slots.clone())];
+    let unix_task = tokio::spawn(connections::serve(
+        "unix",
+        unix,
+        routes::router(daemon.clone()),
+        unix_slots,
+        daemon.closing(),
+    ));
     let tcp_task = tcp.map(|(l, token)| {
-        let server = axum::serve(l, routes::router_with_token(daemon.clone(), token))
-            .with_graceful_shutdown(shutdown());
-        tokio::spawn(async move { server.await })
+        let slots = connections::slots(caps.tcp);
+        counted.push(("tcp", slots.clone()));
+        tokio::spawn(connections::serve(
+            "tcp",
+            l,
+            routes::router_with_token(daemon.clone(), token),
+            slots,
+            daemon.closing(),
+        ))
     });
+    daemon.count_connections(counted);
 
-    let initial = daemon.status_line();
+    let initial = status_line(&daemon).await;
     systemd::ready(&initial);
     tracing::info!(status = %initial, "ready");
+    // STATUS= is kept current by a task of its own: its look at the state directory must never
+    // hold up the watchdog.
+    let status_task = tokio::spawn(refresh_status(daemon.clone(), initial));
 
     let watchdog_every = systemd::watchdog_interval();
     let mut watchdog = tokio::time::interval(watchdog_every.unwrap_or(Duration::from_secs(3600)));
-    let mut status_tick = tokio::time::interval(STATUS_EVERY);
-    let mut last_status = initial;
     tokio::pin!(stop);
     let signal_name = loop {
         tokio::select! {
             name = &mut stop => break name,
             _ = watchdog.tick(), if watchdog_every.is_some() => systemd::watchdog(),
-            _ = status_tick.tick() => {
-                let line = daemon.status_line();
-                if line != last_status {
-                    systemd::status(&line);
-                    last_status = line;
-                }
-            }
         }
     };
+    status_task.abort();
     tracing::info!("{signal_name}: stopping safely");
     systemd::stopping("stopping: safe stop of the current run");
     // Keep feeding the watchdog while the run ramps home.
@@ -173,9 +181,26 @@ pub async fn serve_until(
         tracing::warn!("removing {}: {e}", listen.socket.display());
     }
     tracing::info!("stopped");
-    match served {
-        Ok(Ok(())) => Ok(()),
-        Ok(Err(e)) => Err(ServeError::Server(e)),
-        Err(e) => Err(ServeError::Server(std::io::Error::other(e))),
+    served.map_err(|e| ServeError::Server(std::io::Error::other(e)))
+}
+
+/// The daemon's `STATUS=` line, worked out off the runtime (it reads the state directory).
+async fn status_line(daemon: &Daemon) -> String {
+    let d = daemon.clone();
+    super::daemon::off_the_runtime(move || Ok(d.status_line()))
+        .await
+        .unwrap_or_else(|e| format!("status unknown: {e}"))
+}
+
+/// Sends `STATUS=` every [`STATUS_EVERY`] when it has changed since `last`.
+async fn refresh_status(daemon: Daemon, mut last: String) {
+    let mut tick = tokio::time::interval(STATUS_EVERY);
+    loop {
+        tick.tick().await;
+        let line = status_line(&daemon).await;
+        if line != last {
+            systemd::status(&line);
+            last = line;
+        }
     }
 }

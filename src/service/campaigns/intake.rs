@@ -1,13 +1,15 @@
 //! A plan as the daemon receives it, text from a client, turned into a [`Plan`] for this daemon's
-//! bench: where its relative paths point ([`plan_base_dir`]), and the check that it names the
-//! rig config the daemon runs ([`RigIdentity`]): the daemon owns one bench.
+//! bench: where its relative paths point ([`plan_base_dir`]), the check that it names the rig
+//! config the daemon runs ([`RigIdentity`]: the daemon owns one bench), and an error told only as
+//! far as the client may know the files it describes ([`super::disclosure`]).
 
 use std::path::{Path, PathBuf};
 
 use rig_core::config::{ConfigError, Issue, locate_issues};
 
-use crate::campaign::folder::sha256_file;
+use super::disclosure;
 use crate::campaign::{Plan, load_plan_text};
+use crate::service::peer::Peer;
 
 /// The directory a posted plan's relative paths (rig config, suspension files, drive files) are
 /// resolved against: the directory of the client's `source` path when that is absolute and the
@@ -51,7 +53,7 @@ impl RigIdentity {
             why,
         };
         let canonical = std::fs::canonicalize(path).map_err(|e| err(e.to_string()))?;
-        let sha256 = sha256_file(&canonical).map_err(|e| err(e.to_string()))?;
+        let sha256 = config_sha256(&canonical).map_err(|e| err(e.to_string()))?;
         Ok(Self {
             path: canonical,
             sha256,
@@ -63,7 +65,7 @@ impl RigIdentity {
         if std::fs::canonicalize(rig_path).is_ok_and(|p| p == self.path) {
             return None;
         }
-        let found = match sha256_file(rig_path) {
+        let found = match config_sha256(rig_path) {
             Ok(sha) if sha == self.sha256 => return None,
             Ok(sha) => format!("sha256 {}", short(&sha)),
             Err(e) => format!("unreadable: {e}"),
@@ -78,27 +80,42 @@ impl RigIdentity {
     }
 }
 
+/// sha256 of a config file, read as every config is ([`rig_core::input_file`]: a FIFO swapped in
+/// after the plan loaded is refused, not waited on).
+fn config_sha256(path: &Path) -> std::io::Result<String> {
+    let bytes = rig_core::input_file::read(path, rig_core::input_file::CONFIG_MAX_BYTES)?;
+    Ok(rig_core::digest::sha256_hex(&bytes))
+}
+
 fn short(sha: &str) -> &str {
     sha.get(..12).unwrap_or(sha)
 }
 
-/// Loads a posted plan (`source` names it in messages; see [`plan_base_dir`] for `fallback`) and
-/// checks it names this daemon's rig config; every problem is placed at its file:line:column.
+/// Loads a plan `peer` posted (`source` names it in messages; see [`plan_base_dir`] for
+/// `fallback`) and checks it names this daemon's rig config; every problem is placed at its
+/// file:line:column, and described only as far as `peer` may be told ([`disclosure`]).
+///
+/// [`disclosure`]: super::disclosure
 pub fn load_posted_plan(
     text: &str,
     source: &str,
     fallback: &Path,
     rig: &RigIdentity,
+    peer: &Peer,
 ) -> Result<Plan, ConfigError> {
-    let plan = load_plan_text(text, source, &plan_base_dir(source, fallback))?;
-    match rig.mismatch(&plan.rig_path) {
-        None => Ok(plan),
-        Some(why) => Err(locate_issues(
-            source,
-            text,
-            &[Issue::new("campaign.rig", why)],
-        )),
-    }
+    let base = plan_base_dir(source, fallback);
+    let (loaded, read) = rig_core::input_file::noting_opened(|| {
+        let plan = load_plan_text(text, source, &base)?;
+        match rig.mismatch(&plan.rig_path) {
+            None => Ok(plan),
+            Some(why) => Err(locate_issues(
+                source,
+                text,
+                &[Issue::new("campaign.rig", why)],
+            )),
+        }
+    });
+    loaded.map_err(|e| disclosure::for_client(e, text, source, &base, &read, peer))
 }
 
 #[cfg(test)]

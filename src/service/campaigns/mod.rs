@@ -3,8 +3,8 @@
 //! `--virtual-time`; else the rig config's CAN interface).
 //!
 //! - A posted plan is loaded from its text ([`intake`]: where its relative paths point, and the
-//!   check that it names the daemon's rig config); its campaign folder is created under
-//!   `<state-dir>/campaigns/`.
+//!   check that it names the daemon's rig config; [`disclosure`]: what the client may be told of
+//!   a file it cannot read); its campaign folder is created under `<state-dir>/campaigns/`.
 //! - Each campaign runs on a thread of its own, made to go by the assembly `rigd campaign run`
 //!   uses too ([`crate::campaign::launch::Launch`]), on its own current-thread tokio runtime: a
 //!   virtual-time campaign then pauses only its own clock, never the server's, and the test hooks
@@ -17,6 +17,7 @@
 //! Confirmations: a variant change is confirmed by the technician (`rigd confirm`); only a plan's
 //! `confirm = false` on the simulated bench skips it (the daemon has no `--yes`).
 
+pub mod disclosure;
 pub mod intake;
 pub mod scan;
 
@@ -39,6 +40,7 @@ use self::intake::{RigIdentity, RigIdentityError, load_posted_plan};
 use self::scan::Scanner;
 use super::api::{ApiEvent, CampaignOutcome, Interrupted, Lagged, ReportOutcome};
 use super::backend::{Backend, CampaignHandle, EventSink, StartError};
+use super::peer::Peer;
 
 /// Where campaigns live under the state directory.
 pub const CAMPAIGNS_DIR: &str = "campaigns";
@@ -157,9 +159,10 @@ impl Backend for Campaigns {
         &self,
         plan_toml: &str,
         source: &str,
+        peer: &Peer,
         events: EventSink,
     ) -> Result<Box<dyn CampaignHandle>, StartError> {
-        let plan = load_posted_plan(plan_toml, source, &self.fallback_base, &self.rig)
+        let plan = load_posted_plan(plan_toml, source, &self.fallback_base, &self.rig, peer)
             .map_err(|e| StartError::Invalid(e.to_string()))?;
         let opening = Opening::Plan {
             plan: Box::new(plan),
@@ -554,6 +557,42 @@ mod tests {
         );
     }
 
+    #[test]
+    fn a_failure_of_the_system_is_not_kept_as_the_campaigns_state() {
+        use std::sync::atomic::{AtomicU32, Ordering::SeqCst};
+        let dir = scratch("transient");
+        let state = dir.join("state");
+        let campaign = started(&state).dir;
+        let root = state.join(CAMPAIGNS_DIR);
+        // The first inspection fails as it does when the process has no descriptor left (EMFILE),
+        // later ones read the folder.
+        let failures = Arc::new(AtomicU32::new(1));
+        let left = failures.clone();
+        let scanner = Scanner::with_inspect(Box::new(move |dir: &Path| {
+            if left.fetch_update(SeqCst, SeqCst, |n| n.checked_sub(1)).is_ok() {
+                return Err(SessionError::Folder(
+                    crate::campaign::folder::FolderError::Io {
+                        path: dir.join("runs"),
+                        action: "list",
+                        source: std::io::Error::from_raw_os_error(nix::libc::EMFILE),
+                    },
+                ));
+            }
+            inspect(dir)
+        }));
+        let no_veto = |_: &Inspection| None;
+        let first = scanner.find(&root, &no_veto).unwrap().unwrap();
+        assert!(
+            !first.resumable && first.detail.contains("Too many open files"),
+            "{first:?}"
+        );
+        // The journal has not changed, but the failure was the system's: looked at again.
+        let second = scanner.find(&root, &no_veto).unwrap().unwrap();
+        assert_eq!(second.dir, campaign);
+        assert!(second.resumable, "{second:?}");
+        assert_eq!(failures.load(SeqCst), 0);
+    }
+
     fn broadcast_sink() -> EventSink {
         tokio::sync::broadcast::channel(4).0
     }
@@ -569,7 +608,9 @@ mod tests {
                 .unwrap();
         let line = paper.lines().position(|l| l.starts_with("rig = ")).unwrap() + 1;
         let text = paper.replace("rig = \"../3wpg-3000.toml\"", "rig = \"../nowhere.toml\"");
-        let Err(StartError::Invalid(m)) = sim.start(&text, "posted plan", broadcast_sink()) else {
+        let Err(StartError::Invalid(m)) =
+            sim.start(&text, "posted plan", &Peer::Unknown, broadcast_sink())
+        else {
             panic!("a plan naming a missing rig config is accepted")
         };
         let at = format!("posted plan:{line}:1: campaign.rig: cannot load");
