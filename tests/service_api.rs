@@ -124,7 +124,10 @@ impl LoadGate {
     /// Waits until a held start has begun (the deadline is a liveness limit).
     fn wait_begun(&self) {
         let s = self.state.lock().unwrap();
-        let (s, timeout) = self.changed.wait_timeout_while(s, LIVENESS, |s| !s.0).unwrap();
+        let (s, timeout) = self
+            .changed
+            .wait_timeout_while(s, LIVENESS, |s| !s.0)
+            .unwrap();
         assert!(!timeout.timed_out() && s.0, "the held start never began");
     }
 
@@ -901,7 +904,11 @@ async fn the_daemon_answers_while_a_plan_loads() {
     let answer = |path: &'static str, body: &'static [u8]| {
         let c = d.client();
         async move {
-            let method = if body.is_empty() { Method::GET } else { Method::POST };
+            let method = if body.is_empty() {
+                Method::GET
+            } else {
+                Method::POST
+            };
             let ct = (!body.is_empty()).then_some("application/toml");
             tokio::time::timeout(LIVENESS, c.request_raw(method, path, ct, body.to_vec()))
                 .await
@@ -925,7 +932,12 @@ async fn the_daemon_answers_while_a_plan_loads() {
         .await
         .expect("the held start answers once its load ends")
         .unwrap();
-    assert_eq!(status, StatusCode::CREATED, "{}", String::from_utf8_lossy(&body));
+    assert_eq!(
+        status,
+        StatusCode::CREATED,
+        "{}",
+        String::from_utf8_lossy(&body)
+    );
     wait_phase(&c, "awaiting_confirmation").await;
     rigd(&d.socket, &["abort"]).await;
     wait_status(&c, "the abort", |s| s["campaign"]["active"] == false).await;

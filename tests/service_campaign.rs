@@ -831,7 +831,11 @@ fn plans_naming_a_fifo_or_a_device_are_refused_at_once() {
     let replay = "[excitations.drive]\nkind = \"replay\"\n";
     for (name, special, what) in [
         ("rig-fifo", fifo.as_path(), "a FIFO"),
-        ("suspension-zero", Path::new("/dev/zero"), "a character device"),
+        (
+            "suspension-zero",
+            Path::new("/dev/zero"),
+            "a character device",
+        ),
         ("drive-fifo", fifo.as_path(), "a FIFO"),
     ] {
         let named = format!("\"{}\"", special.display());
@@ -848,7 +852,10 @@ fn plans_naming_a_fifo_or_a_device_are_refused_at_once() {
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name}: {err}");
         assert!(err.contains("422"), "{name}: {err}");
-        assert!(err.contains(&format!("not a regular file ({what})")), "{name}: {err}");
+        assert!(
+            err.contains(&format!("not a regular file ({what})")),
+            "{name}: {err}"
+        );
         assert_eq!(served.status()["campaign"], Value::Null);
     }
     assert_eq!(served.terminate(), Some(0));
@@ -872,7 +879,11 @@ fn a_file_the_client_may_not_read_is_named_not_quoted() {
     mode(&dir, 0o755);
     // A file of the daemon's uid that others may not read, as /etc/shadow is root's.
     let secret = dir.join("secret.toml");
-    std::fs::write(&secret, "api_key = \"hunter2\"\n[variant]\nname = \"original\"\n").unwrap();
+    std::fs::write(
+        &secret,
+        "api_key = \"hunter2\"\n[variant]\nname = \"original\"\n",
+    )
+    .unwrap();
     mode(&secret, 0o600);
     let plan = write_plan(&dir, true);
     let text = std::fs::read_to_string(&plan).unwrap();
@@ -906,7 +917,10 @@ fn a_file_the_client_may_not_read_is_named_not_quoted() {
         "{err}"
     );
     for content in ["api_key", "hunter2", "unknown field"] {
-        assert!(!err.contains(content), "`{content}` told to another uid: {err}");
+        assert!(
+            !err.contains(content),
+            "`{content}` told to another uid: {err}"
+        );
     }
     // The daemon's own uid could read the file itself: told in full.
     let own = served.client(&["start", plan.to_str().unwrap()]);
@@ -919,7 +933,16 @@ fn a_file_the_client_may_not_read_is_named_not_quoted() {
 /// the answer's HTTP status and JSON body. `--max-time` is a liveness limit.
 fn over_tcp(addr: &str, token: &str, method: &str, path: &str) -> (u16, Value) {
     let out = Command::new("curl")
-        .args(["-s", "-o", "-", "-w", "\n%{http_code}", "-X", method, "--max-time"])
+        .args([
+            "-s",
+            "-o",
+            "-",
+            "-w",
+            "\n%{http_code}",
+            "-X",
+            method,
+            "--max-time",
+        ])
         .arg(LIVENESS.as_secs().to_string())
         .arg("-H")
         .arg(format!("Authorization: Bearer {token}"))
@@ -934,10 +957,13 @@ fn over_tcp(addr: &str, token: &str, method: &str, path: &str) -> (u16, Value) {
 }
 
 /// Finding 3: more idle connections than the daemon takes, on TCP and then on the Unix socket,
-/// while a campaign runs under a descriptor limit they would exhaust (320: the flood alone is more).
-/// The daemon takes its cap and leaves the rest in the listen backlog, so the campaign completes
-/// (its recordings, journal and report get their descriptors) and the other listener keeps
-/// answering; once the flood closes, the flooded listener answers again.
+/// while a campaign runs under a descriptor limit they would exhaust (320: each flood alone is
+/// more). The daemon takes its cap and leaves the rest in the listen backlog, so the campaign
+/// completes (its recordings, journal and report get their descriptors) and the other listener
+/// keeps answering; once the flood closes, the flooded listener answers again. (The daemon drops
+/// an idle connection after 10 s and takes the next from the backlog: a flood of 320 keeps its
+/// cap full for minutes, far longer than the test looks. The backlogs must hold the floods:
+/// `net.core.somaxconn` >= 512, Linux's default is 4096.)
 #[test]
 fn a_connection_flood_neither_starves_the_campaign_nor_the_other_listener() {
     use std::os::unix::process::CommandExt;
@@ -971,8 +997,12 @@ fn a_connection_flood_neither_starves_the_campaign_nor_the_other_listener() {
     served.ok(&["start", plan.to_str().unwrap()]);
     let status = served.wait_awaiting("original", 0);
     let (unix_max, tcp_max) = (
-        status["daemon"]["connections"]["unix"]["max"].as_u64().unwrap(),
-        status["daemon"]["connections"]["tcp"]["max"].as_u64().unwrap(),
+        status["daemon"]["connections"]["unix"]["max"]
+            .as_u64()
+            .unwrap(),
+        status["daemon"]["connections"]["tcp"]["max"]
+            .as_u64()
+            .unwrap(),
     );
     assert!(unix_max + tcp_max < LIMIT, "{status:#}");
 
@@ -990,12 +1020,15 @@ fn a_connection_flood_neither_starves_the_campaign_nor_the_other_listener() {
     // The TCP listener answers again once the flood has closed.
     let end = Instant::now() + LIVENESS;
     while over_tcp(&addr, token, "GET", "/status").0 != 200 {
-        assert!(Instant::now() < end, "the TCP listener does not answer again");
+        assert!(
+            Instant::now() < end,
+            "the TCP listener does not answer again"
+        );
         std::thread::sleep(Duration::from_millis(50));
     }
 
     // The Unix socket: more connections than its cap; the campaign is steered over TCP meanwhile.
-    let flood: Vec<std::os::unix::net::UnixStream> = (0..unix_max + 50)
+    let flood: Vec<std::os::unix::net::UnixStream> = (0..LIMIT)
         .map(|_| std::os::unix::net::UnixStream::connect(&served.socket).unwrap())
         .collect();
     let tcp_status = |what: &str, pred: &dyn Fn(&Value) -> bool| {
@@ -1005,7 +1038,10 @@ fn a_connection_flood_neither_starves_the_campaign_nor_the_other_listener() {
             if code == 200 && pred(&s) {
                 return s;
             }
-            assert!(Instant::now() < end, "{what} not seen over TCP: {code} {s:#}");
+            assert!(
+                Instant::now() < end,
+                "{what} not seen over TCP: {code} {s:#}"
+            );
             std::thread::sleep(Duration::from_millis(50));
         }
     };

@@ -131,8 +131,8 @@ pub fn run_with(
                 why: e.to_string(),
             }
         })?;
-        let caps =
-            ConnectionCaps::for_this_process(tcp.is_some()).map_err(ServeSetupError::Descriptors)?;
+        let caps = ConnectionCaps::for_this_process(tcp.is_some())
+            .map_err(ServeSetupError::Descriptors)?;
         Ok((tcp, caps, make_backend(args)?))
     };
     let (tcp, caps, backend) = match setup() {

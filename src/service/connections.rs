@@ -7,8 +7,8 @@
 //!   [`MAX_HEADER_BYTES`];
 //! - each connection's [`Peer`] (the Unix socket's credentials; nothing over TCP) goes with its
 //!   requests as an extension;
-//! - an `accept` that fails for want of descriptors or memory is retried after [`ACCEPT_BACKOFF`],
-//!   never ends the server;
+//! - an `accept` that fails for want of descriptors or memory (anything but the client having gone
+//!   away) is retried after [`ACCEPT_BACKOFF`], never ends the server;
 //! - on close, no new connection is taken and those open are drained (an idle one is closed at
 //!   once, a request under way finishes).
 
@@ -108,15 +108,15 @@ pub async fn serve(
             Ok(a) => a,
             Err(e) => {
                 drop(permit);
-                if resource_shortage(&e) {
+                // The client went away before it was accepted: that connection's affair only.
+                // Anything else (no descriptor or memory left) passes: wait a little.
+                if !connection_gone(&e) {
                     tracing::warn!(listener = name, "cannot accept a connection: {e}");
                     tokio::select! {
                         _ = tokio::time::sleep(ACCEPT_BACKOFF) => {}
                         _ = closing.wait_for(|c| *c) => break,
                     }
                 }
-                // Anything else (the client went away before it was accepted) concerns that
-                // connection only.
                 continue;
             }
         };
@@ -140,9 +140,9 @@ pub async fn serve(
     drain.shutdown().await;
 }
 
-/// Whether `accept` failed for want of a resource of the process or the system (descriptors,
-/// memory, buffers), which passes, rather than because of the one connection.
-fn resource_shortage(e: &io::Error) -> bool {
-    use nix::libc::{EMFILE, ENFILE, ENOBUFS, ENOMEM};
-    matches!(e.raw_os_error(), Some(EMFILE | ENFILE | ENOBUFS | ENOMEM))
+/// Whether `accept` failed because of the one connection (reset or aborted before it was
+/// accepted) rather than for want of a resource of the process or the system.
+fn connection_gone(e: &io::Error) -> bool {
+    use io::ErrorKind::{ConnectionAborted, ConnectionRefused, ConnectionReset};
+    matches!(e.kind(), ConnectionAborted | ConnectionRefused | ConnectionReset)
 }

@@ -457,9 +457,11 @@ fn active_in(state: &State) -> Option<Arc<dyn CampaignHandle>> {
 pub async fn off_the_runtime<T: Send + 'static>(
     work: impl FnOnce() -> Result<T, ApiError> + Send + 'static,
 ) -> Result<T, ApiError> {
-    tokio::task::spawn_blocking(work)
-        .await
-        .unwrap_or_else(|e| Err(ApiError::Internal(format!("the request's worker failed: {e}"))))
+    tokio::task::spawn_blocking(work).await.unwrap_or_else(|e| {
+        Err(ApiError::Internal(format!(
+            "the request's worker failed: {e}"
+        )))
+    })
 }
 
 /// `running campaign X: n/N runs done, <phase>` from the campaign's status.

@@ -117,7 +117,10 @@ mod tests {
     fn the_caps_leave_the_reserve_and_bound_the_tcp_share() {
         // The unit's LimitNOFILE=4096: both listeners at their bounds.
         let caps = ConnectionCaps::sized(4096, 20, true).unwrap();
-        assert_eq!((caps.unix, caps.tcp), (MAX_UNIX_CONNECTIONS, MAX_TCP_CONNECTIONS));
+        assert_eq!(
+            (caps.unix, caps.tcp),
+            (MAX_UNIX_CONNECTIONS, MAX_TCP_CONNECTIONS)
+        );
         // A tight limit: the budget is what the reserve leaves, TCP gets a quarter of it.
         let caps = ConnectionCaps::sized(300, 20, true).unwrap();
         assert_eq!((caps.unix, caps.tcp), (18, 6));

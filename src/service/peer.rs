@@ -105,10 +105,13 @@ impl Peer {
             return false;
         }
         let written = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
-        written.ancestors().skip(1).all(|dir| match std::fs::metadata(dir) {
-            Ok(meta) => self.allows(dir, &meta, Want::Search),
-            Err(_) => true,
-        })
+        written
+            .ancestors()
+            .skip(1)
+            .all(|dir| match std::fs::metadata(dir) {
+                Ok(meta) => self.allows(dir, &meta, Want::Search),
+                Err(_) => true,
+            })
     }
 
     /// Whether the mode bits of `meta` (the file at `path`) give the client `want`.

@@ -56,9 +56,10 @@ pub fn router_with_token(daemon: Daemon, token: String) -> Router {
             } else {
                 // Closed after the answer: a client without the token keeps no connection slot.
                 let mut refused = ApiError::Unauthorized.into_response();
-                refused
-                    .headers_mut()
-                    .insert(header::CONNECTION, header::HeaderValue::from_static("close"));
+                refused.headers_mut().insert(
+                    header::CONNECTION,
+                    header::HeaderValue::from_static("close"),
+                );
                 refused
             }
         }

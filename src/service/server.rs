@@ -98,12 +98,10 @@ pub async fn serve_until(
     }
     let tcp = match &listen.tcp {
         Some((addr, token)) => {
-            let l = tokio::net::TcpListener::bind(addr)
-                .await
-                .map_err(|source| ServeError::Tcp {
-                    addr: *addr,
-                    source,
-                })?;
+            let l = bind_tcp(*addr).map_err(|source| ServeError::Tcp {
+                addr: *addr,
+                source,
+            })?;
             let bound = l.local_addr().unwrap_or(*addr);
             tracing::warn!(addr = %bound, "TCP listener (bearer token required)");
             Some((l, token.clone()))
@@ -182,6 +180,22 @@ pub async fn serve_until(
     }
     tracing::info!("stopped");
     served.map_err(|e| ServeError::Server(std::io::Error::other(e)))
+}
+
+/// The TCP listener's backlog: connections beyond its cap wait there (the kernel holds them, the
+/// daemon spends nothing on them). tokio's own `bind` asks for 128, beyond which a client's
+/// connect is dropped and retried for seconds; the Unix socket gets the system's maximum.
+pub const TCP_BACKLOG: u32 = 1024;
+
+/// Binds the TCP listener with [`TCP_BACKLOG`] (and `SO_REUSEADDR`, as tokio's `bind` does).
+fn bind_tcp(addr: SocketAddr) -> std::io::Result<tokio::net::TcpListener> {
+    let socket = match addr {
+        SocketAddr::V4(_) => tokio::net::TcpSocket::new_v4()?,
+        SocketAddr::V6(_) => tokio::net::TcpSocket::new_v6()?,
+    };
+    socket.set_reuseaddr(true)?;
+    socket.bind(addr)?;
+    socket.listen(TCP_BACKLOG)
 }
 
 /// The daemon's `STATUS=` line, worked out off the runtime (it reads the state directory).

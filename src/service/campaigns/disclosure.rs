@@ -41,7 +41,9 @@ pub fn for_client(
             Some((what, path)) if hidden(&base.join(&path)) => {
                 format!("`{}` is not a valid {what} ({WHY})", path.display())
             }
-            _ => format!("not accepted, for a reason found in a file this client may not read ({WHY})"),
+            _ => format!(
+                "not accepted, for a reason found in a file this client may not read ({WHY})"
+            ),
         };
     }
     ConfigError::Invalid(problems)
@@ -80,25 +82,22 @@ mod tests {
         let dir = scratch("disclosure", &format!("secret-{mode:o}"));
         std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(0o755)).unwrap();
         let secret = dir.join("secret.toml");
-        std::fs::write(&secret, "api_key = \"hunter2-value\"\n[variant]\nname = \"x\"\n").unwrap();
+        std::fs::write(
+            &secret,
+            "api_key = \"hunter2-value\"\n[variant]\nname = \"x\"\n",
+        )
+        .unwrap();
         std::fs::set_permissions(&secret, std::fs::Permissions::from_mode(mode)).unwrap();
         let configs = repo().join("rig-configs");
-        let paper =
-            std::fs::read_to_string(configs.join("campaigns/paper-protocol.toml")).unwrap();
+        let paper = std::fs::read_to_string(configs.join("campaigns/paper-protocol.toml")).unwrap();
         let first = paper
             .lines()
             .find(|l| l.starts_with("suspension = "))
             .unwrap();
         let text = paper.replace(first, &format!("suspension = \"{}\"", secret.display()));
         let rig = RigIdentity::of(&configs.join("3wpg-3000.toml")).unwrap();
-        let err = load_posted_plan(
-            &text,
-            "posted plan",
-            &configs.join("campaigns"),
-            &rig,
-            peer,
-        )
-        .unwrap_err();
+        let err = load_posted_plan(&text, "posted plan", &configs.join("campaigns"), &rig, peer)
+            .unwrap_err();
         err.to_string()
     }
 
@@ -111,7 +110,9 @@ mod tests {
         let told = post_with_secret(&stranger, 0o600);
         assert!(
             told.contains("variants[0].suspension: `")
-                && told.contains("secret.toml` is not a valid suspension file (the daemon does not describe"),
+                && told.contains(
+                    "secret.toml` is not a valid suspension file (the daemon does not describe"
+                ),
             "{told}"
         );
         for content in ["api_key", "hunter2", "unknown field"] {

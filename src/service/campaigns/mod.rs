@@ -569,7 +569,10 @@ mod tests {
         let failures = Arc::new(AtomicU32::new(1));
         let left = failures.clone();
         let scanner = Scanner::with_inspect(Box::new(move |dir: &Path| {
-            if left.fetch_update(SeqCst, SeqCst, |n| n.checked_sub(1)).is_ok() {
+            if left
+                .fetch_update(SeqCst, SeqCst, |n| n.checked_sub(1))
+                .is_ok()
+            {
                 return Err(SessionError::Folder(
                     crate::campaign::folder::FolderError::Io {
                         path: dir.join("runs"),
