@@ -183,7 +183,7 @@ mod tests {
         let ((), noted) = noting_opened(|| {
             read(&a, 10).unwrap();
             let ((), inner) = noting_opened(|| assert!(read(&missing, 10).is_err()));
-            assert_eq!(inner, [missing.clone()]);
+            assert_eq!(inner, std::slice::from_ref(&missing));
         });
         assert_eq!(noted, [a.clone(), missing]);
         // Nothing is noted outside.

@@ -356,6 +356,16 @@ pub fn read(path: &Path) -> Result<Parsed, JournalError> {
     parse(&bytes, path)
 }
 
+/// What the last entry `verdict` has a say on says (`verdict` gives `Some` for the events that
+/// decide, `None` for the others); `false` when none does.
+pub fn last_verdict(entries: &[Entry], verdict: impl Fn(&Event) -> Option<bool>) -> bool {
+    entries
+        .iter()
+        .rev()
+        .find_map(|e| verdict(&e.event))
+        .unwrap_or(false)
+}
+
 fn io_error(path: &Path, action: &'static str, source: io::Error) -> JournalError {
     JournalError::Io {
         path: path.to_path_buf(),

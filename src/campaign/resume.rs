@@ -170,15 +170,11 @@ fn run_of(event: &Event) -> Option<&str> {
 /// damaged, is not done until it says so again). Read from the journal alone: no recording is
 /// looked at.
 pub fn says_done(entries: &[Entry]) -> bool {
-    entries
-        .iter()
-        .rev()
-        .find_map(|e| match e.event {
-            Event::CampaignDone { .. } => Some(true),
-            Event::RunStarted { .. } => Some(false),
-            _ => None,
-        })
-        .unwrap_or(false)
+    super::journal::last_verdict(entries, |e| match e {
+        Event::CampaignDone { .. } => Some(true),
+        Event::RunStarted { .. } => Some(false),
+        _ => None,
+    })
 }
 
 /// The journal's first line, which must say the campaign started.

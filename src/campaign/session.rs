@@ -209,15 +209,11 @@ pub struct Inspection {
 
 /// Whether the journal's last start, resume or abandon is an abandon.
 pub fn is_abandoned(entries: &[Entry]) -> bool {
-    entries
-        .iter()
-        .rev()
-        .find_map(|e| match e.event {
-            Event::CampaignAbandoned { .. } => Some(true),
-            Event::CampaignStarted { .. } | Event::CampaignResumed { .. } => Some(false),
-            _ => None,
-        })
-        .unwrap_or(false)
+    journal::last_verdict(entries, |e| match e {
+        Event::CampaignAbandoned { .. } => Some(true),
+        Event::CampaignStarted { .. } | Event::CampaignResumed { .. } => Some(false),
+        _ => None,
+    })
 }
 
 /// Journals that the operator abandons the unfinished campaign in `dir` (see

@@ -13,10 +13,10 @@
 
 use std::io;
 
-/// Descriptors kept for the daemon itself beyond those open at start: a campaign uses about 40 at
-/// its peak (CAN socket, recording and its writer, journal, frozen inputs, its runtime's epoll and
-/// event descriptors, the report's files), measured on the simulated bench; 256 leaves room for
-/// several times that.
+/// Descriptors kept for the daemon itself beyond those open at start: its campaign (recording,
+/// journal, frozen inputs, its runtime's epoll and event descriptors, the report's files; on the
+/// real bench the CAN socket and the tick timer too). Measured on the simulated bench: 11 open
+/// idle, 17 at the peak of the paper protocol's campaign and report; 256 is many times that.
 pub const RESERVED_FDS: u64 = 256;
 
 /// The most connections on the Unix socket at once: each is a technician's `rigd` command or
@@ -95,11 +95,11 @@ impl ConnectionCaps {
 pub fn raise_nofile_limit() -> io::Result<u64> {
     use nix::sys::resource::{Resource, getrlimit, setrlimit};
     let (soft, hard) = getrlimit(Resource::RLIMIT_NOFILE).map_err(io::Error::from)?;
-    if soft < hard {
-        if let Err(e) = setrlimit(Resource::RLIMIT_NOFILE, hard, hard) {
-            tracing::warn!("cannot raise the descriptor limit from {soft} to {hard}: {e}");
-            return Ok(soft);
-        }
+    if soft < hard
+        && let Err(e) = setrlimit(Resource::RLIMIT_NOFILE, hard, hard)
+    {
+        tracing::warn!("cannot raise the descriptor limit from {soft} to {hard}: {e}");
+        return Ok(soft);
     }
     Ok(hard.max(soft))
 }
