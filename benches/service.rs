@@ -23,6 +23,7 @@ use rigd::service::campaigns::scan::Scanner;
 
 /// One finished campaign under `out/campaigns/`, made by the `rigd` binary.
 fn finished_campaign(out: &Path) -> PathBuf {
+    std::fs::create_dir_all(out).unwrap();
     let plan = support::campaign::plan("bench")
         .settings(
             "repeats = 2\nrest_s = 2.0\nexcitation_s = 1.0\nconfirm = false\nseed = 7\n",
