@@ -94,6 +94,8 @@ fn bench_report(c: &mut Criterion) {
         journal: None,
         loaded,
         notes: Vec::new(),
+        plan_sha256: listing.plan_sha256.clone(),
+        inputs: listing.inputs.clone(),
     };
     group.bench_function("analysis, documents and plots of 80 runs", |b| {
         b.iter(|| {

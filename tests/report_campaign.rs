@@ -1,7 +1,9 @@
 //! `rigd::report::generate` over a synthetic campaign folder written with the real recorder: the
-//! figures against their closed forms, the statistics and improvement rates, the runs that cannot
-//! be used (a `.partial` cut short, an interrupted attempt, a failure in the journal), the journal
-//! cross-check, and byte-identical regeneration.
+//! figures against their closed forms, the statistics and improvement rates, the verdict (the
+//! paper's claims judged on known spreads) and the traceability block on the first page, one
+//! number notation per table column, the runs that cannot be used (a `.partial` cut short, an
+//! interrupted attempt, a failure in the journal), the journal cross-check, and byte-identical
+//! regeneration.
 
 mod support;
 
@@ -10,7 +12,7 @@ use std::path::Path;
 
 use rig_core::metrics::Metric;
 use rig_core::metrics::iso2631::{WK, weighting_filter};
-use rigd::campaign::journal::{Event, FailureAction};
+use rigd::campaign::journal::{ClockKind, Event, FailureAction};
 use rigd::report::{self, load::sha256_hex};
 use serde_json::Value;
 use support::campaign::journal_line;
@@ -44,9 +46,15 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
     let runs = synthetic_runs(3);
     // Written with the journal's own types, as the campaign runner writes it (journal_line).
     let mut journal = journal_line(
-        0,
-        Event::Note {
-            message: "synthetic campaign".into(),
+        T0_NS,
+        Event::CampaignStarted {
+            campaign: "synthetic".into(),
+            plan_sha256: sha256_hex(PLAN.as_bytes()),
+            inputs: Default::default(),
+            source: "/plans/synthetic.toml".into(),
+            runs: 12,
+            clock: ClockKind::Virtual,
+            bench: "simulated".into(),
         },
     );
     for run in &runs {
@@ -64,7 +72,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             std::fs::create_dir_all(interrupted.parent().unwrap()).unwrap();
             std::fs::write(interrupted, &bytes[..bytes.len() / 3]).unwrap();
             journal.push_str(&journal_line(
-                1,
+                T0_NS + 1,
                 Event::RunFailed {
                     run: run_id(run),
                     attempt: 1,
@@ -96,7 +104,7 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
             run.rel_path()
         };
         journal.push_str(&journal_line(
-            2,
+            T0_NS + 2,
             Event::RunDone {
                 run: run_id(run),
                 file,
@@ -112,6 +120,44 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
     journal.push_str("{\"t\": \"2026-01-01T00:00:03Z\", \"event\": \"run_sta");
     std::fs::write(dir.join("journal.jsonl"), journal).unwrap();
     runs
+}
+
+/// Every table of a Markdown document: no column holds both fixed-notation and scientific
+/// numbers.
+fn assert_one_notation_per_column(md: &str) {
+    let scientific = |cell: &str| {
+        let t = cell.trim().trim_start_matches(['+', '-']);
+        t.split_once('e').is_some_and(|(m, e)| {
+            m.parse::<f64>().is_ok() && e.trim_start_matches('-').parse::<i32>().is_ok()
+        })
+    };
+    // A zero is written the same in both.
+    let fixed =
+        |cell: &str| cell.trim() != "0" && cell.trim().parse::<f64>().is_ok() && !scientific(cell);
+    let mut tables = 0;
+    for table in md.split("\n\n").filter(|b| b.starts_with('|')) {
+        tables += 1;
+        let rows: Vec<Vec<&str>> = table
+            .lines()
+            .skip(2)
+            .map(|l| l.trim_matches('|').split(" | ").collect())
+            .collect();
+        let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
+        for c in 0..columns {
+            // Every number of the column, two in a cell such as `mean ± std` or `[low, high]`.
+            let numbers: Vec<&str> = rows
+                .iter()
+                .filter_map(|r| r.get(c).copied())
+                .flat_map(|cell| cell.split(|ch: char| ch.is_whitespace() || "[],±".contains(ch)))
+                .filter(|t| !t.is_empty())
+                .collect();
+            assert!(
+                !(numbers.iter().any(|x| fixed(x)) && numbers.iter().any(|x| scientific(x))),
+                "column {c} mixes notations: {numbers:?}\n{table}"
+            );
+        }
+    }
+    assert!(tables > 5, "{tables} tables");
 }
 
 /// The campaign's id of a run.
@@ -445,6 +491,58 @@ fn a_synthetic_campaign_gives_its_closed_form_figures() {
     }
     let md = std::fs::read_to_string(&summary.markdown).unwrap();
     assert!(md.contains("](plots/road-class-d-psd-body-acceleration.svg)"));
+
+    // The first page: the title says the bench was simulated; the verdict, then the traceability.
+    assert!(md.starts_with("# Suspension test report (SIMULATED bench): synthetic\n"));
+    let at = |text: &str| {
+        html.find(text)
+            .unwrap_or_else(|| panic!("{text} not in the HTML"))
+    };
+    assert!(at("<h2>Verdict</h2>") < at("<h2>Traceability</h2>"));
+    assert!(at("<h2>Traceability</h2>") < at("<h2>Runs</h2>"));
+    assert!(html.contains("Bench: SIMULATED"));
+    assert!(html.contains("Time: virtual"));
+    assert!(html.contains(&format!(
+        "<td>plan.toml</td><td>{}</td><td>the same</td>",
+        sha256_hex(PLAN.as_bytes())
+    )));
+    // The runs are built with the paper's Table 7 values as their means and spreads of 2 % and
+    // 1 % over 3 repeats: body acceleration (16.5 %) and suspension deflection (9.9 %) come out
+    // significant with the claimed rates inside their intervals; the tire load's 0.9 % is well
+    // inside the spread (Welch's t = 0.68).
+    let verdict = json["verdict"].as_str().unwrap();
+    assert!(verdict.contains("2 of 3 reproduced"), "{verdict}");
+    assert!(
+        verdict.contains("body acceleration reproduced"),
+        "{verdict}"
+    );
+    assert!(
+        verdict.contains("suspension deflection reproduced"),
+        "{verdict}"
+    );
+    assert!(
+        verdict.contains("tire load no difference beyond the spread"),
+        "{verdict}"
+    );
+    assert!(
+        verdict.contains(
+            "RMS tire dynamic load 4.208 against 4.245 kN: optimized better by 0.9 % \
+                          (within the repeat-to-repeat spread"
+        ),
+        "{verdict}"
+    );
+    // The claims are a road's: the step's sentence has none.
+    let step = &verdict[..verdict.find("road-class-d (road)").unwrap()];
+    assert!(
+        step.starts_with("step-0.05m (step)") && !step.contains("Table 7"),
+        "{step}"
+    );
+
+    // Readable numbers: deflections in mm, loads in kN, and no column of any table that mixes
+    // fixed and scientific notation.
+    assert!(md.contains("RMS suspension dynamic deflection (mm)"));
+    assert!(md.contains("RMS tire dynamic load (kN)"));
+    assert_one_notation_per_column(&md);
     assert!(summary.comparison_text.contains("RMS body acceleration"));
 
     // Regenerating gives the same bytes, every file.

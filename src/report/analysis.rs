@@ -1,5 +1,6 @@
 //! From the loaded recordings, the plan and the journal to the [`Report`]: report order, the
-//! per-variant summaries and best runs, the comparisons against the baseline, the runs that are
+//! per-variant summaries and best runs, the comparisons against the baseline with their
+//! significance, the frequency responses and road inputs, the traceability, the runs that are
 //! missing or failed, and the cross-check of the journal's figures. Pure: no I/O.
 //!
 //! The baseline is the variant named `original` if there is one, otherwise the plan's first
@@ -9,12 +10,17 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use rig_core::metrics::{BestRunCriterion, RunMetrics, compare_variants, summarize_variant};
 
+use super::folder::InputFile;
 use super::journal::Journal;
 use super::load::{Loaded, LoadedFile};
 use super::model::{
-    Comparison, Disagreement, FailedRun, Group, JournalCheck, Report, RunId, UsedRun,
+    Comparison, Disagreement, FailedRun, Group, JournalCheck, MetricTest, Report, RunId, UsedRun,
 };
+use super::paper::is_road;
 use super::plan::Plan;
+use super::provenance::traceability;
+use super::response::{input_band_hz, response, road_input};
+use super::significance::welch;
 
 /// How the best run of a group is chosen.
 pub const BEST_RUN: BestRunCriterion = BestRunCriterion::DEFAULT;
@@ -35,6 +41,10 @@ pub struct Inputs {
     pub loaded: Vec<LoadedFile>,
     /// Notes from reading the folder.
     pub notes: Vec<String>,
+    /// The sha256 of `plan.toml`, when it was read.
+    pub plan_sha256: Option<String>,
+    /// The files under `inputs/`, hashed.
+    pub inputs: Vec<InputFile>,
 }
 
 /// The report's model from what was read: the runs in report order, the groups and their
@@ -170,11 +180,26 @@ pub fn analyse(inputs: Inputs) -> Report {
             };
             for variant in variants.iter().filter(|v| *v != base) {
                 if let Some(group) = find(variant) {
+                    let metrics = compare_variants(&base_group.summary, &group.summary);
+                    let tests = metrics
+                        .iter()
+                        .filter_map(|m| {
+                            let a = base_group.summary.metric(m.metric)?;
+                            let b = group.summary.metric(m.metric)?;
+                            let result = welch(&a.stats, &b.stats);
+                            Some(MetricTest {
+                                metric: m.metric,
+                                not_tested: result.as_ref().err().map(ToString::to_string),
+                                welch: result.ok(),
+                            })
+                        })
+                        .collect();
                     comparisons.push(Comparison {
                         excitation: excitation.clone(),
                         baseline: base.clone(),
                         variant: variant.clone(),
-                        metrics: compare_variants(&base_group.summary, &group.summary),
+                        metrics,
+                        tests,
                     });
                 }
             }
@@ -238,6 +263,40 @@ pub fn analyse(inputs: Inputs) -> Report {
         }
     };
 
+    let mut responses = Vec::new();
+    let mut road_inputs = Vec::new();
+    for g in &groups {
+        let first = &used[g.runs[0]];
+        if let Some(band) = input_band_hz(first)
+            && let Some(r) = response(&g.excitation, &g.variant, &used, &g.runs, band)
+        {
+            responses.push(r);
+        }
+        if is_road(&first.excitation_kind)
+            && let Some(r) = road_input(&g.excitation, &g.variant, &used, &g.runs, g.best_run)
+        {
+            road_inputs.push(r);
+        }
+    }
+    let traceability = traceability(
+        &inputs.folder_name,
+        inputs.journal.as_ref(),
+        inputs.plan_sha256.as_deref(),
+        &inputs.inputs,
+        &used,
+    );
+    for c in traceability.mismatched() {
+        warnings.push(match (&c.sha256, &c.journaled, &c.unreadable) {
+            (Some(now), Some(then), _) => format!(
+                "{}: sha256 {now} differs from the {then} the journal recorded when the campaign \
+                 froze it: the input changed since",
+                c.file
+            ),
+            (_, _, Some(why)) => format!("{}: the journal records it, but {why}", c.file),
+            _ => continue,
+        });
+    }
+
     Report {
         campaign: plan.and_then(|p| p.name).unwrap_or(inputs.folder_name),
         variants,
@@ -252,6 +311,9 @@ pub fn analyse(inputs: Inputs) -> Report {
         missing,
         journal,
         warnings,
+        responses,
+        road_inputs,
+        traceability,
     }
 }
 

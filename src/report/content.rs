@@ -1,9 +1,12 @@
-//! What the report says, in order: the summary, how the numbers were computed, per excitation the
-//! Table 7-style comparison (with the paper's values beside ours for a road), the per-repeat
-//! tables and the plots, the runs that are not in the figures, the journal cross-check and the
-//! paper's own tables. Builds the format-free [`Document`]; [`super::figures`] adds the plots.
+//! What the report says, in order: the title (which says when the bench was simulated), the
+//! verdict and the traceability block (the first screen), the warnings, per excitation the
+//! Table 7-style comparison (with the paper's values beside ours only for the road comparisons
+//! they refer to), the resonances, the per-repeat tables and the plots, how the numbers were
+//! computed, the suspension constants, the runs that are not in the figures, the journal
+//! cross-check and (where they apply) the paper's own tables. Builds the format-free
+//! [`Document`]; [`super::figures`] adds the plots.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 
 use rig_core::metrics::{Metric, StaticReference};
 
@@ -11,34 +14,64 @@ use super::analysis::BEST_RUN;
 use super::doc::{Document, Table};
 use super::figures;
 use super::model::{Comparison, Group, Report, RunId};
-use super::paper::{PaperTable, TABLE_6, TABLE_7, is_road};
+use super::paper::{PaperTable, TABLE_6, TABLE_7};
 use super::present::{
-    KEY_METRICS, REPORT_ORDER, interval, label, label_with_unit, maybe, mean_std, number, percent,
+    Cell, KEY_METRICS, NumberFormat, REPORT_ORDER, format_rows, label, label_with_unit, number,
+    percent, printed_digits, shown,
 };
+use super::provenance::{Bench, describe_form};
+use super::spectra::HalfPower;
+use super::verdict::{paper_applies, verdict};
+use crate::campaign::journal::ClockKind;
+
+/// The report's title: the campaign, and on which bench when it was not the real one.
+pub fn title(report: &Report) -> String {
+    match &report.traceability.bench {
+        Bench::Simulated { .. } => {
+            format!(
+                "Suspension test report (SIMULATED bench): {}",
+                report.campaign
+            )
+        }
+        Bench::Can { .. } => format!("Suspension test report: {}", report.campaign),
+        Bench::Unknown => format!(
+            "Suspension test report: {} (bench not recorded)",
+            report.campaign
+        ),
+    }
+}
 
 /// The document of `report`, in order (see the module doc), plots included.
 pub fn build(report: &Report) -> Document {
     let mut doc = Document::default();
-    doc.heading(1, format!("Suspension test report: {}", report.campaign));
-    doc.paragraph(summary_line(report));
+    doc.heading(1, title(report));
+    doc.heading(2, "Verdict");
+    doc.paragraph(verdict(report));
+    traceability(report, &mut doc);
     if !report.warnings.is_empty() {
         doc.heading(2, "Warnings");
         doc.list(report.warnings.clone());
     }
-    how_computed(report, &mut doc);
+    doc.heading(2, "Runs");
+    doc.paragraph(summary_line(report));
     for excitation in &report.excitations {
         excitation_section(report, excitation, &mut doc);
     }
+    how_computed(report, &mut doc);
+    constants(report, &mut doc);
     not_in_figures(report, &mut doc);
     journal_section(report, &mut doc);
-    paper_section(&mut doc);
+    if report.comparisons.iter().any(|c| paper_applies(report, c)) {
+        paper_section(&mut doc);
+    }
     doc.heading(2, "Files");
     doc.list(vec![
-        "metrics.csv: one row per run in the figures, every metric at full precision, with the \
-         recording's file and sha256."
+        "metrics.csv: one row per run in the figures, every metric at full precision in SI \
+         units, with the recording's file and sha256."
             .to_string(),
-        "metrics.json: the same runs with every figure of each run, the per-variant statistics, \
-         the comparisons, and the runs not in the figures."
+        "metrics.json: the same runs with every figure of each run (in SI units), the per-variant \
+         statistics, the comparisons and their tests, the resonances, the road fits, the \
+         traceability block and the runs not in the figures."
             .to_string(),
         "plots/*.svg: the plots above.".to_string(),
         format!(
@@ -48,6 +81,107 @@ pub fn build(report: &Report) -> Document {
         ),
     ]);
     doc
+}
+
+/// The traceability block: bench, clock, campaign, dates, software, inputs.
+fn traceability(report: &Report, doc: &mut Document) {
+    let t = &report.traceability;
+    doc.heading(2, "Traceability");
+    let mut items = Vec::new();
+    items.push(match &t.bench {
+        Bench::Simulated { model_form } => format!(
+            "Bench: SIMULATED, sim-rig's emulated bench (servo actuator and DAQ on a virtual CAN \
+             bus) driving the paper's quarter-car model (Yang et al., Eqs. 6-13) in its {model_form} \
+             form: {}. The model's constants are each variant's suspension file, listed under \
+             \"Suspension constants\" below.",
+            describe_form(model_form)
+        ),
+        Bench::Can { interface } => {
+            format!("Bench: the real bench, over the CAN interface {interface}.")
+        }
+        Bench::Unknown => {
+            "Bench: not recorded (no journal.jsonl with a campaign_started line).".to_string()
+        }
+    });
+    items.push(match t.clock {
+        Some(ClockKind::Virtual) => "Time: virtual. The campaign clock started at the wall-clock \
+             time of the start and advanced with the simulation: runs and rests took no wall \
+             time, and the dates below are on that clock."
+            .to_string(),
+        Some(ClockKind::Wall) => "Time: real (wall clock).".to_string(),
+        None => "Time: not recorded.".to_string(),
+    });
+    let mut campaign = format!("Campaign: {} (plan {}", t.campaign_id, report.campaign);
+    if let Some(source) = &t.plan_source {
+        campaign.push_str(&format!(", started from {source}"));
+    }
+    campaign.push(')');
+    if let (Some(a), Some(b)) = (&t.first_utc, &t.last_utc) {
+        campaign.push_str(&format!("; journal from {a} to {b}"));
+    }
+    if t.resumed > 0 {
+        campaign.push_str(&format!("; resumed {} time(s)", t.resumed));
+    }
+    campaign.push('.');
+    items.push(campaign);
+    let commit = |c: &Option<String>| {
+        c.as_ref().map_or_else(
+            || "commit not recorded (built outside a git checkout)".to_string(),
+            |c| format!("commit {c}"),
+        )
+    };
+    let recorded: Vec<String> = t
+        .recorded_by
+        .iter()
+        .map(|b| {
+            format!(
+                "rigd {}, {} ({} run(s))",
+                b.version,
+                commit(&b.commit),
+                b.runs
+            )
+        })
+        .collect();
+    items.push(format!(
+        "Software: the runs were recorded by {}; this report was written by rigd {}, {}.",
+        if recorded.is_empty() {
+            "no run in the figures".to_string()
+        } else {
+            recorded.join("; ")
+        },
+        t.reported_by.version,
+        commit(&t.reported_by.commit)
+    ));
+    items.push(format!(
+        "Recordings: {} in the figures; each one's sha256 is in metrics.csv and was checked \
+         against the journal's (see the journal cross-check).",
+        report.runs.len()
+    ));
+    doc.list(items);
+    let mut table = Table::text(vec![
+        "Input".into(),
+        "sha256 now".into(),
+        "as the journal recorded it".into(),
+    ]);
+    for c in std::iter::once(&t.plan).chain(&t.inputs) {
+        table.rows.push(vec![
+            c.file.clone(),
+            c.sha256
+                .clone()
+                .or_else(|| {
+                    c.unreadable
+                        .as_ref()
+                        .map(|why| format!("unreadable: {why}"))
+                })
+                .unwrap_or_default(),
+            match (&c.journaled, c.matches()) {
+                (None, _) => "not in the journal".to_string(),
+                (Some(_), true) => "the same".to_string(),
+                (Some(j), false) => format!("DIFFERENT: {j}"),
+            },
+        ]);
+    }
+    doc.table(table);
 }
 
 fn summary_line(report: &Report) -> String {
@@ -134,6 +268,13 @@ fn how_computed(report: &Report, doc: &mut Document) {
         distinct(runs.iter().map(|r| number(r.params.tire_stiffness_n_per_m))),
         distinct(runs.iter().map(|r| number(r.params.static_tire_load_n))),
     ));
+    items.push(format!(
+        "Units: deflections and displacements in mm, tire loads in kN, accelerations in m/s²; \
+         every number to {} significant digits, each column of a table all in fixed or all in \
+         scientific notation; improvement rates to 0.1 %. metrics.csv and metrics.json keep \
+         every digit, in SI units.",
+        super::present::SIGNIFICANT_DIGITS
+    ));
     items.push(
         "Wk: the ISO 2631-1 Wk weighting (vertical whole-body vibration, band-limited 0.4-100 Hz) \
          as digital filters at the sample rate, run from the series' start so that it has settled \
@@ -173,6 +314,55 @@ fn how_computed(report: &Report, doc: &mut Document) {
          means and for the best runs (the paper's way)."
             .to_string(),
     );
+    items.push(format!(
+        "Larger than the repeat-to-repeat spread: Welch's unequal-variance t-test of the two \
+         variants' repeats, p < {} (the p column; the same definitions as \
+         scipy.stats.ttest_ind(equal_var=False)). A paper claim counts as reproduced when our \
+         difference is significant, has the claim's sign and the claimed rate lies in the 95 % \
+         interval of our rate (Welch's interval of the difference over the baseline mean). \
+         Drift: the least-squares slope of a metric against the run order, with its 95 % \
+         interval and p-value (Student's t, n - 2 degrees of freedom).",
+        super::significance::ALPHA
+    ));
+    if !report.responses.is_empty() {
+        items.push(format!(
+            "Transmissibility (sweeps and roads): the input is the actuator's displacement as \
+             the sensors give it, w = x_s - (x_s - x_u) - (x_u - w) (sensor 1 minus sensors 3 \
+             and 4), on the DAQ's time base; body = sensor 1, tire deflection = sensor 4, all \
+             about their static levels over the window. H1 = P_xy / P_xx from Welch's cross and \
+             auto spectra (Hann, segments of half the window overlapping by half, the \
+             conventions of scipy.signal.csd and welch), per run and averaged over a variant's \
+             repeats, shown only over the band the excitation drives (a road's ISO 8608 band \
+             times its speed, a sweep's start to end frequency). Resonances, read only where the \
+             coherence is at least {} (below it sensor noise or nonlinearity dominates and its \
+             ripples would pass for peaks): each peak that falls to 1/sqrt 2 of its height, its \
+             frequency by a parabola through the top three \
+             bins, damping ratio zeta = (f2 - f1) / (2 fn) from the half-power frequencies \
+             (first order in zeta); where only the upper one exists (a transmissibility starts \
+             at 1, so a heavily damped mode has no lower one), zeta = (f2 - fn) / fn, marked \
+             one-sided. A peak whose half-power band spans fewer than {} bins is not reported: \
+             the spectra do not resolve it, or it is a ripple of their noise.",
+            super::response::MIN_COHERENCE,
+            super::spectra::MIN_BINS_ACROSS
+        ));
+    }
+    if !report.road_inputs.is_empty() {
+        items.push(
+            "Road input: the same input w, as a profile under the wheel (x = v t, sampled every v \
+             / f_s), its displacement PSD Gd(n) by Welch (segments of half the window) and \
+             Gd(n0) fitted with ISO 8608's slope -2 fixed (rig-core's road fit, the one the \
+             excitation is checked with). The excitation's fades lower the fitted level a little."
+                .to_string(),
+        );
+    }
+    if report.runs.iter().any(|r| r.tracking.is_some()) {
+        items.push(
+            "Tracking error: at each actuator status report in the window, the last position \
+             setpoint sent before it minus the measured position it reports (the error the \
+             servo controller sees), from /actuator/command and /actuator/status."
+                .to_string(),
+        );
+    }
     items.push(
         "PSD: Welch's method on the best run's dynamic body acceleration over the window, Hann \
          window, segments of a quarter of the window (a power of two) overlapping by half, \
@@ -211,26 +401,32 @@ fn excitation_section(report: &Report, excitation: &str, doc: &mut Document) {
     doc.table(comparison_table(report, excitation, &REPORT_ORDER));
     doc.list(unsettled_notes(report, &groups));
 
-    let comparisons: Vec<&Comparison> = report
+    for c in report
         .comparisons
         .iter()
-        .filter(|c| c.excitation == excitation)
-        .collect();
-    if is_road(kind) {
-        for c in &comparisons {
-            doc.heading(
-                3,
-                format!(
-                    "Beside the paper: {} vs {} (the paper's values for reference)",
-                    c.variant, c.baseline
-                ),
-            );
-            doc.paragraph(
-                "Ours are this campaign's best runs and means; the paper's are its published \
-                 Tables 7 (bench, class D road, best of 20) and 6 (simulation), not recomputed.",
-            );
-            doc.table(paper_comparison_table(c));
-        }
+        .filter(|c| c.excitation == excitation && paper_applies(report, c))
+    {
+        doc.heading(
+            3,
+            format!(
+                "Beside the paper: {} vs {} (the paper's values for reference)",
+                c.variant, c.baseline
+            ),
+        );
+        doc.paragraph(
+            "Ours are this campaign's best runs and means; the paper's are its published \
+             Tables 7 (bench, class D road, best of 20) and 6 (simulation), not recomputed, shown \
+             to the digits they were printed with.",
+        );
+        doc.table(paper_comparison_table(c));
+    }
+
+    if groups
+        .iter()
+        .any(|g| report.response(excitation, &g.variant).is_some())
+    {
+        doc.heading(3, "Resonances");
+        doc.table(resonance_table(report, excitation, &groups));
     }
 
     doc.heading(3, "Per-repeat figures");
@@ -268,9 +464,10 @@ fn unsettled_notes(report: &Report, groups: &[&Group]) -> Vec<String> {
         .collect()
 }
 
-/// The Table 7-style comparison of an excitation: per variant mean +/- std, 95 % CI and best run,
-/// then each variant's improvement over the baseline (means, best runs). Rows are the `metrics`
-/// that some variant has.
+/// The Table 7-style comparison of an excitation: per variant mean, standard deviation, the 95 %
+/// confidence interval's half-width and the best run, then each variant's improvement over the
+/// baseline (means, best runs) and Welch's p. Rows are the `metrics` that some variant has, in
+/// display units.
 pub fn comparison_table(report: &Report, excitation: &str, metrics: &[Metric]) -> Table {
     let groups: Vec<&Group> = report.groups_of(excitation).collect();
     let comparisons: Vec<&Comparison> = report
@@ -281,41 +478,52 @@ pub fn comparison_table(report: &Report, excitation: &str, metrics: &[Metric]) -
     let mut header = vec!["Metric".to_string()];
     let mut spans = vec![(String::new(), 1)];
     for g in &groups {
-        header.extend(["mean ± std", "95 % CI", "best run"].map(String::from));
-        spans.push((g.variant.clone(), 3));
+        header.extend(["mean", "std", "95 % CI ±", "best run"].map(String::from));
+        spans.push((g.variant.clone(), 4));
     }
     for c in &comparisons {
-        header.extend(["means", "best runs"].map(String::from));
-        spans.push((format!("improvement, {} vs {}", c.variant, c.baseline), 2));
+        header.extend(["means", "best runs", "Welch p"].map(String::from));
+        spans.push((format!("improvement, {} vs {}", c.variant, c.baseline), 3));
     }
     let mut table = Table::numeric(header);
     table.groups = spans;
+    let mut rows = Vec::new();
     for &metric in metrics {
         if !groups.iter().any(|g| g.summary.metric(metric).is_some()) {
             continue;
         }
-        let mut row = vec![label_with_unit(metric)];
+        let show = |x: Option<f64>| Cell::maybe(x.map(|v| shown(metric, v)));
+        let mut row = vec![Cell::Text(label_with_unit(metric))];
         for g in &groups {
             match g.summary.metric(metric) {
                 Some(s) => {
-                    row.push(mean_std(s.stats.mean, s.stats.std_dev));
-                    row.push(interval(s.stats.ci95.as_ref()));
-                    row.push(maybe(s.best_run_value));
+                    row.push(show(Some(s.stats.mean)));
+                    row.push(show(s.stats.std_dev));
+                    row.push(show(s.stats.ci95.map(|c| c.half_width)));
+                    row.push(show(s.best_run_value));
                 }
-                None => row.extend(["-", "-", "-"].map(String::from)),
+                None => row.extend(std::iter::repeat_n(Cell::Missing, 4)),
             }
         }
         for c in &comparisons {
             match c.metrics.iter().find(|m| m.metric == metric) {
                 Some(m) => {
-                    row.push(percent(m.mean_improvement_pct));
-                    row.push(percent(m.best_improvement_pct));
+                    row.push(Cell::Text(percent(m.mean_improvement_pct)));
+                    row.push(Cell::Text(percent(m.best_improvement_pct)));
+                    let test = c.tests.iter().find(|t| t.metric == metric);
+                    // Below what a double resolves next to 1 a p-value is only a bound.
+                    row.push(match test.and_then(|t| t.welch.as_ref()) {
+                        Some(w) if w.p_value < 1e-15 => Cell::Text("< 1e-15".into()),
+                        Some(w) => Cell::Number(w.p_value),
+                        None => Cell::Missing,
+                    });
                 }
-                None => row.extend(["-", "-"].map(String::from)),
+                None => row.extend(std::iter::repeat_n(Cell::Missing, 3)),
             }
         }
-        table.rows.push(row);
+        rows.push(row);
     }
+    table.rows = format_rows(&rows);
     table
 }
 
@@ -343,17 +551,24 @@ fn paper_comparison_table(c: &Comparison) -> Table {
         ("the paper's Table 7 (bench)".to_string(), 3),
         ("the paper's Table 6 (simulation)".to_string(), 3),
     ];
-    let paper = |t: &PaperTable, metric| -> [String; 3] {
+    // As printed in the paper, in our display unit: to the digits it was printed with.
+    let paper = |t: &PaperTable, metric| -> [Cell; 3] {
         match t.row(metric) {
-            // As printed in the paper, not to our number of digits.
-            Some(r) => [
-                r.original.to_string(),
-                r.optimized.to_string(),
-                percent(Some(r.improvement_pct)),
-            ],
-            None => ["-", "-", "-"].map(String::from),
+            Some(r) => {
+                let printed = |x: f64| {
+                    let f = NumberFormat::for_column_with([shown(metric, x)], printed_digits(x));
+                    Cell::Text(f.format(shown(metric, x)))
+                };
+                [
+                    printed(r.original),
+                    printed(r.optimized),
+                    Cell::Text(percent(Some(r.improvement_pct))),
+                ]
+            }
+            None => [Cell::Missing, Cell::Missing, Cell::Missing],
         }
     };
+    let mut rows = Vec::new();
     for metric in [
         Metric::BodyAccelerationRms,
         Metric::SuspensionDeflectionRms,
@@ -361,15 +576,133 @@ fn paper_comparison_table(c: &Comparison) -> Table {
         Metric::TireDeflectionRms,
     ] {
         let ours = c.metrics.iter().find(|m| m.metric == metric);
-        let mut row = vec![label_with_unit(metric)];
-        row.push(maybe(ours.and_then(|m| m.original_best)));
-        row.push(maybe(ours.and_then(|m| m.optimized_best)));
-        row.push(percent(ours.and_then(|m| m.best_improvement_pct)));
-        row.push(percent(ours.and_then(|m| m.mean_improvement_pct)));
+        let show = |x: Option<f64>| Cell::maybe(x.map(|v| shown(metric, v)));
+        let mut row = vec![Cell::Text(label_with_unit(metric))];
+        row.push(show(ours.and_then(|m| m.original_best)));
+        row.push(show(ours.and_then(|m| m.optimized_best)));
+        row.push(Cell::Text(percent(
+            ours.and_then(|m| m.best_improvement_pct),
+        )));
+        row.push(Cell::Text(percent(
+            ours.and_then(|m| m.mean_improvement_pct),
+        )));
         row.extend(paper(&TABLE_7, metric));
         row.extend(paper(&TABLE_6, metric));
-        table.rows.push(row);
+        rows.push(row);
     }
+    table.rows = format_rows(&rows);
+    table
+}
+
+/// The resonances of an excitation's transmissibilities, per variant and curve: from the
+/// repeat-averaged H1, with the repeats' spread of the same resonance.
+fn resonance_table(report: &Report, excitation: &str, groups: &[&Group]) -> Table {
+    let mut table = Table::numeric(
+        [
+            "Variant",
+            "Curve",
+            "frequency (Hz)",
+            "damping ratio",
+            "half-power",
+            "bins across",
+            "peak |H|",
+            "frequency over the repeats (Hz)",
+            "damping ratio over the repeats",
+        ]
+        .map(String::from)
+        .to_vec(),
+    );
+    table.align[1] = super::doc::Align::Left;
+    table.align[4] = super::doc::Align::Left;
+    let mut rows = Vec::new();
+    for g in groups {
+        let Some(r) = report.response(excitation, &g.variant) else {
+            continue;
+        };
+        for (name, curve, per_run) in [
+            (
+                "body / input",
+                &r.body,
+                r.runs
+                    .iter()
+                    .map(|x| &x.body_resonances)
+                    .collect::<Vec<_>>(),
+            ),
+            (
+                "tire deflection / input",
+                &r.tire,
+                r.runs.iter().map(|x| &x.tire_resonances).collect(),
+            ),
+        ] {
+            if curve.resonances.is_empty() {
+                rows.push(vec![
+                    Cell::Text(g.variant.clone()),
+                    Cell::Text(name.to_string()),
+                    Cell::Text("none".into()),
+                    Cell::Missing,
+                    Cell::Text("no peak falls to its half-power level".into()),
+                    Cell::Missing,
+                    Cell::Missing,
+                    Cell::Missing,
+                    Cell::Missing,
+                ]);
+            }
+            for m in &curve.resonances {
+                // The same resonance in each repeat: the nearest within 20 % of its frequency.
+                let matched: Vec<_> = per_run
+                    .iter()
+                    .filter_map(|list| {
+                        list.iter()
+                            .filter(|x| {
+                                (x.frequency_hz - m.frequency_hz).abs() <= 0.2 * m.frequency_hz
+                            })
+                            .min_by(|a, b| {
+                                (a.frequency_hz - m.frequency_hz)
+                                    .abs()
+                                    .total_cmp(&(b.frequency_hz - m.frequency_hz).abs())
+                            })
+                    })
+                    .collect();
+                let spread = |values: Vec<f64>| -> Cell {
+                    match rig_core::metrics::repeat_stats(&values) {
+                        Ok(s) => Cell::Text(match s.std_dev {
+                            Some(sd) => {
+                                let f = NumberFormat::for_column([s.mean, sd]);
+                                format!(
+                                    "{} ± {} ({} of {})",
+                                    f.format(s.mean),
+                                    f.format(sd),
+                                    s.n,
+                                    per_run.len()
+                                )
+                            }
+                            None => format!("{} (1 of {})", number(s.mean), per_run.len()),
+                        }),
+                        Err(_) => Cell::Missing,
+                    }
+                };
+                rows.push(vec![
+                    Cell::Text(g.variant.clone()),
+                    Cell::Text(name.to_string()),
+                    Cell::Number(m.frequency_hz),
+                    Cell::Number(m.damping_ratio),
+                    Cell::Text(
+                        match m.method {
+                            HalfPower::TwoSided => "two-sided",
+                            HalfPower::UpperOnly => "upper only",
+                            HalfPower::LowerOnly => "lower only",
+                        }
+                        .into(),
+                    ),
+                    Cell::Number(m.bins_across),
+                    Cell::Number(m.peak),
+                    spread(matched.iter().map(|x| x.frequency_hz).collect()),
+                    spread(matched.iter().map(|x| x.damping_ratio).collect()),
+                ]);
+            }
+        }
+    }
+    table.rows = format_rows(&rows);
     table
 }
 
@@ -379,20 +712,82 @@ fn repeat_table(report: &Report, group: &Group) -> Table {
         .copied()
         .filter(|&m| group.summary.metric(m).is_some())
         .collect();
+    let tracking = group
+        .runs
+        .iter()
+        .any(|&i| report.runs[i].tracking.is_some());
     let mut header = vec!["Repeat".to_string()];
     header.extend(columns.iter().map(|&m| label_with_unit(m)));
+    if tracking {
+        header.push("Tracking error RMS (mm)".to_string());
+        header.push("Tracking error peak (mm)".to_string());
+    }
     header.push("Recording".to_string());
     let mut table = Table::numeric(header);
-    table.align[columns.len() + 1] = super::doc::Align::Left;
+    let last = table.align.len() - 1;
+    table.align[last] = super::doc::Align::Left;
+    let mut rows = Vec::new();
     for &i in &group.runs {
         let run = &report.runs[i];
         let marker = if i == group.best_run { " *" } else { "" };
-        let mut row = vec![format!("{}{marker}", run.id.repeat)];
-        row.extend(columns.iter().map(|m| maybe(m.value(&run.metrics))));
-        row.push(run.file.clone());
+        let mut row = vec![Cell::Text(format!("{}{marker}", run.id.repeat))];
+        row.extend(
+            columns
+                .iter()
+                .map(|&m| Cell::maybe(m.value(&run.metrics).map(|v| shown(m, v)))),
+        );
+        if tracking {
+            row.push(Cell::maybe(run.tracking.as_ref().map(|t| t.rms_m * 1e3)));
+            row.push(Cell::maybe(run.tracking.as_ref().map(|t| t.peak_m * 1e3)));
+        }
+        row.push(Cell::Text(run.file.clone()));
+        rows.push(row);
+    }
+    table.rows = format_rows(&rows);
+    table
+}
+
+/// The constants of each variant, as its recordings' metadata gives them (the suspension file):
+/// the model's constants on the simulated bench, the fitted hardware's on the real one.
+fn constants(report: &Report, doc: &mut Document) {
+    let mut by_variant: BTreeMap<&str, &BTreeMap<String, String>> = BTreeMap::new();
+    for run in &report.runs {
+        by_variant
+            .entry(run.id.variant.as_str())
+            .or_insert(&run.metadata.variant.parameters);
+    }
+    let variants: Vec<&String> = report
+        .variants
+        .iter()
+        .filter(|v| by_variant.get(v.as_str()).is_some_and(|p| !p.is_empty()))
+        .collect();
+    if variants.is_empty() {
+        return;
+    }
+    doc.heading(2, "Suspension constants");
+    doc.paragraph(
+        "Each variant's suspension file as its recordings' metadata gives it (the first run's; \
+         docs/model.md says what each constant means and why the unstated ones were chosen).",
+    );
+    let keys: BTreeSet<&str> = variants
+        .iter()
+        .flat_map(|v| by_variant[v.as_str()].keys().map(String::as_str))
+        .filter(|k| !matches!(*k, "name" | "variant.name"))
+        .collect();
+    let mut header = vec!["Constant".to_string()];
+    header.extend(variants.iter().map(|v| v.to_string()));
+    let mut table = Table::text(header);
+    for key in keys {
+        let mut row = vec![key.to_string()];
+        row.extend(variants.iter().map(|v| {
+            by_variant[v.as_str()]
+                .get(key)
+                .cloned()
+                .unwrap_or_else(|| "-".into())
+        }));
         table.rows.push(row);
     }
-    table
+    doc.table(table);
 }
 
 fn not_in_figures(report: &Report, doc: &mut Document) {
@@ -479,9 +874,10 @@ fn journal_section(report: &Report, doc: &mut Document) {
 fn paper_section(doc: &mut Document) {
     doc.heading(2, "The paper's figures (for reference)");
     doc.paragraph(
-        "These are the values published by Yang et al. (section 4), not results of this campaign. \
-         Table 7 is the bench test on a class D road (the best of 20 runs); Table 6 is the \
-         simulation; its third row is the tire deflection, not the tire load.",
+        "These are the values published by Yang et al. (section 4), not results of this campaign, \
+         in this report's units to the digits they were printed with. Table 7 is the bench test \
+         on a class D road (the best of 20 runs); Table 6 is the simulation; its third row is \
+         the tire deflection, not the tire load.",
     );
     for t in [TABLE_7, TABLE_6] {
         doc.paragraph(format!("The paper's {} ({}):", t.name, t.source));
@@ -492,10 +888,14 @@ fn paper_section(doc: &mut Document) {
             "Improvement".into(),
         ]);
         for r in t.rows {
+            let printed = |x: f64| {
+                NumberFormat::for_column_with([shown(r.metric, x)], printed_digits(x))
+                    .format(shown(r.metric, x))
+            };
             table.rows.push(vec![
                 label_with_unit(r.metric),
-                r.original.to_string(),
-                r.optimized.to_string(),
+                printed(r.original),
+                printed(r.optimized),
                 percent(Some(r.improvement_pct)),
             ]);
         }

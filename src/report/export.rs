@@ -11,6 +11,9 @@ use serde::Serialize;
 use super::analysis::BEST_RUN;
 use super::model::{Comparison, Excluded, FailedRun, JournalCheck, Report, RunId};
 use super::paper::{PaperTable, TABLE_6, TABLE_7};
+use super::provenance::Traceability;
+use super::response::{Response, RoadInput};
+use super::verdict::verdict;
 
 /// The identifying columns of `metrics.csv`, before the `Metric::ALL` names.
 pub const CSV_ID_COLUMNS: [&str; 5] = ["variant", "excitation", "repeat", "file", "sha256"];
@@ -70,6 +73,13 @@ struct JsonReport<'a> {
     journal: &'a JournalCheck,
     warnings: &'a [String],
     paper: [JsonPaper; 2],
+    /// The first page's verdict, as the documents write it.
+    verdict: String,
+    traceability: &'a Traceability,
+    /// Sweeps and roads: the transmissibilities and their resonances.
+    responses: &'a [Response],
+    /// Roads: the input's PSD and its ISO 8608 fit.
+    road_inputs: &'a [RoadInput],
 }
 
 #[derive(Serialize)]
@@ -85,6 +95,15 @@ struct JsonRun<'a> {
     params: &'a RunParams,
     /// Every figure of the run, as `rig_core::metrics::RunMetrics` serializes.
     detail: &'a RunMetrics,
+    /// The actuator's tracking error over the window, m; `null` without commands and status.
+    tracking: Option<JsonTracking>,
+}
+
+#[derive(Serialize)]
+struct JsonTracking {
+    rms_m: f64,
+    peak_m: f64,
+    samples: usize,
 }
 
 #[derive(Serialize)]
@@ -161,6 +180,11 @@ pub fn metrics_json(report: &Report) -> Result<String, serde_json::Error> {
                     .collect(),
                 params: &r.params,
                 detail: &r.metrics,
+                tracking: r.tracking.as_ref().map(|t| JsonTracking {
+                    rms_m: t.rms_m,
+                    peak_m: t.peak_m,
+                    samples: t.error_m.len(),
+                }),
             })
             .collect(),
         groups: report
@@ -184,6 +208,10 @@ pub fn metrics_json(report: &Report) -> Result<String, serde_json::Error> {
         journal: &report.journal,
         warnings: &report.warnings,
         paper: [paper(&TABLE_7), paper(&TABLE_6)],
+        verdict: verdict(report),
+        traceability: &report.traceability,
+        responses: &report.responses,
+        road_inputs: &report.road_inputs,
     };
     let mut text = serde_json::to_string_pretty(&json)?;
     text.push('\n');

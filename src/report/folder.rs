@@ -1,15 +1,20 @@
 //! The campaign folder's layout: where the plan, the journal, the recordings and the report are,
 //! and which run a recording's path names (`runs/<variant>/<excitation>/run-NN.mcap`).
 //!
-//! [`scan`] is the only function here that touches the disk: it lists what is there, sorted, so that
-//! everything after it is a pure function of the listing and the files' contents.
+//! [`scan`] is the only function here that touches the disk: it lists what is there, sorted, reads
+//! the plan and the journal and hashes the inputs (each through `rig_core::input_file`, with the
+//! size bound of its kind), so that everything after it is a pure function of the listing and the
+//! files' contents.
 
 use std::path::{Path, PathBuf};
+
+use rig_core::digest::sha256_hex;
+use rig_core::input_file;
 
 use super::model::RunId;
 
 /// The campaign folder's names, as the campaign writes them.
-pub use crate::campaign::folder::{JOURNAL_FILE, PLAN_FILE, REPORT_DIR, RUNS_DIR};
+pub use crate::campaign::folder::{INPUTS_DIR, JOURNAL_FILE, PLAN_FILE, REPORT_DIR, RUNS_DIR};
 /// The plots' folder in the report folder.
 pub const PLOTS_DIR: &str = "plots";
 
@@ -57,11 +62,25 @@ pub struct FoundFile {
     pub excitation: Option<String>,
 }
 
+/// A file under `inputs/` (the copies of the rig config, DBC, suspension and drive files the
+/// campaign froze) and its sha256 now.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct InputFile {
+    /// Path relative to the campaign folder, `/`-separated (`inputs/suspensions/original.toml`).
+    pub rel_path: String,
+    /// Its sha256, lowercase hex, or why it could not be read.
+    pub sha256: Result<String, String>,
+}
+
 /// The campaign folder as found on disk.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Listing {
     /// The text of `plan.toml`, if it is there and is UTF-8.
     pub plan: Option<String>,
+    /// The sha256 of `plan.toml`'s bytes, when it was read.
+    pub plan_sha256: Option<String>,
+    /// Every file under `inputs/`, sorted by path, hashed.
+    pub inputs: Vec<InputFile>,
     /// The text of `journal.jsonl`, if it is there and is UTF-8.
     pub journal: Option<String>,
     /// Sorted by `rel_path`.
@@ -73,21 +92,9 @@ pub struct Listing {
 /// Lists the campaign folder. Errors only when `runs/` exists but cannot be listed.
 pub fn scan(campaign_dir: &Path) -> Result<Listing, (PathBuf, std::io::Error)> {
     let mut notes = Vec::new();
-    let mut read_text = |name: &str| -> Option<String> {
-        let path = campaign_dir.join(name);
-        let max_bytes = if name.ends_with(".jsonl") {
-            rig_core::input_file::JOURNAL_MAX_BYTES
-        } else {
-            rig_core::input_file::CONFIG_MAX_BYTES
-        };
-        match rig_core::input_file::read(&path, max_bytes) {
-            Ok(bytes) => match String::from_utf8(bytes) {
-                Ok(text) => Some(text),
-                Err(_) => {
-                    notes.push(format!("{name}: not UTF-8 text, ignored"));
-                    None
-                }
-            },
+    let mut read_text = |name: &str, max_bytes: u64| -> Option<String> {
+        match input_file::read_to_string(&campaign_dir.join(name), max_bytes) {
+            Ok(text) => Some(text),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => None,
             Err(e) => {
                 notes.push(format!("{name}: cannot be read ({e}), ignored"));
@@ -95,27 +102,51 @@ pub fn scan(campaign_dir: &Path) -> Result<Listing, (PathBuf, std::io::Error)> {
             }
         }
     };
-    let plan = read_text(PLAN_FILE);
-    let journal = read_text(JOURNAL_FILE);
+    let plan = read_text(PLAN_FILE, input_file::CONFIG_MAX_BYTES);
+    let journal = read_text(JOURNAL_FILE, input_file::JOURNAL_MAX_BYTES);
+
+    let mut inputs = Vec::new();
+    let inputs_dir = campaign_dir.join(INPUTS_DIR);
+    if inputs_dir.is_dir() {
+        let mut found = Vec::new();
+        // inputs/, inputs/suspensions/ and the drive files' folders: a few levels at most.
+        walk(&inputs_dir, INPUTS_DIR, 0, 4, &mut found)?;
+        for file in found {
+            // The largest kind of input is a drive file: every input is within its bound.
+            let sha256 = input_file::read(&file.path, input_file::DRIVE_FILE_MAX_BYTES)
+                .map(|bytes| sha256_hex(&bytes))
+                .map_err(|e| e.to_string());
+            inputs.push(InputFile {
+                rel_path: file.rel_path,
+                sha256,
+            });
+        }
+        inputs.sort_by(|a, b| a.rel_path.cmp(&b.rel_path));
+    }
 
     let mut files = Vec::new();
     let runs = campaign_dir.join(RUNS_DIR);
     if runs.is_dir() {
-        walk(&runs, RUNS_DIR, 0, &mut files)?;
+        // runs/<variant>/<excitation>/: deeper folders are not part of the layout.
+        walk(&runs, RUNS_DIR, 0, 2, &mut files)?;
     }
     files.sort_by(|a, b| a.rel_path.cmp(&b.rel_path));
     Ok(Listing {
+        plan_sha256: plan.as_deref().map(|t| sha256_hex(t.as_bytes())),
         plan,
         journal,
+        inputs,
         files,
         notes,
     })
 }
 
+/// Every file under `dir` (named `rel` in the report), descending `max_depth` folders at most.
 fn walk(
     dir: &Path,
     rel: &str,
     depth: usize,
+    max_depth: usize,
     out: &mut Vec<FoundFile>,
 ) -> Result<(), (PathBuf, std::io::Error)> {
     let entries = std::fs::read_dir(dir).map_err(|e| (dir.to_path_buf(), e))?;
@@ -125,9 +156,8 @@ fn walk(
         let rel_path = format!("{rel}/{name}");
         let path = entry.path();
         if path.is_dir() {
-            // runs/<variant>/<excitation>/: deeper folders are not part of the layout.
-            if depth < 2 {
-                walk(&path, &rel_path, depth + 1, out)?;
+            if depth < max_depth {
+                walk(&path, &rel_path, depth + 1, max_depth, out)?;
             }
             continue;
         }

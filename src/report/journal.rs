@@ -1,19 +1,21 @@
-//! What the report takes from `journal.jsonl`: which runs the campaign says it completed (file,
-//! sha256, the metrics it computed at the time) and which failed and why. The report's figures come
+//! What the report takes from `journal.jsonl`: what the campaign ran on (bench, clock, the inputs
+//! it froze and their sha256, when it started and last wrote), which runs it says it completed
+//! (file, sha256, the metrics it computed at the time) and which failed and why. The report's figures come
 //! from the recordings; the journal's are only cross-checked against them.
 //!
 //! The journal is read with its one schema, [`crate::campaign::journal`] (the types the campaign
-//! writes it with); this module only picks the `run_done` and `run_failed` events out of it. A
+//! writes it with); this module only picks the events above out of it. A
 //! journal that does not parse is a note, not a failure: the report then lists no failed runs and
 //! cross-checks nothing. A torn last line (a write cut short by a kill) is a note too.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use rig_core::metrics::Metric;
 
 use super::folder::normalize_path;
 use super::model::RunId;
-use crate::campaign::journal::{self as campaign_journal, Event};
+use crate::campaign::journal::{self as campaign_journal, ClockKind, Event};
 
 /// A `run_done` line.
 #[derive(Debug, Clone, PartialEq)]
@@ -43,9 +45,43 @@ pub struct FailedEntry {
     pub reason: String,
 }
 
+/// The `campaign_started` line: what the campaign ran on and the inputs it froze.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Started {
+    /// The line's number, 1-based.
+    pub line: usize,
+    /// `simulated` or the real bench's CAN interface.
+    pub bench: String,
+    /// The campaign clock: wall-clock or virtual time.
+    pub clock: ClockKind,
+    /// sha256 of the frozen `plan.toml`.
+    pub plan_sha256: String,
+    /// Path relative to the campaign folder (`inputs/...`) to its sha256 when it was copied.
+    pub inputs: BTreeMap<String, String>,
+    /// The plan file the campaign was started from, as given.
+    pub source: String,
+}
+
+/// A `campaign_resumed` line.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resumed {
+    /// The line's number, 1-based.
+    pub line: usize,
+    /// The bench the resuming process ran on.
+    pub bench: String,
+    /// Its clock.
+    pub clock: ClockKind,
+}
+
 /// The journal's runs, as the report needs them.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Journal {
+    /// The first line, when it is a `campaign_started`.
+    pub started: Option<Started>,
+    /// Every `campaign_resumed`, in order.
+    pub resumed: Vec<Resumed>,
+    /// The first and the last line's time, ns since the Unix epoch on the campaign clock.
+    pub span_unix_ns: Option<(u64, u64)>,
     /// The `run_done` lines, in journal order.
     pub done: Vec<DoneEntry>,
     /// The `run_failed` lines, in journal order.
@@ -75,10 +111,33 @@ pub fn parse(bytes: &[u8], campaign_dir: &Path) -> Journal {
             torn.bytes.len()
         ));
     }
+    if let (Some(first), Some(last)) = (parsed.entries.first(), parsed.entries.last()) {
+        journal.span_unix_ns = Some((first.t_unix_ns, last.t_unix_ns));
+    }
     // The campaign journal refuses empty lines, so entry i is line i + 1.
     for (i, entry) in parsed.entries.into_iter().enumerate() {
         let line = i + 1;
         match entry.event {
+            Event::CampaignStarted {
+                plan_sha256,
+                inputs,
+                source,
+                clock,
+                bench,
+                ..
+            } if line == 1 => {
+                journal.started = Some(Started {
+                    line,
+                    bench,
+                    clock,
+                    plan_sha256: plan_sha256.to_ascii_lowercase(),
+                    inputs,
+                    source,
+                })
+            }
+            Event::CampaignResumed { clock, bench } => {
+                journal.resumed.push(Resumed { line, bench, clock })
+            }
             Event::RunDone {
                 file,
                 sha256,

@@ -7,6 +7,7 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use super::folder::{FileKind, FoundFile, repeat_from_file_name, run_id_from_path};
 use super::model::{Excluded, RunId, UsedRun};
+use super::tracking::tracking_error;
 use crate::record::{Recording, Topic, Topics};
 use crate::series::run_metrics_of;
 
@@ -106,9 +107,14 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
             }
         };
     let sha256 = sha256_hex(&bytes);
-    // The metrics need only the samples and the metadata: the raw frames are not decoded.
-    let sensors_only = Topics::only(&[Topic::Sensors]);
-    let recording = match Recording::from_bytes_topics(&bytes, &file.rel_path, sensors_only) {
+    // The metrics need only the samples and the metadata, the tracking error the actuator's
+    // commands and status: the raw frames are not decoded.
+    let topics = Topics::only(&[
+        Topic::Sensors,
+        Topic::ActuatorCommand,
+        Topic::ActuatorStatus,
+    ]);
+    let recording = match Recording::from_bytes_topics(&bytes, &file.rel_path, topics) {
         Ok(r) => r,
         Err(e) => {
             let outcome = excluded(path_run, format!("unreadable recording: {e}"));
@@ -167,6 +173,16 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
             file.rel_path
         ));
     }
+    let commands: Vec<(f64, f64)> = recording
+        .commands
+        .iter()
+        .map(|c| (c.msg.t_s, c.msg.setpoint_m))
+        .collect();
+    let statuses: Vec<(f64, f64)> = recording
+        .statuses
+        .iter()
+        .map(|s| (s.msg.t_s, s.msg.measured_m))
+        .collect();
     let outcome = Loaded::Used(Box::new(UsedRun {
         id: run,
         file: file.rel_path.clone(),
@@ -175,6 +191,8 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         params,
         metrics,
         series,
+        tracking: tracking_error(&commands, &statuses, params.window),
+        metadata: recording.metadata.clone(),
     }));
     LoadedFile { outcome, warnings }
 }

@@ -12,11 +12,15 @@
 //! - [`folder`]: the folder layout; the one place that lists the disk.
 //! - [`load`]: each recording to its metrics (reads files, on a few threads).
 //! - [`journal`], [`plan`]: what the report reads from `journal.jsonl` and `plan.toml`.
-//! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`].
-//! - [`content`]: the document (tables, notes); [`figures`]: its plots; [`markdown`], [`html`],
-//!   [`text`] render it.
-//! - [`plots`]: SVG charts; [`export`]: CSV and JSON; [`present`]: labels, units, number formats;
-//!   [`paper`]: the paper's Tables 6 and 7.
+//! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`], with
+//!   [`significance`] (Welch's t-test), [`response`] (transmissibility and road input, on the
+//!   pure [`spectra`]), [`tracking`] (the actuator's tracking error) and [`provenance`] (the
+//!   traceability block). [`two_dof`]: the linear quarter car in closed form, the reference the
+//!   resonances are checked against.
+//! - [`content`]: the document (tables, notes), [`verdict`]: its first paragraph; [`figures`]: its
+//!   plots; [`markdown`], [`html`], [`text`] render it.
+//! - [`plots`]: SVG charts; [`export`]: CSV and JSON; [`present`]: labels, units, the number
+//!   format; [`paper`]: the paper's Tables 6 and 7 and the designs they compare.
 
 pub mod analysis;
 pub mod content;
@@ -33,7 +37,14 @@ pub mod paper;
 pub mod plan;
 pub mod plots;
 pub mod present;
+pub mod provenance;
+pub mod response;
+pub mod significance;
+pub mod spectra;
 pub mod text;
+pub mod tracking;
+pub mod two_dof;
+pub mod verdict;
 
 use std::path::{Path, PathBuf};
 
@@ -161,6 +172,8 @@ pub fn generate_with(
             .map(|text| journal::parse(text.as_bytes(), &absolute)),
         loaded,
         notes: listing.notes,
+        plan_sha256: listing.plan_sha256,
+        inputs: listing.inputs,
     });
     let document = content::build(&report);
 
@@ -175,7 +188,7 @@ pub fn generate_with(
     }
     remove_stale_plots(&plots_dir, &plots)?;
 
-    let title = format!("Suspension test report: {}", report.campaign);
+    let title = content::title(&report);
     let summary = ReportSummary {
         html: report_dir.join("report.html"),
         markdown: report_dir.join("report.md"),

@@ -1,10 +1,21 @@
 //! The report as plain data: every run that entered the figures, the per-variant summaries, the
-//! comparisons, and every run that did not enter them with the reason. Built by
+//! comparisons and their significance, the frequency responses, the traceability, and every run
+//! that did not enter them with the reason. Built by
 //! [`super::analysis`], rendered by the documents, the exports and the plots; nothing here does
 //! I/O.
 
-use rig_core::metrics::{MetricComparison, RunMetrics, RunParams, RunSeries, VariantSummary};
+use std::ops::Range;
+
+use rig_core::metrics::{
+    Metric, MetricComparison, RunMetrics, RunParams, RunSeries, VariantSummary,
+};
 use serde::Serialize;
+
+use super::provenance::Traceability;
+use super::response::{Response, RoadInput};
+use super::significance::WelchTest;
+use super::tracking::Tracking;
+use crate::record::RunMetadata;
 
 /// Which run: the campaign's variant and excitation names (its folder names) and the repeat.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
@@ -67,6 +78,24 @@ pub struct UsedRun {
     pub metrics: RunMetrics,
     /// The sensor series the metrics were computed from (for the plots).
     pub series: RunSeries,
+    /// The actuator's tracking error over the window, when the recording has its commands and
+    /// status reports.
+    pub tracking: Option<Tracking>,
+    /// What the recording says about its run (rig, variant and its constants, excitation and its
+    /// parameters, software).
+    pub metadata: RunMetadata,
+}
+
+impl UsedRun {
+    /// The series' indices of the run's excitation window (as `run_metrics` took them).
+    pub fn window_range(&self) -> Range<usize> {
+        let s = &self.series;
+        let start = ((self.params.window.start_s - s.t0_s) * s.sample_rate_hz - 1e-6)
+            .ceil()
+            .max(0.0) as usize;
+        let len = s.body_acceleration_mps2.len();
+        start.min(len)..(start + self.metrics.samples).min(len)
+    }
 }
 
 /// A recording found under `runs/` that did not enter the figures.
@@ -121,6 +150,19 @@ pub struct Comparison {
     pub variant: String,
     /// Each metric both have, in `Metric::ALL` order.
     pub metrics: Vec<MetricComparison>,
+    /// Per metric of `metrics`, Welch's test of the baseline's repeats against the variant's.
+    pub tests: Vec<MetricTest>,
+}
+
+/// Whether one metric's difference between two variants is larger than the repeats' spread.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MetricTest {
+    /// The metric.
+    pub metric: Metric,
+    /// Welch's t-test of baseline against variant, when both have a spread.
+    pub welch: Option<WelchTest>,
+    /// Why there is no test, when there is none.
+    pub not_tested: Option<String>,
 }
 
 /// A figure the journal wrote at the end of a run that the recording does not give again.
@@ -176,6 +218,12 @@ pub struct Report {
     pub journal: JournalCheck,
     /// Everything else the reader should know (disagreements, odd files, unreadable plan).
     pub warnings: Vec<String>,
+    /// For sweeps and roads, each variant's transmissibility, by excitation, then variant.
+    pub responses: Vec<Response>,
+    /// For roads, each variant's input PSD and its ISO 8608 fit, by excitation, then variant.
+    pub road_inputs: Vec<RoadInput>,
+    /// Bench, clock, dates, software and the inputs' sha256.
+    pub traceability: Traceability,
 }
 
 impl Report {
@@ -191,6 +239,13 @@ impl Report {
         self.groups
             .iter()
             .filter(move |g| g.excitation == excitation)
+    }
+
+    /// The response of a variant under an excitation, if it has one.
+    pub fn response(&self, excitation: &str, variant: &str) -> Option<&Response> {
+        self.responses
+            .iter()
+            .find(|r| r.excitation == excitation && r.variant == variant)
     }
 
     /// The excitation kind of an excitation's runs (the first run's), e.g. `road`.

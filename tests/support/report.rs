@@ -277,3 +277,34 @@ kind = "road"
 class = "D"
 speed_mps = 3.0
 "#;
+
+/// Runs `tests/python/check_spectra.py` on a report's `metrics.json` and the `runs` of one
+/// variant under one excitation: scipy.signal's csd and welch must give the report's
+/// transmissibility and coherence (the script's tolerance). Prints what it measured. Fails when
+/// python3 or its packages are missing, unless `RIGD_SKIP_PYTHON=1`.
+pub fn check_spectra(
+    metrics_json: &Path,
+    excitation: &str,
+    variant: &str,
+    runs: &[std::path::PathBuf],
+) {
+    if std::env::var("RIGD_SKIP_PYTHON").as_deref() == Ok("1") {
+        eprintln!("RIGD_SKIP_PYTHON=1: not running check_spectra.py");
+        return;
+    }
+    let output = std::process::Command::new("python3")
+        .arg(super::repo().join("tests/python/check_spectra.py"))
+        .arg(metrics_json)
+        .args([excitation, variant])
+        .args(runs)
+        .output()
+        .unwrap_or_else(|e| panic!("cannot run python3 ({e}); or set RIGD_SKIP_PYTHON=1"));
+    let text = String::from_utf8_lossy(&output.stdout);
+    eprintln!("check_spectra.py {excitation} {variant}:\n{text}");
+    assert!(
+        output.status.success(),
+        "check_spectra.py failed ({}; set RIGD_SKIP_PYTHON=1 to skip):\n{text}{}",
+        output.status,
+        String::from_utf8_lossy(&output.stderr)
+    );
+}
