@@ -170,3 +170,64 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
     assert_eq!(d.as_array().unwrap().len(), 1, "{d}");
     assert_eq!(d[0]["metric"], "wk_weighted_acceleration_rms_mps2");
 }
+
+/// The traceability block checks the frozen inputs against the journal: an input edited since
+/// the campaign froze it, one gone, and a plan that is not text are each said, and the report is
+/// still written. plan.toml and journal.jsonl are read through `rig_core::input_file` with their
+/// own size bounds: a FIFO in the plan's place is refused at once, not waited on.
+#[test]
+fn inputs_changed_since_the_campaign_froze_them_are_warnings() {
+    let dir = messy_folder("report_inputs_changed");
+    std::fs::create_dir_all(dir.join("inputs/suspensions")).unwrap();
+    std::fs::write(dir.join("inputs/rig.toml"), "name = \"edited\"\n").unwrap();
+    nix::unistd::mkfifo(
+        &dir.join("plan.toml"),
+        nix::sys::stat::Mode::S_IRUSR | nix::sys::stat::Mode::S_IWUSR,
+    )
+    .unwrap();
+    let journal = journal_line(
+        T0_NS,
+        rigd::campaign::journal::Event::CampaignStarted {
+            campaign: "messy".into(),
+            plan_sha256: "00".repeat(32),
+            inputs: [
+                ("inputs/rig.toml".to_string(), "11".repeat(32)),
+                ("inputs/suspensions/gone.toml".to_string(), "22".repeat(32)),
+            ]
+            .into(),
+            source: "/plans/messy.toml".into(),
+            runs: 2,
+            clock: rigd::campaign::journal::ClockKind::Wall,
+            bench: "can0".into(),
+        },
+    );
+    std::fs::write(dir.join("journal.jsonl"), journal).unwrap();
+
+    let summary = report::generate(&dir).unwrap();
+    let warnings = summary.warnings.join("\n");
+    for text in [
+        "plan.toml: cannot be read (not a regular file (a FIFO)",
+        &format!(
+            "inputs/rig.toml: sha256 {} differs from the {} the journal recorded",
+            rig_core::digest::sha256_hex(b"name = \"edited\"\n"),
+            "11".repeat(32)
+        ),
+        "inputs/suspensions/gone.toml: the journal records it, but it is not in the folder",
+        "plan.toml: the journal records it, but it could not be read",
+    ] {
+        assert!(warnings.contains(text), "`{text}` not in {warnings}");
+    }
+    let md = std::fs::read_to_string(&summary.markdown).unwrap();
+    assert!(
+        md.starts_with("# Suspension test report: "),
+        "{}",
+        &md[..80]
+    );
+    assert!(md.contains("Bench: the real bench, over the CAN interface can0."));
+    assert!(md.contains("Time: real (wall clock)."));
+    assert!(md.contains(&format!(
+        "| inputs/rig.toml | {} | DIFFERENT: {} |",
+        rig_core::digest::sha256_hex(b"name = \"edited\"\n"),
+        "11".repeat(32)
+    )));
+}

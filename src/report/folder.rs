@@ -267,6 +267,32 @@ mod tests {
     }
 
     #[test]
+    fn the_plan_and_journal_are_read_as_text_and_the_inputs_hashed() {
+        let dir = std::env::temp_dir().join(format!("rigd-folder-scan-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(dir.join("inputs/suspensions")).unwrap();
+        std::fs::write(dir.join(PLAN_FILE), b"na\xffme").unwrap();
+        std::fs::write(dir.join(JOURNAL_FILE), "{}\n").unwrap();
+        std::fs::write(dir.join("inputs/suspensions/a.toml"), "abc").unwrap();
+        let listing = scan(&dir).unwrap();
+        assert_eq!(listing.plan, None);
+        assert_eq!(listing.plan_sha256, None);
+        assert_eq!(listing.journal.as_deref(), Some("{}\n"));
+        assert_eq!(
+            listing.notes,
+            ["plan.toml: cannot be read (not UTF-8 text (byte 2 is not valid UTF-8)), ignored"]
+        );
+        assert_eq!(
+            listing.inputs,
+            [InputFile {
+                rel_path: "inputs/suspensions/a.toml".into(),
+                sha256: Ok(sha256_hex(b"abc")),
+            }]
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
     fn journal_paths_are_made_relative_to_the_campaign() {
         let dir = Path::new("/data/campaigns/paper");
         assert_eq!(

@@ -175,9 +175,13 @@ fn comparison_sentence(report: &Report, c: &Comparison) -> String {
         } else {
             format!("The other {} are each", beyond.len())
         };
+        let p = if largest < 1e-15 {
+            "p < 1e-15 for each".to_string()
+        } else {
+            format!("{} at most", p_value(largest))
+        };
         sentence.push_str(&format!(
-            " {which} larger than the repeat-to-repeat spread (Welch's t-test, {} or less).",
-            p_value(largest)
+            " {which} larger than the repeat-to-repeat spread (Welch's t-test, {p})."
         ));
     }
     if !untested.is_empty() {
