@@ -219,7 +219,6 @@ fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
         max_step_s: 5e-4,
     };
     let mut expected = Vec::new();
-    let mut tracking = Vec::new();
     for variant in ["original", "optimized"] {
         let params = suspension(variant);
         for (excitation, signal) in signals {
@@ -249,15 +248,12 @@ fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
                     .clone()
                     .map(|k| run.trace.actuator_m[k] - run.trace.actuator_m[k - 1])
                     .collect();
-                tracking.push((
-                    format!("runs/{variant}/{excitation}/run-{repeat:02}.mcap"),
-                    rms(&errors),
-                ));
                 expected.push((
                     format!("runs/{variant}/{excitation}/run-{repeat:02}.mcap"),
                     about(&recorded.accel, 1.0),
                     about(&recorded.suspension, 1.0),
                     about(&recorded.tire, params.tire.stiffness_n_per_m),
+                    rms(&errors),
                 ));
             }
         }
@@ -267,7 +263,7 @@ fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
     assert_eq!(summary.runs_used, 12);
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(&summary.json).unwrap()).unwrap();
-    for (file, accel, suspension, load) in &expected {
+    for (file, accel, suspension, load, tracking) in &expected {
         let run = json["runs"]
             .as_array()
             .unwrap()
@@ -275,12 +271,17 @@ fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
             .find(|r| r["file"] == file.as_str())
             .unwrap();
         let m = &run["metrics"];
-        for (name, want) in [
-            ("body_acceleration_rms_mps2", accel),
-            ("suspension_deflection_rms_m", suspension),
-            ("tire_dynamic_load_rms_n", load),
+        for (got, want, name) in [
+            (&m["body_acceleration_rms_mps2"], accel, "body acceleration"),
+            (
+                &m["suspension_deflection_rms_m"],
+                suspension,
+                "suspension deflection",
+            ),
+            (&m["tire_dynamic_load_rms_n"], load, "tire load"),
+            (&run["tracking"]["rms_m"], tracking, "tracking error"),
         ] {
-            let got = m[name].as_f64().unwrap();
+            let got = got.as_f64().unwrap();
             assert!(
                 (got - want).abs() <= 1e-12 * want,
                 "{file} {name}: {got} vs {want}"
@@ -293,20 +294,6 @@ fn the_report_of_simulated_runs_gives_each_run_its_own_figures() {
             );
         }
     }
-    for (file, want) in &tracking {
-        let run = json["runs"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .find(|r| r["file"] == file.as_str())
-            .unwrap();
-        let got = run["tracking"]["rms_m"].as_f64().unwrap();
-        assert!(
-            (got - want).abs() <= 1e-12 * want,
-            "{file} tracking: {got} vs {want}"
-        );
-    }
-
     // The road's input is the class D profile the runs were driven over: every repeat's fitted
     // level is in class D (its mean 1024e-6 m^3; the fades and one 30 m profile's scatter move
     // it, within the class's factor-2 bounds).
@@ -467,22 +454,39 @@ fn a_sweep_gives_the_resonances_of_the_linear_closed_form() {
             rel(*f, mode.natural_frequency_hz),
             rel(*zeta, mode.damping_ratio),
         );
-        assert!(
-            rel(*f, reference.frequency_hz).abs() < 0.01,
-            "{name}: {f} Hz vs {reference:?}"
-        );
-        assert!(
-            rel(*zeta, reference.damping_ratio).abs() < 0.10,
-            "{name}: {zeta} vs {reference:?}"
-        );
-        assert!(
-            rel(*f, mode.natural_frequency_hz).abs() < 0.03,
-            "{name}: {f} Hz vs {mode:?}"
-        );
-        assert!(
-            rel(*zeta, mode.damping_ratio).abs() < 0.15,
-            "{name}: {zeta} vs {mode:?}"
-        );
+        // The estimate against the same reading of the exact curve; the method's own bias on top
+        // against the modes.
+        for (got, want, tolerance, what) in [
+            (
+                *f,
+                reference.frequency_hz,
+                0.01,
+                "frequency against the closed form's curve",
+            ),
+            (
+                *zeta,
+                reference.damping_ratio,
+                0.10,
+                "damping ratio against the closed form's curve",
+            ),
+            (
+                *f,
+                mode.natural_frequency_hz,
+                0.03,
+                "frequency against the mode",
+            ),
+            (
+                *zeta,
+                mode.damping_ratio,
+                0.15,
+                "damping ratio against the mode",
+            ),
+        ] {
+            assert!(
+                rel(got, want).abs() < tolerance,
+                "{name}, {what}: {got} vs {want}"
+            );
+        }
     }
     // A sweep is not a road: no input PSD, and no paper comparison.
     assert!(json["road_inputs"].as_array().unwrap().is_empty());
