@@ -1,5 +1,5 @@
-//! Reading the recordings: each file's bytes, its sha256, the recording, the series and the run's
-//! metrics, or the reason it cannot enter the report. Files are read on a few threads (the work is
+//! Reading the recordings: each file's bytes, its sha256, the recording, the series, the run's
+//! metrics and the actuator's tracking error, or the reason it cannot enter the report. Files are read on a few threads (the work is
 //! decompression and JSON decoding, independent per file); the results keep the listing's order,
 //! so the report does not depend on which thread finished first.
 

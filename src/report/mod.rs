@@ -4,8 +4,9 @@
 //!
 //! Every figure is recomputed from the MCAP recordings (`rig_core::metrics` over the `/sensors`
 //! channel, with the window, static reference, k_t, static load and step time from the run
-//! metadata). The journal only supplies the failed runs and is cross-checked; the plan only
-//! supplies the order and the planned runs. A recording that is missing, cut short or unusable is
+//! metadata; the tracking error from `/actuator/command` and `/actuator/status`). The journal
+//! supplies the failed runs and the traceability (bench, clock, dates, the inputs' sha256) and is
+//! cross-checked; the plan only supplies the order and the planned runs. A recording that is missing, cut short or unusable is
 //! listed with the reason; it never stops the report. Generating twice from the same folder gives
 //! byte-identical files.
 //!
