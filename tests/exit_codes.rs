@@ -46,8 +46,8 @@ fn serve_with_listen_and_no_token_file_is_a_configuration_systemd_does_not_resta
     assert_eq!(bad.status.code(), Some(2));
 }
 
-#[test]
-fn a_resume_the_daemon_cannot_make_says_why_once() {
+#[tokio::test]
+async fn a_resume_the_daemon_cannot_make_says_why_once() {
     let dir = scratch("resume-elsewhere");
     let state = dir.join("state");
     let path = plan("elsewhere")
@@ -74,7 +74,7 @@ fn a_resume_the_daemon_cannot_make_says_why_once() {
     })
     .unwrap();
     let daemon = Daemon::new(Box::new(backend), state);
-    let Err(ApiError::Conflict(message)) = daemon.resume() else {
+    let Err(ApiError::Conflict(message)) = daemon.resume().await else {
         panic!("a resume on another bench is a conflict");
     };
     assert_eq!(message.matches("cannot be resumed").count(), 1, "{message}");

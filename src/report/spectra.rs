@@ -9,7 +9,7 @@
 //! the conventions of `scipy.signal.csd` and `scipy.signal.welch` with `window="hann"`,
 //! `noverlap = segment_len // 2`, `detrend="constant"`, `scaling="density"`, and of
 //! `rig_core::metrics::welch_psd` (the unit tests check the auto spectrum against it to 1e-12;
-//! `tests/report_python.rs` checks both against scipy on a recording).
+//! `tests/report_sim.rs` checks both against scipy on a recording, through `tests/python/check_spectra.py`).
 //!
 //! H1 = P_xy / P_xx (input x, output y): unbiased by noise on the output, the usual estimator for
 //! a bench whose input is measured well. Coherence gamma^2 = |P_xy|^2 / (P_xx P_yy) says where it

@@ -4,7 +4,7 @@
 //! their `Result`s.
 //!
 //! Nothing that reads a file runs on the async runtime or under the state lock: a start, resume
-//! or abandon first takes the campaign slot (a [`Reservation`], under the lock for an instant:
+//! or abandon first takes the campaign slot (a `Reservation`, under the lock for an instant:
 //! a second one is a 409), then loads and checks on a blocking thread
 //! ([`tokio::task::spawn_blocking`]), and takes the lock again only to register the campaign it
 //! started. `GET /status` answers meanwhile; a plan naming a FIFO or `/dev/zero` is a 422 at once
