@@ -5,8 +5,10 @@ Reads one JSON request on stdin:
    "encode": [{"message": name, "values": {signal: physical}}],
    "decode": [{"id": int, "data": hex}],
    "checksums": [{"id": int, "data": hex, "byte": index}]}
-and writes {"encoded": [hex], "decoded": [{signal: f64 bits}], "checksums": [int]}, physical
-values as the integer bit patterns of their IEEE-754 doubles.
+and writes {"encoded": [hex], "decoded": [{signal: f64 bits}], "checksums": [int],
+"cycle_times": {message: {"cycle_time_ms": int or null, "send_type": str or null}}}, physical
+values as the integer bit patterns of their IEEE-754 doubles, cycle times and send types as
+cantools reads the GenMsgCycleTime and GenMsgSendType attributes.
 Checksums use crccheck's CRC-8 SAE J1850, independently of rigd's implementation.
 """
 import json
@@ -34,7 +36,13 @@ def main():
         data = bytes.fromhex(c["data"])
         payload = bytes(b for i, b in enumerate(data) if i != c["byte"])
         checksums.append(Crc8SaeJ1850.calc(c["id"].to_bytes(2, "little") + payload))
-    json.dump({"encoded": encoded, "decoded": decoded, "checksums": checksums}, sys.stdout)
+    cycle_times = {
+        m.name: {"cycle_time_ms": m.cycle_time, "send_type": m.send_type} for m in db.messages
+    }
+    json.dump(
+        {"encoded": encoded, "decoded": decoded, "checksums": checksums, "cycle_times": cycle_times},
+        sys.stdout,
+    )
 
 
 if __name__ == "__main__":

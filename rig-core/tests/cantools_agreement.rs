@@ -1,7 +1,8 @@
 //! rigd and cantools agree on the bench DBC, both ways: cantools encodes a set of values and
 //! rigd must produce the same bytes; rigd encodes and cantools must decode the same values; both
 //! decode arbitrary payloads to the same values; the typed messages' checksums match crccheck's
-//! CRC-8 SAE J1850. Needs `python3` with `cantools` (`pip install cantools`); it fails, not skips,
+//! CRC-8 SAE J1850; both read the same cycle times and send types (`GenMsgCycleTime`,
+//! `GenMsgSendType`), which are the bench config's rates. Needs `python3` with `cantools` (`pip install cantools`); it fails, not skips,
 //! when they are missing, unless `RIGD_SKIP_CANTOOLS=1`.
 
 use std::io::Write;
@@ -219,6 +220,38 @@ fn cantools_and_rigd_agree_both_ways() {
         );
         assert!(p.decode(frame).is_ok(), "{frame}");
     }
+
+    // 4. cantools reads every message's cycle time and send type as rigd does, and they are the
+    //    bench config's rates (checked on rigd's side by `cycle_time_mismatches`).
+    let cycle_times = reply["cycle_times"].as_object().unwrap();
+    assert_eq!(cycle_times.len(), p.messages().len());
+    for m in p.messages() {
+        let theirs = &cycle_times[&m.name];
+        assert_eq!(
+            theirs["cycle_time_ms"].as_u64(),
+            m.cycle_time_ms.map(u64::from),
+            "{}",
+            m.name
+        );
+        assert_eq!(
+            theirs["send_type"].as_str(),
+            m.send_type.as_deref(),
+            "{}",
+            m.name
+        );
+    }
+    let rig = rig_core::config::Rig::load(Path::new("../rig-configs/3wpg-3000.toml")).unwrap();
+    assert_eq!(rig.dbc_path, Path::new(DBC));
+    assert_eq!(
+        rig_core::config::cycle_time_mismatches(&rig.config, &rig.protocol),
+        Vec::<String>::new()
+    );
+    let cyclic = p
+        .messages()
+        .iter()
+        .filter(|m| m.send_type.as_deref() == Some("Cyclic"))
+        .count();
+    assert_eq!(cyclic, p.messages().len() - 1, "all but EStop are cyclic");
 }
 
 #[test]

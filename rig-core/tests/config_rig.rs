@@ -1,4 +1,5 @@
-//! The bench's rig config: it loads with its DBC, and its bus load is what the rates imply.
+//! The bench's rig config: it loads with its DBC, its bus load is what the rates imply, and the
+//! DBC's cycle-time attributes are its rates.
 
 use std::path::Path;
 
@@ -46,4 +47,37 @@ fn doubling_the_rates_goes_over_the_limit() {
     let load = bus_load(&rig.config, &rig.protocol);
     assert!(load.fraction() > MAX_BUS_LOAD, "{}", load.fraction());
     assert!(!load.is_acceptable());
+}
+
+#[test]
+fn the_dbc_cycle_times_are_the_config_rates() {
+    let rig = Rig::load(Path::new("../rig-configs/3wpg-3000.toml")).unwrap();
+    assert_eq!(
+        cycle_time_mismatches(&rig.config, &rig.protocol),
+        Vec::<String>::new()
+    );
+    let cmd = &rig.protocol.messages()[rig.protocol.message_index(0x100, false).unwrap()];
+    assert_eq!(cmd.cycle_time_ms, Some(1));
+    assert_eq!(cmd.send_type.as_deref(), Some(CYCLIC));
+    let estop = &rig.protocol.messages()[rig.protocol.message_index(1, false).unwrap()];
+    assert_eq!(estop.cycle_time_ms, None);
+    assert_eq!(estop.send_type.as_deref(), Some("Spontaneous"));
+}
+
+#[test]
+fn a_rate_the_dbc_does_not_give_is_named() {
+    let mut rig = Rig::load(Path::new("../rig-configs/3wpg-3000.toml")).unwrap();
+    rig.config.timing.control_rate_hz = 2000.0;
+    rig.config.timing.heartbeat_period_ms = 50;
+    let problems = cycle_time_mismatches(&rig.config, &rig.protocol);
+    assert_eq!(
+        problems,
+        [
+            "ActuatorCmd: GenMsgCycleTime is 1 ms but timing.control_rate_hz = 2000 gives 0.5 ms",
+            "ActuatorStatus: GenMsgCycleTime is 1 ms but timing.control_rate_hz = 2000 gives 0.5 ms",
+            "RigdHeartbeat: GenMsgCycleTime is 100 ms but timing.heartbeat_period_ms = 50 gives 50 ms",
+            "ActuatorHeartbeat: GenMsgCycleTime is 100 ms but timing.heartbeat_period_ms = 50 gives 50 ms",
+            "DaqHeartbeat: GenMsgCycleTime is 100 ms but timing.heartbeat_period_ms = 50 gives 50 ms",
+        ]
+    );
 }

@@ -248,6 +248,16 @@ fn a_dbc_lacking_what_the_code_needs_is_refused_by_name() {
             "BO_ 1800 EStop: 2 Rigd",
             "x.dbc: message EStop is needed by rigd but it must have the bus's highest priority, and ActuatorCmd (id 0x100) outranks or ties it",
         ),
+        (
+            "BA_ \"GenMsgSendType\" BO_ 256 0;",
+            "BA_ \"GenMsgSendType\" BO_ 256 2;",
+            "x.dbc: message ActuatorCmd: GenMsgSendType value Uint(2) is not an index of its 2 choices",
+        ),
+        (
+            "BA_ \"GenMsgCycleTime\" BO_ 256 1;",
+            "BA_ \"GenMsgCycleTime\" BO_ 256 -1;",
+            "x.dbc: message ActuatorCmd: GenMsgCycleTime is not a whole number of milliseconds from 0 to 4294967295",
+        ),
     ];
     for (from, to, error) in cases {
         assert_eq!(refused(from, to), error);

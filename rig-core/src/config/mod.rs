@@ -10,10 +10,13 @@
 //!   add a config type).
 //! - [`RigConfig`]: the bench description; [`Rig::load`] loads it with its DBC and checks both.
 //! - [`bus_load`]: the worst-case CAN load a rig config implies.
+//! - [`cycle_time_mismatches`]: where the DBC's `GenMsgCycleTime`/`GenMsgSendType` disagree with
+//!   the config's rates.
 //! - [`suspension`]: a suspension variant's parameter file (`rig-configs/suspensions/*.toml`),
 //!   read by rigd (to describe and record the variant) and by sim-rig's model (to emulate it).
 
 mod bus_load;
+mod cycle_times;
 mod load;
 mod rig;
 mod rig_load;
@@ -21,6 +24,7 @@ mod spans;
 pub mod suspension;
 
 pub use bus_load::{BusLoad, MAX_BUS_LOAD, MessageLoad, bus_load, message_rate_hz};
+pub use cycle_times::{CYCLIC, cycle_time_mismatches};
 pub use load::{
     ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config,
 };

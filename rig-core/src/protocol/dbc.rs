@@ -1,10 +1,15 @@
 //! Reading a DBC file (parsed by the `can-dbc` crate) into the codec's message and signal
 //! definitions, refusing what the codec cannot handle faithfully: CAN FD lengths, multiplexed or
-//! floating-point signals, overlapping signals, duplicate identifiers or names.
+//! floating-point signals, overlapping signals, duplicate identifiers or names. A message's
+//! `GenMsgCycleTime` and `GenMsgSendType` attributes (the Vector convention, which cantools and
+//! SavvyCAN read) become its [`MessageDef::cycle_time_ms`] and [`MessageDef::send_type`].
 
 use std::collections::HashMap;
 
-use can_dbc::{Dbc, MessageId, MultiplexIndicator, NumericValue, ValueType};
+use can_dbc::{
+    AttributeDefinition, AttributeValue, AttributeValueType, Dbc, MessageId, MultiplexIndicator,
+    NumericValue, ValueType,
+};
 
 use super::signal::{ByteOrder, PayloadBuilder, SignalDef};
 
@@ -23,6 +28,12 @@ pub struct MessageDef {
     pub sender: Option<String>,
     /// The DBC's `CM_ BO_` comment, when it has one.
     pub comment: Option<String>,
+    /// The period the message is sent at, ms: its `GenMsgCycleTime` attribute (or the attribute's
+    /// default); `None` when it is 0 or not given, as cantools reads it.
+    pub cycle_time_ms: Option<u32>,
+    /// How the message is sent: its `GenMsgSendType` attribute (or the default), the enum's
+    /// choice by name (`Cyclic`, `Spontaneous`); `None` when the DBC defines no such attribute.
+    pub send_type: Option<String>,
     /// The message's signals, in the DBC's order.
     pub signals: Vec<SignalDef>,
 }
@@ -170,6 +181,8 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
             dlc,
             sender: m.transmitter.clone(),
             comment: dbc.message_comment(m.id).map(str::to_string),
+            cycle_time_ms: cycle_time_ms(&dbc, m.id).map_err(msg_problem)?,
+            send_type: send_type(&dbc, m.id).map_err(msg_problem)?,
             signals,
         });
     }
@@ -182,6 +195,74 @@ pub(crate) fn read_dbc(text: &str) -> Result<DbcContent, DbcProblem> {
         comment,
         messages,
     })
+}
+
+/// The attribute named `name` of message `id`: its `BA_ ... BO_` value, else the `BA_DEF_DEF_`
+/// default; `None` when the DBC gives neither.
+fn message_attribute<'a>(dbc: &'a Dbc, id: MessageId, name: &str) -> Option<&'a AttributeValue> {
+    dbc.attribute_values_message
+        .iter()
+        .find(|a| a.name == name && a.message_id == id)
+        .map(|a| &a.value)
+        .or_else(|| {
+            dbc.attribute_defaults
+                .iter()
+                .find(|d| d.name == name)
+                .map(|d| &d.value)
+        })
+}
+
+/// `GenMsgCycleTime`, ms; 0 (the usual default) means "not cyclic".
+fn cycle_time_ms(dbc: &Dbc, id: MessageId) -> Result<Option<u32>, String> {
+    const NAME: &str = "GenMsgCycleTime";
+    let ms = match message_attribute(dbc, id, NAME) {
+        None => return Ok(None),
+        Some(AttributeValue::Uint(u)) => u32::try_from(*u).ok(),
+        Some(AttributeValue::Int(i)) => u32::try_from(*i).ok(),
+        Some(AttributeValue::Double(d))
+            if d.fract() == 0.0 && (0.0..=f64::from(u32::MAX)).contains(d) =>
+        {
+            Some(*d as u32)
+        }
+        Some(_) => None,
+    };
+    match ms {
+        Some(ms) => Ok((ms > 0).then_some(ms)),
+        None => Err(format!(
+            "{NAME} is not a whole number of milliseconds from 0 to {}",
+            u32::MAX
+        )),
+    }
+}
+
+/// `GenMsgSendType` by name: an enum attribute's value is the index of its choice.
+fn send_type(dbc: &Dbc, id: MessageId) -> Result<Option<String>, String> {
+    const NAME: &str = "GenMsgSendType";
+    let choices = dbc.attribute_definitions.iter().find_map(|d| match d {
+        AttributeDefinition::Message(n, AttributeValueType::Enum(choices)) if n == NAME => {
+            Some(choices)
+        }
+        _ => None,
+    });
+    let Some(value) = message_attribute(dbc, id, NAME) else {
+        return Ok(None);
+    };
+    let index = match value {
+        AttributeValue::String(s) => return Ok(Some(s.clone())),
+        AttributeValue::Uint(u) => usize::try_from(*u).ok(),
+        AttributeValue::Int(i) => usize::try_from(*i).ok(),
+        AttributeValue::Double(_) => None,
+    };
+    match (choices, index) {
+        (Some(choices), Some(i)) if i < choices.len() => Ok(Some(choices[i].clone())),
+        (Some(choices), _) => Err(format!(
+            "{NAME} value {value:?} is not an index of its {} choices",
+            choices.len()
+        )),
+        (None, _) => Err(format!(
+            "{NAME} is given a number but no `BA_DEF_ BO_ \"{NAME}\" ENUM` defines its choices"
+        )),
+    }
 }
 
 /// Two signals sharing a bit would corrupt each other on encode.
