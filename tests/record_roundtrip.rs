@@ -82,7 +82,7 @@ fn every_channel_metadata_and_attachment_round_trips() {
     assert_eq!(end.dropped_messages, 0);
     assert_eq!(end.messages["/can/frames"], 10_002);
     assert_eq!(end.messages["/sensors"], 2500);
-    assert_eq!(back.raw_metadata["recording"]["format_version"], "2");
+    assert_eq!(back.raw_metadata["recording"]["format_version"], "3");
 }
 
 #[test]

@@ -5,6 +5,7 @@
 //! - [`protocol`]: the wire protocol, loaded from the DBC file; encode and decode of every message.
 //! - [`excitation`]: the actuator's displacement signals, pure functions of time.
 //! - [`sample`]: one sample of the four bench sensors, indexed by the sensor's role, and its JSON form.
+//! - [`json_float`]: how a float that may be non-finite is written to and read from a recording's JSON.
 //! - [`limits`]: the bound of every duration, rate and count, one table (`docs/limits.md`).
 //! - [`input_file`]: reading a file a user named: regular files only, size-limited, never blocking.
 //! - [`stdout`]: a command's standard output, where a closed pipe ends the output quietly.
@@ -20,6 +21,7 @@ pub mod config;
 pub mod digest;
 pub mod excitation;
 pub mod input_file;
+pub mod json_float;
 pub mod limits;
 pub mod metrics;
 pub mod protocol;

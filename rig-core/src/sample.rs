@@ -7,14 +7,17 @@
 //! code, JSON, CSV and docs.
 //!
 //! On disk (`/sensors`, JSON) a sample is flat: `counter`, `t_s`, and for each sensor its value
-//! (`null` when the DAQ sent none) and a `_valid` flag. The flat form is private to this module:
-//! [`SensorSample`] is written and read through it, so the two cannot drift.
+//! (left out when the DAQ sent none, or a non-finite one; recording formats 1 and 2 wrote `null`)
+//! and a `_valid` flag. The flat form is private to this module: [`SensorSample`] is written and
+//! read through it, and its JSON Schema is generated from it, so the three cannot drift.
 
 use std::ops::{Index, IndexMut};
 
-use serde::{Deserialize, Deserializer, Serialize};
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
 
 use crate::config::SensorRole;
+use crate::json_float;
 
 /// One value per bench sensor, indexed by [`SensorRole`] (stored in [`SensorRole::ALL`] order).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Hash)]
@@ -77,30 +80,51 @@ impl SensorSample {
 }
 
 /// The flat JSON form of a [`SensorSample`] (see the module doc). `_valid` is redundant with a
-/// non-null value for what rigd writes; it is kept because a plot of the flag is what an engineer
-/// looks for in Foxglove, and a reader honours it (a value flagged invalid is not used).
-#[derive(Serialize, Deserialize)]
+/// value being there for what rigd writes; it is kept because a plot of the flag is what an
+/// engineer looks for in Foxglove, and a reader honours it (a value flagged invalid is not used).
+/// Field docs are the schema's descriptions.
+#[derive(Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
+#[schemars(description = "One DAQ sample of the four bench sensors in SI units")]
 struct SampleJson {
+    /// DAQ sample counter, unwrapped.
     counter: u64,
-    #[serde(deserialize_with = "f64_or_nan")]
+    /// Sample time on the DAQ time base, s.
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     t_s: f64,
+    /// Sensor 1, frame to mass block, m.
+    #[serde(skip_serializing_if = "json_float::is_none_or_not_finite", default)]
+    #[schemars(with = "f64")]
     sprung_displacement_m: Option<f64>,
+    /// The DAQ flagged sensor 1's reading valid.
     sprung_displacement_valid: bool,
-    /// Recording format 1 named it `body_accel_m_s2`.
-    #[serde(alias = "body_accel_m_s2")]
+    /// Sensor 2, mass block acceleration, m/s^2. Recording format 1 named it `body_accel_m_s2`.
+    #[serde(
+        alias = "body_accel_m_s2",
+        skip_serializing_if = "json_float::is_none_or_not_finite",
+        default
+    )]
+    #[schemars(with = "f64")]
     body_acceleration_mps2: Option<f64>,
+    /// The DAQ flagged sensor 2's reading valid.
     #[serde(alias = "body_accel_valid")]
     body_acceleration_valid: bool,
+    /// Sensor 3, across the cylinder, m.
+    #[serde(skip_serializing_if = "json_float::is_none_or_not_finite", default)]
+    #[schemars(with = "f64")]
     suspension_deflection_m: Option<f64>,
+    /// The DAQ flagged sensor 3's reading valid.
     suspension_deflection_valid: bool,
+    /// Sensor 4, across the tire spring, m.
+    #[serde(skip_serializing_if = "json_float::is_none_or_not_finite", default)]
+    #[schemars(with = "f64")]
     tire_deflection_m: Option<f64>,
+    /// The DAQ flagged sensor 4's reading valid.
     tire_deflection_valid: bool,
-}
-
-/// JSON has no NaN: serde_json writes a non-finite `f64` as `null`; read it back as NaN.
-fn f64_or_nan<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::NAN))
 }
 
 impl From<SensorSample> for SampleJson {
@@ -137,27 +161,16 @@ impl From<SampleJson> for SensorSample {
     }
 }
 
-/// The JSON Schema of the flat form (the `/sensors` channel's schema).
-pub const SENSOR_SAMPLE_SCHEMA: &str = r#"{
-  "$schema": "https://json-schema.org/draft/2020-12/schema",
-  "title": "SensorSample",
-  "description": "One DAQ sample of the four bench sensors in SI units",
-  "type": "object",
-  "properties": {
-    "counter": {"type": "integer", "minimum": 0, "description": "DAQ sample counter, unwrapped"},
-    "t_s": {"type": ["number", "null"], "description": "sample time on the DAQ time base, s"},
-    "sprung_displacement_m": {"type": ["number", "null"], "description": "sensor 1, frame to mass block, m"},
-    "sprung_displacement_valid": {"type": "boolean"},
-    "body_acceleration_mps2": {"type": ["number", "null"], "description": "sensor 2, mass block acceleration, m/s^2"},
-    "body_acceleration_valid": {"type": "boolean"},
-    "suspension_deflection_m": {"type": ["number", "null"], "description": "sensor 3, across the cylinder, m"},
-    "suspension_deflection_valid": {"type": "boolean"},
-    "tire_deflection_m": {"type": ["number", "null"], "description": "sensor 4, across the tire spring, m"},
-    "tire_deflection_valid": {"type": "boolean"}
-  },
-  "required": ["counter", "t_s", "sprung_displacement_m", "sprung_displacement_valid", "body_acceleration_mps2", "body_acceleration_valid", "suspension_deflection_m", "suspension_deflection_valid", "tire_deflection_m", "tire_deflection_valid"],
-  "additionalProperties": false
-}"#;
+/// The schema of the flat form, which is what serde writes for a [`SensorSample`].
+impl JsonSchema for SensorSample {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "SensorSample".into()
+    }
+
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        SampleJson::json_schema(generator)
+    }
+}
 
 #[cfg(test)]
 mod tests {
@@ -184,7 +197,7 @@ mod tests {
     fn json_is_flat_and_reads_back() {
         let s = sample();
         let v = serde_json::to_value(s).unwrap();
-        assert!(v["body_acceleration_mps2"].is_null());
+        assert!(v.get("body_acceleration_mps2").is_none(), "{v}");
         assert_eq!(v["body_acceleration_valid"], false);
         assert_eq!(v["sprung_displacement_valid"], true);
         let back: SensorSample = serde_json::from_value(v).unwrap();

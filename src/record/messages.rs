@@ -1,13 +1,28 @@
-//! The messages of a run recording: one plain serde type per MCAP channel, serialised as JSON,
-//! and the JSON Schema (draft-07, which Foxglove reads) that describes each of them.
+//! The messages of a run recording: one plain type per MCAP channel, and the JSON form each is
+//! written in ([`RecordMessage::Json`]), from which the channel's JSON Schema is generated
+//! ([`super::schema`]), so that a message and its schema cannot drift.
 //!
 //! Times inside messages are seconds on the run time base (`t_s`, zero at `RunInfo::t0_unix_ns`);
 //! the MCAP `log_time` of each message is nanoseconds since the Unix epoch and is given by the
-//! caller. Every numeric field is a flat number so that Foxglove can plot it as it is. JSON has no
-//! NaN: a non-finite float is written as `null`, and reads back as NaN (plain `f64` fields) or as
-//! `None` (sensor values, which also carry a validity flag).
+//! caller. Every numeric field is a flat number so that Foxglove can plot it as it is; every field
+//! has one JSON type (Foxglove's schema parser takes no type lists): JSON has no NaN, so a
+//! non-finite float, or a value that is not there, is left out of the message
+//! ([`rig_core::json_float`]) and reads back as NaN (plain `f64` fields) or `None`. `/events` is
+//! written as a `foxglove.Log` ([`super::log_event`]); raw frame bytes are base64.
+//!
+//! This is recording format 3; [`super::legacy`] reads the fields formats 1 and 2 wrote otherwise.
 
+use std::borrow::Cow;
+
+use base64::Engine as _;
+use base64::engine::general_purpose::STANDARD as BASE64;
+use rig_core::json_float;
+use schemars::JsonSchema;
+use serde::de::DeserializeOwned;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+use super::log_event::LogEvent;
+use super::schema;
 
 /// The channels of a recording.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -66,28 +81,52 @@ impl Topic {
             Topic::Sensors => "rigd.SensorSample",
             Topic::ActuatorCommand => "rigd.ActuatorCommand",
             Topic::ActuatorStatus => "rigd.ActuatorStatus",
-            Topic::Events => "rigd.Event",
+            // Foxglove's Log panel shows a channel of this schema name as a log.
+            Topic::Events => "foxglove.Log",
             Topic::Diagnostics => "rigd.Diagnostics",
         }
     }
 
-    /// The JSON Schema (draft-07) of the channel's messages.
-    pub fn json_schema(self) -> &'static str {
+    /// The JSON Schema (draft-07) of the channel's messages, generated from their JSON form's type.
+    pub fn json_schema(self) -> String {
         match self {
-            Topic::CanFrames => CAN_FRAME_SCHEMA,
-            Topic::Sensors => SENSOR_SAMPLE_SCHEMA,
-            Topic::ActuatorCommand => ACTUATOR_COMMAND_SCHEMA,
-            Topic::ActuatorStatus => ACTUATOR_STATUS_SCHEMA,
-            Topic::Events => EVENT_SCHEMA,
-            Topic::Diagnostics => DIAGNOSTICS_SCHEMA,
+            Topic::CanFrames => schema::of::<CanFrameMsg>(),
+            Topic::Sensors => schema::of::<SensorSample>(),
+            Topic::ActuatorCommand => schema::of::<ActuatorCommandMsg>(),
+            Topic::ActuatorStatus => schema::of::<ActuatorStatusMsg>(),
+            Topic::Events => schema::of::<EventMsg>(),
+            Topic::Diagnostics => schema::of::<DiagnosticsMsg>(),
         }
     }
 }
 
 /// A message type that has its own channel.
-pub trait RecordMessage: Serialize + for<'de> Deserialize<'de> {
+pub trait RecordMessage: Sized {
     /// The channel messages of this type are written to.
     const TOPIC: Topic;
+    /// What is written on the channel, and what its schema is generated from. For most
+    /// messages the message itself; for `/events` a `foxglove.Log`, which carries its time.
+    type Json: Serialize + DeserializeOwned + JsonSchema + Clone;
+    /// The JSON form of this message, logged at `log_time_ns` (ns since the Unix epoch).
+    fn to_json(&self, log_time_ns: u64) -> Cow<'_, Self::Json>;
+    /// The message read back from its JSON form.
+    fn from_json(json: Self::Json) -> Result<Self, String>;
+}
+
+/// A message that is its own JSON form.
+macro_rules! own_json_form {
+    ($t:ty, $topic:expr) => {
+        impl RecordMessage for $t {
+            const TOPIC: Topic = $topic;
+            type Json = $t;
+            fn to_json(&self, _log_time_ns: u64) -> Cow<'_, $t> {
+                Cow::Borrowed(self)
+            }
+            fn from_json(json: $t) -> Result<Self, String> {
+                Ok(json)
+            }
+        }
+    };
 }
 
 /// Direction of a raw frame, seen from rigd.
@@ -100,8 +139,16 @@ pub enum Direction {
     Tx,
 }
 
-/// Up to 8 data bytes of a classic CAN frame; serialised as an uppercase hex string
-/// (`"DEADBEEF"`, as candump writes them).
+impl Direction {
+    /// Both directions.
+    pub const ALL: [Direction; 2] = [Direction::Rx, Direction::Tx];
+}
+
+schema::string_enum!(Direction, "received by rigd (rx) or sent (tx)");
+
+/// Up to 8 data bytes of a classic CAN frame; serialised as standard base64 with padding
+/// (`"3q2+7w=="` for `DE AD BE EF`), which Foxglove decodes to bytes (`"contentEncoding":
+/// "base64"`); formats 1 and 2 wrote uppercase hex ([`CanData::from_hex`]).
 #[derive(Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub struct CanData {
     len: u8,
@@ -170,6 +217,22 @@ impl CanData {
             bytes,
         })
     }
+
+    /// Parses standard base64 (with padding) of 0 to 8 bytes.
+    pub fn from_base64(s: &str) -> Result<Self, String> {
+        // 8 bytes are 12 characters; a longer text cannot be a classic frame's data.
+        if s.len() > 12 {
+            return Err(format!("CAN data `{s}` is longer than base64 of 8 bytes"));
+        }
+        let mut bytes = [0u8; 8];
+        let len = BASE64
+            .decode_slice(s, &mut bytes)
+            .map_err(|e| format!("CAN data `{s}` is not base64 of 0 to 8 bytes: {e}"))?;
+        Ok(Self {
+            len: len as u8,
+            bytes,
+        })
+    }
 }
 
 impl std::fmt::Debug for CanData {
@@ -181,10 +244,14 @@ impl std::fmt::Debug for CanData {
     }
 }
 
+/// Base64 of up to 8 bytes: at most 12 characters, written through a stack buffer (the write
+/// path must not allocate per frame).
 impl Serialize for CanData {
     fn serialize<S: Serializer>(&self, serializer: S) -> Result<S::Ok, S::Error> {
-        let mut buf = [0u8; 16];
-        let n = self.hex(&mut buf);
+        let mut buf = [0u8; 12];
+        let n = BASE64
+            .encode_slice(self.as_slice(), &mut buf)
+            .map_err(serde::ser::Error::custom)?;
         let text = std::str::from_utf8(&buf[..n]).map_err(serde::ser::Error::custom)?;
         serializer.serialize_str(text)
     }
@@ -192,33 +259,45 @@ impl Serialize for CanData {
 
 impl<'de> Deserialize<'de> for CanData {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct HexVisitor;
-        impl serde::de::Visitor<'_> for HexVisitor {
+        struct Base64Visitor;
+        impl serde::de::Visitor<'_> for Base64Visitor {
             type Value = CanData;
             fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str("a hex string of 0 to 8 bytes")
+                f.write_str("base64 of 0 to 8 bytes")
             }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<CanData, E> {
-                CanData::from_hex(v).map_err(E::custom)
+                CanData::from_base64(v).map_err(E::custom)
             }
         }
-        deserializer.deserialize_str(HexVisitor)
+        deserializer.deserialize_str(Base64Visitor)
     }
 }
 
-/// `null` reads back as NaN: serde_json writes a non-finite `f64` as `null`, and a recording must
-/// read back whatever was written.
-fn f64_or_nan<'de, D: Deserializer<'de>>(deserializer: D) -> Result<f64, D::Error> {
-    Ok(Option::<f64>::deserialize(deserializer)?.unwrap_or(f64::NAN))
+impl JsonSchema for CanData {
+    fn schema_name() -> Cow<'static, str> {
+        "CanData".into()
+    }
+
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        schemars::json_schema!({
+            "type": "string",
+            "contentEncoding": "base64",
+            "description": "the frame's data bytes, 0 to 8, base64",
+        })
+    }
 }
 
 /// `/can/frames`: one raw frame as it was received or sent. The message's `log_time` is the
 /// receive (or send) time.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CanFrameMsg {
     /// Receive (or send) time on the run time base.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub t_s: f64,
     /// Identifier without flags. For an error frame: the error class bits (SocketCAN's
     /// `CAN_ERR_MASK` part of the id, e.g. `0x80` for bus-off).
@@ -251,27 +330,31 @@ impl CanFrameMsg {
     }
 }
 
-impl RecordMessage for CanFrameMsg {
-    const TOPIC: Topic = Topic::CanFrames;
-}
+own_json_form!(CanFrameMsg, Topic::CanFrames);
 
 /// `/sensors`: one DAQ sample in SI units; its type and JSON form are `rig_core::sample`'s (the
 /// one sample type from acquisition to report).
 pub use rig_core::sample::SensorSample;
 
-impl RecordMessage for SensorSample {
-    const TOPIC: Topic = Topic::Sensors;
-}
+own_json_form!(SensorSample, Topic::Sensors);
 
 /// `/actuator/command`: one setpoint sent to the servo controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorCommandMsg {
     /// Send time on the run time base, s.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub t_s: f64,
     /// Position setpoint, m in the actuator's frame (the DBC's mm converted).
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub setpoint_m: f64,
     /// The enable bit as sent.
     pub enable: bool,
@@ -280,23 +363,32 @@ pub struct ActuatorCommandMsg {
     /// The alive counter as sent.
     pub alive: u8,
     /// The control tick it was sent on: its deadline is `tick` control periods after the run's
-    /// start, so `t_s` minus that is how late the tick ran. `None` only in a format-1 file.
+    /// start, so `t_s` minus that is how late the tick ran. `None` only in a format-1 file
+    /// (left out of the message).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    #[schemars(with = "u64")]
     pub tick: Option<u64>,
 }
 
-impl RecordMessage for ActuatorCommandMsg {
-    const TOPIC: Topic = Topic::ActuatorCommand;
-}
+own_json_form!(ActuatorCommandMsg, Topic::ActuatorCommand);
 
 /// `/actuator/status`: one status report from the servo controller.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ActuatorStatusMsg {
     /// Receive time on the run time base, s.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub t_s: f64,
     /// Measured position, m in the actuator's frame (the DBC's mm converted).
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub measured_m: f64,
     /// The state field as received (DBC value table: disabled, enabled, fault, ...).
     pub state: u8,
@@ -306,9 +398,7 @@ pub struct ActuatorStatusMsg {
     pub alive: u8,
 }
 
-impl RecordMessage for ActuatorStatusMsg {
-    const TOPIC: Topic = Topic::ActuatorStatus;
-}
+own_json_form!(ActuatorStatusMsg, Topic::ActuatorStatus);
 
 /// What an [`EventMsg`] is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -324,8 +414,21 @@ pub enum EventKind {
     Operator,
 }
 
-/// How serious an [`EventMsg`] is, in increasing order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+impl EventKind {
+    /// Every kind.
+    pub const ALL: [EventKind; 4] = [
+        EventKind::StateChange,
+        EventKind::Trip,
+        EventKind::Error,
+        EventKind::Operator,
+    ];
+}
+
+schema::string_enum!(EventKind, "what the event is about");
+
+/// How serious an [`EventMsg`] is, in increasing order. Written as the `foxglove.Log` level
+/// ([`super::log_event::LogLevel`]); formats 1 and 2 wrote its lowercase name.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Severity {
     /// For the record: state changes.
@@ -338,12 +441,11 @@ pub enum Severity {
     Critical,
 }
 
-/// `/events`: state changes, limit trips, errors and operator actions.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+/// `/events`: state changes, limit trips, errors and operator actions. Written as a
+/// `foxglove.Log` ([`LogEvent`]); the optional fields are left out when `None`.
+#[derive(Debug, Clone, PartialEq)]
 pub struct EventMsg {
     /// Time of the event on the run time base, s (for a trip: when it tripped).
-    #[serde(deserialize_with = "f64_or_nan")]
     pub t_s: f64,
     /// What the event is about.
     pub kind: EventKind,
@@ -382,32 +484,63 @@ impl EventMsg {
 
 impl RecordMessage for EventMsg {
     const TOPIC: Topic = Topic::Events;
+    type Json = LogEvent;
+    fn to_json(&self, log_time_ns: u64) -> Cow<'_, LogEvent> {
+        Cow::Owned(LogEvent::new(self, log_time_ns))
+    }
+    fn from_json(json: LogEvent) -> Result<Self, String> {
+        json.into_event()
+    }
 }
 
 /// `/diagnostics`: health of the control loop, the bus and the recorder. Counters are totals
 /// since the run started; jitter figures cover the last `window_s`.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct DiagnosticsMsg {
     /// Time of the report on the run time base, s.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub t_s: f64,
     /// The window the jitter figures cover, s.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub window_s: f64,
     /// Mean control-tick jitter (lateness against schedule) over the window, µs.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub tick_jitter_mean_us: f64,
     /// 99th-percentile tick jitter over the window (nearest rank), µs.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub tick_jitter_p99_us: f64,
     /// Largest tick jitter over the window, µs.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub tick_jitter_max_us: f64,
     /// Ticks that ran a whole control period late or more, since the run started.
     pub late_ticks: u64,
     /// Bus load over the bus's load window, % of its capacity.
-    #[serde(deserialize_with = "f64_or_nan")]
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
     pub bus_load_pct: f64,
     /// Frames received (error frames not included).
     pub frames_rx: u64,
@@ -425,111 +558,7 @@ pub struct DiagnosticsMsg {
     pub recorder_dropped: u64,
 }
 
-impl RecordMessage for DiagnosticsMsg {
-    const TOPIC: Topic = Topic::Diagnostics;
-}
-
-// The schemas below are written by hand so that they say exactly what serde writes; the tests
-// check every serialised field against them, and tests/python/check_mcap.py validates whole
-// recordings with the Python `jsonschema` package.
-
-const CAN_FRAME_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.CanFrame",
-  "description": "A raw CAN frame as received or sent by rigd; log_time is the receive or send time.",
-  "type": "object",
-  "properties": {
-    "t_s": {"type": ["number", "null"], "description": "receive or send time, s on the run time base"},
-    "id": {"type": "integer", "minimum": 0, "maximum": 536870911, "description": "identifier without flags; error class bits for an error frame"},
-    "extended": {"type": "boolean", "description": "29-bit identifier"},
-    "error": {"type": "boolean", "description": "error frame (CAN_ERR_FLAG)"},
-    "dlc": {"type": "integer", "minimum": 0, "maximum": 8},
-    "data": {"type": "string", "pattern": "^([0-9A-Fa-f]{2}){0,8}$", "description": "data bytes, hex"},
-    "direction": {"type": "string", "enum": ["rx", "tx"]}
-  },
-  "required": ["t_s", "id", "extended", "error", "dlc", "data", "direction"],
-  "additionalProperties": false
-}"#;
-
-use rig_core::sample::SENSOR_SAMPLE_SCHEMA;
-
-const ACTUATOR_COMMAND_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.ActuatorCommand",
-  "description": "One setpoint sent to the servo actuator.",
-  "type": "object",
-  "properties": {
-    "t_s": {"type": ["number", "null"], "description": "s on the run time base"},
-    "setpoint_m": {"type": ["number", "null"], "description": "position setpoint, m"},
-    "enable": {"type": "boolean"},
-    "mode": {"type": "integer", "minimum": 0, "maximum": 255},
-    "alive": {"type": "integer", "minimum": 0, "maximum": 255},
-    "tick": {"type": "integer", "minimum": 0, "description": "control tick sent on: its deadline is tick x the control period after the run's start"}
-  },
-  "required": ["t_s", "setpoint_m", "enable", "mode", "alive", "tick"],
-  "additionalProperties": false
-}"#;
-
-const ACTUATOR_STATUS_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.ActuatorStatus",
-  "description": "One status report of the servo actuator.",
-  "type": "object",
-  "properties": {
-    "t_s": {"type": ["number", "null"], "description": "s on the run time base"},
-    "measured_m": {"type": ["number", "null"], "description": "measured position, m"},
-    "state": {"type": "integer", "minimum": 0, "maximum": 255},
-    "fault_code": {"type": "integer", "minimum": 0, "maximum": 65535},
-    "alive": {"type": "integer", "minimum": 0, "maximum": 255}
-  },
-  "required": ["t_s", "measured_m", "state", "fault_code", "alive"],
-  "additionalProperties": false
-}"#;
-
-const EVENT_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.Event",
-  "description": "A state change, limit trip, error or operator action.",
-  "type": "object",
-  "properties": {
-    "t_s": {"type": ["number", "null"], "description": "s on the run time base"},
-    "kind": {"type": "string", "enum": ["state_change", "trip", "error", "operator"]},
-    "severity": {"type": "string", "enum": ["info", "warning", "error", "critical"]},
-    "text": {"type": "string"},
-    "state": {"type": ["string", "null"]},
-    "channel": {"type": ["string", "null"]},
-    "value": {"type": ["number", "null"]},
-    "threshold": {"type": ["number", "null"]},
-    "action": {"type": ["string", "null"]}
-  },
-  "required": ["t_s", "kind", "severity", "text", "state", "channel", "value", "threshold", "action"],
-  "additionalProperties": false
-}"#;
-
-const DIAGNOSTICS_SCHEMA: &str = r#"{
-  "$schema": "http://json-schema.org/draft-07/schema#",
-  "title": "rigd.Diagnostics",
-  "description": "Control loop, bus and recorder health; counters are totals since the run started.",
-  "type": "object",
-  "properties": {
-    "t_s": {"type": ["number", "null"], "description": "s on the run time base"},
-    "window_s": {"type": ["number", "null"], "description": "span the jitter figures cover, s"},
-    "tick_jitter_mean_us": {"type": ["number", "null"]},
-    "tick_jitter_p99_us": {"type": ["number", "null"]},
-    "tick_jitter_max_us": {"type": ["number", "null"]},
-    "late_ticks": {"type": "integer", "minimum": 0},
-    "bus_load_pct": {"type": ["number", "null"]},
-    "frames_rx": {"type": "integer", "minimum": 0},
-    "frames_tx": {"type": "integer", "minimum": 0},
-    "rx_dropped": {"type": "integer", "minimum": 0},
-    "sample_gaps": {"type": "integer", "minimum": 0},
-    "error_frames": {"type": "integer", "minimum": 0},
-    "unknown_ids": {"type": "integer", "minimum": 0},
-    "recorder_dropped": {"type": "integer", "minimum": 0}
-  },
-  "required": ["t_s", "window_s", "tick_jitter_mean_us", "tick_jitter_p99_us", "tick_jitter_max_us", "late_ticks", "bus_load_pct", "frames_rx", "frames_tx", "rx_dropped", "sample_gaps", "error_frames", "unknown_ids", "recorder_dropped"],
-  "additionalProperties": false
-}"#;
+own_json_form!(DiagnosticsMsg, Topic::Diagnostics);
 
 #[cfg(test)]
 mod tests {
@@ -537,63 +566,64 @@ mod tests {
     use rig_core::sample::PerSensor;
 
     use super::*;
+    use crate::record::log_event::LogLevel;
     use serde_json::Value;
 
-    /// Checks a serialised message against its schema: the same set of properties, each value of
-    /// a type the schema allows. A small subset of JSON Schema, enough to catch drift between the
-    /// structs and the hand-written schemas.
-    fn check_against_schema(topic: Topic, message: &Value) {
-        let schema: Value = serde_json::from_str(topic.json_schema()).expect("schema is JSON");
+    /// Checks a written message against its channel's generated schema: no field the schema does
+    /// not list, every required field present, each value of the one type its field gives
+    /// (Foxglove's rule), an enum's value among its values. A small subset of JSON Schema, enough
+    /// to catch a type whose serde form and schema disagree; tests/python/check_mcap.py validates
+    /// whole recordings with the Python `jsonschema` package and Foxglove's rules.
+    fn check_against_schema(schema: &Value, message: &Value, at: &str) {
         let props = schema["properties"].as_object().expect("properties");
         let obj = message.as_object().expect("message is an object");
-        let mut got: Vec<_> = obj.keys().cloned().collect();
-        let mut want: Vec<_> = props.keys().cloned().collect();
-        got.sort();
-        want.sort();
-        assert_eq!(got, want, "{topic:?}: fields differ from the schema");
-        let required: Vec<_> = schema["required"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|v| v.as_str().unwrap().to_string())
-            .collect();
-        let mut required_sorted = required.clone();
-        required_sorted.sort();
-        assert_eq!(required_sorted, want, "{topic:?}: every field is required");
+        for key in obj.keys() {
+            assert!(props.contains_key(key), "{at}.{key}: not in the schema");
+        }
+        for required in schema["required"].as_array().into_iter().flatten() {
+            let key = required.as_str().unwrap();
+            assert!(obj.contains_key(key), "{at}.{key}: required, not written");
+        }
         for (key, value) in obj {
-            let types: Vec<&str> = match &props[key]["type"] {
-                Value::String(s) => vec![s.as_str()],
-                Value::Array(a) => a.iter().map(|v| v.as_str().unwrap()).collect(),
-                other => panic!("{topic:?}.{key}: type {other}"),
-            };
-            let actual = match value {
-                Value::Null => "null",
-                Value::Bool(_) => "boolean",
-                Value::Number(n) if n.is_u64() || n.is_i64() => "integer",
-                Value::Number(_) => "number",
-                Value::String(_) => "string",
-                _ => "other",
-            };
-            let ok = types.contains(&actual) || (actual == "integer" && types.contains(&"number"));
-            assert!(
-                ok,
-                "{topic:?}.{key}: {value} is {actual}, schema says {types:?}"
-            );
-            if let Some(allowed) = props[key]["enum"].as_array() {
+            let prop = &props[key];
+            if let Some(alternatives) = prop["oneOf"].as_array() {
+                let consts: Vec<&Value> = alternatives.iter().map(|a| &a["const"]).collect();
                 assert!(
-                    allowed.contains(value),
-                    "{topic:?}.{key}: {value} not in enum"
+                    consts.contains(&value),
+                    "{at}.{key}: {value} not in {consts:?}"
                 );
+                continue;
+            }
+            let ty = prop["type"]
+                .as_str()
+                .unwrap_or_else(|| panic!("{at}.{key}: type {} is not one name", prop["type"]));
+            let ok = match value {
+                Value::Bool(_) => ty == "boolean",
+                Value::Number(n) if n.is_u64() || n.is_i64() => ty == "integer" || ty == "number",
+                Value::Number(_) => ty == "number",
+                Value::String(_) => ty == "string",
+                Value::Object(_) => {
+                    check_against_schema(prop, value, &format!("{at}.{key}"));
+                    ty == "object"
+                }
+                _ => false,
+            };
+            assert!(ok, "{at}.{key}: {value} is not a {ty}");
+            if let Some(allowed) = prop["enum"].as_array() {
+                assert!(allowed.contains(value), "{at}.{key}: {value} not in enum");
             }
         }
     }
 
+    /// Writes `msg` as the writer does, reads it back as the reader does, and checks the JSON
+    /// against the channel's schema.
     fn roundtrip<M: RecordMessage + PartialEq + std::fmt::Debug>(msg: &M) -> Value {
-        let text = serde_json::to_string(msg).unwrap();
-        let back: M = serde_json::from_str(&text).unwrap();
+        let text = serde_json::to_string(&msg.to_json(1_700_000_000_123_456_789)).unwrap();
+        let back = M::from_json(serde_json::from_str(&text).unwrap()).unwrap();
         assert_eq!(&back, msg, "round trip of {text}");
         let value: Value = serde_json::from_str(&text).unwrap();
-        check_against_schema(M::TOPIC, &value);
+        let schema: Value = serde_json::from_str(&M::TOPIC.json_schema()).unwrap();
+        check_against_schema(&schema, &value, M::TOPIC.name());
         value
     }
 
@@ -609,7 +639,7 @@ mod tests {
             direction: Direction::Rx,
         };
         let v = roundtrip(&frame);
-        assert_eq!(v["data"], "DEADBEEF");
+        assert_eq!(v["data"], "3q2+7w==");
         assert_eq!(v["direction"], "rx");
         let sample = SensorSample {
             counter: 7,
@@ -617,7 +647,8 @@ mod tests {
             values: PerSensor([Some(0.012), None, Some(-0.003), Some(0.0001)]),
         };
         let v = roundtrip(&sample);
-        assert!(v["body_acceleration_mps2"].is_null());
+        assert!(v.get("body_acceleration_mps2").is_none(), "{v}");
+        assert_eq!(v["body_acceleration_valid"], false);
         roundtrip(&ActuatorCommandMsg {
             t_s: 0.5,
             setpoint_m: 0.05,
@@ -640,12 +671,21 @@ mod tests {
         trip.action = Some("e-stop".into());
         let v = roundtrip(&trip);
         assert_eq!(v["kind"], "trip");
-        roundtrip(&EventMsg::new(
+        assert_eq!(v["level"], 5, "critical is foxglove.Log FATAL");
+        assert_eq!(v["message"], "stroke limit");
+        assert_eq!(v["name"], "rigd");
+        assert_eq!(
+            v["timestamp"],
+            serde_json::json!({"sec": 1_700_000_000u64, "nsec": 123_456_789})
+        );
+        let v = roundtrip(&EventMsg::new(
             0.0,
             EventKind::StateChange,
             Severity::Info,
             "x",
         ));
+        assert_eq!(v["level"], 2);
+        assert!(v.get("state").is_none() && v.get("value").is_none(), "{v}");
         roundtrip(&DiagnosticsMsg {
             t_s: 1.0,
             window_s: 1.0,
@@ -664,14 +704,77 @@ mod tests {
         });
     }
 
+    /// Foxglove's parser rules that can be seen in a schema alone (the whole parser is ported in
+    /// tests/python/foxglove_schema.py): objects say `"type": "object"`, every property has one
+    /// type name or is a `oneOf` of numeric constants, no `$ref`, `anyOf`, `allOf` or `null`.
+    fn check_foxglove_rules(schema: &Value, at: &str) {
+        assert_eq!(schema["type"], "object", "{at}: not an object");
+        for (key, prop) in schema["properties"].as_object().expect("properties") {
+            let at = format!("{at}.{key}");
+            for keyword in ["$ref", "anyOf", "allOf"] {
+                assert!(prop.get(keyword).is_none(), "{at}: has {keyword}");
+            }
+            if let Some(alternatives) = prop["oneOf"].as_array() {
+                assert!(alternatives.iter().all(|a| a["const"].is_u64()), "{at}");
+                continue;
+            }
+            match prop["type"].as_str() {
+                Some("object") => check_foxglove_rules(prop, &at),
+                Some("string") => assert!(
+                    matches!(prop.get("contentEncoding"), None | Some(Value::String(_)))
+                        && prop.get("contentEncoding").is_none_or(|e| e == "base64"),
+                    "{at}: contentEncoding"
+                ),
+                Some("boolean" | "number" | "integer") => {}
+                other => panic!("{at}: type {other:?}"),
+            }
+        }
+    }
+
     #[test]
-    fn non_finite_values_are_written_as_null_and_read_back() {
+    fn every_schema_keeps_to_foxglove_s_rules() {
+        for topic in Topic::ALL {
+            let text = topic.json_schema();
+            let schema: Value = serde_json::from_str(&text).unwrap();
+            assert_eq!(schema["title"], topic.schema_name());
+            assert!(!text.contains("null"), "{topic:?}: {text}");
+            check_foxglove_rules(&schema, topic.name());
+        }
+        let frames: Value = serde_json::from_str(&Topic::CanFrames.json_schema()).unwrap();
+        assert_eq!(frames["properties"]["data"]["contentEncoding"], "base64");
+        let events: Value = serde_json::from_str(&Topic::Events.json_schema()).unwrap();
+        let levels = events["properties"]["level"]["oneOf"].as_array().unwrap();
+        let named: Vec<(u64, &str)> = levels
+            .iter()
+            .map(|l| (l["const"].as_u64().unwrap(), l["title"].as_str().unwrap()))
+            .collect();
+        assert_eq!(
+            named,
+            [(2, "INFO"), (3, "WARNING"), (4, "ERROR"), (5, "FATAL")]
+        );
+        let mut required: Vec<&str> = events["required"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        required.sort();
+        assert_eq!(
+            required,
+            ["kind", "level", "message", "name", "timestamp"],
+            "foxglove.Log's fields are always written, t_s unless non-finite"
+        );
+    }
+
+    #[test]
+    fn non_finite_values_are_left_out_and_read_back() {
         let sample = SensorSample {
             counter: 1,
             t_s: 0.001,
             values: PerSensor([Some(f64::NAN), Some(f64::INFINITY), None, Some(0.002)]),
         };
         let text = serde_json::to_string(&sample).unwrap();
+        assert!(!text.contains("null"), "{text}");
         let back: SensorSample = serde_json::from_str(&text).unwrap();
         assert_eq!(back.values, PerSensor([None, None, None, Some(0.002)]));
         assert_eq!(back.value(SensorRole::TireDeflection), Some(0.002));
@@ -684,14 +787,46 @@ mod tests {
             alive: 0,
         };
         let text = serde_json::to_string(&status).unwrap();
-        assert!(text.contains("\"measured_m\":null"), "{text}");
+        assert!(!text.contains("measured_m"), "{text}");
         let back: ActuatorStatusMsg = serde_json::from_str(&text).unwrap();
         assert!(back.measured_m.is_nan());
+        // Formats 1 and 2 wrote null.
+        let old: ActuatorStatusMsg = serde_json::from_str(
+            r#"{"t_s":0,"measured_m":null,"state":0,"fault_code":0,"alive":0}"#,
+        )
+        .unwrap();
+        assert!(old.measured_m.is_nan());
+
+        let mut trip = EventMsg::new(f64::NAN, EventKind::Trip, Severity::Warning, "x");
+        trip.value = Some(f64::INFINITY);
+        let text = serde_json::to_string(&trip.to_json(0)).unwrap();
+        assert!(!text.contains("null") && !text.contains("t_s"), "{text}");
+        let back = EventMsg::from_json(serde_json::from_str(&text).unwrap()).unwrap();
+        assert!(back.t_s.is_nan());
+        assert_eq!(back.value, None);
     }
 
     #[test]
-    fn can_data_hex_is_checked() {
-        assert_eq!(CanData::from_hex("").unwrap().len(), 0);
+    fn can_data_base64_and_hex_are_checked() {
+        assert_eq!(CanData::from_base64("").unwrap().len(), 0);
+        assert_eq!(
+            CanData::from_base64("AP8Q").unwrap().as_slice(),
+            &[0x00, 0xFF, 0x10]
+        );
+        for bytes in 0..=8u8 {
+            let data =
+                CanData::from_slice(&(0..bytes).map(|b| b.wrapping_mul(37)).collect::<Vec<_>>())
+                    .unwrap();
+            let text = serde_json::to_string(&data).unwrap();
+            let back: CanData = serde_json::from_str(&text).unwrap();
+            assert_eq!(back, data, "{text}");
+        }
+        assert!(
+            CanData::from_base64("AP8")
+                .unwrap_err()
+                .contains("not base64")
+        );
+        assert!(CanData::from_base64(&"A".repeat(16)).is_err(), "9+ bytes");
         assert_eq!(
             CanData::from_hex("00ff10").unwrap().as_slice(),
             &[0x00, 0xFF, 0x10]
@@ -709,10 +844,19 @@ mod tests {
         assert!(CanData::from_hex(&"00".repeat(9)).is_err());
         assert!(CanData::from_slice(&[0; 9]).is_none());
         let err = serde_json::from_str::<CanFrameMsg>(
-            r#"{"t_s":0,"id":1,"extended":false,"error":false,"dlc":1,"data":"G0","direction":"rx"}"#,
+            r#"{"t_s":0,"id":1,"extended":false,"error":false,"dlc":1,"data":"*A==","direction":"rx"}"#,
         )
         .unwrap_err();
-        assert!(err.to_string().contains("non-hex"), "{err}");
+        assert!(err.to_string().contains("not base64"), "{err}");
+    }
+
+    #[test]
+    fn log_levels_are_foxglove_s_and_map_back() {
+        for (level, _) in LogLevel::ALL {
+            assert_eq!(LogLevel::of(level.severity()), level);
+            assert_eq!(LogLevel::try_from(u8::from(level)), Ok(level));
+        }
+        assert!(LogLevel::try_from(1).unwrap_err().contains("level 1"));
     }
 
     #[test]

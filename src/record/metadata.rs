@@ -25,10 +25,14 @@ pub const RECORDING: &str = "recording";
 /// Written by `finish`: message counts and drops. Absent in a file that was never finished.
 pub const RECORDING_END: &str = "recording_end";
 
-/// Version of the recording layout (channels, schemas, metadata keys) written by this code.
-/// 2: `/sensors` names the body acceleration `body_acceleration_mps2` / `body_acceleration_valid`
-/// (format 1: `body_accel_m_s2` / `body_accel_valid`, still read: `rig_core::sample`).
-pub const FORMAT_VERSION: u32 = 2;
+/// Version of the recording layout (channels, schemas, metadata keys) written by this code
+/// (docs/recording.md). Every earlier format is still read (`super::legacy`).
+/// - 3: schemas generated from the message types, one JSON type per field (a non-finite or
+///   absent value is left out, never `null`), so that Foxglove reads every channel; `/events` is
+///   a `foxglove.Log` (schema `foxglove.Log`, `level` 2 to 5); `/can/frames` data is base64.
+/// - 2: `/sensors` names the body acceleration `body_acceleration_mps2` /
+///   `body_acceleration_valid` (format 1: `body_accel_m_s2` / `body_accel_valid`).
+pub const FORMAT_VERSION: u32 = 3;
 
 /// Everything about a run that is not a message.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,6 +1,9 @@
 //! Run recordings in MCAP: one file per run, written crash-safe, read back for metrics and export.
 //!
-//! - [`messages`]: the message of each channel and its JSON Schema.
+//! - [`messages`]: the message of each channel and the JSON form it is written in.
+//! - [`log_event`]: `/events` as a `foxglove.Log`.
+//! - [`schema`]: each channel's JSON Schema, generated from its messages' JSON form.
+//! - [`legacy`]: the channels recording formats 1 and 2 wrote differently, read back.
 //! - [`metadata`]: the run's metadata records (rig, variant, excitation, run, software).
 //! - [`writer`]: [`RunRecorder`], which writes `<run>.mcap.partial` and renames it when finished.
 //! - [`task`]: [`RecorderHandle`], a recorder on its own thread behind a bounded queue, for async
@@ -21,9 +24,12 @@
 //! - A file is `<run>.mcap.partial` until `finish` renames it: a `.partial` is a run that did not
 //!   end cleanly, and [`Recording::open`] reads it up to its last whole chunk.
 
+pub mod legacy;
+pub mod log_event;
 pub mod messages;
 pub mod metadata;
 pub mod reader;
+pub mod schema;
 pub mod size;
 pub mod task;
 pub mod writer;

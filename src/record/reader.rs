@@ -4,6 +4,10 @@
 //!
 //! Each chunk's CRC is checked before any of its messages is taken, so a chunk cut short or
 //! damaged contributes nothing: what is read is exactly what was written.
+//!
+//! Messages are decoded as the file's recording format wrote them (its `recording` record's
+//! `format_version`, written before any message): format 3 with today's types, formats 1 and 2
+//! through [`super::legacy`]. A format newer than this code's is refused, not guessed at.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
@@ -11,11 +15,15 @@ use std::path::{Path, PathBuf};
 use mcap::records::Record;
 use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
+use super::legacy;
 use super::messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
     SensorSample, Topic,
 };
-use super::metadata::{MetadataError, MetadataRecord, RECORDING_END, RecordingEnd, RunMetadata};
+use super::metadata::{
+    FORMAT_VERSION, MetadataError, MetadataRecord, RECORDING, RECORDING_END, RecordingEnd,
+    RunMetadata,
+};
 use super::writer::AttachmentFile;
 
 /// A message with its MCAP `log_time` (ns since the Unix epoch).
@@ -182,6 +190,14 @@ pub enum ReadError {
         /// The channel's message encoding as written.
         message_encoding: String,
     },
+    /// The file's recording format is missing, malformed, or newer than this code reads.
+    #[error("{path}: {reason}")]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, e.g. "recording format 4 is newer than this rigd reads (1 to 3)".
+        reason: String,
+    },
     /// A message names a channel the file never defined.
     #[error(
         "{path}: message {sequence} refers to channel {channel_id}, which the file never defined"
@@ -297,6 +313,8 @@ struct Scan {
     footer_seen: bool,
     messages_read: u64,
     last_log_time_ns: Option<u64>,
+    /// The `recording` record's `format_version`, once read.
+    format: Option<u32>,
     messages: Messages,
 }
 
@@ -312,6 +330,7 @@ impl Scan {
             footer_seen: false,
             messages_read: 0,
             last_log_time_ns: None,
+            format: None,
             messages: Messages {
                 topics,
                 ..Messages::default()
@@ -356,15 +375,27 @@ impl Scan {
                     });
                 };
                 match channel.known {
-                    Some(topic) => self.messages.push(topic, header.log_time, &data).map_err(
-                        |(index, reason)| ReadError::BadMessage {
-                            path: self.path.clone(),
-                            topic: topic.name(),
-                            index,
-                            log_time_ns: header.log_time,
-                            reason,
-                        },
-                    )?,
+                    Some(topic) => {
+                        let Some(format) = self.format else {
+                            return Err(ReadError::Format {
+                                path: self.path.clone(),
+                                reason: format!(
+                                    "message {} on {} comes before the `{RECORDING}` record that \
+                                     gives the recording format",
+                                    header.sequence, channel.topic
+                                ),
+                            });
+                        };
+                        self.messages
+                            .push(topic, format, header.log_time, &data)
+                            .map_err(|(index, reason)| ReadError::BadMessage {
+                                path: self.path.clone(),
+                                topic: topic.name(),
+                                index,
+                                log_time_ns: header.log_time,
+                                reason,
+                            })?
+                    }
                     None => {
                         *self
                             .messages
@@ -377,6 +408,15 @@ impl Scan {
                 self.last_log_time_ns = Some(header.log_time);
             }
             Record::Metadata(m) => {
+                if m.name == RECORDING {
+                    self.format =
+                        Some(
+                            format_version(&m.metadata).map_err(|reason| ReadError::Format {
+                                path: self.path.clone(),
+                                reason,
+                            })?,
+                        );
+                }
                 self.raw_metadata.insert(m.name, m.metadata);
             }
             Record::Attachment { header, data, .. } => self.attachments.push(AttachmentFile {
@@ -461,6 +501,22 @@ impl Scan {
     }
 }
 
+/// The recording format a `recording` record gives, if this code reads it.
+fn format_version(record: &MetadataRecord) -> Result<u32, String> {
+    let text = record
+        .get("format_version")
+        .ok_or_else(|| format!("the `{RECORDING}` record has no format_version"))?;
+    match text.parse::<u32>() {
+        Ok(v @ 1..=FORMAT_VERSION) => Ok(v),
+        Ok(v) if v > FORMAT_VERSION => Err(format!(
+            "recording format {v} is newer than this rigd reads (1 to {FORMAT_VERSION})"
+        )),
+        _ => Err(format!(
+            "recording format_version `{text}` is not a format (1 to {FORMAT_VERSION})"
+        )),
+    }
+}
+
 /// Feeds every record of `bytes` to `visit`, in file order, the records of each chunk only once
 /// its CRC has been checked. Returns why the file stopped being readable, if it did; an error of
 /// `visit` ends the scan and is returned as it is.
@@ -509,9 +565,15 @@ struct Messages {
 }
 
 impl Messages {
-    /// Decodes one message (or counts it, on a topic not asked for); on failure, its index on the
-    /// topic and why.
-    fn push(&mut self, topic: Topic, log_time_ns: u64, data: &[u8]) -> Result<(), (u64, String)> {
+    /// Decodes one message of a file of recording format `format` (or counts it, on a topic not
+    /// asked for); on failure, its index on the topic and why.
+    fn push(
+        &mut self,
+        topic: Topic,
+        format: u32,
+        log_time_ns: u64,
+        data: &[u8],
+    ) -> Result<(), (u64, String)> {
         if !self.topics.contains(topic) {
             *self.not_decoded.entry(topic.name()).or_default() += 1;
             return Ok(());
@@ -519,7 +581,12 @@ impl Messages {
         match topic {
             Topic::CanFrames => {
                 let index = self.frames.len() as u64;
-                let msg: CanFrameMsg = decode(data).map_err(|e| (index, e))?;
+                let msg = if format < legacy::FOXGLOVE_FORMAT {
+                    legacy::frame(data)
+                } else {
+                    decode::<CanFrameMsg>(data)
+                }
+                .map_err(|e| (index, e))?;
                 if msg.dlc as usize != msg.data.len() {
                     return Err((
                         index,
@@ -531,6 +598,10 @@ impl Messages {
             Topic::Sensors => push_decoded(&mut self.sensors, log_time_ns, data)?,
             Topic::ActuatorCommand => push_decoded(&mut self.commands, log_time_ns, data)?,
             Topic::ActuatorStatus => push_decoded(&mut self.statuses, log_time_ns, data)?,
+            Topic::Events if format < legacy::FOXGLOVE_FORMAT => {
+                let msg = legacy::event(data).map_err(|e| (self.events.len() as u64, e))?;
+                self.events.push(Stamped { log_time_ns, msg });
+            }
             Topic::Events => push_decoded(&mut self.events, log_time_ns, data)?,
             Topic::Diagnostics => push_decoded(&mut self.diagnostics, log_time_ns, data)?,
         }
@@ -554,8 +625,10 @@ impl Messages {
     }
 }
 
+/// A message of format 3, through its JSON form.
 fn decode<M: RecordMessage>(data: &[u8]) -> Result<M, String> {
-    serde_json::from_slice(data).map_err(|e| e.to_string())
+    let json: M::Json = serde_json::from_slice(data).map_err(|e| e.to_string())?;
+    M::from_json(json)
 }
 
 fn push_decoded<M: RecordMessage>(
@@ -566,4 +639,36 @@ fn push_decoded<M: RecordMessage>(
     let msg = decode(data).map_err(|e| (into.len() as u64, e))?;
     into.push(Stamped { log_time_ns, msg });
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_format_version_is_read_and_a_newer_one_refused() {
+        let record =
+            |v: &str| MetadataRecord::from([("format_version".to_string(), v.to_string())]);
+        assert_eq!(format_version(&record("2")), Ok(2));
+        assert_eq!(format_version(&record("3")), Ok(3));
+        assert_eq!(
+            format_version(&record("4")).unwrap_err(),
+            "recording format 4 is newer than this rigd reads (1 to 3)"
+        );
+        assert!(
+            format_version(&record("0"))
+                .unwrap_err()
+                .contains("`0` is not a format")
+        );
+        assert!(
+            format_version(&record("x"))
+                .unwrap_err()
+                .contains("`x` is not a format")
+        );
+        assert!(
+            format_version(&MetadataRecord::new())
+                .unwrap_err()
+                .contains("no format_version")
+        );
+    }
 }

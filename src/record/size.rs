@@ -11,15 +11,13 @@
 //! index. The chunks are zstd-compressed on disk and the estimate is not: a file is a fraction
 //! of it (`tests/record_size.rs` measures how much).
 
+use super::messages::{
+    ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
+    EventKind, EventMsg, RecordMessage, Severity,
+};
 use rig_core::config::{RigConfig, bus_load};
 use rig_core::protocol::Protocol;
 use rig_core::sample::{PerSensor, SensorSample};
-use serde::Serialize;
-
-use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
-    EventKind, EventMsg, Severity,
-};
 
 /// An MCAP message record around its data: opcode (1), record length (8), channel id (2),
 /// sequence (4), log time (8), publish time (8).
@@ -93,8 +91,11 @@ impl RecordingRate {
     }
 }
 
-fn json_bytes(message: &impl Serialize) -> u64 {
-    serde_json::to_vec(message).map_or(0, |v| v.len() as u64)
+/// A log time with as many digits as a real one.
+const WIDE_LOG_TIME_NS: u64 = 1_700_000_000_123_456_789;
+
+fn json_bytes<M: RecordMessage>(message: &M) -> u64 {
+    serde_json::to_vec(&message.to_json(WIDE_LOG_TIME_NS)).map_or(0, |v| v.len() as u64)
 }
 
 fn wide_frame() -> CanFrameMsg {

@@ -292,10 +292,12 @@ impl RunRecorder {
         }
         let topic = M::TOPIC.index();
         self.buf.clear();
-        serde_json::to_writer(&mut self.buf, msg).map_err(|source| WriteError::Json {
-            path: self.partial_path.clone(),
-            topic: M::TOPIC.name(),
-            source,
+        serde_json::to_writer(&mut self.buf, &msg.to_json(log_time_ns)).map_err(|source| {
+            WriteError::Json {
+                path: self.partial_path.clone(),
+                topic: M::TOPIC.name(),
+                source,
+            }
         })?;
         let header = MessageHeader {
             channel_id: self.channel_ids[topic],

@@ -1,20 +1,27 @@
 #!/usr/bin/env python3
 """Check a rigd run recording with the reference Python MCAP reader (`pip install mcap`).
 
-    check_mcap.py RUN.mcap --expect /sensors=1000 --expect /can/frames=4000 [--validate]
+    check_mcap.py RUN.mcap --expect /sensors=1000 --expect /can/frames=4000 [--validate] [--foxglove]
 
 Checks that the file reads with mcap.reader.make_reader, that every channel carries JSON
 messages with a `jsonschema` schema, that the message counts in the summary match the messages
 actually read, that the expected topics are exactly the channels in the file with the expected
 counts, and that the metadata records rigd writes are present. With --validate, also validates
-every message against its channel's schema (`pip install jsonschema`).
+every message against its channel's schema (`pip install jsonschema`). With --foxglove, also
+applies the open-source Foxglove viewer's schema rules to every channel's schema and decodes every
+message as the viewer would (`foxglove_schema.py` beside this file): a channel the viewer would
+drop is a failure.
 
 Exit status: 0 when every check passes, 1 when one fails, 2 when a module is missing.
 """
 
 import argparse
 import json
+import os
 import sys
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from foxglove_schema import FoxgloveSchemaError, parse_json_schema  # noqa: E402
 
 try:
     from mcap.reader import make_reader
@@ -40,10 +47,12 @@ def main():
     parser.add_argument("file")
     parser.add_argument("--expect", action="append", default=[], metavar="TOPIC=COUNT")
     parser.add_argument("--validate", action="store_true", help="validate messages against their schemas")
+    parser.add_argument("--foxglove", action="store_true", help="apply the Foxglove viewer's schema rules")
     args = parser.parse_args()
     expected = parse_expect(args.expect)
 
     validators = {}
+    viewer = {}  # topic -> the viewer's postprocess for its messages
     if args.validate:
         try:
             import jsonschema
@@ -69,6 +78,11 @@ def main():
                 got = None if schema is None else schema.encoding
                 failures.append(f"{channel.topic}: schema encoding {got!r}, want 'jsonschema'")
                 continue
+            if args.foxglove:
+                try:
+                    _datatypes, viewer[channel.topic] = parse_json_schema(json.loads(schema.data), schema.name)
+                except (FoxgloveSchemaError, ValueError) as e:
+                    failures.append(f"{channel.topic}: the Foxglove viewer would drop the channel: {e}")
             if args.validate:
                 try:
                     schema_doc = json.loads(schema.data)
@@ -83,9 +97,14 @@ def main():
         for _schema, channel, message in reader.iter_messages():
             counts[channel.topic] = counts.get(channel.topic, 0) + 1
             validator = validators.get(channel.topic)
-            if validator is not None and channel.topic not in invalid:
+            postprocess = viewer.get(channel.topic)
+            if (validator is not None or postprocess is not None) and channel.topic not in invalid:
                 try:
-                    validator.validate(json.loads(message.data))
+                    value = json.loads(message.data)
+                    if validator is not None:
+                        validator.validate(value)
+                    if postprocess is not None:
+                        postprocess(value)
                 except Exception as e:
                     invalid[channel.topic] = f"message {counts[channel.topic] - 1}: {e}".splitlines()[0]
         for topic, reason in invalid.items():

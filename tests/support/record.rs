@@ -10,6 +10,13 @@ use rigd::record::*;
 
 pub const T0_NS: u64 = 1_700_000_000_000_000_000;
 
+/// A campaign folder holding one real recording of format 2, written by `rigd run --sim` before
+/// format 3 (tests/fixtures/recording-format-2/README.md says how), relative to the repository.
+pub const FORMAT_2_CAMPAIGN: &str = "tests/fixtures/recording-format-2";
+/// Its recording.
+pub const FORMAT_2_RUN: &str =
+    "tests/fixtures/recording-format-2/runs/original/step-short/run-01.mcap";
+
 pub fn meta() -> RunMetadata {
     RunMetadata {
         rig: RigInfo {
