@@ -5,7 +5,7 @@
 
 mod support;
 
-use rigd::record::{Recording, RecordingRate};
+use rigd::record::{RecordMessage, Recording, RecordingRate, Stamped};
 use rigd::run::budget::checked_run_s;
 use rigd::run::prepare::prepare;
 use sim_rig::bench::FaultPlan;
@@ -15,8 +15,13 @@ use support::scratch;
 /// MCAP message record and message index entry, per message (`record::size`).
 const PER_MESSAGE_BYTES: u64 = 31 + 16;
 
-fn json_len(value: &impl serde::Serialize) -> u64 {
-    serde_json::to_vec(value).unwrap().len() as u64 + PER_MESSAGE_BYTES
+/// A message's bytes in the file before compression: its JSON form as the writer writes it, and
+/// its record and index entry.
+fn json_len<M: RecordMessage>(m: &Stamped<M>) -> u64 {
+    serde_json::to_vec(&m.msg.to_json(m.log_time_ns))
+        .unwrap()
+        .len() as u64
+        + PER_MESSAGE_BYTES
 }
 
 #[tokio::test(start_paused = true)]
@@ -46,16 +51,12 @@ async fn the_estimate_counts_every_message_and_bounds_the_bytes_of_a_real_run() 
 
     // Bytes: the messages as written, without compression, against the estimate over the
     // scheduled length (what is checked before the run).
-    let written: u64 = rec.frames.iter().map(|m| json_len(&m.msg)).sum::<u64>()
-        + rec.sensors.iter().map(|m| json_len(&m.msg)).sum::<u64>()
-        + rec.commands.iter().map(|m| json_len(&m.msg)).sum::<u64>()
-        + rec.statuses.iter().map(|m| json_len(&m.msg)).sum::<u64>()
-        + rec
-            .diagnostics
-            .iter()
-            .map(|m| json_len(&m.msg))
-            .sum::<u64>()
-        + rec.events.iter().map(|m| json_len(&m.msg)).sum::<u64>();
+    let written: u64 = rec.frames.iter().map(json_len).sum::<u64>()
+        + rec.sensors.iter().map(json_len).sum::<u64>()
+        + rec.commands.iter().map(json_len).sum::<u64>()
+        + rec.statuses.iter().map(json_len).sum::<u64>()
+        + rec.diagnostics.iter().map(json_len).sum::<u64>()
+        + rec.events.iter().map(json_len).sum::<u64>();
     let estimate = rate.recording_bytes(run_s);
     let file = std::fs::metadata(&path).unwrap().len();
     eprintln!(

@@ -1,6 +1,7 @@
 //! `rigd check <config>`: validates a rig config and its DBC (the validation every command that
 //! loads a config makes: bounds, the DBC, a worst-case bus load within the 70 % limit), then prints
-//! the message map and the bus load the config implies.
+//! the message map, the bus load the config implies, and where the DBC's cycle times differ from
+//! the config's rates.
 //! Exit codes: 0 ok, 2 bad input (config, DBC or bus load), 1 runtime failure (output failed).
 
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
@@ -9,7 +10,7 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use rig_core::config::{BusLoad, MAX_BUS_LOAD, Rig, bus_load};
+use rig_core::config::{BusLoad, MAX_BUS_LOAD, Rig, bus_load, cycle_time_mismatches};
 use rig_core::protocol::{ByteOrder, SignalDef};
 
 /// Arguments of `rigd check`.
@@ -135,6 +136,21 @@ pub fn render_report(rig: &Rig, load: &BusLoad) -> String {
             "too high"
         }
     );
+    // Not an error: a config may run the bench's DBC at other rates (the VM test does), but the
+    // DBC's cycle times are what cantools and SavvyCAN show an engineer.
+    let mismatches = cycle_time_mismatches(c, &rig.protocol);
+    if mismatches.is_empty() {
+        let _ = writeln!(s, "DBC cycle times (GenMsgCycleTime): the config's rates");
+    } else {
+        let _ = writeln!(
+            s,
+            "DBC cycle times (GenMsgCycleTime) differ from the config's rates; tools reading the \
+             DBC show the DBC's:"
+        );
+        for m in mismatches {
+            let _ = writeln!(s, "  {m}");
+        }
+    }
     s
 }
 
@@ -197,7 +213,28 @@ mod tests {
             ),
             "{out}"
         );
+        assert!(
+            out.contains("DBC cycle times (GenMsgCycleTime): the config's rates"),
+            "{out}"
+        );
         assert!(err.is_empty());
+    }
+
+    #[test]
+    fn rates_other_than_the_dbc_s_cycle_times_are_listed() {
+        let path = bench_variant("cycle", |t| {
+            t.replace("control_rate_hz = 1000.0", "control_rate_hz = 500.0")
+        });
+        let (code, out, err) = run_check(path);
+        assert_eq!(code, EXIT_OK, "{err}");
+        assert!(
+            out.contains(
+                "DBC cycle times (GenMsgCycleTime) differ from the config's rates; tools reading \
+                 the DBC show the DBC's:\n  ActuatorCmd: GenMsgCycleTime is 1 ms but \
+                 timing.control_rate_hz = 500 gives 2 ms\n"
+            ),
+            "{out}"
+        );
     }
 
     #[test]
