@@ -20,6 +20,7 @@ sent the right commands for the times it ran at, the bench followed them, and ri
 bench sent. Whether a control loop that late is acceptable is rigd's own call, by its timeouts (a
 run that trips on one fails or is retried, two_process_check.py).
 """
+import base64
 import bisect
 import math
 
@@ -76,9 +77,9 @@ def actuator_position(rec, db) -> list:
         if f["direction"] != "rx" or f["error"]:
             continue
         if f["id"] == daq.frame_id:
-            counter = daq.decode(bytes.fromhex(f["data"]), decode_choices=False)["SampleCounter"]
+            counter = daq.decode(base64.b64decode(f["data"]), decode_choices=False)["SampleCounter"]
         elif f["id"] == status.frame_id and counter in t_of:
-            mm = status.decode(bytes.fromhex(f["data"]), decode_choices=False)["MeasuredPosition"]
+            mm = status.decode(base64.b64decode(f["data"]), decode_choices=False)["MeasuredPosition"]
             out.append((t_of[counter], mm * 1e-3))
     return sorted(out)
 

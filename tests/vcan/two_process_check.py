@@ -56,7 +56,8 @@ from e2e_check import NOISE_ID, conclude, parse_candump_l, sections, stall_expla
 
 CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics"}
 METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "recording_end"}
-# rigd's /sensors fields per sensor role (src/record/messages.rs SensorSample): value, validity flag.
+# rigd's /sensors fields per sensor role (rig-core/src/sample.rs, the flat JSON form): value (left out when
+# the DAQ sent none), validity flag. Frame data in /can/frames is base64 (docs/recording.md).
 SENSOR_FIELDS = {
     "sprung-displacement": ("sprung_displacement_m", "sprung_displacement_valid"),
     "body-acceleration": ("body_acceleration_mps2", "body_acceleration_valid"),
@@ -229,7 +230,7 @@ def check_preview(rec: Recording, summary: dict, what: str, problems: list) -> N
 
 def check_rigd_to_bus(rec: Recording, bus_log: str, db, rigd_ids: set, problems: list) -> None:
     """rigd's sent frames, as it recorded them, against candump's log of vcan0."""
-    sent = [(f["id"], bytes.fromhex(f["data"])) for f in rec.topic("/can/frames") if f["direction"] == "tx"]
+    sent = [(f["id"], base64.b64decode(f["data"])) for f in rec.topic("/can/frames") if f["direction"] == "tx"]
     sent_t = [f["t_s"] for f in rec.topic("/can/frames") if f["direction"] == "tx"]
     on_bus = frames_from(bus_log, rigd_ids)
     k = difference_from_bus(sent, on_bus)
@@ -301,7 +302,7 @@ def check_bus_to_rigd(rec: Recording, bus_log: str, db, sim_ids: set, rx_dropped
         print(f"two_process_check: bus -> rigd: not compared: the kernel dropped {rx_dropped} frames rigd did not read in time")
         return
     for sender, ids in (("sim-rig", sim_ids), ("cangen", {NOISE_ID})):
-        got = [(f["id"], bytes.fromhex(f["data"])) for f in rx if f["id"] in ids]
+        got = [(f["id"], base64.b64decode(f["data"])) for f in rx if f["id"] in ids]
         on_bus = frames_from(bus_log, ids)
         start, k = contiguous_in([(i, d) for _n, i, d in on_bus], got)
         if k is not None:
@@ -342,7 +343,7 @@ def check_sensors(rec: Recording, model_frames: list, db, rig_config: dict, prob
     heard = set()
     for f in rec.topic("/can/frames"):
         if f["direction"] == "rx" and not f["error"] and f["id"] in wanted:
-            data = bytes.fromhex(f["data"])
+            data = base64.b64decode(f["data"])
             heard.add((f["id"], db.get_message_by_frame_id(f["id"]).decode(data, decode_choices=False)["SampleCounter"]))
     samples = rec.topic("/sensors")
     bad, partial = [], []
@@ -356,15 +357,15 @@ def check_sensors(rec: Recording, model_frames: list, db, rig_config: dict, prob
             if (can_id, raw) not in heard:
                 partial.append(where)
                 for value_field, valid_field, *_ in channels:
-                    if s[valid_field] or s[value_field] is not None:
+                    if s[valid_field] or s.get(value_field) is not None:
                         bad.append(f"{where}: rigd never received its {name_of(db, can_id)} frame, yet records "
-                                   f"{value_field} = {s[value_field]!r}, {valid_field} = {s[valid_field]}")
+                                   f"{value_field} = {s.get(value_field)!r}, {valid_field} = {s[valid_field]}")
                 continue
             for value_field, valid_field, value, valid, quantum in channels:
                 if s[valid_field] != valid:
                     bad.append(f"{where}: {valid_field} = {s[valid_field]}, the model's is {valid}")
-                elif valid and (s[value_field] is None or abs(s[value_field] - value) > QUANTUM_FRACTION * quantum):
-                    bad.append(f"{where}: {value_field} = {s[value_field]!r}, the model gives {value!r} "
+                elif valid and (s.get(value_field) is None or abs(s.get(value_field) - value) > QUANTUM_FRACTION * quantum):
+                    bad.append(f"{where}: {value_field} = {s.get(value_field)!r}, the model gives {value!r} "
                                f"(DBC quantum {quantum:g})")
     # The ends of the run: the first sample's first frame may have been sent before rigd's socket
     # was bound (seen: DaqSampleA 600 before, DaqSampleB 600 after), the last sample's second frame
