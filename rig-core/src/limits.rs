@@ -40,6 +40,8 @@ pub enum Source {
     Flag,
     /// A campaign journal as rigd writes it.
     Journal,
+    /// A suspension file (`rig-configs/suspensions/*.toml`).
+    Suspension,
 }
 
 impl Source {
@@ -53,6 +55,7 @@ impl Source {
             Source::InputFile => "input file",
             Source::Flag => "command line",
             Source::Journal => "campaign journal",
+            Source::Suspension => "suspension file",
         }
     }
 }
@@ -89,13 +92,21 @@ impl Bound {
         above_min && value <= self.max
     }
 
-    /// The bound as words: `10 to 10000 Hz`, `above 0 s, at most 1800 s`, `1 to 999`.
+    /// The bound as words: `10 to 10000 Hz`, `above 0 s, at most 1800 s`, `1 to 999`, `at least
+    /// 0.01 s` (no upper bound).
     pub fn range_text(&self) -> String {
         let unit = match self.quantity {
             Quantity::Unit(u) => format!(" {u}"),
             Quantity::Count(_) => String::new(),
         };
-        if self.min_included {
+        if self.max == f64::INFINITY {
+            let least = if self.min_included {
+                "at least"
+            } else {
+                "above"
+            };
+            format!("{least} {}{unit}", self.min)
+        } else if self.min_included {
             format!("{} to {}{unit}", self.min, self.max)
         } else {
             format!("above {}{unit}, at most {}{unit}", self.min, self.max)
@@ -160,7 +171,7 @@ const fn above(
 }
 
 use Quantity::{Count, Unit};
-use Source::{Excitation, Flag, InputFile, Journal, Plan, RigConfig, Run};
+use Source::{Excitation, Flag, InputFile, Journal, Plan, RigConfig, Run, Suspension};
 
 // The rig config.
 
@@ -483,6 +494,123 @@ pub const PAUSE_LINES_PER_RUN: Bound = bound(
      it takes effect, so a client toggling pause cannot grow the journal without end",
 );
 
+// A suspension file's `[thermal]` section.
+
+/// `thermal.ambient_temperature_c`.
+pub const AMBIENT_TEMPERATURE_C: Bound = bound(
+    Suspension,
+    "`thermal.ambient_temperature_c`",
+    -40.0,
+    60.0,
+    Unit("C"),
+    "the air a bench stands in, from an unheated hall in winter to a hot day in the sun",
+);
+
+/// `thermal.initial_temperature_c`, and the oil's temperature during a run.
+pub const OIL_TEMPERATURE_C: Bound = bound(
+    Suspension,
+    "`thermal.initial_temperature_c`; the oil during a run",
+    -40.0,
+    150.0,
+    Unit("C"),
+    "where the viscosity law (ASTM D341) is used for a mineral hydraulic oil: below -40 C it \
+     is near its pour point, above 150 C past its flash point's margin and its viscosity near \
+     the law's 2 mm^2/s limit; a run whose oil leaves it stops with a model error",
+);
+
+/// `thermal.oil_volume_l`.
+pub const OIL_VOLUME_L: Bound = above(
+    Suspension,
+    "`thermal.oil_volume_l`",
+    0.0,
+    100.0,
+    Unit("L"),
+    "a strut's oil is litres; 100 L is a whole hydraulic power unit",
+);
+
+/// `thermal.oil_specific_heat_j_per_kg_k`.
+pub const OIL_SPECIFIC_HEAT_J_PER_KG_K: Bound = bound(
+    Suspension,
+    "`thermal.oil_specific_heat_j_per_kg_k`",
+    1000.0,
+    3000.0,
+    Unit("J/(kg K)"),
+    "mineral and synthetic hydraulic oils are 1.7-2.3 kJ/(kg K); outside 1-3 the unit is wrong",
+);
+
+/// `thermal.wall_heat_capacity_j_per_k`.
+pub const WALL_HEAT_CAPACITY_J_PER_K: Bound = bound(
+    Suspension,
+    "`thermal.wall_heat_capacity_j_per_k`",
+    0.0,
+    1.0e6,
+    Unit("J/K"),
+    "0 leaves the steel out; 1 MJ/K is two tonnes of steel, no strut",
+);
+
+/// `thermal.heat_transfer_coefficient_w_per_m2_k`.
+pub const HEAT_TRANSFER_COEFFICIENT_W_PER_M2_K: Bound = bound(
+    Suspension,
+    "`thermal.heat_transfer_coefficient_w_per_m2_k`",
+    0.0,
+    1000.0,
+    Unit("W/(m^2 K)"),
+    "0 is an insulated strut; free convection in air is 2-25, forced air up to a few hundred",
+);
+
+/// `thermal.surface_area_m2`.
+pub const SURFACE_AREA_M2: Bound = above(
+    Suspension,
+    "`thermal.surface_area_m2`",
+    0.0,
+    10.0,
+    Unit("m^2"),
+    "a strut and its accumulator are a fraction of a square metre",
+);
+
+/// `thermal.oil_expansion_per_k`.
+pub const OIL_EXPANSION_PER_K: Bound = bound(
+    Suspension,
+    "`thermal.oil_expansion_per_k`",
+    0.0,
+    0.002,
+    Unit("1/K"),
+    "mineral oils expand 6-8e-4 per kelvin; 0 leaves the expansion out",
+);
+
+/// `thermal.oil_viscosity_100c_mm2_s`.
+pub const OIL_VISCOSITY_100C_MM2_S: Bound = bound(
+    Suspension,
+    "`thermal.oil_viscosity_100c_mm2_s`",
+    2.0,
+    1000.0,
+    Unit("mm^2/s"),
+    "ASTM D341's simple form holds above 2 mm^2/s; it must also be below the 40 C viscosity \
+     (`[oil]` dynamic viscosity over density): an oil thins as it warms",
+);
+
+/// `thermal.gas_time_constant_s`.
+pub const GAS_TIME_CONSTANT_S: Bound = bound(
+    Suspension,
+    "`thermal.gas_time_constant_s`",
+    0.01,
+    86_400.0,
+    Unit("s"),
+    "ten RK4 substeps of 1 ms at least, so that the integration stays stable; a day is an \
+     accumulator that never exchanges heat",
+);
+
+/// The oil's cooling time constant, heat capacity over `h A` (from the fields above).
+pub const COOLING_TIME_CONSTANT_S: Bound = bound(
+    Suspension,
+    "the oil's cooling time constant (heat capacity over h A)",
+    0.01,
+    f64::INFINITY,
+    Unit("s"),
+    "ten RK4 substeps of 1 ms at least, so that the integration stays stable; infinite (h = 0) \
+     is an insulated strut",
+);
+
 /// Every bound, in the order of the documentation's table.
 pub const TABLE: &[&Bound] = &[
     &BITRATE_BPS,
@@ -515,6 +643,17 @@ pub const TABLE: &[&Bound] = &[
     &JOURNAL_FILE_BYTES,
     &SIGNAL_SAMPLES,
     &OPEN_ENDED_S,
+    &AMBIENT_TEMPERATURE_C,
+    &OIL_TEMPERATURE_C,
+    &OIL_VOLUME_L,
+    &OIL_SPECIFIC_HEAT_J_PER_KG_K,
+    &WALL_HEAT_CAPACITY_J_PER_K,
+    &HEAT_TRANSFER_COEFFICIENT_W_PER_M2_K,
+    &SURFACE_AREA_M2,
+    &OIL_EXPANSION_PER_K,
+    &OIL_VISCOSITY_100C_MM2_S,
+    &GAS_TIME_CONSTANT_S,
+    &COOLING_TIME_CONSTANT_S,
 ];
 
 /// The table of `docs/limits.md`: one row per bound of [`TABLE`].

@@ -32,6 +32,11 @@ pub struct SuspensionParams {
     pub tire: Tire,
     /// How the paper's ambiguous equations are read (see `docs/model.md`).
     pub model: ModelChoices,
+    /// The oil's and the gas's temperatures (`docs/model.md`, "Thermal model"). Absent, or
+    /// present with `enabled = false`, the model is the isothermal one of the paper: the only
+    /// optional section, so that files written before it still mean what they meant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<Thermal>,
 }
 
 /// `[variant]`: which suspension this file describes.
@@ -119,6 +124,59 @@ pub struct Oil {
     pub density_kg_per_m3: f64,
     /// mu.
     pub dynamic_viscosity_pa_s: f64,
+}
+
+/// `[thermal]`: the strut's heat balance, the oil's viscosity and density against temperature, and
+/// the accumulator gas's temperature. The `[oil]` values are the oil's at 40 C, the first anchor of
+/// the viscosity law.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Thermal {
+    /// Whether the model integrates the temperatures; `false` is the isothermal model exactly.
+    pub enabled: bool,
+    /// The air around the strut, which the oil cools to.
+    pub ambient_temperature_c: f64,
+    /// Oil and gas temperature at the start of a run; the rest state the sensors are zeroed on.
+    pub initial_temperature_c: f64,
+    /// The oil in the cylinder, the accumulator and the pipes, at 40 C.
+    pub oil_volume_l: f64,
+    /// The oil's specific heat capacity.
+    pub oil_specific_heat_j_per_kg_k: f64,
+    /// The heat capacity of the steel (cylinder, rod, accumulator shell) that is at the oil's
+    /// temperature.
+    pub wall_heat_capacity_j_per_k: f64,
+    /// Convection plus radiation from the strut's outer surface to the ambient.
+    pub heat_transfer_coefficient_w_per_m2_k: f64,
+    /// The strut's outer surface that exchanges heat with the ambient.
+    pub surface_area_m2: f64,
+    /// The oil's volumetric thermal expansion coefficient: density `rho_40 / (1 + beta (T - 40))`.
+    pub oil_expansion_per_k: f64,
+    /// The oil's kinematic viscosity at 100 C, the viscosity law's second anchor (ASTM D341).
+    pub oil_viscosity_100c_mm2_s: f64,
+    /// The time constant of the heat exchange between the accumulator's gas and the oil.
+    pub gas_time_constant_s: f64,
+}
+
+/// The oil's temperature at which `[oil]` gives its density and viscosity (ISO 3448's reference).
+pub const OIL_REFERENCE_TEMPERATURE_C: f64 = 40.0;
+
+impl Thermal {
+    /// Total heat capacity at the oil's temperature: oil mass times specific heat, plus the
+    /// walls, J/K.
+    pub fn heat_capacity_j_per_k(&self, oil: &Oil) -> f64 {
+        self.oil_volume_l * 1e-3 * oil.density_kg_per_m3 * self.oil_specific_heat_j_per_kg_k
+            + self.wall_heat_capacity_j_per_k
+    }
+
+    /// Heat conductance to the ambient, h A, W/K.
+    pub fn conductance_w_per_k(&self) -> f64 {
+        self.heat_transfer_coefficient_w_per_m2_k * self.surface_area_m2
+    }
+
+    /// The oil's cooling time constant C / (h A), s (infinite for an insulated strut).
+    pub fn cooling_time_constant_s(&self, oil: &Oil) -> f64 {
+        self.heat_capacity_j_per_k(oil) / self.conductance_w_per_k()
+    }
 }
 
 /// `[tire]`: the tire, between the road (the actuator) and the unsprung mass.
@@ -449,9 +507,79 @@ impl Validate for SuspensionParams {
         );
         require_positive(issues, at("model", "gravity_mps2"), self.model.gravity_mps2);
 
+        if let Some(t) = &self.thermal {
+            validate_thermal(t, &self.oil, &join_path(path, "thermal"), issues);
+        }
+
         // Only on values that are each valid, so that the numbers in the message mean something.
         if issues.len() == issues_before {
             check_rest_within_stroke(self, path, issues);
+        }
+    }
+}
+
+/// The `[thermal]` section's bounds (`rig_core::limits`, documented in `docs/limits.md`).
+fn validate_thermal(t: &Thermal, oil: &Oil, path: &str, issues: &mut Vec<Issue>) {
+    use crate::limits;
+    let at = |key: &str| join_path(path, key);
+    let before = issues.len();
+    limits::AMBIENT_TEMPERATURE_C.check(
+        issues,
+        at("ambient_temperature_c"),
+        t.ambient_temperature_c,
+    );
+    limits::OIL_TEMPERATURE_C.check(issues, at("initial_temperature_c"), t.initial_temperature_c);
+    limits::OIL_VOLUME_L.check(issues, at("oil_volume_l"), t.oil_volume_l);
+    limits::OIL_SPECIFIC_HEAT_J_PER_KG_K.check(
+        issues,
+        at("oil_specific_heat_j_per_kg_k"),
+        t.oil_specific_heat_j_per_kg_k,
+    );
+    limits::WALL_HEAT_CAPACITY_J_PER_K.check(
+        issues,
+        at("wall_heat_capacity_j_per_k"),
+        t.wall_heat_capacity_j_per_k,
+    );
+    limits::HEAT_TRANSFER_COEFFICIENT_W_PER_M2_K.check(
+        issues,
+        at("heat_transfer_coefficient_w_per_m2_k"),
+        t.heat_transfer_coefficient_w_per_m2_k,
+    );
+    limits::SURFACE_AREA_M2.check(issues, at("surface_area_m2"), t.surface_area_m2);
+    limits::OIL_EXPANSION_PER_K.check(issues, at("oil_expansion_per_k"), t.oil_expansion_per_k);
+    let viscosity_100c_ok = limits::OIL_VISCOSITY_100C_MM2_S.check(
+        issues,
+        at("oil_viscosity_100c_mm2_s"),
+        t.oil_viscosity_100c_mm2_s,
+    );
+    let viscosity_40c_mm2_s = oil.dynamic_viscosity_pa_s / oil.density_kg_per_m3 * 1e6;
+    // Only below a finite 40 C value (an `[oil]` value its own checks refuse may make it NaN).
+    let thins = viscosity_40c_mm2_s.is_finite() && t.oil_viscosity_100c_mm2_s < viscosity_40c_mm2_s;
+    if viscosity_100c_ok && !thins {
+        issues.push(Issue::new(
+            at("oil_viscosity_100c_mm2_s"),
+            format!(
+                "{} mm^2/s must be below the oil's 40 C viscosity, {viscosity_40c_mm2_s:.2} mm^2/s \
+                 ([oil] dynamic_viscosity_pa_s / density_kg_per_m3): an oil thins as it warms",
+                t.oil_viscosity_100c_mm2_s
+            ),
+        ));
+    }
+    limits::GAS_TIME_CONSTANT_S.check(issues, at("gas_time_constant_s"), t.gas_time_constant_s);
+    // The derived time constant only means something when its inputs are each valid.
+    if issues.len() == before && oil.density_kg_per_m3 > 0.0 {
+        let tau_s = t.cooling_time_constant_s(oil);
+        if !limits::COOLING_TIME_CONSTANT_S.contains(tau_s) {
+            issues.push(Issue::new(
+                at("heat_transfer_coefficient_w_per_m2_k"),
+                format!(
+                    "with {:.1} J/K of heat capacity and h A = {:.3} W/K the oil's cooling time \
+                     constant is {}",
+                    t.heat_capacity_j_per_k(oil),
+                    t.conductance_w_per_k(),
+                    limits::COOLING_TIME_CONSTANT_S.refusal(tau_s)
+                ),
+            ));
         }
     }
 }

@@ -8,6 +8,7 @@
 //! - [`strut`]: Eqs. 7, 10, 11, 12 in SI units.
 //! - [`equilibrium`]: where the physical form rests, and whether it can.
 //! - [`quarter_car`]: Eq. 13, the state, the step-by-step API and the sensor truth.
+//! - [`thermal`]: the oil's and the gas's temperatures (the `[thermal]` section), as pure laws.
 //! - [`integrator`]: fixed-step RK4.
 //! - [`simulate`](mod@simulate): one offline run and its RMS/peak figures.
 
@@ -16,6 +17,7 @@ pub mod integrator;
 pub mod quarter_car;
 pub mod simulate;
 pub mod strut;
+pub mod thermal;
 
 pub use rig_core::config::suspension as params;
 
@@ -27,3 +29,4 @@ pub use rig_core::config::ConfigError;
 pub use rig_core::config::SuspensionParams;
 pub use simulate::{Figure, Run, RunMetrics, RunSettings, Trace, simulate};
 pub use strut::Strut;
+pub use thermal::{Temperatures, ThermalModel};

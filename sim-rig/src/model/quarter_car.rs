@@ -13,6 +13,11 @@
 //! - [`Form::Physical`]: the full forces of Eqs. 7 and 10, with gravity, about the computed static
 //!   equilibrium ([`super::equilibrium`]): the body gets `F_k(x_rest + x) + F_c(x') - m_s g`.
 //!
+//! Thermal model (the suspension file's `[thermal]` section enabled, [`super::thermal`]): the
+//! state grows by the oil's and the gas's temperatures, `[.., T_oil, T_g]`; the damping follows
+//! the oil's viscosity and density, the gas pressure the gas law. Off, the equations and their
+//! arithmetic are the isothermal model's, bit for bit.
+//!
 //! Sensor zero: every displacement reads 0 at static equilibrium with the actuator at home, as the
 //! bench's sensors are zeroed before a run; the accelerometer reads x_s'' (its gravity offset
 //! removed by the same zeroing).
@@ -24,6 +29,8 @@ use super::equilibrium::{EquilibriumError, StaticEquilibrium, static_equilibrium
 use super::integrator::rk4_step;
 use super::params::{CompressionSign, SuspensionParams};
 use super::strut::Strut;
+use super::thermal::{Temperatures, ThermalModel};
+use rig_core::limits::OIL_TEMPERATURE_C;
 
 /// Which equations the quarter car integrates (see the module docs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, serde::Deserialize)]
@@ -174,9 +181,45 @@ pub enum ModelError {
     /// The physical form found no static equilibrium for the parameters.
     #[error(transparent)]
     Equilibrium(#[from] EquilibriumError),
+    /// Thermal model: the oil's temperature left the range its viscosity law is used in.
+    #[error(
+        "at t = {t_s:.4} s the oil reached {oil_c:.1} C, outside the thermal model's {} to {} C",
+        OIL_TEMPERATURE_C.min,
+        OIL_TEMPERATURE_C.max
+    )]
+    OilTemperature {
+        /// Model time, s.
+        t_s: f64,
+        /// The oil's temperature, C.
+        oil_c: f64,
+    },
 }
 
 type State = SVector<f64, 4>;
+/// The state with the thermal model on: `[x_s, x_s', x_u, x_u', T_oil, T_g]` (K).
+type ThermalState = SVector<f64, 6>;
+
+/// The thermal part of the equations (an enabled `[thermal]` section).
+#[derive(Debug, Clone)]
+struct ThermalDynamics {
+    model: ThermalModel,
+    /// K = p V / T_g of the gas charge, set by the rest state at the initial temperature, J/K.
+    gas_charge_j_per_k: f64,
+}
+
+fn split(y: &ThermalState) -> (State, Temperatures) {
+    (
+        State::new(y[0], y[1], y[2], y[3]),
+        Temperatures {
+            oil_k: y[4],
+            gas_k: y[5],
+        },
+    )
+}
+
+fn join(y: &State, t: Temperatures) -> ThermalState {
+    ThermalState::new(y[0], y[1], y[2], y[3], t.oil_k, t.gas_k)
+}
 
 /// The constant part of the equations of motion.
 #[derive(Debug, Clone)]
@@ -197,6 +240,8 @@ struct Dynamics {
     tire_preload_m: f64,
     /// Allowed compression from rest: (full extension, full compression), m.
     travel_limits_m: (f64, f64),
+    /// The thermal model, when the file enables it.
+    thermal: Option<ThermalDynamics>,
 }
 
 impl Dynamics {
@@ -229,7 +274,11 @@ impl Dynamics {
     }
 
     fn derivative(&self, y: &State, u: &ActuatorInput) -> State {
-        let strut = self.strut_force_n(y[2] - y[0], y[3] - y[1]);
+        self.motion(y, u, self.strut_force_n(y[2] - y[0], y[3] - y[1]))
+    }
+
+    /// The masses' equations of motion under the strut's force `strut` on the body (N).
+    fn motion(&self, y: &State, u: &ActuatorInput, strut: f64) -> State {
         let tire = self.tire_force_n(y, u);
         State::new(
             y[1],
@@ -239,8 +288,127 @@ impl Dynamics {
         )
     }
 
+    /// The strut's forces, coefficients and gas state at compression `x_m` and rate `x_dot_mps`,
+    /// with the damping of `strut` and the gas at `volume_m3` and `pressure_pa`.
+    fn strut_state(
+        &self,
+        strut: &Strut,
+        x_m: f64,
+        x_dot_mps: f64,
+        volume_m3: f64,
+        pressure_pa: f64,
+    ) -> StrutState {
+        let stiffness_n_per_m = strut.stiffness_from_gas_n_per_m(volume_m3, pressure_pa);
+        let (spring_force_n, rate_for_coefficient) = match self.form {
+            Form::Paper => (stiffness_n_per_m * x_m, self.coefficient_sign * x_dot_mps),
+            Form::Physical => (pressure_pa * strut.gas_area_m2(), x_dot_mps),
+        };
+        let damping_coefficient_n_s_per_m =
+            strut.damping_coefficient_n_s_per_m(rate_for_coefficient);
+        let damping_force_n = match self.form {
+            Form::Paper => damping_coefficient_n_s_per_m * x_dot_mps,
+            Form::Physical => strut.damping_force_n(x_dot_mps),
+        };
+        StrutState {
+            compression_m: x_m,
+            compression_rate_mps: x_dot_mps,
+            spring_force_n,
+            damping_force_n,
+            stiffness_n_per_m,
+            damping_coefficient_n_s_per_m,
+            gas_pressure_pa: pressure_pa,
+            gas_volume_m3: volume_m3,
+        }
+    }
+
+    /// The isothermal strut's state for the masses' state `y`.
+    fn isothermal_strut(&self, y: &State) -> StrutState {
+        let (x_m, x_dot_mps) = (y[2] - y[0], y[3] - y[1]);
+        let (volume_m3, pressure_pa) = self.strut.gas_state(self.gas_coordinate_m(x_m));
+        self.strut_state(&self.strut, x_m, x_dot_mps, volume_m3, pressure_pa)
+    }
+
+    /// The strut's state with the thermal model: the damping of the oil at `t.oil_k`, the gas
+    /// volume less the oil's expansion, the gas law at `t.gas_k`.
+    fn thermal_strut(&self, th: &ThermalDynamics, y: &State, t: Temperatures) -> StrutState {
+        let (x_m, x_dot_mps) = (y[2] - y[0], y[3] - y[1]);
+        let oil = th.model.oil_at(t.oil_k);
+        let hot = self
+            .strut
+            .with_oil(oil.density_kg_per_m3, oil.dynamic_viscosity_pa_s);
+        let volume_m3 = self.strut.gas_volume_m3(self.gas_coordinate_m(x_m))
+            - th.model.oil_expansion_m3(t.oil_k);
+        let pressure_pa = th.gas_charge_j_per_k * t.gas_k / volume_m3;
+        self.strut_state(&hot, x_m, x_dot_mps, volume_m3, pressure_pa)
+    }
+
+    /// The thermal model's derivative: the masses under the hot strut, the temperatures under
+    /// the damper's power and the gas volume's rate.
+    fn thermal_derivative(
+        &self,
+        th: &ThermalDynamics,
+        y: &ThermalState,
+        u: &ActuatorInput,
+    ) -> ThermalState {
+        let (masses, t) = split(y);
+        let strut = self.thermal_strut(th, &masses, t);
+        let motion = self.motion(&masses, u, strut.spring_force_n + strut.damping_force_n);
+        // V = V0 - A c(x): the gas coordinate c moves with the compression (times the paper
+        // form's sign).
+        let coordinate_rate_mps = match self.form {
+            Form::Paper => self.coefficient_sign * strut.compression_rate_mps,
+            Form::Physical => strut.compression_rate_mps,
+        };
+        let rates = th.model.rates(
+            t,
+            strut.damping_force_n * strut.compression_rate_mps,
+            strut.gas_volume_m3,
+            -self.strut.gas_area_m2() * coordinate_rate_mps,
+        );
+        join(&motion, rates)
+    }
+
     /// Checks that a state is inside the model's validity; `t_s` dates the error.
     fn check(&self, y: &State, t_s: f64) -> Result<(), ModelError> {
+        self.check_motion(y, t_s, |x_m| {
+            self.strut.gas_volume_m3(self.gas_coordinate_m(x_m))
+        })
+    }
+
+    /// [`Self::check`] with the thermal model: the temperatures too, and the gas volume less the
+    /// oil's expansion.
+    fn check_thermal(
+        &self,
+        th: &ThermalDynamics,
+        y: &ThermalState,
+        t_s: f64,
+    ) -> Result<(), ModelError> {
+        let (masses, t) = split(y);
+        if !(y[4].is_finite() && y[5].is_finite()) {
+            return Err(ModelError::NonFinite {
+                t_s,
+                state: [y[0], y[1], y[2], y[3]],
+            });
+        }
+        if !OIL_TEMPERATURE_C.contains(t.oil_c()) {
+            return Err(ModelError::OilTemperature {
+                t_s,
+                oil_c: t.oil_c(),
+            });
+        }
+        self.check_motion(&masses, t_s, |x_m| {
+            self.strut.gas_volume_m3(self.gas_coordinate_m(x_m))
+                - th.model.oil_expansion_m3(t.oil_k)
+        })
+    }
+
+    /// The masses' checks, with the gas volume at compression `x_m` from `gas_volume_m3`.
+    fn check_motion(
+        &self,
+        y: &State,
+        t_s: f64,
+        gas_volume_m3: impl Fn(f64) -> f64,
+    ) -> Result<(), ModelError> {
         if !y.iter().all(|v| v.is_finite()) {
             return Err(ModelError::NonFinite {
                 t_s,
@@ -257,7 +425,7 @@ impl Dynamics {
                 max_mm: max_m * 1e3,
             });
         }
-        let volume_m3 = self.strut.gas_volume_m3(self.gas_coordinate_m(x_m));
+        let volume_m3 = gas_volume_m3(x_m);
         if volume_m3 <= 0.0 {
             return Err(ModelError::GasCollapsed {
                 t_s,
@@ -284,6 +452,8 @@ pub struct QuarterCar {
     max_step_s: f64,
     t_s: f64,
     state: State,
+    /// The oil's and the gas's temperatures: `Some` exactly when `dynamics.thermal` is.
+    temperatures: Option<Temperatures>,
     input: ActuatorInput,
 }
 
@@ -311,7 +481,7 @@ impl QuarterCar {
             }
         };
         let static_position_m = params.strut.static_position_mm * 1e-3;
-        let dynamics = Dynamics {
+        let mut dynamics = Dynamics {
             form,
             strut,
             sprung_mass_kg: params.masses.sprung_mass_kg,
@@ -329,20 +499,32 @@ impl QuarterCar {
                 -static_position_m,
                 params.strut.stroke_mm * 1e-3 - static_position_m,
             ),
+            thermal: None,
         };
+        // The gas charge of the rest state the isothermal model has: at the initial temperature
+        // the thermal model rests exactly where it does, and the sensors are zeroed there.
+        let (rest_volume_m3, rest_pressure_pa) =
+            dynamics.strut.gas_state(dynamics.gas_coordinate_m(0.0));
+        dynamics.thermal = ThermalModel::from_params(params).map(|model| ThermalDynamics {
+            gas_charge_j_per_k: model.gas_charge_j_per_k(rest_pressure_pa, rest_volume_m3),
+            model,
+        });
+        let temperatures = dynamics.thermal.as_ref().map(|th| th.model.initial());
         Ok(Self {
             dynamics,
             equilibrium,
             max_step_s,
             t_s: 0.0,
             state: State::zeros(),
+            temperatures,
             input: ActuatorInput::default(),
         })
     }
 
     /// Puts the car at rest at `t_s` on the actuator at `input.w_m`: both masses sit `w_m` above
     /// their home-position equilibrium, still, while the actuator moves on from there at
-    /// `input.w_dot_mps` (0 for an actuator held still).
+    /// `input.w_dot_mps` (0 for an actuator held still). The temperatures are kept (a strut does
+    /// not cool when a run starts; see [`Self::set_temperatures`]).
     pub fn reset_at_rest(&mut self, t_s: f64, input: ActuatorInput) -> Result<(), ModelError> {
         if !(t_s.is_finite() && input.w_m.is_finite() && input.w_dot_mps.is_finite()) {
             return Err(ModelError::InvalidInput {
@@ -366,9 +548,41 @@ impl QuarterCar {
             s.unsprung_displacement_m,
             s.unsprung_velocity_mps,
         );
-        self.dynamics.check(&y, self.t_s)?;
+        self.check(&y, self.temperatures)?;
         self.state = y;
         Ok(())
+    }
+
+    /// Sets the oil's and the gas's temperatures (thermal model), e.g. a strut still warm from
+    /// earlier runs. Refused without the thermal model, and for a state outside the model.
+    pub fn set_temperatures(&mut self, t: Temperatures) -> Result<(), ModelError> {
+        if self.temperatures.is_none() {
+            return Err(ModelError::InvalidSettings(
+                "the suspension file's thermal model is off: no temperatures to set".into(),
+            ));
+        }
+        self.check(&self.state, Some(t))?;
+        self.temperatures = Some(t);
+        Ok(())
+    }
+
+    /// The oil's and the gas's temperatures now; `None` without the thermal model.
+    pub fn temperatures(&self) -> Option<Temperatures> {
+        self.temperatures
+    }
+
+    /// The thermal model's constants; `None` without it.
+    pub fn thermal_model(&self) -> Option<&ThermalModel> {
+        self.dynamics.thermal.as_ref().map(|th| &th.model)
+    }
+
+    /// Checks the masses' state `y` with the temperatures `t` (given exactly with the thermal
+    /// model) at the current time.
+    fn check(&self, y: &State, t: Option<Temperatures>) -> Result<(), ModelError> {
+        match (&self.dynamics.thermal, t) {
+            (Some(th), Some(t)) => self.dynamics.check_thermal(th, &join(y, t), self.t_s),
+            _ => self.dynamics.check(y, self.t_s),
+        }
     }
 
     /// The equations this car integrates.
@@ -435,7 +649,7 @@ impl QuarterCar {
         }
         let substeps = (span_s / self.max_step_s - 1e-9).ceil().max(1.0) as usize;
         let h = span_s / substeps as f64;
-        let mut sample = |t_s: f64| {
+        let sample = |t_s: f64| {
             let u = input(t_s);
             if u.w_m.is_finite() && u.w_dot_mps.is_finite() {
                 Ok(u)
@@ -448,19 +662,39 @@ impl QuarterCar {
             }
         };
         let dynamics = &self.dynamics;
-        let mut y = self.state;
-        let mut u0 = self.input;
-        for i in 0..substeps {
-            let t0 = self.t_s + i as f64 * h;
-            let t1 = if i + 1 == substeps { t_end_s } else { t0 + h };
-            let u_mid = sample(t0 + h / 2.0)?;
-            let u1 = sample(t1)?;
-            y = rk4_step(&y, h, &u0, &u_mid, &u1, |y, u| dynamics.derivative(y, u));
-            dynamics.check(&y, t1)?;
-            u0 = u1;
-        }
-        self.state = y;
-        self.input = u0;
+        let steps = Substeps {
+            t0_s: self.t_s,
+            t_end_s,
+            count: substeps,
+            h_s: h,
+        };
+        let u1 = match (&dynamics.thermal, self.temperatures) {
+            (Some(th), Some(t)) => {
+                let (y, u1) = steps.integrate(
+                    join(&self.state, t),
+                    self.input,
+                    sample,
+                    |y, u| dynamics.thermal_derivative(th, y, u),
+                    |y, t_s| dynamics.check_thermal(th, y, t_s),
+                )?;
+                let (masses, t) = split(&y);
+                self.state = masses;
+                self.temperatures = Some(t);
+                u1
+            }
+            _ => {
+                let (y, u1) = steps.integrate(
+                    self.state,
+                    self.input,
+                    sample,
+                    |y, u| dynamics.derivative(y, u),
+                    |y, t_s| dynamics.check(y, t_s),
+                )?;
+                self.state = y;
+                u1
+            }
+        };
+        self.input = u1;
         self.t_s = t_end_s;
         Ok(())
     }
@@ -471,7 +705,13 @@ impl QuarterCar {
         let tire_deflection_m = y[2] - self.input.w_m;
         SensorTruth {
             sprung_displacement_m: y[0],
-            body_acceleration_mps2: self.dynamics.derivative(y, &self.input)[1],
+            body_acceleration_mps2: match (&self.dynamics.thermal, self.temperatures) {
+                (Some(th), Some(t)) => {
+                    self.dynamics
+                        .thermal_derivative(th, &join(y, t), &self.input)[1]
+                }
+                _ => self.dynamics.derivative(y, &self.input)[1],
+            },
             suspension_deflection_m: y[0] - y[2],
             tire_deflection_m,
             tire_load_n: self.dynamics.tire_stiffness_n_per_m * tire_deflection_m,
@@ -481,35 +721,17 @@ impl QuarterCar {
 
     /// The strut's forces, coefficients and gas state now.
     pub fn strut(&self) -> StrutState {
-        let d = &self.dynamics;
-        let (x_m, x_dot_mps) = (self.state[2] - self.state[0], self.state[3] - self.state[1]);
-        let (volume_m3, pressure_pa) = d.strut.gas_state(d.gas_coordinate_m(x_m));
-        let stiffness_n_per_m = d.strut.stiffness_from_gas_n_per_m(volume_m3, pressure_pa);
-        let (spring_force_n, rate_for_coefficient) = match d.form {
-            Form::Paper => (stiffness_n_per_m * x_m, d.coefficient_sign * x_dot_mps),
-            Form::Physical => (pressure_pa * d.strut.gas_area_m2(), x_dot_mps),
-        };
-        let damping_coefficient_n_s_per_m =
-            d.strut.damping_coefficient_n_s_per_m(rate_for_coefficient);
-        let damping_force_n = match d.form {
-            Form::Paper => damping_coefficient_n_s_per_m * x_dot_mps,
-            Form::Physical => d.strut.damping_force_n(x_dot_mps),
-        };
-        StrutState {
-            compression_m: x_m,
-            compression_rate_mps: x_dot_mps,
-            spring_force_n,
-            damping_force_n,
-            stiffness_n_per_m,
-            damping_coefficient_n_s_per_m,
-            gas_pressure_pa: pressure_pa,
-            gas_volume_m3: volume_m3,
+        match (&self.dynamics.thermal, self.temperatures) {
+            (Some(th), Some(t)) => self.dynamics.thermal_strut(th, &self.state, t),
+            _ => self.dynamics.isothermal_strut(&self.state),
         }
     }
 
     /// Mechanical energy with the actuator held at its current position w, J, zero at rest on it:
     /// kinetic + strut spring potential + tire spring + (physical form) gravity, heights taken
     /// from w. With the actuator still it can only fall; the strut and tire dampers dissipate it.
+    /// The gas's potential is the isothermal model's polytropic one: with the thermal model on
+    /// the gas also exchanges heat, which this does not count.
     pub fn energy_j(&self) -> f64 {
         let d = &self.dynamics;
         let y = &self.state;
@@ -530,6 +752,44 @@ impl QuarterCar {
             }
         };
         kinetic + potential + tire
+    }
+}
+
+/// The equal RK4 substeps of one call to [`QuarterCar::advance_to`].
+struct Substeps {
+    t0_s: f64,
+    t_end_s: f64,
+    count: usize,
+    h_s: f64,
+}
+
+impl Substeps {
+    /// Integrates `y' = f(y, u)` from `y` with the input starting at `u0` and sampled by
+    /// `sample`, checking every substep's state with `check`; returns the state and the input at
+    /// the end.
+    fn integrate<const N: usize>(
+        &self,
+        mut y: SVector<f64, N>,
+        mut u0: ActuatorInput,
+        mut sample: impl FnMut(f64) -> Result<ActuatorInput, ModelError>,
+        f: impl Fn(&SVector<f64, N>, &ActuatorInput) -> SVector<f64, N>,
+        check: impl Fn(&SVector<f64, N>, f64) -> Result<(), ModelError>,
+    ) -> Result<(SVector<f64, N>, ActuatorInput), ModelError> {
+        let h = self.h_s;
+        for i in 0..self.count {
+            let t0 = self.t0_s + i as f64 * h;
+            let t1 = if i + 1 == self.count {
+                self.t_end_s
+            } else {
+                t0 + h
+            };
+            let u_mid = sample(t0 + h / 2.0)?;
+            let u1 = sample(t1)?;
+            y = rk4_step(&y, h, &u0, &u_mid, &u1, &f);
+            check(&y, t1)?;
+            u0 = u1;
+        }
+        Ok((y, u0))
     }
 }
 

@@ -32,29 +32,76 @@ pub struct Strut {
     quadratic_n_s2_per_m2: [f64; 3],
     /// Eq. 10's linear coefficient `s 128 mu L A1 (A2 + A1) / (pi d_j^4)`, N s/m.
     laminar_n_s_per_m: f64,
+    /// What Eq. 10's coefficients are made of besides the oil, to evaluate them at another
+    /// oil state ([`Self::with_oil`]).
+    holes: Holes,
+}
+
+/// The damping holes and the choices that make Eq. 10's coefficients with the oil's density and
+/// viscosity.
+#[derive(Debug, Clone, PartialEq)]
+struct Holes {
+    /// C_q A_z, m^2.
+    orifice_m2: f64,
+    /// d_j, m.
+    slender_diameter_m: f64,
+    /// L, m.
+    slender_length_m: f64,
+    /// The damping scale s.
+    scale: f64,
+    orifice_sum: OrificeSum,
+}
+
+impl Holes {
+    /// Eq. 10's quadratic coefficients (rebound, rest, compression) and its laminar coefficient
+    /// for an oil of `density_kg_per_m3` and `viscosity_pa_s`.
+    fn coefficients(
+        &self,
+        a1_m2: f64,
+        a2_m2: f64,
+        density_kg_per_m3: f64,
+        viscosity_pa_s: f64,
+    ) -> ([f64; 3], f64) {
+        let d_j_m = self.slender_diameter_m;
+        let orifice_m2 = self.orifice_m2;
+        // pi d_j^4 / (128 mu L) (m^3/(Pa s)).
+        let conductance = PI * d_j_m.powi(4) / (128.0 * viscosity_pa_s * self.slender_length_m);
+        // Eq. 10's bracket `C_q A_z + G (1/2 + 1/2 sign x')`: the check valve adds the slender
+        // path in compression (x' > 0). Under `OrificeSum::OrificeOnly`, `C_q A_z` alone.
+        let quadratic = |sign: f64| {
+            let bracket = match self.orifice_sum {
+                OrificeSum::AsPrinted => orifice_m2 + conductance * (0.5 + 0.5 * sign),
+                OrificeSum::OrificeOnly => orifice_m2,
+            };
+            self.scale * density_kg_per_m3 * a2_m2.powi(3) / (2.0 * bracket * bracket)
+        };
+        (
+            [quadratic(-1.0), quadratic(0.0), quadratic(1.0)],
+            self.scale * a1_m2 * (a2_m2 + a1_m2) / conductance,
+        )
+    }
 }
 
 impl Strut {
-    /// The strut of a suspension file, with the file's precharge.
+    /// The strut of a suspension file, with the file's precharge and oil.
     pub fn from_params(p: &SuspensionParams) -> Self {
         let areas = p.areas();
         let (a1_m2, a2_m2) = (areas.a1_m2, areas.a2_m2);
         let d_z_m = p.orifices.thick_diameter_mm * 1e-3;
-        let d_j_m = p.orifices.slender_diameter_mm * 1e-3;
-        let length_m = p.orifices.slender_length_mm * 1e-3;
-        // C_q A_z (m^2) and pi d_j^4 / (128 mu L) (m^3/(Pa s)).
-        let orifice_m2 = p.orifices.discharge_coefficient * PI * d_z_m * d_z_m / 4.0;
-        let conductance = PI * d_j_m.powi(4) / (128.0 * p.oil.dynamic_viscosity_pa_s * length_m);
-        let scale = p.model.damping_scale;
-        // Eq. 10's bracket `C_q A_z + G (1/2 + 1/2 sign x')`: the check valve adds the slender
-        // path in compression (x' > 0). Under `OrificeSum::OrificeOnly`, `C_q A_z` alone.
-        let quadratic = |sign: f64| {
-            let bracket = match p.model.orifice_sum {
-                OrificeSum::AsPrinted => orifice_m2 + conductance * (0.5 + 0.5 * sign),
-                OrificeSum::OrificeOnly => orifice_m2,
-            };
-            scale * p.oil.density_kg_per_m3 * a2_m2.powi(3) / (2.0 * bracket * bracket)
+        let holes = Holes {
+            // C_q A_z (m^2).
+            orifice_m2: p.orifices.discharge_coefficient * PI * d_z_m * d_z_m / 4.0,
+            slender_diameter_m: p.orifices.slender_diameter_mm * 1e-3,
+            slender_length_m: p.orifices.slender_length_mm * 1e-3,
+            scale: p.model.damping_scale,
+            orifice_sum: p.model.orifice_sum,
         };
+        let (quadratic_n_s2_per_m2, laminar_n_s_per_m) = holes.coefficients(
+            a1_m2,
+            a2_m2,
+            p.oil.density_kg_per_m3,
+            p.oil.dynamic_viscosity_pa_s,
+        );
         Self {
             a1_m2,
             a2_m2,
@@ -62,8 +109,22 @@ impl Strut {
             precharge_pa: p.gas.precharge_pressure_mpa * 1e6,
             charge_volume_m3: p.gas.charge_volume_l * 1e-3,
             polytropic_index: p.gas.polytropic_index,
-            quadratic_n_s2_per_m2: [quadratic(-1.0), quadratic(0.0), quadratic(1.0)],
-            laminar_n_s_per_m: scale * a1_m2 * (a2_m2 + a1_m2) / conductance,
+            quadratic_n_s2_per_m2,
+            laminar_n_s_per_m,
+            holes,
+        }
+    }
+
+    /// The same strut with its damping (Eqs. 10 and 12) for an oil of `density_kg_per_m3` and
+    /// `viscosity_pa_s` (the thermal model's oil at its temperature).
+    pub fn with_oil(&self, density_kg_per_m3: f64, viscosity_pa_s: f64) -> Self {
+        let (quadratic_n_s2_per_m2, laminar_n_s_per_m) =
+            self.holes
+                .coefficients(self.a1_m2, self.a2_m2, density_kg_per_m3, viscosity_pa_s);
+        Self {
+            quadratic_n_s2_per_m2,
+            laminar_n_s_per_m,
+            ..self.clone()
         }
     }
 
