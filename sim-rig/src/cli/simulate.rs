@@ -15,8 +15,8 @@ use rig_core::metrics::LiftOff;
 use serde::{Deserialize, Serialize};
 
 use crate::model::{
-    ConfigError, Form, ModelError, QuarterCar, RunMetrics, RunSettings, StaticEquilibrium,
-    SuspensionParams, simulate,
+    ConfigError, Form, ModelError, QuarterCar, RunMetrics, RunSettings, RunTemperatures,
+    StaticEquilibrium, SuspensionParams, simulate,
 };
 
 /// The `--excitation` kinds: each takes its options under its own help heading.
@@ -169,6 +169,10 @@ pub struct Report {
     /// Whether, when and how often the tire left the ground (its dynamic load unloading more
     /// than the static load), and the peak dynamic load over the static.
     pub tire_lift_off: LiftOff,
+    /// The oil's and the gas's temperatures at the start and end; absent when the suspension
+    /// file's thermal model is off.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thermal: Option<RunTemperatures>,
 }
 
 /// Runs `sim-rig simulate`, printing to `out`.
@@ -208,6 +212,7 @@ pub fn run(args: &SimulateArgs, out: &mut impl Write) -> Result<(), SimulateErro
         equilibrium,
         metrics: run.metrics,
         tire_lift_off: run.lift_off,
+        thermal: run.thermal,
     };
     if args.json {
         serde_json::to_writer_pretty(&mut *out, &report).map_err(std::io::Error::other)?;
@@ -303,6 +308,13 @@ fn write_text(out: &mut impl Write, r: &Report) -> std::io::Result<()> {
             eq.static_pressure_pa * 1e-6,
             eq.gas_volume_m3 * 1e3,
             eq.precharge_pa * 1e-6
+        )?;
+    }
+    if let Some(t) = &r.thermal {
+        writeln!(
+            out,
+            "  thermal model: oil {:.3} -> {:.3} C, gas {:.3} -> {:.3} C",
+            t.oil_start_c, t.oil_end_c, t.gas_start_c, t.gas_end_c
         )?;
     }
     writeln!(out, "  {:<28} {:>12} {:>12}", "", "RMS", "peak")?;

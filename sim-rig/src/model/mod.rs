@@ -27,6 +27,6 @@ pub use quarter_car::{
 };
 pub use rig_core::config::ConfigError;
 pub use rig_core::config::SuspensionParams;
-pub use simulate::{Figure, Run, RunMetrics, RunSettings, Trace, simulate};
+pub use simulate::{Figure, Run, RunMetrics, RunSettings, RunTemperatures, Trace, simulate};
 pub use strut::Strut;
 pub use thermal::{Temperatures, ThermalModel};

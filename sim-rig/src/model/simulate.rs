@@ -183,6 +183,21 @@ pub struct Run {
     pub metrics: RunMetrics,
     /// When and how far the tire deflection left the tire spring unloaded.
     pub lift_off: LiftOff,
+    /// The oil's and the gas's temperatures at the run's start and end (thermal model only).
+    pub thermal: Option<RunTemperatures>,
+}
+
+/// The thermal model's temperatures over a run, C.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct RunTemperatures {
+    /// The oil at the first sample, C.
+    pub oil_start_c: f64,
+    /// The oil at the last sample, C.
+    pub oil_end_c: f64,
+    /// The gas at the first sample, C.
+    pub gas_start_c: f64,
+    /// The gas at the last sample, C.
+    pub gas_end_c: f64,
 }
 
 /// Simulates one run of `params` under `signal`.
@@ -211,6 +226,7 @@ pub fn simulate(
         w_dot_mps: signal.velocity_mps(t_s),
     };
     car.reset_at_rest(0.0, input(0.0))?;
+    let start = car.temperatures();
     let mut trace = Trace::with_capacity(samples);
     for k in 0..samples {
         let t_s = k as f64 / settings.rate_hz;
@@ -225,9 +241,16 @@ pub fn simulate(
         stiffness_n_per_m: params.tire.stiffness_n_per_m,
     };
     let lift_off = lift_off(&tire, &trace.t_s, &trace.tire_deflection_m);
+    let thermal = start.zip(car.temperatures()).map(|(a, b)| RunTemperatures {
+        oil_start_c: a.oil_c(),
+        oil_end_c: b.oil_c(),
+        gas_start_c: a.gas_c(),
+        gas_end_c: b.gas_c(),
+    });
     Ok(Run {
         trace,
         metrics,
         lift_off,
+        thermal,
     })
 }
