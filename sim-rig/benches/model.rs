@@ -64,17 +64,6 @@ fn bench(c: &mut Criterion) {
     let p = params();
     let spec = road_spec();
     let ctx = context();
-    c.bench_function(
-        "class D 10 s run at 1 kHz, paper form, road synthesis included, CPU time",
-        |b| {
-            b.iter_custom(|iters| {
-                cpu_time_of(iters, || {
-                    let road = spec.build(&ctx).unwrap();
-                    black_box(simulate(&p, &road, &settings(Form::Paper)).unwrap().metrics);
-                })
-            })
-        },
-    );
     for (name, form) in [("paper", Form::Paper), ("physical", Form::Physical)] {
         c.bench_function(
             &format!("class D 10 s run at 1 kHz, {name} form, road synthesis included"),
@@ -86,36 +75,27 @@ fn bench(c: &mut Criterion) {
             },
         );
     }
-    // The same run with the file's thermal model on (the oil's viscosity law and the gas law
-    // evaluated at every derivative).
+    // CPU time of the same runs, and with the file's thermal model on (the oil's viscosity law
+    // and the gas law evaluated at every derivative).
     let mut hot = p.clone();
     hot.thermal.as_mut().unwrap().enabled = true;
-    c.bench_function(
-        "class D 10 s run at 1 kHz, physical form, thermal model on, road synthesis included, CPU time",
-        |b| {
-            b.iter_custom(|iters| {
-                cpu_time_of(iters, || {
-                    let road = spec.build(&ctx).unwrap();
-                    black_box(simulate(&hot, &road, &settings(Form::Physical)).unwrap().metrics);
+    for (name, params, form) in [
+        ("paper form", &p, Form::Paper),
+        ("physical form", &p, Form::Physical),
+        ("physical form, thermal model on", &hot, Form::Physical),
+    ] {
+        c.bench_function(
+            &format!("class D 10 s run at 1 kHz, {name}, road synthesis included, CPU time"),
+            |b| {
+                b.iter_custom(|iters| {
+                    cpu_time_of(iters, || {
+                        let road = spec.build(&ctx).unwrap();
+                        black_box(simulate(params, &road, &settings(form)).unwrap().metrics);
+                    })
                 })
-            })
-        },
-    );
-    c.bench_function(
-        "class D 10 s run at 1 kHz, physical form, road synthesis included, CPU time",
-        |b| {
-            b.iter_custom(|iters| {
-                cpu_time_of(iters, || {
-                    let road = spec.build(&ctx).unwrap();
-                    black_box(
-                        simulate(&p, &road, &settings(Form::Physical))
-                            .unwrap()
-                            .metrics,
-                    );
-                })
-            })
-        },
-    );
+            },
+        );
+    }
     c.bench_function("class D 10 s road synthesis only", |b| {
         b.iter(|| black_box(spec.build(&ctx).unwrap()))
     });

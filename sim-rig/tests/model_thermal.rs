@@ -6,12 +6,10 @@
 
 mod model_support;
 
-use model_support::{Road, load, suspension_path};
+use model_support::{Road, load, settings_10s as settings, suspension_path};
 use sim_rig::model::params::Thermal;
 use sim_rig::model::thermal::ZERO_CELSIUS_K;
-use sim_rig::model::{
-    ActuatorInput, Form, QuarterCar, RunSettings, SuspensionParams, Temperatures, simulate,
-};
+use sim_rig::model::{ActuatorInput, Form, QuarterCar, SuspensionParams, Temperatures, simulate};
 
 /// A shipped file with its thermal model switched on.
 fn thermal_on(name: &str) -> SuspensionParams {
@@ -25,15 +23,6 @@ fn thermal_on(name: &str) -> SuspensionParams {
 
 fn thermal(p: &mut SuspensionParams) -> &mut Thermal {
     p.thermal.as_mut().unwrap()
-}
-
-fn settings(form: Form) -> RunSettings {
-    RunSettings {
-        form,
-        duration_s: 10.0,
-        rate_hz: 1000.0,
-        max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
-    }
 }
 
 fn still(w_m: f64) -> impl Fn(f64) -> ActuatorInput {

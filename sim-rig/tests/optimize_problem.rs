@@ -2,27 +2,21 @@
 //! `sim-rig simulate`'s figures for the same road, infeasible designs get a positive finite
 //! violation, and evaluation is deterministic (serial or parallel).
 
+mod model_support;
+
 use std::path::PathBuf;
 
 use clap::Parser;
+use model_support::settings_10s as settings;
 use rig_optim::Problem;
 use rig_optim::problem::evaluate_all;
 use sim_rig::cli::{Cli, Command};
 use sim_rig::model::params::PrechargeMode;
-use sim_rig::model::{Form, QuarterCar, RunSettings, SuspensionParams};
+use sim_rig::model::{Form, SuspensionParams};
 use sim_rig::optimize::{Design, SuspensionProblem, paper_protocol_road};
 
 fn original_path() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../rig-configs/suspensions/original.toml")
-}
-
-fn settings(form: Form) -> RunSettings {
-    RunSettings {
-        form,
-        duration_s: 10.0,
-        rate_hz: 1000.0,
-        max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
-    }
 }
 
 fn problem(base: SuspensionParams, form: Form) -> SuspensionProblem {

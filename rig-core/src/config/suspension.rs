@@ -523,35 +523,58 @@ fn validate_thermal(t: &Thermal, oil: &Oil, path: &str, issues: &mut Vec<Issue>)
     use crate::limits;
     let at = |key: &str| join_path(path, key);
     let before = issues.len();
-    limits::AMBIENT_TEMPERATURE_C.check(
-        issues,
-        at("ambient_temperature_c"),
-        t.ambient_temperature_c,
-    );
-    limits::OIL_TEMPERATURE_C.check(issues, at("initial_temperature_c"), t.initial_temperature_c);
-    limits::OIL_VOLUME_L.check(issues, at("oil_volume_l"), t.oil_volume_l);
-    limits::OIL_SPECIFIC_HEAT_J_PER_KG_K.check(
-        issues,
-        at("oil_specific_heat_j_per_kg_k"),
-        t.oil_specific_heat_j_per_kg_k,
-    );
-    limits::WALL_HEAT_CAPACITY_J_PER_K.check(
-        issues,
-        at("wall_heat_capacity_j_per_k"),
-        t.wall_heat_capacity_j_per_k,
-    );
-    limits::HEAT_TRANSFER_COEFFICIENT_W_PER_M2_K.check(
-        issues,
-        at("heat_transfer_coefficient_w_per_m2_k"),
-        t.heat_transfer_coefficient_w_per_m2_k,
-    );
-    limits::SURFACE_AREA_M2.check(issues, at("surface_area_m2"), t.surface_area_m2);
-    limits::OIL_EXPANSION_PER_K.check(issues, at("oil_expansion_per_k"), t.oil_expansion_per_k);
-    let viscosity_100c_ok = limits::OIL_VISCOSITY_100C_MM2_S.check(
-        issues,
-        at("oil_viscosity_100c_mm2_s"),
-        t.oil_viscosity_100c_mm2_s,
-    );
+    let bounded = [
+        (
+            &limits::AMBIENT_TEMPERATURE_C,
+            "ambient_temperature_c",
+            t.ambient_temperature_c,
+        ),
+        (
+            &limits::OIL_TEMPERATURE_C,
+            "initial_temperature_c",
+            t.initial_temperature_c,
+        ),
+        (&limits::OIL_VOLUME_L, "oil_volume_l", t.oil_volume_l),
+        (
+            &limits::OIL_SPECIFIC_HEAT_J_PER_KG_K,
+            "oil_specific_heat_j_per_kg_k",
+            t.oil_specific_heat_j_per_kg_k,
+        ),
+        (
+            &limits::WALL_HEAT_CAPACITY_J_PER_K,
+            "wall_heat_capacity_j_per_k",
+            t.wall_heat_capacity_j_per_k,
+        ),
+        (
+            &limits::HEAT_TRANSFER_COEFFICIENT_W_PER_M2_K,
+            "heat_transfer_coefficient_w_per_m2_k",
+            t.heat_transfer_coefficient_w_per_m2_k,
+        ),
+        (
+            &limits::SURFACE_AREA_M2,
+            "surface_area_m2",
+            t.surface_area_m2,
+        ),
+        (
+            &limits::OIL_EXPANSION_PER_K,
+            "oil_expansion_per_k",
+            t.oil_expansion_per_k,
+        ),
+        (
+            &limits::OIL_VISCOSITY_100C_MM2_S,
+            "oil_viscosity_100c_mm2_s",
+            t.oil_viscosity_100c_mm2_s,
+        ),
+        (
+            &limits::GAS_TIME_CONSTANT_S,
+            "gas_time_constant_s",
+            t.gas_time_constant_s,
+        ),
+    ];
+    for (bound, key, value) in bounded {
+        bound.check(issues, at(key), value);
+    }
+    let viscosity_100c_ok = limits::OIL_VISCOSITY_100C_MM2_S.contains(t.oil_viscosity_100c_mm2_s);
     let viscosity_40c_mm2_s = oil.dynamic_viscosity_pa_s / oil.density_kg_per_m3 * 1e6;
     // Only below a finite 40 C value (an `[oil]` value its own checks refuse may make it NaN).
     let thins = viscosity_40c_mm2_s.is_finite() && t.oil_viscosity_100c_mm2_s < viscosity_40c_mm2_s;
@@ -565,7 +588,6 @@ fn validate_thermal(t: &Thermal, oil: &Oil, path: &str, issues: &mut Vec<Issue>)
             ),
         ));
     }
-    limits::GAS_TIME_CONSTANT_S.check(issues, at("gas_time_constant_s"), t.gas_time_constant_s);
     // The derived time constant only means something when its inputs are each valid.
     if issues.len() == before && oil.density_kg_per_m3 > 0.0 {
         let tau_s = t.cooling_time_constant_s(oil);

@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 use std::path::PathBuf;
 
 use rig_core::excitation::Signal;
-use sim_rig::model::SuspensionParams;
+use sim_rig::model::{Form, QuarterCar, RunSettings, SuspensionParams};
 
 pub fn suspension_path(name: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -16,6 +16,16 @@ pub fn suspension_path(name: &str) -> PathBuf {
 
 pub fn load(name: &str) -> SuspensionParams {
     SuspensionParams::load(&suspension_path(name)).expect("shipped suspension file loads")
+}
+
+/// The paper protocol's run: 10 s sampled at 1 kHz, the default substep.
+pub fn settings_10s(form: Form) -> RunSettings {
+    RunSettings {
+        form,
+        duration_s: 10.0,
+        rate_hz: 1000.0,
+        max_step_s: QuarterCar::DEFAULT_MAX_STEP_S,
+    }
 }
 
 /// Sine `amplitude_m sin(2 pi f t)` for `duration_s`.
