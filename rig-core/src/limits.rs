@@ -513,9 +513,9 @@ pub const OIL_TEMPERATURE_C: Bound = bound(
     -40.0,
     150.0,
     Unit("C"),
-    "where the viscosity law (ASTM D341) is used for a mineral hydraulic oil: below -40 C it \
-     is near its pour point, above 150 C past its flash point's margin and its viscosity near \
-     the law's 2 mm^2/s limit; a run whose oil leaves it stops with a model error",
+    "where the viscosity law (ASTM D341) is used for a mineral hydraulic oil: below -40 C a \
+     VG 46 oil is near its pour point, above 150 C it oxidises fast and its viscosity (about \
+     3 mm^2/s) nears the law's 2 mm^2/s limit; a run whose oil leaves it stops with a model error",
 );
 
 /// `thermal.oil_volume_l`.
