@@ -59,17 +59,6 @@ fn bench(c: &mut Criterion) {
     let p = params();
     let spec = road_spec();
     let ctx = context();
-    c.bench_function(
-        "class D 10 s run at 1 kHz, paper form, road synthesis included, CPU time",
-        |b| {
-            b.iter_custom(|iters| {
-                cpu_time_of(iters, || {
-                    let road = spec.build(&ctx).unwrap();
-                    black_box(simulate(&p, &road, &settings(Form::Paper)).unwrap().metrics);
-                })
-            })
-        },
-    );
     for (name, form) in [("paper", Form::Paper), ("physical", Form::Physical)] {
         c.bench_function(
             &format!("class D 10 s run at 1 kHz, {name} form, road synthesis included"),
@@ -77,6 +66,27 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| {
                     let road = spec.build(&ctx).unwrap();
                     black_box(simulate(&p, &road, &settings(form)).unwrap().metrics)
+                })
+            },
+        );
+    }
+    // CPU time of the same runs, and with the file's thermal model on (the oil's viscosity law
+    // and the gas law evaluated at every derivative).
+    let mut hot = p.clone();
+    hot.thermal.as_mut().unwrap().enabled = true;
+    for (name, params, form) in [
+        ("paper form", &p, Form::Paper),
+        ("physical form", &p, Form::Physical),
+        ("physical form, thermal model on", &hot, Form::Physical),
+    ] {
+        c.bench_function(
+            &format!("class D 10 s run at 1 kHz, {name}, road synthesis included, CPU time"),
+            |b| {
+                b.iter_custom(|iters| {
+                    cpu_time_of(iters, || {
+                        let road = spec.build(&ctx).unwrap();
+                        black_box(simulate(params, &road, &settings(form)).unwrap().metrics);
+                    })
                 })
             },
         );
