@@ -26,9 +26,11 @@ tests/vcan/selftest.sh "${SELFTEST_CASES[@]}" ||
 	die "the SocketCAN VM selftest failed: SocketCAN tests cannot be trusted on this machine"
 
 if [[ -f rig-core/tests/socketcan.rs ]]; then
-	banner "cargo test -p rig-core --test socketcan, inside the VM"
+	banner "cargo test --test socketcan (rig-core's), inside the VM"
+	# The workspace's features, as the test stage built them: the binary is the one already built
+	# (`-p rig-core` alone unifies features differently and rebuilt every dependency: 10 min loaded).
 	CARGO_TARGET_X86_64_UNKNOWN_LINUX_GNU_RUNNER="$ROOT/tests/vcan/run-in-vm.sh" \
-		cargo test -p rig-core --test socketcan "$@" ||
+		cargo test --workspace --features rigd/test-hooks --test socketcan "$@" ||
 		die "rig-core SocketCAN tests failed in the VM (exit 125 from run-in-vm.sh means the VM failed, not a test)"
 else
 	banner "rig-core/tests/socketcan.rs does not exist yet: the SocketCAN backend tests were NOT run"
