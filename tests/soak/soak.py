@@ -8,11 +8,14 @@ Not part of CI (a day of virtual time is about 15 campaigns, 5-10 min of wall ti
 2-core machine with a release build). Run it from the repository:
 
     cargo build --release -p rigd
-    python3 tests/soak/soak.py                    # 24 h of virtual time
-    python3 tests/soak/soak.py --virtual-hours 2  # a short one
+    python3 tests/soak/soak.py                      # 24 h of virtual time
+    python3 tests/soak/soak.py --virtual-hours 0.1  # one campaign: the figures the unit's
+                                                    # TasksMax=, MemoryMax= and descriptor reserve
+                                                    # are set from (deploy/rigd.service)
 
-It prints one line per campaign and a summary, writes `samples.csv` (one row per second of wall
-time: RSS, descriptors, threads) into `--out`, and exits 1 when a bound below is broken, 2 when the
+It prints one line per campaign and a summary, writes `samples.csv` (one row every 0.2 s of wall
+time: RSS, descriptors, threads) into `--out`, and the peaks (the kernel's RSS high-water mark, VmHWM;
+threads and descriptors as sampled, so a shorter peak can be missed), and exits 1 when a bound below is broken, 2 when the
 daemon could not be run. Only this standard library is needed.
 
 The bounds, and why they are what they are:
@@ -81,16 +84,18 @@ def request(sock: Path, method: str, path: str, body: dict | None = None) -> tup
         conn.close()
 
 
+def proc_status(pid: int, field: str) -> int:
+    """A number field of /proc/<pid>/status (`VmRSS`, `VmHWM` in KiB, `Threads`)."""
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith(field + ":"):
+            return int(line.split()[1])
+    raise OSError(f"no {field} in /proc/{pid}/status")
+
+
 def proc_figures(pid: int) -> tuple[float, int, int]:
     """RSS (MiB), open descriptors and threads of `pid`."""
-    rss_kib, threads = 0, 0
-    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
-        if line.startswith("VmRSS:"):
-            rss_kib = int(line.split()[1])
-        elif line.startswith("Threads:"):
-            threads = int(line.split()[1])
     fds = len(os.listdir(f"/proc/{pid}/fd"))
-    return rss_kib / 1024.0, fds, threads
+    return proc_status(pid, "VmRSS") / 1024.0, fds, proc_status(pid, "Threads")
 
 
 class Churn(threading.Thread):
@@ -176,7 +181,7 @@ def main() -> int:
 
     def sample() -> None:
         t0 = time.monotonic()
-        while not stop_sampling.wait(1.0):
+        while not stop_sampling.wait(0.2):
             try:
                 samples.append((time.monotonic() - t0, *proc_figures(daemon.pid)))
             except OSError:
@@ -242,6 +247,7 @@ def main() -> int:
             finished = sorted(p for p in (state / "campaigns").iterdir() if p.is_dir())
             for old in finished[:-KEEP]:
                 shutil.rmtree(old)
+        hwm_mib = proc_status(daemon.pid, "VmHWM") / 1024.0
     finally:
         churn.stop.set()
         stop_sampling.set()
@@ -273,7 +279,8 @@ def main() -> int:
     if churn.failures:
         problems.append(f"{churn.failures} of the churn's connections failed")
     print(f"soak: {n} campaigns, {virtual_s / 3600:.1f} h of virtual time, {churn.connections} churned "
-          f"connections; RSS peak {max(rss_peaks):.1f} MiB; samples in {args.out / 'samples.csv'}")
+          f"connections; peaks: RSS {hwm_mib:.1f} MiB (VmHWM), {max(s[3] for s in samples)} threads, "
+          f"{max(s[2] for s in samples)} descriptors (sampled every 0.2 s); samples in {args.out / 'samples.csv'}")
     for p in problems:
         print(f"soak: FAILED: {p}", file=sys.stderr)
     return 1 if problems else 0
