@@ -87,9 +87,13 @@ fn a_missing_bus_is_a_runtime_failure_with_exit_code_1() {
 /// next to a copy of its DBC.
 fn small_disk_config(dir: &Path) -> PathBuf {
     let root = rig_configs();
-    let text = std::fs::read_to_string(root.join("3wpg-3000.toml"))
-        .unwrap()
-        .replace("min_free_disk_mb = 2048", "min_free_disk_mb = 1");
+    let shipped = std::fs::read_to_string(root.join("3wpg-3000.toml")).unwrap();
+    let text = shipped.replace("min_free_disk_mb = 1024", "min_free_disk_mb = 1");
+    // The shipped value changed once and this replace silently did nothing: say so instead.
+    assert_ne!(
+        text, shipped,
+        "the rig config's min_free_disk_mb is no longer 1024"
+    );
     std::fs::write(dir.join("rig.toml"), text).unwrap();
     std::fs::copy(root.join("3wpg-3000.dbc"), dir.join("3wpg-3000.dbc")).unwrap();
     dir.join("rig.toml")
