@@ -1,5 +1,5 @@
-//! rigd: the daemon that runs the suspension test bench. The binary in `main.rs` is a thin CLI over
-//! the modules here.
+//! rigd: the daemon that runs the suspension test bench. The binary in `main.rs` is a thin CLI
+//! (`cli::app`) over the modules here.
 
 #![deny(missing_docs)]
 

@@ -831,13 +831,15 @@ async fn the_cli_client_drives_a_campaign() {
     // The journal lines as `rigd watch` describes them (a run's start shows on the progress bar,
     // not as a line).
     for expected in [
-        "campaign started",
+        "campaign c1 started in ",
         "variant `v1` fitted (confirmed by the technician)",
         "FAILED (attempt 1): aborted by the operator; the campaign stops",
-        "campaign ended: {\"result\":\"stopped_by_operator\"",
+        "campaign ended: stopped by the operator (the current run was stopped safely)",
     ] {
         assert!(w.contains(expected), "watch output lacks {expected}:\n{w}");
     }
+    // Text for people, not the API's JSON (`rigd watch --json` gives that).
+    assert!(!w.contains('{'), "JSON in rigd watch's text:\n{w}");
 }
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]

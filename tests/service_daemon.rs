@@ -1,6 +1,7 @@
 //! The `rigd serve` process itself: exit 78 (EX_CONFIG) on a bad config, READY/STATUS/WATCHDOG to
 //! a notify socket as systemd would see them, the socket 0660, SIGTERM -> exit 0 with the socket
-//! file removed, and a stale socket file from a killed daemon taken over.
+//! file removed, its log without terminal colours on a pipe, and a stale socket file from a killed
+//! daemon taken over.
 
 mod support;
 
@@ -29,7 +30,10 @@ fn serve(dir: &Path, notify: Option<&PathBuf>) -> Child {
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .env_remove("NOTIFY_SOCKET")
-        .env_remove("WATCHDOG_USEC");
+        .env_remove("WATCHDOG_USEC")
+        // Text on stderr, coloured or not by whether it is a terminal alone.
+        .env_remove("JOURNAL_STREAM")
+        .env_remove("NO_COLOR");
     if let Some(n) = notify {
         cmd.env("NOTIFY_SOCKET", n).env("WATCHDOG_USEC", "300000");
     }
@@ -151,6 +155,14 @@ fn notifies_systemd_and_stops_cleanly_on_sigterm() {
         }
     }
     assert!(rest.iter().any(|m| m.contains("STOPPING=1")), "{rest:?}");
+    // Its log, on a pipe: plain text, no terminal colours (issue 17 item 8).
+    let mut log = String::new();
+    std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut log).unwrap();
+    assert!(log.contains("INFO"), "{log}");
+    assert!(
+        !log.contains('\x1b'),
+        "ANSI escapes in a log that is not a terminal: {log:?}"
+    );
 }
 
 #[test]

@@ -38,8 +38,10 @@ pub enum ConfirmMode {
     Skip(ConfirmedBy),
 }
 
-/// How a campaign session ended.
-#[derive(Debug, Clone, PartialEq)]
+/// How a campaign session ended. In JSON (`rigd campaign run --json`) tagged by `result`, as the
+/// daemon's `CampaignOutcome`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(tag = "result", rename_all = "snake_case")]
 pub enum Outcome {
     /// No run left to make.
     Completed {

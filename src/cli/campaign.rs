@@ -19,16 +19,19 @@ use std::process::ExitCode;
 use std::time::Duration;
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde::{Deserialize, Serialize};
 
 use super::stop_signals::{StopSignal, StopSignals};
 use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
+use crate::campaign::journal::ClockKind;
 use crate::campaign::launch::{self, Ended, FrontEnd, Launch, Opening, state_of};
 use crate::campaign::session::{Session, SessionError};
 use crate::campaign::{
     CampaignControl, CampaignEvent, Inspection, Outcome, Phase, StopRequest, inspect,
 };
-use crate::cli::describe::{journal_line, status_text};
+use crate::cli::describe::{journal_line, runs_bar, status_text};
+use crate::report::ReportSummary;
 
 /// Arguments of `rigd campaign`.
 #[derive(Debug, Clone, clap::Args)]
@@ -74,6 +77,10 @@ pub struct RunArgs {
     /// Do not write the report at the end.
     #[arg(long)]
     pub no_report: bool,
+    /// At the end, print the outcome and the report's summary as one JSON object on stdout
+    /// (schema: docs/cli-json.md, `CampaignRunReport`) instead of the report's text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `rigd campaign resume`.
@@ -87,6 +94,10 @@ pub struct ResumeArgs {
     /// Do not write the report at the end.
     #[arg(long)]
     pub no_report: bool,
+    /// At the end, print the outcome and the report's summary as one JSON object on stdout
+    /// (schema: docs/cli-json.md, `CampaignRunReport`) instead of the report's text.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Arguments of `rigd campaign status`.
@@ -94,9 +105,70 @@ pub struct ResumeArgs {
 pub struct StatusArgs {
     /// The campaign folder.
     pub dir: PathBuf,
-    /// Print the status as JSON.
+    /// Print the status as one JSON object (schema: docs/cli-json.md, `CampaignStatusReport`).
     #[arg(long)]
     pub json: bool,
+}
+
+/// `rigd campaign run|resume --json`: how the campaign ended and the report written after it.
+/// Read and written by this type (docs/cli-json.md); fields are only ever added.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignRunReport {
+    /// The campaign folder.
+    pub dir: PathBuf,
+    /// How it ended, tagged by `result` (`completed`, `stopped_by_operator`,
+    /// `stopped_on_failure`).
+    pub outcome: Outcome,
+    /// The process's exit code for that outcome (docs: README, "Campaigns").
+    pub exit_code: u8,
+    /// The report written at the end; `None` when none was due (not every run made) or
+    /// `--no-report` was given, or it failed (then `report_error`).
+    pub report: Option<ReportSummary>,
+    /// Why the report failed; `rigd report <dir>` retries it.
+    pub report_error: Option<String>,
+}
+
+/// `rigd campaign status --json`: how far a campaign got and what resuming it would do. Read and
+/// written by this type (docs/cli-json.md); fields are only ever added.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CampaignStatusReport {
+    /// The plan's name.
+    pub campaign: String,
+    /// The campaign folder.
+    pub dir: PathBuf,
+    /// The bench it ran on, as journaled.
+    pub bench: String,
+    /// The clock its journal times are on.
+    pub clock: ClockKind,
+    /// Where it is, for people (`complete`, `stopped by the operator`, ...).
+    pub state: String,
+    /// Runs in the plan.
+    pub total_runs: usize,
+    /// The runs done and verified, `<variant>/<excitation>/run-NN`.
+    pub completed: Vec<String>,
+    /// The runs skipped after failing.
+    pub skipped: Vec<String>,
+    /// The runs still to make, in order.
+    pub pending: Vec<String>,
+    /// What a resume would note in the journal.
+    pub resume_notes: Vec<String>,
+    /// The files a resume would move aside.
+    pub resume_moves: Vec<StatusMove>,
+    /// Lines in the journal.
+    pub journal_lines: usize,
+    /// The journal's last line is torn (a kill mid-write); a resume drops it.
+    pub torn_last_line: bool,
+}
+
+/// A file a resume would move aside, in [`CampaignStatusReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StatusMove {
+    /// Where it is.
+    pub from: PathBuf,
+    /// Where it would go.
+    pub to: PathBuf,
+    /// Why.
+    pub why: String,
 }
 
 /// Runs `rigd campaign`. Exit code ([`super::exit`]): 0 when every run completed, 1 for a
@@ -131,7 +203,16 @@ fn run_campaign(args: &RunArgs, hooks: CrashHooks) -> u8 {
         plan: args.plan.clone(),
         out_root: args.out.clone(),
     };
-    drive(opening, bench, args.yes, hooks, !args.no_report)
+    drive(
+        opening,
+        bench,
+        args.yes,
+        hooks,
+        Finish {
+            report: !args.no_report,
+            json: args.json,
+        },
+    )
 }
 
 fn resume_campaign(args: &ResumeArgs, hooks: CrashHooks) -> u8 {
@@ -153,7 +234,25 @@ fn resume_campaign(args: &ResumeArgs, hooks: CrashHooks) -> u8 {
     let opening = Opening::Resume {
         dir: args.dir.clone(),
     };
-    drive(opening, bench, args.yes, hooks, !args.no_report)
+    drive(
+        opening,
+        bench,
+        args.yes,
+        hooks,
+        Finish {
+            report: !args.no_report,
+            json: args.json,
+        },
+    )
+}
+
+/// What to do once the campaign has ended.
+#[derive(Debug, Clone, Copy)]
+struct Finish {
+    /// Write the report (when every run was made).
+    report: bool,
+    /// Print [`CampaignRunReport`] instead of the report's text.
+    json: bool,
 }
 
 fn session_failed(e: &SessionError) -> u8 {
@@ -161,9 +260,9 @@ fn session_failed(e: &SessionError) -> u8 {
     exit::of_session(e)
 }
 
-/// Makes the campaign go ([`Launch::go`]) with the console as its front end, then writes the
-/// report (unless `report` is false).
-fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, report: bool) -> u8 {
+/// Makes the campaign go ([`Launch::go`]) with the console as its front end, then finishes as
+/// `finish` says.
+fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, finish: Finish) -> u8 {
     let launch = Launch {
         opening,
         bench,
@@ -191,13 +290,13 @@ fn drive(opening: Opening, bench: BenchChoice, yes: bool, hooks: CrashHooks, rep
             return EXIT_RUNTIME;
         }
     };
-    conclude(&dir, &outcome, report)
+    conclude(&dir, outcome, finish)
 }
 
 /// Prints the outcome, writes the report, and gives the exit code.
-fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
+fn conclude(dir: &Path, outcome: Outcome, finish: Finish) -> u8 {
     let resume_hint = format!("resume with `rigd campaign resume {}`", dir.display());
-    match outcome {
+    match &outcome {
         Outcome::Completed { completed, skipped } => {
             eprintln!("rigd campaign: done: {completed} runs completed, {skipped} skipped");
         }
@@ -213,32 +312,39 @@ fn conclude(dir: &Path, outcome: &Outcome, report: bool) -> u8 {
             eprintln!("rigd campaign: stopped: {run} failed: {reason}; {resume_hint}");
         }
     }
-    let code = exit::of_campaign(outcome);
-    if report && launch::report_due(outcome) {
-        return write_report(dir).map_or(EXIT_RUNTIME, |()| code);
-    }
     eprintln!("rigd campaign: campaign folder: {}", dir.display());
+    let mut code = exit::of_campaign(&outcome);
+    let (mut report, mut report_error) = (None, None);
+    if finish.report && launch::report_due(&outcome) {
+        match launch::write_report(dir) {
+            Ok(summary) => report = Some(summary),
+            Err(e) => {
+                eprintln!(
+                    "rigd campaign: the campaign is complete but its report failed: {e}; try \
+                     again with `rigd report {}`",
+                    dir.display()
+                );
+                report_error = Some(e.to_string());
+                code = EXIT_RUNTIME;
+            }
+        }
+    }
+    let text = if finish.json {
+        crate::cli::json::document(&CampaignRunReport {
+            dir: dir.to_path_buf(),
+            outcome,
+            exit_code: code,
+            report,
+            report_error,
+        })
+    } else {
+        report
+            .as_ref()
+            .map(super::report::describe)
+            .unwrap_or_default()
+    };
+    let _ = write!(rig_core::stdout::stdout(), "{text}");
     code
-}
-
-/// Writes the report (`rigd report`'s work) and prints what `rigd report` prints.
-fn write_report(dir: &Path) -> Result<(), ()> {
-    eprintln!("rigd campaign: campaign folder: {}", dir.display());
-    match launch::write_report(dir) {
-        Ok(summary) => {
-            let text = super::report::describe(&summary);
-            let _ = writeln!(rig_core::stdout::stdout(), "{}", text.trim_end());
-            Ok(())
-        }
-        Err(e) => {
-            eprintln!(
-                "rigd campaign: the campaign is complete but its report failed: {e}; try again \
-                 with `rigd report {}`",
-                dir.display()
-            );
-            Err(())
-        }
-    }
 }
 
 fn header(session: &Session, bench: &BenchChoice) {
@@ -338,9 +444,9 @@ impl FrontEnd for Console {
                     self.finished = true;
                     return;
                 }
-                self.bar.set_length(u64::from(status.total_runs));
-                self.bar
-                    .set_position(u64::from(status.completed + status.skipped));
+                let (len, pos) = runs_bar(&status);
+                self.bar.set_length(len);
+                self.bar.set_position(pos);
                 self.bar.set_message(status_text(&status));
                 if let Phase::AwaitingConfirmation {
                     variant,
@@ -432,11 +538,11 @@ fn status(args: &StatusArgs) -> u8 {
         Err(e) => return session_failed(&e),
     };
     let text = if args.json {
-        serde_json::to_string_pretty(&status_json(&inspection)).unwrap_or_default()
+        crate::cli::json::document(&status_report(&inspection))
     } else {
-        status_text_of(&inspection)
+        format!("{}\n", status_text_of(&inspection))
     };
-    let _ = writeln!(rig_core::stdout::stdout(), "{text}");
+    let _ = write!(rig_core::stdout::stdout(), "{text}");
     EXIT_OK
 }
 
@@ -510,7 +616,8 @@ fn status_text_of(i: &Inspection) -> String {
     out.trim_end().to_string()
 }
 
-fn status_json(i: &Inspection) -> serde_json::Value {
+/// The status of an inspected campaign as [`CampaignStatusReport`].
+pub fn status_report(i: &Inspection) -> CampaignStatusReport {
     let runs = i.plan.runs();
     let ids = |list: &[u32]| {
         list.iter()
@@ -518,21 +625,27 @@ fn status_json(i: &Inspection) -> serde_json::Value {
             .collect::<Vec<_>>()
     };
     let r = &i.resumption;
-    serde_json::json!({
-        "campaign": i.plan.name,
-        "dir": i.dir.display().to_string(),
-        "bench": i.bench,
-        "clock": i.clock,
-        "state": state_of(i),
-        "total_runs": runs.len(),
-        "completed": ids(&r.completed),
-        "skipped": ids(&r.skipped),
-        "pending": ids(&r.pending),
-        "resume_notes": r.notes,
-        "resume_moves": r.moves.iter().map(|m| serde_json::json!({
-            "from": m.from.display().to_string(), "to": m.to.display().to_string(), "why": m.why,
-        })).collect::<Vec<_>>(),
-        "journal_lines": i.parsed.entries.len(),
-        "torn_last_line": i.parsed.torn.is_some(),
-    })
+    CampaignStatusReport {
+        campaign: i.plan.name.clone(),
+        dir: i.dir.clone(),
+        bench: i.bench.clone(),
+        clock: i.clock,
+        state: state_of(i).to_string(),
+        total_runs: runs.len(),
+        completed: ids(&r.completed),
+        skipped: ids(&r.skipped),
+        pending: ids(&r.pending),
+        resume_notes: r.notes.clone(),
+        resume_moves: r
+            .moves
+            .iter()
+            .map(|m| StatusMove {
+                from: m.from.clone(),
+                to: m.to.clone(),
+                why: m.why.clone(),
+            })
+            .collect(),
+        journal_lines: i.parsed.entries.len(),
+        torn_last_line: i.parsed.torn.is_some(),
+    }
 }

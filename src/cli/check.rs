@@ -1,7 +1,7 @@
 //! `rigd check <config>`: validates a rig config and its DBC (the validation every command that
 //! loads a config makes: bounds, the DBC, a worst-case bus load within the 70 % limit), then prints
 //! the message map, the bus load the config implies, and where the DBC's cycle times differ from
-//! the config's rates.
+//! the config's rates; with `--json`, the same as one JSON object ([`CheckReport`]).
 //! Exit codes: 0 ok, 2 bad input (config, DBC or bus load), 1 runtime failure (output failed).
 
 pub use super::exit::{EXIT_BAD_INPUT, EXIT_OK, EXIT_RUNTIME};
@@ -12,12 +12,177 @@ use std::process::ExitCode;
 
 use rig_core::config::{BusLoad, MAX_BUS_LOAD, Rig, bus_load, cycle_time_mismatches};
 use rig_core::protocol::{ByteOrder, SignalDef};
+use serde::{Deserialize, Serialize};
 
 /// Arguments of `rigd check`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct CheckArgs {
     /// The rig config file (TOML); the DBC path inside it is relative to this file.
     pub config: PathBuf,
+    /// Print the check as one JSON object on stdout (schema: docs/cli-json.md, `CheckReport`)
+    /// instead of the text report; errors still go to stderr.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rigd check --json`: what the text report says, as data. Read and written by this type
+/// (docs/cli-json.md); fields are only ever added.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckReport {
+    /// The rig's name (`name` in the config).
+    pub rig: String,
+    /// The config file checked, as given.
+    pub config: PathBuf,
+    /// The DBC it names, resolved.
+    pub dbc: PathBuf,
+    /// The CAN interface the config names (`can.interface`).
+    pub interface: String,
+    /// The bus's bit rate, bit/s.
+    pub bitrate_bps: u32,
+    /// The node ids of rigd, the actuator and the DAQ.
+    pub nodes: CheckNodes,
+    /// The control loop's rate, Hz.
+    pub control_rate_hz: f64,
+    /// The sensor sample rate, Hz.
+    pub sample_rate_hz: f64,
+    /// Every message of the DBC, in its order, with its share of the bus.
+    pub messages: Vec<CheckMessage>,
+    /// The worst-case bus load, bit/s (every periodic message at its rate).
+    pub bus_load_bits_per_s: f64,
+    /// That load as a fraction of the bit rate (0.5 is 50 %).
+    pub bus_load_fraction: f64,
+    /// The largest fraction accepted.
+    pub bus_load_limit_fraction: f64,
+    /// Where the DBC's `GenMsgCycleTime` differs from the config's rates (not an error).
+    pub cycle_time_mismatches: Vec<String>,
+}
+
+/// The node ids in [`CheckReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckNodes {
+    /// rigd's own node id.
+    pub rigd: u8,
+    /// The actuator's.
+    pub actuator: u8,
+    /// The DAQ's.
+    pub daq: u8,
+}
+
+/// One message in [`CheckReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckMessage {
+    /// The CAN id.
+    pub id: u32,
+    /// A 29-bit id.
+    pub extended: bool,
+    /// The DBC's name.
+    pub name: String,
+    /// Data length, bytes.
+    pub dlc: usize,
+    /// The sending node, if the DBC names one.
+    pub sender: Option<String>,
+    /// The rate the config sends it at, Hz; `None` for an event message.
+    pub rate_hz: Option<f64>,
+    /// Bits on the wire per frame, worst-case stuffing included.
+    pub frame_bits: u32,
+    /// Its load, bit/s.
+    pub bits_per_s: f64,
+    /// Its signals.
+    pub signals: Vec<CheckSignal>,
+}
+
+/// One signal in [`CheckMessage`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CheckSignal {
+    /// The DBC's name.
+    pub name: String,
+    /// Its unit (empty: none).
+    pub unit: String,
+    /// Start bit, in the DBC's numbering.
+    pub start_bit: u32,
+    /// Length, bits.
+    pub size_bits: u32,
+    /// `intel` (little endian) or `motorola` (big endian).
+    pub byte_order: String,
+    /// A two's-complement raw value.
+    pub signed: bool,
+    /// Physical = raw * factor + offset.
+    pub factor: f64,
+    /// See `factor`.
+    pub offset: f64,
+    /// The physical range the raw bits can carry.
+    pub physical_min: f64,
+    /// See `physical_min`.
+    pub physical_max: f64,
+    /// The value table: raw value and its name.
+    pub value_names: Vec<(i64, String)>,
+}
+
+impl CheckReport {
+    /// The report of a loaded rig and its bus load.
+    pub fn of(rig: &Rig, load: &BusLoad) -> Self {
+        let c = &rig.config;
+        let messages = load
+            .messages
+            .iter()
+            .map(|ml| {
+                let m = &rig.protocol.messages()[ml.message];
+                CheckMessage {
+                    id: m.id,
+                    extended: m.extended,
+                    name: m.name.clone(),
+                    dlc: m.dlc,
+                    sender: m.sender.clone(),
+                    rate_hz: ml.rate_hz,
+                    frame_bits: ml.frame_bits,
+                    bits_per_s: ml.bits_per_s,
+                    signals: m.signals.iter().map(CheckSignal::of).collect(),
+                }
+            })
+            .collect();
+        Self {
+            rig: c.name.clone(),
+            config: rig.config_path.clone(),
+            dbc: rig.dbc_path.clone(),
+            interface: c.can.interface.clone(),
+            bitrate_bps: c.can.bitrate_bps,
+            nodes: CheckNodes {
+                rigd: c.nodes.rigd,
+                actuator: c.nodes.actuator,
+                daq: c.nodes.daq,
+            },
+            control_rate_hz: c.timing.control_rate_hz,
+            sample_rate_hz: c.timing.sample_rate_hz,
+            messages,
+            bus_load_bits_per_s: load.total_bits_per_s,
+            bus_load_fraction: load.fraction(),
+            bus_load_limit_fraction: MAX_BUS_LOAD,
+            cycle_time_mismatches: cycle_time_mismatches(c, &rig.protocol),
+        }
+    }
+}
+
+impl CheckSignal {
+    fn of(s: &SignalDef) -> Self {
+        let (lo, hi) = s.physical_range();
+        Self {
+            name: s.name.clone(),
+            unit: s.unit.clone(),
+            start_bit: s.start_bit,
+            size_bits: s.size_bits,
+            byte_order: match s.byte_order {
+                ByteOrder::Intel => "intel",
+                ByteOrder::Motorola => "motorola",
+            }
+            .to_string(),
+            signed: s.signed,
+            factor: s.factor,
+            offset: s.offset,
+            physical_min: lo,
+            physical_max: hi,
+            value_names: s.value_names.clone(),
+        }
+    }
 }
 
 /// Runs the check on the process's stdout and stderr.
@@ -43,7 +208,12 @@ pub fn check(args: &CheckArgs, out: &mut dyn Write, err: &mut dyn Write) -> u8 {
         }
     };
     let load = bus_load(&rig.config, &rig.protocol);
-    if write!(out, "{}", render_report(&rig, &load)).is_err() {
+    let text = if args.json {
+        crate::cli::json::document(&CheckReport::of(&rig, &load))
+    } else {
+        render_report(&rig, &load)
+    };
+    if write!(out, "{text}").is_err() {
         return EXIT_RUNTIME;
     }
     EXIT_OK
@@ -162,7 +332,14 @@ mod tests {
 
     fn run_check(path: PathBuf) -> (u8, String, String) {
         let (mut out, mut err) = (Vec::new(), Vec::new());
-        let code = check(&CheckArgs { config: path }, &mut out, &mut err);
+        let code = check(
+            &CheckArgs {
+                config: path,
+                json: false,
+            },
+            &mut out,
+            &mut err,
+        );
         (
             code,
             String::from_utf8(out).unwrap(),

@@ -11,10 +11,12 @@ use hyper::Method;
 
 use crate::campaign::Phase;
 use crate::campaign::utc::rfc3339_ns;
-use crate::cli::describe::{duration_text, journal_line, phase_text, status_text};
+use crate::cli::describe::{
+    duration_text, journal_line, outcome_text, phase_text, runs_bar, status_text,
+};
 use crate::cli::exit;
 use crate::service::api::{
-    ApiEvent, CampaignOutcome, ConfirmRequest, ResumeAnswer, StartRequest, Status, event_kind,
+    ApiEvent, ConfirmRequest, ResumeAnswer, StartRequest, Started, Status, event_kind,
 };
 use crate::service::client::{Client, ClientError, Received, socket_path};
 
@@ -26,6 +28,26 @@ pub struct SocketArg {
     pub socket: Option<PathBuf>,
 }
 
+/// The client verbs' `--json` option.
+#[derive(Debug, Clone, Copy, clap::Args)]
+pub struct JsonArg {
+    /// Print the daemon's answer as JSON on stdout (schema: docs/cli-json.md) instead of text;
+    /// errors still go to stderr.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// `rigd watch --json`: one line per event of the daemon's stream, its kind and its data as the
+/// daemon sent them (docs/api.md, `GET /events`; [`ApiEvent::parse`] reads a line's pair back).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct WatchLine {
+    /// The event's kind (`daemon_status`, `status`, `journal`, `campaign_started`,
+    /// `campaign_ended`, `lagged`).
+    pub event: String,
+    /// Its data.
+    pub data: serde_json::Value,
+}
+
 /// The client verbs, flattened into `rigd`'s subcommands.
 #[derive(Debug, Clone, clap::Subcommand)]
 pub enum ClientCommand {
@@ -35,15 +57,18 @@ pub enum ClientCommand {
         /// resolved next to it if the daemon can read that folder, else under the daemon's
         /// `<rig config dir>/campaigns/` (docs/api.md).
         plan: PathBuf,
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Show the daemon's status: the campaign, its phase, an unfinished campaign to resume.
     Status {
-        /// Print the raw JSON status.
-        #[arg(long)]
-        json: bool,
+        /// `--json`: the daemon's `GET /status` answer as it sent it.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
@@ -53,6 +78,9 @@ pub enum ClientCommand {
         /// Keep following after the campaign ends (through later campaigns).
         #[arg(long)]
         follow: bool,
+        /// `--json`: one JSON object per event, as the daemon sent it (JSON Lines).
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
@@ -61,24 +89,36 @@ pub enum ClientCommand {
     Confirm {
         /// The variant fitted; refused unless it is the one awaited (default: the one awaited).
         variant: Option<String>,
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Pause the campaign at the end of the current run.
     Pause {
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Resume a paused campaign, or continue the unfinished one the daemon found.
     Resume {
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
     },
     /// Stop the current run safely now and stop the campaign (it stays resumable).
     Abort {
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
@@ -86,6 +126,9 @@ pub enum ClientCommand {
     /// Give up the unfinished campaign the daemon offers for resume, so that a new one can start
     /// (its folder and journal stay; `rigd campaign resume <folder>` can still continue it).
     Abandon {
+        /// `--json`: the daemon's answer.
+        #[command(flatten)]
+        output: JsonArg,
         /// The control socket to connect to.
         #[command(flatten)]
         socket: SocketArg,
@@ -119,10 +162,10 @@ fn socket_of(cmd: &ClientCommand) -> PathBuf {
         | ClientCommand::Status { socket, .. }
         | ClientCommand::Watch { socket, .. }
         | ClientCommand::Confirm { socket, .. }
-        | ClientCommand::Pause { socket }
-        | ClientCommand::Resume { socket }
-        | ClientCommand::Abort { socket }
-        | ClientCommand::Abandon { socket } => socket.socket.clone(),
+        | ClientCommand::Pause { socket, .. }
+        | ClientCommand::Resume { socket, .. }
+        | ClientCommand::Abort { socket, .. }
+        | ClientCommand::Abandon { socket, .. } => socket.socket.clone(),
     };
     socket_path(s)
 }
@@ -130,11 +173,19 @@ fn socket_of(cmd: &ClientCommand) -> PathBuf {
 /// Executes `cmd`, writing what the user reads to `out`.
 pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), ClientError> {
     let client = Client::new(socket_of(&cmd));
-    let w = |out: &mut dyn Write, line: String| {
-        let _ = writeln!(out, "{line}");
+    let w = |out: &mut dyn Write, text: String| {
+        let _ = write!(out, "{text}");
+    };
+    // An answer as text for people, or as its JSON document.
+    let answer = |json: JsonArg, value: &dyn erased::Json, text: String| {
+        if json.json {
+            value.document()
+        } else {
+            format!("{text}\n")
+        }
     };
     match cmd {
-        ClientCommand::Start { plan, .. } => {
+        ClientCommand::Start { plan, output, .. } => {
             let max_bytes = rig_core::input_file::CONFIG_MAX_BYTES;
             let text =
                 rig_core::input_file::read_to_string(&plan, max_bytes).map_err(|source| {
@@ -152,16 +203,10 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                     source: Some(source.display().to_string()),
                 })
                 .await?;
-            w(
-                out,
-                format!(
-                    "campaign {} started in {}",
-                    started.id,
-                    started.dir.display()
-                ),
-            );
+            let text = started_text(&started);
+            w(out, answer(output, &started, text));
         }
-        ClientCommand::Status { json: true, .. } => {
+        ClientCommand::Status { output, .. } if output.json => {
             // The daemon's own text, as it sent it.
             let (status, bytes) = client
                 .request_raw(Method::GET, "/status", None, Vec::new())
@@ -172,32 +217,71 @@ pub async fn execute(cmd: ClientCommand, out: &mut dyn Write) -> Result<(), Clie
                     message: String::from_utf8_lossy(&bytes).into_owned(),
                 });
             }
-            w(out, String::from_utf8_lossy(&bytes).into_owned());
+            let mut text = String::from_utf8_lossy(&bytes).into_owned();
+            if !text.ends_with('\n') {
+                text.push('\n');
+            }
+            w(out, text);
         }
-        ClientCommand::Status { json: false, .. } => w(out, render_status(&client.status().await?)),
-        ClientCommand::Watch { follow, .. } => watch(&client, follow, out).await?,
-        ClientCommand::Confirm { variant, .. } => {
-            w(
-                out,
-                client.confirm(&ConfirmRequest { variant }).await?.message,
-            );
+        ClientCommand::Status { .. } => {
+            w(out, format!("{}\n", render_status(&client.status().await?)))
         }
-        ClientCommand::Pause { .. } => w(out, client.pause().await?.message),
-        ClientCommand::Abort { .. } => w(out, client.abort().await?.message),
-        ClientCommand::Abandon { .. } => w(out, client.abandon().await?.message),
-        ClientCommand::Resume { .. } => match client.resume().await? {
-            ResumeAnswer::Resumed(s) => w(
-                out,
-                format!(
+        ClientCommand::Watch { follow, output, .. } => {
+            watch(&client, follow, output.json, out).await?
+        }
+        ClientCommand::Confirm {
+            variant, output, ..
+        } => {
+            let a = client.confirm(&ConfirmRequest { variant }).await?;
+            w(out, answer(output, &a, a.message.clone()));
+        }
+        ClientCommand::Pause { output, .. } => {
+            let a = client.pause().await?;
+            w(out, answer(output, &a, a.message.clone()));
+        }
+        ClientCommand::Abort { output, .. } => {
+            let a = client.abort().await?;
+            w(out, answer(output, &a, a.message.clone()));
+        }
+        ClientCommand::Abandon { output, .. } => {
+            let a = client.abandon().await?;
+            w(out, answer(output, &a, a.message.clone()));
+        }
+        ClientCommand::Resume { output, .. } => {
+            let resumed = client.resume().await?;
+            let text = match &resumed {
+                ResumeAnswer::Resumed(s) => format!(
                     "campaign {} resumed from its journal in {}",
                     s.id,
                     s.dir.display()
                 ),
-            ),
-            ResumeAnswer::Unpaused(a) => w(out, a.message),
-        },
+                ResumeAnswer::Unpaused(a) => a.message.clone(),
+            };
+            w(out, answer(output, &resumed, text));
+        }
     }
     Ok(())
+}
+
+/// A value the client prints with `--json`, whatever its type.
+mod erased {
+    /// [`crate::cli::json::document`] behind a trait object.
+    pub trait Json {
+        /// The value as a JSON document.
+        fn document(&self) -> String;
+    }
+
+    impl<T: serde::Serialize> Json for T {
+        fn document(&self) -> String {
+            crate::cli::json::document(self)
+        }
+    }
+}
+
+/// `campaign <id> started in <dir>` (or resumed).
+fn started_text(s: &Started) -> String {
+    let verb = if s.resumed { "resumed" } else { "started" };
+    format!("campaign {} {verb} in {}", s.id, s.dir.display())
 }
 
 /// The status as a few lines for people.
@@ -228,7 +312,7 @@ pub fn render_status(s: &Status) -> String {
                 ));
             }
             if let Some(o) = &c.outcome {
-                lines.push(format!("  outcome: {}", outcome_json(o)));
+                lines.push(format!("  outcome: {}", outcome_text(o)));
             }
         }
         None => lines.push("no campaign started by this daemon".to_string()),
@@ -250,17 +334,23 @@ pub fn render_status(s: &Status) -> String {
     lines.join("\n")
 }
 
-/// The outcome as the API's JSON (`{"result": "completed", ...}`), on one line.
-fn outcome_json(outcome: &CampaignOutcome) -> String {
-    serde_json::to_string(outcome).unwrap_or_default()
-}
-
-/// `rigd watch`: a progress bar from status events, one line per journal event. Its first line
-/// comes with the daemon's first event (`daemon_status`), which the daemon sends once this
-/// stream is subscribed: it says what is followed, and no later event is missed (a script or a
-/// test can wait for it before it starts or steers a campaign).
-async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(), ClientError> {
-    let bar = indicatif::ProgressBar::new(0);
+/// `rigd watch`: a progress bar from status events, one line per journal event; with `json`,
+/// every event as a [`WatchLine`] instead. Its first line comes with the daemon's first event
+/// (`daemon_status`), which the daemon sends once this stream is subscribed: it says what is
+/// followed, and no later event is missed (a script or a test can wait for it before it starts
+/// or steers a campaign). Without `follow` it ends with the campaign (at once when none runs),
+/// and in any case once its reader has gone (`rigd watch | head`).
+async fn watch(
+    client: &Client,
+    follow: bool,
+    json: bool,
+    out: &mut dyn Write,
+) -> Result<(), ClientError> {
+    let bar = if json {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(0)
+    };
     bar.set_style(
         indicatif::ProgressStyle::with_template("{bar:30} {pos}/{len} runs  {msg}")
             .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
@@ -276,74 +366,95 @@ async fn watch(client: &Client, follow: bool, out: &mut dyn Write) -> Result<(),
             bar.println(line);
         }
     };
-    client
+    let streamed = client
         .events(|received| {
             let event = match received {
                 Received::Event(event) => event,
+                Received::Unreadable { kind, data, .. } if json => {
+                    let data =
+                        serde_json::from_str(&data).unwrap_or(serde_json::Value::String(data));
+                    emit(
+                        crate::cli::json::line(&WatchLine { event: kind, data })
+                            .trim_end()
+                            .to_string(),
+                    );
+                    return !rig_core::stdout::closed();
+                }
                 // A journal event this client does not know (a newer daemon): as it came.
                 Received::Unreadable { kind, data, .. } if kind == event_kind::JOURNAL => {
                     emit(format!("journal: {data}"));
-                    return true;
+                    return !rig_core::stdout::closed();
                 }
                 Received::Unreadable { kind, data, error } => {
                     emit(format!("(unreadable {kind} event: {error}: {data})"));
-                    return true;
+                    return !rig_core::stdout::closed();
                 }
             };
-            match event {
+            let last = match &event {
                 ApiEvent::DaemonStatus(status) => {
-                    let campaign = status.campaign.as_ref().filter(|c| c.active);
-                    let id = campaign.map_or("?", |c| c.id.as_str());
-                    match (campaign, follow) {
-                        (None, false) => {
-                            emit("no campaign is running".to_string());
-                            ended = true;
-                            return false;
-                        }
-                        (None, true) => {
-                            emit("watching the daemon: no campaign is running now".to_string())
-                        }
-                        (Some(_), false) => emit(format!("watching campaign {id}")),
-                        (Some(_), true) => {
-                            emit(format!("watching the daemon: campaign {id} is running"))
-                        }
-                    }
+                    !follow && !status.campaign.as_ref().is_some_and(|c| c.active)
                 }
-                ApiEvent::Status(status) => {
-                    bar.set_length(u64::from(status.total_runs));
-                    bar.set_position(u64::from(status.completed + status.skipped));
-                    bar.set_message(status_text(&status));
-                }
-                ApiEvent::Journal(entry) => {
-                    if let Some(line) = journal_line(&entry.event) {
-                        emit(format!("{} {line}", rfc3339_ns(entry.t_unix_ns)));
-                    }
-                }
-                ApiEvent::CampaignStarted(started) => {
-                    let started = serde_json::to_string(&started).unwrap_or_default();
-                    emit(format!("campaign started: {started}"));
-                }
-                ApiEvent::CampaignEnded(ended_event) => {
-                    emit(format!(
-                        "campaign ended: {}",
-                        ended_event
-                            .outcome
-                            .as_ref()
-                            .map_or_else(|| "null".to_string(), outcome_json)
-                    ));
-                    if !follow {
-                        ended = true;
-                        return false;
-                    }
-                }
-                ApiEvent::Lagged(_) => {}
+                ApiEvent::CampaignEnded(_) => !follow,
+                _ => false,
+            };
+            if json {
+                let data = serde_json::from_str(&event.data_json()).unwrap_or_default();
+                let line = WatchLine {
+                    event: event.kind().to_string(),
+                    data,
+                };
+                emit(crate::cli::json::line(&line).trim_end().to_string());
+            } else if let Some(line) = watch_text(&event, follow, &bar) {
+                emit(line);
+            }
+            // `rigd watch | head`: the reader has seen enough; following on would only end
+            // with the campaign.
+            if last || rig_core::stdout::closed() {
+                ended = true;
+                return false;
             }
             true
         })
-        .await?;
+        .await;
+    // Cleared however the stream ended, an error included.
     bar.finish_and_clear();
-    if !ended {
+    streamed?;
+    if !ended && !json {
         let _ = writeln!(out, "the daemon closed the event stream");
     }
     Ok(())
+}
+
+/// The line `rigd watch` shows for `event` (a status moves `bar` instead).
+fn watch_text(event: &ApiEvent, follow: bool, bar: &indicatif::ProgressBar) -> Option<String> {
+    match event {
+        ApiEvent::DaemonStatus(status) => {
+            let campaign = status.campaign.as_ref().filter(|c| c.active);
+            Some(match (campaign, follow) {
+                (None, false) => "no campaign is running".to_string(),
+                (None, true) => "watching the daemon: no campaign is running now".to_string(),
+                (Some(c), false) => format!("watching campaign {}", c.id),
+                (Some(c), true) => format!("watching the daemon: campaign {} is running", c.id),
+            })
+        }
+        ApiEvent::Status(status) => {
+            let (len, pos) = runs_bar(status);
+            bar.set_length(len);
+            bar.set_position(pos);
+            bar.set_message(status_text(status));
+            None
+        }
+        ApiEvent::Journal(entry) => {
+            journal_line(&entry.event).map(|line| format!("{} {line}", rfc3339_ns(entry.t_unix_ns)))
+        }
+        ApiEvent::CampaignStarted(started) => Some(started_text(started)),
+        ApiEvent::CampaignEnded(ended) => Some(match &ended.outcome {
+            Some(o) => format!("campaign ended: {}", outcome_text(o)),
+            None => "campaign ended (its outcome could not be read)".to_string(),
+        }),
+        ApiEvent::Lagged(l) => Some(format!(
+            "({} events missed: this client fell behind)",
+            l.missed
+        )),
+    }
 }

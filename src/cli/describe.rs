@@ -5,6 +5,7 @@
 use crate::campaign::{
     CampaignStatus, ConfirmedBy, Event, FailureAction, OperatorAction, Phase, StopRequest,
 };
+use crate::service::api::{CampaignOutcome, ReportOutcome};
 
 /// What the campaign is doing: `original/road-class-d/run-03 excitation 4/18 s`, `resting, 55 s left`.
 pub fn phase_text(phase: &Phase) -> String {
@@ -35,6 +36,42 @@ pub fn phase_text(phase: &Phase) -> String {
         Phase::Paused => "paused (resume to go on)".to_string(),
         Phase::Finished { outcome } => outcome.clone(),
     }
+}
+
+/// How a campaign the daemon ran ended, for people (`rigd status`, `rigd watch`).
+pub fn outcome_text(outcome: &CampaignOutcome) -> String {
+    match outcome {
+        CampaignOutcome::Completed {
+            completed,
+            skipped,
+            report,
+        } => {
+            let report = match report {
+                ReportOutcome::Written { html, .. } => format!("report {}", html.display()),
+                ReportOutcome::Failed { error } => {
+                    format!("the report failed ({error}); `rigd report <folder>` retries it")
+                }
+            };
+            format!("completed: {completed} runs done, {skipped} skipped; {report}")
+        }
+        CampaignOutcome::StoppedByOperator { immediate: true } => {
+            "stopped by the operator (the current run was stopped safely)".to_string()
+        }
+        CampaignOutcome::StoppedByOperator { immediate: false } => {
+            "stopped by the operator (after the current run)".to_string()
+        }
+        CampaignOutcome::StoppedOnFailure { run, reason, .. } => {
+            format!("stopped: {run} failed: {reason}")
+        }
+        CampaignOutcome::Error { error } => format!("failed: {error}"),
+    }
+}
+
+/// A campaign's progress bar: its length (the runs planned) and its position (the runs done or
+/// skipped), never past the end.
+pub fn runs_bar(s: &CampaignStatus) -> (u64, u64) {
+    let total = u64::from(s.total_runs);
+    (total, u64::from(s.completed + s.skipped).min(total))
 }
 
 /// A progress bar's message: [`phase_text`], the time left, a pending pause or stop.

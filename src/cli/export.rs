@@ -74,6 +74,23 @@ pub enum ExportError {
     Output(io::Error),
 }
 
+/// `rigd export` as a command: [`run`], what was written on stderr, the exit code.
+pub fn main(args: &ExportArgs) -> std::process::ExitCode {
+    match run(args) {
+        Ok(summary) => {
+            eprintln!("rigd export: {} frames written", summary.frames);
+            if let Some(end) = &summary.truncated {
+                eprintln!("rigd export: the recording is {end}; the log ends there");
+            }
+            std::process::ExitCode::from(crate::cli::exit::of_export(&summary))
+        }
+        Err(e) => {
+            eprintln!("rigd export: {e}");
+            std::process::ExitCode::from(crate::cli::exit::of_export_error(&e))
+        }
+    }
+}
+
 /// Runs `rigd export` with its arguments.
 pub fn run(args: &ExportArgs) -> Result<ExportSummary, ExportError> {
     check_iface(&args.iface)?;

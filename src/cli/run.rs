@@ -291,11 +291,20 @@ async fn show_progress(mut rx: watch::Receiver<RunProgress>, bar: ProgressBar) {
             continue;
         }
         shown_ms = ms;
-        bar.set_length((p.total_s * 1000.0) as u64);
-        bar.set_position(ms);
+        let (len_ms, pos_ms) = bar_ms(&p);
+        bar.set_length(len_ms);
+        bar.set_position(pos_ms);
         let phase = p.phase.map_or("", |ph| ph.as_str());
         bar.set_message(format!("{phase}, {} samples, {} trips", p.samples, p.trips));
     }
+}
+
+/// The run's progress bar, ms: its length (the scheduled total) and its position, never past the
+/// end (a safe stop after a trip, or the ramp home, report times beyond the schedule).
+pub fn bar_ms(p: &RunProgress) -> (u64, u64) {
+    let len_ms = (p.total_s.max(0.0) * 1000.0) as u64;
+    let pos_ms = (p.t_s.max(0.0) * 1000.0) as u64;
+    (len_ms, pos_ms.min(len_ms))
 }
 
 /// The end-of-run summary on stderr.
@@ -341,5 +350,24 @@ pub fn print_summary(s: &RunSummary) {
         ),
         (None, Some(why)) => eprintln!("  no RMS preview: {why}"),
         (None, None) => {}
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_progress_bar_never_goes_past_its_end() {
+        let at = |t_s: f64| RunProgress {
+            t_s,
+            total_s: 10.0,
+            ..RunProgress::default()
+        };
+        assert_eq!(bar_ms(&at(2.5)), (10_000, 2_500));
+        assert_eq!(bar_ms(&at(10.0)), (10_000, 10_000));
+        // A safe stop that ends after the schedule.
+        assert_eq!(bar_ms(&at(12.75)), (10_000, 10_000));
+        assert_eq!(bar_ms(&at(-1.0)), (10_000, 0));
     }
 }

@@ -8,9 +8,9 @@
 use clap::{Args, Subcommand};
 use rig_core::excitation::{
     ActuatorLimits, BuildContext, Excitation, ExcitationError, ExcitationSpec, FeasibilityError,
-    FitError, Samples, Signal, SignalStats, check_feasibility, fit_road, sample,
+    FitError, RoadClass, Samples, Signal, SignalStats, check_feasibility, fit_road, sample,
 };
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use std::io::{self, BufWriter, Write};
 use std::path::{Path, PathBuf};
 
@@ -29,6 +29,10 @@ pub struct SignalArgs {
     /// Print RMS, peaks, peak velocity and acceleration; for roads the fitted class and Gd(n0)
     #[arg(long, global = true)]
     pub stats: bool,
+    /// Print the figures and the limits check as one JSON object (schema: docs/cli-json.md,
+    /// `SignalReport`) instead of text
+    #[arg(long, global = true)]
+    pub json: bool,
     /// Raised-cosine fade-in, s
     #[arg(long, global = true)]
     pub fade_in_s: Option<f64>,
@@ -277,10 +281,102 @@ impl SignalArgs {
     }
 }
 
+/// `rigd signal` as a command: [`run`] on the process's stdout, its error on stderr, the exit code.
+pub fn main(args: &SignalArgs) -> std::process::ExitCode {
+    match run(args, &mut rig_core::stdout::stdout()) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("rigd signal: {e}");
+            std::process::ExitCode::from(crate::cli::exit::of_signal_error(&e))
+        }
+    }
+}
+
+/// `rigd signal --json`: the CSV written, the limits check (when limits are given) and the
+/// figures (always). Read and written by this type (docs/cli-json.md); fields are only ever added.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SignalReport {
+    /// The CSV written (`--out`).
+    pub csv: Option<PathBuf>,
+    /// The check against the actuator limits given (all four limits).
+    pub feasibility: Option<Feasibility>,
+    /// The signal's figures (`--stats`; always with `--json`).
+    pub stats: Option<SignalFigures>,
+}
+
+/// The signal's envelope against the actuator's limits, in [`SignalReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Feasibility {
+    /// Lowest displacement, m.
+    pub min_displacement_m: f64,
+    /// Highest displacement, m.
+    pub max_displacement_m: f64,
+    /// The stroke's retracted end relative to home, m.
+    pub retract_m: f64,
+    /// The stroke's extended end relative to home, m.
+    pub extend_m: f64,
+    /// Peak absolute velocity, m/s.
+    pub peak_velocity_mps: f64,
+    /// The actuator's velocity limit, m/s.
+    pub max_velocity_mps: f64,
+    /// Peak absolute acceleration, m/s^2.
+    pub peak_acceleration_mps2: f64,
+    /// The actuator's acceleration limit, m/s^2.
+    pub max_acceleration_mps2: f64,
+}
+
+/// A signal's figures, in [`SignalReport`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SignalFigures {
+    /// The excitation kind (`step`, `sine`, `road`, `sweep`, `replay`).
+    pub kind: String,
+    /// Samples the figures are over.
+    pub samples: usize,
+    /// Their rate, Hz.
+    pub rate_hz: f64,
+    /// The signal's length, s.
+    pub duration_s: f64,
+    /// RMS displacement, m.
+    pub rms_displacement_m: f64,
+    /// Largest absolute displacement, m.
+    pub peak_displacement_m: f64,
+    /// Lowest displacement, m.
+    pub min_displacement_m: f64,
+    /// Highest displacement, m.
+    pub max_displacement_m: f64,
+    /// Largest absolute velocity, m/s.
+    pub peak_velocity_mps: f64,
+    /// Largest absolute acceleration, m/s^2.
+    pub peak_acceleration_mps2: f64,
+    /// For a road: its class and the ISO 8608 fit of the profile as synthesised.
+    pub road: Option<RoadFigures>,
+}
+
+/// A road profile's ISO 8608 fit, in [`SignalFigures`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RoadFigures {
+    /// The class the spec asks for, `A` to `H`.
+    pub class: RoadClass,
+    /// The seed of its random phases.
+    pub seed: u64,
+    /// The class's mean Gd(n0), m^3.
+    pub class_gd_n0_m3: f64,
+    /// Gd(n0) fitted to the profile, m^3.
+    pub fitted_gd_n0_m3: f64,
+    /// The class the fitted Gd(n0) falls in; `None` outside classes A to H.
+    pub fitted_class: Option<RoadClass>,
+    /// PSD bins the fit is over.
+    pub bins: usize,
+    /// The fit's band, cycles/m.
+    pub fitted_from_cycles_per_m: f64,
+    /// See `fitted_from_cycles_per_m`.
+    pub fitted_to_cycles_per_m: f64,
+}
+
 /// Runs `rigd signal`; the figures and the check's verdict go to `report`.
 pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliError> {
     let limits = args.limits()?;
-    if args.out.is_none() && !args.stats && limits.is_none() {
+    if args.out.is_none() && !args.stats && limits.is_none() && !args.json {
         return Err(SignalCliError::NothingToDo);
     }
     let spec = args.spec()?;
@@ -300,28 +396,23 @@ pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliErr
             samples.refusal(count)
         )));
     }
-    let stdout_error = |source| SignalCliError::Write {
-        path: PathBuf::from("<stdout>"),
-        source,
+    let feasibility = match limits {
+        Some(limits) => {
+            let envelope = check_feasibility(&signal, &limits, args.rate_hz)
+                .map_err(SignalCliError::Infeasible)?;
+            Some(Feasibility {
+                min_displacement_m: envelope.min_displacement_m.value,
+                max_displacement_m: envelope.max_displacement_m.value,
+                retract_m: limits.retract_m(),
+                extend_m: limits.extend_m(),
+                peak_velocity_mps: envelope.peak_velocity_mps.value.abs(),
+                max_velocity_mps: limits.max_velocity_mps,
+                peak_acceleration_mps2: envelope.peak_acceleration_mps2.value.abs(),
+                max_acceleration_mps2: limits.max_acceleration_mps2,
+            })
+        }
+        None => None,
     };
-    if let Some(limits) = limits {
-        let envelope = check_feasibility(&signal, &limits, args.rate_hz)
-            .map_err(SignalCliError::Infeasible)?;
-        writeln!(
-            report,
-            "feasible: displacement {:+.4}..{:+.4} m within {:+.4}..{:+.4} m, peak velocity \
-             {:.3} of {:.3} m/s, peak acceleration {:.2} of {:.2} m/s^2",
-            envelope.min_displacement_m.value,
-            envelope.max_displacement_m.value,
-            limits.retract_m(),
-            limits.extend_m(),
-            envelope.peak_velocity_mps.value.abs(),
-            limits.max_velocity_mps,
-            envelope.peak_acceleration_mps2.value.abs(),
-            limits.max_acceleration_mps2
-        )
-        .map_err(stdout_error)?;
-    }
     let samples = sample(&signal, args.rate_hz);
     check_finite(&samples)?;
     if let Some(path) = &args.out {
@@ -330,13 +421,35 @@ pub fn run(args: &SignalArgs, report: &mut dyn Write) -> Result<(), SignalCliErr
             source,
         })?;
     }
-    if args.stats {
-        print_stats(&spec, &signal, &samples, report).map_err(|e| match e {
-            StatsError::Io(source) => stdout_error(source),
-            StatsError::Fit(e) => SignalCliError::Fit(e),
-        })?;
-    }
-    Ok(())
+    let stats = if args.stats || args.json {
+        Some(figures(&spec, &signal, &samples).map_err(SignalCliError::Fit)?)
+    } else {
+        None
+    };
+    let result = SignalReport {
+        csv: args.out.clone(),
+        feasibility,
+        stats,
+    };
+    let text = if args.json {
+        crate::cli::json::document(&result)
+    } else {
+        let mut text = result
+            .feasibility
+            .as_ref()
+            .map(feasibility_text)
+            .unwrap_or_default();
+        if args.stats {
+            text.push_str(&result.stats.as_ref().map(stats_text).unwrap_or_default());
+        }
+        text
+    };
+    report
+        .write_all(text.as_bytes())
+        .map_err(|source| SignalCliError::Write {
+            path: PathBuf::from("<stdout>"),
+            source,
+        })
 }
 
 /// The first sample that is not finite, as an error: a CSV of NaN would replay as nothing.
@@ -374,78 +487,114 @@ fn write_csv(path: &Path, s: &Samples) -> io::Result<()> {
     w.flush()
 }
 
-enum StatsError {
-    Io(io::Error),
-    Fit(FitError),
-}
-
-impl From<io::Error> for StatsError {
-    fn from(e: io::Error) -> Self {
-        StatsError::Io(e)
-    }
-}
-
-fn print_stats(
+/// The figures of `samples` of `signal` (and, for a road, the fit of its profile).
+fn figures(
     spec: &ExcitationSpec,
     signal: &Excitation,
     samples: &Samples,
-    out: &mut dyn Write,
-) -> Result<(), StatsError> {
+) -> Result<SignalFigures, FitError> {
     let st = SignalStats::of(samples);
+    let road = match signal.road() {
+        Some(road) => {
+            // Fit the profile as synthesised: fades would lower its PSD.
+            let profile = sample(road, samples.rate_hz).displacement_m;
+            let spacing_m = road.speed_mps() / samples.rate_hz;
+            let fit = fit_road(&profile, spacing_m, road.band())?;
+            Some(RoadFigures {
+                class: road.class(),
+                seed: road.seed(),
+                class_gd_n0_m3: road.class().gd_n0_m3(),
+                fitted_gd_n0_m3: fit.gd_n0_m3,
+                fitted_class: fit.class,
+                bins: fit.bins,
+                fitted_from_cycles_per_m: fit.fitted_from_cycles_per_m,
+                fitted_to_cycles_per_m: fit.fitted_to_cycles_per_m,
+            })
+        }
+        None => None,
+    };
+    Ok(SignalFigures {
+        kind: spec.kind().to_string(),
+        samples: st.samples,
+        rate_hz: samples.rate_hz,
+        duration_s: signal.duration_s(),
+        rms_displacement_m: st.rms_displacement_m,
+        peak_displacement_m: st.peak_displacement_m,
+        min_displacement_m: st.min_displacement_m,
+        max_displacement_m: st.max_displacement_m,
+        peak_velocity_mps: st.peak_velocity_mps,
+        peak_acceleration_mps2: st.peak_acceleration_mps2,
+        road,
+    })
+}
+
+/// The limits check's verdict as a line.
+fn feasibility_text(f: &Feasibility) -> String {
+    format!(
+        "feasible: displacement {:+.4}..{:+.4} m within {:+.4}..{:+.4} m, peak velocity \
+         {:.3} of {:.3} m/s, peak acceleration {:.2} of {:.2} m/s^2\n",
+        f.min_displacement_m,
+        f.max_displacement_m,
+        f.retract_m,
+        f.extend_m,
+        f.peak_velocity_mps,
+        f.max_velocity_mps,
+        f.peak_acceleration_mps2,
+        f.max_acceleration_mps2
+    )
+}
+
+/// The figures as `--stats` prints them.
+fn stats_text(st: &SignalFigures) -> String {
+    use std::fmt::Write as _;
     let mm = |m: f64| 1000.0 * m;
-    writeln!(out, "kind          {}", spec.kind())?;
-    writeln!(
+    let mut out = String::new();
+    let _ = writeln!(out, "kind          {}", st.kind);
+    let _ = writeln!(
         out,
         "samples       {} at {} Hz ({:.3} s)",
-        st.samples,
-        samples.rate_hz,
-        signal.duration_s()
-    )?;
-    writeln!(
+        st.samples, st.rate_hz, st.duration_s
+    );
+    let _ = writeln!(
         out,
         "displacement  rms {:.3} mm, peak {:.3} mm (min {:.3}, max {:.3} mm)",
         mm(st.rms_displacement_m),
         mm(st.peak_displacement_m),
         mm(st.min_displacement_m),
         mm(st.max_displacement_m)
-    )?;
-    writeln!(out, "velocity      peak {:.4} m/s", st.peak_velocity_mps)?;
-    writeln!(
+    );
+    let _ = writeln!(out, "velocity      peak {:.4} m/s", st.peak_velocity_mps);
+    let _ = writeln!(
         out,
         "acceleration  peak {:.3} m/s^2",
         st.peak_acceleration_mps2
-    )?;
-    if let Some(road) = signal.road() {
-        // Fit the profile as synthesised: fades would lower its PSD.
-        let profile = sample(road, samples.rate_hz).displacement_m;
-        let spacing_m = road.speed_mps() / samples.rate_hz;
-        let fit = fit_road(&profile, spacing_m, road.band()).map_err(StatsError::Fit)?;
-        let class = match fit.class {
+    );
+    if let Some(road) = &st.road {
+        let class = match road.fitted_class {
             Some(c) => {
                 let (lo, hi) = c.bounds_m3();
                 format!("class {c} ({:.0}e-6..{:.0}e-6 m^3)", lo * 1e6, hi * 1e6)
             }
             None => "outside classes A to H".to_string(),
         };
-        writeln!(
+        let _ = writeln!(
             out,
             "road          class {}, seed {}",
-            road.class(),
-            road.seed()
-        )?;
-        writeln!(
+            road.class, road.seed
+        );
+        let _ = writeln!(
             out,
             "road fit      Gd(n0) = {:.1}e-6 m^3 -> {class}; class {} mean is {:.0}e-6 \
              ({} PSD bins, {:.3}..{:.3} cycles/m)",
-            fit.gd_n0_m3 * 1e6,
-            road.class(),
-            road.class().gd_n0_m3() * 1e6,
-            fit.bins,
-            fit.fitted_from_cycles_per_m,
-            fit.fitted_to_cycles_per_m
-        )?;
+            road.fitted_gd_n0_m3 * 1e6,
+            road.class,
+            road.class_gd_n0_m3 * 1e6,
+            road.bins,
+            road.fitted_from_cycles_per_m,
+            road.fitted_to_cycles_per_m
+        );
     }
-    Ok(())
+    out
 }
 
 #[cfg(test)]

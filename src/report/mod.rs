@@ -67,8 +67,9 @@ impl Default for ReportOptions {
     }
 }
 
-/// What was written, and what a caller should tell the operator.
-#[derive(Debug, Clone, PartialEq)]
+/// What was written, and what a caller should tell the operator; `rigd report --json` prints it
+/// (docs/cli-json.md).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ReportSummary {
     /// The report folder, `<campaign>/report/`.
     pub report_dir: PathBuf,

@@ -1,6 +1,7 @@
 //! Where the daemon's `tracing` output goes: human-readable text or JSON lines on stderr, or the
 //! systemd journal (the default under systemd, with a fallback to text on stderr when the
-//! journal socket is missing). Filtered by `RUST_LOG` (default `info`).
+//! journal socket is missing). Filtered by `RUST_LOG` (default `info`). Text has ANSI colours only
+//! when stderr is a terminal.
 
 use tracing_subscriber::EnvFilter;
 use tracing_subscriber::layer::SubscriberExt;
@@ -32,7 +33,13 @@ impl LogFormat {
 /// since nothing can be logged before.
 pub fn init(format: LogFormat) -> Option<String> {
     let filter = || EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("info"));
-    let stderr_text = || tracing_subscriber::fmt::layer().with_writer(std::io::stderr);
+    // Colours only for a person at a terminal: a pipe, a file or a CI log gets plain text.
+    let ansi = std::io::IsTerminal::is_terminal(&std::io::stderr());
+    let stderr_text = || {
+        tracing_subscriber::fmt::layer()
+            .with_ansi(ansi)
+            .with_writer(std::io::stderr)
+    };
     let mut note = None;
     let installed = match format {
         LogFormat::Text => tracing_subscriber::registry()

@@ -2,7 +2,7 @@
 //! where the repository and its rig configs are, a scratch folder per test, and one submodule per
 //! kind of set-up the tests share (the `rigd` binary as a process, campaign plans and journals,
 //! the recording fixture, the synthetic campaign of the report tests, runs against the emulated
-//! bench, a test's child process). A test uses it as `mod support;`, a bench as
+//! bench, a test's child process, a `rigd serve` daemon driven through the client). A test uses it as `mod support;`, a bench as
 //! `#[path = "../tests/support/mod.rs"] mod support;`.
 
 // Every test binary compiles this whole module and uses only a part of it; what one leaves unused
@@ -11,6 +11,7 @@
 
 pub mod campaign;
 pub mod child;
+pub mod daemon;
 pub mod process;
 pub mod record;
 pub mod report;

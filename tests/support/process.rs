@@ -70,3 +70,13 @@ pub fn wait_exit(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// The child's exit status and output, read to its end; `limit` is a liveness limit only, `what`
+/// says what did not end.
+pub fn output_within(child: Child, limit: Duration, what: &str) -> std::process::Output {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(child.wait_with_output()));
+    rx.recv_timeout(limit)
+        .unwrap_or_else(|_| panic!("{what}: no end within {limit:?}"))
+        .unwrap()
+}
