@@ -99,26 +99,13 @@ fn every_json_output_parses_as_its_type() {
     covered.push("rigd-signal");
 
     let rec = dir.join("run.mcap");
-    let run: rigd::run::RunSummary = parses_as(
-        "run",
-        &ok(&[
-            "run",
-            "--sim",
-            "--config",
-            "rig-configs/3wpg-3000.toml",
-            "--suspension",
-            "rig-configs/suspensions/original.toml",
-            "--excitation",
-            "tests/vcan/step-short.toml",
-            "--out",
-            rec.to_str().unwrap(),
-            "--json",
-        ]),
-    );
+    let mut run_args = support::process::sim_run_args(rec.to_str().unwrap()).to_vec();
+    run_args.push("--json");
+    let run: rigd::run::RunSummary = parses_as("run", &ok(&run_args));
     assert!(run.trips.is_empty());
     covered.push("rigd-run");
 
-    let plan = small_plan(&dir, false);
+    let plan = support::campaign::short_steps("json", false).write(dir.join("json.toml"));
     let out = dir.join("campaigns");
     let ran: CampaignRunReport = parses_as(
         "campaign run",
@@ -165,20 +152,6 @@ fn every_json_output_parses_as_its_type() {
         .filter(|n| !covered.contains(&n.as_str()))
         .collect();
     assert!(missing.is_empty(), "no --json row for {missing:?}");
-}
-
-/// A plan of both variants, one short step each, in `dir`.
-fn small_plan(dir: &Path, confirm: bool) -> std::path::PathBuf {
-    support::campaign::plan("json")
-        .settings(&format!(
-            "repeats = 1\nrest_s = 0.5\nexcitation_s = 1.0\nconfirm = {confirm}\n\
-             on_failure = \"stop\"\nseed = 7\n"
-        ))
-        .excitations(
-            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\n\
-             rise_time_s = 0.1\n",
-        )
-        .write(dir.join("json.toml"))
 }
 
 /// Every client verb with `--json`, each parsed as the daemon's answer type.

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use support::daemon::{LIVENESS, Served};
-use support::process::RIGD;
+use support::process::{RIGD, sim_run_args};
 use support::{repo, scratch};
 
 /// The commands that print nothing on stdout, and why: no row of the table needs them.
@@ -56,22 +56,6 @@ fn with_closed_stdout(
         out.status.code(),
         String::from_utf8_lossy(&out.stderr).into_owned(),
     )
-}
-
-/// `rigd run --sim` of a short step, recorded to `out`.
-fn sim_run(out: &str) -> [&str; 10] {
-    [
-        "run",
-        "--sim",
-        "--config",
-        "rig-configs/3wpg-3000.toml",
-        "--suspension",
-        "rig-configs/suspensions/original.toml",
-        "--excitation",
-        "tests/vcan/step-short.toml",
-        "--out",
-        out,
-    ]
 }
 
 /// The full name of the (sub)command `args` runs, as the man pages name it (`rigd-campaign-run`).
@@ -121,18 +105,9 @@ fn every_subcommand_that_prints_ends_quietly_on_a_closed_pipe() {
     let rec_arg = rec.to_str().unwrap();
     let drive = dir.join("drive.csv");
     std::fs::write(&drive, "t_s,displacement_m\n0,0\n0.5,0.01\n1,0\n").unwrap();
-    let plan = support::campaign::plan("pipes")
-        .settings(
-            "repeats = 1\nrest_s = 0.5\nexcitation_s = 1.0\nconfirm = false\n\
-             on_failure = \"stop\"\nseed = 7\n",
-        )
-        .excitations(
-            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\n\
-             rise_time_s = 0.1\n",
-        )
-        .write(dir.join("pipes.toml"));
+    let plan = support::campaign::short_steps("pipes", false).write(dir.join("pipes.toml"));
     let campaigns = dir.join("campaigns");
-    let mut run = sim_run(rec_arg).to_vec();
+    let mut run = sim_run_args(rec_arg).to_vec();
     run.push("--json");
     let mut rows = vec![
         row(&["--help"], 0),
@@ -254,7 +229,7 @@ fn client_verbs(dir: &Path) -> Vec<String> {
 fn export_to_dev_stdout_writes_the_log_without_fsyncing_a_pipe() {
     let dir = scratch("export-dev-stdout");
     let rec = dir.join("run.mcap");
-    let (code, _, err) = support::process::rigd_output(&sim_run(rec.to_str().unwrap()));
+    let (code, _, err) = support::process::rigd_output(&sim_run_args(rec.to_str().unwrap()));
     assert_eq!(code, 0, "{err}");
     let plain = support::process::rigd_output(&["export", "--candump", rec.to_str().unwrap()]);
     let to_dev = support::process::rigd_output(&[

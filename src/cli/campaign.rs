@@ -208,10 +208,7 @@ fn run_campaign(args: &RunArgs, hooks: CrashHooks) -> u8 {
         bench,
         args.yes,
         hooks,
-        Finish {
-            report: !args.no_report,
-            json: args.json,
-        },
+        Finish::of(args.no_report, args.json),
     )
 }
 
@@ -239,10 +236,7 @@ fn resume_campaign(args: &ResumeArgs, hooks: CrashHooks) -> u8 {
         bench,
         args.yes,
         hooks,
-        Finish {
-            report: !args.no_report,
-            json: args.json,
-        },
+        Finish::of(args.no_report, args.json),
     )
 }
 
@@ -253,6 +247,16 @@ struct Finish {
     report: bool,
     /// Print [`CampaignRunReport`] instead of the report's text.
     json: bool,
+}
+
+impl Finish {
+    /// From the flags `--no-report` and `--json`.
+    fn of(no_report: bool, json: bool) -> Self {
+        Self {
+            report: !no_report,
+            json,
+        }
+    }
 }
 
 fn session_failed(e: &SessionError) -> u8 {

@@ -1,5 +1,5 @@
 //! How the commands write their `--json` output: a command's result is one JSON document
-//! ([`document`]), a stream (`rigd watch --json`) one compact JSON object per line ([`line`]).
+//! ([`document`]), a stream (`rigd watch --json`) one compact JSON object per line ([`line()`]).
 //! Every document is written from a Rust type that also reads it back; docs/cli-json.md lists the
 //! type of each command and the rule that keeps them stable (fields are added, never renamed or
 //! removed, within a major version).

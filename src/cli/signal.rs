@@ -330,24 +330,15 @@ pub struct Feasibility {
 pub struct SignalFigures {
     /// The excitation kind (`step`, `sine`, `road`, `sweep`, `replay`).
     pub kind: String,
-    /// Samples the figures are over.
-    pub samples: usize,
     /// Their rate, Hz.
     pub rate_hz: f64,
     /// The signal's length, s.
     pub duration_s: f64,
-    /// RMS displacement, m.
-    pub rms_displacement_m: f64,
-    /// Largest absolute displacement, m.
-    pub peak_displacement_m: f64,
-    /// Lowest displacement, m.
-    pub min_displacement_m: f64,
-    /// Highest displacement, m.
-    pub max_displacement_m: f64,
-    /// Largest absolute velocity, m/s.
-    pub peak_velocity_mps: f64,
-    /// Largest absolute acceleration, m/s^2.
-    pub peak_acceleration_mps2: f64,
+    /// The figures themselves (their fields at this level: `samples`, `rms_displacement_m`,
+    /// `peak_displacement_m`, `min_displacement_m`, `max_displacement_m`, `peak_velocity_mps`,
+    /// `peak_acceleration_mps2`).
+    #[serde(flatten)]
+    pub figures: SignalStats,
     /// For a road: its class and the ISO 8608 fit of the profile as synthesised.
     pub road: Option<RoadFigures>,
 }
@@ -493,7 +484,6 @@ fn figures(
     signal: &Excitation,
     samples: &Samples,
 ) -> Result<SignalFigures, FitError> {
-    let st = SignalStats::of(samples);
     let road = match signal.road() {
         Some(road) => {
             // Fit the profile as synthesised: fades would lower its PSD.
@@ -515,15 +505,9 @@ fn figures(
     };
     Ok(SignalFigures {
         kind: spec.kind().to_string(),
-        samples: st.samples,
         rate_hz: samples.rate_hz,
         duration_s: signal.duration_s(),
-        rms_displacement_m: st.rms_displacement_m,
-        peak_displacement_m: st.peak_displacement_m,
-        min_displacement_m: st.min_displacement_m,
-        max_displacement_m: st.max_displacement_m,
-        peak_velocity_mps: st.peak_velocity_mps,
-        peak_acceleration_mps2: st.peak_acceleration_mps2,
+        figures: SignalStats::of(samples),
         road,
     })
 }
@@ -553,21 +537,25 @@ fn stats_text(st: &SignalFigures) -> String {
     let _ = writeln!(
         out,
         "samples       {} at {} Hz ({:.3} s)",
-        st.samples, st.rate_hz, st.duration_s
+        st.figures.samples, st.rate_hz, st.duration_s
     );
     let _ = writeln!(
         out,
         "displacement  rms {:.3} mm, peak {:.3} mm (min {:.3}, max {:.3} mm)",
-        mm(st.rms_displacement_m),
-        mm(st.peak_displacement_m),
-        mm(st.min_displacement_m),
-        mm(st.max_displacement_m)
+        mm(st.figures.rms_displacement_m),
+        mm(st.figures.peak_displacement_m),
+        mm(st.figures.min_displacement_m),
+        mm(st.figures.max_displacement_m)
     );
-    let _ = writeln!(out, "velocity      peak {:.4} m/s", st.peak_velocity_mps);
+    let _ = writeln!(
+        out,
+        "velocity      peak {:.4} m/s",
+        st.figures.peak_velocity_mps
+    );
     let _ = writeln!(
         out,
         "acceleration  peak {:.3} m/s^2",
-        st.peak_acceleration_mps2
+        st.figures.peak_acceleration_mps2
     );
     if let Some(road) = &st.road {
         let class = match road.fitted_class {

@@ -52,6 +52,20 @@ pub fn plan(name: &str) -> PlanText {
     }
 }
 
+/// A plan named `name` of both suspensions and one short step each (0.05 m, 1 s of excitation), one
+/// repeat, 0.5 s rests, confirmations as `confirm` says: the smallest campaign with a comparison.
+pub fn short_steps(name: &str, confirm: bool) -> PlanText {
+    plan(name)
+        .settings(&format!(
+            "repeats = 1\nrest_s = 0.5\nexcitation_s = 1.0\nconfirm = {confirm}\n\
+             on_failure = \"stop\"\nseed = 7\n"
+        ))
+        .excitations(
+            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\n\
+             rise_time_s = 0.1\n",
+        )
+}
+
 impl PlanText {
     /// TOML lines of the `[campaign]` table after `name` and `rig`, as they are.
     pub fn settings(mut self, toml: &str) -> Self {

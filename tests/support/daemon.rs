@@ -238,16 +238,7 @@ pub fn rest_of(lines: &mpsc::Receiver<String>, what: &str) -> Vec<String> {
 /// first variant, `pause`, `resume` and `abort` while it awaits the second (no run races them),
 /// and `abandon` once it has ended.
 pub fn every_verb(served: &Served, dir: &Path, mut verb: impl FnMut(&[&str])) {
-    let plan = super::campaign::plan("verbs")
-        .settings(
-            "repeats = 1\nrest_s = 0.5\nexcitation_s = 1.0\nconfirm = true\n\
-             on_failure = \"stop\"\nseed = 7\n",
-        )
-        .excitations(
-            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\n\
-             rise_time_s = 0.1\n",
-        )
-        .write(dir.join("verbs.toml"));
+    let plan = super::campaign::short_steps("verbs", true).write(dir.join("verbs.toml"));
     verb(&["status"]);
     verb(&["watch"]);
     verb(&["start", plan.to_str().unwrap()]);

@@ -80,3 +80,20 @@ pub fn output_within(child: Child, limit: Duration, what: &str) -> std::process:
         .unwrap_or_else(|_| panic!("{what}: no end within {limit:?}"))
         .unwrap()
 }
+
+/// `rigd run --sim` of the short step of `tests/vcan/step-short.toml` on the repository's rig
+/// config and original suspension, recorded to `out`.
+pub fn sim_run_args(out: &str) -> [&str; 10] {
+    [
+        "run",
+        "--sim",
+        "--config",
+        "rig-configs/3wpg-3000.toml",
+        "--suspension",
+        "rig-configs/suspensions/original.toml",
+        "--excitation",
+        "tests/vcan/step-short.toml",
+        "--out",
+        out,
+    ]
+}

@@ -59,8 +59,8 @@ pub fn sample<S: Signal + ?Sized>(signal: &S, rate_hz: f64) -> Samples {
     out
 }
 
-/// Figures over a sampled signal.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Figures over a sampled signal (in `rigd signal --json`, docs/cli-json.md).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct SignalStats {
     /// Number of samples the figures are over.
     pub samples: usize,
