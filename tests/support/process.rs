@@ -70,3 +70,30 @@ pub fn wait_exit(child: &mut Child, limit: Duration, what: &str) -> ExitStatus {
         std::thread::sleep(Duration::from_millis(20));
     }
 }
+
+/// The child's exit status and output, read to its end; `limit` is a liveness limit only, `what`
+/// says what did not end.
+pub fn output_within(child: Child, limit: Duration, what: &str) -> std::process::Output {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || tx.send(child.wait_with_output()));
+    rx.recv_timeout(limit)
+        .unwrap_or_else(|_| panic!("{what}: no end within {limit:?}"))
+        .unwrap()
+}
+
+/// `rigd run --sim` of the short step of `tests/vcan/step-short.toml` on the repository's rig
+/// config and original suspension, recorded to `out`.
+pub fn sim_run_args(out: &str) -> [&str; 10] {
+    [
+        "run",
+        "--sim",
+        "--config",
+        "rig-configs/3wpg-3000.toml",
+        "--suspension",
+        "rig-configs/suspensions/original.toml",
+        "--excitation",
+        "tests/vcan/step-short.toml",
+        "--out",
+        out,
+    ]
+}
