@@ -30,7 +30,8 @@ fn a_format_2_recording_reads_into_today_s_types() {
     assert!(rec.is_complete(), "{}", rec.end);
     assert_eq!(rec.raw_metadata["recording"]["format_version"], "2");
     let counts: Vec<usize> = Topic::ALL.iter().map(|&t| rec.count(t)).collect();
-    assert_eq!(counts, [5876, 1412, 1412, 1412, 12, 6]);
+    // Format 2 had no `/oil_temperature`: it reads as an empty channel.
+    assert_eq!(counts, [5876, 1412, 1412, 1412, 12, 6, 0]);
 
     // Every frame's bytes are the hex the file holds.
     let frames = raw_messages(&bytes, "/can/frames");

@@ -69,6 +69,7 @@ fn python_mcap_reads_the_recording_with_the_expected_channels_and_counts() {
         ("/actuator/status", want.statuses.len() + 1),
         ("/events", want.events.len()),
         ("/diagnostics", want.diagnostics.len()),
+        ("/oil_temperature", want.oil_temperatures.len()),
     ]
     .iter()
     .flat_map(|(t, n)| ["--expect".to_string(), format!("{t}={n}")])

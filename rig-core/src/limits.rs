@@ -298,6 +298,40 @@ pub const MIN_FREE_DISK_MB: Bound = bound(
     "kept free after the recording: a run needs its recording's expected size plus this",
 );
 
+/// `oil_temperature.period_ms`.
+pub const OIL_PERIOD_MS: Bound = bound(
+    RigConfig,
+    "`oil_temperature.period_ms`",
+    10.0,
+    10_000.0,
+    Unit("ms"),
+    "the strut's oil warms over minutes (its cooling time constant is about an hour): faster \
+     than 100 Hz only loads the bus, slower than every 10 s misses a hot run; the DBC's \
+     GenMsgCycleTime of DaqOilTemperature",
+);
+
+/// `oil_temperature.timeout_ms`.
+pub const OIL_TIMEOUT_MS: Bound = bound(
+    RigConfig,
+    "`oil_temperature.timeout_ms`",
+    1.0,
+    600_000.0,
+    Unit("ms"),
+    "ten minutes: the oil cannot overheat unseen in less; no oil-temperature message this long \
+     is a warning (the over-temperature check is blind); more than `oil_temperature.period_ms`",
+);
+
+/// The ends of `oil_temperature.plausible_range_c`.
+pub const OIL_SENSOR_C: Bound = bound(
+    RigConfig,
+    "`oil_temperature.plausible_range_c` (`min`, `max`)",
+    -60.0,
+    250.0,
+    Unit("C"),
+    "beyond what a mineral oil sees in a strut (pour point about -30 C, flash point above \
+     200 C); the DBC signal carries -327.68 to 327.67 C; detector thresholds lie inside the range",
+);
+
 // The test protocol: the rig config's defaults and the plan's values share the bounds.
 
 /// Every excitation's length: `duration_s`, a drive file's length, the defaults.
@@ -625,6 +659,9 @@ pub const TABLE: &[&Bound] = &[
     &COMMAND_WATCHDOG_MS,
     &ENABLE_TIMEOUT_MS,
     &MIN_FREE_DISK_MB,
+    &OIL_PERIOD_MS,
+    &OIL_TIMEOUT_MS,
+    &OIL_SENSOR_C,
     &EXCITATION_S,
     &ROAD_GRID_POINTS,
     &REPLAY_TICKS,

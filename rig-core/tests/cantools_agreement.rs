@@ -135,6 +135,26 @@ fn typed_frames(p: &Protocol) -> Vec<CanFrame> {
     frames
 }
 
+/// The oil temperatures the typed encoder sends (`None`: flagged invalid), with their frames.
+fn oil_frames(p: &Protocol) -> Vec<(Option<f64>, CanFrame)> {
+    [
+        Some(-327.68),
+        Some(-40.0),
+        Some(20.0),
+        Some(20.004),
+        Some(20.005),
+        Some(61.237),
+        Some(327.67),
+        None,
+    ]
+    .into_iter()
+    .map(|t| {
+        let f = OilTemperature { temperature_c: t }.encode(p).unwrap();
+        (t, f)
+    })
+    .collect()
+}
+
 #[test]
 fn cantools_and_rigd_agree_both_ways() {
     if skip() {
@@ -162,10 +182,12 @@ fn cantools_and_rigd_agree_both_ways() {
         })
         .collect();
     let typed = typed_frames(&p);
+    let oil = oil_frames(&p);
     let decode_frames: Vec<&CanFrame> = rigd_frames
         .iter()
         .chain(&random_frames)
         .chain(&typed)
+        .chain(oil.iter().map(|(_, f)| f))
         .collect();
 
     let request = json!({
@@ -205,6 +227,27 @@ fn cantools_and_rigd_agree_both_ways() {
             );
         }
         assert_eq!(theirs.as_object().unwrap().len(), ours.values.len());
+    }
+
+    // 2b. The typed oil temperature: cantools reads the value rigd meant (to the signal's 0.01
+    //     degC step, ties to even) with the valid bit set, or the valid bit clear; and rigd's
+    //     typed decoder reads back what cantools does.
+    let oil_decoded = &decoded[decoded.len() - oil.len()..];
+    for ((t, frame), theirs) in oil.iter().zip(oil_decoded) {
+        let value = f64::from_bits(theirs["OilTemperature"].as_u64().unwrap());
+        let valid = f64::from_bits(theirs["OilTemperatureValid"].as_u64().unwrap());
+        assert_eq!(valid, if t.is_some() { 1.0 } else { 0.0 }, "{frame}");
+        if let Some(t) = t {
+            assert!((value - t).abs() <= 0.005 + 1e-9, "{t} -> {value}");
+        }
+        let Decoded::OilTemperature(ours) = p.decode(frame).unwrap() else {
+            panic!("{frame} is not typed as the oil temperature");
+        };
+        assert_eq!(
+            ours.temperature_c.map(f64::to_bits),
+            t.map(|_| value.to_bits()),
+            "{frame}"
+        );
     }
 
     // 3. The typed messages' checksums are CRC-8 SAE J1850 as crccheck computes it, and rigd's
@@ -276,6 +319,7 @@ fn cantools_dumps_the_dbc() {
         "DaqSampleA",
         "DaqSampleB",
         "DaqStatus",
+        "DaqOilTemperature",
         "DaqHeartbeat",
     ] {
         assert!(

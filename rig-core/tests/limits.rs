@@ -97,7 +97,7 @@ fn the_values_that_once_passed_are_refused_with_the_field_and_the_bound() {
 fn an_overloaded_bus_is_refused_by_loading_the_config() {
     let e = bench_with("control_rate_hz = 1000.0", "control_rate_hz = 2000.0").unwrap_err();
     assert!(
-        e.contains("bench.toml:19:2: timing: the rates load the bus to 71.3 % in the worst case"),
+        e.contains("bench.toml:19:2: timing: the rates load the bus to 71.4 % in the worst case"),
         "{e}"
     );
 }

@@ -180,6 +180,60 @@ fn heartbeats_estop_and_daq_status_round_trip() {
 }
 
 #[test]
+fn the_oil_temperature_round_trips_and_is_optional() {
+    let p = protocol();
+    assert_eq!(p.oil_temperature_range_c(), Some((-327.68, 327.67)));
+    let hot = OilTemperature {
+        temperature_c: Some(61.25),
+    };
+    let f = hot.encode(&p).unwrap();
+    // 6125 = 0x17ED little-endian, then the valid bit.
+    assert_eq!((f.id(), f.data()), (0x281, &[0xED, 0x17, 0x01][..]));
+    assert_eq!(p.decode(&f).unwrap(), Decoded::OilTemperature(hot));
+    let invalid = OilTemperature {
+        temperature_c: None,
+    };
+    let f = invalid.encode(&p).unwrap();
+    assert_eq!(f.data(), &[0, 0, 0]);
+    assert_eq!(p.decode(&f).unwrap(), Decoded::OilTemperature(invalid));
+    // Beyond the signal: refused, not clamped.
+    assert!(
+        OilTemperature {
+            temperature_c: Some(400.0)
+        }
+        .encode(&p)
+        .is_err()
+    );
+
+    // A DBC without the message (a bench without the sensor) loads; the typed message is
+    // refused by name.
+    let text = std::fs::read_to_string("../rig-configs/3wpg-3000.dbc").unwrap();
+    let start = text.find("BO_ 641 DaqOilTemperature").unwrap();
+    let end = start + text[start..].find("\n\n").unwrap();
+    let without: String = text[..start].to_string() + &text[end..];
+    let without: String = without
+        .lines()
+        .filter(|l| !l.contains(" 641 "))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let old = Protocol::from_dbc_str("old.dbc", &without).unwrap();
+    assert_eq!(old.oil_temperature_range_c(), None);
+    assert_eq!(
+        invalid.encode(&old).unwrap_err().to_string(),
+        "the DBC has no message DaqOilTemperature"
+    );
+    // Present with the wrong unit: refused by name.
+    let kelvin = text.replace("\"degC\" Rigd", "\"K\" Rigd");
+    assert_eq!(
+        Protocol::from_dbc_str("x.dbc", &kelvin)
+            .unwrap_err()
+            .to_string(),
+        "x.dbc: signal DaqOilTemperature.OilTemperature is needed by rigd but its unit is \"K\", \
+         the code expects \"degC\""
+    );
+}
+
+#[test]
 fn bus_errors_are_typed() {
     let p = protocol();
     let unknown = CanFrame::new_standard(0x555, &[1, 2]).unwrap();

@@ -39,17 +39,21 @@ pub enum Topic {
     Events,
     /// `/diagnostics`: control-loop, bus and recorder health ([`DiagnosticsMsg`]).
     Diagnostics,
+    /// `/oil_temperature`: the strut's oil temperature, at its own low rate
+    /// ([`OilTemperatureMsg`]); empty on a bench without the sensor.
+    OilTemperature,
 }
 
 impl Topic {
     /// Every topic, in the order their channels are created in a file.
-    pub const ALL: [Topic; 6] = [
+    pub const ALL: [Topic; 7] = [
         Topic::CanFrames,
         Topic::Sensors,
         Topic::ActuatorCommand,
         Topic::ActuatorStatus,
         Topic::Events,
         Topic::Diagnostics,
+        Topic::OilTemperature,
     ];
 
     /// The MCAP topic name.
@@ -61,6 +65,7 @@ impl Topic {
             Topic::ActuatorStatus => "/actuator/status",
             Topic::Events => "/events",
             Topic::Diagnostics => "/diagnostics",
+            Topic::OilTemperature => "/oil_temperature",
         }
     }
 
@@ -84,6 +89,7 @@ impl Topic {
             // Foxglove's Log panel shows a channel of this schema name as a log.
             Topic::Events => "foxglove.Log",
             Topic::Diagnostics => "rigd.Diagnostics",
+            Topic::OilTemperature => "rigd.OilTemperature",
         }
     }
 
@@ -96,6 +102,7 @@ impl Topic {
             Topic::ActuatorStatus => schema::of::<ActuatorStatusMsg>(),
             Topic::Events => schema::of::<EventMsg>(),
             Topic::Diagnostics => schema::of::<DiagnosticsMsg>(),
+            Topic::OilTemperature => schema::of::<OilTemperatureMsg>(),
         }
     }
 }
@@ -399,6 +406,46 @@ pub struct ActuatorStatusMsg {
 }
 
 own_json_form!(ActuatorStatusMsg, Topic::ActuatorStatus);
+
+/// `/oil_temperature`: one oil-temperature reading of the DAQ (`DaqOilTemperature`, 10 Hz on the
+/// bench). A separate channel from `/sensors`: it has no sample counter and its own rate.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[schemars(description = "The strut's oil temperature, as the DAQ sent it")]
+pub struct OilTemperatureMsg {
+    /// Receive time on the run time base, s (the message carries no DAQ time).
+    #[serde(
+        skip_serializing_if = "json_float::is_not_finite",
+        default = "json_float::nan",
+        deserialize_with = "json_float::or_nan"
+    )]
+    pub t_s: f64,
+    /// The oil temperature, degC; left out when the DAQ flagged it invalid.
+    #[serde(skip_serializing_if = "json_float::is_none_or_not_finite", default)]
+    #[schemars(with = "f64")]
+    pub oil_temperature_c: Option<f64>,
+    /// The DAQ flagged the reading valid (`OilTemperatureValid`).
+    pub oil_temperature_valid: bool,
+}
+
+impl OilTemperatureMsg {
+    /// The reading at `t_s`; `None` is an invalid one.
+    pub fn new(t_s: f64, oil_temperature_c: Option<f64>) -> Self {
+        Self {
+            t_s,
+            oil_temperature_c,
+            oil_temperature_valid: oil_temperature_c.is_some(),
+        }
+    }
+
+    /// The temperature if the DAQ sent a valid, finite one.
+    pub fn value_c(&self) -> Option<f64> {
+        self.oil_temperature_c
+            .filter(|v| self.oil_temperature_valid && v.is_finite())
+    }
+}
+
+own_json_form!(OilTemperatureMsg, Topic::OilTemperature);
 
 /// What an [`EventMsg`] is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -36,7 +36,7 @@ pub mod writer;
 
 pub use messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
-    EventKind, EventMsg, RecordMessage, SensorSample, Severity, Topic,
+    EventKind, EventMsg, OilTemperatureMsg, RecordMessage, SensorSample, Severity, Topic,
 };
 pub use metadata::{
     ExcitationInfo, MetadataError, RecordingEnd, RigInfo, RunInfo, RunMetadata, SoftwareInfo,

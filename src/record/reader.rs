@@ -17,7 +17,8 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::legacy;
 use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, OilTemperatureMsg,
+    RecordMessage,
     SensorSample, Topic,
 };
 use super::metadata::{
@@ -132,6 +133,9 @@ pub struct Recording {
     pub events: Vec<Stamped<EventMsg>>,
     /// `/diagnostics`, in file order.
     pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    /// `/oil_temperature`, in file order; empty for a bench without the sensor and for files
+    /// written before the channel existed.
+    pub oil_temperatures: Vec<Stamped<OilTemperatureMsg>>,
     /// Message counts on topics this version does not know.
     pub other_topics: BTreeMap<String, u64>,
     /// Message counts on topics the read was not asked to decode (their vectors stay empty).
@@ -298,6 +302,7 @@ impl Recording {
             Topic::ActuatorStatus => self.statuses.len(),
             Topic::Events => self.events.len(),
             Topic::Diagnostics => self.diagnostics.len(),
+            Topic::OilTemperature => self.oil_temperatures.len(),
         }
     }
 }
@@ -494,6 +499,7 @@ impl Scan {
             statuses: m.statuses,
             events: m.events,
             diagnostics: m.diagnostics,
+            oil_temperatures: m.oil_temperatures,
             other_topics: m.other,
             not_decoded: m.not_decoded,
             end,
@@ -561,6 +567,7 @@ struct Messages {
     statuses: Vec<Stamped<ActuatorStatusMsg>>,
     events: Vec<Stamped<EventMsg>>,
     diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    oil_temperatures: Vec<Stamped<OilTemperatureMsg>>,
     other: BTreeMap<String, u64>,
 }
 
@@ -604,6 +611,7 @@ impl Messages {
             }
             Topic::Events => push_decoded(&mut self.events, log_time_ns, data)?,
             Topic::Diagnostics => push_decoded(&mut self.diagnostics, log_time_ns, data)?,
+            Topic::OilTemperature => push_decoded(&mut self.oil_temperatures, log_time_ns, data)?,
         }
         Ok(())
     }
@@ -619,6 +627,7 @@ impl Messages {
             Some(Topic::ActuatorStatus) => self.statuses.len(),
             Some(Topic::Events) => self.events.len(),
             Some(Topic::Diagnostics) => self.diagnostics.len(),
+            Some(Topic::OilTemperature) => self.oil_temperatures.len(),
             None => return self.other.get(&channel.topic).copied().unwrap_or(0),
         };
         n as u64

@@ -5,7 +5,8 @@
 //! Each channel's messages per second are the rates the run engine records them at: every frame
 //! on the bus (each DBC message at the rate the config gives it, as the bus load counts them) on
 //! `/can/frames`, a sample per DAQ period on `/sensors`, a command and a status per control period,
-//! one `/diagnostics` a second. Each message is counted at the JSON size of a representative one
+//! an oil reading per `oil_temperature.period_ms` on `/oil_temperature` (when the bench has the
+//! sensor), one `/diagnostics` a second. Each message is counted at the JSON size of a representative one
 //! written by the channel's own serde type, with the widest numbers a run writes (17 significant
 //! digits, 8 data bytes), plus its MCAP message record and its entry in the chunk's message
 //! index. The chunks are zstd-compressed on disk and the estimate is not: a file is a fraction
@@ -13,7 +14,7 @@
 
 use super::messages::{
     ActuatorCommandMsg, ActuatorStatusMsg, CanData, CanFrameMsg, DiagnosticsMsg, Direction,
-    EventKind, EventMsg, RecordMessage, Severity,
+    EventKind, EventMsg, OilTemperatureMsg, RecordMessage, Severity,
 };
 use rig_core::config::{RigConfig, bus_load};
 use rig_core::protocol::Protocol;
@@ -57,12 +58,17 @@ impl RecordingRate {
             .filter_map(|m| m.rate_hz)
             .sum();
         let control_hz = rig.timing.control_rate_hz;
+        let oil_hz = rig
+            .oil_temperature
+            .as_ref()
+            .map_or(0.0, |o| 1000.0 / f64::from(o.period_ms.max(1)));
         let channels = [
             (frames_hz, json_bytes(&wide_frame())),
             (rig.timing.sample_rate_hz, json_bytes(&wide_sample())),
             (control_hz, json_bytes(&wide_command())),
             (control_hz, json_bytes(&wide_status())),
             (DIAGNOSTICS_HZ, json_bytes(&wide_diagnostics())),
+            (oil_hz, json_bytes(&OilTemperatureMsg::new(WIDE_T_S, Some(WIDE_VALUE)))),
         ];
         let per_message = |json: u64| (json + MESSAGE_RECORD_BYTES + MESSAGE_INDEX_BYTES) as f64;
         RecordingRate {
@@ -180,11 +186,11 @@ mod tests {
     fn the_bench_records_its_frames_samples_commands_and_statuses() {
         let rig = Rig::load(std::path::Path::new("rig-configs/3wpg-3000.toml")).unwrap();
         let rate = RecordingRate::of(&rig.config, &rig.protocol);
-        // Frames: command, status and two DAQ frames at 1 kHz, DaqStatus at 10 Hz, three
-        // heartbeats at 10 Hz; then a sample, a command and a status a millisecond, and one
-        // diagnostics message a second.
-        let frames = 4.0 * 1000.0 + 10.0 + 3.0 * 10.0;
-        assert_eq!(rate.messages_per_s, frames + 3.0 * 1000.0 + 1.0);
+        // Frames: command, status and two DAQ frames at 1 kHz, DaqStatus and DaqOilTemperature
+        // at 10 Hz, three heartbeats at 10 Hz; then a sample, a command and a status a
+        // millisecond, an oil reading every 100 ms and one diagnostics message a second.
+        let frames = 4.0 * 1000.0 + 2.0 * 10.0 + 3.0 * 10.0;
+        assert_eq!(rate.messages_per_s, frames + 3.0 * 1000.0 + 10.0 + 1.0);
         // Each message at least its record and index entry, and under 400 bytes of JSON.
         let per_message = rate.bytes_per_s / rate.messages_per_s;
         assert!(

@@ -13,7 +13,8 @@ use std::thread::JoinHandle;
 use tokio::sync::{mpsc, oneshot};
 
 use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, SensorSample,
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, OilTemperatureMsg,
+    SensorSample,
 };
 use super::writer::{RunRecorder, WriteError};
 
@@ -32,6 +33,8 @@ pub enum RecordItem {
     Event(u64, EventMsg),
     /// A diagnostics report, for `/diagnostics`.
     Diagnostics(u64, DiagnosticsMsg),
+    /// An oil-temperature reading, for `/oil_temperature`.
+    Oil(u64, OilTemperatureMsg),
 }
 
 impl RecordItem {
@@ -44,6 +47,7 @@ impl RecordItem {
             RecordItem::Status(t, m) => recorder.write_status(*t, m),
             RecordItem::Event(t, m) => recorder.write_event(*t, m),
             RecordItem::Diagnostics(t, m) => recorder.write_diagnostics(*t, m),
+            RecordItem::Oil(t, m) => recorder.write_oil_temperature(*t, m),
         }
     }
 }

@@ -15,7 +15,8 @@ use mcap::records::MessageHeader;
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
 use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, RecordMessage,
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, OilTemperatureMsg,
+    RecordMessage,
     SensorSample, Topic,
 };
 use super::metadata::{
@@ -337,6 +338,15 @@ impl RunRecorder {
         &mut self,
         log_time_ns: u64,
         msg: &ActuatorStatusMsg,
+    ) -> Result<(), WriteError> {
+        self.write(log_time_ns, msg)
+    }
+
+    /// Writes an `/oil_temperature` message logged at `log_time_ns` (ns since the Unix epoch).
+    pub fn write_oil_temperature(
+        &mut self,
+        log_time_ns: u64,
+        msg: &OilTemperatureMsg,
     ) -> Result<(), WriteError> {
         self.write(log_time_ns, msg)
     }

@@ -8,9 +8,9 @@ use rig_core::sample::SensorSample;
 use super::trip::{Trip, TripKind, action_name};
 use crate::acquire::ChannelMap;
 
+/// One detector on one channel, thresholds in SI.
 #[derive(Debug, Clone)]
-struct Armed {
-    channel: SensorRole,
+pub(super) struct Armed {
     sensor: String,
     unit: String,
     to_si: f64,
@@ -24,7 +24,7 @@ struct Armed {
 /// Every detector of every sensor.
 #[derive(Debug, Clone)]
 pub struct LimitDetectors {
-    armed: Vec<Armed>,
+    armed: Vec<(SensorRole, Armed)>,
 }
 
 impl LimitDetectors {
@@ -35,7 +35,7 @@ impl LimitDetectors {
         for slot in map.slots() {
             let sensor = &rig.sensors[slot.sensor];
             for d in &sensor.detectors {
-                armed.push(arm(slot.role, &sensor.name, &slot.unit, slot.to_si, d));
+                armed.push((slot.role, Armed::new(&sensor.name, &slot.unit, slot.to_si, d)));
             }
         }
         Self { armed }
@@ -44,57 +44,68 @@ impl LimitDetectors {
     /// The trips `sample` causes among detectors not yet latched. Absent values trip nothing
     /// (validity is the monitor's concern).
     pub fn check(&mut self, sample: &SensorSample, out: &mut Vec<Trip>) {
-        for d in self.armed.iter_mut().filter(|d| !d.latched) {
-            let Some(v) = sample.value(d.channel) else {
-                continue;
-            };
-            let crossed = match (d.above_si, d.below_si) {
-                (Some(a), _) if v > a => Some(("above", a)),
-                (_, Some(b)) if v < b => Some(("below", b)),
-                _ => None,
-            };
-            let Some((side, threshold)) = crossed else {
-                continue;
-            };
-            d.latched = true;
-            let text = format!(
-                "{} {:.3} {} is {side} {:.3} {} (detector {}): {}",
-                d.sensor,
-                v / d.to_si,
-                d.unit,
-                threshold / d.to_si,
-                d.unit,
-                d.name,
-                action_name(d.action)
-            );
-            let mut trip = Trip::new(sample.t_s, TripKind::Limit, d.action, text)
-                .on_channel(d.sensor.clone())
-                .with_value(v, Some(threshold));
-            trip.detector = Some(d.name.clone());
-            out.push(trip);
+        for (role, d) in &mut self.armed {
+            if let Some(v) = sample.value(*role) {
+                d.check(sample.t_s, v, out);
+            }
         }
     }
 
     /// Detectors that have tripped, by name.
     pub fn latched(&self) -> impl Iterator<Item = &str> {
-        self.armed
-            .iter()
-            .filter(|d| d.latched)
-            .map(|d| d.name.as_str())
+        self.armed.iter().filter_map(|(_, d)| d.latched_name())
     }
 }
 
-fn arm(channel: SensorRole, sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Armed {
-    Armed {
-        channel,
-        sensor: sensor.to_string(),
-        unit: unit.to_string(),
-        to_si,
-        name: d.name.clone(),
-        above_si: d.above.map(|a| a * to_si),
-        below_si: d.below.map(|b| b * to_si),
-        action: d.action,
-        latched: false,
+impl Armed {
+    /// Detector `d` on the channel of `sensor`, whose unit is `to_si` SI units; not latched.
+    pub(super) fn new(sensor: &str, unit: &str, to_si: f64, d: &Detector) -> Self {
+        Armed {
+            sensor: sensor.to_string(),
+            unit: unit.to_string(),
+            to_si,
+            name: d.name.clone(),
+            above_si: d.above.map(|a| a * to_si),
+            below_si: d.below.map(|b| b * to_si),
+            action: d.action,
+            latched: false,
+        }
+    }
+
+    /// The trip the value `v` (SI) at `t_s` causes, unless the detector is latched already.
+    pub(super) fn check(&mut self, t_s: f64, v: f64, out: &mut Vec<Trip>) {
+        if self.latched {
+            return;
+        }
+        let crossed = match (self.above_si, self.below_si) {
+            (Some(a), _) if v > a => Some(("above", a)),
+            (_, Some(b)) if v < b => Some(("below", b)),
+            _ => None,
+        };
+        let Some((side, threshold)) = crossed else {
+            return;
+        };
+        self.latched = true;
+        let text = format!(
+            "{} {:.3} {} is {side} {:.3} {} (detector {}): {}",
+            self.sensor,
+            v / self.to_si,
+            self.unit,
+            threshold / self.to_si,
+            self.unit,
+            self.name,
+            action_name(self.action)
+        );
+        let mut trip = Trip::new(t_s, TripKind::Limit, self.action, text)
+            .on_channel(self.sensor.clone())
+            .with_value(v, Some(threshold));
+        trip.detector = Some(self.name.clone());
+        out.push(trip);
+    }
+
+    /// The detector's name, when it has tripped.
+    pub(super) fn latched_name(&self) -> Option<&str> {
+        self.latched.then_some(self.name.as_str())
     }
 }
 

@@ -14,6 +14,8 @@
 //! - Too many samples lost in a second: stop-run (the run cannot be evaluated).
 //! - Actuator fault, missing status, following error: e-stop. The actuator is not doing what it
 //!   is told, so no ramp can be trusted to it.
+//! - The oil temperature ([`super::oil`], when the rig config has `[oil_temperature]`): its
+//!   detectors' own actions; a blind check (a lost, implausible or silent sensor) indicates.
 //! - A missing heartbeat: stop-run. Bus-off or a failed send: e-stop. Error-passive and other
 //!   degraded-bus error frames: indicate (the run goes on; frame loss, if any, trips elsewhere).
 
@@ -25,6 +27,7 @@ use rig_core::metrics::TireLoad;
 use rig_core::protocol::{ActuatorState, ActuatorStatus, DaqState, DaqStatus, DbcEnum, FaultCode};
 
 use super::limits::LimitDetectors;
+use super::oil::OilMonitor;
 use super::trip::{Trip, TripKind};
 use crate::acquire::{AcquireStats, Acquired, ChannelMap, StaleTracker};
 
@@ -110,6 +113,8 @@ pub struct SafetyMonitor {
     heartbeats: HashMap<u8, f64>,
     following_checked: bool,
     tire: Option<TireLoad>,
+    /// The oil-temperature checks; `None` on a bench without the sensor.
+    oil: Option<OilMonitor>,
 }
 
 impl SafetyMonitor {
@@ -136,6 +141,7 @@ impl SafetyMonitor {
             heartbeats: HashMap::new(),
             following_checked: false,
             tire: None,
+            oil: rig.oil_temperature.as_ref().map(OilMonitor::new),
         }
     }
 
@@ -168,7 +174,16 @@ impl SafetyMonitor {
 
     /// Detector names that have tripped.
     pub fn latched_detectors(&self) -> Vec<String> {
-        self.detectors.latched().map(str::to_string).collect()
+        let oil = self.oil.iter().flat_map(OilMonitor::latched);
+        self.detectors.latched().chain(oil).map(str::to_string).collect()
+    }
+
+    /// Checks an oil-temperature reading received at `t_s` (degC, `None` when flagged invalid);
+    /// nothing on a bench without the sensor, or before arming.
+    pub fn on_oil_temperature(&mut self, t_s: f64, value_c: Option<f64>, out: &mut Vec<Trip>) {
+        if let (Some(oil), Some(_)) = (&mut self.oil, self.armed_at_s) {
+            oil.on_reading(t_s, value_c, out);
+        }
     }
 
     fn latch(&mut self, kind: TripKind, channel: Option<&str>) -> bool {
@@ -447,6 +462,9 @@ impl SafetyMonitor {
         let Some(armed_at) = self.armed_at_s else {
             return;
         };
+        if let Some(oil) = &mut self.oil {
+            oil.on_tick(now_s, armed_at, out);
+        }
         let timeout = self.settings.sensor_timeout_s;
         for (role, since) in stale.stale(now_s, armed_at, timeout) {
             let name = self.names[role.index()].clone();

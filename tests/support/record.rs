@@ -158,6 +158,11 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
             },
         ));
     }
+    // The oil temperature at 10 Hz, warming by 0.01 degC a reading; one reading invalid.
+    if ms % 100 == 50 {
+        let value = (ms != 1250).then(|| 20.0 + 0.01 * (ms / 100) as f64);
+        items.push(RecordItem::Oil(log, OilTemperatureMsg::new(t_s, value)));
+    }
     if ms.is_multiple_of(1000) {
         let mut ev = EventMsg::new(t_s, EventKind::StateChange, Severity::Info, "phase");
         ev.state = Some(format!("second-{}", ms / 1000));
@@ -216,6 +221,7 @@ pub struct Expected {
     pub statuses: Vec<Stamped<ActuatorStatusMsg>>,
     pub events: Vec<Stamped<EventMsg>>,
     pub diagnostics: Vec<Stamped<DiagnosticsMsg>>,
+    pub oil_temperatures: Vec<Stamped<OilTemperatureMsg>>,
 }
 
 pub fn expected(ms: u64) -> Expected {
@@ -229,6 +235,7 @@ pub fn expected(ms: u64) -> Expected {
                 RecordItem::Status(t, msg) => e.statuses.push(stamped(t, msg)),
                 RecordItem::Event(t, msg) => e.events.push(stamped(t, msg)),
                 RecordItem::Diagnostics(t, msg) => e.diagnostics.push(stamped(t, msg)),
+                RecordItem::Oil(t, msg) => e.oil_temperatures.push(stamped(t, msg)),
             }
         }
     }
@@ -248,6 +255,7 @@ pub fn actual(rec: &Recording) -> Expected {
         statuses: rec.statuses.clone(),
         events: rec.events.clone(),
         diagnostics: rec.diagnostics.clone(),
+        oil_temperatures: rec.oil_temperatures.clone(),
     }
 }
 
@@ -263,6 +271,11 @@ pub fn assert_same_messages(got: &Expected, want: &Expected, what: &str) {
         &got.diagnostics,
         &want.diagnostics,
         &format!("{what}.diagnostics"),
+    );
+    assert_same(
+        &got.oil_temperatures,
+        &want.oil_temperatures,
+        &format!("{what}.oil_temperatures"),
     );
 }
 

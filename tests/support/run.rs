@@ -81,3 +81,20 @@ pub async fn run_sim_stopped_at(request: RunRequest, stop_at_s: f64) -> SimRun {
 pub fn fault(at_s: f64, kind: FaultKind) -> FaultPlan {
     FaultPlan::none().with(Fault::at(at_s, kind))
 }
+
+/// The original suspension with its thermal model on and the oil (and gas) starting at
+/// `initial_c`, written as `dir/thermal.toml`.
+pub fn thermal_suspension(dir: &Path, initial_c: f64) -> std::path::PathBuf {
+    let text = std::fs::read_to_string(ORIGINAL).unwrap();
+    let on = text
+        .replacen("enabled = false", "enabled = true", 1)
+        .replacen(
+            "initial_temperature_c = 20.0",
+            &format!("initial_temperature_c = {initial_c:?}"),
+            1,
+        );
+    assert_ne!(on, text, "the original suspension has a [thermal] section");
+    let path = dir.join("thermal.toml");
+    std::fs::write(&path, on).unwrap();
+    path
+}

@@ -59,6 +59,11 @@ pub fn message_rate_hz(config: &RigConfig, kind: MessageKind) -> Option<f64> {
         MessageKind::DaqSample { .. } => Some(t.sample_rate_hz),
         MessageKind::DaqStatus => per_ms(t.daq_status_period_ms),
         MessageKind::Heartbeat { .. } => per_ms(t.heartbeat_period_ms),
+        // A bench without the oil sensor does not send its message.
+        MessageKind::OilTemperature => config
+            .oil_temperature
+            .as_ref()
+            .and_then(|o| per_ms(o.period_ms)),
         MessageKind::EStop | MessageKind::Other => None,
     }
 }

@@ -17,7 +17,10 @@ pub fn cycle_time_mismatches(config: &RigConfig, protocol: &Protocol) -> Vec<Str
     let mut problems = Vec::new();
     for (i, m) in protocol.messages().iter().enumerate() {
         let kind = protocol.message_kind(i);
-        if kind == MessageKind::Other {
+        // The oil message of a DBC whose bench has no oil sensor is sent by no one.
+        if kind == MessageKind::Other
+            || (kind == MessageKind::OilTemperature && config.oil_temperature.is_none())
+        {
             continue;
         }
         let send_type = m.send_type.as_deref().unwrap_or("(none)");
@@ -68,6 +71,10 @@ fn rate_source(kind: MessageKind, config: &RigConfig) -> String {
         MessageKind::Heartbeat { .. } => {
             format!("timing.heartbeat_period_ms = {}", t.heartbeat_period_ms)
         }
+        MessageKind::OilTemperature => format!(
+            "oil_temperature.period_ms = {}",
+            config.oil_temperature.as_ref().map_or(0, |o| o.period_ms)
+        ),
         MessageKind::EStop | MessageKind::Other => "no rate".to_string(),
     }
 }

@@ -18,6 +18,7 @@
 mod bus_load;
 mod cycle_times;
 mod load;
+mod oil;
 mod rig;
 mod rig_load;
 mod spans;
@@ -32,6 +33,7 @@ pub use rig::{
     Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor,
     SensorRole, TestProtocol, Timing, Tire,
 };
+pub use oil::{OIL_TEMPERATURE_CHANNEL, OilTemperatureSensor};
 pub use rig_load::{Rig, check_against_protocol};
 pub use suspension::SuspensionParams;
 

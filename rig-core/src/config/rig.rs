@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use super::oil::OilTemperatureSensor;
 use super::{Issue, Validate, join_path};
 use crate::limits;
 
@@ -38,6 +39,10 @@ pub struct RigConfig {
     /// The bench's sensors, one for each [`SensorRole`]; names, roles and (message, signal) pairs are
     /// unique.
     pub sensors: Vec<Sensor>,
+    /// The strut's oil-temperature sensor, if the bench has one (`[oil_temperature]`; optional:
+    /// absent, rigd neither expects its message nor checks the oil).
+    #[serde(default)]
+    pub oil_temperature: Option<OilTemperatureSensor>,
 }
 
 /// The CAN interface and its bit rate.
@@ -328,6 +333,9 @@ impl Validate for RigConfig {
         self.test_protocol
             .validate(&join_path(path, "test_protocol"), issues);
         self.validate_sensors(path, issues);
+        if let Some(oil) = &self.oil_temperature {
+            oil.validate(&join_path(path, "oil_temperature"), issues);
+        }
     }
 }
 
@@ -582,30 +590,41 @@ impl Validate for Sensor {
         let range_path = join_path(path, "plausible_range");
         let before = issues.len();
         self.plausible_range.validate(&range_path, issues);
-        let range_ok = issues.len() == before;
-        for (i, d) in self.detectors.iter().enumerate() {
-            let p = format!("{}[{i}]", join_path(path, "detectors"));
-            if self.detectors[..i].iter().any(|o| o.name == d.name) {
+        let range = (issues.len() == before).then_some(self.plausible_range);
+        validate_detectors(&self.detectors, range, &self.unit, path, issues);
+    }
+}
+
+/// A sensor's `detectors` (at `path.detectors`): names unique, each one valid, and its thresholds
+/// inside `range` (when the range itself is valid), in `unit`.
+pub(super) fn validate_detectors(
+    detectors: &[Detector],
+    range: Option<Range>,
+    unit: &str,
+    path: &str,
+    issues: &mut Vec<Issue>,
+) {
+    for (i, d) in detectors.iter().enumerate() {
+        let p = format!("{}[{i}]", join_path(path, "detectors"));
+        if detectors[..i].iter().any(|o| o.name == d.name) {
+            issues.push(Issue::new(
+                join_path(&p, "name"),
+                format!("detector name {} is used twice", d.name),
+            ));
+        }
+        d.validate(&p, issues);
+        let Some(r) = range else {
+            continue;
+        };
+        for (key, t) in [("above", d.above), ("below", d.below)] {
+            if let Some(t) = t.filter(|t| t.is_finite() && !r.contains(*t)) {
                 issues.push(Issue::new(
-                    join_path(&p, "name"),
-                    format!("detector name {} is used twice", d.name),
+                    join_path(&p, key),
+                    format!(
+                        "threshold {t} {unit} is outside the plausible range {} to {}",
+                        r.min, r.max
+                    ),
                 ));
-            }
-            d.validate(&p, issues);
-            if !range_ok {
-                continue;
-            }
-            let r = self.plausible_range;
-            for (key, t) in [("above", d.above), ("below", d.below)] {
-                if let Some(t) = t.filter(|t| t.is_finite() && !r.contains(*t)) {
-                    issues.push(Issue::new(
-                        join_path(&p, key),
-                        format!(
-                            "threshold {t} {} is outside the plausible range {} to {}",
-                            self.unit, r.min, r.max
-                        ),
-                    ));
-                }
             }
         }
     }

@@ -169,4 +169,30 @@ pub fn check_against_protocol(config: &RigConfig, protocol: &Protocol, issues: &
             ));
         }
     }
+
+    if let Some(oil) = &config.oil_temperature {
+        match protocol.oil_temperature_range_c() {
+            None => issues.push(Issue::new(
+                "oil_temperature",
+                format!(
+                    "the bench has an oil-temperature sensor, but {} has no DaqOilTemperature \
+                     message (leave the table out for a bench without one)",
+                    protocol.file()
+                ),
+            )),
+            Some((lo, hi)) => {
+                let r = oil.plausible_range_c;
+                if r.min < lo || r.max > hi {
+                    issues.push(Issue::new(
+                        "oil_temperature.plausible_range_c",
+                        format!(
+                            "{} to {} degC is beyond what DaqOilTemperature.OilTemperature can \
+                             carry ({lo} to {hi} degC)",
+                            r.min, r.max
+                        ),
+                    ));
+                }
+            }
+        }
+    }
 }

@@ -124,6 +124,12 @@ pub enum EncodeError {
         /// What does not match.
         reason: String,
     },
+    /// An optional message (`DaqOilTemperature`) the DBC does not have.
+    #[error("the DBC has no message {message}")]
+    Absent {
+        /// The message's name.
+        message: String,
+    },
     /// No heartbeat message for the node in the DBC.
     #[error("no heartbeat message for node {node} (id {:#x}) in the DBC", 0x700 + u32::from(*node))]
     UnknownNode {

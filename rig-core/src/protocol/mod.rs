@@ -6,7 +6,7 @@
 //! - Generic codec: [`Protocol::encode_signals`] and [`Protocol::decode_signals`] for any message
 //!   by name, Intel and Motorola, signed, factor and offset, range-checked (never clamped).
 //! - Typed messages: [`EStop`], [`ActuatorCmd`], [`ActuatorStatus`], [`DaqSample`],
-//!   [`DaqStatus`], [`Heartbeat`], each with `encode(&Protocol)`, and [`Protocol::decode`] into
+//!   [`DaqStatus`], [`OilTemperature`] (when the DBC has it), [`Heartbeat`], each with `encode(&Protocol)`, and [`Protocol::decode`] into
 //!   [`Decoded`].
 //! - Integrity: the CRC-8 SAE J1850 frame checksum and alive counters ([`AliveCounter`],
 //!   [`AliveMonitor`]).
@@ -25,6 +25,6 @@ pub use integrity::{AliveCheck, AliveCounter, AliveMonitor, crc8_sae_j1850, fram
 pub use messages::{
     ActuatorCmd, ActuatorMode, ActuatorState, ActuatorStatus, DaqChannel, DaqFrame, DaqSample,
     DaqState, DaqStatus, DbcEnum, Decoded, EStop, EStopReason, FaultCode, Heartbeat, MessageKind,
-    NodeState, Reading,
+    NodeState, OilTemperature, Reading,
 };
 pub use signal::{ByteOrder, SignalDef};

@@ -44,6 +44,8 @@ pub struct FrameCounts {
     pub daq_samples: u64,
     /// `DaqStatus` frames sent.
     pub daq_status: u64,
+    /// `DaqOilTemperature` frames sent (none when the rig config has no oil sensor).
+    pub oil_temperature: u64,
     /// `ActuatorStatus` frames sent.
     pub actuator_status: u64,
     /// Heartbeat frames sent (both nodes).

@@ -10,7 +10,7 @@ use rig_core::can::{Bus, BusError, BusEvent, BusSender, CanFrame};
 use rig_core::config::RigConfig;
 use rig_core::protocol::{
     ActuatorCmd, ActuatorStatus, AliveCounter, DaqState, DaqStatus, DecodeError, Decoded,
-    FaultCode, Heartbeat, MessageKind, NodeState, Protocol,
+    FaultCode, Heartbeat, MessageKind, NodeState, OilTemperature, Protocol,
 };
 use tokio::sync::oneshot;
 use tokio::time::Instant;
@@ -28,6 +28,7 @@ use crate::model::{ActuatorInput, QuarterCar, SuspensionParams};
 enum Outgoing {
     DaqSample,
     DaqStatus,
+    OilTemperature,
     ActuatorStatus,
     Heartbeat(Node),
 }
@@ -35,7 +36,7 @@ enum Outgoing {
 impl Outgoing {
     fn node(self) -> Node {
         match self {
-            Outgoing::DaqSample | Outgoing::DaqStatus => Node::Daq,
+            Outgoing::DaqSample | Outgoing::DaqStatus | Outgoing::OilTemperature => Node::Daq,
             Outgoing::ActuatorStatus => Node::Actuator,
             Outgoing::Heartbeat(node) => node,
         }
@@ -75,6 +76,8 @@ pub(super) struct Bench {
     status_every: u64,
     heartbeat_every: u64,
     daq_status_every: u64,
+    /// Ticks between two `DaqOilTemperature` frames; `None` when the rig has no oil sensor.
+    oil_every: Option<u64>,
     node_ids: [(Node, u8); 2],
     home_mm: f64,
     actuator: ActuatorController,
@@ -185,6 +188,10 @@ impl Bench {
             status_every: ticks(1.0 / fc, fs),
             heartbeat_every: ticks(f64::from(timing.heartbeat_period_ms) * 1e-3, fs),
             daq_status_every: ticks(f64::from(timing.daq_status_period_ms) * 1e-3, fs),
+            oil_every: rig
+                .oil_temperature
+                .as_ref()
+                .map(|o| ticks(f64::from(o.period_ms) * 1e-3, fs)),
             node_ids,
             home_mm: rig.actuator.home_position_mm,
             actuator: ActuatorController::new(&rig.actuator, options.servo, cmd_alive),
@@ -448,6 +455,32 @@ impl Bench {
             .expect("DaqStatus encodes any state and count");
             self.send(tx, t_s, Outgoing::DaqStatus, &f).await?;
         }
+
+        if self.oil_every.is_some_and(|every| n.is_multiple_of(every)) {
+            // The model's oil temperature, quantised by the codec; invalid when the thermal model
+            // is off (the isothermal strut has no temperature to read) or the model has failed.
+            let reading = OilTemperature {
+                temperature_c: self
+                    .report
+                    .model_error
+                    .is_none()
+                    .then(|| self.car.temperatures().map(|t| t.oil_c()))
+                    .flatten(),
+            };
+            // Over the signal's range the DAQ flags the reading, as over-range.
+            let f = reading.encode(&self.protocol).or_else(|_| {
+                OilTemperature {
+                    temperature_c: None,
+                }
+                .encode(&self.protocol)
+            });
+            match f {
+                Ok(f) => {
+                    self.send(tx, t_s, Outgoing::OilTemperature, &f).await?;
+                }
+                Err(e) => tracing::error!(error = %e, "emulated DAQ: cannot encode the oil temperature"),
+            }
+        }
         Ok(())
     }
 
@@ -487,6 +520,7 @@ impl Bench {
                 match kind {
                     Outgoing::DaqSample => counts.daq_samples += 1,
                     Outgoing::DaqStatus => counts.daq_status += 1,
+                    Outgoing::OilTemperature => counts.oil_temperature += 1,
                     Outgoing::ActuatorStatus => counts.actuator_status += 1,
                     Outgoing::Heartbeat(_) => counts.heartbeats += 1,
                 }

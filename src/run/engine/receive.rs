@@ -1,7 +1,7 @@
 //! What the run receives: every frame and error frame is recorded on `/can/frames`, then decoded
 //! and handed on: actuator status (alive counter checked) to the monitor and `/actuator/status`,
 //! DAQ frames to the assembler and each sample it completes to the monitor and `/sensors`, DAQ
-//! status and heartbeats to the monitor. What the bench last said is kept for the preflight.
+//! status and heartbeats to the monitor, the oil temperature to the monitor and `/oil_temperature`. What the bench last said is kept for the preflight.
 
 use std::collections::HashMap;
 
@@ -10,7 +10,9 @@ use rig_core::protocol::{ActuatorStatus, AliveCheck, DaqState, DecodeError, Deco
 
 use super::Engine;
 use crate::acquire::Acquired;
-use crate::record::{ActuatorStatusMsg, CanData, CanFrameMsg, Direction, RecordItem};
+use crate::record::{
+    ActuatorStatusMsg, CanData, CanFrameMsg, Direction, OilTemperatureMsg, RecordItem,
+};
 
 /// What the bench last said: what the preflight judges.
 #[derive(Default)]
@@ -56,6 +58,15 @@ impl Engine<'_> {
             Ok(Decoded::DaqStatus(s)) => {
                 self.bench.daq_state = Some(s.state);
                 self.monitor.on_daq_status(t, &s, &mut self.trips.pending);
+            }
+            // Recorded even on a bench whose config has no oil sensor: it is what the DAQ sent.
+            Ok(Decoded::OilTemperature(o)) => {
+                self.sink.record(RecordItem::Oil(
+                    self.clock.log_ns(t),
+                    OilTemperatureMsg::new(t, o.temperature_c),
+                ));
+                self.monitor
+                    .on_oil_temperature(t, o.temperature_c, &mut self.trips.pending);
             }
             Ok(Decoded::Heartbeat(h)) => {
                 self.bench.heartbeats.insert(h.node, (t, h.state));

@@ -9,7 +9,7 @@ use super::super::signal::PayloadView;
 use super::layout::ValueMap;
 use super::{
     ActuatorCmd, ActuatorStatus, DaqChannel, DaqFrame, DaqSample, DaqStatus, DbcEnum, Decoded,
-    EStop, Heartbeat, MessageKind, Reading,
+    EStop, Heartbeat, MessageKind, OilTemperature, Reading,
 };
 use crate::can::CanFrame;
 
@@ -103,6 +103,16 @@ impl Protocol {
                     dropped_samples: raw(l.dropped) as u16,
                 })
             }
+            MessageKind::OilTemperature => {
+                let Some(l) = &rig.oil else {
+                    return Err(DecodeError::Untyped {
+                        message: m.name.clone(),
+                    });
+                };
+                Decoded::OilTemperature(OilTemperature {
+                    temperature_c: (raw(l.valid) != 0).then(|| physical(l.value)),
+                })
+            }
             MessageKind::Heartbeat { node } => {
                 let Some(l) = rig.heartbeats.iter().find(|h| h.node == node) else {
                     return Err(DecodeError::Untyped {
@@ -138,6 +148,13 @@ impl Protocol {
             .channels
             .iter()
             .position(|c| c.message == message && c.signal == signal)
+    }
+
+    /// Whether the DBC has the oil-temperature message (`DaqOilTemperature`), and its physical
+    /// range in degC.
+    pub fn oil_temperature_range_c(&self) -> Option<(f64, f64)> {
+        let l = self.rig.oil.as_ref()?;
+        Some(self.message_at(l.msg).signals[l.value].physical_range())
     }
 
     /// Node ids that have a heartbeat message in the DBC.

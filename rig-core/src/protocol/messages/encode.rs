@@ -7,7 +7,7 @@ use super::super::integrity::{AliveCounter, frame_checksum};
 use super::super::signal::PayloadBuilder;
 use super::{
     ActuatorCmd, ActuatorMode, ActuatorState, ActuatorStatus, DaqSample, DaqStatus, EStop,
-    FaultCode, Heartbeat,
+    FaultCode, Heartbeat, OilTemperature,
 };
 use crate::can::CanFrame;
 
@@ -137,6 +137,29 @@ impl DaqStatus {
         build(p, l.msg, None, |m, b| {
             put_raw(m, l.state, l.states.raw(self.state), b);
             put_physical(m, l.dropped, f64::from(self.dropped_samples), b)
+        })
+    }
+}
+
+impl OilTemperature {
+    /// Encodes the frame (`None` goes out with `OilTemperatureValid` 0); fails when the DBC has
+    /// no `DaqOilTemperature` or the value is outside its signal's range.
+    pub fn encode(&self, p: &Protocol) -> Result<CanFrame, EncodeError> {
+        let Some(l) = &p.rig.oil else {
+            return Err(EncodeError::Absent {
+                message: super::layout::OIL_MESSAGE.to_string(),
+            });
+        };
+        build(p, l.msg, None, |m, b| match self.temperature_c {
+            Some(v) => {
+                put_physical(m, l.value, v, b)?;
+                put_raw(m, l.valid, 1, b);
+                Ok(())
+            }
+            None => {
+                put_raw(m, l.valid, 0, b);
+                Ok(())
+            }
         })
     }
 }

@@ -9,6 +9,9 @@ use super::{
     MessageKind, NodeState,
 };
 
+/// The oil-temperature message's name in the DBC; optional (a bench without the sensor).
+pub(crate) const OIL_MESSAGE: &str = "DaqOilTemperature";
+
 /// Raw values of a [`DbcEnum`]'s variants, resolved from a signal's value table.
 #[derive(Debug, Clone)]
 pub(super) struct ValueMap<T> {
@@ -77,6 +80,13 @@ pub(super) struct DaqStatusLayout {
 }
 
 #[derive(Debug, Clone)]
+pub(super) struct OilLayout {
+    pub(super) msg: usize,
+    pub(super) value: usize,
+    pub(super) valid: usize,
+}
+
+#[derive(Debug, Clone)]
 pub(super) struct HeartbeatLayout {
     pub(super) msg: usize,
     pub(super) node: u8,
@@ -95,6 +105,8 @@ pub(crate) struct RigLayout {
     pub(super) daq_frames: Vec<DaqFrame>,
     pub(super) channels: Vec<DaqChannel>,
     pub(super) daq_status: DaqStatusLayout,
+    /// `None` when the DBC has no `DaqOilTemperature` (a bench without the oil sensor).
+    pub(super) oil: Option<OilLayout>,
     pub(super) heartbeats: Vec<HeartbeatLayout>,
 }
 
@@ -255,6 +267,18 @@ impl RigLayout {
 
         let (daq, daq_frames, channels) = resolve_daq_frames(&r, &mut kinds)?;
 
+        let oil = match r.message(OIL_MESSAGE) {
+            Ok(msg) => {
+                kinds[msg] = MessageKind::OilTemperature;
+                Some(OilLayout {
+                    msg,
+                    value: r.signal(msg, "OilTemperature", Want::Number("degC"))?,
+                    valid: r.signal(msg, "OilTemperatureValid", Want::Flag)?,
+                })
+            }
+            Err(_) => None,
+        };
+
         let mut heartbeats = Vec::new();
         for (msg, m) in messages.iter().enumerate() {
             if !m.extended && (0x701..=0x77F).contains(&m.id) {
@@ -279,6 +303,7 @@ impl RigLayout {
             daq_frames,
             channels,
             daq_status,
+            oil,
             heartbeats,
         })
     }

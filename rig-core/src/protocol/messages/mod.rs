@@ -1,5 +1,5 @@
 //! The rig's typed messages: `EStop`, `ActuatorCmd`, `ActuatorStatus`, the `DaqSample*` frames,
-//! `DaqStatus` and the heartbeats, as plain types; their layout in the DBC ([`layout`]), their
+//! `DaqStatus`, `DaqOilTemperature` (optional: a DBC without it loads) and the heartbeats, as plain types; their layout in the DBC ([`layout`]), their
 //! encode ([`encode`]) and the typed [`Protocol::decode`] ([`decode`]).
 //!
 //! Only names are fixed in code (message, signal and value-table names); identifiers, bit layouts,
@@ -218,6 +218,16 @@ pub struct DaqStatus {
     pub dropped_samples: u16,
 }
 
+/// The strut's oil temperature (`DaqOilTemperature`), sent by the DAQ at a low rate (10 Hz on the
+/// bench), apart from the 1 kHz sample frames: it has no sample counter, and its time is its
+/// receive time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OilTemperature {
+    /// The oil temperature in degC (the DBC's unit), `None` when `OilTemperatureValid` is 0 (open
+    /// wire, over-range, no sensor fitted).
+    pub temperature_c: Option<f64>,
+}
+
 /// CANopen-style heartbeat of a node, on identifier `0x700 + node`.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Heartbeat {
@@ -240,6 +250,8 @@ pub enum Decoded {
     DaqSample(DaqSample),
     /// A `DaqStatus` frame.
     DaqStatus(DaqStatus),
+    /// A `DaqOilTemperature` frame.
+    OilTemperature(OilTemperature),
     /// A heartbeat of any node.
     Heartbeat(Heartbeat),
 }
@@ -260,6 +272,8 @@ pub enum MessageKind {
     },
     /// The `DaqStatus` message.
     DaqStatus,
+    /// The `DaqOilTemperature` message.
+    OilTemperature,
     /// A heartbeat message, on identifier `0x700 + node`.
     Heartbeat {
         /// The sending node's id.

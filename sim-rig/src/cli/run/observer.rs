@@ -29,6 +29,20 @@ pub struct ChannelSeen {
     pub max: Option<f64>,
 }
 
+impl ChannelSeen {
+    /// Counts one reading, `None` when it was flagged invalid.
+    fn add(&mut self, value: Option<f64>) {
+        match value {
+            Some(v) => {
+                self.valid += 1;
+                self.min = Some(self.min.map_or(v, |m| m.min(v)));
+                self.max = Some(self.max.map_or(v, |m| m.max(v)));
+            }
+            None => self.invalid += 1,
+        }
+    }
+}
+
 /// One DAQ sample message's counters.
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct SamplesSeen {
@@ -119,14 +133,7 @@ pub async fn observe(
                     let def = &protocol.daq_channels()[reading.channel];
                     let c = seen.channels.entry(def.signal.clone()).or_default();
                     c.unit.clone_from(&def.unit);
-                    match reading.value {
-                        Some(v) => {
-                            c.valid += 1;
-                            c.min = Some(c.min.map_or(v, |m| m.min(v)));
-                            c.max = Some(c.max.map_or(v, |m| m.max(v)));
-                        }
-                        None => c.invalid += 1,
-                    }
+                    c.add(reading.value);
                 }
             }
             Ok(Decoded::ActuatorStatus(s)) => {
@@ -161,6 +168,12 @@ pub async fn observe(
             Ok(Decoded::DaqStatus(s)) => {
                 seen.daq_status_frames += 1;
                 seen.last_dropped_samples = Some(s.dropped_samples);
+            }
+            // The oil temperature is a channel of its own low-rate message.
+            Ok(Decoded::OilTemperature(o)) => {
+                let c = seen.channels.entry("OilTemperature".to_string()).or_default();
+                c.unit = "degC".to_string();
+                c.add(o.temperature_c);
             }
             Ok(_) | Err(_) => seen.undecodable += 1,
         }
