@@ -145,7 +145,8 @@ fn a_file_cut_at_any_byte_gives_the_messages_of_its_complete_chunks() {
                 + back.commands.len()
                 + back.statuses.len()
                 + back.events.len()
-                + back.diagnostics.len();
+                + back.diagnostics.len()
+                + back.oil_temperatures.len();
             assert_eq!(*messages_read, n as u64);
             if k > 0 {
                 assert_eq!(

@@ -26,11 +26,18 @@ async fn a_run_with_the_thermal_model_records_a_rising_oil_temperature() {
     assert_eq!(rec.count(Topic::OilTemperature), oil.len());
     let temps: Vec<f64> = oil.iter().map(|o| o.msg.value_c().unwrap()).collect();
     let (first, last) = (temps[0], *temps.last().unwrap());
-    eprintln!("oil from {first} to {last} degC over {} readings", temps.len());
+    eprintln!(
+        "oil from {first} to {last} degC over {} readings",
+        temps.len()
+    );
     assert_eq!(first, 20.0);
-    assert!(last > first + 0.02, "{first} -> {last}");
-    // The damper only heats and the oil starts at the ambient: it never cools in the run.
-    assert!(temps.windows(2).all(|w| w[1] >= w[0]), "{temps:?}");
+    // The road's damping heats the oil by about 0.15 K (12.4 kJ/K of heat capacity); after the
+    // excitation it cools towards the 20 C ambient, with a time constant of about an hour.
+    let peak = temps.iter().copied().fold(f64::MIN, f64::max);
+    assert!(peak >= first + 0.1, "{first} -> {peak}");
+    assert!(last >= first + 0.1 && last <= peak, "{temps:?}");
+    // Within the excitation it only rises: readings 16 to 115 are 1.6 s to 11.5 s.
+    assert!(temps[16..115].windows(2).all(|w| w[1] >= w[0]), "{temps:?}");
 }
 
 #[tokio::test(start_paused = true)]
@@ -41,8 +48,11 @@ async fn without_the_thermal_model_the_oil_reads_invalid_and_nothing_trips() {
     assert!(summary.trips.is_empty(), "{:?}", summary.trips);
     let rec = Recording::open(&dir.join("step.mcap")).unwrap();
     assert!(rec.oil_temperatures.len() >= 130);
-    assert!(rec.oil_temperatures.iter().all(|o| o.msg.value_c().is_none()
-        && !o.msg.oil_temperature_valid));
+    assert!(
+        rec.oil_temperatures
+            .iter()
+            .all(|o| o.msg.value_c().is_none() && !o.msg.oil_temperature_valid)
+    );
 }
 
 #[tokio::test(start_paused = true)]
@@ -60,12 +70,17 @@ async fn hot_oil_stops_the_run_and_overheated_oil_e_stops_it() {
         let stop = summary
             .trips
             .iter()
-            .find(|t| t.action >= Action::StopRun)
-            .unwrap_or_else(|| panic!("no stopping trip: {:?}", summary.trips));
+            .find(|t| t.detector.as_deref() == Some(detector))
+            .unwrap_or_else(|| panic!("no {detector} trip: {:?}", summary.trips));
+        // It is the run's first stopping trip (an e-stop is then also reported by the actuator).
+        let first_stop = summary.trips.iter().find(|t| t.action >= Action::StopRun);
+        assert!(first_stop.is_some_and(|t| t.channel.as_deref() == Some("oil_temperature")));
         assert_eq!(stop.action, action, "{stop:?}");
         assert_eq!(stop.detector.as_deref(), Some(detector), "{stop:?}");
         assert_eq!(stop.channel.as_deref(), Some("oil_temperature"));
-        assert_eq!(stop.value, Some(initial_c));
+        // The first reading after arming: the oil has cooled by a few mK since the start.
+        let value = stop.value.unwrap();
+        assert!((value - initial_c).abs() < 0.05, "{value}");
         // The warning tier trips with it, at the first reading after arming.
         assert!(
             summary
@@ -80,9 +95,13 @@ async fn hot_oil_stops_the_run_and_overheated_oil_e_stops_it() {
         let trip = rec
             .events
             .iter()
-            .find(|e| e.msg.kind == EventKind::Trip && e.msg.channel.as_deref() == Some("oil_temperature") && e.msg.action.as_deref() != Some("indicate"))
+            .find(|e| {
+                e.msg.kind == EventKind::Trip
+                    && e.msg.channel.as_deref() == Some("oil_temperature")
+                    && e.msg.action.as_deref() != Some("indicate")
+            })
             .unwrap_or_else(|| panic!("no oil trip in /events: {:?}", rec.events));
-        assert_eq!(trip.msg.value, Some(initial_c));
+        assert_eq!(trip.msg.value, Some(value));
         // The run stopped before the excitation ended: the excitation is 1.55 s to 11.55 s.
         assert!(stop.t_s < 2.0, "{}", stop.t_s);
         assert!(!rec.commands.last().unwrap().msg.enable);

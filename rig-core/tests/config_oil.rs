@@ -66,8 +66,10 @@ fn a_period_that_differs_from_the_dbc_is_a_cycle_time_mismatch() {
     let rig = load(&text).unwrap();
     assert_eq!(
         cycle_time_mismatches(&rig.config, &rig.protocol),
-        ["DaqOilTemperature: GenMsgCycleTime is 100 ms but oil_temperature.period_ms = 200 gives \
-          200 ms"]
+        [
+            "DaqOilTemperature: GenMsgCycleTime is 100 ms but oil_temperature.period_ms = 200 gives \
+          200 ms"
+        ]
     );
 }
 
@@ -127,9 +129,8 @@ fn a_table_without_the_dbc_message_is_refused() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains(
-            "oil_temperature: the bench has an oil-temperature sensor, but ",
-        ) && e.contains("has no DaqOilTemperature message"),
+        e.contains("oil_temperature: the bench has an oil-temperature sensor, but ",)
+            && e.contains("has no DaqOilTemperature message"),
         "{e}"
     );
     // Without the table, that DBC is fine.

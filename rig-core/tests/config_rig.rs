@@ -32,8 +32,7 @@ fn bus_load_of_the_bench_is_the_sum_of_worst_case_frames() {
     // cmd 5 B = 105, status 6 B = 115, two 8 B DAQ frames = 135 each, at 1 kHz;
     // DaqStatus and DaqOilTemperature 3 B = 85 at 10 Hz; three 1 B heartbeats = 65 at 10 Hz;
     // EStop is an event.
-    let expected =
-        1000.0 * (105.0 + 115.0 + 2.0 * 135.0) + 2.0 * 10.0 * 85.0 + 3.0 * 10.0 * 65.0;
+    let expected = 1000.0 * (105.0 + 115.0 + 2.0 * 135.0) + 2.0 * 10.0 * 85.0 + 3.0 * 10.0 * 65.0;
     assert_eq!(load.total_bits_per_s, expected);
     assert!((load.fraction() - 0.49365).abs() < 1e-12);
     assert!(load.is_acceptable());

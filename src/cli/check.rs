@@ -209,7 +209,7 @@ mod tests {
         assert!(out.contains("[0=Position 1=Hold 2=Home]"), "{out}");
         assert!(
             out.contains(
-                "worst-case bus load: 492.80 kbit/s = 49.3 % of 1000 kbit/s (limit 70 %): ok"
+                "worst-case bus load: 493.65 kbit/s = 49.4 % of 1000 kbit/s (limit 70 %): ok"
             ),
             "{out}"
         );
@@ -245,12 +245,13 @@ mod tests {
         let (code, out, err) = run_check(path.clone());
         assert_eq!(code, EXIT_BAD_INPUT);
         assert!(out.is_empty(), "{out}");
-        // 2 kHz command and status: 1000 * (2 * 105 + 2 * 115 + 2 * 135) + 850 + 1950 = 712.8 kbit/s.
+        // 2 kHz command and status: 1000 * (2 * 105 + 2 * 115 + 2 * 135) + 850 + 850 + 1950 =
+        // 713.65 kbit/s (DaqStatus, DaqOilTemperature, the heartbeats).
         assert_eq!(
             err.trim(),
             format!(
-                "{}:19:2: timing: the rates load the bus to 71.3 % in the worst case \
-                 (712.80 kbit/s of 1000 kbit/s), above the 70 % limit: lower the rates or raise \
+                "{}:19:2: timing: the rates load the bus to 71.4 % in the worst case \
+                 (713.65 kbit/s of 1000 kbit/s), above the 70 % limit: lower the rates or raise \
                  can.bitrate_bps",
                 path.display()
             )

@@ -17,9 +17,8 @@ use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
 
 use super::legacy;
 use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, OilTemperatureMsg,
-    RecordMessage,
-    SensorSample, Topic,
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg,
+    OilTemperatureMsg, RecordMessage, SensorSample, Topic,
 };
 use super::metadata::{
     FORMAT_VERSION, MetadataError, MetadataRecord, RECORDING, RECORDING_END, RecordingEnd,

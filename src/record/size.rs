@@ -68,7 +68,10 @@ impl RecordingRate {
             (control_hz, json_bytes(&wide_command())),
             (control_hz, json_bytes(&wide_status())),
             (DIAGNOSTICS_HZ, json_bytes(&wide_diagnostics())),
-            (oil_hz, json_bytes(&OilTemperatureMsg::new(WIDE_T_S, Some(WIDE_VALUE)))),
+            (
+                oil_hz,
+                json_bytes(&OilTemperatureMsg::new(WIDE_T_S, Some(WIDE_VALUE))),
+            ),
         ];
         let per_message = |json: u64| (json + MESSAGE_RECORD_BYTES + MESSAGE_INDEX_BYTES) as f64;
         RecordingRate {

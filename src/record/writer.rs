@@ -15,9 +15,8 @@ use mcap::records::MessageHeader;
 use mcap::{Attachment, Compression, WriteOptions, Writer};
 
 use super::messages::{
-    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg, OilTemperatureMsg,
-    RecordMessage,
-    SensorSample, Topic,
+    ActuatorCommandMsg, ActuatorStatusMsg, CanFrameMsg, DiagnosticsMsg, EventMsg,
+    OilTemperatureMsg, RecordMessage, SensorSample, Topic,
 };
 use super::metadata::{
     FORMAT_VERSION, MetadataError, RECORDING, RECORDING_END, RecordingEnd, RunMetadata,

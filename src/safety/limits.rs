@@ -35,7 +35,10 @@ impl LimitDetectors {
         for slot in map.slots() {
             let sensor = &rig.sensors[slot.sensor];
             for d in &sensor.detectors {
-                armed.push((slot.role, Armed::new(&sensor.name, &slot.unit, slot.to_si, d)));
+                armed.push((
+                    slot.role,
+                    Armed::new(&sensor.name, &slot.unit, slot.to_si, d),
+                ));
             }
         }
         Self { armed }

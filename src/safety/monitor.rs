@@ -175,7 +175,11 @@ impl SafetyMonitor {
     /// Detector names that have tripped.
     pub fn latched_detectors(&self) -> Vec<String> {
         let oil = self.oil.iter().flat_map(OilMonitor::latched);
-        self.detectors.latched().chain(oil).map(str::to_string).collect()
+        self.detectors
+            .latched()
+            .chain(oil)
+            .map(str::to_string)
+            .collect()
     }
 
     /// Checks an oil-temperature reading received at `t_s` (degC, `None` when flagged invalid);

@@ -70,7 +70,13 @@ impl OilMonitor {
                      ignores it",
                     r.min, r.max
                 );
-                self.warn(t_s, TripKind::SensorOutOfRange, text, Some((v, threshold)), out);
+                self.warn(
+                    t_s,
+                    TripKind::SensorOutOfRange,
+                    text,
+                    Some((v, threshold)),
+                    out,
+                );
             }
             None if self.seen_valid => {
                 let text = format!(
@@ -168,9 +174,19 @@ mod tests {
         assert_eq!(
             tiers,
             [
-                (0.4, TripKind::Limit, Action::Indicate, "oil-warm".to_string()),
+                (
+                    0.4,
+                    TripKind::Limit,
+                    Action::Indicate,
+                    "oil-warm".to_string()
+                ),
                 (0.6, TripKind::Limit, Action::StopRun, "oil-hot".to_string()),
-                (0.7, TripKind::Limit, Action::EStop, "oil-overheat".to_string()),
+                (
+                    0.7,
+                    TripKind::Limit,
+                    Action::EStop,
+                    "oil-overheat".to_string()
+                ),
             ]
         );
         assert_eq!(out[1].channel.as_deref(), Some("oil_temperature"));
@@ -194,7 +210,10 @@ mod tests {
         m.on_reading(0.2, Some(-50.0), &mut out);
         assert_eq!(out.len(), 1, "{out:?}");
         let t = &out[0];
-        assert_eq!((t.kind, t.action), (TripKind::SensorOutOfRange, Action::Indicate));
+        assert_eq!(
+            (t.kind, t.action),
+            (TripKind::SensorOutOfRange, Action::Indicate)
+        );
         assert_eq!((t.value, t.threshold), (Some(300.0), Some(150.0)));
         assert_eq!(m.latched().count(), 0);
     }

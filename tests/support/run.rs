@@ -87,7 +87,7 @@ pub fn fault(at_s: f64, kind: FaultKind) -> FaultPlan {
 pub fn thermal_suspension(dir: &Path, initial_c: f64) -> std::path::PathBuf {
     let text = std::fs::read_to_string(ORIGINAL).unwrap();
     let on = text
-        .replacen("enabled = false", "enabled = true", 1)
+        .replacen("\nenabled = false\n", "\nenabled = true\n", 1)
         .replacen(
             "initial_temperature_c = 20.0",
             &format!("initial_temperature_c = {initial_c:?}"),

@@ -29,11 +29,11 @@ pub use cycle_times::{CYCLIC, cycle_time_mismatches};
 pub use load::{
     ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config,
 };
+pub use oil::{OIL_TEMPERATURE_CHANNEL, OilTemperatureSensor};
 pub use rig::{
     Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor,
     SensorRole, TestProtocol, Timing, Tire,
 };
-pub use oil::{OIL_TEMPERATURE_CHANNEL, OilTemperatureSensor};
 pub use rig_load::{Rig, check_against_protocol};
 pub use suspension::SuspensionParams;
 

@@ -36,11 +36,8 @@ pub struct OilTemperatureSensor {
 impl Validate for OilTemperatureSensor {
     fn validate(&self, path: &str, issues: &mut Vec<Issue>) {
         let field = |key: &str| join_path(path, key);
-        let period_ok = limits::OIL_PERIOD_MS.check(
-            issues,
-            field("period_ms"),
-            f64::from(self.period_ms),
-        );
+        let period_ok =
+            limits::OIL_PERIOD_MS.check(issues, field("period_ms"), f64::from(self.period_ms));
         if limits::OIL_TIMEOUT_MS.check(issues, field("timeout_ms"), f64::from(self.timeout_ms))
             && period_ok
             && self.timeout_ms <= self.period_ms
@@ -61,8 +58,8 @@ impl Validate for OilTemperatureSensor {
             ("min", self.plausible_range_c.min),
             ("max", self.plausible_range_c.max),
         ] {
-            range_ok &=
-                !v.is_finite() || limits::OIL_SENSOR_C.check(issues, join_path(&range_path, key), v);
+            range_ok &= !v.is_finite()
+                || limits::OIL_SENSOR_C.check(issues, join_path(&range_path, key), v);
         }
         let range = range_ok.then_some(self.plausible_range_c);
         validate_detectors(&self.detectors, range, "degC", path, issues);

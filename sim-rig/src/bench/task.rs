@@ -478,7 +478,9 @@ impl Bench {
                 Ok(f) => {
                     self.send(tx, t_s, Outgoing::OilTemperature, &f).await?;
                 }
-                Err(e) => tracing::error!(error = %e, "emulated DAQ: cannot encode the oil temperature"),
+                Err(e) => {
+                    tracing::error!(error = %e, "emulated DAQ: cannot encode the oil temperature")
+                }
             }
         }
         Ok(())

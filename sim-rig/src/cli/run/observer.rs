@@ -171,7 +171,10 @@ pub async fn observe(
             }
             // The oil temperature is a channel of its own low-rate message.
             Ok(Decoded::OilTemperature(o)) => {
-                let c = seen.channels.entry("OilTemperature".to_string()).or_default();
+                let c = seen
+                    .channels
+                    .entry("OilTemperature".to_string())
+                    .or_default();
                 c.unit = "degC".to_string();
                 c.add(o.temperature_c);
             }
