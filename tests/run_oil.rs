@@ -19,7 +19,7 @@ async fn a_run_with_the_thermal_model_records_a_rising_oil_temperature() {
     let run = run_sim(req, FaultPlan::none()).await;
     let summary = run.result.unwrap_or_else(|e| panic!("{e}"));
     assert!(summary.trips.is_empty(), "{:?}", summary.trips);
-    let rec = Recording::open(&dir.join("road.mcap")).unwrap();
+    let rec = Recording::open(dir.join("road.mcap")).unwrap();
     let oil = &rec.oil_temperatures;
     // 10 Hz over the whole run (14.05 s scheduled): about 140 readings, every one valid.
     assert!(oil.len() >= 130, "{} readings", oil.len());
@@ -46,7 +46,7 @@ async fn without_the_thermal_model_the_oil_reads_invalid_and_nothing_trips() {
     let run = run_sim(request(&dir, "step", step_spec()), FaultPlan::none()).await;
     let summary = run.result.unwrap_or_else(|e| panic!("{e}"));
     assert!(summary.trips.is_empty(), "{:?}", summary.trips);
-    let rec = Recording::open(&dir.join("step.mcap")).unwrap();
+    let rec = Recording::open(dir.join("step.mcap")).unwrap();
     assert!(rec.oil_temperatures.len() >= 130);
     assert!(
         rec.oil_temperatures

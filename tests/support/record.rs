@@ -160,7 +160,7 @@ pub fn items_at(ms: u64) -> Vec<RecordItem> {
     }
     // The oil temperature at 10 Hz, warming by 0.01 degC a reading; one reading invalid.
     if ms % 100 == 50 {
-        let value = (ms != 1250).then(|| 20.0 + 0.01 * (ms / 100) as f64);
+        let value = (ms != 1250).then_some(20.0 + 0.01 * (ms / 100) as f64);
         items.push(RecordItem::Oil(log, OilTemperatureMsg::new(t_s, value)));
     }
     if ms.is_multiple_of(1000) {
