@@ -58,10 +58,17 @@ async fn samples_are_continuous_at_the_configured_rate() {
             .all(|(_, s)| s.state == DaqState::Sampling && s.dropped_samples == 0)
     );
     assert_eq!(seen.undecodable, 0);
+    // The oil temperature every 100 ms, invalid: the shipped suspension's thermal model is off.
+    assert_eq!(seen.oil.len(), 21);
+    for (k, (t, o)) in seen.oil.iter().enumerate() {
+        assert!((t - k as f64 * 0.1).abs() < 1e-9);
+        assert_eq!(o.temperature_c, None);
+    }
     let report = finish(h).await;
     assert_eq!(report.samples, 2001);
     assert_eq!(report.frames.daq_samples, 4002);
-    assert_eq!(report.frames.sent, 4002 + 2001 + 42 + 21);
+    assert_eq!(report.frames.oil_temperature, 21);
+    assert_eq!(report.frames.sent, 4002 + 2001 + 42 + 21 + 21);
 }
 
 #[tokio::test(start_paused = true)]

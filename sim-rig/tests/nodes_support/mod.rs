@@ -151,6 +151,8 @@ pub struct Observed {
     /// Every frame, as received, in order.
     pub frames: Vec<CanFrame>,
     pub undecodable: usize,
+    /// `DaqOilTemperature` readings, with their receive times.
+    pub oil: Vec<(f64, rig_core::protocol::OilTemperature)>,
 }
 
 impl Observed {
@@ -302,6 +304,7 @@ pub fn collect(h: &mut Harness, seen: &mut Observed) {
             }
             Ok(Decoded::DaqStatus(s)) => seen.daq_status.push((t, s)),
             Ok(Decoded::Heartbeat(hb)) => seen.heartbeats.push((t, hb)),
+            Ok(Decoded::OilTemperature(o)) => seen.oil.push((t, o)),
             Ok(_) | Err(_) => seen.undecodable += 1,
         }
     }
