@@ -89,7 +89,8 @@ fn a_recording_larger_than_the_bound_is_refused_with_its_size_and_rate() {
     let dir = scratch("big-recording");
     // 10 kHz control and sampling over the longest excitation: some 20 GB of messages. (Recording
     // format 3's base64 frame data is 4 bytes shorter than format 2's hex for 8 data bytes: 40 040
-    // frames/s make the 0.160 MB/s less than the 13.738 MB/s of format 2.)
+    // frames/s make the 0.160 MB/s less than the 13.738 MB/s of format 2; the 10 Hz oil
+    // temperature, its frame and its `/oil_temperature` message, adds 0.003 MB/s.)
     let mut sine = SineSpec::new(0.01, 1.0);
     sine.duration_s = 1800.0;
     let fast = edited(request(&dir, "fast", ExcitationSpec::Sine(sine)), |rig| {
@@ -100,8 +101,8 @@ fn a_recording_larger_than_the_bound_is_refused_with_its_size_and_rate() {
     assert_eq!(kind, FailureKind::BadInput, "{reason}");
     assert_eq!(
         reason,
-        "its recording is expected to take up to 24495.413 MB: must be above 0 MB, at most \
-         4000 MB (1804.05 s at 13.578 MB/s before compression)"
+        "its recording is expected to take up to 24500.897 MB: must be above 0 MB, at most \
+         4000 MB (1804.05 s at 13.581 MB/s before compression)"
     );
 }
 
