@@ -18,6 +18,7 @@
 mod bus_load;
 mod cycle_times;
 mod load;
+mod oil;
 mod rig;
 mod rig_load;
 mod spans;
@@ -28,6 +29,7 @@ pub use cycle_times::{CYCLIC, cycle_time_mismatches};
 pub use load::{
     ConfigError, Problem, from_toml_str, load_toml, locate_issues, parse_toml, read_config,
 };
+pub use oil::{OIL_TEMPERATURE_CHANNEL, OilTemperatureSensor};
 pub use rig::{
     Action, ActuatorLimits, CanConfig, Detector, NodeIds, Preflight, Range, RigConfig, Sensor,
     SensorRole, TestProtocol, Timing, Tire,
