@@ -185,8 +185,12 @@ fn export_of_a_crashed_run_writes_what_there_is_and_says_so() {
     // The log has every frame up to the damage, and the exit code says it is not the whole run
     // (issue 15, finding 8: it was 0).
     assert_eq!(code, 2, "{stderr}");
+    // The same end as the library reader finds in the same file (a count, not a pinned number:
+    // it moves whenever a channel is added).
+    let end = Recording::open(&partial).unwrap().end;
+    assert!(matches!(end, ReadEnd::Truncated { .. }), "{end}");
     assert!(
-        stderr.contains("the recording is cut short after 7011 messages"),
+        stderr.contains(&format!("the recording is {end}")),
         "{stderr}"
     );
     assert_eq!(stdout.lines().count(), 4000, "{stderr}");
