@@ -123,7 +123,9 @@ fn expect_counts(rec: &Recording) -> Vec<String> {
 /// CI's check that Foxglove shows every channel (issue 16): a real recording of `rigd run --sim`
 /// passes the open-source viewer's schema rules on every channel, every message decodes as the
 /// viewer decodes it (base64 frame data included), validates against its schema with `jsonschema`,
-/// and is read by the Python mcap reader with the counts rigd reads.
+/// is read by the Python mcap reader with the counts rigd reads, and the shipped layout
+/// (`deploy/foxglove/rigd-run.json`) loads its channels: every plot a numeric field, the Log panel
+/// `/events`, the table `/can/frames`.
 #[test]
 fn every_channel_of_a_sim_run_passes_foxglove_s_schema_parser() {
     let dir = scratch("foxglove");
@@ -145,7 +147,15 @@ fn every_channel_of_a_sim_run_passes_foxglove_s_schema_parser() {
     assert!(rec.is_complete() && rec.count(Topic::Events) > 0);
     let args: Vec<String> = expect_counts(&rec)
         .into_iter()
-        .chain(["--validate".into(), "--foxglove".into()])
+        .chain([
+            "--validate".into(),
+            "--foxglove".into(),
+            "--layout".into(),
+            support::repo()
+                .join("deploy/foxglove/rigd-run.json")
+                .display()
+                .to_string(),
+        ])
         .collect();
     let Some(out) = check_mcap(&out, &args) else {
         return;
@@ -166,13 +176,15 @@ fn the_foxglove_check_refuses_format_2_schemas() {
     if skip_python() {
         return;
     }
-    let script = support::repo().join("tests/python/foxglove_schema.py");
-    let out = Command::new("python3").arg(script).output().unwrap();
-    assert!(
-        out.status.success(),
-        "foxglove_schema.py self-test:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    for script in ["foxglove_schema.py", "foxglove_layout.py"] {
+        let path = support::repo().join("tests/python").join(script);
+        let out = Command::new("python3").arg(path).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{script} self-test:\n{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    }
     let old = support::repo().join(FORMAT_2_RUN);
     let out = check_mcap(&old, &["--foxglove".to_string()]).unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -5,7 +5,7 @@ mod support;
 
 use std::collections::BTreeMap;
 
-use rigd::record::metadata::{EXCITATION, MetadataRecord, RIG, RUN};
+use rigd::record::metadata::{EXCITATION, MetadataRecord, RIG, RUN, SOFTWARE};
 use rigd::record::*;
 use support::record::*;
 use support::scratch;
@@ -394,9 +394,20 @@ fn metadata_records_round_trip_exactly() {
     assert_eq!(records[EXCITATION]["class"], "D");
     assert_eq!(records[EXCITATION]["seed"], u64::MAX.to_string());
 
+    assert_eq!(records[SOFTWARE]["git_dirty"], "false");
+    assert_eq!(records[SOFTWARE]["build_profile"], "release");
+
+    meta.software.git_dirty = Some(true);
+    assert_eq!(RunMetadata::from_records(&records_of(&meta)).unwrap(), meta);
+
+    // What a recording from before the dirty flag and the profile has: the keys are left out.
     meta.excitation.seed = None;
     meta.software.git_revision = None;
-    assert_eq!(RunMetadata::from_records(&records_of(&meta)).unwrap(), meta);
+    meta.software.git_dirty = None;
+    meta.software.build_profile = None;
+    let records = records_of(&meta);
+    assert!(!records[SOFTWARE].contains_key("git_dirty"));
+    assert_eq!(RunMetadata::from_records(&records).unwrap(), meta);
 }
 
 #[test]

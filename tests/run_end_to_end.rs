@@ -5,7 +5,7 @@
 
 mod support;
 
-use rigd::record::{EventKind, Recording, Severity};
+use rigd::record::{EventKind, Recording, Severity, SoftwareInfo};
 use rigd::run::prepare::{ATTACHMENT_DBC, ATTACHMENT_RIG_CONFIG, ATTACHMENT_SUSPENSION};
 use support::run::*;
 use support::scratch;
@@ -43,7 +43,7 @@ fn check_recording(summary: &rigd::run::RunSummary) -> Recording {
     assert_eq!(m.variant.parameters["masses.sprung_mass_kg"], "2400.0");
     assert_eq!(m.run.repeat_index, 1);
     assert_eq!(m.run.campaign, "test");
-    assert!(!m.software.rigd_version.is_empty());
+    assert_eq!(m.software, SoftwareInfo::current());
     assert_eq!(
         rec.attachment(ATTACHMENT_RIG_CONFIG).unwrap().data,
         std::fs::read(RIG).unwrap()

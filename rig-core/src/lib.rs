@@ -9,6 +9,7 @@
 //! - [`limits`]: the bound of every duration, rate and count, one table (`docs/limits.md`).
 //! - [`input_file`]: reading a file a user named: regular files only, size-limited, never blocking.
 //! - [`stdout`]: a command's standard output, where a closed pipe ends the output quietly.
+//! - [`units`]: the units a sensor may report in, and their factors to and from SI.
 //! - [`digest`]: sha256 as hex, the one digest written into the project's files.
 //! - [`metrics`]: RMS, peaks, step figures and statistics over repeats, pure functions over sample series.
 //!
@@ -27,3 +28,4 @@ pub mod metrics;
 pub mod protocol;
 pub mod sample;
 pub mod stdout;
+pub mod units;

@@ -161,3 +161,18 @@ fn another_config_type_gets_the_same_reporting() {
         "plan.toml:6:1: variants[1].name: must not be empty\nplan.toml:7:1: variants[1].range_mm: min 5 > max -5"
     );
 }
+
+#[test]
+fn a_sensor_unit_of_another_quantity_is_refused_at_its_key() {
+    // Line 61 is the sprung-displacement sensor's `unit = "mm"`.
+    let text = std::fs::read_to_string("tests/fixtures/valid.toml").unwrap();
+    let mut lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[60], "unit = \"mm\"");
+    lines[60] = "unit = \"g\"";
+    let err = from_toml_str::<RigConfig>("units.toml", &lines.join("\n")).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "units.toml:61:1: sensors[0].unit: `g` is not a unit a sprung-displacement sensor reports \
+         in (m, mm, um)"
+    );
+}

@@ -23,16 +23,15 @@ pub enum AcquireError {
         /// The DBC file.
         dbc: String,
     },
-    /// A sensor channel's DBC unit has no known factor to SI (see [`si_factor`]).
-    #[error(
-        "sensor {sensor}: unit \"{unit}\" has no known conversion to SI \
-         (known: m, mm, um, m/s^2, mm/s^2, g)"
-    )]
+    /// A sensor channel's DBC unit is not one its role reports in (`rig_core::units`).
+    #[error("sensor {sensor}: unit \"{unit}\" is not one it can report in (known: {known})")]
     UnknownUnit {
         /// The sensor's name in the rig config.
         sensor: String,
         /// The DBC unit.
         unit: String,
+        /// The units a sensor of its role reports in.
+        known: String,
     },
     /// No sensor of the rig config has this role: a run needs all four.
     #[error("no sensor has role {role}: the run needs all four bench sensors")]
@@ -48,20 +47,6 @@ pub enum AcquireError {
         /// The DAQ message (that of the first sensor's frame).
         message: String,
     },
-}
-
-/// Standard gravity, for accelerometers that report in g.
-const STANDARD_GRAVITY_MPS2: f64 = 9.80665;
-
-/// The factor that takes a value in `unit` to SI (m, m/s^2), or `None` for a unit not known.
-pub fn si_factor(unit: &str) -> Option<f64> {
-    match unit {
-        "m" | "m/s^2" => Some(1.0),
-        "mm" | "mm/s^2" => Some(1e-3),
-        "um" => Some(1e-6),
-        "g" => Some(STANDARD_GRAVITY_MPS2),
-        _ => None,
-    }
 }
 
 /// One sensor as acquired.
@@ -107,10 +92,13 @@ impl ChannelMap {
                 }
             })?;
             let c = &protocol.daq_channels()[daq_channel];
-            let to_si = si_factor(&c.unit).ok_or_else(|| AcquireError::UnknownUnit {
-                sensor: s.name.clone(),
-                unit: c.unit.clone(),
-            })?;
+            let to_si = rig_core::units::sensor_unit(s.role, &c.unit)
+                .ok_or_else(|| AcquireError::UnknownUnit {
+                    sensor: s.name.clone(),
+                    unit: c.unit.clone(),
+                    known: rig_core::units::known_units(s.role),
+                })?
+                .to_si;
             slots[s.role.index()] = Some(ChannelSlot {
                 name: s.name.clone(),
                 role: s.role,
@@ -166,18 +154,5 @@ impl ChannelMap {
     /// DBC).
     pub fn counter_modulus(&self) -> u64 {
         self.counter_modulus
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn units_convert_to_si() {
-        assert_eq!(si_factor("mm"), Some(1e-3));
-        assert_eq!(si_factor("m/s^2"), Some(1.0));
-        assert_eq!(si_factor("g"), Some(9.80665));
-        assert_eq!(si_factor("furlong"), None);
     }
 }

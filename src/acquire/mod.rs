@@ -14,5 +14,5 @@ pub mod channels;
 pub mod stale;
 
 pub use assembler::{AcquireStats, Acquired, Assembler, Emitted};
-pub use channels::{AcquireError, ChannelMap, ChannelSlot, si_factor};
+pub use channels::{AcquireError, ChannelMap, ChannelSlot};
 pub use stale::StaleTracker;

@@ -22,7 +22,7 @@ use super::plan::{FailurePolicy, PlanFile, excitation_order, set_spec_duration_s
 use super::schedule::{PlannedRun, planned_runs};
 use crate::record::RecordingRate;
 use crate::run::budget;
-use crate::run::prepare::{feasibility_limits, motion_plan, scheduled_run_s as scheduled_run_s_of};
+use crate::run::prepare::{motion_plan, scheduled_run_s as scheduled_run_s_of};
 
 /// A plan with everything it refers to loaded and every default applied.
 #[derive(Debug, Clone)]
@@ -236,7 +236,7 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
                         false
                     }
                 };
-                let limits = feasibility_limits(&rig.config);
+                let limits = rig_core::excitation::ActuatorLimits::of_rig(&rig.config);
                 let rate_hz = rig.config.timing.control_rate_hz;
                 if within && let Err(e) = check_feasibility(signal.as_ref(), &limits, rate_hz) {
                     issues.push(Issue::new(

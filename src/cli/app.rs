@@ -10,7 +10,8 @@ use crate::cli::exit;
 
 /// Runs the hydro-pneumatic suspension test bench over SocketCAN.
 #[derive(Debug, Parser)]
-#[command(name = "rigd", version, about)]
+// `--version` says the commit, whether the tree was modified, and the build profile (`build.rs`).
+#[command(name = "rigd", version = env!("RIGD_VERSION_LINE"), about)]
 pub struct Cli {
     /// The subcommand.
     #[command(subcommand)]

@@ -118,22 +118,52 @@ pub struct RunInfo {
     pub t0_unix_ns: u64,
 }
 
-/// The software that wrote the recording.
-#[derive(Debug, Clone, PartialEq)]
+/// The software that wrote the recording: which rigd, built from what (`build.rs`).
+#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 pub struct SoftwareInfo {
     /// rigd's package version (`CARGO_PKG_VERSION`).
     pub rigd_version: String,
-    /// The git revision rigd was built from, if the build set `RIGD_GIT_REVISION`.
+    /// The git commit rigd was built from, if the build knew it.
     pub git_revision: Option<String>,
+    /// Whether the sources compiled in had uncommitted changes to `git_revision`; `None` when the
+    /// build did not know (no git) or the recording predates the key.
+    pub git_dirty: Option<bool>,
+    /// Cargo's build profile, `debug` or `release`; `None` in recordings that predate the key.
+    pub build_profile: Option<String>,
 }
 
 impl SoftwareInfo {
-    /// This build: the package version and, if the build set `RIGD_GIT_REVISION`, the revision.
+    /// This build, as `build.rs` described it.
     pub fn current() -> Self {
         Self {
             rigd_version: env!("CARGO_PKG_VERSION").to_string(),
             git_revision: option_env!("RIGD_GIT_REVISION").map(str::to_string),
+            git_dirty: option_env!("RIGD_GIT_DIRTY").map(|d| d == "true"),
+            build_profile: Some(env!("RIGD_BUILD_PROFILE").to_string()),
         }
+    }
+
+    /// One line for people: `rigd 0.1.0, commit <sha> (modified), release build`; what is not
+    /// known is said so.
+    pub fn describe(&self) -> String {
+        let mut text = format!("rigd {}, ", self.rigd_version);
+        match &self.git_revision {
+            Some(c) => text.push_str(&format!("commit {c}")),
+            None => text.push_str("commit not recorded (built outside a git checkout)"),
+        }
+        match self.git_dirty {
+            Some(true) => text.push_str(" with uncommitted changes"),
+            Some(false) => {}
+            None if self.git_revision.is_some() => {
+                text.push_str(" (whether modified not recorded)")
+            }
+            None => {}
+        }
+        match &self.build_profile {
+            Some(p) => text.push_str(&format!(", {p} build")),
+            None => text.push_str(", build profile not recorded"),
+        }
+        text
     }
 }
 
@@ -253,6 +283,12 @@ impl RunMetadata {
         if let Some(rev) = &self.software.git_revision {
             software.insert("git_revision".into(), rev.clone());
         }
+        if let Some(dirty) = self.software.git_dirty {
+            software.insert("git_dirty".into(), dirty.to_string());
+        }
+        if let Some(profile) = &self.software.build_profile {
+            software.insert("build_profile".into(), profile.clone());
+        }
 
         Ok(vec![
             (RIG, rig_record),
@@ -302,6 +338,8 @@ impl RunMetadata {
             software: SoftwareInfo {
                 rigd_version: software.text("rigd_version")?,
                 git_revision: software.optional("git_revision", "text")?,
+                git_dirty: software.optional("git_dirty", "`true` or `false`")?,
+                build_profile: software.optional("build_profile", "text")?,
             },
         })
     }

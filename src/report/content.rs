@@ -124,33 +124,19 @@ fn traceability(report: &Report, doc: &mut Document) {
     }
     campaign.push('.');
     items.push(campaign);
-    let commit = |c: &Option<String>| {
-        c.as_ref().map_or_else(
-            || "commit not recorded (built outside a git checkout)".to_string(),
-            |c| format!("commit {c}"),
-        )
-    };
     let recorded: Vec<String> = t
         .recorded_by
         .iter()
-        .map(|b| {
-            format!(
-                "rigd {}, {} ({} run(s))",
-                b.version,
-                commit(&b.commit),
-                b.runs
-            )
-        })
+        .map(|b| format!("{} ({} run(s))", b.software.describe(), b.runs))
         .collect();
     items.push(format!(
-        "Software: the runs were recorded by {}; this report was written by rigd {}, {}.",
+        "Software: the runs were recorded by {}; this report was written by {}.",
         if recorded.is_empty() {
             "no run in the figures".to_string()
         } else {
             recorded.join("; ")
         },
-        t.reported_by.version,
-        commit(&t.reported_by.commit)
+        t.reported_by.software.describe()
     ));
     items.push(format!(
         "Recordings: {} in the figures; each one's sha256 is in metrics.csv and was checked \

@@ -70,10 +70,9 @@ impl InputCheck {
 /// A build of rigd and the runs it recorded.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize)]
 pub struct Build {
-    /// rigd's package version.
-    pub version: String,
-    /// The git commit it was built from, when the build knew it.
-    pub commit: Option<String>,
+    /// Which rigd, built from what.
+    #[serde(flatten)]
+    pub software: SoftwareInfo,
     /// Runs in the figures recorded by it (0 for the report's own build).
     pub runs: usize,
 }
@@ -166,14 +165,10 @@ pub fn traceability(
         })
         .collect();
 
-    let mut builds: BTreeMap<(String, Option<String>), usize> = BTreeMap::new();
+    let mut builds: BTreeMap<SoftwareInfo, usize> = BTreeMap::new();
     for run in runs {
-        let s = &run.metadata.software;
-        *builds
-            .entry((s.rigd_version.clone(), s.git_revision.clone()))
-            .or_default() += 1;
+        *builds.entry(run.metadata.software.clone()).or_default() += 1;
     }
-    let this = SoftwareInfo::current();
     Traceability {
         campaign_id: campaign_id.to_string(),
         bench,
@@ -192,15 +187,10 @@ pub fn traceability(
         inputs,
         recorded_by: builds
             .into_iter()
-            .map(|((version, commit), runs)| Build {
-                version,
-                commit,
-                runs,
-            })
+            .map(|(software, runs)| Build { software, runs })
             .collect(),
         reported_by: Build {
-            version: this.rigd_version,
-            commit: this.git_revision,
+            software: SoftwareInfo::current(),
             runs: 0,
         },
     }

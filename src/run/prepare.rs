@@ -57,18 +57,6 @@ pub struct Prepared {
     pub durations: PhaseDurations,
 }
 
-/// The actuator's limits as the feasibility check takes them: the commandable travel (not the
-/// full stroke, whose ends are cushions) with home inside it.
-pub fn feasibility_limits(rig: &RigConfig) -> ActuatorLimits {
-    let a = &rig.actuator;
-    ActuatorLimits {
-        stroke_mm: a.travel_mm.max - a.travel_mm.min,
-        home_mm: a.home_position_mm - a.travel_mm.min,
-        max_velocity_mps: a.max_velocity_mps,
-        max_acceleration_mps2: a.max_acceleration_mps2,
-    }
-}
-
 /// The motion schedule of a run of `signal` on `rig`.
 pub fn motion_plan(rig: &RigConfig, signal: Arc<dyn Signal>) -> MotionPlan {
     MotionPlan::new(
@@ -180,7 +168,7 @@ pub fn prepare(request: &RunRequest) -> Result<Prepared, RunFailure> {
     let rate = RecordingRate::of(rig, &request.protocol);
     let recording_bytes =
         budget::checked_recording_bytes(&rate, run_s).map_err(RunFailure::bad_input)?;
-    let limits = feasibility_limits(rig);
+    let limits = ActuatorLimits::of_rig(rig);
     check_feasibility(excitation.as_ref(), &limits, rate_hz).map_err(|e| {
         RunFailure::bad_input(format!(
             "excitation {} is not feasible on {}: {e}",

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Check a rigd run recording with the reference Python MCAP reader (`pip install mcap`).
 
-    check_mcap.py RUN.mcap --expect /sensors=1000 --expect /can/frames=4000 [--validate] [--foxglove]
+    check_mcap.py RUN.mcap --expect /sensors=1000 --expect /can/frames=4000 [--validate] [--foxglove] [--layout L.json]
 
 Checks that the file reads with mcap.reader.make_reader, that every channel carries JSON
 messages with a `jsonschema` schema, that the message counts in the summary match the messages
@@ -10,7 +10,9 @@ counts, and that the metadata records rigd writes are present. With --validate, 
 every message against its channel's schema (`pip install jsonschema`). With --foxglove, also
 applies the open-source Foxglove viewer's schema rules to every channel's schema and decodes every
 message as the viewer would (`foxglove_schema.py` beside this file): a channel the viewer would
-drop is a failure.
+drop is a failure. With --layout, also checks that the Foxglove layout (deploy/foxglove/rigd-run.json)
+loads the file's channels: its plots name numeric fields of the schemas, its Log panel a foxglove.Log
+channel (`foxglove_layout.py` beside this file).
 
 Exit status: 0 when every check passes, 1 when one fails, 2 when a module is missing.
 """
@@ -21,6 +23,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from foxglove_layout import check_layout  # noqa: E402
 from foxglove_schema import FoxgloveSchemaError, parse_json_schema  # noqa: E402
 
 try:
@@ -48,11 +51,15 @@ def main():
     parser.add_argument("--expect", action="append", default=[], metavar="TOPIC=COUNT")
     parser.add_argument("--validate", action="store_true", help="validate messages against their schemas")
     parser.add_argument("--foxglove", action="store_true", help="apply the Foxglove viewer's schema rules")
+    parser.add_argument("--layout", metavar="LAYOUT.json", help="check that a Foxglove layout loads these channels (implies --foxglove)")
     args = parser.parse_args()
+    if args.layout:
+        args.foxglove = True
     expected = parse_expect(args.expect)
 
     validators = {}
     viewer = {}  # topic -> the viewer's postprocess for its messages
+    viewer_types = {}  # topic -> (schema name, the viewer's datatypes)
     if args.validate:
         try:
             import jsonschema
@@ -80,7 +87,8 @@ def main():
                 continue
             if args.foxglove:
                 try:
-                    _datatypes, viewer[channel.topic] = parse_json_schema(json.loads(schema.data), schema.name)
+                    datatypes, viewer[channel.topic] = parse_json_schema(json.loads(schema.data), schema.name)
+                    viewer_types[channel.topic] = (schema.name, datatypes)
                 except (FoxgloveSchemaError, ValueError) as e:
                     failures.append(f"{channel.topic}: the Foxglove viewer would drop the channel: {e}")
             if args.validate:
@@ -127,6 +135,11 @@ def main():
             for topic, want in sorted(expected.items()):
                 if topic in counts and counts[topic] != want:
                     failures.append(f"{topic}: {counts[topic]} messages, expected {want}")
+
+        if args.layout:
+            with open(args.layout, encoding="utf-8") as layout_file:
+                layout = json.load(layout_file)
+            failures.extend(f"layout {args.layout}: {f}" for f in check_layout(layout, viewer_types))
 
         names = {m.name for m in reader.iter_metadata()}
         for name in METADATA_RECORDS:

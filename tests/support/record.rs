@@ -53,6 +53,8 @@ pub fn meta() -> RunMetadata {
         software: SoftwareInfo {
             rigd_version: "0.1.0".into(),
             git_revision: Some("abc1234".into()),
+            git_dirty: Some(false),
+            build_profile: Some("release".into()),
         },
     }
 }

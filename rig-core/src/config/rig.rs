@@ -587,6 +587,17 @@ impl Validate for Sensor {
                 issues.push(Issue::new(join_path(path, key), "must not be empty"));
             }
         }
+        if crate::units::sensor_unit(self.role, &self.unit).is_none() {
+            issues.push(Issue::new(
+                join_path(path, "unit"),
+                format!(
+                    "`{}` is not a unit a {} sensor reports in ({})",
+                    self.unit,
+                    self.role.as_str(),
+                    crate::units::known_units(self.role)
+                ),
+            ));
+        }
         let range_path = join_path(path, "plausible_range");
         let before = issues.len();
         self.plausible_range.validate(&range_path, issues);

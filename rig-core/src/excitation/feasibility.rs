@@ -10,7 +10,7 @@
 //! so a signal that starts or ends moving is refused unless its velocity there is what the
 //! actuator can reach in one control period at its acceleration limit.
 
-use crate::config::{Issue, Validate, join_path};
+use crate::config::{Issue, RigConfig, Validate, join_path};
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -38,6 +38,19 @@ pub struct ActuatorLimits {
 }
 
 impl ActuatorLimits {
+    /// The limits of `rig`'s actuator: the commandable travel (not the full stroke, whose ends
+    /// are cushions) with home inside it. rigd checks every run against these before any motion,
+    /// and the optimizer every excitation it drives (`sim-rig optimize --rig`).
+    pub fn of_rig(rig: &RigConfig) -> Self {
+        let a = &rig.actuator;
+        Self {
+            stroke_mm: a.travel_mm.max - a.travel_mm.min,
+            home_mm: a.home_position_mm - a.travel_mm.min,
+            max_velocity_mps: a.max_velocity_mps,
+            max_acceleration_mps2: a.max_acceleration_mps2,
+        }
+    }
+
     /// Largest displacement from home towards the extended end, m.
     pub fn extend_m(&self) -> f64 {
         (self.stroke_mm - self.home_mm) / 1000.0

@@ -78,7 +78,7 @@ pub enum DaqSetupError {
         /// The DBC unit.
         unit: String,
         /// The units the DAQ knows for the sensor's quantity.
-        known: &'static str,
+        known: String,
     },
     /// A sensor-noise setting is negative or not finite.
     #[error("sensor noise {field} = {value} must be a finite number >= 0")]
@@ -130,24 +130,6 @@ fn truth_si(truth: &SensorTruth, role: SensorRole) -> f64 {
     }
 }
 
-/// The factor from SI to `unit` for a sensor of `role`.
-pub(crate) fn unit_scale(role: SensorRole, unit: &str) -> Result<f64, &'static str> {
-    match role {
-        SensorRole::BodyAcceleration => match unit {
-            "m/s^2" | "m/s2" => Ok(1.0),
-            "mm/s^2" | "mm/s2" => Ok(1e3),
-            "g" => Ok(1.0 / 9.80665),
-            _ => Err("m/s^2, mm/s^2, g"),
-        },
-        _ => match unit {
-            "m" => Ok(1.0),
-            "mm" => Ok(1e3),
-            "um" => Ok(1e6),
-            _ => Err("m, mm, um"),
-        },
-    }
-}
-
 impl Daq {
     /// Wires every DAQ sample channel of the DBC to the rig's sensor that names it, and tares at
     /// `rest` (the model's reading at rest, actuator home).
@@ -176,12 +158,14 @@ impl Daq {
                 }
             })?;
             let unit = &protocol.daq_channels()[channel].unit;
-            let scale = unit_scale(s.role, unit).map_err(|known| DaqSetupError::Unit {
-                sensor: s.name.clone(),
-                channel: format!("{}.{}", s.message, s.signal),
-                unit: unit.clone(),
-                known,
-            })?;
+            let scale = rig_core::units::sensor_unit(s.role, unit)
+                .ok_or_else(|| DaqSetupError::Unit {
+                    sensor: s.name.clone(),
+                    channel: format!("{}.{}", s.message, s.signal),
+                    unit: unit.clone(),
+                    known: rig_core::units::known_units(s.role),
+                })?
+                .from_si;
             wired[channel] = Some((s.role, scale));
         }
         let frames = protocol

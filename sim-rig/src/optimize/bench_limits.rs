@@ -27,7 +27,6 @@
 use rig_core::config::{Action, RigConfig, SensorRole};
 use rig_core::excitation::{ActuatorLimits, FeasibilityError, Signal, check_feasibility};
 
-use crate::bench::daq::unit_scale;
 use crate::model::Trace;
 
 /// One side of a sensor's band: the limit in SI and what sets it.
@@ -85,12 +84,16 @@ impl BenchLimits {
     pub fn of(rig: &RigConfig) -> Result<Self, String> {
         let mut bands = Vec::with_capacity(rig.sensors.len());
         for s in &rig.sensors {
-            let scale = unit_scale(s.role, &s.unit).map_err(|known| {
-                format!(
-                    "sensors `{}`: unit {:?} is not one of {known}",
-                    s.name, s.unit
-                )
-            })?;
+            let scale = rig_core::units::sensor_unit(s.role, &s.unit)
+                .ok_or_else(|| {
+                    format!(
+                        "sensors `{}`: unit {:?} is not one of {}",
+                        s.name,
+                        s.unit,
+                        rig_core::units::known_units(s.role)
+                    )
+                })?
+                .from_si;
             let plausible = |value: f64| Limit {
                 value_si: value / scale,
                 source: "plausible range".into(),
@@ -125,18 +128,11 @@ impl BenchLimits {
                 lower,
             });
         }
-        let a = &rig.actuator;
         Ok(Self {
             rig_name: rig.name.clone(),
             bands,
-            // rigd's feasibility limits (src/run/prepare.rs): the commandable travel, not the
-            // full stroke whose ends are cushions, with home inside it.
-            actuator: ActuatorLimits {
-                stroke_mm: a.travel_mm.max - a.travel_mm.min,
-                home_mm: a.home_position_mm - a.travel_mm.min,
-                max_velocity_mps: a.max_velocity_mps,
-                max_acceleration_mps2: a.max_acceleration_mps2,
-            },
+            // The limits rigd checks every run against before any motion.
+            actuator: ActuatorLimits::of_rig(rig),
             control_rate_hz: rig.timing.control_rate_hz,
             tire_stiffness_n_per_m: rig.tire.stiffness_n_per_m,
         })
