@@ -133,21 +133,22 @@ pub fn load_plan(path: &Path) -> Result<Plan, ConfigError> {
 pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<Plan, ConfigError> {
     let file_name = source_name.to_string();
     let file: PlanFile = parse_toml(&file_name, text)?;
+    // Every problem of the plan at once: the file's own, then what loading its rig config,
+    // suspension files and excitations finds. What a problem already found would only repeat is
+    // not checked again: an excitation that is itself invalid is not built, and without its rig
+    // config nothing else can be checked.
     let mut issues = Vec::new();
     file.validate("", &mut issues);
-    if !issues.is_empty() {
-        return Err(locate_issues(&file_name, text, &issues));
-    }
     let base = base_dir;
     let rig_path = base.join(&file.campaign.rig);
     let rig = match Rig::load(&rig_path) {
         Ok(rig) => rig,
         Err(e) => {
-            let issue = Issue::new(
+            issues.push(Issue::new(
                 "campaign.rig",
                 format!("cannot load {}: {e}", rig_path.display()),
-            );
-            return Err(locate_issues(&file_name, text, &[issue]));
+            ));
+            return Err(locate_issues(&file_name, text, &issues));
         }
     };
     let defaults = &rig.config.test_protocol;
@@ -157,7 +158,13 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
     // The rig's defaults are within the same bounds as the plan's own values (the rig config's
     // validation checks them against `rig_core::limits`); the plan's size is checked here.
     let runs = file.variants.len() * file.excitations.len() * repeats as usize;
-    limits::CAMPAIGN_RUNS.check(&mut issues, "campaign", runs as f64);
+    // Not when a count it multiplies is itself refused: that problem is already said.
+    if !issues
+        .iter()
+        .any(|i| ["campaign.repeats", "variants", "excitations"].contains(&i.field.as_str()))
+    {
+        limits::CAMPAIGN_RUNS.check(&mut issues, "campaign", runs as f64);
+    }
 
     let mut variants = Vec::new();
     for (i, v) in file.variants.iter().enumerate() {
@@ -217,7 +224,11 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         let field = format!("excitations.{}", path_key(&name));
         let mut scheduled_run_s = 0.0;
         let mut recording_bytes = 0;
+        let invalid = issues.iter().any(|i| is_within(&i.field, &field))
+            || (!sets_duration(text, &name)
+                && issues.iter().any(|i| i.field == "campaign.excitation_s"));
         match spec.build(&ctx) {
+            _ if invalid => {}
             Ok(signal) => {
                 let signal = std::sync::Arc::new(signal);
                 let plan = motion_plan(&rig.config, signal.clone());
@@ -288,6 +299,13 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         excitations,
         file,
     })
+}
+
+/// Whether the field path `field` is `parent` or inside it (`parent.key`, `parent[0]`).
+fn is_within(field: &str, parent: &str) -> bool {
+    field
+        .strip_prefix(parent)
+        .is_some_and(|rest| rest.is_empty() || rest.starts_with('.') || rest.starts_with('['))
 }
 
 /// `path` made absolute against the working directory (not canonicalised: symlinks are kept

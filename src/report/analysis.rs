@@ -10,6 +10,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use rig_core::metrics::{BestRunCriterion, RunMetrics, compare_variants, summarize_variant};
 
+use super::drift;
 use super::folder::InputFile;
 use super::journal::Journal;
 use super::load::{Loaded, LoadedFile};
@@ -278,6 +279,7 @@ pub fn analyse(inputs: Inputs) -> Report {
             road_inputs.push(r);
         }
     }
+    warnings.extend(drift::warnings(&used, &groups, &comparisons));
     let traceability = traceability(
         &inputs.folder_name,
         inputs.journal.as_ref(),

@@ -7,14 +7,15 @@
 
 use rig_core::excitation::RoadClass;
 use rig_core::excitation::iso8608::gd_m3;
-use rig_core::metrics::{Metric, welch_psd};
+use rig_core::metrics::welch_psd;
 
 use super::doc::{Document, Figure};
 use super::folder::file_safe;
 use super::model::{Group, Report, UsedRun};
 use super::plots::{self, Axes, PlotError, REFERENCE, Series, Stroke};
 use super::present::{
-    NumberFormat, Unit, label, label_with_unit, number, p_value, shown, unit, with_unit,
+    NumberFormat, PAPER_METRICS, Unit, label, label_with_unit, number, p_value, shown, unit,
+    with_unit,
 };
 use super::response::Curve;
 use super::significance::trend;
@@ -196,11 +197,7 @@ fn time_histories(
 }
 
 fn run_order(report: &Report, excitation: &str, groups: &[&Group], stem: &str, doc: &mut Document) {
-    for metric in [
-        Metric::BodyAccelerationRms,
-        Metric::SuspensionDeflectionRms,
-        Metric::TireDynamicLoadRms,
-    ] {
+    for metric in PAPER_METRICS {
         let mut drifts = Vec::new();
         let series: Vec<Series> = groups
             .iter()

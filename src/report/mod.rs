@@ -14,7 +14,8 @@
 //! - [`load`]: each recording to its metrics (reads files, on a few threads).
 //! - [`journal`], [`plan`]: what the report reads from `journal.jsonl` and `plan.toml`.
 //! - [`analysis`]: summaries, best runs, comparisons, cross-checks -> [`model::Report`], with
-//!   [`significance`] (Welch's t-test), [`response`] (transmissibility and road input, on the
+//!   [`significance`] (Welch's t-test), [`drift`] (a drift over the repeats larger than the
+//!   difference between the variants is warned of), [`response`] (transmissibility and road input, on the
 //!   pure [`spectra`]), [`tracking`] (the actuator's tracking error) and [`provenance`] (the
 //!   traceability block). [`two_dof`]: the linear quarter car in closed form, the reference the
 //!   resonances are checked against.
@@ -26,6 +27,7 @@
 pub mod analysis;
 pub mod content;
 pub mod doc;
+pub mod drift;
 pub mod export;
 pub mod figures;
 pub mod folder;

@@ -30,6 +30,14 @@ pub const REPORT_ORDER: [Metric; 16] = [
     Metric::SettlingTime,
 ];
 
+/// The paper's three metrics (its Tables 6 and 7): the run-order (drift) plots and the drift
+/// warnings are of these.
+pub const PAPER_METRICS: [Metric; 3] = [
+    Metric::BodyAccelerationRms,
+    Metric::SuspensionDeflectionRms,
+    Metric::TireDynamicLoadRms,
+];
+
 /// The key metrics: the CLI's summary table, the per-repeat tables and the verdict (the full
 /// set is in the comparison tables and `metrics.csv`).
 pub const KEY_METRICS: [Metric; 9] = [
