@@ -11,7 +11,7 @@ use std::path::Path;
 use serde::Serialize;
 use serde::de::DeserializeOwned;
 use support::daemon::{LIVENESS, Served};
-use support::process::rigd_output;
+use support::process::{rigd_output, sim_campaign_args};
 use support::scratch;
 
 /// `text` parsed as `T`, checked to be exactly what `T` writes.
@@ -110,15 +110,10 @@ fn every_json_output_parses_as_its_type() {
     let ran: CampaignRunReport = parses_as(
         "campaign run",
         &ok(&[
-            "campaign",
-            "run",
-            "--sim",
-            "--yes",
-            plan.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--json",
-        ]),
+            &sim_campaign_args(plan.to_str().unwrap(), out.to_str().unwrap())[..],
+            &["--json"],
+        ]
+        .concat()),
     );
     assert_eq!(ran.exit_code, 0);
     let summary = ran.report.expect("the report of a complete campaign");

@@ -14,7 +14,7 @@ use std::path::Path;
 use std::process::{Command, Stdio};
 
 use support::daemon::{LIVENESS, Served};
-use support::process::{RIGD, sim_run_args};
+use support::process::{RIGD, sim_campaign_args, sim_run_args};
 use support::{repo, scratch};
 
 /// The commands that print nothing on stdout, and why: no row of the table needs them.
@@ -182,15 +182,7 @@ fn every_subcommand_that_prints_ends_quietly_on_a_closed_pipe() {
             0,
         ),
         row(
-            &[
-                "campaign",
-                "run",
-                "--sim",
-                "--yes",
-                plan.to_str().unwrap(),
-                "--out",
-                campaigns.to_str().unwrap(),
-            ],
+            &sim_campaign_args(plan.to_str().unwrap(), campaigns.to_str().unwrap()),
             0,
         ),
         row(&["campaign", "--help"], 0),

@@ -15,8 +15,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use serde_json::Value;
-use support::campaign::plan;
-use support::process::rigd_output;
+use support::campaign::{plan, the_campaign};
+use support::process::{rigd_output, sim_campaign_args};
 use support::scratch;
 
 /// The viewport: a common lab monitor, and what "the first screen" means here.
@@ -109,23 +109,10 @@ fn reported_campaign(dir: &Path) -> PathBuf {
         )
         .write(dir.join("browser.toml"));
     let out = dir.join("campaigns");
-    let (code, _, err) = rigd_output(&[
-        "campaign",
-        "run",
-        plan.to_str().unwrap(),
-        "--sim",
-        "--yes",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let args = sim_campaign_args(plan.to_str().unwrap(), out.to_str().unwrap());
+    let (code, _, err) = rigd_output(&args);
     assert_eq!(code, 0, "{err}");
-    let mut folders: Vec<PathBuf> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.is_dir())
-        .collect();
-    assert_eq!(folders.len(), 1, "{folders:?}");
-    folders.pop().unwrap()
+    the_campaign(dir)
 }
 
 /// The file named `name` somewhere under `dir`.

@@ -24,7 +24,7 @@ use rigd::campaign::journal::Event;
 use serde_json::Value;
 use support::campaign::{journal_events as events, plan};
 use support::daemon::{LIVENESS, Served, config, lines_of, rest_of, wait_line};
-use support::process::{RIGD, rigd_output};
+use support::process::{RIGD, rigd_output, sim_campaign_args};
 use support::{repo, rig_configs, scratch};
 
 /// `to` written relative to the directory `from` (both absolute).
@@ -547,16 +547,9 @@ fn a_finished_campaigns_recordings_are_not_read_at_start() {
     let dir = scratch("finished");
     let plan = write_plan(&dir, false);
     let state = dir.join("state");
-    let (code, _, err) = rigd_output(&[
-        "campaign",
-        "run",
-        plan.to_str().unwrap(),
-        "--sim",
-        "--yes",
-        "--no-report",
-        "--out",
-        state.join("campaigns").to_str().unwrap(),
-    ]);
+    let out = state.join("campaigns");
+    let run = sim_campaign_args(plan.to_str().unwrap(), out.to_str().unwrap());
+    let (code, _, err) = rigd_output(&[&run[..], &["--no-report"]].concat());
     assert_eq!(code, 0, "{err}");
     let campaign = support::campaign::the_campaign(&state);
     assert!(matches!(

@@ -97,3 +97,9 @@ pub fn sim_run_args(out: &str) -> [&str; 10] {
         out,
     ]
 }
+
+/// `rigd campaign run <plan> --sim --yes --out <out>`: a whole campaign on the simulated bench,
+/// no confirmation asked (the caller appends `--no-report`, `--json`, ...).
+pub fn sim_campaign_args<'a>(plan: &'a str, out: &'a str) -> [&'a str; 7] {
+    ["campaign", "run", plan, "--sim", "--yes", "--out", out]
+}
