@@ -43,6 +43,9 @@ fn every_event() -> Vec<Event> {
         Event::RestStarted {
             until: 1_800_000_060_123_456_789,
             rest_s: 60.0,
+            until_oil_c: None,
+            max_until: None,
+            oil_c: None,
         },
         Event::RunStarted {
             run: "original/step-0.05m/run-01".into(),
@@ -56,6 +59,8 @@ fn every_event() -> Vec<Event> {
             sha256: "ef".repeat(32),
             metrics: None,
             summary: serde_json::json!({"frames": 12345, "duration_s": 0.1 + 0.2}),
+            oil_start_c: None,
+            oil_end_c: None,
         },
         Event::RunFailed {
             run: "original/step-0.05m/run-02".into(),
@@ -111,6 +116,9 @@ fn lines_read_like_the_design_says() {
     let text = String::from_utf8(lines(vec![Event::RestStarted {
         until: 1_800_000_060_000_000_000,
         rest_s: 60.0,
+        until_oil_c: None,
+        max_until: None,
+        oil_c: None,
     }]))
     .unwrap();
     assert_eq!(

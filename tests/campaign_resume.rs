@@ -80,6 +80,8 @@ impl J {
             sha256: sha(run),
             metrics: None,
             summary: serde_json::json!({}),
+            oil_start_c: None,
+            oil_end_c: None,
         };
         self.push(event)
     }
@@ -296,6 +298,9 @@ fn an_interrupted_rest_ends_when_it_was_journaled_to_end() {
     j.push(Event::RestStarted {
         until,
         rest_s: REST_S,
+        until_oil_c: None,
+        max_until: None,
+        oil_c: None,
     });
     let r = j.resume_at(&j.disk(&[0]), j.t() + 20 * S);
     assert_eq!(r.rest_until_ns, Some(until));
@@ -429,6 +434,8 @@ fn journals_that_do_not_fit_the_plan_are_refused() {
         sha256: "x".into(),
         metrics: None,
         summary: serde_json::json!(null),
+        oil_start_c: None,
+        oil_end_c: None,
     });
     assert!(matches!(
         j.resume_with(None, &no_files, 0),

@@ -114,6 +114,8 @@ fn build_campaign(dir: &Path) -> Vec<SynthRun> {
                     ..journaled
                 })),
                 summary: Value::Null,
+                oil_start_c: None,
+                oil_end_c: None,
             },
         ));
     }

@@ -153,6 +153,8 @@ fn a_journal_with_whole_run_metrics_is_cross_checked_figure_by_figure() {
             sha256: rigd::report::load::sha256_hex(&std::fs::read(&path).unwrap()),
             metrics: Some(serde_json::from_value(detail.clone()).unwrap()),
             summary: serde_json::Value::Null,
+            oil_start_c: None,
+            oil_end_c: None,
         };
         journal_line(1_800_000_000_000_000_000, done)
     };

@@ -237,6 +237,8 @@ async fn script(
                 sha256: String::new(),
                 metrics: None,
                 summary: serde_json::Value::Null,
+                oil_start_c: None,
+                oil_end_c: None,
             }),
             _ = req.wait_for(|r| r.abort) => {
                 journal(Event::RunFailed {

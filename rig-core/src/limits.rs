@@ -366,6 +366,40 @@ pub const REST_S: Bound = bound(
     "an hour; the paper rests 60 s between runs",
 );
 
+/// `campaign.rest_until_oil_c`.
+pub const REST_UNTIL_OIL_C: Bound = bound(
+    Plan,
+    "`campaign.rest_until_oil_c`",
+    -40.0,
+    150.0,
+    Unit("C"),
+    "the oil temperatures a mineral hydraulic oil and the thermal model know (as \
+     `thermal.initial_temperature_c`); also inside the rig's `oil_temperature.plausible_range_c`, \
+     or no reading could ever end the rest",
+);
+
+/// `campaign.rest_max_s`.
+pub const REST_MAX_S: Bound = bound(
+    Plan,
+    "`campaign.rest_max_s`",
+    0.0,
+    43_200.0,
+    Unit("s"),
+    "twelve hours: a strut that cools with its hour's time constant is at the ambient within \
+     five; at least the plan's `rest_s`; past it with the oil still hot, the campaign stops",
+);
+
+/// Readings of the oil sensor during a rest that waits for the oil, s between two.
+pub const REST_OIL_READING_S: Bound = bound(
+    Plan,
+    "between two oil readings in a rest (fixed, `campaign::oil_rest`)",
+    1.0,
+    60.0,
+    Unit("s"),
+    "the oil cools by a fraction of a kelvin a minute: 10 s shows the countdown's temperature \
+     fresh and costs the simulated bench a short session each",
+);
+
 /// `campaign.max_retries`.
 pub const MAX_RETRIES: Bound = bound(
     Plan,
@@ -667,6 +701,9 @@ pub const TABLE: &[&Bound] = &[
     &REPLAY_TICKS,
     &REPEATS,
     &REST_S,
+    &REST_UNTIL_OIL_C,
+    &REST_MAX_S,
+    &REST_OIL_READING_S,
     &MAX_RETRIES,
     &VARIANTS,
     &EXCITATIONS,

@@ -1,9 +1,16 @@
 //! The run engine behind a campaign: [`BenchExecutor`] turns each planned run into a
 //! `rigd::run` request and makes it on the bench the campaign runs on: sim-rig's emulated bench
-//! in-process on a fresh virtual bus (`--sim`, a new bench per run, its sensor noise seeded with
-//! the run's seed), or the real bench over SocketCAN.
+//! in-process on a fresh virtual bus (`--sim`, a new bench session per run, its sensor noise
+//! seeded with the run's seed), or the real bench over SocketCAN. Between runs it reads the oil
+//! temperature for a rest that waits for the oil (`run::oil_reading`, the same code on both).
+//!
+//! The simulated bench keeps its strut from one session to the next as a real bench does: with
+//! the suspension file's thermal model on, each session starts from the temperatures the last
+//! session of the same variant ended with, cooled by the model's law at rest for the time between
+//! (`sim_rig::bench::WarmStrut`); a new variant is new hardware, fitted cold. With the thermal
+//! model off there is nothing to carry and every session is the cold bench it always was.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rig_core::can::{Bus, SocketCanOptions};
 use tokio::sync::watch;
@@ -12,6 +19,7 @@ use super::control::StopRequest;
 use super::executor::{FailureKind, RunAttempt, RunExecutor, RunFailed, RunState, RunSuccess};
 use super::plan_load::Plan;
 use super::session::SIMULATED_BENCH;
+use crate::run::oil_reading::OilReading;
 use crate::run::ticker::TickSource;
 use crate::run::{self, CancelRequest, RunCancel, RunFailure, RunRequest, RunSummary};
 
@@ -60,6 +68,18 @@ impl BenchChoice {
 pub struct BenchExecutor {
     plan: Arc<Plan>,
     target: Target,
+    /// The simulated bench's strut as its last session left it (thermal model only).
+    strut: Arc<Mutex<Option<CarriedStrut>>>,
+}
+
+/// The temperatures a simulated bench session ended with, and when.
+#[derive(Debug, Clone, Copy)]
+struct CarriedStrut {
+    /// The plan's variant (index) fitted.
+    variant: usize,
+    temperatures: sim_rig::model::Temperatures,
+    /// tokio's clock (virtual in a virtual-time campaign) at the session's end.
+    at: tokio::time::Instant,
 }
 
 #[derive(Debug, Clone)]
@@ -82,7 +102,48 @@ impl BenchExecutor {
                     .unwrap_or_else(|| plan.rig.can.interface.clone()),
             },
         };
-        Self { plan, target }
+        Self {
+            plan,
+            target,
+            strut: Arc::new(Mutex::new(None)),
+        }
+    }
+
+    /// The simulated bench's strut of `variant` as it was `ago_s` before now at `oil_c` (the
+    /// journal's last reading of a campaign resumed in another process): oil and gas both at it,
+    /// as after a run (the gas follows the oil within seconds). A simulation's stand-in for the
+    /// real strut, which kept its heat while rigd was down. No effect on the real bench, or with
+    /// the thermal model off (a session then reports no temperature to carry).
+    pub fn warm_strut(&self, variant: usize, oil_c: f64, ago_s: f64) {
+        let k = oil_c + sim_rig::model::thermal::ZERO_CELSIUS_K;
+        let ago = std::time::Duration::from_secs_f64(ago_s.max(0.0));
+        let now = tokio::time::Instant::now();
+        *self.strut.lock().unwrap_or_else(|e| e.into_inner()) = Some(CarriedStrut {
+            variant,
+            temperatures: sim_rig::model::Temperatures { oil_k: k, gas_k: k },
+            at: now.checked_sub(ago).unwrap_or(now),
+        });
+    }
+
+    /// The strut `variant`'s session starts with: warm if the last session was of the same
+    /// variant (and the thermal model on), cooled for the time since.
+    fn warm_for(&self, variant: usize) -> Option<sim_rig::bench::WarmStrut> {
+        let carried = (*self.strut.lock().unwrap_or_else(|e| e.into_inner()))?;
+        (carried.variant == variant).then(|| sim_rig::bench::WarmStrut {
+            temperatures: carried.temperatures,
+            stood_s: carried.at.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// Keeps what a session of `variant` ended with (nothing without the thermal model).
+    fn carry(&self, variant: usize, report: Option<&sim_rig::bench::BenchReport>) {
+        if let Some(temperatures) = report.and_then(|r| r.end_temperatures) {
+            *self.strut.lock().unwrap_or_else(|e| e.into_inner()) = Some(CarriedStrut {
+                variant,
+                temperatures,
+                at: tokio::time::Instant::now(),
+            });
+        }
     }
 
     /// The run engine's request for a job.
@@ -132,11 +193,12 @@ impl BenchExecutor {
             Target::Simulated { .. } => {
                 let options = sim_rig::bench::BenchOptions {
                     noise_seed: job.run.noise_seed,
+                    warm: self.warm_for(job.run.variant),
                     ..sim_rig::bench::BenchOptions::default()
                 };
-                run::sim::run_with_sim(request, options, cancel, progress)
-                    .await
-                    .result
+                let sim = run::sim::run_with_sim(request, options, cancel, progress).await;
+                self.carry(job.run.variant, sim.bench.as_ref());
+                sim.result
             }
             Target::Can { interface } => {
                 let bus =
@@ -152,7 +214,42 @@ impl BenchExecutor {
     }
 }
 
+impl BenchExecutor {
+    async fn oil_reading(&self, variant: usize) -> Result<OilReading, String> {
+        let plan = &self.plan;
+        match &self.target {
+            Target::Simulated { .. } => {
+                let options = sim_rig::bench::BenchOptions {
+                    warm: self.warm_for(variant),
+                    ..sim_rig::bench::BenchOptions::default()
+                };
+                let params = plan.variants[variant].params.clone();
+                let (reading, report) =
+                    run::sim::read_oil_with_sim(&plan.rig, plan.protocol.clone(), params, options)
+                        .await;
+                self.carry(variant, report.as_ref());
+                reading
+            }
+            Target::Can { interface } => {
+                let Some(sensor) = plan.rig.oil_temperature.as_ref() else {
+                    return Err("the rig config has no [oil_temperature] sensor".into());
+                };
+                let mut bus = Bus::open(interface, &SocketCanOptions::default())
+                    .map_err(|e| format!("cannot open the CAN interface {interface}: {e}"))?;
+                run::oil_reading::read_oil(&mut bus, &plan.protocol, sensor).await
+            }
+        }
+    }
+}
+
 impl RunExecutor for BenchExecutor {
+    fn read_oil(
+        &self,
+        variant: usize,
+    ) -> impl std::future::Future<Output = Result<OilReading, String>> {
+        self.oil_reading(variant)
+    }
+
     async fn execute(
         &self,
         job: &RunAttempt,

@@ -63,6 +63,14 @@ pub enum Phase {
         remaining_s: f64,
         /// The whole rest, s (the plan's `rest_s`).
         rest_s: f64,
+        /// The oil's last reading, degC, in a rest that waits for the oil (`None`: not read, or
+        /// the sensor does not know).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        oil_c: Option<f64>,
+        /// The plan's `rest_until_oil_c`: the rest also lasts until the oil reads below it
+        /// (then `remaining_s` is an estimate from the rests taken so far).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        until_oil_c: Option<f64>,
     },
     /// Making a run.
     Running {
@@ -282,6 +290,8 @@ mod tests {
             Phase::Resting {
                 remaining_s: 1.0,
                 rest_s: 2.0,
+                oil_c: Some(50.0),
+                until_oil_c: Some(45.0),
             },
             Phase::Running {
                 run: "r".into(),

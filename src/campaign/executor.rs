@@ -85,6 +85,18 @@ pub trait RunExecutor {
         stop: watch::Receiver<StopRequest>,
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>>;
+
+    /// Reads the oil temperature of the bench fitted with the plan's variant `variant` (index),
+    /// between runs (a rest that waits for the oil): the DAQ's next `DaqOilTemperature`. An
+    /// error says why there is no reading (no message, the bus cannot be opened); the default
+    /// is a bench without the sensor.
+    fn read_oil(
+        &self,
+        variant: usize,
+    ) -> impl Future<Output = Result<crate::run::oil_reading::OilReading, String>> {
+        let _ = variant;
+        async { Err("this bench has no oil-temperature sensor".to_string()) }
+    }
 }
 
 /// A borrowed executor makes runs too (the runner can then be given `&executor`).
@@ -96,5 +108,12 @@ impl<E: RunExecutor> RunExecutor for &E {
         state: watch::Sender<RunState>,
     ) -> impl Future<Output = Result<RunSuccess, RunFailed>> {
         (**self).execute(job, stop, state)
+    }
+
+    fn read_oil(
+        &self,
+        variant: usize,
+    ) -> impl Future<Output = Result<crate::run::oil_reading::OilReading, String>> {
+        (**self).read_oil(variant)
     }
 }

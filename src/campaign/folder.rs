@@ -189,6 +189,8 @@ pub fn freeze(plan: &Plan, dir: &Path) -> Result<Frozen, FolderError> {
         rig: PathBuf::from(rig_rel),
         repeats: Some(plan.repeats),
         rest_s: Some(plan.rest_s),
+        rest_until_oil_c: plan.rest_until_oil_c,
+        rest_max_s: plan.rest_until_oil_c.map(|_| plan.rest_max_s),
         excitation_s: None,
         confirm: plan.confirm,
         on_failure: plan.on_failure,

@@ -88,6 +88,27 @@ pub enum Event {
         /// The plan's rest between runs, s; the rest itself can be shorter (a rest already partly
         /// taken before a resume): `until` says when it ends.
         rest_s: f64,
+        /// The plan's `rest_until_oil_c`: the rest also lasts until the oil reads below it, and
+        /// `until` is then its shortest end. Absent in plans without it (and in journals written
+        /// before it existed), whose rests end at `until`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        until_oil_c: Option<f64>,
+        /// With `until_oil_c`: the latest the rest may end (its start plus the plan's
+        /// `rest_max_s`); past it with the oil still hot the campaign stops.
+        #[serde(default, skip_serializing_if = "Option::is_none", with = "rfc3339_opt")]
+        max_until: Option<u64>,
+        /// With `until_oil_c`: the oil temperature when the rest started, degC (`None`: the
+        /// sensor said it does not know).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        oil_c: Option<f64>,
+    },
+    /// A rest that waited for the oil ended: the oil read below the plan's `rest_until_oil_c`
+    /// (journaled only for such rests: a plain rest ends at its `until`).
+    RestEnded {
+        /// How long the rest lasted, s (since its `rest_started`, this process's part of it).
+        rested_s: f64,
+        /// The reading that ended it, degC.
+        oil_c: f64,
     },
     /// An attempt at a run started; its recording is being written to `file`.
     RunStarted {
@@ -116,6 +137,14 @@ pub enum Event {
         /// The run engine's summary (duration, frames, drops, trips), kept as JSON so that the
         /// journal stays readable whatever later versions add to it.
         summary: serde_json::Value,
+        /// The oil temperature at the run's start (the DAQ's first valid reading, in the
+        /// preflight), degC; absent when the DAQ gave none (and in older journals).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        oil_start_c: Option<f64>,
+        /// The oil temperature at the run's end (the DAQ's last valid reading), degC; absent as
+        /// `oil_start_c`.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        oil_end_c: Option<f64>,
     },
     /// An attempt at a run failed.
     RunFailed {
@@ -173,6 +202,7 @@ impl Event {
             Event::FileMovedAside { .. } => "file_moved_aside",
             Event::VariantConfirmed { .. } => "variant_confirmed",
             Event::RestStarted { .. } => "rest_started",
+            Event::RestEnded { .. } => "rest_ended",
             Event::RunStarted { .. } => "run_started",
             Event::RunDone { .. } => "run_done",
             Event::RunFailed { .. } => "run_failed",
@@ -261,6 +291,24 @@ mod rfc3339 {
                 "`{text}` is not a UTC time of the form 2026-01-31T12:00:00.000000000Z"
             ))
         })
+    }
+}
+
+/// An optional `until` as RFC 3339 text.
+mod rfc3339_opt {
+    use serde::{Deserialize, Deserializer, Serializer};
+
+    pub fn serialize<S: Serializer>(t: &Option<u64>, s: S) -> Result<S::Ok, S::Error> {
+        match t {
+            Some(t) => super::rfc3339::serialize(t, s),
+            None => s.serialize_none(),
+        }
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Option<u64>, D::Error> {
+        #[derive(Deserialize)]
+        struct Wrapped(#[serde(with = "super::rfc3339")] u64);
+        Ok(Option::<Wrapped>::deserialize(d)?.map(|Wrapped(t)| t))
     }
 }
 

@@ -15,7 +15,8 @@
 //!    resume (check it, read [`journal`], and work out what is left: [`resume`](mod@resume), a
 //!    pure function).
 //! 5. [`runner`]: the [`CampaignRunner`] makes the runs one after another (confirmations, rests,
-//!    retries), journaling each step and reading the operator's requests ([`control`]).
+//!    retries), journaling each step and reading the operator's requests ([`control`]); a rest
+//!    that waits for the oil decides its steps with [`oil_rest`].
 //! 6. [`executor`]: what the runner asks of the run engine, one [`RunAttempt`] at a time;
 //!    [`bench`](mod@bench): that executor over `rigd::run`, on the simulated bench in-process or
 //!    the real bench over SocketCAN.
@@ -32,6 +33,7 @@ pub mod folder;
 pub mod hooks;
 pub mod journal;
 pub mod launch;
+pub mod oil_rest;
 pub mod plan;
 pub mod plan_load;
 pub mod resume;

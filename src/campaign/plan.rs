@@ -9,6 +9,8 @@
 //! rig = "../3wpg-3000.toml"     # relative to this file
 //! repeats = 20                  # default: the rig's test_protocol.repeats
 //! rest_s = 60.0                 # default: the rig's test_protocol.rest_s
+//! rest_until_oil_c = 40.0       # optional: a rest also waits until the oil is below this
+//! rest_max_s = 1800.0           # with rest_until_oil_c: the longest rest; then the campaign stops
 //! excitation_s = 10.0           # duration of excitations that set none; default: the rig's
 //! confirm = true                # wait for the technician before each variant
 //! on_failure = "retry"          # "retry" | "skip" | "stop"
@@ -68,6 +70,14 @@ pub struct CampaignSection {
     /// Rest between two runs of the same variant, s; default: the rig's `test_protocol.rest_s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rest_s: Option<f64>,
+    /// A rest also lasts until the oil (the rig's `[oil_temperature]` sensor) reads below this,
+    /// degC, and a run never starts with the oil at or above it; absent: rests are `rest_s`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_until_oil_c: Option<f64>,
+    /// With `rest_until_oil_c`: the longest a rest waits for the oil, s (at least `rest_s`);
+    /// past it with the oil still hot the campaign stops, journaling why.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_max_s: Option<f64>,
     /// Length of every excitation that does not set its own `duration_s`; default: the rig's
     /// `test_protocol.excitation_s`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -219,6 +229,34 @@ impl Validate for CampaignSection {
         }
         if let Some(r) = self.rest_s {
             limits::REST_S.check(issues, field("rest_s"), r);
+        }
+        if let Some(c) = self.rest_until_oil_c {
+            limits::REST_UNTIL_OIL_C.check(issues, field("rest_until_oil_c"), c);
+        }
+        match (self.rest_until_oil_c, self.rest_max_s) {
+            (Some(_), None) => issues.push(Issue::new(
+                field("rest_max_s"),
+                "rest_until_oil_c needs rest_max_s: how long a rest may wait for the oil before \
+                 the campaign stops (e.g. rest_max_s = 1800.0)",
+            )),
+            (None, Some(_)) => issues.push(Issue::new(
+                field("rest_max_s"),
+                "bounds the wait for the oil: set rest_until_oil_c too, or leave rest_max_s out",
+            )),
+            (Some(_), Some(m)) => {
+                if limits::REST_MAX_S.check(issues, field("rest_max_s"), m)
+                    && let Some(r) = self.rest_s
+                    && m < r
+                {
+                    issues.push(Issue::new(
+                        field("rest_max_s"),
+                        format!(
+                            "{m} s is shorter than rest_s = {r} s: a rest lasts at least rest_s"
+                        ),
+                    ));
+                }
+            }
+            (None, None) => {}
         }
         if let Some(d) = self.excitation_s {
             limits::EXCITATION_S.check(issues, field("excitation_s"), d);

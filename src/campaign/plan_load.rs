@@ -52,6 +52,13 @@ pub struct Plan {
     /// Rest between two runs of the same variant, s, the rig's default applied (within
     /// [`limits::REST_S`]).
     pub rest_s: f64,
+    /// A rest also waits until the oil reads below this, degC, and no run starts with the oil
+    /// at or above it (within [`limits::REST_UNTIL_OIL_C`] and the rig's oil sensor's plausible
+    /// range); `None`: rests are `rest_s`, the oil is not read between runs.
+    pub rest_until_oil_c: Option<f64>,
+    /// The longest rest, s, with `rest_until_oil_c` (within [`limits::REST_MAX_S`], at least
+    /// `rest_s`); `rest_s` without it.
+    pub rest_max_s: f64,
     /// Wait for the technician to confirm each variant (always asked on the real bench).
     pub confirm: bool,
     /// What to do when a run fails.
@@ -153,6 +160,41 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
     let defaults = &rig.config.test_protocol;
     let repeats = file.campaign.repeats.unwrap_or(defaults.repeats);
     let rest_s = file.campaign.rest_s.unwrap_or(defaults.rest_s);
+    let rest_until_oil_c = file.campaign.rest_until_oil_c;
+    let rest_max_s = file.campaign.rest_max_s.unwrap_or(rest_s);
+    if let Some(limit_c) = rest_until_oil_c {
+        match &rig.config.oil_temperature {
+            None => issues.push(Issue::new(
+                "campaign.rest_until_oil_c",
+                format!(
+                    "the rig config {} has no [oil_temperature] sensor: nothing can tell when the \
+                     oil is below {limit_c} C",
+                    rig_path.display()
+                ),
+            )),
+            Some(sensor) if !sensor.plausible_range_c.contains(limit_c) => {
+                issues.push(Issue::new(
+                    "campaign.rest_until_oil_c",
+                    format!(
+                        "{limit_c} C is outside the oil sensor's plausible range {} to {} C \
+                         (oil_temperature.plausible_range_c): no reading could end the rest",
+                        sensor.plausible_range_c.min, sensor.plausible_range_c.max
+                    ),
+                ));
+            }
+            Some(_) => {}
+        }
+        // The rig's default rest (the plan's own was checked with the file).
+        if file.campaign.rest_s.is_none() && rest_max_s < rest_s {
+            issues.push(Issue::new(
+                "campaign.rest_max_s",
+                format!(
+                    "{rest_max_s} s is shorter than the rig's test_protocol.rest_s = {rest_s} s: a \
+                     rest lasts at least rest_s"
+                ),
+            ));
+        }
+    }
     let excitation_s = file.campaign.excitation_s.unwrap_or(defaults.excitation_s);
     // The rig's defaults are within the same bounds as the plan's own values (the rig config's
     // validation checks them against `rig_core::limits`); the plan's size is checked here.
@@ -274,6 +316,8 @@ pub fn load_plan_text(text: &str, source_name: &str, base_dir: &Path) -> Result<
         dbc_path,
         repeats,
         rest_s,
+        rest_until_oil_c,
+        rest_max_s,
         confirm: file.campaign.confirm,
         on_failure: file.campaign.on_failure,
         max_retries: file.campaign.max_retries,

@@ -16,6 +16,10 @@
 //!   that was interrupted, whose end is unknown, a whole `rest_s` from now. The runner clamps
 //!   what is left to `0..=rest_s`. "Now" is the campaign clock: in virtual time a resumed campaign
 //!   continues from the journal's last `t`, so an interrupted virtual rest is done again in full.
+//! - A rest that waits for the oil (`rest_until_oil_c`) keeps its journaled `max_until` too: the
+//!   resumed rest still ends when the oil reads below the limit, once `until` has passed, and the
+//!   campaign still stops if the oil is hot at `max_until`. A rest not yet started gets its
+//!   `max_until` when it starts.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -62,6 +66,9 @@ pub struct Resumption {
     pub last_variant: Option<usize>,
     /// End of the rest owed before a next run of `last_variant`, campaign clock.
     pub rest_until_ns: Option<u64>,
+    /// The latest end of an interrupted rest that waits for the oil (its journaled
+    /// `max_until`), campaign clock; `None` when no such rest was under way.
+    pub rest_max_until_ns: Option<u64>,
     /// `t` of the journal's last line.
     pub last_t_ns: u64,
     /// The journal already says the campaign is done.
@@ -203,6 +210,7 @@ pub fn resume(
     let mut states: Vec<State> = vec![State::NotStarted; runs.len()];
     let mut last_run_event: Option<(usize, &Entry)> = None;
     let mut rest_after_last_run: Option<u64> = None;
+    let mut rest_max_after_last_run: Option<u64> = None;
     for (i, entry) in entries.iter().enumerate() {
         let line = i + 1;
         if let Some(id) = run_of(&entry.event) {
@@ -231,9 +239,15 @@ pub fn resume(
             }
             last_run_event = Some((run.index as usize, entry));
             rest_after_last_run = None;
+            rest_max_after_last_run = None;
         }
-        if let Event::RestStarted { until, .. } = &entry.event {
+        if let Event::RestStarted {
+            until, max_until, ..
+        } = &entry.event
+        {
             rest_after_last_run = Some(*until);
+            // A rest started again (after a resume) keeps the first one's latest end.
+            rest_max_after_last_run = rest_max_after_last_run.or(*max_until);
         }
     }
     let was_done = says_done(entries);
@@ -246,6 +260,7 @@ pub fn resume(
         pending: Vec::new(),
         last_variant: last_run_event.map(|(i, _)| runs[i].variant),
         rest_until_ns: None,
+        rest_max_until_ns: None,
         last_t_ns: entries.last().map_or(0, |e| e.t_unix_ns),
         was_done,
     };
@@ -348,6 +363,7 @@ pub fn resume(
         },
         (None, _) => None,
     };
+    out.rest_max_until_ns = last_run_event.and(rest_max_after_last_run);
     Ok(out)
 }
 

@@ -6,7 +6,9 @@
 //!
 //! Order of the steps before a run: pause (if asked), confirm the variant (first run of a variant
 //! in this process), rest (only between runs of the same variant: a variant change means new
-//! hardware, whose oil is at rest), clear the way, run.
+//! hardware, whose oil is at rest), clear the way, run. With the plan's `rest_until_oil_c` the
+//! rest also waits for the oil ([`super::oil_rest`]), and the oil is read before every run, a
+//! variant's first included: a run does not start hot.
 
 use std::collections::{BTreeMap, BTreeSet, VecDeque};
 use std::path::PathBuf;
@@ -24,6 +26,7 @@ use super::folder::{self, FolderError};
 use super::journal::{
     ConfirmedBy, Entry, Event, FailureAction, JournalError, JournalWriter, OperatorAction,
 };
+use super::oil_rest::{OilRest, RestStep, expected_rest_s};
 use super::plan::FailurePolicy;
 use super::plan_load::Plan;
 use super::resume::{Resumption, clear_way, secs_to_ns};
@@ -153,6 +156,19 @@ pub struct CampaignRunner<E> {
     skipped: BTreeSet<u32>,
     /// Campaign-clock durations of the runs made in this process, for the time left.
     run_durations_s: Vec<f64>,
+    /// Campaign-clock durations of the rests that waited for the oil in this process, for the
+    /// time left.
+    oil_rests_s: Vec<f64>,
+}
+
+/// How a rest that waits for the oil ended.
+enum OilWait {
+    /// The run may start.
+    Go,
+    /// The operator stopped the campaign.
+    Stopped,
+    /// The oil was still hot (or unknown) at the rest's latest end: why, for the journal.
+    TooHot(String),
 }
 
 /// What one attempt came to.
@@ -198,6 +214,7 @@ impl<E: RunExecutor> CampaignRunner<E> {
             completed: BTreeSet::new(),
             skipped: BTreeSet::new(),
             run_durations_s: Vec::new(),
+            oil_rests_s: Vec::new(),
         }
     }
 
@@ -248,6 +265,7 @@ impl<E: RunExecutor> CampaignRunner<E> {
         self.queue = start.pending.iter().copied().collect();
         let mut last_variant = start.last_variant;
         let mut rest_until = start.rest_until_ns;
+        let mut rest_max_until = start.rest_max_until_ns;
         let mut confirmed: Option<usize> = None;
         let mut failures: BTreeMap<u32, u32> = BTreeMap::new();
         let rest_ns = secs_to_ns(self.plan.rest_s);
@@ -267,8 +285,28 @@ impl<E: RunExecutor> CampaignRunner<E> {
                 }
                 confirmed = Some(run.variant);
             }
-            if last_variant == Some(run.variant)
-                && let Some(until) = rest_until
+            let owed = rest_until.filter(|_| last_variant == Some(run.variant));
+            if let Some(limit_c) = self.plan.rest_until_oil_c {
+                // Before every run, a variant's first included: a run does not start hot.
+                let max_until = rest_max_until.take();
+                match self.rest_for_oil(&run, owed, max_until, limit_c).await? {
+                    OilWait::Go => {}
+                    OilWait::Stopped => return self.stopped(false),
+                    OilWait::TooHot(reason) => {
+                        self.log.write(Event::CampaignStopped {
+                            reason: reason.clone(),
+                        })?;
+                        self.publish(Phase::Finished {
+                            outcome: format!("stopped: {reason}"),
+                        });
+                        return Ok(Outcome::StoppedOnFailure {
+                            run: run.id,
+                            reason,
+                            kind: FailureKind::Runtime,
+                        });
+                    }
+                }
+            } else if let Some(until) = owed
                 && !self.rest(until).await?
             {
                 return self.stopped(false);
@@ -461,12 +499,16 @@ impl<E: RunExecutor> CampaignRunner<E> {
                     });
                 }
                 let sha256 = folder::sha256_file(&out_path)?;
+                let oil = |key: &str| success.summary.get(key).and_then(|v| v.as_f64());
+                let (oil_start_c, oil_end_c) = (oil("oil_start_c"), oil("oil_end_c"));
                 self.log.write(Event::RunDone {
                     run: run.id.clone(),
                     file,
                     sha256,
                     metrics: success.metrics.map(Box::new),
                     summary: success.summary,
+                    oil_start_c,
+                    oil_end_c,
                 })?;
                 Ok(Attempt::Done)
             }
@@ -551,12 +593,20 @@ impl<E: RunExecutor> CampaignRunner<E> {
             .clock
             .now_ns()
             .saturating_add(u64::try_from(left.as_nanos()).unwrap_or(u64::MAX));
-        self.log.write(Event::RestStarted { until, rest_s })?;
+        self.log.write(Event::RestStarted {
+            until,
+            rest_s,
+            until_oil_c: None,
+            max_until: None,
+            oil_c: None,
+        })?;
         loop {
             let left = self.clock.until(until);
             self.publish(Phase::Resting {
                 remaining_s: left.as_secs_f64(),
                 rest_s,
+                oil_c: None,
+                until_oil_c: None,
             });
             if left.is_zero() {
                 return Ok(true);
@@ -573,6 +623,100 @@ impl<E: RunExecutor> CampaignRunner<E> {
                     }
                 }
             }
+        }
+    }
+
+    /// The rest before `run` with the plan's `rest_until_oil_c` (`limit_c`): at least what is
+    /// `owed` of the plan's rest (none for a variant's first run), and until the oil reads below
+    /// the limit, at most until `max_until` (an interrupted rest's, or `rest_max_s` from now).
+    /// The decisions are [`OilRest::next`]'s; the oil is read through the executor. A run that
+    /// owes no rest and finds the oil cool starts at once, with nothing journaled.
+    async fn rest_for_oil(
+        &mut self,
+        run: &PlannedRun,
+        owed: Option<u64>,
+        max_until: Option<u64>,
+        limit_c: f64,
+    ) -> Result<OilWait, RunnerError> {
+        let rest_s = self.plan.rest_s;
+        let started_ns = self.clock.now_ns();
+        // What is left of the owed rest, at most a whole rest_s (as `rest`).
+        let min_until_ns = owed.map_or(started_ns, |until| {
+            until.clamp(started_ns, started_ns.saturating_add(secs_to_ns(rest_s)))
+        });
+        let rest = OilRest {
+            min_until_ns,
+            max_until_ns: max_until
+                .unwrap_or_else(|| started_ns.saturating_add(secs_to_ns(self.plan.rest_max_s))),
+            limit_c,
+        };
+        let (mut oil_c, mut why_unknown) = self.read_oil(run.variant).await;
+        if rest.next(started_ns, oil_c) == RestStep::Done {
+            return Ok(OilWait::Go);
+        }
+        self.log.write(Event::RestStarted {
+            until: rest.min_until_ns,
+            rest_s,
+            until_oil_c: Some(limit_c),
+            max_until: Some(rest.max_until_ns),
+            oil_c,
+        })?;
+        loop {
+            let now = self.clock.now_ns();
+            let read_at = match rest.next(now, oil_c) {
+                RestStep::Done => {
+                    let rested_s = now.saturating_sub(started_ns) as f64 * 1e-9;
+                    self.oil_rests_s.push(rested_s);
+                    self.log.write(Event::RestEnded {
+                        rested_s,
+                        // `Done` only on a reading.
+                        oil_c: oil_c.unwrap_or(f64::NAN),
+                    })?;
+                    return Ok(OilWait::Go);
+                }
+                RestStep::TooHot => {
+                    let reason = rest.too_hot_reason(oil_c, self.plan.rest_max_s, &why_unknown);
+                    return Ok(OilWait::TooHot(reason));
+                }
+                RestStep::ReadAt(at) => at,
+            };
+            // The countdown, about once a second, until the next reading.
+            loop {
+                let left = self.clock.until(read_at);
+                let elapsed_s = self.clock.now_ns().saturating_sub(started_ns) as f64 * 1e-9;
+                let expected_s = expected_rest_s(&self.oil_rests_s, rest_s, self.plan.rest_max_s);
+                let to_min_s = self.clock.until(rest.min_until_ns).as_secs_f64();
+                self.publish(Phase::Resting {
+                    remaining_s: to_min_s.max(expected_s - elapsed_s).max(0.0),
+                    rest_s,
+                    oil_c,
+                    until_oil_c: Some(limit_c),
+                });
+                if left.is_zero() {
+                    break;
+                }
+                tokio::select! {
+                    () = tokio::time::sleep(left.min(Duration::from_secs(1))) => {}
+                    changed = self.requests.changed() => {
+                        if changed.is_err() {
+                            continue;
+                        }
+                        self.note_requests()?;
+                        if self.seen.stop != StopRequest::None {
+                            return Ok(OilWait::Stopped);
+                        }
+                    }
+                }
+            }
+            (oil_c, why_unknown) = self.read_oil(run.variant).await;
+        }
+    }
+
+    /// The oil's temperature now, degC, and if unknown, why (empty when the sensor said so).
+    async fn read_oil(&self, variant: usize) -> (Option<f64>, String) {
+        match self.executor.read_oil(variant).await {
+            Ok(reading) => (reading.oil_c(), String::new()),
+            Err(e) => (None, e),
         }
     }
 
@@ -653,7 +797,11 @@ impl<E: RunExecutor> CampaignRunner<E> {
             }
             _ => 0.0,
         };
-        (queue.len() as f64 * mean_run_s + rests as f64 * self.plan.rest_s + now).max(0.0)
+        let rest_s = match self.plan.rest_until_oil_c {
+            Some(_) => expected_rest_s(&self.oil_rests_s, self.plan.rest_s, self.plan.rest_max_s),
+            None => self.plan.rest_s,
+        };
+        (queue.len() as f64 * mean_run_s + rests as f64 * rest_s + now).max(0.0)
     }
 }
 

@@ -14,8 +14,22 @@ pub fn phase_text(phase: &Phase) -> String {
         Phase::AwaitingConfirmation { variant, .. } => {
             format!("waiting for `{variant}` to be fitted")
         }
-        Phase::Resting { remaining_s, .. } => {
-            format!("resting, {} left", duration_text(*remaining_s))
+        Phase::Resting {
+            remaining_s,
+            oil_c,
+            until_oil_c,
+            ..
+        } => {
+            let left = duration_text(*remaining_s);
+            match (until_oil_c, oil_c) {
+                (None, _) => format!("resting, {left} left"),
+                (Some(limit), Some(oil)) => {
+                    format!("resting, oil {oil:.1} C (until below {limit} C), about {left} left")
+                }
+                (Some(limit), None) => format!(
+                    "resting, oil temperature unknown (until below {limit} C), about {left} left"
+                ),
+            }
         }
         Phase::Running {
             run,
@@ -233,6 +247,8 @@ mod tests {
             phase: Phase::Resting {
                 remaining_s: 55.2,
                 rest_s: 60.0,
+                oil_c: None,
+                until_oil_c: None,
             },
             eta_s: 3900.0,
             pause_requested: true,

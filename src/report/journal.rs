@@ -191,6 +191,8 @@ mod tests {
                 sha256: "AB".into(),
                 metrics: None,
                 summary: serde_json::Value::Null,
+                oil_start_c: None,
+                oil_end_c: None,
             },
             1,
         );

@@ -18,6 +18,7 @@
 
 pub mod budget;
 pub mod engine;
+pub mod oil_reading;
 pub mod prepare;
 pub mod preview;
 pub mod request;
@@ -107,6 +108,7 @@ async fn conclude(
         acquisition,
         duration_s,
         sink,
+        oil_first_last_c,
     } = result;
     let times = *prepared.plan.times();
     let window = TimeWindow {
@@ -143,6 +145,8 @@ async fn conclude(
         trips,
         preview,
         preview_unavailable,
+        oil_start_c: oil_first_last_c.map(|(first, _)| first),
+        oil_end_c: oil_first_last_c.map(|(_, last)| last),
     };
     let disabled_note = if session.disable_confirmed() {
         ""

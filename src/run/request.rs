@@ -229,6 +229,15 @@ pub struct RunSummary {
     pub preview: Option<RunMetrics>,
     /// Why there is no `preview`, when there is none.
     pub preview_unavailable: Option<String>,
+    /// The oil temperature at the run's start, degC: the DAQ's first valid reading (in the
+    /// preflight, before any motion). Absent when the DAQ sent none (no sensor, or flagged
+    /// invalid: the emulated bench without its thermal model), so such summaries read as before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oil_start_c: Option<f64>,
+    /// The oil temperature at the run's end, degC: the DAQ's last valid reading. Absent as
+    /// `oil_start_c`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub oil_end_c: Option<f64>,
 }
 
 /// Why a run failed.

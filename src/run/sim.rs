@@ -97,3 +97,42 @@ pub async fn run_with_sim(
     };
     SimRun { result, bench }
 }
+
+/// A reading of the oil sensor between runs ([`super::oil_reading::read_oil`]) from sim-rig's
+/// emulated bench fitted with `suspension`, in-process on a fresh virtual bus: the bench is
+/// powered up for as long as the reading takes (its DAQ sends the oil temperature from its first
+/// tick), and its account is handed back with the reading, for the strut's temperatures.
+pub async fn read_oil_with_sim(
+    rig: &rig_core::config::RigConfig,
+    protocol: std::sync::Arc<rig_core::protocol::Protocol>,
+    suspension: rig_core::config::SuspensionParams,
+    options: sim_rig::bench::BenchOptions,
+) -> (
+    Result<super::oil_reading::OilReading, String>,
+    Option<sim_rig::bench::BenchReport>,
+) {
+    let Some(sensor) = rig.oil_temperature.as_ref() else {
+        return (
+            Err("the rig config has no [oil_temperature] sensor".into()),
+            None,
+        );
+    };
+    let vbus = VirtualBus::new(VirtualBusConfig {
+        bitrate_bps: rig.can.bitrate_bps,
+        ..VirtualBusConfig::default()
+    });
+    let ports = vbus
+        .connect(BENCH_NODE)
+        .and_then(|b| Ok((b, vbus.connect(RIGD_NODE)?)));
+    let (bench_port, mut rigd_port) = match ports {
+        Ok(p) => p,
+        Err(e) => return (Err(format!("virtual bus: {e}")), None),
+    };
+    let handle = match sim_rig::bench::spawn(bench_port, rig, protocol.clone(), suspension, options)
+    {
+        Ok(h) => h,
+        Err(e) => return (Err(format!("the emulated bench did not start: {e}")), None),
+    };
+    let reading = super::oil_reading::read_oil(&mut rigd_port, &protocol, sensor).await;
+    (reading, Some(handle.shutdown().await))
+}

@@ -490,6 +490,8 @@ mod tests {
             phase: Phase::Resting {
                 remaining_s: 1.0,
                 rest_s: 2.0,
+                oil_c: None,
+                until_oil_c: None,
             },
             eta_s: 0.0,
             pause_requested: false,

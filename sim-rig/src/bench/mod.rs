@@ -64,6 +64,22 @@ pub struct BenchOptions {
     pub faults: FaultPlan,
     /// The emulated servo drive's position loop.
     pub servo: ServoParams,
+    /// A strut that is not cold: the temperatures it had when it was last on the bench, and
+    /// how long it has stood since (thermal model only; ignored without it). `None`: the
+    /// suspension file's initial temperature, a strut fitted cold.
+    pub warm: Option<WarmStrut>,
+}
+
+/// The thermal state a strut comes to the bench with: a campaign's bench keeps its strut from
+/// one run to the next, and the strut cools while it stands between them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WarmStrut {
+    /// The oil's and the gas's temperatures when it was last on the bench (a session's end:
+    /// [`BenchReport::end_temperatures`]).
+    pub temperatures: crate::model::Temperatures,
+    /// How long it has stood still since, s: it cools by the model's law at rest
+    /// ([`QuarterCar::stand`](crate::model::QuarterCar::stand)) before the session starts.
+    pub stood_s: f64,
 }
 
 impl Default for BenchOptions {
@@ -74,6 +90,7 @@ impl Default for BenchOptions {
             noise: SensorNoise::default(),
             faults: FaultPlan::none(),
             servo: ServoParams::default(),
+            warm: None,
         }
     }
 }

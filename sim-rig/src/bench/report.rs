@@ -82,4 +82,9 @@ pub struct BenchReport {
     /// The input trace (`sim-rig run --trace`) could not be written completely.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trace_error: Option<String>,
+    /// The oil's and the gas's temperatures when the session ended (thermal model only): what a
+    /// campaign's bench carries to its next session ([`WarmStrut`](super::WarmStrut)). Not in
+    /// the JSON report, which stays as it was.
+    #[serde(skip)]
+    pub end_temperatures: Option<crate::model::Temperatures>,
 }

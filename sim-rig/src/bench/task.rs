@@ -163,6 +163,14 @@ impl Bench {
 
         let mut car = QuarterCar::new(suspension, options.form, QuarterCar::DEFAULT_MAX_STEP_S)?;
         car.reset_at_rest(0.0, ActuatorInput::default())?;
+        // A strut still warm from earlier sessions, cooled for the time it stood since. The
+        // masses start at the cold rest state either way: the warm strut settles in the preflight.
+        if let Some(warm) = options.warm
+            && car.thermal_model().is_some()
+        {
+            car.set_temperatures(warm.temperatures)?;
+            car.stand(warm.stood_s)?;
+        }
         let daq = Daq::new(
             rig,
             &protocol,
@@ -255,6 +263,7 @@ impl Bench {
     pub(super) fn into_report(mut self) -> BenchReport {
         self.report.commands = self.actuator.counts().clone();
         self.report.faults = self.actuator.faults().to_vec();
+        self.report.end_temperatures = self.car.temperatures();
         if let Some(e) = &self.report.bus_error {
             tracing::error!(error = %e, "emulated bench stopped: the bus failed");
         }

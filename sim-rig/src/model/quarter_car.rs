@@ -566,6 +566,22 @@ impl QuarterCar {
         Ok(())
     }
 
+    /// Lets the strut stand still for `duration_s` off the model's clock (the bench between two
+    /// sessions): the temperatures cool as [`ThermalModel::at_rest`] says at the gas volume of
+    /// the current state; the masses, the clock and the actuator are left as they are. Nothing
+    /// happens without the thermal model (the isothermal strut has no temperature).
+    pub fn stand(&mut self, duration_s: f64) -> Result<(), ModelError> {
+        let (Some(th), Some(t)) = (&self.dynamics.thermal, self.temperatures) else {
+            return Ok(());
+        };
+        let volume_m3 = self
+            .dynamics
+            .thermal_strut(th, &self.state, t)
+            .gas_volume_m3;
+        let cooled = th.model.at_rest(t, volume_m3, duration_s);
+        self.set_temperatures(cooled)
+    }
+
     /// The oil's and the gas's temperatures now; `None` without the thermal model.
     pub fn temperatures(&self) -> Option<Temperatures> {
         self.temperatures

@@ -213,6 +213,44 @@ impl ThermalModel {
     }
 }
 
+/// The longest step of [`ThermalModel::at_rest`]'s integration, s; shorter still when a time
+/// constant of the model is under ten of them (a tenth of the shortest), so that the RK4 error
+/// stays far below the oil sensor's 0.01 C.
+pub const REST_STEP_S: f64 = 1.0;
+
+impl ThermalModel {
+    /// The temperatures after `duration_s` with the strut standing still (no damper power, no
+    /// motion) at gas volume `gas_volume_m3`: the same law as a run's, [`Self::rates`], integrated
+    /// by RK4 in steps of at most [`REST_STEP_S`] (less for a fast gas). What a strut does off the bench clock (between
+    /// two sessions of the emulated bench: a campaign's rest).
+    pub fn at_rest(&self, t: Temperatures, gas_volume_m3: f64, duration_s: f64) -> Temperatures {
+        if !(duration_s.is_finite() && duration_s > 0.0) {
+            return t;
+        }
+        let cooling_s = self.heat_capacity_j_per_k / self.conductance_w_per_k;
+        let max_step_s = REST_STEP_S.min(0.1 * self.gas_time_constant_s.min(cooling_s));
+        let steps = (duration_s / max_step_s).ceil().max(1.0);
+        let h = duration_s / steps;
+        let f = |t: Temperatures| self.rates(t, 0.0, gas_volume_m3, 0.0);
+        let add = |t: Temperatures, d: Temperatures, k: f64| Temperatures {
+            oil_k: t.oil_k + k * d.oil_k,
+            gas_k: t.gas_k + k * d.gas_k,
+        };
+        let mut y = t;
+        for _ in 0..steps as u64 {
+            let k1 = f(y);
+            let k2 = f(add(y, k1, h / 2.0));
+            let k3 = f(add(y, k2, h / 2.0));
+            let k4 = f(add(y, k3, h));
+            y = Temperatures {
+                oil_k: y.oil_k + h / 6.0 * (k1.oil_k + 2.0 * k2.oil_k + 2.0 * k3.oil_k + k4.oil_k),
+                gas_k: y.gas_k + h / 6.0 * (k1.gas_k + 2.0 * k2.gas_k + 2.0 * k3.gas_k + k4.gas_k),
+            };
+        }
+        y
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -270,5 +308,28 @@ mod tests {
         let v_40 = 2.5e-3;
         let v_80 = v_40 * (1.0 + beta * 40.0);
         assert!((at_80 * v_80 - 870.0 * v_40).abs() < 1e-12);
+    }
+
+    #[test]
+    fn standing_cools_the_oil_exponentially_and_the_gas_follows() {
+        let m = model();
+        let hot = Temperatures {
+            oil_k: 60.0 + ZERO_CELSIUS_K,
+            gas_k: 60.0 + ZERO_CELSIUS_K,
+        };
+        let tau_s = m.heat_capacity_j_per_k() / m.conductance_w_per_k();
+        let after = m.at_rest(hot, 1.85e-3, 600.0);
+        // Oil: T_amb + 40 e^(-t/tau), the closed form of the same heat balance.
+        let expected = 20.0 + 40.0 * (-600.0 / tau_s).exp();
+        assert!(
+            (after.oil_c() - expected).abs() < 1e-6,
+            "{} vs {expected}",
+            after.oil_c()
+        );
+        // The gas, 10 s behind the oil, is within a fraction of a kelvin of it.
+        assert!((after.gas_c() - after.oil_c()).abs() < 0.2, "{after:?}");
+        assert!(after.gas_c() > after.oil_c());
+        // No time, no change.
+        assert_eq!(m.at_rest(hot, 1.85e-3, 0.0), hot);
     }
 }

@@ -65,6 +65,8 @@ pub struct LoopResult {
     pub duration_s: f64,
     /// The recorder sink, still open: the caller finishes the recording.
     pub sink: Sink,
+    /// The first and last valid oil temperatures the DAQ sent, degC (`None`: none valid).
+    pub oil_first_last_c: Option<(f64, f64)>,
 }
 
 /// When the periodic outputs of the tick last went out.
@@ -268,6 +270,7 @@ impl<'a> Engine<'a> {
             counters: self.counters,
             duration_s: t,
             sink: self.sink,
+            oil_first_last_c: self.bench.oil_first_last_c,
         }
     }
 

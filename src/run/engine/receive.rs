@@ -23,6 +23,9 @@ pub(super) struct BenchState {
     /// Node id to the time and state of its last heartbeat.
     pub(super) heartbeats: HashMap<u8, (f64, NodeState)>,
     pub(super) daq_state: Option<DaqState>,
+    /// The run's first and last valid oil temperatures, degC: the journal's temperatures at the
+    /// run's start (read in the preflight, before any motion) and end.
+    pub(super) oil_first_last_c: Option<(f64, f64)>,
 }
 
 impl Engine<'_> {
@@ -61,6 +64,10 @@ impl Engine<'_> {
             }
             // Recorded even on a bench whose config has no oil sensor: it is what the DAQ sent.
             Ok(Decoded::OilTemperature(o)) => {
+                if let Some(c) = o.temperature_c.filter(|c| c.is_finite()) {
+                    let first = self.bench.oil_first_last_c.map_or(c, |(first, _)| first);
+                    self.bench.oil_first_last_c = Some((first, c));
+                }
                 self.sink.record(RecordItem::Oil(
                     self.clock.log_ns(t),
                     OilTemperatureMsg::new(t, o.temperature_c),
