@@ -109,6 +109,18 @@ impl BenchExecutor {
         }
     }
 
+    /// The executor of a started or resumed `session` on `bench`: [`Self::new`], and for a
+    /// resumed campaign whose last run read the oil at its end, the simulated bench's strut as
+    /// warm as that reading, cooled since ([`Self::warm_strut`]).
+    pub fn for_session(session: &super::session::Session, bench: &BenchChoice) -> Self {
+        let executor = Self::new(session.plan.clone(), bench);
+        if let Some((variant, oil_c, t_ns)) = session.resumption.last_oil_end {
+            let ago_s = session.clock.now_ns().saturating_sub(t_ns) as f64 * 1e-9;
+            executor.warm_strut(variant, oil_c, ago_s);
+        }
+        executor
+    }
+
     /// The simulated bench's strut of `variant` as it was `ago_s` before now at `oil_c` (the
     /// journal's last reading of a campaign resumed in another process): oil and gas both at it,
     /// as after a run (the gas follows the oil within seconds). A simulation's stand-in for the

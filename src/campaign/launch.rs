@@ -132,7 +132,7 @@ impl Launch {
         // Subscribed before the runner starts, so that no event (the first prompt) is missed.
         let mut events = control.subscribe();
         front.ready(&session, &bench, &control);
-        let executor = BenchExecutor::new(session.plan.clone(), &bench);
+        let executor = BenchExecutor::for_session(&session, &bench);
         let confirm = confirm_mode(&bench, yes, session.plan.confirm);
         let (runner, start) = CampaignRunner::from_session(session, confirm, executor, link);
         let running = runner.run(start);

@@ -69,6 +69,10 @@ pub struct Resumption {
     /// The latest end of an interrupted rest that waits for the oil (its journaled
     /// `max_until`), campaign clock; `None` when no such rest was under way.
     pub rest_max_until_ns: Option<u64>,
+    /// The last run made, when it completed with an oil reading at its end: its variant (index),
+    /// that temperature (degC) and when (campaign clock, ns). A simulated bench resumed in
+    /// another process starts its strut from it (the real strut kept its heat meanwhile).
+    pub last_oil_end: Option<(usize, f64, u64)>,
     /// `t` of the journal's last line.
     pub last_t_ns: u64,
     /// The journal already says the campaign is done.
@@ -261,6 +265,12 @@ pub fn resume(
         last_variant: last_run_event.map(|(i, _)| runs[i].variant),
         rest_until_ns: None,
         rest_max_until_ns: None,
+        last_oil_end: last_run_event.and_then(|(i, entry)| match entry.event {
+            Event::RunDone {
+                oil_end_c: Some(c), ..
+            } => Some((runs[i].variant, c, entry.t_unix_ns)),
+            _ => None,
+        }),
         last_t_ns: entries.last().map_or(0, |e| e.t_unix_ns),
         was_done,
     };

@@ -139,3 +139,34 @@ pub fn journal_events(campaign: &Path) -> Vec<Event> {
         .map(|e| e.event)
         .collect()
 }
+
+/// A copy of the repository's rig config, DBC and suspensions in `dir/configs` with the
+/// suspensions' thermal model switched on and their oil and gas starting at `initial_c` (the
+/// ambient stays the files' 20 C): a bench whose oil warms and cools. For [`PlanText::configs`].
+pub fn thermal_configs(dir: &Path, initial_c: f64) -> PathBuf {
+    let configs = dir.join("configs");
+    std::fs::create_dir_all(configs.join("suspensions")).unwrap();
+    let source = super::rig_configs();
+    for file in ["3wpg-3000.toml", "3wpg-3000.dbc"] {
+        std::fs::copy(source.join(file), configs.join(file)).unwrap();
+    }
+    for variant in ["original", "optimized"] {
+        let name = format!("suspensions/{variant}.toml");
+        let text = std::fs::read_to_string(source.join(&name)).unwrap();
+        let (head, thermal) = text.split_once("\n[thermal]\n").unwrap();
+        assert_eq!(thermal.matches("\nenabled = false\n").count(), 1, "{name}");
+        assert_eq!(
+            thermal.matches("\ninitial_temperature_c = 20.0\n").count(),
+            1,
+            "{name}"
+        );
+        let thermal = thermal
+            .replace("\nenabled = false\n", "\nenabled = true\n")
+            .replace(
+                "\ninitial_temperature_c = 20.0\n",
+                &format!("\ninitial_temperature_c = {initial_c:?}\n"),
+            );
+        std::fs::write(configs.join(&name), format!("{head}\n[thermal]\n{thermal}")).unwrap();
+    }
+    configs
+}
