@@ -40,12 +40,13 @@ fn every_event() -> Vec<Event> {
             variant: "original".into(),
             by: ConfirmedBy::Operator,
         },
+        // A rest that waits for the oil (a plain rest's line: `lines_read_like_the_design_says`).
         Event::RestStarted {
             until: 1_800_000_060_123_456_789,
             rest_s: 60.0,
-            until_oil_c: None,
-            max_until: None,
-            oil_c: None,
+            until_oil_c: Some(40.0),
+            max_until: Some(1_800_001_800_000_000_001),
+            oil_c: Some(41.25),
         },
         Event::RunStarted {
             run: "original/step-0.05m/run-01".into(),
@@ -59,8 +60,8 @@ fn every_event() -> Vec<Event> {
             sha256: "ef".repeat(32),
             metrics: None,
             summary: serde_json::json!({"frames": 12345, "duration_s": 0.1 + 0.2}),
-            oil_start_c: None,
-            oil_end_c: None,
+            oil_start_c: Some(39.99),
+            oil_end_c: Some(40.16),
         },
         Event::RunFailed {
             run: "original/step-0.05m/run-02".into(),
@@ -80,7 +81,53 @@ fn every_event() -> Vec<Event> {
             completed: 79,
             skipped: 1,
         },
+        Event::RestEnded {
+            rested_s: 312.5,
+            oil_c: 39.99,
+        },
     ]
+}
+
+#[test]
+fn oil_fields_are_written_only_when_known_and_older_lines_read_without_them() {
+    let with = String::from_utf8(lines(vec![Event::RestStarted {
+        until: 1_800_000_060_000_000_000,
+        rest_s: 60.0,
+        until_oil_c: Some(40.0),
+        max_until: Some(1_800_000_600_000_000_000),
+        oil_c: None,
+    }]))
+    .unwrap();
+    assert!(
+        with.contains(r#""until_oil_c":40.0,"max_until":"2027-01-15T08:10:00.000000000Z""#)
+            && !with.contains("\"oil_c\""),
+        "{with}"
+    );
+    // A run_done and a rest_started as journals wrote them before the oil was journaled.
+    let old = concat!(
+        r#"{"t":"2027-01-15T08:00:00.000000000Z","event":"rest_started","until":"2027-01-15T08:01:00.000000000Z","rest_s":60.0}"#,
+        "\n",
+        r#"{"t":"2027-01-15T08:01:00.000000000Z","event":"run_done","run":"a/s/run-01","file":"runs/a/s/run-01.mcap","sha256":"ab","metrics":null,"summary":{}}"#,
+        "\n"
+    );
+    let parsed = parse(old.as_bytes(), Path::new("j")).unwrap();
+    assert!(matches!(
+        parsed.entries[0].event,
+        Event::RestStarted {
+            until_oil_c: None,
+            max_until: None,
+            oil_c: None,
+            ..
+        }
+    ));
+    assert!(matches!(
+        parsed.entries[1].event,
+        Event::RunDone {
+            oil_start_c: None,
+            oil_end_c: None,
+            ..
+        }
+    ));
 }
 
 fn lines(events: Vec<Event>) -> Vec<u8> {

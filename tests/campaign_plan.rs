@@ -90,6 +90,44 @@ fn bad_plans_say_where_and_what() {
         ("repeats = 0", STEP, &["campaign.repeats", "0 repeats"]),
         ("rest_s = -1.0", STEP, &["campaign.rest_s"]),
         ("rest_s = 7200.0", STEP, &["campaign.rest_s"]),
+        // Rests that wait for the oil: both keys or neither, each within its bound, the
+        // longest rest at least rest_s, the limit one the rig's sensor can read.
+        (
+            "rest_until_oil_c = 40.0",
+            STEP,
+            &["campaign.rest_max_s", "needs rest_max_s"],
+        ),
+        (
+            "rest_max_s = 100.0",
+            STEP,
+            &[
+                "plan.toml:5:1: campaign.rest_max_s",
+                "set rest_until_oil_c too",
+            ],
+        ),
+        (
+            "rest_until_oil_c = 200.0\nrest_max_s = 100.0",
+            STEP,
+            &["plan.toml:5:1: campaign.rest_until_oil_c"],
+        ),
+        (
+            "rest_until_oil_c = 40.0\nrest_max_s = 50000.0",
+            STEP,
+            &["plan.toml:6:1: campaign.rest_max_s", "43200"],
+        ),
+        (
+            "rest_s = 60.0\nrest_until_oil_c = 40.0\nrest_max_s = 30.0",
+            STEP,
+            &["plan.toml:7:1: campaign.rest_max_s", "shorter than rest_s"],
+        ),
+        (
+            "rest_until_oil_c = -35.0\nrest_max_s = 100.0",
+            STEP,
+            &[
+                "plan.toml:5:1: campaign.rest_until_oil_c",
+                "plausible range",
+            ],
+        ),
         (
             "on_failure = \"retry\"",
             STEP,
@@ -181,6 +219,54 @@ fn files_that_cannot_be_loaded_are_problems_at_their_field() {
     assert!(
         p.contains("absent.toml") && p.contains("cannot read"),
         "{p}"
+    );
+}
+
+#[test]
+fn a_rest_that_waits_for_the_oil_needs_the_rigs_oil_sensor_and_is_frozen_as_written() {
+    let dir = scratch("oil-rest");
+    let path = write_plan(
+        &dir,
+        "rest_s = 60.0\nrest_until_oil_c = 40.0\nrest_max_s = 1800.0\n",
+        STEP,
+    );
+    let source = load_plan(&path).unwrap();
+    assert_eq!(
+        (source.rest_s, source.rest_until_oil_c, source.rest_max_s),
+        (60.0, Some(40.0), 1800.0)
+    );
+    let frozen_dir = dir.join("frozen");
+    std::fs::create_dir_all(&frozen_dir).unwrap();
+    folder::freeze(&source, &frozen_dir).unwrap();
+    let again = load_plan(&frozen_dir.join(PLAN_FILE)).unwrap();
+    assert_eq!(
+        (again.rest_until_oil_c, again.rest_max_s),
+        (Some(40.0), 1800.0)
+    );
+    // Without the keys, the longest rest is rest_s and the oil is not read.
+    let plain = load_plan(&write_plan(&dir, "rest_s = 5.0\n", STEP)).unwrap();
+    assert_eq!((plain.rest_until_oil_c, plain.rest_max_s), (None, 5.0));
+
+    // A rig without the sensor cannot wait for the oil.
+    let configs = dir.join("configs");
+    std::fs::create_dir_all(configs.join("suspensions")).unwrap();
+    let rig = std::fs::read_to_string(support::rig_configs().join("3wpg-3000.toml")).unwrap();
+    let (before, _) = rig.split_once("\n[oil_temperature]\n").unwrap();
+    std::fs::write(configs.join("3wpg-3000.toml"), before).unwrap();
+    for file in ["3wpg-3000.dbc", "suspensions/original.toml"] {
+        std::fs::copy(support::rig_configs().join(file), configs.join(file)).unwrap();
+    }
+    let path = plan("t")
+        .settings("seed = 1\nrest_until_oil_c = 40.0\nrest_max_s = 100.0\n")
+        .variants(&["original"])
+        .configs(&configs)
+        .excitations(STEP)
+        .write(dir.join("no-sensor.toml"));
+    let text = problems(&path);
+    assert!(
+        text.contains("no-sensor.toml:5:1: campaign.rest_until_oil_c")
+            && text.contains("no [oil_temperature] sensor"),
+        "{text}"
     );
 }
 

@@ -308,6 +308,56 @@ fn an_interrupted_rest_ends_when_it_was_journaled_to_end() {
 }
 
 #[test]
+fn an_interrupted_rest_that_waits_for_the_oil_keeps_both_its_ends_and_the_last_reading() {
+    let mut j = J::new();
+    j.started(0);
+    let run = &j.runs[0];
+    let done_t = j.t() + S;
+    j.entries.push(Entry {
+        t_unix_ns: done_t,
+        event: Event::RunDone {
+            run: run.id.clone(),
+            file: run.file.display().to_string(),
+            sha256: sha(run),
+            metrics: None,
+            summary: serde_json::json!({}),
+            oil_start_c: Some(39.5),
+            oil_end_c: Some(41.0),
+        },
+    });
+    let until = j.t() + 60 * S;
+    let max_until = j.t() + 1800 * S;
+    let rest = |until, max_until| Event::RestStarted {
+        until,
+        rest_s: REST_S,
+        until_oil_c: Some(40.0),
+        max_until: Some(max_until),
+        oil_c: Some(41.0),
+    };
+    j.push(rest(until, max_until));
+    let r = j.resume_at(&j.disk(&[0]), j.t() + 300 * S);
+    assert_eq!(r.pending[0], 1);
+    assert_eq!(r.rest_until_ns, Some(until));
+    assert_eq!(r.rest_max_until_ns, Some(max_until));
+    assert_eq!(r.last_oil_end, Some((0, 41.0, done_t)));
+    // Resumed and interrupted again: the rest journaled again keeps the first one's latest end
+    // (a resume cannot stretch the longest rest).
+    j.push(Event::CampaignResumed {
+        clock: rigd::campaign::ClockKind::Virtual,
+        bench: "simulated".into(),
+    });
+    j.push(rest(until, max_until + 1000 * S));
+    let r = j.resume_at(&j.disk(&[0]), j.t() + 300 * S);
+    assert_eq!(r.rest_max_until_ns, Some(max_until));
+    // A run started since: the rest is over, its ends forgotten; the interrupted run left no
+    // reading at its end.
+    j.started(1);
+    let r = j.resume_at(&j.disk(&[0]), j.t());
+    assert_eq!(r.rest_max_until_ns, None);
+    assert_eq!(r.last_oil_end, None);
+}
+
+#[test]
 fn skipped_runs_stay_skipped_and_stopped_ones_are_redone() {
     let mut j = J::new();
     j.failed(0, FailureAction::Skip)
