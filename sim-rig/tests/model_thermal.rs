@@ -175,6 +175,55 @@ fn the_oil_cools_with_its_closed_form_time_constant() {
 }
 
 #[test]
+fn standing_off_the_clock_cools_by_the_same_law_as_a_run_at_rest() {
+    // A campaign's bench between sessions (`QuarterCar::stand`): the paper form at rest, where
+    // the closed form above is exact, against the cascade of two lags.
+    let mut p = fast("original", 60.0, 20.0);
+    thermal(&mut p).oil_expansion_per_k = 0.0;
+    let tau_s = p.thermal.as_ref().unwrap().cooling_time_constant_s(&p.oil);
+    let tau_g = thermal(&mut p).gas_time_constant_s;
+    let (d, amb) = (40.0, 20.0 + ZERO_CELSIUS_K);
+    for t in [0.5, 7.0, 30.0] {
+        let mut car = QuarterCar::new(&p, Form::Paper, 1e-3).unwrap();
+        let before = car.state();
+        car.stand(t).unwrap();
+        let temps = car.temperatures().unwrap();
+        let oil = amb + d * (-t / tau_s).exp();
+        let gas =
+            amb + d * (tau_s * (-t / tau_s).exp() - tau_g * (-t / tau_g).exp()) / (tau_s - tau_g);
+        // RK4 in steps of a tenth of the gas's 10 s: within a hundredth of the sensor's 0.01 C.
+        assert!(
+            (temps.oil_k - oil).abs() < 1e-4,
+            "{t} s: {temps:?} vs {oil}"
+        );
+        assert!(
+            (temps.gas_k - gas).abs() < 1e-4,
+            "{t} s: {temps:?} vs {gas}"
+        );
+        // Off the clock: the time and the masses are as they were.
+        assert_eq!(car.t_s(), 0.0);
+        assert_eq!(car.state(), before);
+    }
+    // The shipped strut (an hour's time constant) after a minute, to the exponential.
+    let p = thermal_on("original");
+    let mut car = QuarterCar::new(&p, Form::Physical, 1e-3).unwrap();
+    let hot = Temperatures {
+        oil_k: 45.0 + ZERO_CELSIUS_K,
+        gas_k: 45.0 + ZERO_CELSIUS_K,
+    };
+    car.set_temperatures(hot).unwrap();
+    car.stand(60.0).unwrap();
+    let tau_s = p.thermal.as_ref().unwrap().cooling_time_constant_s(&p.oil);
+    let expected_c = 20.0 + 25.0 * (-60.0 / tau_s).exp();
+    let oil_c = car.temperatures().unwrap().oil_c();
+    assert!((oil_c - expected_c).abs() < 1e-3, "{oil_c} vs {expected_c}");
+    // Without the thermal model standing does nothing, and has nothing to report.
+    let mut iso = QuarterCar::new(&load("original"), Form::Physical, 1e-3).unwrap();
+    iso.stand(600.0).unwrap();
+    assert_eq!(iso.temperatures(), None);
+}
+
+#[test]
 fn the_damping_follows_the_viscosity_law() {
     // At rest Eq. 12 is its laminar term alone, proportional to the viscosity.
     let p = thermal_on("original");

@@ -360,13 +360,19 @@ fn header(session: &Session, bench: &BenchChoice) {
     } else {
         "starting"
     };
+    let rests = match plan.rest_until_oil_c {
+        None => format!("{} s rests", plan.rest_s),
+        Some(limit_c) => format!(
+            "rests of {} s and until the oil is below {limit_c} C, at most {} s",
+            plan.rest_s, plan.rest_max_s
+        ),
+    };
     eprintln!(
-        "rigd campaign: {verb} {}: {runs} runs ({} variants x {} excitations x {} repeats, {} s rests) on the {}",
+        "rigd campaign: {verb} {}: {runs} runs ({} variants x {} excitations x {} repeats, {rests}) on the {}",
         plan.name,
         plan.variants.len(),
         plan.excitations.len(),
         plan.repeats,
-        plan.rest_s,
         bench.describe(&plan.rig.can.interface),
     );
     if session.resumed {

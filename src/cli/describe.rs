@@ -127,7 +127,23 @@ pub fn journal_line(event: &Event) -> Option<String> {
             };
             format!("variant `{variant}` fitted (confirmed {by})")
         }
-        Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
+        Event::RunDone {
+            run,
+            metrics,
+            oil_start_c,
+            oil_end_c,
+            ..
+        } => {
+            let oil = match (oil_start_c, oil_end_c) {
+                (Some(a), Some(b)) => format!("; oil {a:.2} -> {b:.2} C"),
+                _ => String::new(),
+            };
+            format!("{run} done{}{oil}", metrics_text(metrics))
+        }
+        Event::RestEnded { rested_s, oil_c } => format!(
+            "rested {}: the oil is at {oil_c:.2} C",
+            duration_text(*rested_s)
+        ),
         Event::RunFailed {
             run,
             attempt,
