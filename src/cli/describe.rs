@@ -254,6 +254,39 @@ mod tests {
     }
 
     #[test]
+    fn a_rest_that_waits_for_the_oil_shows_it() {
+        let resting = |oil_c, until_oil_c| Phase::Resting {
+            remaining_s: 75.0,
+            rest_s: 60.0,
+            oil_c,
+            until_oil_c,
+        };
+        assert_eq!(
+            phase_text(&resting(Some(41.234), Some(40.0))),
+            "resting, oil 41.2 C (until below 40 C), about 1 min 15 s left"
+        );
+        assert_eq!(
+            phase_text(&resting(None, Some(40.0))),
+            "resting, oil temperature unknown (until below 40 C), about 1 min 15 s left"
+        );
+        assert_eq!(phase_text(&resting(None, None)), "resting, 1 min 15 s left");
+        // Without the plan's key the JSON is as it was.
+        let json = serde_json::to_value(resting(None, None)).unwrap();
+        assert_eq!(
+            json,
+            serde_json::json!({"phase": "resting", "remaining_s": 75.0, "rest_s": 60.0})
+        );
+        let line = journal_line(&Event::RestEnded {
+            rested_s: 312.0,
+            oil_c: 39.987,
+        });
+        assert_eq!(
+            line.as_deref(),
+            Some("rested 5 min 12 s: the oil is at 39.99 C")
+        );
+    }
+
+    #[test]
     fn a_status_read_back_from_json_reads_the_same() {
         let status = CampaignStatus {
             campaign: "c".into(),
