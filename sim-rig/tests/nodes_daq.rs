@@ -210,3 +210,31 @@ async fn the_sensors_follow_the_model_as_the_actuator_moves() {
     assert!(mean_last(SensorRole::TireDeflection).abs() < 0.05);
     assert!(mean_last(SensorRole::BodyAcceleration).abs() < 0.01);
 }
+
+/// A campaign's bench passes each session the strut's temperatures from the last one
+/// (`BenchOptions::warm`); on the isothermal strut (the shipped files) there are none to carry,
+/// and a session given some anyway is the cold bench, frame for frame.
+#[tokio::test(start_paused = true)]
+async fn a_warm_strut_on_the_isothermal_bench_changes_no_frame() {
+    let warm = sim_rig::bench::WarmStrut {
+        temperatures: sim_rig::model::Temperatures {
+            oil_k: 330.0,
+            gas_k: 325.0,
+        },
+        stood_s: 120.0,
+    };
+    let mut frames = Vec::new();
+    for warm in [None, Some(warm)] {
+        let (mut h, mut ctl, mut seen) = started(BenchOptions {
+            noise_seed: 5,
+            warm,
+            ..BenchOptions::default()
+        });
+        drive(&mut h, &mut ctl, &mut seen, 0.0, 0.5, |_| Send::Nothing).await;
+        let report = finish(h).await;
+        assert_eq!(report.end_temperatures, None);
+        frames.push(seen.frames);
+    }
+    assert!(frames[0].len() > 1000);
+    assert_eq!(frames[0], frames[1]);
+}
