@@ -349,6 +349,16 @@ fn an_interrupted_rest_that_waits_for_the_oil_keeps_both_its_ends_and_the_last_r
     j.push(rest(until, max_until + 1000 * S));
     let r = j.resume_at(&j.disk(&[0]), j.t() + 300 * S);
     assert_eq!(r.rest_max_until_ns, Some(max_until));
+    // A rest that stopped the campaign with the oil still hot is over: the resumed campaign's
+    // rest gets its own latest end (what is owed of rest_s is kept).
+    let mut stopped = J::new();
+    stopped.entries = j.entries.clone();
+    stopped.push(Event::CampaignStopped {
+        reason: "the oil reads 41.00 C after the longest rest".into(),
+    });
+    let r = stopped.resume_at(&stopped.disk(&[0]), stopped.t() + 300 * S);
+    assert_eq!(r.rest_max_until_ns, None);
+    assert_eq!(r.rest_until_ns, Some(until));
     // A run started since: the rest is over, its ends forgotten; the interrupted run left no
     // reading at its end.
     j.started(1);

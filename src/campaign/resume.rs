@@ -19,7 +19,8 @@
 //! - A rest that waits for the oil (`rest_until_oil_c`) keeps its journaled `max_until` too: the
 //!   resumed rest still ends when the oil reads below the limit, once `until` has passed, and the
 //!   campaign still stops if the oil is hot at `max_until`. A rest not yet started gets its
-//!   `max_until` when it starts.
+//!   `max_until` when it starts, and so does the rest after one that stopped the campaign with the
+//!   oil still hot (that rest is over: the technician was to look at the bench before resuming).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -252,6 +253,11 @@ pub fn resume(
             rest_after_last_run = Some(*until);
             // A rest started again (after a resume) keeps the first one's latest end.
             rest_max_after_last_run = rest_max_after_last_run.or(*max_until);
+        }
+        // A rest that ended the campaign (the oil still hot at its latest end) is over, not
+        // interrupted: resumed, the next rest waits its own `rest_max_s` (the bench was looked at).
+        if let Event::CampaignStopped { .. } = &entry.event {
+            rest_max_after_last_run = None;
         }
     }
     let was_done = says_done(entries);
