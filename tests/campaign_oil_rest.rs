@@ -358,6 +358,27 @@ async fn with_the_thermal_model_off_the_journal_has_no_oil() {
     let outcome = runner.run(resumption).await.unwrap();
     assert!(matches!(outcome, Outcome::Completed { completed: 2, .. }));
     let text = std::fs::read_to_string(campaign.join("journal.jsonl")).unwrap();
+    // The same plan told to wait for the oil cannot: the isothermal strut has no temperature,
+    // the emulated DAQ says so, and the campaign stops at rest_max_s saying why.
+    let oil_plan = support::campaign::plan("plain")
+        .variants(&["original"])
+        .settings(
+            "repeats = 1\nrest_s = 1.0\nexcitation_s = 1.0\nconfirm = false\n\
+             on_failure = \"stop\"\nseed = 3\nrest_until_oil_c = 40.0\nrest_max_s = 20.0\n",
+        )
+        .excitations(
+            "[excitations.step]\nkind = \"step\"\nheight_m = 0.05\nstart_s = 0.2\n\
+             rise_time_s = 0.1\n",
+        )
+        .write(dir.join("plan-oil.toml"));
+    let (_control, runner, resumption) = runner_of(start_in(&oil_plan, &dir));
+    let Outcome::StoppedOnFailure { reason, .. } = runner.run(resumption).await.unwrap() else {
+        panic!()
+    };
+    assert!(
+        reason.contains("unknown") && reason.contains("thermal model is off"),
+        "{reason}"
+    );
     for key in [
         "\"oil_c\"",
         "\"oil_start_c\"",

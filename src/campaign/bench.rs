@@ -236,11 +236,20 @@ impl BenchExecutor {
                     ..sim_rig::bench::BenchOptions::default()
                 };
                 let params = plan.variants[variant].params.clone();
+                let isothermal = sim_rig::model::ThermalModel::from_params(&params).is_none();
                 let (reading, report) =
                     run::sim::read_oil_with_sim(&plan.rig, plan.protocol.clone(), params, options)
                         .await;
                 self.carry(variant, report.as_ref());
-                reading
+                match reading {
+                    // Why the emulated DAQ flags it, for the journal's reason if the rest gives up.
+                    Ok(OilReading::Unknown) if isothermal => Err(format!(
+                        "the emulated DAQ flags it invalid: {}'s thermal model is off, so the \
+                         simulated strut has no temperature (set [thermal] enabled = true)",
+                        plan.variants[variant].suspension_path.display()
+                    )),
+                    other => other,
+                }
             }
             Target::Can { interface } => {
                 let Some(sensor) = plan.rig.oil_temperature.as_ref() else {

@@ -63,3 +63,66 @@ pub async fn read_oil(
         )),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::Path;
+    use std::time::Duration;
+
+    use rig_core::can::{VirtualBus, VirtualBusConfig};
+    use rig_core::config::Rig;
+    use rig_core::protocol::{Heartbeat, NodeState, OilTemperature};
+
+    use super::*;
+
+    /// The DAQ's side: after `delay_ms`, a heartbeat (passed over) and then the oil message.
+    async fn daq_sends(rig: &Rig, daq: rig_core::can::Bus, delay_ms: u64, oil_c: Option<f64>) {
+        tokio::time::sleep(Duration::from_millis(delay_ms)).await;
+        let hb = Heartbeat {
+            node: rig.config.nodes.daq,
+            state: NodeState::Operational,
+        };
+        daq.send(&hb.encode(&rig.protocol).unwrap()).await.unwrap();
+        let oil = OilTemperature {
+            temperature_c: oil_c,
+        };
+        daq.send(&oil.encode(&rig.protocol).unwrap()).await.unwrap();
+    }
+
+    async fn reading_after(delay_ms: u64, oil_c: Option<f64>) -> Result<OilReading, String> {
+        let rig = Rig::load(Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let vbus = VirtualBus::new(VirtualBusConfig::default());
+        let mut rigd = vbus.connect("rigd").unwrap();
+        let daq = vbus.connect("daq").unwrap();
+        let sensor = rig.config.oil_temperature.clone().unwrap();
+        let protocol = rig.protocol.clone();
+        let sending = daq_sends(&rig, daq, delay_ms, oil_c);
+        let (reading, ()) = tokio::join!(read_oil(&mut rigd, &protocol, &sensor), sending);
+        reading
+    }
+
+    #[tokio::test(start_paused = true)]
+    async fn the_next_oil_message_is_the_reading() {
+        assert_eq!(
+            reading_after(50, Some(41.25)).await,
+            Ok(OilReading::Valid(41.25))
+        );
+        // Flagged invalid by the DAQ, or outside the plausible -30..150 C: not known.
+        assert_eq!(reading_after(50, None).await, Ok(OilReading::Unknown));
+        assert_eq!(
+            reading_after(50, Some(-35.0)).await,
+            Ok(OilReading::Unknown)
+        );
+        assert_eq!(OilReading::Unknown.oil_c(), None);
+    }
+
+    #[tokio::test(start_paused = true)]
+    async fn no_oil_message_within_the_sensors_timeout_is_an_error() {
+        // The shipped sensor's timeout is 1000 ms.
+        let e = reading_after(1500, Some(41.0)).await.unwrap_err();
+        assert!(
+            e.contains("1000 ms") && e.contains("DaqOilTemperature"),
+            "{e}"
+        );
+    }
+}
