@@ -14,8 +14,22 @@ pub fn phase_text(phase: &Phase) -> String {
         Phase::AwaitingConfirmation { variant, .. } => {
             format!("waiting for `{variant}` to be fitted")
         }
-        Phase::Resting { remaining_s, .. } => {
-            format!("resting, {} left", duration_text(*remaining_s))
+        Phase::Resting {
+            remaining_s,
+            oil_c,
+            until_oil_c,
+            ..
+        } => {
+            let left = duration_text(*remaining_s);
+            match (until_oil_c, oil_c) {
+                (None, _) => format!("resting, {left} left"),
+                (Some(limit), Some(oil)) => {
+                    format!("resting, oil {oil:.1} C (until below {limit} C), about {left} left")
+                }
+                (Some(limit), None) => format!(
+                    "resting, oil temperature unknown (until below {limit} C), about {left} left"
+                ),
+            }
         }
         Phase::Running {
             run,
@@ -113,7 +127,23 @@ pub fn journal_line(event: &Event) -> Option<String> {
             };
             format!("variant `{variant}` fitted (confirmed {by})")
         }
-        Event::RunDone { run, metrics, .. } => format!("{run} done{}", metrics_text(metrics)),
+        Event::RunDone {
+            run,
+            metrics,
+            oil_start_c,
+            oil_end_c,
+            ..
+        } => {
+            let oil = match (oil_start_c, oil_end_c) {
+                (Some(a), Some(b)) => format!("; oil {a:.2} -> {b:.2} C"),
+                _ => String::new(),
+            };
+            format!("{run} done{}{oil}", metrics_text(metrics))
+        }
+        Event::RestEnded { rested_s, oil_c } => format!(
+            "rested {}: the oil is at {oil_c:.2} C",
+            duration_text(*rested_s)
+        ),
         Event::RunFailed {
             run,
             attempt,
@@ -224,6 +254,39 @@ mod tests {
     }
 
     #[test]
+    fn a_rest_that_waits_for_the_oil_shows_it() {
+        let resting = |oil_c, until_oil_c| Phase::Resting {
+            remaining_s: 75.0,
+            rest_s: 60.0,
+            oil_c,
+            until_oil_c,
+        };
+        assert_eq!(
+            phase_text(&resting(Some(41.234), Some(40.0))),
+            "resting, oil 41.2 C (until below 40 C), about 1 min 15 s left"
+        );
+        assert_eq!(
+            phase_text(&resting(None, Some(40.0))),
+            "resting, oil temperature unknown (until below 40 C), about 1 min 15 s left"
+        );
+        assert_eq!(phase_text(&resting(None, None)), "resting, 1 min 15 s left");
+        // Without the plan's key the JSON is as it was.
+        let json = serde_json::to_value(resting(None, None)).unwrap();
+        assert_eq!(
+            json,
+            serde_json::json!({"phase": "resting", "remaining_s": 75.0, "rest_s": 60.0})
+        );
+        let line = journal_line(&Event::RestEnded {
+            rested_s: 312.0,
+            oil_c: 39.987,
+        });
+        assert_eq!(
+            line.as_deref(),
+            Some("rested 5 min 12 s: the oil is at 39.99 C")
+        );
+    }
+
+    #[test]
     fn a_status_read_back_from_json_reads_the_same() {
         let status = CampaignStatus {
             campaign: "c".into(),
@@ -233,6 +296,8 @@ mod tests {
             phase: Phase::Resting {
                 remaining_s: 55.2,
                 rest_s: 60.0,
+                oil_c: None,
+                until_oil_c: None,
             },
             eta_s: 3900.0,
             pause_requested: true,
