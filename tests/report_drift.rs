@@ -83,3 +83,38 @@ fn no_drift_no_warning() {
         summary.warnings
     );
 }
+
+/// With the thermal model on and no rest, the oil warms from run to run: the report plots each
+/// paper metric against the oil temperature at run start and quotes the slope per kelvin; the
+/// shipped thermal-off files read no oil, and have no such plot (`the_report_of_a_sim_campaign`
+/// and the browser test count their plots).
+#[test]
+fn a_thermal_campaign_plots_each_metric_against_the_oil_temperature() {
+    let dir = scratch("report-oil");
+    let configs = support::campaign::thermal_configs(&dir, 20.0);
+    let plan = support::campaign::plan("oil-drift")
+        .configs(configs)
+        .settings(
+            "repeats = 4\nrest_s = 0.0\nexcitation_s = 4.0\non_failure = \"stop\"\nseed = 3\n",
+        )
+        .excitations(support::campaign::ROAD_D_EXCITATION)
+        .write(dir.join("plan.toml"));
+    let out = dir.join("campaigns");
+    let args = support::process::sim_campaign_args(plan.to_str().unwrap(), out.to_str().unwrap());
+    let (code, _, err) = support::process::rigd_output(&args);
+    assert_eq!(code, 0, "{err}");
+    let report_dir = support::campaign::the_campaign(&dir).join("report");
+    let oil_plots: Vec<String> = std::fs::read_dir(report_dir.join("plots"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("-oil-"))
+        .collect();
+    assert_eq!(oil_plots.len(), 3, "{oil_plots:?}");
+    let md = std::fs::read_to_string(report_dir.join("report.md")).unwrap();
+    for variant in ["original", "optimized"] {
+        assert!(
+            md.contains(&format!("{variant}: ")) && md.contains(" per K (95 % interval "),
+            "no slope per kelvin for {variant}"
+        );
+    }
+}

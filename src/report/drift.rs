@@ -6,8 +6,9 @@
 //!
 //! The drift is the least-squares slope against the repeat index times the span of the repeats
 //! (first to last), counted only when the slope is significant (its t-test, p < 0.05): a slope
-//! of sensor noise alone is not drift. Pure: the report's runs, groups and comparisons in,
-//! warnings out.
+//! of sensor noise alone is not drift. Where the recordings read the oil, [`against_oil`] gives
+//! the same line against the oil temperature at each run's start (per kelvin), which the
+//! run-order figures quote and plot. Pure: the report's runs, groups and comparisons in.
 
 use rig_core::metrics::Metric;
 
@@ -48,8 +49,23 @@ pub fn drift(runs: &[UsedRun], group: &Group, metric: Metric) -> Option<Drift> {
         });
     (t.p_value < SIGNIFICANT_P).then(|| Drift {
         trend: t,
-        over_repeats: t.slope_per_run.abs() * (hi - lo),
+        over_repeats: t.slope.abs() * (hi - lo),
     })
+}
+
+/// The least-squares line of `metric` against the oil temperature at each run's start, over
+/// `group`'s repeats (SI units per kelvin); `None` with fewer than 3 runs that read the oil, or
+/// all at one temperature.
+pub fn against_oil(runs: &[UsedRun], group: &Group, metric: Metric) -> Option<Trend> {
+    let points: Vec<(f64, f64)> = group
+        .runs
+        .iter()
+        .filter_map(|&i| {
+            let r = &runs[i];
+            Some((r.oil_start_c?, metric.value(&r.metrics)?))
+        })
+        .collect();
+    trend(&points)
 }
 
 /// One warning per comparison, paper metric and variant whose significant drift over its repeats

@@ -7,9 +7,10 @@
 
 use rig_core::excitation::RoadClass;
 use rig_core::excitation::iso8608::gd_m3;
-use rig_core::metrics::welch_psd;
+use rig_core::metrics::{Metric, welch_psd};
 
 use super::doc::{Document, Figure};
+use super::drift;
 use super::folder::file_safe;
 use super::model::{Group, Report, UsedRun};
 use super::plots::{self, Axes, PlotError, REFERENCE, Series, Stroke};
@@ -213,11 +214,11 @@ fn run_order(report: &Report, excitation: &str, groups: &[&Group], stem: &str, d
                     })
                     .collect();
                 if let Some(t) = trend(&points) {
-                    let f = NumberFormat::for_column([t.slope_per_run, t.ci95.0, t.ci95.1]);
+                    let f = NumberFormat::for_column([t.slope, t.ci95.0, t.ci95.1]);
                     drifts.push(format!(
                         "{}: {} {} per run (95 % interval {} to {}; {})",
                         g.variant,
-                        f.format(t.slope_per_run),
+                        f.format(t.slope),
                         unit(metric).symbol(),
                         f.format(t.ci95.0),
                         f.format(t.ci95.1),
@@ -254,7 +255,86 @@ fn run_order(report: &Report, excitation: &str, groups: &[&Group], stem: &str, d
             ),
             plots::scatter_chart(&axes, &series),
         );
+        against_oil_temperature(report, excitation, groups, stem, metric, doc);
     }
+}
+
+/// `metric` against the oil temperature at each run's start, every repeat of each variant, with
+/// each variant's least-squares slope per kelvin: only where the recordings read the oil (at
+/// least 3 runs of a variant).
+fn against_oil_temperature(
+    report: &Report,
+    excitation: &str,
+    groups: &[&Group],
+    stem: &str,
+    metric: Metric,
+    doc: &mut Document,
+) {
+    let mut slopes = Vec::new();
+    let series: Vec<Series> = groups
+        .iter()
+        .filter_map(|g| {
+            let points: Vec<(f64, f64)> = g
+                .runs
+                .iter()
+                .filter_map(|&i| {
+                    let r = &report.runs[i];
+                    Some((r.oil_start_c?, shown(metric, metric.value(&r.metrics)?)))
+                })
+                .collect();
+            if points.len() < 3 {
+                return None;
+            }
+            if let Some(t) = drift::against_oil(&report.runs, g, metric) {
+                let (slope, low, high) = (
+                    shown(metric, t.slope),
+                    shown(metric, t.ci95.0),
+                    shown(metric, t.ci95.1),
+                );
+                let f = NumberFormat::for_column([slope, low, high]);
+                slopes.push(format!(
+                    "{}: {} {} per K (95 % interval {} to {}; {})",
+                    g.variant,
+                    f.format(slope),
+                    unit(metric).symbol(),
+                    f.format(low),
+                    f.format(high),
+                    p_value(t.p_value)
+                ));
+            }
+            Some(Series::line(
+                g.variant.clone(),
+                color_of(report, &g.variant),
+                points,
+            ))
+        })
+        .collect();
+    if series.is_empty() {
+        return;
+    }
+    let axes = Axes {
+        title: format!(
+            "{excitation}: {} against the oil temperature at run start",
+            label(metric)
+        ),
+        x_label: "oil temperature at run start (degC)".to_string(),
+        y_label: label_with_unit(metric),
+    };
+    let slopes = if slopes.is_empty() {
+        String::new()
+    } else {
+        format!(" Least-squares slope: {}.", slopes.join("; "))
+    };
+    add(
+        doc,
+        format!("{stem}-oil-{}.svg", metric.name()),
+        format!(
+            "{}, {excitation}: every repeat of each variant against the strut's oil temperature \
+             when the run started (its first valid reading, in the preflight).{slopes}",
+            label(metric)
+        ),
+        plots::scatter_chart(&axes, &series),
+    );
 }
 
 /// The transmissibility curves of one output (`pick` chooses body or tire) for every variant.

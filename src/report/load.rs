@@ -111,11 +111,13 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         };
     let sha256 = sha256_hex(&bytes);
     // The metrics need only the samples and the metadata, the tracking error the actuator's
-    // commands and status: the raw frames are not decoded.
+    // commands and status, the drift against temperature the oil's: the raw frames are not
+    // decoded.
     let topics = Topics::only(&[
         Topic::Sensors,
         Topic::ActuatorCommand,
         Topic::ActuatorStatus,
+        Topic::OilTemperature,
     ]);
     let recording = match Recording::from_bytes_topics(&bytes, &file.rel_path, topics) {
         Ok(r) => r,
@@ -196,6 +198,11 @@ pub fn load_one(file: &FoundFile) -> LoadedFile {
         series,
         tracking: tracking_error(&commands, &statuses, params.window),
         metadata: recording.metadata.clone(),
+        oil_start_c: recording.oil_temperatures.iter().find_map(|o| {
+            o.msg
+                .oil_temperature_c
+                .filter(|c| o.msg.oil_temperature_valid && c.is_finite())
+        }),
     }));
     LoadedFile { outcome, warnings }
 }

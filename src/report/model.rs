@@ -84,6 +84,10 @@ pub struct UsedRun {
     /// What the recording says about its run (rig, variant and its constants, excitation and its
     /// parameters, software).
     pub metadata: RunMetadata,
+    /// The strut's oil temperature at the run's start: the recording's first valid
+    /// `/oil_temperature` reading (in the preflight), degC; `None` for a bench without the sensor
+    /// or with it flagged invalid.
+    pub oil_start_c: Option<f64>,
 }
 
 impl UsedRun {

@@ -82,18 +82,19 @@ pub fn welch(a: &RepeatStats, b: &RepeatStats) -> Result<WelchTest, NotTested> {
     })
 }
 
-/// A least-squares line through a metric against the run order: drift over the repeats.
+/// A least-squares line through a metric against the run order (drift over the repeats) or
+/// against another quantity of each run (the oil temperature at its start).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Trend {
-    /// The slope, metric units per run.
-    pub slope_per_run: f64,
+    /// The slope, metric units per unit of x (per run, per kelvin).
+    pub slope: f64,
     /// Its 95 % confidence interval, Student's t with n - 2 degrees of freedom.
     pub ci95: (f64, f64),
     /// Two-sided p-value of "no drift" (slope 0).
     pub p_value: f64,
 }
 
-/// The trend of `points` (run order, value); `None` for fewer than 3 points, all at one x, or a
+/// The trend of `points` (x, value); `None` for fewer than 3 points, all at one x, or a
 /// perfect line (no residual spread to judge the slope by).
 pub fn trend(points: &[(f64, f64)]) -> Option<Trend> {
     let n = points.len();
@@ -122,7 +123,7 @@ pub fn trend(points: &[(f64, f64)]) -> Option<Trend> {
     let p_value = regularized_incomplete_beta(nu / 2.0, 0.5, nu / (nu + t * t)).ok()?;
     let half = t_quantile(0.975, nu).ok()? * se;
     Some(Trend {
-        slope_per_run: slope,
+        slope,
         ci95: (slope - half, slope + half),
         p_value,
     })
@@ -189,7 +190,7 @@ mod tests {
             .map(|(i, &v)| ((i + 1) as f64, v))
             .collect();
         let t = trend(&points).unwrap();
-        close(t.slope_per_run, 0.0024642857142857166, 1e-12);
+        close(t.slope, 0.0024642857142857166, 1e-12);
         close(t.p_value, 0.0017742658262387902, 1e-9);
         close(t.ci95.0, 0.001333460028765634, 1e-9);
         close(t.ci95.1, 0.0035951113998057994, 1e-9);
