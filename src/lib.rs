@@ -7,6 +7,7 @@ pub mod acquire;
 pub mod actuator;
 pub mod campaign;
 pub mod cli;
+pub mod import;
 pub mod record;
 pub mod report;
 pub mod run;

@@ -105,6 +105,34 @@ fn every_json_output_parses_as_its_type() {
     assert!(run.trips.is_empty());
     covered.push("rigd-run");
 
+    let log = dir.join("run.log");
+    ok(&[
+        "export",
+        "--candump",
+        rec.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+    ]);
+    let imported = dir.join("imported.mcap");
+    let import: rigd::cli::import::ImportSummary = parses_as(
+        "import",
+        &ok(&[
+            "import",
+            log.to_str().unwrap(),
+            "--config",
+            "rig-configs/3wpg-3000.toml",
+            "--suspension",
+            "rig-configs/suspensions/original.toml",
+            "--excitation",
+            "tests/vcan/step-short.toml",
+            "--out",
+            imported.to_str().unwrap(),
+            "--json",
+        ]),
+    );
+    assert!(import.counts.samples > 0 && import.out_path.exists());
+    covered.push("rigd-import");
+
     let plan = support::campaign::short_steps("json", false).write(dir.join("json.toml"));
     let out = dir.join("campaigns");
     let ran: CampaignRunReport = parses_as(

@@ -40,6 +40,11 @@ pub const RECORDING_MAX_BYTES: u64 = 4 << 30;
 /// writes a few MB.
 pub const JOURNAL_MAX_BYTES: u64 = 256 << 20;
 
+/// The largest bus log (candump `-L`, Vector ASC) `rigd import` and `rigd monitor --file` read: a
+/// candump line of the bench's bus is about 40 bytes and a 10 s run about 110,000 lines (4.5 MB),
+/// so this holds runs of about 20 minutes, and the import's recording stays within its bound.
+pub const LOG_MAX_BYTES: u64 = 512 << 20;
+
 /// Reads the whole regular file at `path`, refusing anything else and anything larger than
 /// `max_bytes`.
 pub fn read(path: &Path, max_bytes: u64) -> io::Result<Vec<u8>> {

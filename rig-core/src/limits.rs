@@ -495,6 +495,16 @@ pub const JOURNAL_FILE_BYTES: Bound = bound(
     "256 MiB; a line is under 2 KB",
 );
 
+/// A bus log read by `rigd import` and `rigd monitor --file`.
+pub const LOG_FILE_BYTES: Bound = bound(
+    InputFile,
+    "bus log (candump `-L`, Vector ASC) for `rigd import`, `rigd monitor --file`",
+    0.0,
+    crate::input_file::LOG_MAX_BYTES as f64,
+    Unit("bytes"),
+    "512 MiB; a 10 s run of the bench's bus is about 1.9 MB as a candump log, so about 45 minutes of bus",
+);
+
 // Command-line flags.
 
 /// `rigd signal`: samples written.
@@ -678,6 +688,7 @@ pub const TABLE: &[&Bound] = &[
     &DRIVE_FILE_BYTES,
     &RECORDING_FILE_BYTES,
     &JOURNAL_FILE_BYTES,
+    &LOG_FILE_BYTES,
     &SIGNAL_SAMPLES,
     &OPEN_ENDED_S,
     &AMBIENT_TEMPERATURE_C,

@@ -26,9 +26,11 @@ pub enum Command {
     Signal(crate::cli::signal::SignalArgs),
     /// Export a run recording to another format (the raw bus as a candump log).
     Export(crate::cli::export::ExportArgs),
+    /// Import a bus log of a run (candump -L, Vector ASC) to a recording `rigd report` reads.
+    Import(crate::cli::import::ImportArgs),
     /// Do one run of an excitation on the bench (or the emulated bench) and record it.
     Run(crate::cli::run::RunArgs),
-    /// Print the frames on a bus decoded with the DBC's signal names.
+    /// Print the frames on a bus, or of a bus log, decoded with the DBC's signal names.
     Monitor(crate::cli::monitor::MonitorArgs),
     /// Run a campaign plan (variants x excitations x repeats with rests), resume one, or show
     /// how far one got.
@@ -95,6 +97,7 @@ pub fn dispatch(parsed: Command) -> ExitCode {
         Command::Check(args) => crate::cli::check::run(&args),
         Command::Signal(args) => crate::cli::signal::main(&args),
         Command::Export(args) => crate::cli::export::main(&args),
+        Command::Import(args) => crate::cli::import::main(&args),
         Command::Run(args) => crate::cli::run::run(&args),
         Command::Monitor(args) => crate::cli::monitor::run(&args),
         Command::Campaign(args) => crate::cli::campaign::run(&args),

@@ -9,6 +9,7 @@ pub mod describe;
 pub mod docs;
 pub mod exit;
 pub mod export;
+pub mod import;
 pub mod json;
 pub mod monitor;
 pub mod report;

@@ -8,7 +8,13 @@
 //! run of the built-in `step` excitation on it in real time (recorded to a scratch file that is
 //! deleted at the end). A demo refused by preflight (too little disk, say) leaves the idle
 //! bench's traffic to watch; the refusal is printed.
-//! Exit codes: 0 ok (Ctrl-C, `--count` or `--duration-s` reached), 2 bad input, 1 bus failure.
+//!
+//! `--file <log>` replays a bus log (candump `-L` or Vector ASC, read by `rig_core::can::log`)
+//! through the same decoder and prints the same lines, timed from the log's first frame; remote
+//! and CAN FD frames are skipped and counted on stderr; `--count` and `--duration-s` (of log
+//! time) apply.
+//! Exit codes: 0 ok (Ctrl-C, `--count` or `--duration-s` reached, the log's end), 2 bad input
+//! (a log that does not parse), 1 bus failure.
 
 use std::fmt::Write as _;
 use std::io::Write as _;
@@ -31,8 +37,14 @@ use crate::run::{RunCancel, RunRequest};
 #[derive(Debug, Clone, clap::Args)]
 pub struct MonitorArgs {
     /// SocketCAN interface to watch (`virtual`: the in-process bus with the emulated bench).
-    #[arg(long)]
-    pub bus: String,
+    #[arg(long, required_unless_present = "file", conflicts_with = "file")]
+    pub bus: Option<String>,
+    /// A bus log to replay instead of a bus: candump `-L` or Vector ASC (`rigd import`'s formats).
+    #[arg(long, value_name = "LOG")]
+    pub file: Option<PathBuf>,
+    /// With `--file`: the log's format; by default found from its first line.
+    #[arg(long, value_enum, requires = "file")]
+    pub format: Option<crate::cli::import::FormatArg>,
     /// The rig config; its DBC decodes the frames.
     #[arg(long)]
     pub config: PathBuf,
@@ -52,7 +64,12 @@ pub struct MonitorArgs {
 
 /// One line for a received frame or error frame; `t_s` is its time since the monitor started.
 pub fn describe(protocol: &Protocol, t_s: f64, r: &Received) -> String {
-    match &r.event {
+    describe_event(protocol, t_s, &r.event)
+}
+
+/// One line for a frame or error frame at `t_s`.
+pub fn describe_event(protocol: &Protocol, t_s: f64, event: &BusEvent) -> String {
+    match event {
         BusEvent::Frame(f) => format!(
             "{t_s:>12.6}  {:<22} {}",
             f.to_string(),
@@ -104,6 +121,19 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
             return ExitCode::from(EXIT_BAD_INPUT);
         }
     };
+    let Some(bus_name) = args.bus.as_deref() else {
+        return match &args.file {
+            Some(file) => replay_file(file, args, &rig.protocol),
+            None => ExitCode::from(EXIT_BAD_INPUT),
+        };
+    };
+    if std::path::Path::new(bus_name).is_file() {
+        eprintln!(
+            "rigd monitor: --bus {bus_name}: that is a file, not a CAN interface; replay a log \
+             with --file {bus_name}"
+        );
+        return ExitCode::from(EXIT_BAD_INPUT);
+    }
     let runtime = match tokio::runtime::Builder::new_current_thread()
         .enable_all()
         .build()
@@ -115,10 +145,10 @@ pub fn run(args: &MonitorArgs) -> ExitCode {
         }
     };
     runtime.block_on(async {
-        if args.bus == VIRTUAL_BUS_NAME {
+        if bus_name == VIRTUAL_BUS_NAME {
             return watch_virtual(args, &rig).await;
         }
-        match Bus::open(&args.bus, &SocketCanOptions::default()) {
+        match Bus::open(bus_name, &SocketCanOptions::default()) {
             Ok(bus) => watch(bus, &rig.protocol, args).await,
             Err(e) => {
                 eprintln!("rigd monitor: {e}");
@@ -166,6 +196,64 @@ async fn watch(mut bus: Bus, protocol: &Protocol, args: &MonitorArgs) -> ExitCod
             },
         }
     }
+}
+
+/// The lines `rigd monitor --file` prints for a log, at most `count` and up to `duration_s` of
+/// log time after its first frame.
+pub fn replay_lines(
+    protocol: &Protocol,
+    log: &rig_core::can::log::Log,
+    count: Option<u64>,
+    duration_s: Option<f64>,
+) -> impl Iterator<Item = String> {
+    let first_ns = log.records.first().map_or(0, |r| r.time_ns);
+    log.records
+        .iter()
+        .map(move |r| {
+            let t = Duration::from_nanos(r.time_ns.saturating_sub(first_ns)).as_secs_f64();
+            (t, r)
+        })
+        .take_while(move |(t, _)| duration_s.is_none_or(|d| *t <= d))
+        .take(count.map_or(usize::MAX, |n| usize::try_from(n).unwrap_or(usize::MAX)))
+        .map(move |(t, r)| describe_event(protocol, t, &r.event))
+}
+
+/// `--file`: the log's frames, decoded, on stdout.
+fn replay_file(path: &std::path::Path, args: &MonitorArgs, protocol: &Protocol) -> ExitCode {
+    let text = match rig_core::input_file::read_to_string(path, rig_core::input_file::LOG_MAX_BYTES)
+    {
+        Ok(t) => t,
+        Err(e) => {
+            eprintln!("rigd monitor: {}: {e}", path.display());
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    let format = args.format.map(rig_core::can::log::LogFormat::from);
+    let log = match rig_core::can::log::read_log(&text, format) {
+        Ok((_, log)) => log,
+        Err(e) => {
+            eprintln!("rigd monitor: {}: {e}", path.display());
+            return ExitCode::from(EXIT_BAD_INPUT);
+        }
+    };
+    if log.skipped_remote + log.skipped_fd + log.skipped_other > 0 {
+        eprintln!(
+            "rigd monitor: {}: skipped {} remote frames, {} CAN FD frames, {} other events",
+            path.display(),
+            log.skipped_remote,
+            log.skipped_fd,
+            log.skipped_other
+        );
+    }
+    let mut out = std::io::BufWriter::new(rig_core::stdout::stdout());
+    for line in replay_lines(protocol, &log, args.count, args.duration_s) {
+        let _ = writeln!(out, "{line}");
+        if rig_core::stdout::closed() {
+            break;
+        }
+    }
+    let _ = out.flush();
+    ExitCode::SUCCESS
 }
 
 /// The virtual bus with the emulated bench and a demo run on it.

@@ -335,6 +335,21 @@ impl CanFrameMsg {
             direction,
         }
     }
+
+    /// An error frame as `/can/frames` records it: the class bits as the id, the detail bytes,
+    /// received.
+    pub fn from_error(t_s: f64, e: &rig_core::can::ErrorFrame) -> Self {
+        let data = CanData::from_slice(e.data()).unwrap_or_default();
+        Self {
+            t_s,
+            id: e.class().bits(),
+            extended: false,
+            error: true,
+            dlc: data.len() as u8,
+            data,
+            direction: Direction::Rx,
+        }
+    }
 }
 
 own_json_form!(CanFrameMsg, Topic::CanFrames);
@@ -403,6 +418,24 @@ pub struct ActuatorStatusMsg {
     pub fault_code: u16,
     /// The alive counter as received.
     pub alive: u8,
+}
+
+impl ActuatorStatusMsg {
+    /// A decoded status received at `t_s`, as `/actuator/status` records it: the DBC's raw
+    /// state and fault values, as on the wire (they fit the signals' bits).
+    pub fn of(
+        protocol: &rig_core::protocol::Protocol,
+        t_s: f64,
+        s: &rig_core::protocol::ActuatorStatus,
+    ) -> Self {
+        Self {
+            t_s,
+            measured_m: s.measured_position_mm / 1000.0,
+            state: protocol.actuator_state_raw(s.state) as u8,
+            fault_code: protocol.fault_raw(s.fault) as u16,
+            alive: s.alive_counter,
+        }
+    }
 }
 
 own_json_form!(ActuatorStatusMsg, Topic::ActuatorStatus);

@@ -22,6 +22,8 @@ pub const RUN: &str = "run";
 pub const SOFTWARE: &str = "software";
 /// Written when the file is created: format version.
 pub const RECORDING: &str = "recording";
+/// Written by `rigd import` only: [`ImportInfo`], where the recording's bus came from.
+pub const IMPORT: &str = "import";
 /// Written by `finish`: message counts and drops. Absent in a file that was never finished.
 pub const RECORDING_END: &str = "recording_end";
 
@@ -134,6 +136,46 @@ impl SoftwareInfo {
             rigd_version: env!("CARGO_PKG_VERSION").to_string(),
             git_revision: option_env!("RIGD_GIT_REVISION").map(str::to_string),
         }
+    }
+}
+
+/// The traceability of a recording `rigd import` made from a bus log (record [`IMPORT`]): a
+/// reader that does not know the record ignores it, so the format did not change.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImportInfo {
+    /// The log's path as given to `rigd import`.
+    pub source: String,
+    /// The log's sha256, lowercase hex.
+    pub source_sha256: String,
+    /// `candump` or `asc`.
+    pub source_format: String,
+    /// How the run time base's origin was found (`run.t0_unix_ns`).
+    pub time_base: String,
+}
+
+impl ImportInfo {
+    /// The `import` record.
+    pub fn to_record(&self) -> MetadataRecord {
+        record([
+            ("source", self.source.clone()),
+            ("source_sha256", self.source_sha256.clone()),
+            ("source_format", self.source_format.clone()),
+            ("time_base", self.time_base.clone()),
+        ])
+    }
+
+    /// Parses an `import` record written by [`ImportInfo::to_record`].
+    pub fn from_record(r: &MetadataRecord) -> Result<Self, MetadataError> {
+        let f = Fields {
+            name: IMPORT,
+            map: r,
+        };
+        Ok(Self {
+            source: f.text("source")?,
+            source_sha256: f.text("source_sha256")?,
+            source_format: f.text("source_format")?,
+            time_base: f.text("time_base")?,
+        })
     }
 }
 

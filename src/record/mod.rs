@@ -39,8 +39,8 @@ pub use messages::{
     EventKind, EventMsg, OilTemperatureMsg, RecordMessage, SensorSample, Severity, Topic,
 };
 pub use metadata::{
-    ExcitationInfo, MetadataError, RecordingEnd, RigInfo, RunInfo, RunMetadata, SoftwareInfo,
-    VariantInfo,
+    ExcitationInfo, ImportInfo, MetadataError, RecordingEnd, RigInfo, RunInfo, RunMetadata,
+    SoftwareInfo, VariantInfo,
 };
 pub use reader::{ReadEnd, ReadError, Recording, Stamped, Topics};
 pub use size::RecordingRate;

@@ -277,6 +277,21 @@ impl RunRecorder {
         Ok(())
     }
 
+    /// Writes a metadata record beside the run's own (the `import` record of `rigd import`).
+    /// Call right after `create`, as for attachments.
+    pub fn write_metadata(
+        &mut self,
+        name: &str,
+        record: super::metadata::MetadataRecord,
+    ) -> Result<(), WriteError> {
+        self.mcap
+            .write_metadata(&mcap::records::Metadata {
+                name: name.to_string(),
+                metadata: record,
+            })
+            .map_err(|source| self.mcap_error("write metadata", source))
+    }
+
     /// Writes one message on its channel. `log_time_ns` is ns since the Unix epoch. A message at
     /// or past the open chunk's deadline closes that chunk first.
     pub fn write<M: RecordMessage>(&mut self, log_time_ns: u64, msg: &M) -> Result<(), WriteError> {

@@ -5,6 +5,7 @@
 //! - [`error_frame`]: SocketCAN error frames, decoded and described.
 //! - [`event`]: what a receive returns ([`Received`], [`BusEvent`]).
 //! - [`filter`]: receive filters on identifiers.
+//! - [`log`]: bus logs as text (candump `-L`, Vector ASC) read into frames with their times.
 //! - [`raw`]: the Linux `struct can_frame` byte layout.
 //! - [`stats`]: counters and the bus load over a window.
 //! - `bus`: the [`Bus`] interface and its halves; `error`: [`BusError`].
@@ -16,6 +17,7 @@ pub mod error_frame;
 pub mod event;
 pub mod filter;
 mod frame;
+pub mod log;
 pub mod raw;
 mod socketcan;
 pub mod stats;

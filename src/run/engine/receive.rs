@@ -5,14 +5,12 @@
 
 use std::collections::HashMap;
 
-use rig_core::can::{BusEvent, CanFrame, ErrorFrame, Received};
+use rig_core::can::{BusEvent, CanFrame, Received};
 use rig_core::protocol::{ActuatorStatus, AliveCheck, DaqState, DecodeError, Decoded, NodeState};
 
 use super::Engine;
 use crate::acquire::Acquired;
-use crate::record::{
-    ActuatorStatusMsg, CanData, CanFrameMsg, Direction, OilTemperatureMsg, RecordItem,
-};
+use crate::record::{ActuatorStatusMsg, CanFrameMsg, Direction, OilTemperatureMsg, RecordItem};
 
 /// What the bench last said: what the preflight judges.
 #[derive(Default)]
@@ -41,7 +39,7 @@ impl Engine<'_> {
             BusEvent::Error(e) => {
                 self.counters.error_frames += 1;
                 self.sink
-                    .record(RecordItem::Frame(at, error_frame_msg(t, &e)));
+                    .record(RecordItem::Frame(at, CanFrameMsg::from_error(t, &e)));
                 self.monitor.on_error_frame(t, &e, &mut self.trips.pending);
             }
         }
@@ -90,14 +88,7 @@ impl Engine<'_> {
             AliveCheck::First => {}
         }
         self.bench.latest_status = Some((t, s));
-        let record = ActuatorStatusMsg {
-            t_s: t,
-            measured_m: s.measured_position_mm / 1000.0,
-            // The DBC's raw values, as on the wire; they fit the signals' bits.
-            state: self.protocol.actuator_state_raw(s.state) as u8,
-            fault_code: self.protocol.fault_raw(s.fault) as u16,
-            alive: s.alive_counter,
-        };
+        let record = ActuatorStatusMsg::of(self.protocol, t, &s);
         self.sink
             .record(RecordItem::Status(self.clock.log_ns(t), record));
         let setpoint_m = self.session.setpoint_mm() / 1000.0;
@@ -116,19 +107,5 @@ impl Engine<'_> {
         ));
         self.bench.latest_sample = Some(s);
         self.samples.push(s.sample);
-    }
-}
-
-/// An error frame as `/can/frames` records it: the class bits as the id, the detail bytes.
-fn error_frame_msg(t_s: f64, e: &ErrorFrame) -> CanFrameMsg {
-    let data = CanData::from_slice(e.data()).unwrap_or_default();
-    CanFrameMsg {
-        t_s,
-        id: e.class().bits(),
-        extended: false,
-        error: true,
-        dlc: data.len() as u8,
-        data,
-        direction: Direction::Rx,
     }
 }
