@@ -90,10 +90,12 @@ fn report_numbers(campaign: &Path) -> Vec<(String, f64)> {
 }
 
 /// The figures the log cannot keep to the bit: times (the log's microseconds) and what is taken
-/// from the commands (the wire's 1 um setpoint, where the run recorded the setpoint it computed).
+/// from the commands (the wire's 1 um setpoint, where the run recorded the setpoint it computed:
+/// half a micrometre). Measured: the times came out bit for bit too, only the two tracking
+/// figures differed (by 1e-9 and 2.9e-7 m).
 fn tolerance(path: &str) -> f64 {
     if path.contains("tracking") {
-        1e-6
+        0.5e-6
     } else if path.ends_with("_s") || path.contains("time") {
         1e-6
     } else {

@@ -41,8 +41,9 @@ pub const RECORDING_MAX_BYTES: u64 = 4 << 30;
 pub const JOURNAL_MAX_BYTES: u64 = 256 << 20;
 
 /// The largest bus log (candump `-L`, Vector ASC) `rigd import` and `rigd monitor --file` read: a
-/// candump line of the bench's bus is about 40 bytes and a 10 s run about 110,000 lines (4.5 MB),
-/// so this holds runs of about 20 minutes, and the import's recording stays within its bound.
+/// candump line of the bench's bus is about 43 bytes at about 4,050 frames/s (175 kB/s, 1.75 MB for
+/// a 10 s run), so this holds about 50 minutes of bus, within the longest run (3600 s) of the
+/// `run` bound's order, and its recording stays well within the recording's bound.
 pub const LOG_MAX_BYTES: u64 = 512 << 20;
 
 /// Reads the whole regular file at `path`, refusing anything else and anything larger than

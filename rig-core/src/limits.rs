@@ -502,7 +502,7 @@ pub const LOG_FILE_BYTES: Bound = bound(
     0.0,
     crate::input_file::LOG_MAX_BYTES as f64,
     Unit("bytes"),
-    "512 MiB; a 10 s run of the bench's bus is about 1.9 MB as a candump log, so about 45 minutes of bus",
+    "512 MiB; the bench's bus is about 175 kB/s as a candump log (a 10 s run 1.75 MB), so about 50 minutes of bus",
 );
 
 // Command-line flags.

@@ -13,6 +13,9 @@
 #                                    sample by sample; the recording; then it prints the timing figures
 #                                    (tests/vcan/distortion.py: jitter, stalls, distortion against the
 #                                    same run with `rigd run --sim` on the virtual bus);
+#   tests/vcan/import_check.py       on a completed run: candump's own log of it through `rigd import`
+#                                    and `rigd report`; every sample rigd recorded live is in the
+#                                    import, bit for bit;
 #   tests/vcan/checker_selftest.py   on a passing attempt: broken copies of its output (a wrong sensor
 #                                    value, a command recorded but never sent) must fail the checks.
 # Fails loudly (non-zero, banner) when the VM cannot run: exit 125 from run-in-vm.sh is a VM failure and
@@ -115,8 +118,16 @@ check_attempt() {
 		echo '{"fatal": [], "timing": []}' >"$out.mcap.json"
 		[[ -f $WORK/vm-run-$n.mcap ]] && echo "vcan e2e: tests/python/check_mcap.py --validate: rigd's VM recording is valid"
 	fi
+	# can-utils' own candump -L capture of a completed run, imported and reported (rigd import).
+	if [[ $rc == 0 && -f $WORK/vm-run-$n.mcap ]]; then
+		python3 tests/vcan/import_check.py --vm-out "$out" --vm-mcap "$WORK/vm-run-$n.mcap" --rigd "$RIGD" \
+			--config "$CONFIG" --excitation "$EXCITATION" --suspension "$SUSPENSION" \
+			--work "$WORK/import-$n" --verdict "$out.import.json" || true
+	else
+		echo '{"fatal": [], "timing": []}' >"$out.import.json"
+	fi
 	local decision
-	decision=$(python3 - "$rc" "$out.bus.json" "$out.run.json" "$out.mcap.json" <<-'PY'
+	decision=$(python3 - "$rc" "$out.bus.json" "$out.run.json" "$out.mcap.json" "$out.import.json" <<-'PY'
 		import json, sys
 		rc, paths = sys.argv[1], sys.argv[2:]
 		fatal, timing = [], []

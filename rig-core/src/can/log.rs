@@ -201,7 +201,7 @@ fn seconds_ns(line: usize, text: &str) -> Result<u64, LogError> {
 }
 
 fn hex_bytes(line: usize, text: &str) -> Result<Vec<u8>, LogError> {
-    if text.len() % 2 != 0 || !text.bytes().all(|b| b.is_ascii_hexdigit()) {
+    if !text.len().is_multiple_of(2) || !text.bytes().all(|b| b.is_ascii_hexdigit()) {
         return Err(err(
             line,
             "data",
