@@ -270,3 +270,41 @@ pub fn replay(
         acquisition: assembler.stats(),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rig_core::can::CanFrame;
+
+    fn on(channel: &str) -> LogRecord {
+        LogRecord {
+            line: 1,
+            time_ns: 0,
+            channel: channel.to_string(),
+            event: BusEvent::Frame(CanFrame::new_standard(0x123, &[]).unwrap()),
+            direction: None,
+        }
+    }
+
+    #[test]
+    fn the_channel_is_the_only_one_or_the_one_asked_for() {
+        assert_eq!(
+            choose_channel(&[on("can0"), on("can0")], None).unwrap(),
+            "can0"
+        );
+        let two = [on("can0"), on("can1")];
+        assert_eq!(
+            choose_channel(&two, None).unwrap_err().to_string(),
+            "the log has frames of several interfaces or channels (can0, can1): choose one with \
+             --channel"
+        );
+        assert_eq!(choose_channel(&two, Some("can1")).unwrap(), "can1");
+        assert_eq!(
+            choose_channel(&two, Some("can2")).unwrap_err(),
+            ImportError::NoSuchChannel {
+                wanted: "can2".into(),
+                found: vec!["can0".into(), "can1".into()]
+            }
+        );
+    }
+}
