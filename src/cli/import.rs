@@ -224,15 +224,18 @@ pub fn run(args: &ImportArgs) -> Result<ImportSummary, ImportFailure> {
     let in_log = |e: import::ImportError| bad(format!("{}: {e}", path.display()));
     let channel = import::choose_channel(&log.records, args.channel.as_deref()).map_err(in_log)?;
     let enable_s = prepared.plan.times().enable_s;
-    let t0 =
-        import::time_base(&log.records, &channel, &request.protocol, enable_s).map_err(in_log)?;
+    let rate_hz = request.rig.timing.control_rate_hz;
+    let t0 = import::time_base(&log.records, &channel, &request.protocol, enable_s, rate_hz)
+        .map_err(in_log)?;
     prepared.metadata.run.t0_unix_ns = t0;
     let info = ImportInfo {
         source: path.display().to_string(),
         source_sha256: log_sha256.clone(),
         source_format: format.name().to_string(),
         time_base: format!(
-            "the first ActuatorCmd with Enable set, less the plan's enable time ({enable_s} s)"
+            "the ActuatorCmd frames: the least of each one's time less its index times the control \
+             period (1/{rate_hz} Hz), and of the first with Enable set less the plan's enable time \
+             ({enable_s} s)"
         ),
     };
     let note = format!(

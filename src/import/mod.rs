@@ -5,10 +5,11 @@
 //! `from_error`, `ActuatorStatusMsg::of`, `OilTemperatureMsg::new`). Pure: records in, record
 //! items and counts out; `cli::import` reads the log and writes the recording.
 //!
-//! The run time base is found from the actuator commands: rigd sends its first command with the
-//! enable bit set on the first control tick at or after the plan's enable time (the end of
-//! preflight, `PlanTimes::enable_s`), so `t0 = time of the first enabled ActuatorCmd - enable_s`.
-//! This holds whether or not the capture started before the run did. Frames before `t0` are not
+//! The run time base is found from the actuator commands ([`time_base`]): rigd sends one per
+//! control tick from `t0` on, a tick never runs early, and the first with the enable bit set goes
+//! out once the plan's enable time (the end of preflight, `PlanTimes::enable_s`) is reached; the
+//! tighter of the two bounds this gives is `t0`, whether or not the capture started before the
+//! run did, and a late tick (a stalled real-time loop) does not move it. Frames before `t0` are not
 //! the run's and are counted, not recorded (as a live run drains what arrived before its start).
 //!
 //! What a live run records and an import cannot: `/diagnostics` (the control loop's jitter and the
@@ -43,7 +44,8 @@ pub enum ImportError {
     /// The first enabled command comes before the plan's enable time after the log's start.
     #[error(
         "the first enabled ActuatorCmd (line {line}) is {at_ns} ns after the Unix epoch or the \
-         log's start, earlier than the plan's enable time of {enable_ns} ns: not this plan's run"
+         log's start, earlier than the plan's enable time of {enable_ns} ns after the run's start \
+         allows: not this plan's run"
     )]
     EnableTooEarly {
         /// Its line in the log.
@@ -126,33 +128,56 @@ pub fn choose_channel(records: &[LogRecord], wanted: Option<&str>) -> Result<Str
     }
 }
 
-/// The run time base's origin, ns on the log's clock: the first ActuatorCmd of `channel` with
-/// Enable set, less `enable_s`.
+/// The run time base's origin, ns on the log's clock, from the ActuatorCmd frames of `channel`.
+/// rigd sends one command per control tick from tick 0 (at `t0`) on; tick `k` runs at
+/// `t0 + k period` or later, never earlier, and a tick missed in a stall is skipped, not made up
+/// (`run::ticker`). Two bounds on `t0` follow, each at most `t0` late:
+/// - command `i` of the log (counted from its first) is on tick `i` or a later one if the log
+///   starts before the run did, so `t_i - i period >= t0`, equal for a tick that ran on time;
+/// - the first command with Enable set went out once the run time had reached the plan's enable
+///   time (the end of preflight): `t_e - enable_s >= t0`, late by that tick's lateness.
+///
+/// `t0` is the lesser: the first is tight when the capture began before the run (the stalls of a
+/// real-time loop do not move it), the second when it began later (then the first is whole ticks
+/// too late). In virtual time both are `t0` truncated as the log's times are.
 pub fn time_base(
     records: &[LogRecord],
     channel: &str,
     protocol: &Protocol,
     enable_s: f64,
+    control_rate_hz: f64,
 ) -> Result<u64, ImportError> {
+    let period_ns = Duration::from_secs_f64(1.0 / control_rate_hz).as_nanos() as u64;
     let enable_ns = (enable_s * 1e9).round() as u64;
-    let first = records
+    let commands: Vec<(&LogRecord, bool)> = records
         .iter()
         .filter(|r| r.channel == channel)
-        .find(|r| match &r.event {
-            BusEvent::Frame(f) => {
-                matches!(protocol.decode(f), Ok(Decoded::ActuatorCmd(c)) if c.enable)
-            }
-            BusEvent::Error(_) => false,
+        .filter_map(|r| match &r.event {
+            BusEvent::Frame(f) => match protocol.decode(f) {
+                Ok(Decoded::ActuatorCmd(c)) => Some((r, c.enable)),
+                _ => None,
+            },
+            BusEvent::Error(_) => None,
         })
+        .collect();
+    let (first, _) = commands
+        .iter()
+        .find(|(_, enable)| *enable)
         .ok_or(ImportError::NoEnable)?;
-    first
+    let enable_bound = first
         .time_ns
         .checked_sub(enable_ns)
         .ok_or(ImportError::EnableTooEarly {
             line: first.line,
             at_ns: first.time_ns,
             enable_ns,
-        })
+        })?;
+    let tick_bound = commands
+        .iter()
+        .enumerate()
+        .filter_map(|(i, (r, _))| r.time_ns.checked_sub((i as u64).saturating_mul(period_ns)))
+        .min();
+    Ok(tick_bound.map_or(enable_bound, |t| t.min(enable_bound)))
 }
 
 /// Whether rigd sent a frame, when the log does not say: its commands, the EStop frame and its
@@ -275,6 +300,65 @@ pub fn replay(
 mod tests {
     use super::*;
     use rig_core::can::CanFrame;
+    use rig_core::config::Rig;
+    use rig_core::protocol::{ActuatorCmd, ActuatorMode};
+
+    const T0: u64 = 1_700_000_000_000_000_000;
+
+    /// The commands of a run at 1 kHz from `T0`, each tick 50 us late but for a stall: tick 340
+    /// runs at 350.5 ms, enables (the enable time, 350 ms, has passed) and ticks 341 to 350 are
+    /// skipped. Ticks `from..` only, as a capture begun late has them.
+    fn commands(protocol: &Protocol, from: u64) -> Vec<LogRecord> {
+        let mut out = Vec::new();
+        for k in (from..400).filter(|k| !(341..=350).contains(k)) {
+            let at_ns = if k == 340 {
+                T0 + 350_500_000
+            } else {
+                T0 + k * 1_000_000 + 50_000
+            };
+            let frame = ActuatorCmd {
+                position_setpoint_mm: 0.0,
+                enable: k >= 340,
+                fault_reset: false,
+                mode: ActuatorMode::Hold,
+                alive_counter: (k % 16) as u8,
+            }
+            .encode(protocol)
+            .unwrap();
+            out.push(LogRecord {
+                line: out.len() + 1,
+                time_ns: at_ns,
+                channel: "can0".into(),
+                event: BusEvent::Frame(frame),
+                direction: None,
+            });
+        }
+        out
+    }
+
+    #[test]
+    fn the_time_base_is_the_least_late_tick_and_a_stall_does_not_move_it() {
+        let rig = Rig::load(std::path::Path::new("rig-configs/3wpg-3000.toml")).unwrap();
+        let p = &rig.protocol;
+        let t0 = |records: &[LogRecord]| time_base(records, "can0", p, 0.35, 1000.0).unwrap();
+        // The capture began before the run: the ticks on time give t0 within their 50 us.
+        assert_eq!(t0(&commands(p, 0)), T0 + 50_000);
+        // Begun after it: the first enabled command, 0.5 ms late.
+        assert_eq!(t0(&commands(p, 100)), T0 + 500_000);
+        // No enabled command, or one too early for the plan.
+        assert_eq!(
+            time_base(&commands(p, 0)[..300], "can0", p, 0.35, 1000.0),
+            Err(ImportError::NoEnable)
+        );
+        let mut early = commands(p, 0);
+        for r in &mut early {
+            r.time_ns -= T0;
+        }
+        assert!(matches!(
+            time_base(&early, "can0", p, 400.0, 1000.0),
+            Err(ImportError::EnableTooEarly { line: 341, .. })
+        ));
+    }
 
     fn on(channel: &str) -> LogRecord {
         LogRecord {
