@@ -197,6 +197,41 @@ fn every_subcommand_that_prints_ends_quietly_on_a_closed_pipe() {
         row(&["completions", "bash"], 0),
     ];
     let mut covered = run_rows(&rows, None);
+    // The run's bus as a log, for `rigd import` and `rigd monitor --file`.
+    let log = dir.join("run.log");
+    let log_arg = log.to_str().unwrap();
+    let imported = dir.join("imported.mcap");
+    let (code, _, err) =
+        support::process::rigd_output(&["export", "--candump", rec_arg, "--out", log_arg]);
+    assert_eq!(code, 0, "{err}");
+    rows = vec![
+        row(
+            &[
+                "import",
+                log_arg,
+                "--config",
+                "rig-configs/3wpg-3000.toml",
+                "--suspension",
+                "rig-configs/suspensions/original.toml",
+                "--excitation",
+                "tests/vcan/step-short.toml",
+                "--out",
+                imported.to_str().unwrap(),
+            ],
+            0,
+        ),
+        row(
+            &[
+                "monitor",
+                "--file",
+                log_arg,
+                "--config",
+                "rig-configs/3wpg-3000.toml",
+            ],
+            0,
+        ),
+    ];
+    covered.extend(run_rows(&rows, None));
     let campaign = support::campaign::the_campaign(&dir);
     let campaign_arg = campaign.to_str().unwrap();
     rows = vec![

@@ -54,7 +54,10 @@ from mcap.reader import make_reader
 import distortion
 from e2e_check import NOISE_ID, conclude, parse_candump_l, sections, stall_explained, write_verdict
 
-CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics"}
+# /oil_temperature is in every recording since the oil sensor (docs/recording.md), empty on the VM's
+# bench: its config has no [oil_temperature].
+CHANNELS = {"/can/frames", "/sensors", "/actuator/command", "/actuator/status", "/events", "/diagnostics",
+            "/oil_temperature"}
 METADATA = {"recording", "rig", "variant", "excitation", "run", "software", "recording_end"}
 # rigd's /sensors fields per sensor role (rig-core/src/sample.rs, the flat JSON form): value (left out when
 # the DAQ sent none), validity flag. Frame data in /can/frames is base64 (docs/recording.md).
