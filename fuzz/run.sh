@@ -15,7 +15,7 @@ if ! [[ "$seconds" =~ ^[0-9]+$ ]] || ((seconds < 1 || seconds > 3600)); then
 	echo "fuzz/run.sh: seconds per target must be 1 to 3600, not '$seconds'" >&2
 	exit 2
 fi
-targets=(rig_config plan dbc frame_decode recording journal drive_file)
+targets=(rig_config plan dbc frame_decode recording journal drive_file can_log)
 
 corpus=fuzz/corpus
 mkdir -p "$corpus"
@@ -39,6 +39,11 @@ if [[ ! -s "$corpus/recording/short-step.mcap" ]]; then
 fi
 printf '%s\n' 't_s,displacement_m' '0,0' '0.5,0.01' '1.0,0.0' >"$corpus/drive_file/three-points.csv"
 cp fuzz/seeds/journal.jsonl "$corpus/journal/"
+printf '%s\n' '(1700000000.000001) can0 123#DEADBEEF' '(1700000000.000002) can0 12345678#01 T' \
+	'(1700000000.000003) can0 20000044#0000000000000000 R' '(1700000000.000004) can0 123#R' >"$corpus/can_log/candump.log"
+printf '%s\n' 'date Fri Dec 18 04:55:23.123 pm 2026' 'base hex  timestamps absolute' 'Begin Triggerblock' \
+	'   0.000000 Start of measurement' '   0.001234 1  123             Rx   d 4 DE AD BE EF' \
+	'   0.002000 1  12345678x       Tx   d 2 01 02' '   0.003000 1  ErrorFrame' 'End TriggerBlock' >"$corpus/can_log/python-can.asc"
 
 cargo fuzz build -s none -O -a
 status=0

@@ -370,3 +370,66 @@ fn python_can_logs_import_to_the_same_samples() {
         );
     }
 }
+
+mod lines {
+    use proptest::prelude::*;
+    use rig_core::can::BusEvent;
+    use rig_core::can::log::{Line, LogDirection, parse_candump_line};
+    use rigd::cli::export::candump_line;
+    use rigd::record::{CanData, CanFrameMsg, Direction, Stamped};
+
+    proptest! {
+        /// Every line `rigd export` writes reads back (rig_core::can::log) as the frame it was:
+        /// id, format, error flag and class, bytes, direction, and the time to the microsecond.
+        #[test]
+        fn export_lines_read_back_as_their_frames(
+            log_time_ns in 0u64..4_000_000_000_000_000_000,
+            kind in 0u8..3,
+            id_bits in any::<u32>(),
+            data in proptest::collection::vec(any::<u8>(), 0..=8),
+            tx in any::<bool>(),
+            with_direction in any::<bool>(),
+        ) {
+            let (id, extended, error) = match kind {
+                0 => (id_bits & 0x7FF, false, false),
+                1 => (id_bits & 0x1FFF_FFFF, true, false),
+                _ => (id_bits & 0x3FF, false, true),
+            };
+            // An error frame has its eight detail bytes.
+            let data = if error { vec![data.first().copied().unwrap_or(0); 8] } else { data };
+            let direction = if tx { Direction::Tx } else { Direction::Rx };
+            let frame = Stamped {
+                log_time_ns,
+                msg: CanFrameMsg {
+                    t_s: 0.0,
+                    id,
+                    extended,
+                    error,
+                    dlc: data.len() as u8,
+                    data: CanData::from_slice(&data).unwrap(),
+                    direction,
+                },
+            };
+            let mut text = String::new();
+            candump_line(&frame, "can0", with_direction, &mut text).unwrap();
+            let Line::Record(r) = parse_candump_line(1, &text).unwrap() else {
+                panic!("{text} is not a frame");
+            };
+            prop_assert_eq!(r.time_ns, log_time_ns / 1000 * 1000);
+            prop_assert_eq!(r.channel.as_str(), "can0");
+            let want_dir = with_direction.then_some(if tx { LogDirection::Tx } else { LogDirection::Rx });
+            prop_assert_eq!(r.direction, want_dir);
+            match r.event {
+                BusEvent::Frame(f) => {
+                    prop_assert!(!error);
+                    prop_assert_eq!((f.id(), f.is_extended(), f.data()), (id, extended, &data[..]));
+                }
+                BusEvent::Error(e) => {
+                    prop_assert!(error);
+                    prop_assert_eq!(e.class().bits(), id);
+                    prop_assert_eq!(&e.data()[..], &data[..]);
+                }
+            }
+        }
+    }
+}
