@@ -21,7 +21,11 @@ fuzz_target!(|data: &[u8]| {
                 assert!(log.records.iter().all(|r| r.line >= 1 && r.line <= lines));
             }
             Err(e) => {
-                assert!(e.line >= 1 && e.line <= lines, "error names line {} of {lines}", e.line);
+                assert!(
+                    e.line >= 1 && e.line <= lines,
+                    "error names line {} of {lines}",
+                    e.line
+                );
                 assert!(!e.field.is_empty() && !e.reason.is_empty());
             }
         }
