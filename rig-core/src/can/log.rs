@@ -545,7 +545,8 @@ pub fn parse_asc_date(words: &[&str]) -> Option<u64> {
         "pm" => (Some(true), words.get(4)?),
         _ => (None, words.get(3)?),
     };
-    let year: i64 = year.parse().ok()?;
+    // Four digits: a log is no older than the epoch, and the day count cannot overflow.
+    let year: i64 = year.parse().ok().filter(|y| (1970..=9999).contains(y))?;
     let mut parts = clock.split(':');
     let mut hour: u64 = parts.next()?.parse().ok()?;
     let minute: u64 = parts.next()?.parse().ok()?;
@@ -726,6 +727,8 @@ mod tests {
             Some(1_797_612_923_123_000_000)
         );
         assert_eq!(d("Fr Dez 18 16:55:23 2026"), None);
+        assert_eq!(d("Fri Dec 18 16:55:23 922337203685477580"), None);
+        assert_eq!(d("Fri Dec 18 13:55:23 pm 2026"), None);
     }
 
     #[test]
