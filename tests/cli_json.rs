@@ -155,6 +155,14 @@ fn every_json_output_parses_as_its_type() {
         &ok(&["campaign", "status", "--json", campaign_arg]),
     );
     assert_eq!((status.total_runs, status.completed.len()), (2, 2));
+    // The frozen plan's protocol, defaults written out: short_steps sets these.
+    assert_eq!((status.protocol.repeats, status.protocol.rest_s), (1, 0.5));
+    assert_eq!(status.protocol.rest_until_oil_c, None);
+    let (_, text, _) = rigd_output(&["campaign", "status", campaign_arg]);
+    assert!(
+        text.contains("  protocol: 1 repeats, rest 0.5 s, on failure stop, "),
+        "{text}"
+    );
     covered.push("rigd-campaign-status");
 
     let resumed: CampaignRunReport = parses_as(

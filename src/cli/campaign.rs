@@ -26,6 +26,8 @@ use crate::campaign::bench::BenchChoice;
 use crate::campaign::hooks::CrashHooks;
 use crate::campaign::journal::ClockKind;
 use crate::campaign::launch::{self, Ended, FrontEnd, Launch, Opening, state_of};
+use crate::campaign::plan::FailurePolicy;
+use crate::campaign::plan_load::Plan;
 use crate::campaign::session::{Session, SessionError};
 use crate::campaign::{
     CampaignControl, CampaignEvent, Inspection, Outcome, Phase, StopRequest, inspect,
@@ -158,6 +160,69 @@ pub struct CampaignStatusReport {
     pub journal_lines: usize,
     /// The journal's last line is torn (a kill mid-write); a resume drops it.
     pub torn_last_line: bool,
+    /// The protocol the campaign runs by: the frozen plan's, every default written out.
+    pub protocol: StatusProtocol,
+}
+
+/// The protocol of a campaign, in [`CampaignStatusReport`]: what its frozen plan resolved (the
+/// rig config's defaults applied where the plan set none).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct StatusProtocol {
+    /// Repeats of each variant and excitation.
+    pub repeats: u32,
+    /// The rest after each run, s (at least this long).
+    pub rest_s: f64,
+    /// A rest also waits until the oil reads below this, degC; absent when rests do not wait.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_until_oil_c: Option<f64>,
+    /// The longest rest, s (`rest_s` when rests do not wait for the oil).
+    pub rest_max_s: f64,
+    /// What a failed run does.
+    pub on_failure: FailurePolicy,
+    /// Attempts after the first, with `on_failure = "retry"`.
+    pub max_retries: u32,
+    /// Each variant is confirmed by the technician before its runs.
+    pub confirm: bool,
+}
+
+impl StatusProtocol {
+    fn of(plan: &Plan) -> Self {
+        Self {
+            repeats: plan.repeats,
+            rest_s: plan.rest_s,
+            rest_until_oil_c: plan.rest_until_oil_c,
+            rest_max_s: plan.rest_max_s,
+            on_failure: plan.on_failure,
+            max_retries: plan.max_retries,
+            confirm: plan.confirm,
+        }
+    }
+
+    /// One line for people: `20 repeats, rest 60 s, on failure retry (at most 2 retries),
+    /// each variant confirmed`.
+    fn describe(&self) -> String {
+        let rest = match self.rest_until_oil_c {
+            Some(c) => format!(
+                "rest at least {} s and until the oil is below {c} C, at most {} s",
+                self.rest_s, self.rest_max_s
+            ),
+            None => format!("rest {} s", self.rest_s),
+        };
+        let on_failure = match self.on_failure {
+            FailurePolicy::Retry => format!("retry (at most {} retries)", self.max_retries),
+            FailurePolicy::Skip => "skip".to_string(),
+            FailurePolicy::Stop => "stop".to_string(),
+        };
+        format!(
+            "{} repeats, {rest}, on failure {on_failure}, {}",
+            self.repeats,
+            if self.confirm {
+                "each variant confirmed"
+            } else {
+                "no confirmation asked on the simulated bench"
+            }
+        )
+    }
 }
 
 /// A file a resume would move aside, in [`CampaignStatusReport`].
@@ -573,6 +638,7 @@ fn status_text_of(i: &Inspection) -> String {
         state_of(i)
     );
     let _ = writeln!(out, "  bench: {}, clock: {:?}", i.bench, i.clock);
+    let _ = writeln!(out, "  protocol: {}", StatusProtocol::of(plan).describe());
     for v in &plan.variants {
         for e in &plan.excitations {
             let of = |list: &[u32]| {
@@ -657,5 +723,6 @@ pub fn status_report(i: &Inspection) -> CampaignStatusReport {
             .collect(),
         journal_lines: i.parsed.entries.len(),
         torn_last_line: i.parsed.torn.is_some(),
+        protocol: StatusProtocol::of(&i.plan),
     }
 }
