@@ -5,9 +5,11 @@ e2e.sh calls this on a passing attempt: the guest's `candump -L vcan0` log (sect
 imported with `rigd import` (the same rig config, excitation and suspension as the VM run) and reported
 with `rigd report`, beside rigd's own recording of the run. Checked, independent of timing: both
 import and report succeed and the report uses the run; every sample rigd recorded live is in the
-import with the same counter and the same values bit for bit (both come from the same data bytes;
-candump's kernel receive times differ from rigd's, so the first sample may differ, and the capture
-runs on after rigd's run ends), with at most one sample at each end not in both. Printed, not judged:
+import with the same counter and, for every sensor rigd recorded valid, the same value bit for bit (both come
+from the same data bytes; candump's kernel receive times differ from rigd's, and the capture runs on
+after rigd's run ends), with at most one sample at each end not in both. A sensor rigd recorded
+invalid that the import has is a timing effect (rigd started listening after the sample's first frame,
+or a frame came late), counted and printed, not judged. Printed, not judged:
 each figure of both reports and their difference (the two time bases differ by the receive latency).
 
 Usage: import_check.py --vm-out ATTEMPT.out --vm-mcap RUN.mcap --rigd RIGD --config RIG.toml
@@ -45,6 +47,15 @@ def numbers(value, path, out):
     elif isinstance(value, dict):
         for k, v in value.items():
             numbers(v, f"{path}.{k}", out)
+
+
+# The four sensors as `/sensors` names them: `<sensor>_valid` and the value `<sensor>_<unit>`.
+SENSORS = ("sprung_displacement", "body_acceleration", "suspension_deflection", "tire_deflection")
+
+
+def sensor_value(message, sensor):
+    """The key of `sensor`'s value in a `/sensors` message (`tire_deflection_m`, ...), or None."""
+    return next((k for k in message if k.startswith(sensor + "_") and k != f"{sensor}_valid"), f"{sensor}_m")
 
 
 def main() -> int:
@@ -91,11 +102,30 @@ def main() -> int:
         only_live = sorted(set(live) - both)
         if len(only_live) > 2:
             problems.append(f"{len(only_live)} live samples are not in the import (counters {only_live[:5]} ...)")
-        differ = [c for c in sorted(both) if {k: v for k, v in live[c].items() if k != "t_s"}
-                  != {k: v for k, v in imp[c].items() if k != "t_s"}]
+        # A sensor rigd recorded valid must be in the import, valid, with the same value. One rigd
+        # recorded invalid while the import has it is a timing effect, not a decoding difference:
+        # rigd's run started listening after that sample's first frame went by (the first sample),
+        # or took the sample as partial when a frame came late; candump saw every frame. Counted.
+        differ, completed = [], []
+        for c in sorted(both):
+            a, b = live[c], imp[c]
+            if a.get("counter") != b.get("counter"):
+                differ.append(c)
+                continue
+            for sensor in SENSORS:
+                valid = f"{sensor}_valid"
+                if a.get(valid):
+                    if not b.get(valid) or a.get(sensor_value(a, sensor)) != b.get(sensor_value(a, sensor)):
+                        differ.append(c)
+                        break
+                elif b.get(valid):
+                    completed.append(c)
         if differ:
             problems.append(f"{len(differ)} samples differ between rigd's recording and the import, first "
                             f"counter {differ[0]}: {live[differ[0]]} vs {imp[differ[0]]}")
+        if completed:
+            print(f"import_check: {len(set(completed))} samples partial in rigd's recording are whole in the "
+                  f"import (frames rigd did not get in time; candump did), counters {sorted(set(completed))[:5]}")
         dt = [abs(imp[c]["t_s"] - live[c]["t_s"]) for c in both if "t_s" in imp[c] and "t_s" in live[c]]
         print(f"import_check: {len(both)} samples in both ({len(only_live)} only live, "
               f"{len(set(imp) - both)} only imported), values equal; time bases differ by up to "
